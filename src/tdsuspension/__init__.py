@@ -1,0 +1,43 @@
+"""tdsuspension: design and analysis of time-delay active vehicle suspensions.
+
+Implements the 3-DOF seat-body-wheel model of "Time-Delay Vibration Reduction Control of
+3-DOF Vehicle Model with Vehicle Seat" (MDPI, 2021) with the delayed feedback
+``f = g * x_u(t - tau)``, and goes beyond it. Computation never imports matplotlib;
+plots live in :mod:`tdsuspension.plotting`.
+"""
+
+from .errors import ParameterError, SimulationError, StabilityError, TdsuspensionError
+from .frequency import (
+    FrequencyResponse,
+    HarmonicSteadyState,
+    Peak,
+    frequency_response,
+    harmonic_steady_state,
+    transfer_function,
+)
+from .model import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, StateSpace, VehicleModel
+from .parameters import NondimensionalGroups, VehicleParameters
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "__version__",
+    "TdsuspensionError",
+    "ParameterError",
+    "StabilityError",
+    "SimulationError",
+    "VehicleParameters",
+    "NondimensionalGroups",
+    "DelayedFeedback",
+    "VehicleModel",
+    "StateSpace",
+    "SENSORS",
+    "ACTUATORS",
+    "OUTPUTS",
+    "FrequencyResponse",
+    "Peak",
+    "HarmonicSteadyState",
+    "frequency_response",
+    "transfer_function",
+    "harmonic_steady_state",
+]

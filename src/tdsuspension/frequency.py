@@ -1,0 +1,305 @@
+"""Frequency response of the seat-body-wheel model, with or without delayed feedback.
+
+For a road input ``x_r(t) = Re(X_r e^{i w t})`` the steady state of the (stable) closed
+loop is ``q(t) = Re(Q e^{i w t})`` with
+
+``Z(i w) Q = k3 e_u X_r``,  ``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T``
+
+(see :mod:`tdsuspension.model`), and every output follows from the state-space output
+matrices with ``f = g e^{-i w tau} (d + i w v) . Q``.
+
+The paper's Figure 2 plots ``|H1| = w |X_p / X_r|`` and ``|H2| = w |X_s / X_r|``, i.e.
+passenger and body acceleration per unit road *velocity*. Its horizontal axis is in
+rad/s, although labelled Hz; with Table 1 the passive peaks are |H1| = 15.92 at 6.04 rad/s,
+|H2| = 12.46 at 5.89 rad/s and 8.17 at 64.9 rad/s, as the paper's text states.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validation import check_array, check_choice, check_real
+from .errors import ParameterError
+from .model import OUTPUTS, VehicleModel
+
+__all__ = [
+    "FrequencyResponse",
+    "Peak",
+    "HarmonicSteadyState",
+    "frequency_response",
+    "transfer_function",
+    "harmonic_steady_state",
+    "find_peaks",
+    "default_omega",
+    "PAPER_RESPONSES",
+]
+
+#: The paper's Figure 2 quantities: name -> (output, description).
+PAPER_RESPONSES = {
+    "H1": ("passenger_acceleration", "passenger acceleration per unit road velocity"),
+    "H2": ("body_acceleration", "body acceleration per unit road velocity"),
+}
+
+
+_ACCELERATIONS = {"passenger_acceleration": 0, "body_acceleration": 1, "wheel_acceleration": 2}
+
+
+def transfer_function(model: VehicleModel, omega, outputs=OUTPUTS) -> dict[str, np.ndarray]:
+    """Complex transfer functions from road displacement to the outputs.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle and feedback (``g``, ``tau`` enter through ``e^{-i omega tau}``).
+    omega : float or array_like, shape (n,)
+        Angular frequencies, rad/s (>= 0).
+    outputs : sequence of str
+        Names from :data:`tdsuspension.model.OUTPUTS`.
+
+    Returns
+    -------
+    dict of str -> complex ndarray, shape (n,)
+        Output per unit road displacement (e.g. (m/s^2)/m for accelerations, N/m for the
+        tyre dynamic load).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown output name or a negative / non-finite frequency.
+    """
+    omega = np.atleast_1d(check_array("omega", omega))
+    if np.any(omega < 0):
+        bad = float(omega[omega < 0][0])
+        raise ParameterError(f"omega = {bad!r} is not allowed: frequencies must be >= 0 rad/s")
+    for name in outputs:
+        check_choice("output", name, OUTPUTS)
+    s = 1j * omega
+    z = model.characteristic_matrix(s)
+    rhs = np.broadcast_to(model.road_vector.astype(complex), (omega.size, 3))
+    q = np.linalg.solve(z, rhs[..., None])[..., 0]          # (n, 3) per unit X_r
+    d_row, v_row = model.sensor_rows
+    delay_factor = np.exp(-s * model.feedback.tau)
+    force = model.feedback.g * delay_factor * (q @ d_row + s * (q @ v_row))
+    state = np.concatenate([s[:, None] * q, q], axis=1)      # [velocities, displacements]
+    ss = model.state_space
+    result = {}
+    for name in outputs:
+        if name in _ACCELERATIONS:
+            # s^2 Q is the same quantity as the C-row expression, without the cancellation
+            # of nearly equal spring and damper forces at low frequency.
+            result[name] = s**2 * q[:, _ACCELERATIONS[name]]
+        else:
+            i = ss.output_index(name)
+            result[name] = state @ ss.C[i] + ss.D[i] * force + ss.F[i]
+    return result
+
+
+@dataclass(frozen=True)
+class Peak:
+    """A local maximum of a magnitude curve."""
+
+    omega_rad_s: float
+    magnitude: float
+
+    @property
+    def frequency_hz(self) -> float:
+        return self.omega_rad_s / (2.0 * math.pi)
+
+    def to_dict(self) -> dict[str, float]:
+        return {"omega_rad_s": self.omega_rad_s, "frequency_hz": self.frequency_hz,
+                "magnitude": self.magnitude}
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Transfer functions of a model on a frequency grid.
+
+    Attributes
+    ----------
+    model : VehicleModel
+    omega : ndarray, shape (n,)
+        Angular frequencies, rad/s.
+    responses : dict of str -> complex ndarray, shape (n,)
+        Output per unit road displacement.
+    """
+
+    model: VehicleModel
+    omega: np.ndarray
+    responses: dict[str, np.ndarray] = field(repr=False)
+
+    @property
+    def H1(self) -> np.ndarray:
+        """Passenger acceleration per unit road velocity (complex), the paper's H1."""
+        return self.responses["passenger_acceleration"] / (1j * self.omega)
+
+    @property
+    def H2(self) -> np.ndarray:
+        """Body acceleration per unit road velocity (complex), the paper's H2."""
+        return self.responses["body_acceleration"] / (1j * self.omega)
+
+    def magnitude(self, name: str) -> np.ndarray:
+        """|H| of an output name or of ``"H1"`` / ``"H2"``."""
+        if name in PAPER_RESPONSES:
+            return np.abs(getattr(self, name))
+        check_choice("response", name, list(self.responses) + list(PAPER_RESPONSES))
+        return np.abs(self.responses[name])
+
+    def peaks(self, name: str, *, min_prominence: float = 0.02) -> list[Peak]:
+        """Interior local maxima of ``|name|``, refined on the exact transfer function.
+
+        See :func:`find_peaks` for `min_prominence` (a fraction of the largest value).
+        """
+        return find_peaks(self.model, name, self.omega, self.magnitude(name),
+                          min_prominence=min_prominence)
+
+    def to_dict(self, *, curves: bool = False) -> dict[str, object]:
+        out: dict[str, object] = {
+            "model": self.model.to_dict(),
+            "omega_range_rad_s": [float(self.omega[0]), float(self.omega[-1])],
+            "points": int(self.omega.size),
+            "peaks": {name: [p.to_dict() for p in self.peaks(name)] for name in PAPER_RESPONSES},
+        }
+        if curves:
+            out["omega_rad_s"] = self.omega.tolist()
+            out["magnitude"] = {name: self.magnitude(name).tolist()
+                                for name in list(PAPER_RESPONSES) + list(self.responses)}
+        return out
+
+
+def default_omega(omega_min: float = 0.1, omega_max: float = 200.0, points: int = 4000) -> np.ndarray:
+    """A logarithmic grid of angular frequencies, rad/s."""
+    omega_min = check_real("omega_min", omega_min, positive=True)
+    omega_max = check_real("omega_max", omega_max, positive=True)
+    points = check_real("points", points, integer=True, low=3)
+    if omega_max <= omega_min:
+        raise ParameterError(
+            f"omega_max = {omega_max!r} is not allowed: must be > omega_min = {omega_min!r}"
+        )
+    return np.geomspace(omega_min, omega_max, points)
+
+
+def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> FrequencyResponse:
+    """Frequency response of `model` (see :func:`transfer_function`).
+
+    Parameters
+    ----------
+    model : VehicleModel
+    omega : array_like, optional
+        Angular frequencies in rad/s, > 0 (default :func:`default_omega`).
+    outputs : sequence of str
+        Outputs to compute (default: all of :data:`~tdsuspension.model.OUTPUTS`).
+
+    Returns
+    -------
+    FrequencyResponse
+
+    Notes
+    -----
+    The transfer function is the steady state only if the closed loop is stable; check
+    with :mod:`tdsuspension.stability` for ``g != 0``.
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleModel
+    >>> fr = frequency_response(VehicleModel())
+    >>> [round(p.magnitude, 2) for p in fr.peaks("H2")]
+    [12.46, 8.17]
+    """
+    omega = default_omega() if omega is None else np.atleast_1d(check_array("omega", omega, ndim=None))
+    if omega.ndim != 1 or omega.size < 3 or np.any(omega <= 0):
+        raise ParameterError(
+            "omega is not allowed: must be a 1-D array of at least 3 frequencies > 0 rad/s"
+        )
+    omega = np.sort(omega)
+    return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs))
+
+
+def _magnitude_at(model: VehicleModel, name: str, omega: float) -> float:
+    if name in PAPER_RESPONSES:
+        output = PAPER_RESPONSES[name][0]
+        return float(abs(transfer_function(model, [omega], [output])[output][0]) / omega)
+    return float(abs(transfer_function(model, [omega], [name])[name][0]))
+
+
+def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.ndarray,
+               *, min_prominence: float = 0.02) -> list[Peak]:
+    """Interior local maxima of a sampled magnitude curve, refined by bounded search.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The model whose exact transfer function refines the peaks.
+    name : str
+        ``"H1"``, ``"H2"`` or an output name.
+    omega, magnitude : ndarray, shape (n,)
+        The sampled curve (rad/s, |H|).
+    min_prominence : float
+        Keep maxima whose topographic prominence is at least this fraction of the curve's
+        largest value (drops the small ripples a delay adds at high frequency).
+
+    Notes
+    -----
+    Each grid maximum ``i`` is refined on ``[omega[i-1], omega[i+1]]`` with Brent's
+    bounded method on the exact transfer function, not on the sampled curve.
+    """
+    from scipy import signal  # slow imports (~1 s together), needed only here
+    from scipy.optimize import minimize_scalar
+
+    mag = np.asarray(magnitude, dtype=float)
+    min_prominence = check_real("min_prominence", min_prominence, nonnegative=True)
+    interior, _ = signal.find_peaks(mag, prominence=min_prominence * float(np.max(mag)))
+    peaks = []
+    for i in interior:
+        lo, hi = float(omega[i - 1]), float(omega[i + 1])
+        res = minimize_scalar(lambda w: -_magnitude_at(model, name, w), bounds=(lo, hi),
+                              method="bounded", options={"xatol": 1e-10 * max(1.0, hi)})
+        w_best = float(res.x) if -res.fun >= mag[i] else float(omega[i])
+        peaks.append(Peak(omega_rad_s=w_best, magnitude=_magnitude_at(model, name, w_best)))
+    return peaks
+
+
+@dataclass(frozen=True)
+class HarmonicSteadyState:
+    """Steady-state response to ``x_r(t) = amplitude * sin(omega t)``.
+
+    Each output is ``y(t) = amplitudes[name] * sin(omega t + phases[name])``.
+    """
+
+    omega: float
+    amplitude: float
+    amplitudes: dict[str, float]
+    phases: dict[str, float]
+
+    def rms(self, name: str) -> float:
+        """RMS over a whole period, ``amplitude / sqrt(2)``."""
+        return self.amplitudes[name] / math.sqrt(2.0)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"omega_rad_s": self.omega, "road_amplitude_m": self.amplitude,
+                "amplitudes": dict(self.amplitudes), "phases_rad": dict(self.phases)}
+
+
+def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float,
+                          outputs=OUTPUTS) -> HarmonicSteadyState:
+    """Steady-state amplitudes and phases for a sinusoidal road (see :class:`HarmonicSteadyState`).
+
+    Examples
+    --------
+    The paper's harmonic case, ``x_r = 0.05 sin(6.6 t)`` m, passive suspension:
+
+    >>> from tdsuspension import VehicleModel
+    >>> ss = harmonic_steady_state(VehicleModel(), 6.6, 0.05)
+    >>> round(ss.amplitudes["tire_dynamic_load"])
+    1671
+    """
+    omega = check_real("omega", omega, positive=True)
+    amplitude = check_real("amplitude", amplitude, nonnegative=True)
+    h = transfer_function(model, [omega], outputs)
+    return HarmonicSteadyState(
+        omega=omega, amplitude=amplitude,
+        amplitudes={k: float(abs(v[0]) * amplitude) for k, v in h.items()},
+        phases={k: float(np.angle(v[0])) for k, v in h.items()},
+    )

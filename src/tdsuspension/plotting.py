@@ -1,0 +1,95 @@
+"""All plotting of tdsuspension (the only module that imports matplotlib).
+
+Functions take result objects, draw on a new :class:`matplotlib.figure.Figure` (no pyplot
+state, no display needed) and return ``(figure, axes)``. Pass ``path`` to save as well.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+__all__ = ["plot_frequency_response", "save_figure", "PAPER_STYLE"]
+
+#: rcParams-like settings applied to every figure.
+PAPER_STYLE = {
+    "font.size": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.frameon": False,
+}
+
+_COLORS = ["#1f2937", "#c2410c", "#2563eb", "#15803d", "#7c3aed", "#b91c1c"]
+
+
+def _new_figure(width: float, height: float) -> Figure:
+    import matplotlib
+
+    matplotlib.rcParams.update(PAPER_STYLE)
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
+    """Save `fig` to `path` (format from the suffix) and return the path."""
+    path = Path(path)
+    if path.parent and not path.parent.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
+                            names: Sequence[str] = ("H1", "H2"), mark_peaks: bool = True):
+    """The paper's Figure 2: |H1| and |H2| against angular frequency.
+
+    Parameters
+    ----------
+    curves : sequence of (label, FrequencyResponse)
+        One curve per label (e.g. passive and delayed feedback).
+    path : str or Path, optional
+        Where to save the figure (PNG, PDF, SVG...).
+    names : sequence of str
+        Magnitudes to plot, one panel each (``"H1"``, ``"H2"`` or output names).
+    mark_peaks : bool
+        Mark and label the local maxima.
+
+    Returns
+    -------
+    (Figure, ndarray of Axes)
+    """
+    titles = {
+        "H1": r"$|H_1| = \omega\,|X_p/X_r|$ (passenger acceleration / road velocity)",
+        "H2": r"$|H_2| = \omega\,|X_s/X_r|$ (body acceleration / road velocity)",
+    }
+    fig = _new_figure(6.4, 2.4 * len(names) + 0.4)
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, name in zip(axes, names):
+        for k, (label, fr) in enumerate(curves):
+            color = _COLORS[k % len(_COLORS)]
+            ax.plot(fr.omega, fr.magnitude(name), color=color, lw=1.4, label=label)
+            if mark_peaks:
+                largest = sorted(fr.peaks(name), key=lambda pk: -pk.magnitude)[:3]
+                for peak in largest:
+                    ax.plot(peak.omega_rad_s, peak.magnitude, "o", ms=3.5, color=color)
+                    ax.annotate(f"{peak.magnitude:.2f} @ {peak.omega_rad_s:.1f} rad/s",
+                                (peak.omega_rad_s, peak.magnitude), textcoords="offset points",
+                                xytext=(4, 4), fontsize=7, color=color)
+        ax.set_xscale("log")
+        ax.set_ylabel(f"|{name}| (s$^{{-1}}$)" if name in titles else f"|{name}|")
+        ax.text(0.01, 0.97, titles.get(name, name), transform=ax.transAxes, va="top",
+                fontsize=8)
+        ax.set_ylim(bottom=0, top=ax.get_ylim()[1] * 1.15)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 3))
+    axes[-1].set_xlabel(r"angular frequency $\omega$ (rad/s)")
+    top = axes[0].secondary_xaxis("top", functions=(lambda w: w / (2 * math.pi),
+                                                    lambda f: f * 2 * math.pi))
+    top.set_xlabel("frequency (Hz)")
+    if path is not None:
+        save_figure(fig, path)
+    return fig, axes

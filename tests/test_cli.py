@@ -1,0 +1,93 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+from cli_helpers import assert_one_line_error, run_cli, run_json
+
+
+def test_frf_json_prints_the_passive_peaks():
+    out = run_json("frf")
+    h1 = out["peaks"]["H1"]
+    h2 = out["peaks"]["H2"]
+    assert [round(p["magnitude"], 1) for p in h1] == [15.9]
+    assert [round(p["magnitude"], 2) for p in h2] == [12.46, 8.17]
+    assert h2[1]["omega_rad_s"] == pytest.approx(64.9, abs=0.05)
+    assert h2[1]["frequency_hz"] == pytest.approx(64.9 / (2 * 3.141592653589793), abs=0.01)
+
+
+def test_frf_with_feedback_reports_both(tmp_path):
+    out = run_json("frf", "--g", "18815.1535", "--tau", "0.868044", "--omega-max", "100")
+    assert out["model"]["feedback"]["g"] == 18815.1535
+    assert [round(p["magnitude"], 2) for p in out["passive_peaks"]["H2"]] == [12.46, 8.17]
+    assert out["peaks"]["H1"][0]["magnitude"] != out["passive_peaks"]["H1"][0]["magnitude"]
+
+
+def test_frf_plot_writes_a_png(tmp_path):
+    target = tmp_path / "frf.png"
+    proc = run_cli("frf", "--plot", str(target), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    data = target.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_python_dash_m_works():
+    proc = subprocess.run([sys.executable, "-m", "tdsuspension", "params", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["parameters"]["k3"] == 190000.0
+    assert out["static_tire_load_N"] == pytest.approx(455.5 * 9.81)
+    assert out["nondimensional"]["kappa2"] == pytest.approx(23.75)
+
+
+def test_params_file_and_set(tmp_path):
+    path = tmp_path / "car.toml"
+    path.write_text("[vehicle]\nm_s = 300\n")
+    out = run_json("params", "--params", str(path), "--set", "c2=500", "--set", "k1=9000")
+    assert out["parameters"]["m_s"] == 300.0
+    assert out["parameters"]["c2"] == 500.0
+    assert out["parameters"]["k1"] == 9000.0
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["frf", "--set", "m_p=-70"], ["m_p = -70.0", "must be > 0"]),
+    (["frf", "--set", "m_s=0"], ["m_s = 0.0", "must be > 0"]),
+    (["frf", "--set", "c2=nan"], ["c2 = nan", "finite"]),
+    (["frf", "--set", "mass=3"], ["'mass'", "must be one of m_p"]),
+    (["frf", "--set", "c2"], ["NAME=VALUE"]),
+    (["frf", "--tau", "-0.5"], ["tau = -0.5", ">= 0"]),
+    (["frf", "--g", "nan"], ["g = nan", "finite"]),
+    (["frf", "--g", "abc"], ["--g", "invalid float value: 'abc'"]),
+    (["frf", "--omega-max", "0.01"], ["omega_max = 0.01", "must be > omega_min"]),
+    (["frf", "--points", "1"], ["points = 1", ">= 3"]),
+    (["frf", "--bogus"], ["unrecognized arguments: --bogus"]),
+    (["bogus"], ["invalid choice: 'bogus'"]),
+    (["frf", "--sensor", "seat"], ["--sensor", "invalid choice: 'seat'"]),
+    (["params", "--params", "/nonexistent/x.toml"], ["--params", "cannot read the file"]),
+])
+def test_bad_input_is_one_line_exit_2(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)
+
+
+@pytest.mark.parametrize("text, fragments", [
+    ("m_p = = 1\n", ["not valid TOML"]),
+    ("m_p = 70\nwheelbase = 2.7\n", ["'wheelbase'", "not allowed"]),
+    ("m_p = -1\n", ["m_p = -1", "must be > 0"]),
+])
+def test_bad_toml_is_one_line_exit_2(tmp_path, text, fragments):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert_one_line_error(run_cli("frf", "--params", str(path)), *fragments)
+
+
+def test_no_command_prints_help_and_exits_2():
+    proc = run_cli()
+    assert proc.returncode == 2
+    assert "usage" in proc.stderr
+
+
+def test_version():
+    proc = run_cli("--version")
+    assert proc.returncode == 0 and proc.stdout.startswith("tdsuspension ")

@@ -1,0 +1,125 @@
+import math
+
+import numpy as np
+import pytest
+
+from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension.parameters import c2_from_zeta2, parse_assignments
+
+TABLE_1 = dict(m_p=70, m_s=345, m_u=40.5, k1=8000, k2=16000, k3=190000, c1=800, c2=1500)
+
+
+def test_defaults_are_table_1():
+    assert VehicleParameters().to_dict() == {k: float(v) for k, v in TABLE_1.items()}
+
+
+@pytest.mark.parametrize("name", ["m_p", "m_s", "m_u", "k1", "k2", "k3"])
+@pytest.mark.parametrize("value", [0.0, -1.0])
+def test_masses_and_stiffnesses_must_be_positive(name, value):
+    with pytest.raises(ParameterError, match=rf"^{name} = {value!r} is not allowed: must be > 0"):
+        VehicleParameters(**{name: value})
+
+
+@pytest.mark.parametrize("name", ["c1", "c2"])
+def test_dampings_may_be_zero_not_negative(name):
+    assert getattr(VehicleParameters(**{name: 0.0}), name) == 0.0
+    with pytest.raises(ParameterError, match=rf"^{name} = -5.0 .*>= 0"):
+        VehicleParameters(**{name: -5.0})
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, "70", True, None])
+def test_non_finite_or_non_numbers_rejected(value):
+    with pytest.raises(ParameterError, match=r"^m_p = .* is not allowed"):
+        VehicleParameters(m_p=value)
+
+
+def test_values_are_stored_as_float():
+    p = VehicleParameters(m_p=np.int64(80))
+    assert type(p.m_p) is float and p.m_p == 80.0
+
+
+def test_frozen():
+    with pytest.raises(AttributeError):
+        VehicleParameters().m_p = 3.0
+
+
+def test_overrides_from_mapping_and_assignments():
+    p = VehicleParameters().with_overrides(["c2=500", "k1 = 9000"])
+    assert (p.c2, p.k1, p.m_p) == (500.0, 9000.0, 70.0)
+    assert VehicleParameters().with_overrides({"m_s": 300}).m_s == 300.0
+
+
+@pytest.mark.parametrize("item, pattern", [
+    ("foo=1", r"parameter 'foo' is not allowed: must be one of m_p, .*c2"),
+    ("c2", r"must be NAME=VALUE"),
+    ("c2=abc", r"c2 = 'abc' is not allowed: must be a real number"),
+    ("=3", r"must be NAME=VALUE"),
+])
+def test_bad_assignments(item, pattern):
+    with pytest.raises(ParameterError, match=pattern):
+        VehicleParameters().with_overrides([item])
+
+
+def test_parse_assignments_later_wins():
+    assert parse_assignments(["c2=1", "c2=2"]) == {"c2": 2.0}
+
+
+def test_toml_flat_and_table(tmp_path):
+    flat = tmp_path / "flat.toml"
+    flat.write_text("m_p = 80\nc2 = 1200.5\n")
+    table = tmp_path / "table.toml"
+    table.write_text("[vehicle]\nm_p = 80\nc2 = 1200.5\n")
+    for path in (flat, table):
+        p = VehicleParameters.from_toml(path)
+        assert (p.m_p, p.c2, p.k3) == (80.0, 1200.5, 190000.0)
+
+
+@pytest.mark.parametrize("text, pattern", [
+    ("m_p = 80\nmass = 3\n", r"parameter 'mass' is not allowed"),
+    ("[vehicle]\nm_p = 1\n[other]\nx = 1\n", r"key 'other' is not allowed"),
+    ("m_p = = 3\n", r"not valid TOML"),
+    ("m_p = -3\n", r"m_p = -3 is not allowed: must be > 0"),
+    ("m_p = 'heavy'\n", r"m_p = 'heavy' is not allowed: must be a real number"),
+    ("vehicle = 3\n", r"must be a table"),
+])
+def test_toml_errors(tmp_path, text, pattern):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=pattern):
+        VehicleParameters.from_toml(path)
+
+
+def test_toml_missing_file(tmp_path):
+    with pytest.raises(ParameterError, match=r"--params = .*cannot read the file"):
+        VehicleParameters.from_toml(tmp_path / "nope.toml")
+
+
+def test_nondimensional_groups_by_hand():
+    g = VehicleParameters().nondimensional()
+    assert g.zeta1 == pytest.approx(800 / math.sqrt(70 * 8000))
+    assert g.zeta2 == pytest.approx(1500 / math.sqrt(70 * 16000))
+    assert g.gamma1 == pytest.approx(70 / 345)
+    assert g.gamma2 == pytest.approx(70 / 40.5)
+    assert g.kappa1 == pytest.approx(2.0)
+    assert g.kappa2 == pytest.approx(23.75)
+    assert g.time_scale == pytest.approx(math.sqrt(70 / 8000))
+    assert VehicleParameters().g1_from_gain(-33108.8) == pytest.approx(-4.1386, abs=1e-4)
+    p = VehicleParameters()
+    assert c2_from_zeta2(p, g.zeta2) == pytest.approx(p.c2)
+
+
+def test_dimensionless_equations_have_the_scaled_spectrum(rng):
+    """Eq. (6)-(8) (with the sqrt(kappa1) correction) in t* = t/T have eigenvalues lambda*T."""
+    for _ in range(5):
+        p = VehicleParameters(**{k: v * rng.uniform(0.5, 2.0) for k, v in TABLE_1.items()})
+        n = p.nondimensional()
+        z1, z2, g1, g2, k1, k2 = (n.zeta1, n.suspension_damping, n.gamma1, n.gamma2,
+                                  n.kappa1, n.kappa2)
+        c_star = np.array([[z1, -z1, 0], [-g1 * z1, g1 * (z1 + z2), -g1 * z2],
+                           [0, -g2 * z2, g2 * z2]])
+        k_star = np.array([[1, -1, 0], [-g1, g1 * (1 + k1), -g1 * k1],
+                           [0, -g2 * k1, g2 * (k1 + k2)]])
+        a_star = np.block([[-c_star, -k_star], [np.eye(3), np.zeros((3, 3))]])
+        dimensionless = np.sort_complex(np.linalg.eigvals(a_star))
+        dimensional = np.sort_complex(np.linalg.eigvals(VehicleModel(p).state_space.A) * n.time_scale)
+        np.testing.assert_allclose(dimensionless, dimensional, rtol=1e-9)

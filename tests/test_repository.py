@@ -1,0 +1,29 @@
+"""The README's commands and CI cannot drift apart."""
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _readme_commands() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    return [block.strip() for block in re.findall(r"```bash\n(.*?)```", text, flags=re.S)]
+
+
+def test_ci_runs_the_readme_test_command():
+    commands = _readme_commands()
+    assert "bash scripts/test.sh" in commands
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "exec bash scripts/test.sh" in ci
+
+
+def test_readme_main_command_exists():
+    assert "bash scripts/main.sh" in _readme_commands()
+    assert (ROOT / "scripts" / "main.sh").exists()
+
+
+def test_test_script_runs_pytest_with_test_extras():
+    script = (ROOT / "scripts" / "test.sh").read_text()
+    assert 'pip install --quiet -e ".[test]"' in script
+    assert "-m pytest" in script
