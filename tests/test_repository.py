@@ -27,3 +27,13 @@ def test_test_script_runs_pytest_with_test_extras():
     script = (ROOT / "scripts" / "test.sh").read_text()
     assert 'pip install --quiet -e ".[test]"' in script
     assert "-m pytest" in script
+
+
+def test_computation_never_imports_matplotlib():
+    import subprocess
+    import sys
+
+    code = ("import sys, tdsuspension, tdsuspension.cli, tdsuspension.frequency; "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -1,46 +1,13 @@
-"""All plotting of tdsuspension (the only module that imports matplotlib).
-
-Functions take result objects, draw on a new :class:`matplotlib.figure.Figure` (no pyplot
-state, no display needed) and return ``(figure, axes)``. Pass ``path`` to save as well.
-"""
+"""Frequency-response figures (the paper's Figure 2)."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from pathlib import Path
 
-from matplotlib.figure import Figure
+from ._base import COLORS, new_figure, save_figure
 
-__all__ = ["plot_frequency_response", "save_figure", "PAPER_STYLE"]
-
-#: rcParams-like settings applied to every figure.
-PAPER_STYLE = {
-    "font.size": 9,
-    "axes.grid": True,
-    "grid.alpha": 0.3,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "legend.frameon": False,
-}
-
-_COLORS = ["#1f2937", "#c2410c", "#2563eb", "#15803d", "#7c3aed", "#b91c1c"]
-
-
-def _new_figure(width: float, height: float) -> Figure:
-    import matplotlib
-
-    matplotlib.rcParams.update(PAPER_STYLE)
-    return Figure(figsize=(width, height), layout="constrained")
-
-
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
-    """Save `fig` to `path` (format from the suffix) and return the path."""
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
+__all__ = ["plot_frequency_response"]
 
 
 def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
@@ -66,11 +33,11 @@ def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
         "H1": r"$|H_1| = \omega\,|X_p/X_r|$ (passenger acceleration / road velocity)",
         "H2": r"$|H_2| = \omega\,|X_s/X_r|$ (body acceleration / road velocity)",
     }
-    fig = _new_figure(6.4, 2.4 * len(names) + 0.4)
+    fig = new_figure(6.4, 2.4 * len(names) + 0.4)
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     for ax, name in zip(axes, names):
         for k, (label, fr) in enumerate(curves):
-            color = _COLORS[k % len(_COLORS)]
+            color = COLORS[k % len(COLORS)]
             ax.plot(fr.omega, fr.magnitude(name), color=color, lw=1.4, label=label)
             if mark_peaks:
                 largest = sorted(fr.peaks(name), key=lambda pk: -pk.magnitude)[:3]

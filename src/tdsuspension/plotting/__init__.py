@@ -1,0 +1,11 @@
+"""All plotting of tdsuspension: the only package that imports matplotlib.
+
+Each topic has its own module; every function takes result objects, draws on a new
+:class:`matplotlib.figure.Figure` (no pyplot state, no display needed), optionally saves it
+(``path=``) and returns ``(figure, axes)``. Import this package only when a plot is asked for.
+"""
+
+from ._base import COLORS, PAPER_STYLE, new_figure, save_figure
+from .frequency import plot_frequency_response
+
+__all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure", "plot_frequency_response"]
