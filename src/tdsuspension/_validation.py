@@ -100,7 +100,7 @@ def check_array(name: str, value: object, *, ndim: int | None = None) -> np.ndar
             f"{name} has {array.ndim} dimension(s), which is not allowed: must have {ndim}"
         )
     if not np.all(np.isfinite(array)):
-        bad = array[~np.isfinite(array)].ravel()[0]
+        bad = float(array[~np.isfinite(array)].ravel()[0])
         raise ParameterError(
             f"{name} contains {bad!r}, which is not allowed: all values must be finite"
         )
