@@ -1,0 +1,32 @@
+"""``tdsuspension reproduce``: the paper's figures and tables as an HTML report."""
+
+from __future__ import annotations
+
+import sys
+
+from .._validation import check_real
+from ._common import emit
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "reproduce", help="reproduce the paper's figures and tables as an HTML report",
+        description="Run the whole paper end to end and write DIR/report.html (self-contained), "
+                    "DIR/report.md, DIR/results.json and DIR/figures/*.png.")
+    p.add_argument("--out", default="tdsuspension-results", metavar="DIR",
+                   help="report directory (default ./tdsuspension-results)")
+    p.add_argument("--quick", action="store_true", help="reduced run (seconds), for checks")
+    p.add_argument("--seed", type=int, default=2021, help="seed of all random choices (default 2021)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..report import reproduce
+
+    seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
+    result = reproduce(args.out, quick=args.quick, seed=seed,
+                       progress=lambda line: print(f"tdsuspension reproduce: {line}", file=sys.stderr))
+    emit(args, result, f"report written to {result.out_dir / 'report.html'} "
+                       f"({result.seconds:.1f} s)")
+    return 0

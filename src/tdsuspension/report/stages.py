@@ -1,0 +1,115 @@
+"""The report's stages: each takes the context and returns one Section.
+
+Every number shown is also stored in ``ctx.results[<stage key>]``. Where our numbers
+differ from the paper's, the text says so and why; nothing is tuned to match.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..frequency import default_omega, frequency_response
+from ..model import VehicleModel
+from ..parameters import VehicleParameters
+from .document import Equation, Section, Table
+from .errata import ERRATA
+
+__all__ = ["stage_model", "stage_frequency", "PAPER"]
+
+#: Numbers the paper prints, quoted where they are compared.
+PAPER = {
+    "table1": dict(m_p=70, m_s=345, m_u=40.5, k1=8000, k2=16000, k3=190000, c1=800, c2=1500),
+    "frf_peaks": {
+        "H1": [{"omega_rad_s": 6.0, "magnitude": 15.9}],
+        "H2": [{"omega_rad_s": 5.9, "magnitude": 12.46}, {"omega_rad_s": 64.9, "magnitude": 8.17}],
+    },
+    "harmonic_optimum": {"g": 18815.1534673518, "tau": 0.868044394480619},
+    "random_optimum": {"g": -33108.79988701554, "tau": 0.992053286298810},
+}
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}"
+
+
+def stage_model(ctx) -> Section:
+    """Section 1: model, parameters (Table 1), equations and the errata applied."""
+    params = VehicleParameters()
+    groups = params.nondimensional()
+    model = VehicleModel(params)
+    ss = model.state_space
+    ctx.results["model"] = {
+        "parameters": params.to_dict(),
+        "nondimensional": groups.to_dict(),
+        "static_tire_load_N": params.static_tire_load,
+        "state_space": {"A": ss.A.tolist(), "B": ss.B.tolist(), "E": ss.E.tolist()},
+    }
+    rows = []
+    for name, info in params.describe().items():
+        rows.append([f"`{name}`", info["description"], info["unit"], _fmt(getattr(params, name), 6),
+                     _fmt(PAPER["table1"][name], 6)])
+    section = Section("Model and parameters")
+    section.add(
+        "The quarter-car model with a seat: passenger/seat `x_p`, body `x_s`, wheel `x_u`, road "
+        "`x_r`. The actuator between body and wheel applies the delayed wheel-displacement "
+        "feedback `f = g x_u(t - tau)`, with `+f` in the body equation (2) and `-f` in the "
+        "wheel equation (3).",
+        Equation("M q'' + C q' + K q = b f(t) + k3 e_u x_r(t),   q = [x_p, x_s, x_u]\n"
+                 "M = diag(m_p, m_s, m_u)\n"
+                 "C = [[c1, -c1, 0], [-c1, c1 + c2, -c2], [0, -c2, c2]]\n"
+                 "K = [[k1, -k1, 0], [-k1, k1 + k2, -k2], [0, -k2, k2 + k3]]\n"
+                 "b = [0, -1, 1],  e_u = [0, 0, 1],  f(t) = g x_u(t - tau)\n\n"
+                 "X = [x_p', x_s', x_u', x_p, x_s, x_u]:  X' = A X + B f + E x_r\n"
+                 "A = [[-M^-1 C, -M^-1 K], [I, 0]],  B = [M^-1 b; 0],  E = [M^-1 k3 e_u; 0]"),
+        Table("Table 1 — vehicle parameters", ["parameter", "meaning", "unit", "ours", "paper"], rows),
+        Table("Dimensionless groups of Eq. (6)–(8)", ["group", "value"],
+              [[k, _fmt(v, 6)] for k, v in groups.to_dict().items()],
+              note="zeta2 = c2/sqrt(m_p k2) as the paper defines it; the damping term of "
+                   "Eq. (7)–(8) is then zeta2·sqrt(kappa1) (see the errata)."),
+        Table("Errata applied", ["topic", "the paper prints", "tdsuspension uses"],
+              [list(e) for e in ERRATA]),
+    )
+    return section
+
+
+def stage_frequency(ctx) -> Section:
+    """Section 2: frequency response (Figure 2) and its peaks beside the paper's."""
+    from ..plotting import plot_frequency_response
+
+    omega = default_omega(0.1, 200.0, 1500 if ctx.quick else 6000)
+    passive = frequency_response(VehicleModel(), omega)
+    opt = PAPER["harmonic_optimum"]
+    active = frequency_response(VehicleModel().with_feedback(g=opt["g"], tau=opt["tau"]), omega)
+    fig, _ = plot_frequency_response(
+        [("passive (g = 0)", passive),
+         (f"paper's harmonic optimum g = {opt['g']:.0f} N/m, tau = {opt['tau']:.3f} s", active)])
+    block = ctx.figure(fig, "figure2_frequency_response",
+                       "Figure 2 reproduced: |H1| and |H2| (acceleration per unit road velocity) "
+                       "against angular frequency in rad/s (the paper's axis label says Hz).")
+    rows = []
+    peaks_out = {}
+    for name in ("H1", "H2"):
+        ours = passive.peaks(name)
+        peaks_out[name] = [p.to_dict() for p in ours]
+        for k, p in enumerate(ours):
+            paper = PAPER["frf_peaks"][name][k] if k < len(PAPER["frf_peaks"][name]) else None
+            rows.append([f"|{name}| peak {k + 1}", _fmt(p.omega_rad_s, 5), _fmt(p.frequency_hz, 4),
+                         _fmt(p.magnitude, 5),
+                         _fmt(paper["omega_rad_s"], 3) if paper else "–",
+                         _fmt(paper["magnitude"], 4) if paper else "–",
+                         f"{100 * (p.magnitude / paper['magnitude'] - 1):+.2f} %" if paper else "–"])
+    ctx.results["frequency_response"] = {"passive_peaks": peaks_out,
+                                         "paper_peaks": PAPER["frf_peaks"],
+                                         "harmonic_optimum_peaks": active.to_dict()["peaks"]}
+    return Section("Frequency response (Figure 2)").add(
+        block,
+        Table("Passive peaks: ours beside the paper's text",
+              ["peak", "omega (rad/s)", "f (Hz)", "|H|", "paper omega", "paper |H|", "difference"],
+              rows,
+              note="The paper states the peak locations as '6 Hz', '5.9 Hz' and '64.9 Hz'; they "
+                   "are rad/s. The magnitudes agree to the digits printed."),
+        "With the paper's harmonic optimum the body response |H2| has a zero at 6.6 rad/s: the "
+        "delayed feedback acts as a delayed resonator tuned to the excitation frequency.",
+    )
