@@ -1,0 +1,592 @@
+"""Road excitations: harmonic, ISO 8608 random (harmonic superposition), bump, measured.
+
+Every road is an immutable, validated dataclass with a vectorised
+``displacement(t)`` (m, time in s, the road under the wheel ``x_r(t)``). Roads that are
+sums of sinusoids (:class:`HarmonicRoad`, :class:`RandomRoad`, :class:`MultisineRoad`)
+also report that spectrum exactly with ``sinusoids()``::
+
+    x_r(t) = sum_i amplitude_i * sin(omega_i * t + phase_i)
+
+which the exact frequency-domain evaluators combine with
+:func:`tdsuspension.frequency.transfer_function`.
+
+Random roads (the paper's Eq. 24-25, ISO 8608)
+-----------------------------------------------
+The temporal displacement PSD of a road of spatial PSD ``G_d(n) = G_d(n0) (n/n0)^-w``
+(ISO 8608; ``n0 = 0.1`` cycles/m, waviness ``w = 2``) driven at speed ``v`` is, with
+``f = n v``,
+
+``G(f) = G_d(n0) n0^w v^(w-1) f^-w``  (one-sided, m^2/Hz).
+
+The band ``[f_min, f_max]`` is split into ``n`` equal intervals of width ``df``; interval
+``i`` is represented by a sine at its centre frequency ``f_i`` with a phase drawn
+uniformly from ``[0, 2 pi)`` by a seeded generator (Eq. 24-25). The paper prints the
+amplitude ``sqrt(G(f_i) df)``, which is the *standard deviation* of the band; a sine of
+amplitude ``a`` has standard deviation ``a / sqrt(2)``, so the amplitude that carries
+the band's variance is ``sqrt(2 G(f_i) df)`` and the total variance is
+``sum_i G(f_i) df`` (checked in the tests). With it, the "paper" random scenario
+reproduces the paper's passive Table 4 values within 5 %; with the printed amplitude
+they would all be 29 % low.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ._validation import check_array, check_choice, check_real
+from .errors import ParameterError
+
+__all__ = [
+    "Road",
+    "Sinusoids",
+    "HarmonicRoad",
+    "MultisineRoad",
+    "RandomRoad",
+    "BumpRoad",
+    "ProfileRoad",
+    "ISO8608_CLASSES",
+    "ISO8608_N0",
+    "iso8608_level",
+]
+
+#: ISO 8608 road classes and their geometric-mean spatial PSD ``G_d(n0)``, m^3
+#: (``16 * 4^k * 1e-6`` for class index k = 0 (A) .. 7 (H)).
+ISO8608_CLASSES: dict[str, float] = {c: 16.0 * 4.0**k * 1e-6 for k, c in enumerate("ABCDEFGH")}
+
+#: ISO 8608 reference spatial frequency, cycles/m.
+ISO8608_N0 = 0.1
+
+
+def _time(t) -> np.ndarray:
+    return np.asarray(t, dtype=float)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Sinusoids:
+    """An exact line spectrum: ``x(t) = sum_i amplitude_i sin(omega_i t + phase_i)``.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n,)
+        Angular frequencies, rad/s (> 0).
+    amplitude : ndarray, shape (n,)
+        Amplitudes, m (>= 0).
+    phase : ndarray, shape (n,)
+        Phases, rad.
+    """
+
+    omega: np.ndarray
+    amplitude: np.ndarray
+    phase: np.ndarray
+
+    def __post_init__(self) -> None:
+        omega = np.atleast_1d(check_array("omega", self.omega, ndim=None)).ravel()
+        amplitude = np.atleast_1d(check_array("amplitude", self.amplitude, ndim=None)).ravel()
+        phase = np.atleast_1d(check_array("phase", self.phase, ndim=None)).ravel()
+        if not omega.size == amplitude.size == phase.size:
+            raise ParameterError(
+                f"omega, amplitude and phase have sizes {omega.size}, {amplitude.size}, "
+                f"{phase.size}, which is not allowed: they must have the same size"
+            )
+        if np.any(omega <= 0):
+            raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0")
+        if np.any(amplitude < 0):
+            raise ParameterError(
+                f"amplitude = {float(amplitude[amplitude < 0][0])!r} is not allowed: must be >= 0"
+            )
+        object.__setattr__(self, "omega", _readonly(omega))
+        object.__setattr__(self, "amplitude", _readonly(amplitude))
+        object.__setattr__(self, "phase", _readonly(phase))
+
+    def __len__(self) -> int:
+        return int(self.omega.size)
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.omega / (2.0 * math.pi)
+
+    @property
+    def variance(self) -> float:
+        """Long-time mean square of the sum (incommensurate lines), ``sum a_i^2 / 2``, m^2."""
+        return float(np.sum(self.amplitude**2) / 2.0)
+
+    def evaluate(self, t, *, derivative: int = 0) -> np.ndarray:
+        """The sum (or its ``derivative``-th time derivative) at times `t`, same shape as `t`."""
+        t = _time(t)
+        out = np.zeros(t.shape)
+        flat = t.reshape(-1)
+        res = out.reshape(-1)
+        # chunks keep the (len(t), n) matrix of arguments small
+        chunk = max(1, 2_000_000 // max(len(self), 1))
+        scale = self.amplitude * self.omega**derivative
+        shift = self.phase + derivative * math.pi / 2.0
+        for start in range(0, flat.size, chunk):
+            arg = np.multiply.outer(flat[start:start + chunk], self.omega) + shift
+            res[start:start + chunk] = np.sin(arg) @ scale
+        return out
+
+    def to_dict(self) -> dict[str, object]:
+        return {"omega_rad_s": self.omega.tolist(), "amplitude_m": self.amplitude.tolist(),
+                "phase_rad": self.phase.tolist()}
+
+
+class Road:
+    """Base class of the road inputs: ``displacement(t)`` in m for times in s."""
+
+    #: Short name used by the CLI and in reports.
+    kind = "road"
+
+    @property
+    def has_spectrum(self) -> bool:
+        """True if the road is a finite sum of sinusoids (see :meth:`sinusoids`)."""
+        return False
+
+    def displacement(self, t) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def sinusoids(self) -> Sinusoids:
+        """The exact line spectrum; only for sums of sinusoids.
+
+        Raises
+        ------
+        ParameterError
+            If the road is not a sum of sinusoids.
+        """
+        raise ParameterError(
+            f"road = {self.kind!r} is not allowed here: only sums of sinusoids "
+            "(harmonic, multisine, random) have an exact line spectrum"
+        )
+
+    def to_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {"kind": self.kind}
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            out[f.name] = value.tolist() if isinstance(value, np.ndarray) else value
+        return out
+
+
+class _SumOfSinusoids(Road):
+    @property
+    def has_spectrum(self) -> bool:
+        return True
+
+    def displacement(self, t) -> np.ndarray:
+        return self.sinusoids().evaluate(t)
+
+    def velocity(self, t) -> np.ndarray:
+        """Road velocity ``dx_r/dt``, m/s."""
+        return self.sinusoids().evaluate(t, derivative=1)
+
+
+@dataclass(frozen=True)
+class HarmonicRoad(_SumOfSinusoids):
+    """``x_r(t) = amplitude * sin(omega t + phase)``.
+
+    The defaults are the paper's harmonic case, ``x_r = 0.05 sin(6.6 t)`` m (6.6 rad/s,
+    1.05 Hz; the paper does not print it, see ``docs/errata.md``).
+
+    Parameters
+    ----------
+    amplitude : float
+        m, >= 0 (default 0.05).
+    omega : float
+        rad/s, > 0 (default 6.6).
+    phase : float
+        rad (default 0).
+
+    Examples
+    --------
+    >>> HarmonicRoad().displacement([0.0, np.pi / 13.2]).round(6).tolist()
+    [0.0, 0.05]
+    """
+
+    amplitude: float = 0.05
+    omega: float = 6.6
+    phase: float = 0.0
+    kind = "harmonic"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "amplitude", float(check_real("amplitude", self.amplitude, nonnegative=True)))
+        object.__setattr__(self, "omega", float(check_real("omega", self.omega, positive=True)))
+        object.__setattr__(self, "phase", float(check_real("phase", self.phase)))
+
+    def sinusoids(self) -> Sinusoids:
+        return Sinusoids(omega=[self.omega], amplitude=[self.amplitude], phase=[self.phase])
+
+    def displacement(self, t) -> np.ndarray:
+        return self.amplitude * np.sin(self.omega * _time(t) + self.phase)
+
+
+@dataclass(frozen=True, eq=False)
+class MultisineRoad(_SumOfSinusoids):
+    """A given sum of sinusoids (see :class:`Sinusoids`)."""
+
+    lines: Sinusoids
+    kind = "multisine"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.lines, Sinusoids):
+            raise ParameterError("lines is not allowed: must be a Sinusoids object")
+
+    def sinusoids(self) -> Sinusoids:
+        return self.lines
+
+    def to_dict(self) -> dict[str, object]:
+        return {"kind": self.kind, **self.lines.to_dict()}
+
+
+def iso8608_level(road_class: str, speed: float, *, waviness: float = 2.0) -> float:
+    """Temporal PSD level ``G_d(n0) n0^w v^(w-1)`` of an ISO 8608 class at speed `speed`.
+
+    Parameters
+    ----------
+    road_class : str
+        ``"A"`` .. ``"H"``.
+    speed : float
+        Vehicle speed, m/s.
+    waviness : float
+        ISO 8608 waviness w (default 2).
+
+    Returns
+    -------
+    float
+        The constant ``L`` in ``G(f) = L f^-w`` (m^2/s for w = 2).
+
+    Examples
+    --------
+    >>> round(iso8608_level("C", 20.0) * 1e6, 6)   # 256e-6 * 0.1**2 * 20
+    51.2
+    """
+    check_choice("road_class", road_class, ISO8608_CLASSES)
+    speed = check_real("speed", speed, positive=True)
+    return ISO8608_CLASSES[road_class] * ISO8608_N0**waviness * speed ** (waviness - 1.0)
+
+
+@dataclass(frozen=True)
+class RandomRoad(_SumOfSinusoids):
+    """Random road by harmonic superposition (the paper's Eq. 24-25) of ``G(f) = level f^-w``.
+
+    Build one from an ISO 8608 class with :meth:`iso8608` or take the paper's Table 4
+    scenario with :meth:`paper`.
+
+    Parameters
+    ----------
+    level : float
+        ``G_d(n0) n0^w v^(w-1)``; m^2/s for w = 2 (so ``G(f)`` is in m^2/Hz).
+    f_min, f_max : float
+        Temporal band, Hz (0 < f_min < f_max).
+    n_intervals : int
+        Number of equal frequency intervals, one sine each (>= 1).
+    seed : int
+        Seed of ``numpy.random.default_rng`` for the phases; the same seed gives the same
+        road bit for bit.
+    waviness : float
+        Exponent w of the PSD (ISO 8608: 2).
+    road_class : str, optional
+        ISO 8608 class this level was derived from (for reports only).
+    speed : float, optional
+        Vehicle speed in m/s this level was derived from (for reports only).
+
+    Examples
+    --------
+    >>> road = RandomRoad.paper(seed=1)
+    >>> len(road.sinusoids()), road.level
+    (200, 7.3e-06)
+    """
+
+    level: float
+    f_min: float = 1.0
+    f_max: float = 8.0
+    n_intervals: int = 200
+    seed: int = 0
+    waviness: float = 2.0
+    road_class: str | None = None
+    speed: float | None = None
+    kind = "random"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "level", float(check_real("level", self.level, positive=True)))
+        f_min = check_real("f_min", self.f_min, positive=True)
+        f_max = check_real("f_max", self.f_max, positive=True)
+        if f_max <= f_min:
+            raise ParameterError(f"f_max = {f_max!r} is not allowed: must be > f_min = {f_min!r}")
+        object.__setattr__(self, "f_min", float(f_min))
+        object.__setattr__(self, "f_max", float(f_max))
+        object.__setattr__(self, "n_intervals", check_real("n_intervals", self.n_intervals, integer=True, low=1))
+        object.__setattr__(self, "seed", check_real("seed", self.seed, integer=True, nonnegative=True))
+        object.__setattr__(self, "waviness", float(check_real("waviness", self.waviness, nonnegative=True)))
+        if self.road_class is not None:
+            check_choice("road_class", self.road_class, ISO8608_CLASSES)
+        if self.speed is not None:
+            object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+
+    @classmethod
+    def iso8608(cls, road_class: str, speed: float, *, f_min: float = 0.5, f_max: float = 30.0,
+                n_intervals: int = 300, seed: int = 0, waviness: float = 2.0) -> "RandomRoad":
+        """An ISO 8608 road of class `road_class` driven at `speed` m/s.
+
+        The default band 0.5-30 Hz covers the body, seat and wheel-hop modes.
+        """
+        level = iso8608_level(road_class, speed, waviness=waviness)
+        return cls(level=level, f_min=f_min, f_max=f_max, n_intervals=n_intervals, seed=seed,
+                   waviness=waviness, road_class=road_class, speed=float(speed))
+
+    @classmethod
+    def paper(cls, *, seed: int = 0, n_intervals: int = 200) -> "RandomRoad":
+        """The paper's random scenario (Table 4), as reconstructed in the notes.
+
+        Displacement PSD ``G(f) = 7.3e-6 / f^2`` m^2/Hz on 1-8 Hz; the paper does not state
+        class, speed or band, and this choice reproduces its four passive RMS values within
+        5 %.
+        """
+        return cls(level=7.3e-6, f_min=1.0, f_max=8.0, n_intervals=n_intervals, seed=seed)
+
+    def psd(self, f) -> np.ndarray:
+        """One-sided displacement PSD ``G(f)``, m^2/Hz (zero outside the band)."""
+        f = _time(f)
+        inside = (f >= self.f_min) & (f <= self.f_max)
+        safe = np.where(inside, f, 1.0)
+        return np.where(inside, self.level * safe ** (-self.waviness), 0.0)
+
+    @property
+    def band_variance(self) -> float:
+        """Exact variance ``int G(f) df`` over the band, m^2."""
+        w, a, b = self.waviness, self.f_min, self.f_max
+        if w == 1.0:
+            return self.level * math.log(b / a)
+        return self.level * (b ** (1.0 - w) - a ** (1.0 - w)) / (1.0 - w)
+
+    @cached_property
+    def _lines(self) -> Sinusoids:
+        df = (self.f_max - self.f_min) / self.n_intervals
+        centres = self.f_min + df * (np.arange(self.n_intervals) + 0.5)
+        rng = np.random.default_rng(self.seed)
+        phases = rng.uniform(0.0, 2.0 * math.pi, self.n_intervals)
+        amplitude = np.sqrt(2.0 * self.psd(centres) * df)
+        return Sinusoids(omega=2.0 * math.pi * centres, amplitude=amplitude, phase=phases)
+
+    def sinusoids(self) -> Sinusoids:
+        return self._lines
+
+
+@dataclass(frozen=True)
+class BumpRoad(Road):
+    """A single ``1 - cos`` bump (``height > 0``) or pothole (``height < 0``).
+
+    ``x_r(t) = height/2 * (1 - cos(2 pi (t - start) speed / length))`` for
+    ``start <= t <= start + length/speed``, zero elsewhere (continuous with a continuous
+    slope; the second derivative jumps at both ends).
+
+    Parameters
+    ----------
+    height : float
+        Peak height, m (negative for a pothole).
+    length : float
+        Length along the road, m (> 0).
+    speed : float
+        Vehicle speed, m/s (> 0).
+    start : float
+        Time the wheel reaches the bump, s (>= 0).
+
+    Examples
+    --------
+    >>> b = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.5)
+    >>> float(b.displacement(0.6)), b.duration
+    (0.05, 0.2)
+    """
+
+    height: float = 0.05
+    length: float = 2.0
+    speed: float = 10.0
+    start: float = 0.5
+    kind = "bump"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "height", float(check_real("height", self.height)))
+        object.__setattr__(self, "length", float(check_real("length", self.length, positive=True)))
+        object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+        object.__setattr__(self, "start", float(check_real("start", self.start, nonnegative=True)))
+
+    @classmethod
+    def pothole(cls, depth: float = 0.05, **kwargs) -> "BumpRoad":
+        """A pothole of the given positive depth (m)."""
+        depth = check_real("depth", depth, nonnegative=True)
+        return cls(height=-depth, **kwargs)
+
+    @property
+    def duration(self) -> float:
+        """Time the wheel spends on the bump, s."""
+        return self.length / self.speed
+
+    @property
+    def end(self) -> float:
+        return self.start + self.duration
+
+    def displacement(self, t) -> np.ndarray:
+        t = _time(t)
+        phase = 2.0 * math.pi * (t - self.start) / self.duration
+        inside = (t >= self.start) & (t <= self.end)
+        return np.where(inside, 0.5 * self.height * (1.0 - np.cos(phase)), 0.0)
+
+    def velocity(self, t) -> np.ndarray:
+        """Road velocity ``dx_r/dt``, m/s."""
+        t = _time(t)
+        rate = 2.0 * math.pi / self.duration
+        inside = (t >= self.start) & (t <= self.end)
+        return np.where(inside, 0.5 * self.height * rate * np.sin(rate * (t - self.start)), 0.0)
+
+
+_TIME_NAMES = ("time", "t", "time_s")
+_DISTANCE_NAMES = ("distance", "x", "s", "distance_m", "position")
+_DISPLACEMENT_NAMES = ("displacement", "z", "height", "elevation", "x_r", "displacement_m", "profile")
+
+
+@dataclass(frozen=True, eq=False)
+class ProfileRoad(Road):
+    """A measured profile: displacement samples against time, linearly interpolated.
+
+    Before the first sample the first value holds, after the last the last value.
+
+    Parameters
+    ----------
+    time : array_like, shape (n,)
+        Strictly increasing sample times, s (n >= 2).
+    displacement : array_like, shape (n,)
+        Road displacement at those times, m.
+    source : str
+        Where the profile came from (for reports).
+
+    See Also
+    --------
+    ProfileRoad.from_csv : read a time or distance profile from a CSV file.
+    """
+
+    time: np.ndarray
+    displacement_samples: np.ndarray
+    source: str = "array"
+    kind = "file"
+
+    def __post_init__(self) -> None:
+        t = check_array("time", self.time, ndim=1)
+        z = check_array("displacement", self.displacement_samples, ndim=1)
+        if t.size < 2 or t.size != z.size:
+            raise ParameterError(
+                f"a profile with {t.size} times and {z.size} displacements is not allowed: "
+                "need at least 2 samples of each, as many times as displacements"
+            )
+        if np.any(np.diff(t) <= 0):
+            i = int(np.argmax(np.diff(t) <= 0)) + 1
+            raise ParameterError(
+                f"time[{i}] = {float(t[i])!r} is not allowed: sample times must be strictly increasing"
+            )
+        object.__setattr__(self, "time", _readonly(t))
+        object.__setattr__(self, "displacement_samples", _readonly(z))
+
+    @property
+    def duration(self) -> float:
+        """Time covered by the profile, s."""
+        return float(self.time[-1])
+
+    def displacement(self, t) -> np.ndarray:
+        return np.interp(_time(t), self.time, self.displacement_samples)
+
+    @classmethod
+    def from_csv(cls, path: str | Path, *, speed: float | None = None) -> "ProfileRoad":
+        """Read a profile from a CSV file.
+
+        The file has two columns, optionally with a header naming them: ``time`` (s) or
+        ``distance`` (m), and ``displacement`` (m). A distance profile needs `speed` (m/s)
+        and is converted to time with ``t = distance / speed``; without a header the first
+        column is distance when `speed` is given, time otherwise. Lines starting with
+        ``#`` are comments.
+
+        Raises
+        ------
+        ParameterError
+            If the file cannot be read, has not two numeric columns, non-increasing
+            times, or a distance column without `speed`.
+        """
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ParameterError(
+                f"--file = {str(path)!r} is not allowed: cannot read the file ({exc.strerror})"
+            ) from None
+        rows = [r for r in csv.reader(line for line in text.splitlines()
+                                      if line.strip() and not line.lstrip().startswith("#"))]
+        if not rows:
+            raise ParameterError(f"--file = {str(path)!r} is not allowed: the file holds no data")
+        header = None
+        try:
+            float(rows[0][0])
+        except (ValueError, IndexError):
+            header = [c.strip().lower() for c in rows[0]]
+            rows = rows[1:]
+        if header is not None:
+            if len(header) != 2:
+                raise ParameterError(
+                    f"{path.name}: header {','.join(header)!r} is not allowed: need two columns, "
+                    "time or distance, and displacement"
+                )
+            first, second = header
+            if second not in _DISPLACEMENT_NAMES:
+                raise ParameterError(
+                    f"{path.name}: column {second!r} is not allowed: the second column must be "
+                    f"one of {', '.join(_DISPLACEMENT_NAMES)}"
+                )
+            if first in _TIME_NAMES:
+                is_distance = False
+            elif first in _DISTANCE_NAMES:
+                is_distance = True
+            else:
+                raise ParameterError(
+                    f"{path.name}: column {first!r} is not allowed: the first column must be time "
+                    f"({', '.join(_TIME_NAMES)}) or distance ({', '.join(_DISTANCE_NAMES)})"
+                )
+        else:
+            is_distance = speed is not None
+        values = []
+        for number, row in enumerate(rows, start=2 if header else 1):
+            if len(row) != 2:
+                raise ParameterError(
+                    f"{path.name}: line {number} has {len(row)} column(s), which is not allowed: "
+                    "need exactly 2"
+                )
+            try:
+                values.append((float(row[0]), float(row[1])))
+            except ValueError:
+                raise ParameterError(
+                    f"{path.name}: line {number} = {','.join(row)!r} is not allowed: "
+                    "values must be real numbers"
+                ) from None
+        data = np.array(values, dtype=float).reshape(-1, 2)
+        if not np.all(np.isfinite(data)):
+            raise ParameterError(f"{path.name}: a value is not finite, which is not allowed")
+        column, z = data[:, 0], data[:, 1]
+        if is_distance:
+            if speed is None:
+                raise ParameterError(
+                    f"--speed = None is not allowed with the distance profile {path.name}: "
+                    "give the vehicle speed in m/s"
+                )
+            speed = check_real("speed", speed, positive=True)
+            column = column / speed
+        return cls(time=column, displacement_samples=z, source=str(path))
+
+    def to_dict(self) -> dict[str, object]:
+        return {"kind": self.kind, "source": self.source, "samples": int(self.time.size),
+                "duration_s": self.duration}
