@@ -1,0 +1,208 @@
+"""``tdsuspension simulate``: time simulation on a road, ride metrics (the paper's Figure 6)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..road import ISO8608_CLASSES, BumpRoad, HarmonicRoad, ProfileRoad, RandomRoad
+from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
+
+ROADS = ("harmonic", "random", "bump", "file")
+
+#: Road options and the roads they belong to (an option given for another road is an error).
+_ROAD_OPTIONS = {
+    "amplitude": ("harmonic",), "omega": ("harmonic",),
+    "road_class": ("random",), "band": ("random",), "intervals": ("random",), "seed": ("random",),
+    "height": ("bump",), "length": ("bump",), "start": ("bump",),
+    "file": ("file",), "speed": ("random", "bump", "file"),
+}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate", help="time simulation on a road with ride metrics (Figure 6)",
+        description="Simulate the seat-body-wheel model on a road with the paper's linear "
+                    "function equivalent excitation (first-order hold, exact matrix "
+                    "exponential, delayed signal interpolated from the stored history). "
+                    "Prints RMS and peak of passenger and body acceleration, suspension "
+                    "deflection and tyre dynamic load over the window after --settle, the "
+                    "ISO 2631-1 evaluation and the constraints of Eq. (16)-(18). Exit code 1 "
+                    "if the delayed loop diverges.")
+    add_vehicle_options(p)
+    ctl = p.add_argument_group("controller")
+    ctl.add_argument("--controller", choices=("passive", "delay"), default="passive",
+                     help="passive suspension or the delayed feedback f = g x_u(t - tau) "
+                          "(default passive)")
+    ctl.add_argument("--g", type=float, metavar="G",
+                     help="feedback gain, N/m (default for --road harmonic|random: the paper's optimum)")
+    ctl.add_argument("--tau", type=float, metavar="T",
+                     help="feedback delay, s (default for --road harmonic|random: the paper's optimum)")
+    road = p.add_argument_group("road")
+    road.add_argument("--road", required=True, choices=ROADS, help="road input")
+    road.add_argument("--amplitude", type=float, metavar="M",
+                      help="harmonic: amplitude, m (default 0.05)")
+    road.add_argument("--omega", type=float, metavar="W",
+                      help="harmonic: angular frequency, rad/s (default 6.6)")
+    road.add_argument("--road-class", choices=("paper",) + tuple(ISO8608_CLASSES),
+                      help="random: ISO 8608 class, or 'paper' for the paper's Table 4 road "
+                           "(default paper)")
+    road.add_argument("--speed", type=float, metavar="V",
+                      help="random (ISO class): vehicle speed, m/s (default 20); bump: speed "
+                           "over the bump (default 10); file: speed for a distance profile")
+    road.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"),
+                      help="random: temporal band, Hz (default 1 8 for paper, 0.5 30 for ISO)")
+    road.add_argument("--intervals", type=int, metavar="N",
+                      help="random: number of sines (default 200 for paper, 300 for ISO)")
+    road.add_argument("--seed", type=int, metavar="S", help="random: seed of the phases (default 2021)")
+    road.add_argument("--height", type=float, metavar="M",
+                      help="bump: height, m; negative for a pothole (default 0.05)")
+    road.add_argument("--length", type=float, metavar="M", help="bump: length, m (default 2)")
+    road.add_argument("--start", type=float, metavar="S", help="bump: arrival time, s (default 0.5)")
+    road.add_argument("--file", metavar="CSV",
+                      help="file: profile with columns time (s) or distance (m), displacement (m)")
+    run_group = p.add_argument_group("simulation")
+    run_group.add_argument("--duration", type=float, metavar="S",
+                           help="simulated time, s (default: harmonic 20, random 20, bump 5, file: its length)")
+    run_group.add_argument("--settle", type=float, metavar="S",
+                           help="metrics window starts here, s (default: harmonic 10, random 2, bump/file 0)")
+    run_group.add_argument("--dt", type=float, metavar="S", help="step, s (default 0.001)")
+    run_group.add_argument("--z-max", type=float, default=None, metavar="M",
+                           help="suspension working space of Eq. (16), m (default 0.1)")
+    add_output_options(p)
+    p.add_argument("--csv", metavar="FILE", help="write the time histories to a CSV file")
+    p.set_defaults(run=run)
+
+
+def _check_road_options(args) -> None:
+    for name, roads in _ROAD_OPTIONS.items():
+        if getattr(args, name) is not None and args.road not in roads:
+            option = "--" + name.replace("_", "-")
+            raise ParameterError(
+                f"{option} is not allowed with --road {args.road}: it belongs to --road {'|'.join(roads)}"
+            )
+
+
+def _road_and_defaults(args):
+    """(road, scenario name, default duration, default settle, paper optimum)."""
+    from ..scenarios import SCENARIOS
+
+    if args.road == "harmonic":
+        road = HarmonicRoad(amplitude=0.05 if args.amplitude is None else args.amplitude,
+                            omega=6.6 if args.omega is None else args.omega)
+        sc = SCENARIOS["paper-harmonic"]
+        paper = road == sc.road
+        return road, sc.name if paper else "harmonic", sc.duration, sc.settle, sc.paper_optimum if paper else None
+    if args.road == "random":
+        seed = 2021 if args.seed is None else args.seed
+        if args.road_class in (None, "paper"):
+            if args.speed is not None:
+                raise ParameterError("--speed is not allowed with --road-class paper: the paper's "
+                                     "road is given by its PSD level; choose an ISO class A-H")
+            f1, f2 = (1.0, 8.0) if args.band is None else args.band
+            road = RandomRoad(level=7.3e-6, f_min=f1, f_max=f2,
+                              n_intervals=200 if args.intervals is None else args.intervals, seed=seed)
+            sc = SCENARIOS["paper-random"]
+            paper = args.band is None and args.intervals is None
+            return road, "paper-random", sc.duration, sc.settle, sc.paper_optimum if paper else None
+        f1, f2 = (0.5, 30.0) if args.band is None else args.band
+        road = RandomRoad.iso8608(args.road_class, 20.0 if args.speed is None else args.speed,
+                                  f_min=f1, f_max=f2, seed=seed,
+                                  n_intervals=300 if args.intervals is None else args.intervals)
+        return road, f"iso8608-{road.road_class}-{road.speed:g}mps", 20.0, 2.0, None
+    if args.road == "bump":
+        road = BumpRoad(height=0.05 if args.height is None else args.height,
+                        length=2.0 if args.length is None else args.length,
+                        speed=10.0 if args.speed is None else args.speed,
+                        start=0.5 if args.start is None else args.start)
+        return road, "bump", max(5.0, road.end + 4.0), 0.0, None
+    if args.file is None:
+        raise ParameterError("--file = None is not allowed with --road file: give the CSV profile")
+    road = ProfileRoad.from_csv(args.file, speed=args.speed)
+    return road, "file", road.duration, 0.0, None
+
+
+def _write_csv(path: str, result) -> None:
+    names = list(result.outputs)
+    data = np.column_stack([result.time, result.road] + [result.outputs[n][0] for n in names])
+    header = ",".join(["time", "road_displacement"] + names)
+    try:
+        np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
+    except OSError as exc:
+        raise ParameterError(f"--csv = {path!r} is not allowed: cannot write the file ({exc.strerror})") from None
+
+
+def run(args) -> int:
+    from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
+    from ..model import DelayedFeedback, VehicleModel
+    from ..simulation import simulate
+
+    _check_road_options(args)
+    road, scenario, duration, settle, optimum = _road_and_defaults(args)
+    duration = duration if args.duration is None else args.duration
+    settle = settle if args.settle is None else args.settle
+    dt = 1e-3 if args.dt is None else args.dt
+    z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
+    if args.controller == "passive":
+        for name in ("g", "tau"):
+            if getattr(args, name) is not None:
+                raise ParameterError(f"--{name} is not allowed with --controller passive: use --controller delay")
+        g, tau = 0.0, 0.0
+    else:
+        if (args.g is None or args.tau is None) and optimum is None:
+            raise ParameterError(
+                f"--g and --tau are required with --controller delay on this road "
+                f"(got --g = {args.g!r}, --tau = {args.tau!r}); only the paper's harmonic and "
+                "random roads have default values"
+            )
+        g = optimum[0] if args.g is None else args.g
+        tau = optimum[1] if args.tau is None else args.tau
+    model = VehicleModel(parameters=vehicle_from_args(args), feedback=DelayedFeedback(g=g, tau=tau))
+    result = simulate(model, road, duration=duration, dt=dt)
+    report = ride_report(result, settle=settle, z_max=z_max)
+    stable = bool(result.stable[0])
+    out = report.to_dict(0)
+    out.update({
+        "controller": {"name": args.controller, "g": g, "tau": tau},
+        "scenario": scenario,
+        "road": road.to_dict(),
+        "duration": result.duration, "dt": dt,
+        "diverged_at": None if stable else float(result.diverged_at[0]),
+    })
+    curves = [(args.controller if args.controller == "passive" else f"delay g = {g:g} N/m, tau = {tau:g} s", result)]
+    if args.controller == "delay":
+        passive = simulate(model.passive(), road, duration=duration, dt=dt)
+        out["passive"] = ride_metrics(passive, settle=settle).to_dict(0)
+        curves.insert(0, ("passive", passive))
+    lines = [f"road: {scenario}; controller: {args.controller}"
+             + (f" (g = {g:g} N/m, tau = {tau:g} s)" if args.controller == "delay" else ""),
+             f"simulated {result.duration:g} s with dt = {dt:g} s; metrics over "
+             f"[{settle:g}, {result.duration:g}] s"]
+    if not stable:
+        lines.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s")
+    else:
+        lines.append(f"  {'quantity':<24}{'RMS':>12}{'peak':>12}" + ("   passive RMS" if "passive" in out else ""))
+        for name in out["rms"]:
+            extra = f"{out['passive']['rms'][name]:>14.5g}" if "passive" in out else ""
+            lines.append(f"  {name:<24}{out['rms'][name]:>12.5g}{out['peak'][name]:>12.5g}{extra}")
+        iso = out["iso2631"]
+        lines.append(f"ISO 2631-1 ({iso['signal']}): a_w = {iso['a_w']:.4g} m/s^2 (Wk), "
+                     f"{iso['a_w_paper']:.4g} m/s^2 (Eq. 23); VDV = {iso['vdv']:.4g} m/s^1.75; "
+                     f"crest factor {iso['crest_factor']:.3g}; {', '.join(iso['comfort'])}")
+        c = out["constraints"]
+        lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
+                     f"(z_max {c['z_max']:g}: {'ok' if c['suspension_travel_ok'] else 'VIOLATED'}); "
+                     f"max tyre load {c['max_tire_dynamic_load']:.4g} N (static {c['static_load']:.1f} N: "
+                     f"{'ok' if c['tire_load_ok'] else 'VIOLATED'})")
+    if args.csv:
+        _write_csv(args.csv, result)
+        out["csv"] = args.csv
+        lines.append(f"time histories written to {args.csv}")
+    if args.plot:
+        from ..plotting import plot_time_histories
+
+        plot_time_histories(curves, path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0 if stable else 1

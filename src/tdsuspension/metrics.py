@@ -1,0 +1,470 @@
+"""Ride metrics: RMS and peaks, ISO 2631-1 comfort, and the constraints of Eq. (16)-(18).
+
+All functions work on batches: signals of shape ``(p, n)`` (particles x samples) give
+results of shape ``(p,)``. Metrics are taken over a window ``settle <= t <= until`` so
+that the start-up transient can be skipped. A particle whose simulation diverged has
+every metric ``inf`` (its response is unbounded) and fails every constraint; no NaN is
+ever returned.
+
+ISO 2631-1
+----------
+* The paper's weighting, Eq. (23): ``w(f) = 0.5`` on (0.5, 2] Hz, ``f/4`` on (2, 4],
+  ``1`` on (4, 12.5], ``12.5/f`` on (12.5, 80], zero elsewhere, applied to the spectrum
+  of the window (:func:`weighted_rms_paper`). Eq. (22) reduces to ``a_w = a_zw`` for
+  vertical vibration only.
+* The standard's ``W_k`` (ISO 2631-1:1997 Annex A; parameters as in ISO 8041): band
+  limiting (2nd-order Butterworth high pass at f1 = 0.4 Hz and low pass at f2 = 100 Hz),
+  acceleration-velocity transition ``(1 + s/w3) / (1 + s/(Q4 w4) + s^2/w4^2)`` with
+  f3 = f4 = 12.5 Hz, Q4 = 0.63, and upward step
+  ``(s^2 + s w5/Q5 + w5^2) / (s^2 + s w6/Q6 + w6^2)`` with f5 = 2.37 Hz, Q5 = 0.91,
+  f6 = 3.35 Hz, Q6 = 0.91 (:func:`wk_response`). In the time domain it is applied as the
+  bilinear transform of that analog filter (:func:`wk_filter`), from ``t = 0`` so that
+  the filter's own transient has died out by the settle time.
+* Weighted RMS ``a_w``, vibration dose value ``VDV = (int a_w^4 dt)^(1/4)``, crest factor
+  ``max|a_w| / a_w`` (the basic RMS method is adequate for crest factors <= 9) and the
+  comfort reactions of Annex C (overlapping bands; all that apply are reported).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_choice, check_real
+from .errors import ParameterError
+
+__all__ = [
+    "RIDE_QUANTITIES",
+    "DEFAULT_Z_MAX",
+    "WK_PARAMETERS",
+    "COMFORT_BANDS",
+    "CREST_FACTOR_LIMIT",
+    "rms",
+    "peak",
+    "RideMetrics",
+    "ride_metrics",
+    "paper_weighting",
+    "wk_response",
+    "wk_sos",
+    "wk_filter",
+    "weighted_rms_paper",
+    "weighted_rms_spectral",
+    "comfort_reaction",
+    "ComfortMetrics",
+    "iso2631",
+    "ConstraintCheck",
+    "check_constraints",
+    "RideReport",
+    "ride_report",
+]
+
+#: The four quantities of the paper's objective (Eq. 15), sigma_1 .. sigma_4.
+RIDE_QUANTITIES = ("passenger_acceleration", "body_acceleration", "suspension_deflection",
+                   "tire_dynamic_load")
+
+#: Suspension working space z_max of Eq. (16), m. The paper gives no value; 0.1 m is a
+#: typical passenger-car rattle space (and above the passive harmonic case's 0.0875 m).
+DEFAULT_Z_MAX = 0.1
+
+#: ISO 2631-1 / ISO 8041 parameters of the W_k weighting (frequencies in Hz).
+WK_PARAMETERS = {"f1": 0.4, "Q1": 1.0 / math.sqrt(2.0), "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),
+                 "f3": 12.5, "f4": 12.5, "Q4": 0.63, "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91}
+
+#: ISO 2631-1 Annex C comfort reactions: (low, high, label) in m/s^2; the bands overlap.
+COMFORT_BANDS = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+
+#: ISO 2631-1: the basic (RMS) evaluation is adequate for crest factors up to 9.
+CREST_FACTOR_LIMIT = 9.0
+
+
+# ---------------------------------------------------------------------------------------
+# RMS and peaks
+# ---------------------------------------------------------------------------------------
+def rms(x, axis: int = -1) -> np.ndarray:
+    """Root mean square over `axis`: ``sqrt(sum x_k^2 / n)`` (the paper's sigma)."""
+    x = np.asarray(x, dtype=float)
+    return np.sqrt(np.mean(x * x, axis=axis))
+
+
+def peak(x, axis: int = -1) -> np.ndarray:
+    """Largest absolute value over `axis`."""
+    return np.max(np.abs(np.asarray(x, dtype=float)), axis=axis)
+
+
+def _window(result, settle: float, until: float | None) -> np.ndarray:
+    mask = result.window(settle, until)
+    if mask.sum() < 2:
+        raise ParameterError(
+            f"settle = {settle!r} is not allowed: the window [{settle}, "
+            f"{result.duration if until is None else until}] s holds fewer than 2 samples"
+        )
+    return mask
+
+
+def _mark_unstable(values: np.ndarray, stable: np.ndarray) -> np.ndarray:
+    return np.where(stable, values, np.inf)
+
+
+@dataclass(frozen=True, eq=False)
+class RideMetrics:
+    """RMS and peak of the ride quantities over a window, per particle.
+
+    Attributes
+    ----------
+    rms, peak : dict of str -> ndarray, shape (p,)
+        Units of the quantities (m/s^2, m, N); ``inf`` for diverged particles.
+    stable : ndarray of bool, shape (p,)
+    settle, until : float
+        The window, s.
+    samples : int
+        Number of samples in the window.
+    """
+
+    rms: dict[str, np.ndarray]
+    peak: dict[str, np.ndarray]
+    stable: np.ndarray
+    settle: float
+    until: float
+    samples: int
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        """JSON-ready values; a single particle gives scalars (default: the only one)."""
+        if particle is None and self.stable.size == 1:
+            particle = 0
+        pick = (lambda v: v.tolist()) if particle is None else (lambda v: float(v[particle]))
+        return {"rms": {k: pick(v) for k, v in self.rms.items()},
+                "peak": {k: pick(v) for k, v in self.peak.items()},
+                "window": {"settle": self.settle, "until": self.until, "samples": self.samples}}
+
+
+def ride_metrics(result, *, settle: float = 0.0, until: float | None = None,
+                 quantities: Sequence[str] = RIDE_QUANTITIES) -> RideMetrics:
+    """RMS and peak of `quantities` of a :class:`~tdsuspension.simulation.SimulationResult`.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    settle : float
+        Start of the window, s (skips the start-up transient).
+    until : float, optional
+        End of the window, s (default: the end of the run).
+    quantities : sequence of str
+        Output names (default: the paper's four, Eq. 15).
+
+    Returns
+    -------
+    RideMetrics
+    """
+    mask = _window(result, settle, until)
+    stable = result.stable
+    out_rms, out_peak = {}, {}
+    for name in quantities:
+        check_choice("quantity", name, result.outputs)
+        x = result.outputs[name][:, mask]
+        out_rms[name] = _mark_unstable(rms(x), stable)
+        out_peak[name] = _mark_unstable(peak(x), stable)
+    end = result.duration if until is None else float(until)
+    return RideMetrics(rms=out_rms, peak=out_peak, stable=stable.copy(), settle=float(settle),
+                       until=end, samples=int(mask.sum()))
+
+
+# ---------------------------------------------------------------------------------------
+# ISO 2631-1 weightings
+# ---------------------------------------------------------------------------------------
+def paper_weighting(f) -> np.ndarray:
+    """The paper's piecewise frequency weighting w(f), Eq. (23) (zero outside 0.5-80 Hz)."""
+    f = np.asarray(f, dtype=float)
+    w = np.zeros(f.shape)
+    w = np.where((f > 0.5) & (f <= 2.0), 0.5, w)
+    w = np.where((f > 2.0) & (f <= 4.0), f / 4.0, w)
+    w = np.where((f > 4.0) & (f <= 12.5), 1.0, w)
+    safe = np.where(f > 0, f, 1.0)
+    w = np.where((f > 12.5) & (f <= 80.0), 12.5 / safe, w)
+    return w
+
+
+def _wk_zpk():
+    p = WK_PARAMETERS
+    w = {k: 2.0 * math.pi * v for k, v in p.items() if k.startswith("f")}
+    quad = lambda wn, q: np.roots([1.0, wn / q, wn * wn])  # noqa: E731
+    zeros = np.concatenate([[0.0, 0.0], [-w["f3"]], quad(w["f5"], p["Q5"])])
+    poles = np.concatenate([quad(w["f1"], p["Q1"]), quad(w["f2"], p["Q2"]),
+                            quad(w["f4"], p["Q4"]), quad(w["f6"], p["Q6"])])
+    gain = w["f2"] ** 2 * w["f4"] ** 2 / w["f3"]
+    return zeros, poles, gain
+
+
+def wk_response(f) -> np.ndarray:
+    """Complex analog W_k weighting ``H(i 2 pi f)`` of ISO 2631-1 Annex A (f in Hz)."""
+    s = 2j * math.pi * np.asarray(f, dtype=float)
+    p = WK_PARAMETERS
+    w = {k: 2.0 * math.pi * v for k, v in p.items() if k.startswith("f")}
+    with np.errstate(divide="ignore", invalid="ignore"):
+        high = s**2 / (s**2 + s * w["f1"] / p["Q1"] + w["f1"] ** 2)
+    low = w["f2"] ** 2 / (s**2 + s * w["f2"] / p["Q2"] + w["f2"] ** 2)
+    transition = (1 + s / w["f3"]) / (1 + s / (p["Q4"] * w["f4"]) + (s / w["f4"]) ** 2)
+    step = (s**2 + s * w["f5"] / p["Q5"] + w["f5"] ** 2) / (s**2 + s * w["f6"] / p["Q6"] + w["f6"] ** 2)
+    return high * low * transition * step
+
+
+def wk_sos(dt: float) -> np.ndarray:
+    """Second-order sections of the digital W_k filter for sample step `dt` (bilinear).
+
+    The digital response at f equals the analog one at the warped frequency
+    ``(fs/pi) tan(pi f / fs)`` (exact property of the bilinear transform), i.e. within
+    about 1 % below fs/20.
+    """
+    from scipy import signal
+
+    dt = check_real("dt", dt, positive=True)
+    fs = 1.0 / dt
+    if fs <= 2.0 * WK_PARAMETERS["f2"]:
+        raise ParameterError(
+            f"dt = {dt!r} is not allowed for the W_k filter: the sampling rate must exceed "
+            f"{2 * WK_PARAMETERS['f2']:g} Hz (dt < {1 / (2 * WK_PARAMETERS['f2']):g} s)"
+        )
+    z, p, k = _wk_zpk()
+    zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
+    return signal.zpk2sos(zd, pd, kd)
+
+
+def wk_filter(a, dt: float, axis: int = -1) -> np.ndarray:
+    """W_k-weighted acceleration, the filter running from the first sample (causal)."""
+    from scipy import signal
+
+    return signal.sosfilt(wk_sos(dt), np.asarray(a, dtype=float), axis=axis)
+
+
+def _spectral_weighted_rms(x: np.ndarray, dt: float, weight_of_f) -> np.ndarray:
+    """sqrt(mean of the signal after multiplying its DFT by weight(f)), via Parseval."""
+    n = x.shape[-1]
+    spectrum = np.fft.rfft(x, axis=-1)
+    f = np.fft.rfftfreq(n, dt)
+    factor = np.full(f.size, 2.0)
+    factor[0] = 1.0
+    if n % 2 == 0:
+        factor[-1] = 1.0
+    power = np.abs(spectrum) ** 2 * (factor * np.abs(weight_of_f(f)) ** 2)
+    return np.sqrt(np.sum(power, axis=-1)) / n
+
+
+def weighted_rms_paper(a, dt: float) -> np.ndarray:
+    """Weighted RMS with the paper's Eq. (23) applied to the DFT of `a` (last axis)."""
+    dt = check_real("dt", dt, positive=True)
+    return _spectral_weighted_rms(np.asarray(a, dtype=float), dt, paper_weighting)
+
+
+def weighted_rms_spectral(a, dt: float) -> np.ndarray:
+    """Weighted RMS with the analog |W_k| applied to the DFT of `a` (last axis).
+
+    An independent way to the same number as ``rms(wk_filter(a))`` for records much
+    longer than the filter's memory (the DFT treats the window as periodic).
+    """
+    dt = check_real("dt", dt, positive=True)
+
+    def weight(f):
+        out = np.abs(wk_response(np.where(f > 0, f, 1.0)))
+        return np.where(f > 0, out, 0.0)
+
+    return _spectral_weighted_rms(np.asarray(a, dtype=float), dt, weight)
+
+
+def comfort_reaction(a_w: float) -> list[str]:
+    """ISO 2631-1 Annex C comfort reactions whose band ``[low, high)`` contains `a_w` (m/s^2).
+
+    Examples
+    --------
+    >>> comfort_reaction(0.55)
+    ['a little uncomfortable', 'fairly uncomfortable']
+    """
+    if not math.isfinite(a_w):
+        return ["extremely uncomfortable"]
+    return [label for low, high, label in COMFORT_BANDS if low <= a_w < high]
+
+
+@dataclass(frozen=True, eq=False)
+class ComfortMetrics:
+    """ISO 2631-1 evaluation of one acceleration signal, per particle.
+
+    Attributes
+    ----------
+    signal : str
+        The output evaluated (e.g. ``"passenger_acceleration"``).
+    a_w : ndarray, shape (p,)
+        W_k-weighted RMS acceleration (time-domain filter), m/s^2.
+    a_w_paper : ndarray, shape (p,)
+        Weighted RMS with the paper's Eq. (23), m/s^2.
+    vdv : ndarray, shape (p,)
+        Vibration dose value over the window, m/s^1.75.
+    crest_factor : ndarray, shape (p,)
+        Peak of the weighted signal over a_w.
+    comfort : list of list of str
+        Annex C comfort reactions for a_w.
+    """
+
+    signal: str
+    a_w: np.ndarray
+    a_w_paper: np.ndarray
+    vdv: np.ndarray
+    crest_factor: np.ndarray
+    comfort: list[list[str]]
+
+    @property
+    def basic_method_valid(self) -> np.ndarray:
+        """ISO 2631-1: the RMS method is adequate when the crest factor is <= 9."""
+        return self.crest_factor <= CREST_FACTOR_LIMIT
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        if particle is None and self.a_w.size == 1:
+            particle = 0
+        if particle is None:
+            pick = lambda v: v.tolist()  # noqa: E731
+            comfort = self.comfort
+        else:
+            pick = lambda v: v[particle].item()  # noqa: E731
+            comfort = self.comfort[particle]
+        return {"signal": self.signal, "a_w": pick(self.a_w), "a_w_paper": pick(self.a_w_paper),
+                "vdv": pick(self.vdv), "crest_factor": pick(self.crest_factor),
+                "basic_method_valid": pick(self.basic_method_valid), "comfort": comfort}
+
+
+def iso2631(result, *, signal: str = "passenger_acceleration", settle: float = 0.0,
+            until: float | None = None) -> ComfortMetrics:
+    """ISO 2631-1 comfort metrics of one acceleration output of a simulation.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    signal : str
+        Acceleration output to evaluate (default the passenger's, the seat surface).
+    settle, until : float
+        The evaluation window, s. The W_k filter runs from t = 0.
+
+    Returns
+    -------
+    ComfortMetrics
+    """
+    check_choice("signal", signal, [k for k in result.outputs if k.endswith("acceleration")])
+    mask = _window(result, settle, until)
+    dt = result.dt * result.save_every
+    a = result.outputs[signal]
+    weighted = wk_filter(a, dt)[:, mask]
+    stable = result.stable
+    a_w = rms(weighted)
+    vdv = (np.sum(weighted**4, axis=-1) * dt) ** 0.25
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crest = np.where(a_w > 0, peak(weighted) / np.where(a_w > 0, a_w, 1.0), 0.0)
+    a_w = _mark_unstable(a_w, stable)
+    paper = _mark_unstable(weighted_rms_paper(a[:, mask], dt), stable)
+    return ComfortMetrics(signal=signal, a_w=a_w, a_w_paper=paper,
+                          vdv=_mark_unstable(vdv, stable), crest_factor=_mark_unstable(crest, stable),
+                          comfort=[comfort_reaction(float(v)) for v in a_w])
+
+
+# ---------------------------------------------------------------------------------------
+# constraints of Eq. (16)-(18)
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ConstraintCheck:
+    """The constraints of Eq. (16)-(18) over a window, per particle.
+
+    ``|x_s - x_u| <= z_max`` (Eq. 16) and ``|k3 (x_u - x_r)| <= F`` with the static tyre
+    load ``F = (m_p + m_s + m_u) 9.81`` (Eq. 17-18; the paper prints k2, the tyre
+    stiffness k3 is meant).
+    """
+
+    z_max: float
+    static_load: float
+    max_suspension_deflection: np.ndarray
+    max_tire_dynamic_load: np.ndarray
+    stable: np.ndarray
+
+    @property
+    def suspension_travel_ok(self) -> np.ndarray:
+        return self.stable & (self.max_suspension_deflection <= self.z_max)
+
+    @property
+    def tire_load_ok(self) -> np.ndarray:
+        return self.stable & (self.max_tire_dynamic_load <= self.static_load)
+
+    @property
+    def satisfied(self) -> np.ndarray:
+        return self.suspension_travel_ok & self.tire_load_ok
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        if particle is None and self.stable.size == 1:
+            particle = 0
+        pick = (lambda v: v.tolist()) if particle is None else (lambda v: v[particle].item())
+        return {"z_max": self.z_max, "static_load": self.static_load,
+                "max_suspension_deflection": pick(self.max_suspension_deflection),
+                "max_tire_dynamic_load": pick(self.max_tire_dynamic_load),
+                "suspension_travel_ok": pick(self.suspension_travel_ok),
+                "tire_load_ok": pick(self.tire_load_ok), "satisfied": pick(self.satisfied)}
+
+
+def check_constraints(result, *, z_max: float = DEFAULT_Z_MAX, settle: float = 0.0,
+                      until: float | None = None) -> ConstraintCheck:
+    """Check Eq. (16)-(18) on a simulation (see :class:`ConstraintCheck`).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Must hold the outputs ``suspension_deflection`` and ``tire_dynamic_load``.
+    z_max : float
+        Suspension working space, m (default :data:`DEFAULT_Z_MAX`).
+    settle, until : float
+        The window, s.
+    """
+    z_max = check_real("z_max", z_max, positive=True)
+    for name in ("suspension_deflection", "tire_dynamic_load"):
+        if name not in result.outputs:
+            raise ParameterError(f"output {name!r} is missing from the result, which is not allowed here")
+    mask = _window(result, settle, until)
+    stable = result.stable
+    deflection = _mark_unstable(peak(result.outputs["suspension_deflection"][:, mask]), stable)
+    load = _mark_unstable(peak(result.outputs["tire_dynamic_load"][:, mask]), stable)
+    return ConstraintCheck(z_max=float(z_max), static_load=result.model.parameters.static_tire_load,
+                           max_suspension_deflection=deflection, max_tire_dynamic_load=load,
+                           stable=stable.copy())
+
+
+# ---------------------------------------------------------------------------------------
+# everything at once
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class RideReport:
+    """RMS, peaks, ISO 2631-1 and constraints of one simulation batch."""
+
+    metrics: RideMetrics
+    comfort: ComfortMetrics
+    constraints: ConstraintCheck
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.metrics.stable
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        if particle is None and self.stable.size == 1:
+            particle = 0
+        stable = self.stable.tolist() if particle is None else bool(self.stable[particle])
+        return {"stable": stable, **self.metrics.to_dict(particle),
+                "iso2631": self.comfort.to_dict(particle),
+                "constraints": self.constraints.to_dict(particle)}
+
+
+def ride_report(result, *, settle: float = 0.0, until: float | None = None,
+                z_max: float = DEFAULT_Z_MAX) -> RideReport:
+    """All ride metrics of a simulation over the window after `settle` (see the module)."""
+    return RideReport(metrics=ride_metrics(result, settle=settle, until=until),
+                      comfort=iso2631(result, settle=settle, until=until),
+                      constraints=check_constraints(result, z_max=z_max, settle=settle, until=until))
