@@ -1,0 +1,360 @@
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from dde_reference import method_of_steps
+from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension.road import BumpRoad, HarmonicRoad, MultisineRoad, RandomRoad, Sinusoids
+from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM
+from tdsuspension.simulation import (ForceLaw, History, Simulator, discretise, simulate,
+                                     steady_state_response)
+
+QUANTITIES = ("passenger_acceleration", "body_acceleration", "suspension_deflection",
+              "tire_dynamic_load", "actuator_force")
+MODEL = VehicleModel()
+
+
+def _relative_error(result, reference, names, mask, particle=0):
+    errors = {}
+    for name in names:
+        ref = reference[name]
+        scale = np.max(np.abs(ref))
+        if scale == 0:
+            continue
+        errors[name] = np.max(np.abs(result.outputs[name][particle, mask] - ref)) / scale
+    return errors
+
+
+# ------------------------------------------------------------------ steady state (exact)
+@pytest.mark.slow
+@pytest.mark.parametrize("g, tau", [
+    (0.0, 0.0),
+    (3000.0, 0.5),                    # a multiple of dt
+    (3000.0, 0.500037),               # not a multiple of dt
+    (3000.0, 3.7e-5),                 # tau < dt: the implicit step
+    (3000.0, 0.0),                    # tau = 0
+    PAPER_HARMONIC_OPTIMUM,           # the delayed resonator: body at rest
+])
+def test_harmonic_steady_state_equals_transfer_function(g, tau):
+    road = HarmonicRoad()
+    # at the paper's optimum the tyre load (89 N) is a small difference of two large ones
+    # (k3 x_u and k3 x_r, 9500 N): a finer step keeps its *relative* error below 1e-6
+    dt = 2.5e-5 if g == PAPER_HARMONIC_OPTIMUM[0] else 1e-4
+    res = simulate(MODEL, road, duration=30.0, dt=dt, g=g, tau=tau, save_every=int(1e-3 / dt))
+    assert res.stable.all()
+    mask = res.time >= 20.0
+    exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
+                                  outputs=QUANTITIES)
+    names = QUANTITIES
+    if g == PAPER_HARMONIC_OPTIMUM[0]:   # accelerations vanish in steady state
+        names = ("suspension_deflection", "tire_dynamic_load", "actuator_force")
+        assert np.max(np.abs(res.outputs["body_acceleration"][0, mask])) < 1e-5
+    errors = _relative_error(res, exact, names, mask)
+    assert errors and max(errors.values()) < 1e-6, errors
+
+
+@pytest.mark.slow
+def test_sum_of_sinusoids_steady_state_equals_transfer_function():
+    """The paper's random road (here 20 lines on 1-8 Hz, up to 50 rad/s)."""
+    road = RandomRoad.paper(seed=7, n_intervals=20)
+    g, tau = 3000.0, 0.5
+    res = simulate(MODEL, road, duration=24.0, dt=2e-5, g=g, tau=tau, save_every=50)
+    mask = res.time >= 16.0
+    exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
+                                  outputs=QUANTITIES)
+    errors = _relative_error(res, exact, QUANTITIES, mask)
+    assert max(errors.values()) < 1e-6, errors
+
+
+def test_steady_state_response_is_the_sum_of_harmonic_steady_states():
+    from tdsuspension.frequency import harmonic_steady_state
+
+    lines = Sinusoids(omega=[3.0, 11.0], amplitude=[0.02, 0.01], phase=[0.3, -1.0])
+    t = np.linspace(0, 3, 50)
+    y = steady_state_response(MODEL, MultisineRoad(lines), t, outputs=["tire_dynamic_load"])
+    expected = 0.0
+    for w, a, ph in zip(lines.omega, lines.amplitude, lines.phase):
+        s = harmonic_steady_state(MODEL, w, a, outputs=["tire_dynamic_load"])
+        expected = expected + s.amplitudes["tire_dynamic_load"] * np.sin(
+            w * t + ph + s.phases["tire_dynamic_load"])
+    np.testing.assert_allclose(y["tire_dynamic_load"], expected, rtol=1e-12, atol=1e-9)
+
+
+# ------------------------------------------------------------------ transients (DDE reference)
+def _reference(g, tau, road, t, history=None, x0=None, breakpoints=()):
+    ss = MODEL.with_feedback(g=g, tau=tau).state_space
+    sol = method_of_steps(ss.A, ss.A_delay, ss.E, tau, lambda s: float(road.displacement(s)),
+                          float(t[-1]), history=history, x0=x0, breakpoints=breakpoints)
+    return np.array([sol(s) for s in t])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tau", [0.5, 0.2371])
+def test_bump_transient_against_method_of_steps(tau):
+    road = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.3)
+    g = 3000.0
+    res = simulate(MODEL, road, duration=3.0, dt=1e-4, g=g, tau=tau, save_every=50)
+    ref = _reference(g, tau, road, res.time, breakpoints=(road.start, road.end))
+    scale = np.max(np.abs(ref), axis=0)
+    err = np.max(np.abs(res.states[0] - ref), axis=0) / scale
+    assert err.max() < 2e-6, err
+
+
+@pytest.mark.slow
+def test_convergence_order_is_two():
+    """Global error ~ C dt^p on a transient with a delay that is not a multiple of dt."""
+    road = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.3)
+    g, tau = 3000.0, 0.2371
+    t = np.arange(0, 61) * 0.05
+    ref = _reference(g, tau, road, t, breakpoints=(road.start, road.end))
+    steps = 0.05 / np.array([10, 20, 40, 80, 160])
+    errors = []
+    for dt in steps:
+        res = simulate(MODEL, road, duration=3.0, dt=dt, g=g, tau=tau,
+                       save_every=int(round(0.05 / dt)))
+        assert np.allclose(res.time, t)
+        errors.append(np.max(np.abs(res.states[0] - ref)))
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 1.85 < order < 2.15, (order, errors)
+
+
+def test_convergence_order_across_tau_equal_dt():
+    """tau = 3 ms fixed while dt falls from 8 ms (implicit step) to 0.5 ms (explicit)."""
+    road = HarmonicRoad(amplitude=0.05, omega=20.0)
+    g, tau = 5000.0, 3e-3
+    steps = np.array([8e-3, 4e-3, 2e-3, 1e-3, 5e-4])
+    errors = []
+    for dt in steps:
+        res = simulate(MODEL, road, duration=16.0, dt=dt, g=g, tau=tau)
+        mask = res.time >= 12.0
+        exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
+                                      outputs=["suspension_deflection"])
+        errors.append(max(_relative_error(res, exact, ["suspension_deflection"], mask).values()))
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 1.8 < order < 2.2, (order, errors)
+
+
+@pytest.mark.slow
+def test_tau_zero_is_the_undelayed_stiffness_change():
+    """f = g x_u(t): K' has +g in the body row and -g in the wheel row (x_u column)."""
+    p = VehicleParameters()
+    g = 12000.0
+    road = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.3)
+    res = simulate(MODEL, road, duration=3.0, dt=5e-5, g=g, tau=0.0, save_every=100)
+    M = np.diag([p.m_p, p.m_s, p.m_u])
+    C = np.array([[p.c1, -p.c1, 0], [-p.c1, p.c1 + p.c2, -p.c2], [0, -p.c2, p.c2]])
+    K = np.array([[p.k1, -p.k1, 0], [-p.k1, p.k1 + p.k2, -p.k2 + g], [0, -p.k2, p.k2 + p.k3 - g]])
+    Minv = np.linalg.inv(M)
+
+    def rhs(t, x):
+        v, q = x[:3], x[3:]
+        acc = Minv @ (np.array([0, 0, p.k3 * road.displacement(t)]) - C @ v - K @ q)
+        return np.concatenate([acc, v])
+
+    marks = [0.0, road.start, road.end, 3.0]
+    x, ref = np.zeros(6), []
+    for t0, t1 in zip(marks[:-1], marks[1:]):
+        inside = res.time[(res.time >= t0) & (res.time < t1)] if t1 < 3.0 else res.time[res.time >= t0]
+        sol = solve_ivp(rhs, (t0, t1), x, method="DOP853", rtol=1e-11, atol=1e-14, dense_output=True)
+        ref.extend(sol.sol(s) for s in inside)
+        x = sol.y[:, -1]
+    ref = np.array(ref)
+    err = np.max(np.abs(res.states[0] - ref), axis=0) / np.max(np.abs(ref), axis=0)
+    assert err.max() < 1e-6, err
+    tiny = simulate(MODEL, road, duration=3.0, dt=5e-5, g=g, tau=1e-12, save_every=100)
+    np.testing.assert_allclose(tiny.states, res.states, rtol=0, atol=1e-10)  # continuous in tau
+
+
+@pytest.mark.slow
+def test_history_is_an_explicit_argument():
+    """A displaced, moving history (not a solution) released at t = 0, no road."""
+    g, tau = 3000.0, 0.3
+
+    def hist(t):
+        t = np.atleast_1d(t)
+        x = np.zeros((t.size, 6))
+        x[:, 5] = 0.01 * np.cos(5.0 * t)      # wheel displacement
+        x[:, 2] = -0.05 * np.sin(5.0 * t)     # its velocity
+        x[:, 4] = 0.02                        # body displaced
+        return x
+
+    road = HarmonicRoad(amplitude=0.0)
+    res = simulate(MODEL, road, duration=2.0, dt=1e-4, g=g, tau=tau, history=History(function=hist),
+                   save_every=100)
+    ref = _reference(g, tau, road, res.time, history=lambda t: hist(t)[0])
+    err = np.max(np.abs(res.states[0] - ref), axis=0) / np.max(np.abs(ref), axis=0)
+    assert err.max() < 1e-6, err
+    rest = simulate(MODEL, road, duration=2.0, dt=1e-4, g=g, tau=tau, save_every=100)
+    assert np.all(rest.states == 0.0)
+
+
+def test_constant_history_and_initial_jump():
+    h = History.constant([0, 0, 0, 0, 0, 0.01])
+    x, dx = h.sample(np.array([-1.0, 0.0]))
+    assert np.all(x[:, 5] == 0.01) and np.all(dx == 0)
+    jump = History(initial=[0, 0, 0, 0, 0.01, 0])
+    res = simulate(MODEL, HarmonicRoad(amplitude=0.0), duration=0.01, g=1000.0, tau=0.005,
+                   history=jump)
+    assert res.states[0, 0, 4] == 0.01
+    assert res.actuator_force[0, 0] == 0.0        # the history before 0 is at rest
+
+
+# ------------------------------------------------------------------ batches, seeds, divergence
+def test_batched_equals_one_by_one():
+    g = np.array([0.0, 3000.0, -20000.0, 18815.15, 5e5, 3000.0])
+    tau = np.array([0.0, 0.5, 0.2371, 0.868, 0.05, 3e-4])
+    road = RandomRoad.paper(seed=3, n_intervals=50)
+    batch = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau)
+    assert batch.states.shape == (6, 5001, 6)
+    for i in range(g.size):
+        single = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g[i], tau=tau[i])
+        np.testing.assert_array_equal(batch.states[i], single.states[0])
+        np.testing.assert_array_equal(batch.actuator_force[i], single.actuator_force[0])
+        assert batch.diverged[i] == single.diverged[0]
+
+
+def test_scalar_broadcasts_and_model_defaults():
+    model = MODEL.with_feedback(g=3000.0, tau=0.5)
+    a = simulate(model, HarmonicRoad(), duration=1.0)
+    b = simulate(MODEL, HarmonicRoad(), duration=1.0, g=[3000.0, 3000.0], tau=0.5)
+    np.testing.assert_array_equal(a.states[0], b.states[1])
+    assert a.g.tolist() == [3000.0] and b.tau.tolist() == [0.5, 0.5]
+
+
+def test_zero_gain_is_passive_for_any_delay():
+    road = BumpRoad()
+    res = simulate(MODEL, road, duration=2.0, g=0.0, tau=[0.0, 3e-4, 0.5, 1.7])
+    for i in range(1, 4):
+        np.testing.assert_array_equal(res.states[i], res.states[0])
+    assert np.all(res.actuator_force == 0)
+
+
+def test_seeds_reproduce_exactly():
+    a = simulate(MODEL, RandomRoad.paper(seed=11), duration=3.0, g=3000.0, tau=0.5)
+    b = simulate(MODEL, RandomRoad.paper(seed=11), duration=3.0, g=3000.0, tau=0.5)
+    c = simulate(MODEL, RandomRoad.paper(seed=12), duration=3.0, g=3000.0, tau=0.5)
+    np.testing.assert_array_equal(a.states, b.states)
+    assert not np.array_equal(a.states, c.states)
+
+
+def test_divergence_is_flagged_never_overflow():
+    g = np.array([3000.0, 2e5, 5e5])
+    res = simulate(MODEL, HarmonicRoad(), duration=20.0, g=g, tau=0.05)
+    assert res.diverged.tolist() == [False, True, True]
+    assert np.isinf(res.diverged_at[0]) and 0 < res.diverged_at[1] < 20 and 0 < res.diverged_at[2] < 20
+    for array in [res.states, res.actuator_force, *res.outputs.values()]:
+        assert np.all(np.isfinite(array))
+    for i in (1, 2):
+        v = res.valid_samples[i]
+        assert np.all(res.states[i, v:] == 0) and np.all(res.outputs["tire_dynamic_load"][i, v:] == 0)
+        assert np.max(np.abs(res.states[i, :v])) <= 1e3
+        assert np.max(np.abs(res.states[i, :v])) > 1.0    # it really was growing
+    d = res.to_dict()
+    assert d["stable"] == [True, False, False] and d["diverged_at"][0] is None
+
+
+def test_save_every_keeps_every_kth_node():
+    full = simulate(MODEL, BumpRoad(), duration=1.0, dt=1e-3, g=3000.0, tau=0.0123)
+    thin = simulate(MODEL, BumpRoad(), duration=1.0, dt=1e-3, g=3000.0, tau=0.0123, save_every=7)
+    np.testing.assert_array_equal(thin.states[0], full.states[0, ::7])
+    np.testing.assert_array_equal(thin.time, full.time[::7])
+
+
+def test_discretisation_is_exact_for_linear_inputs():
+    """Scalar check: xdot = a x + u(t), u linear on the step; closed form by hand."""
+    a, h = -2.0, 0.1
+    d = discretise(np.array([[a]]), np.array([1.0]), np.array([0.0]), h)
+    u0, u1, x0 = 0.3, -0.7, 1.5
+    slope = (u1 - u0) / h
+    # x(h) = e^{ah} x0 + int_0^h e^{a(h-s)} (u0 + slope s) ds
+    e = np.exp(a * h)
+    integral = u0 * (e - 1) / a + slope * ((e - 1) / a**2 - h / a)
+    x1 = d.Phi[0, 0] * x0 + d.Gamma0[0, 0] * u0 + d.Gamma1[0, 0] * u1
+    assert x1 == pytest.approx(e * x0 + integral, rel=1e-13)
+
+
+# ------------------------------------------------------------------ the force-law hook
+def _skyhook_reference(c_sky, road, t):
+    """Ideal skyhook by hand: f = c_sky xdot_s (the body receives -f) folded into A."""
+    ss = MODEL.state_space
+    A = ss.A.copy()
+    A[:, 1] += ss.B * c_sky
+    sol = solve_ivp(lambda s, x: A @ x + ss.E * road.displacement(s), (0, t[-1]), np.zeros(6),
+                    method="DOP853", rtol=1e-11, atol=1e-14, t_eval=t,
+                    first_step=1e-4, max_step=0.01)
+    return sol.y.T
+
+
+@pytest.mark.slow
+def test_instantaneous_state_feedback_is_folded_exactly():
+    c_sky = 2500.0
+    road = HarmonicRoad()
+    law = ForceLaw(state_gain=[0, c_sky, 0, 0, 0, 0])
+    res = simulate(MODEL, road, duration=3.0, dt=1e-4, force_law=law, save_every=100)
+    ref = _skyhook_reference(c_sky, road, res.time)
+    err = np.max(np.abs(res.states[0] - ref), axis=0) / np.max(np.abs(ref), axis=0)
+    assert err.max() < 1e-6
+    np.testing.assert_allclose(res.actuator_force[0], c_sky * res.states[0, :, 1], rtol=1e-12)
+    # the same law through the limiter's implicit path (limit far away): same to O(dt^2)
+    far = simulate(MODEL, road, duration=3.0, dt=1e-4, save_every=100,
+                   force_law=ForceLaw(state_gain=law.state_gain, force_limit=1e12))
+    assert np.max(np.abs(far.states - res.states)) < 1e-6 * np.max(np.abs(res.states))
+
+
+def test_saturation_is_respected_and_zero_gain_limit_is_passive():
+    road = HarmonicRoad()
+    limited = simulate(MODEL, road, duration=5.0, g=18815.0, tau=0.868,
+                       force_law=ForceLaw(force_limit=300.0))
+    free = simulate(MODEL, road, duration=5.0, g=18815.0, tau=0.868)
+    assert np.max(np.abs(free.actuator_force)) > 300.0
+    assert np.max(np.abs(limited.actuator_force)) == pytest.approx(300.0)
+    passive = simulate(MODEL, road, duration=5.0)
+    zero = simulate(MODEL, road, duration=5.0, force_law=ForceLaw(force_limit=5.0))
+    np.testing.assert_array_equal(zero.states, passive.states)
+
+
+def test_dissipative_only_never_injects_power():
+    road = RandomRoad.paper(seed=2, n_intervals=40)
+    law = ForceLaw(state_gain=[0, 3000.0, 0, 0, 0, 0], dissipative_only=True)
+    res = simulate(MODEL, road, duration=5.0, force_law=law)
+    b = MODEL.actuator_vector
+    power = res.actuator_force[0] * (res.states[0, :, :3] @ b)
+    assert np.max(power) <= 1e-9 * np.max(np.abs(res.actuator_force))
+    assert np.count_nonzero(res.actuator_force) > 100 and np.count_nonzero(res.actuator_force == 0) > 100
+
+
+# ------------------------------------------------------------------ input checks
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(dt=0.0), "dt = 0.0"),
+    (dict(dt=-1e-3), "dt = -0.001"),
+    (dict(duration=1e-4, dt=1e-3), "duration = 0.0001"),
+    (dict(tau=-0.1), "tau = -0.1"),
+    (dict(g=[1.0, 2.0], tau=[0.1, 0.2, 0.3]), "same length"),
+    (dict(g=np.nan), "g contains .*nan"),
+    (dict(save_every=0), "save_every = 0"),
+    (dict(outputs=["bogus"]), "output = 'bogus'"),
+])
+def test_bad_arguments(kwargs, match):
+    args = dict(duration=1.0)
+    args.update(kwargs)
+    with pytest.raises(ParameterError, match=match):
+        simulate(MODEL, HarmonicRoad(), **args)
+
+
+def test_bad_history_and_force_law():
+    with pytest.raises(ParameterError, match=r"must be \(\d+, 6\)"):
+        simulate(MODEL, HarmonicRoad(), duration=1.0, g=1.0, tau=1e-3,
+                 history=History(function=lambda t: np.zeros((np.size(t), 3))))
+    with pytest.raises(ParameterError, match="state_gain has 3 entries"):
+        ForceLaw(state_gain=[1.0, 2.0, 3.0])
+    with pytest.raises(ParameterError, match="force_limit = -1.0"):
+        ForceLaw(force_limit=-1.0)
+
+
+def test_simulator_reuses_the_discretisation():
+    sim = Simulator(model=MODEL, road=HarmonicRoad(), duration=1.0)
+    a = sim.run(3000.0, 0.5)
+    d = sim.discretisation
+    b = sim.run([3000.0, 0.0], [0.5, 0.0])
+    assert sim.discretisation is d
+    np.testing.assert_array_equal(a.states[0], b.states[0])
