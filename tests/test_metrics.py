@@ -1,0 +1,153 @@
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
+from tdsuspension.metrics import (COMFORT_BANDS, DEFAULT_Z_MAX, check_constraints, comfort_reaction,
+                                  iso2631, paper_weighting, peak, ride_metrics, ride_report, rms,
+                                  weighted_rms_paper, weighted_rms_spectral, wk_filter,
+                                  wk_response, wk_sos)
+from tdsuspension.road import HarmonicRoad, RandomRoad
+from tdsuspension.simulation import simulate
+
+MODEL = VehicleModel()
+
+
+@pytest.fixture(scope="module")
+def harmonic_batch():
+    """Passive, a stable delayed loop and an unstable one on the paper's harmonic road."""
+    return simulate(MODEL, HarmonicRoad(), duration=30.0, dt=1e-3, g=[0.0, 3000.0, 5e5],
+                    tau=[0.0, 0.5, 0.05])
+
+
+def test_rms_and_peak_closed_forms():
+    t = np.arange(0, 2.0, 1e-4)
+    x = 3.0 * np.sin(2 * np.pi * 5 * t) + 1.0
+    assert rms(x) == pytest.approx(math.sqrt(9 / 2 + 1), rel=1e-9)
+    assert peak(x) == pytest.approx(4.0, rel=1e-6)
+    assert rms(np.stack([x, 2 * x])).tolist() == pytest.approx([rms(x), 2 * rms(x)])
+
+
+def test_ride_metrics_match_the_steady_state_amplitudes(harmonic_batch):
+    """Over whole periods after the transient, RMS = amplitude / sqrt(2), peak = amplitude."""
+    period = 2 * math.pi / 6.6
+    settle = 30.0 - 13 * period
+    m = ride_metrics(harmonic_batch, settle=settle)
+    for i, (g, tau) in enumerate([(0.0, 0.0), (3000.0, 0.5)]):
+        ss = harmonic_steady_state(MODEL.with_feedback(g=g, tau=tau), 6.6, 0.05)
+        for name in m.rms:
+            amp = ss.amplitudes[name]
+            assert m.rms[name][i] == pytest.approx(amp / math.sqrt(2), rel=2e-4), name
+            assert m.peak[name][i] == pytest.approx(amp, rel=2e-4), name
+    assert m.stable.tolist() == [True, True, False]
+    assert all(np.isinf(v[2]) for v in m.rms.values())
+    assert m.samples == np.count_nonzero(harmonic_batch.time >= settle - 1e-12)
+    with pytest.raises(ParameterError, match="settle = 40.0"):
+        ride_metrics(harmonic_batch, settle=40.0)
+
+
+def test_paper_weighting_eq23():
+    f = np.array([0.4, 0.5, 1.0, 2.0, 3.0, 4.0, 8.0, 12.5, 25.0, 80.0, 81.0])
+    np.testing.assert_allclose(paper_weighting(f), [0, 0, 0.5, 0.5, 0.75, 1, 1, 1, 0.5, 12.5 / 80, 0])
+
+
+def test_wk_matches_the_iso_2631_table():
+    """ISO 2631-1 Table 3, W_k x 1000 at one-third-octave centre frequencies."""
+    table = {0.5: 418, 1.0: 482, 2.0: 531, 4.0: 967, 6.3: 1054, 8.0: 1036, 10.0: 988,
+             16.0: 768, 31.5: 405, 80.0: 132}
+    f = np.array(list(table))
+    np.testing.assert_allclose(1000 * np.abs(wk_response(f)), list(table.values()), atol=1.0)
+
+
+def test_digital_wk_is_the_bilinear_transform_of_the_analog_filter():
+    dt = 1e-3
+    fs = 1 / dt
+    f = np.array([0.3, 1.0, 5.0, 20.0, 80.0, 200.0])
+    _, h = signal.sosfreqz(wk_sos(dt), worN=f, fs=fs)
+    warped = fs / math.pi * np.tan(math.pi * f / fs)
+    np.testing.assert_allclose(h, wk_response(warped), rtol=1e-8)
+    with pytest.raises(ParameterError, match="dt = 0.01"):
+        wk_sos(0.01)
+
+
+def test_weighted_rms_of_a_sinusoid():
+    dt, f0, a = 1e-3, 5.0, 2.0
+    t = np.arange(0, 40.0, dt)
+    x = a * np.sin(2 * np.pi * f0 * t)
+    settled = t >= 20.0
+    fs = 1 / dt
+    warped = fs / math.pi * math.tan(math.pi * f0 / fs)
+    assert rms(wk_filter(x, dt)[settled]) == pytest.approx(abs(wk_response(warped)) * a / math.sqrt(2), rel=1e-5)
+    # f0 is a DFT bin of the window: the spectral evaluations are exact
+    assert weighted_rms_paper(x[settled], dt) == pytest.approx(a / math.sqrt(2), rel=1e-10)
+    assert weighted_rms_spectral(x[settled], dt) == pytest.approx(abs(wk_response(f0)) * a / math.sqrt(2), rel=1e-10)
+    y = 0.5 * np.sin(2 * np.pi * 3.0 * t[settled])
+    assert weighted_rms_paper(y, dt) == pytest.approx(0.75 * 0.5 / math.sqrt(2), rel=1e-10)
+
+
+def test_time_domain_and_spectral_wk_agree_on_a_broadband_signal(rng):
+    dt = 1e-3
+    x = rng.standard_normal(2**17)
+    x = signal.sosfilt(signal.butter(4, 30, fs=1 / dt, output="sos"), x)
+    filtered = wk_filter(x, dt)[5000:]
+    assert rms(filtered) == pytest.approx(weighted_rms_spectral(x[5000:], dt), rel=0.01)
+
+
+def test_iso2631_on_the_harmonic_case(harmonic_batch):
+    """a_w, VDV and crest factor of the steady passenger acceleration, by hand."""
+    period = 2 * math.pi / 6.6
+    settle = 30.0 - 13 * period
+    c = iso2631(harmonic_batch, settle=settle)
+    f = 6.6 / (2 * math.pi)
+    for i, (g, tau) in enumerate([(0.0, 0.0), (3000.0, 0.5)]):
+        amp = harmonic_steady_state(MODEL.with_feedback(g=g, tau=tau), 6.6, 0.05).amplitudes["passenger_acceleration"]
+        weighted = abs(wk_response(f)) * amp
+        assert c.a_w[i] == pytest.approx(weighted / math.sqrt(2), rel=1e-3)
+        assert c.crest_factor[i] == pytest.approx(math.sqrt(2), rel=1e-3)
+        assert c.vdv[i] == pytest.approx(weighted * (3 / 8 * 13 * period) ** 0.25, rel=2e-3)
+        assert c.a_w_paper[i] == pytest.approx(0.5 * amp / math.sqrt(2), rel=1e-3)   # 1.05 Hz: w = 0.5
+    assert np.isinf(c.a_w[2]) and c.comfort[2] == ["extremely uncomfortable"]
+    assert c.basic_method_valid.tolist() == [True, True, False]
+    assert c.comfort[0] == comfort_reaction(float(c.a_w[0]))
+
+
+def test_comfort_bands():
+    assert comfort_reaction(0.1) == ["not uncomfortable"]
+    assert comfort_reaction(0.315) == ["a little uncomfortable"]
+    assert comfort_reaction(0.9) == ["fairly uncomfortable", "uncomfortable"]
+    assert comfort_reaction(3.0) == ["extremely uncomfortable"]
+    assert COMFORT_BANDS[0][1] == 0.315
+
+
+def test_constraints(harmonic_batch):
+    """Passive: |x_s - x_u| reaches 0.0875 m, tyre load 1671 N < (m_p+m_s+m_u) 9.81."""
+    check = check_constraints(harmonic_batch, settle=10.0)
+    assert check.static_load == pytest.approx(455.5 * 9.81)
+    assert check.max_suspension_deflection[0] == pytest.approx(0.08752, rel=1e-3)
+    assert check.max_tire_dynamic_load[0] == pytest.approx(1671, rel=1e-3)
+    assert check.satisfied.tolist() == [True, True, False]
+    tight = check_constraints(harmonic_batch, settle=10.0, z_max=0.08)
+    amp = harmonic_steady_state(MODEL.with_feedback(g=3000.0, tau=0.5), 6.6, 0.05).amplitudes
+    assert tight.suspension_travel_ok.tolist() == [False, bool(amp["suspension_deflection"] <= 0.08), False]
+    assert tight.tire_load_ok.tolist() == [True, True, False]
+    assert DEFAULT_Z_MAX == 0.1
+
+
+def test_tyre_load_constraint_can_fail():
+    """A 10 cm road at the wheel-hop frequency lifts the tyre: |k3 (x_u - x_r)| > static load."""
+    road = HarmonicRoad(amplitude=0.1, omega=70.0)
+    res = simulate(MODEL, road, duration=4.0, dt=2e-4)
+    check = check_constraints(res, settle=2.0)
+    assert check.max_tire_dynamic_load[0] > check.static_load
+    assert not check.tire_load_ok[0]
+
+
+def test_ride_report_to_dict_keys():
+    res = simulate(MODEL, RandomRoad.paper(seed=1, n_intervals=30), duration=4.0)
+    d = ride_report(res, settle=1.0).to_dict()
+    assert set(d) >= {"stable", "rms", "peak", "iso2631", "constraints"}
+    keys = {"passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"}
+    assert set(d["rms"]) == keys and set(d["peak"]) == keys
+    assert d["stable"] is True and isinstance(d["rms"]["body_acceleration"], float)

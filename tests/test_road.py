@@ -1,0 +1,149 @@
+import math
+
+import numpy as np
+import pytest
+
+from tdsuspension import ParameterError
+from tdsuspension.road import (ISO8608_CLASSES, BumpRoad, HarmonicRoad, MultisineRoad,
+                               ProfileRoad, RandomRoad, Sinusoids, iso8608_level)
+from tdsuspension.scenarios import SCENARIOS, get_scenario
+
+
+def test_harmonic_is_the_papers_input_and_its_own_spectrum():
+    road = HarmonicRoad()
+    t = np.linspace(0, 3, 301)
+    np.testing.assert_allclose(road.displacement(t), 0.05 * np.sin(6.6 * t), rtol=0, atol=1e-15)
+    lines = road.sinusoids()
+    assert lines.omega.tolist() == [6.6] and lines.amplitude.tolist() == [0.05]
+    np.testing.assert_allclose(lines.evaluate(t), road.displacement(t), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(road.velocity(t), 0.05 * 6.6 * np.cos(6.6 * t), rtol=0, atol=1e-14)
+
+
+def test_iso8608_class_levels():
+    """G_d(n0) = 16, 64, 256, ... 262144 x 1e-6 m^3 for A..H (geometric means of ISO 8608)."""
+    assert [ISO8608_CLASSES[c] * 1e6 for c in "ABCDEFGH"] == pytest.approx(
+        [16, 64, 256, 1024, 4096, 16384, 65536, 262144])
+    # temporal level G_d(n0) n0^2 v for w = 2
+    assert iso8608_level("C", 20.0) == pytest.approx(256e-6 * 0.01 * 20.0)
+
+
+def test_random_road_spectrum_reconstructs_the_displacement():
+    road = RandomRoad.paper(seed=4, n_intervals=37)
+    lines = road.sinusoids()
+    t = np.linspace(0, 5, 777)
+    by_hand = sum(a * np.sin(w * t + p) for w, a, p in zip(lines.omega, lines.amplitude, lines.phase))
+    np.testing.assert_allclose(road.displacement(t), by_hand, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(lines.frequency_hz, 1 + 7 / 37 * (np.arange(37) + 0.5))
+    assert np.all((lines.phase >= 0) & (lines.phase < 2 * math.pi))
+
+
+def test_random_road_variance_is_the_band_integral():
+    """sum a_i^2/2 = sum G(f_i) df -> int G df = L (1/f1 - 1/f2) (midpoint rule)."""
+    road = RandomRoad.paper(seed=0, n_intervals=4000)
+    assert road.band_variance == pytest.approx(7.3e-6 * (1 - 1 / 8))
+    assert road.sinusoids().variance == pytest.approx(road.band_variance, rel=1e-6)
+    # the sample variance of one realisation over a full period 1/df (the lines are
+    # harmonics of df there, so the cross terms vanish exactly)
+    coarse = RandomRoad(level=7.3e-6, f_min=1.0, f_max=8.0, n_intervals=70, seed=3)
+    period = 70 / 7.0 * 2        # 1/df = 10 s; half-integer centres -> period 2/df
+    t = np.arange(0, period, 1e-3)
+    assert np.mean(coarse.displacement(t) ** 2) == pytest.approx(coarse.sinusoids().variance, rel=1e-9)
+
+
+def test_random_road_periodogram_follows_the_psd():
+    road = RandomRoad.iso8608("D", 15.0, f_min=0.5, f_max=30.0, n_intervals=600, seed=9)
+    dt, n = 2e-3, 2**16
+    x = road.displacement(np.arange(n) * dt)
+    f = np.fft.rfftfreq(n, dt)
+    power = 2 * np.abs(np.fft.rfft(x)) ** 2 * dt / n        # one-sided PSD estimate
+    for lo, hi in [(1, 2), (4, 8), (10, 20)]:
+        band = (f >= lo) & (f < hi)
+        measured = np.sum(power[band]) * (f[1] - f[0])
+        expected = road.level * (1 / lo - 1 / hi)
+        assert measured == pytest.approx(expected, rel=0.05)
+
+
+def test_seeds():
+    a, b, c = RandomRoad.paper(seed=1), RandomRoad.paper(seed=1), RandomRoad.paper(seed=2)
+    t = np.linspace(0, 4, 100)
+    np.testing.assert_array_equal(a.displacement(t), b.displacement(t))
+    assert not np.allclose(a.displacement(t), c.displacement(t))
+    assert get_scenario("paper-random", seed=5).road.seed == 5
+
+
+def test_bump_shape():
+    bump = BumpRoad(height=0.08, length=3.0, speed=12.0, start=0.4)
+    assert bump.duration == pytest.approx(0.25)
+    t = np.array([0.0, 0.399, 0.4, 0.4 + 0.125, 0.65, 0.7])
+    z = bump.displacement(t)
+    assert z[0] == 0 and z[1] == 0 and z[2] == pytest.approx(0) and z[5] == 0
+    assert z[3] == pytest.approx(0.08)
+    # velocity is the derivative (central differences)
+    s = np.linspace(0.41, 0.64, 20)
+    h = 1e-6
+    np.testing.assert_allclose(bump.velocity(s), (bump.displacement(s + h) - bump.displacement(s - h)) / (2 * h),
+                               rtol=1e-6, atol=1e-9)
+    hole = BumpRoad.pothole(0.03)
+    assert hole.displacement(hole.start + hole.duration / 2) == pytest.approx(-0.03)
+    with pytest.raises(ParameterError, match="has no exact|only sums of sinusoids"):
+        bump.sinusoids()
+    assert not bump.has_spectrum and HarmonicRoad().has_spectrum
+
+
+def test_profile_from_time_and_distance_csv(tmp_path):
+    f = tmp_path / "time.csv"
+    f.write_text("# measured\ntime,displacement\n0,0\n1,0.01\n2,-0.01\n")
+    road = ProfileRoad.from_csv(f)
+    np.testing.assert_allclose(road.displacement([0.5, 1.5, 3.0, -1.0]), [0.005, 0.0, -0.01, 0.0])
+    g = tmp_path / "distance.csv"
+    g.write_text("distance,height\n0,0\n10,0.02\n20,0\n")
+    road = ProfileRoad.from_csv(g, speed=5.0)
+    assert road.duration == 4.0 and road.displacement(2.0) == pytest.approx(0.02)
+    plain = tmp_path / "plain.csv"
+    plain.write_text("0,0\n10,0.02\n")
+    assert ProfileRoad.from_csv(plain, speed=10.0).duration == 1.0
+    assert ProfileRoad.from_csv(plain).duration == 10.0
+
+
+@pytest.mark.parametrize("text, speed, match", [
+    ("distance,displacement\n0,0\n1,1\n", None, "--speed"),
+    ("time,displacement\n0,0\n0,1\n", None, "strictly increasing"),
+    ("time,displacement\n0,0\n1,abc\n", None, "real numbers"),
+    ("time,displacement,extra\n0,0,0\n", None, "two columns"),
+    ("when,displacement\n0,0\n1,0\n", None, "'when'"),
+    ("time,displacement\n0,0\n", None, "at least 2"),
+])
+def test_bad_profiles(tmp_path, text, speed, match):
+    f = tmp_path / "bad.csv"
+    f.write_text(text)
+    with pytest.raises(ParameterError, match=match):
+        ProfileRoad.from_csv(f, speed=speed)
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: HarmonicRoad(amplitude=-1), "amplitude = -1"),
+    (lambda: HarmonicRoad(omega=0), "omega = 0"),
+    (lambda: RandomRoad(level=1e-6, f_min=5, f_max=2), "f_max = 2"),
+    (lambda: RandomRoad(level=1e-6, n_intervals=0), "n_intervals = 0"),
+    (lambda: RandomRoad.iso8608("Z", 10.0), "road_class = 'Z'"),
+    (lambda: RandomRoad.iso8608("C", -10.0), "speed = -10.0"),
+    (lambda: BumpRoad(length=0), "length = 0"),
+    (lambda: Sinusoids(omega=[1, 2], amplitude=[1], phase=[0]), "same size"),
+    (lambda: ProfileRoad.from_csv("/nonexistent.csv"), "cannot read"),
+])
+def test_bad_roads(make, match):
+    with pytest.raises(ParameterError, match=match):
+        make()
+
+
+def test_multisine_and_scenarios():
+    lines = Sinusoids(omega=[2.0, 5.0], amplitude=[0.01, 0.02], phase=[0.0, 1.0])
+    road = MultisineRoad(lines)
+    assert road.sinusoids() is lines
+    assert road.displacement(0.0) == pytest.approx(0.02 * math.sin(1.0))
+    for name, sc in SCENARIOS.items():
+        assert sc.name == name and 0 <= sc.settle < sc.duration and sc.dt > 0
+        assert sc.to_dict()["road"]["kind"] == sc.road.kind
+    assert get_scenario("iso8608-E-12.5mps").road.speed == 12.5
+    with pytest.raises(ParameterError, match="scenario = 'nowhere'"):
+        get_scenario("nowhere")
