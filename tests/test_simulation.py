@@ -358,3 +358,13 @@ def test_simulator_reuses_the_discretisation():
     b = sim.run([3000.0, 0.0], [0.5, 0.0])
     assert sim.discretisation is d
     np.testing.assert_array_equal(a.states[0], b.states[0])
+
+
+def test_simulation_imports_neither_matplotlib_nor_numba_until_run():
+    import subprocess
+    import sys
+
+    code = ("import sys, tdsuspension.simulation, tdsuspension.metrics, tdsuspension.scenarios, "
+            "tdsuspension.cli; print('matplotlib' in sys.modules, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]

@@ -1,0 +1,70 @@
+import numpy as np
+import pytest
+
+from cli_helpers import assert_one_line_error, run_cli, run_json
+
+KEYS = {"passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"}
+
+
+def test_simulate_harmonic_passive_json():
+    out = run_json("simulate", "--road", "harmonic")
+    assert out["stable"] is True and out["scenario"] == "paper-harmonic"
+    assert set(out["rms"]) == KEYS and set(out["peak"]) == KEYS
+    # steady state after the default settle time: the paper's +-0.0875 m and +-1671 N
+    assert out["peak"]["suspension_deflection"] == pytest.approx(0.08752, rel=1e-3)
+    assert out["peak"]["tire_dynamic_load"] == pytest.approx(1671, rel=1e-3)
+    assert {"a_w", "a_w_paper", "vdv", "crest_factor", "comfort"} <= set(out["iso2631"])
+    assert out["constraints"]["satisfied"] is True
+
+
+def test_simulate_delay_defaults_to_the_papers_optimum(tmp_path):
+    csv = tmp_path / "h.csv"
+    png = tmp_path / "h.png"
+    out = run_json("simulate", "--road", "harmonic", "--controller", "delay",
+                   "--csv", str(csv), "--plot", str(png))
+    assert out["controller"]["g"] == pytest.approx(18815.1535, rel=1e-8)
+    assert out["rms"]["body_acceleration"] < 1e-3 * out["passive"]["rms"]["body_acceleration"]
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[:3] == ["time", "road_displacement", "passenger_acceleration"]
+    assert data.shape == (20001, len(header))
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_simulate_other_roads(tmp_path):
+    out = run_json("simulate", "--road", "random", "--road-class", "C", "--speed", "15",
+                   "--duration", "5", "--settle", "1", "--seed", "3")
+    assert out["scenario"] == "iso8608-C-15mps" and out["road"]["seed"] == 3
+    bump = run_json("simulate", "--road", "bump", "--height", "-0.04", "--controller", "delay",
+                    "--g", "3000", "--tau", "0.2")
+    assert bump["stable"] and bump["duration"] == pytest.approx(5.0)
+    profile = tmp_path / "p.csv"
+    profile.write_text("distance,displacement\n0,0\n5,0.02\n10,0\n40,0\n")
+    prof = run_json("simulate", "--road", "file", "--file", str(profile), "--speed", "10")
+    assert prof["duration"] == pytest.approx(4.0) and prof["stable"]
+
+
+def test_diverging_loop_exits_1_with_stable_false():
+    proc = run_cli("simulate", "--road", "harmonic", "--controller", "delay", "--g", "5e5",
+                   "--tau", "0.05", "--json")
+    assert proc.returncode == 1
+    import json
+
+    out = json.loads(proc.stdout)
+    assert out["stable"] is False and 0 < out["diverged_at"] < 20
+    assert out["rms"]["body_acceleration"] is None       # unbounded, never NaN
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["simulate"], ["--road"]),
+    (["simulate", "--road", "harmonic", "--height", "0.1"], ["--height is not allowed with --road harmonic"]),
+    (["simulate", "--road", "harmonic", "--g", "100"], ["--g is not allowed with --controller passive"]),
+    (["simulate", "--road", "bump", "--controller", "delay"], ["--g and --tau are required"]),
+    (["simulate", "--road", "harmonic", "--dt", "0"], ["dt = 0.0", "must be > 0"]),
+    (["simulate", "--road", "harmonic", "--settle", "50"], ["settle = 50.0"]),
+    (["simulate", "--road", "harmonic", "--controller", "delay", "--tau", "-1"], ["tau = -1.0", ">= 0"]),
+    (["simulate", "--road", "file"], ["--file"]),
+    (["simulate", "--road", "random", "--speed", "10"], ["--speed is not allowed with --road-class paper"]),
+])
+def test_bad_simulate_input_is_one_line_exit_2(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)
