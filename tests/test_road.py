@@ -147,3 +147,12 @@ def test_multisine_and_scenarios():
     assert get_scenario("iso8608-E-12.5mps").road.speed == 12.5
     with pytest.raises(ParameterError, match="scenario = 'nowhere'"):
         get_scenario("nowhere")
+
+
+def test_uniform_sampling_equals_direct_evaluation():
+    lines = RandomRoad.paper(seed=8).sinusoids()
+    dt, n = 1e-3, 5003
+    t = np.arange(n) * dt
+    np.testing.assert_allclose(lines.sample_uniform(n, dt), lines.evaluate(t), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(lines.sample_uniform(7, 0.3, block=3), lines.evaluate(np.arange(7) * 0.3),
+                               rtol=0, atol=1e-14)

@@ -138,6 +138,24 @@ class Sinusoids:
             res[start:start + chunk] = np.sin(arg) @ scale
         return out
 
+    def sample_uniform(self, n: int, dt: float, *, block: int | None = None) -> np.ndarray:
+        """The sum at ``t_k = k dt``, k = 0 .. n-1, by complex rotation (no per-sample sines).
+
+        With ``t_k = t_b + j dt`` (block start ``t_b``, ``0 <= j < block``),
+        ``x(t_k) = Im(sum_i a_i e^{i(phi_i + w_i t_b)} e^{i w_i j dt})``: one complex
+        matrix product for all blocks; every factor is computed directly (no recurrence),
+        so the result agrees with :meth:`evaluate` to rounding.
+        """
+        n = int(n)
+        block = int(math.ceil(math.sqrt(n))) if block is None else int(block)  # balances the two exp tables
+        block = max(1, min(block, n))
+        n_blocks = -(-n // block)
+        starts = np.arange(n_blocks) * (block * dt)
+        within = np.exp(1j * np.multiply.outer(np.arange(block) * dt, self.omega))        # (block, m)
+        coeff = self.amplitude * np.exp(1j * (self.phase + np.multiply.outer(starts, self.omega)))
+        values = (coeff @ within.T).imag                                                   # (n_blocks, block)
+        return values.reshape(-1)[:n].copy()
+
     def to_dict(self) -> dict[str, object]:
         return {"omega_rad_s": self.omega.tolist(), "amplitude_m": self.amplitude.tolist(),
                 "phase_rad": self.phase.tolist()}

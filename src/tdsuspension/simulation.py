@@ -248,6 +248,9 @@ class Discretisation:
     Gamma1: np.ndarray
 
 
+_DISCRETISATIONS: dict[bytes, Discretisation] = {}
+
+
 def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discretisation:
     """First-order-hold discretisation by one matrix exponential (see the module docstring).
 
@@ -266,6 +269,10 @@ def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discre
     from scipy.linalg import expm
 
     dt = check_real("dt", dt, positive=True)
+    A, B, E = (np.ascontiguousarray(v, dtype=float) for v in (A, B, E))
+    key = A.tobytes() + B.tobytes() + E.tobytes() + np.float64(dt).tobytes()
+    if key in _DISCRETISATIONS:     # an optimiser rebuilds the same simulator many times
+        return _DISCRETISATIONS[key]
     n = A.shape[0]
     b_in = np.column_stack([B, E])
     m = b_in.shape[1]
@@ -277,7 +284,11 @@ def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discre
     phi = e[:n, :n]
     f1 = e[:n, n:n + m]
     f2 = e[:n, n + m:] / dt  # the second block integrates s * u'(s); u' = (u1 - u0)/dt
-    return Discretisation(dt=dt, A=A.copy(), Phi=phi, Gamma0=f1 - f2, Gamma1=f2)
+    result = Discretisation(dt=dt, A=A.copy(), Phi=phi, Gamma0=f1 - f2, Gamma1=f2)
+    if len(_DISCRETISATIONS) > 256:
+        _DISCRETISATIONS.clear()
+    _DISCRETISATIONS[key] = result
+    return result
 
 
 # ---------------------------------------------------------------------------------------
@@ -400,7 +411,7 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
 def _batch_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
                 limited, dissipative, gains, lags, weights, y, yd, x0, offset, limit,
                 save_every, states, forces, diverged):
-    for p in _prange(gains.shape[0]):
+    for p in range(gains.shape[0]):
         diverged[p] = _particle(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k,
                                 f_lo, f_hi, limited, dissipative, gains[p], lags[p],
                                 weights[p, 0], weights[p, 1], weights[p, 2], weights[p, 3],
@@ -409,20 +420,23 @@ def _batch_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f
     return 0
 
 
-_prange = range
 _particle = _particle_loop
 
 
 def _kernel():
-    """Compile (once, cached on disk) and return the batched first-order-hold loop."""
-    global _KERNEL, _particle, _prange
+    """Compile (once, cached on disk) and return the batched first-order-hold loop.
+
+    Single-threaded on purpose: on a 2-core machine numba's thread pool competes with
+    the BLAS threads of the surrounding numpy code and costs milliseconds per call, more
+    than a whole 40-particle run (see ``benchmarks/bench_simulation.py``).
+    """
+    global _KERNEL, _particle
     if _KERNEL is not None:
         return _KERNEL
     import numba
 
     _particle = numba.njit(cache=True)(_particle_loop)
-    _prange = numba.prange
-    _KERNEL = numba.njit(cache=True, parallel=True)(_batch_loop)
+    _KERNEL = numba.njit(cache=True)(_batch_loop)
     return _KERNEL
 
 
@@ -639,7 +653,10 @@ class Simulator:
 
     @cached_property
     def road_samples(self) -> np.ndarray:
-        r = np.asarray(self.road.displacement(self.node_time), dtype=float)
+        if self.road.has_spectrum:   # a sum of sinusoids: sampled without a sine per node
+            r = self.road.sinusoids().sample_uniform(self.n_steps + 1, self.dt)
+        else:
+            r = np.asarray(self.road.displacement(self.node_time), dtype=float)
         if r.shape != self.node_time.shape or not np.all(np.isfinite(r)):
             raise ParameterError("road is not allowed: its displacement must be finite at every node")
         return r
