@@ -299,7 +299,7 @@ _KERNEL = None
 
 def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
                    limited, dissipative, g, m, w0, w1, w2, w3, y, yd, x_init, offset, limit,
-                   save_every, states, forces):
+                   save_every, states, forces, fold, out_c, out_d, out_f, outputs):
     """One particle over the whole run; returns the diverging node or -1.
 
     Written with scalars (unrolled 6-vectors) so that the state stays in registers: with
@@ -401,7 +401,14 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
             states[s, 3] = x3
             states[s, 4] = x4
             states[s, 5] = x5
-            forces[s] = f
+            # total actuator force (with the state feedback folded into A) and outputs
+            ft = f + (fold[0] * x0 + fold[1] * x1 + fold[2] * x2 + fold[3] * x3
+                      + fold[4] * x4 + fold[5] * x5)
+            forces[s] = ft
+            for o in range(out_c.shape[0]):
+                outputs[o, s] = (out_c[o, 0] * x0 + out_c[o, 1] * x1 + out_c[o, 2] * x2
+                                 + out_c[o, 3] * x3 + out_c[o, 4] * x4 + out_c[o, 5] * x5
+                                 + out_d[o] * ft + out_f[o] * road[n])
         save_count += 1
         if save_count == save_every:
             save_count = 0
@@ -410,13 +417,13 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
 
 def _batch_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
                 limited, dissipative, gains, lags, weights, y, yd, x0, offset, limit,
-                save_every, states, forces, diverged):
+                save_every, states, forces, diverged, fold, out_c, out_d, out_f, outputs):
     for p in range(gains.shape[0]):
         diverged[p] = _particle(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k,
                                 f_lo, f_hi, limited, dissipative, gains[p], lags[p],
                                 weights[p, 0], weights[p, 1], weights[p, 2], weights[p, 3],
                                 y[p], yd[p], x0[p], offset, limit, save_every, states[p],
-                                forces[p])
+                                forces[p], fold, out_c, out_d, out_f, outputs[p])
     return 0
 
 
@@ -736,29 +743,29 @@ class Simulator:
         kgain = np.zeros(_N) if folded else np.array(law.state_gain)
         bv = np.concatenate([self.model.actuator_vector, np.zeros(3)])
         limit = law.force_limit
+        fold = np.array(law.state_gain) if folded else np.zeros(_N)
+        rows = [ss.output_index(name) for name in self.outputs]
+        out_c = np.ascontiguousarray(ss.C[rows].reshape(len(rows), _N))
+        out_d = np.ascontiguousarray(ss.D[rows])
+        out_f = np.ascontiguousarray(ss.F[rows])
+        out = np.zeros((n_particles, len(rows), n_save))
         if n_particles:
             _kernel()(d.Phi, np.ascontiguousarray(d.Gamma0[:, 0]), np.ascontiguousarray(d.Gamma1[:, 0]),
                       self._road_term, self.road_samples, c, np.ascontiguousarray(ca), cb, ce,
                       kgain, bv, bool(np.any(kgain != 0)), -limit, limit, limit != math.inf,
                       law.dissipative_only, g, lags, weights, y, yd,
                       np.ascontiguousarray(np.broadcast_to(x0, (n_particles, _N))), offset,
-                      self.divergence_limit, self.save_every, states, forces, diverged)
+                      self.divergence_limit, self.save_every, states, forces, diverged,
+                      fold, out_c, out_d, out_f, out)
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
         valid = np.where(is_div, np.searchsorted(node_of_sample, np.where(is_div, diverged, 0)), n_save)
-        if folded and np.any(law.state_gain != 0):
-            forces = forces + states @ law.state_gain
-            mask = np.arange(n_save)[None, :] >= valid[:, None]
-            forces[mask] = 0.0
         time = node_of_sample * dt
         road = self.road_samples[node_of_sample]
-        outputs = _outputs(self.model, states, forces, road, self.outputs)
-        if np.any(is_div):
-            # samples after a divergence stay exactly zero (the road term would leak in)
-            after = np.arange(n_save)[None, :] >= valid[:, None]
-            for value in outputs.values():
-                value[after] = 0.0
+        # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
+        # stay exactly zero)
+        outputs = {name: out[:, k, :] for k, name in enumerate(self.outputs)}
         return SimulationResult(
             time=time, g=g, tau=tau, states=states, actuator_force=forces, road=road,
             outputs=outputs, diverged=is_div,
@@ -766,26 +773,6 @@ class Simulator:
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
             force_law=law,
         )
-
-
-def _outputs(model: VehicleModel, states: np.ndarray, forces: np.ndarray, road: np.ndarray,
-             names: Sequence[str]) -> dict[str, np.ndarray]:
-    """``Y = C X + D f + F x_r`` for the requested outputs, each of shape (p, n)."""
-    if not names:
-        return {}
-    ss = model.state_space
-    rows = [ss.output_index(name) for name in names]
-    p, n, _ = states.shape
-    flat = states.reshape(-1, _N) @ ss.C[rows].T          # one BLAS product for all outputs
-    out = {}
-    for k, (name, i) in enumerate(zip(names, rows)):
-        value = np.ascontiguousarray(flat[:, k].reshape(p, n))
-        if ss.D[i] != 0.0:
-            value += ss.D[i] * forces
-        if ss.F[i] != 0.0:
-            value += ss.F[i] * road[None, :]
-        out[name] = value
-    return out
 
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
