@@ -21,6 +21,10 @@ ERRATA: list[tuple[str, str, str]] = [
      "gamma zeta2 (x_s' - x_u') with zeta2 = c2/sqrt(m_p k2)",
      "With zeta2 as defined (and as the axis of Figure 3) the term is "
      "gamma zeta2 sqrt(kappa1) (x_s' - x_u'); the printed form holds for c2/sqrt(m_p k1)."),
+    ("Static equilibrium",
+     "(not discussed)",
+     "The actuator force is internal to the body-wheel pair: det Z(0) does not depend on g "
+     "(Q(0) = 0), but the static force g x_u shifts the body: X_s/X_r -> 1 - g/k2 as w -> 0."),
     ("Figure 2 axis",
      "Frequency in Hz",
      "rad/s: with Table 1 the passive peaks come out exactly as the text states only on a "
@@ -38,6 +42,15 @@ ERRATA: list[tuple[str, str, str]] = [
     ("Eq. (17), tyre load constraint",
      "|k2 (x_u - x_r)| <= F",
      "|k3 (x_u - x_r)| <= F: the tyre stiffness k3 is meant; F = (m_p + m_s + m_u) 9.81 N."),
+    ("Eq. (16), suspension travel limit",
+     "z_max not given",
+     "z_max = 0.1 m unless told otherwise (`--z-max`)."),
+    ("Eq. (24)-(25), sine amplitudes",
+     "sqrt(G(f_i) df)",
+     "sqrt(2 G(f_i) df): a sine of amplitude a has standard deviation a/sqrt(2), so this is "
+     "the amplitude that carries the band's variance. With it the 'paper' road reproduces the "
+     "passive RMS values of Table 4 within 5 %; with the printed amplitude all four would be "
+     "29 % low."),
     ("Eq. (19) objective",
      "mu1 sigma1^2 + mu2 sigma2^2 + mu3 sigma3^2",
      "Eq. (15) is the fitness used (four RMS ratios, weights 0.3/0.3/0.2/0.2); only the "
