@@ -17,6 +17,16 @@ from .frequency import (
 )
 from .model import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, StateSpace, VehicleModel
 from .parameters import NondimensionalGroups, VehicleParameters
+from .stability import (
+    StabilityAnalysis,
+    analyze_stability,
+    characteristic_quasi_polynomial,
+    damping_gain_map,
+    gain_delay_chart,
+    rightmost_roots,
+    stable_mask,
+    unstable_root_count,
+)
 
 __version__ = "0.1.0"
 
@@ -40,4 +50,12 @@ __all__ = [
     "frequency_response",
     "transfer_function",
     "harmonic_steady_state",
+    "StabilityAnalysis",
+    "analyze_stability",
+    "characteristic_quasi_polynomial",
+    "stable_mask",
+    "unstable_root_count",
+    "rightmost_roots",
+    "gain_delay_chart",
+    "damping_gain_map",
 ]

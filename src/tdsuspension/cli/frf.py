@@ -49,6 +49,14 @@ def run(args) -> int:
         curves.insert(0, ("passive", passive))
         result["passive_peaks"] = passive.to_dict()["peaks"]
         lines += _peak_lines("passive:", passive)
+        from ..stability import stable_mask
+
+        fb = model.feedback
+        stable = bool(stable_mask(model.parameters, fb.g, fb.tau, sensor=fb.sensor,
+                                  actuator=fb.actuator))
+        result["stable"] = stable
+        lines.append(f"closed loop at tau = {fb.tau:g} s: {'stable' if stable else 'UNSTABLE'}"
+                     " (see `tdsuspension stability`)")
         lines.append("note: the curves are steady-state responses only where the delayed loop "
                      "is stable (see `tdsuspension stability`).")
     if args.plot:

@@ -1,0 +1,201 @@
+"""Stability figures: the (g, tau) chart, the paper's Figure 3 map, N(tau) of one loop."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._base import COLORS, new_figure, save_figure
+
+__all__ = ["plot_gain_delay_chart", "plot_damping_gain_map", "plot_stability_analysis"]
+
+_DESTABILISING = "#b91c1c"
+_STABILISING = "#2563eb"
+
+
+def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bool = True,
+                          gain_scale: float = 1e3):
+    """The (g, tau) chart: stable region, critical-delay curves, spectral abscissa.
+
+    Parameters
+    ----------
+    chart : GainDelayChart
+        From :func:`tdsuspension.stability.gain_delay_chart`.
+    path : str or Path, optional
+        Where to save the figure.
+    curves : bool
+        Draw the critical-delay curves ``tau_{k,j}(g)`` (red: a root pair enters the right
+        half-plane as tau grows; blue: it leaves).
+    abscissa : bool
+        Draw contours of the spectral abscissa (1/s) if the chart has it.
+    gain_scale : float
+        The g axis is shown in units of this many N/m (default kN/m).
+
+    Returns
+    -------
+    (Figure, Axes)
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    fig = new_figure(6.4, 5.2)
+    ax = fig.subplots()
+    g = chart.g / gain_scale
+    counts = np.clip(chart.unstable_roots, 0, None)
+    top = int(max(2, counts.max()))
+    levels = np.arange(-0.5, top + 1.5, 1.0)
+    shades = ["#ffffff"] + [f"#{v:02x}{v:02x}{v:02x}" for v in
+                            np.linspace(225, 120, max(top, 1)).astype(int)]
+    cmap = ListedColormap(shades[: len(levels) - 1])
+    mesh = ax.pcolormesh(g, chart.tau, counts.T, cmap=cmap,
+                         norm=BoundaryNorm(levels, cmap.N), shading="nearest", rasterized=True)
+    cbar = fig.colorbar(mesh, ax=ax, pad=0.01)
+    cbar.set_label("roots with Re s > 0 (white: stable)")
+    step = max(1, int(np.ceil((top + 1) / 10)))
+    cbar.set_ticks(np.arange(0, top + 1, step))
+    if curves:
+        for c in chart.curves:
+            color = _DESTABILISING if c["direction"] > 0 else _STABILISING
+            ax.plot(c["g"] / gain_scale, c["tau"], color=color, lw=0.8,
+                    ls="-" if c["direction"] else ":")
+        ax.plot([], [], color=_DESTABILISING, lw=0.8, label="critical delay, destabilising")
+        ax.plot([], [], color=_STABILISING, lw=0.8, label="critical delay, stabilising")
+    if abscissa and chart.abscissa is not None:
+        cs = ax.contour(chart.abscissa_g / gain_scale, chart.abscissa_tau, chart.abscissa.T,
+                        levels=[-1.0, -0.5, 0.0, 1.0, 5.0], colors=COLORS[0], linewidths=0.6,
+                        linestyles=["--", "--", "-", ":", ":"])
+        ax.clabel(cs, fontsize=6, fmt="%g")
+        ax.plot([], [], color=COLORS[0], lw=0.6, label="spectral abscissa (1/s), spectral method")
+    for k, p in enumerate(chart.points):
+        ax.plot(p["g"] / gain_scale, p["tau_s"], marker="*", ms=9, ls="none",
+                color=COLORS[(k + 3) % len(COLORS)], mec="k", mew=0.5,
+                label=f"{p['label']} ({'stable' if p['stable'] else 'unstable'})")
+    ax.set_xlim(g[0], g[-1])
+    ax.set_ylim(chart.tau[0], chart.tau[-1])
+    unit = "kN/m" if gain_scale == 1e3 else f"{gain_scale:g} N/m"
+    ax.set_xlabel(f"feedback gain g ({unit})")
+    ax.set_ylabel(r"delay $\tau$ (s)")
+    ax.set_title(f"delayed {chart.sensor.replace('_', ' ')} feedback: stability chart", fontsize=9)
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7)
+    if path is not None:
+        save_figure(fig, path)
+    return fig, ax
+
+
+def plot_damping_gain_map(result, *, path=None):
+    """The paper's Figure 3: regions of the (g1, zeta2) plane by sign list of F.
+
+    Parameters
+    ----------
+    result : DampingGainMap
+        From :func:`tdsuspension.stability.damping_gain_map`.
+    path : str or Path, optional
+        Where to save the figure.
+
+    Returns
+    -------
+    (Figure, Axes)
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    fig = new_figure(6.8, 4.8)
+    ax = fig.subplots()
+    # colour by class (what Theorem 1 needs); thin lines separate the sign lists
+    classes = {
+        "delay-independent stable (F has no real root)": "#86efac",
+        "stable at tau = 0, 4 real roots of F": "#bfdbfe",
+        "stable at tau = 0, 8 real roots of F": "#fde68a",
+        "stable at tau = 0, other": "#e9d5ff",
+        "unstable at tau = 0": "#fecaca",
+    }
+    names = list(classes)
+
+    def class_of(reg):
+        if reg["delay_independent"]:
+            return 0
+        if not reg["stable_at_zero_delay"]:
+            return 4
+        return {4: 1, 8: 2}.get(reg["real_roots_of_F"], 3)
+
+    region_class = np.array([class_of(r) for r in result.regions] or [0])
+    grid_class = region_class[result.region]
+    cmap = ListedColormap(list(classes.values()))
+    ax.pcolormesh(result.g1, result.zeta2, grid_class, cmap=cmap,
+                  norm=BoundaryNorm(np.arange(-0.5, len(classes) + 0.5), cmap.N),
+                  shading="nearest", rasterized=True)
+    # sign-list boundaries: where neighbouring grid points belong to different regions
+    gx = 0.5 * (result.g1[1:] + result.g1[:-1])
+    zy = 0.5 * (result.zeta2[1:] + result.zeta2[:-1])
+    dz, dg = np.diff(result.zeta2)[0], np.diff(result.g1)[0]
+    for i, j in zip(*np.nonzero(np.diff(result.region, axis=1) != 0)):
+        ax.plot([gx[j], gx[j]], [result.zeta2[i] - dz / 2, result.zeta2[i] + dz / 2],
+                color="#6b7280", lw=0.3)
+    for i, j in zip(*np.nonzero(np.diff(result.region, axis=0) != 0)):
+        ax.plot([result.g1[j] - dg / 2, result.g1[j] + dg / 2], [zy[i], zy[i]],
+                color="#6b7280", lw=0.3)
+    ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
+               colors="#166534", linewidths=1.6)
+    for k, reg in enumerate(result.regions):
+        zi, gj = np.nonzero(result.region == k)
+        if zi.size >= max(4, 0.02 * result.region.size):
+            ax.text(np.median(result.g1[gj]), np.median(result.zeta2[zi]), str(reg["id"]),
+                    ha="center", va="center", fontsize=7, color="#374151")
+    handles = [Patch(color=c, label=n) for n, c in classes.items()
+               if np.any(region_class == names.index(n))]
+    for k, p in enumerate(result.points):
+        ax.plot(p["g1"], p["zeta2"], marker="*", ms=10, ls="none",
+                color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5)
+        ax.annotate(p["label"], (p["g1"], p["zeta2"]), xytext=(4, 6 if k % 2 == 0 else -10),
+                    textcoords="offset points", fontsize=7)
+    ax.set_xlabel(r"$g_1 = g / k_1$")
+    ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
+    ax.set_title(f"{len(result.regions)} sign-list regions of F (numbered; thin lines); "
+                 "thick line: delay-independent boundary", fontsize=8)
+    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7)
+    if path is not None:
+        save_figure(fig, path)
+    return fig, ax
+
+
+def plot_stability_analysis(analysis, *, path=None, tau=None, abscissa=None):
+    """Unstable-root count N(tau) of one loop, with the spectral abscissa beneath.
+
+    Parameters
+    ----------
+    analysis : StabilityAnalysis
+    path : str or Path, optional
+    tau : array_like, optional
+        Delays for the horizontal axis, s (default up to 1.2 x the switch horizon).
+    abscissa : array_like, optional
+        Spectral abscissa at `tau` (1/s), drawn in a second panel.
+
+    Returns
+    -------
+    (Figure, ndarray of Axes)
+    """
+    if tau is None:
+        top = max(analysis.tau_max, analysis.switch_horizon, 0.1) * 1.2
+        tau = np.linspace(0.0, top, 2000)
+    tau = np.asarray(tau, dtype=float)
+    rows = 2 if abscissa is not None else 1
+    fig = new_figure(6.4, 2.2 * rows + 0.6)
+    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    ax = axes[0]
+    ax.step(tau, analysis.unstable_root_count(tau), where="post", color=COLORS[0], lw=1.2)
+    for lo, hi in analysis.stable_delay_intervals:
+        ax.axvspan(lo, tau[-1] if hi is None else hi, color="#bbf7d0", alpha=0.6, lw=0)
+    for c in analysis.crossings:
+        for t in c.critical_delays(tau[-1]):
+            ax.axvline(t, color=_DESTABILISING if c.direction > 0 else _STABILISING, lw=0.5,
+                       alpha=0.6)
+    ax.set_ylabel("roots with Re s > 0")
+    ax.set_title(f"{analysis.classification} (green: stable delays; lines: critical delays)",
+                 fontsize=8)
+    if abscissa is not None:
+        axes[1].plot(tau, abscissa, color=COLORS[1], lw=1.0)
+        axes[1].axhline(0.0, color="k", lw=0.6)
+        axes[1].set_ylabel("spectral abscissa (1/s)")
+    axes[-1].set_xlabel(r"delay $\tau$ (s)")
+    if path is not None:
+        save_figure(fig, path)
+    return fig, axes

@@ -1,0 +1,65 @@
+"""Delay-dependent stability of the delayed loop (the paper's Section 3), two ways.
+
+- :mod:`.characteristic`: the exact quasi-polynomial ``P(s) + Q(s) e^{-s tau}``;
+- :mod:`.switching`: the analytic path -- F(omega), sign lists and Sturm counts,
+  crossing frequencies, critical delays, stable delay intervals, Theorem 1; and the
+  vectorised feasibility test :func:`stable_mask`;
+- :mod:`.spectrum`: the numerical path -- rightmost roots by spectral collocation of
+  the infinitesimal generator, refined by Newton;
+- :mod:`.charts`: parameter-plane maps (the paper's Figure 3, and a (g, tau) chart).
+"""
+
+from .characteristic import (
+    CharacteristicQuasiPolynomial,
+    FeedbackCharacteristic,
+    characteristic_quasi_polynomial,
+    feedback_characteristic,
+    symbolic_characteristic,
+)
+from .charts import PAPER_OPTIMA, DampingGainMap, GainDelayChart, damping_gain_map, gain_delay_chart
+from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
+from .switching import (
+    CLASSIFICATIONS,
+    Crossing,
+    StabilityAnalysis,
+    analyze_quasi_polynomial,
+    analyze_stability,
+    discriminant_sequence,
+    f_polynomial,
+    revised_sign_list,
+    sign_list,
+    sign_list_root_counts,
+    stable_mask,
+    sturm_real_root_count,
+    unstable_root_count,
+)
+
+__all__ = [
+    "CharacteristicQuasiPolynomial",
+    "FeedbackCharacteristic",
+    "characteristic_quasi_polynomial",
+    "feedback_characteristic",
+    "symbolic_characteristic",
+    "f_polynomial",
+    "discriminant_sequence",
+    "sign_list",
+    "revised_sign_list",
+    "sign_list_root_counts",
+    "sturm_real_root_count",
+    "Crossing",
+    "StabilityAnalysis",
+    "CLASSIFICATIONS",
+    "analyze_quasi_polynomial",
+    "analyze_stability",
+    "unstable_root_count",
+    "stable_mask",
+    "DelaySystem",
+    "SpectrumResult",
+    "generator_matrix",
+    "rightmost_roots",
+    "GainDelayChart",
+    "DampingGainMap",
+    "gain_delay_chart",
+    "damping_gain_map",
+    "PAPER_OPTIMA",
+]

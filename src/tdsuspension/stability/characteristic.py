@@ -1,0 +1,440 @@
+"""The characteristic quasi-polynomial ``D(s, tau) = P(s) + Q(s) e^{-s tau}``, exactly.
+
+Derivation (the paper's Eq. 9-10, whose printed coefficients are garbled)
+-------------------------------------------------------------------------
+Laplace-transforming Eq. (4) with the delayed feedback ``f = g y_m(t - tau)``,
+``y_m = (d + s v) . q``, gives ``Z(s) q = 0`` with the 3 x 3 characteristic matrix
+
+``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T``
+
+(:meth:`tdsuspension.model.VehicleModel.characteristic_matrix`). The delayed part has rank
+one, so by the matrix-determinant lemma, with ``Z0(s) = M s^2 + C s + K``,
+
+``det Z(s) = det Z0(s) - g e^{-s tau} (d + s v)^T adj(Z0(s)) b``.
+
+Hence ``P(s) = det Z0(s) / det M`` and ``Q(s) = -g (d + s v)^T adj(Z0(s)) b / det M``:
+both are divided by ``det M = m_p m_s m_u`` so that **P is monic** (the normalisation of
+the paper's Eq. 10). deg P = 6; deg Q = 4 for displacement sensors, 5 for velocity
+sensors. For the paper's loop (wheel displacement, actuator between body and wheel)
+
+``Q(s) = -(g / (m_s m_u)) s^2 (m_s s^2 + c1 (1 + m_s/m_p) s + k1 (1 + m_s/m_p))``
+
+has a double root at s = 0: the actuator force is internal to the body-wheel pair, so a
+static force leaves the wheel where it is.
+
+Everything is computed in exact rational arithmetic (a float parameter is read as the
+shortest decimal that rounds to it, e.g. ``c2 = 1500.0 -> 1500``, ``0.1 -> 1/10``).
+
+Normalised variables
+--------------------
+With ``T = sqrt(m_p / k1)`` (:class:`~tdsuspension.parameters.NondimensionalGroups`),
+``s* = s T`` and ``tau* = tau / T`` leave ``s tau = s* tau*`` unchanged and
+
+``P*(s*) = T^6 P(s*/T)``, ``Q*(s*) = T^6 Q(s*/T)``
+
+(P* is again monic). Their coefficients lie in Q(T) (T is irrational for Table 1:
+``T = sqrt(14)/40 s``, which is where the paper's Appendix gets its ``sqrt(14)``), so
+:meth:`CharacteristicQuasiPolynomial.normalized` returns them as exact sympy numbers.
+:func:`symbolic_characteristic` derives the same polynomials symbolically from the
+dimensionless Eq. (6)-(8) in the groups ``zeta1, zeta2, gamma1, gamma2, kappa1, kappa2,
+g1`` -- with the suspension damping ``zeta2 sqrt(kappa1)`` (the erratum in
+:class:`~tdsuspension.parameters.NondimensionalGroups`).
+
+Neutral type
+------------
+If ``deg Q >= deg P`` the delayed term contains the highest derivative (a neutral
+equation): infinitely many roots may approach the imaginary axis, and neither Theorem 1
+nor the spectral method of :mod:`.spectrum` applies. Such a quasi-polynomial is refused
+with a :class:`~tdsuspension.errors.ParameterError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+
+import numpy as np
+
+from .._validation import check_choice
+from ..errors import ParameterError
+from ..model import ACTUATORS, SENSORS, VehicleModel
+from ..parameters import VehicleParameters
+from . import _exact as ex
+
+__all__ = [
+    "CharacteristicQuasiPolynomial",
+    "FeedbackCharacteristic",
+    "feedback_characteristic",
+    "characteristic_quasi_polynomial",
+    "symbolic_characteristic",
+]
+
+
+def _as_poly(coefficients) -> tuple:
+    out = []
+    for c in coefficients:
+        if isinstance(c, bool):
+            raise ParameterError(f"coefficient {c!r} is not allowed: must be a real number")
+        try:
+            out.append(ex.exact(c))
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"coefficient {c!r} is not allowed: must be a finite real number") from None
+    return ex.trim(out)
+
+
+def _format_poly(p: tuple, var: str) -> str:
+    terms = []
+    for k in range(len(p) - 1, -1, -1):
+        c = p[k]
+        if c == 0:
+            continue
+        power = "" if k == 0 else (var if k == 1 else f"{var}^{k}")
+        coef = f"{float(c):.10g}"
+        terms.append(coef if not power else (power if c == 1 else f"{coef} {power}"))
+    return " + ".join(terms).replace("+ -", "- ") or "0"
+
+
+@dataclass(frozen=True)
+class CharacteristicQuasiPolynomial:
+    """``D(s, tau) = P(s) + Q(s) e^{-s tau}`` with exact rational coefficients.
+
+    Parameters
+    ----------
+    p, q : sequence of int, Fraction or float
+        Coefficients in *ascending* powers of s (``p[k]`` multiplies ``s^k``); floats are
+        read as the shortest decimal that rounds to them. They are stored as given (the
+        model's are scaled so that P is monic).
+    variable : str
+        Name of the Laplace variable for display (``"s"``, in 1/s).
+
+    Raises
+    ------
+    ParameterError
+        If P is zero or of degree 0 or the equation is of neutral type (``deg Q >=
+        deg P``).
+
+    Examples
+    --------
+    The scalar delay equation ``x' = -2 x(t - tau)`` has ``D = s + 2 e^{-s tau}``:
+
+    >>> d = CharacteristicQuasiPolynomial(p=(0, 1), q=(2,))
+    >>> d.degree_p, d.degree_q
+    (1, 0)
+    """
+
+    p: tuple
+    q: tuple
+    variable: str = "s"
+
+    def __post_init__(self) -> None:
+        p, q = _as_poly(self.p), _as_poly(self.q)
+        object.__setattr__(self, "p", p)
+        object.__setattr__(self, "q", q)
+        if ex.degree(p) < 1:
+            raise ParameterError(
+                f"P = {list(p)!r} is not allowed: the undelayed part must have degree >= 1")
+        if ex.degree(q) >= ex.degree(p):
+            raise ParameterError(
+                f"deg Q = {ex.degree(q)} >= deg P = {ex.degree(p)} is not allowed: the "
+                "delayed term then contains the highest derivative (a neutral-type "
+                "equation), for which the stability-switch theory (Theorem 1) and the "
+                "spectral method do not hold; the delayed feedback must be of retarded "
+                "type (deg Q < deg P)")
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def degree_p(self) -> int:
+        return ex.degree(self.p)
+
+    @property
+    def degree_q(self) -> int:
+        """Degree of Q (-1 if Q = 0, i.e. no feedback)."""
+        return ex.degree(self.q)
+
+    def at_zero_delay(self) -> tuple:
+        """Coefficients of the polynomial ``P + Q`` (the loop with tau = 0)."""
+        return ex.add(self.p, self.q)
+
+    # ------------------------------------------------------------------ evaluation
+    @property
+    def p_float(self) -> np.ndarray:
+        """P's coefficients as floats, *descending* (for :func:`numpy.polyval`)."""
+        return np.array([float(c) for c in reversed(self.p)])
+
+    @property
+    def q_float(self) -> np.ndarray:
+        """Q's coefficients as floats, descending (``[0.]`` for Q = 0)."""
+        return np.array([float(c) for c in reversed(self.q)] or [0.0])
+
+    def P(self, s):
+        """P(s) (floating point, vectorised)."""
+        return np.polyval(self.p_float, np.asarray(s, dtype=complex))
+
+    def Q(self, s):
+        """Q(s) (floating point, vectorised)."""
+        return np.polyval(self.q_float, np.asarray(s, dtype=complex))
+
+    def __call__(self, s, tau: float):
+        """``D(s, tau)`` (floating point, vectorised)."""
+        s = np.asarray(s, dtype=complex)
+        return self.P(s) + self.Q(s) * np.exp(-s * tau)
+
+    def derivative(self, s, tau: float):
+        """``dD/ds`` (floating point, vectorised)."""
+        s = np.asarray(s, dtype=complex)
+        dp = np.polyder(self.p_float) if self.p_float.size > 1 else np.zeros(1)
+        dq = np.polyder(self.q_float) if self.q_float.size > 1 else np.zeros(1)
+        e = np.exp(-s * tau)
+        return np.polyval(dp, s) + (np.polyval(dq, s) - tau * self.Q(s)) * e
+
+    # ------------------------------------------------------------------ forms
+    def to_sympy(self, symbol=None):
+        """``(P, Q)`` as exact :class:`sympy.Poly` objects in `symbol` (default ``s``)."""
+        import sympy as sp
+
+        s = symbol if symbol is not None else sp.Symbol(self.variable)
+        to_expr = lambda p: sum(sp.Rational(c.numerator, c.denominator) * s**k  # noqa: E731
+                                for k, c in enumerate(Fraction(x) for x in p))
+        return sp.Poly(to_expr(self.p), s), sp.Poly(to_expr(self.q) if self.q else 0, s)
+
+    def normalized(self, time_scale):
+        """P* and Q* in the normalised variable ``s* = s T`` (exact sympy Polys).
+
+        Parameters
+        ----------
+        time_scale : sympy number or float
+            T in s; pass an exact sympy number (e.g. ``sympy.sqrt(sympy.Rational(7,
+            800))``) to keep the result exact. For a model use
+            :meth:`FeedbackCharacteristic.time_scale`.
+
+        Returns
+        -------
+        (sympy.Poly, sympy.Poly)
+            ``P*(s*) = T^n P(s*/T) / lc`` and ``Q*(s*) = T^n Q(s*/T) / lc`` with n = deg P
+            and lc chosen so that P* is monic; ``D*(s*, tau*) = P* + Q* e^{-s* tau*}``.
+        """
+        import sympy as sp
+
+        t = sp.nsimplify(time_scale) if isinstance(time_scale, float) else sp.sympify(time_scale)
+        x = sp.Symbol("s_star")
+        p, q = self.to_sympy()
+        n = self.degree_p
+        lead = sp.Rational(Fraction(self.p[-1]).numerator, Fraction(self.p[-1]).denominator)
+        pn = sp.Poly(sp.expand(p.as_expr().subs(p.gens[0], x / t) * t**n / lead), x)
+        qn = sp.Poly(sp.expand(q.as_expr().subs(q.gens[0], x / t) * t**n / lead), x) if self.q else sp.Poly(0, x)
+        return pn, qn
+
+    def describe(self) -> str:
+        """The quasi-polynomial as text (coefficients rounded for display)."""
+        v = self.variable
+        return f"P({v}) = {_format_poly(self.p, v)};  Q({v}) = {_format_poly(self.q, v)}"
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "variable": self.variable,
+            "P_ascending": [float(c) for c in self.p],
+            "Q_ascending": [float(c) for c in self.q],
+            "P_exact": [str(c) for c in self.p],
+            "Q_exact": [str(c) for c in self.q],
+            "degree_P": self.degree_p,
+            "degree_Q": self.degree_q,
+        }
+
+
+# ---------------------------------------------------------------------- the model
+def _matrix_entries(parameters: VehicleParameters):
+    """Exact M, C, K of Eq. (1)-(3) as nested tuples of rationals."""
+    e = ex.exact
+    mp, ms, mu = e(parameters.m_p), e(parameters.m_s), e(parameters.m_u)
+    k1, k2, k3 = e(parameters.k1), e(parameters.k2), e(parameters.k3)
+    c1, c2 = e(parameters.c1), e(parameters.c2)
+    m = ((mp, 0, 0), (0, ms, 0), (0, 0, mu))
+    c = ((c1, -c1, 0), (-c1, c1 + c2, -c2), (0, -c2, c2))
+    k = ((k1, -k1, 0), (-k1, k1 + k2, -k2), (0, -k2, k2 + k3))
+    return m, c, k
+
+
+def _det3(z) -> tuple:
+    mul, add, sub = ex.mul, ex.add, ex.sub
+    return add(add(mul(z[0][0], sub(mul(z[1][1], z[2][2]), mul(z[1][2], z[2][1]))),
+                   ex.neg(mul(z[0][1], sub(mul(z[1][0], z[2][2]), mul(z[1][2], z[2][0]))))),
+               mul(z[0][2], sub(mul(z[1][0], z[2][1]), mul(z[1][1], z[2][0]))))
+
+
+def _adjugate3(z):
+    """adj(Z)[i][j] = cofactor C_ji (polynomial entries)."""
+    mul, sub = ex.mul, ex.sub
+
+    def minor(r, c):
+        rows = [i for i in range(3) if i != r]
+        cols = [j for j in range(3) if j != c]
+        a, b = rows
+        x, y = cols
+        return sub(mul(z[a][x], z[b][y]), mul(z[a][y], z[b][x]))
+
+    cof = [[minor(i, j) if (i + j) % 2 == 0 else ex.neg(minor(i, j)) for j in range(3)]
+           for i in range(3)]
+    return [[cof[j][i] for j in range(3)] for i in range(3)]
+
+
+@dataclass(frozen=True)
+class FeedbackCharacteristic:
+    """P and ``Q / g`` of a vehicle with a given feedback channel (any gain).
+
+    ``D(s, tau) = P(s) + g Q1(s) e^{-s tau}`` with P monic; see the module docstring.
+
+    Attributes
+    ----------
+    parameters : VehicleParameters
+    sensor, actuator : str
+    p : tuple of Fraction
+        P, ascending powers of s.
+    q_per_gain : tuple of Fraction
+        ``Q1 = Q / g``, ascending powers of s (units of 1/g: m/N or s m/N).
+    """
+
+    parameters: VehicleParameters
+    sensor: str
+    actuator: str
+    p: tuple
+    q_per_gain: tuple
+
+    def at_gain(self, g) -> CharacteristicQuasiPolynomial:
+        """The quasi-polynomial for gain `g` (N/m, or N s/m for velocity sensors)."""
+        return CharacteristicQuasiPolynomial(p=self.p, q=ex.scale(self.q_per_gain, ex.exact(g)))
+
+    def time_scale(self):
+        """``T = sqrt(m_p / k1)`` as an exact sympy number, s."""
+        import sympy as sp
+
+        ratio = Fraction(ex.exact(self.parameters.m_p)) / Fraction(ex.exact(self.parameters.k1))
+        return sp.sqrt(sp.Rational(ratio.numerator, ratio.denominator))
+
+    def normalized_gain(self, g):
+        """The paper's ``g1``: ``g / k1`` (displacement) or ``g / (k1 T)`` (velocity sensor)."""
+        d, _ = SENSORS[self.sensor]
+        k1 = self.parameters.k1
+        if any(d):
+            return g / k1
+        return g / (k1 * float(self.time_scale()))
+
+
+@lru_cache(maxsize=256)
+def feedback_characteristic(parameters: VehicleParameters = VehicleParameters(), *,
+                            sensor: str = "wheel_displacement",
+                            actuator: str = "body_wheel") -> FeedbackCharacteristic:
+    """Exact P and Q/g for a vehicle and feedback channel (cached).
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    sensor : str
+        One of :data:`tdsuspension.model.SENSORS`.
+    actuator : str
+        One of :data:`tdsuspension.model.ACTUATORS`.
+
+    Returns
+    -------
+    FeedbackCharacteristic
+
+    Examples
+    --------
+    >>> fc = feedback_characteristic()
+    >>> len(fc.p) - 1, len(fc.q_per_gain) - 1          # deg P, deg Q
+    (6, 4)
+    >>> fc.q_per_gain[:2]                              # double root of Q at s = 0
+    (0, 0)
+    """
+    if not isinstance(parameters, VehicleParameters):
+        raise ParameterError("parameters is not allowed: must be a VehicleParameters")
+    check_choice("sensor", sensor, SENSORS)
+    check_choice("actuator", actuator, ACTUATORS)
+    m, c, k = _matrix_entries(parameters)
+    z0 = [[ex.trim((k[i][j], c[i][j], m[i][j])) for j in range(3)] for i in range(3)]
+    det_m = m[0][0] * m[1][1] * m[2][2]
+    p = ex.scale(_det3(z0), Fraction(1) / det_m)
+    d_row, v_row = SENSORS[sensor]
+    b = [ex.exact(x) for x in ACTUATORS[actuator]]
+    sensor_poly = [ex.trim((ex.exact(d_row[i]), ex.exact(v_row[i]))) for i in range(3)]
+    adj = _adjugate3(z0)
+    q = ()
+    for i in range(3):
+        for j in range(3):
+            if b[j] and sensor_poly[i]:
+                q = ex.add(q, ex.scale(ex.mul(sensor_poly[i], adj[i][j]), b[j]))
+    q = ex.scale(q, Fraction(-1) / det_m)
+    norm = lambda poly: tuple(  # noqa: E731 - ints where exact, for readable output
+        int(x) if Fraction(x).denominator == 1 else Fraction(x) for x in poly)
+    return FeedbackCharacteristic(parameters=parameters, sensor=sensor, actuator=actuator,
+                                  p=norm(p), q_per_gain=norm(q))
+
+
+def characteristic_quasi_polynomial(model: VehicleModel) -> CharacteristicQuasiPolynomial:
+    """``D(s, tau) = P(s) + Q(s) e^{-s tau}`` of a model (P monic, exact; Eq. 9).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle and feedback channel; the feedback's gain enters Q, its delay is not used.
+
+    Returns
+    -------
+    CharacteristicQuasiPolynomial
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleModel
+    >>> d = characteristic_quasi_polynomial(VehicleModel().with_feedback(g=1000.0))
+    >>> d.degree_p, d.degree_q
+    (6, 4)
+    """
+    fc = feedback_characteristic(model.parameters, sensor=model.feedback.sensor,
+                                 actuator=model.feedback.actuator)
+    return fc.at_gain(model.feedback.g)
+
+
+def symbolic_characteristic(*, sensor: str = "wheel_displacement", actuator: str = "body_wheel"):
+    """P* and Q* in the paper's dimensionless groups, derived from Eq. (6)-(8).
+
+    The dimensionless equations (time ``t* = t / T``, ``T = sqrt(m_p/k1)``) are, in matrix
+    form, ``M* x'' + C* x' + K* x = -g1 b (d + v' d/dt*) x(t* - tau*)`` with
+    ``M* = diag(1, 1/gamma1, 1/gamma2)``,
+    ``K* = [[1, -1, 0], [-1, 1 + kappa1, -kappa1], [0, -kappa1, kappa1 + kappa2]]`` and
+    ``C*`` built like K* from ``zeta1`` (seat) and ``zeta2 sqrt(kappa1)`` (suspension;
+    the printed Eq. (7)-(8) drop the ``sqrt(kappa1)``). Multiplying the rows by
+    ``1, gamma1, gamma2`` gives the paper's Eq. (6)-(8).
+
+    Parameters
+    ----------
+    sensor, actuator : str
+        The feedback channel. For velocity sensors ``g1 = g / (k1 T)``.
+
+    Returns
+    -------
+    (sympy.Poly, sympy.Poly, dict)
+        ``P*``, ``Q*`` in the symbol ``s_star`` with coefficients in the symbols, and the
+        symbols by name (``zeta1, zeta2, gamma1, gamma2, kappa1, kappa2, g1``).
+    """
+    import sympy as sp
+
+    check_choice("sensor", sensor, SENSORS)
+    check_choice("actuator", actuator, ACTUATORS)
+    names = ("zeta1", "zeta2", "gamma1", "gamma2", "kappa1", "kappa2", "g1")
+    z1, z2, ga1, ga2, ka1, ka2, g1 = sym = sp.symbols(names, positive=True)
+    g1 = sp.Symbol("g1", real=True)
+    symbols = dict(zip(names, sym[:-1] + (g1,)))
+    s, e = sp.symbols("s_star E")
+    zs = z2 * sp.sqrt(ka1)
+    m = sp.diag(1, 1 / ga1, 1 / ga2)
+    c = sp.Matrix([[z1, -z1, 0], [-z1, z1 + zs, -zs], [0, -zs, zs]])
+    k = sp.Matrix([[1, -1, 0], [-1, 1 + ka1, -ka1], [0, -ka1, ka1 + ka2]])
+    d_row, v_row = SENSORS[sensor]
+    b = sp.Matrix([sp.nsimplify(x) for x in ACTUATORS[actuator]])
+    sensor_row = sp.Matrix([[sp.nsimplify(d_row[i]) + s * sp.nsimplify(v_row[i]) for i in range(3)]])
+    z = m * s**2 + c * s + k - g1 * e * b * sensor_row
+    det = sp.expand(z.det(method="berkowitz") * ga1 * ga2)
+    p = sp.Poly(det.subs(e, 0), s)
+    q = sp.Poly(sp.expand(det.coeff(e, 1)), s)
+    return p, q, symbols

@@ -1,0 +1,492 @@
+"""Rightmost characteristic roots of the delayed loop by spectral discretisation.
+
+This is the numerical path, independent of the exact analysis in
+:mod:`~tdsuspension.stability.switching`: it uses only the state-space matrices of
+:mod:`tdsuspension.model`, never the polynomials P and Q.
+
+Method
+------
+The closed loop ``x'(t) = A x(t) + B C^T x(t - tau)`` (delayed term of rank r; for the
+suspension ``B = g * b_state``, ``C = sensor row``, r = 1) is a linear semigroup on the
+history space. Its infinitesimal generator is discretised by Chebyshev collocation on
+``[-tau, 0]`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 27, 2005; the method of
+DDE-BIFTOOL's and TDS-CONTROL's root finders): with the N+1 Chebyshev points
+``theta_j = tau (cos(j pi / N) - 1) / 2`` and the Chebyshev differentiation matrix ``D``,
+the eigenvalues of the matrix
+
+.. math::
+
+    \\mathcal A_N = \\begin{bmatrix} A & 0 & \\cdots & B C^T \\\\
+                    \\tfrac{2}{\\tau} D_{1:N,0} \\otimes I & \\multicolumn{3}{c}
+                    {\\tfrac{2}{\\tau} D_{1:N,1:N} \\otimes I} \\end{bmatrix}
+
+converge to the rightmost roots of ``det(s I - A - B C^T e^{-s tau})`` spectrally fast
+(``generator_matrix(..., reduced=False)``, size n(N+1)).
+
+Because only ``y = C^T x`` is delayed, it is enough to discretise the history of `y`
+(r components instead of n): the unknowns are ``x(0)`` and ``y(theta_j)``, j = 1..N, with
+``y(theta_0) = C^T x(0)``; the rows ``x' = A x(0) + B y(theta_N)`` and
+``y'(theta_j) = (2/tau) sum_k D_jk y(theta_k)`` give a matrix of size n + N r with the same
+limit spectrum (``reduced=True``, the default; six times smaller for the suspension).
+
+Each eigenvalue is then refined by Newton's method on the determinant of the
+characteristic matrix (for the suspension the 3 x 3 ``Z(s)`` of
+:meth:`~tdsuspension.model.VehicleModel.characteristic_matrix`), using
+``(det Z)' / det Z = tr(Z^{-1} Z')``, and its residual ``sigma_min(Z) / sigma_max(Z)`` is
+reported. N is raised until the refined rightmost roots of two successive
+discretisations agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import check_real
+from ..errors import ParameterError
+from ..model import VehicleModel
+
+__all__ = [
+    "DelaySystem",
+    "SpectrumResult",
+    "chebyshev_differentiation",
+    "generator_matrix",
+    "rightmost_roots",
+    "spectral_abscissa_grid",
+]
+
+
+def chebyshev_differentiation(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev points ``t_j = cos(j pi / n)`` and the differentiation matrix D.
+
+    ``(D @ f(t))_j ~ f'(t_j)`` exactly for polynomials of degree <= n (Trefethen,
+    *Spectral Methods in MATLAB*, 2000, ch. 6; diagonal by the negative-sum trick).
+    """
+    if n < 1:
+        raise ParameterError(f"n = {n!r} is not allowed: must be >= 1")
+    j = np.arange(n + 1)
+    t = np.cos(np.pi * j / n)
+    c = np.where((j == 0) | (j == n), 2.0, 1.0) * (-1.0) ** j
+    dt = t[:, None] - t[None, :]
+    d = np.outer(c, 1.0 / c) / (dt + np.eye(n + 1))
+    d -= np.diag(d.sum(axis=1))
+    return t, d
+
+
+@dataclass(frozen=True)
+class DelaySystem:
+    """Linear system with one delay, ``x'(t) = A x(t) + B C^T x(t - tau)``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        Undelayed state matrix, 1/s.
+    B, C : ndarray, shape (n, r)
+        Factors of the delayed matrix ``A_tau = B C^T`` (rank r <= n).
+    tau : float
+        Delay, s (>= 0).
+
+    Examples
+    --------
+    The scalar equation ``x' = -a x(t - tau)``:
+
+    >>> sys = DelaySystem(A=[[0.0]], B=[[-1.0]], C=[[1.0]], tau=1.0)
+    >>> sys.delayed_matrix
+    array([[-1.]])
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    tau: float
+
+    def __post_init__(self) -> None:
+        a = np.atleast_2d(np.asarray(self.A, dtype=float))
+        b = np.asarray(self.B, dtype=float)
+        c = np.asarray(self.C, dtype=float)
+        b = b.reshape(a.shape[0], -1) if b.ndim < 2 else b
+        c = c.reshape(a.shape[0], -1) if c.ndim < 2 else c
+        if a.shape[0] != a.shape[1] or b.shape != c.shape or b.shape[0] != a.shape[0]:
+            raise ParameterError(
+                f"A {a.shape}, B {b.shape}, C {c.shape} are not allowed: A must be n x n "
+                "and B, C both n x r")
+        for name, m in (("A", a), ("B", b), ("C", c)):
+            if not np.all(np.isfinite(m)):
+                raise ParameterError(f"{name} is not allowed: all entries must be finite")
+        object.__setattr__(self, "A", a)
+        object.__setattr__(self, "B", b)
+        object.__setattr__(self, "C", c)
+        object.__setattr__(self, "tau", check_real("tau", self.tau, nonnegative=True))
+
+    @classmethod
+    def from_model(cls, model: VehicleModel, *, tau: float | None = None) -> "VehicleDelaySystem":
+        """The closed loop of a :class:`~tdsuspension.model.VehicleModel` (Eq. 5)."""
+        ss = model.state_space
+        return VehicleDelaySystem(A=ss.A, B=model.feedback.g * ss.B[:, None], C=ss.sensor[:, None],
+                                  tau=model.feedback.tau if tau is None else tau, model=model)
+
+    @property
+    def delayed_matrix(self) -> np.ndarray:
+        """``A_tau = B C^T``."""
+        return self.B @ self.C.T
+
+    def with_delay(self, tau: float) -> "DelaySystem":
+        from dataclasses import replace
+
+        return replace(self, tau=tau)
+
+    def characteristic_matrix(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """``Delta(s) = s I - A - B C^T e^{-s tau}`` and its derivative in s.
+
+        `s` may be an array (shape (k,)); the result then has shape (k, n, n).
+        """
+        s = np.asarray(s, dtype=complex)[..., None, None]
+        e = np.exp(-s * self.tau)
+        eye = np.eye(self.A.shape[0])
+        ad = self.delayed_matrix
+        return s * eye - self.A - ad * e, eye + self.tau * ad * e
+
+
+@dataclass(frozen=True)
+class VehicleDelaySystem(DelaySystem):
+    """:class:`DelaySystem` of a vehicle model; Newton works on the 3 x 3 ``Z(s)``."""
+
+    model: VehicleModel = field(default=None, repr=False)
+
+    def characteristic_matrix(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T`` and ``Z'(s)`` (vectorised)."""
+        m = self.model
+        s = np.asarray(s, dtype=complex)[..., None, None]
+        e = np.exp(-s * self.tau)
+        d, v = m.sensor_rows
+        b = m.actuator_vector
+        bd, bv = np.outer(b, d), np.outer(b, v)
+        g = m.feedback.g
+        z = m.mass_matrix * s**2 + m.damping_matrix * s + m.stiffness_matrix - g * e * (bd + s * bv)
+        dz = 2.0 * s * m.mass_matrix + m.damping_matrix - g * e * (bv - self.tau * (bd + s * bv))
+        return z, dz
+
+
+def generator_matrix(system: DelaySystem, n: int, *, reduced: bool = True) -> np.ndarray:
+    """Chebyshev collocation ``A_N`` of the infinitesimal generator (see the module doc).
+
+    Parameters
+    ----------
+    system : DelaySystem
+        With ``tau > 0``.
+    n : int
+        Number of Chebyshev intervals N (N + 1 points on ``[-tau, 0]``).
+    reduced : bool
+        Discretise only the delayed output ``C^T x`` (size n + N r) instead of the whole
+        state history (size n (N + 1)).
+
+    Returns
+    -------
+    ndarray, shape (m, m)
+    """
+    if system.tau <= 0:
+        raise ParameterError(f"tau = {system.tau!r} is not allowed here: the generator needs tau > 0")
+    _, d = chebyshev_differentiation(n)
+    d = d * (2.0 / system.tau)
+    a, b, c = system.A, system.B, system.C
+    ns, r = b.shape
+    if reduced:
+        size = ns + n * r
+        g = np.zeros((size, size))
+        g[:ns, :ns] = a
+        g[:ns, ns + (n - 1) * r:] = b
+        g[ns:, :ns] = np.kron(d[1:, :1], c.T)
+        g[ns:, ns:] = np.kron(d[1:, 1:], np.eye(r))
+        return g
+    size = ns * (n + 1)
+    g = np.zeros((size, size))
+    g[:ns, :ns] = a
+    g[:ns, n * ns:] = system.delayed_matrix
+    g[ns:, :] = np.kron(d[1:, :], np.eye(ns))
+    return g
+
+
+def _single_step(z: np.ndarray, dz: np.ndarray) -> complex:
+    try:
+        return 1.0 / np.trace(np.linalg.solve(z, dz))
+    except np.linalg.LinAlgError:
+        return 0.0
+
+
+def _newton(system: DelaySystem, s0, *, max_iter: int = 30):
+    """Refine roots of det Delta(s) from the starting points `s0` (array).
+
+    Returns ``(roots, relative residuals, converged flags)``; Newton's step for the
+    determinant is ``1 / tr(Delta^{-1} Delta')``.
+    """
+    s = np.array(s0, dtype=complex, ndmin=1)
+    active = np.ones(s.shape, dtype=bool)
+    for _ in range(max_iter):
+        if not active.any():
+            break
+        z, dz = system.characteristic_matrix(s[active])
+        with np.errstate(all="ignore"):
+            try:
+                step = 1.0 / np.trace(np.linalg.solve(z, dz), axis1=-2, axis2=-1)
+            except np.linalg.LinAlgError:  # an exactly singular Z: a root already
+                step = np.array([_single_step(zi, dzi) for zi, dzi in zip(z, dz)])
+        step = np.where(np.isfinite(step), step, 0.0)
+        idx = np.flatnonzero(active)
+        s[idx] -= step
+        done = np.abs(step) <= 4e-16 * np.maximum(np.abs(s[idx]), 1.0)
+        active[idx[done]] = False
+    z, _ = system.characteristic_matrix(s)
+    sv = np.linalg.svd(z, compute_uv=False)
+    with np.errstate(all="ignore"):
+        residual = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
+    return s, residual, ~active
+
+
+@dataclass(frozen=True)
+class SpectrumResult:
+    """Rightmost characteristic roots of a delay system.
+
+    Attributes
+    ----------
+    roots : ndarray of complex, shape (k,)
+        Newton-refined roots, distinct, rightmost first (only Im >= 0 of each conjugate
+        pair is listed), 1/s.
+    residuals : ndarray, shape (k,)
+        ``sigma_min(Z(s)) / sigma_max(Z(s))`` at each root (0 = exact).
+    unstable_count : int
+        Number of roots with Re s > 0, conjugates included (with multiplicity one each).
+    discretisation : int
+        The N (Chebyshev intervals) of the accepted discretisation; 0 for ``tau = 0``.
+    converged : bool
+        True if two successive discretisations gave the same refined rightmost roots.
+    raw_eigenvalues : ndarray of complex
+        Eigenvalues of the accepted generator matrix, rightmost first.
+    tau : float
+        The delay, s.
+    """
+
+    roots: np.ndarray
+    residuals: np.ndarray
+    unstable_count: int
+    discretisation: int
+    converged: bool
+    raw_eigenvalues: np.ndarray = field(repr=False)
+    tau: float = 0.0
+
+    @property
+    def rightmost(self) -> complex:
+        """The rightmost root (with Im >= 0)."""
+        return complex(self.roots[0])
+
+    @property
+    def abscissa(self) -> float:
+        """Spectral abscissa ``max Re s``, 1/s."""
+        return float(self.roots[0].real)
+
+    @property
+    def stable(self) -> bool:
+        return self.abscissa < 0
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "tau_s": self.tau,
+            "rightmost_root": complex(self.roots[0]),
+            "spectral_abscissa": self.abscissa,
+            "roots": [complex(r) for r in self.roots],
+            "residuals": self.residuals.tolist(),
+            "unstable_count": self.unstable_count,
+            "discretisation": self.discretisation,
+            "converged": self.converged,
+        }
+
+
+def _initial_n(system: DelaySystem) -> int:
+    # Collocation resolves e^{s theta} on [-tau, 0] once N exceeds about |s| tau / 2; the
+    # rightmost roots have |s| up to about the largest natural frequency of the loop.
+    rho = max(float(np.max(np.abs(np.linalg.eigvals(system.A)))),
+              float(np.max(np.abs(np.linalg.eigvals(system.A + system.delayed_matrix)))))
+    return int(min(max(12, math.ceil(0.6 * rho * system.tau) + 12), 600))
+
+
+def _refined_set(system, eigenvalues, window, tol):
+    """Newton-refine the eigenvalues with Re >= window (Im >= 0); distinct roots."""
+    lam = eigenvalues[(eigenvalues.real >= window)
+                      & (eigenvalues.imag >= -1e-9 * np.maximum(1.0, np.abs(eigenvalues)))]
+    if lam.size == 0:
+        return np.zeros(0, dtype=complex), np.zeros(0)
+    s, res, ok = _newton(system, lam)
+    # an eigenvalue whose Newton iterate wanders off was poorly resolved: not trusted
+    ok &= np.abs(s - lam) <= 1e-3 * np.maximum(1.0, np.abs(lam))
+    s = np.where(np.abs(s.imag) <= 1e-12 * np.maximum(1.0, np.abs(s)), s.real + 0j, s)
+    roots, resid = [], []
+    for q, r in zip(s[ok], res[ok]):
+        if any(abs(q - p) <= tol * max(1.0, abs(p)) for p in roots):
+            continue
+        roots.append(q)
+        resid.append(r)
+    roots = np.array(roots, dtype=complex)
+    order = np.argsort(-roots.real, kind="stable")
+    return roots[order], np.array(resid)[order]
+
+
+def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = None,
+                    count: int = 6, n_initial: int | None = None, n_max: int = 800,
+                    tol: float = 1e-9, reduced: bool = True) -> SpectrumResult:
+    """Rightmost characteristic roots by spectral collocation plus Newton refinement.
+
+    Parameters
+    ----------
+    system : DelaySystem or VehicleModel
+        The delay system (a model is converted with :meth:`DelaySystem.from_model`).
+    tau : float, optional
+        Delay, s (default: the system's own).
+    count : int
+        How many of the rightmost distinct roots to return (at least every root with
+        Re s >= 0 is always kept).
+    n_initial : int, optional
+        First N (default from the largest natural frequency and tau).
+    n_max : int
+        Largest N tried.
+    tol : float
+        Relative agreement of the refined roots between two successive N.
+    reduced : bool
+        Discretise only the delayed output (see :func:`generator_matrix`).
+
+    Returns
+    -------
+    SpectrumResult
+
+    Raises
+    ------
+    ParameterError
+        For a negative delay or bad options.
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleModel
+    >>> r = rightmost_roots(VehicleModel().with_feedback(g=18815.15, tau=0.868))
+    >>> r.stable, r.converged
+    (True, True)
+    """
+    if isinstance(system, VehicleModel):
+        system = DelaySystem.from_model(system)
+    if tau is not None:
+        system = system.with_delay(check_real("tau", tau, nonnegative=True))
+    count = check_real("count", count, integer=True, low=1)
+    n_max = check_real("n_max", n_max, integer=True, low=4)
+    if system.tau == 0.0:
+        lam = np.linalg.eigvals(system.A + system.delayed_matrix)
+        lam = lam[np.argsort(-lam.real, kind="stable")]
+        roots, res = _refined_set(system, lam, -np.inf, tol)
+        return SpectrumResult(roots=roots[:max(count, int(np.sum(roots.real >= 0)))],
+                              residuals=res[:max(count, int(np.sum(roots.real >= 0)))],
+                              unstable_count=int(np.sum(lam.real > 0)), discretisation=0,
+                              converged=True, raw_eigenvalues=lam, tau=0.0)
+
+    n = n_initial or _initial_n(system)
+    previous = None
+    while True:
+        lam = np.linalg.eigvals(generator_matrix(system, n, reduced=reduced))
+        lam = lam[np.argsort(-lam.real, kind="stable")]
+        # refine a window somewhat wider than the `count` rightmost eigenvalues
+        k = min(len(lam) - 1, 3 * count + 4)
+        window = min(lam[k].real, 0.0)
+        roots, res = _refined_set(system, lam, window, tol)
+        if previous is not None and roots.size and previous.size:
+            m = min(count, roots.size, previous.size)
+            same = np.allclose(roots[:m], previous[:m], rtol=tol, atol=tol)
+            if same and np.sum(roots.real > 0) == np.sum(previous.real > 0):
+                converged = True
+                break
+        if n >= n_max:
+            converged = False
+            break
+        previous = roots
+        n = min(n_max, int(math.ceil(1.5 * n)))
+    keep = max(count, int(np.sum(roots.real >= 0)))
+    unstable = int(sum(1 if r.imag == 0 else 2 for r in roots if r.real > 0))
+    return SpectrumResult(roots=roots[:keep], residuals=res[:keep], unstable_count=unstable,
+                          discretisation=n, converged=converged, raw_eigenvalues=lam,
+                          tau=system.tau)
+
+
+def spectral_abscissa_grid(model: VehicleModel, g, tau, *, n_per_unit: float | None = None,
+                           quasi_polynomial=None) -> np.ndarray:
+    """Spectral abscissa on a (g, tau) grid, batched (for charts).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle, sensor and actuator (its own g and tau are ignored).
+    g : array_like, shape (ng,)
+        Gains.
+    tau : array_like, shape (nt,)
+        Delays, s (>= 0).
+    n_per_unit : float, optional
+        Chebyshev intervals per unit of ``rho * tau`` (default as :func:`rightmost_roots`).
+    quasi_polynomial : callable, optional
+        ``(g, s, tau) -> (D, dD/ds)`` used for one vectorised Newton step per root
+        (default: Newton on ``det Z(s)``).
+
+    Returns
+    -------
+    ndarray, shape (ng, nt)
+        ``max Re s`` of the Newton-refined rightmost eigenvalues, 1/s.
+
+    Notes
+    -----
+    One discretisation per delay (N chosen as in :func:`rightmost_roots`, no convergence
+    loop): this is a display quantity; use :func:`rightmost_roots` for a checked value.
+    """
+    g = np.atleast_1d(np.asarray(g, dtype=float))
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    out = np.empty((g.size, tau.size))
+    ss = model.state_space
+    base_b = ss.B[:, None]
+    c = ss.sensor[:, None]
+    for j, t in enumerate(tau):
+        mats = []
+        for gi in g:
+            sys = DelaySystem(A=ss.A, B=gi * base_b, C=c, tau=float(t))
+            if t == 0.0:
+                mats.append(sys.A + sys.delayed_matrix)
+            else:
+                n = _initial_n(sys) if n_per_unit is None else max(12, int(n_per_unit * t) + 12)
+                mats.append((sys, n))
+        if t == 0.0:
+            lam = np.linalg.eigvals(np.stack(mats))
+        else:
+            n = max(m[1] for m in mats)
+            lam = np.linalg.eigvals(np.stack([generator_matrix(m[0], n) for m in mats]))
+        # Newton-refine the three rightmost eigenvalues of each matrix on det Z
+        order = np.argsort(-lam.real, axis=1)[:, :3]
+        cand = np.take_along_axis(lam, order, axis=1)
+        refined = _newton_batch(model, g, float(t), cand)
+        out[:, j] = np.max(refined.real, axis=1)
+    return out
+
+
+def _newton_batch(model: VehicleModel, g: np.ndarray, tau: float, s: np.ndarray,
+                  iterations: int = 4) -> np.ndarray:
+    """A few Newton steps on det Z(s) for arrays of gains (rows) and roots."""
+    mm, cc, kk = model.mass_matrix, model.damping_matrix, model.stiffness_matrix
+    d, v = model.sensor_rows
+    b = model.actuator_vector
+    gg = g[:, None, None, None]
+    s = s.copy()
+    for _ in range(iterations):
+        ss = s[..., None, None]
+        e = np.exp(-ss * tau)
+        bd = np.outer(b, d)
+        bv = np.outer(b, v)
+        z = mm * ss**2 + cc * ss + kk - gg * e * (bd + ss * bv)
+        dz = 2.0 * mm * ss + cc - gg * e * (bv - tau * (bd + ss * bv))
+        try:
+            step = 1.0 / np.trace(np.linalg.solve(z, dz), axis1=-2, axis2=-1)
+        except np.linalg.LinAlgError:
+            break
+        step = np.where(np.isfinite(step), step, 0.0)
+        s = s - step
+    return s

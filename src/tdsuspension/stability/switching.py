@@ -1,0 +1,954 @@
+"""Stability switches of ``D(s, tau) = P(s) + Q(s) e^{-s tau}`` (the paper's Section 3).
+
+The analytic path, exact wherever a count is made.
+
+1. ``F(w) = |P(i w)|^2 - |Q(i w)|^2`` (Eq. 11), an even polynomial of degree 2 deg P
+   (12 for the suspension), with exact rational coefficients.
+2. Its real roots are counted twice, independently and exactly: by Yang's discriminant
+   sequence / revised sign list (:func:`discriminant_sequence`; what the Maple program
+   ``DISCR`` of the paper's Appendix computes) and by a Sturm sequence
+   (:func:`sturm_real_root_count`).
+3. For each positive root ``w_k`` of F (isolated exactly, located in floating point) the
+   root ``s = i w_k`` of D occurs at the critical delays (Eq. 12-13 of the paper's
+   method; Cooke & van den Driessche, Funkcial. Ekvac. 29, 1986)
+
+   ``tau_{k,j} = (theta_k + 2 pi j) / w_k``, ``j = 0, 1, ...``,
+   ``e^{-i w_k theta_k / w_k}... i.e. e^{-i w_k tau} = -P(i w_k) / Q(i w_k)``,
+   ``theta_k in [0, 2 pi)``,
+
+   and crosses the imaginary axis in the direction ``sign F'(w_k)`` (+1: into the right
+   half-plane). For simple positive roots these signs alternate and the largest root
+   has +1, so the directions follow from the exact count alone.
+4. The number of right-half-plane roots is then, for tau not a critical delay,
+
+   ``N(tau) = N(0) + 2 sum_k dir_k #{j : tau_{k,j} < tau}``,
+
+   with ``N(0)`` the exact Routh-Hurwitz count of ``P + Q``; the stable delay intervals are
+   where ``N = 0``. The paper's Theorem 1 follows: no positive root of F and stable at
+   tau = 0 means delay-independent stability; otherwise finitely many switches, and
+   eventually instability, because N(tau) grows like
+   ``(tau / pi) sum_k dir_k w_k > 0``.
+
+``w = 0`` is never a crossing: ``D(0, tau) = P(0) + Q(0)`` does not depend on tau (for the
+paper's loop Q has a double root at 0 and ``F(0) = P(0)^2 > 0``). Roots common to P and Q
+("fixed roots", e.g. a mode the loop cannot see) are the same for every delay; they are
+split off exactly before the crossing analysis.
+
+:func:`stable_mask` applies the same theory to a whole swarm of (g, tau) at once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .._validation import check_array, check_choice, check_real
+from ..errors import ParameterError
+from ..model import ACTUATORS, SENSORS, VehicleModel
+from ..parameters import VehicleParameters
+from . import _exact as ex
+from .characteristic import (
+    CharacteristicQuasiPolynomial,
+    characteristic_quasi_polynomial,
+    feedback_characteristic,
+)
+
+__all__ = [
+    "f_polynomial",
+    "discriminant_sequence",
+    "sign_list",
+    "revised_sign_list",
+    "sign_list_root_counts",
+    "sturm_real_root_count",
+    "Crossing",
+    "StabilityAnalysis",
+    "analyze_quasi_polynomial",
+    "analyze_stability",
+    "unstable_root_count",
+    "stable_mask",
+    "CLASSIFICATIONS",
+]
+
+#: The outcomes of the paper's Theorem 1 (see :attr:`StabilityAnalysis.classification`).
+CLASSIFICATIONS = {
+    "delay-independent stable": "stable at tau = 0 and F has no positive root: stable for every delay",
+    "finitely many switches": "stable on a finite union of delay intervals, unstable beyond",
+    "unstable for all delays": "no delay makes the loop asymptotically stable",
+}
+
+
+# ---------------------------------------------------------------------- F(omega)
+def f_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial) -> tuple:
+    """``F(w) = |P(i w)|^2 - |Q(i w)|^2`` exactly (ascending powers of w; Eq. 11).
+
+    Examples
+    --------
+    >>> from tdsuspension.stability import CharacteristicQuasiPolynomial
+    >>> f_polynomial(CharacteristicQuasiPolynomial(p=(0, 1), q=(2,)))   # w^2 - 4
+    (-4, 0, 1)
+    """
+    return ex.sub(ex.abs_squared_on_axis(quasi_polynomial.p),
+                  ex.abs_squared_on_axis(quasi_polynomial.q))
+
+
+def _check_poly(poly, name="poly") -> tuple:
+    try:
+        p = ex.trim(ex.exact(c) for c in poly)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} is not allowed: coefficients must be finite real numbers") from None
+    if ex.degree(p) < 1:
+        raise ParameterError(f"{name} = {list(poly)!r} is not allowed: degree must be >= 1")
+    return p
+
+
+# ---------------------------------------------------------------------- sign lists
+def _yang_matrix(p: tuple) -> list[list]:
+    """Yang's discrimination matrix Discr(f), 2n x 2n (rows f, f' shifted)."""
+    a = list(reversed(p))  # a0 (leading) ... an
+    n = len(a) - 1
+    da = [(n - i) * a[i] for i in range(n)]
+    rows = []
+    for k in range(n):
+        r1 = [0] * (2 * n)
+        r2 = [0] * (2 * n)
+        for j, c in enumerate(a):
+            if k + j < 2 * n:
+                r1[k + j] = c
+        for j, c in enumerate(da):
+            if k + 1 + j < 2 * n:
+                r2[k + 1 + j] = c
+        rows += [r1, r2]
+    return rows
+
+
+def _bezout_matrix(p: tuple, q: tuple, n: int) -> list[list]:
+    """Bezout matrix B with ``(p(x)q(y) - p(y)q(x))/(x - y) = sum B[i][j] x^i y^j``."""
+    p = list(p) + [0] * (n + 1 - len(p))
+    q = list(q) + [0] * (n + 1 - len(q))
+    b = [[0] * n for _ in range(n)]
+    for i in range(n + 1):
+        for j in range(n + 1):
+            c = p[i] * q[j]
+            if c == 0 or i == j:
+                continue
+            # (x^i y^j - x^j y^i)/(x - y) for i > j = sum_k x^(j+k) y^(i-1-k)
+            lo, hi, sign = (j, i, 1) if i > j else (i, j, -1)
+            for k in range(hi - lo):
+                b[lo + k][hi - 1 - k] += sign * c
+    return b
+
+
+def discriminant_sequence(poly, *, method: str = "yang") -> tuple:
+    """Yang's discriminant sequence ``D_1, ..., D_n`` of a real polynomial (exact).
+
+    Parameters
+    ----------
+    poly : sequence of numbers
+        Coefficients in *ascending* powers (floats are read as the shortest decimal).
+    method : {"yang", "bezout"}
+        ``"yang"``: ``D_k`` is the leading ``2k x 2k`` principal minor of the
+        discrimination matrix (the Sylvester-type matrix of f and f'; Yang, Hou & Zeng,
+        Sci. China E 39, 1996). ``"bezout"``: the leading ``k x k`` principal minors of
+        the Bezout matrix of f and f' in the basis ``x^{n-1}, ..., 1`` -- what the
+        Maple program ``DISCR`` of the paper's Appendix computes. The two agree in sign
+        (they differ by positive factors), which the tests check.
+
+    Returns
+    -------
+    tuple of Fraction, length n
+
+    Examples
+    --------
+    >>> discriminant_sequence((-1, 0, 1))        # x^2 - 1: D1 = 2 > 0, D2 = disc > 0
+    (Fraction(2, 1), Fraction(16, 1))
+    """
+    check_choice("method", method, ("yang", "bezout"))
+    p = _check_poly(poly)
+    n = ex.degree(p)
+    if method == "yang":
+        minors = ex.leading_principal_minors(_yang_matrix(p))
+        return tuple(minors[2 * k - 1] for k in range(1, n + 1))
+    b = _bezout_matrix(p, ex.derivative(p), n)
+    flipped = [[b[n - 1 - i][n - 1 - j] for j in range(n)] for i in range(n)]
+    return tuple(ex.leading_principal_minors(flipped))
+
+
+def sign_list(poly, *, method: str = "yang") -> tuple[int, ...]:
+    """Signs of the discriminant sequence, ``[sign D_1, ..., sign D_n]`` (Table 2).
+
+    Examples
+    --------
+    >>> sign_list((1, 0, 1))           # x^2 + 1: one pair of complex roots
+    (1, -1)
+    """
+    return tuple((d > 0) - (d < 0) for d in discriminant_sequence(poly, method=method))
+
+
+def revised_sign_list(signs) -> tuple[int, ...]:
+    """Yang's revised sign list.
+
+    Each run of zeros ``s_i, 0, ..., 0, s_j`` between non-zero signs is replaced by
+    ``-s_i, -s_i, s_i, s_i, -s_i, -s_i, ...`` (the r-th zero becomes
+    ``(-1)^floor((r+1)/2) s_i``); trailing zeros are kept.
+    """
+    signs = [int(s) for s in signs]
+    last = max((i for i, s in enumerate(signs) if s != 0), default=-1)
+    out = list(signs)
+    i = 0
+    while i <= last:
+        if signs[i] == 0:
+            start = i
+            while signs[i] == 0:
+                i += 1
+            ref = signs[start - 1] if start > 0 else 1
+            for r in range(1, i - start + 1):
+                out[start + r - 1] = (-1) ** ((r + 1) // 2) * ref
+        i += 1
+    return tuple(out)
+
+
+def sign_list_root_counts(signs) -> dict[str, int]:
+    """Root counts from a (plain) sign list, by Yang's theorem.
+
+    With the revised sign list having ``l`` non-zero entries and ``v`` sign changes, the
+    polynomial has ``l`` distinct roots, ``v`` distinct pairs of complex-conjugate roots
+    and ``l - 2 v`` distinct real roots.
+
+    Returns
+    -------
+    dict with ``"distinct_real"``, ``"distinct"``, ``"complex_pairs"``
+    """
+    revised = [s for s in revised_sign_list(signs) if s != 0]
+    v = sum(1 for a, b in zip(revised, revised[1:]) if a != b)
+    return {"distinct_real": len(revised) - 2 * v, "distinct": len(revised), "complex_pairs": v}
+
+
+def sturm_real_root_count(poly, *, low=None, high=None) -> int:
+    """Number of distinct real roots in ``(low, high]`` by a Sturm sequence (exact).
+
+    `low`/`high` default to -inf/+inf; ``low=0`` counts the positive roots.
+    """
+    p = _check_poly(poly)
+    lo = "-inf" if low is None else ("0+" if low == 0 else ex.exact(low))
+    hi = "+inf" if high is None else ex.exact(high)
+    return ex.count_real_roots(p, lo, hi)
+
+
+# ---------------------------------------------------------------------- exact pieces
+@dataclass(frozen=True)
+class _Reduced:
+    """P, Q with their common factor split off, and counts at tau = 0 (all exact)."""
+
+    p: tuple
+    q: tuple
+    g_poly: tuple            # G(z) with F~(w) = G(w^2), reduced pair
+    fixed_rhp: int
+    fixed_axis: int
+    fixed_degree: int
+    zero_delay_rhp: int
+    zero_delay_axis: int
+
+
+def _reduce(p: tuple, q: tuple) -> _Reduced:
+    p_int = ex.to_integer(p)
+    if not q:
+        rhp, axis = ex.rhp_root_count(p_int)
+        return _Reduced(p=(1,), q=(), g_poly=(1,), fixed_rhp=rhp, fixed_axis=axis,
+                        fixed_degree=ex.degree(p), zero_delay_rhp=rhp, zero_delay_axis=axis)
+    common = ex.gcd(p, q)
+    if ex.degree(common) >= 1:
+        pr = ex.divmod_exact(p, common)[0]
+        qr = ex.divmod_exact(q, common)[0]
+        fixed_rhp, fixed_axis = ex.rhp_root_count(common)
+    else:
+        pr, qr, fixed_rhp, fixed_axis = p, q, 0, 0
+    rhp, axis = ex.rhp_root_count(ex.add(p, q))
+    g_poly = ex.even_part_in_square(ex.sub(ex.abs_squared_on_axis(pr), ex.abs_squared_on_axis(qr)))
+    return _Reduced(p=pr, q=qr, g_poly=ex.primitive(g_poly), fixed_rhp=fixed_rhp,
+                    fixed_axis=fixed_axis, fixed_degree=max(ex.degree(common), 0),
+                    zero_delay_rhp=rhp, zero_delay_axis=axis)
+
+
+def _positive_roots_exact(g_poly: tuple, *, rel: float = 1e-20) -> list[tuple[float, int]]:
+    """Positive roots of G (exactly isolated by sympy, refined), with multiplicities."""
+    import sympy as sp
+
+    if ex.degree(g_poly) < 1:
+        return []
+    z = sp.Symbol("z")
+    poly = sp.Poly(sum(sp.Integer(int(c)) * z**k for k, c in enumerate(ex.to_integer(g_poly))), z)
+    sqf = poly.sqf_part()
+    out = []
+    for (lo, hi), mult in poly.intervals():
+        lo, hi = sp.Rational(lo), sp.Rational(hi)
+        if hi <= 0:
+            continue
+        eps = max(hi, sp.Rational(1)) * sp.Rational(rel)
+        if lo < 0 or (lo == 0 and sqf.eval(0) == 0):
+            if sqf.eval(0) == 0:
+                continue  # the root z = 0 (w = 0) is not a crossing
+            s0, s1 = sqf.eval(0), sqf.eval(hi)
+            if s1 != 0 and (s0 > 0) == (s1 > 0):
+                continue  # the interval's root is negative
+            a, b = (hi, hi) if s1 == 0 else _refine_from_zero(sqf, hi, eps)
+        elif lo == hi:
+            a, b = lo, hi
+        else:
+            a, b = sqf.refine_root(lo, hi, eps=eps)
+        out.append((float((sp.Rational(a) + sp.Rational(b)) / 2), int(mult)))
+    return sorted(out)
+
+
+def _refine_from_zero(poly, hi, eps):
+    import sympy as sp
+
+    a, b = sp.Rational(0), sp.Rational(hi)
+    sa = poly.eval(a)
+    while b - a > eps:
+        mid = (a + b) / 2
+        sm = poly.eval(mid)
+        if sm == 0:
+            return mid, mid
+        if (sm > 0) == (sa > 0):
+            a, sa = mid, sm
+        else:
+            b = mid
+    return a, b
+
+
+def _directions(multiplicities: list[int]) -> list[int]:
+    """Crossing directions from the roots' multiplicities (ascending roots).
+
+    G > 0 beyond its largest positive root, so at the sign-changing (odd-multiplicity)
+    roots, taken from the top, G' alternates +, -, +, ...; an even-multiplicity root is a
+    touching point (direction 0).
+    """
+    dirs = [0] * len(multiplicities)
+    sign = 1
+    for i in range(len(multiplicities) - 1, -1, -1):
+        if multiplicities[i] % 2:
+            dirs[i] = sign
+            sign = -sign
+    return dirs
+
+
+def _theta(p_desc: np.ndarray, q_desc: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """theta in [0, 2 pi) with e^{-i omega theta/omega} = -P(i omega)/Q(i omega)."""
+    s = 1j * np.asarray(omega, dtype=float)
+    ratio = -np.polyval(p_desc, s) / np.polyval(q_desc, s)
+    return np.mod(-np.angle(ratio), 2.0 * np.pi)
+
+
+# ---------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class Crossing:
+    """A pair of roots ``+-i omega`` crossing the imaginary axis as tau grows.
+
+    Attributes
+    ----------
+    omega : float
+        Crossing frequency, rad/s: a positive root of F.
+    theta : float
+        ``omega * tau_{k,0}`` in ``[0, 2 pi)``, rad.
+    direction : int
+        +1 (into the right half-plane), -1 (out of it) or 0 (touching: a root of F of
+        even multiplicity).
+    multiplicity : int
+        Multiplicity of omega as a root of F.
+    first_index : int
+        The first j counted (1 if ``theta = 0`` belongs to a root already on the axis at
+        tau = 0 that moves left).
+    """
+
+    omega: float
+    theta: float
+    direction: int
+    multiplicity: int = 1
+    first_index: int = 0
+
+    def critical_delay(self, j: int) -> float:
+        """``tau_{k,j} = (theta + 2 pi j) / omega``, s."""
+        return (self.theta + 2.0 * math.pi * j) / self.omega
+
+    def critical_delays(self, tau_max: float) -> np.ndarray:
+        """All ``tau_{k,j} <= tau_max``, s (j >= first_index)."""
+        if tau_max < self.critical_delay(self.first_index):
+            return np.zeros(0)
+        j_max = int(math.floor((tau_max * self.omega - self.theta) / (2.0 * math.pi)))
+        j = np.arange(self.first_index, j_max + 1)
+        return (self.theta + 2.0 * math.pi * j) / self.omega
+
+    def count_before(self, tau) -> np.ndarray:
+        """``#{j >= first_index : tau_{k,j} < tau}`` (vectorised)."""
+        tau = np.asarray(tau, dtype=float)
+        n = np.ceil((tau * self.omega - self.theta) / (2.0 * math.pi))
+        return np.maximum(n - self.first_index, 0)
+
+    def to_dict(self, tau_max: float | None = None) -> dict[str, object]:
+        out = {"omega_rad_s": self.omega, "frequency_hz": self.omega / (2 * math.pi),
+               "theta_rad": self.theta, "direction": self.direction,
+               "multiplicity": self.multiplicity}
+        if tau_max is not None:
+            out["critical_delays_s"] = self.critical_delays(tau_max).tolist()
+        return out
+
+
+@dataclass(frozen=True)
+class StabilityAnalysis:
+    """Delay-dependent stability of ``P(s) + Q(s) e^{-s tau}`` (the paper's Section 3).
+
+    Attributes
+    ----------
+    quasi_polynomial : CharacteristicQuasiPolynomial
+    f_polynomial : tuple
+        F(w), exact, ascending powers (Eq. 11).
+    sign_list, revised_sign_list : tuple of int
+        Signs of Yang's discriminant sequence of F and the revised list (Table 2).
+    real_roots_of_F : int
+        Distinct real roots of F from the sign list (``l - 2 v``; Table 2's last column).
+    real_roots_of_F_sturm : int
+        The same number from a Sturm sequence (an independent exact count).
+    positive_roots_of_F : int
+        Distinct positive roots of F (the crossing frequencies).
+    stable_at_zero_delay : bool
+    unstable_roots_at_zero_delay : int
+        Roots of ``P + Q`` with Re s > 0 (exact, with multiplicity).
+    crossings : tuple of Crossing
+        Ascending in omega.
+    stable_delay_intervals : tuple of (float, float or None)
+        Delays (s) with every root in the open left half-plane; None = unbounded.
+    switch_delays : tuple of float
+        Delays (s) at which the loop changes between stable and unstable.
+    switch_horizon : float
+        Beyond this delay (s) the loop is unstable for certain (0 if no crossing).
+    fixed_unstable_roots, fixed_axis_roots : int
+        Roots common to P and Q (the same for every delay) in the RHP / on the axis.
+    classification : str
+        One of :data:`CLASSIFICATIONS` (Theorem 1).
+    tau_max : float
+        Critical delays are listed up to this delay, s.
+    tau : float or None
+        Delay of the spectral check, s.
+    spectrum : SpectrumResult or None
+        Rightmost roots at `tau` from the independent spectral method.
+    """
+
+    quasi_polynomial: CharacteristicQuasiPolynomial = field(repr=False)
+    f_polynomial: tuple = field(repr=False)
+    sign_list: tuple
+    revised_sign_list: tuple
+    real_roots_of_F: int
+    real_roots_of_F_sturm: int
+    positive_roots_of_F: int
+    stable_at_zero_delay: bool
+    unstable_roots_at_zero_delay: int
+    crossings: tuple
+    stable_delay_intervals: tuple
+    switch_delays: tuple
+    switch_horizon: float
+    fixed_unstable_roots: int
+    fixed_axis_roots: int
+    classification: str
+    tau_max: float
+    tau: float | None = None
+    spectrum: object = field(default=None, repr=False)
+    model: VehicleModel | None = field(default=None, repr=False)
+    _base_count: int = field(default=0, repr=False)
+
+    @property
+    def delay_independent(self) -> bool:
+        """Stable for every delay tau >= 0 (Theorem 1, first case)."""
+        return self.classification == "delay-independent stable"
+
+    @property
+    def rightmost_root(self) -> complex | None:
+        return None if self.spectrum is None else self.spectrum.rightmost
+
+    def unstable_root_count(self, tau) -> np.ndarray:
+        """Number of roots with Re s > 0 at delays `tau` (s; not at a critical delay)."""
+        tau = np.asarray(tau, dtype=float)
+        n = np.full(tau.shape, self._base_count, dtype=np.int64)
+        for c in self.crossings:
+            if c.direction:
+                n = n + 2 * c.direction * c.count_before(tau).astype(np.int64)
+        return np.where(tau == 0, self.unstable_roots_at_zero_delay, n)
+
+    def is_stable(self, tau) -> np.ndarray:
+        """True where the loop is asymptotically stable at delay `tau` (vectorised)."""
+        tau = np.asarray(tau, dtype=float)
+        out = np.zeros(tau.shape, dtype=bool)
+        for lo, hi in self.stable_delay_intervals:
+            inside = tau >= lo if (lo == 0 and self.stable_at_zero_delay) else tau > lo
+            out |= inside & (tau < (np.inf if hi is None else hi))
+        return out
+
+    def to_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {
+            "stable_at_zero_delay": self.stable_at_zero_delay,
+            "delay_independent": self.delay_independent,
+            "classification": self.classification,
+            "real_roots_of_F": self.real_roots_of_F,
+            "real_roots_of_F_sturm": self.real_roots_of_F_sturm,
+            "positive_roots_of_F": self.positive_roots_of_F,
+            "sign_list": list(self.sign_list),
+            "revised_sign_list": list(self.revised_sign_list),
+            "crossings": [c.to_dict(self.tau_max) for c in self.crossings],
+            "stable_delay_intervals_s": [[lo, hi] for lo, hi in self.stable_delay_intervals],
+            "stability_switches_s": list(self.switch_delays),
+            "switch_horizon_s": self.switch_horizon,
+            "tau_max_s": self.tau_max,
+            "unstable_roots_at_zero_delay": self.unstable_roots_at_zero_delay,
+            "fixed_unstable_roots": self.fixed_unstable_roots,
+            "fixed_axis_roots": self.fixed_axis_roots,
+            "F_coefficients_ascending": [float(c) for c in self.f_polynomial],
+            "quasi_polynomial": self.quasi_polynomial.to_dict(),
+        }
+        if self.spectrum is not None:
+            spec = self.spectrum
+            out.update({
+                "tau_s": self.tau,
+                "stable_at_tau": bool(self.is_stable(self.tau)),
+                "unstable_roots_at_tau": int(self.unstable_root_count(self.tau)),
+                "rightmost_root": complex(spec.rightmost),
+                "rightmost_root_residual": float(spec.residuals[0]),
+                "spectral_unstable_roots_at_tau": spec.unstable_count,
+                "spectral_discretisation": spec.discretisation,
+                "spectral_converged": spec.converged,
+            })
+        if self.model is not None:
+            out["model"] = self.model.to_dict()
+        return out
+
+    def summary(self) -> str:
+        """Human-readable report (what ``tdsuspension stability`` prints)."""
+        lines = [f"classification (Theorem 1): {self.classification}",
+                 f"  stable at zero delay: {'yes' if self.stable_at_zero_delay else 'no'} "
+                 f"({self.unstable_roots_at_zero_delay} root(s) with Re s > 0)",
+                 f"  F(omega) sign list: [{', '.join(str(s) for s in self.sign_list)}]",
+                 f"  real roots of F: {self.real_roots_of_F} (sign list) / "
+                 f"{self.real_roots_of_F_sturm} (Sturm); positive: {self.positive_roots_of_F}"]
+        if self.fixed_unstable_roots or self.fixed_axis_roots:
+            lines.append(f"  roots common to P and Q (every delay): {self.fixed_unstable_roots} "
+                         f"unstable, {self.fixed_axis_roots} on the imaginary axis")
+        for c in self.crossings:
+            delays = c.critical_delays(self.tau_max)
+            shown = ", ".join(f"{t:.6g}" for t in delays[:6]) + (" ..." if delays.size > 6 else "")
+            word = {1: "destabilising", -1: "stabilising", 0: "touching"}[c.direction]
+            lines.append(f"  crossing omega = {c.omega:.8g} rad/s ({word}): tau = {shown or '-'} s")
+        intervals = ", ".join(
+            f"[{lo:.6g}, {'inf' if hi is None else f'{hi:.6g}'})" for lo, hi in self.stable_delay_intervals
+        ) or "none"
+        lines.append(f"  stable delay intervals: {intervals}")
+        if self.spectrum is not None:
+            r = self.spectrum.rightmost
+            verdict = "stable" if bool(self.is_stable(self.tau)) else "unstable"
+            lines.append(f"  at tau = {self.tau:g} s the loop is {verdict}; rightmost root "
+                         f"{r.real:.8g} {'+' if r.imag >= 0 else '-'} {abs(r.imag):.8g}i "
+                         f"(residual {self.spectrum.residuals[0]:.1e}, "
+                         f"N = {self.spectrum.discretisation})")
+        return "\n".join(lines)
+
+
+def _intervals_from_events(base: int, crossings, horizon: float, stable0: bool,
+                           permanently_marginal: bool):
+    """Walk the critical delays up to the horizon; intervals where N(tau) = 0."""
+    if permanently_marginal:
+        return (), ()
+    events: list[tuple[float, int]] = []
+    for c in crossings:
+        for t in c.critical_delays(horizon * (1 + 1e-12)):
+            events.append((float(t), 2 * c.direction))
+    events.sort()
+    intervals, switches = [], []
+    n = base
+    start = 0.0 if stable0 else None
+    i = 0
+    while i < len(events):
+        t = events[i][0]
+        jump = 0
+        while i < len(events) and events[i][0] <= t * (1 + 1e-13):
+            jump += events[i][1]
+            i += 1
+        new = n + jump
+        if n == 0 and start is not None and t > start:
+            intervals.append((start, t))  # also a touching delay splits an interval
+        if new == 0:
+            start = t if (n == 0 or t > 0) else start
+        else:
+            start = None
+        if (n == 0) != (new == 0):
+            switches.append(t)
+        n = new
+    if n == 0 and start is not None:
+        intervals.append((start, None))
+    return tuple(intervals), tuple(switches)
+
+
+def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
+                             tau_max: float | None = None) -> StabilityAnalysis:
+    """Exact stability-switch analysis of a quasi-polynomial (no spectral check).
+
+    Parameters
+    ----------
+    quasi_polynomial : CharacteristicQuasiPolynomial
+    tau_max : float, optional
+        List critical delays up to this delay, s (default: the switch horizon, and at
+        least the first critical delay of every crossing).
+
+    Returns
+    -------
+    StabilityAnalysis
+
+    Examples
+    --------
+    ``x' = -a x(t - tau)`` is stable exactly for ``tau < pi / (2 a)``:
+
+    >>> from tdsuspension.stability import CharacteristicQuasiPolynomial
+    >>> r = analyze_quasi_polynomial(CharacteristicQuasiPolynomial(p=(0, 1), q=(1,)))
+    >>> r.classification, round(r.stable_delay_intervals[0][1], 6)
+    ('finitely many switches', 1.570796)
+    """
+    if not isinstance(quasi_polynomial, CharacteristicQuasiPolynomial):
+        raise ParameterError("quasi_polynomial is not allowed: must be a CharacteristicQuasiPolynomial")
+    if tau_max is not None:
+        tau_max = check_real("tau_max", tau_max, positive=True)
+    qp = quasi_polynomial
+    f = f_polynomial(qp)
+    signs = sign_list(f)
+    counts = sign_list_root_counts(signs)
+    sturm_count = ex.count_real_roots(f)
+    red = _reduce(qp.p, qp.q)
+    roots = _positive_roots_exact(red.g_poly) if red.q else []
+    dirs = _directions([m for _, m in roots])
+    p_desc = np.array([float(c) for c in reversed(red.p)])
+    q_desc = np.array([float(c) for c in reversed(red.q)] or [0.0])
+    crossings = []
+    for (z, mult), direction in zip(roots, dirs):
+        omega = math.sqrt(z)
+        theta = float(_theta(p_desc, q_desc, omega))
+        first = 0
+        if red.zero_delay_axis and min(theta, 2 * math.pi - theta) < 1e-9:
+            theta = 0.0  # this root sits on the axis at tau = 0
+            first = 1 if direction <= 0 else 0
+        crossings.append(Crossing(omega=omega, theta=theta, direction=direction,
+                                  multiplicity=mult, first_index=first))
+    stable0 = red.zero_delay_rhp == 0 and red.zero_delay_axis == 0
+    permanently_marginal = red.fixed_axis > 0
+    base = red.zero_delay_rhp  # N(0+): axis roots at 0 that move right enter via theta = 0
+    rate = sum(c.direction * c.omega for c in crossings)
+    minus = sum(1 for c in crossings if c.direction < 0)
+    if crossings:
+        # N(tau) >= base + (1/pi) sum_k dir_k (tau w_k - theta_k) - 2 (#stabilising)
+        firsts = max(c.critical_delay(c.first_index) for c in crossings)
+        bound = ((math.pi * (2 * minus - base) + sum(c.direction * c.theta for c in crossings))
+                 / rate) if rate > 0 else 0.0
+        horizon = max(bound, firsts)
+    else:
+        horizon = 0.0
+    intervals, switches = _intervals_from_events(base, crossings, horizon, stable0,
+                                                 permanently_marginal)
+    if stable0 and not permanently_marginal and not crossings:
+        classification = "delay-independent stable"
+    elif intervals:
+        classification = "finitely many switches"
+    else:
+        classification = "unstable for all delays"
+    if tau_max is None:
+        tau_max = horizon
+    return StabilityAnalysis(
+        quasi_polynomial=qp, f_polynomial=f, sign_list=signs,
+        revised_sign_list=revised_sign_list(signs), real_roots_of_F=counts["distinct_real"],
+        real_roots_of_F_sturm=sturm_count,
+        positive_roots_of_F=ex.count_positive_roots(ex.primitive(f)),
+        stable_at_zero_delay=stable0 and not permanently_marginal,
+        unstable_roots_at_zero_delay=red.zero_delay_rhp,
+        crossings=tuple(crossings), stable_delay_intervals=intervals, switch_delays=switches,
+        switch_horizon=horizon, fixed_unstable_roots=red.fixed_rhp,
+        fixed_axis_roots=red.fixed_axis, classification=classification, tau_max=tau_max,
+        _base_count=base,
+    )
+
+
+def analyze_stability(model: VehicleModel, *, tau_max: float | None = None) -> StabilityAnalysis:
+    """Delay-dependent stability of a vehicle's delayed loop, checked by its spectrum.
+
+    The exact analysis of :func:`analyze_quasi_polynomial` on the model's
+    ``P(s) + Q(s) e^{-s tau}``, plus the rightmost characteristic roots at the model's own
+    delay from the independent spectral method (:func:`.spectrum.rightmost_roots`).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle and feedback (gain, delay, sensor, actuator).
+    tau_max : float, optional
+        List critical delays up to this delay, s.
+
+    Returns
+    -------
+    StabilityAnalysis
+
+    Raises
+    ------
+    ParameterError
+        If `model` is not a VehicleModel or `tau_max` is not positive.
+
+    Examples
+    --------
+    The paper's harmonic optimum is delay-independent stable:
+
+    >>> from tdsuspension import VehicleModel
+    >>> r = analyze_stability(VehicleModel().with_feedback(g=18815.1535, tau=0.868044))
+    >>> r.classification, r.real_roots_of_F
+    ('delay-independent stable', 0)
+    """
+    from dataclasses import replace
+
+    from .spectrum import rightmost_roots
+
+    if not isinstance(model, VehicleModel):
+        raise ParameterError("model is not allowed: must be a VehicleModel")
+    result = analyze_quasi_polynomial(characteristic_quasi_polynomial(model), tau_max=tau_max)
+    spectrum = rightmost_roots(model)
+    return replace(result, tau=model.feedback.tau, spectrum=spectrum, model=model)
+
+
+# ---------------------------------------------------------------------- swarm version
+class _GainEngine:
+    """Exact per-gain counts and floating crossing data for one vehicle and channel."""
+
+    def __init__(self, parameters: VehicleParameters, sensor: str, actuator: str):
+        fc = feedback_characteristic(parameters, sensor=sensor, actuator=actuator)
+        den = math.lcm(*(Fraction(c).denominator for c in fc.p + fc.q_per_gain))
+        self.p = tuple(int(Fraction(c) * den) for c in fc.p)
+        self.q1 = tuple(int(Fraction(c) * den) for c in fc.q_per_gain)
+        common = ex.gcd(self.p, self.q1) if self.q1 else self.p
+        if ex.degree(common) >= 1:
+            pr, qr = ex.divmod_exact(self.p, common)[0], ex.divmod_exact(self.q1, common)[0]
+            d2 = math.lcm(*(Fraction(c).denominator for c in pr + qr))
+            pr = tuple(int(Fraction(c) * d2) for c in pr)
+            qr = tuple(int(Fraction(c) * d2) for c in qr)
+            self.fixed_rhp, self.fixed_axis = ex.rhp_root_count(common)
+        else:
+            pr, qr, self.fixed_rhp, self.fixed_axis = self.p, self.q1, 0, 0
+        self.pr, self.qr = pr, qr
+        self.a_poly = ex.even_part_in_square(ex.abs_squared_on_axis(pr))
+        self.b_poly = ex.even_part_in_square(ex.abs_squared_on_axis(qr))
+        self.rhp_passive = ex.rhp_root_count(self.p)
+        # floating data for locating roots: z = z_ref * zeta
+        a0, an = abs(self.a_poly[0]), abs(self.a_poly[-1])
+        deg = len(self.a_poly) - 1
+        self.z_ref = float(Fraction(a0, an)) ** (1.0 / deg) if a0 and deg > 0 else 1.0
+        zr = Fraction(self.z_ref)
+        af = [float(c * zr**k) for k, c in enumerate(self.a_poly)]
+        bf = ([float(c * zr**k) for k, c in enumerate(self.b_poly)]
+              + [0.0] * (len(self.a_poly) - len(self.b_poly)))
+        norm = max(abs(x) for x in af)
+        self.a_float = np.array(af) / norm
+        self.b_float = np.array(bf) / norm
+        self.p_desc = np.array([float(c) for c in reversed(pr)])
+        self.q_desc = np.array([float(c) for c in reversed(qr)] or [0.0])
+        self._cache: OrderedDict = OrderedDict()
+
+    def exact_counts(self, g: float) -> tuple[int, int, int, int]:
+        """(RHP roots at tau=0, axis roots at tau=0, distinct positive roots of G, squarefree)."""
+        hit = self._cache.get(g)
+        if hit is not None:
+            return hit
+        if g == 0.0:
+            rhp, axis = self.rhp_passive
+            out = (rhp, axis, 0, 1)
+        else:
+            r = Fraction(ex.exact(g))
+            a, b = r.numerator, r.denominator
+            rhp, axis = ex.rhp_root_count(ex.add(ex.scale(self.p, b), ex.scale(self.q1, a)))
+            gpoly = ex.sub(ex.scale(self.a_poly, b * b), ex.scale(self.b_poly, a * a))
+            seq = ex.sturm_sequence(gpoly)
+            m = ex.count_positive_roots(gpoly, seq=seq)
+            out = (rhp, axis, m, int(ex.degree(seq[-1]) < 1))
+        self._cache[g] = out
+        if len(self._cache) > 200_000:
+            self._cache.popitem(last=False)
+        return out
+
+    def crossing_arrays(self, g: np.ndarray):
+        """Per unique gain: base count, axis count, and (omega, theta, dir, first) (ng, K)."""
+        counts = np.array([self.exact_counts(float(x)) for x in g], dtype=np.int64).reshape(-1, 4)
+        base, axis0, m, sqf = counts.T
+        k_max = int(m.max()) if m.size else 0
+        omega = np.full((g.size, max(k_max, 1)), np.nan)
+        direction = np.zeros(omega.shape, dtype=np.int64)
+        if k_max == 0:
+            return base, axis0, omega, np.zeros(omega.shape), direction, direction.copy()
+        simple = np.flatnonzero((m > 0) & (sqf == 1))
+        if simple.size:
+            gam = (g[simple] ** 2)[:, None]
+            coeffs = self.a_float[None, :] - gam * self.b_float[None, :]
+            deg = coeffs.shape[1] - 1
+            comp = np.zeros((simple.size, deg, deg))
+            comp[:, 0, :] = -coeffs[:, -2::-1] / coeffs[:, -1:]
+            comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
+            zeta = np.linalg.eigvals(comp)
+            # the m_i roots nearest the positive real axis (m_i is exact)
+            score = np.where(zeta.real > 0, np.abs(zeta.imag) / np.abs(zeta), np.inf)
+            order = np.argsort(score, axis=1)
+            for row, idx in enumerate(simple):
+                mi = m[idx]
+                picked = np.sort(zeta[row, order[row, :mi]].real)
+                picked = self._polish(coeffs[row], picked)
+                omega[idx, :mi] = np.sqrt(picked * self.z_ref)
+                direction[idx, :mi] = [(-1) ** (mi - 1 - i) for i in range(mi)]
+        for idx in np.flatnonzero((m > 0) & (sqf == 0)):
+            # an exact multiple root of G: isolate exactly (a set of gains of measure zero)
+            r = Fraction(ex.exact(float(g[idx])))
+            gpoly = ex.sub(ex.scale(self.a_poly, r.denominator ** 2),
+                           ex.scale(self.b_poly, r.numerator ** 2))
+            roots = _positive_roots_exact(gpoly)
+            for k, ((z, _), d) in enumerate(zip(roots, _directions([mm for _, mm in roots]))):
+                omega[idx, k] = math.sqrt(z)
+                direction[idx, k] = d
+        valid = np.isfinite(omega)
+        gains = np.where(g == 0, 1.0, g)[:, None]
+        with np.errstate(all="ignore"):
+            s = 1j * np.where(valid, omega, 1.0)
+            ratio = -np.polyval(self.p_desc, s) / (gains * np.polyval(self.q_desc, s))
+            theta = np.where(valid, np.mod(-np.angle(ratio), 2 * np.pi), 0.0)
+        near0 = valid & (axis0[:, None] > 0) & (np.minimum(theta, 2 * np.pi - theta) < 1e-9)
+        theta = np.where(near0, 0.0, theta)
+        first = np.where(near0 & (direction <= 0), 1, 0)
+        return base, axis0, omega, theta, direction, first
+
+    @staticmethod
+    def _polish(coeffs: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """A few guarded real Newton steps on G (scaled); keeps the order of the roots."""
+        poly = coeffs[::-1]
+        dpoly = np.polyder(poly)
+        z = z.copy()
+        for _ in range(3):
+            val = np.polyval(poly, z)
+            der = np.polyval(dpoly, z)
+            with np.errstate(all="ignore"):
+                step = np.where(der != 0, val / der, 0.0)
+            trial = z - step
+            better = np.abs(np.polyval(poly, trial)) < np.abs(val)
+            z = np.where(better & np.isfinite(trial) & (trial > 0), trial, z)
+        return z
+
+
+_ENGINES: OrderedDict = OrderedDict()
+
+
+def _engine(parameters: VehicleParameters, sensor: str, actuator: str) -> _GainEngine:
+    if not isinstance(parameters, VehicleParameters):
+        raise ParameterError("parameters is not allowed: must be a VehicleParameters")
+    check_choice("sensor", sensor, SENSORS)
+    check_choice("actuator", actuator, ACTUATORS)
+    key = (parameters, sensor, actuator)
+    eng = _ENGINES.get(key)
+    if eng is None:
+        eng = _ENGINES[key] = _GainEngine(parameters, sensor, actuator)
+        if len(_ENGINES) > 64:
+            _ENGINES.popitem(last=False)
+    return eng
+
+
+def _counts(parameters, g, tau, sensor, actuator):
+    """(RHP counts, marginal flags) for broadcast arrays g, tau."""
+    g = check_array("g", g)
+    tau = check_array("tau", tau)
+    if np.any(tau < 0):
+        raise ParameterError(f"tau = {float(tau[tau < 0].ravel()[0])!r} is not allowed: "
+                             "delays must be >= 0")
+    g, tau = np.broadcast_arrays(g, tau)
+    eng = _engine(parameters, sensor, actuator)
+    unique, inverse = np.unique(g.ravel(), return_inverse=True)
+    base, axis0, omega, theta, direction, first = eng.crossing_arrays(unique)
+    t = tau.ravel()
+    idx = inverse.ravel()
+    n = base[idx].copy()
+    for k in range(omega.shape[1]):
+        om = omega[idx, k]
+        ok = np.isfinite(om) & (direction[idx, k] != 0)
+        with np.errstate(invalid="ignore"):
+            cnt = np.ceil((t * np.where(ok, om, 0.0) - theta[idx, k]) / (2 * np.pi)) - first[idx, k]
+        n += np.where(ok, 2 * direction[idx, k] * np.maximum(cnt, 0).astype(np.int64), 0)
+    n = np.where(t == 0, base[idx], n)
+    # not asymptotically stable although no root is in the RHP: roots on the axis at
+    # tau = 0, or roots common to P and Q on the axis (every delay)
+    marginal = (t == 0) & (axis0[idx] > 0)
+    if eng.fixed_axis:
+        marginal |= unique[idx] != 0
+    if eng.rhp_passive[1]:
+        marginal |= unique[idx] == 0
+    return n.reshape(g.shape), marginal.reshape(g.shape)
+
+
+def unstable_root_count(parameters: VehicleParameters, g, tau, *,
+                        sensor: str = "wheel_displacement",
+                        actuator: str = "body_wheel") -> np.ndarray:
+    """Number of characteristic roots with Re s > 0 for arrays of gains and delays.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    g : array_like
+        Gains (N/m, or N s/m for velocity sensors).
+    tau : array_like
+        Delays, s (>= 0); broadcast against `g`.
+    sensor, actuator : str
+        The feedback channel.
+
+    Returns
+    -------
+    ndarray of int, the broadcast shape of `g` and `tau`
+        Exact counts by the crossing-delay theory (module docstring, item 4), with
+        multiplicity; at exactly a critical delay the roots on the axis are not counted.
+
+    Raises
+    ------
+    ParameterError
+        For non-finite values or negative delays.
+    """
+    return _counts(parameters, g, tau, sensor, actuator)[0]
+
+
+def stable_mask(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_displacement",
+                actuator: str = "body_wheel") -> np.ndarray:
+    """Asymptotic stability of the delayed loop for a whole swarm of (g, tau).
+
+    The feasibility test of the optimiser: exact in the sense of the crossing-delay
+    theory (root counts in exact rational arithmetic, floating point only to locate the
+    crossing frequencies already counted), vectorised over the swarm, with per-gain
+    results cached.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    g : array_like
+        Gains (N/m, or N s/m for velocity sensors).
+    tau : array_like
+        Delays, s (>= 0); broadcast against `g`.
+    sensor, actuator : str
+        The feedback channel.
+
+    Returns
+    -------
+    ndarray of bool
+        True where every characteristic root has Re s < 0.
+
+    Raises
+    ------
+    ParameterError
+        For non-finite values, negative delays or an unknown channel.
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleParameters
+    >>> stable_mask(VehicleParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
+    [True, True, False]
+    """
+    n, marginal = _counts(parameters, g, tau, sensor, actuator)
+    return (n == 0) & ~marginal
