@@ -241,28 +241,36 @@ def is_squarefree(p: Poly) -> bool:
     return degree(gcd(p, derivative(p))) < 1
 
 
+def _monic(p: Poly) -> Poly:
+    lead = Fraction(p[-1])
+    return tuple(Fraction(c) / lead for c in p)
+
+
 def squarefree_decomposition(p: Poly) -> list[tuple[Poly, int]]:
-    """Yun's algorithm: ``[(f_1, 1), (f_2, 2), ...]`` with ``p ~ prod f_k^k``, f_k squarefree."""
-    p = primitive(p)
+    """Yun's algorithm: ``[(f_1, 1), (f_2, 2), ...]`` with ``p ~ prod f_k^k``, f_k squarefree.
+
+    Computed over the rationals with monic polynomials (Yun's recurrences need exact
+    quotients); the factors are returned as primitive integer polynomials.
+    """
+    p = _monic(primitive(p)) if degree(p) >= 1 else ()
     if degree(p) < 1:
         return []
     out = []
     dp = derivative(p)
-    a = gcd(p, dp)
-    b = primitive(divmod_exact(p, a)[0])
-    c = primitive(divmod_exact(dp, a)[0])
+    a = _monic(gcd(p, dp))
+    b = divmod_exact(p, a)[0]
+    c = divmod_exact(dp, a)[0]
     d = sub(c, derivative(b))
     k = 1
-    while degree(b) >= 1:
+    while degree(b) >= 1 and k <= len(p):
         if not d:
-            out.append((b, k))
+            out.append((primitive(b), k))
             break
-        a = gcd(b, d)
+        a = _monic(gcd(b, d))
         if degree(a) >= 1:
-            out.append((a, k))
-        b2 = primitive(divmod_exact(b, a)[0])
-        c = primitive(divmod_exact(d, a)[0])
-        b = b2
+            out.append((primitive(a), k))
+        b = divmod_exact(b, a)[0]
+        c = divmod_exact(d, a)[0]
         d = sub(c, derivative(b))
         k += 1
     return out

@@ -32,8 +32,9 @@ limit spectrum (``reduced=True``, the default; six times smaller for the suspens
 Each eigenvalue is then refined by Newton's method on the determinant of the
 characteristic matrix (for the suspension the 3 x 3 ``Z(s)`` of
 :meth:`~tdsuspension.model.VehicleModel.characteristic_matrix`), using
-``(det Z)' / det Z = tr(Z^{-1} Z')``, and its residual ``sigma_min(Z) / sigma_max(Z)`` is
-reported. N is raised until the refined rightmost roots of two successive
+``(det Z)' / det Z = tr(Z^{-1} Z')``, and its residual is
+reported as the backward error ``sigma_min(Z(s)) / (||M|| |s|^2 + ||C|| |s| + ||K|| +
+|g| ||b (d + s v)^T|| |e^{-s tau}|)``. N is raised until the refined rightmost roots of two successive
 discretisations agree.
 """
 
@@ -148,6 +149,12 @@ class DelaySystem:
         ad = self.delayed_matrix
         return s * eye - self.A - ad * e, eye + self.tau * ad * e
 
+    def residual_scale(self, s) -> np.ndarray:
+        """``|s| + ||A|| + ||A_tau|| |e^{-s tau}|``: the size of the terms of Delta(s)."""
+        s = np.asarray(s, dtype=complex)
+        return (np.abs(s) + np.linalg.norm(self.A, 2)
+                + np.linalg.norm(self.delayed_matrix, 2) * np.abs(np.exp(-s * self.tau)))
+
 
 @dataclass(frozen=True)
 class VehicleDelaySystem(DelaySystem):
@@ -167,6 +174,18 @@ class VehicleDelaySystem(DelaySystem):
         z = m.mass_matrix * s**2 + m.damping_matrix * s + m.stiffness_matrix - g * e * (bd + s * bv)
         dz = 2.0 * s * m.mass_matrix + m.damping_matrix - g * e * (bv - self.tau * (bd + s * bv))
         return z, dz
+
+    def residual_scale(self, s) -> np.ndarray:
+        """``||M|| |s|^2 + ||C|| |s| + ||K|| + |g| ||b (d + s v)^T|| |e^{-s tau}|``."""
+        m = self.model
+        s = np.asarray(s, dtype=complex)
+        d, v = m.sensor_rows
+        b = m.actuator_vector
+        norm = lambda x: np.linalg.norm(x, 2)  # noqa: E731
+        return (norm(m.mass_matrix) * np.abs(s) ** 2 + norm(m.damping_matrix) * np.abs(s)
+                + norm(m.stiffness_matrix)
+                + abs(m.feedback.g) * norm(b) * np.hypot(norm(d), np.abs(s) * norm(v))
+                * np.abs(np.exp(-s * self.tau)))
 
 
 def generator_matrix(system: DelaySystem, n: int, *, reduced: bool = True) -> np.ndarray:
@@ -226,8 +245,8 @@ def _newton(system: DelaySystem, s0, *, max_iter: int = 30):
     for _ in range(max_iter):
         if not active.any():
             break
-        z, dz = system.characteristic_matrix(s[active])
         with np.errstate(all="ignore"):
+            z, dz = system.characteristic_matrix(s[active])
             try:
                 step = 1.0 / np.trace(np.linalg.solve(z, dz), axis1=-2, axis2=-1)
             except np.linalg.LinAlgError:  # an exactly singular Z: a root already
@@ -237,11 +256,14 @@ def _newton(system: DelaySystem, s0, *, max_iter: int = 30):
         s[idx] -= step
         done = np.abs(step) <= 4e-16 * np.maximum(np.abs(s[idx]), 1.0)
         active[idx[done]] = False
-    z, _ = system.characteristic_matrix(s)
-    sv = np.linalg.svd(z, compute_uv=False)
     with np.errstate(all="ignore"):
-        residual = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
-    return s, residual, ~active
+        z, _ = system.characteristic_matrix(s)
+        finite = np.all(np.isfinite(z), axis=(-2, -1))
+        residual = np.full(s.shape, np.inf)
+        if finite.any():
+            sv = np.linalg.svd(z[finite], compute_uv=False)
+            residual[finite] = sv[:, -1] / system.residual_scale(s[finite])
+    return s, residual, ~active & finite
 
 
 @dataclass(frozen=True)
@@ -254,7 +276,8 @@ class SpectrumResult:
         Newton-refined roots, distinct, rightmost first (only Im >= 0 of each conjugate
         pair is listed), 1/s.
     residuals : ndarray, shape (k,)
-        ``sigma_min(Z(s)) / sigma_max(Z(s))`` at each root (0 = exact).
+        Backward error ``sigma_min(Z(s)) / (size of the terms of Z(s))`` at each root
+        (0 = exact; about 1e-16 is the best floating point can do).
     unstable_count : int
         Number of roots with Re s > 0, conjugates included (with multiplicity one each).
     discretisation : int

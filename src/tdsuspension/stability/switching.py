@@ -164,7 +164,7 @@ def discriminant_sequence(poly, *, method: str = "yang") -> tuple:
     Examples
     --------
     >>> discriminant_sequence((-1, 0, 1))        # x^2 - 1: D1 = 2 > 0, D2 = disc > 0
-    (Fraction(2, 1), Fraction(16, 1))
+    (Fraction(2, 1), Fraction(4, 1))
     """
     check_choice("method", method, ("yang", "bezout"))
     p = _check_poly(poly)
@@ -565,7 +565,8 @@ def _intervals_from_events(base: int, crossings, horizon: float, stable0: bool,
     events.sort()
     intervals, switches = [], []
     n = base
-    start = 0.0 if stable0 else None
+    # base = N(0+); roots on the axis at tau = 0 that move right enter as events at 0
+    start = 0.0 if base == 0 else None
     i = 0
     while i < len(events):
         t = events[i][0]
@@ -580,7 +581,7 @@ def _intervals_from_events(base: int, crossings, horizon: float, stable0: bool,
             start = t if (n == 0 or t > 0) else start
         else:
             start = None
-        if (n == 0) != (new == 0):
+        if (n == 0) != (new == 0) and t > 0:
             switches.append(t)
         n = new
     if n == 0 and start is not None:
@@ -637,7 +638,9 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
         crossings.append(Crossing(omega=omega, theta=theta, direction=direction,
                                   multiplicity=mult, first_index=first))
     stable0 = red.zero_delay_rhp == 0 and red.zero_delay_axis == 0
-    permanently_marginal = red.fixed_axis > 0
+    # D(0, tau) = P(0) + Q(0) for every tau: a root at s = 0 stays there
+    zero_root = not ex.add(qp.p, qp.q) or ex.add(qp.p, qp.q)[0] == 0
+    permanently_marginal = red.fixed_axis > 0 or zero_root
     base = red.zero_delay_rhp  # N(0+): axis roots at 0 that move right enter via theta = 0
     rate = sum(c.direction * c.omega for c in crossings)
     minus = sum(1 for c in crossings if c.direction < 0)
@@ -879,6 +882,15 @@ def _counts(parameters, g, tau, sensor, actuator):
     # not asymptotically stable although no root is in the RHP: roots on the axis at
     # tau = 0, or roots common to P and Q on the axis (every delay)
     marginal = (t == 0) & (axis0[idx] > 0)
+    # P(0) + g Q1(0) = 0: a root at s = 0 for every delay
+    zero_root = np.zeros(unique.shape, dtype=bool)
+    if eng.q1 and eng.q1[0]:
+        p0, q0 = float(eng.p[0]), float(eng.q1[0])
+        zero_root = np.abs(p0 + unique * q0) <= 1e-9 * abs(p0)  # candidates, checked exactly
+        exact_zero = np.array([Fraction(eng.p[0]) + Fraction(ex.exact(float(x))) * eng.q1[0] == 0
+                               for x in unique[zero_root]], dtype=bool)
+        zero_root[zero_root] = exact_zero
+    marginal |= zero_root[idx]
     if eng.fixed_axis:
         marginal |= unique[idx] != 0
     if eng.rhp_passive[1]:

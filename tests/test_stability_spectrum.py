@@ -1,0 +1,181 @@
+"""The numerical path (spectral collocation + Newton) and its cross-checks with the analytic one."""
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from scipy.special import lambertw
+
+from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension.stability import (
+    CharacteristicQuasiPolynomial,
+    DelaySystem,
+    analyze_quasi_polynomial,
+    analyze_stability,
+    characteristic_quasi_polynomial,
+    feedback_characteristic,
+    generator_matrix,
+    rightmost_roots,
+    unstable_root_count,
+)
+from tdsuspension.stability.spectrum import chebyshev_differentiation, spectral_abscissa_grid
+
+
+def test_chebyshev_differentiation_is_exact_for_polynomials():
+    t, d = chebyshev_differentiation(9)
+    for k in range(10):
+        np.testing.assert_allclose(d @ t**k, k * t ** max(k - 1, 0) * (k > 0), atol=1e-11)
+
+
+def _lambert_roots(a: float, tau: float, branches=range(-6, 7)) -> np.ndarray:
+    """Roots of s + a e^{-s tau} = 0: s = W_k(-a tau) / tau."""
+    return np.array([lambertw(-a * tau, k) / tau for k in branches])
+
+
+@pytest.mark.parametrize("a, tau", [(1.0, 0.5), (1.0, 2.0), (2.5, 1.3), (0.2, 1.0), (3.0, 4.0)])
+def test_scalar_equation_against_lambert_w(a, tau):
+    system = DelaySystem(A=[[0.0]], B=[[-a]], C=[[1.0]], tau=tau)
+    result = rightmost_roots(system, count=5)
+    assert result.converged
+    exact = _lambert_roots(a, tau)
+    exact = exact[exact.imag >= -1e-12]
+    exact = exact[np.argsort(-exact.real)]
+    for s in result.roots:
+        assert np.min(np.abs(exact - s)) <= 1e-11 * max(1.0, abs(s))
+    # the rightmost root is the principal branch W_0
+    assert abs(result.rightmost - lambertw(-a * tau, 0) / tau) <= 1e-11 * abs(result.rightmost)
+    assert result.residuals.max() < 1e-12
+    # unstable counts: Lambert W, the spectral method and the analytic theory agree
+    lam = _lambert_roots(a, tau, range(-40, 41))
+    n_lambert = int(np.sum(lam.real > 0))
+    analytic = analyze_quasi_polynomial(CharacteristicQuasiPolynomial(p=(0, 1), q=(a,)))
+    assert result.unstable_count == n_lambert == int(analytic.unstable_root_count(tau))
+    assert (tau < np.pi / (2 * a)) == result.stable
+
+
+def test_zero_delay_roots_are_the_roots_of_p_plus_q():
+    model = VehicleModel().with_feedback(g=-5e4, tau=0.0)
+    d = characteristic_quasi_polynomial(model)
+    exact = np.roots(np.polyadd(d.p_float, d.q_float))
+    result = rightmost_roots(model, count=6)
+    assert result.discretisation == 0
+    for s in result.roots:
+        assert np.min(np.abs(exact - s)) < 1e-9 * abs(s)
+
+
+def test_reduced_and_full_generators_give_the_same_rightmost_roots():
+    model = VehicleModel().with_feedback(g=-1.5e5, tau=0.25)
+    system = DelaySystem.from_model(model)
+    assert generator_matrix(system, 20).shape == (26, 26)
+    assert generator_matrix(system, 20, reduced=False).shape == (126, 126)
+    reduced = rightmost_roots(model, count=6)
+    full = rightmost_roots(model, count=6, reduced=False)
+    np.testing.assert_allclose(reduced.roots, full.roots, rtol=1e-10)
+    assert reduced.unstable_count == full.unstable_count
+
+
+def test_collocation_converges_spectrally_to_the_newton_roots():
+    model = VehicleModel().with_feedback(g=-1.1e5, tau=0.3)
+    system = DelaySystem.from_model(model)
+    reference = rightmost_roots(model, count=3).roots
+    errors = []
+    for n in (12, 24, 48):
+        lam = np.linalg.eigvals(generator_matrix(system, n))
+        errors.append(max(np.min(np.abs(lam - r)) for r in reference))
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-9
+
+
+def test_newton_residuals_are_tiny_and_roots_satisfy_the_quasi_polynomial():
+    model = VehicleModel().with_feedback(g=1.2e5, tau=0.2)
+    result = rightmost_roots(model, count=6)
+    d = characteristic_quasi_polynomial(model)
+    assert result.converged and result.residuals.max() < 1e-13
+    for s in result.roots:
+        assert abs(d(s, 0.2)) <= 1e-10 * (abs(d.P(s)) + abs(d.Q(s) * np.exp(-s * 0.2)))
+
+
+def _abscissa(model, tau):
+    return rightmost_roots(model, tau=tau, count=3).abscissa
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("g", [-1.1e5, 1.2e5, -3e5])
+def test_stability_switches_are_where_the_spectral_abscissa_crosses_zero(g):
+    """The analytic switch delays = zeros of the spectral abscissa, to relative 1e-8."""
+    model = VehicleModel().with_feedback(g=g)
+    analysis = analyze_quasi_polynomial(characteristic_quasi_polynomial(model))
+    assert analysis.switch_delays
+    for t in analysis.switch_delays:
+        lo, hi = t * (1 - 1e-4), t * (1 + 1e-4)
+        a_lo, a_hi = _abscissa(model, lo), _abscissa(model, hi)
+        assert a_lo * a_hi < 0
+        spectral = brentq(lambda x: _abscissa(model, x), lo, hi, xtol=1e-15, rtol=1e-14)
+        assert spectral == pytest.approx(t, rel=1e-8)
+
+
+@pytest.mark.slow
+def test_every_critical_delay_is_a_spectral_crossing_in_the_predicted_direction():
+    model = VehicleModel().with_feedback(g=-1.1e5)
+    analysis = analyze_quasi_polynomial(characteristic_quasi_polynomial(model))
+    system = DelaySystem.from_model(model)
+    checked = 0
+    for c in analysis.crossings:
+        for t in c.critical_delays(0.35)[:3]:
+            def real_part(x, omega=c.omega):
+                roots = rightmost_roots(system, tau=x, count=40).roots
+                return roots[np.argmin(np.abs(roots - 1j * omega))].real
+
+            lo, hi = t * (1 - 1e-5), t * (1 + 1e-5)
+            r_lo, r_hi = real_part(lo), real_part(hi)
+            assert np.sign(r_hi - r_lo) == c.direction
+            spectral = brentq(real_part, lo, hi, xtol=1e-15, rtol=1e-14)
+            assert spectral == pytest.approx(t, rel=1e-8)
+            checked += 1
+    assert checked >= 6
+
+
+@pytest.mark.slow
+def test_unstable_root_counts_agree_at_random_points(rng):
+    params = VehicleParameters()
+    g = rng.uniform(-4e5, 3e5, 60)
+    tau = rng.uniform(0.0, 0.8, 60)
+    analytic = unstable_root_count(params, g, tau)
+    compared = 0
+    for gi, ti, ni in zip(g, tau, analytic):
+        r = analyze_quasi_polynomial(feedback_characteristic(params).at_gain(gi))
+        delays = np.concatenate([c.critical_delays(1.0) for c in r.crossings] or [np.zeros(0)])
+        if delays.size and np.min(np.abs(delays - ti)) < 1e-3 * ti:
+            continue  # too close to a boundary for a fair comparison
+        spectral = rightmost_roots(VehicleModel().with_feedback(g=gi, tau=ti), count=4)
+        assert spectral.converged
+        assert spectral.unstable_count == ni, (gi, ti)
+        compared += 1
+    assert compared >= 50 and np.any(analytic > 0) and np.any(analytic == 0)
+
+
+def test_spectral_abscissa_grid_matches_the_single_point_method():
+    model = VehicleModel()
+    g = np.array([-2e5, 1e4, 1.5e5])
+    tau = np.array([0.0, 0.1, 0.6])
+    grid = spectral_abscissa_grid(model, g, tau)
+    for i, gi in enumerate(g):
+        for j, tj in enumerate(tau):
+            ref = rightmost_roots(model.with_feedback(g=gi, tau=tj), count=3).abscissa
+            assert grid[i, j] == pytest.approx(ref, abs=1e-8)
+
+
+def test_analysis_reports_the_spectral_rightmost_root():
+    r = analyze_stability(VehicleModel().with_feedback(g=-1.1e5, tau=0.03))
+    assert r.tau == 0.03 and r.spectrum.converged
+    assert (r.rightmost_root.real > 0) == (not bool(r.is_stable(0.03)))
+    assert r.spectrum.unstable_count == int(r.unstable_root_count(0.03))
+
+
+def test_delay_system_validation():
+    with pytest.raises(ParameterError, match="n x n"):
+        DelaySystem(A=[[0.0, 1.0]], B=[[1.0]], C=[[1.0]], tau=1.0)
+    with pytest.raises(ParameterError, match="tau = -1.0"):
+        DelaySystem(A=[[0.0]], B=[[1.0]], C=[[1.0]], tau=-1.0)
+    with pytest.raises(ParameterError, match="finite"):
+        DelaySystem(A=[[np.inf]], B=[[1.0]], C=[[1.0]], tau=1.0)
+    with pytest.raises(ParameterError, match="tau > 0"):
+        generator_matrix(DelaySystem(A=[[0.0]], B=[[1.0]], C=[[1.0]], tau=0.0), 8)
