@@ -339,3 +339,35 @@ def test_discriminant_sequence_small_closed_forms():
     d = discriminant_sequence((c, b, a))
     assert d[0] == 2 * a * a
     assert math.copysign(1, d[1]) == math.copysign(1, b * b - 4 * a * c)
+
+
+def test_breakpoint_tables_give_the_exact_counts_also_next_to_the_breakpoints(rng):
+    from tdsuspension.stability.switching import _GainEngine
+
+    eng = _GainEngine(VehicleParameters(c2=1400.0), "wheel_displacement", "body_wheel")
+    eng._build_tables()
+    assert eng._tables and eng._gamma_table.lo.size >= 2 and eng._gain_table.lo.size >= 1
+    edges = np.concatenate([np.sqrt(eng._gamma_table.lo), -np.sqrt(eng._gamma_table.hi),
+                            eng._gain_table.lo, eng._gain_table.hi])
+    near = (edges[:, None] * (1 + np.array([-1e-7, -1e-10, -1e-14, 1e-14, 1e-10, 1e-7]))).ravel()
+    g = np.concatenate([rng.uniform(-5e5, 5e5, 400), near, [0.0]])
+    fast = eng.batch_counts(g)
+    eng._cache.clear()
+    exact = np.array([eng.exact_counts(float(x)) for x in g])
+    np.testing.assert_array_equal(fast, exact)
+    # the first breakpoint in g^2 is the delay-independence threshold min |P|/|Q1|
+    threshold = _delay_independence_threshold(VehicleParameters(c2=1400.0))
+    assert np.sqrt(eng._gamma_table.lo[0]) == pytest.approx(threshold, rel=1e-8)
+
+
+def test_exact_root_isolation_matches_numpy(rng):
+    for _ in range(30):
+        roots = np.sort(rng.choice(np.arange(-20, 21), size=int(rng.integers(1, 7)), replace=False))
+        poly = (1,)
+        for r in roots:
+            poly = ex.mul(poly, (-int(r) * 7, 3))      # roots 7 r / 3
+        poly = ex.mul(poly, (5, 1, 1))                # plus a complex pair
+        intervals = ex.isolate_real_roots(poly, rel=1e-12)
+        assert len(intervals) == roots.size
+        for (lo, hi), r in zip(intervals, roots):
+            assert lo <= Fraction(7 * int(r), 3) <= hi

@@ -42,6 +42,7 @@ __all__ = [
     "even_part_in_square",
     "abs_squared_on_axis",
     "leading_principal_minors",
+    "isolate_real_roots",
 ]
 
 Poly = tuple
@@ -381,6 +382,71 @@ def rhp_root_count(p: Poly) -> tuple[int, int]:
             return ((n + index) // 2 if n % 2 == 0 else (n - index) // 2), 0
     rest, n_axis, n_pairs = split_imaginary_axis(p)
     return _rhp_count_no_mirror_roots(rest) + n_pairs, n_axis
+
+
+def _sign_at_rational(p: Poly, x: Fraction) -> int:
+    """Sign of the integer polynomial p at the rational x (homogeneous integer evaluation)."""
+    n, d = x.numerator, x.denominator
+    deg = len(p) - 1
+    total = 0
+    dpow = 1
+    npows = [1]
+    for _ in range(deg):
+        npows.append(npows[-1] * n)
+    for k in range(deg, -1, -1):
+        total += p[k] * npows[k] * dpow
+        dpow *= d
+    return (total > 0) - (total < 0)
+
+
+def _variations_at_rational(seq: list[Poly], x: Fraction) -> int:
+    signs = [s for s in (_sign_at_rational(q, x) for q in seq) if s != 0]
+    return sum(1 for a, b in zip(signs, signs[1:]) if a != b)
+
+
+def isolate_real_roots(p: Poly, *, rel: float = 1e-12) -> list[tuple[Fraction, Fraction]]:
+    """Disjoint rational intervals ``(lo, hi]``, one around each distinct real root of p.
+
+    Bisection driven by Sturm counts (exact), then refined on the sign change of the
+    squarefree part until ``hi - lo <= rel * max(|lo|, |hi|)`` (an exact root gives
+    ``lo == hi``). Sorted ascending.
+    """
+    p = primitive(p)
+    if degree(p) < 1:
+        return []
+    sqf = primitive(divmod_exact(p, gcd(p, derivative(p)))[0]) if degree(gcd(p, derivative(p))) >= 1 else p
+    seq = sturm_sequence(sqf)
+    bound = 1 + max(Fraction(abs(c), abs(sqf[-1])) for c in sqf[:-1])
+    rel_f = Fraction(rel)
+    out = []
+    stack = [(-bound, bound, _variations_at_rational(seq, -bound) - _variations_at_rational(seq, bound))]
+    while stack:
+        lo, hi, n = stack.pop()
+        if n == 0:
+            continue
+        if n > 1:
+            mid = (lo + hi) / 2
+            n_left = _variations_at_rational(seq, lo) - _variations_at_rational(seq, mid)
+            stack.append((mid, hi, n - n_left))
+            stack.append((lo, mid, n_left))
+            continue
+        # one root in (lo, hi]
+        if _sign_at_rational(sqf, hi) == 0:
+            out.append((hi, hi))
+            continue
+        s_hi = _sign_at_rational(sqf, hi)
+        while hi - lo > rel_f * max(abs(lo), abs(hi)):
+            mid = (lo + hi) / 2
+            s_mid = _sign_at_rational(sqf, mid)
+            if s_mid == 0:
+                lo = hi = mid
+                break
+            if s_mid == s_hi:
+                hi = mid
+            else:
+                lo = mid
+        out.append((lo, hi))
+    return sorted(out)
 
 
 def leading_principal_minors(matrix: list[list]) -> list:

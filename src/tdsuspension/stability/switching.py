@@ -720,6 +720,46 @@ def analyze_stability(model: VehicleModel, *, tau_max: float | None = None) -> S
 
 
 # ---------------------------------------------------------------------- swarm version
+class _Breakpoints:
+    """An exact integer-valued function of x that is constant between the real roots of R.
+
+    The real roots of the integer polynomial R are isolated exactly (Sturm bisection) and
+    refined to relative width 1e-12; the function is evaluated exactly once at a rational point of
+    every gap. :meth:`lookup` answers for float x by comparison with the (slightly
+    widened) isolating intervals; values inside an interval are left to the caller.
+    """
+
+    def __init__(self, r_poly: tuple, count_at, *, positive_only: bool):
+        intervals = ex.isolate_real_roots(r_poly, rel=1e-12)
+        if positive_only:
+            intervals = [(max(lo, Fraction(0)), hi) for lo, hi in intervals if hi > 0]
+        samples = []
+        left = Fraction(0) if positive_only else None
+        for lo, hi in intervals:
+            if left is None:
+                samples.append(lo - 1 - abs(lo))
+            elif lo > left:
+                samples.append((left + lo) / 2)
+            else:
+                samples.append(None)  # no gap (an interval touching 0)
+            left = hi
+        samples.append((left if left is not None else Fraction(0)) * 2 + 1)
+        self.counts = np.array([-1 if s is None else count_at(s) for s in samples], dtype=np.int64)
+        widen = 1e-9
+        self.lo = np.array([float(a) - widen * abs(float(a)) for a, _ in intervals])
+        self.hi = np.array([float(b) + widen * abs(float(b)) for _, b in intervals])
+
+    def lookup(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(counts, ok); ok is False where x is inside a widened isolating interval."""
+        region = np.searchsorted(self.hi, x, side="left")     # intervals entirely left of x
+        inside = np.zeros(x.shape, dtype=bool)
+        if self.lo.size:
+            nxt = np.minimum(region, self.lo.size - 1)
+            inside = (region < self.lo.size) & (x >= self.lo[nxt])
+        counts = self.counts[region]
+        return counts, ~inside & (counts >= 0)
+
+
 class _GainEngine:
     """Exact per-gain counts and floating crossing data for one vehicle and channel."""
 
@@ -755,6 +795,8 @@ class _GainEngine:
         self.p_desc = np.array([float(c) for c in reversed(pr)])
         self.q_desc = np.array([float(c) for c in reversed(qr)] or [0.0])
         self._cache: OrderedDict = OrderedDict()
+        self._tables = None          # built after enough evaluations (see batch_counts)
+        self._evaluations = 0
 
     def exact_counts(self, g: float) -> tuple[int, int, int, int]:
         """(RHP roots at tau=0, axis roots at tau=0, distinct positive roots of G, squarefree)."""
@@ -777,9 +819,71 @@ class _GainEngine:
             self._cache.popitem(last=False)
         return out
 
+    def _build_tables(self) -> None:
+        """Exact breakpoints in gamma = g^2 (positive roots of G) and in g (count of P + gQ).
+
+        The number of positive roots of ``G(z; gamma) = A(z) - gamma B(z)`` changes only
+        where G has a multiple root (its discriminant in z vanishes) or a root at z = 0;
+        the right-half-plane count of ``P + g Q1`` changes only where it has a root on the
+        imaginary axis (the resultant in w of its real and imaginary parts on the axis
+        vanishes). Between those exactly isolated values the counts are constant.
+        """
+        import sympy as sp
+
+        self._tables = False
+        if not self.q1 or ex.degree(self.b_poly) < 0:
+            return
+        z, gam, w, g = sp.symbols("z gamma w g")
+        a = sum(sp.Integer(c) * z**k for k, c in enumerate(self.a_poly))
+        b = sum(sp.Integer(c) * z**k for k, c in enumerate(self.b_poly))
+        disc = sp.Poly(sp.discriminant(sp.Poly(a - gam * b, z)), gam)
+        zero = sp.Poly(self.a_poly[0] - gam * (self.b_poly[0] if self.b_poly else 0), gam)
+        r_gamma = disc * zero if zero.degree() >= 1 else disc
+        pr, pi = ex.on_axis(self.p)
+        qr, qi = ex.on_axis(self.q1)
+        poly = lambda c: sum(sp.Integer(x) * w**k for k, x in enumerate(c))  # noqa: E731
+        r_gain = sp.Poly(sp.resultant(poly(pr) + g * poly(qr), poly(pi) + g * poly(qi), w), g)
+        if r_gamma.is_zero or r_gain.is_zero or r_gamma.degree() < 0:
+            return
+
+        def to_tuple(pl):
+            return tuple(int(c) for c in reversed(pl.all_coeffs()))
+
+        def positive_roots_at(x: Fraction) -> int:
+            gpoly = ex.sub(ex.scale(self.a_poly, x.denominator), ex.scale(self.b_poly, x.numerator))
+            return ex.count_positive_roots(gpoly)
+
+        def rhp_at(x: Fraction) -> int:
+            rhp, axis = ex.rhp_root_count(ex.add(ex.scale(self.p, x.denominator),
+                                                 ex.scale(self.q1, x.numerator)))
+            return rhp if axis == 0 else -1
+
+        self._gamma_table = _Breakpoints(to_tuple(r_gamma), positive_roots_at, positive_only=True)
+        self._gain_table = _Breakpoints(to_tuple(r_gain), rhp_at, positive_only=False)
+        self._tables = True
+
+    def batch_counts(self, g: np.ndarray) -> np.ndarray:
+        """``exact_counts`` for many gains: breakpoint tables, exact evaluation near them."""
+        g = np.asarray(g, dtype=float)
+        self._evaluations += g.size
+        if self._tables is None and self._evaluations > 200:
+            self._build_tables()
+        out = np.zeros((g.size, 4), dtype=np.int64)
+        todo = np.ones(g.size, dtype=bool)
+        if self._tables:
+            m, ok_m = self._gamma_table.lookup(g * g)
+            base, ok_b = self._gain_table.lookup(g)
+            ok = ok_m & ok_b & (g != 0)
+            out[ok] = np.stack([base[ok], np.zeros(ok.sum(), np.int64), m[ok],
+                                np.ones(ok.sum(), np.int64)], axis=1)
+            todo = ~ok
+        for i in np.flatnonzero(todo):
+            out[i] = self.exact_counts(float(g[i]))
+        return out
+
     def crossing_arrays(self, g: np.ndarray):
         """Per unique gain: base count, axis count, and (omega, theta, dir, first) (ng, K)."""
-        counts = np.array([self.exact_counts(float(x)) for x in g], dtype=np.int64).reshape(-1, 4)
+        counts = self.batch_counts(g).reshape(-1, 4)
         base, axis0, m, sqf = counts.T
         k_max = int(m.max()) if m.size else 0
         omega = np.full((g.size, max(k_max, 1)), np.nan)
@@ -797,13 +901,13 @@ class _GainEngine:
             zeta = np.linalg.eigvals(comp)
             # the m_i roots nearest the positive real axis (m_i is exact)
             score = np.where(zeta.real > 0, np.abs(zeta.imag) / np.abs(zeta), np.inf)
-            order = np.argsort(score, axis=1)
-            for row, idx in enumerate(simple):
-                mi = m[idx]
-                picked = np.sort(zeta[row, order[row, :mi]].real)
-                picked = self._polish(coeffs[row], picked)
-                omega[idx, :mi] = np.sqrt(picked * self.z_ref)
-                direction[idx, :mi] = [(-1) ** (mi - 1 - i) for i in range(mi)]
+            order = np.argsort(score, axis=1)[:, :k_max]
+            mi = m[simple][:, None]
+            col = np.arange(k_max)[None, :]
+            picked = np.where(col < mi, np.take_along_axis(zeta, order, axis=1).real, np.nan)
+            picked = self._polish(coeffs, np.sort(picked, axis=1))
+            omega[simple, :k_max] = np.sqrt(picked * self.z_ref)
+            direction[simple, :k_max] = np.where(col < mi, (-1) ** ((mi - 1 - col) % 2), 0)
         for idx in np.flatnonzero((m > 0) & (sqf == 0)):
             # an exact multiple root of G: isolate exactly (a set of gains of measure zero)
             r = Fraction(ex.exact(float(g[idx])))
@@ -826,18 +930,25 @@ class _GainEngine:
 
     @staticmethod
     def _polish(coeffs: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """A few guarded real Newton steps on G (scaled); keeps the order of the roots."""
-        poly = coeffs[::-1]
-        dpoly = np.polyder(poly)
+        """Guarded real Newton steps on G (scaled), row-wise; NaN entries are left alone.
+
+        `coeffs` has shape (n, d + 1) (ascending), `z` shape (n, k).
+        """
+        def horner(c, x):
+            val = np.zeros_like(x)
+            der = np.zeros_like(x)
+            for j in range(c.shape[1] - 1, -1, -1):
+                der = der * x + val
+                val = val * x + c[:, j:j + 1]
+            return val, der
+
         z = z.copy()
-        for _ in range(3):
-            val = np.polyval(poly, z)
-            der = np.polyval(dpoly, z)
-            with np.errstate(all="ignore"):
-                step = np.where(der != 0, val / der, 0.0)
-            trial = z - step
-            better = np.abs(np.polyval(poly, trial)) < np.abs(val)
-            z = np.where(better & np.isfinite(trial) & (trial > 0), trial, z)
+        with np.errstate(all="ignore"):
+            for _ in range(3):
+                val, der = horner(coeffs, z)
+                trial = z - np.where(der != 0, val / der, 0.0)
+                better = np.abs(horner(coeffs, trial)[0]) < np.abs(val)
+                z = np.where(better & np.isfinite(trial) & (trial > 0), trial, z)
         return z
 
 
