@@ -179,3 +179,19 @@ def test_delay_system_validation():
         DelaySystem(A=[[np.inf]], B=[[1.0]], C=[[1.0]], tau=1.0)
     with pytest.raises(ParameterError, match="tau > 0"):
         generator_matrix(DelaySystem(A=[[0.0]], B=[[1.0]], C=[[1.0]], tau=0.0), 8)
+
+
+def test_without_feedback_the_delay_is_irrelevant():
+    model = VehicleModel().with_feedback(g=0.0, tau=50.0)
+    result = rightmost_roots(model, count=3)
+    passive = np.linalg.eigvals(model.state_space.A)
+    assert result.converged and result.tau == 50.0
+    for s in result.roots:
+        assert np.min(np.abs(passive - s)) < 1e-10 * abs(s)
+
+
+def test_too_small_a_discretisation_is_reported_not_hidden():
+    model = VehicleModel().with_feedback(g=-2e5, tau=3.0)
+    result = rightmost_roots(model, n_initial=8, n_max=10)
+    assert not result.converged and result.roots.size >= 1
+    assert result.discretisation == 10

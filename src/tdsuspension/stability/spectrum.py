@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_real
+from .._validation import check_array, check_real
 from ..errors import ParameterError
 from ..model import VehicleModel
 
@@ -284,6 +284,9 @@ class SpectrumResult:
         The N (Chebyshev intervals) of the accepted discretisation; 0 for ``tau = 0``.
     converged : bool
         True if two successive discretisations gave the same refined rightmost roots.
+        (N grows like the delay times the largest natural frequency; for delays of many
+        seconds `n_max` may be reached -- then this is False and the roots are the best
+        available.)
     raw_eigenvalues : ndarray of complex
         Eigenvalues of the accepted generator matrix, rightmost first.
     tau : float
@@ -333,25 +336,35 @@ def _initial_n(system: DelaySystem) -> int:
     return int(min(max(12, math.ceil(0.6 * rho * system.tau) + 12), 600))
 
 
-def _refined_set(system, eigenvalues, window, tol):
-    """Newton-refine the eigenvalues with Re >= window (Im >= 0); distinct roots."""
-    lam = eigenvalues[(eigenvalues.real >= window)
-                      & (eigenvalues.imag >= -1e-9 * np.maximum(1.0, np.abs(eigenvalues)))]
-    if lam.size == 0:
-        return np.zeros(0, dtype=complex), np.zeros(0)
-    s, res, ok = _newton(system, lam)
-    # an eigenvalue whose Newton iterate wanders off was poorly resolved: not trusted
-    ok &= np.abs(s - lam) <= 1e-3 * np.maximum(1.0, np.abs(lam))
-    s = np.where(np.abs(s.imag) <= 1e-12 * np.maximum(1.0, np.abs(s)), s.real + 0j, s)
+def _refined_set(system, eigenvalues, window, tol, *, want: int = 0):
+    """Newton-refine the eigenvalues (rightmost first, Im >= 0); distinct roots.
+
+    Every eigenvalue with Re >= window is refined; if fewer than `want` roots are
+    accepted, further eigenvalues are refined in chunks (spurious eigenvalues of the
+    discretisation, e.g. of a delay line without feedback, are rejected by Newton).
+    """
+    lam = eigenvalues[eigenvalues.imag >= -1e-9 * np.maximum(1.0, np.abs(eigenvalues))]
+    lam = lam[np.argsort(-lam.real, kind="stable")]
     roots, resid = [], []
-    for q, r in zip(s[ok], res[ok]):
-        if any(abs(q - p) <= tol * max(1.0, abs(p)) for p in roots):
-            continue
-        roots.append(q)
-        resid.append(r)
+    start = 0
+    stop = int(np.sum(lam.real >= window))
+    while start < lam.size:
+        chunk = lam[start:max(stop, start + 1)]
+        s, res, ok = _newton(system, chunk)
+        # an eigenvalue whose Newton iterate wanders off was poorly resolved: not trusted
+        ok &= np.abs(s - chunk) <= 1e-3 * np.maximum(1.0, np.abs(chunk))
+        s = np.where(np.abs(s.imag) <= 1e-12 * np.maximum(1.0, np.abs(s)), s.real + 0j, s)
+        for q, r in zip(s[ok], res[ok]):
+            if not any(abs(q - p) <= tol * max(1.0, abs(p)) for p in roots):
+                roots.append(q)
+                resid.append(r)
+        start = max(stop, start + 1)
+        if len(roots) >= want:
+            break
+        stop = start + max(2 * want, 8)
     roots = np.array(roots, dtype=complex)
     order = np.argsort(-roots.real, kind="stable")
-    return roots[order], np.array(resid)[order]
+    return roots[order], np.array(resid, dtype=float)[order]
 
 
 def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = None,
@@ -399,14 +412,15 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
         system = system.with_delay(check_real("tau", tau, nonnegative=True))
     count = check_real("count", count, integer=True, low=1)
     n_max = check_real("n_max", n_max, integer=True, low=4)
-    if system.tau == 0.0:
+    if system.tau == 0.0 or not np.any(system.delayed_matrix):
+        # no delay, or no delayed term (g = 0): the roots are those of a matrix
         lam = np.linalg.eigvals(system.A + system.delayed_matrix)
         lam = lam[np.argsort(-lam.real, kind="stable")]
-        roots, res = _refined_set(system, lam, -np.inf, tol)
+        roots, res = _refined_set(system, lam, -np.inf, tol, want=count)
         return SpectrumResult(roots=roots[:max(count, int(np.sum(roots.real >= 0)))],
                               residuals=res[:max(count, int(np.sum(roots.real >= 0)))],
                               unstable_count=int(np.sum(lam.real > 0)), discretisation=0,
-                              converged=True, raw_eigenvalues=lam, tau=0.0)
+                              converged=True, raw_eigenvalues=lam, tau=system.tau)
 
     n = n_initial or _initial_n(system)
     previous = None
@@ -416,10 +430,11 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
         # refine a window somewhat wider than the `count` rightmost eigenvalues
         k = min(len(lam) - 1, 3 * count + 4)
         window = min(lam[k].real, 0.0)
-        roots, res = _refined_set(system, lam, window, tol)
-        if previous is not None and roots.size and previous.size:
-            m = min(count, roots.size, previous.size)
-            same = np.allclose(roots[:m], previous[:m], rtol=tol, atol=tol)
+        roots, res = _refined_set(system, lam, window, tol, want=count)
+        # converged: both discretisations resolve at least `count` roots (a retarded loop
+        # has infinitely many) and agree on them
+        if previous is not None and min(roots.size, previous.size) >= count:
+            same = np.allclose(roots[:count], previous[:count], rtol=tol, atol=tol)
             if same and np.sum(roots.real > 0) == np.sum(previous.real > 0):
                 converged = True
                 break
@@ -428,6 +443,13 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
             break
         previous = roots
         n = min(n_max, int(math.ceil(1.5 * n)))
+    if roots.size == 0:
+        # nothing survived Newton (N too small for this delay): report the raw
+        # eigenvalues, unrefined, and say so
+        top = lam[lam.imag >= 0][:count]
+        z, _ = system.characteristic_matrix(top)
+        sv = np.linalg.svd(z, compute_uv=False)
+        roots, res, converged = top, sv[:, -1] / system.residual_scale(top), False
     keep = max(count, int(np.sum(roots.real >= 0)))
     unstable = int(sum(1 if r.imag == 0 else 2 for r in roots if r.real > 0))
     return SpectrumResult(roots=roots[:keep], residuals=res[:keep], unstable_count=unstable,
@@ -435,8 +457,7 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
                           tau=system.tau)
 
 
-def spectral_abscissa_grid(model: VehicleModel, g, tau, *, n_per_unit: float | None = None,
-                           quasi_polynomial=None) -> np.ndarray:
+def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
     """Spectral abscissa on a (g, tau) grid, batched (for charts).
 
     Parameters
@@ -447,11 +468,6 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau, *, n_per_unit: float | N
         Gains.
     tau : array_like, shape (nt,)
         Delays, s (>= 0).
-    n_per_unit : float, optional
-        Chebyshev intervals per unit of ``rho * tau`` (default as :func:`rightmost_roots`).
-    quasi_polynomial : callable, optional
-        ``(g, s, tau) -> (D, dD/ds)`` used for one vectorised Newton step per root
-        (default: Newton on ``det Z(s)``).
 
     Returns
     -------
@@ -460,11 +476,15 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau, *, n_per_unit: float | N
 
     Notes
     -----
-    One discretisation per delay (N chosen as in :func:`rightmost_roots`, no convergence
-    loop): this is a display quantity; use :func:`rightmost_roots` for a checked value.
+    One discretisation per delay (the largest first N of :func:`rightmost_roots` over the
+    gains, no convergence loop) and four Newton steps on ``det Z(s)`` for the three
+    rightmost eigenvalues: a display quantity; use :func:`rightmost_roots` for a checked
+    value.
     """
-    g = np.atleast_1d(np.asarray(g, dtype=float))
-    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    g = np.atleast_1d(check_array("g", g)).ravel()
+    tau = np.atleast_1d(check_array("tau", tau)).ravel()
+    if np.any(tau < 0):
+        raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: delays must be >= 0")
     out = np.empty((g.size, tau.size))
     ss = model.state_space
     base_b = ss.B[:, None]
@@ -476,8 +496,7 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau, *, n_per_unit: float | N
             if t == 0.0:
                 mats.append(sys.A + sys.delayed_matrix)
             else:
-                n = _initial_n(sys) if n_per_unit is None else max(12, int(n_per_unit * t) + 12)
-                mats.append((sys, n))
+                mats.append((sys, _initial_n(sys)))
         if t == 0.0:
             lam = np.linalg.eigvals(np.stack(mats))
         else:

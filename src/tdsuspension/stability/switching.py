@@ -9,12 +9,12 @@ The analytic path, exact wherever a count is made.
    ``DISCR`` of the paper's Appendix computes) and by a Sturm sequence
    (:func:`sturm_real_root_count`).
 3. For each positive root ``w_k`` of F (isolated exactly, located in floating point) the
-   root ``s = i w_k`` of D occurs at the critical delays (Eq. 12-13 of the paper's
-   method; Cooke & van den Driessche, Funkcial. Ekvac. 29, 1986)
+   root ``s = i w_k`` of D occurs at the critical delays (Cooke & van den Driessche,
+   Funkcial. Ekvac. 29, 1986)
 
-   ``tau_{k,j} = (theta_k + 2 pi j) / w_k``, ``j = 0, 1, ...``,
-   ``e^{-i w_k theta_k / w_k}... i.e. e^{-i w_k tau} = -P(i w_k) / Q(i w_k)``,
-   ``theta_k in [0, 2 pi)``,
+   ``tau_{k,j} = (theta_k + 2 pi j) / w_k``, ``j = 0, 1, ...``, where
+   ``theta_k in [0, 2 pi)`` solves ``e^{-i theta_k} = -P(i w_k) / Q(i w_k)``
+   (i.e. ``e^{-i w_k tau} = -P(i w_k)/Q(i w_k)`` at ``tau = tau_{k,j}``),
 
    and crosses the imaginary axis in the direction ``sign F'(w_k)`` (+1: into the right
    half-plane). For simple positive roots these signs alternate and the largest root
@@ -376,10 +376,9 @@ class Crossing:
 
     def critical_delays(self, tau_max: float) -> np.ndarray:
         """All ``tau_{k,j} <= tau_max``, s (j >= first_index)."""
-        if tau_max < self.critical_delay(self.first_index):
-            return np.zeros(0)
-        j_max = int(math.floor((tau_max * self.omega - self.theta) / (2.0 * math.pi)))
-        j = np.arange(self.first_index, j_max + 1)
+        # (a tiny tolerance keeps tau_max = tau_{k,j} itself despite rounding)
+        j_max = int(math.floor((tau_max * self.omega - self.theta) / (2.0 * math.pi) + 1e-12))
+        j = np.arange(self.first_index, max(j_max, self.first_index - 1) + 1)
         return (self.theta + 2.0 * math.pi * j) / self.omega
 
     def count_before(self, tau) -> np.ndarray:
@@ -550,11 +549,13 @@ class StabilityAnalysis:
                          f"{r.real:.8g} {'+' if r.imag >= 0 else '-'} {abs(r.imag):.8g}i "
                          f"(residual {self.spectrum.residuals[0]:.1e}, "
                          f"N = {self.spectrum.discretisation})")
+            if not self.spectrum.converged:
+                lines.append("  warning: the spectral check did not converge (delay too long "
+                             "for the largest discretisation); the exact analysis stands")
         return "\n".join(lines)
 
 
-def _intervals_from_events(base: int, crossings, horizon: float, stable0: bool,
-                           permanently_marginal: bool):
+def _intervals_from_events(base: int, crossings, horizon: float, permanently_marginal: bool):
     """Walk the critical delays up to the horizon; intervals where N(tau) = 0."""
     if permanently_marginal:
         return (), ()
@@ -652,8 +653,7 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
         horizon = max(bound, firsts)
     else:
         horizon = 0.0
-    intervals, switches = _intervals_from_events(base, crossings, horizon, stable0,
-                                                 permanently_marginal)
+    intervals, switches = _intervals_from_events(base, crossings, horizon, permanently_marginal)
     if stable0 and not permanently_marginal and not crossings:
         classification = "delay-independent stable"
     elif intervals:
