@@ -29,16 +29,37 @@ ERRATA: list[tuple[str, str, str]] = [
      "Frequency in Hz",
      "rad/s: with Table 1 the passive peaks come out exactly as the text states only on a "
      "rad/s axis (|H1| 15.92 at 6.04; |H2| 12.46 at 5.89 and 8.17 at 64.90)."),
-    ("Coefficients a1..a6 (Eq. 10) and b1..b6 (Appendix)",
-     "Polynomial coefficients containing e^{-s tau}; garbled Appendix expressions",
-     "P(s), Q(s) and F(w) = |P(iw)|^2 - |Q(iw)|^2 are derived exactly (sympy) from the model."),
+    ("Coefficients a1..a6 (Eq. 10)",
+     "Polynomial coefficients containing e^{-s tau}; a runaway a4; a1 without sqrt(kappa1)",
+     "P(s) = det(M s^2 + C s + K)/det M (monic) and Q(s) = -g (d + s v)^T adj(M s^2 + C s + K) b "
+     "/ det M are derived exactly (rational arithmetic). For the paper's loop "
+     "Q(s) = -(g/(m_s m_u)) s^2 (m_s s^2 + c1 (1 + m_s/m_p) s + k1 (1 + m_s/m_p)): a double root "
+     "at s = 0, so F(0) = P(0)^2 > 0 and omega = 0 is never a crossing."),
+    ("Appendix b1..b6",
+     "b6 = 8076964/123201 - 2401 g1^2/1108809000000",
+     "b6 contains g1^2 although Q(0) = 0, and its g1-free part (2842/351)^2 is not "
+     "P*(0)^2 = (93100/5589)^2 of Table 1. The Appendix example polynomial is that F at the "
+     "harmonic optimum (its b6 at g1 = 18815.15/8000 equals the example's constant term to "
+     "2e-12); our DISCR reproduces its printed sign list. The Table-1 F at that gain has the "
+     "sign list [1,1,1,-1,1,1,-1,1,1,1,-1,1]: a different list, the same conclusion (no real "
+     "root)."),
     ("'Strum' sequence",
      "Strum",
      "Sturm sequence; the discriminant sequence is Yang's complete discrimination system "
      "(revised sign list), as computed by the Appendix's Maple DISCR."),
     ("Table 2",
-     "The same sign list for regions I and II",
-     "Not matched literally; the report shows the sign lists our exact computation gives."),
+     "The same sign list for regions I and II; four regions",
+     "Not matched literally: the exact (g1, zeta2) map has many sign-list regions. What "
+     "decides Theorem 1 is the number of real roots of F and the zero-delay stability; the "
+     "delay-independent region is |g| < min_w |P(iw)|/|Q(iw)/g| (102 306 N/m, g1 = 12.79, "
+     "for Table 1)."),
+    ("Theorem 1, second case",
+     "'stable in tau > tau_c ... unstable for all tau > tau_c'",
+     "With one positive simple root of F and a stable delay-free loop, the loop is stable "
+     "for tau < tau_c and unstable beyond (Cooke and van den Driessche)."),
+    ("Section 4, location of the optima",
+     "Both optima lie in region I (delay-independent stable)",
+     "Confirmed by the exact analysis for g = 18815.15 N/m and g = -33108.8 N/m."),
     ("Eq. (17), tyre load constraint",
      "|k2 (x_u - x_r)| <= F",
      "|k3 (x_u - x_r)| <= F: the tyre stiffness k3 is meant; F = (m_p + m_s + m_u) 9.81 N."),
