@@ -47,7 +47,7 @@ def test_results_json_has_documented_keys(quick_report):
     out, _ = quick_report
     data = json.loads((out / "results.json").read_text())
     assert data["generator"] == "tdsuspension-reproduction"
-    for key in ("model", "frequency_response", "metadata"):
+    for key in ("model", "frequency_response", "stability", "metadata"):
         assert key in data
     assert data["metadata"]["seed"] == 7 and data["metadata"]["quick"] is True
     assert "numpy" in data["metadata"]["versions"]

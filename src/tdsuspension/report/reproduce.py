@@ -21,7 +21,7 @@ from .._json import dumps
 from ..errors import ParameterError
 from .context import ReportContext
 from .document import Section, Table, write_html, write_markdown
-from .stages import stage_frequency, stage_model
+from .stages import stage_frequency, stage_model, stage_stability
 
 __all__ = ["reproduce", "ReproductionResult", "STAGES", "MARKER"]
 
@@ -29,6 +29,7 @@ __all__ = ["reproduce", "ReproductionResult", "STAGES", "MARKER"]
 STAGES: list[tuple[str, str, Callable[[ReportContext], Section]]] = [
     ("model", "model and parameters", stage_model),
     ("frequency_response", "frequency response", stage_frequency),
+    ("stability", "stability analysis", stage_stability),
 ]
 
 #: Written to results.json so that a later run recognises a directory it may replace.

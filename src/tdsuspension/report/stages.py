@@ -113,3 +113,104 @@ def stage_frequency(ctx) -> Section:
         "With the paper's harmonic optimum the body response |H2| has a zero at 6.6 rad/s: the "
         "delayed feedback acts as a delayed resonator tuned to the excitation frequency.",
     )
+
+
+#: The sign lists printed in the paper's Table 2 (regions I and II print the same list).
+PAPER_TABLE2 = [
+    ("I", [1, 1, 1, 1, -1, 1, 1, -1, 1, 1, -1, 1], 0),
+    ("II", [1, 1, 1, 1, -1, 1, 1, -1, 1, 1, -1, 1], 0),
+    ("III, IV", [1, 1, 1, 1, -1, 1, 1, 1, 1, 1, -1, 1], 4),
+]
+
+
+def _signs(signs) -> str:
+    return "[" + ", ".join(str(int(s)) for s in signs) + "]"
+
+
+def stage_stability(ctx) -> Section:
+    """Section 3: P, Q, F, sign lists, Figure 3, the (g, tau) chart and Theorem 1."""
+    import numpy as np
+
+    from ..stability import (analyze_stability, characteristic_quasi_polynomial,
+                             damping_gain_map, gain_delay_chart)
+
+    params = VehicleParameters()
+    optima = [("harmonic (paper)", PAPER["harmonic_optimum"]), ("random (paper)", PAPER["random_optimum"])]
+    optima += ctx.shared.get("our_optima", [])
+    model = VehicleModel(params)
+    section = Section("Stability of the delayed loop (Section 3)")
+    cq = characteristic_quasi_polynomial(model.with_feedback(g=1.0))
+    section.add(
+        "The characteristic quasi-polynomial D(s, tau) = P(s) + Q(s) e^{-s tau} is derived in exact "
+        "rational arithmetic from the model (the paper's a1..a6 and b1..b6 are garbled). With "
+        "Table 1 and g = 1 N/m (Q scales with g):",
+        Equation(cq.describe().replace(";  ", "\n")),
+        "F(w) = |P(iw)|^2 - |Q(iw)|^2 is an even polynomial of degree 12. Its real roots are "
+        "counted exactly twice, by Yang's discriminant sequence (the revised sign list the "
+        "paper's Maple DISCR computes) and by a Sturm sequence; the crossing frequencies are its "
+        "positive roots, the critical delays tau_kj = (theta_k + 2 pi j)/w_k, and the direction "
+        "of each crossing is sign F'(w_k) (Cooke–van den Driessche, the paper's Theorem 1).",
+    )
+    rows = []
+    results = {"optima": []}
+    for label, opt in optima:
+        a = analyze_stability(model.with_feedback(g=opt["g"], tau=opt["tau"]))
+        d = a.to_dict()
+        results["optima"].append({"label": label, "g": opt["g"], "tau": opt["tau"],
+                                  "g1": params.g1_from_gain(opt["g"]), **d})
+        rr = a.rightmost_root
+        rows.append([label, _fmt(opt["g"], 8), _fmt(opt["tau"], 6), _fmt(params.g1_from_gain(opt["g"]), 4),
+                     _signs(a.sign_list), str(d["real_roots_of_F"]), a.classification,
+                     "yes" if a.is_stable(opt["tau"]) else "no",
+                     f"{rr.real:.4f} {rr.imag:+.4f}i" if rr is not None else "–"])
+    section.add(Table(
+        "Theorem 1 at the optima", ["point", "g (N/m)", "tau (s)", "g1", "sign list of F",
+                                    "real roots of F", "classification", "stable at tau", "rightmost root (1/s)"],
+        rows, note="The paper states that both of its optima lie in region I (delay-independent "
+                   "stable); the exact analysis agrees. The sign lists differ from the paper's "
+                   "Table 2 because the paper's F is garbled (see the errata)."))
+    section.add(Table("The paper's Table 2, for reference", ["region", "sign list (paper)", "real roots (paper)"],
+                      [[r, _signs(s), str(n)] for r, s, n in PAPER_TABLE2],
+                      note="Regions I and II print the same list in the paper."))
+
+    # Figure 3: the (g1, zeta2) plane
+    n_g1, n_z = (25, 16) if ctx.quick else (61, 41)
+    zeta2_table = params.nondimensional().zeta2
+    dmap = damping_gain_map(params, g1=np.linspace(-30.0, 30.0, n_g1), zeta2=np.linspace(0.05, 3.0, n_z),
+                            points=[(label, params.g1_from_gain(o["g"]), zeta2_table) for label, o in optima])
+    fig, _ = dmap.plot()
+    section.add(ctx.figure(fig, "figure3_g1_zeta2_map",
+                           "Figure 3 reproduced: the (g1, zeta2) plane coloured by the number of real "
+                           "roots of F and the zero-delay stability; the delay-independent region is the "
+                           "one with no real root and a stable delay-free loop. Thin lines: boundaries "
+                           "between sign lists. Points: the optima at Table 1's zeta2."))
+    region_rows = [[str(r["id"]), _signs(r["sign_list"]), str(r["real_roots_of_F"]),
+                    "yes" if r["stable_at_zero_delay"] else "no",
+                    "yes" if r["delay_independent"] else "no", f"{100 * r['area_fraction']:.1f} %"]
+                   for r in sorted(dmap.regions, key=lambda r: -r["area_fraction"])[:12]]
+    section.add(Table("Largest sign-list regions of the (g1, zeta2) map (ours)",
+                      ["region", "sign list", "real roots of F", "stable at tau = 0",
+                       "delay-independent", "share of the map"], region_rows,
+                      note=f"{len(dmap.regions)} distinct sign lists on this grid; the paper's "
+                           "Figure 3 shows four regions."))
+
+    # the (g, tau) chart
+    ng, nt = (81, 61) if ctx.quick else (400, 400)
+    chart = gain_delay_chart(params, g=np.linspace(-2.5e5, 2.5e5, ng), tau=np.linspace(0.0, 1.2, nt),
+                             abscissa_resolution=(16, 12) if ctx.quick else (32, 24),
+                             points=[(label, o["g"], o["tau"]) for label, o in optima])
+    fig, _ = chart.plot()
+    section.add(ctx.figure(fig, "stability_chart_g_tau",
+                           "Stability chart in the (g, tau) plane: critical-delay curves (the roots of F "
+                           "mapped to delays), the stable region shaded, the spectral abscissa (from the "
+                           "independent spectral method) as contours, the optima marked."))
+    di = chart.to_dict()["delay_independent_g_ranges"]
+    section.add(f"On this chart the loop is delay-independent stable for g in "
+                f"{', '.join(f'[{lo:.0f}, {hi:.0f}]' for lo, hi in di)} N/m (grid resolution "
+                f"{(chart.g[1] - chart.g[0]):.0f} N/m), and {100 * chart.stable_fraction:.1f} % of the "
+                f"chart is stable. The exact chart took {chart.seconds:.2f} s for {ng} x {nt} points.")
+    results["g1_zeta2_map"] = dmap.to_dict()
+    results["gain_delay_chart"] = chart.to_dict()
+    results["characteristic_at_unit_gain"] = cq.to_dict()
+    ctx.results["stability"] = results
+    return section
