@@ -223,6 +223,29 @@ class History:
                 raise ParameterError(f"{name} returned a non-finite value, which is not allowed")
         return x, dx
 
+    def second_derivative(self, t: np.ndarray) -> np.ndarray:
+        """``Xddot`` at times ``t <= 0``, shape (n, 6), by central differences.
+
+        Of `derivative` (step ``1e-6`` s) if it is given, else second differences of
+        `function` (step ``1e-4`` s). The cubic hold interpolates the delayed signal from
+        its value and first two rates (see :func:`simulate`).
+        """
+        t = np.asarray(t, dtype=float)
+        if self.function is None:
+            return np.zeros((t.size, _N))
+        if self.derivative is not None:
+            ddx = _numeric_derivative(self.derivative, t)
+        else:
+            step = 1e-4 * max(1.0, float(np.max(np.abs(t)))) if t.size else 1e-4
+            f = self.function
+            ddx = (np.asarray(f(t + step), float) - 2.0 * np.asarray(f(t), float)
+                   + np.asarray(f(t - step), float)) / step**2
+        ddx = np.asarray(ddx, dtype=float)
+        if ddx.shape != (t.size, _N) or not np.all(np.isfinite(ddx)):
+            raise ParameterError("history second derivative is not allowed: must be finite, "
+                                 f"of shape ({t.size}, {_N})")
+        return ddx
+
     def initial_state(self) -> np.ndarray:
         if self.initial is not None:
             return np.array(self.initial)
@@ -233,12 +256,18 @@ class History:
                 "initial": None if self.initial is None else self.initial.tolist()}
 
 
+#: Input holds: how ``u = [f, x_r]`` is represented on each step (see the module docstring).
+HOLDS = ("linear", "cubic")
+
+
 @dataclass(frozen=True, eq=False)
 class Discretisation:
-    """First-order-hold matrices of ``Xdot = A X + B f + E x_r`` for a step ``dt``.
+    """Exact step of ``Xdot = A X + B f + E x_r`` for inputs held on the step.
 
-    ``X_k+1 = Phi X_k + Gamma0 [f_k, r_k] + Gamma1 [f_k+1, r_k+1]`` exactly when the
-    inputs are linear on the step. Columns of ``Gamma0``/``Gamma1``: force, road.
+    ``X_k+1 = Phi X_k + Gamma0 u_k + Gamma1 u_k+1 + Gamma0_dot udot_k + Gamma1_dot udot_k+1``
+    exactly when the inputs ``u = [f, x_r]`` are linear (``hold="linear"``; then
+    ``Gamma0_dot = Gamma1_dot = 0``) or the cubic Hermite polynomial of their values and
+    rates at both ends (``hold="cubic"``) on the step. Columns: force, road.
     """
 
     dt: float
@@ -246,13 +275,35 @@ class Discretisation:
     Phi: np.ndarray
     Gamma0: np.ndarray
     Gamma1: np.ndarray
+    Gamma0_dot: np.ndarray | None = None
+    Gamma1_dot: np.ndarray | None = None
+    hold: str = "linear"
+
+    def __post_init__(self) -> None:
+        for name in ("Gamma0_dot", "Gamma1_dot"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros_like(self.Gamma0))
 
 
 _DISCRETISATIONS: dict[bytes, Discretisation] = {}
 
 
-def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discretisation:
-    """First-order-hold discretisation by one matrix exponential (see the module docstring).
+def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float, *,
+               hold: str = "linear") -> Discretisation:
+    """Hold matrices of the step by one matrix exponential (see the module docstring).
+
+    With ``M = [[A, B_in, 0, .., 0], [0, 0, I, .., 0], .., [0, .., 0, I], [0, .., 0]]`` (one
+    block row per power of ``s`` in the held input), the first block row of ``e^{M dt}`` is
+    ``[Phi, F_1, .., F_p+1]`` with ``F_j+1 = int_0^dt e^{A (dt - s)} B_in s^j / j! ds``.
+    A held input ``u(s) = sum_j u^(j) s^j / j!`` then contributes ``sum_j F_j+1 u^(j)``,
+    and the Gammas are these sums written in the end values (and rates) of ``u``:
+
+    * linear (p = 1): ``Gamma0 = F1 - F2/h``, ``Gamma1 = F2/h``;
+    * cubic Hermite (p = 3): ``Gamma0 = F1 - 6 F3/h^2 + 12 F4/h^3``,
+      ``Gamma1 = 6 F3/h^2 - 12 F4/h^3``, ``Gamma0_dot = F2 - 4 F3/h + 6 F4/h^2``,
+      ``Gamma1_dot = -2 F3/h + 6 F4/h^2`` (from the Taylor coefficients of the Hermite
+      basis ``1 - 3 s^2 + 2 s^3``, ``s - 2 s^2 + s^3``, ``3 s^2 - 2 s^3``, ``s^3 - s^2`` in
+      ``s = t/h``).
 
     Parameters
     ----------
@@ -260,7 +311,9 @@ def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discre
     B, E : ndarray, shape (n,)
         Force and road input columns.
     dt : float
-        Step, s.
+        Step h, s.
+    hold : {"linear", "cubic"}
+        Input hold (default the paper's linear one).
 
     Returns
     -------
@@ -269,22 +322,36 @@ def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discre
     from scipy.linalg import expm
 
     dt = check_real("dt", dt, positive=True)
+    check_choice("hold", hold, HOLDS)
     A, B, E = (np.ascontiguousarray(v, dtype=float) for v in (A, B, E))
-    key = A.tobytes() + B.tobytes() + E.tobytes() + np.float64(dt).tobytes()
+    key = A.tobytes() + B.tobytes() + E.tobytes() + np.float64(dt).tobytes() + hold.encode()
     if key in _DISCRETISATIONS:     # an optimiser rebuilds the same simulator many times
         return _DISCRETISATIONS[key]
     n = A.shape[0]
     b_in = np.column_stack([B, E])
     m = b_in.shape[1]
-    big = np.zeros((n + 2 * m, n + 2 * m))
+    powers = 1 if hold == "linear" else 3
+    size = n + (powers + 1) * m
+    big = np.zeros((size, size))
     big[:n, :n] = A
     big[:n, n:n + m] = b_in
-    big[n:n + m, n + m:] = np.eye(m)
+    for j in range(powers):
+        start = n + j * m
+        big[start:start + m, start + m:start + 2 * m] = np.eye(m)
     e = expm(big * dt)
     phi = e[:n, :n]
-    f1 = e[:n, n:n + m]
-    f2 = e[:n, n + m:] / dt  # the second block integrates s * u'(s); u' = (u1 - u0)/dt
-    result = Discretisation(dt=dt, A=A.copy(), Phi=phi, Gamma0=f1 - f2, Gamma1=f2)
+    F = [e[:n, n + j * m:n + (j + 1) * m] for j in range(powers + 1)]   # F[j] = F_j+1
+    h = dt
+    if hold == "linear":
+        result = Discretisation(dt=dt, A=A.copy(), Phi=phi, Gamma0=F[0] - F[1] / h, Gamma1=F[1] / h)
+    else:
+        result = Discretisation(
+            dt=dt, A=A.copy(), Phi=phi,
+            Gamma0=F[0] - 6.0 * F[2] / h**2 + 12.0 * F[3] / h**3,
+            Gamma1=6.0 * F[2] / h**2 - 12.0 * F[3] / h**3,
+            Gamma0_dot=F[1] - 4.0 * F[2] / h + 6.0 * F[3] / h**2,
+            Gamma1_dot=-2.0 * F[2] / h + 6.0 * F[3] / h**2,
+            hold=hold)
     if len(_DISCRETISATIONS) > 256:
         _DISCRETISATIONS.clear()
     _DISCRETISATIONS[key] = result
@@ -292,49 +359,98 @@ def discretise(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float) -> Discre
 
 
 # ---------------------------------------------------------------------------------------
-# the compiled inner loop
+# the compiled inner loops
 # ---------------------------------------------------------------------------------------
-_KERNEL = None
+_KERNELS: dict[str, Callable] = {}
+
+# rows of the packed coefficient matrix handed to the kernel (shape (_N_ROWS, 6))
+_ROW_G0, _ROW_G1, _ROW_D0, _ROW_D1 = 6, 7, 8, 9   # force columns of Gamma0/1, Gamma0/1_dot
+_ROW_C, _ROW_CA, _ROW_K, _ROW_KA, _ROW_V, _ROW_FOLD, _ROW_CAA = 10, 11, 12, 13, 14, 15, 16
+_N_ROWS = 17
 
 
-def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
-                   limited, dissipative, g, m, w0, w1, w2, w3, y, yd, x_init, offset, limit,
-                   save_every, states, forces, fold, out_c, out_d, out_f, outputs):
+def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v, jump,
+                   y_hist, ring, x_init, states, forces, out_c, out_d, out_f, outputs):
     """One particle over the whole run; returns the diverging node or -1.
 
     Written with scalars (unrolled 6-vectors) so that the state stays in registers: with
     small arrays the compiler must assume they alias the history buffers, which halves
-    the speed. ``a``/``b`` are the force columns of Gamma0/Gamma1, ``q`` the new state
-    for a zero new force, ``X_new = q + b f_new``.
+    the speed. The new state is ``X_new = q + b f_new + e fdot_new`` (``b``, ``e``: force
+    columns of Gamma1 and Gamma1_dot; ``e = 0`` for the linear hold). The measured signal
+    ``y_m`` and its first two rates live in a ring buffer ``ring`` (3, L) (L a power of
+    two, at least the longest lag + 2 nodes), so the history costs no memory traffic.
+    ``w``/``v``: weights of ``(y, ydot, yddot)`` at both ends of the history step for the
+    delayed value and its rate. ``y_hist`` (3, offset + 1): the history's ``(y, ydot,
+    yddot)`` at the nodes -offset .. 0 (the last column: the left limits at t = 0).
+    ``jump`` (3, 6): what the step from node m to m + 1 (it contains t = tau) adds per unit
+    jump of ``y``, ``ydot``, ``yddot`` at t = 0 (see :func:`_jump_correction`).
     """
-    phi00, phi01, phi02, phi03, phi04, phi05 = (phi[0, 0], phi[0, 1], phi[0, 2], phi[0, 3], phi[0, 4], phi[0, 5])
-    phi10, phi11, phi12, phi13, phi14, phi15 = (phi[1, 0], phi[1, 1], phi[1, 2], phi[1, 3], phi[1, 4], phi[1, 5])
-    phi20, phi21, phi22, phi23, phi24, phi25 = (phi[2, 0], phi[2, 1], phi[2, 2], phi[2, 3], phi[2, 4], phi[2, 5])
-    phi30, phi31, phi32, phi33, phi34, phi35 = (phi[3, 0], phi[3, 1], phi[3, 2], phi[3, 3], phi[3, 4], phi[3, 5])
-    phi40, phi41, phi42, phi43, phi44, phi45 = (phi[4, 0], phi[4, 1], phi[4, 2], phi[4, 3], phi[4, 4], phi[4, 5])
-    phi50, phi51, phi52, phi53, phi54, phi55 = (phi[5, 0], phi[5, 1], phi[5, 2], phi[5, 3], phi[5, 4], phi[5, 5])
-    a0, a1, a2, a3, a4, a5 = g0[0], g0[1], g0[2], g0[3], g0[4], g0[5]
-    b0, b1, b2, b3, b4, b5 = g1[0], g1[1], g1[2], g1[3], g1[4], g1[5]
-    c0, c1, c2, c3, c4, c5 = c[0], c[1], c[2], c[3], c[4], c[5]
-    d0, d1, d2, d3, d4, d5 = ca[0], ca[1], ca[2], ca[3], ca[4], ca[5]
-    k0, k1, k2, k3, k4, k5 = kgain[0], kgain[1], kgain[2], kgain[3], kgain[4], kgain[5]
-    v0, v1, v2, v3, v4, v5 = bv[0], bv[1], bv[2], bv[3], bv[4], bv[5]
-    # derivatives of y, ydot, k.X and the actuator's power rate with respect to f_new
+    has_k = flags[0] != 0
+    limited = flags[1] != 0
+    dissipative = flags[2] != 0
+    cubic = flags[3] != 0
+    offset = flags[4]
+    save_every = flags[5]
+    keep_states = flags[6] != 0
+    cb, ce, kb, ke, f_lo, f_hi, limit, cab, cae = (scalars[0], scalars[1], scalars[2], scalars[3],
+                                                   scalars[4], scalars[5], scalars[6], scalars[7],
+                                                   scalars[8])
+    phi00, phi01, phi02, phi03, phi04, phi05 = rows[0, 0], rows[0, 1], rows[0, 2], rows[0, 3], rows[0, 4], rows[0, 5]
+    phi10, phi11, phi12, phi13, phi14, phi15 = rows[1, 0], rows[1, 1], rows[1, 2], rows[1, 3], rows[1, 4], rows[1, 5]
+    phi20, phi21, phi22, phi23, phi24, phi25 = rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3], rows[2, 4], rows[2, 5]
+    phi30, phi31, phi32, phi33, phi34, phi35 = rows[3, 0], rows[3, 1], rows[3, 2], rows[3, 3], rows[3, 4], rows[3, 5]
+    phi40, phi41, phi42, phi43, phi44, phi45 = rows[4, 0], rows[4, 1], rows[4, 2], rows[4, 3], rows[4, 4], rows[4, 5]
+    phi50, phi51, phi52, phi53, phi54, phi55 = rows[5, 0], rows[5, 1], rows[5, 2], rows[5, 3], rows[5, 4], rows[5, 5]
+    a0, a1, a2, a3, a4, a5 = rows[6, 0], rows[6, 1], rows[6, 2], rows[6, 3], rows[6, 4], rows[6, 5]
+    b0, b1, b2, b3, b4, b5 = rows[7, 0], rows[7, 1], rows[7, 2], rows[7, 3], rows[7, 4], rows[7, 5]
+    p0, p1, p2, p3, p4, p5 = rows[8, 0], rows[8, 1], rows[8, 2], rows[8, 3], rows[8, 4], rows[8, 5]
+    e0, e1, e2, e3, e4, e5 = rows[9, 0], rows[9, 1], rows[9, 2], rows[9, 3], rows[9, 4], rows[9, 5]
+    c0, c1, c2, c3, c4, c5 = rows[10, 0], rows[10, 1], rows[10, 2], rows[10, 3], rows[10, 4], rows[10, 5]
+    d0, d1, d2, d3, d4, d5 = rows[11, 0], rows[11, 1], rows[11, 2], rows[11, 3], rows[11, 4], rows[11, 5]
+    k0, k1, k2, k3, k4, k5 = rows[12, 0], rows[12, 1], rows[12, 2], rows[12, 3], rows[12, 4], rows[12, 5]
+    ka0, ka1, ka2, ka3, ka4, ka5 = rows[13, 0], rows[13, 1], rows[13, 2], rows[13, 3], rows[13, 4], rows[13, 5]
+    u0, u1, u2, u3, u4, u5 = rows[14, 0], rows[14, 1], rows[14, 2], rows[14, 3], rows[14, 4], rows[14, 5]
+    h0, h1, h2, h3, h4, h5 = rows[16, 0], rows[16, 1], rows[16, 2], rows[16, 3], rows[16, 4], rows[16, 5]
+    w0, w1, w2, w3, w4, w5 = w[0], w[1], w[2], w[3], w[4], w[5]
+    v0, v1, v2, v3, v4, v5 = v[0], v[1], v[2], v[3], v[4], v[5]
+    # derivatives of y, ydot, yddot, k.X, k.Xdot and the actuator's power rate with
+    # respect to f_new (suffix _b) and fdot_new (suffix _e) on a step (n > 0)
     c_b = c0 * b0 + c1 * b1 + c2 * b2 + c3 * b3 + c4 * b4 + c5 * b5
+    c_e = c0 * e0 + c1 * e1 + c2 * e2 + c3 * e3 + c4 * e4 + c5 * e5
     d_b = d0 * b0 + d1 * b1 + d2 * b2 + d3 * b3 + d4 * b4 + d5 * b5 + cb
+    d_e = d0 * e0 + d1 * e1 + d2 * e2 + d3 * e3 + d4 * e4 + d5 * e5
+    h_b = h0 * b0 + h1 * b1 + h2 * b2 + h3 * b3 + h4 * b4 + h5 * b5 + cab
+    h_e = h0 * e0 + h1 * e1 + h2 * e2 + h3 * e3 + h4 * e4 + h5 * e5 + cb
     k_b = k0 * b0 + k1 * b1 + k2 * b2 + k3 * b3 + k4 * b4 + k5 * b5
-    v_b = v0 * b0 + v1 * b1 + v2 * b2 + v3 * b3 + v4 * b4 + v5 * b5
+    k_e = k0 * e0 + k1 * e1 + k2 * e2 + k3 * e3 + k4 * e4 + k5 * e5
+    ka_b = ka0 * b0 + ka1 * b1 + ka2 * b2 + ka3 * b3 + ka4 * b4 + ka5 * b5 + kb
+    ka_e = ka0 * e0 + ka1 * e1 + ka2 * e2 + ka3 * e3 + ka4 * e4 + ka5 * e5
+    u_b = u0 * b0 + u1 * b1 + u2 * b2 + u3 * b3 + u4 * b4 + u5 * b5
+    u_e = u0 * e0 + u1 * e1 + u2 * e2 + u3 * e3 + u4 * e4 + u5 * e5
+    ring_y = ring[0]
+    ring_yd = ring[1]
+    ring_ydd = ring[2]
+    mask = ring_y.shape[0] - 1
+    for i in range(offset):                      # history nodes -offset .. -1
+        j = (i - offset) & mask
+        ring_y[j] = y_hist[0, i]
+        ring_yd[j] = y_hist[1, i]
+        ring_ydd[j] = y_hist[2, i]
+    y_left, yd_left, ydd_left = y_hist[0, offset], y_hist[1, offset], y_hist[2, offset]
+    jump_y, jump_yd, jump_ydd = 0.0, 0.0, 0.0
     x0, x1, x2, x3, x4, x5 = x_init[0], x_init[1], x_init[2], x_init[3], x_init[4], x_init[5]
     f = 0.0
+    fd = 0.0
+    yddv = 0.0
     n_steps = road_term.shape[0]
     save_count = 0
+    explicit = m >= 1 and not has_k
     for n in range(n_steps + 1):
-        if n == 0:
+        if n == 0:   # X(0) is given: only the rates of y and k.X depend on f(0), fdot(0)
             q0, q1, q2, q3, q4, q5 = x0, x1, x2, x3, x4, x5
-            cgy = 0.0
-            cag = cb
-            kg = 0.0
-            bg = 0.0
+            cgy, cge, cag, cae_, chg, che = 0.0, 0.0, cb, 0.0, cab, cb
+            kg, kge, kag, kae = 0.0, 0.0, kb, 0.0
+            ug, uge = 0.0, 0.0
         else:
             q0 = (((phi00 * x0 + phi01 * x1) + (phi02 * x2 + phi03 * x3))
                   + ((phi04 * x4 + phi05 * x5) + (a0 * f + road_term[n - 1, 0])))
@@ -348,62 +464,129 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
                   + ((phi44 * x4 + phi45 * x5) + (a4 * f + road_term[n - 1, 4])))
             q5 = (((phi50 * x0 + phi51 * x1) + (phi52 * x2 + phi53 * x3))
                   + ((phi54 * x4 + phi55 * x5) + (a5 * f + road_term[n - 1, 5])))
-            cgy = c_b
-            cag = d_b
-            kg = k_b
-            bg = v_b
+            if cubic:
+                q0 += p0 * fd
+                q1 += p1 * fd
+                q2 += p2 * fd
+                q3 += p3 * fd
+                q4 += p4 * fd
+                q5 += p5 * fd
+            if n == m + 1:   # the step over t = tau: the force follows the break at t = 0
+                q0 += jump_y * jump[0, 0] + jump_yd * jump[1, 0] + jump_ydd * jump[2, 0]
+                q1 += jump_y * jump[0, 1] + jump_yd * jump[1, 1] + jump_ydd * jump[2, 1]
+                q2 += jump_y * jump[0, 2] + jump_yd * jump[1, 2] + jump_ydd * jump[2, 2]
+                q3 += jump_y * jump[0, 3] + jump_yd * jump[1, 3] + jump_ydd * jump[2, 3]
+                q4 += jump_y * jump[0, 4] + jump_yd * jump[1, 4] + jump_ydd * jump[2, 4]
+                q5 += jump_y * jump[0, 5] + jump_yd * jump[1, 5] + jump_ydd * jump[2, 5]
+            cgy, cge, cag, cae_, chg, che = c_b, c_e, d_b, d_e, h_b, h_e
+            kg, kge, kag, kae = k_b, k_e, ka_b, ka_e
+            ug, uge = u_b, u_e
         cy = ((c0 * q0 + c1 * q1) + (c2 * q2 + c3 * q3)) + (c4 * q4 + c5 * q5)
         cay = (((d0 * q0 + d1 * q1) + (d2 * q2 + d3 * q3)) + ((d4 * q4 + d5 * q5) + ce * road[n]))
-        # the delayed measurement at t_n - tau: cubic Hermite on the step [jj, jj + 1]
-        jj = offset + n - m - 1
-        if m >= 1:
-            yv = w0 * y[jj] + w1 * yd[jj] + w2 * y[jj + 1] + w3 * yd[jj + 1]
-            by = 0.0
-        else:  # tau < dt: the step's right end is the new node, linear in f_new
-            yv = w0 * y[jj] + w1 * yd[jj] + w2 * cy + w3 * cay
-            by = w2 * cgy + w3 * cag
-        # ---- the actuator force: f_new = limit(alpha + beta * f_new) ----
-        alpha = g * yv
-        beta = g * by
-        if has_k:
-            alpha += k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5
-            beta += kg
-        den = 1.0 - beta
-        if not den > 0.0:
-            return n
-        f = alpha / den
-        if limited:
+        if cubic:
+            chy = ((((h0 * q0 + h1 * q1) + (h2 * q2 + h3 * q3)) + (h4 * q4 + h5 * q5))
+                   + (cae * road[n] + ce * road_rate[n]))
+        else:
+            chy = 0.0
+        # the delayed measurement (and its rate) at t_n - tau: Hermite interpolation on
+        # the step [jj, jj + 1] of the stored history
+        jj = n - m - 1
+        ya = ring_y[jj & mask]
+        yda = ring_yd[jj & mask]
+        if cubic:
+            ydda = ring_ydd[jj & mask]
+        else:
+            ydda = 0.0
+        if m >= 1 or n == 0:
+            if jj == -1:    # t_n - tau <= 0: the history side of a break at t = 0
+                yb, ydb, yddb = y_left, yd_left, ydd_left
+            else:
+                yb = ring_y[(jj + 1) & mask]
+                ydb = ring_yd[(jj + 1) & mask]
+                yddb = ring_ydd[(jj + 1) & mask]
+            if cubic:
+                alpha = g * (((w0 * ya + w1 * yda) + w2 * ydda) + ((w3 * yb + w4 * ydb) + w5 * yddb))
+                beta = g * (((v0 * ya + v1 * yda) + v2 * ydda) + ((v3 * yb + v4 * ydb) + v5 * yddb))
+            else:
+                alpha = g * ((w0 * ya + w1 * yda) + (w3 * yb + w4 * ydb))
+                beta = 0.0
+            af, ae, bf, be = 0.0, 0.0, 0.0, 0.0
+        else:  # tau < dt: the step's right end is the new node, linear in f_new, fdot_new
+            alpha = g * (((w0 * ya + w1 * yda) + w2 * ydda) + ((w3 * cy + w4 * cay) + w5 * chy))
+            af = g * (w3 * cgy + w4 * cag + w5 * chg)
+            ae = g * (w3 * cge + w4 * cae_ + w5 * che)
+            beta = g * (((v0 * ya + v1 * yda) + v2 * ydda) + ((v3 * cy + v4 * cay) + v5 * chy))
+            bf = g * (v3 * cgy + v4 * cag + v5 * chg)
+            be = g * (v3 * cge + v4 * cae_ + v5 * che)
+        # ---- force and rate: f = limit(alpha + af f + ae fdot), fdot = beta + bf f + be fdot
+        if explicit:
+            f = alpha
+            fd = beta
+        else:
+            if has_k:
+                alpha += k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5
+                af += kg
+                ae += kge
+                beta += (ka0 * q0 + ka1 * q1 + ka2 * q2 + ka3 * q3 + ka4 * q4 + ka5 * q5
+                         + ke * road[n])
+                bf += kag
+                be += kae
+            if cubic:
+                det = (1.0 - af) * (1.0 - be) - ae * bf
+                if not det > 0.0:
+                    return n
+                f = (alpha * (1.0 - be) + ae * beta) / det
+                fd = ((1.0 - af) * beta + bf * alpha) / det
+            else:
+                den = 1.0 - af
+                if not den > 0.0:
+                    return n
+                f = alpha / den
+        if limited:   # a saturated force is constant: its rate is zero
             if f > f_hi:
                 f = f_hi
+                fd = 0.0
             elif f < f_lo:
                 f = f_lo
+                fd = 0.0
         if dissipative:
-            rate = v0 * q0 + v1 * q1 + v2 * q2 + v3 * q3 + v4 * q4 + v5 * q5 + bg * f
+            rate = u0 * q0 + u1 * q1 + u2 * q2 + u3 * q3 + u4 * q4 + u5 * q5 + ug * f + uge * fd
             if f * rate > 0.0:
                 f = 0.0
+                fd = 0.0
+        if not cubic:
+            fd = 0.0
         if n > 0:
-            x0 = q0 + b0 * f
-            x1 = q1 + b1 * f
-            x2 = q2 + b2 * f
-            x3 = q3 + b3 * f
-            x4 = q4 + b4 * f
-            x5 = q5 + b5 * f
+            x0 = q0 + b0 * f + e0 * fd
+            x1 = q1 + b1 * f + e1 * fd
+            x2 = q2 + b2 * f + e2 * fd
+            x3 = q3 + b3 * f + e3 * fd
+            x4 = q4 + b4 * f + e4 * fd
+            x5 = q5 + b5 * f + e5 * fd
         if not (abs(x0) <= limit and abs(x1) <= limit and abs(x2) <= limit
                 and abs(x3) <= limit and abs(x4) <= limit and abs(x5) <= limit):
             return n
-        y[offset + n] = cy + cgy * f
-        yd[offset + n] = cay + cag * f
+        j = n & mask
+        ring_y[j] = cy + cgy * f + cge * fd
+        ring_yd[j] = cay + cag * f + cae_ * fd
+        if cubic:
+            ring_ydd[j] = chy + chg * f + che * fd
+        if n == 0:
+            jump_y = ring_y[j] - y_left
+            jump_yd = ring_yd[j] - yd_left
+            jump_ydd = ring_ydd[j] - ydd_left if cubic else 0.0
         if save_count == 0:
             s = n // save_every
-            states[s, 0] = x0
-            states[s, 1] = x1
-            states[s, 2] = x2
-            states[s, 3] = x3
-            states[s, 4] = x4
-            states[s, 5] = x5
+            if keep_states:
+                states[s, 0] = x0
+                states[s, 1] = x1
+                states[s, 2] = x2
+                states[s, 3] = x3
+                states[s, 4] = x4
+                states[s, 5] = x5
             # total actuator force (with the state feedback folded into A) and outputs
-            ft = f + (fold[0] * x0 + fold[1] * x1 + fold[2] * x2 + fold[3] * x3
-                      + fold[4] * x4 + fold[5] * x5)
+            ft = f + (rows[15, 0] * x0 + rows[15, 1] * x1 + rows[15, 2] * x2 + rows[15, 3] * x3
+                      + rows[15, 4] * x4 + rows[15, 5] * x5)
             forces[s] = ft
             for o in range(out_c.shape[0]):
                 outputs[o, s] = (out_c[o, 0] * x0 + out_c[o, 1] * x1 + out_c[o, 2] * x2
@@ -415,46 +598,188 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
     return -1
 
 
-def _batch_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
-                limited, dissipative, gains, lags, weights, y, yd, x0, offset, limit,
-                save_every, states, forces, diverged, fold, out_c, out_d, out_f, outputs):
+def _batch_loop(rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
+                y_hist, ring, x_init, states, forces, diverged, out_c, out_d, out_f, outputs):
     for p in range(gains.shape[0]):
-        diverged[p] = _particle(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k,
-                                f_lo, f_hi, limited, dissipative, gains[p], lags[p],
-                                weights[p, 0], weights[p, 1], weights[p, 2], weights[p, 3],
-                                y[p], yd[p], x0[p], offset, limit, save_every, states[p],
-                                forces[p], fold, out_c, out_d, out_f, outputs[p])
+        diverged[p] = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
+                                w[p], v[p], jumps[p], y_hist, ring, x_init, states[p], forces[p],
+                                out_c, out_d, out_f, outputs[p])
     return 0
+
+
+def _road_term_loop(r, rd, g0, g1, d0, d1, cubic, out):
+    """The road's contribution to every step, ``Gamma0 r_k + Gamma1 r_k+1 (+ rate terms)``."""
+    for k in range(out.shape[0]):
+        ra = r[k]
+        rb = r[k + 1]
+        for i in range(out.shape[1]):
+            out[k, i] = g0[i] * ra + g1[i] * rb
+        if cubic:
+            ra = rd[k]
+            rb = rd[k + 1]
+            for i in range(out.shape[1]):
+                out[k, i] += d0[i] * ra + d1[i] * rb
+
+
+def _sinusoid_loop(omega, amplitude, phase, dt, block, values, rates):
+    """``x(k dt)`` and ``xdot(k dt)`` of a sum of sinusoids by complex rotation.
+
+    Each line's phasor ``a_i e^{i (w_i t + phi_i)}`` is computed directly at the start of
+    every block of `block` samples and rotated by ``e^{i w_i dt}`` within it (rounding
+    grows with the block length only; 256 keeps it below 1e-13 of the amplitude sum).
+    """
+    m = omega.shape[0]
+    n = values.shape[0]
+    re = np.empty(m)
+    im = np.empty(m)
+    rot_re = np.empty(m)
+    rot_im = np.empty(m)
+    for i in range(m):
+        rot_re[i] = math.cos(omega[i] * dt)
+        rot_im[i] = math.sin(omega[i] * dt)
+    for start in range(0, n, block):
+        t = start * dt
+        for i in range(m):
+            arg = omega[i] * t + phase[i]
+            re[i] = amplitude[i] * math.cos(arg)
+            im[i] = amplitude[i] * math.sin(arg)
+        for k in range(start, min(start + block, n)):
+            sv = 0.0
+            sd = 0.0
+            for i in range(m):
+                sv += im[i]
+                sd += omega[i] * re[i]
+                new_re = re[i] * rot_re[i] - im[i] * rot_im[i]
+                im[i] = re[i] * rot_im[i] + im[i] * rot_re[i]
+                re[i] = new_re
+            values[k] = sv
+            rates[k] = sd
 
 
 _particle = _particle_loop
 
 
-def _kernel():
-    """Compile (once, cached on disk) and return the batched first-order-hold loop.
+def _kernel(name: str = "batch") -> Callable:
+    """Compile (once, cached on disk) and return one of the compiled loops.
 
-    Single-threaded on purpose: on a 2-core machine numba's thread pool competes with
-    the BLAS threads of the surrounding numpy code and costs milliseconds per call, more
-    than a whole 40-particle run (see ``benchmarks/bench_simulation.py``).
+    ``"batch"``: the batched stepping loop, single-threaded on purpose (on a 2-core
+    machine numba's thread pool competes with the BLAS threads of the surrounding numpy
+    code and costs milliseconds per call, more than a whole 40-particle run);
+    ``"road_term"``: the road's contribution per step; ``"sinusoids"``: uniform samples
+    of a sum of sinusoids (no BLAS: the thread hand-off of a multi-threaded BLAS costs
+    more than the whole product on a loaded 2-core machine).
     """
-    global _KERNEL, _particle
-    if _KERNEL is not None:
-        return _KERNEL
+    global _particle
+    if name in _KERNELS:
+        return _KERNELS[name]
     import numba
 
-    _particle = numba.njit(cache=True)(_particle_loop)
-    _KERNEL = numba.njit(cache=True)(_batch_loop)
-    return _KERNEL
+    if name == "batch":
+        _particle = numba.njit(cache=True)(_particle_loop)
+        _KERNELS[name] = numba.njit(cache=True)(_batch_loop)
+    elif name == "road_term":
+        _KERNELS[name] = numba.njit(cache=True)(_road_term_loop)
+    else:
+        # reassociating the sum over the lines lets it run in SIMD lanes
+        _KERNELS[name] = numba.njit(cache=True, fastmath={"reassoc", "contract"})(_sinusoid_loop)
+    return _KERNELS[name]
 
 
-def _hermite_weights(frac: np.ndarray, dt: float) -> np.ndarray:
-    """Weights of (y_j, yd_j, y_j+1, yd_j+1) at local coordinate ``s = 1 - frac``."""
-    s = 1.0 - frac
-    h00 = 2 * s**3 - 3 * s**2 + 1
-    h10 = s**3 - 2 * s**2 + s
-    h01 = -2 * s**3 + 3 * s**2
-    h11 = s**3 - s**2
-    return np.column_stack([h00, h10 * dt, h01, h11 * dt])
+# Hermite bases as polynomials in the local coordinate s (columns: s^0 .. s^5), rows in the
+# order y_a, ydot_a, yddot_a, y_b, ydot_b, yddot_b (before scaling by powers of h).
+_HERMITE_BASES = {
+    "linear": np.array([[1, 0, -3, 2, 0, 0], [0, 1, -2, 1, 0, 0], [0, 0, 0, 0, 0, 0],
+                        [0, 0, 3, -2, 0, 0], [0, 0, -1, 1, 0, 0], [0, 0, 0, 0, 0, 0]], dtype=float),
+    "cubic": np.array([[1, 0, 0, -10, 15, -6], [0, 1, 0, -6, 8, -3], [0, 0, 0.5, -1.5, 1.5, -0.5],
+                       [0, 0, 0, 10, -15, 6], [0, 0, 0, -4, 7, -3], [0, 0, 0, 0.5, -1, 0.5]]),
+}
+_H_POWER = np.array([0, 1, 2, 0, 1, 2])   # the data y, ydot, yddot carry h^0, h^1, h^2
+
+
+def _interpolation_weights(frac: np.ndarray, dt: float, hold: str) -> tuple[np.ndarray, np.ndarray]:
+    """Weights of ``(y, ydot, yddot)`` at both ends of a history step, shape (p, 6) each.
+
+    The delayed point lies at local coordinate ``s = 1 - frac`` of the step. The first
+    array gives the value, the second its time derivative. Linear hold: cubic Hermite in
+    ``(y, ydot)`` (error ``O(h^4)``, the ``yddot`` weights are zero); cubic hold: quintic
+    Hermite in ``(y, ydot, yddot)`` (error ``O(h^6)``, its rate ``O(h^5)``), so that the
+    interpolation never limits the hold's ``O(h^4)``.
+    """
+    s = (1.0 - np.asarray(frac, dtype=float))[:, None]
+    basis = _HERMITE_BASES[hold]
+    # Horner, element by element (a matrix product would round differently for a batch
+    # and for one particle)
+    value = np.zeros((s.shape[0], 6))
+    rate = np.zeros((s.shape[0], 6))
+    for k in range(5, -1, -1):
+        value = value * s + basis[:, k]
+        if k > 0:
+            rate = rate * s + k * basis[:, k]
+    scale = dt ** _H_POWER
+    return np.ascontiguousarray(value * scale), np.ascontiguousarray(rate * (scale / dt))
+
+
+def _expm_stack(m: np.ndarray) -> np.ndarray:
+    """``e^M`` for a stack of small matrices (..., n, n): Taylor series and squaring.
+
+    Scaled so that ``|M / 2^s|_1 <= 1/4``; the series to order 12 then leaves a relative
+    truncation error below ``0.25^13 / 13! < 1e-17``. Used instead of
+    :func:`scipy.linalg.expm` inside :meth:`Simulator.run`: that calls a multi-threaded
+    BLAS, whose thread hand-off costs milliseconds on a loaded 2-core machine even for a
+    9 x 9 matrix (checked against it in the tests).
+    """
+    m = np.asarray(m, dtype=float)
+    stack = m.reshape(-1, *m.shape[-2:])
+    norm = np.max(np.sum(np.abs(stack), axis=-2), axis=-1)
+    squarings = np.where(norm > 0.25, np.ceil(np.log2(np.maximum(norm, 0.25) / 0.25)), 0).astype(int)
+    x = stack / (2.0 ** squarings)[:, None, None]
+    eye = np.broadcast_to(np.eye(m.shape[-1]), stack.shape)
+    e = eye + x / 12.0
+    for k in range(11, 0, -1):     # Horner: I + x/1 (I + x/2 (I + ... (I + x/12)))
+        e = eye + (x @ e) / k
+    for k in range(int(squarings.max(initial=0))):
+        more = squarings > k
+        e[more] = e[more] @ e[more]
+    return e.reshape(m.shape)
+
+
+def _jump_correction(a: np.ndarray, b: np.ndarray, d: Discretisation, frac: np.ndarray) -> np.ndarray:
+    """What the step containing ``t = tau`` misses per unit jump of ``y_m`` at ``t = 0``.
+
+    The history and the solution meet at ``t = 0`` with jumps ``(D0, D1, D2)`` in
+    ``y_m``, ``ydot_m``, ``yddot_m`` (a rest history and a road with ``x_r(0) != 0`` give
+    ``D2 != 0``); the delayed force ``g y_m(t - tau)`` carries them to ``t = tau``, inside
+    the step ``[t_m, t_m + h]`` at ``s_tau = frac h``, where no hold can follow them. With
+    ``h' = h - s_tau`` the exact contribution of the jump polynomial
+    ``j(u) = D0 + D1 u + D2 u^2/2`` (``u = s - s_tau > 0``) is
+    ``sum_k D_k F_k+1(h')`` (``F_k+1(h') = int_0^h' e^{A (h' - u)} B u^k/k! du``, one
+    augmented matrix exponential), while the hold represents it through the end values
+    ``Gamma1 j(h') + Gamma1_dot j'(h')``. The difference, per unit ``D_k``, is returned;
+    with it the step is exact up to the jump of the third derivative, ``O(h^4)`` locally.
+
+    Returns
+    -------
+    ndarray, shape (p, 3, n)
+        Rows: per unit jump of ``y_m``, ``ydot_m``, ``yddot_m`` (multiply by ``g``).
+    """
+    h = d.dt
+    n = a.shape[0]
+    unique, index = np.unique(np.asarray(frac, dtype=float), return_inverse=True)
+    remaining = (1.0 - unique) * h                            # h' per distinct frac
+    big = np.zeros((n + 3, n + 3))
+    big[:n, :n] = a
+    big[:n, n] = b
+    big[n, n + 1] = big[n + 1, n + 2] = 1.0
+    # one exponential per distinct frac, each on its own, so that a particle's numbers do
+    # not depend on the rest of the batch (stacked products round differently)
+    F = np.array([_expm_stack(big * hp)[:n, n:n + 3] for hp in remaining])  # F_1..F_3 (h')
+    g1, g1d = d.Gamma1[:, 0], d.Gamma1_dot[:, 0]
+    hp = remaining[:, None]
+    out = np.empty((unique.size, 3, n))
+    out[:, 0] = F[:, :, 0] - g1
+    out[:, 1] = F[:, :, 1] - g1 * hp - g1d
+    out[:, 2] = F[:, :, 2] - g1 * hp**2 / 2 - g1d * hp
+    return np.ascontiguousarray(out[index])
 
 
 def _lags(tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -480,8 +805,9 @@ class SimulationResult:
         Sample times, s.
     g, tau : ndarray, shape (p,)
         Feedback gain (N/m for the paper's sensor) and delay (s) of each particle.
-    states : ndarray, shape (p, n, 6)
-        State in the order of :data:`~tdsuspension.model.STATE_NAMES`.
+    states : ndarray, shape (p, n, 6), or None
+        State in the order of :data:`~tdsuspension.model.STATE_NAMES` (None if the run
+        was made with ``keep_states=False``).
     actuator_force : ndarray, shape (p, n)
         Total actuator force f, N.
     road : ndarray, shape (n,)
@@ -496,12 +822,14 @@ class SimulationResult:
         Number of leading samples that were computed (the rest are zero).
     dt : float
         Integration step, s.
+    hold : str
+        Input hold of the run (``"linear"`` or ``"cubic"``).
     """
 
     time: np.ndarray
     g: np.ndarray
     tau: np.ndarray
-    states: np.ndarray
+    states: np.ndarray | None
     actuator_force: np.ndarray
     road: np.ndarray
     outputs: dict[str, np.ndarray]
@@ -513,6 +841,7 @@ class SimulationResult:
     model: VehicleModel | None = None
     road_input: Road | None = None
     force_law: ForceLaw | None = None
+    hold: str = "linear"
 
     @property
     def stable(self) -> np.ndarray:
@@ -550,6 +879,7 @@ class SimulationResult:
         out: dict[str, object] = {
             "n_particles": self.n_particles,
             "dt": self.dt,
+            "hold": self.hold,
             "duration": self.duration,
             "samples": int(self.time.size),
             "g": self.g.tolist(),
@@ -573,11 +903,11 @@ class SimulationResult:
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class Simulator:
-    """A prepared simulation: vehicle, road, grid and force law; :meth:`run` takes the swarm.
+    """A prepared simulation: vehicle, road, grid, hold and force law; :meth:`run` takes the swarm.
 
-    Everything that does not depend on ``(g, tau)`` (the first-order-hold matrices, the
-    road samples and their contribution to every step) is computed once, so that an
-    optimiser can call :meth:`run` once per iteration with all its particles.
+    Everything that does not depend on ``(g, tau)`` (the hold matrices, the road samples
+    and their contribution to every step) is computed once, so that an optimiser can call
+    :meth:`run` once per iteration with all its particles.
 
     Parameters
     ----------
@@ -601,6 +931,16 @@ class Simulator:
     outputs : sequence of str
         Outputs to compute from the states (default all of
         :data:`~tdsuspension.model.OUTPUTS`).
+    hold : {"linear", "cubic"}
+        Input hold on each step (see the module docstring): ``"linear"`` (default) is the
+        paper's linear function equivalent excitation, global error ``O(dt^2)``;
+        ``"cubic"`` holds the inputs as cubic Hermite polynomials of their values and
+        rates, global error ``O(dt^4)``, and reaches the same accuracy with steps about
+        ten times longer.
+    keep_states : bool
+        Store the state histories in :attr:`SimulationResult.states` (default True).
+        False leaves ``states`` as ``None``: an optimiser that only needs the outputs
+        saves the memory traffic of six values per sample and particle.
     """
 
     model: VehicleModel
@@ -612,6 +952,8 @@ class Simulator:
     save_every: int = 1
     divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT
     outputs: tuple[str, ...] = OUTPUTS
+    hold: str = "linear"
+    keep_states: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, VehicleModel):
@@ -622,6 +964,7 @@ class Simulator:
             raise ParameterError("history is not allowed: must be a History")
         if not isinstance(self.force_law, ForceLaw):
             raise ParameterError("force_law is not allowed: must be a ForceLaw")
+        check_choice("hold", self.hold, HOLDS)
         dt = check_real("dt", self.dt, positive=True)
         duration = check_real("duration", self.duration, positive=True)
         if duration < dt:
@@ -635,6 +978,7 @@ class Simulator:
         for name in outputs:
             check_choice("output", name, OUTPUTS)
         object.__setattr__(self, "outputs", outputs)
+        object.__setattr__(self, "keep_states", bool(self.keep_states))
 
     # ----------------------------------------------------------------- shared, computed once
     @cached_property
@@ -656,24 +1000,81 @@ class Simulator:
     @cached_property
     def discretisation(self) -> Discretisation:
         ss, a, _ = self._system
-        return discretise(a, ss.B, ss.E, self.dt)
+        return discretise(a, ss.B, ss.E, self.dt, hold=self.hold)
 
     @cached_property
-    def road_samples(self) -> np.ndarray:
-        if self.road.has_spectrum:   # a sum of sinusoids: sampled without a sine per node
-            r = self.road.sinusoids().sample_uniform(self.n_steps + 1, self.dt)
+    def _road_nodes(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Road displacement and (cubic hold only) rate at the nodes.
+
+        Sums of sinusoids: both exact, sampled by rotation (no sine per node); roads with
+        a ``velocity`` method (the bump): exact; others (measured profiles): central
+        differences of the displacement.
+        """
+        n = self.n_steps + 1
+        rate = None
+        if self.road.has_spectrum:
+            lines = self.road.sinusoids()
+            r = np.empty(n)
+            rate = np.empty(n)
+            _kernel("sinusoids")(lines.omega, lines.amplitude, lines.phase, self.dt, 256, r, rate)
         else:
             r = np.asarray(self.road.displacement(self.node_time), dtype=float)
-        if r.shape != self.node_time.shape or not np.all(np.isfinite(r)):
-            raise ParameterError("road is not allowed: its displacement must be finite at every node")
-        return r
+            if self.hold == "cubic":
+                velocity = getattr(self.road, "velocity", None)
+                rate = np.asarray(velocity(self.node_time) if callable(velocity)
+                                  else _numeric_derivative(self.road.displacement, self.node_time),
+                                  dtype=float)
+        for name, a in (("displacement", r), ("velocity", rate)):
+            if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
+                raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
+        return r, rate
+
+    @property
+    def road_samples(self) -> np.ndarray:
+        """Road displacement ``x_r`` at the nodes, m, shape (n_steps + 1,)."""
+        return self._road_nodes[0]
 
     @cached_property
     def _road_term(self) -> np.ndarray:
         d = self.discretisation
-        r = self.road_samples
-        term = np.outer(r[:-1], d.Gamma0[:, 1]) + np.outer(r[1:], d.Gamma1[:, 1])
-        return np.ascontiguousarray(term)
+        r, rate = self._road_nodes
+        cubic = self.hold == "cubic"
+        term = np.empty((self.n_steps, _N))
+        _kernel("road_term")(r, rate if cubic else r, np.ascontiguousarray(d.Gamma0[:, 1]),
+                             np.ascontiguousarray(d.Gamma1[:, 1]), np.ascontiguousarray(d.Gamma0_dot[:, 1]),
+                             np.ascontiguousarray(d.Gamma1_dot[:, 1]), cubic, term)
+        return term
+
+    @cached_property
+    def _packed(self):
+        """Everything the kernel needs that does not depend on the particles."""
+        ss, a_kernel, folded = self._system
+        d = self.discretisation
+        law = self.force_law
+        k = np.zeros(_N) if folded else np.array(law.state_gain)
+        rows = np.zeros((_N_ROWS, _N))
+        rows[:_N] = d.Phi
+        rows[_ROW_G0], rows[_ROW_G1] = d.Gamma0[:, 0], d.Gamma1[:, 0]
+        rows[_ROW_D0], rows[_ROW_D1] = d.Gamma0_dot[:, 0], d.Gamma1_dot[:, 0]
+        rows[_ROW_C] = ss.sensor
+        rows[_ROW_CA] = a_kernel.T @ ss.sensor
+        rows[_ROW_K] = k
+        rows[_ROW_KA] = a_kernel.T @ k
+        rows[_ROW_V] = np.concatenate([self.model.actuator_vector, np.zeros(3)])
+        rows[_ROW_FOLD] = law.state_gain if folded else 0.0
+        ca = a_kernel.T @ ss.sensor
+        rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
+        limit = law.force_limit
+        # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E
+        scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
+                            self.divergence_limit, ca @ ss.B, ca @ ss.E])
+        out_rows = [ss.output_index(name) for name in self.outputs]
+        out_c = np.ascontiguousarray(ss.C[out_rows].reshape(len(out_rows), _N))
+        out_d = np.ascontiguousarray(ss.D[out_rows])
+        out_f = np.ascontiguousarray(ss.F[out_rows])
+        # has_k, limited, dissipative, cubic (then offset, save_every, keep_states per run)
+        flags = (bool(np.any(k != 0)), limit != math.inf, law.dissipative_only, self.hold == "cubic")
+        return rows, scalars, flags, out_c, out_d, out_f
 
     # ----------------------------------------------------------------- the swarm
     def run(self, g=None, tau=None) -> SimulationResult:
@@ -703,60 +1104,55 @@ class Simulator:
             raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
         if np.any(tau < 0):
             raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: must be >= 0")
-        try:
+        if g.size != tau.size:
+            if g.size != 1 and tau.size != 1:
+                raise ParameterError(
+                    f"g has {g.size} and tau {tau.size} values, which is not allowed: "
+                    "they must have the same length (or one of them length 1)"
+                )
             g, tau = np.broadcast_arrays(g, tau)
-        except ValueError:
-            raise ParameterError(
-                f"g has {g.size} and tau {tau.size} values, which is not allowed: "
-                "they must have the same length (or one of them length 1)"
-            ) from None
         g = np.ascontiguousarray(g, dtype=float)
         tau = np.ascontiguousarray(tau, dtype=float)
         n_particles = g.size
         dt = self.dt
-        ss, a_kernel, folded = self._system
-        d = self.discretisation
-        law = self.force_law
+        ss = self.model.state_space
+        rows, scalars, flags, out_c, out_d, out_f = self._packed
 
         lags, frac = _lags(tau, dt)
-        weights = np.ascontiguousarray(_hermite_weights(frac, dt))
+        weights, rates = _interpolation_weights(frac, dt, self.hold)
         offset = int(lags.max()) + 1 if n_particles else 1
-        c = ss.sensor
-        ca = a_kernel.T @ c
-        cb = float(c @ ss.B)
-        ce = float(c @ ss.E)
 
-        # history nodes -offset .. 0
-        t_hist = -dt * np.arange(offset, -1, -1, dtype=float)
-        x_hist, xd_hist = self.history.sample(t_hist)
-        x0 = self.history.initial_state()
-        total = offset + self.n_steps + 1
-        y = np.zeros((n_particles, total))
-        yd = np.zeros((n_particles, total))
-        y[:, :offset] = x_hist[:-1] @ c
-        yd[:, :offset] = xd_hist[:-1] @ c
+        # history nodes -offset .. 0 (the last: left limits at t = 0); only the measured
+        # signal and its rates are kept
+        y_hist = np.zeros((3, offset + 1))
+        if self.history.is_rest:
+            x0 = np.zeros(_N)
+        else:
+            t_hist = -dt * np.arange(offset, -1, -1, dtype=float)
+            x_hist, xd_hist = self.history.sample(t_hist)
+            y_hist[0] = x_hist @ ss.sensor
+            y_hist[1] = xd_hist @ ss.sensor
+            if self.hold == "cubic":
+                y_hist[2] = self.history.second_derivative(t_hist) @ ss.sensor
+            x0 = self.history.initial_state()
+        ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
+        if self.force_law.is_linear:
+            _, a_kernel, _ = self._system
+            jumps = g[:, None, None] * _jump_correction(a_kernel, ss.B, self.discretisation, frac)
+        else:   # a limited force is not linear in the jump: no correction (see the module)
+            jumps = np.zeros((n_particles, 3, _N))
 
         n_save = self.n_steps // self.save_every + 1
-        states = np.zeros((n_particles, n_save, _N))
+        states = np.zeros((n_particles, n_save if self.keep_states else 0, _N))
         forces = np.zeros((n_particles, n_save))
         diverged = np.full(n_particles, -1, dtype=np.int64)
-        kgain = np.zeros(_N) if folded else np.array(law.state_gain)
-        bv = np.concatenate([self.model.actuator_vector, np.zeros(3)])
-        limit = law.force_limit
-        fold = np.array(law.state_gain) if folded else np.zeros(_N)
-        rows = [ss.output_index(name) for name in self.outputs]
-        out_c = np.ascontiguousarray(ss.C[rows].reshape(len(rows), _N))
-        out_d = np.ascontiguousarray(ss.D[rows])
-        out_f = np.ascontiguousarray(ss.F[rows])
-        out = np.zeros((n_particles, len(rows), n_save))
+        out = np.zeros((n_particles, out_c.shape[0], n_save))
+        int_flags = np.array([*flags, offset, self.save_every, self.keep_states], dtype=np.int64)
+        r, rate = self._road_nodes
         if n_particles:
-            _kernel()(d.Phi, np.ascontiguousarray(d.Gamma0[:, 0]), np.ascontiguousarray(d.Gamma1[:, 0]),
-                      self._road_term, self.road_samples, c, np.ascontiguousarray(ca), cb, ce,
-                      kgain, bv, bool(np.any(kgain != 0)), -limit, limit, limit != math.inf,
-                      law.dissipative_only, g, lags, weights, y, yd,
-                      np.ascontiguousarray(np.broadcast_to(x0, (n_particles, _N))), offset,
-                      self.divergence_limit, self.save_every, states, forces, diverged,
-                      fold, out_c, out_d, out_f, out)
+            _kernel()(rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                      g, lags, weights, rates, jumps, y_hist, ring, x0, states, forces, diverged,
+                      out_c, out_d, out_f, out)
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
@@ -767,19 +1163,20 @@ class Simulator:
         # stay exactly zero)
         outputs = {name: out[:, k, :] for k, name in enumerate(self.outputs)}
         return SimulationResult(
-            time=time, g=g, tau=tau, states=states, actuator_force=forces, road=road,
-            outputs=outputs, diverged=is_div,
+            time=time, g=g, tau=tau, states=states if self.keep_states else None,
+            actuator_force=forces, road=road, outputs=outputs, diverged=is_div,
             diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
-            force_law=law,
+            force_law=self.force_law, hold=self.hold,
         )
 
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
              tau=None, history: History | None = None, force_law: ForceLaw | None = None,
              save_every: int = 1, divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT,
-             outputs: Sequence[str] = OUTPUTS) -> SimulationResult:
-    """Simulate the delayed loop for one or many ``(g, tau)`` pairs (first-order hold).
+             outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
+             keep_states: bool = True) -> SimulationResult:
+    """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
 
     Parameters
     ----------
@@ -803,6 +1200,11 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
         Bound on each state component, m or m/s.
     outputs : sequence of str
         Outputs to compute.
+    hold : {"linear", "cubic"}
+        Input hold: the paper's linear one (default, error ``O(dt^2)``) or the cubic
+        Hermite one (error ``O(dt^4)``); see the module docstring.
+    keep_states : bool
+        Store the state histories (default True; False leaves ``states`` as ``None``).
 
     Returns
     -------
@@ -815,11 +1217,16 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
     >>> res.states.shape, res.stable.tolist()
     ((2, 2001, 6), [True, True])
+    >>> fast = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, dt=0.01, hold="cubic",
+    ...                 g=3000.0, tau=0.5)
+    >>> bool(abs(fast.states[0, -1] - res.states[1, ::10][-1]).max() < 1e-5)
+    True
     """
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
                     history=History() if history is None else history,
                     force_law=ForceLaw() if force_law is None else force_law,
-                    save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs))
+                    save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
+                    hold=hold, keep_states=keep_states)
     return sim.run(g, tau)
 
 
