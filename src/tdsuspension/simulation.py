@@ -7,26 +7,48 @@ The closed loop is the delay-differential equation (see :mod:`tdsuspension.model
 Method (Section 4.1 of the paper, made exact where the paper is vague)
 ----------------------------------------------------------------------
 Time is divided into steps of length ``h``; on each step ``[t_k, t_k+1]`` every input
-(road ``x_r`` and actuator force ``f``) is replaced by the linear function through its
-values at the two ends (the paper's ``g(x) = l_a x + l_b``). The linear system is then
-advanced *exactly* over the step (first-order hold): with ``u = [f, x_r]`` and
-``B_in = [B, E]``,
+``u = [f, x_r]`` (actuator force and road) is replaced by a simple function of its end
+data (the *hold*), and the linear system is then advanced *exactly* over the step with
+the matrix exponential (``B_in = [B, E]``, ``Phi = e^{A h}``):
 
-``X_k+1 = Phi X_k + Gamma0 u_k + Gamma1 u_k+1``,
+* ``hold="linear"`` (the default, and the paper's method): the linear function through
+  the end values (the paper's ``g(x) = l_a x + l_b``, a first-order hold),
+  ``X_k+1 = Phi X_k + Gamma0 u_k + Gamma1 u_k+1``. Its error is that of linear
+  interpolation, global ``O(h^2)``, about ``(omega h)^2 / 12`` of a component at
+  ``omega``: the paper's random road needs ``h = 1 ms`` for a relative error of 1e-4.
+* ``hold="cubic"``: the cubic Hermite polynomial of the end values *and rates*,
+  ``X_k+1 = Phi X_k + Gamma0 u_k + Gamma1 u_k+1 + Gamma0_dot udot_k + Gamma1_dot udot_k+1``;
+  global error ``O(h^4)`` (fitted in the tests); the same accuracy with steps about ten
+  times longer (10 ms on the paper's random road). The rates: the road's from the road
+  object (exact for sums of sinusoids and the bump; central differences for measured
+  profiles, whose kinks a hold cannot follow anyway), the force's ``fdot = g ydot_m(t -
+  tau)`` from the stored history.
 
-where ``Phi = e^{A h}`` and ``Gamma0``, ``Gamma1`` come from one matrix exponential of
-the augmented matrix ``[[A, B_in, 0], [0, 0, I], [0, 0, 0]] h`` (blocks ``F1``, ``F2`` of
-its first block row give ``Gamma0 = F1 - F2/h``, ``Gamma1 = F2/h``). This is neither
-Euler nor a Runge-Kutta method: the only approximation is the piecewise-linear input,
-so the global error is ``O(h^2)`` (fitted in the tests).
+All Gammas come from one exponential of an augmented matrix (:func:`discretise`). This
+is neither Euler nor a Runge-Kutta method: the only approximation is the held input.
 
-The delayed signal ``y_m(t_k+1 - tau)`` is interpolated from the stored history of
-``y_m`` and its derivative ``ydot_m = c . Xdot`` by cubic Hermite interpolation on the
-step that contains ``t_k+1 - tau``, so ``tau`` need not be a multiple of ``h``. When
+The delayed signal ``y_m(t_k+1 - tau)`` (and, for the cubic hold, its rate) is
+interpolated from the stored history on the step that contains ``t_k+1 - tau``, so
+``tau`` need not be a multiple of ``h``: by cubic Hermite interpolation of ``y_m`` and
+``ydot_m = c . Xdot`` for the linear hold, by quintic Hermite interpolation of ``y_m``,
+``ydot_m`` and ``yddot_m = c . Xddot`` for the cubic hold (errors ``O(h^4)`` and
+``O(h^6)``: the interpolation never limits the hold, checked in the tests). When
 ``tau < h`` that step is the current one: its right end ``X_k+1`` is unknown, but it is
-linear in ``f_k+1`` (``X_k+1 = P_k + Gamma1_f f_k+1``), so the implicit step is solved
-exactly as a scalar linear equation. ``tau = 0`` is the same formula with the delayed
-point at the new node.
+linear in the new force (and its rate), ``X_k+1 = P_k + b f_k+1 (+ e fdot_k+1)``, so the
+implicit step is solved exactly as a linear equation (scalar for the linear hold, 2 x 2
+for the cubic one). ``tau = 0`` is the same formula with the delayed point at the new node.
+
+The start discontinuity (as jitcdde does, on purpose)
+-----------------------------------------------------
+The history (``t < 0``) and the solution meet at ``t = 0`` with jumps in ``y_m`` and its
+rates: a rest history and a road with ``x_r(0) != 0`` (random phases) make
+``yddot_m`` jump. The delayed force carries the jumps to ``t = tau``, inside a step unless
+``tau`` is a multiple of ``h``, where no hold can follow them (the cubic hold would drop
+to ``O(h^3)``; on the paper's random road its error at 10 ms grows several times). Therefore a
+delayed point at ``t <= 0`` is interpolated from the history's side (left limits at
+``t = 0``), and the step over ``t = tau`` receives the exact contribution of the jumps
+in ``y_m``, ``ydot_m``, ``yddot_m`` (:func:`_jump_correction`); what is left is the jump
+of the third rate, ``O(h^4)`` locally.
 
 Where the actuator force is formed
 ----------------------------------
@@ -35,20 +57,31 @@ an optional instantaneous linear state feedback ``k`` (LQR, skyhook, backsteppin
 this form) and an optional limiter (saturation ``|f| <= force_limit``, or a semi-active
 device that may only dissipate). Without a limiter ``k`` is folded into the system
 matrix (``A + B k^T``), which keeps the step exact; with a limiter the instantaneous part
-stays in the force, and the new node's force solves the scalar equation
-``f = limit(alpha + beta f)`` (exact for saturation). Controllers (issue 5) only have
-to build a :class:`ForceLaw`.
+stays in the force, and the new node's force solves ``f = limit(alpha + beta f)``
+(exact for saturation; for the cubic hold the 2 x 2 system of ``f`` and ``fdot``).
 
-Batching and divergence
------------------------
+With a limiter the force is not smooth. The cubic hold then uses the rate of the branch
+the force is on at each node: ``fdot = d/dt (g y_m(t - tau) + k . X)`` where the force
+passes, ``fdot = 0`` where it is saturated or switched off (a constant). This is exact
+(``O(h^4)``) on every step that does not switch branch; a step that does (a kink of a
+saturating force, a jump of a dissipative-only one) has the local error of any fixed-step
+hold, the same order for both holds (tested: the cubic hold is never less accurate than
+the linear one). The start-discontinuity correction is applied when the force at the
+node before ``t = tau`` passed the limiter (a saturated force carries no jump).
+Controllers (issue 5) only have to build a :class:`ForceLaw`.
+
+Batching, speed and divergence
+------------------------------
 One call simulates a whole swarm of ``(g, tau)`` pairs that share the vehicle, the road,
-the step and the discretisation (the matrices and the road's contribution are computed
-once). The inner loop is compiled with numba (see ``benchmarks/bench_simulation.py``:
-without it the batch floor of 2e7 particle-steps/s is not reached). A particle whose
-state leaves ``|X_i| <= divergence_limit`` (or stops being finite) is stopped and flagged
-(``diverged``, ``diverged_at``); its samples after that time are zero, never overflow or
-NaN. Divergence in a finite run is a symptom, not a proof: the analytic stability
-analysis is :mod:`tdsuspension.stability`.
+the step and the hold matrices (the matrices and the road's contribution are computed
+once). The inner loops are compiled with numba and single-threaded (see
+``benchmarks/bench_simulation.py``): the delayed signal lives in a ring buffer, the
+outputs are formed in a streaming pass per particle, and nothing in a run calls a
+multi-threaded BLAS (its thread hand-off costs milliseconds on a loaded 2-core machine).
+A particle whose state leaves ``|X_i| <= divergence_limit`` (or stops being finite) is
+stopped and flagged (``diverged``, ``diverged_at``); its samples after that time are zero,
+never overflow or NaN. Divergence in a finite run is a symptom, not a proof: the
+analytic stability analysis is :mod:`tdsuspension.stability`.
 
 References
 ----------
@@ -370,7 +403,7 @@ _N_ROWS = 17
 
 
 def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v, jump,
-                   y_hist, ring, x_init, states, forces, out_c, out_d, out_f, outputs):
+                   y_hist, ring, x_init, states, scratch, forces):
     """One particle over the whole run; returns the diverging node or -1.
 
     Written with scalars (unrolled 6-vectors) so that the state stays in registers: with
@@ -383,7 +416,8 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     delayed value and its rate. ``y_hist`` (3, offset + 1): the history's ``(y, ydot,
     yddot)`` at the nodes -offset .. 0 (the last column: the left limits at t = 0).
     ``jump`` (3, 6): what the step from node m to m + 1 (it contains t = tau) adds per unit
-    jump of ``y``, ``ydot``, ``yddot`` at t = 0 (see :func:`_jump_correction`).
+    jump of ``y``, ``ydot``, ``yddot`` at t = 0 (see :func:`_jump_correction`); applied if
+    the force at node m passed the limiter (a saturated force carries no jump).
     """
     has_k = flags[0] != 0
     limited = flags[1] != 0
@@ -392,6 +426,7 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     offset = flags[4]
     save_every = flags[5]
     keep_states = flags[6] != 0
+    for_outputs = flags[7] != 0             # the outputs pass needs the states in `scratch`
     cb, ce, kb, ke, f_lo, f_hi, limit, cab, cae = (scalars[0], scalars[1], scalars[2], scalars[3],
                                                    scalars[4], scalars[5], scalars[6], scalars[7],
                                                    scalars[8])
@@ -410,6 +445,8 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     k0, k1, k2, k3, k4, k5 = rows[12, 0], rows[12, 1], rows[12, 2], rows[12, 3], rows[12, 4], rows[12, 5]
     ka0, ka1, ka2, ka3, ka4, ka5 = rows[13, 0], rows[13, 1], rows[13, 2], rows[13, 3], rows[13, 4], rows[13, 5]
     u0, u1, u2, u3, u4, u5 = rows[14, 0], rows[14, 1], rows[14, 2], rows[14, 3], rows[14, 4], rows[14, 5]
+    fold0, fold1, fold2, fold3, fold4, fold5 = (rows[15, 0], rows[15, 1], rows[15, 2], rows[15, 3],
+                                                rows[15, 4], rows[15, 5])
     h0, h1, h2, h3, h4, h5 = rows[16, 0], rows[16, 1], rows[16, 2], rows[16, 3], rows[16, 4], rows[16, 5]
     w0, w1, w2, w3, w4, w5 = w[0], w[1], w[2], w[3], w[4], w[5]
     v0, v1, v2, v3, v4, v5 = v[0], v[1], v[2], v[3], v[4], v[5]
@@ -445,6 +482,7 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     n_steps = road_term.shape[0]
     save_count = 0
     explicit = m >= 1 and not has_k
+    passed = True          # the last node's force passed the limiter (is g y_m(t - tau) + k.X)
     for n in range(n_steps + 1):
         if n == 0:   # X(0) is given: only the rates of y and k.X depend on f(0), fdot(0)
             q0, q1, q2, q3, q4, q5 = x0, x1, x2, x3, x4, x5
@@ -471,7 +509,7 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
                 q3 += p3 * fd
                 q4 += p4 * fd
                 q5 += p5 * fd
-            if n == m + 1:   # the step over t = tau: the force follows the break at t = 0
+            if n == m + 1 and passed:   # the step over t = tau: the force follows the break at t = 0
                 q0 += jump_y * jump[0, 0] + jump_yd * jump[1, 0] + jump_ydd * jump[2, 0]
                 q1 += jump_y * jump[0, 1] + jump_yd * jump[1, 1] + jump_ydd * jump[2, 1]
                 q2 += jump_y * jump[0, 2] + jump_yd * jump[1, 2] + jump_ydd * jump[2, 2]
@@ -542,18 +580,22 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
                 if not den > 0.0:
                     return n
                 f = alpha / den
+        passed = True
         if limited:   # a saturated force is constant: its rate is zero
             if f > f_hi:
                 f = f_hi
                 fd = 0.0
+                passed = False
             elif f < f_lo:
                 f = f_lo
                 fd = 0.0
+                passed = False
         if dissipative:
             rate = u0 * q0 + u1 * q1 + u2 * q2 + u3 * q3 + u4 * q4 + u5 * q5 + ug * f + uge * fd
             if f * rate > 0.0:
                 f = 0.0
                 fd = 0.0
+                passed = False
         if not cubic:
             fd = 0.0
         if n > 0:
@@ -584,26 +626,55 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
                 states[s, 3] = x3
                 states[s, 4] = x4
                 states[s, 5] = x5
-            # total actuator force (with the state feedback folded into A) and outputs
-            ft = f + (rows[15, 0] * x0 + rows[15, 1] * x1 + rows[15, 2] * x2 + rows[15, 3] * x3
-                      + rows[15, 4] * x4 + rows[15, 5] * x5)
-            forces[s] = ft
-            for o in range(out_c.shape[0]):
-                outputs[o, s] = (out_c[o, 0] * x0 + out_c[o, 1] * x1 + out_c[o, 2] * x2
-                                 + out_c[o, 3] * x3 + out_c[o, 4] * x4 + out_c[o, 5] * x5
-                                 + out_d[o] * ft + out_f[o] * road[n])
+            if for_outputs:
+                scratch[0, s] = x0
+                scratch[1, s] = x1
+                scratch[2, s] = x2
+                scratch[3, s] = x3
+                scratch[4, s] = x4
+                scratch[5, s] = x5
+            # total actuator force (with the state feedback folded into A)
+            forces[s] = f + (fold0 * x0 + fold1 * x1 + fold2 * x2 + fold3 * x3 + fold4 * x4
+                             + fold5 * x5)
         save_count += 1
         if save_count == save_every:
             save_count = 0
     return -1
 
 
+def _outputs_pass(xs, forces, road, save_every, n_valid, out_c, out_d, out_f, outputs):
+    """``Y = C X + D f + F x_r`` for the first `n_valid` samples of one particle.
+
+    A separate pass over the samples just written (`xs`: the states component by
+    component, shape (6, n), still in cache): with the output coefficients in registers
+    and contiguous rows the loop runs in SIMD lanes, which forming the outputs inside the
+    stepping loop (coefficients reloaded every step, since the arrays may alias) does not.
+    """
+    x0, x1, x2, x3, x4, x5 = xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]
+    for o in range(out_c.shape[0]):
+        c0, c1, c2, c3, c4, c5 = out_c[o, 0], out_c[o, 1], out_c[o, 2], out_c[o, 3], out_c[o, 4], out_c[o, 5]
+        d = out_d[o]
+        e = out_f[o]
+        row = outputs[o]
+        for s in range(n_valid):
+            row[s] = (((c0 * x0[s] + c1 * x1[s]) + (c2 * x2[s] + c3 * x3[s]))
+                      + ((c4 * x4[s] + c5 * x5[s]) + (d * forces[s] + e * road[s * save_every])))
+
+
 def _batch_loop(rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
-                y_hist, ring, x_init, states, forces, diverged, out_c, out_d, out_f, outputs):
+                y_hist, ring, x_init, states, scratch, forces, diverged, out_c, out_d, out_f,
+                outputs):
+    """All particles, one after the other; `scratch` (6, n) holds a particle's states for
+    the outputs pass."""
+    save_every = flags[5]
+    n_save = forces.shape[1]
     for p in range(gains.shape[0]):
-        diverged[p] = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
-                                w[p], v[p], jumps[p], y_hist, ring, x_init, states[p], forces[p],
-                                out_c, out_d, out_f, outputs[p])
+        node = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
+                         w[p], v[p], jumps[p], y_hist, ring, x_init, states[p], scratch, forces[p])
+        diverged[p] = node
+        n_valid = n_save if node < 0 else (node + save_every - 1) // save_every
+        if out_c.shape[0]:
+            _outputs(scratch, forces[p], road, save_every, n_valid, out_c, out_d, out_f, outputs[p])
     return 0
 
 
@@ -627,6 +698,7 @@ def _sinusoid_loop(omega, amplitude, phase, dt, block, values, rates):
     Each line's phasor ``a_i e^{i (w_i t + phi_i)}`` is computed directly at the start of
     every block of `block` samples and rotated by ``e^{i w_i dt}`` within it (rounding
     grows with the block length only; 256 keeps it below 1e-13 of the amplitude sum).
+    Four samples per pass over the lines keep the phasors in registers.
     """
     m = omega.shape[0]
     n = values.shape[0]
@@ -643,20 +715,76 @@ def _sinusoid_loop(omega, amplitude, phase, dt, block, values, rates):
             arg = omega[i] * t + phase[i]
             re[i] = amplitude[i] * math.cos(arg)
             im[i] = amplitude[i] * math.sin(arg)
-        for k in range(start, min(start + block, n)):
-            sv = 0.0
-            sd = 0.0
+        stop = min(start + block, n)
+        k = start
+        while k < stop:
+            s0 = s1 = s2 = s3 = 0.0
+            r0 = r1 = r2 = r3 = 0.0
             for i in range(m):
-                sv += im[i]
-                sd += omega[i] * re[i]
-                new_re = re[i] * rot_re[i] - im[i] * rot_im[i]
-                im[i] = re[i] * rot_im[i] + im[i] * rot_re[i]
-                re[i] = new_re
-            values[k] = sv
-            rates[k] = sd
+                a = re[i]
+                b = im[i]
+                c = rot_re[i]
+                d = rot_im[i]
+                w = omega[i]
+                s0 += b
+                r0 += w * a
+                a, b = a * c - b * d, a * d + b * c
+                s1 += b
+                r1 += w * a
+                a, b = a * c - b * d, a * d + b * c
+                s2 += b
+                r2 += w * a
+                a, b = a * c - b * d, a * d + b * c
+                s3 += b
+                r3 += w * a
+                a, b = a * c - b * d, a * d + b * c
+                re[i] = a
+                im[i] = b
+            values[k] = s0
+            rates[k] = r0
+            if k + 1 < stop:
+                values[k + 1] = s1
+                rates[k + 1] = r1
+            if k + 2 < stop:
+                values[k + 2] = s2
+                rates[k + 2] = r2
+            if k + 3 < stop:
+                values[k + 3] = s3
+                rates[k + 3] = r3
+            k += 4
+
+
+def _expm_loop(m, out):
+    """``e^M`` of one small matrix: Taylor series to order 12 after scaling to |M/2^s|_1 <= 1/4.
+
+    The relative truncation error is below ``0.25^13 / 13! < 1e-17``. Used instead of
+    :func:`scipy.linalg.expm` inside :meth:`Simulator.run`: that calls a multi-threaded
+    BLAS, whose thread hand-off costs milliseconds on a loaded 2-core machine even for a
+    9 x 9 matrix (checked against it in the tests).
+    """
+    n = m.shape[0]
+    norm = 0.0
+    for j in range(n):
+        col = 0.0
+        for i in range(n):
+            col += abs(m[i, j])
+        norm = max(norm, col)
+    squarings = 0
+    while norm > 0.25:
+        norm *= 0.5
+        squarings += 1
+    x = m / 2.0**squarings
+    e = np.eye(n) + x / 12.0
+    for k in range(11, 0, -1):     # Horner: I + x/1 (I + x/2 (I + ... (I + x/12)))
+        e = np.eye(n) + (x @ e) / k
+    for _ in range(squarings):
+        e = e @ e
+    out[:, :] = e
 
 
 _particle = _particle_loop
+_outputs = _outputs_pass
+_expm = _expm_loop
 
 
 def _kernel(name: str = "batch") -> Callable:
@@ -665,20 +793,28 @@ def _kernel(name: str = "batch") -> Callable:
     ``"batch"``: the batched stepping loop, single-threaded on purpose (on a 2-core
     machine numba's thread pool competes with the BLAS threads of the surrounding numpy
     code and costs milliseconds per call, more than a whole 40-particle run);
-    ``"road_term"``: the road's contribution per step; ``"sinusoids"``: uniform samples
+    ``"road_term"``: the road's contribution per step; ``"expm"``: the exponential of
+    one small matrix (:func:`_expm_loop`); ``"sinusoids"``: uniform samples
     of a sum of sinusoids (no BLAS: the thread hand-off of a multi-threaded BLAS costs
     more than the whole product on a loaded 2-core machine).
     """
-    global _particle
+    global _particle, _outputs, _expm
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
 
     if name == "batch":
-        _particle = numba.njit(cache=True)(_particle_loop)
+        # contract: fused multiply-adds (no reassociation: the sums keep their order)
+        _particle = numba.njit(cache=True, fastmath={"contract"})(_particle_loop)
+        _outputs = numba.njit(cache=True, fastmath={"contract"})(_outputs_pass)
         _KERNELS[name] = numba.njit(cache=True)(_batch_loop)
     elif name == "road_term":
         _KERNELS[name] = numba.njit(cache=True)(_road_term_loop)
+    elif name == "expm":
+        _KERNELS[name] = numba.njit(cache=True)(_expm_loop)
+    elif name == "prepare":
+        _expm = _kernel("expm")
+        _KERNELS[name] = numba.njit(cache=True)(_prepare_loop)
     else:
         # reassociating the sum over the lines lets it run in SIMD lanes
         _KERNELS[name] = numba.njit(cache=True, fastmath={"reassoc", "contract"})(_sinusoid_loop)
@@ -693,7 +829,76 @@ _HERMITE_BASES = {
     "cubic": np.array([[1, 0, 0, -10, 15, -6], [0, 1, 0, -6, 8, -3], [0, 0, 0.5, -1.5, 1.5, -0.5],
                        [0, 0, 0, 10, -15, 6], [0, 0, 0, -4, 7, -3], [0, 0, 0, 0.5, -1, 0.5]]),
 }
-_H_POWER = np.array([0, 1, 2, 0, 1, 2])   # the data y, ydot, yddot carry h^0, h^1, h^2
+
+
+def _prepare_loop(tau, gains, dt, basis, a, b, g1, g1d, correct, lags, w, v, jumps):
+    """Per particle: lag, interpolation weights and the jump correction (see the wrappers).
+
+    ``tau/dt = m + frac`` (snapped to an integer within 1e-9); the delayed point lies at
+    ``s = 1 - frac`` of its history step. ``w``/``v``: weights of ``(y, ydot, yddot)`` at
+    both ends of that step for the value and its time derivative (Horner in ``s``).
+    ``jumps``: ``g`` times :func:`_jump_correction` when `correct`, else zero. Every
+    particle is computed on its own, so a batch gives bit for bit the numbers of single runs.
+    """
+    n = a.shape[0]
+    big = np.zeros((n + 3, n + 3))
+    big[:n, :n] = a
+    for i in range(n):
+        big[i, n] = b[i]
+    big[n, n + 1] = 1.0
+    big[n + 1, n + 2] = 1.0
+    e = np.empty((n + 3, n + 3))
+    for p in range(tau.shape[0]):
+        ratio = tau[p] / dt
+        nearest = math.floor(ratio + 0.5)
+        if abs(ratio - nearest) <= 1e-9 * max(1.0, ratio):
+            ratio = nearest
+        m = math.floor(ratio)
+        frac = ratio - m
+        lags[p] = int(m)
+        s = 1.0 - frac
+        for j in range(6):
+            value = 0.0
+            rate = 0.0
+            for k in range(5, -1, -1):
+                value = value * s + basis[j, k]
+                if k > 0:
+                    rate = rate * s + k * basis[j, k]
+            scale = dt ** (j % 3)     # the data y, ydot, yddot carry h^0, h^1, h^2
+            w[p, j] = value * scale
+            v[p, j] = rate * (scale / dt)
+        if correct and gains[p] != 0.0:
+            hp = (1.0 - frac) * dt
+            _expm(big * hp, e)
+            g = gains[p]
+            for i in range(n):
+                jumps[p, 0, i] = g * (e[i, n] - g1[i])
+                jumps[p, 1, i] = g * (e[i, n + 1] - g1[i] * hp - g1d[i])
+                jumps[p, 2, i] = g * (e[i, n + 2] - g1[i] * hp**2 / 2 - g1d[i] * hp)
+        else:
+            for k in range(3):
+                for i in range(n):
+                    jumps[p, k, i] = 0.0
+
+
+def _prepare(tau: np.ndarray, gains: np.ndarray, dt: float, hold: str,
+             d: Discretisation | None = None, b: np.ndarray | None = None):
+    """Run :func:`_prepare_loop`: ``(lags, w, v, jumps)``; jump corrections only with `d`, `b`."""
+    correct = d is not None and b is not None
+    p = tau.shape[0]
+    lags = np.empty(p, dtype=np.int64)
+    w = np.empty((p, 6))
+    v = np.empty((p, 6))
+    jumps = np.empty((p, 3, _N if d is None else d.A.shape[0]))
+    if not correct:
+        a, b, g1, g1d = np.zeros((_N, _N)), np.zeros(_N), np.zeros(_N), np.zeros(_N)
+    else:
+        a = d.A
+        g1, g1d = np.ascontiguousarray(d.Gamma1[:, 0]), np.ascontiguousarray(d.Gamma1_dot[:, 0])
+    _kernel("prepare")(np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(gains, dtype=float),
+                       float(dt), _HERMITE_BASES[hold], a, np.ascontiguousarray(b, dtype=float),
+                       g1, g1d, correct, lags, w, v, jumps)
+    return lags, w, v, jumps
 
 
 def _interpolation_weights(frac: np.ndarray, dt: float, hold: str) -> tuple[np.ndarray, np.ndarray]:
@@ -705,45 +910,12 @@ def _interpolation_weights(frac: np.ndarray, dt: float, hold: str) -> tuple[np.n
     Hermite in ``(y, ydot, yddot)`` (error ``O(h^6)``, its rate ``O(h^5)``), so that the
     interpolation never limits the hold's ``O(h^4)``.
     """
-    s = (1.0 - np.asarray(frac, dtype=float))[:, None]
-    basis = _HERMITE_BASES[hold]
-    # Horner, element by element (a matrix product would round differently for a batch
-    # and for one particle)
-    value = np.zeros((s.shape[0], 6))
-    rate = np.zeros((s.shape[0], 6))
-    for k in range(5, -1, -1):
-        value = value * s + basis[:, k]
-        if k > 0:
-            rate = rate * s + k * basis[:, k]
-    scale = dt ** _H_POWER
-    return np.ascontiguousarray(value * scale), np.ascontiguousarray(rate * (scale / dt))
+    frac = np.atleast_1d(np.asarray(frac, dtype=float))
+    _, w, v, _ = _prepare(frac * dt, np.zeros(frac.size), dt, hold)
+    return w, v
 
 
-def _expm_stack(m: np.ndarray) -> np.ndarray:
-    """``e^M`` for a stack of small matrices (..., n, n): Taylor series and squaring.
-
-    Scaled so that ``|M / 2^s|_1 <= 1/4``; the series to order 12 then leaves a relative
-    truncation error below ``0.25^13 / 13! < 1e-17``. Used instead of
-    :func:`scipy.linalg.expm` inside :meth:`Simulator.run`: that calls a multi-threaded
-    BLAS, whose thread hand-off costs milliseconds on a loaded 2-core machine even for a
-    9 x 9 matrix (checked against it in the tests).
-    """
-    m = np.asarray(m, dtype=float)
-    stack = m.reshape(-1, *m.shape[-2:])
-    norm = np.max(np.sum(np.abs(stack), axis=-2), axis=-1)
-    squarings = np.where(norm > 0.25, np.ceil(np.log2(np.maximum(norm, 0.25) / 0.25)), 0).astype(int)
-    x = stack / (2.0 ** squarings)[:, None, None]
-    eye = np.broadcast_to(np.eye(m.shape[-1]), stack.shape)
-    e = eye + x / 12.0
-    for k in range(11, 0, -1):     # Horner: I + x/1 (I + x/2 (I + ... (I + x/12)))
-        e = eye + (x @ e) / k
-    for k in range(int(squarings.max(initial=0))):
-        more = squarings > k
-        e[more] = e[more] @ e[more]
-    return e.reshape(m.shape)
-
-
-def _jump_correction(a: np.ndarray, b: np.ndarray, d: Discretisation, frac: np.ndarray) -> np.ndarray:
+def _jump_correction(d: Discretisation, b: np.ndarray, frac: np.ndarray) -> np.ndarray:
     """What the step containing ``t = tau`` misses per unit jump of ``y_m`` at ``t = 0``.
 
     The history and the solution meet at ``t = 0`` with jumps ``(D0, D1, D2)`` in
@@ -752,34 +924,19 @@ def _jump_correction(a: np.ndarray, b: np.ndarray, d: Discretisation, frac: np.n
     the step ``[t_m, t_m + h]`` at ``s_tau = frac h``, where no hold can follow them. With
     ``h' = h - s_tau`` the exact contribution of the jump polynomial
     ``j(u) = D0 + D1 u + D2 u^2/2`` (``u = s - s_tau > 0``) is
-    ``sum_k D_k F_k+1(h')`` (``F_k+1(h') = int_0^h' e^{A (h' - u)} B u^k/k! du``, one
-    augmented matrix exponential), while the hold represents it through the end values
-    ``Gamma1 j(h') + Gamma1_dot j'(h')``. The difference, per unit ``D_k``, is returned;
-    with it the step is exact up to the jump of the third derivative, ``O(h^4)`` locally.
+    ``sum_k D_k F_k+1(h')`` (``F_k+1(h') = int_0^h' e^{A (h' - u)} B u^k/k! du``, from the
+    exponential of the augmented matrix ``[[A, B, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1], 0]``),
+    while the hold represents it through the end values ``Gamma1 j(h') + Gamma1_dot j'(h')``.
+    The difference, per unit ``D_k``, is returned; with it the step is exact up to the
+    jump of the third derivative, ``O(h^4)`` locally.
 
     Returns
     -------
     ndarray, shape (p, 3, n)
-        Rows: per unit jump of ``y_m``, ``ydot_m``, ``yddot_m`` (multiply by ``g``).
+        Rows: per unit jump of ``y_m``, ``ydot_m``, ``yddot_m`` (the run multiplies by ``g``).
     """
-    h = d.dt
-    n = a.shape[0]
-    unique, index = np.unique(np.asarray(frac, dtype=float), return_inverse=True)
-    remaining = (1.0 - unique) * h                            # h' per distinct frac
-    big = np.zeros((n + 3, n + 3))
-    big[:n, :n] = a
-    big[:n, n] = b
-    big[n, n + 1] = big[n + 1, n + 2] = 1.0
-    # one exponential per distinct frac, each on its own, so that a particle's numbers do
-    # not depend on the rest of the batch (stacked products round differently)
-    F = np.array([_expm_stack(big * hp)[:n, n:n + 3] for hp in remaining])  # F_1..F_3 (h')
-    g1, g1d = d.Gamma1[:, 0], d.Gamma1_dot[:, 0]
-    hp = remaining[:, None]
-    out = np.empty((unique.size, 3, n))
-    out[:, 0] = F[:, :, 0] - g1
-    out[:, 1] = F[:, :, 1] - g1 * hp - g1d
-    out[:, 2] = F[:, :, 2] - g1 * hp**2 / 2 - g1d * hp
-    return np.ascontiguousarray(out[index])
+    frac = np.atleast_1d(np.asarray(frac, dtype=float))
+    return _prepare(frac * d.dt, np.ones(frac.size), d.dt, d.hold, d, b)[3]
 
 
 def _lags(tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -896,6 +1053,72 @@ class SimulationResult:
             out["road_displacement"] = self.road.tolist()
             out["outputs"] = {k: v.tolist() for k, v in self.outputs.items()}
         return out
+
+
+@dataclass(frozen=True, eq=False)
+class _KernelData:
+    """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
+
+    rows: np.ndarray          # (_N_ROWS, 6)
+    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E
+    flags: tuple              # has_k, limited, dissipative, cubic
+    out_c: np.ndarray
+    out_d: np.ndarray
+    out_f: np.ndarray
+    a: np.ndarray             # the kernel's system matrix (state feedback folded in if linear)
+    b: np.ndarray | None      # force column for the jump correction (None: no correction)
+    gamma1: np.ndarray        # force columns of Gamma1, Gamma1_dot
+    gamma1_dot: np.ndarray
+    road_columns: tuple       # road columns of Gamma0, Gamma1, Gamma0_dot, Gamma1_dot
+
+    @classmethod
+    def build(cls, sim: "Simulator") -> "_KernelData":
+        ss, a_kernel, folded = sim._system
+        d = sim.discretisation
+        law = sim.force_law
+        k = np.zeros(_N) if folded else np.array(law.state_gain)
+        ca = a_kernel.T @ ss.sensor
+        rows = np.zeros((_N_ROWS, _N))
+        rows[:_N] = d.Phi
+        rows[_ROW_G0], rows[_ROW_G1] = d.Gamma0[:, 0], d.Gamma1[:, 0]
+        rows[_ROW_D0], rows[_ROW_D1] = d.Gamma0_dot[:, 0], d.Gamma1_dot[:, 0]
+        rows[_ROW_C] = ss.sensor
+        rows[_ROW_CA] = ca                        # ydot = c (A X + B f + E r)
+        rows[_ROW_K] = k
+        rows[_ROW_KA] = a_kernel.T @ k
+        rows[_ROW_V] = np.concatenate([sim.model.actuator_vector, np.zeros(3)])
+        rows[_ROW_FOLD] = law.state_gain if folded else 0.0
+        rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
+        limit = law.force_limit
+        scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
+                            sim.divergence_limit, ca @ ss.B, ca @ ss.E])
+        out_rows = [ss.output_index(name) for name in sim.outputs]
+        column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
+                  for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
+        return cls(
+            rows=rows, scalars=scalars,
+            flags=(bool(np.any(k != 0)), limit != math.inf, law.dissipative_only, sim.hold == "cubic"),
+            out_c=np.ascontiguousarray(ss.C[out_rows].reshape(len(out_rows), _N)),
+            out_d=np.ascontiguousarray(ss.D[out_rows]), out_f=np.ascontiguousarray(ss.F[out_rows]),
+            a=np.ascontiguousarray(d.A),
+            b=np.ascontiguousarray(ss.B),
+            gamma1=column[1], gamma1_dot=column[3], road_columns=tuple(column[4:]))
+
+
+_KERNEL_DATA: dict[tuple, _KernelData] = {}
+
+
+def _prepare_from(data: _KernelData, tau: np.ndarray, gains: np.ndarray, dt: float, hold: str):
+    p = tau.shape[0]
+    lags = np.empty(p, dtype=np.int64)
+    w = np.empty((p, 6))
+    v = np.empty((p, 6))
+    jumps = np.empty((p, 3, _N))
+    correct = data.b is not None
+    _kernel("prepare")(tau, gains, float(dt), _HERMITE_BASES[hold], data.a,
+                       data.b if correct else data.gamma1, data.gamma1, data.gamma1_dot, correct,
+                       lags, w, v, jumps)
+    return lags, w, v, jumps
 
 
 # ---------------------------------------------------------------------------------------
@@ -1036,45 +1259,29 @@ class Simulator:
 
     @cached_property
     def _road_term(self) -> np.ndarray:
-        d = self.discretisation
+        data = self._kernel_data
         r, rate = self._road_nodes
         cubic = self.hold == "cubic"
         term = np.empty((self.n_steps, _N))
-        _kernel("road_term")(r, rate if cubic else r, np.ascontiguousarray(d.Gamma0[:, 1]),
-                             np.ascontiguousarray(d.Gamma1[:, 1]), np.ascontiguousarray(d.Gamma0_dot[:, 1]),
-                             np.ascontiguousarray(d.Gamma1_dot[:, 1]), cubic, term)
+        _kernel("road_term")(r, rate if cubic else r, *data.road_columns, cubic, term)
         return term
 
     @cached_property
-    def _packed(self):
-        """Everything the kernel needs that does not depend on the particles."""
-        ss, a_kernel, folded = self._system
-        d = self.discretisation
+    def _kernel_data(self) -> "_KernelData":
+        """What the kernel needs besides the road and the particles (cached like the
+        discretisation: a function of the model, the force law, the step and the hold)."""
         law = self.force_law
-        k = np.zeros(_N) if folded else np.array(law.state_gain)
-        rows = np.zeros((_N_ROWS, _N))
-        rows[:_N] = d.Phi
-        rows[_ROW_G0], rows[_ROW_G1] = d.Gamma0[:, 0], d.Gamma1[:, 0]
-        rows[_ROW_D0], rows[_ROW_D1] = d.Gamma0_dot[:, 0], d.Gamma1_dot[:, 0]
-        rows[_ROW_C] = ss.sensor
-        rows[_ROW_CA] = a_kernel.T @ ss.sensor
-        rows[_ROW_K] = k
-        rows[_ROW_KA] = a_kernel.T @ k
-        rows[_ROW_V] = np.concatenate([self.model.actuator_vector, np.zeros(3)])
-        rows[_ROW_FOLD] = law.state_gain if folded else 0.0
-        ca = a_kernel.T @ ss.sensor
-        rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
-        limit = law.force_limit
-        # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E
-        scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
-                            self.divergence_limit, ca @ ss.B, ca @ ss.E])
-        out_rows = [ss.output_index(name) for name in self.outputs]
-        out_c = np.ascontiguousarray(ss.C[out_rows].reshape(len(out_rows), _N))
-        out_d = np.ascontiguousarray(ss.D[out_rows])
-        out_f = np.ascontiguousarray(ss.F[out_rows])
-        # has_k, limited, dissipative, cubic (then offset, save_every, keep_states per run)
-        flags = (bool(np.any(k != 0)), limit != math.inf, law.dissipative_only, self.hold == "cubic")
-        return rows, scalars, flags, out_c, out_d, out_f
+        fb = self.model.feedback
+        key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
+               law.force_limit, law.dissipative_only, self.dt, self.hold, self.outputs,
+               self.divergence_limit)
+        data = _KERNEL_DATA.get(key)
+        if data is None:
+            data = _KernelData.build(self)
+            if len(_KERNEL_DATA) > 256:
+                _KERNEL_DATA.clear()
+            _KERNEL_DATA[key] = data
+        return data
 
     # ----------------------------------------------------------------- the swarm
     def run(self, g=None, tau=None) -> SimulationResult:
@@ -1116,10 +1323,8 @@ class Simulator:
         n_particles = g.size
         dt = self.dt
         ss = self.model.state_space
-        rows, scalars, flags, out_c, out_d, out_f = self._packed
-
-        lags, frac = _lags(tau, dt)
-        weights, rates = _interpolation_weights(frac, dt, self.hold)
+        data = self._kernel_data
+        lags, weights, rates, jumps = _prepare_from(data, tau, g, dt, self.hold)
         offset = int(lags.max()) + 1 if n_particles else 1
 
         # history nodes -offset .. 0 (the last: left limits at t = 0); only the measured
@@ -1136,23 +1341,21 @@ class Simulator:
                 y_hist[2] = self.history.second_derivative(t_hist) @ ss.sensor
             x0 = self.history.initial_state()
         ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
-        if self.force_law.is_linear:
-            _, a_kernel, _ = self._system
-            jumps = g[:, None, None] * _jump_correction(a_kernel, ss.B, self.discretisation, frac)
-        else:   # a limited force is not linear in the jump: no correction (see the module)
-            jumps = np.zeros((n_particles, 3, _N))
 
         n_save = self.n_steps // self.save_every + 1
         states = np.zeros((n_particles, n_save if self.keep_states else 0, _N))
         forces = np.zeros((n_particles, n_save))
         diverged = np.full(n_particles, -1, dtype=np.int64)
-        out = np.zeros((n_particles, out_c.shape[0], n_save))
-        int_flags = np.array([*flags, offset, self.save_every, self.keep_states], dtype=np.int64)
+        n_out = data.out_c.shape[0]
+        out = np.zeros((n_particles, n_out, n_save))
+        scratch = np.empty((_N, n_save if n_out else 0))
+        int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
+                             dtype=np.int64)
         r, rate = self._road_nodes
         if n_particles:
-            _kernel()(rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
-                      g, lags, weights, rates, jumps, y_hist, ring, x0, states, forces, diverged,
-                      out_c, out_d, out_f, out)
+            _kernel()(data.rows, data.scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                      g, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
+                      diverged, data.out_c, data.out_d, data.out_f, out)
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
@@ -1169,6 +1372,10 @@ class Simulator:
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
             force_law=self.force_law, hold=self.hold,
         )
+
+
+_REST = History()
+_NO_LAW = ForceLaw()
 
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
@@ -1223,8 +1430,8 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     True
     """
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
-                    history=History() if history is None else history,
-                    force_law=ForceLaw() if force_law is None else force_law,
+                    history=_REST if history is None else history,
+                    force_law=_NO_LAW if force_law is None else force_law,
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
                     hold=hold, keep_states=keep_states)
     return sim.run(g, tau)
