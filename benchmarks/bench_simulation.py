@@ -192,7 +192,18 @@ def main():
               f"(the faster competitor): {t_fast / t_o:.0f}x  (floor 100x); "
               f"vs jitcdde {t_j / t_o:.0f}x, vs ddeint {t_d / t_o:.0f}x")
     if "cubic" in chosen:
+        from tdsuspension import simulation
+
         dt = chosen["cubic"][0]
+
+        def cold():
+            simulation._DISCRETISATIONS.clear()
+            simulation._KERNEL_DATA.clear()
+            return ours(dt, "cubic")
+
+        t_cold, _ = best_of(cold, repeat=21)
+        print(f"  cubic hold, cold (hold matrices recomputed in every call): {t_cold * 1e3:.3f} ms = "
+              f"{t_fast / t_cold:.0f}x")
         sim = Simulator(model=MODEL, road=ROAD, duration=DURATION, dt=dt, outputs=(), hold="cubic")
         sim.run()
         t_run, _ = best_of(sim.run, repeat=21)

@@ -68,3 +68,16 @@ def test_diverging_loop_exits_1_with_stable_false():
 ])
 def test_bad_simulate_input_is_one_line_exit_2(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)
+
+
+def test_simulate_hold_option():
+    """--hold cubic at a 4 ms step gives the paper's random-road RMS values of the default
+    linear hold at 1 ms (whose own error is ~1e-4 of them)."""
+    cubic = run_json("simulate", "--road", "random", "--controller", "delay", "--hold", "cubic",
+                     "--dt", "0.004", "--duration", "10")
+    linear = run_json("simulate", "--road", "random", "--controller", "delay", "--duration", "10")
+    assert cubic["hold"] == "cubic" and linear["hold"] == "linear"
+    for name in KEYS:
+        assert cubic["rms"][name] == pytest.approx(linear["rms"][name], rel=5e-4)
+    assert_one_line_error(run_cli("simulate", "--road", "random", "--hold", "quadratic"),
+                          "--hold", "quadratic")

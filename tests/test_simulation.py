@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -6,7 +8,7 @@ from dde_reference import method_of_steps
 from tdsuspension import ParameterError, VehicleModel, VehicleParameters
 from tdsuspension.road import BumpRoad, HarmonicRoad, MultisineRoad, RandomRoad, Sinusoids
 from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM
-from tdsuspension.simulation import (ForceLaw, History, Simulator, discretise, simulate,
+from tdsuspension.simulation import (HOLDS, ForceLaw, History, Simulator, discretise, simulate,
                                      steady_state_response)
 
 QUANTITIES = ("passenger_acceleration", "body_acceleration", "suspension_deflection",
@@ -27,6 +29,7 @@ def _relative_error(result, reference, names, mask, particle=0):
 
 # ------------------------------------------------------------------ steady state (exact)
 @pytest.mark.slow
+@pytest.mark.parametrize("hold", HOLDS)
 @pytest.mark.parametrize("g, tau", [
     (0.0, 0.0),
     (3000.0, 0.5),                    # a multiple of dt
@@ -35,12 +38,16 @@ def _relative_error(result, reference, names, mask, particle=0):
     (3000.0, 0.0),                    # tau = 0
     PAPER_HARMONIC_OPTIMUM,           # the delayed resonator: body at rest
 ])
-def test_harmonic_steady_state_equals_transfer_function(g, tau):
+def test_harmonic_steady_state_equals_transfer_function(g, tau, hold):
     road = HarmonicRoad()
     # at the paper's optimum the tyre load (89 N) is a small difference of two large ones
     # (k3 x_u and k3 x_r, 9500 N): a finer step keeps its *relative* error below 1e-6
-    dt = 2.5e-5 if g == PAPER_HARMONIC_OPTIMUM[0] else 1e-4
-    res = simulate(MODEL, road, duration=30.0, dt=dt, g=g, tau=tau, save_every=int(1e-3 / dt))
+    if hold == "linear":
+        dt = 2.5e-5 if g == PAPER_HARMONIC_OPTIMUM[0] else 1e-4
+    else:                             # O(dt^4): ten times longer steps are ample
+        dt = 2.5e-4 if g == PAPER_HARMONIC_OPTIMUM[0] else 1e-3
+    res = simulate(MODEL, road, duration=30.0, dt=dt, g=g, tau=tau, save_every=int(round(1e-3 / dt)),
+                   hold=hold)
     assert res.stable.all()
     mask = res.time >= 20.0
     exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
@@ -54,11 +61,13 @@ def test_harmonic_steady_state_equals_transfer_function(g, tau):
 
 
 @pytest.mark.slow
-def test_sum_of_sinusoids_steady_state_equals_transfer_function():
+@pytest.mark.parametrize("hold, dt", [("linear", 2e-5), ("cubic", 1e-3)])
+def test_sum_of_sinusoids_steady_state_equals_transfer_function(hold, dt):
     """The paper's random road (here 20 lines on 1-8 Hz, up to 50 rad/s)."""
     road = RandomRoad.paper(seed=7, n_intervals=20)
     g, tau = 3000.0, 0.5
-    res = simulate(MODEL, road, duration=24.0, dt=2e-5, g=g, tau=tau, save_every=50)
+    res = simulate(MODEL, road, duration=24.0, dt=dt, g=g, tau=tau, save_every=int(round(1e-3 / dt)),
+                   hold=hold)
     mask = res.time >= 16.0
     exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
                                   outputs=QUANTITIES)
@@ -89,11 +98,13 @@ def _reference(g, tau, road, t, history=None, x0=None, breakpoints=()):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("hold, dt", [("linear", 1e-4), ("cubic", 1e-3)])
 @pytest.mark.parametrize("tau", [0.5, 0.2371])
-def test_bump_transient_against_method_of_steps(tau):
+def test_bump_transient_against_method_of_steps(tau, hold, dt):
     road = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.3)
     g = 3000.0
-    res = simulate(MODEL, road, duration=3.0, dt=1e-4, g=g, tau=tau, save_every=50)
+    res = simulate(MODEL, road, duration=3.0, dt=dt, g=g, tau=tau, save_every=int(round(5e-3 / dt)),
+                   hold=hold)
     ref = _reference(g, tau, road, res.time, breakpoints=(road.start, road.end))
     scale = np.max(np.abs(ref), axis=0)
     err = np.max(np.abs(res.states[0] - ref), axis=0) / scale
@@ -135,12 +146,71 @@ def test_convergence_order_across_tau_equal_dt():
 
 
 @pytest.mark.slow
-def test_tau_zero_is_the_undelayed_stiffness_change():
+def test_cubic_hold_convergence_order_is_four_and_the_interpolation_does_not_limit_it():
+    """A random road with x_r(0) != 0 from rest: yddot_m jumps at t = 0 and reaches the
+    force at t = tau, inside a step for tau = 0.2371 (corrected there), at a node for
+    tau = 0.25 (a multiple of every step: no interpolation, no correction needed)."""
+    road = RandomRoad.paper(seed=7, n_intervals=20)
+    assert abs(float(road.displacement(0.0))) > 1e-3
+    g = 3000.0
+    t = np.arange(0, 61) * 0.05
+    steps = 0.05 / np.array([5, 10, 20, 40])
+    errors = {}
+    for tau in (0.2371, 0.25):
+        ref = _reference(g, tau, road, t)
+        errors[tau] = []
+        for dt in steps:
+            res = simulate(MODEL, road, duration=3.0, dt=dt, g=g, tau=tau, hold="cubic",
+                           save_every=int(round(0.05 / dt)))
+            errors[tau].append(np.max(np.abs(res.states[0] - ref)))
+        order = np.polyfit(np.log(steps), np.log(errors[tau]), 1)[0]
+        assert 3.8 < order < 4.2, (tau, order, errors[tau])
+    # between nodes (quintic Hermite history, jump correction) as accurate as at nodes
+    ratio = np.array(errors[0.2371]) / np.array(errors[0.25])
+    assert np.all((ratio > 0.5) & (ratio < 2.0)), ratio
+
+
+def test_cubic_hold_convergence_order_across_tau_equal_dt():
+    """tau = 3 ms fixed while dt falls from 16 ms (2 x 2 implicit step) to 2 ms (explicit)."""
+    road = HarmonicRoad(amplitude=0.05, omega=40.0)
+    g, tau = 5000.0, 3e-3
+    steps = np.array([1.6e-2, 8e-3, 4e-3, 2e-3])
+    errors = []
+    for dt in steps:
+        res = simulate(MODEL, road, duration=16.0, dt=dt, g=g, tau=tau, hold="cubic")
+        mask = res.time >= 12.0
+        exact = steady_state_response(MODEL.with_feedback(g=g, tau=tau), road, res.time[mask],
+                                      outputs=["suspension_deflection"])
+        errors.append(max(_relative_error(res, exact, ["suspension_deflection"], mask).values()))
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 3.7 < order < 4.3, (order, errors)
+
+
+def test_cubic_hold_is_ten_times_longer_steps_for_the_same_accuracy():
+    """The paper's random road at its optimum: cubic at 10 ms beats linear at 1 ms."""
+    from tdsuspension.scenarios import PAPER_RANDOM_OPTIMUM
+
+    road = RandomRoad.paper(seed=2021, n_intervals=60)
+    g, tau = PAPER_RANDOM_OPTIMUM
+    ref = simulate(MODEL, road, duration=6.0, dt=1e-4, g=g, tau=tau, hold="cubic", save_every=100)
+    scale = np.max(np.abs(ref.states[0]), axis=0)
+    err = {}
+    for hold, dt in (("linear", 1e-3), ("cubic", 1e-2)):
+        res = simulate(MODEL, road, duration=6.0, dt=dt, g=g, tau=tau, hold=hold,
+                       save_every=int(round(1e-2 / dt)))
+        err[hold] = np.max(np.max(np.abs(res.states[0] - ref.states[0]), axis=0) / scale)
+    assert err["cubic"] < err["linear"] < 1e-3, err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("hold, dt", [("linear", 5e-5), ("cubic", 5e-4)])
+def test_tau_zero_is_the_undelayed_stiffness_change(hold, dt):
     """f = g x_u(t): K' has +g in the body row and -g in the wheel row (x_u column)."""
     p = VehicleParameters()
     g = 12000.0
     road = BumpRoad(height=0.05, length=2.0, speed=10.0, start=0.3)
-    res = simulate(MODEL, road, duration=3.0, dt=5e-5, g=g, tau=0.0, save_every=100)
+    every = int(round(5e-3 / dt))
+    res = simulate(MODEL, road, duration=3.0, dt=dt, g=g, tau=0.0, save_every=every, hold=hold)
     M = np.diag([p.m_p, p.m_s, p.m_u])
     C = np.array([[p.c1, -p.c1, 0], [-p.c1, p.c1 + p.c2, -p.c2], [0, -p.c2, p.c2]])
     K = np.array([[p.k1, -p.k1, 0], [-p.k1, p.k1 + p.k2, -p.k2 + g], [0, -p.k2, p.k2 + p.k3 - g]])
@@ -161,13 +231,17 @@ def test_tau_zero_is_the_undelayed_stiffness_change():
     ref = np.array(ref)
     err = np.max(np.abs(res.states[0] - ref), axis=0) / np.max(np.abs(ref), axis=0)
     assert err.max() < 1e-6, err
-    tiny = simulate(MODEL, road, duration=3.0, dt=5e-5, g=g, tau=1e-12, save_every=100)
+    tiny = simulate(MODEL, road, duration=3.0, dt=dt, g=g, tau=1e-12, save_every=every, hold=hold)
     np.testing.assert_allclose(tiny.states, res.states, rtol=0, atol=1e-10)  # continuous in tau
 
 
 @pytest.mark.slow
-def test_history_is_an_explicit_argument():
-    """A displaced, moving history (not a solution) released at t = 0, no road."""
+@pytest.mark.parametrize("hold, dt", [("linear", 1e-4), ("cubic", 1e-3)])
+def test_history_is_an_explicit_argument(hold, dt):
+    """A displaced, moving history (not a solution) released at t = 0, no road.
+
+    Its rates are numerical (no `derivative`): central differences, and for the cubic
+    hold second differences."""
     g, tau = 3000.0, 0.3
 
     def hist(t):
@@ -179,12 +253,13 @@ def test_history_is_an_explicit_argument():
         return x
 
     road = HarmonicRoad(amplitude=0.0)
-    res = simulate(MODEL, road, duration=2.0, dt=1e-4, g=g, tau=tau, history=History(function=hist),
-                   save_every=100)
+    every = int(round(1e-2 / dt))
+    res = simulate(MODEL, road, duration=2.0, dt=dt, g=g, tau=tau, history=History(function=hist),
+                   save_every=every, hold=hold)
     ref = _reference(g, tau, road, res.time, history=lambda t: hist(t)[0])
     err = np.max(np.abs(res.states[0] - ref), axis=0) / np.max(np.abs(ref), axis=0)
     assert err.max() < 1e-6, err
-    rest = simulate(MODEL, road, duration=2.0, dt=1e-4, g=g, tau=tau, save_every=100)
+    rest = simulate(MODEL, road, duration=2.0, dt=dt, g=g, tau=tau, save_every=every, hold=hold)
     assert np.all(rest.states == 0.0)
 
 
@@ -200,14 +275,16 @@ def test_constant_history_and_initial_jump():
 
 
 # ------------------------------------------------------------------ batches, seeds, divergence
-def test_batched_equals_one_by_one():
+@pytest.mark.parametrize("hold", HOLDS)
+def test_batched_equals_one_by_one(hold):
     g = np.array([0.0, 3000.0, -20000.0, 18815.15, 5e5, 3000.0])
     tau = np.array([0.0, 0.5, 0.2371, 0.868, 0.05, 3e-4])
     road = RandomRoad.paper(seed=3, n_intervals=50)
-    batch = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau)
+    batch = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau, hold=hold)
     assert batch.states.shape == (6, 5001, 6)
+    assert batch.diverged.tolist() == [False, False, False, False, True, False]
     for i in range(g.size):
-        single = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g[i], tau=tau[i])
+        single = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g[i], tau=tau[i], hold=hold)
         np.testing.assert_array_equal(batch.states[i], single.states[0])
         np.testing.assert_array_equal(batch.actuator_force[i], single.actuator_force[0])
         assert batch.diverged[i] == single.diverged[0]
@@ -273,6 +350,135 @@ def test_discretisation_is_exact_for_linear_inputs():
     assert x1 == pytest.approx(e * x0 + integral, rel=1e-13)
 
 
+def _held_response(A, B, x0, h, u):
+    """x(h) for xdot = A x + B u(s), by adaptive quadrature of the variation of constants."""
+    from scipy.integrate import quad_vec
+    from scipy.linalg import expm
+
+    integral = quad_vec(lambda s: expm(A * (h - s)) @ B * u(s), 0.0, h, epsabs=1e-15, epsrel=1e-13)[0]
+    return expm(A * h) @ x0 + integral
+
+
+@pytest.mark.parametrize("hold", HOLDS)
+def test_discretisation_is_exact_for_held_inputs(hold):
+    """A damped oscillator driven by one input, against quadrature of the exact formula."""
+    A = np.array([[-0.4, -9.0], [1.0, 0.0]])
+    B = np.array([1.0, 0.0])
+    h, x0 = 0.3, np.array([0.2, -0.1])
+    u0, d0, u1, d1 = 0.3, 2.0, -0.7, -1.5
+    d = discretise(A, B, np.zeros(2), h, hold=hold)
+    if hold == "linear":
+        def u(s):
+            return u0 + (u1 - u0) * s / h
+    else:   # cubic Hermite from values and rates at both ends
+        def u(s):
+            z = s / h
+            return (u0 * (1 - 3 * z**2 + 2 * z**3) + h * d0 * (z - 2 * z**2 + z**3)
+                    + u1 * (3 * z**2 - 2 * z**3) + h * d1 * (z**3 - z**2))
+    x1 = d.Phi @ x0 + d.Gamma0[:, 0] * u0 + d.Gamma1[:, 0] * u1 + d.Gamma0_dot[:, 0] * d0 + d.Gamma1_dot[:, 0] * d1
+    np.testing.assert_allclose(x1, _held_response(A, B, x0, h, u), rtol=1e-11, atol=1e-14)
+    if hold == "linear":
+        assert np.all(d.Gamma0_dot == 0) and np.all(d.Gamma1_dot == 0)
+
+
+def test_cubic_discretisation_reproduces_cubic_inputs_and_the_linear_one():
+    """A cubic polynomial input is held exactly; a linear one gives the linear hold's step."""
+    A = np.array([[-0.4, -9.0], [1.0, 0.0]])
+    B = np.array([1.0, 0.0])
+    h = 0.25
+    lin = discretise(A, B, np.zeros(2), h)
+    cub = discretise(A, B, np.zeros(2), h, hold="cubic")
+    p = np.polynomial.Polynomial([0.1, -0.5, 2.0, 3.0])
+    dp = p.deriv()
+    x1 = cub.Gamma0[:, 0] * p(0) + cub.Gamma1[:, 0] * p(h) + cub.Gamma0_dot[:, 0] * dp(0) + cub.Gamma1_dot[:, 0] * dp(h)
+    np.testing.assert_allclose(x1, _held_response(A, B, np.zeros(2), h, p), rtol=1e-11, atol=1e-15)
+    slope = 1.7
+    np.testing.assert_allclose(cub.Gamma0[:, 0] * 0.2 + cub.Gamma1[:, 0] * (0.2 + slope * h)
+                               + (cub.Gamma0_dot[:, 0] + cub.Gamma1_dot[:, 0]) * slope,
+                               lin.Gamma0[:, 0] * 0.2 + lin.Gamma1[:, 0] * (0.2 + slope * h), rtol=1e-12)
+
+
+@pytest.mark.parametrize("hold, degree", [("linear", 3), ("cubic", 5)])
+def test_history_interpolation_is_exact_for_polynomials(hold, degree):
+    """Cubic Hermite (linear hold) and quintic Hermite (cubic hold) weights, value and rate."""
+    from tdsuspension.simulation import _interpolation_weights
+
+    p = np.polynomial.Polynomial(np.random.default_rng(0).normal(size=degree + 1))
+    h, t0 = 0.3, 1.0
+    frac = np.array([0.0, 0.2, 0.5, 0.9])
+    data = np.array([p(t0), p.deriv()(t0), p.deriv(2)(t0), p(t0 + h), p.deriv()(t0 + h), p.deriv(2)(t0 + h)])
+    w, v = _interpolation_weights(frac, h, hold)
+    t = t0 + (1 - frac) * h
+    np.testing.assert_allclose(w @ data, p(t), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(v @ data, p.deriv()(t), rtol=0, atol=1e-12)
+    # one degree more is not exact: the test can fail
+    q = np.polynomial.Polynomial(np.r_[np.zeros(degree + 1), 1.0])
+    data = np.array([q(t0), q.deriv()(t0), q.deriv(2)(t0), q(t0 + h), q.deriv()(t0 + h), q.deriv(2)(t0 + h)])
+    assert np.max(np.abs(w @ data - q(t))) > 1e-6
+
+
+def test_small_matrix_exponential_matches_scipy():
+    from scipy.linalg import expm
+
+    from tdsuspension.simulation import _kernel
+
+    rng = np.random.default_rng(3)
+    out = np.empty((9, 9))
+    for scale in (0.0, 0.1, 5.0, 40.0):
+        m = rng.normal(size=(9, 9)) * scale
+        _kernel("expm")(m, out)
+        np.testing.assert_allclose(out, expm(m), rtol=0, atol=1e-12 * np.abs(expm(m)).max())
+
+
+@pytest.mark.parametrize("hold", HOLDS)
+def test_jump_correction_against_quadrature(hold):
+    """The step over t = tau: exact response to the jump polynomial minus what the hold holds."""
+    from scipy.integrate import quad_vec
+    from scipy.linalg import expm
+
+    from tdsuspension.simulation import _jump_correction
+
+    ss = MODEL.state_space
+    h = 0.01
+    d = discretise(ss.A, ss.B, ss.E, h, hold=hold)
+    frac = np.array([0.3, 0.0])
+    got = _jump_correction(d, ss.B, frac)
+    for i, fr in enumerate(frac):
+        s_tau = fr * h
+        hp = h - s_tau
+        for k in range(3):
+            exact = quad_vec(lambda s: expm(ss.A * (h - s)) @ ss.B * (s - s_tau) ** k / math.factorial(k),
+                             s_tau, h, epsabs=1e-16, epsrel=1e-12)[0]
+            held = d.Gamma1[:, 0] * hp**k / math.factorial(k)
+            if k:
+                held = held + d.Gamma1_dot[:, 0] * hp ** (k - 1) / math.factorial(k - 1)
+            np.testing.assert_allclose(got[i, k], exact - held, rtol=1e-8, atol=1e-15 * h)
+    if hold == "cubic":     # at a node the cubic hold represents a quadratic jump exactly
+        assert np.max(np.abs(got[1, 2])) < 1e-13 * np.max(np.abs(got[0, 2]))
+
+
+def test_road_rates_at_the_nodes():
+    """Sums of sinusoids: sampled by rotation, exact; a bump: exact; a profile: differences."""
+    from tdsuspension.road import ProfileRoad
+
+    road = RandomRoad.paper(seed=5, n_intervals=50)
+    sim = Simulator(model=MODEL, road=road, duration=20.0, dt=7e-3, hold="cubic")
+    r, rate = sim._road_nodes
+    lines = road.sinusoids()
+    scale = np.sum(lines.amplitude)
+    np.testing.assert_allclose(r, lines.evaluate(sim.node_time), rtol=0, atol=1e-13 * scale)
+    np.testing.assert_allclose(rate, lines.evaluate(sim.node_time, derivative=1), rtol=0,
+                               atol=1e-13 * np.sum(lines.amplitude * lines.omega))
+    bump = BumpRoad()
+    r, rate = Simulator(model=MODEL, road=bump, duration=2.0, dt=1e-3, hold="cubic")._road_nodes
+    np.testing.assert_array_equal(rate, bump.velocity(np.arange(2001) * 1e-3))
+    profile = ProfileRoad(time=[0.0, 1.0, 2.0], displacement_samples=[0.0, 0.02, -0.01])
+    r, rate = Simulator(model=MODEL, road=profile, duration=2.0, dt=0.3, hold="cubic")._road_nodes
+    # nodes 0 .. 2.1 s; at both ends the central difference straddles the held end values
+    np.testing.assert_allclose(rate, [0.01, 0.02, 0.02, 0.02, -0.03, -0.03, -0.03, 0.0], rtol=1e-6, atol=1e-12)
+    assert Simulator(model=MODEL, road=profile, duration=2.0, dt=0.3)._road_nodes[1] is None
+
+
 # ------------------------------------------------------------------ the force-law hook
 def _skyhook_reference(c_sky, road, t):
     """Ideal skyhook by hand: f = c_sky xdot_s (the body receives -f) folded into A."""
@@ -323,6 +529,60 @@ def test_dissipative_only_never_injects_power():
     assert np.count_nonzero(res.actuator_force) > 100 and np.count_nonzero(res.actuator_force == 0) > 100
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name, road, g, tau, law", [
+    ("saturation", HarmonicRoad(), 18815.0, 0.868, ForceLaw(force_limit=300.0)),
+    ("dissipative", RandomRoad.paper(seed=2, n_intervals=40), 0.0, 0.0,
+     ForceLaw(state_gain=[0, 3000.0, 0, 0, 0, 0], dissipative_only=True)),
+    ("unsaturated", RandomRoad.paper(seed=2, n_intervals=40), 3000.0, 0.2371,
+     ForceLaw(state_gain=[0, 2000.0, 0, 0, 0, 0], force_limit=1e12)),
+])
+def test_limited_force_laws_with_both_holds(name, road, g, tau, law):
+    """Limiters make the force non-smooth: the cubic hold is never less accurate than the
+    linear one at the same step (order 4 where the limiter never acts)."""
+    ref = simulate(MODEL, road, duration=5.0, dt=1e-5, g=g, tau=tau, force_law=law, save_every=1000,
+                   hold="cubic")
+    scale = np.max(np.abs(ref.states[0]), axis=0)
+    check = simulate(MODEL, road, duration=5.0, dt=1e-5, g=g, tau=tau, force_law=law, save_every=1000)
+    assert np.max(np.abs(check.states[0] - ref.states[0]) / scale) < 5e-8
+    steps = (2e-3, 1e-3)
+    err = {}
+    for hold in HOLDS:
+        for dt in steps:
+            res = simulate(MODEL, road, duration=5.0, dt=dt, g=g, tau=tau, force_law=law, hold=hold,
+                           save_every=int(round(1e-2 / dt)))
+            err[hold, dt] = np.max(np.max(np.abs(res.states[0] - ref.states[0]), axis=0) / scale)
+            if law.force_limit < 1e6:
+                assert np.max(np.abs(res.actuator_force)) <= law.force_limit * (1 + 1e-12)
+    for dt in steps:
+        assert err["cubic", dt] <= 1.05 * err["linear", dt], err
+    if name == "unsaturated":
+        assert err["cubic", 2e-3] / err["cubic", 1e-3] > 2**3.5, err
+        assert err["cubic", 1e-3] < 1e-3 * err["linear", 1e-3], err
+    if name == "dissipative":   # the cubic hold never injects power either
+        res = simulate(MODEL, road, duration=5.0, force_law=law, hold="cubic")
+        power = res.actuator_force[0] * (res.states[0, :, :3] @ MODEL.actuator_vector)
+        assert np.max(power) <= 1e-9 * np.max(np.abs(res.actuator_force))
+
+
+def test_keep_states_false_gives_the_same_outputs_without_states():
+    g, tau = np.array([3000.0, 5e5]), np.array([0.2371, 0.05])
+    kept = simulate(MODEL, BumpRoad(), duration=20.0, g=g, tau=tau, hold="cubic", save_every=3)
+    lean = simulate(MODEL, BumpRoad(), duration=20.0, g=g, tau=tau, hold="cubic", save_every=3,
+                    keep_states=False)
+    assert lean.states is None and kept.diverged.tolist() == [False, True]
+    for name in kept.outputs:
+        np.testing.assert_array_equal(lean.outputs[name], kept.outputs[name])
+    np.testing.assert_array_equal(lean.actuator_force, kept.actuator_force)
+    np.testing.assert_array_equal(lean.diverged_at, kept.diverged_at)
+    assert lean.to_dict()["hold"] == "cubic"
+    # the outputs are C X + D f + F x_r of the kept states
+    ss = MODEL.state_space
+    i = ss.output_index("tire_dynamic_load")
+    expected = kept.states[0] @ ss.C[i] + ss.D[i] * kept.actuator_force[0] + ss.F[i] * kept.road
+    np.testing.assert_allclose(kept.outputs["tire_dynamic_load"][0], expected, rtol=1e-12, atol=1e-9)
+
+
 # ------------------------------------------------------------------ input checks
 @pytest.mark.parametrize("kwargs, match", [
     (dict(dt=0.0), "dt = 0.0"),
@@ -333,6 +593,7 @@ def test_dissipative_only_never_injects_power():
     (dict(g=np.nan), "g contains .*nan"),
     (dict(save_every=0), "save_every = 0"),
     (dict(outputs=["bogus"]), "output = 'bogus'"),
+    (dict(hold="quadratic"), "hold = 'quadratic' is not allowed: must be one of linear, cubic"),
 ])
 def test_bad_arguments(kwargs, match):
     args = dict(duration=1.0)

@@ -24,7 +24,8 @@ def register(subparsers) -> None:
         "simulate", help="time simulation on a road with ride metrics (Figure 6)",
         description="Simulate the seat-body-wheel model on a road with the paper's linear "
                     "function equivalent excitation (first-order hold, exact matrix "
-                    "exponential, delayed signal interpolated from the stored history). "
+                    "exponential, delayed signal interpolated from the stored history; "
+                    "--hold cubic for a fourth-order cubic Hermite hold). "
                     "Prints RMS and peak of passenger and body acceleration, suspension "
                     "deflection and tyre dynamic load over the window after --settle, the "
                     "ISO 2631-1 evaluation and the constraints of Eq. (16)-(18). Exit code 1 "
@@ -67,6 +68,10 @@ def register(subparsers) -> None:
     run_group.add_argument("--settle", type=float, metavar="S",
                            help="metrics window starts here, s (default: harmonic 10, random 2, bump/file 0)")
     run_group.add_argument("--dt", type=float, metavar="S", help="step, s (default 0.001)")
+    run_group.add_argument("--hold", choices=("linear", "cubic"), default="linear",
+                           help="input hold on each step: linear (the paper's method, default; "
+                                "error O(dt^2)) or cubic (Hermite from values and rates, error "
+                                "O(dt^4): about ten times longer steps for the same accuracy)")
     run_group.add_argument("--z-max", type=float, default=None, metavar="M",
                            help="suspension working space of Eq. (16), m (default 0.1)")
     add_output_options(p)
@@ -158,7 +163,7 @@ def run(args) -> int:
         g = optimum[0] if args.g is None else args.g
         tau = optimum[1] if args.tau is None else args.tau
     model = VehicleModel(parameters=vehicle_from_args(args), feedback=DelayedFeedback(g=g, tau=tau))
-    result = simulate(model, road, duration=duration, dt=dt)
+    result = simulate(model, road, duration=duration, dt=dt, hold=args.hold)
     report = ride_report(result, settle=settle, z_max=z_max)
     stable = bool(result.stable[0])
     out = report.to_dict(0)
@@ -166,17 +171,17 @@ def run(args) -> int:
         "controller": {"name": args.controller, "g": g, "tau": tau},
         "scenario": scenario,
         "road": road.to_dict(),
-        "duration": result.duration, "dt": dt,
+        "duration": result.duration, "dt": dt, "hold": args.hold,
         "diverged_at": None if stable else float(result.diverged_at[0]),
     })
     curves = [(args.controller if args.controller == "passive" else f"delay g = {g:g} N/m, tau = {tau:g} s", result)]
     if args.controller == "delay":
-        passive = simulate(model.passive(), road, duration=duration, dt=dt)
+        passive = simulate(model.passive(), road, duration=duration, dt=dt, hold=args.hold)
         out["passive"] = ride_metrics(passive, settle=settle).to_dict(0)
         curves.insert(0, ("passive", passive))
     lines = [f"road: {scenario}; controller: {args.controller}"
              + (f" (g = {g:g} N/m, tau = {tau:g} s)" if args.controller == "delay" else ""),
-             f"simulated {result.duration:g} s with dt = {dt:g} s; metrics over "
+             f"simulated {result.duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
              f"[{settle:g}, {result.duration:g}] s"]
     if not stable:
         lines.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s")
