@@ -263,6 +263,28 @@ def test_history_is_an_explicit_argument(hold, dt):
     assert np.all(rest.states == 0.0)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("hold, low, high", [("linear", 1.85, 2.15), ("cubic", 3.8, 4.2)])
+def test_convergence_order_with_a_jump_at_the_start(hold, low, high):
+    """X(0) differs from the (rest) history: y_m and ydot_m jump at t = 0, the force jumps
+    at t = tau (inside a step); without the correction of that step the order drops to
+    about 1 (checked by hand)."""
+    g, tau = 3000.0, 0.2371
+    x0 = np.array([0.0, 0.0, 0.1, 0.0, 0.01, 0.02])      # wheel displaced and moving
+    ss = MODEL.with_feedback(g=g, tau=tau).state_space
+    t = np.arange(0, 61) * 0.05
+    sol = method_of_steps(ss.A, ss.A_delay, ss.E, tau, lambda s: 0.0, 3.0, x0=x0)
+    ref = np.array([sol(s) for s in t[1:]])              # t = 0 itself: the history's side
+    steps = 0.05 / np.array([5, 10, 20, 40])
+    errors = []
+    for dt in steps:
+        res = simulate(MODEL, HarmonicRoad(amplitude=0.0), duration=3.0, dt=dt, g=g, tau=tau,
+                       history=History(initial=x0), save_every=int(round(0.05 / dt)), hold=hold)
+        errors.append(np.max(np.abs(res.states[0, 1:] - ref)))
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert low < order < high, (order, errors)
+
+
 def test_constant_history_and_initial_jump():
     h = History.constant([0, 0, 0, 0, 0, 0.01])
     x, dx = h.sample(np.array([-1.0, 0.0]))

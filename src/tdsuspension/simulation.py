@@ -112,6 +112,7 @@ __all__ = [
     "discretise",
     "steady_state_response",
     "DEFAULT_DIVERGENCE_LIMIT",
+    "HOLDS",
 ]
 
 #: Default bound on every state component (m, m/s) beyond which a particle is diverged.
@@ -417,7 +418,9 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     yddot)`` at the nodes -offset .. 0 (the last column: the left limits at t = 0).
     ``jump`` (3, 6): what the step from node m to m + 1 (it contains t = tau) adds per unit
     jump of ``y``, ``ydot``, ``yddot`` at t = 0 (see :func:`_jump_correction`); applied if
-    the force at node m passed the limiter (a saturated force carries no jump).
+    the force at node m passed the limiter (a saturated force carries no jump). ``flags``:
+    has_k, limited, dissipative, cubic, offset, save_every, keep_states, outputs wanted;
+    ``scalars``: see :class:`_KernelData`.
     """
     has_k = flags[0] != 0
     limited = flags[1] != 0
