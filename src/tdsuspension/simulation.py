@@ -30,10 +30,11 @@ point at the new node.
 
 Where the actuator force is formed
 ----------------------------------
-At every node the force is ``f = limit(g * y_m(t - tau) + k . X(t))`` (:class:`ForceLaw`):
-an optional instantaneous linear state feedback ``k`` (LQR, skyhook, backstepping are of
-this form) and an optional limiter (saturation ``|f| <= force_limit``, or a semi-active
-device that may only dissipate). Without a limiter ``k`` is folded into the system
+At every node the force is ``f = limit(g * y_m(t - tau) + k . X(t) + k_r x_r(t))``
+(:class:`ForceLaw`): an optional instantaneous linear state feedback ``k`` (LQR, skyhook,
+backstepping are of this form), an optional road feed-forward ``k_r`` and an optional
+limiter (saturation ``|f| <= force_limit``, or a semi-active device that may only
+dissipate). Without a limiter ``k`` is folded into the system
 matrix (``A + B k^T``), which keeps the step exact; with a limiter the instantaneous part
 stays in the force, and the new node's force solves the scalar equation
 ``f = limit(alpha + beta f)`` (exact for saturation). Controllers (issue 5) only have
@@ -92,7 +93,8 @@ _N = 6  # state dimension
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class ForceLaw:
-    """How the actuator force is formed: ``f = limit(g * y_m(t - tau) + state_gain . X(t))``.
+    """How the actuator force is formed:
+    ``f = limit(g * y_m(t - tau) + state_gain . X(t) + road_gain * x_r(t))``.
 
     Parameters
     ----------
@@ -106,6 +108,11 @@ class ForceLaw:
         Semi-active device: the force is set to zero whenever it would put power into the
         suspension (``f * (b . qdot) > 0`` with ``b`` the actuator direction), as in a
         clipped skyhook damper.
+    road_gain : float
+        Feed-forward of the road displacement under the wheel, N/m (default 0). A state
+        feedback designed in road-relative coordinates (``x - x_r``, e.g. LQR on the tyre
+        deflection) needs it; it passes through the limiter with the rest of the force
+        and, being linear in ``x_r``, keeps the first-order hold exact.
 
     Examples
     --------
@@ -118,6 +125,7 @@ class ForceLaw:
     state_gain: np.ndarray = field(default_factory=lambda: np.zeros(_N))
     force_limit: float = math.inf
     dissipative_only: bool = False
+    road_gain: float = 0.0
 
     def __post_init__(self) -> None:
         k = np.array(check_array("state_gain", self.state_gain, ndim=1), dtype=float)
@@ -133,6 +141,7 @@ class ForceLaw:
             limit = check_real("force_limit", limit, positive=True)
         object.__setattr__(self, "force_limit", float(limit))
         object.__setattr__(self, "dissipative_only", bool(self.dissipative_only))
+        object.__setattr__(self, "road_gain", float(check_real("road_gain", self.road_gain)))
 
     @property
     def is_linear(self) -> bool:
@@ -142,7 +151,7 @@ class ForceLaw:
     def to_dict(self) -> dict[str, object]:
         return {"state_gain": self.state_gain.tolist(),
                 "force_limit": None if self.force_limit == math.inf else self.force_limit,
-                "dissipative_only": self.dissipative_only}
+                "dissipative_only": self.dissipative_only, "road_gain": self.road_gain}
 
 
 def _numeric_derivative(function: Callable, t: np.ndarray) -> np.ndarray:
@@ -299,7 +308,7 @@ _KERNEL = None
 
 def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
                    limited, dissipative, g, m, w0, w1, w2, w3, y, yd, x_init, offset, limit,
-                   save_every, states, forces, fold, out_c, out_d, out_f, outputs):
+                   save_every, states, forces, fold, out_c, out_d, out_f, outputs, road_gain=0.0):
     """One particle over the whole run; returns the diverging node or -1.
 
     Written with scalars (unrolled 6-vectors) so that the state stays in registers: with
@@ -363,7 +372,7 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
             yv = w0 * y[jj] + w1 * yd[jj] + w2 * cy + w3 * cay
             by = w2 * cgy + w3 * cag
         # ---- the actuator force: f_new = limit(alpha + beta * f_new) ----
-        alpha = g * yv
+        alpha = g * yv + road_gain * road[n]
         beta = g * by
         if has_k:
             alpha += k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5
@@ -417,13 +426,14 @@ def _particle_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k
 
 def _batch_loop(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k, f_lo, f_hi,
                 limited, dissipative, gains, lags, weights, y, yd, x0, offset, limit,
-                save_every, states, forces, diverged, fold, out_c, out_d, out_f, outputs):
+                save_every, states, forces, diverged, fold, out_c, out_d, out_f, outputs,
+                road_gain=0.0):
     for p in range(gains.shape[0]):
         diverged[p] = _particle(phi, g0, g1, road_term, road, c, ca, cb, ce, kgain, bv, has_k,
                                 f_lo, f_hi, limited, dissipative, gains[p], lags[p],
                                 weights[p, 0], weights[p, 1], weights[p, 2], weights[p, 3],
                                 y[p], yd[p], x0[p], offset, limit, save_every, states[p],
-                                forces[p], fold, out_c, out_d, out_f, outputs[p])
+                                forces[p], fold, out_c, out_d, out_f, outputs[p], road_gain)
     return 0
 
 
@@ -756,7 +766,7 @@ class Simulator:
                       law.dissipative_only, g, lags, weights, y, yd,
                       np.ascontiguousarray(np.broadcast_to(x0, (n_particles, _N))), offset,
                       self.divergence_limit, self.save_every, states, forces, diverged,
-                      fold, out_c, out_d, out_f, out)
+                      fold, out_c, out_d, out_f, out, law.road_gain)
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
