@@ -1,0 +1,371 @@
+"""Exact steady state of linear controllers on sinusoidal roads, and gain tuning on Eq. (15).
+
+For a road that is a sum of sinusoids ``x_r = sum_i a_i sin(w_i t + phi_i)`` and a linear,
+stable closed loop, the steady-state output is ``sum_i a_i |H(w_i)| sin(w_i t + phi_i +
+arg H(w_i))`` with the closed-loop transfer function H of
+:meth:`tdsuspension.controllers.Controller.transfer_function`. Its mean square over a long
+window is ``sum_i a_i^2 |H(w_i)|^2 / 2`` (distinct frequencies; exact for a whole number
+of common periods, the limit for long windows): :func:`steady_state_rms`.
+
+The paper's objective, Eq. (15) (the weights as the errata sheet says):
+
+``J = sum_i mu_i sigma_i / sigma_i,passive``,  ``mu = (0.3, 0.3, 0.2, 0.2)``
+
+over passenger acceleration, body acceleration, suspension deflection and tyre dynamic
+load, with the constraints of Eq. (19): ``sigma_1 < sigma_1,passive``,
+``sigma_2 < sigma_2,passive``, suspension travel ``<= z_max``, tyre dynamic load ``<=``
+the static load, and a stable closed loop (here: a decay rate of at least
+`stability_margin`). :func:`steady_state_objective` evaluates it; :func:`tune` minimises
+it over named controller parameters (log-spaced grid, then Nelder-Mead in log space,
+deterministic). This is how the defaults of the comparison controllers were chosen
+(:data:`tdsuspension.controllers.TUNED_PARAMETERS`, :data:`TUNING_SPACES`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_choice, check_real
+from .errors import ParameterError
+from .metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES
+
+__all__ = [
+    "PAPER_OBJECTIVE_WEIGHTS",
+    "DEFAULT_STABILITY_MARGIN",
+    "TUNING_SPACES",
+    "steady_state_rms",
+    "steady_state_amplitude_bound",
+    "SteadyStateObjective",
+    "steady_state_objective",
+    "time_domain_objective",
+    "TuningResult",
+    "tune",
+]
+
+#: mu_1..mu_4 of Eq. (15).
+PAPER_OBJECTIVE_WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+
+#: Required closed-loop decay rate of a tuned design, 1/s: every mode decays at least
+#: like e^{-0.5 t}. The paper's optima have 1.75 (harmonic) and 0.70 (random).
+DEFAULT_STABILITY_MARGIN = 0.5
+
+#: The parameters tuned for each controller and their search bounds (log-spaced).
+TUNING_SPACES: dict[str, dict[str, tuple[float, float]]] = {
+    "backstepping": {"k_a": (0.05, 50.0), "k_b": (10.0, 1e5), "wheel_damping": (1.0, 1e4)},
+    "skyhook": {"c_sky": (10.0, 1e6)},
+    "skyhook-semiactive": {"c_sky": (10.0, 1e6)},
+}
+
+
+def _lines(road):
+    if not getattr(road, "has_spectrum", False):
+        raise ParameterError(
+            f"road = {road!r} is not allowed here: the exact steady state needs a sum of "
+            "sinusoids (harmonic, multisine or random road)")
+    return road.sinusoids()
+
+
+def steady_state_rms(controller, model, road, *, quantities: Sequence[str] = RIDE_QUANTITIES) -> dict[str, float]:
+    """Exact steady-state RMS of outputs of a linear, stable closed loop on a sinusoidal road.
+
+    ``sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2`` (see the module docstring).
+
+    Parameters
+    ----------
+    controller : Controller
+        A linear controller (no saturation, not semi-active).
+    model : VehicleModel or VehicleParameters or None
+    road : Road
+        With ``has_spectrum``.
+    quantities : sequence of str
+        Output names.
+
+    Returns
+    -------
+    dict of str -> float
+        In the outputs' units.
+    """
+    lines = _lines(road)
+    h = controller.transfer_function(model, lines.omega, outputs=quantities)
+    return {q: float(np.sqrt(0.5 * np.sum((lines.amplitude * np.abs(h[q])) ** 2))) for q in quantities}
+
+
+def steady_state_amplitude_bound(controller, model, road, *, quantities: Sequence[str] = RIDE_QUANTITIES) -> dict[str, float]:
+    """``sum_i a_i |H(w_i)|``: an upper bound of the steady-state peak (exact for one sine)."""
+    lines = _lines(road)
+    h = controller.transfer_function(model, lines.omega, outputs=quantities)
+    return {q: float(np.sum(lines.amplitude * np.abs(h[q]))) for q in quantities}
+
+
+@dataclass(frozen=True)
+class SteadyStateObjective:
+    """Eq. (15) in steady state, with the constraints of Eq. (19).
+
+    Attributes
+    ----------
+    value : float
+        J (inf if the loop is not stable enough).
+    terms : dict of str -> float
+        ``sigma_i / sigma_i,passive``.
+    rms, passive_rms : dict of str -> float
+    peak_bound : dict of str -> float
+        Upper bounds of the steady-state peaks (exact for a harmonic road).
+    spectral_abscissa : float
+        1/s.
+    constraints : dict of str -> bool
+        Each constraint of Eq. (19) and the stability margin.
+    feasible : bool
+    """
+
+    value: float
+    terms: dict
+    rms: dict
+    passive_rms: dict
+    peak_bound: dict
+    spectral_abscissa: float
+    constraints: dict
+    feasible: bool
+
+    def to_dict(self) -> dict[str, object]:
+        return dataclasses.asdict(self)
+
+
+def steady_state_objective(controller, model, road, *, weights: Sequence[float] = PAPER_OBJECTIVE_WEIGHTS,
+                           z_max: float = DEFAULT_Z_MAX,
+                           stability_margin: float = 0.0) -> SteadyStateObjective:
+    """The paper's Eq. (15) objective in steady state, exactly (frequency domain).
+
+    Parameters
+    ----------
+    controller : Controller
+        Linear.
+    model : VehicleModel or VehicleParameters or None
+    road : Road
+        A sum of sinusoids.
+    weights : sequence of 4 float
+        mu of Eq. (15).
+    z_max : float
+        Suspension working space, m.
+    stability_margin : float
+        Required decay rate, 1/s (0: plain asymptotic stability).
+
+    Returns
+    -------
+    SteadyStateObjective
+    """
+    from .controllers import Passive, _vehicle
+
+    model = _vehicle(model)
+    margin = check_real("stability_margin", stability_margin, nonnegative=True)
+    z_max = check_real("z_max", z_max, positive=True)
+    mu = np.asarray(weights, dtype=float)
+    if mu.shape != (len(RIDE_QUANTITIES),):
+        raise ParameterError(f"weights has {mu.size} entries, which is not allowed: must have 4")
+    stab = controller.stability(model)
+    stable_enough = stab.stable and stab.spectral_abscissa <= -margin
+    passive = steady_state_rms(Passive(), model, road)
+    if not stab.stable:
+        inf = {q: math.inf for q in RIDE_QUANTITIES}
+        return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=passive, peak_bound=inf,
+                                    spectral_abscissa=stab.spectral_abscissa,
+                                    constraints={"stability_margin": False}, feasible=False)
+    rms = steady_state_rms(controller, model, road)
+    bound = steady_state_amplitude_bound(controller, model, road)
+    terms = {q: rms[q] / passive[q] for q in RIDE_QUANTITIES}
+    value = float(sum(m * terms[q] for m, q in zip(mu, RIDE_QUANTITIES)))
+    static = model.parameters.static_tire_load
+    constraints = {
+        "passenger_acceleration_below_passive": rms["passenger_acceleration"] < passive["passenger_acceleration"],
+        "body_acceleration_below_passive": rms["body_acceleration"] < passive["body_acceleration"],
+        "suspension_travel": bound["suspension_deflection"] <= z_max,
+        "tire_load": bound["tire_dynamic_load"] <= static,
+        "stability_margin": bool(stable_enough),
+    }
+    return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=passive, peak_bound=bound,
+                                spectral_abscissa=stab.spectral_abscissa, constraints=constraints,
+                                feasible=all(constraints.values()))
+
+
+@dataclass(frozen=True)
+class TuningResult:
+    """Result of :func:`tune`.
+
+    Attributes
+    ----------
+    controller : Controller
+        The tuned controller.
+    parameters : dict of str -> float
+        The tuned values.
+    objective : SteadyStateObjective
+        At the tuned values.
+    evaluations : int
+    success : bool
+        True if a feasible point was found.
+    """
+
+    controller: object
+    parameters: dict
+    objective: SteadyStateObjective
+    evaluations: int
+    success: bool
+
+    def to_dict(self) -> dict[str, object]:
+        return {"controller": self.controller.name, "parameters": self.parameters,
+                "objective": self.objective.to_dict(), "evaluations": self.evaluations,
+                "success": self.success}
+
+
+def time_domain_objective(controller, model, road, *, duration: float, settle: float,
+                          dt: float = 1e-3, weights: Sequence[float] = PAPER_OBJECTIVE_WEIGHTS,
+                          z_max: float = DEFAULT_Z_MAX, stability_margin: float = 0.0,
+                          passive=None) -> SteadyStateObjective:
+    """Eq. (15) from a time simulation over ``[settle, duration]`` (any controller).
+
+    The paper's way of evaluating the objective; needed for nonlinear controllers
+    (saturation, semi-active). Peaks are the simulated ones. `passive` may carry a
+    precomputed passive :class:`~tdsuspension.metrics.RideMetrics` of the same window.
+    """
+    from .controllers import Passive, _vehicle
+    from .metrics import ride_metrics
+
+    model = _vehicle(model)
+    mu = np.asarray(weights, dtype=float)
+    stab = controller.stability(model)
+    if passive is None:
+        passive = ride_metrics(Passive().simulate(model, road, duration=duration, dt=dt), settle=settle)
+    p_rms = {q: float(passive.rms[q][0]) for q in RIDE_QUANTITIES}
+    inf = {q: math.inf for q in RIDE_QUANTITIES}
+    if not stab.stable:
+        return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
+                                    spectral_abscissa=stab.spectral_abscissa,
+                                    constraints={"stability_margin": False}, feasible=False)
+    result = controller.simulate(model, road, duration=duration, dt=dt, check_stability=False,
+                                 outputs=RIDE_QUANTITIES)
+    m = ride_metrics(result, settle=settle)
+    rms = {q: float(m.rms[q][0]) for q in RIDE_QUANTITIES}
+    peak = {q: float(m.peak[q][0]) for q in RIDE_QUANTITIES}
+    if not bool(result.stable[0]):
+        return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
+                                    spectral_abscissa=stab.spectral_abscissa,
+                                    constraints={"stability_margin": False}, feasible=False)
+    terms = {q: rms[q] / p_rms[q] for q in RIDE_QUANTITIES}
+    value = float(sum(w * terms[q] for w, q in zip(mu, RIDE_QUANTITIES)))
+    constraints = {
+        "passenger_acceleration_below_passive": rms["passenger_acceleration"] < p_rms["passenger_acceleration"],
+        "body_acceleration_below_passive": rms["body_acceleration"] < p_rms["body_acceleration"],
+        "suspension_travel": peak["suspension_deflection"] <= z_max,
+        "tire_load": peak["tire_dynamic_load"] <= model.parameters.static_tire_load,
+        "stability_margin": bool(stab.spectral_abscissa <= -stability_margin),
+    }
+    return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=p_rms, peak_bound=peak,
+                                spectral_abscissa=stab.spectral_abscissa, constraints=constraints,
+                                feasible=all(constraints.values()))
+
+
+def tune(controller, model, road, *, space: Mapping[str, tuple[float, float]] | None = None,
+         weights: Sequence[float] = PAPER_OBJECTIVE_WEIGHTS, z_max: float = DEFAULT_Z_MAX,
+         stability_margin: float = DEFAULT_STABILITY_MARGIN, grid_points: int = 9,
+         max_evaluations: int = 2000, evaluator: str = "spectral", duration: float | None = None,
+         settle: float | None = None, dt: float = 1e-3) -> TuningResult:
+    """Tune a controller's parameters on the Eq. (15) objective.
+
+    A log-spaced grid over `space` (``grid_points`` per parameter) finds a start, then
+    Nelder-Mead in the logarithms of the parameters refines it; infeasible points
+    (Eq. 19 or the stability margin violated) are rejected. Deterministic.
+
+    Parameters
+    ----------
+    controller : Controller
+        Template; the parameters of `space` are replaced (:func:`dataclasses.replace`).
+    model : VehicleModel or VehicleParameters or None
+    road : Road
+        A sum of sinusoids for the spectral evaluator; any road for the time one.
+    space : mapping of str -> (low, high), optional
+        Parameters and bounds (> 0); default :data:`TUNING_SPACES` for the controller.
+    weights, z_max, stability_margin
+        As in :func:`steady_state_objective` (margin default
+        :data:`DEFAULT_STABILITY_MARGIN`).
+    grid_points : int
+        Grid points per parameter.
+    max_evaluations : int
+        Budget of the Nelder-Mead stage.
+    evaluator : {"spectral", "time"}
+        Exact steady state (linear controllers) or a time simulation over
+        ``[settle, duration]`` (:func:`time_domain_objective`; nonlinear controllers).
+    duration, settle, dt : float
+        Time evaluator only (s).
+
+    Returns
+    -------
+    TuningResult
+    """
+    from scipy.optimize import minimize
+
+    from .controllers import Passive, _vehicle
+
+    model = _vehicle(model)
+    check_choice("evaluator", evaluator, ("spectral", "time"))
+    if evaluator == "time":
+        if duration is None or settle is None:
+            raise ParameterError("duration and settle = None are not allowed with evaluator 'time': give both")
+        from .metrics import ride_metrics
+
+        passive = ride_metrics(Passive().simulate(model, road, duration=duration, dt=dt), settle=settle)
+
+        def evaluate(ctrl):
+            return time_domain_objective(ctrl, model, road, duration=duration, settle=settle, dt=dt,
+                                         weights=weights, z_max=z_max, stability_margin=stability_margin,
+                                         passive=passive)
+    else:
+        def evaluate(ctrl):
+            return steady_state_objective(ctrl, model, road, weights=weights, z_max=z_max,
+                                          stability_margin=stability_margin)
+    if space is None:
+        if controller.name not in TUNING_SPACES:
+            raise ParameterError(f"controller {controller.name!r} is not allowed without `space`: "
+                                 f"default spaces exist for {', '.join(TUNING_SPACES)}")
+        space = TUNING_SPACES[controller.name]
+    names = list(space)
+    lo = np.log(np.array([space[n][0] for n in names], dtype=float))
+    hi = np.log(np.array([space[n][1] for n in names], dtype=float))
+    if not np.all(np.isfinite(lo)) or np.any(hi <= lo):
+        raise ParameterError(f"space = {dict(space)!r} is not allowed: bounds must be 0 < low < high")
+    grid_points = check_real("grid_points", grid_points, integer=True, low=2)
+    count = [0]
+
+    def build(logp):
+        values = dict(zip(names, (float(v) for v in np.exp(logp))))
+        return dataclasses.replace(controller, **values), values
+
+    def penalised(logp) -> float:
+        count[0] += 1
+        if np.any(logp < lo - 1e-12) or np.any(logp > hi + 1e-12):
+            return 1e6 + float(np.sum(np.maximum(lo - logp, 0) + np.maximum(logp - hi, 0)))
+        ctrl, _ = build(logp)
+        obj = evaluate(ctrl)
+        if not obj.feasible:
+            # a smooth penalty keeps the search moving back towards the feasible set
+            return 1e3 + max(0.0, obj.spectral_abscissa + stability_margin) if math.isfinite(
+                obj.spectral_abscissa) else 1e6
+        return obj.value
+
+    best, best_x = math.inf, None
+    axes = [np.linspace(a, b, grid_points) for a, b in zip(lo, hi)]
+    for point in itertools.product(*axes):
+        x = np.array(point)
+        v = penalised(x)
+        if v < best:
+            best, best_x = v, x
+    res = minimize(penalised, best_x, method="Nelder-Mead",
+                   options={"maxfev": int(max_evaluations), "xatol": 1e-6, "fatol": 1e-10})
+    x = res.x if res.fun <= best else best_x
+    ctrl, values = build(x)
+    obj = evaluate(ctrl)
+    return TuningResult(controller=ctrl, parameters=values, objective=obj, evaluations=count[0],
+                        success=bool(obj.feasible))
