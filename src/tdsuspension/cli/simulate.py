@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..controllers import CONTROLLERS
 from ..errors import ParameterError
 from ..road import ISO8608_CLASSES, BumpRoad, HarmonicRoad, ProfileRoad, RandomRoad
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
@@ -31,9 +32,13 @@ def register(subparsers) -> None:
                     "if the delayed loop diverges.")
     add_vehicle_options(p)
     ctl = p.add_argument_group("controller")
-    ctl.add_argument("--controller", choices=("passive", "delay"), default="passive",
-                     help="passive suspension or the delayed feedback f = g x_u(t - tau) "
-                          "(default passive)")
+    ctl.add_argument("--controller", choices=tuple(CONTROLLERS), default="passive",
+                     help="passive suspension, the delayed feedback f = g x_u(t - tau), or a "
+                          "comparison controller (backstepping, skyhook, skyhook-semiactive, lqr: "
+                          "gains tuned for the paper's roads, see 'tdsuspension compare'); "
+                          "default passive")
+    ctl.add_argument("--force-limit", type=float, metavar="N",
+                     help="actuator saturation |f| <= N, active controllers only (default none)")
     ctl.add_argument("--g", type=float, metavar="G",
                      help="feedback gain, N/m (default for --road harmonic|random: the paper's optimum)")
     ctl.add_argument("--tau", type=float, metavar="T",
@@ -143,6 +148,10 @@ def run(args) -> int:
     settle = settle if args.settle is None else args.settle
     dt = 1e-3 if args.dt is None else args.dt
     z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
+    if args.controller == "passive" and args.force_limit is not None:
+        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
+    if args.controller not in ("passive", "delay"):
+        return _run_state_feedback(args, road, scenario, duration, settle, dt, z_max)
     if args.controller == "passive":
         for name in ("g", "tau"):
             if getattr(args, name) is not None:
@@ -158,12 +167,18 @@ def run(args) -> int:
         g = optimum[0] if args.g is None else args.g
         tau = optimum[1] if args.tau is None else args.tau
     model = VehicleModel(parameters=vehicle_from_args(args), feedback=DelayedFeedback(g=g, tau=tau))
-    result = simulate(model, road, duration=duration, dt=dt)
+    force_law = None
+    if args.force_limit is not None:
+        from ..simulation import ForceLaw
+
+        force_law = ForceLaw(force_limit=args.force_limit)
+    result = simulate(model, road, duration=duration, dt=dt, force_law=force_law)
     report = ride_report(result, settle=settle, z_max=z_max)
     stable = bool(result.stable[0])
     out = report.to_dict(0)
     out.update({
-        "controller": {"name": args.controller, "g": g, "tau": tau},
+        "controller": {"name": args.controller, "g": g, "tau": tau,
+                       "force_limit": args.force_limit},
         "scenario": scenario,
         "road": road.to_dict(),
         "duration": result.duration, "dt": dt,
@@ -206,3 +221,53 @@ def run(args) -> int:
         lines.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(lines))
     return 0 if stable else 1
+
+
+def _run_state_feedback(args, road, scenario, duration, settle, dt, z_max) -> int:
+    """A comparison controller: stability checked first, then simulated (no delay)."""
+    import math
+
+    from ..controllers import controller_for
+    from ..metrics import ride_metrics, ride_report
+    from ..model import VehicleModel
+    from ..simulation import simulate
+
+    for name in ("g", "tau"):
+        if getattr(args, name) is not None:
+            raise ParameterError(f"--{name} is not allowed with --controller {args.controller}: "
+                                 "it belongs to --controller delay")
+    model = VehicleModel(parameters=vehicle_from_args(args))
+    controller = controller_for(args.controller, scenario=scenario, model=model, road=road,
+                                force_limit=math.inf if args.force_limit is None else args.force_limit)
+    stability = controller.stability(model)
+    head = {"controller": {"name": controller.name, **controller.to_dict(model)},
+            "closed_loop_stability": stability.to_dict(), "scenario": scenario, "road": road.to_dict()}
+    title = f"road: {scenario}; controller: {controller.name} ({controller.describe()})"
+    if not stability.stable:
+        out = {"stable": False, **head, "diverged_at": None}
+        emit(args, out, title + f"\nthe closed loop is UNSTABLE ({stability.method}); not simulated")
+        return 1
+    result = controller.simulate(model, road, duration=duration, dt=dt, check_stability=False)
+    report = ride_report(result, settle=settle, z_max=z_max)
+    out = report.to_dict(0)
+    passive = simulate(model, road, duration=duration, dt=dt)
+    out.update({**head, "duration": result.duration, "dt": dt, "diverged_at": None,
+                "passive": ride_metrics(passive, settle=settle).to_dict(0)})
+    lines = [title, f"simulated {result.duration:g} s with dt = {dt:g} s; metrics over "
+                    f"[{settle:g}, {result.duration:g}] s",
+             f"  {'quantity':<24}{'RMS':>12}{'peak':>12}   passive RMS"]
+    for name in out["rms"]:
+        lines.append(f"  {name:<24}{out['rms'][name]:>12.5g}{out['peak'][name]:>12.5g}"
+                     f"{out['passive']['rms'][name]:>14.5g}")
+    if args.csv:
+        _write_csv(args.csv, result)
+        out["csv"] = args.csv
+        lines.append(f"time histories written to {args.csv}")
+    if args.plot:
+        from ..plotting import plot_time_histories
+
+        plot_time_histories([("passive", passive), (controller.name, result)], path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0

@@ -1,0 +1,100 @@
+import json
+
+import pytest
+
+from cli_helpers import assert_one_line_error, run_cli, run_json
+
+KEYS = {"passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"}
+DEFAULT = {"passive", "backstepping", "delay", "skyhook", "lqr"}
+
+
+def test_compare_harmonic_json_has_the_documented_keys(tmp_path):
+    png = tmp_path / "fig6.png"
+    out = run_json("compare", "--road", "harmonic", "--plot", str(png))
+    assert {"controllers", "improvement_vs_passive_percent", "improvement_vs_backstepping_percent"} <= set(out)
+    assert set(out["controllers"]) == DEFAULT and out["stable"] is True
+    for entry in out["controllers"].values():
+        assert set(entry["rms"]) == KEYS and set(entry["peak"]) == KEYS
+        assert set(entry["with_transient"]["rms"]) == KEYS
+    assert set(out["improvement_vs_passive_percent"]) == DEFAULT - {"passive"}
+    assert set(out["improvement_vs_passive_percent"]["delay"]) == KEYS
+    assert set(out["with_transient"]["improvement_vs_backstepping_percent"]) == DEFAULT - {"backstepping"}
+    delay = out["controllers"]["delay"]
+    assert delay["controller"]["parameters"]["g"] == pytest.approx(18815.1535, rel=1e-8)
+    assert out["improvement_vs_passive_percent"]["delay"]["body_acceleration"] > 99.9
+    assert out["controllers"]["passive"]["peak"]["tire_dynamic_load"] == pytest.approx(1671, rel=1e-3)
+    assert out["paper_table"]["passive"]["passenger_acceleration"] == 3.1906
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out["plot"] == str(png)
+
+
+def test_compare_random_text_table():
+    proc = run_cli("compare", "--road", "random", "--controllers", "passive,backstepping,delay",
+                   "--duration", "6", "--settle", "1")
+    assert proc.returncode == 0, proc.stderr
+    text = proc.stdout
+    assert "road: paper-random" in text and "g = -33108.8" in text
+    assert "RMS over [1, 6] s, start-up transient excluded" in text
+    assert "RMS over [0, 6] s, start-up transient included" in text
+    assert text.count("improvement vs backstepping (%)") == 2
+
+
+def test_compare_with_given_gains_and_an_unstable_loop_exits_1():
+    proc = run_cli("compare", "--road", "harmonic", "--controllers", "delay,skyhook-semiactive",
+                   "--g", "5e5", "--tau", "0.05", "--duration", "4", "--settle", "2", "--json")
+    assert proc.returncode == 1, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["stable"] is False
+    assert set(out["controllers"]) == {"passive", "delay", "skyhook-semiactive"}
+    bad = out["controllers"]["delay"]
+    assert bad["stable"] is False and bad["rms"] is None and bad["stability"]["spectral_abscissa"] > 0
+    assert out["improvement_vs_passive_percent"]["delay"] is None
+    assert out["improvement_vs_backstepping_percent"] is None
+
+
+def test_compare_force_limit_applies_to_every_active_controller():
+    out = run_json("compare", "--road", "harmonic", "--controllers", "delay,lqr", "--force-limit", "300",
+                   "--duration", "4", "--settle", "2")
+    for name in ("delay", "lqr"):
+        entry = out["controllers"][name]
+        assert entry["controller"]["force_limit"] == 300.0
+        assert entry["with_transient"]["actuator_force"]["peak"] <= 300.0 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["compare"], ["--road"]),
+    (["compare", "--road", "bump"], ["--road"]),
+    (["compare", "--road", "harmonic", "--controllers", "passive,fuzzy"], ["'fuzzy'", "must be one of"]),
+    (["compare", "--road", "harmonic", "--controllers", "passive,lqr", "--g", "1000"],
+     ["--g is not allowed without 'delay'"]),
+    (["compare", "--road", "harmonic", "--settle", "30"], ["settle = 30.0"]),
+    (["compare", "--road", "harmonic", "--force-limit", "0"], ["force_limit = 0.0", "> 0"]),
+    (["compare", "--road", "random", "--dt", "-1"], ["dt = -1.0"]),
+])
+def test_bad_compare_input_is_one_line_exit_2(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)
+
+
+# ------------------------------------------------------------------ simulate --controller
+def test_simulate_accepts_every_controller(tmp_path):
+    lqr = run_json("simulate", "--road", "random", "--controller", "lqr", "--duration", "5", "--settle", "1")
+    assert lqr["stable"] and lqr["controller"]["name"] == "lqr"
+    assert lqr["closed_loop_stability"]["stable"] is True
+    assert lqr["rms"]["passenger_acceleration"] < lqr["passive"]["rms"]["passenger_acceleration"]
+    semi = run_json("simulate", "--road", "harmonic", "--controller", "skyhook-semiactive", "--force-limit",
+                    "400", "--duration", "4", "--settle", "2", "--csv", str(tmp_path / "s.csv"))
+    assert semi["controller"]["force_limit"] == 400.0 and semi["controller"]["semi_active"] is True
+    bs = run_json("simulate", "--road", "bump", "--controller", "backstepping")
+    assert bs["stable"] and bs["peak"]["body_acceleration"] < bs["passive"]["peak"]["body_acceleration"]
+    delay = run_json("simulate", "--road", "harmonic", "--controller", "delay", "--force-limit", "200",
+                     "--duration", "3", "--settle", "1")
+    assert delay["peak"]["tire_dynamic_load"] > 0 and delay["controller"]["force_limit"] == 200.0
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["simulate", "--road", "harmonic", "--controller", "lqr", "--g", "10"],
+     ["--g is not allowed with --controller lqr"]),
+    (["simulate", "--road", "harmonic", "--force-limit", "100"], ["--force-limit is not allowed with --controller passive"]),
+    (["simulate", "--road", "harmonic", "--controller", "skyhook", "--force-limit", "-3"], ["force_limit = -3.0"]),
+])
+def test_bad_simulate_controller_input_is_one_line_exit_2(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)
