@@ -351,3 +351,12 @@ def test_keyword_only_and_frozen():
         Backstepping(1.0)  # noqa
     with pytest.raises(Exception):
         Backstepping().k_a = 3.0
+
+
+def test_delay_controller_swarm_stability_matches_the_single_checks():
+    ctrl = DelayedFeedbackController()
+    g = np.array([PAPER_HARMONIC_OPTIMUM[0], 5e5, -1.1e5, -1.1e5, 0.0])
+    tau = np.array([PAPER_HARMONIC_OPTIMUM[1], 0.05, 0.03, 0.4, 0.3])
+    mask = ctrl.stable_swarm(g, tau)
+    single = [DelayedFeedbackController(g=a, tau=b).stability().stable for a, b in zip(g, tau)]
+    assert mask.tolist() == single and True in single and False in single

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from ._validation import check_choice, check_real
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle, controller_for
 from .errors import ParameterError
-from .metrics import RIDE_QUANTITIES, RideMetrics, ride_metrics
+from .metrics import RIDE_QUANTITIES, ride_metrics
 from .model import VehicleModel
 
 __all__ = [

@@ -68,9 +68,10 @@ upper-bound designs, not equal-information ones.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -585,6 +586,26 @@ class DelayedFeedbackController(_Active):
     def feedback(self) -> DelayedFeedback:
         return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor)
 
+    def stable_swarm(self, g, tau, *, model=None) -> np.ndarray:
+        """Closed-loop stability of a whole swarm of ``(g, tau)`` with this sensor (vectorised).
+
+        The optimiser's feasibility test: :func:`tdsuspension.stability.stable_mask` (exact
+        crossing-delay theory), so that no unstable particle is ever simulated.
+
+        Parameters
+        ----------
+        g, tau : array_like
+            Gains (N/m) and delays (s), broadcast against each other.
+        model : VehicleModel or VehicleParameters, optional
+
+        Returns
+        -------
+        ndarray of bool
+        """
+        from .stability import stable_mask
+
+        return stable_mask(_vehicle(model).parameters, g, tau, sensor=self.sensor)
+
     @classmethod
     def paper_optimum(cls, scenario: str, **options) -> "DelayedFeedbackController":
         """The paper's reported optimum ``(g, tau)`` for ``"paper-harmonic"`` or ``"paper-random"``."""
@@ -910,33 +931,14 @@ class LQR(_Active):
         return cls(output_weights=tuple(w), force_weight=force_weight, **options)
 
     def design(self, model=None) -> LQRDesign:
-        """Solve the Riccati equation (see :class:`LQRDesign`).
+        """Solve the Riccati equation (see :class:`LQRDesign`; cached per vehicle and weights).
 
         Raises
         ------
         ParameterError
             If ``R = D_z^T W D_z + r`` is not positive.
         """
-        from scipy.linalg import solve_continuous_are
-
-        model = _vehicle(model)
-        ss = VehicleModel(parameters=model.parameters).state_space
-        rows = [ss.output_index(q) for q in LQR_OUTPUTS]
-        cz, dz = ss.C[rows], ss.D[rows]
-        w = np.diag(self.output_weights)
-        q = cz.T @ w @ cz
-        n = cz.T @ w @ dz[:, None]
-        r = np.array([[float(dz @ w @ dz) + self.force_weight]])
-        if not r[0, 0] > 0:
-            raise ParameterError(
-                f"force_weight = {self.force_weight!r} with output_weights = {list(self.output_weights)!r} "
-                "is not allowed: the force must be penalised (R > 0)")
-        b = ss.B[:, None]
-        p = solve_continuous_are(ss.A, b, q, r, s=n)
-        p = 0.5 * (p + p.T)
-        k = np.linalg.solve(r, b.T @ p + n.T)[0]
-        lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
-        return LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=ss.A, B=ss.B, closed_loop_eigenvalues=lam)
+        return _lqr_design(_vehicle(model).parameters, self.output_weights, self.force_weight)
 
     def state_gain(self, model=None) -> np.ndarray:
         return -self.design(model).K
@@ -945,6 +947,32 @@ class LQR(_Active):
         if not self.road_relative:
             return 0.0
         return float(self.design(model).K @ RELATIVE_DISPLACEMENTS)
+
+
+@functools.lru_cache(maxsize=128)
+def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weight: float) -> LQRDesign:
+    from scipy.linalg import solve_continuous_are
+
+    ss = VehicleModel(parameters=parameters).state_space
+    rows = [ss.output_index(q) for q in LQR_OUTPUTS]
+    cz, dz = ss.C[rows], ss.D[rows]
+    w = np.diag(output_weights)
+    q = cz.T @ w @ cz
+    n = cz.T @ w @ dz[:, None]
+    r = np.array([[float(dz @ w @ dz) + force_weight]])
+    if not r[0, 0] > 0:
+        raise ParameterError(
+            f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
+            "is not allowed: the force must be penalised (R > 0)")
+    b = ss.B[:, None]
+    p = solve_continuous_are(ss.A, b, q, r, s=n)
+    p = 0.5 * (p + p.T)
+    k = np.linalg.solve(r, b.T @ p + n.T)[0]
+    lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
+    design = LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=ss.A.copy(), B=ss.B.copy(), closed_loop_eigenvalues=lam)
+    for value in (k, p, q, n, r, design.A, design.B, lam):
+        value.setflags(write=False)      # shared by the cache
+    return design
 
 
 @dataclass(frozen=True, kw_only=True)
