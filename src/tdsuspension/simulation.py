@@ -126,7 +126,8 @@ _N = 6  # state dimension
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class ForceLaw:
-    """How the actuator force is formed: ``f = limit(g * y_m(t - tau) + state_gain . X(t))``.
+    """How the actuator force is formed:
+    ``f = limit(g * y_m(t - tau) + state_gain . X(t) + road_gain * x_r(t))``.
 
     Parameters
     ----------
@@ -140,6 +141,12 @@ class ForceLaw:
         Semi-active device: the force is set to zero whenever it would put power into the
         suspension (``f * (b . qdot) > 0`` with ``b`` the actuator direction), as in a
         clipped skyhook damper.
+    road_gain : float
+        Feed-forward of the road displacement under the wheel, N/m (default 0). A state
+        feedback designed in road-relative coordinates (``x - x_r``, e.g. LQR on the tyre
+        deflection) needs it; it passes through the limiter with the rest of the force and,
+        being linear in ``x_r``, keeps the hold exact (the cubic hold uses ``road_gain * xdot_r``
+        as its rate).
 
     Examples
     --------
@@ -152,6 +159,7 @@ class ForceLaw:
     state_gain: np.ndarray = field(default_factory=lambda: np.zeros(_N))
     force_limit: float = math.inf
     dissipative_only: bool = False
+    road_gain: float = 0.0
 
     def __post_init__(self) -> None:
         k = np.array(check_array("state_gain", self.state_gain, ndim=1), dtype=float)
@@ -167,6 +175,7 @@ class ForceLaw:
             limit = check_real("force_limit", limit, positive=True)
         object.__setattr__(self, "force_limit", float(limit))
         object.__setattr__(self, "dissipative_only", bool(self.dissipative_only))
+        object.__setattr__(self, "road_gain", float(check_real("road_gain", self.road_gain)))
 
     @property
     def is_linear(self) -> bool:
@@ -176,7 +185,7 @@ class ForceLaw:
     def to_dict(self) -> dict[str, object]:
         return {"state_gain": self.state_gain.tolist(),
                 "force_limit": None if self.force_limit == math.inf else self.force_limit,
-                "dissipative_only": self.dissipative_only}
+                "dissipative_only": self.dissipative_only, "road_gain": self.road_gain}
 
 
 def _numeric_derivative(function: Callable, t: np.ndarray) -> np.ndarray:
@@ -433,6 +442,7 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     cb, ce, kb, ke, f_lo, f_hi, limit, cab, cae = (scalars[0], scalars[1], scalars[2], scalars[3],
                                                    scalars[4], scalars[5], scalars[6], scalars[7],
                                                    scalars[8])
+    road_gain = scalars[9]
     phi00, phi01, phi02, phi03, phi04, phi05 = rows[0, 0], rows[0, 1], rows[0, 2], rows[0, 3], rows[0, 4], rows[0, 5]
     phi10, phi11, phi12, phi13, phi14, phi15 = rows[1, 0], rows[1, 1], rows[1, 2], rows[1, 3], rows[1, 4], rows[1, 5]
     phi20, phi21, phi22, phi23, phi24, phi25 = rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3], rows[2, 4], rows[2, 5]
@@ -560,6 +570,9 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
             bf = g * (v3 * cgy + v4 * cag + v5 * chg)
             be = g * (v3 * cge + v4 * cae_ + v5 * che)
         # ---- force and rate: f = limit(alpha + af f + ae fdot), fdot = beta + bf f + be fdot
+        if road_gain != 0.0:
+            alpha += road_gain * road[n]
+            beta += road_gain * road_rate[n]
         if explicit:
             f = alpha
             fd = beta
@@ -1063,7 +1076,7 @@ class _KernelData:
     """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
 
     rows: np.ndarray          # (_N_ROWS, 6)
-    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E
+    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E, road gain
     flags: tuple              # has_k, limited, dissipative, cubic
     out_c: np.ndarray
     out_d: np.ndarray
@@ -1094,7 +1107,7 @@ class _KernelData:
         rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
         limit = law.force_limit
         scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
-                            sim.divergence_limit, ca @ ss.B, ca @ ss.E])
+                            sim.divergence_limit, ca @ ss.B, ca @ ss.E, law.road_gain])
         out_rows = [ss.output_index(name) for name in sim.outputs]
         column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
                   for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
@@ -1276,7 +1289,7 @@ class Simulator:
         law = self.force_law
         fb = self.model.feedback
         key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
-               law.force_limit, law.dissipative_only, self.dt, self.hold, self.outputs,
+               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs,
                self.divergence_limit)
         data = _KERNEL_DATA.get(key)
         if data is None:
