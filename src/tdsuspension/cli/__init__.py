@@ -18,7 +18,7 @@ from ._common import CliParser, UsageError, fail
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Command modules, in the order `--help` lists them.
-COMMANDS = ("params", "frf", "stability", "simulate", "reproduce")
+COMMANDS = ("params", "frf", "stability", "simulate", "optimize", "reproduce")
 
 
 def build_parser() -> CliParser:

@@ -22,16 +22,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
+from .result import OptimizationResult
 
 __all__ = [
     "particle_swarm",
     "PSOResult",
+    "OptimizationResult",
     "AdaptiveInertia",
     "ConstantInertia",
     "LinearDecreasingInertia",
@@ -73,6 +75,8 @@ class AdaptiveInertia:
             w[good] = self.w_min
         return w
 
+    method = "adaptive-pso"
+
     def to_dict(self) -> dict[str, object]:
         return {"kind": "adaptive", "w_min": self.w_min, "w_max": self.w_max}
 
@@ -82,6 +86,8 @@ class ConstantInertia:
     """Standard PSO: one constant inertia weight (default: Clerc's 0.7298)."""
 
     w: float = 0.7298
+
+    method = "pso"
 
     def __post_init__(self) -> None:
         check_real("w", self.w, nonnegative=True)
@@ -99,6 +105,15 @@ class LinearDecreasingInertia:
 
     w_min: float = 0.4
     w_max: float = 0.9
+    method = "linear-pso"
+
+    def __post_init__(self) -> None:
+        check_real("w_min", self.w_min, nonnegative=True)
+        check_real("w_max", self.w_max, nonnegative=True)
+        if self.w_max < self.w_min:
+            raise ParameterError(
+                f"w_max = {self.w_max!r} is not allowed: must be >= w_min = {self.w_min!r}"
+            )
 
     def weights(self, costs: np.ndarray, iteration: int, iterations: int) -> np.ndarray:
         frac = iteration / max(iterations - 1, 1)
@@ -108,57 +123,8 @@ class LinearDecreasingInertia:
         return {"kind": "linear", "w_min": self.w_min, "w_max": self.w_max}
 
 
-@dataclass(frozen=True)
-class PSOResult:
-    """Outcome of :func:`particle_swarm`.
-
-    Attributes
-    ----------
-    x : ndarray, shape (n_dims,)
-        Best position found.
-    cost : float
-        Its cost (``inf`` if no feasible particle was ever found).
-    success : bool
-        True if a feasible (finite-cost) position was found.
-    message : str
-    history_best, history_mean : ndarray, shape (iterations,)
-        Best cost so far and mean finite cost of the swarm at each iteration.
-    history_weight : ndarray, shape (iterations,)
-        Mean inertia weight used after each iteration.
-    history_x : ndarray, shape (iterations, n_dims)
-        Global best position after each iteration.
-    evaluations : int
-        Number of objective evaluations (particles x iterations).
-    seed : int or None
-    seconds : float
-        Wall time.
-    """
-
-    x: np.ndarray
-    cost: float
-    success: bool
-    message: str
-    history_best: np.ndarray
-    history_mean: np.ndarray
-    history_weight: np.ndarray
-    history_x: np.ndarray
-    evaluations: int
-    iterations: int
-    particles: int
-    seed: int | None
-    seconds: float
-    inertia: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict[str, object]:
-        return {
-            "x": self.x.tolist(), "cost": self.cost, "success": self.success,
-            "message": self.message,
-            "history": {"best": self.history_best.tolist(), "mean": self.history_mean.tolist(),
-                        "weight": self.history_weight.tolist(), "x": self.history_x.tolist()},
-            "evaluations": self.evaluations, "iterations": self.iterations,
-            "particles": self.particles, "seed": self.seed, "seconds": self.seconds,
-            "inertia": self.inertia,
-        }
+#: The result of :func:`particle_swarm` (the shared :class:`OptimizationResult`).
+PSOResult = OptimizationResult
 
 
 def particle_swarm(
@@ -175,7 +141,7 @@ def particle_swarm(
     seed: int | None = None,
     rng: np.random.Generator | None = None,
     callback: Callable[[int, float], None] | None = None,
-) -> PSOResult:
+) -> OptimizationResult:
     """Minimise `objective` over a box with particle swarm optimisation.
 
     Parameters
@@ -206,7 +172,16 @@ def particle_swarm(
 
     Returns
     -------
-    PSOResult
+    OptimizationResult
+        ``method`` is the inertia strategy's (``"adaptive-pso"``, ``"pso"``,
+        ``"linear-pso"``).
+
+    Notes
+    -----
+    One iteration evaluates the whole swarm once, so the budget is exactly
+    ``particles * iterations`` evaluations. Until a feasible particle has been found the
+    global best is an arbitrary infeasible one (the first), which only matters when the
+    feasible set is tiny compared with the box.
 
     Raises
     ------
@@ -237,6 +212,11 @@ def particle_swarm(
     velocity_clamp = check_real("velocity_clamp", velocity_clamp, positive=True)
     check_choice("bound_handling", bound_handling, BOUND_HANDLING)
     inertia = AdaptiveInertia() if inertia is None else inertia
+    if not (callable(getattr(inertia, "weights", None)) and callable(getattr(inertia, "to_dict", None))):
+        raise ParameterError(
+            f"inertia = {inertia!r} is not allowed: must be AdaptiveInertia, ConstantInertia, "
+            "LinearDecreasingInertia or an object with weights() and to_dict()"
+        )
     if rng is None:
         if seed is not None:
             seed = check_real("seed", seed, integer=True, nonnegative=True)
@@ -302,12 +282,14 @@ def particle_swarm(
     success = bool(np.isfinite(gbest_cost))
     message = ("maximum number of iterations reached" if success
                else "no feasible particle found: widen the bounds or relax the constraints")
-    return PSOResult(
+    return OptimizationResult(
         x=gbest_x, cost=gbest_cost, success=success, message=message,
         history_best=hist_best, history_mean=hist_mean, history_weight=hist_w,
         history_x=hist_x, evaluations=particles * iterations, iterations=iterations,
         particles=particles, seed=seed, seconds=time.perf_counter() - started,
-        inertia=inertia.to_dict(),
+        method=getattr(inertia, "method", "pso"),
+        options={"inertia": inertia.to_dict(), "c1": c1, "c2": c2,
+                 "velocity_clamp": velocity_clamp, "bound_handling": bound_handling},
     )
 
 

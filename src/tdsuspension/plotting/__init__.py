@@ -7,9 +7,10 @@ Each topic has its own module; every function takes result objects, draws on a n
 
 from ._base import COLORS, PAPER_STYLE, new_figure, save_figure
 from .frequency import plot_frequency_response
+from .optimize import plot_convergence
 from .simulation import plot_time_histories
 from .stability import plot_damping_gain_map, plot_gain_delay_chart, plot_stability_analysis
 
 __all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure", "plot_frequency_response",
            "plot_time_histories", "plot_gain_delay_chart", "plot_damping_gain_map",
-           "plot_stability_analysis"]
+           "plot_stability_analysis", "plot_convergence"]

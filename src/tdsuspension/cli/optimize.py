@@ -1,0 +1,197 @@
+"""``tdsuspension optimize`` and ``tdsuspension evaluate``: the paper's Section 4.
+
+``optimize`` searches ``(g, tau)`` with the paper's adaptive PSO (or a baseline) on the
+objective of Eq. (15) under the constraints of Eq. (19); ``evaluate`` gives that
+objective, its terms and the constraints at one point.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import ParameterError
+from ..optimize.baselines import METHODS
+from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
+from ..optimize.objective import EVALUATORS
+from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
+
+#: --road choices and the scenarios they stand for.
+ROADS = {"harmonic": "paper-harmonic", "random": "paper-random"}
+
+
+def _add_problem_options(p) -> None:
+    add_vehicle_options(p)
+    prob = p.add_argument_group("problem")
+    prob.add_argument("--road", required=True, choices=tuple(ROADS),
+                      help="harmonic: the paper's 0.05 sin(6.6 t) m (Table 3); random: the "
+                           "paper's random road (Table 4, reconstructed)")
+    prob.add_argument("--road-seed", type=int, default=None, metavar="S",
+                      help="random: seed of the road's phases (default 2021, the scenario's)")
+    prob.add_argument("--evaluator", choices=tuple(EVALUATORS), default="time",
+                      help="time: batched time simulation, window after the settle time "
+                           "(the paper's method; default); spectral: exact steady state "
+                           "from the transfer function at the road's sinusoids")
+    prob.add_argument("--z-max", type=float, default=None, metavar="M",
+                      help="suspension working space of Eq. (16), m (default 0.1)")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "optimize", help="optimise the feedback gain and delay (Section 4, Figure 5)",
+        description="Adaptive-inertia-weight particle swarm (the paper's Eq. 20-21: 40 "
+                    "particles, 100 iterations, l1 = l2 = 1.49445, w in [0.6, 0.9]) on the "
+                    "fitness of Eq. (15) under the constraints of Eq. (19): RMS passenger "
+                    "and body acceleration below the passive ones, suspension travel <= "
+                    "z_max, tyre load <= static load, tau > 0, and closed-loop stability "
+                    "(exact test; unstable particles are never simulated). Prints the best "
+                    "(g, tau), its objective and terms, and the objective at the paper's "
+                    "reported optimum. A progress bar goes to stderr when it is a terminal.")
+    _add_problem_options(p)
+    s = p.add_argument_group("search")
+    s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
+                   help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
+                        "de: scipy differential evolution (same budget)")
+    s.add_argument("--particles", type=int, default=40, metavar="N", help="swarm size (default 40)")
+    s.add_argument("--iterations", type=int, default=100, metavar="N",
+                   help="iterations (default 100)")
+    s.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="seed of the optimiser (default 0); the same seed gives the same result")
+    s.add_argument("--g-bounds", type=float, nargs=2, default=list(DEFAULT_G_BOUNDS),
+                   metavar=("LO", "HI"),
+                   help=f"gain range, N/m (default {DEFAULT_G_BOUNDS[0]:g} {DEFAULT_G_BOUNDS[1]:g})")
+    s.add_argument("--tau-bounds", type=float, nargs=2, default=list(DEFAULT_TAU_BOUNDS),
+                   metavar=("LO", "HI"),
+                   help=f"delay range, s (default {DEFAULT_TAU_BOUNDS[0]:g} {DEFAULT_TAU_BOUNDS[1]:g})")
+    add_output_options(p)
+    p.set_defaults(run=run_optimize)
+
+    e = subparsers.add_parser(
+        "evaluate", help="objective of Eq. (15) and constraints of Eq. (19) at one (g, tau)",
+        description="Evaluate the paper's fitness (Eq. 15), its four weighted terms and every "
+                    "constraint of Eq. (19) at one feedback gain and delay, with the "
+                    "time-domain or the exact spectral evaluator.")
+    _add_problem_options(e)
+    pt = e.add_argument_group("point")
+    pt.add_argument("--g", type=float, required=True, metavar="G", help="feedback gain, N/m")
+    pt.add_argument("--tau", type=float, required=True, metavar="T", help="feedback delay, s")
+    add_output_options(e, plot=False)
+    e.set_defaults(run=run_evaluate)
+
+
+def _scenario(args):
+    from ..scenarios import get_scenario
+
+    if args.road_seed is not None and args.road != "random":
+        raise ParameterError(f"--road-seed is not allowed with --road {args.road}: it belongs to --road random")
+    return get_scenario(ROADS[args.road], seed=args.road_seed)
+
+
+def _problem(args) -> tuple:
+    from ..metrics import DEFAULT_Z_MAX
+    from ..model import VehicleModel
+
+    model = VehicleModel(parameters=vehicle_from_args(args))
+    z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
+    return _scenario(args), model, z_max
+
+
+class _Progress:
+    """A one-line progress bar on stderr (drawn only when stderr is a terminal)."""
+
+    def __init__(self, total: int, *, enabled: bool, width: int = 30) -> None:
+        self.total, self.enabled, self.width = total, enabled, width
+
+    def __call__(self, iteration: int, best: float) -> None:
+        if not self.enabled:
+            return
+        done = iteration + 1
+        filled = int(round(self.width * done / self.total))
+        best_text = f"{best:.6g}" if best != float("inf") else "none feasible yet"
+        sys.stderr.write(f"\roptimize [{'#' * filled}{'.' * (self.width - filled)}] "
+                         f"{done}/{self.total}  best J = {best_text}   ")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _terms_lines(ev: dict) -> list[str]:
+    lines = [f"  {'quantity':<24}{'RMS':>12}{'passive RMS':>14}{'ratio':>9}{'mu*ratio':>10}"]
+    for name, term in ev["terms"].items():
+        rms, ratio = ev["rms"][name], ev["ratios"][name]
+        if rms is None:
+            lines.append(f"  {name:<24}{'-':>12}{ev['passive_rms'][name]:>14.5g}{'-':>9}{'-':>10}")
+        else:
+            lines.append(f"  {name:<24}{rms:>12.5g}{ev['passive_rms'][name]:>14.5g}"
+                         f"{ratio:>9.4f}{term:>10.5f}")
+    return lines
+
+
+def _point_line(label: str, ev: dict) -> str:
+    j = ev["objective"]
+    state = "feasible" if ev["feasible"] else "INFEASIBLE: " + ", ".join(ev["violated"])
+    j_text = "undefined (not simulated)" if j is None else f"{j:.8g}"
+    return f"{label}: g = {ev['g']:.10g} N/m, tau = {ev['tau']:.10g} s, J = {j_text} ({state})"
+
+
+def run_optimize(args) -> int:
+    from .._json import to_jsonable
+    from ..optimize.feedback import optimize_feedback
+
+    scenario, model, z_max = _problem(args)
+    show = not args.json and sys.stderr.isatty()
+    progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
+    try:
+        result = optimize_feedback(
+            scenario, evaluator=args.evaluator, method=args.method, particles=args.particles,
+            iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
+            tau_bounds=args.tau_bounds, model=model, z_max=z_max, callback=progress)
+    finally:
+        progress.close()
+    out = to_jsonable(result.to_dict())
+    ev = out["evaluation"]
+    lines = [f"road: {scenario.name}; evaluator: {result.evaluator} ({ev['window']['kind']} window); "
+             f"method: {result.method}, {result.search.particles} particles x "
+             f"{result.search.iterations} iterations, seed {result.search.seed}",
+             f"search box: g in [{args.g_bounds[0]:g}, {args.g_bounds[1]:g}] N/m, "
+             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {z_max:g} m",
+             _point_line("best", ev)]
+    lines += _terms_lines(ev)
+    if out["paper"] is not None:
+        lines.append(_point_line("paper's optimum", out["paper"]))
+    if not result.search.success:
+        lines.append(result.search.message)
+    lines.append(f"{result.search.evaluations} evaluations in {result.seconds:.2f} s")
+    if args.plot:
+        from ..plotting import plot_convergence
+
+        plot_convergence([(scenario.name, result)], path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0
+
+
+def run_evaluate(args) -> int:
+    from ..optimize.feedback import evaluate_feedback
+
+    scenario, model, z_max = _problem(args)
+    evaluation = evaluate_feedback(scenario, args.g, args.tau, evaluator=args.evaluator,
+                                   model=model, z_max=z_max)
+    out = evaluation.to_dict(0)
+    out["scenario"] = scenario.name
+    from .._json import to_jsonable
+
+    text = to_jsonable(out)
+    lines = [f"road: {scenario.name}; evaluator: {evaluation.evaluator} ({text['window']['kind']} window)",
+             _point_line("point", text)]
+    lines += _terms_lines(text)
+    c = text
+    if c["max_suspension_deflection"] is not None:
+        lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
+                     f"(z_max {c['z_max']:g}); max tyre load {c['max_tire_dynamic_load']:.4g} N "
+                     f"(static {c['static_load']:.1f} N)")
+    emit(args, out, "\n".join(lines))
+    return 0

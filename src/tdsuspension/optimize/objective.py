@@ -1,0 +1,670 @@
+"""The paper's fitness, Eq. (15), with the constraints of Eq. (19), for a whole swarm.
+
+For each particle ``(g, tau)`` (gain in N/m for the paper's wheel-displacement sensor,
+delay in s)
+
+``J = sum_i mu_i sigma_i / sigma_i,passive``,  ``mu = (0.3, 0.3, 0.2, 0.2)``,
+
+over sigma_1 passenger acceleration, sigma_2 body acceleration, sigma_3 suspension
+deflection and sigma_4 tyre dynamic load (RMS values; Eq. 15 -- Eq. 19 prints another,
+squared three-term objective, of which only the constraints are used, see
+``docs/errata.md``). A particle is feasible when (Eq. 19)
+
+* ``tau > 0``;
+* the delayed loop is asymptotically stable -- decided by the exact crossing-delay test
+  :func:`tdsuspension.stability.stable_mask` *before* anything is computed, so an
+  unstable particle is never simulated;
+* ``sigma_1 < sigma_1,passive`` and ``sigma_2 < sigma_2,passive``;
+* ``max |x_s - x_u| <= z_max`` (Eq. 16) and ``max |k3 (x_u - x_r)| <= F`` with the
+  static load ``F = (m_p + m_s + m_u) 9.81`` (Eq. 17-18; the paper prints k2, the tyre
+  stiffness k3 is meant).
+
+An evaluator returns ``+inf`` for an infeasible particle (the pyswarms contract of
+:func:`~tdsuspension.optimize.particle_swarm`) and, through :meth:`evaluate`, the full
+:class:`Evaluation` (J of every stable particle, its terms and every constraint).
+
+Two evaluators
+--------------
+:class:`TimeDomainEvaluator` (``"time"``, the paper's method)
+    One batched :class:`~tdsuspension.simulation.Simulator`, prepared once, runs the
+    stable particles of a swarm in one call; RMS and peaks over the window
+    ``settle <= t <= duration`` of the sampled histories (the start-up transient before
+    `settle` is excluded, the part of it still alive after `settle` is not).
+:class:`SpectralEvaluator` (``"spectral"``)
+    Exact steady state for a road that is a finite sum of sinusoids
+    ``x_r = sum_i a_i sin(w_i t + phi_i)`` (harmonic, multisine, random roads): every
+    output is ``y = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with the closed
+    loop's transfer function ``H`` (delay factor ``e^{-i w tau}``). Two windows:
+
+    * stationary (default): the long-time RMS ``sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2``
+      (exact for distinct frequencies) and, for the constraints, the bound
+      ``max_t |y(t)| <= sum_i a_i |H(w_i)|`` -- *exact* for a single line (the harmonic
+      road), an upper bound for several (attained when the frequencies are rationally
+      independent), so a particle it accepts satisfies Eq. (16)-(17) at every instant of
+      the steady state; it may reject one that a finite window would accept.
+    * sampled (``window=(settle, until, dt)``): the steady-state signal evaluated exactly
+      at the time-domain evaluator's sample times; RMS and peak are then defined exactly
+      as in the time domain, without transient and without discretisation error (the
+      agreement test of the two evaluators; slower, meant for checks and single points).
+
+Vectorised transfer function
+----------------------------
+With ``Z0(s) = M s^2 + C s + K``, road forcing ``r = k3 e_u``, actuator direction ``b``,
+sensor row ``sigma(s) = d + s v`` and ``gamma = g e^{-s tau}``, the closed loop
+``(Z0 - gamma b sigma^T) Q = r`` gives, by Sherman-Morrison, ``Q = u + w f`` with
+``u = Z0^-1 r``, ``w = Z0^-1 b`` and the actuator force per unit road displacement
+
+``f = gamma alpha / (1 - gamma beta)``,  ``alpha = sigma . u``,  ``beta = sigma . w``.
+
+Every output is affine in ``f``: ``H = H_passive + H_force f``. The line quantities are
+computed once; a swarm costs a few complex operations per particle and line. The
+denominator vanishes only when ``s = i w`` is a characteristic root, which the stability
+test excludes. (Tested against :func:`tdsuspension.frequency.transfer_function`, a
+direct 3 x 3 solve per particle.)
+
+References
+----------
+The paper's Eq. (15)-(19); Section 4.1 for the time-domain method.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .._validation import check_array, check_choice, check_real
+from ..errors import ParameterError
+from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES, check_constraints, ride_metrics
+from ..model import VehicleModel
+from ..road import Road
+from ..simulation import DEFAULT_DIVERGENCE_LIMIT, Simulator
+from ..stability import stable_mask
+
+__all__ = [
+    "WEIGHTS",
+    "CONSTRAINTS",
+    "EVALUATORS",
+    "Evaluation",
+    "TimeDomainEvaluator",
+    "SpectralEvaluator",
+    "make_evaluator",
+    "line_responses",
+]
+
+#: The weights mu_1..mu_4 of Eq. (15), in the order of
+#: :data:`~tdsuspension.metrics.RIDE_QUANTITIES`.
+WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+
+#: The feasibility conditions of Eq. (19), in the order they are checked.
+CONSTRAINTS = (
+    "tau_positive",                            # tau > 0
+    "stable",                                  # every characteristic root in Re s < 0
+    "passenger_acceleration_below_passive",    # sigma_1 < sigma_1,passive
+    "body_acceleration_below_passive",         # sigma_2 < sigma_2,passive
+    "suspension_travel",                       # max |x_s - x_u| <= z_max       (Eq. 16)
+    "tire_load",                               # max |k3 (x_u - x_r)| <= F      (Eq. 17-18)
+)
+
+
+# ---------------------------------------------------------------------------------------
+# the result
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Objective, terms and constraints of Eq. (15)-(19) for a swarm of ``(g, tau)``.
+
+    Attributes
+    ----------
+    evaluator : str
+        ``"time"`` or ``"spectral"``.
+    g, tau : ndarray, shape (p,)
+        Gains (N/m) and delays (s).
+    objective : ndarray, shape (p,)
+        J of Eq. (15) wherever it is defined (``tau > 0`` and stable), else ``inf``.
+    cost : ndarray, shape (p,)
+        J where feasible, ``inf`` elsewhere (what the optimiser minimises).
+    feasible : ndarray of bool, shape (p,)
+        All conditions of :data:`CONSTRAINTS` hold.
+    rms : dict of str -> ndarray, shape (p,)
+        sigma_1..sigma_4 (m/s^2, m/s^2, m, N); ``inf`` where not computed.
+    passive_rms : dict of str -> float
+        The passive suspension's sigma_i,passive on the same road and window.
+    weights : dict of str -> float
+        mu_i.
+    max_suspension_deflection, max_tire_dynamic_load : ndarray, shape (p,)
+        Peaks used for Eq. (16)-(17), m and N (``inf`` where not computed); see the
+        evaluator for exact or bound.
+    z_max, static_load : float
+        Limits of Eq. (16) (m) and Eq. (17)-(18) (N).
+    constraints : dict of str -> ndarray of bool, shape (p,)
+        Each condition of :data:`CONSTRAINTS`.
+    window : dict
+        How RMS and peaks were taken (``{"kind": "time", "settle": .., "until": ..}``,
+        ``{"kind": "stationary"}`` or ``{"kind": "sampled", ...}``).
+    """
+
+    evaluator: str
+    g: np.ndarray
+    tau: np.ndarray
+    objective: np.ndarray
+    cost: np.ndarray
+    feasible: np.ndarray
+    rms: dict[str, np.ndarray]
+    passive_rms: dict[str, float]
+    weights: dict[str, float]
+    max_suspension_deflection: np.ndarray
+    max_tire_dynamic_load: np.ndarray
+    z_max: float
+    static_load: float
+    constraints: dict[str, np.ndarray]
+    window: dict = field(default_factory=dict)
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.g.size)
+
+    @property
+    def ratios(self) -> dict[str, np.ndarray]:
+        """sigma_i / sigma_i,passive."""
+        return {k: self.rms[k] / self.passive_rms[k] for k in self.rms}
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The weighted terms mu_i sigma_i / sigma_i,passive; they sum to :attr:`objective`."""
+        return {k: self.weights[k] * r for k, r in self.ratios.items()}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        """Names of the violated conditions, per particle.
+
+        A particle with ``tau <= 0`` or an unstable loop is not simulated; only those
+        two conditions are then reported (the others were not evaluated and are False
+        in :attr:`constraints`).
+        """
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = CONSTRAINTS if measured else CONSTRAINTS[:2]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+    def particle(self, i: int) -> "Evaluation":
+        """Particle `i` alone, as a one-particle evaluation."""
+        i = check_real("particle", i, integer=True, low=-self.n_particles, high=self.n_particles - 1)
+        i = i % self.n_particles
+        pick = lambda v: np.asarray(v)[i:i + 1].copy()  # noqa: E731
+        return Evaluation(
+            evaluator=self.evaluator, g=pick(self.g), tau=pick(self.tau),
+            objective=pick(self.objective), cost=pick(self.cost), feasible=pick(self.feasible),
+            rms={k: pick(v) for k, v in self.rms.items()}, passive_rms=dict(self.passive_rms),
+            weights=dict(self.weights),
+            max_suspension_deflection=pick(self.max_suspension_deflection),
+            max_tire_dynamic_load=pick(self.max_tire_dynamic_load), z_max=self.z_max,
+            static_load=self.static_load,
+            constraints={k: pick(v) for k, v in self.constraints.items()}, window=dict(self.window))
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        """JSON-ready values; one particle gives scalars (default: the only one)."""
+        if particle is None and self.n_particles == 1:
+            particle = 0
+        if particle is None:
+            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
+            violated = self.violated
+        else:
+            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
+            violated = self.violated[particle]
+        return {
+            "evaluator": self.evaluator,
+            "g": pick(self.g), "tau": pick(self.tau),
+            "objective": pick(self.objective), "feasible": pick(self.feasible),
+            "terms": {k: pick(v) for k, v in self.terms.items()},
+            "ratios": {k: pick(v) for k, v in self.ratios.items()},
+            "rms": {k: pick(v) for k, v in self.rms.items()},
+            "passive_rms": dict(self.passive_rms),
+            "weights": dict(self.weights),
+            "max_suspension_deflection": pick(self.max_suspension_deflection),
+            "max_tire_dynamic_load": pick(self.max_tire_dynamic_load),
+            "z_max": self.z_max, "static_load": self.static_load,
+            "constraints": {k: pick(v) for k, v in self.constraints.items()},
+            "violated": violated,
+            "window": dict(self.window),
+        }
+
+
+# ---------------------------------------------------------------------------------------
+# shared machinery
+# ---------------------------------------------------------------------------------------
+def _check_weights(weights) -> tuple[float, ...]:
+    w = check_array("weights", weights, ndim=1)
+    if w.shape != (len(RIDE_QUANTITIES),) or np.any(w < 0) or not np.any(w > 0):
+        raise ParameterError(
+            f"weights = {w.tolist()} is not allowed: must be {len(RIDE_QUANTITIES)} values >= 0 "
+            f"(not all zero), one per {', '.join(RIDE_QUANTITIES)}"
+        )
+    return tuple(float(x) for x in w)
+
+
+def _swarm(g, tau) -> tuple[np.ndarray, np.ndarray]:
+    g = np.atleast_1d(check_array("g", g, ndim=None)).astype(float)
+    tau = np.atleast_1d(check_array("tau", tau, ndim=None)).astype(float)
+    if g.ndim != 1 or tau.ndim != 1:
+        raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
+    try:
+        g, tau = np.broadcast_arrays(g, tau)
+    except ValueError:
+        raise ParameterError(
+            f"g has {g.size} and tau {tau.size} values, which is not allowed: they must have "
+            "the same length (or one of them length 1)"
+        ) from None
+    return np.array(g, dtype=float), np.array(tau, dtype=float)
+
+
+class _Evaluator:
+    """Feasibility, stability screening and the assembly of :class:`Evaluation`.
+
+    Subclasses provide ``name``, ``model``, ``z_max``, ``weights``, ``_window_info``,
+    ``_passive`` (passive RMS) and ``_measure(g, tau) -> (rms, peak_deflection,
+    peak_load)`` for stable particles with ``tau > 0``.
+    """
+
+    name = "evaluator"
+
+    def _check_common(self) -> None:
+        if not isinstance(self.model, VehicleModel):
+            raise ParameterError("model is not allowed: must be a VehicleModel")
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        object.__setattr__(self, "z_max", float(check_real("z_max", self.z_max, positive=True)))
+        object.__setattr__(self, "weights", _check_weights(self.weights))
+
+    @property
+    def static_load(self) -> float:
+        """Static tyre load F of Eq. (18), N."""
+        return float(self.model.parameters.static_tire_load)
+
+    @property
+    def passive_rms(self) -> dict[str, float]:
+        """sigma_i,passive of the passive suspension on the same road and window."""
+        return dict(self._passive)
+
+    def stable(self, g, tau) -> np.ndarray:
+        """The exact stability test of the swarm (tau >= 0 only; False for tau < 0)."""
+        g, tau = _swarm(g, tau)
+        out = np.zeros(g.shape, dtype=bool)
+        ok = tau >= 0
+        if ok.any():
+            fb = self.model.feedback
+            out[ok] = stable_mask(self.model.parameters, g[ok], tau[ok],
+                                  sensor=fb.sensor, actuator=fb.actuator)
+        return out
+
+    def evaluate(self, g, tau) -> Evaluation:
+        """J, terms and every constraint for the swarm ``(g[i], tau[i])``.
+
+        Parameters
+        ----------
+        g : float or array_like, shape (p,)
+            Feedback gains, N/m (N s/m for a velocity sensor).
+        tau : float or array_like, shape (p,)
+            Delays, s (broadcast against `g`).
+
+        Returns
+        -------
+        Evaluation
+            Unstable particles and those with ``tau <= 0`` are never simulated: their
+            objective, RMS values and peaks are ``inf``.
+        """
+        g, tau = _swarm(g, tau)
+        p = g.size
+        tau_ok = tau > 0
+        stable = self.stable(g, tau)
+        measured = tau_ok & stable
+        rms = {k: np.full(p, np.inf) for k in RIDE_QUANTITIES}
+        deflection = np.full(p, np.inf)
+        load = np.full(p, np.inf)
+        if measured.any():
+            r, d, f = self._measure(g[measured], tau[measured])
+            for k in RIDE_QUANTITIES:
+                rms[k][measured] = r[k]
+            deflection[measured] = d
+            load[measured] = f
+        passive = self._passive
+        weights = dict(zip(RIDE_QUANTITIES, self.weights))
+        with np.errstate(invalid="ignore"):
+            objective = sum(weights[k] * rms[k] / passive[k] for k in RIDE_QUANTITIES)
+        objective = np.where(measured & np.isfinite(objective), objective, np.inf)
+        constraints = {
+            "tau_positive": tau_ok,
+            "stable": stable,
+            "passenger_acceleration_below_passive":
+                measured & (rms["passenger_acceleration"] < passive["passenger_acceleration"]),
+            "body_acceleration_below_passive":
+                measured & (rms["body_acceleration"] < passive["body_acceleration"]),
+            "suspension_travel": measured & (deflection <= self.z_max),
+            "tire_load": measured & (load <= self.static_load),
+        }
+        feasible = np.logical_and.reduce([constraints[c] for c in CONSTRAINTS])
+        return Evaluation(
+            evaluator=self.name, g=g, tau=tau, objective=objective,
+            cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms,
+            passive_rms=dict(passive), weights=weights, max_suspension_deflection=deflection,
+            max_tire_dynamic_load=load, z_max=self.z_max, static_load=self.static_load,
+            constraints=constraints, window=self._window_info,
+        )
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm, shape (p,), from positions of shape (p, 2) = columns (g, tau).
+
+        ``+inf`` marks an infeasible particle (the contract of
+        :func:`~tdsuspension.optimize.particle_swarm`).
+        """
+        x = check_array("swarm", swarm, ndim=2)
+        if x.shape[1] != 2:
+            raise ParameterError(
+                f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) "
+                "with columns g (N/m) and tau (s)"
+            )
+        return self.evaluate(x[:, 0], x[:, 1]).cost
+
+
+# ---------------------------------------------------------------------------------------
+# the time-domain evaluator (the paper's method)
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class TimeDomainEvaluator(_Evaluator):
+    """Eq. (15)-(19) from batched time simulations (the paper's method, Section 4.1).
+
+    The simulator (first-order hold, exact matrix exponential) is prepared once; every
+    :meth:`evaluate` runs all stable particles of the swarm in one batch from rest and
+    takes RMS and peaks over ``settle <= t <= duration``. The passive reference is the
+    same simulation with ``g = 0``.
+
+    Parameters
+    ----------
+    road : Road
+        Road input.
+    duration : float
+        Simulated time, s.
+    settle : float
+        Start of the window, s (``0 <= settle < duration``).
+    model : VehicleModel
+        Vehicle and feedback channel (its ``g``/``tau`` are ignored); default Table 1.
+    dt : float
+        Simulation step, s (default 1e-3).
+    z_max : float
+        Suspension working space of Eq. (16), m.
+    weights : sequence of 4 floats
+        mu_1..mu_4 of Eq. (15).
+    divergence_limit : float
+        Passed to the simulator (a stable particle never reaches it).
+
+    Examples
+    --------
+    >>> from tdsuspension.scenarios import get_scenario
+    >>> ev = TimeDomainEvaluator.from_scenario(get_scenario("paper-harmonic"))
+    >>> e = ev.evaluate([18815.1535, 3e5], [0.868044, 0.5])
+    >>> e.feasible.tolist(), round(float(e.objective[0]), 4), e.constraints["stable"].tolist()
+    ([True, False], 0.1259, [True, False])
+    """
+
+    road: Road
+    duration: float
+    settle: float
+    model: VehicleModel = field(default_factory=VehicleModel)
+    dt: float = 1e-3
+    z_max: float = DEFAULT_Z_MAX
+    weights: tuple[float, ...] = WEIGHTS
+    divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT
+
+    name = "time"
+
+    def __post_init__(self) -> None:
+        self._check_common()
+        duration = check_real("duration", self.duration, positive=True)
+        settle = check_real("settle", self.settle, nonnegative=True)
+        if settle >= duration:
+            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+        object.__setattr__(self, "duration", float(duration))
+        object.__setattr__(self, "settle", float(settle))
+        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+
+    @classmethod
+    def from_scenario(cls, scenario, *, model: VehicleModel | None = None, **options) -> "TimeDomainEvaluator":
+        """The evaluator for a :class:`~tdsuspension.scenarios.Scenario` (its duration,
+        settle time and step unless given in `options`)."""
+        settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt}
+        settings.update(options)
+        return cls(road=scenario.road, model=VehicleModel() if model is None else model, **settings)
+
+    @cached_property
+    def simulator(self) -> Simulator:
+        """The prepared batch simulator (outputs: the four ride quantities)."""
+        return Simulator(model=self.model, road=self.road, duration=self.duration, dt=self.dt,
+                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES)
+
+    @property
+    def _window_info(self) -> dict:
+        return {"kind": "time", "settle": self.settle, "until": self.simulator.node_time[-1],
+                "dt": self.dt}
+
+    @cached_property
+    def _passive(self) -> dict[str, float]:
+        m = ride_metrics(self.simulator.run(0.0, 0.0), settle=self.settle)
+        return {k: float(v[0]) for k, v in m.rms.items()}
+
+    def _measure(self, g, tau):
+        result = self.simulator.run(g, tau)
+        metrics = ride_metrics(result, settle=self.settle)
+        check = check_constraints(result, z_max=self.z_max, settle=self.settle)
+        return metrics.rms, check.max_suspension_deflection, check.max_tire_dynamic_load
+
+
+# ---------------------------------------------------------------------------------------
+# the exact steady-state evaluator for sums of sinusoids
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class SpectralEvaluator(_Evaluator):
+    """Eq. (15)-(19) from the exact steady state of a sum-of-sinusoids road.
+
+    See the module docstring for the method, the two windows and what the peaks are
+    (exact for one line, an upper bound for several in the stationary window; exact on
+    the samples in the sampled window).
+
+    Parameters
+    ----------
+    road : Road
+        A road with ``has_spectrum`` (harmonic, multisine, random).
+    model : VehicleModel
+        Vehicle and feedback channel (its ``g``/``tau`` are ignored).
+    z_max : float
+        Suspension working space of Eq. (16), m.
+    weights : sequence of 4 floats
+        mu_1..mu_4 of Eq. (15).
+    window : (settle, until, dt), optional
+        Evaluate the steady state at the times ``k dt`` in ``[settle, until]`` (the time
+        domain's samples) instead of the stationary RMS and the peak bound.
+
+    Raises
+    ------
+    ParameterError
+        If the road is not a sum of sinusoids or the window is invalid.
+
+    Examples
+    --------
+    The delayed resonator at the paper's harmonic optimum cancels the body motion:
+
+    >>> from tdsuspension.scenarios import get_scenario
+    >>> ev = SpectralEvaluator.from_scenario(get_scenario("paper-harmonic"))
+    >>> e = ev.evaluate(18815.1534673518, 0.868044394480619)
+    >>> bool(e.rms["body_acceleration"][0] < 1e-9), round(float(e.objective[0]), 6)
+    (True, 0.125955)
+    """
+
+    road: Road
+    model: VehicleModel = field(default_factory=VehicleModel)
+    z_max: float = DEFAULT_Z_MAX
+    weights: tuple[float, ...] = WEIGHTS
+    window: tuple[float, float, float] | None = None
+
+    name = "spectral"
+
+    def __post_init__(self) -> None:
+        self._check_common()
+        if not self.road.has_spectrum:
+            raise ParameterError(
+                f"road = {self.road.kind!r} is not allowed for the spectral evaluator: only sums "
+                "of sinusoids (harmonic, multisine, random); use the time-domain evaluator"
+            )
+        if self.window is not None:
+            w = check_array("window", self.window, ndim=1)
+            if w.shape != (3,):
+                raise ParameterError(
+                    f"window = {w.tolist()} is not allowed: must be (settle, until, dt) in s"
+                )
+            settle = check_real("window settle", float(w[0]), nonnegative=True)
+            dt = check_real("window dt", float(w[2]), positive=True)
+            until = check_real("window until", float(w[1]), low=settle + dt)
+            object.__setattr__(self, "window", (settle, until, dt))
+
+    @classmethod
+    def from_scenario(cls, scenario, *, model: VehicleModel | None = None, sampled: bool = False,
+                      **options) -> "SpectralEvaluator":
+        """The evaluator for a scenario; ``sampled=True`` uses its time-domain window."""
+        if sampled and "window" not in options:
+            options["window"] = (scenario.settle, scenario.duration, scenario.dt)
+        return cls(road=scenario.road, model=VehicleModel() if model is None else model, **options)
+
+    @property
+    def _window_info(self) -> dict:
+        if self.window is None:
+            return {"kind": "stationary"}
+        settle, until, dt = self.window
+        return {"kind": "sampled", "settle": settle, "until": until, "dt": dt}
+
+    @cached_property
+    def lines(self):
+        """The road's :class:`~tdsuspension.road.Sinusoids`."""
+        return self.road.sinusoids()
+
+    @cached_property
+    def _line_responses(self):
+        """(passive H, force H, alpha, beta) per line; see the module docstring."""
+        return line_responses(self.model, self.lines.omega)
+
+    def responses(self, g, tau) -> dict[str, np.ndarray]:
+        """Closed-loop transfer functions at the road's lines, shape (p, n_lines) each.
+
+        Output per unit road displacement (see :func:`tdsuspension.frequency.transfer_function`);
+        meaningful for stable particles only.
+        """
+        g, tau = _swarm(g, tau)
+        passive, forced, alpha, beta = self._line_responses
+        gamma = g[:, None] * np.exp(-1j * np.multiply.outer(tau, self.lines.omega))
+        force = gamma * alpha / (1.0 - gamma * beta)
+        return {k: passive[k] + forced[k] * force for k in RIDE_QUANTITIES}
+
+    def _statistics(self, h: dict[str, np.ndarray]):
+        lines = self.lines
+        if self.window is None:
+            amp = {k: np.abs(v) * lines.amplitude for k, v in h.items()}
+            rms = {k: np.sqrt(np.sum(a * a, axis=-1) / 2.0) for k, a in amp.items()}
+            peak = {k: np.sum(a, axis=-1) for k, a in amp.items()}
+            return rms, peak
+        settle, until, dt = self.window
+        k0 = math.ceil(settle / dt - 1e-9)
+        k1 = math.floor(until / dt + 1e-9)
+        t = np.arange(k0, k1 + 1) * dt
+        sums = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
+        peak = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
+        coeff = {k: v * (lines.amplitude * np.exp(1j * lines.phase)) for k, v in h.items()}
+        chunk = max(1, 1_000_000 // max(len(lines), 1))
+        for start in range(0, t.size, chunk):
+            rot = np.exp(1j * np.multiply.outer(lines.omega, t[start:start + chunk]))  # (L, n)
+            for k, c in coeff.items():
+                y = (c @ rot).imag           # y(t) = Im(sum_i a_i H_i e^{i(w_i t + phi_i)})
+                sums[k] += np.sum(y * y, axis=-1)
+                peak[k] = np.maximum(peak[k], np.max(np.abs(y), axis=-1))
+        rms = {k: np.sqrt(s / t.size) for k, s in sums.items()}
+        return rms, peak
+
+    @cached_property
+    def _passive(self) -> dict[str, float]:
+        passive = self._line_responses[0]
+        rms, _ = self._statistics({k: passive[k][None, :] for k in RIDE_QUANTITIES})
+        return {k: float(v[0]) for k, v in rms.items()}
+
+    def _measure(self, g, tau):
+        rms, peak = self._statistics(self.responses(g, tau))
+        return rms, peak["suspension_deflection"], peak["tire_dynamic_load"]
+
+
+def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, np.ndarray]:
+    """The pieces of the closed-loop transfer function that do not depend on (g, tau).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle, sensor and actuator (its ``g``/``tau`` are ignored).
+    omega : array_like, shape (n,)
+        Angular frequencies, rad/s (> 0).
+
+    Returns
+    -------
+    passive, forced : dict of str -> complex ndarray, shape (n,)
+        For each ride quantity ``H = passive + forced * f``.
+    alpha, beta : complex ndarray, shape (n,)
+        ``f = gamma alpha / (1 - gamma beta)`` with ``gamma = g e^{-i omega tau}``.
+    """
+    omega = np.atleast_1d(check_array("omega", omega)).astype(float)
+    if np.any(omega <= 0):
+        raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0 rad/s")
+    s = 1j * omega
+    z0 = model.passive().characteristic_matrix(s)                      # (n, 3, 3)
+    rhs = np.stack([np.broadcast_to(model.road_vector, (omega.size, 3)),
+                    np.broadcast_to(model.actuator_vector, (omega.size, 3))], axis=-1)
+    sol = np.linalg.solve(z0, rhs.astype(complex))                    # (n, 3, 2)
+    u, w = sol[..., 0], sol[..., 1]
+    d_row, v_row = model.sensor_rows
+    alpha = u @ d_row + s * (u @ v_row)
+    beta = w @ d_row + s * (w @ v_row)
+    k3 = model.parameters.k3
+    s2 = s * s
+    # outputs of q = u (road, no force) and of q = w (unit force), with the direct terms
+    passive = {"passenger_acceleration": s2 * u[:, 0], "body_acceleration": s2 * u[:, 1],
+               "suspension_deflection": u[:, 1] - u[:, 2], "tire_dynamic_load": k3 * (u[:, 2] - 1.0)}
+    forced = {"passenger_acceleration": s2 * w[:, 0], "body_acceleration": s2 * w[:, 1],
+              "suspension_deflection": w[:, 1] - w[:, 2], "tire_dynamic_load": k3 * w[:, 2]}
+    return passive, forced, alpha, beta
+
+
+#: Evaluators by name.
+EVALUATORS = {"time": TimeDomainEvaluator, "spectral": SpectralEvaluator}
+
+
+def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | None = None,
+                   **options):
+    """The named evaluator (``"time"`` or ``"spectral"``) for a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Road, duration, settle time and step (see :mod:`tdsuspension.scenarios`).
+    evaluator : {"time", "spectral"}
+    model : VehicleModel, optional
+        Vehicle and feedback channel (default Table 1, wheel-displacement feedback).
+    **options
+        Keyword options of the evaluator class (``z_max``, ``weights``, ``dt``, ...).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown evaluator or option.
+    """
+    check_choice("evaluator", evaluator, EVALUATORS)
+    try:
+        return EVALUATORS[evaluator].from_scenario(scenario, model=model, **options)
+    except TypeError as exc:
+        raise ParameterError(f"an option of the {evaluator} evaluator is not allowed: {exc}") from None
