@@ -126,3 +126,54 @@ def test_bad_objective():
         particle_swarm(lambda x: np.full(len(x), np.nan), [[0, 1]])
     with pytest.raises(ParameterError, match="w_max"):
         AdaptiveInertia(w_min=0.9, w_max=0.5)
+
+
+# ---------------------------------------------------------------------------------------
+# baselines on equal budgets
+# ---------------------------------------------------------------------------------------
+from tdsuspension.optimize import METHODS, OptimizationResult, differential_evolution  # noqa: E402
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_every_method_spends_exactly_the_budget_and_finds_known_minima(method):
+    calls = []
+
+    def objective(x):
+        calls.append(len(x))
+        return sphere(x)
+
+    res = METHODS[method](objective, [[-10, 10]] * 3, particles=30, iterations=120, seed=7)
+    assert isinstance(res, OptimizationResult) and res.method == method
+    assert res.evaluations == sum(calls) == 30 * 120 and set(calls) == {30}
+    assert res.history_best.shape == (120,) and np.all(np.diff(res.history_best) <= 0)
+    np.testing.assert_allclose(res.x, 1.5, atol=1e-3)
+    rosen = METHODS[method](rosenbrock, [[-2, 2], [-1, 3]], iterations=300, seed=5)
+    np.testing.assert_allclose(rosen.x, [1.0, 1.0], atol=0.05)
+
+
+def test_differential_evolution_is_seeded_and_respects_infeasibility():
+    def objective(x):
+        return np.where(x[:, 0] > 1.0, np.inf, sphere(x))
+
+    a = differential_evolution(objective, [[-3, 3], [-3, 3]], seed=2)
+    b = differential_evolution(objective, [[-3, 3], [-3, 3]], seed=2)
+    assert a.x.tobytes() == b.x.tobytes() and a.history_mean.tobytes() == b.history_mean.tobytes()
+    np.testing.assert_allclose(a.x, [1.0, 1.5], atol=1e-3)
+    assert a.history_weight is None and a.to_dict()["history"].keys() == {"best", "mean", "x"}
+    none = differential_evolution(lambda x: np.full(len(x), np.inf), [[0, 1]], seed=1, iterations=6,
+                                  particles=8)
+    assert not none.success and none.evaluations == 48 and "no feasible" in none.message
+
+
+def test_result_to_dict_and_options():
+    res = particle_swarm(sphere, [[-1, 2]], seed=0, iterations=5, particles=4)
+    d = res.to_dict()
+    assert d["method"] == "adaptive-pso" and d["options"]["inertia"]["kind"] == "adaptive"
+    assert d["options"]["c1"] == 1.49445 and len(d["history"]["weight"]) == 5
+    assert res.inertia == {"kind": "adaptive", "w_min": 0.6, "w_max": 0.9}
+    with pytest.raises(ParameterError, match="inertia = 0.7 is not allowed"):
+        particle_swarm(sphere, [[0, 1]], inertia=0.7)
+    with pytest.raises(ParameterError, match="w_max"):
+        LinearDecreasingInertia(w_min=0.9, w_max=0.4)
+    with pytest.raises(ParameterError, match="particles = 3 is not allowed"):
+        differential_evolution(sphere, [[0, 1]], particles=3)

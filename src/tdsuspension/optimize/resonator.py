@@ -101,7 +101,7 @@ def delayed_resonator(model: VehicleModel, omega: float, *, tau_max: float,
     The paper's harmonic optimum is the first positive-gain solution:
 
     >>> r = delayed_resonator(VehicleModel(), 6.6, tau_max=1.0)
-    >>> [(round(g, 4), round(t, 6)) for g, t in zip(r.g, r.tau)]
+    >>> [(round(float(g), 4), round(float(t), 6)) for g, t in zip(r.g, r.tau)]
     [(-18815.1535, 0.392046), (18815.1535, 0.868044)]
     """
     omega = check_real("omega", omega, positive=True)

@@ -1,0 +1,81 @@
+"""`tdsuspension optimize` and `tdsuspension evaluate` (the real console script)."""
+
+import io
+
+import pytest
+
+from cli_helpers import assert_one_line_error, run_cli, run_json
+from tdsuspension.optimize import evaluate_feedback
+from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM, get_scenario
+
+KEYS = {"g", "tau", "objective", "terms", "feasible", "history", "evaluations", "seconds", "seed"}
+
+
+def test_optimize_harmonic_spectral_json(tmp_path):
+    png = tmp_path / "fig5.png"
+    out = run_json("optimize", "--road", "harmonic", "--evaluator", "spectral", "--seed", "4",
+                   "--plot", str(png))
+    assert KEYS <= set(out) and out["feasible"] is True
+    assert out["evaluations"] == 4000 and out["seed"] == 4 and out["method"] == "adaptive-pso"
+    assert len(out["history"]["best"]) == len(out["history"]["mean"]) == 100
+    assert set(out["terms"]) == {"passenger_acceleration", "body_acceleration",
+                                 "suspension_deflection", "tire_dynamic_load"}
+    assert abs(abs(out["g"]) - 18815.1535) < 1.0           # a delayed resonator
+    assert out["paper"]["objective"] == pytest.approx(out["objective"], rel=1e-5)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    again = run_json("optimize", "--road", "harmonic", "--evaluator", "spectral", "--seed", "4")
+    assert again["history"] == out["history"] and again["g"] == out["g"]
+
+
+def test_optimize_time_domain_random_small_budget_and_text_output():
+    proc = run_cli("optimize", "--road", "random", "--particles", "6", "--iterations", "3",
+                   "--method", "de", "--road-seed", "7", "--tau-bounds", "0.1", "1.5")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""                 # no progress bar: stderr is not a terminal
+    assert "method: de, 6 particles x 3 iterations" in proc.stdout
+    assert "paper's optimum: g = -33108.79989 N/m" in proc.stdout
+    assert "18 evaluations" in proc.stdout
+
+
+def test_evaluate_json_matches_the_library():
+    g, tau = PAPER_HARMONIC_OPTIMUM
+    out = run_json("evaluate", "--road", "harmonic", "--g", repr(g), "--tau", repr(tau),
+                   "--evaluator", "spectral")
+    ref = evaluate_feedback(get_scenario("paper-harmonic"), g, tau, evaluator="spectral")
+    assert out["objective"] == ref.objective[0] and out["feasible"] is True
+    assert out["scenario"] == "paper-harmonic" and out["window"] == {"kind": "stationary"}
+    unstable = run_json("evaluate", "--road", "random", "--g", "3e5", "--tau", "0.5")
+    assert unstable["objective"] is None and unstable["violated"] == ["stable"]
+
+
+def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):
+    from tdsuspension.cli import main
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    fake = Terminal()
+    monkeypatch.setattr("sys.stderr", fake)
+    assert main(["optimize", "--road", "harmonic", "--evaluator", "spectral", "--particles", "5",
+                 "--iterations", "4"]) == 0
+    assert "optimize [" in fake.getvalue() and "4/4" in fake.getvalue()
+    fake.truncate(0)
+    fake.seek(0)
+    assert main(["optimize", "--road", "harmonic", "--evaluator", "spectral", "--particles", "5",
+                 "--iterations", "4", "--json"]) == 0
+    assert fake.getvalue() == ""
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (("optimize", "--road", "harmonic", "--road-seed", "3"), ("--road-seed is not allowed",)),
+    (("optimize", "--road", "harmonic", "--tau-bounds", "-1", "2"), ("tau_bounds = [-1.0, 2.0]",)),
+    (("optimize", "--road", "harmonic", "--iterations", "0"), ("iterations = 0 is not allowed",)),
+    (("optimize", "--road", "bump"), ("--road", "invalid choice")),
+    (("evaluate", "--road", "harmonic", "--g", "1e4"), ("--tau",)),
+    (("evaluate", "--road", "harmonic", "--g", "1e4", "--tau", "0.1", "--z-max", "-1"),
+     ("z_max = -1.0 is not allowed",)),
+])
+def test_errors_are_one_line(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)

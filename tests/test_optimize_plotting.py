@@ -1,0 +1,29 @@
+"""The convergence figure (the paper's Figure 5)."""
+
+import numpy as np
+
+from tdsuspension.optimize import optimize_feedback, particle_swarm
+from tdsuspension.scenarios import get_scenario
+
+
+def test_convergence_figure_from_runs_and_raw_results(tmp_path):
+    from tdsuspension.plotting import plot_convergence
+
+    harmonic = optimize_feedback(get_scenario("paper-harmonic"), evaluator="spectral", seed=0,
+                                 particles=10, iterations=12)
+    raw = particle_swarm(lambda x: np.sum(x**2, axis=1), [[-1, 1], [0, 2]], seed=1, iterations=9,
+                         particles=6)
+    fig, axes = plot_convergence([harmonic, ("sphere", raw)], path=tmp_path / "fig5.png")
+    assert len(axes) == 3 and (tmp_path / "fig5.png").stat().st_size > 0
+    best, mean = axes[0].lines[0], axes[0].lines[1]
+    np.testing.assert_allclose(best.get_ydata(), harmonic.search.history_best)
+    finite = np.where(np.isfinite(harmonic.search.history_mean), harmonic.search.history_mean, np.nan)
+    np.testing.assert_allclose(mean.get_ydata(), finite)       # no feasible particle: a gap
+    # g in kN/m, tau in s, of the best particle per iteration; the paper's optimum dotted
+    np.testing.assert_allclose(axes[1].lines[0].get_ydata(), harmonic.search.history_x[:, 0] / 1e3)
+    np.testing.assert_allclose(axes[2].lines[0].get_ydata(), harmonic.search.history_x[:, 1])
+    assert any(line.get_linestyle() == ":" and np.allclose(line.get_ydata(), 0.868044394480619)
+               for line in axes[2].lines)
+    assert axes[0].lines[-2].get_xdata()[-1] == 9          # the raw run: 9 iterations
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "paper-harmonic: best" in labels and "sphere: swarm mean" in labels
