@@ -273,3 +273,35 @@ def test_swarm_shape_errors(harmonic_spectral):
         harmonic_spectral.evaluate([1.0, 2.0], [0.1, 0.2, 0.3])
     with pytest.raises(ParameterError, match="tau contains nan"):
         harmonic_spectral.evaluate([1.0], [np.nan])
+
+
+def test_lines_of_one_frequency_add_as_phasors():
+    # two equal lines in antiphase cancel; one line split in two equal halves is one line
+    cancel = MultisineRoad(Sinusoids(omega=[6.6, 6.6, 9.0], amplitude=[0.02, 0.02, 0.01],
+                                     phase=[0.3, 0.3 + math.pi, 0.0]))
+    alone = MultisineRoad(Sinusoids(omega=[9.0], amplitude=[0.01], phase=[0.0]))
+    split = MultisineRoad(Sinusoids(omega=[9.0, 9.0], amplitude=[0.005, 0.005], phase=[0.0, 0.0]))
+    g, tau = [15000.0, -40000.0], [0.2, 0.9]
+    a, b, c = (SpectralEvaluator(road=r).evaluate(g, tau) for r in (cancel, alone, split))
+    sampled = SpectralEvaluator(road=cancel, window=(0.0, 300.0, 0.01)).evaluate(g, tau)
+    for k in RIDE_QUANTITIES:
+        np.testing.assert_allclose(a.rms[k], b.rms[k], rtol=1e-12)
+        np.testing.assert_allclose(c.rms[k], b.rms[k], rtol=1e-12)
+        np.testing.assert_allclose(sampled.rms[k], b.rms[k], rtol=5e-3)
+    assert np.all(a.max_tire_dynamic_load >= sampled.max_tire_dynamic_load)   # still a bound
+
+
+def test_docstring_examples():
+    import doctest
+
+    import tdsuspension.optimize.baselines
+    import tdsuspension.optimize.feedback
+    import tdsuspension.optimize.objective
+    import tdsuspension.optimize.pso
+    import tdsuspension.optimize.resonator
+
+    for module in (tdsuspension.optimize.objective, tdsuspension.optimize.resonator,
+                   tdsuspension.optimize.pso, tdsuspension.optimize.baselines,
+                   tdsuspension.optimize.feedback):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0, module.__name__

@@ -37,7 +37,8 @@ Two evaluators
     loop's transfer function ``H`` (delay factor ``e^{-i w tau}``). Two windows:
 
     * stationary (default): the long-time RMS ``sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2``
-      (exact for distinct frequencies) and, for the constraints, the bound
+      (lines of equal frequency are first added as phasors) and, for the constraints,
+      the bound
       ``max_t |y(t)| <= sum_i a_i |H(w_i)|`` -- *exact* for a single line (the harmonic
       road), an upper bound for several (attained when the frequencies are rationally
       independent), so a particle it accepts satisfies Eq. (16)-(17) at every instant of
@@ -77,7 +78,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES, check_constraints, ride_metrics
+from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES, peak, ride_metrics, rms
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import DEFAULT_DIVERGENCE_LIMIT, Simulator
@@ -373,7 +374,7 @@ class _Evaluator:
 # ---------------------------------------------------------------------------------------
 # the time-domain evaluator (the paper's method)
 # ---------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class TimeDomainEvaluator(_Evaluator):
     """Eq. (15)-(19) from batched time simulations (the paper's method, Section 4.1).
 
@@ -455,17 +456,31 @@ class TimeDomainEvaluator(_Evaluator):
         m = ride_metrics(self.simulator.run(0.0, 0.0), settle=self.settle)
         return {k: float(v[0]) for k, v in m.rms.items()}
 
+    @cached_property
+    def _window_slice(self) -> slice:
+        """The samples ``settle <= t <= duration`` (contiguous), as a slice."""
+        t = self.simulator.node_time
+        first = int(np.searchsorted(t, self.settle - 1e-9 * self.dt))
+        return slice(first, t.size)
+
     def _measure(self, g, tau):
+        # the definitions of metrics.ride_metrics / check_constraints (tested equal), on a
+        # slice of the window instead of a boolean mask: no copy of the histories
         result = self.simulator.run(g, tau)
-        metrics = ride_metrics(result, settle=self.settle)
-        check = check_constraints(result, z_max=self.z_max, settle=self.settle)
-        return metrics.rms, check.max_suspension_deflection, check.max_tire_dynamic_load
+        window = self._window_slice
+        stable = result.stable
+        rms_values, peaks = {}, {}
+        for name in RIDE_QUANTITIES:
+            x = result.outputs[name][:, window]
+            rms_values[name] = np.where(stable, rms(x), np.inf)
+            peaks[name] = np.where(stable, peak(x), np.inf)
+        return rms_values, peaks["suspension_deflection"], peaks["tire_dynamic_load"]
 
 
 # ---------------------------------------------------------------------------------------
 # the exact steady-state evaluator for sums of sinusoids
 # ---------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class SpectralEvaluator(_Evaluator):
     """Eq. (15)-(19) from the exact steady state of a sum-of-sinusoids road.
 
@@ -566,12 +581,26 @@ class SpectralEvaluator(_Evaluator):
         force = gamma * alpha / (1.0 - gamma * beta)
         return {k: passive[k] + forced[k] * force for k in RIDE_QUANTITIES}
 
+    @cached_property
+    def _same_frequency(self) -> np.ndarray | None:
+        """Indicator (n_lines, n_frequencies) grouping lines of equal frequency, or None."""
+        unique, inverse = np.unique(self.lines.omega, return_inverse=True)
+        if unique.size == len(self.lines):
+            return None
+        return (inverse[:, None] == np.arange(unique.size)[None, :]).astype(complex)
+
     def _statistics(self, h: dict[str, np.ndarray]):
         lines = self.lines
         if self.window is None:
             amp = {k: np.abs(v) * lines.amplitude for k, v in h.items()}
-            rms = {k: np.sqrt(np.sum(a * a, axis=-1) / 2.0) for k, a in amp.items()}
             peak = {k: np.sum(a, axis=-1) for k, a in amp.items()}
+            groups = self._same_frequency
+            if groups is None:      # distinct frequencies: the cross terms average out
+                rms = {k: np.sqrt(np.sum(a * a, axis=-1) / 2.0) for k, a in amp.items()}
+            else:                   # lines of one frequency add as phasors first
+                phasor = lines.amplitude * np.exp(1j * lines.phase)
+                rms = {k: np.sqrt(np.sum(np.abs((v * phasor) @ groups) ** 2, axis=-1) / 2.0)
+                       for k, v in h.items()}
             return rms, peak
         settle, until, dt = self.window
         k0 = math.ceil(settle / dt - 1e-9)
