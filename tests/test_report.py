@@ -1,6 +1,7 @@
 """End-to-end checks of `tdsuspension reproduce --quick` and the report writers."""
 
 import json
+import re
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -44,15 +45,106 @@ def test_every_file_present(quick_report):
 
 
 def test_results_json_has_documented_keys(quick_report):
+    import importlib
+
+    module = importlib.import_module("tdsuspension.report.reproduce")
+
     out, _ = quick_report
     data = json.loads((out / "results.json").read_text())
-    assert data["generator"] == "tdsuspension-reproduction"
-    for key in ("model", "frequency_response", "stability", "metadata"):
-        assert key in data
+    assert data["generator"] == module.MARKER
+    assert set(data) == set(module.RESULT_KEYS)
+    for key, subkeys in module.RESULT_KEYS.items():
+        assert f"``{key}``" in module.__doc__          # documented in the module docstring
+        for sub in subkeys:
+            assert sub in data[key], (key, sub)
+            assert f"``{sub}``" in module.__doc__, sub
     assert data["metadata"]["seed"] == 7 and data["metadata"]["quick"] is True
     assert "numpy" in data["metadata"]["versions"]
     peaks = data["frequency_response"]["passive_peaks"]
     assert round(peaks["H1"][0]["magnitude"], 1) == 15.9
+    for name in ("paper-harmonic", "paper-random"):
+        road = data["optimization"]["roads"][name]
+        for key in ("time", "spectral", "points", "our_optimum", "paper_optimum", "survey"):
+            assert key in road
+        assert len(road["time"]["history"]["best"]) == data["optimization"]["settings"]["iterations"]
+        runs = data["comparison"][name]["controllers"]
+        assert set(runs) == {"passive", "backstepping", "delay-paper", "delay-ours", "skyhook",
+                             "skyhook-semiactive", "lqr"}
+        for run in runs.values():   # both windows, labelled
+            assert set(run["rms"]) == set(run["with_transient"]["rms"])
+        assert set(data["comfort"][name]["controllers"]) == set(runs)
+        assert data["comparison"][name]["paper_table"]["passive"]
+    assert "resonators" in data["optimization"]["roads"]["paper-harmonic"]
+
+
+def test_sections_in_report_order_and_optima_classified(quick_report):
+    out, proc = quick_report
+    data = json.loads((out / "results.json").read_text())
+    md = (out / "report.md").read_text()
+    titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
+    assert [t.split(".")[0] for t in titles] == [str(i) for i in range(1, 8)]
+    assert titles[3].startswith("4. Choosing the gain and the delay")
+    assert titles[6] == "7. Run metadata"
+    # computed in another order: the optimisation before the stability stage that marks its optima
+    order = data["metadata"]["compute_order"]
+    assert order.index("optimization") < order.index("stability")
+    assert "optimisation of (g, tau)" in proc.stderr
+    labels = {o["label"]: o for o in data["stability"]["optima"]}
+    for road, name in (("harmonic", "paper-harmonic"), ("random", "paper-random")):
+        ours = data["optimization"]["roads"][name]["our_optimum"]
+        entry = labels[f"{road} (ours)"]
+        assert (entry["g"], entry["tau"]) == (ours["g"], ours["tau"])
+        assert entry["classification"]
+        delay = data["comparison"][name]["controllers"]["delay-ours"]["controller"]["parameters"]
+        assert (delay["g"], delay["tau"]) == (ours["g"], ours["tau"])
+    assert {p["label"] for p in data["stability"]["gain_delay_chart"]["points"]} >= set(labels)
+
+
+def _json_numbers(value, out):
+    if isinstance(value, bool):
+        return out
+    if isinstance(value, (int, float)):
+        out.append(float(value))
+    elif isinstance(value, dict):
+        for v in value.values():
+            _json_numbers(v, out)
+    elif isinstance(value, list):
+        for v in value:
+            _json_numbers(v, out)
+    return out
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+)(?:\.(\d*))?(?:e([+-]?\d+))?$")
+
+
+def test_every_table_number_is_in_results_json(quick_report):
+    """Each numeric cell of the report's tables is a number of results.json at the precision
+    shown (a percentage may show a stored fraction)."""
+    import numpy as np
+
+    out, _ = quick_report
+    values = np.array(sorted(_json_numbers(json.loads((out / "results.json").read_text()), [])))
+    missing, checked = [], 0
+    for line in (out / "report.md").read_text().splitlines():
+        if not line.startswith("| ") or set(line) <= set("|- "):
+            continue
+        for cell in (c.strip() for c in line.strip("|").split("|")):
+            percent = cell.endswith("%")
+            token = cell.rstrip("%").strip()
+            match = _NUMBER.match(token)
+            if not match:
+                continue
+            checked += 1
+            shown = float(token)
+            tol = 0.5 * 10.0 ** (int(match.group(3) or 0) - len(match.group(2) or "")) * (1 + 1e-6)
+            ok = False
+            for scale in ((1.0, 100.0) if percent else (1.0,)):
+                i = np.searchsorted(values, (shown - tol) / scale)
+                ok = ok or (i < values.size and abs(values[i] * scale - shown) <= tol)
+            if not ok:
+                missing.append((cell, line[:100]))
+    assert checked > 300
+    assert not missing, missing[:10]
 
 
 def test_html_parses_and_embeds_every_image(quick_report):
@@ -96,3 +188,111 @@ def test_writers_escape_and_render(tmp_path):
 
 def test_docs_errata_is_generated_from_the_package():
     assert (ROOT / "docs" / "errata.md").read_text() == as_markdown()
+
+
+def _tiny_stage(key, ran=None):
+    from tdsuspension.report.document import Section
+
+    def run(ctx):
+        if ran is not None:
+            ran.append(key)
+        ctx.results[key] = {"seed": ctx.seed}
+        return Section(key.capitalize()).add(f"stage {key}")
+
+    return run
+
+
+def test_compute_order_respects_needs_and_report_order():
+    from tdsuspension.errors import ParameterError
+    from tdsuspension.report.reproduce import STAGES, Stage, compute_order
+
+    keys = [s.key for s in compute_order(STAGES)]
+    assert keys.index("optimization") < keys.index("stability") < keys.index("comparison")
+    assert keys.index("comparison") < keys.index("comfort")
+    assert keys[:2] == ["model", "frequency_response"]
+    a, b = Stage("a", "a", _tiny_stage("a"), after=("b",)), Stage("b", "b", _tiny_stage("b"))
+    assert [s.key for s in compute_order([a, b])] == ["b", "a"]
+    with pytest.raises(ParameterError, match="cycle"):
+        compute_order([Stage("a", "a", _tiny_stage("a"), after=("b",)),
+                       Stage("b", "b", _tiny_stage("b"), after=("a",))])
+    with pytest.raises(ParameterError, match="no such stage"):
+        compute_order([Stage("a", "a", _tiny_stage("a"), after=("zzz",))])
+
+
+def test_stages_run_in_need_order_and_sections_keep_report_order(tmp_path):
+    from tdsuspension.report.reproduce import Stage, reproduce
+
+    ran = []
+    stages = [Stage("first", "first", _tiny_stage("first", ran), after=("second",)),
+              Stage("second", "second", _tiny_stage("second", ran))]
+    reproduce(tmp_path / "r", quick=True, stages=stages)
+    assert ran == ["second", "first"]
+    titles = [line for line in (tmp_path / "r" / "report.md").read_text().splitlines()
+              if line.startswith("## ")]
+    assert titles == ["## 1. First", "## 2. Second", "## 3. Run metadata"]
+
+
+def test_a_failing_stage_leaves_no_half_report_and_keeps_the_earlier_one(tmp_path):
+    from tdsuspension.report.reproduce import Stage, reproduce
+
+    target = tmp_path / "results"
+    reproduce(target, quick=True, seed=1, stages=[Stage("model", "model", _tiny_stage("model"))])
+    before = {p.name: p.read_bytes() for p in target.iterdir() if p.is_file()}
+
+    def boom(ctx):
+        (ctx.workdir / "figures").mkdir(exist_ok=True)
+        (ctx.workdir / "figures" / "half.png").write_bytes(b"x")
+        raise RuntimeError("stage failed")
+
+    for error, raising in ((RuntimeError, boom), (KeyboardInterrupt, _interrupt)):
+        with pytest.raises(error):
+            reproduce(target, quick=True, seed=2,
+                      stages=[Stage("model", "model", _tiny_stage("model")), Stage("boom", "boom", raising)])
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]     # no partial directory
+        assert {p.name: p.read_bytes() for p in target.iterdir() if p.is_file()} == before
+        assert not (target / "figures").exists()
+
+
+def _interrupt(ctx):
+    raise KeyboardInterrupt
+
+
+def test_rerunning_replaces_an_earlier_report(tmp_path):
+    from tdsuspension.report.reproduce import Stage, reproduce
+
+    target = tmp_path / "results"
+    reproduce(target, quick=True, seed=1, stages=[Stage("model", "model", _tiny_stage("model"))])
+    (target / "figures").mkdir()
+    (target / "figures" / "stale.png").write_bytes(b"old")
+    reproduce(target, quick=True, seed=5, stages=[Stage("other", "other", _tiny_stage("other"))])
+    data = json.loads((target / "results.json").read_text())
+    assert data["metadata"]["seed"] == 5 and "other" in data and "model" not in data
+    assert not (target / "figures" / "stale.png").exists()               # replaced, not mixed
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]     # no .old or .partial left
+
+
+def test_window_crossing_is_linear_interpolation():
+    import numpy as np
+
+    from tdsuspension.report.comparisons import _crossing
+
+    t = np.linspace(0.0, 10.0, 11)
+    assert _crossing(t, 0.5 + 0.1 * t) == pytest.approx(5.0)       # 0.5 + 0.1 T = 1 at T = 5
+    assert _crossing(t, 0.55 + 0.1 * t) == pytest.approx(4.5)
+    assert _crossing(t, np.full(11, 0.5)) is None
+
+
+def test_swapped_labels_of_the_papers_peaks_make_peak_over_rms_uniform():
+    """The erratum on the Section 5.1 labels: as stored (labels exchanged) the peak / RMS ratio
+    is the same within 4 % for the four quantities of passive and of backstepping; as printed
+    the two accelerations differ by more than 40 %."""
+    from tdsuspension.comparison import PAPER_TABLES
+    from tdsuspension.report.comparisons import PAPER_PEAKS
+
+    for ctrl in ("passive", "backstepping"):
+        peaks, rms = PAPER_PEAKS["paper-harmonic"][ctrl], PAPER_TABLES["paper-harmonic"][ctrl]
+        ratios = [peaks[q] / rms[q] for q in rms]
+        assert max(ratios) / min(ratios) < 1.04
+        printed = [peaks["body_acceleration"] / rms["passenger_acceleration"],
+                   peaks["passenger_acceleration"] / rms["body_acceleration"]]
+        assert max(printed) / min(printed) > 1.4

@@ -23,6 +23,26 @@ def test_readme_main_command_exists():
     assert (ROOT / "scripts" / "main.sh").exists()
 
 
+def test_main_job_is_the_reproduction_and_the_readme_says_what_it_writes():
+    script = (ROOT / "scripts" / "main.sh").read_text()
+    assert re.search(r'^exec "\$venv/bin/tdsuspension" reproduce "\$@"$', script, flags=re.M)
+    text = (ROOT / "README.md").read_text()
+    quick_start = text[text.index("## Quick start"):text.index("## Reproducing the paper")]
+    for name in ("tdsuspension reproduce", "report.html", "report.md", "results.json", "figures/",
+                 "tdsuspension-results"):
+        assert name in quick_start
+
+
+def test_readme_shows_a_committed_figure_of_the_report():
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", (ROOT / "README.md").read_text())
+    assert images
+    for image in images:
+        path = ROOT / image
+        assert path.parent.name == "docs" and path.suffix == ".png"
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert path.stat().st_size < 300_000      # small enough for the repository
+
+
 def test_test_script_runs_pytest_with_test_extras():
     script = (ROOT / "scripts" / "test.sh").read_text()
     assert 'pip install --quiet -e ".[test]"' in script

@@ -442,9 +442,10 @@ class TimeDomainEvaluator(_Evaluator):
 
     @cached_property
     def simulator(self) -> Simulator:
-        """The prepared batch simulator (outputs: the four ride quantities)."""
+        """The prepared batch simulator (outputs: the four ride quantities; no states kept)."""
         return Simulator(model=self.model, road=self.road, duration=self.duration, dt=self.dt,
-                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES)
+                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
+                         keep_states=False)  # only the outputs are measured
 
     @property
     def _window_info(self) -> dict:

@@ -64,9 +64,11 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
                         linestyles=["--", "--", "-", ":", ":"])
         ax.clabel(cs, fontsize=6, fmt="%g")
         ax.plot([], [], color=COLORS[0], lw=0.6, label="spectral abscissa (1/s), spectral method")
+    markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
     for k, p in enumerate(chart.points):
-        ax.plot(p["g"] / gain_scale, p["tau_s"], marker="*", ms=9, ls="none",
-                color=COLORS[(k + 3) % len(COLORS)], mec="k", mew=0.5,
+        marker, size = markers[k % len(markers)]   # later (smaller) markers stay visible on top
+        ax.plot(p["g"] / gain_scale, p["tau_s"], marker=marker, ms=size, ls="none",
+                color=COLORS[(k + 3) % len(COLORS)], mec="k", mew=0.5, clip_on=False, zorder=5 + k,
                 label=f"{p['label']} ({'stable' if p['stable'] else 'unstable'})")
     ax.set_xlim(g[0], g[-1])
     ax.set_ylim(chart.tau[0], chart.tau[-1])
@@ -138,18 +140,31 @@ def plot_damping_gain_map(result, *, path=None):
                 color="#6b7280", lw=0.3)
     ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
                colors="#166534", linewidths=1.6)
+    from scipy import ndimage
+
     for k, reg in enumerate(result.regions):
-        zi, gj = np.nonzero(result.region == k)
+        # a region may fall apart into pieces (e.g. both sides of g1 = 0): label its largest
+        # piece at the piece's grid point nearest to the piece's centre, so the number sits
+        # inside the region it names
+        pieces, count = ndimage.label(result.region == k)
+        if count == 0:
+            continue
+        sizes = np.bincount(pieces.ravel())[1:]
+        biggest = int(np.argmax(sizes)) + 1
+        zi, gj = np.nonzero(pieces == biggest)
         if zi.size >= max(4, 0.02 * result.region.size):
-            ax.text(np.median(result.g1[gj]), np.median(result.zeta2[zi]), str(reg["id"]),
+            i = int(np.argmin((zi - zi.mean()) ** 2 + (gj - gj.mean()) ** 2))
+            ax.text(result.g1[gj[i]], result.zeta2[zi[i]], str(reg["id"]),
                     ha="center", va="center", fontsize=7, color="#374151")
     handles = [Patch(color=c, label=n) for n, c in classes.items()
                if np.any(region_class == names.index(n))]
+    markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
     for k, p in enumerate(result.points):
-        ax.plot(p["g1"], p["zeta2"], marker="*", ms=10, ls="none",
-                color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5)
-        ax.annotate(p["label"], (p["g1"], p["zeta2"]), xytext=(4, 6 if k % 2 == 0 else -10),
-                    textcoords="offset points", fontsize=7)
+        marker, size = markers[k % len(markers)]
+        # named in the legend: nearby points would make annotations collide
+        handles += ax.plot(p["g1"], p["zeta2"], marker=marker, ms=size, ls="none",
+                           color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5, zorder=5 + k,
+                           label=f"{p['label']} (g1 = {p['g1']:.3g})")
     ax.set_xlabel(r"$g_1 = g / k_1$")
     ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
     ax.set_title(f"{len(result.regions)} sign-list regions of F (numbered; thin lines); "

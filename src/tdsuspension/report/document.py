@@ -67,7 +67,7 @@ th{background:#f3f4f6}td:first-child,th:first-child{text-align:left}
 caption{caption-side:top;text-align:left;font-weight:600;padding-bottom:.3rem}
 figure{margin:1.2rem 0}figure img{max-width:100%}figcaption{font-size:.9rem;color:#374151}
 pre{background:#f9fafb;border:1px solid #e5e7eb;padding:.6rem;overflow-x:auto;font-size:.85rem}
-.note{font-size:.85rem;color:#4b5563}nav ol{columns:2}
+.note{font-size:.85rem;color:#4b5563}nav ul{columns:2;list-style:none;padding-left:0}
 """
 
 
@@ -109,7 +109,7 @@ def write_html(path: Path, title: str, sections: list[Section], *, intro: str = 
              f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>"]
     if intro:
         parts.append(f"<p>{_inline(intro)}</p>")
-    parts.append(f"<nav><ol>{toc}</ol></nav>")
+    parts.append(f"<nav><ul>{toc}</ul></nav>")
     for s in sections:
         parts.append(f'<section id="{s.anchor}"><h2>{_inline(s.title)}</h2>')
         parts.extend(_html_block(b, base) for b in s.blocks)

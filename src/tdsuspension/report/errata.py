@@ -89,8 +89,12 @@ ERRATA: list[tuple[str, str, str]] = [
      "1671 N, 3.8 and 5.0 m/s^2) and makes the reported optimum a delayed resonator, "
      "g e^{-i w tau} = k2 + i c2 w at w = 6.6 rad/s."),
     ("Figure 6 / Section 5.1 labels",
-     "Passenger +-3.815 m/s^2, body +-5.046 m/s^2",
-     "Swapped: the passenger amplitude is 5.01 m/s^2 and the body's 3.78 m/s^2."),
+     "Passenger +-3.815 m/s^2, body +-5.046 m/s^2 (passive); passenger +-3.344, body +-2.522 "
+     "(backstepping)",
+     "Swapped: the passive passenger amplitude is 5.01 m/s^2 and the body's 3.78 m/s^2. The "
+     "backstepping values are swapped too: with the labels exchanged the ratio of peak to Table 3 "
+     "RMS is uniform within each controller (passive 1.53-1.58, backstepping 1.43-1.46 over the "
+     "four quantities), as printed the accelerations give 1.20 and 2.04, 1.89 and 1.08."),
     ("Random road (Table 4)",
      "Road class, speed and band not given",
      "The 'paper' scenario: displacement PSD proportional to 1/f^2 on 1-8 Hz with "

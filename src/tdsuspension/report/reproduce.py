@@ -1,7 +1,63 @@
 """``tdsuspension reproduce``: the whole paper end to end, as a report directory.
 
 The report is written to a temporary directory beside the target and moved into place only
-when complete, so an interrupted run never leaves a half report that looks whole.
+when complete, so an interrupted run never leaves a half report that looks whole; an
+existing directory is replaced only if it holds an earlier report (its results.json
+carries :data:`MARKER`).
+
+Stages
+------
+:data:`STAGES` lists the report's sections in report order; each :class:`Stage` may name
+stages it needs (``after``), and they are computed in an order that respects those needs
+(:func:`compute_order`): the stability section (3) marks and classifies the optima that
+the optimisation (4) finds, so 4 is computed before 3. The run metadata (7) is written last.
+
+results.json
+------------
+Every number of the report, under these keys (:data:`RESULT_KEYS`; a test checks the
+file against this list):
+
+``generator``
+    ``"tdsuspension-reproduction"`` (:data:`MARKER`).
+``model``
+    ``parameters`` (Table 1, SI), ``nondimensional`` (Eq. 6-8 groups),
+    ``static_tire_load_N``, ``state_space`` (A, B, E of Eq. 5).
+``frequency_response``
+    ``passive_peaks`` (H1, H2: omega_rad_s, frequency_hz, magnitude), ``paper_peaks``,
+    ``harmonic_optimum_peaks``.
+``stability``
+    ``optima`` (every optimum, the paper's and ours: g, tau, g1, sign list, real roots of
+    F, Theorem 1 classification, stable at tau, rightmost root, crossings...),
+    ``g1_zeta2_map`` (Figure 3), ``gain_delay_chart``, ``characteristic_at_unit_gain``.
+``optimization``
+    ``settings`` (method, particles, iterations, seed, PSO options, bounds, the
+    time-domain evaluator's hold, step and windows, z_max, static load, weights) and
+    ``roads``, one entry per scenario (``paper-harmonic``, ``paper-random``): ``time`` and
+    ``spectral`` (each search: optimum, J, terms, history per iteration), ``points``
+    (the paper's point and both optima on both objectives: J, feasibility, violated
+    constraints, RMS ratios), ``our_optimum`` (g, tau, source, J on both objectives),
+    ``paper_optimum``, ``paper_optimum_opposite_sign``, ``passive_rms``, ``survey``
+    (spectral search per seed), ``scenario``; harmonic only: ``resonators`` (the
+    delayed-resonator family with J, Theorem 1 and decay rate of each).
+``comparison``
+    per scenario (``paper-harmonic``, ``paper-random``): ``controllers`` (per controller
+    key -- passive, backstepping, delay-paper, delay-ours, skyhook, skyhook-semiactive,
+    lqr: rms and peak of the steady-state window, ``with_transient`` window, exact
+    stationary RMS, actuator force, stability check, parameters), ``window``,
+    ``improvement_vs_passive_percent``, ``improvement_vs_backstepping_percent``,
+    ``with_transient`` improvements, ``paper_table`` (Table 3/4 as printed),
+    ``versus_paper`` and ``peaks_versus_paper`` (ours, paper, difference per quantity),
+    ``paper_peaks``, ``labels``, ``simulation`` (hold, dt, duration, settle); harmonic
+    only: ``window_diagnostic`` (RMS over [0, T] and the T matching the paper).
+``comfort``
+    per scenario (``paper-harmonic``, ``paper-random``): ``window`` and ``controllers.<key>.passenger`` / ``.body`` (a_w with
+    W_k, a_w with Eq. 23, VDV, crest factor, comfort reactions);
+    ``weights_at_harmonic_frequency``.
+``metadata``
+    ``versions``, ``seed``, ``quick``, ``platform``, ``cpu_count``, ``command``,
+    ``stage_seconds``, ``total_seconds``, ``compute_order``, ``parameters``,
+    ``scenarios`` (every scenario used: road, duration, settle, dt, seed), ``settings``
+    (run sizes), ``simulation``.
 """
 
 from __future__ import annotations
@@ -13,27 +69,96 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from .._json import dumps
 from ..errors import ParameterError
+from .comfort import stage_comfort
+from .comparisons import stage_comparison
 from .context import ReportContext
 from .document import Section, Table, write_html, write_markdown
+from .optimization import stage_optimization
 from .stages import stage_frequency, stage_model, stage_stability
 
-__all__ = ["reproduce", "ReproductionResult", "STAGES", "MARKER"]
+__all__ = ["reproduce", "ReproductionResult", "Stage", "STAGES", "MARKER", "RESULT_KEYS",
+           "compute_order"]
 
-#: (key, title, function) of every stage, in report order.
-STAGES: list[tuple[str, str, Callable[[ReportContext], Section]]] = [
-    ("model", "model and parameters", stage_model),
-    ("frequency_response", "frequency response", stage_frequency),
-    ("stability", "stability analysis", stage_stability),
-]
+
+@dataclass(frozen=True)
+class Stage:
+    """One section of the report.
+
+    Attributes
+    ----------
+    key : str
+        Its key in results.json and in the wall-time table.
+    title : str
+        Progress line.
+    run : callable
+        ``run(ctx) -> Section``.
+    after : tuple of str
+        Keys of the stages whose results it reads (computed first).
+    """
+
+    key: str
+    title: str
+    run: Callable[[ReportContext], Section]
+    after: tuple[str, ...] = ()
+
+
+#: Every stage, in report order (sections 1-6; the run metadata is section 7).
+STAGES: tuple[Stage, ...] = (
+    Stage("model", "model and parameters", stage_model),
+    Stage("frequency_response", "frequency response", stage_frequency),
+    Stage("stability", "stability analysis", stage_stability, after=("optimization",)),
+    Stage("optimization", "optimisation of (g, tau)", stage_optimization),
+    Stage("comparison", "controller comparisons", stage_comparison, after=("optimization",)),
+    Stage("comfort", "ISO 2631-1 comfort", stage_comfort, after=("comparison",)),
+)
+
+#: Top-level keys of results.json and the keys each must hold (see the module docstring).
+RESULT_KEYS: dict[str, tuple[str, ...]] = {
+    "generator": (),
+    "model": ("parameters", "nondimensional", "static_tire_load_N", "state_space"),
+    "frequency_response": ("passive_peaks", "paper_peaks", "harmonic_optimum_peaks"),
+    "stability": ("optima", "g1_zeta2_map", "gain_delay_chart", "characteristic_at_unit_gain"),
+    "optimization": ("settings", "roads"),
+    "comparison": ("paper-harmonic", "paper-random"),
+    "comfort": ("paper-harmonic", "paper-random", "weights_at_harmonic_frequency"),
+    "metadata": ("versions", "seed", "quick", "platform", "cpu_count", "command", "stage_seconds",
+                 "total_seconds", "compute_order", "parameters", "scenarios", "settings", "simulation"),
+}
 
 #: Written to results.json so that a later run recognises a directory it may replace.
 MARKER = "tdsuspension-reproduction"
+
+
+def compute_order(stages: Sequence[Stage]) -> list[Stage]:
+    """The stages in an order where each comes after those it needs (report order otherwise).
+
+    Raises
+    ------
+    ParameterError
+        If a stage needs an unknown stage or the needs form a cycle.
+    """
+    by_key = {s.key: s for s in stages}
+    for s in stages:
+        for need in s.after:
+            if need not in by_key:
+                raise ParameterError(f"stage {s.key!r} needs {need!r}, which is not allowed: no such stage")
+    done: list[Stage] = []
+    placed: set[str] = set()
+    while len(done) < len(stages):
+        ready = [s for s in stages if s.key not in placed and all(n in placed for n in s.after)]
+        if not ready:
+            left = [s.key for s in stages if s.key not in placed]
+            raise ParameterError(f"stages {left!r} are not allowed: their needs form a cycle")
+        done.append(ready[0])
+        placed.add(ready[0].key)
+    return done
+
 
 TITLE = ("Reproduction of “Time-Delay Vibration Reduction Control of 3-DOF Vehicle Model "
          "with Vehicle Seat”")
@@ -86,8 +211,40 @@ def _versions() -> dict[str, str]:
     return out
 
 
+def _metadata_section(ctx: ReportContext, metadata: dict, order: list[Stage], numbers: dict) -> Section:
+    params = metadata["parameters"]
+    scen_rows = []
+    for name, sc in metadata["scenarios"].items():
+        scen_rows.append([name, sc["description"], f"{sc['duration']:g}", f"{sc['settle']:g}",
+                          f"{sc['dt'] * 1e3:g}", str(sc["seed"])])
+    sim = metadata["simulation"]
+    timing_rows = [[str(numbers[s.key]), s.title, f"{metadata['stage_seconds'][s.key]:.2f}"] for s in order]
+    timing_rows.append(["", "total up to writing the files", f"{metadata['total_seconds']:.2f}"])
+    settings = metadata["settings"]
+    return Section("Run metadata").add(
+        f"Command: `{metadata['command']}`. Seed {metadata['seed']} (road phases of the random road and "
+        f"the optimiser; the spectral survey uses seeds {metadata['seed']} to "
+        f"{metadata['seed'] + settings['spectral_seeds'] - 1}). Quick mode: "
+        f"{'yes (reduced sizes, not the paper settings)' if metadata['quick'] else 'no (the paper settings)'}. "
+        f"Platform: {metadata['platform']}, {metadata['cpu_count']} CPUs.",
+        Table("Versions", ["package", "version"], [[k, v] for k, v in metadata["versions"].items()]),
+        Table("Vehicle parameters used (Table 1)", ["parameter", "value (SI)"],
+              [[f"`{k}`", f"{v:g}"] for k, v in params.items()]),
+        Table("Scenarios used", ["scenario", "road", "duration (s)", "settle (s)", "dt (ms)", "seed"],
+              scen_rows),
+        Table("Run settings", ["setting", "value"],
+              [["optimiser", f"adaptive PSO, {settings['particles']} particles, {settings['iterations']} iterations"],
+               ["spectral survey", f"{settings['spectral_seeds']} seeds"],
+               ["time simulation", f"{sim['hold']} input hold (the paper's method), step = the scenario's dt, "
+                                   f"from a rest history; optimiser batches keep no states"],
+               ["suspension working space z_max", f"{sim['z_max']:g} m"]]),
+        Table("Wall time per stage, in the order computed", ["section", "stage", "seconds"], timing_rows),
+    )
+
+
 def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = False, seed: int = 2021,
-              progress: Callable[[str], None] | None = None) -> ReproductionResult:
+              progress: Callable[[str], None] | None = None,
+              stages: Sequence[Stage] | None = None) -> ReproductionResult:
     """Run every stage and write report.html, report.md, results.json and figures/.
 
     Parameters
@@ -101,12 +258,27 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         Seed of all random choices.
     progress : callable, optional
         Receives one line per stage (the CLI prints them on stderr).
+    stages : sequence of Stage, optional
+        The sections to build, in report order (default :data:`STAGES`).
+
+    Returns
+    -------
+    ReproductionResult
 
     Raises
     ------
     ParameterError
-        If `out_dir` exists and is not an earlier report.
+        If `out_dir` exists and is not an earlier report, or the stages' needs cannot be met.
+    Exception
+        Whatever a stage raises; the partial report is removed and an earlier report in
+        `out_dir` is left as it was.
     """
+    from ..metrics import DEFAULT_Z_MAX
+    from ..parameters import VehicleParameters
+
+    stages = STAGES if stages is None else tuple(stages)
+    order = compute_order(stages)
+    numbers = {s.key: i for i, s in enumerate(stages, start=1)}
     out = Path(out_dir).resolve()
     _check_target(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -118,30 +290,37 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; the report is an ordinary directory
     try:
         ctx = ReportContext(workdir=tmp, quick=quick, seed=seed)
-        sections: list[Section] = []
+        built: dict[str, Section] = {}
         timings: dict[str, float] = {}
-        for i, (key, title, stage) in enumerate(STAGES, start=1):
-            say(f"[{i}/{len(STAGES)}] {title} ...")
+        for i, stage in enumerate(order, start=1):
+            say(f"[{i}/{len(order)}] {stage.title} ...")
             t0 = time.perf_counter()
-            sections.append(stage(ctx))
-            timings[key] = time.perf_counter() - t0
-            say(f"[{i}/{len(STAGES)}] {title}: {timings[key]:.1f} s")
-        total = time.perf_counter() - started
+            built[stage.key] = stage.run(ctx)
+            timings[stage.key] = time.perf_counter() - t0
+            say(f"[{i}/{len(order)}] {stage.title}: {timings[stage.key]:.1f} s")
+        sections = [built[s.key] for s in stages]
+        for s in stages:
+            built[s.key].title = f"{numbers[s.key]}. {built[s.key].title}"
         metadata = {
             "versions": _versions(), "seed": seed, "quick": quick,
             "platform": platform.platform(), "cpu_count": os.cpu_count(),
             "command": " ".join(["tdsuspension", "reproduce"] + sys.argv[2:]) if sys.argv else "",
-            "stage_seconds": timings, "total_seconds": total,
+            "stage_seconds": timings, "total_seconds": None,
+            "compute_order": [s.key for s in order],
+            "parameters": VehicleParameters().to_dict(),
+            "scenarios": {k: v.to_dict() for k, v in ctx.shared.get("scenarios", {}).items()},
+            "settings": ctx.settings.to_dict(),
+            "simulation": {"hold": "linear", "history": "rest", "z_max": DEFAULT_Z_MAX,
+                           "dt": {k: v.dt for k, v in ctx.shared.get("scenarios", {}).items()}},
         }
-        ctx.results["metadata"] = metadata
-        sections.append(Section("Run metadata").add(
-            Table("Versions", ["package", "version"], [[k, v] for k, v in metadata["versions"].items()]),
-            Table("Wall time per stage", ["stage", "seconds"],
-                  [[k, f"{v:.2f}"] for k, v in timings.items()] + [["total", f"{total:.2f}"]]),
-            f"Seed: {seed}. Quick mode: {'yes' if quick else 'no'}. Platform: {metadata['platform']}.",
-        ))
         intro = ("Every number below was computed by tdsuspension in this run; the paper's values "
-                 "stand beside ours, and where they differ the text says why.")
+                 "stand beside ours, and where they differ the text says why. Nothing is tuned to "
+                 "match the paper.")
+        metadata["total_seconds"] = time.perf_counter() - started
+        ctx.results["metadata"] = metadata
+        meta = _metadata_section(ctx, metadata, order, numbers)
+        meta.title = f"{len(stages) + 1}. {meta.title}"
+        sections.append(meta)
         write_html(tmp / "report.html", TITLE, sections, intro=intro)
         write_markdown(tmp / "report.md", TITLE, sections, intro=intro)
         (tmp / "results.json").write_text(dumps({"generator": MARKER, **ctx.results}) + "\n",

@@ -95,6 +95,8 @@ def stage_frequency(ctx) -> Section:
         peaks_out[name] = [p.to_dict() for p in ours]
         for k, p in enumerate(ours):
             paper = PAPER["frf_peaks"][name][k] if k < len(PAPER["frf_peaks"][name]) else None
+            if paper:
+                peaks_out[name][k]["difference_to_paper_percent"] = 100 * (p.magnitude / paper["magnitude"] - 1)
             rows.append([f"|{name}| peak {k + 1}", _fmt(p.omega_rad_s, 5), _fmt(p.frequency_hz, 4),
                          _fmt(p.magnitude, 5),
                          _fmt(paper["omega_rad_s"], 3) if paper else "–",
@@ -196,14 +198,17 @@ def stage_stability(ctx) -> Section:
 
     # the (g, tau) chart
     ng, nt = (81, 61) if ctx.quick else (400, 400)
-    chart = gain_delay_chart(params, g=np.linspace(-2.5e5, 2.5e5, ng), tau=np.linspace(0.0, 1.2, nt),
+    tau_top = max(1.2, 1.1 * max(o["tau"] for _, o in optima))   # every optimum on the chart
+    chart = gain_delay_chart(params, g=np.linspace(-2.5e5, 2.5e5, ng), tau=np.linspace(0.0, tau_top, nt),
                              abscissa_resolution=(16, 12) if ctx.quick else (32, 24),
+                             abscissa_tau_max=1.2,   # its cost grows with the delay
                              points=[(label, o["g"], o["tau"]) for label, o in optima])
     fig, _ = chart.plot()
     section.add(ctx.figure(fig, "stability_chart_g_tau",
                            "Stability chart in the (g, tau) plane: critical-delay curves (the roots of F "
-                           "mapped to delays), the stable region shaded, the spectral abscissa (from the "
-                           "independent spectral method) as contours, the optima marked."))
+                           "mapped to delays), the unstable region shaded by its number of unstable roots, "
+                           "the spectral abscissa (from the independent spectral method, for tau <= 1.2 s) "
+                           "as contours, the paper's optima and ours marked."))
     di = chart.to_dict()["delay_independent_g_ranges"]
     section.add(f"On this chart the loop is delay-independent stable for g in "
                 f"{', '.join(f'[{lo:.0f}, {hi:.0f}]' for lo, hi in di)} N/m (grid resolution "

@@ -176,6 +176,7 @@ def _curves(g: np.ndarray, eng, tau_max: float) -> list[dict]:
 def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=None, tau=None,
                      sensor: str = "wheel_displacement", actuator: str = "body_wheel",
                      abscissa_resolution: tuple[int, int] | None = (48, 48),
+                     abscissa_tau_max: float | None = None,
                      points=()) -> GainDelayChart:
     """The (g, tau) stability chart.
 
@@ -190,6 +191,9 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
         The feedback channel.
     abscissa_resolution : (int, int) or None
         Grid of the spectral abscissa (subsampled from `g` and `tau`); None skips it.
+    abscissa_tau_max : float, optional
+        Compute the spectral abscissa only for delays up to this value, s (its cost grows
+        with the delay; default: the whole `tau` range).
     points : sequence of (label, g, tau)
         Points to mark (e.g. an optimiser's result).
 
@@ -229,7 +233,9 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
 
         ng, nt = (check_real("abscissa_resolution", n, integer=True, low=2) for n in abscissa_resolution)
         ag = np.linspace(g[0], g[-1], ng)
-        at = np.linspace(tau[0], tau[-1], nt)
+        top = tau[-1] if abscissa_tau_max is None else min(
+            tau[-1], check_real("abscissa_tau_max", abscissa_tau_max, low=float(tau[0])))
+        at = np.linspace(tau[0], top, nt)
         model = VehicleModel(parameters=parameters,
                              feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
         ab = spectral_abscissa_grid(model, ag, at)

@@ -1,0 +1,323 @@
+"""Report stage 4: the choice of (g, tau) by the paper's adaptive PSO (Section 4, Figure 5).
+
+For the harmonic and the random road: the paper's search (adaptive PSO, 40 particles,
+100 iterations, time-domain evaluator) and, as a cross-check, the same search on the
+exact spectral evaluator; both optima and the paper's point evaluated on both
+objectives; a survey of the spectral search over several seeds (the landscape is
+multimodal); on the harmonic road the delayed-resonator family. Our optimum of each road
+(the better of the two searches on the paper's time-domain objective) is put in
+``ctx.shared["our_optima"]`` for the stability stage and ``ctx.shared["optima"]`` for
+the comparison stage.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model import VehicleModel
+from ..parameters import VehicleParameters
+from ..optimize import delayed_resonator, make_evaluator, optimize_feedback
+from .document import Section, Table
+from .stages import _fmt
+
+__all__ = ["stage_optimization", "ROADS"]
+
+#: The two roads of the paper, (scenario, short label).
+ROADS = (("paper-harmonic", "harmonic"), ("paper-random", "random"))
+
+
+def _point(evaluation, i: int) -> dict[str, object]:
+    d = evaluation.to_dict(i)
+    return {"objective": d["objective"], "feasible": d["feasible"], "violated": d["violated"],
+            "ratios": d["ratios"], "rms": d["rms"],
+            "max_suspension_deflection": d["max_suspension_deflection"],
+            "max_tire_dynamic_load": d["max_tire_dynamic_load"]}
+
+
+def _j(value) -> str:
+    return "–" if value is None or not math.isfinite(value) else f"{value:.6f}"
+
+
+#: The conditions of Eq. (19) as the tables print them (keys of optimize.CONSTRAINTS).
+CONSTRAINT_TEXT = {
+    "tau_positive": "tau > 0",
+    "stable": "stable loop",
+    "passenger_acceleration_below_passive": "s1 < s1,passive",
+    "body_acceleration_below_passive": "s2 < s2,passive",
+    "suspension_travel": "max|x_s - x_u| <= z_max",
+    "tire_load": "max|k3 (x_u - x_r)| <= F",
+}
+
+
+def _feasible_text(p: dict) -> str:
+    if p["feasible"]:
+        return "yes"
+    return "no, violates " + ", ".join(CONSTRAINT_TEXT.get(v, v) for v in p["violated"])
+
+
+def _evaluate_points(scenario, points: list[tuple[str, float, float]]) -> list[dict]:
+    """Every point on both objectives (one batch each)."""
+    g = np.array([p[1] for p in points])
+    tau = np.array([p[2] for p in points])
+    on_time = make_evaluator(scenario, evaluator="time").evaluate(g, tau)
+    on_spectral = make_evaluator(scenario, evaluator="spectral").evaluate(g, tau)
+    return [{"label": label, "g": float(gi), "tau": float(ti), "time": _point(on_time, i),
+             "spectral": _point(on_spectral, i)}
+            for i, (label, gi, ti) in enumerate(points)], on_time.passive_rms, on_spectral.passive_rms
+
+
+def _survey(scenario, ctx) -> list[dict]:
+    """The spectral search from several seeds, each optimum also on the time objective."""
+    s = ctx.settings
+    runs = [optimize_feedback(scenario, evaluator="spectral", particles=s.particles,
+                              iterations=s.iterations, seed=ctx.seed + k)
+            for k in range(s.spectral_seeds)]
+    on_time = make_evaluator(scenario, evaluator="time").evaluate([r.g for r in runs], [r.tau for r in runs])
+    return [{"seed": ctx.seed + k, "g": r.g, "tau": r.tau, "objective_spectral": r.objective,
+             "objective_time": float(on_time.objective[k]), "feasible_time": bool(on_time.feasible[k])}
+            for k, r in enumerate(runs)]
+
+
+def _resonators(scenario, model: VehicleModel, bounds) -> dict:
+    road = scenario.road
+    fam = delayed_resonator(model, road.omega, tau_min=float(bounds[1][0]), tau_max=float(bounds[1][1]))
+    points = [(f"resonator {j + 1} (g {'+' if g > 0 else '-'}R, branch {int(k)})", float(g), float(t))
+              for j, (g, t, k) in enumerate(zip(fam.g, fam.tau, fam.branch))]
+    evaluated, _, _ = _evaluate_points(scenario, points) if points else ([], None, None)
+    from ..stability import analyze_stability
+
+    for e in evaluated:
+        a = analyze_stability(model.with_feedback(g=e["g"], tau=e["tau"]))
+        e["classification"] = a.classification
+        e["stable"] = bool(a.is_stable(e["tau"]))
+        e["decay_rate"] = -float(a.spectrum.abscissa)
+    return {**fam.to_dict(), "evaluations": evaluated}
+
+
+def stage_optimization(ctx) -> Section:
+    """Section 4: convergence (Figure 5), optima beside the paper's, J at the paper's points."""
+    from ..plotting import plot_search_convergence
+
+    s = ctx.settings
+    model = VehicleModel()
+    section = Section("Choosing the gain and the delay (Section 4, Figure 5)")
+    results: dict[str, object] = {"roads": {}}
+    our_optima, optima = [], {}
+    first = None
+    for name, label in ROADS:
+        sc = ctx.scenario(name)
+        time_run = optimize_feedback(sc, evaluator="time", particles=s.particles,
+                                     iterations=s.iterations, seed=ctx.seed)
+        spectral_run = optimize_feedback(sc, evaluator="spectral", particles=s.particles,
+                                         iterations=s.iterations, seed=ctx.seed)
+        first = first or time_run
+        paper_g, paper_tau = sc.paper_optimum
+        points, passive_time, passive_spectral = _evaluate_points(sc, [
+            ("paper's optimum", paper_g, paper_tau),
+            ("time-domain PSO (paper's method)", time_run.g, time_run.tau),
+            ("spectral PSO (cross-check)", spectral_run.g, spectral_run.tau),
+            ("paper's optimum, opposite force sign", -paper_g, paper_tau),
+        ])
+        flipped = points.pop()
+        survey = _survey(sc, ctx)
+        candidates = [(p["label"], p["g"], p["tau"], p["time"]["objective"], p["spectral"]["objective"])
+                      for p in points[1:] if p["time"]["feasible"]]
+        candidates += [(f"spectral PSO, seed {r['seed']}", r["g"], r["tau"], r["objective_time"],
+                        r["objective_spectral"]) for r in survey if r["feasible_time"]]
+        if candidates:
+            best = min(candidates, key=lambda c: c[3])
+        else:   # nothing feasible (only conceivable in a reduced run): keep the paper's method's point
+            best = (points[1]["label"], time_run.g, time_run.tau, points[1]["time"]["objective"],
+                    points[1]["spectral"]["objective"])
+        ours = {"g": best[1], "tau": best[2], "source": best[0], "objective_time": best[3],
+                "objective_spectral": best[4], "feasible": bool(candidates)}
+        our_optima.append((f"{label} (ours)", {"g": ours["g"], "tau": ours["tau"]}))
+        optima[name] = ours
+        road = {"scenario": sc.to_dict(), "time": time_run.to_dict(), "spectral": spectral_run.to_dict(),
+                "points": points, "our_optimum": ours,
+                "paper_optimum": {"g": paper_g, "tau": paper_tau, **{k: points[0][k] for k in ("time", "spectral")}},
+                "paper_optimum_opposite_sign": flipped,
+                "passive_rms": {"time": passive_time, "spectral": passive_spectral},
+                "survey": survey}
+        if name == "paper-harmonic":
+            road["resonators"] = _resonators(sc, model, time_run.bounds)
+        results["roads"][name] = road
+
+        labels = ("time domain (paper's method)", "spectral (cross-check)")
+        fig, _ = plot_search_convergence(
+            list(zip(labels, (time_run, spectral_run))),
+            paper=(paper_g, paper_tau, {labels[0]: points[0]["time"]["objective"],
+                                        labels[1]: points[0]["spectral"]["objective"]}),
+            title=f"{label} road: adaptive PSO, {s.particles} particles, {s.iterations} iterations, "
+                  f"seed {ctx.seed}")
+        letter = "a" if name == "paper-harmonic" else "b"
+        section.add(ctx.figure(
+            fig, f"figure5{letter}_convergence_{label}",
+            f"Figure 5({letter}) reproduced, {label} road: (a) fitness J of Eq. (15) of the best particle "
+            "(thick) and the mean of the feasible particles (thin), (b) gain and (c) delay of the best "
+            "particle against the iteration, for the paper's time-domain evaluator and the exact spectral "
+            "one (same seed). Dotted: the paper's optimum and its J on each objective (J is drawn where "
+            "it is finite; an infeasible point has no place on the fitness axis of the search)."))
+        section.add(Table(
+            f"{label.capitalize()} road: optima and the paper's point on the same objectives",
+            ["point", "g (N/m)", "tau (s)", "J, time domain", "J, spectral", "feasible (time domain)"],
+            [[p["label"], f"{p['g']:.2f}", f"{p['tau']:.6f}", _j(p["time"]["objective"]),
+              _j(p["spectral"]["objective"]), _feasible_text(p["time"])] for p in points],
+            note=f"Our optimum for the comparisons: {ours['source']} (the feasible point with the lowest "
+                 "time-domain J among these searches and the seed survey below). Time domain: RMS and "
+                 "peaks over "
+                 f"[{sc.settle:g}, {sc.duration:g}] s of a run from rest; spectral: exact stationary "
+                 "steady state."))
+        section.add(_road_text(name, road, time_run, spectral_run))
+        if name == "paper-harmonic":
+            section.add(_resonator_table(road["resonators"], paper_g, paper_tau))
+        section.add(_survey_table(label, road["survey"], s.iterations))
+
+    results["settings"] = {
+        "method": first.method, "particles": s.particles, "iterations": s.iterations,
+        "seed": ctx.seed, "options": first.search.options,
+        "bounds": {"g": first.bounds[0].tolist(), "tau": first.bounds[1].tolist()},
+        "time_evaluator": {"hold": "linear", "keep_states": False,
+                           "window": {n: [ctx.scenario(n).settle, ctx.scenario(n).duration] for n, _ in ROADS},
+                           "dt": {n: ctx.scenario(n).dt for n, _ in ROADS}},
+        "z_max": first.evaluation.z_max, "static_load": first.evaluation.static_load,
+        "weights": first.evaluation.weights,
+    }
+    section.blocks[0:0] = [_intro(results["settings"])]
+    ctx.results["optimization"] = results
+    ctx.shared["our_optima"] = our_optima
+    ctx.shared["optima"] = optima
+    return section
+
+
+def _intro(settings: dict) -> str:
+    opts = settings["options"]
+    inertia = opts.get("inertia", {})
+    return (
+        "The fitness is Eq. (15), J = 0.3 s1/s1p + 0.3 s2/s2p + 0.2 s3/s3p + 0.2 s4/s4p (RMS of "
+        "passenger and body acceleration, suspension deflection and tyre load over the passive "
+        "values on the same road and window); a particle is feasible when tau > 0, the loop is "
+        "stable (exact test, before any simulation), s1 < s1p, s2 < s2p, max|x_s - x_u| <= "
+        f"{settings['z_max']:g} m and max|k3 (x_u - x_r)| <= F = {settings['static_load']:.1f} N "
+        f"(Eq. 19). The optimiser is the paper's: adaptive-inertia PSO (Eq. 20 with its sign "
+        f"corrected, w in [{inertia.get('w_min', 0.6)}, {inertia.get('w_max', 0.9)}]), "
+        f"l1 = l2 = {opts.get('c1', 1.49445)}, {settings['particles']} particles, "
+        f"{settings['iterations']} iterations, seed {settings['seed']}, box g in "
+        f"[{settings['bounds']['g'][0]:g}, {settings['bounds']['g'][1]:g}] N/m, tau in "
+        f"[{settings['bounds']['tau'][0]:g}, {settings['bounds']['tau'][1]:g}] s. The "
+        "time-domain evaluator (the paper's method) simulates the whole swarm in one batch with the "
+        "linear (first-order) input hold, the paper's 'linear function equivalent excitation', at "
+        "dt = 1 ms; the spectral evaluator gives the exact stationary steady state of the same "
+        "sum-of-sinusoids road from the closed-loop transfer function and serves as a cross-check."
+    )
+
+
+def _nearest_resonator(road: dict, g: float, tau: float):
+    evaluations = road.get("resonators", {}).get("evaluations", [])
+    if not evaluations:
+        return None
+    return min(evaluations, key=lambda e: abs(e["tau"] - tau) / 0.01 + abs(e["g"] - g) / 100.0)
+
+
+def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
+    paper = road["paper_optimum"]
+    ours = road["our_optimum"]
+    if name == "paper-harmonic":
+        j_paper, j_ours = paper["time"]["objective"], ours["objective_time"]
+        rel = (j_ours - j_paper) / j_paper
+        near = _nearest_resonator(road, ours["g"], ours["tau"])
+        text = (
+            f"Harmonic road: our optimum ({ours['source']}) is g = {ours['g']:.2f} N/m, tau = "
+            f"{ours['tau']:.6f} s; the paper reports g = {paper['g']:.4f} N/m, tau = "
+            f"{paper['tau']:.6f} s. On the same objective the paper's point has J = {j_paper:.7f} "
+            f"(time domain) and ours J = {j_ours:.7f} ({100 * rel:+.4f} %). The paper's point is a "
+            "delayed resonator (table below): in the steady state the body does not move at all, "
+            "which is what the paper describes ('the vibration of the car body is completely "
+            "eliminated'). ")
+        if near is not None:
+            text += (f"Ours lies {abs(ours['g'] - near['g']):.3g} N/m and {abs(ours['tau'] - near['tau']):.3g} s "
+                     f"from {near['label']}. ")
+        return text + (
+            "The resonators tie exactly in the steady state (spectral J); in the time domain the part "
+            "of the start-up transient still alive after the settle time separates them slightly, "
+            "so which one a search returns depends on the seed.")
+    from ..comparison import PAPER_TABLES
+
+    paper_imp = PAPER_TABLES["paper-random"]["delay_vs_passive_percent"]
+    flipped = road["paper_optimum_opposite_sign"]["spectral"]["objective"]
+    pt = paper["time"]
+    worse = [k.replace("_", " ") for k, r in pt["ratios"].items() if r is not None and r > 1.0]
+    text = (
+        f"Random road: at the paper's point (g = {paper['g']:.1f} N/m, tau = {paper['tau']:.6f} s) "
+        f"our model gives J = {_j(pt['objective'])} (time domain) and "
+        f"{_j(paper['spectral']['objective'])} (spectral)"
+        f"{' -- above 1, i.e. worse than passive' if pt['objective'] is not None and pt['objective'] > 1 else ''}. ")
+    if not pt["feasible"]:
+        text += ("The point is infeasible: it violates "
+                 f"{', '.join(CONSTRAINT_TEXT.get(v, v) for v in pt['violated'])}. ")
+    if worse:
+        text += f"RMS ratios to passive above 1: {', '.join(worse)}. "
+    text += (
+        f"The paper's Table 4 instead reports improvements of {paper_imp['passenger_acceleration']:.2f} % "
+        f"(passenger) and {paper_imp['body_acceleration']:.2f} % (body) at this point. With the "
+        f"opposite sign of the force the point gives J = {_j(flipped)} (spectral)"
+        f"{', also worse than passive' if flipped is not None and flipped > 1 else ''}. The paper states "
+        "neither its road nor its simulation settings, so the cause cannot be pinned down; we tune "
+        "nothing to make its numbers appear. "
+        f"The time-domain search ends at g = {time_run.g:.1f} N/m, tau = {time_run.tau:.4g} s "
+        f"(J = {_j(time_run.objective)}), the spectral one at g = {spectral_run.g:.1f} N/m, "
+        f"tau = {spectral_run.tau:.4g} s. ")
+    if ours["objective_time"] is not None and time_run.objective > ours["objective_time"] + 1e-3:
+        text += ("With this seed the time-domain search stalls in a local minimum (its swarm contracts "
+                 "within a few iterations, Figure 5b); the seed survey below finds lower ones. ")
+    text += (f"Our optimum is the best point of all these searches on the time-domain objective "
+             f"({ours['source']}): g = {ours['g']:.1f} N/m, tau = {ours['tau']:.4g} s, J = "
+             f"{_j(ours['objective_time'])}, {100 * (1 - ours['objective_time']):.0f} % below the "
+             "passive J = 1 -- far less than on the harmonic road: a delayed feedback can cancel the "
+             "body motion at one frequency, not over a broadband road.")
+    if ours["tau"] < 0.01:
+        delayed = [r for r in road["survey"] if r["tau"] >= 0.01 and r["feasible_time"]]
+        delayed += [{"g": p["g"], "tau": p["tau"], "objective_time": p["time"]["objective"]}
+                    for p in road["points"][1:] if p["tau"] >= 0.01 and p["time"]["feasible"]]
+        text += (f" It lies at the boundary tau -> 0 of the feasible set (Eq. 19 asks tau > 0): on this "
+                 "road the objective prefers no delay at all. Without delay the law f = g x_u only changes "
+                 f"the stiffness through which the body feels the wheel, from k2 to k2 - g = "
+                 f"{VehicleParameters().k2 - ours['g']:.0f} N/m (a softer body-wheel coupling).")
+        if delayed:
+            d = min(delayed, key=lambda r: r["objective_time"])
+            text += (f" The best point with a real delay (tau >= 10 ms) is g = {d['g']:.1f} N/m, "
+                     f"tau = {d['tau']:.4g} s, J = {_j(d['objective_time'])}.")
+    return text
+
+
+def _resonator_table(res: dict, paper_g: float, paper_tau: float) -> Table:
+    rows = []
+    for e in res["evaluations"]:
+        rows.append([e["label"], f"{e['g']:.4f}", f"{e['tau']:.6f}", _j(e["time"]["objective"]),
+                     _j(e["spectral"]["objective"]), e["classification"], f"{e['decay_rate']:.3f}"])
+    closest = min(res["evaluations"], key=lambda e: abs(e["tau"] - paper_tau)) if res["evaluations"] else None
+    note = (f"Solutions of g e^(-i w tau) = k2 + i c2 w at w = {res['omega']:g} rad/s in the search box "
+            f"(|g| = {res['gain']:.4f} N/m, delays {2 * math.pi / res['omega']:.4f} s apart). "
+            "Decay rate: minus the real part of the rightmost characteristic root (spectral method).")
+    if closest is not None:
+        note += (f" The paper's optimum differs from the nearest one by {abs(paper_g - closest['g']):.2e} N/m "
+                 f"in g and {abs(paper_tau - closest['tau']):.2e} s in tau.")
+    return Table("Harmonic road: the delayed-resonator family (body motion cancelled in steady state)",
+                 ["solution", "g (N/m)", "tau (s)", "J, time domain", "J, spectral",
+                  "Theorem 1", "decay rate (1/s)"], rows, note=note)
+
+
+def _survey_table(label: str, survey: list[dict], iterations: int) -> Table:
+    rows = [[str(r["seed"]), f"{r['g']:.1f}", f"{r['tau']:.4g}", _j(r["objective_spectral"]),
+             _j(r["objective_time"])] for r in survey]
+    best = min(survey, key=lambda r: r["objective_time"]) if survey else None
+    note = ("The same adaptive PSO on the spectral objective from consecutive seeds "
+            f"({iterations} iterations each): where the search ends depends on the seed, the "
+            "landscape has several local minima.")
+    if best is not None:
+        note += (f" Best of these on the time-domain objective: g = {best['g']:.1f} N/m, "
+                 f"tau = {best['tau']:.4g} s, J = {_fmt(best['objective_time'], 6)}.")
+    return Table(f"{label.capitalize()} road: the spectral search from several seeds",
+                 ["seed", "g (N/m)", "tau (s)", "J, spectral", "J, time domain"], rows, note=note)
