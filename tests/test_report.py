@@ -279,6 +279,7 @@ def test_window_crossing_is_linear_interpolation():
     t = np.linspace(0.0, 10.0, 11)
     assert _crossing(t, 0.5 + 0.1 * t) == pytest.approx(5.0)       # 0.5 + 0.1 T = 1 at T = 5
     assert _crossing(t, 0.55 + 0.1 * t) == pytest.approx(4.5)
+    assert _crossing(t, 2.0 - 0.2 * t) == pytest.approx(5.0)       # from above
     assert _crossing(t, np.full(11, 0.5)) is None
 
 

@@ -11,7 +11,7 @@ __all__ = ["plot_frequency_response"]
 
 
 def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
-                            names: Sequence[str] = ("H1", "H2"), mark_peaks: bool = True):
+                            names: Sequence[str] = ("H1", "H2"), mark_peaks=True):
     """The paper's Figure 2: |H1| and |H2| against angular frequency.
 
     Parameters
@@ -22,8 +22,9 @@ def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
         Where to save the figure (PNG, PDF, SVG...).
     names : sequence of str
         Magnitudes to plot, one panel each (``"H1"``, ``"H2"`` or output names).
-    mark_peaks : bool
-        Mark and label the local maxima.
+    mark_peaks : bool or sequence of int
+        Mark and label the local maxima (of every curve, or of the curves with these
+        indices only: labels of close peaks of several curves would collide).
 
     Returns
     -------
@@ -39,7 +40,7 @@ def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
         for k, (label, fr) in enumerate(curves):
             color = COLORS[k % len(COLORS)]
             ax.plot(fr.omega, fr.magnitude(name), color=color, lw=1.4, label=label)
-            if mark_peaks:
+            if mark_peaks is True or (not isinstance(mark_peaks, bool) and k in mark_peaks):
                 largest = sorted(fr.peaks(name), key=lambda pk: -pk.magnitude)[:3]
                 for peak in largest:
                     ax.plot(peak.omega_rad_s, peak.magnitude, "o", ms=3.5, color=color)

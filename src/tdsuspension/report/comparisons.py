@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..comparison import PAPER_TABLES, UNITS, compare_controllers, improvement_percent
+from ..comparison import PAPER_TABLES, UNITS, compare_controllers
 from ..controllers import LQR, Backstepping, DelayedFeedbackController, Passive, Skyhook
 from ..metrics import RIDE_QUANTITIES
 from ..model import VehicleModel
@@ -116,9 +116,9 @@ def _running_rms(comparison, names, t_points) -> dict:
 
 
 def _crossing(t, ratio) -> float | None:
-    """First T where `ratio` reaches 1 from below (linear interpolation), or None."""
+    """First T where `ratio` reaches 1, from below or above (linear interpolation), or None."""
     r = np.asarray(ratio) - 1.0
-    hits = np.nonzero((r[:-1] < 0) & (r[1:] >= 0))[0]
+    hits = np.nonzero(((r[:-1] < 0) & (r[1:] >= 0)) | ((r[:-1] > 0) & (r[1:] <= 0)))[0]
     if hits.size == 0:
         return None
     i = hits[0]
@@ -190,7 +190,7 @@ def stage_comparison(ctx) -> Section:
             section.add(ctx.figure(fig, "table3_window_diagnostic",
                                    "Which window could Table 3 be? The RMS over [0, T] of a run from rest, "
                                    "divided by the paper's Table 3 value, against T (1: agreement)."))
-            section.add(_window_text(crossings, out["versus_paper"]))
+            section.add(_window_text(crossings, out["versus_paper"], out["peaks_versus_paper"]))
         results[name] = out
     section.add(_backstepping_text(results))
     ctx.results["comparison"] = results
@@ -325,30 +325,48 @@ def _all_controllers_table(label, comp, ss) -> Table:
                      "on this road and 1/F^2 on the force.")
 
 
-def _window_text(crossings, versus) -> str:
+def _window_text(crossings, versus, peaks) -> str:
     passive = crossings.get(LABELS["passive"], {})
     found = [v for v in passive.values() if v is not None]
-    lo, hi = (min(found), max(found)) if found else (None, None)
-    others = [lab for lab in crossings if lab != LABELS["passive"]]
     excess = [v["difference_steady_state_percent"] for v in versus["passive"].values()
               if v["difference_steady_state_percent"] is not None]
+    def worst(key, quantities):
+        d = [abs(peaks[key][q]["difference_steady_state_percent"]) for q in quantities
+             if peaks[key][q]["difference_steady_state_percent"] is not None]
+        return max(d) if d else float("nan")
+
+    passive_peaks = worst("passive", RIDE_QUANTITIES)
+    delay_peaks = worst("delay-paper", ("suspension_deflection", "tire_dynamic_load"))
     text = ("The steady-state RMS of the passive suspension (its amplitude / sqrt(2)) lies "
-            f"{min(excess):.1f}-{max(excess):.1f} % above the paper's Table 3. A window from rest matches "
+            f"{min(excess):.1f}-{max(excess):.1f} % above the paper's Table 3, while its steady-state peaks "
+            f"match the paper's text within {passive_peaks:.1f} % (peak table). A window from rest matches "
             "the paper's four passive values ")
-    if found:
-        text += (f"when it is T = {lo:.2f}-{hi:.2f} s long (figure above): the paper's Table 3 is "
-                 "consistent with a short run from rest, transient included. ")
+    if len(found) == len(passive) and found:
+        text += (f"when it is T = {min(found):.2f}-{max(found):.2f} s long (figure above): the paper's "
+                 "Table 3 is consistent with a short run from rest, transient included. ")
     else:
-        text += "for no window length in the run. "
-    text += (f"No single window makes the {' or the '.join(others)} match: our delayed loop starts from a "
-             "rest history and its start-up transient (the delay line fills during the first tau seconds) "
-             "differs from whatever the paper simulated; its steady state, by contrast, is the paper's "
-             "(body at rest, deflection and tyre load amplitudes of Section 5.1, see the peak table).")
+        text += "for no single window length in the run. "
+    for label, values in crossings.items():
+        if label == LABELS["passive"]:
+            continue
+        parts = [f"{_QUANTITY[q]} {'at T = %.2f s' % t if t is not None else 'for no T'}"
+                 for q, t in values.items()]
+        text += f"For {label} the RMS over [0, T] first equals the paper's value: {', '.join(parts)}. "
+    text += ("So no window reproduces the other two columns: the backstepping is a different design "
+             "(below), and the delayed loop's start-up transient from a rest history (the delay line "
+             "fills during the first tau seconds) is evidently not what the paper simulated -- its "
+             "steady state, by contrast, is the paper's (body at rest; deflection and tyre-load "
+             f"amplitudes of Section 5.1 within {delay_peaks:.1f} %, peak table).")
     return text
 
 
 def _backstepping_text(results) -> str:
+    from ..parameters import VehicleParameters
+
+    p = VehicleParameters()
     bs_h = results["paper-harmonic"]["controllers"]["backstepping"]["controller"]["parameters"]
+    stiff = bs_h["k_p"] + bs_h["k_b"] * bs_h["k_a"]
+    damp = p.m_s * bs_h["k_a"] + bs_h["k_b"] + bs_h["wheel_damping"]
     h = results["paper-harmonic"]["versus_paper"]["backstepping"]
     r = results["paper-random"]["versus_paper"]["backstepping"]
     paper_gain = {}
@@ -376,9 +394,14 @@ def _backstepping_text(results) -> str:
         "k_b z2 + c_w (xdot_u - xdot_s) (Lyapunov function V = k_p z1^2/2 + m_s z2^2/2); c_w leaves part "
         "of the suspension damping in place so that the wheel-hop mode stays damped. The gains were "
         "tuned per road on the paper's own Eq. (15) objective with the Eq. (19) constraints and a decay "
-        f"rate of at least 0.5 1/s (harmonic road: k_a = {bs_h['k_a']:.3g} 1/s, k_b = {bs_h['k_b']:.4g} "
-        f"N s/m, c_w = {bs_h['wheel_damping']:.3g} N s/m). With full, undelayed state feedback and an "
-        "ideal actuator it holds the body almost still on both roads: passenger acceleration RMS "
+        f"rate of at least 0.5 1/s (harmonic road: k_a = {bs_h['k_a']:.3g} 1/s, k_b = {bs_h['k_b']:.0f} "
+        f"N s/m, c_w = {bs_h['wheel_damping']:.3g} N s/m). The closed-loop body then obeys m_s x_s'' + "
+        "(m_s k_a + k_b + c_w) x_s' + (k_p + k_b k_a) x_s = c_w x_u': an inertially referenced "
+        f"spring and damper of {stiff / 1e3:.0f} kN/m and {damp / 1e3:.1f} kN s/m (a body mode at "
+        f"{math.sqrt(stiff / p.m_s):.1f} rad/s with damping ratio {damp / (2 * math.sqrt(stiff * p.m_s)):.2f}), "
+        f"reached from the wheel only through c_w = {bs_h['wheel_damping']:.0f} N s/m instead of the "
+        f"passive k2 = {p.k2:.0f} N/m and c2 = {p.c2:.0f} N s/m. With full, undelayed state feedback and an "
+        "ideal actuator it therefore holds the body almost still on both roads: passenger acceleration RMS "
         f"{h['passenger_acceleration']['steady_state']:.3g} m/s^2 (paper: {h['passenger_acceleration']['paper']}) "
         f"on the harmonic and {r['passenger_acceleration']['steady_state']:.3g} m/s^2 (paper: "
         f"{r['passenger_acceleration']['paper']}) on the random road. The paper's backstepping improves "

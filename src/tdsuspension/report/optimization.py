@@ -158,8 +158,8 @@ def stage_optimization(ctx) -> Section:
             f"Figure 5({letter}) reproduced, {label} road: (a) fitness J of Eq. (15) of the best particle "
             "(thick) and the mean of the feasible particles (thin), (b) gain and (c) delay of the best "
             "particle against the iteration, for the paper's time-domain evaluator and the exact spectral "
-            "one (same seed). Dotted: the paper's optimum and its J on each objective (J is drawn where "
-            "it is finite; an infeasible point has no place on the fitness axis of the search)."))
+            "one (same seed). Dotted: the paper's optimum (g, tau) and its J on each objective, feasible "
+            "or not."))
         section.add(Table(
             f"{label.capitalize()} road: optima and the paper's point on the same objectives",
             ["point", "g (N/m)", "tau (s)", "J, time domain", "J, spectral", "feasible (time domain)"],
@@ -209,7 +209,8 @@ def _intro(settings: dict) -> str:
         f"[{settings['bounds']['tau'][0]:g}, {settings['bounds']['tau'][1]:g}] s. The "
         "time-domain evaluator (the paper's method) simulates the whole swarm in one batch with the "
         "linear (first-order) input hold, the paper's 'linear function equivalent excitation', at "
-        "dt = 1 ms; the spectral evaluator gives the exact stationary steady state of the same "
+        f"dt = {', '.join(sorted({f'{v * 1e3:g} ms' for v in settings['time_evaluator']['dt'].values()}))}, "
+        "keeping only the four outputs; the spectral evaluator gives the exact stationary steady state of the same "
         "sum-of-sinusoids road from the closed-loop transfer function and serves as a cross-check."
     )
 

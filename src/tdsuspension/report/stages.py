@@ -84,10 +84,12 @@ def stage_frequency(ctx) -> Section:
     active = frequency_response(VehicleModel().with_feedback(g=opt["g"], tau=opt["tau"]), omega)
     fig, _ = plot_frequency_response(
         [("passive (g = 0)", passive),
-         (f"paper's harmonic optimum g = {opt['g']:.0f} N/m, tau = {opt['tau']:.3f} s", active)])
+         (f"paper's harmonic optimum g = {opt['g']:.0f} N/m, tau = {opt['tau']:.3f} s", active)],
+        mark_peaks=(0,))   # the passive peaks, which the paper's text quotes
     block = ctx.figure(fig, "figure2_frequency_response",
                        "Figure 2 reproduced: |H1| and |H2| (acceleration per unit road velocity) "
-                       "against angular frequency in rad/s (the paper's axis label says Hz).")
+                       "against angular frequency in rad/s (the paper's axis label says Hz); the passive "
+                       "peaks are labelled.")
     rows = []
     peaks_out = {}
     for name in ("H1", "H2"):
