@@ -62,8 +62,8 @@ body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:60
 padding:0 1rem;color:#111827;line-height:1.5}
 h1{font-size:1.6rem}h2{font-size:1.25rem;border-bottom:1px solid #e5e7eb;padding-bottom:.2rem;margin-top:2.2rem}
 table{border-collapse:collapse;margin:1rem 0;font-size:.9rem}
-th,td{border:1px solid #d1d5db;padding:.25rem .5rem;text-align:right}
-th{background:#f3f4f6}td:first-child,th:first-child{text-align:left}
+th,td{border:1px solid #d1d5db;padding:.25rem .5rem;text-align:left;vertical-align:top}
+th{background:#f3f4f6}td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 caption{caption-side:top;text-align:left;font-weight:600;padding-bottom:.3rem}
 figure{margin:1.2rem 0}figure img{max-width:100%}figcaption{font-size:.9rem;color:#374151}
 pre{background:#f9fafb;border:1px solid #e5e7eb;padding:.6rem;overflow-x:auto;font-size:.85rem}
@@ -79,6 +79,16 @@ def _inline(text: str) -> str:
     return out
 
 
+_NUMBER = re.compile(r"[-+−]?(\d[\d,]*\.?\d*|\.\d+)([eE][-+]?\d+)?\s*%?|[-–]")
+
+
+def _html_cell(value) -> str:
+    """A table cell; numbers are right-aligned, text is left-aligned."""
+    text = str(value)
+    css = ' class="num"' if _NUMBER.fullmatch(text.strip()) else ""
+    return f"<td{css}>{_inline(text)}</td>"
+
+
 def _html_block(block, base: Path) -> str:
     if isinstance(block, str):
         if block.startswith("- "):
@@ -89,7 +99,7 @@ def _html_block(block, base: Path) -> str:
         return f"<pre>{html.escape(block.text)}</pre>"
     if isinstance(block, Table):
         head = "".join(f"<th>{_inline(h)}</th>" for h in block.header)
-        body = "".join("<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in row) + "</tr>"
+        body = "".join("<tr>" + "".join(_html_cell(c) for c in row) + "</tr>"
                        for row in block.rows)
         note = f'<p class="note">{_inline(block.note)}</p>' if block.note else ""
         return (f"<table><caption>{_inline(block.caption)}</caption><thead><tr>{head}</tr></thead>"
