@@ -91,3 +91,29 @@ def test_no_command_prints_help_and_exits_2():
 def test_version():
     proc = run_cli("--version")
     assert proc.returncode == 0 and proc.stdout.startswith("tdsuspension ")
+
+
+def test_negative_numbers_in_scientific_notation_are_values():
+    out = run_json("stability", "--g", "-3.3e4")
+    assert out["model"]["feedback"]["g"] == -33000.0
+    assert out["delay_independent"] is True       # |g| < 102306 N/m for Table 1
+    chart = run_json("stability-map", "--plane", "g-tau", "--g-min", "-4e5", "--g-max", "-1E4",
+                     "--resolution", "4", "3", "--abscissa-resolution", "0", "0", "--no-paper-points",
+                     "--grid")
+    assert chart["g"][0] == -4e5 and chart["g"][-1] == -1e4
+
+
+@pytest.mark.parametrize("argv, dest, value", [
+    (["frf", "--g", "-1.5e5"], "g", -1.5e5),
+    (["frf", "--omega-min", "1e-1"], "omega_min", 0.1),
+    (["stability", "--g", "-3.3E+4", "--tau", "1e-3"], "g", -3.3e4),
+    (["simulate", "--road", "harmonic", "--controller", "delay", "--g", "-2e4", "--tau", "0.5"], "g", -2e4),
+    (["compare", "--road", "harmonic", "--g", "-1.88e4"], "g", -1.88e4),
+    (["evaluate", "--road", "harmonic", "--g", "-1.8815e4", "--tau", "0.4"], "g", -1.8815e4),
+    (["optimize", "--road", "harmonic", "--g-bounds", "-2e5", "2e5"], "g_bounds", [-2e5, 2e5]),
+    (["stability-map", "--plane", "g1-zeta2", "--g1-min", "-3e1"], "g1_min", -30.0),
+])
+def test_every_command_parses_negative_exponents(argv, dest, value):
+    from tdsuspension.cli import build_parser
+
+    assert getattr(build_parser().parse_args(argv), dest) == value

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from .._json import dumps
@@ -28,8 +29,22 @@ class UsageError(ParameterError):
     """A malformed command line (unknown option, missing value...)."""
 
 
+#: What a negative number looks like on the command line: argparse's own matcher (Python
+#: 3.11) misses exponents, so ``--g -3.3e4`` would be read as an unknown option.
+NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$|^-(?:inf|infinity|nan)$",
+                             re.IGNORECASE)
+
+
 class CliParser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are exceptions (turned into one stderr line by main)."""
+    """ArgumentParser whose errors are exceptions (turned into one stderr line by main).
+
+    Negative numbers in scientific notation (``-3.3e4``) are values, not options; the
+    subparsers of ``add_subparsers`` are of this class too, so every command has it.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str):  # noqa: D401 - argparse API
         raise UsageError(f"{message} (see '{self.prog} --help')")
