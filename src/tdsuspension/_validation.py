@@ -49,20 +49,30 @@ def check_real(
     low, high : float, optional
         Inclusive bounds.
     integer : bool
-        Require a whole number; the result is then an ``int``.
+        Require a whole number; the result is then an ``int``. Integers
+        (:class:`numbers.Integral`, e.g. a seed above ``2**53``) are kept exact, never
+        passed through a float.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(
             f"{name} = {_describe(value)} is not allowed: must be a real number"
         )
-    number = float(value)
-    if not math.isfinite(number):
-        raise ParameterError(f"{name} = {_describe(value)} is not allowed: must be finite")
-    if integer:
-        if number != round(number):
-            raise ParameterError(
-                f"{name} = {_describe(value)} is not allowed: must be a whole number"
-            )
+    if integer and isinstance(value, numbers.Integral):
+        # exact: a seed above 2**53 must not pass through a float
+        number = int(value)
+    else:
+        try:
+            number = float(value)
+        except OverflowError:     # an int too large for a float
+            raise ParameterError(f"{name} = {_describe(value)} is not allowed: must be finite") from None
+        if not math.isfinite(number):
+            raise ParameterError(f"{name} = {_describe(value)} is not allowed: must be finite")
+        if integer:
+            if number != round(number):
+                raise ParameterError(
+                    f"{name} = {_describe(value)} is not allowed: must be a whole number"
+                )
+            number = int(number)       # exact for a whole float
     requirement = None
     if positive and not number > 0:
         requirement = "must be > 0"
@@ -74,7 +84,7 @@ def check_real(
         requirement = f"must be <= {high:g}"
     if requirement is not None:
         raise ParameterError(f"{name} = {_describe(value)} is not allowed: {requirement}")
-    return int(round(number)) if integer else number
+    return number
 
 
 def check_choice(name: str, value: object, choices: Iterable[str]) -> str:
