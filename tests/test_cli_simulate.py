@@ -44,15 +44,23 @@ def test_simulate_other_roads(tmp_path):
     assert prof["duration"] == pytest.approx(4.0) and prof["stable"]
 
 
-def test_diverging_loop_exits_1_with_stable_false():
-    proc = run_cli("simulate", "--road", "harmonic", "--controller", "delay", "--g", "5e5",
-                   "--tau", "0.05", "--json")
-    assert proc.returncode == 1
+@pytest.mark.parametrize("g, tau", [("1.5e5", "0.046"), ("5e5", "0.05")])
+def test_unstable_loop_exits_1_not_simulated(g, tau):
+    """1.5e5 N/m at 0.046 s is just past the critical delay 0.04508 s: a 20 s run stays
+    bounded (it used to print "stable": true, RMS 60.8 m/s^2) but the loop has two roots
+    in the right half-plane; 5e5 N/m at 0.05 s grows fast. Both are refused by the
+    analysis before anything is simulated."""
     import json
 
+    proc = run_cli("simulate", "--road", "harmonic", "--controller", "delay", "--g", g, "--tau", tau, "--json")
+    assert proc.returncode == 1, proc.stderr
     out = json.loads(proc.stdout)
-    assert out["stable"] is False and 0 < out["diverged_at"] < 20
-    assert out["rms"]["body_acceleration"] is None       # unbounded, never NaN
+    assert out["stable"] is False and out["simulated"] is False and out["diverged_at"] is None
+    assert out["closed_loop_stability"]["stable"] is False
+    assert out["closed_loop_stability"]["spectral_abscissa"] > 0
+    assert out["rms"]["body_acceleration"] is None       # nothing simulated, never NaN
+    text = run_cli("simulate", "--road", "harmonic", "--controller", "delay", "--g", g, "--tau", tau)
+    assert text.returncode == 1 and "UNSTABLE" in text.stdout and "not simulated" in text.stdout
 
 
 @pytest.mark.parametrize("args, fragments", [
@@ -60,9 +68,11 @@ def test_diverging_loop_exits_1_with_stable_false():
     (["simulate", "--road", "harmonic", "--height", "0.1"], ["--height is not allowed with --road harmonic"]),
     (["simulate", "--road", "harmonic", "--g", "100"], ["--g is not allowed with --controller passive"]),
     (["simulate", "--road", "bump", "--controller", "delay"], ["--g and --tau are required"]),
+    (["simulate", "--road", "harmonic", "--controller", "delay", "--tau", "0.5"], ["--tau without --g"]),
+    (["simulate", "--road", "random", "--controller", "delay", "--g", "-3e4"], ["--g without --tau"]),
     (["simulate", "--road", "harmonic", "--dt", "0"], ["dt = 0.0", "must be > 0"]),
     (["simulate", "--road", "harmonic", "--settle", "50"], ["settle = 50.0"]),
-    (["simulate", "--road", "harmonic", "--controller", "delay", "--tau", "-1"], ["tau = -1.0", ">= 0"]),
+    (["simulate", "--road", "harmonic", "--controller", "delay", "--g", "1e3", "--tau", "-1"], ["tau = -1.0", ">= 0"]),
     (["simulate", "--road", "file"], ["--file"]),
     (["simulate", "--road", "random", "--speed", "10"], ["--speed is not allowed with --road-class paper"]),
 ])

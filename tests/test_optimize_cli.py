@@ -1,6 +1,7 @@
 """`tdsuspension optimize` and `tdsuspension evaluate` (the real console script)."""
 
 import io
+import json
 
 import pytest
 
@@ -30,7 +31,9 @@ def test_optimize_harmonic_spectral_json(tmp_path):
 def test_optimize_time_domain_random_small_budget_and_text_output():
     proc = run_cli("optimize", "--road", "random", "--particles", "6", "--iterations", "3",
                    "--method", "de", "--road-seed", "7", "--tau-bounds", "0.1", "1.5")
-    assert proc.returncode == 0, proc.stderr
+    # 18 evaluations find no feasible point on this road: the check failed, exit code 1
+    assert proc.returncode == 1, proc.stderr
+    assert "no feasible point was found" in proc.stdout
     assert proc.stderr == ""                 # no progress bar: stderr is not a terminal
     assert "method: de, 6 particles x 3 iterations" in proc.stdout
     assert "paper's optimum: g = -33108.79989 N/m" in proc.stdout
@@ -44,8 +47,13 @@ def test_evaluate_json_matches_the_library():
     ref = evaluate_feedback(get_scenario("paper-harmonic"), g, tau, evaluator="spectral")
     assert out["objective"] == ref.objective[0] and out["feasible"] is True
     assert out["scenario"] == "paper-harmonic" and out["window"] == {"kind": "stationary"}
-    unstable = run_json("evaluate", "--road", "random", "--g", "3e5", "--tau", "0.5")
+    proc = run_cli("evaluate", "--road", "random", "--g", "3e5", "--tau", "0.5", "--json")
+    assert proc.returncode == 1, proc.stderr           # unstable: reported, not evaluated
+    unstable = json.loads(proc.stdout)
+    assert unstable["stable"] is False
     assert unstable["objective"] is None and unstable["violated"] == ["stable"]
+    text = run_cli("evaluate", "--road", "harmonic", "--g", "1.5e5", "--tau", "0.046", "--evaluator", "spectral")
+    assert text.returncode == 1 and "UNSTABLE" in text.stdout
 
 
 def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):

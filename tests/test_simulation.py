@@ -302,14 +302,23 @@ def test_batched_equals_one_by_one(hold):
     g = np.array([0.0, 3000.0, -20000.0, 18815.15, 5e5, 3000.0])
     tau = np.array([0.0, 0.5, 0.2371, 0.868, 0.05, 3e-4])
     road = RandomRoad.paper(seed=3, n_intervals=50)
-    batch = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau, hold=hold)
+    # check_stability=False: the kernel itself, the unstable particle 4 included
+    batch = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau, hold=hold, check_stability=False)
     assert batch.states.shape == (6, 5001, 6)
     assert batch.diverged.tolist() == [False, False, False, False, True, False]
     for i in range(g.size):
-        single = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g[i], tau=tau[i], hold=hold)
+        single = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g[i], tau=tau[i], hold=hold,
+                          check_stability=False)
         np.testing.assert_array_equal(batch.states[i], single.states[0])
         np.testing.assert_array_equal(batch.actuator_force[i], single.actuator_force[0])
         assert batch.diverged[i] == single.diverged[0]
+    # with the check (the default) particle 4 is refused and the others are unchanged
+    checked = simulate(MODEL, road, duration=5.0, dt=1e-3, g=g, tau=tau, hold=hold)
+    assert checked.simulated.tolist() == [True, True, True, True, False, True]
+    assert checked.stable.tolist() == [True, True, True, True, False, True]
+    assert not checked.diverged.any() and np.all(checked.states[4] == 0) and checked.valid_samples[4] == 0
+    for i in (0, 1, 2, 3, 5):
+        np.testing.assert_array_equal(checked.states[i], batch.states[i])
 
 
 def test_scalar_broadcasts_and_model_defaults():
@@ -337,8 +346,9 @@ def test_seeds_reproduce_exactly():
 
 
 def test_divergence_is_flagged_never_overflow():
+    """The numerical safety net, on loops the check would have refused (check off)."""
     g = np.array([3000.0, 2e5, 5e5])
-    res = simulate(MODEL, HarmonicRoad(), duration=20.0, g=g, tau=0.05)
+    res = simulate(MODEL, HarmonicRoad(), duration=20.0, g=g, tau=0.05, check_stability=False)
     assert res.diverged.tolist() == [False, True, True]
     assert np.isinf(res.diverged_at[0]) and 0 < res.diverged_at[1] < 20 and 0 < res.diverged_at[2] < 20
     for array in [res.states, res.actuator_force, *res.outputs.values()]:
@@ -346,10 +356,13 @@ def test_divergence_is_flagged_never_overflow():
     for i in (1, 2):
         v = res.valid_samples[i]
         assert np.all(res.states[i, v:] == 0) and np.all(res.outputs["tire_dynamic_load"][i, v:] == 0)
-        assert np.max(np.abs(res.states[i, :v])) <= 1e3
-        assert np.max(np.abs(res.states[i, :v])) > 1.0    # it really was growing
+        assert np.max(np.abs(res.states[i, :v])) <= res.divergence_limit
+        assert np.max(np.abs(res.states[i, :v])) > 1e3 * 0.05    # it really was growing
+    # the bound is relative to the road: 1e6 times its largest displacement or velocity
+    assert res.divergence_limit == pytest.approx(1e6 * 0.05 * 6.6, rel=1e-6)
     d = res.to_dict()
     assert d["stable"] == [True, False, False] and d["diverged_at"][0] is None
+    assert d["bounded"] == [True, False, False] and d["stability_checked"] == [False] * 3
 
 
 def test_save_every_keeps_every_kth_node():
@@ -589,9 +602,10 @@ def test_limited_force_laws_with_both_holds(name, road, g, tau, law):
 
 def test_keep_states_false_gives_the_same_outputs_without_states():
     g, tau = np.array([3000.0, 5e5]), np.array([0.2371, 0.05])
-    kept = simulate(MODEL, BumpRoad(), duration=20.0, g=g, tau=tau, hold="cubic", save_every=3)
+    kept = simulate(MODEL, BumpRoad(), duration=20.0, g=g, tau=tau, hold="cubic", save_every=3,
+                    check_stability=False)
     lean = simulate(MODEL, BumpRoad(), duration=20.0, g=g, tau=tau, hold="cubic", save_every=3,
-                    keep_states=False)
+                    keep_states=False, check_stability=False)
     assert lean.states is None and kept.diverged.tolist() == [False, True]
     for name in kept.outputs:
         np.testing.assert_array_equal(lean.outputs[name], kept.outputs[name])
@@ -651,3 +665,64 @@ def test_simulation_imports_neither_matplotlib_nor_numba_until_run():
             "tdsuspension.cli; print('matplotlib' in sys.modules, 'numba' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+# ------------------------------------------------------------------ stability before simulation
+def test_an_unstable_loop_that_stays_bounded_is_refused_not_called_stable():
+    """g = 1.5e5 N/m, tau = 0.046 s: just past the first critical delay (0.04508 s).
+
+    A 20 s run stays far inside any divergence bound (the review's case: 'stable', RMS
+    60 m/s^2), but the loop has two roots in the right half-plane, which the spectral
+    method (independent of the crossing-delay analysis) confirms.
+    """
+    from tdsuspension.metrics import ride_metrics
+    from tdsuspension.stability import rightmost_roots
+
+    model = MODEL.with_feedback(g=1.5e5, tau=0.046)
+    spectrum = rightmost_roots(model, count=2)
+    assert spectrum.abscissa > 0 and spectrum.unstable_count == 2
+    unchecked = simulate(model, HarmonicRoad(), duration=20.0, check_stability=False,
+                         outputs=("body_acceleration",))
+    assert unchecked.bounded[0] and not unchecked.diverged[0]      # the old verdict "stable"
+    res = simulate(model, HarmonicRoad(), duration=20.0)
+    assert res.stable.tolist() == [False] and res.simulated.tolist() == [False]
+    assert res.stability_checked.tolist() == [True] and res.unstable_roots.tolist() == [2]
+    assert not res.diverged[0] and res.valid_samples[0] == 0 and np.all(res.states == 0)
+    assert np.isinf(ride_metrics(res, settle=10.0).rms["body_acceleration"][0])
+    d = res.to_dict()
+    assert d["stable"] == [False] and d["simulated"] == [False] and d["unstable_roots"] == [2]
+    # just before the critical delay the same gain is stable and simulated
+    ok = simulate(model, HarmonicRoad(), duration=1.0, tau=0.044)
+    assert ok.stable.tolist() == [True] and ok.unstable_roots.tolist() == [0]
+
+
+def test_undelayed_state_feedback_is_checked_by_eigenvalues():
+    c = MODEL.state_space.sensor                      # y_m = x_u
+    road = HarmonicRoad()
+    # the same loop twice: g x_u(t) as an undelayed delayed channel (exact test) and as a
+    # state feedback k = g c (eigenvalues) -- two routes, one verdict
+    verdicts = []
+    for g in (-5e5, 5e4, 1.7e5, 1.8e5, 3e5):
+        exact = simulate(MODEL, road, duration=0.1, g=g, tau=0.0)
+        eig = simulate(MODEL, road, duration=0.1, force_law=ForceLaw(state_gain=g * c))
+        assert exact.stability_checked[0] and eig.stability_checked[0]
+        assert exact.stable[0] == eig.stable[0] and exact.simulated[0] == eig.simulated[0], g
+        assert exact.unstable_roots[0] == eig.unstable_roots[0], g
+        verdicts.append(bool(eig.stable[0]))
+    assert verdicts == [True, True, True, False, False]    # the boundary is g = 1.743e5 N/m
+    # a delayed channel with a state feedback is not covered: simulated, marked unchecked
+    mixed = simulate(MODEL, road, duration=0.1, g=1000.0, tau=0.1, force_law=ForceLaw(state_gain=100.0 * c))
+    assert not mixed.stability_checked[0] and mixed.simulated[0] and mixed.unstable_roots[0] == -1
+    # a limiter is not covered either (the controllers decide, see test_controllers)
+    limited = simulate(MODEL, road, duration=0.1, g=1.5e5, tau=0.046, force_law=ForceLaw(force_limit=500.0))
+    assert not limited.stability_checked[0] and limited.simulated[0]
+
+
+def test_the_safety_net_scales_with_the_road():
+    """A passive car on a 500 m 'road' is as stable as on a 5 cm one (linearity); an
+    absolute bound (the old 1e3 m, m/s) called it diverged."""
+    small = simulate(MODEL, HarmonicRoad(amplitude=0.05), duration=2.0)
+    large = simulate(MODEL, HarmonicRoad(amplitude=500.0), duration=2.0)
+    assert large.stable[0] and large.bounded[0]
+    np.testing.assert_allclose(large.states[0], 1e4 * small.states[0], rtol=1e-12, atol=1e-9)
+    assert large.divergence_limit == pytest.approx(1e4 * small.divergence_limit)

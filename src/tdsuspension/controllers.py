@@ -126,9 +126,6 @@ TUNED_PARAMETERS: dict[str, dict[str, dict[str, float]]] = {
     },
 }
 
-_STABILITY_TOL = 1e-9
-
-
 def _vehicle(model) -> VehicleModel:
     if model is None:
         return VehicleModel()
@@ -264,12 +261,12 @@ def _upper_half(roots: np.ndarray) -> np.ndarray:
 
 
 def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> ClosedLoopStability:
-    lam = np.linalg.eigvals(a)
-    abscissa = float(np.max(lam.real))
-    scale = float(np.max(np.abs(lam)))
-    stable = abscissa < -_STABILITY_TOL * max(scale, 1.0)
-    return ClosedLoopStability(controller=name, stable=bool(stable), method=method,
-                               spectral_abscissa=abscissa, rightmost_roots=_upper_half(lam),
+    # the same test (and tolerance) as the simulator's check before a run
+    from .stability import eigenvalue_stability
+
+    test = eigenvalue_stability(a)
+    return ClosedLoopStability(controller=name, stable=test.stable, method=method,
+                               spectral_abscissa=test.abscissa, rightmost_roots=_upper_half(test.eigenvalues),
                                note=note)
 
 
@@ -380,8 +377,14 @@ class Controller:
         suspension is). With saturation the linear (unsaturated) loop is checked: a
         stable linear loop is locally stable, and because the passive suspension is
         exponentially stable a bounded force keeps every state bounded.
+
+        The result is cached per controller and vehicle (a check-then-simulate sequence
+        analyses the loop once).
         """
-        model = _vehicle(model)
+        return _cached_stability(self, _vehicle(model).parameters)
+
+    def _stability(self, parameters: VehicleParameters) -> ClosedLoopStability:
+        model = VehicleModel(parameters=parameters)
         clm = self.closed_loop_model(model)
         ss = clm.state_space
         k = self.state_gain(model)
@@ -438,19 +441,21 @@ class Controller:
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                   save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
-                  divergence_limit: float | None = None):
+                  divergence_limit: float | None = None, hold: str = "linear"):
         """A :class:`~tdsuspension.simulation.Simulator` for this controller (stability checked first).
 
         Its :meth:`~tdsuspension.simulation.Simulator.run` defaults to this controller's
         ``(g, tau)``; an optimiser may pass a swarm instead (the force law, including the
-        saturation, stays this controller's).
+        saturation, stays this controller's). With `check_stability` the simulator also
+        checks every particle of a swarm before running it (the same tests, see
+        :func:`tdsuspension.stability.loop_stability`).
 
         Raises
         ------
         StabilityError
             If `check_stability` and the closed loop is not asymptotically stable.
         """
-        from .simulation import DEFAULT_DIVERGENCE_LIMIT, History, Simulator
+        from .simulation import History, Simulator
 
         model = _vehicle(model)
         if road is None:
@@ -460,11 +465,12 @@ class Controller:
         return Simulator(model=self.closed_loop_model(model), road=road, duration=duration, dt=dt,
                          history=History() if history is None else history,
                          force_law=self.force_law(model), save_every=save_every,
-                         divergence_limit=DEFAULT_DIVERGENCE_LIMIT if divergence_limit is None
-                         else divergence_limit, outputs=tuple(outputs))
+                         divergence_limit=divergence_limit, outputs=tuple(outputs), hold=hold,
+                         check_stability=check_stability)
 
     def simulate(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
-                 save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True):
+                 save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
+                 hold: str = "linear"):
         """Simulate this controller on a road (after the stability check).
 
         Returns
@@ -478,7 +484,7 @@ class Controller:
             For an unstable closed loop (nothing is simulated).
         """
         return self.simulator(model, road, duration=duration, dt=dt, history=history,
-                              save_every=save_every, outputs=outputs,
+                              save_every=save_every, outputs=outputs, hold=hold,
                               check_stability=check_stability).run()
 
     # ----------------------------------------------------------------- description
@@ -516,6 +522,13 @@ class Controller:
                 "delayed_feedback": self.feedback.to_dict(),
                 "force_limit": None if self.force_limit == math.inf else self.force_limit,
                 "semi_active": self.semi_active, "linear": self.is_linear}
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_stability(controller: Controller, parameters: VehicleParameters) -> ClosedLoopStability:
+    result = controller._stability(parameters)
+    result.rightmost_roots.setflags(write=False)       # shared by the cache
+    return result
 
 
 @dataclass(frozen=True, kw_only=True)

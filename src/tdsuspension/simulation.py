@@ -70,18 +70,36 @@ the linear one). The start-discontinuity correction is applied when the force at
 node before ``t = tau`` passed the limiter (a saturated force carries no jump).
 Controllers (issue 5) only have to build a :class:`ForceLaw`.
 
-Batching, speed and divergence
-------------------------------
+Batching and speed
+------------------
 One call simulates a whole swarm of ``(g, tau)`` pairs that share the vehicle, the road,
 the step and the hold matrices (the matrices and the road's contribution are computed
 once). The inner loops are compiled with numba and single-threaded (see
 ``benchmarks/bench_simulation.py``): the delayed signal lives in a ring buffer, the
 outputs are formed in a streaming pass per particle, and nothing in a run calls a
 multi-threaded BLAS (its thread hand-off costs milliseconds on a loaded 2-core machine).
-A particle whose state leaves ``|X_i| <= divergence_limit`` (or stops being finite) is
-stopped and flagged (``diverged``, ``diverged_at``); its samples after that time are zero,
-never overflow or NaN. Divergence in a finite run is a symptom, not a proof: the
-analytic stability analysis is :mod:`tdsuspension.stability`.
+
+Stability first, divergence only as a safety net
+------------------------------------------------
+A finite run cannot tell a stable loop from a slowly growing unstable one (a loop just
+past a critical delay grows by a few percent per second and stays "bounded" for a long
+time). So, before anything is simulated, the closed loop of every particle is checked by
+the analysis where it applies (``check_stability=True``, the default;
+:func:`tdsuspension.stability.loop_stability`): the exact crossing-delay test for the
+delayed channel alone (the paper's loop, any ``g``, ``tau``), the eigenvalues for an
+undelayed state feedback. A particle that is not asymptotically stable is *not
+simulated*: ``simulated`` is False, its samples are zero and every metric is ``inf``.
+A limiter (saturation, semi-active) or a delayed channel together with a state feedback
+is not covered; there ``stability_checked`` is False and the controller layer
+(:meth:`tdsuspension.controllers.Controller.stability`) decides.
+
+The numerical guard stays as a safety net and is reported separately (``diverged``,
+``diverged_at``, :attr:`SimulationResult.bounded`): a particle whose state leaves
+``|X_i| <= divergence_limit`` (or stops being finite) is stopped; its samples after that
+time are zero, never overflow or NaN. The bound is relative to the input,
+``DIVERGENCE_FACTOR`` (1e6) times the largest of ``|x_r|``, ``|xdot_r|`` at the nodes and
+of the history's states, so that it does not depend on the units or the size of the road
+(a stable loop's response is a bounded multiple of its input).
 
 References
 ----------
@@ -111,12 +129,14 @@ __all__ = [
     "simulate",
     "discretise",
     "steady_state_response",
-    "DEFAULT_DIVERGENCE_LIMIT",
+    "DIVERGENCE_FACTOR",
     "HOLDS",
 ]
 
-#: Default bound on every state component (m, m/s) beyond which a particle is diverged.
-DEFAULT_DIVERGENCE_LIMIT = 1.0e3
+#: The safety net's default bound on every state component, relative to the input: a
+#: particle is stopped as diverged when ``|X_i|`` exceeds this factor times the largest
+#: of ``|x_r|``, ``|xdot_r|`` (at the nodes) and the history's states (m, m/s).
+DIVERGENCE_FACTOR = 1.0e6
 
 _N = 6  # state dimension
 
@@ -988,15 +1008,26 @@ class SimulationResult:
     outputs : dict of str -> ndarray, shape (p, n)
         The requested outputs of :data:`~tdsuspension.model.OUTPUTS`.
     diverged : ndarray of bool, shape (p,)
-        True where the run was stopped because the state left the divergence limit.
+        True where the run was stopped by the numerical safety net (the state left
+        ``divergence_limit``); False for particles that were not simulated.
     diverged_at : ndarray, shape (p,)
-        Time of divergence, s (``inf`` where the run completed).
+        Time of divergence, s (``inf`` where the run completed or was not simulated).
     valid_samples : ndarray of int, shape (p,)
         Number of leading samples that were computed (the rest are zero).
     dt : float
         Integration step, s.
     hold : str
         Input hold of the run (``"linear"`` or ``"cubic"``).
+    simulated : ndarray of bool, shape (p,)
+        False where the stability analysis refused the particle (never simulated).
+    stability_checked : ndarray of bool, shape (p,)
+        True where the analysis applied (see the module docstring).
+    asymptotically_stable : ndarray of bool, shape (p,)
+        The analysis's verdict (False where it did not apply).
+    unstable_roots : ndarray of int, shape (p,)
+        Characteristic roots in the right half-plane by the analysis (-1: not checked).
+    divergence_limit : float
+        The safety net's bound on every state component, m or m/s.
     """
 
     time: np.ndarray
@@ -1015,11 +1046,37 @@ class SimulationResult:
     road_input: Road | None = None
     force_law: ForceLaw | None = None
     hold: str = "linear"
+    simulated: np.ndarray | None = None
+    stability_checked: np.ndarray | None = None
+    asymptotically_stable: np.ndarray | None = None
+    unstable_roots: np.ndarray | None = None
+    divergence_limit: float = math.inf
+
+    def __post_init__(self) -> None:
+        p = self.g.size
+        defaults = {"simulated": np.ones(p, dtype=bool), "stability_checked": np.zeros(p, dtype=bool),
+                    "asymptotically_stable": np.zeros(p, dtype=bool),
+                    "unstable_roots": np.full(p, -1, dtype=np.int64)}
+        for name, value in defaults.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
+
+    @property
+    def bounded(self) -> np.ndarray:
+        """True where the particle was simulated and stayed within the safety net's bound."""
+        return self.simulated & ~self.diverged
 
     @property
     def stable(self) -> np.ndarray:
-        """True where the run stayed bounded (the complement of :attr:`diverged`)."""
-        return ~self.diverged
+        """True where nothing says the loop is unstable.
+
+        Where the analysis applied (:attr:`stability_checked`) this is its exact verdict
+        (and the run stayed bounded, which a stable loop always does); where it did not
+        (a limiter, or a delayed channel with a state feedback) it is only the numerical
+        :attr:`bounded`.
+        """
+        verdict = np.where(self.stability_checked, self.asymptotically_stable, True)
+        return verdict & self.bounded
 
     @property
     def n_particles(self) -> int:
@@ -1058,7 +1115,12 @@ class SimulationResult:
             "g": self.g.tolist(),
             "tau": self.tau.tolist(),
             "stable": self.stable.tolist(),
+            "stability_checked": self.stability_checked.tolist(),
+            "unstable_roots": [None if n < 0 else int(n) for n in self.unstable_roots],
+            "simulated": self.simulated.tolist(),
+            "bounded": self.bounded.tolist(),
             "diverged_at": [None if not d else float(t) for d, t in zip(self.diverged, self.diverged_at)],
+            "divergence_limit": self.divergence_limit,
         }
         if self.model is not None:
             out["model"] = self.model.to_dict()
@@ -1076,7 +1138,7 @@ class _KernelData:
     """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
 
     rows: np.ndarray          # (_N_ROWS, 6)
-    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E, road gain
+    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit (set per run), (A^T c).B, (A^T c).E, road gain
     flags: tuple              # has_k, limited, dissipative, cubic
     out_c: np.ndarray
     out_d: np.ndarray
@@ -1107,7 +1169,7 @@ class _KernelData:
         rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
         limit = law.force_limit
         scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
-                            sim.divergence_limit, ca @ ss.B, ca @ ss.E, law.road_gain])
+                            math.inf, ca @ ss.B, ca @ ss.E, law.road_gain])
         out_rows = [ss.output_index(name) for name in sim.outputs]
         column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
                   for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
@@ -1165,8 +1227,10 @@ class Simulator:
         Instantaneous state feedback and limiter (default: the pure delayed feedback).
     save_every : int
         Keep every `save_every`-th node (default 1: all).
-    divergence_limit : float
-        Bound on every state component, m or m/s (default 1e3).
+    divergence_limit : float, optional
+        The safety net's bound on every state component, m or m/s; default
+        :data:`DIVERGENCE_FACTOR` times the largest of ``|x_r|``, ``|xdot_r|`` and the
+        history's states (see the module docstring).
     outputs : sequence of str
         Outputs to compute from the states (default all of
         :data:`~tdsuspension.model.OUTPUTS`).
@@ -1180,6 +1244,10 @@ class Simulator:
         Store the state histories in :attr:`SimulationResult.states` (default True).
         False leaves ``states`` as ``None``: an optimiser that only needs the outputs
         saves the memory traffic of six values per sample and particle.
+    check_stability : bool
+        Check every particle's closed loop before simulating it (default True; see the
+        module docstring): a loop the analysis finds unstable is not simulated. False
+        skips the check (a caller that has screened the swarm with the same test).
     """
 
     model: VehicleModel
@@ -1189,10 +1257,11 @@ class Simulator:
     history: History = field(default_factory=History)
     force_law: ForceLaw = field(default_factory=ForceLaw)
     save_every: int = 1
-    divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT
+    divergence_limit: float | None = None
     outputs: tuple[str, ...] = OUTPUTS
     hold: str = "linear"
     keep_states: bool = True
+    check_stability: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, VehicleModel):
@@ -1211,13 +1280,15 @@ class Simulator:
         object.__setattr__(self, "dt", float(dt))
         object.__setattr__(self, "duration", float(duration))
         object.__setattr__(self, "save_every", check_real("save_every", self.save_every, integer=True, low=1))
-        object.__setattr__(self, "divergence_limit",
-                           float(check_real("divergence_limit", self.divergence_limit, positive=True)))
+        if self.divergence_limit is not None:
+            object.__setattr__(self, "divergence_limit",
+                               float(check_real("divergence_limit", self.divergence_limit, positive=True)))
         outputs = (self.outputs,) if isinstance(self.outputs, str) else tuple(self.outputs)
         for name in outputs:
             check_choice("output", name, OUTPUTS)
         object.__setattr__(self, "outputs", outputs)
         object.__setattr__(self, "keep_states", bool(self.keep_states))
+        object.__setattr__(self, "check_stability", bool(self.check_stability))
 
     # ----------------------------------------------------------------- shared, computed once
     @cached_property
@@ -1289,8 +1360,7 @@ class Simulator:
         law = self.force_law
         fb = self.model.feedback
         key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
-               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs,
-               self.divergence_limit)
+               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs)
         data = _KERNEL_DATA.get(key)
         if data is None:
             data = _KernelData.build(self)
@@ -1300,8 +1370,34 @@ class Simulator:
         return data
 
     # ----------------------------------------------------------------- the swarm
+    @cached_property
+    def _road_scale(self) -> float:
+        """Largest ``|x_r|`` and ``|xdot_r|`` at the nodes (m, m/s): the input's size."""
+        r, rate = self._road_nodes
+        if rate is None:
+            rate = np.diff(r) / self.dt if r.size > 1 else np.zeros(1)
+        return float(max(np.max(np.abs(r)), np.max(np.abs(rate)) if rate.size else 0.0))
+
+    def stability(self, g, tau):
+        """The closed-loop stability of the particles, as the run checks it.
+
+        Returns
+        -------
+        LoopStability or None
+            :func:`tdsuspension.stability.loop_stability` for a linear force law (no
+            limiter); None where the analysis does not apply (a limiter) or
+            ``check_stability`` is False.
+        """
+        if not self.check_stability or not self.force_law.is_linear:
+            return None
+        from .stability import loop_stability
+
+        fb = self.model.feedback
+        return loop_stability(self.model.parameters, g, tau, sensor=fb.sensor, actuator=fb.actuator,
+                              state_gain=self.force_law.state_gain)
+
     def run(self, g=None, tau=None) -> SimulationResult:
-        """Simulate every particle ``(g[i], tau[i])``.
+        """Simulate every particle ``(g[i], tau[i])`` whose closed loop is not found unstable.
 
         Parameters
         ----------
@@ -1313,7 +1409,9 @@ class Simulator:
         Returns
         -------
         SimulationResult
-            Arrays have a leading particle axis even for a single pair.
+            Arrays have a leading particle axis even for a single pair. Particles the
+            stability analysis refuses are not simulated (``simulated`` False, samples
+            zero; see the module docstring).
 
         Raises
         ------
@@ -1337,15 +1435,22 @@ class Simulator:
         g = np.ascontiguousarray(g, dtype=float)
         tau = np.ascontiguousarray(tau, dtype=float)
         n_particles = g.size
+        check = self.stability(g, tau)
+        run = np.ones(n_particles, dtype=bool) if check is None else ~check.refused
+        chosen = np.flatnonzero(run)
+        everyone = chosen.size == n_particles
+        g_run = g if everyone else np.ascontiguousarray(g[chosen])
+        tau_run = tau if everyone else np.ascontiguousarray(tau[chosen])
         dt = self.dt
         ss = self.model.state_space
         data = self._kernel_data
-        lags, weights, rates, jumps = _prepare_from(data, tau, g, dt, self.hold)
-        offset = int(lags.max()) + 1 if n_particles else 1
+        lags, weights, rates, jumps = _prepare_from(data, tau_run, g_run, dt, self.hold)
+        offset = int(lags.max()) + 1 if chosen.size else 1
 
         # history nodes -offset .. 0 (the last: left limits at t = 0); only the measured
         # signal and its rates are kept
         y_hist = np.zeros((3, offset + 1))
+        scale = self._road_scale
         if self.history.is_rest:
             x0 = np.zeros(_N)
         else:
@@ -1356,26 +1461,41 @@ class Simulator:
             if self.hold == "cubic":
                 y_hist[2] = self.history.second_derivative(t_hist) @ ss.sensor
             x0 = self.history.initial_state()
+            scale = max(scale, float(np.max(np.abs(x_hist))), float(np.max(np.abs(xd_hist))),
+                        float(np.max(np.abs(x0))))
+        limit = (self.divergence_limit if self.divergence_limit is not None
+                 else DIVERGENCE_FACTOR * max(scale, _SMALLEST_SCALE))
+        scalars = data.scalars.copy()
+        scalars[6] = limit
         ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
 
         n_save = self.n_steps // self.save_every + 1
-        states = np.zeros((n_particles, n_save if self.keep_states else 0, _N))
-        forces = np.zeros((n_particles, n_save))
-        diverged = np.full(n_particles, -1, dtype=np.int64)
+        n_run = chosen.size
+        states = np.zeros((n_run, n_save if self.keep_states else 0, _N))
+        forces = np.zeros((n_run, n_save))
+        diverged = np.full(n_run, -1, dtype=np.int64)
         n_out = data.out_c.shape[0]
-        out = np.zeros((n_particles, n_out, n_save))
+        out = np.zeros((n_run, n_out, n_save))
         scratch = np.empty((_N, n_save if n_out else 0))
         int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
                              dtype=np.int64)
         r, rate = self._road_nodes
-        if n_particles:
-            _kernel()(data.rows, data.scalars, int_flags, self._road_term, r, r if rate is None else rate,
-                      g, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
+        if n_run:
+            _kernel()(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                      g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
                       diverged, data.out_c, data.out_d, data.out_f, out)
+        if not everyone:     # the refused particles stay at zero, never simulated
+            full = lambda a, fill=0: np.full((n_particles,) + a.shape[1:], fill, dtype=a.dtype)  # noqa: E731
+            states_all, forces_all, out_all = full(states), full(forces), full(out)
+            diverged_all = full(diverged, -1)
+            states_all[chosen], forces_all[chosen], out_all[chosen] = states, forces, out
+            diverged_all[chosen] = diverged
+            states, forces, out, diverged = states_all, forces_all, out_all, diverged_all
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
         valid = np.where(is_div, np.searchsorted(node_of_sample, np.where(is_div, diverged, 0)), n_save)
+        valid = np.where(run, valid, 0)
         time = node_of_sample * dt
         road = self.road_samples[node_of_sample]
         # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
@@ -1386,8 +1506,16 @@ class Simulator:
             actuator_force=forces, road=road, outputs=outputs, diverged=is_div,
             diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
-            force_law=self.force_law, hold=self.hold,
+            force_law=self.force_law, hold=self.hold, simulated=run,
+            stability_checked=np.zeros(n_particles, dtype=bool) if check is None else check.checked,
+            asymptotically_stable=np.zeros(n_particles, dtype=bool) if check is None else check.stable,
+            unstable_roots=np.full(n_particles, -1, dtype=np.int64) if check is None else check.unstable_roots,
+            divergence_limit=float(limit),
         )
+
+
+#: Floor of the input scale of the safety net (a zero road from rest stays exactly zero).
+_SMALLEST_SCALE = 1e-12
 
 
 _REST = History()
@@ -1396,9 +1524,9 @@ _NO_LAW = ForceLaw()
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
              tau=None, history: History | None = None, force_law: ForceLaw | None = None,
-             save_every: int = 1, divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT,
+             save_every: int = 1, divergence_limit: float | None = None,
              outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
-             keep_states: bool = True) -> SimulationResult:
+             keep_states: bool = True, check_stability: bool = True) -> SimulationResult:
     """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
 
     Parameters
@@ -1419,8 +1547,9 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
         Instantaneous state feedback and limiter (default none).
     save_every : int
         Keep every `save_every`-th node.
-    divergence_limit : float
-        Bound on each state component, m or m/s.
+    divergence_limit : float, optional
+        The safety net's bound on each state component, m or m/s (default: relative to
+        the input, see the module docstring).
     outputs : sequence of str
         Outputs to compute.
     hold : {"linear", "cubic"}
@@ -1428,6 +1557,9 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
         Hermite one (error ``O(dt^4)``); see the module docstring.
     keep_states : bool
         Store the state histories (default True; False leaves ``states`` as ``None``).
+    check_stability : bool
+        Check each particle's closed loop first and simulate only those the analysis does
+        not find unstable (default True; see the module docstring).
 
     Returns
     -------
@@ -1440,6 +1572,9 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
     >>> res.states.shape, res.stable.tolist()
     ((2, 2001, 6), [True, True])
+    >>> late = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=1.5e5, tau=0.046)
+    >>> late.stable.tolist(), late.simulated.tolist(), late.unstable_roots.tolist()
+    ([False], [False], [2])
     >>> fast = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, dt=0.01, hold="cubic",
     ...                 g=3000.0, tau=0.5)
     >>> bool(abs(fast.states[0, -1] - res.states[1, ::10][-1]).max() < 1e-5)
@@ -1449,7 +1584,7 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
                     history=_REST if history is None else history,
                     force_law=_NO_LAW if force_law is None else force_law,
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
-                    hold=hold, keep_states=keep_states)
+                    hold=hold, keep_states=keep_states, check_stability=check_stability)
     return sim.run(g, tau)
 
 

@@ -45,7 +45,8 @@ def register(subparsers) -> None:
                     "z_max, tyre load <= static load, tau > 0, and closed-loop stability "
                     "(exact test; unstable particles are never simulated). Prints the best "
                     "(g, tau), its objective and terms, and the objective at the paper's "
-                    "reported optimum. A progress bar goes to stderr when it is a terminal.")
+                    "reported optimum. A progress bar goes to stderr when it is a terminal. "
+                    "Exit code 1 if no feasible (stable) point was found.")
     _add_problem_options(p)
     s = p.add_argument_group("search")
     s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
@@ -69,7 +70,9 @@ def register(subparsers) -> None:
         "evaluate", help="objective of Eq. (15) and constraints of Eq. (19) at one (g, tau)",
         description="Evaluate the paper's fitness (Eq. 15), its four weighted terms and every "
                     "constraint of Eq. (19) at one feedback gain and delay, with the "
-                    "time-domain or the exact spectral evaluator.")
+                    "time-domain or the exact spectral evaluator. The closed loop is checked "
+                    "first (exact analysis): an unstable point is reported, not evaluated, "
+                    "exit code 1.")
     _add_problem_options(e)
     pt = e.add_argument_group("point")
     pt.add_argument("--g", type=float, required=True, metavar="G", help="feedback gain, N/m")
@@ -131,8 +134,11 @@ def _terms_lines(ev: dict) -> list[str]:
 
 def _point_line(label: str, ev: dict) -> str:
     j = ev["objective"]
-    state = "feasible" if ev["feasible"] else "INFEASIBLE: " + ", ".join(ev["violated"])
-    j_text = "undefined (not simulated)" if j is None else f"{j:.8g}"
+    if not ev["constraints"]["stable"]:
+        state = "the closed loop is UNSTABLE: not evaluated"
+    else:
+        state = "feasible" if ev["feasible"] else "INFEASIBLE: " + ", ".join(ev["violated"])
+    j_text = "undefined" if j is None else f"{j:.8g}"
     return f"{label}: g = {ev['g']:.10g} N/m, tau = {ev['tau']:.10g} s, J = {j_text} ({state})"
 
 
@@ -152,6 +158,7 @@ def run_optimize(args) -> int:
         progress.close()
     out = to_jsonable(result.to_dict())
     ev = out["evaluation"]
+    out["stable"] = bool(ev["constraints"]["stable"])
     lines = [f"road: {scenario.name}; evaluator: {result.evaluator} ({ev['window']['kind']} window); "
              f"method: {result.method}, {result.search.particles} particles x "
              f"{result.search.iterations} iterations, seed {result.search.seed}",
@@ -161,8 +168,9 @@ def run_optimize(args) -> int:
     lines += _terms_lines(ev)
     if out["paper"] is not None:
         lines.append(_point_line("paper's optimum", out["paper"]))
-    if not result.search.success:
-        lines.append(result.search.message)
+    if not result.feasible:
+        lines.append("no feasible point was found (exit code 1): "
+                     + (result.search.message or "every particle violated a constraint of Eq. (19)"))
     lines.append(f"{result.search.evaluations} evaluations in {result.seconds:.2f} s")
     if args.plot:
         from ..plotting import plot_convergence
@@ -171,7 +179,7 @@ def run_optimize(args) -> int:
         out["plot"] = args.plot
         lines.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(lines))
-    return 0
+    return 0 if result.feasible else 1
 
 
 def run_evaluate(args) -> int:
@@ -182,6 +190,7 @@ def run_evaluate(args) -> int:
                                    model=model, z_max=z_max)
     out = evaluation.to_dict(0)
     out["scenario"] = scenario.name
+    out["stable"] = bool(evaluation.constraints["stable"][0])
     from .._json import to_jsonable
 
     text = to_jsonable(out)
@@ -194,4 +203,4 @@ def run_evaluate(args) -> int:
                      f"(z_max {c['z_max']:g}); max tyre load {c['max_tire_dynamic_load']:.4g} N "
                      f"(static {c['static_load']:.1f} N)")
     emit(args, out, "\n".join(lines))
-    return 0
+    return 0 if out["stable"] else 1

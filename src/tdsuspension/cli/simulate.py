@@ -29,8 +29,11 @@ def register(subparsers) -> None:
                     "--hold cubic for a fourth-order cubic Hermite hold). "
                     "Prints RMS and peak of passenger and body acceleration, suspension "
                     "deflection and tyre dynamic load over the window after --settle, the "
-                    "ISO 2631-1 evaluation and the constraints of Eq. (16)-(18). Exit code 1 "
-                    "if the delayed loop diverges.")
+                    "ISO 2631-1 evaluation and the constraints of Eq. (16)-(18). The closed "
+                    "loop is checked first (exact stability analysis for the delayed "
+                    "feedback, eigenvalues for the others): an unstable loop is reported and "
+                    "not simulated, exit code 1 (also if a run leaves the numerical safety "
+                    "bound).")
     add_vehicle_options(p)
     ctl = p.add_argument_group("controller")
     ctl.add_argument("--controller", choices=tuple(CONTROLLERS), default="passive",
@@ -41,9 +44,11 @@ def register(subparsers) -> None:
     ctl.add_argument("--force-limit", type=float, metavar="N",
                      help="actuator saturation |f| <= N, active controllers only (default none)")
     ctl.add_argument("--g", type=float, metavar="G",
-                     help="feedback gain, N/m (default for --road harmonic|random: the paper's optimum)")
+                     help="feedback gain, N/m; give --g and --tau together (default for the "
+                          "paper's harmonic and random roads: the paper's optimum)")
     ctl.add_argument("--tau", type=float, metavar="T",
-                     help="feedback delay, s (default for --road harmonic|random: the paper's optimum)")
+                     help="feedback delay, s; give --g and --tau together (default for the "
+                          "paper's harmonic and random roads: the paper's optimum)")
     road = p.add_argument_group("road")
     road.add_argument("--road", required=True, choices=ROADS, help="road input")
     road.add_argument("--amplitude", type=float, metavar="M",
@@ -142,10 +147,51 @@ def _write_csv(path: str, result) -> None:
         raise ParameterError(f"--csv = {path!r} is not allowed: cannot write the file ({exc.strerror})") from None
 
 
+def _controller_options(args, optimum) -> tuple:
+    """(g, tau) for the delayed feedback (None for the others), checked against --controller."""
+    given = [name for name in ("g", "tau") if getattr(args, name) is not None]
+    if args.controller == "passive" and args.force_limit is not None:
+        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
+    if args.controller != "delay":
+        if given:
+            hint = "use --controller delay" if args.controller == "passive" else "it belongs to --controller delay"
+            raise ParameterError(f"--{given[0]} is not allowed with --controller {args.controller}: {hint}")
+        return None, None
+    if len(given) == 1:
+        missing = "tau" if given == ["g"] else "g"
+        raise ParameterError(
+            f"--{given[0]} without --{missing} is not allowed with --controller delay: give both "
+            "(or neither, for the paper's optimum on its harmonic and random roads)")
+    if not given:
+        if optimum is None:
+            raise ParameterError(
+                "--g and --tau are required with --controller delay on this road "
+                "(got --g = None, --tau = None); only the paper's harmonic and random roads "
+                "have default values")
+        return optimum
+    return args.g, args.tau
+
+
+def _unstable_output(args, head: dict, stability) -> int:
+    """The closed loop is not asymptotically stable: report it, simulate nothing, exit 1."""
+    from ..metrics import RIDE_QUANTITIES
+
+    none = {q: None for q in RIDE_QUANTITIES}
+    title = head.pop("title")
+    out = {"stable": False, "simulated": False, "bounded": None, "rms": dict(none), "peak": dict(none),
+           **head, "diverged_at": None}
+    root = complex(stability.rightmost_roots[0]) if stability.rightmost_roots.size else complex("nan")
+    emit(args, out, title + f"\nthe closed loop is UNSTABLE (rightmost root "
+                    f"{root.real:.4g}{root.imag:+.4g}i 1/s, by {stability.method}); not simulated")
+    return 1
+
+
 def run(args) -> int:
+    import math
+
+    from ..controllers import controller_for
     from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
-    from ..model import DelayedFeedback, VehicleModel
-    from ..simulation import simulate
+    from ..model import VehicleModel
 
     _check_road_options(args)
     road, scenario, duration, settle, optimum = _road_and_defaults(args)
@@ -153,54 +199,41 @@ def run(args) -> int:
     settle = settle if args.settle is None else args.settle
     dt = 1e-3 if args.dt is None else args.dt
     z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
-    if args.controller == "passive" and args.force_limit is not None:
-        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
-    if args.controller not in ("passive", "delay"):
-        return _run_state_feedback(args, road, scenario, duration, settle, dt, z_max)
-    if args.controller == "passive":
-        for name in ("g", "tau"):
-            if getattr(args, name) is not None:
-                raise ParameterError(f"--{name} is not allowed with --controller passive: use --controller delay")
-        g, tau = 0.0, 0.0
-    else:
-        if (args.g is None or args.tau is None) and optimum is None:
-            raise ParameterError(
-                f"--g and --tau are required with --controller delay on this road "
-                f"(got --g = {args.g!r}, --tau = {args.tau!r}); only the paper's harmonic and "
-                "random roads have default values"
-            )
-        g = optimum[0] if args.g is None else args.g
-        tau = optimum[1] if args.tau is None else args.tau
-    model = VehicleModel(parameters=vehicle_from_args(args), feedback=DelayedFeedback(g=g, tau=tau))
-    force_law = None
-    if args.force_limit is not None:
-        from ..simulation import ForceLaw
-
-        force_law = ForceLaw(force_limit=args.force_limit)
-    result = simulate(model, road, duration=duration, dt=dt, force_law=force_law,
-                      hold=args.hold)
-    report = ride_report(result, settle=settle, z_max=z_max)
+    g, tau = _controller_options(args, optimum)
+    model = VehicleModel(parameters=vehicle_from_args(args))
+    controller = controller_for(args.controller, scenario=scenario, model=model, road=road, g=g, tau=tau,
+                                force_limit=math.inf if args.force_limit is None else args.force_limit)
+    delayed = args.controller == "delay"
+    label = (f"delay g = {g:g} N/m, tau = {tau:g} s" if delayed else controller.name)
+    # the closed loop is checked before anything is simulated (exact analysis for the
+    # delayed loop, eigenvalues for the undelayed ones, passivity for the semi-active one)
+    stability = controller.stability(model)
+    head = {"controller": {"name": controller.name, "g": 0.0 if g is None else g,
+                           "tau": 0.0 if tau is None else tau, "force_limit": args.force_limit,
+                           **{k: v for k, v in controller.to_dict(model).items() if k != "name"}},
+            "closed_loop_stability": stability.to_dict(), "scenario": scenario, "road": road.to_dict(),
+            "title": f"road: {scenario}; controller: {controller.name}"
+                     + (f" ({controller.describe()})" if controller.describe() else "")}
+    if not stability.stable:
+        return _unstable_output(args, head, stability)
+    title = head.pop("title")
+    result = controller.simulate(model, road, duration=duration, dt=dt, hold=args.hold)
     stable = bool(result.stable[0])
+    report = ride_report(result, settle=settle, z_max=z_max)
     out = report.to_dict(0)
-    out.update({
-        "controller": {"name": args.controller, "g": g, "tau": tau,
-                       "force_limit": args.force_limit},
-        "scenario": scenario,
-        "road": road.to_dict(),
-        "duration": result.duration, "dt": dt, "hold": args.hold,
-        "diverged_at": None if stable else float(result.diverged_at[0]),
-    })
-    curves = [(args.controller if args.controller == "passive" else f"delay g = {g:g} N/m, tau = {tau:g} s", result)]
-    if args.controller == "delay":
-        passive = simulate(model.passive(), road, duration=duration, dt=dt, hold=args.hold)
+    out.update({**head, "simulated": bool(result.simulated[0]), "bounded": bool(result.bounded[0]),
+                "duration": result.duration, "dt": dt, "hold": args.hold,
+                "diverged_at": None if not result.diverged[0] else float(result.diverged_at[0])})
+    curves = [(label, result)]
+    if args.controller != "passive":
+        passive = controller_for("passive").simulate(model, road, duration=duration, dt=dt, hold=args.hold)
         out["passive"] = ride_metrics(passive, settle=settle).to_dict(0)
         curves.insert(0, ("passive", passive))
-    lines = [f"road: {scenario}; controller: {args.controller}"
-             + (f" (g = {g:g} N/m, tau = {tau:g} s)" if args.controller == "delay" else ""),
-             f"simulated {result.duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
-             f"[{settle:g}, {result.duration:g}] s"]
+    lines = [title, f"simulated {result.duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
+                    f"[{settle:g}, {result.duration:g}] s"]
     if not stable:
-        lines.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s")
+        lines.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s (numerical "
+                     f"safety net: a state passed {result.divergence_limit:.3g})")
     else:
         lines.append(f"  {'quantity':<24}{'RMS':>12}{'peak':>12}" + ("   passive RMS" if "passive" in out else ""))
         for name in out["rms"]:
@@ -227,53 +260,3 @@ def run(args) -> int:
         lines.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(lines))
     return 0 if stable else 1
-
-
-def _run_state_feedback(args, road, scenario, duration, settle, dt, z_max) -> int:
-    """A comparison controller: stability checked first, then simulated (no delay)."""
-    import math
-
-    from ..controllers import controller_for
-    from ..metrics import ride_metrics, ride_report
-    from ..model import VehicleModel
-    from ..simulation import simulate
-
-    for name in ("g", "tau"):
-        if getattr(args, name) is not None:
-            raise ParameterError(f"--{name} is not allowed with --controller {args.controller}: "
-                                 "it belongs to --controller delay")
-    model = VehicleModel(parameters=vehicle_from_args(args))
-    controller = controller_for(args.controller, scenario=scenario, model=model, road=road,
-                                force_limit=math.inf if args.force_limit is None else args.force_limit)
-    stability = controller.stability(model)
-    head = {"controller": {"name": controller.name, **controller.to_dict(model)},
-            "closed_loop_stability": stability.to_dict(), "scenario": scenario, "road": road.to_dict()}
-    title = f"road: {scenario}; controller: {controller.name} ({controller.describe()})"
-    if not stability.stable:
-        out = {"stable": False, **head, "diverged_at": None}
-        emit(args, out, title + f"\nthe closed loop is UNSTABLE ({stability.method}); not simulated")
-        return 1
-    result = controller.simulate(model, road, duration=duration, dt=dt, check_stability=False)
-    report = ride_report(result, settle=settle, z_max=z_max)
-    out = report.to_dict(0)
-    passive = simulate(model, road, duration=duration, dt=dt)
-    out.update({**head, "duration": result.duration, "dt": dt, "diverged_at": None,
-                "passive": ride_metrics(passive, settle=settle).to_dict(0)})
-    lines = [title, f"simulated {result.duration:g} s with dt = {dt:g} s; metrics over "
-                    f"[{settle:g}, {result.duration:g}] s",
-             f"  {'quantity':<24}{'RMS':>12}{'peak':>12}   passive RMS"]
-    for name in out["rms"]:
-        lines.append(f"  {name:<24}{out['rms'][name]:>12.5g}{out['peak'][name]:>12.5g}"
-                     f"{out['passive']['rms'][name]:>14.5g}")
-    if args.csv:
-        _write_csv(args.csv, result)
-        out["csv"] = args.csv
-        lines.append(f"time histories written to {args.csv}")
-    if args.plot:
-        from ..plotting import plot_time_histories
-
-        plot_time_histories([("passive", passive), (controller.name, result)], path=args.plot)
-        out["plot"] = args.plot
-        lines.append(f"figure written to {args.plot}")
-    emit(args, out, "\n".join(lines))
-    return 0

@@ -81,7 +81,7 @@ from ..errors import ParameterError
 from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES, peak, ride_metrics, rms
 from ..model import VehicleModel
 from ..road import Road
-from ..simulation import DEFAULT_DIVERGENCE_LIMIT, Simulator
+from ..simulation import Simulator
 from ..stability import stable_mask
 
 __all__ = [
@@ -399,8 +399,9 @@ class TimeDomainEvaluator(_Evaluator):
         Suspension working space of Eq. (16), m.
     weights : sequence of 4 floats
         mu_1..mu_4 of Eq. (15).
-    divergence_limit : float
-        Passed to the simulator (a stable particle never reaches it).
+    divergence_limit : float, optional
+        Passed to the simulator's safety net (default relative to the road; a stable
+        particle never reaches it).
 
     Examples
     --------
@@ -418,7 +419,7 @@ class TimeDomainEvaluator(_Evaluator):
     dt: float = 1e-3
     z_max: float = DEFAULT_Z_MAX
     weights: tuple[float, ...] = WEIGHTS
-    divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT
+    divergence_limit: float | None = None
 
     name = "time"
 
@@ -443,8 +444,11 @@ class TimeDomainEvaluator(_Evaluator):
     @cached_property
     def simulator(self) -> Simulator:
         """The prepared batch simulator (outputs: the four ride quantities)."""
+        # check_stability=False: evaluate() screens the swarm with the same exact test
+        # (stable_mask) and runs only the stable particles
         return Simulator(model=self.model, road=self.road, duration=self.duration, dt=self.dt,
-                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES)
+                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
+                         check_stability=False)
 
     @property
     def _window_info(self) -> dict:

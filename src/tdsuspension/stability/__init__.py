@@ -6,6 +6,8 @@
   vectorised feasibility test :func:`stable_mask`;
 - :mod:`.spectrum`: the numerical path -- rightmost roots by spectral collocation of
   the infinitesimal generator, refined by Newton;
+- :mod:`.closed_loop`: which test decides a linear loop (exact for the delayed channel,
+  eigenvalues for undelayed state feedback), per particle (:func:`loop_stability`);
 - :mod:`.charts`: parameter-plane maps (the paper's Figure 3, and a (g, tau) chart).
 """
 
@@ -16,6 +18,7 @@ from .characteristic import (
     feedback_characteristic,
     symbolic_characteristic,
 )
+from .closed_loop import LoopStability, eigenvalue_stability, loop_stability
 from .charts import PAPER_OPTIMA, DampingGainMap, GainDelayChart, damping_gain_map, gain_delay_chart
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
 from .switching import (
@@ -62,4 +65,7 @@ __all__ = [
     "gain_delay_chart",
     "damping_gain_map",
     "PAPER_OPTIMA",
+    "LoopStability",
+    "loop_stability",
+    "eigenvalue_stability",
 ]
