@@ -223,7 +223,7 @@ def main():
             t_b, res = best_of(lambda: sim.run(g, tau), repeat=10)
             print(f"  {hold:6s} hold, keep_states={keep!s:5s}: {t_b * 1e3:6.1f} ms = "
                   f"{steps_total / t_b:.3g} particle-steps/s (floor 2e7); "
-                  f"{int(res.stable.sum())}/40 stayed bounded")
+                  f"{int(res.stable.sum())}/40 stable by the exact check, {int(res.bounded.sum())} bounded")
     sim = Simulator(model=MODEL, road=ROAD, duration=DURATION, dt=1e-3, outputs=OBJECTIVE_OUTPUTS)
     t_b, _ = best_of(lambda: sim.run(g, tau), repeat=5)
     t_n, _ = best_of(lambda: numpy_batch(sim, g, tau), repeat=1)
