@@ -266,9 +266,20 @@ def test_delayed_loop_uses_the_exact_stability_analysis():
     assert not st.stable and st.spectral_abscissa > 0 and "switches" in st.method
     with pytest.raises(StabilityError, match="not asymptotically stable"):
         bad.simulate(MODEL, HarmonicRoad(), duration=1.0)
-    # undelayed feedback (tau = 0): eigenvalues, and it agrees with the exact analysis
+    # undelayed feedback (tau = 0): the exact root count, the eigenvalues shown agree
     st0 = DelayedFeedbackController(g=-3e5, tau=0.0).stability()
-    assert st0.method.startswith("eigenvalues") and st0.stable
+    assert st0.method.startswith("exact root count") and st0.stable and st0.spectral_abscissa < 0
+    st1 = DelayedFeedbackController(g=3e5, tau=0.0).stability()
+    assert not st1.stable and st1.spectral_abscissa > 0
+
+
+def test_a_stiff_vehicle_is_judged_by_its_slow_modes():
+    """A 1 g seat on a 1e10 N/m spring with 1e8 N s/m: eigenvalues up to 1e11 1/s. The
+    passive loop is stable (slowest mode about -1.9 1/s); a tolerance scaled by the
+    largest eigenvalue called it unstable."""
+    stiff = VehicleParameters(m_p=1e-3, k1=1e10, c1=1e8)
+    assert Passive().stability(stiff).stable
+    assert Skyhook(c_sky=2000.0).stability(stiff).stable
 
 
 def test_destabilising_state_feedback_is_reported_not_simulated():

@@ -42,6 +42,13 @@ def test_eigenvalue_stability_on_closed_forms():
     assert not undamped.stable and undamped.unstable_roots == 2 and undamped.abscissa == pytest.approx(0.0)
     saddle = eigenvalue_stability([[0.0, 1.0], [4.0, 0.0]])
     assert not saddle.stable and saddle.abscissa == pytest.approx(2.0)
+    # stiff: a 1e11 1/s mode beside a lightly damped oscillator (Re = -0.005 1/s)
+    stiff = np.zeros((3, 3))
+    stiff[0, 0] = -1e11
+    stiff[1:, 1:] = [[0.0, 1.0], [-4.0, -0.01]]
+    assert eigenvalue_stability(stiff).stable
+    stiff[2, 2] = 0.0
+    assert not eigenvalue_stability(stiff).stable
 
 
 def test_bad_input():

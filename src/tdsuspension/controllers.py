@@ -78,7 +78,7 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError, StabilityError
-from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel
+from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay, check_gain
 from .parameters import VehicleParameters
 
 __all__ = [
@@ -414,6 +414,16 @@ class Controller:
                 spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=roots,
                 classification=analysis.classification, note=note)
         a = ss.A + np.outer(ss.B, k) + fb.g * np.outer(ss.B, ss.sensor)
+        if not np.any(k):
+            # f = g y_m(t) (passive: g = 0): the exact root count decides, the eigenvalues
+            # are shown (the same test as the simulator's, robust for stiff vehicles)
+            from .stability import loop_stability
+
+            exact = loop_stability(parameters, fb.g, 0.0, sensor=fb.sensor, actuator=fb.actuator)
+            shown = _eigen_stability(self.name, a, "", note)
+            return dataclasses.replace(shown, stable=bool(exact.stable[0]),
+                                       method="exact root count (Routh-Hurwitz; tdsuspension.stability) "
+                                              "with the eigenvalues of A + g B c^T")
         return _eigen_stability(self.name, a, "eigenvalues of A + B k^T", note)
 
     def transfer_function(self, model=None, omega=None, *, outputs: Sequence[str] = OUTPUTS):
@@ -591,8 +601,8 @@ class DelayedFeedbackController(_Active):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        object.__setattr__(self, "g", float(check_real("g", self.g)))
-        object.__setattr__(self, "tau", float(check_real("tau", self.tau, nonnegative=True)))
+        object.__setattr__(self, "g", check_gain("g", self.g))
+        object.__setattr__(self, "tau", check_delay("tau", self.tau))
         check_choice("sensor", self.sensor, SENSORS)
 
     @property
@@ -978,7 +988,12 @@ def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weig
             f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
             "is not allowed: the force must be penalised (R > 0)")
     b = ss.B[:, None]
-    p = solve_continuous_are(ss.A, b, q, r, s=n)
+    try:
+        p = solve_continuous_are(ss.A, b, q, r, s=n)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ParameterError(
+            f"the LQR design is not possible for these vehicle parameters ({parameters.to_dict()}): "
+            f"the Riccati equation is too ill-conditioned ({exc})") from None
     p = 0.5 * (p + p.T)
     k = np.linalg.solve(r, b.T @ p + n.T)[0]
     lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))

@@ -23,6 +23,7 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
+from .limits import MAX_FREQUENCY_POINTS, OMEGA_RANGE
 from .model import OUTPUTS, VehicleModel
 
 __all__ = [
@@ -170,10 +171,20 @@ class FrequencyResponse:
 
 
 def default_omega(omega_min: float = 0.1, omega_max: float = 200.0, points: int = 4000) -> np.ndarray:
-    """A logarithmic grid of angular frequencies, rad/s."""
+    """A logarithmic grid of `points` angular frequencies from `omega_min` to `omega_max`, rad/s.
+
+    The three numbers are the grid itself, so they stay positional. Frequencies must lie
+    in [1e-6, 1e7] rad/s and there are at most 200 000 points
+    (:data:`~tdsuspension.limits.OMEGA_RANGE`, :data:`~tdsuspension.limits.MAX_FREQUENCY_POINTS`).
+    """
+    low, high = OMEGA_RANGE
     omega_min = check_real("omega_min", omega_min, positive=True)
     omega_max = check_real("omega_max", omega_max, positive=True)
-    points = check_real("points", points, integer=True, low=3)
+    for name, value in (("omega_min", omega_min), ("omega_max", omega_max)):
+        if not low <= value <= high:
+            raise ParameterError(f"{name} = {value!r} is not allowed: must be within [{low:g}, {high:g}] "
+                                 "rad/s (see tdsuspension.limits)")
+    points = check_real("points", points, integer=True, low=3, high=MAX_FREQUENCY_POINTS)
     if omega_max <= omega_min:
         raise ParameterError(
             f"omega_max = {omega_max!r} is not allowed: must be > omega_min = {omega_min!r}"
@@ -213,6 +224,10 @@ def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> F
         raise ParameterError(
             "omega is not allowed: must be a 1-D array of at least 3 frequencies > 0 rad/s"
         )
+    if omega.size > MAX_FREQUENCY_POINTS or np.any((omega < OMEGA_RANGE[0]) | (omega > OMEGA_RANGE[1])):
+        raise ParameterError(
+            f"omega is not allowed: at most {MAX_FREQUENCY_POINTS} frequencies within "
+            f"[{OMEGA_RANGE[0]:g}, {OMEGA_RANGE[1]:g}] rad/s (see tdsuspension.limits)")
     omega = np.sort(omega)
     return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs))
 

@@ -39,7 +39,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ._validation import check_choice, check_real
+from ._validation import check_array, check_choice, check_real
+from .errors import ParameterError
+from .limits import MAX_DELAY, MAX_GAIN
 from .parameters import VehicleParameters
 
 __all__ = [
@@ -50,6 +52,8 @@ __all__ = [
     "ACTUATORS",
     "OUTPUTS",
     "STATE_NAMES",
+    "check_gain",
+    "check_delay",
 ]
 
 #: State variables, in the paper's order (Eq. 5).
@@ -87,6 +91,42 @@ OUTPUTS = (
 )
 
 
+def check_gain(name: str, g):
+    """`g` (a float or an array of gains) if finite with ``|g| <= MAX_GAIN``, else a ParameterError.
+
+    :data:`~tdsuspension.limits.MAX_GAIN` = 1e8 N/m (N s/m for a velocity sensor): 500
+    times the paper's tyre stiffness.
+    """
+    if np.ndim(g) == 0 and not isinstance(g, np.ndarray):
+        g = float(check_real(name, g))
+        bad = g if abs(g) > MAX_GAIN else None
+    else:
+        g = check_array(name, g)
+        big = np.abs(g) > MAX_GAIN
+        bad = float(g[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: |{name}| must be <= {MAX_GAIN:g} "
+                             "(N/m, or N s/m for a velocity sensor; see tdsuspension.limits)")
+    return g
+
+
+def check_delay(name: str, tau):
+    """`tau` (a float or an array of delays, s) if finite with ``0 <= tau <= MAX_DELAY``."""
+    if np.ndim(tau) == 0 and not isinstance(tau, np.ndarray):
+        tau = float(check_real(name, tau, nonnegative=True))
+        bad = tau if tau > MAX_DELAY else None
+    else:
+        tau = check_array(name, tau)
+        if np.any(tau < 0):
+            raise ParameterError(f"{name} = {float(tau[tau < 0].ravel()[0])!r} is not allowed: must be >= 0")
+        big = tau > MAX_DELAY
+        bad = float(tau[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: must be <= {MAX_DELAY:g} s "
+                             "(see tdsuspension.limits)")
+    return tau
+
+
 @dataclass(frozen=True)
 class DelayedFeedback:
     """Delayed linear feedback ``f(t) = g * y_m(t - tau)`` (the paper: ``y_m = x_u``).
@@ -95,9 +135,9 @@ class DelayedFeedback:
     ----------
     g : float
         Feedback gain: N/m for a displacement sensor, N s/m for a velocity sensor.
-        Default 0 (passive suspension).
+        Default 0 (passive suspension); ``|g| <= 1e8`` (:mod:`tdsuspension.limits`).
     tau : float
-        Delay, s; must be >= 0.
+        Delay, s; ``0 <= tau <= 100``.
     sensor : str
         The measured signal, one of :data:`SENSORS` (default ``"wheel_displacement"``).
     actuator : str
@@ -115,8 +155,8 @@ class DelayedFeedback:
     actuator: str = "body_wheel"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "g", float(check_real("g", self.g)))
-        object.__setattr__(self, "tau", float(check_real("tau", self.tau, nonnegative=True)))
+        object.__setattr__(self, "g", check_gain("g", self.g))
+        object.__setattr__(self, "tau", check_delay("tau", self.tau))
         check_choice("sensor", self.sensor, SENSORS)
         check_choice("actuator", self.actuator, ACTUATORS)
 

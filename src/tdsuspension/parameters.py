@@ -14,13 +14,18 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._io import read_text
 from ._validation import check_real
 from .errors import ParameterError
+from .limits import DAMPING_RANGE, MASS_RANGE, STIFFNESS_RANGE
 
 __all__ = ["VehicleParameters", "NondimensionalGroups", "GRAVITY", "parse_assignments", "c2_from_zeta2"]
 
 #: Standard gravity used for the static tyre load of Eq. (18), m/s^2.
 GRAVITY = 9.81
+
+
+_RANGES = {"mass": MASS_RANGE, "stiffness": STIFFNESS_RANGE, "damping": DAMPING_RANGE}
 
 
 def _param(default: float, description: str, unit: str, kind: str):
@@ -55,8 +60,10 @@ class VehicleParameters:
     Raises
     ------
     ParameterError
-        If a value is not a finite real number, a mass or stiffness is not positive, or a
-        damping is negative.
+        If a value is not a finite real number, a mass or stiffness is not positive, a
+        damping is negative, or a value lies outside the generous physical ranges of
+        :mod:`tdsuspension.limits` (masses 1e-3 to 1e7 kg, stiffnesses 1 to 1e10 N/m,
+        dampings up to 1e8 N s/m).
 
     Examples
     --------
@@ -80,10 +87,16 @@ class VehicleParameters:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.metadata["kind"] == "damping":
+            kind = f.metadata["kind"]
+            if kind == "damping":
                 checked = check_real(f.name, value, nonnegative=True)
             else:
                 checked = check_real(f.name, value, positive=True)
+            low, high = _RANGES[kind]
+            if not low <= checked <= high:
+                raise ParameterError(
+                    f"{f.name} = {checked!r} is not allowed: a {kind} must be within "
+                    f"[{low:g}, {high:g}] {f.metadata['unit']} (see tdsuspension.limits)")
             object.__setattr__(self, f.name, float(checked))
 
     # ------------------------------------------------------------------ construction
@@ -125,12 +138,7 @@ class VehicleParameters:
             values.
         """
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ParameterError(
-                f"--params = {str(path)!r} is not allowed: cannot read the file ({exc.strerror})"
-            ) from None
+        text = read_text("--params", path)
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:

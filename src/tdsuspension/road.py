@@ -40,8 +40,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import read_text
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
+from .limits import MAX_ROAD_DISPLACEMENT, MAX_ROAD_LINES, MAX_ROAD_OMEGA, MAX_SPEED
 
 __all__ = [
     "Road",
@@ -101,12 +103,22 @@ class Sinusoids:
                 f"omega, amplitude and phase have sizes {omega.size}, {amplitude.size}, "
                 f"{phase.size}, which is not allowed: they must have the same size"
             )
+        if omega.size > MAX_ROAD_LINES:
+            raise ParameterError(f"a sum of {omega.size} sinusoids is not allowed: at most "
+                                 f"{MAX_ROAD_LINES} (see tdsuspension.limits)")
         if np.any(omega <= 0):
             raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0")
+        if np.any(omega > MAX_ROAD_OMEGA):
+            raise ParameterError(f"omega = {float(omega[omega > MAX_ROAD_OMEGA][0])!r} is not allowed: "
+                                 f"must be <= {MAX_ROAD_OMEGA:g} rad/s (see tdsuspension.limits)")
         if np.any(amplitude < 0):
             raise ParameterError(
                 f"amplitude = {float(amplitude[amplitude < 0][0])!r} is not allowed: must be >= 0"
             )
+        if np.sum(amplitude) > MAX_ROAD_DISPLACEMENT:
+            raise ParameterError(
+                f"amplitudes summing to {float(np.sum(amplitude))!r} m are not allowed: at most "
+                f"{MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
         object.__setattr__(self, "omega", _readonly(omega))
         object.__setattr__(self, "amplitude", _readonly(amplitude))
         object.__setattr__(self, "phase", _readonly(phase))
@@ -237,8 +249,10 @@ class HarmonicRoad(_SumOfSinusoids):
     kind = "harmonic"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitude", float(check_real("amplitude", self.amplitude, nonnegative=True)))
-        object.__setattr__(self, "omega", float(check_real("omega", self.omega, positive=True)))
+        object.__setattr__(self, "amplitude", float(check_real("amplitude", self.amplitude, nonnegative=True,
+                                                               high=MAX_ROAD_DISPLACEMENT)))
+        object.__setattr__(self, "omega", float(check_real("omega", self.omega, positive=True,
+                                                           high=MAX_ROAD_OMEGA)))
         object.__setattr__(self, "phase", float(check_real("phase", self.phase)))
 
     def sinusoids(self) -> Sinusoids:
@@ -289,7 +303,7 @@ def iso8608_level(road_class: str, speed: float, *, waviness: float = 2.0) -> fl
     51.2
     """
     check_choice("road_class", road_class, ISO8608_CLASSES)
-    speed = check_real("speed", speed, positive=True)
+    speed = check_real("speed", speed, positive=True, high=MAX_SPEED)
     return ISO8608_CLASSES[road_class] * ISO8608_N0**waviness * speed ** (waviness - 1.0)
 
 
@@ -312,7 +326,7 @@ class RandomRoad(_SumOfSinusoids):
         Seed of ``numpy.random.default_rng`` for the phases; the same seed gives the same
         road bit for bit.
     waviness : float
-        Exponent w of the PSD (ISO 8608: 2).
+        Exponent w of the PSD (ISO 8608: 2; at most 10).
     road_class : str, optional
         ISO 8608 class this level was derived from (for reports only).
     speed : float, optional
@@ -343,13 +357,24 @@ class RandomRoad(_SumOfSinusoids):
             raise ParameterError(f"f_max = {f_max!r} is not allowed: must be > f_min = {f_min!r}")
         object.__setattr__(self, "f_min", float(f_min))
         object.__setattr__(self, "f_max", float(f_max))
-        object.__setattr__(self, "n_intervals", check_real("n_intervals", self.n_intervals, integer=True, low=1))
+        object.__setattr__(self, "n_intervals", check_real("n_intervals", self.n_intervals, integer=True, low=1,
+                                                           high=MAX_ROAD_LINES))
         object.__setattr__(self, "seed", check_real("seed", self.seed, integer=True, nonnegative=True))
-        object.__setattr__(self, "waviness", float(check_real("waviness", self.waviness, nonnegative=True)))
+        object.__setattr__(self, "waviness", float(check_real("waviness", self.waviness, nonnegative=True,
+                                                              high=10.0)))
         if self.road_class is not None:
             check_choice("road_class", self.road_class, ISO8608_CLASSES)
         if self.speed is not None:
-            object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+            object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True,
+                                                               high=MAX_SPEED)))
+        if 2.0 * math.pi * self.f_max > MAX_ROAD_OMEGA:
+            raise ParameterError(f"f_max = {self.f_max!r} is not allowed: must be <= "
+                                 f"{MAX_ROAD_OMEGA / (2 * math.pi):.6g} Hz (see tdsuspension.limits)")
+        if math.sqrt(self.band_variance) > MAX_ROAD_DISPLACEMENT:
+            raise ParameterError(
+                f"level = {self.level!r} is not allowed: on {self.f_min:g}-{self.f_max:g} Hz it gives an RMS "
+                f"road displacement of {math.sqrt(self.band_variance):.3g} m, more than "
+                f"{MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
 
     @classmethod
     def iso8608(cls, road_class: str, speed: float, *, f_min: float = 0.5, f_max: float = 30.0,
@@ -433,9 +458,10 @@ class BumpRoad(Road):
     kind = "bump"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "height", float(check_real("height", self.height)))
+        object.__setattr__(self, "height", float(check_real("height", self.height, low=-MAX_ROAD_DISPLACEMENT,
+                                                            high=MAX_ROAD_DISPLACEMENT)))
         object.__setattr__(self, "length", float(check_real("length", self.length, positive=True)))
-        object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+        object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True, high=MAX_SPEED)))
         object.__setattr__(self, "start", float(check_real("start", self.start, nonnegative=True)))
 
     @classmethod
@@ -510,6 +536,10 @@ class ProfileRoad(Road):
             raise ParameterError(
                 f"time[{i}] = {float(t[i])!r} is not allowed: sample times must be strictly increasing"
             )
+        if np.any(np.abs(z) > MAX_ROAD_DISPLACEMENT):
+            i = int(np.argmax(np.abs(z) > MAX_ROAD_DISPLACEMENT))
+            raise ParameterError(f"displacement[{i}] = {float(z[i])!r} is not allowed: |displacement| "
+                                 f"must be <= {MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
         object.__setattr__(self, "time", _readonly(t))
         object.__setattr__(self, "displacement_samples", _readonly(z))
 
@@ -538,12 +568,7 @@ class ProfileRoad(Road):
             times, or a distance column without `speed`.
         """
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ParameterError(
-                f"--file = {str(path)!r} is not allowed: cannot read the file ({exc.strerror})"
-            ) from None
+        text = read_text("--file", path)
         rows = [r for r in csv.reader(line for line in text.splitlines()
                                       if line.strip() and not line.lstrip().startswith("#"))]
         if not rows:
@@ -601,7 +626,7 @@ class ProfileRoad(Road):
                     f"--speed = None is not allowed with the distance profile {path.name}: "
                     "give the vehicle speed in m/s"
                 )
-            speed = check_real("speed", speed, positive=True)
+            speed = check_real("speed", speed, positive=True, high=MAX_SPEED)
             column = column / speed
         return cls(time=column, displacement_samples=z, source=str(path))
 

@@ -117,7 +117,8 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
-from .model import OUTPUTS, STATE_NAMES, VehicleModel
+from .limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
+from .model import OUTPUTS, STATE_NAMES, VehicleModel, check_delay, check_gain
 from .road import Road
 
 __all__ = [
@@ -1277,6 +1278,12 @@ class Simulator:
         duration = check_real("duration", self.duration, positive=True)
         if duration < dt:
             raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
+        steps = math.ceil(duration / dt - 1e-9)
+        if steps > MAX_SIMULATION_STEPS:
+            raise ParameterError(
+                f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {steps:.3g} steps, "
+                f"more than the limit of {MAX_SIMULATION_STEPS:.3g} (shorten the run or lengthen "
+                "the step; see tdsuspension.limits)")
         object.__setattr__(self, "dt", float(dt))
         object.__setattr__(self, "duration", float(duration))
         object.__setattr__(self, "save_every", check_real("save_every", self.save_every, integer=True, low=1))
@@ -1378,6 +1385,23 @@ class Simulator:
             rate = np.diff(r) / self.dt if r.size > 1 else np.zeros(1)
         return float(max(np.max(np.abs(r)), np.max(np.abs(rate)) if rate.size else 0.0))
 
+    def _check_memory(self, particles: int, tau_max: float) -> None:
+        """Refuse a run whose arrays would exceed :data:`~tdsuspension.limits.MAX_SIMULATION_BYTES`."""
+        nodes = self.n_steps + 1
+        n_save = self.n_steps // self.save_every + 1
+        per_particle = n_save * (6 * self.keep_states + len(self.outputs) + 1)
+        shared = nodes * 10 + 6 * n_save              # road samples and steps, the outputs' scratch
+        ring = 3 * 2 * (int(tau_max / self.dt) + 2)   # the delayed signal's history (a power of 2)
+        total = 8 * (particles * per_particle + shared + ring)
+        if total > MAX_SIMULATION_BYTES:
+            what = (f"tau = {tau_max!r} s with dt = {self.dt!r} s" if ring > particles * per_particle
+                    else f"{particles} particle(s) x {n_save} samples (duration = {self.duration!r} s, "
+                         f"dt = {self.dt!r} s)")
+            raise ParameterError(
+                f"{what} is not allowed: the run would need {total / 2**30:.3g} GiB, more than the "
+                f"limit of {MAX_SIMULATION_BYTES / 2**30:g} GiB (fewer particles or samples: "
+                "save_every, keep_states=False, a longer step; see tdsuspension.limits)")
+
     def stability(self, g, tau):
         """The closed-loop stability of the particles, as the run checks it.
 
@@ -1419,12 +1443,10 @@ class Simulator:
             For non-finite gains, negative delays or shapes that do not broadcast.
         """
         fb = self.model.feedback
-        g = np.atleast_1d(check_array("g", fb.g if g is None else g, ndim=None)).astype(float)
-        tau = np.atleast_1d(check_array("tau", fb.tau if tau is None else tau, ndim=None)).astype(float)
+        g = np.atleast_1d(check_gain("g", np.atleast_1d(fb.g if g is None else g))).astype(float)
+        tau = np.atleast_1d(check_delay("tau", np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
         if g.ndim != 1 or tau.ndim != 1:
             raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
-        if np.any(tau < 0):
-            raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: must be >= 0")
         if g.size != tau.size:
             if g.size != 1 and tau.size != 1:
                 raise ParameterError(
@@ -1444,6 +1466,7 @@ class Simulator:
         dt = self.dt
         ss = self.model.state_space
         data = self._kernel_data
+        self._check_memory(n_particles, float(tau_run.max()) if chosen.size else 0.0)
         lags, weights, rates, jumps = _prepare_from(data, tau_run, g_run, dt, self.hold)
         offset = int(lags.max()) + 1 if chosen.size else 1
 

@@ -12,6 +12,7 @@ import importlib
 import sys
 
 from .. import __version__
+from .._io import FIGURE_FORMATS, check_output_path
 from ..errors import TdsuspensionError
 from ._common import CliParser, UsageError, fail
 
@@ -33,17 +34,40 @@ def build_parser() -> CliParser:
     return parser
 
 
+def _check_outputs(args) -> None:
+    """Output files are checked before anything is computed (suffix, existing directory);
+    the options then hold the absolute paths that are reported."""
+    if getattr(args, "plot", None):
+        args.plot = str(check_output_path("--plot", args.plot, formats=FIGURE_FORMATS))
+    if getattr(args, "csv", None):
+        args.csv = str(check_output_path("--csv", args.csv))
+
+
+#: Numerical failures that no accepted input should cause; if one does, it is reported
+#: as one line (the last safety net behind the limits of tdsuspension.limits).
+_NUMERICAL_FAILURES = (OverflowError, MemoryError, FloatingPointError, ZeroDivisionError)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return the exit code (0 success, 1 check failed, 2 bad input)."""
+    import numpy as np
+
     parser = build_parser()
+    args = None
     try:
         args = parser.parse_args(argv)
         if getattr(args, "run", None) is None:
             parser.print_help(sys.stderr)
             return 2
+        _check_outputs(args)
         return int(args.run(args) or 0)
     except (TdsuspensionError, UsageError) as exc:
         return fail(str(exc))
+    except (*_NUMERICAL_FAILURES, np.linalg.LinAlgError) as exc:
+        command = getattr(args, "command", None) or "the"
+        return fail(f"the {command} computation failed ({type(exc).__name__}: {exc}); the inputs "
+                    "are probably too large or too small: check the magnitudes of the parameters "
+                    "and options (see tdsuspension.limits)")
     except KeyboardInterrupt:
         print("tdsuspension: interrupted", file=sys.stderr)
         return 130

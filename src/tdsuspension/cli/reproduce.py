@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from .._validation import check_real
+from ..errors import ParameterError
 from ._common import emit
 
 
@@ -21,9 +23,23 @@ def register(subparsers) -> None:
     p.set_defaults(run=run)
 
 
+def _check_out_dir(text: str) -> None:
+    """--out must be a directory or creatable as one: no part of it may be a file."""
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out = {text!r} is not allowed: it is a file, not a directory")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ParameterError(
+                    f"--out = {text!r} is not allowed: {str(parent)!r} is a file, not a directory")
+            break
+
+
 def run(args) -> int:
     from ..report import reproduce
 
+    _check_out_dir(args.out)
     seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
     result = reproduce(args.out, quick=args.quick, seed=seed,
                        progress=lambda line: print(f"tdsuspension reproduce: {line}", file=sys.stderr))

@@ -9,9 +9,14 @@ or ``g-tau`` (critical-delay curves, stable region, spectral abscissa).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from .._validation import check_real
 from ..errors import ParameterError
+from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS, MAX_DELAY, MAX_GAIN,
+                      MAX_REGION_MAP_POINTS)
 from ._common import (
     add_feedback_options,
     add_output_options,
@@ -20,6 +25,13 @@ from ._common import (
     model_from_args,
     vehicle_from_args,
 )
+
+
+#: Range options of each plane: (name, default, unit).
+_PLANE_OPTIONS = {
+    "g-tau": (("g-min", -4e5, "N/m"), ("g-max", 4e5, "N/m"), ("tau-min", 0.0, "s"), ("tau-max", 1.0, "s")),
+    "g1-zeta2": (("g1-min", -30.0, ""), ("g1-max", 30.0, ""), ("zeta2-min", 0.05, ""), ("zeta2-max", 3.0, "")),
+}
 
 
 def register(subparsers) -> None:
@@ -54,22 +66,22 @@ def register(subparsers) -> None:
 
     fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS))
     fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS))
-    r = m.add_argument_group("ranges (g-tau plane)")
-    r.add_argument("--g-min", type=float, default=-4e5, metavar="G", help="N/m (default -4e5)")
-    r.add_argument("--g-max", type=float, default=4e5, metavar="G", help="N/m (default 4e5)")
-    r.add_argument("--tau-min", type=float, default=0.0, metavar="T", help="s (default 0)")
-    r.add_argument("--tau-max", type=float, default=1.0, metavar="T", help="s (default 1)")
-    r.add_argument("--abscissa-resolution", type=int, nargs=2, default=(48, 48),
+    r = m.add_argument_group("ranges (g-tau plane only)")
+    for name, default, unit in _PLANE_OPTIONS["g-tau"]:
+        r.add_argument(f"--{name}", type=float, default=None, metavar=name.split("-")[0].upper(),
+                       help=f"{unit} (default {default:g})")
+    r.add_argument("--abscissa-resolution", type=int, nargs=2, default=None,
                    metavar=("NG", "NT"),
-                   help="grid of the spectral abscissa (default 48 48; 0 0 to skip)")
-    r2 = m.add_argument_group("ranges (g1-zeta2 plane)")
-    r2.add_argument("--g1-min", type=float, default=-30.0, metavar="X", help="default -30")
-    r2.add_argument("--g1-max", type=float, default=30.0, metavar="X", help="default 30")
-    r2.add_argument("--zeta2-min", type=float, default=0.05, metavar="X", help="default 0.05")
-    r2.add_argument("--zeta2-max", type=float, default=3.0, metavar="X", help="default 3")
+                   help=f"grid of the spectral abscissa (default 48 48, at most "
+                        f"{MAX_ABSCISSA_AXIS} each; 0 0 to skip)")
+    r2 = m.add_argument_group("ranges (g1-zeta2 plane only)")
+    for name, default, unit in _PLANE_OPTIONS["g1-zeta2"]:
+        r2.add_argument(f"--{name}", type=float, default=None, metavar="X", help=f"default {default:g}")
     m.add_argument("--resolution", type=int, nargs=2, default=None, metavar=("NX", "NY"),
                    help="grid points along the horizontal and vertical axes "
-                        "(default 400 400 for g-tau, 61 41 for g1-zeta2)")
+                        f"(default 400 400 for g-tau, 61 41 for g1-zeta2; at most {MAX_CHART_AXIS} "
+                        f"per axis and {MAX_CHART_POINTS:g} (g-tau) or {MAX_REGION_MAP_POINTS:g} "
+                        "(g1-zeta2) in all)")
     m.add_argument("--mark", action="append", default=[], metavar="LABEL=X,Y",
                    help="mark a point (g,tau or g1,zeta2), repeatable")
     m.add_argument("--no-paper-points", action="store_true",
@@ -114,26 +126,70 @@ def _parse_marks(items) -> list[tuple[str, float, float]]:
     return marks
 
 
+def _plane_ranges(args) -> dict[str, float]:
+    """The range options of the chosen plane (defaults filled in, each checked on its own
+    first); an option of the other plane is an error."""
+    other = "g1-zeta2" if args.plane == "g-tau" else "g-tau"
+    others = [name for name, _, _ in _PLANE_OPTIONS[other]]
+    if other == "g-tau":
+        others.append("abscissa-resolution")
+    for name in others:
+        if getattr(args, name.replace("-", "_")) is not None:
+            raise ParameterError(f"--{name} is not allowed with --plane {args.plane}: it belongs to "
+                                 f"--plane {other}")
+    values = {}
+    for name, default, _ in _PLANE_OPTIONS[args.plane]:
+        given = getattr(args, name.replace("-", "_"))
+        values[name] = check_real(f"--{name}", default if given is None else given)
+    for axis in ("g", "tau") if args.plane == "g-tau" else ("g1", "zeta2"):
+        lo, hi = values[f"{axis}-min"], values[f"{axis}-max"]
+        if not hi > lo:
+            raise ParameterError(f"--{axis}-max = {hi!r} is not allowed: must be > --{axis}-min = {lo!r}")
+    if args.plane == "g-tau":
+        for name in ("g-min", "g-max"):
+            if abs(values[name]) > MAX_GAIN:
+                raise ParameterError(f"--{name} = {values[name]!r} is not allowed: |g| must be <= "
+                                     f"{MAX_GAIN:g} N/m (see tdsuspension.limits)")
+        if values["tau-min"] < 0:
+            raise ParameterError(f"--tau-min = {values['tau-min']!r} is not allowed: must be >= 0")
+        if values["tau-max"] > MAX_DELAY:
+            raise ParameterError(f"--tau-max = {values['tau-max']!r} is not allowed: must be <= "
+                                 f"{MAX_DELAY:g} s (see tdsuspension.limits)")
+    else:
+        if values["zeta2-min"] <= 0:
+            raise ParameterError(f"--zeta2-min = {values['zeta2-min']!r} is not allowed: must be > 0")
+    return values
+
+
+def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, int]:
+    nx, ny = args.resolution or default
+    for value in (nx, ny):
+        if not 2 <= value <= MAX_CHART_AXIS:
+            raise ParameterError(f"--resolution {value} is not allowed: must be within [2, {MAX_CHART_AXIS}]")
+    if nx * ny > max_points:
+        raise ParameterError(f"--resolution {nx} {ny} is not allowed: {nx * ny} points, at most "
+                             f"{max_points:g} (see tdsuspension.limits)")
+    return nx, ny
+
+
 def run_map(args) -> int:
     from ..stability.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
+    ranges = _plane_ranges(args)
     params = vehicle_from_args(args)
     marks = _parse_marks(args.mark)
     if args.plane == "g-tau":
-        ng, nt = args.resolution or (400, 400)
-        for name, value in (("--resolution", ng), ("--resolution", nt)):
-            if value < 2:
-                raise ParameterError(f"{name} {value} is not allowed: must be >= 2")
-        if not args.g_max > args.g_min:
-            raise ParameterError(f"--g-max = {args.g_max!r} is not allowed: must be > --g-min = {args.g_min!r}")
-        if not args.tau_max > args.tau_min:
-            raise ParameterError(
-                f"--tau-max = {args.tau_max!r} is not allowed: must be > --tau-min = {args.tau_min!r}")
+        ng, nt = _resolution(args, (400, 400), MAX_CHART_POINTS)
         points = [] if args.no_paper_points else [(k, g, t) for k, (g, t) in PAPER_OPTIMA.items()]
         points += marks
-        res = tuple(args.abscissa_resolution)
-        chart = gain_delay_chart(params, g=np.linspace(args.g_min, args.g_max, ng),
-                                 tau=np.linspace(args.tau_min, args.tau_max, nt),
+        res = tuple(args.abscissa_resolution or (48, 48))
+        if res != (0, 0):
+            for value in res:
+                if not 2 <= value <= MAX_ABSCISSA_AXIS:
+                    raise ParameterError(f"--abscissa-resolution {value} is not allowed: must be within "
+                                         f"[2, {MAX_ABSCISSA_AXIS}] (or 0 0 to skip)")
+        chart = gain_delay_chart(params, g=np.linspace(ranges["g-min"], ranges["g-max"], ng),
+                                 tau=np.linspace(ranges["tau-min"], ranges["tau-max"], nt),
                                  sensor=args.sensor, actuator=args.actuator,
                                  abscissa_resolution=None if res == (0, 0) else res,
                                  points=points)
@@ -147,20 +203,20 @@ def run_map(args) -> int:
                          f"{'stable' if p['stable'] else 'unstable'} ({p['unstable_roots']} unstable roots)")
         plotter = chart
     else:
-        nx, ny = args.resolution or (61, 41)
-        for value in (nx, ny):
-            if value < 2:
-                raise ParameterError(f"--resolution {value} is not allowed: must be >= 2")
-        if not args.g1_max > args.g1_min:
-            raise ParameterError(f"--g1-max = {args.g1_max!r} is not allowed: must be > --g1-min")
-        if not args.zeta2_max > args.zeta2_min:
-            raise ParameterError(f"--zeta2-max = {args.zeta2_max!r} is not allowed: must be > --zeta2-min")
+        nx, ny = _resolution(args, (61, 41), MAX_REGION_MAP_POINTS)
+        bounds = {"g1": MAX_GAIN / params.k1, "zeta2": DAMPING_RANGE[1] / math.sqrt(params.m_p * params.k2)}
+        for name in ("g1-min", "g1-max", "zeta2-max"):
+            limit = bounds[name.split("-")[0]]
+            if abs(ranges[name]) > limit:
+                raise ParameterError(
+                    f"--{name} = {ranges[name]!r} is not allowed: must be within +-{limit:.6g} for this "
+                    "vehicle (|g| <= 1e8 N/m, c2 <= 1e8 N s/m; see tdsuspension.limits)")
         zeta2_vehicle = params.nondimensional().zeta2
         points = [] if args.no_paper_points else [
             (k, g / params.k1, zeta2_vehicle) for k, (g, _) in PAPER_OPTIMA.items()]
         points += marks
-        result = damping_gain_map(params, g1=np.linspace(args.g1_min, args.g1_max, nx),
-                                  zeta2=np.linspace(args.zeta2_min, args.zeta2_max, ny),
+        result = damping_gain_map(params, g1=np.linspace(ranges["g1-min"], ranges["g1-max"], nx),
+                                  zeta2=np.linspace(ranges["zeta2-min"], ranges["zeta2-max"], ny),
                                   sensor=args.sensor, actuator=args.actuator, points=points)
         out = result.to_dict(grids=args.grid)
         lines = [f"(g1, zeta2) map, {nx} x {ny} points, {result.seconds:.2f} s; "

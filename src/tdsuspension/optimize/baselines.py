@@ -27,6 +27,7 @@ import numpy as np
 
 from .._validation import check_array, check_real
 from ..errors import ParameterError
+from ..limits import MAX_ITERATIONS, MAX_PARTICLES
 from .pso import AdaptiveInertia, ConstantInertia, particle_swarm
 from .result import OptimizationResult
 
@@ -96,8 +97,8 @@ def differential_evolution(objective, bounds, *, particles: int = 40, iterations
         raise ParameterError(
             f"bounds = {bounds.tolist()} is not allowed: must be (n_dims, 2) with upper > lower"
         )
-    particles = check_real("particles", particles, integer=True, low=5)
-    iterations = check_real("iterations", iterations, integer=True, low=1)
+    particles = check_real("particles", particles, integer=True, low=5, high=MAX_PARTICLES)
+    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
     if rng is None:
         if seed is not None:
             seed = check_real("seed", seed, integer=True, nonnegative=True)

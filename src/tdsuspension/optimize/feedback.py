@@ -28,6 +28,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice
 from ..errors import ParameterError
+from ..limits import MAX_DELAY, MAX_GAIN
 from ..model import VehicleModel
 from .baselines import METHODS
 from .objective import Evaluation, make_evaluator
@@ -113,12 +114,15 @@ class FeedbackOptimization:
         }
 
 
-def _bounds(name: str, value, *, nonnegative: bool = False) -> tuple[float, float]:
+def _bounds(name: str, value, *, delay: bool = False) -> tuple[float, float]:
     b = check_array(name, value, ndim=1)
     if b.shape != (2,) or not b[1] > b[0]:
         raise ParameterError(f"{name} = {b.tolist()} is not allowed: must be (low, high) with high > low")
-    if nonnegative and b[0] < 0:
-        raise ParameterError(f"{name} = {b.tolist()} is not allowed: delays must be >= 0 s")
+    if delay and (b[0] < 0 or b[1] > MAX_DELAY):
+        raise ParameterError(f"{name} = {b.tolist()} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
+    if not delay and np.max(np.abs(b)) > MAX_GAIN:
+        raise ParameterError(f"{name} = {b.tolist()} is not allowed: gains must be within +-{MAX_GAIN:g} N/m "
+                             "(see tdsuspension.limits)")
     return float(b[0]), float(b[1])
 
 
@@ -172,7 +176,7 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
     """
     started = time.perf_counter()
     check_choice("method", method, METHODS)
-    bounds = np.array([_bounds("g_bounds", g_bounds), _bounds("tau_bounds", tau_bounds, nonnegative=True)])
+    bounds = np.array([_bounds("g_bounds", g_bounds), _bounds("tau_bounds", tau_bounds, delay=True)])
     ev = make_evaluator(scenario, evaluator=evaluator, model=model, **evaluator_options)
     search = METHODS[method](ev, bounds, particles=particles, iterations=iterations, seed=seed,
                              callback=callback)

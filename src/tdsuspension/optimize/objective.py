@@ -448,7 +448,7 @@ class TimeDomainEvaluator(_Evaluator):
         # (stable_mask) and runs only the stable particles
         return Simulator(model=self.model, road=self.road, duration=self.duration, dt=self.dt,
                          divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
-                         check_stability=False)
+                         keep_states=False, check_stability=False)
 
     @property
     def _window_info(self) -> dict:
@@ -467,17 +467,23 @@ class TimeDomainEvaluator(_Evaluator):
         first = int(np.searchsorted(t, self.settle - 1e-9 * self.dt))
         return slice(first, t.size)
 
+    #: Particles simulated per call of the simulator (bounds the memory of a large swarm).
+    chunk = 256
+
     def _measure(self, g, tau):
         # the definitions of metrics.ride_metrics / check_constraints (tested equal), on a
         # slice of the window instead of a boolean mask: no copy of the histories
-        result = self.simulator.run(g, tau)
         window = self._window_slice
-        stable = result.stable
-        rms_values, peaks = {}, {}
-        for name in RIDE_QUANTITIES:
-            x = result.outputs[name][:, window]
-            rms_values[name] = np.where(stable, rms(x), np.inf)
-            peaks[name] = np.where(stable, peak(x), np.inf)
+        rms_values = {name: np.empty(g.size) for name in RIDE_QUANTITIES}
+        peaks = {name: np.empty(g.size) for name in RIDE_QUANTITIES}
+        for start in range(0, g.size, self.chunk):
+            part = slice(start, start + self.chunk)
+            result = self.simulator.run(g[part], tau[part])
+            stable = result.stable
+            for name in RIDE_QUANTITIES:
+                x = result.outputs[name][:, window]
+                rms_values[name][part] = np.where(stable, rms(x), np.inf)
+                peaks[name][part] = np.where(stable, peak(x), np.inf)
         return rms_values, peaks["suspension_deflection"], peaks["tire_dynamic_load"]
 
 

@@ -28,6 +28,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
+from ..limits import MAX_ITERATIONS, MAX_PARTICLES
 from .result import OptimizationResult
 
 __all__ = [
@@ -205,8 +206,8 @@ def particle_swarm(
         raise ParameterError(
             f"bounds[{i}] = {bounds[i].tolist()} is not allowed: the upper bound must exceed the lower"
         )
-    particles = check_real("particles", particles, integer=True, low=2)
-    iterations = check_real("iterations", iterations, integer=True, low=1)
+    particles = check_real("particles", particles, integer=True, low=2, high=MAX_PARTICLES)
+    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
     c1 = check_real("c1", c1, nonnegative=True)
     c2 = check_real("c2", c2, nonnegative=True)
     velocity_clamp = check_real("velocity_clamp", velocity_clamp, positive=True)

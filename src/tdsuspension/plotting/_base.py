@@ -6,6 +6,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from .._io import FIGURE_FORMATS, check_output_path
+
 __all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure"]
 
 #: rcParams applied to every figure.
@@ -31,9 +33,15 @@ def new_figure(width: float, height: float) -> Figure:
 
 
 def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
-    """Save `fig` to `path` (format from the suffix) and return the path."""
+    """Save `fig` to `path` (format from the suffix: png, pdf or svg) and return the path.
+
+    Raises
+    ------
+    ParameterError
+        If the suffix is not one of :data:`~tdsuspension._io.FIGURE_FORMATS` or the
+        parent directory does not exist (it is not created).
+    """
+    check_output_path("path", path, formats=FIGURE_FORMATS)
     path = Path(path)
-    if not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
     return path

@@ -23,6 +23,8 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
+from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS,
+                      MAX_CRITICAL_DELAYS, MAX_DELAY, MAX_GAIN, MAX_REGION_MAP_POINTS)
 from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
 from ..parameters import VehicleParameters, c2_from_zeta2
 from . import _exact as ex
@@ -39,16 +41,25 @@ PAPER_OPTIMA = {
 }
 
 
-def _check_grid(name: str, values, *, nonnegative: bool = False, positive: bool = False) -> np.ndarray:
+def _check_grid(name: str, values, *, nonnegative: bool = False, positive: bool = False,
+                high: float | None = None, max_size: int = MAX_CHART_AXIS) -> np.ndarray:
     arr = np.atleast_1d(check_array(name, values, ndim=None)).astype(float)
     if arr.ndim != 1 or arr.size < 2:
         raise ParameterError(f"{name} is not allowed: must be a 1-D grid of at least 2 values")
+    if arr.size > max_size:
+        raise ParameterError(f"{name} has {arr.size} values, which is not allowed: at most {max_size} "
+                             "(see tdsuspension.limits)")
     if np.any(np.diff(arr) <= 0):
         raise ParameterError(f"{name} is not allowed: must be strictly increasing")
-    if nonnegative and arr[0] < 0:
-        raise ParameterError(f"{name} starts at {arr[0]!r}, which is not allowed: must be >= 0")
-    if positive and arr[0] <= 0:
-        raise ParameterError(f"{name} starts at {arr[0]!r}, which is not allowed: must be > 0")
+    first, last = float(arr[0]), float(arr[-1])
+    if nonnegative and first < 0:
+        raise ParameterError(f"{name}[0] = {first!r} is not allowed: must be >= 0")
+    if positive and first <= 0:
+        raise ParameterError(f"{name}[0] = {first!r} is not allowed: must be > 0")
+    if high is not None and max(abs(first), abs(last)) > high:
+        bad = first if abs(first) > high else last
+        raise ParameterError(f"{name} reaches {bad!r}, which is not allowed: |{name}| must be <= {high:g} "
+                             "(see tdsuspension.limits)")
     return arr
 
 
@@ -152,6 +163,14 @@ class GainDelayChart:
 
 def _curves(g: np.ndarray, eng, tau_max: float) -> list[dict]:
     base, axis0, omega, theta, direction, first = eng.crossing_arrays(g)
+    with np.errstate(invalid="ignore"):
+        per_branch = np.nan_to_num(np.floor((tau_max * omega - theta) / (2 * np.pi)) + 1, nan=0.0)
+    count = float(np.sum(np.max(np.maximum(per_branch, 0.0), axis=0))) if omega.size else 0.0
+    if count * g.size > MAX_CRITICAL_DELAYS:
+        raise ParameterError(
+            f"tau up to {tau_max!r} s is not allowed for gains up to {float(np.max(np.abs(g))):g}: "
+            f"the chart would trace {count:.3g} critical-delay curves on {g.size} gains, more than "
+            f"{MAX_CRITICAL_DELAYS:.3g} points (lower the largest delay or the resolution)")
     m = np.sum(np.isfinite(omega), axis=1)
     branches: dict[tuple, dict] = {}
     segment = np.cumsum(np.r_[0, np.diff(m) != 0])  # contiguous runs of equal m
@@ -205,8 +224,12 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
     >>> chart.unstable_roots.shape
     (41, 26)
     """
-    g = _check_grid("g", np.linspace(-4e5, 4e5, 400) if g is None else g)
-    tau = _check_grid("tau", np.linspace(0.0, 1.0, 400) if tau is None else tau, nonnegative=True)
+    g = _check_grid("g", np.linspace(-4e5, 4e5, 400) if g is None else g, high=MAX_GAIN)
+    tau = _check_grid("tau", np.linspace(0.0, 1.0, 400) if tau is None else tau, nonnegative=True,
+                      high=MAX_DELAY)
+    if g.size * tau.size > MAX_CHART_POINTS:
+        raise ParameterError(f"a chart of {g.size} x {tau.size} points is not allowed: at most "
+                             f"{MAX_CHART_POINTS:g} in all (see tdsuspension.limits)")
     check_choice("sensor", sensor, SENSORS)
     check_choice("actuator", actuator, ACTUATORS)
     start = time.perf_counter()
@@ -227,7 +250,8 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
     if abscissa_resolution is not None:
         from .spectrum import spectral_abscissa_grid
 
-        ng, nt = (check_real("abscissa_resolution", n, integer=True, low=2) for n in abscissa_resolution)
+        ng, nt = (check_real("abscissa_resolution", n, integer=True, low=2, high=MAX_ABSCISSA_AXIS)
+                  for n in abscissa_resolution)
         ag = np.linspace(g[0], g[-1], ng)
         at = np.linspace(tau[0], tau[-1], nt)
         model = VehicleModel(parameters=parameters,
@@ -366,9 +390,14 @@ def damping_gain_map(parameters: VehicleParameters = VehicleParameters(), *, g1=
     The paper's Table 2 prints the same sign list for its regions I and II; the regions
     here are whatever the exact sign lists are, labelled in order of appearance.
     """
-    g1 = _check_grid("g1", np.linspace(-30.0, 30.0, 61) if g1 is None else g1)
+    g1 = _check_grid("g1", np.linspace(-30.0, 30.0, 61) if g1 is None else g1,
+                     high=MAX_GAIN / parameters.k1)
     zeta2 = _check_grid("zeta2", np.linspace(0.05, 3.0, 41) if zeta2 is None else zeta2,
-                        positive=True)
+                        positive=True, high=DAMPING_RANGE[1] / math.sqrt(parameters.m_p * parameters.k2))
+    if g1.size * zeta2.size > MAX_REGION_MAP_POINTS:
+        raise ParameterError(f"a map of {g1.size} x {zeta2.size} points is not allowed: at most "
+                             f"{MAX_REGION_MAP_POINTS:g} in all (each point is an exact sign list; "
+                             "see tdsuspension.limits)")
     check_choice("sensor", sensor, SENSORS)
     check_choice("actuator", actuator, ACTUATORS)
     start = time.perf_counter()

@@ -36,8 +36,12 @@ from ..parameters import VehicleParameters
 __all__ = ["LoopStability", "EigenvalueStability", "loop_stability", "eigenvalue_stability",
            "EIGENVALUE_TOLERANCE", "LOOP_METHODS"]
 
-#: An eigenvalue counts as in the open left half-plane if ``Re < -tol * max(1, |lambda|_max)``.
-EIGENVALUE_TOLERANCE = 1e-9
+#: An eigenvalue counts as in the open left half-plane if
+#: ``Re < -EIGENVALUE_TOLERANCE * eps * max(1, ||a||_1)``: a multiple of the rounding error
+#: of the computed eigenvalues (a root on the imaginary axis comes out within about
+#: ``eps ||a||`` of it), so that stiff vehicles (a 1 g seat on a 1e10 N/m spring) are
+#: judged by their slow modes correctly.
+EIGENVALUE_TOLERANCE = 100.0
 
 #: The tests, by name (the ``method`` of :class:`LoopStability`).
 LOOP_METHODS = {
@@ -55,12 +59,13 @@ class EigenvalueStability:
     Attributes
     ----------
     stable : bool
-        Every eigenvalue has ``Re < -tol * max(1, max |lambda|)`` (tol
-        :data:`EIGENVALUE_TOLERANCE`): a root on the imaginary axis is not asymptotically stable.
+        Every eigenvalue has ``Re < -tol`` with ``tol = EIGENVALUE_TOLERANCE * eps *
+        max(1, ||a||_1)`` (:data:`EIGENVALUE_TOLERANCE`): a root on the imaginary axis is not
+        asymptotically stable.
     abscissa : float
         Largest real part, 1/s.
     unstable_roots : int
-        Eigenvalues with ``Re >= -tol * max(1, max |lambda|)`` (right half-plane or on the axis).
+        Eigenvalues with ``Re >= -tol`` (right half-plane or on the axis).
     eigenvalues : ndarray of complex
     """
 
@@ -76,7 +81,7 @@ def eigenvalue_stability(a) -> EigenvalueStability:
     if a.shape[0] != a.shape[1]:
         raise ParameterError(f"a has shape {a.shape}, which is not allowed: must be square")
     lam = np.linalg.eigvals(a)
-    threshold = -EIGENVALUE_TOLERANCE * max(float(np.max(np.abs(lam))), 1.0)
+    threshold = -EIGENVALUE_TOLERANCE * np.finfo(float).eps * max(float(np.linalg.norm(a, 1)), 1.0)
     bad = int(np.count_nonzero(lam.real >= threshold))
     return EigenvalueStability(stable=bad == 0, abscissa=float(np.max(lam.real)),
                                unstable_roots=bad, eigenvalues=lam)

@@ -48,7 +48,8 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..model import ACTUATORS, SENSORS, VehicleModel
+from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
+from ..model import ACTUATORS, SENSORS, VehicleModel, check_delay, check_gain
 from ..parameters import VehicleParameters
 from . import _exact as ex
 from .characteristic import (
@@ -555,6 +556,12 @@ class StabilityAnalysis:
         return "\n".join(lines)
 
 
+def _critical_delay_count(crossings, tau_max: float) -> float:
+    """How many critical delays ``tau_{k,j} <= tau_max`` there are (without listing them)."""
+    return float(sum(max(0.0, math.floor((tau_max * c.omega - c.theta) / (2.0 * math.pi)) + 1 - c.first_index)
+                     for c in crossings))
+
+
 def _intervals_from_events(base: int, crossings, horizon: float, permanently_marginal: bool):
     """Walk the critical delays up to the horizon; intervals where N(tau) = 0."""
     if permanently_marginal:
@@ -617,7 +624,7 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
     if not isinstance(quasi_polynomial, CharacteristicQuasiPolynomial):
         raise ParameterError("quasi_polynomial is not allowed: must be a CharacteristicQuasiPolynomial")
     if tau_max is not None:
-        tau_max = check_real("tau_max", tau_max, positive=True)
+        tau_max = check_real("tau_max", tau_max, positive=True, high=MAX_DELAY)
     qp = quasi_polynomial
     f = f_polynomial(qp)
     signs = sign_list(f)
@@ -653,6 +660,18 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
         horizon = max(bound, firsts)
     else:
         horizon = 0.0
+    walked = _critical_delay_count(crossings, horizon)
+    if walked > MAX_CRITICAL_DELAYS:
+        raise ParameterError(
+            f"this loop has {walked:.3g} critical delays up to its last possible stability switch "
+            f"(tau = {horizon:.4g} s), which is not allowed: the analysis walks at most "
+            f"{MAX_CRITICAL_DELAYS:.3g} (a gain or stiffness far beyond a road vehicle's; see "
+            "tdsuspension.limits)")
+    if tau_max is not None and _critical_delay_count(crossings, tau_max) > MAX_CRITICAL_DELAYS:
+        raise ParameterError(
+            f"tau_max = {tau_max!r} is not allowed: it would list "
+            f"{_critical_delay_count(crossings, tau_max):.3g} critical delays, at most "
+            f"{MAX_CRITICAL_DELAYS:.3g} (lower tau_max)")
     intervals, switches = _intervals_from_events(base, crossings, horizon, permanently_marginal)
     if stable0 and not permanently_marginal and not crossings:
         classification = "delay-independent stable"
@@ -971,11 +990,8 @@ def _engine(parameters: VehicleParameters, sensor: str, actuator: str) -> _GainE
 
 def _counts(parameters, g, tau, sensor, actuator):
     """(RHP counts, marginal flags) for broadcast arrays g, tau."""
-    g = check_array("g", g)
-    tau = check_array("tau", tau)
-    if np.any(tau < 0):
-        raise ParameterError(f"tau = {float(tau[tau < 0].ravel()[0])!r} is not allowed: "
-                             "delays must be >= 0")
+    g = np.asarray(check_gain("g", np.asarray(check_array("g", g))))
+    tau = np.asarray(check_delay("tau", np.asarray(check_array("tau", tau))))
     g, tau = np.broadcast_arrays(g, tau)
     eng = _engine(parameters, sensor, actuator)
     unique, inverse = np.unique(g.ravel(), return_inverse=True)
