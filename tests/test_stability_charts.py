@@ -123,8 +123,8 @@ def test_map_to_dict(small_map):
 def test_chart_input_checks():
     with pytest.raises(ParameterError, match="strictly increasing"):
         gain_delay_chart(g=[1.0, 0.0], tau=[0.0, 1.0], abscissa_resolution=None)
-    with pytest.raises(ParameterError, match="must be >= 0"):
-        gain_delay_chart(g=[0.0, 1.0], tau=[-1.0, 1.0], abscissa_resolution=None)
+    with pytest.raises(ParameterError, match=r"^tau\[0\] = -1.0 is not allowed: must be >= 0$"):
+        gain_delay_chart(g=[0.0, 1.0], tau=np.array([-1.0, 1.0]), abscissa_resolution=None)
     with pytest.raises(ParameterError, match="must be > 0"):
         damping_gain_map(g1=[0.0, 1.0], zeta2=[0.0, 1.0])
 

@@ -64,6 +64,18 @@ def test_stability_map_g1_zeta2():
     (["stability-map", "--plane", "g-tau", "--mark", "oops"], ["--mark 'oops'"]),
     (["stability-map", "--plane", "g-tau", "--g-min", "5", "--g-max", "1"], ["--g-max = 1.0"]),
     (["stability-map", "--plane", "x-y"], ["--plane", "invalid choice"]),
+    # each bound is checked on its own first, under its own name, as a plain float
+    (["stability-map", "--plane", "g-tau", "--g-min", "nan"], ["--g-min = nan", "finite"]),
+    (["stability-map", "--plane", "g-tau", "--g-max", "inf"], ["--g-max = inf", "finite"]),
+    (["stability-map", "--plane", "g-tau", "--tau-min", "nan"], ["--tau-min = nan", "finite"]),
+    (["stability-map", "--plane", "g-tau", "--tau-min", "-1"], ["--tau-min = -1.0 is not allowed", ">= 0"]),
+    (["stability-map", "--plane", "g1-zeta2", "--g1-min", "nan"], ["--g1-min = nan", "finite"]),
+    (["stability-map", "--plane", "g1-zeta2", "--zeta2-min", "0"], ["--zeta2-min = 0.0", "> 0"]),
+    # the other plane's options are errors, not silently ignored
+    (["stability-map", "--plane", "g1-zeta2", "--tau-max", "2"], ["--tau-max is not allowed with --plane g1-zeta2"]),
+    (["stability-map", "--plane", "g-tau", "--zeta2-max", "2"], ["--zeta2-max is not allowed with --plane g-tau"]),
+    (["stability-map", "--plane", "g1-zeta2", "--abscissa-resolution", "0", "0"],
+     ["--abscissa-resolution is not allowed with --plane g1-zeta2"]),
 ])
 def test_bad_input_is_one_line_exit_2(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)
