@@ -75,6 +75,10 @@ def test_unstable_loop_exits_1_not_simulated(g, tau):
     (["simulate", "--road", "harmonic", "--controller", "delay", "--g", "1e3", "--tau", "-1"], ["tau = -1.0", ">= 0"]),
     (["simulate", "--road", "file"], ["--file"]),
     (["simulate", "--road", "random", "--speed", "10"], ["--speed is not allowed with --road-class paper"]),
+    # the step must resolve the excitation (aliased runs are refused, not printed as valid)
+    (["simulate", "--road", "harmonic", "--omega", "1e6"], ["dt = 0.001 s is not allowed for this road",
+                                                           "omega * dt <= 1", "dt <= 1e-06 s"]),
+    (["simulate", "--road", "random", "--band", "1", "1e5"], ["dt = 0.001 s is not allowed for this road"]),
 ])
 def test_bad_simulate_input_is_one_line_exit_2(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)
@@ -91,3 +95,31 @@ def test_simulate_hold_option():
         assert cubic["rms"][name] == pytest.approx(linear["rms"][name], rel=5e-4)
     assert_one_line_error(run_cli("simulate", "--road", "random", "--hold", "quadratic"),
                           "--hold", "quadratic")
+
+
+def test_coarse_cubic_steps_get_their_iso2631_evaluation():
+    """--hold cubic --dt 0.01 is a valid simulation: the W_k evaluation resamples instead of
+    refusing it. Steady state: a_w = |W_k(f)| |H1 omega| x 0.05 / sqrt(2), by hand."""
+    import math
+
+    from tdsuspension import VehicleModel, harmonic_steady_state
+    from tdsuspension.metrics import wk_response
+
+    out = run_json("simulate", "--road", "harmonic", "--hold", "cubic", "--dt", "0.01")
+    amplitude = harmonic_steady_state(VehicleModel(), 6.6, 0.05).amplitudes["passenger_acceleration"]
+    exact = abs(wk_response(6.6 / (2 * math.pi))) * amplitude / math.sqrt(2)
+    assert out["iso2631"]["a_w"] == pytest.approx(exact, rel=2e-3)
+
+
+def test_profiles_start_standing_on_the_road_and_report_file_lines(tmp_path):
+    flat = tmp_path / "flat.csv"
+    flat.write_text("# 1 m above the datum\ntime,displacement\n0,1\n2,1\n")
+    out = run_json("simulate", "--road", "file", "--file", str(flat))
+    assert out["peak"]["tire_dynamic_load"] < 1e-6          # was a 1.9e5 N step from rest at 0
+    bad = tmp_path / "bad.csv"
+    bad.write_text("# measured 2024\n\n# sensor A\ntime,displacement\n0,0\n0.5,abc\n")
+    assert_one_line_error(run_cli("simulate", "--road", "file", "--file", str(bad)), "line 6 = '0.5,abc'")
+    timed = tmp_path / "timed.csv"
+    timed.write_text("time,displacement\n0,0\n1,0.01\n")
+    assert_one_line_error(run_cli("simulate", "--road", "file", "--file", str(timed), "--speed", "10"),
+                          "--speed = 10.0 is not allowed with the time profile")

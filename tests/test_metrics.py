@@ -87,6 +87,21 @@ def test_weighted_rms_of_a_sinusoid():
     assert weighted_rms_paper(y, dt) == pytest.approx(0.75 * 0.5 / math.sqrt(2), rel=1e-10)
 
 
+@pytest.mark.parametrize("dt, f0", [(0.004, 5.0), (0.01, 5.0), (0.02, 2.0), (0.01, 12.0)])
+def test_wk_filter_works_at_coarse_steps(dt, f0):
+    """A cubic-hold simulation at 10 ms is valid; its a_w must not be refused. The record
+    is resampled to 1 ms for the filter: a sine comes out with the analog |W_k(f0)|."""
+    a = 1.5
+    t = np.arange(0, 40.0, dt)
+    x = a * np.sin(2 * np.pi * f0 * t + 0.3)
+    settled = (t >= 20.0) & (t <= 39.0)        # away from the resampler's end padding
+    expected = abs(wk_response(f0)) * a / math.sqrt(2)
+    assert rms(wk_filter(x, dt)[settled]) == pytest.approx(expected, rel=5e-4)
+    # the batch axis is kept
+    both = wk_filter(np.stack([x, 2 * x]), dt)
+    assert both.shape == (2, t.size) and rms(both[1, settled]) == pytest.approx(2 * expected, rel=5e-4)
+
+
 def test_time_domain_and_spectral_wk_agree_on_a_broadband_signal(rng):
     dt = 1e-3
     x = rng.standard_normal(2**17)

@@ -112,6 +112,11 @@ def test_profile_from_time_and_distance_csv(tmp_path):
     ("time,displacement,extra\n0,0,0\n", None, "two columns"),
     ("when,displacement\n0,0\n1,0\n", None, "'when'"),
     ("time,displacement\n0,0\n", None, "at least 2"),
+    # line numbers count the comment and blank lines before the data
+    ("# measured 2024\n\n# sensor A\ntime,displacement\n0,0\n0.5,abc\n", None, "line 6 = '0.5,abc'"),
+    ("\n# x\n0,0\n1,2,3\n", None, "line 4 has 3 column"),
+    # a speed converts distances; with a time column it would be silently ignored
+    ("time,displacement\n0,0\n1,0.01\n", 10.0, "--speed = 10.0 is not allowed with the time profile"),
 ])
 def test_bad_profiles(tmp_path, text, speed, match):
     f = tmp_path / "bad.csv"

@@ -726,3 +726,60 @@ def test_the_safety_net_scales_with_the_road():
     assert large.stable[0] and large.bounded[0]
     np.testing.assert_allclose(large.states[0], 1e4 * small.states[0], rtol=1e-12, atol=1e-9)
     assert large.divergence_limit == pytest.approx(1e4 * small.divergence_limit)
+
+
+# ------------------------------------------------------------------ a measured profile starts in equilibrium
+def test_a_measured_profile_starts_in_static_equilibrium():
+    """A flat profile 1 m above the datum: the car stands on it (no 1.9e5 N tyre-load step).
+
+    The equilibrium with the delayed loop is not "every mass at x_r": the static force
+    g x_u holds the body at (1 - g/k2) x_r (closed form, as in
+    tests/test_frequency.py::test_static_transmissibility)."""
+    from tdsuspension.road import ProfileRoad
+
+    p = VehicleParameters()
+    flat = ProfileRoad(time=[0.0, 2.0], displacement_samples=[1.0, 1.0])
+    passive = simulate(MODEL, flat, duration=2.0)
+    np.testing.assert_allclose(passive.states[0, :, 3:], 1.0, rtol=1e-12)
+    assert np.max(np.abs(passive.outputs["tire_dynamic_load"])) < 1e-6
+    step = simulate(MODEL, flat, duration=2.0, history=History.rest())      # the old start
+    assert np.max(np.abs(step.outputs["tire_dynamic_load"])) > 1e5
+    g = 3000.0
+    held = simulate(MODEL, flat, duration=2.0, g=g, tau=0.5)
+    expected = np.array([1 - g / p.k2, 1 - g / p.k2, 1.0])
+    np.testing.assert_allclose(held.states[0, :, 3:], np.broadcast_to(expected, (2001, 3)), rtol=1e-10)
+    np.testing.assert_allclose(held.states[0, :, :3], 0.0, atol=1e-10)
+    assert np.max(np.abs(held.outputs["passenger_acceleration"])) < 1e-8
+    # a saturated force holds the body at its limit: x_s = 1 - f_limit / k2
+    model = MODEL.with_feedback(g=g, tau=0.5)
+    limited = simulate(model, flat, duration=2.0, force_law=ForceLaw(force_limit=1000.0))
+    np.testing.assert_allclose(limited.states[0, -1, 3:], [1 - 1000.0 / p.k2, 1 - 1000.0 / p.k2, 1.0], rtol=1e-10)
+    assert np.max(np.abs(limited.outputs["passenger_acceleration"])) < 1e-8
+
+
+def test_profile_offset_only_shifts_the_static_state():
+    """Linearity: the profile z0 + bump from its equilibrium = the bump alone from rest,
+    plus the static state of z0 (accelerations and tyre load unchanged)."""
+    from tdsuspension.road import ProfileRoad
+
+    t = np.linspace(0.0, 3.0, 3001)
+    bump = BumpRoad().displacement(t)
+    z0, g, tau = 0.7, -20000.0, 0.2371
+    offset = simulate(MODEL, ProfileRoad(time=t, displacement_samples=z0 + bump), duration=3.0, g=g, tau=tau)
+    plain = simulate(MODEL, ProfileRoad(time=t, displacement_samples=bump), duration=3.0, g=g, tau=tau)
+    for name in ("passenger_acceleration", "body_acceleration", "tire_dynamic_load"):
+        scale = np.max(np.abs(plain.outputs[name]))
+        np.testing.assert_allclose(offset.outputs[name], plain.outputs[name], atol=1e-9 * scale)
+    shift = offset.outputs["suspension_deflection"] - plain.outputs["suspension_deflection"]
+    np.testing.assert_allclose(shift, -g * z0 / VehicleParameters().k2, rtol=1e-9)
+
+
+def test_the_step_must_resolve_the_road():
+    with pytest.raises(ParameterError, match=r"dt = 0.001 s is not allowed for this road: its fastest "
+                                             r"component \(1e\+06 rad/s"):
+        simulate(MODEL, HarmonicRoad(omega=1e6), duration=1.0)
+    with pytest.raises(ParameterError, match="dt <= 0.0199 s"):
+        simulate(MODEL, RandomRoad.paper(), duration=1.0, dt=0.02, hold="cubic")
+    with pytest.raises(ParameterError, match="for this road"):
+        simulate(MODEL, BumpRoad(length=0.01, speed=10.0), duration=1.0)
+    assert simulate(MODEL, RandomRoad.paper(), duration=1.0, dt=0.0199, hold="cubic").stable[0]

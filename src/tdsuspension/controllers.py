@@ -465,7 +465,7 @@ class Controller:
         StabilityError
             If `check_stability` and the closed loop is not asymptotically stable.
         """
-        from .simulation import History, Simulator
+        from .simulation import Simulator
 
         model = _vehicle(model)
         if road is None:
@@ -473,7 +473,7 @@ class Controller:
         if check_stability:
             self.stability(model).raise_if_unstable(self.describe())
         return Simulator(model=self.closed_loop_model(model), road=road, duration=duration, dt=dt,
-                         history=History() if history is None else history,
+                         history=history,
                          force_law=self.force_law(model), save_every=save_every,
                          divergence_limit=divergence_limit, outputs=tuple(outputs), hold=hold,
                          check_stability=check_stability)

@@ -19,7 +19,8 @@ ISO 2631-1
   ``(s^2 + s w5/Q5 + w5^2) / (s^2 + s w6/Q6 + w6^2)`` with f5 = 2.37 Hz, Q5 = 0.91,
   f6 = 3.35 Hz, Q6 = 0.91 (:func:`wk_response`). In the time domain it is applied as the
   bilinear transform of that analog filter (:func:`wk_filter`), from ``t = 0`` so that
-  the filter's own transient has died out by the settle time.
+  the filter's own transient has died out by the settle time; records with a step
+  longer than 1 ms are resampled for it first (band-limited), so every step works.
 * Weighted RMS ``a_w``, vibration dose value ``VDV = (int a_w^4 dt)^(1/4)``, crest factor
   ``max|a_w| / a_w`` (the basic RMS method is adequate for crest factors <= 9) and the
   comfort reactions of Annex C (overlapping bands; all that apply are reported).
@@ -42,6 +43,7 @@ __all__ = [
     "WK_PARAMETERS",
     "COMFORT_BANDS",
     "CREST_FACTOR_LIMIT",
+    "WK_MAX_STEP",
     "rms",
     "peak",
     "RideMetrics",
@@ -85,6 +87,10 @@ COMFORT_BANDS = (
 
 #: ISO 2631-1: the basic (RMS) evaluation is adequate for crest factors up to 9.
 CREST_FACTOR_LIMIT = 9.0
+
+#: Longest sample step, s, at which the digital W_k filter is applied directly; coarser
+#: records are resampled first (see :func:`wk_filter`).
+WK_MAX_STEP = 1e-3
 
 
 # ---------------------------------------------------------------------------------------
@@ -239,10 +245,32 @@ def wk_sos(dt: float) -> np.ndarray:
 
 
 def wk_filter(a, dt: float, axis: int = -1) -> np.ndarray:
-    """W_k-weighted acceleration, the filter running from the first sample (causal)."""
+    """W_k-weighted acceleration at the samples of `a`, the filter running from the first
+    sample (causal).
+
+    The digital filter (:func:`wk_sos`) runs at a step of at most :data:`WK_MAX_STEP`
+    (1 ms, where the bilinear transform is within 0.1 % of the analog W_k up to 20 Hz and
+    its 100 Hz band limit is representable). A coarser record -- e.g. a cubic-hold
+    simulation at 10 ms -- is first resampled by band-limited polyphase interpolation
+    (:func:`scipy.signal.resample_poly` with a Kaiser-windowed sinc, by the whole factor
+    that brings the step to 1 ms or below), filtered, and read back at its own samples;
+    its content above its Nyquist frequency is unknown and taken as zero. No step is
+    refused.
+    """
     from scipy import signal
 
-    return signal.sosfilt(wk_sos(dt), np.asarray(a, dtype=float), axis=axis)
+    dt = check_real("dt", dt, positive=True)
+    a = np.asarray(a, dtype=float)
+    factor = max(1, math.ceil(dt / WK_MAX_STEP - 1e-9))
+    if factor == 1:
+        return signal.sosfilt(wk_sos(dt), a, axis=axis)
+    # a long Kaiser-windowed sinc (40 input samples each side, beta 10): interpolation
+    # error ~1e-6 of the amplitude up to 0.9 of the record's Nyquist frequency (scipy's
+    # default filter, 10 samples and beta 5, errs by ~1e-3)
+    taps = signal.firwin(2 * 40 * factor + 1, 1.0 / factor, window=("kaiser", 10.0))
+    fine = signal.resample_poly(a, factor, 1, axis=axis, window=taps, padtype="line")
+    weighted = signal.sosfilt(wk_sos(dt / factor), fine, axis=axis)
+    return np.take(weighted, np.arange(a.shape[axis]) * factor, axis=axis)
 
 
 def _spectral_weighted_rms(x: np.ndarray, dt: float, weight_of_f) -> np.ndarray:

@@ -557,9 +557,10 @@ class ProfileRoad(Road):
 
         The file has two columns, optionally with a header naming them: ``time`` (s) or
         ``distance`` (m), and ``displacement`` (m). A distance profile needs `speed` (m/s)
-        and is converted to time with ``t = distance / speed``; without a header the first
-        column is distance when `speed` is given, time otherwise. Lines starting with
-        ``#`` are comments.
+        and is converted to time with ``t = distance / speed``; a time profile refuses a
+        `speed`; without a header the first column is distance when `speed` is given, time
+        otherwise. Lines starting with ``#`` are comments (error messages give line
+        numbers in the file, comments and blank lines counted).
 
         Raises
         ------
@@ -569,15 +570,17 @@ class ProfileRoad(Road):
         """
         path = Path(path)
         text = read_text("--file", path)
-        rows = [r for r in csv.reader(line for line in text.splitlines()
-                                      if line.strip() and not line.lstrip().startswith("#"))]
+        # (line number in the file, row): comment and blank lines are skipped but counted
+        numbered = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
+                    if line.strip() and not line.lstrip().startswith("#")]
+        rows = list(zip((i for i, _ in numbered), csv.reader(line for _, line in numbered)))
         if not rows:
             raise ParameterError(f"--file = {str(path)!r} is not allowed: the file holds no data")
         header = None
         try:
-            float(rows[0][0])
+            float(rows[0][1][0])
         except (ValueError, IndexError):
-            header = [c.strip().lower() for c in rows[0]]
+            header = [c.strip().lower() for c in rows[0][1]]
             rows = rows[1:]
         if header is not None:
             if len(header) != 2:
@@ -593,6 +596,10 @@ class ProfileRoad(Road):
                 )
             if first in _TIME_NAMES:
                 is_distance = False
+                if speed is not None:
+                    raise ParameterError(
+                        f"--speed = {speed!r} is not allowed with the time profile {path.name} "
+                        f"(its first column is {first!r}): a speed converts distances only")
             elif first in _DISTANCE_NAMES:
                 is_distance = True
             else:
@@ -603,7 +610,7 @@ class ProfileRoad(Road):
         else:
             is_distance = speed is not None
         values = []
-        for number, row in enumerate(rows, start=2 if header else 1):
+        for number, row in rows:
             if len(row) != 2:
                 raise ParameterError(
                     f"{path.name}: line {number} has {len(row)} column(s), which is not allowed: "

@@ -131,6 +131,7 @@ __all__ = [
     "discretise",
     "steady_state_response",
     "DIVERGENCE_FACTOR",
+    "RESOLUTION",
     "HOLDS",
 ]
 
@@ -266,6 +267,45 @@ class History:
         return cls(function=lambda t: np.broadcast_to(x, (np.size(t), _N)).copy(),
                    derivative=lambda t: np.zeros((np.size(t), _N)))
 
+    @classmethod
+    def equilibrium(cls, model: VehicleModel, road_displacement: float, *,
+                    force_law: "ForceLaw | None" = None) -> "History":
+        """At rest, in static equilibrium on a road at height `road_displacement` (m).
+
+        At rest the velocities vanish and the force is constant, ``f = g y_m + k . X +
+        k_r x_r`` with only the displacement parts of the sensor and of ``k``; the
+        displacements solve ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r``. For the
+        paper's loop this is ``x_u = x_r``, ``x_s = x_p = (1 - g/k2) x_r`` (the actuator
+        holds the body against the suspension spring; passive: every mass at ``x_r``). A
+        saturated force is held at its limit. Default history of a measured profile (see
+        :class:`Simulator`).
+
+        Raises
+        ------
+        ParameterError
+            If the static problem is singular (no equilibrium).
+        """
+        if not isinstance(model, VehicleModel):
+            raise ParameterError("model is not allowed: must be a VehicleModel")
+        x_r = float(check_real("road_displacement", road_displacement))
+        law = _NO_LAW if force_law is None else force_law
+        d, _ = model.sensor_rows
+        b = model.actuator_vector
+        k_d = law.state_gain[3:]
+        g = model.feedback.g
+        stiffness = model.stiffness_matrix - np.outer(b, g * d + k_d)
+        rhs = (model.road_vector + b * law.road_gain) * x_r
+        try:
+            q = np.linalg.solve(stiffness, rhs)
+        except np.linalg.LinAlgError:
+            raise ParameterError("the static equilibrium is not allowed here: the static stiffness "
+                                 "with the feedback is singular (no equilibrium)") from None
+        force = float((g * d + k_d) @ q + law.road_gain * x_r)
+        if abs(force) > law.force_limit:
+            force = math.copysign(law.force_limit, force)
+            q = np.linalg.solve(model.stiffness_matrix, b * force + model.road_vector * x_r)
+        return cls.constant(np.concatenate([np.zeros(3), q]))
+
     @property
     def is_rest(self) -> bool:
         return self.function is None and self.initial is None
@@ -322,6 +362,15 @@ class History:
 
 #: Input holds: how ``u = [f, x_r]`` is represented on each step (see the module docstring).
 HOLDS = ("linear", "cubic")
+
+#: The step must resolve the road: ``omega_max * dt <= RESOLUTION`` for its fastest
+#: component (at least 2 pi steps per period; the linear hold's error there is about
+#: ``(omega dt)^2 / 12``, 8 %, the cubic hold's 0.1 %). A coarser step would alias the
+#: excitation and is refused.
+RESOLUTION = 1.0
+
+_REST = History()
+_NO_LAW = ForceLaw()
 
 
 @dataclass(frozen=True, eq=False)
@@ -1203,6 +1252,19 @@ def _prepare_from(data: _KernelData, tau: np.ndarray, gains: np.ndarray, dt: flo
 # ---------------------------------------------------------------------------------------
 # the simulator
 # ---------------------------------------------------------------------------------------
+def _fastest_road_omega(road: Road) -> float:
+    """The road's fastest angular frequency, rad/s: its highest sine, or ``2 pi / T`` for a
+    bump crossed in T seconds; 0 for a measured profile (its samples are interpolated
+    linearly at the nodes; choose dt against its sample spacing)."""
+    if road.has_spectrum:
+        lines = road.sinusoids()
+        return float(np.max(lines.omega[lines.amplitude > 0], initial=0.0))
+    duration = getattr(road, "duration", None)
+    if getattr(road, "kind", "") == "bump" and duration:
+        return 2.0 * math.pi / float(duration)
+    return 0.0
+
+
 @dataclass(frozen=True, eq=False)
 class Simulator:
     """A prepared simulation: vehicle, road, grid, hold and force law; :meth:`run` takes the swarm.
@@ -1221,9 +1283,14 @@ class Simulator:
     duration : float
         Simulated time, s (rounded up to a whole number of steps).
     dt : float
-        Step, s (default 1e-3).
+        Step, s (default 1e-3). It must resolve the road, ``omega_max * dt <= 1``
+        (:data:`RESOLUTION`).
     history : History, optional
-        State for ``t <= 0`` (default rest).
+        State for ``t <= 0``. Default: rest -- except on a measured profile
+        (:class:`~tdsuspension.road.ProfileRoad`), whose height is measured from an
+        arbitrary datum: there the vehicle starts at rest in static equilibrium on the
+        profile's first sample (:meth:`History.equilibrium`), not with a step from 0 to
+        ``x_r(0)``. Pass :meth:`History.rest` for the step.
     force_law : ForceLaw, optional
         Instantaneous state feedback and limiter (default: the pure delayed feedback).
     save_every : int
@@ -1255,7 +1322,7 @@ class Simulator:
     road: Road
     duration: float
     dt: float = 1e-3
-    history: History = field(default_factory=History)
+    history: History | None = None
     force_law: ForceLaw = field(default_factory=ForceLaw)
     save_every: int = 1
     divergence_limit: float | None = None
@@ -1269,15 +1336,38 @@ class Simulator:
             raise ParameterError("model is not allowed: must be a VehicleModel")
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
-        if not isinstance(self.history, History):
-            raise ParameterError("history is not allowed: must be a History")
         if not isinstance(self.force_law, ForceLaw):
             raise ParameterError("force_law is not allowed: must be a ForceLaw")
+        object.__setattr__(self, "_start_offset", 0.0)
+        if self.history is None:
+            from .road import ProfileRoad
+
+            start = float(self.road.displacement_samples[0]) if isinstance(self.road, ProfileRoad) else 0.0
+            if start == 0.0:
+                object.__setattr__(self, "history", _REST)
+            elif self.force_law.is_linear:
+                # every particle from its own equilibrium, by linearity: the run sees the
+                # profile minus x_r(0) from rest, and each particle's static state on
+                # x_r(0) is added afterwards (see _static_states)
+                object.__setattr__(self, "_start_offset", start)
+                object.__setattr__(self, "history", _REST)
+            else:
+                # a limiter is not linear: the equilibrium of the model's own (g, tau)
+                object.__setattr__(self, "history", History.equilibrium(self.model, start,
+                                                                        force_law=self.force_law))
+        if not isinstance(self.history, History):
+            raise ParameterError("history is not allowed: must be a History")
         check_choice("hold", self.hold, HOLDS)
         dt = check_real("dt", self.dt, positive=True)
         duration = check_real("duration", self.duration, positive=True)
         if duration < dt:
             raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
+        fastest = _fastest_road_omega(self.road)
+        if fastest * dt > RESOLUTION:
+            raise ParameterError(
+                f"dt = {dt!r} s is not allowed for this road: its fastest component "
+                f"({fastest:.6g} rad/s, {fastest / (2 * math.pi):.6g} Hz) needs omega * dt <= "
+                f"{RESOLUTION:g} (at least 2 pi steps per period), i.e. dt <= {RESOLUTION / fastest:.3g} s")
         steps = math.ceil(duration / dt - 1e-9)
         if steps > MAX_SIMULATION_STEPS:
             raise ParameterError(
@@ -1344,12 +1434,40 @@ class Simulator:
         for name, a in (("displacement", r), ("velocity", rate)):
             if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
                 raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
+        if self._start_offset:
+            r = r - self._start_offset         # the run's input: the road relative to x_r(0)
         return r, rate
 
     @property
     def road_samples(self) -> np.ndarray:
         """Road displacement ``x_r`` at the nodes, m, shape (n_steps + 1,)."""
-        return self._road_nodes[0]
+        return self._road_nodes[0] + self._start_offset
+
+    def _static_states(self, g: np.ndarray):
+        """Each particle's static equilibrium on the road height ``x_r(0)`` (linear laws).
+
+        Returns ``(X, f, Y)``: states (p, 6), total actuator forces (p,) and outputs
+        (p, n_outputs) at rest, from :meth:`History.equilibrium`'s static equations
+        ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r`` solved for every gain at once.
+        """
+        model, law, z0 = self.model, self.force_law, self._start_offset
+        d, _ = model.sensor_rows
+        b = model.actuator_vector
+        k_d = law.state_gain[3:]
+        rows = g[:, None] * d[None, :] + k_d[None, :]                       # (p, 3)
+        stiffness = model.stiffness_matrix[None] - b[None, :, None] * rows[:, None, :]
+        rhs = np.broadcast_to((model.road_vector + b * law.road_gain) * z0, (g.size, 3))
+        try:
+            q = np.linalg.solve(stiffness, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            raise ParameterError("a particle's static equilibrium on the profile's first sample is "
+                                 "not allowed: its static stiffness is singular") from None
+        x = np.concatenate([np.zeros((g.size, 3)), q], axis=1)
+        f = np.einsum("pi,pi->p", rows, q) + law.road_gain * z0
+        ss = model.state_space
+        idx = [ss.output_index(name) for name in self.outputs]
+        y = x @ ss.C[idx].T + f[:, None] * ss.D[idx][None, :] + ss.F[idx][None, :] * z0
+        return x, f, y
 
     @cached_property
     def _road_term(self) -> np.ndarray:
@@ -1519,6 +1637,13 @@ class Simulator:
         node_of_sample = np.arange(n_save) * self.save_every
         valid = np.where(is_div, np.searchsorted(node_of_sample, np.where(is_div, diverged, 0)), n_save)
         valid = np.where(run, valid, 0)
+        if self._start_offset:      # add each particle's static state on x_r(0) (linearity)
+            x_eq, f_eq, y_eq = self._static_states(g)
+            computed = np.arange(n_save)[None, :] < valid[:, None]           # (p, n_save)
+            if self.keep_states:
+                states += computed[..., None] * x_eq[:, None, :]
+            forces += computed * f_eq[:, None]
+            out += computed[:, None, :] * y_eq[:, :, None]
         time = node_of_sample * dt
         road = self.road_samples[node_of_sample]
         # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
@@ -1541,8 +1666,6 @@ class Simulator:
 _SMALLEST_SCALE = 1e-12
 
 
-_REST = History()
-_NO_LAW = ForceLaw()
 
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
@@ -1565,7 +1688,8 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     g, tau : float or array_like, shape (p,), optional
         Gains and delays of the swarm (broadcast against each other).
     history : History, optional
-        State before t = 0 (default rest).
+        State before t = 0 (default rest; on a measured profile the static equilibrium on
+        its first sample, see :class:`Simulator`).
     force_law : ForceLaw, optional
         Instantaneous state feedback and limiter (default none).
     save_every : int
@@ -1604,7 +1728,7 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     True
     """
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
-                    history=_REST if history is None else history,
+                    history=history,
                     force_law=_NO_LAW if force_law is None else force_law,
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
                     hold=hold, keep_states=keep_states, check_stability=check_stability)

@@ -71,13 +71,17 @@ def register(subparsers) -> None:
     road.add_argument("--length", type=float, metavar="M", help="bump: length, m (default 2)")
     road.add_argument("--start", type=float, metavar="S", help="bump: arrival time, s (default 0.5)")
     road.add_argument("--file", metavar="CSV",
-                      help="file: profile with columns time (s) or distance (m), displacement (m)")
+                      help="file: profile with columns time (s) or distance (m, with --speed), "
+                           "displacement (m); the vehicle starts at rest in static equilibrium on "
+                           "its first sample")
     run_group = p.add_argument_group("simulation")
     run_group.add_argument("--duration", type=float, metavar="S",
                            help="simulated time, s (default: harmonic 20, random 20, bump 5, file: its length)")
     run_group.add_argument("--settle", type=float, metavar="S",
                            help="metrics window starts here, s (default: harmonic 10, random 2, bump/file 0)")
-    run_group.add_argument("--dt", type=float, metavar="S", help="step, s (default 0.001)")
+    run_group.add_argument("--dt", type=float, metavar="S",
+                           help="step, s (default 0.001); it must resolve the road: omega_max * dt "
+                                "<= 1 for its fastest sine (or bump)")
     run_group.add_argument("--hold", choices=("linear", "cubic"), default="linear",
                            help="input hold on each step: linear (the paper's method, default; "
                                 "error O(dt^2)) or cubic (Hermite from values and rates, error "
