@@ -161,3 +161,34 @@ def test_uniform_sampling_equals_direct_evaluation():
     np.testing.assert_allclose(lines.sample_uniform(n, dt), lines.evaluate(t), rtol=0, atol=1e-14)
     np.testing.assert_allclose(lines.sample_uniform(7, 0.3, block=3), lines.evaluate(np.arange(7) * 0.3),
                                rtol=0, atol=1e-14)
+
+
+def test_paper_random_road_against_table_4_with_the_honest_tolerance():
+    """The exact (spectral) passive RMS of the 'paper' road against the paper's Table 4.
+
+    Two routes: the 200-line steady state (SpectralEvaluator) and, independently, the
+    integral of the continuous PSD times |H|^2 (scipy quad on the transfer function).
+    They agree to 0.05 %; against Table 4 the deviations are -0.7, -5.0, +3.1, +2.2 %:
+    all within 5.01 %, the body acceleration (0.2671 vs 0.2812 m/s^2) just outside 5 %.
+    """
+    from scipy.integrate import quad
+
+    from tdsuspension import VehicleModel
+    from tdsuspension.comparison import PAPER_TABLES
+    from tdsuspension.frequency import transfer_function
+    from tdsuspension.optimize.objective import SpectralEvaluator
+
+    road = get_scenario("paper-random").road
+    lines = SpectralEvaluator(road=road).passive_rms
+    table = PAPER_TABLES["paper-random"]["passive"]
+    deviation = {}
+    for name, printed in table.items():
+        def integrand(f, name=name):
+            return road.psd(f) * abs(transfer_function(VehicleModel(), [2 * math.pi * f], outputs=(name,))[name][0]) ** 2
+        continuous = math.sqrt(quad(integrand, road.f_min, road.f_max, limit=200)[0])
+        assert lines[name] == pytest.approx(continuous, rel=5e-4), name
+        deviation[name] = 100.0 * (lines[name] / printed - 1.0)
+    assert max(abs(d) for d in deviation.values()) < 5.01
+    assert deviation["body_acceleration"] == pytest.approx(-5.0008, abs=1e-3)     # the worst, -5.0008 %
+    assert abs(deviation["passenger_acceleration"]) < 1.0
+    assert 0 < deviation["suspension_deflection"] < 3.2 and 0 < deviation["tire_dynamic_load"] < 2.3

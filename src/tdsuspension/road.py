@@ -24,9 +24,12 @@ uniformly from ``[0, 2 pi)`` by a seeded generator (Eq. 24-25). The paper prints
 amplitude ``sqrt(G(f_i) df)``, which is the *standard deviation* of the band; a sine of
 amplitude ``a`` has standard deviation ``a / sqrt(2)``, so the amplitude that carries
 the band's variance is ``sqrt(2 G(f_i) df)`` and the total variance is
-``sum_i G(f_i) df`` (checked in the tests). With it, the "paper" random scenario
-reproduces the paper's passive Table 4 values within 5 %; with the printed amplitude
-they would all be 29 % low.
+``sum_i G(f_i) df`` (checked in the tests). With it, the "paper" random scenario gives
+exact steady-state passive RMS values (200 lines) of 0.2166 m/s^2, 0.2671 m/s^2,
+3.352 mm and 115.0 N against the paper's Table 4 0.2181, 0.2812, 3.25 mm and 112.50 N:
+-0.7 %, -5.0 %, +3.1 % and +2.2 % (the body acceleration is 5.001 % low, just outside
+5 %; the continuous PSD gives -4.998 %). With the printed amplitude all four would be
+29 % low.
 """
 
 from __future__ import annotations
@@ -392,8 +395,10 @@ class RandomRoad(_SumOfSinusoids):
         """The paper's random scenario (Table 4), as reconstructed in the notes.
 
         Displacement PSD ``G(f) = 7.3e-6 / f^2`` m^2/Hz on 1-8 Hz; the paper does not state
-        class, speed or band, and this choice reproduces its four passive RMS values within
-        5 %.
+        class, speed or band. This choice comes close to its four passive RMS values: the
+        exact steady state deviates by -0.7 % (passenger acceleration), -5.0 % (body
+        acceleration, 0.2671 vs 0.2812 m/s^2: 5.001 % low), +3.1 % (suspension deflection)
+        and +2.2 % (tyre dynamic load); see the module docstring.
         """
         return cls(level=7.3e-6, f_min=1.0, f_max=8.0, n_intervals=n_intervals, seed=seed)
 
