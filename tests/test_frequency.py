@@ -203,7 +203,7 @@ def test_bad_grid():
     with pytest.raises(ParameterError, match=r"omega_max = 1.0 is not allowed: must be > omega_min"):
         default_omega(2.0, 1.0)
     with pytest.raises(ParameterError, match="unknown|not allowed"):
-        transfer_function(VehicleModel(), [1.0], ["bogus"])
+        transfer_function(VehicleModel(), [1.0], outputs=["bogus"])
 
 
 def test_to_dict_keys():

@@ -127,3 +127,31 @@ def test_with_feedback_and_passive():
     assert (m.feedback.g, m.feedback.tau) == (10.0, 0.5)
     assert not m.passive().feedback.is_active
     assert DelayedFeedback(sensor="wheel_velocity").gain_unit == "N s/m"
+
+
+def test_wrong_argument_types_are_parameter_errors():
+    with pytest.raises(ParameterError, match="parameters = 'Table 1' is not allowed: must be a VehicleParameters"):
+        VehicleModel(parameters="Table 1")
+    with pytest.raises(ParameterError, match="feedback = 3.0 is not allowed: must be a DelayedFeedback"):
+        VehicleModel(feedback=3.0)
+
+
+def test_options_are_keyword_only():
+    """STYLE.md habit 5: VehicleParameters and DelayedFeedback take names, not positions;
+    the outputs of the frequency functions and the window of a result too."""
+    from tdsuspension.frequency import harmonic_steady_state, transfer_function
+    from tdsuspension.road import HarmonicRoad
+    from tdsuspension.simulation import simulate
+
+    with pytest.raises(TypeError):
+        VehicleParameters(70.0)
+    with pytest.raises(TypeError):
+        DelayedFeedback(1000.0, 0.1)
+    with pytest.raises(TypeError):
+        transfer_function(VehicleModel(), [1.0], ["body_acceleration"])
+    with pytest.raises(TypeError):
+        harmonic_steady_state(VehicleModel(), 6.6, 0.05, ["body_acceleration"])
+    res = simulate(VehicleModel(), HarmonicRoad(), duration=0.01)
+    with pytest.raises(TypeError):
+        res.window(0.0, 0.005)
+    assert res.window(settle=0.0, until=0.005).sum() == 6

@@ -44,7 +44,7 @@ def test_swarm_responses_match_transfer_function(rng, sensor, actuator):
     h = ev.responses(g, tau)
     for p in range(g.size):
         direct = transfer_function(model.with_feedback(g=g[p], tau=tau[p]), ev.lines.omega,
-                                   RIDE_QUANTITIES)
+                                   outputs=RIDE_QUANTITIES)
         for name in RIDE_QUANTITIES:
             np.testing.assert_allclose(h[name][p], direct[name], rtol=1e-10,
                                        atol=1e-12 * np.abs(direct[name]).max())

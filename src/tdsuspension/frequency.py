@@ -48,7 +48,7 @@ PAPER_RESPONSES = {
 _ACCELERATIONS = {"passenger_acceleration": 0, "body_acceleration": 1, "wheel_acceleration": 2}
 
 
-def transfer_function(model: VehicleModel, omega, outputs=OUTPUTS) -> dict[str, np.ndarray]:
+def transfer_function(model: VehicleModel, omega, *, outputs=OUTPUTS) -> dict[str, np.ndarray]:
     """Complex transfer functions from road displacement to the outputs.
 
     Parameters
@@ -57,7 +57,7 @@ def transfer_function(model: VehicleModel, omega, outputs=OUTPUTS) -> dict[str, 
         Vehicle and feedback (``g``, ``tau`` enter through ``e^{-i omega tau}``).
     omega : float or array_like, shape (n,)
         Angular frequencies, rad/s (>= 0).
-    outputs : sequence of str
+    outputs : sequence of str, keyword-only
         Names from :data:`tdsuspension.model.OUTPUTS`.
 
     Returns
@@ -229,14 +229,14 @@ def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> F
             f"omega is not allowed: at most {MAX_FREQUENCY_POINTS} frequencies within "
             f"[{OMEGA_RANGE[0]:g}, {OMEGA_RANGE[1]:g}] rad/s (see tdsuspension.limits)")
     omega = np.sort(omega)
-    return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs))
+    return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs=outputs))
 
 
 def _magnitude_at(model: VehicleModel, name: str, omega: float) -> float:
     if name in PAPER_RESPONSES:
         output = PAPER_RESPONSES[name][0]
-        return float(abs(transfer_function(model, [omega], [output])[output][0]) / omega)
-    return float(abs(transfer_function(model, [omega], [name])[name][0]))
+        return float(abs(transfer_function(model, [omega], outputs=[output])[output][0]) / omega)
+    return float(abs(transfer_function(model, [omega], outputs=[name])[name][0]))
 
 
 def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.ndarray,
@@ -297,7 +297,7 @@ class HarmonicSteadyState:
                 "amplitudes": dict(self.amplitudes), "phases_rad": dict(self.phases)}
 
 
-def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float,
+def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float, *,
                           outputs=OUTPUTS) -> HarmonicSteadyState:
     """Steady-state amplitudes and phases for a sinusoidal road (see :class:`HarmonicSteadyState`).
 
@@ -312,7 +312,7 @@ def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float,
     """
     omega = check_real("omega", omega, positive=True)
     amplitude = check_real("amplitude", amplitude, nonnegative=True)
-    h = transfer_function(model, [omega], outputs)
+    h = transfer_function(model, [omega], outputs=outputs)
     return HarmonicSteadyState(
         omega=omega, amplitude=amplitude,
         amplitudes={k: float(abs(v[0]) * amplitude) for k, v in h.items()},

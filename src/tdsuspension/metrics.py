@@ -108,7 +108,7 @@ def peak(x, axis: int = -1) -> np.ndarray:
 
 
 def _window(result, settle: float, until: float | None) -> np.ndarray:
-    mask = result.window(settle, until)
+    mask = result.window(settle=settle, until=until)
     if mask.sum() < 2:
         raise ParameterError(
             f"settle = {settle!r} is not allowed: the window [{settle}, "

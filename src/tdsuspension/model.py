@@ -127,7 +127,7 @@ def check_delay(name: str, tau):
     return tau
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class DelayedFeedback:
     """Delayed linear feedback ``f(t) = g * y_m(t - tau)`` (the paper: ``y_m = x_u``).
 
@@ -225,7 +225,7 @@ class VehicleModel:
     Examples
     --------
     >>> model = VehicleModel()
-    >>> model.stiffness_matrix[2, 2]
+    >>> float(model.stiffness_matrix[2, 2])
     206000.0
     >>> active = model.with_feedback(g=18815.1535, tau=0.868044)
     >>> active.feedback.tau
@@ -237,9 +237,9 @@ class VehicleModel:
 
     def __post_init__(self) -> None:
         if not isinstance(self.parameters, VehicleParameters):
-            raise TypeError("parameters must be a VehicleParameters")
+            raise ParameterError(f"parameters = {self.parameters!r} is not allowed: must be a VehicleParameters")
         if not isinstance(self.feedback, DelayedFeedback):
-            raise TypeError("feedback must be a DelayedFeedback")
+            raise ParameterError(f"feedback = {self.feedback!r} is not allowed: must be a DelayedFeedback")
 
     def with_feedback(self, **changes) -> "VehicleModel":
         """Copy with the feedback's fields changed, e.g. ``with_feedback(g=1e4, tau=0.1)``."""

@@ -32,7 +32,7 @@ def _param(default: float, description: str, unit: str, kind: str):
     return field(default=default, metadata={"description": description, "unit": unit, "kind": kind})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class VehicleParameters:
     """Masses, stiffnesses and dampings of the quarter-car-with-seat model.
 

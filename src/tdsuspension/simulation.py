@@ -1144,8 +1144,8 @@ class SimulationResult:
         """One output of one particle, shape (n,)."""
         return self[name][particle]
 
-    def window(self, settle: float = 0.0, until: float | None = None) -> np.ndarray:
-        """Boolean mask of the samples with ``settle <= t <= until``."""
+    def window(self, *, settle: float = 0.0, until: float | None = None) -> np.ndarray:
+        """Boolean mask of the samples with ``settle <= t <= until`` (s; default the whole run)."""
         settle = check_real("settle", settle, nonnegative=True)
         end = self.duration if until is None else check_real("until", until)
         if settle > self.duration:
@@ -1760,7 +1760,7 @@ def steady_state_response(model: VehicleModel, road: Road, t, *,
 
     lines = road.sinusoids()
     t = np.asarray(t, dtype=float)
-    h = transfer_function(model, lines.omega, outputs)
+    h = transfer_function(model, lines.omega, outputs=outputs)
     arg = np.multiply.outer(t, lines.omega) + lines.phase
     result = {}
     for name in outputs:
