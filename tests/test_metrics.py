@@ -5,7 +5,7 @@ import pytest
 from scipy import signal
 
 from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
-from tdsuspension.metrics import (COMFORT_BANDS, DEFAULT_Z_MAX, check_constraints, comfort_reaction,
+from tdsuspension.metrics import (DEFAULT_Z_MAX, check_constraints, comfort_reaction,
                                   iso2631, paper_weighting, peak, ride_metrics, ride_report, rms,
                                   weighted_rms_paper, weighted_rms_spectral, wk_filter,
                                   wk_response, wk_sos)
@@ -128,12 +128,24 @@ def test_iso2631_on_the_harmonic_case(harmonic_batch):
     assert c.comfort[0] == comfort_reaction(float(c.a_w[0]))
 
 
-def test_comfort_bands():
-    assert comfort_reaction(0.1) == ["not uncomfortable"]
-    assert comfort_reaction(0.315) == ["a little uncomfortable"]
+#: ISO 2631-1:1997 Annex C (C.2.3), transcribed: "less than 0.315 m/s^2: not uncomfortable;
+#: 0.315 m/s^2 to 0.63 m/s^2: a little uncomfortable; 0.5 m/s^2 to 1 m/s^2: fairly
+#: uncomfortable; 0.8 m/s^2 to 1.6 m/s^2: uncomfortable; 1.25 m/s^2 to 2.5 m/s^2: very
+#: uncomfortable; greater than 2 m/s^2: extremely uncomfortable".
+ISO_2631_ANNEX_C = [("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
+                    ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6),
+                    ("very uncomfortable", 1.25, 2.5), ("extremely uncomfortable", 2.0, math.inf)]
+
+
+def test_comfort_bands_are_the_standards():
+    """Just below and above every value the standard names, the reactions are those of
+    the transcribed Annex C (its ranges overlap: all that apply are reported)."""
+    edges = sorted({v for _, lo, hi in ISO_2631_ANNEX_C for v in (lo, hi) if 0 < v < math.inf})
+    for a in [0.01] + [e * f for e in edges for f in (1 - 1e-9, 1 + 1e-9)] + [40.0]:
+        expected = [label for label, lo, hi in ISO_2631_ANNEX_C if lo <= a < hi]
+        assert comfort_reaction(a) == expected, a
     assert comfort_reaction(0.9) == ["fairly uncomfortable", "uncomfortable"]
-    assert comfort_reaction(3.0) == ["extremely uncomfortable"]
-    assert COMFORT_BANDS[0][1] == 0.315
+    assert comfort_reaction(math.inf) == ["extremely uncomfortable"]
 
 
 def test_constraints(harmonic_batch):
@@ -147,7 +159,8 @@ def test_constraints(harmonic_batch):
     amp = harmonic_steady_state(MODEL.with_feedback(g=3000.0, tau=0.5), 6.6, 0.05).amplitudes
     assert tight.suspension_travel_ok.tolist() == [False, bool(amp["suspension_deflection"] <= 0.08), False]
     assert tight.tire_load_ok.tolist() == [True, True, False]
-    assert DEFAULT_Z_MAX == 0.1
+    # the default working space accepts the paper's passive harmonic travel (as documented)
+    assert check.z_max == DEFAULT_Z_MAX and check.max_suspension_deflection[0] < check.z_max
 
 
 def test_tyre_load_constraint_can_fail():

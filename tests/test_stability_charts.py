@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleParameters
+from tdsuspension import ParameterError, VehicleModel, VehicleParameters
 from tdsuspension._json import dumps
 from tdsuspension.stability import (
     PAPER_OPTIMA,
@@ -14,8 +14,8 @@ from tdsuspension.stability import (
     f_polynomial,
     feedback_characteristic,
     gain_delay_chart,
+    rightmost_roots,
     sign_list,
-    stable_mask,
 )
 from tdsuspension.stability import _exact as ex
 
@@ -27,10 +27,28 @@ def chart():
                             points=[("harmonic", *PAPER_OPTIMA["harmonic optimum"])])
 
 
-def test_chart_is_the_stable_mask_on_the_grid(chart):
-    g, t = np.meshgrid(chart.g, chart.tau, indexing="ij")
-    np.testing.assert_array_equal(chart.stable, stable_mask(VehicleParameters(), g, t))
-    assert chart.stable.any() and (~chart.stable).any()
+def test_chart_agrees_with_the_spectral_roots_away_from_boundaries(chart):
+    """An independent route: the rightmost roots by spectral collocation + Newton at a
+    sample of grid points whose neighbours have the same verdict (away from the
+    stability boundaries); the chart's exact verdict and root count must match."""
+    same = np.ones(chart.stable.shape, dtype=bool)
+    for axis in (0, 1):
+        for shift in (1, -1):
+            same &= np.roll(chart.stable, shift, axis=axis) == chart.stable
+    same[[0, -1], :] = same[:, [0, -1]] = False
+    rng = np.random.default_rng(7)
+    picked = {True: [], False: []}
+    for i, j in rng.permutation(np.argwhere(same)):
+        verdict = bool(chart.stable[i, j])
+        if len(picked[verdict]) < 6:
+            picked[verdict].append((i, j))
+    assert len(picked[True]) == len(picked[False]) == 6
+    for i, j in picked[True] + picked[False]:
+        model = VehicleModel().with_feedback(g=float(chart.g[i]), tau=float(chart.tau[j]))
+        spectrum = rightmost_roots(model, count=2)
+        assert abs(spectrum.abscissa) > 1e-4, (chart.g[i], chart.tau[j])
+        assert chart.stable[i, j] == (spectrum.abscissa < 0), (chart.g[i], chart.tau[j])
+        assert chart.unstable_roots[i, j] == spectrum.unstable_count, (chart.g[i], chart.tau[j])
 
 
 def test_chart_curves_are_critical_delays_of_the_analysis(chart):
