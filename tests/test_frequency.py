@@ -210,3 +210,20 @@ def test_to_dict_keys():
     d = frequency_response(VehicleModel(), default_omega(points=500)).to_dict()
     assert set(d["peaks"]) == {"H1", "H2"}
     assert set(d["peaks"]["H1"][0]) == {"omega_rad_s", "frequency_hz", "magnitude"}
+
+
+def test_line_statistics_against_a_long_time_average():
+    """Stationary RMS and peak bound of a sum of sinusoids; two lines at one frequency add
+    as phasors (a sine plus a cosine of amplitude 1 each: amplitude sqrt(2), RMS 1)."""
+    from tdsuspension.frequency import line_statistics
+
+    amplitude = np.array([1.0, 1.0, 0.5])
+    phase = np.array([0.0, np.pi / 2, 0.3])
+    omega = np.array([2.0, 2.0, 2.0 * np.sqrt(2.0)])
+    h = {"y": np.array([[1.0, 1.0, 2.0j]])}                   # |H| = 1, 1, 2
+    rms, bound = line_statistics(h, amplitude, phase, omega)
+    t = np.linspace(0.0, 4000.0, 2_000_001)
+    y = (np.sin(2 * t) + np.cos(2 * t) + 0.5 * 2 * np.sin(2 * np.sqrt(2) * t + 0.3 + np.pi / 2))
+    assert rms["y"][0] == pytest.approx(np.sqrt(np.mean(y * y)), rel=1e-3)
+    assert rms["y"][0] == pytest.approx(np.sqrt(1.0 + 0.5), rel=1e-12)        # (sqrt 2)^2/2 + 1^2/2
+    assert bound["y"][0] == pytest.approx(1 + 1 + 1.0) and np.max(np.abs(y)) <= bound["y"][0]

@@ -179,3 +179,27 @@ def test_ride_report_to_dict_keys():
     keys = {"passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"}
     assert set(d["rms"]) == keys and set(d["peak"]) == keys
     assert d["stable"] is True and isinstance(d["rms"]["body_acceleration"], float)
+
+
+def test_paper_objective_and_constraints_by_hand():
+    """Eq. (15) and the ride constraints of Eq. (19), the one definition both the optimiser
+    and the controller tuning use."""
+    from tdsuspension.metrics import OBJECTIVE_WEIGHTS, objective_constraints, paper_objective
+
+    passive = {"passenger_acceleration": 2.0, "body_acceleration": 4.0, "suspension_deflection": 0.01,
+               "tire_dynamic_load": 100.0}
+    rms = {"passenger_acceleration": 1.0, "body_acceleration": 5.0, "suspension_deflection": 0.02,
+           "tire_dynamic_load": 50.0}
+    value, ratios = paper_objective(rms, passive)
+    assert ratios == {"passenger_acceleration": 0.5, "body_acceleration": 1.25,
+                      "suspension_deflection": 2.0, "tire_dynamic_load": 0.5}
+    assert value == pytest.approx(0.3 * 0.5 + 0.3 * 1.25 + 0.2 * 2.0 + 0.2 * 0.5) and OBJECTIVE_WEIGHTS == (0.3, 0.3, 0.2, 0.2)
+    batch = {k: np.array([v, np.inf]) for k, v in rms.items()}
+    values, _ = paper_objective(batch, passive, weights=(1, 0, 0, 0))
+    assert values.tolist() == [0.5, np.inf]
+    c = objective_constraints(rms, passive, max_suspension_deflection=0.05, max_tire_dynamic_load=200.0,
+                              z_max=0.04, static_load=4468.5)
+    assert c == {"passenger_acceleration_below_passive": True, "body_acceleration_below_passive": False,
+                 "suspension_travel": False, "tire_load": True}
+    with pytest.raises(ParameterError, match="weights"):
+        paper_objective(rms, passive, weights=(0, 0, 0, 0))

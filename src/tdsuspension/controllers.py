@@ -78,6 +78,7 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError, StabilityError
+from .metrics import OBJECTIVE_WEIGHTS, RIDE_QUANTITIES
 from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay, check_gain
 from .parameters import VehicleParameters
 
@@ -859,7 +860,7 @@ class LQRDesign:
 
 
 #: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
-LQR_OUTPUTS = ("passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load")
+LQR_OUTPUTS = RIDE_QUANTITIES
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -927,7 +928,7 @@ class LQR(_Active):
             raise ParameterError(f"road_relative = {self.road_relative!r} is not allowed: must be True or False")
 
     @classmethod
-    def from_objective(cls, model=None, road=None, *, weights: Sequence[float] = (0.3, 0.3, 0.2, 0.2),
+    def from_objective(cls, model=None, road=None, *, weights: Sequence[float] = OBJECTIVE_WEIGHTS,
                        force_weight: float | None = None, **options) -> "LQR":
         """Weights from the paper's objective (Eq. 15) on a road: ``w_i = mu_i / sigma_i,passive^2``.
 

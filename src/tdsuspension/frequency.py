@@ -35,6 +35,7 @@ __all__ = [
     "harmonic_steady_state",
     "find_peaks",
     "default_omega",
+    "line_statistics",
     "PAPER_RESPONSES",
 ]
 
@@ -274,6 +275,43 @@ def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.
         w_best = float(res.x) if -res.fun >= mag[i] else float(omega[i])
         peaks.append(Peak(omega_rad_s=w_best, magnitude=_magnitude_at(model, name, w_best)))
     return peaks
+
+
+def line_statistics(responses: dict, amplitude, phase, omega) -> tuple[dict, dict]:
+    """Stationary RMS and peak bound of the steady state to a sum of sinusoids.
+
+    For a road ``x_r = sum_i a_i sin(omega_i t + phi_i)`` and transfer functions ``H`` at
+    its lines, the steady-state output is ``y = sum_i a_i |H_i| sin(omega_i t + phi_i +
+    arg H_i)``: its long-time mean square is ``sum_i a_i^2 |H_i|^2 / 2`` for distinct
+    frequencies (lines of one frequency are first added as phasors), and ``max_t |y| <=
+    sum_i a_i |H_i|`` -- exact for one line, an upper bound for several (attained for
+    rationally independent frequencies).
+
+    Parameters
+    ----------
+    responses : dict of str -> complex ndarray, shape (..., n_lines)
+        H at the lines (any leading axes, e.g. particles).
+    amplitude, phase, omega : array_like, shape (n_lines,)
+        The lines (m, rad, rad/s).
+
+    Returns
+    -------
+    (rms, peak_bound) : dicts of str -> ndarray, shape (...)
+    """
+    amplitude = np.asarray(amplitude, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    unique, inverse = np.unique(omega, return_inverse=True)
+    rms, peak = {}, {}
+    for name, h in responses.items():
+        amp = np.abs(h) * amplitude
+        peak[name] = np.sum(amp, axis=-1)
+        if unique.size == omega.size:          # distinct frequencies: the cross terms average out
+            rms[name] = np.sqrt(np.sum(amp * amp, axis=-1) / 2.0)
+        else:                                  # lines of one frequency add as phasors first
+            groups = (inverse[:, None] == np.arange(unique.size)[None, :]).astype(complex)
+            phasor = amplitude * np.exp(1j * np.asarray(phase, dtype=float))
+            rms[name] = np.sqrt(np.sum(np.abs((h * phasor) @ groups) ** 2, axis=-1) / 2.0)
+    return rms, peak
 
 
 @dataclass(frozen=True)

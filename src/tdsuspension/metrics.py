@@ -61,11 +61,30 @@ __all__ = [
     "check_constraints",
     "RideReport",
     "ride_report",
+    "OBJECTIVE_WEIGHTS",
+    "OBJECTIVE_CONSTRAINTS",
+    "paper_objective",
+    "objective_constraints",
+    "check_objective_weights",
 ]
 
 #: The four quantities of the paper's objective (Eq. 15), sigma_1 .. sigma_4.
 RIDE_QUANTITIES = ("passenger_acceleration", "body_acceleration", "suspension_deflection",
                    "tire_dynamic_load")
+
+#: The weights mu_1..mu_4 of the paper's objective, Eq. (15), in the order of
+#: :data:`RIDE_QUANTITIES` (the errata sheet: 0.3/0.3/0.2/0.2).
+OBJECTIVE_WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+
+#: The ride constraints of Eq. (19) that :func:`objective_constraints` checks (with Eq.
+#: 16-18); stability and ``tau > 0`` are the caller's (they decide whether a ride is
+#: measured at all).
+OBJECTIVE_CONSTRAINTS = (
+    "passenger_acceleration_below_passive",    # sigma_1 < sigma_1,passive
+    "body_acceleration_below_passive",         # sigma_2 < sigma_2,passive
+    "suspension_travel",                       # max |x_s - x_u| <= z_max       (Eq. 16)
+    "tire_load",                               # max |k3 (x_u - x_r)| <= F      (Eq. 17-18)
+)
 
 #: Suspension working space z_max of Eq. (16), m. The paper gives no value; 0.1 m is a
 #: typical passenger-car rattle space (and above the passive harmonic case's 0.0875 m).
@@ -496,3 +515,72 @@ def ride_report(result, *, settle: float = 0.0, until: float | None = None,
     return RideReport(metrics=ride_metrics(result, settle=settle, until=until),
                       comfort=iso2631(result, settle=settle, until=until),
                       constraints=check_constraints(result, z_max=z_max, settle=settle, until=until))
+
+
+# ---------------------------------------------------------------------------------------
+# the paper's objective, Eq. (15), and the ride constraints of Eq. (19)
+# ---------------------------------------------------------------------------------------
+def check_objective_weights(weights) -> tuple[float, ...]:
+    """mu_1..mu_4 of Eq. (15) as floats: four values >= 0, not all zero."""
+    from ._validation import check_array
+
+    mu = check_array("weights", weights, ndim=1)
+    if mu.shape != (len(RIDE_QUANTITIES),) or np.any(mu < 0) or not np.any(mu > 0):
+        raise ParameterError(
+            f"weights = {mu.tolist()} is not allowed: must be {len(RIDE_QUANTITIES)} values >= 0 "
+            f"(not all zero), one per {', '.join(RIDE_QUANTITIES)}")
+    return tuple(float(x) for x in mu)
+
+
+def paper_objective(rms: dict, passive_rms: dict, *, weights=OBJECTIVE_WEIGHTS):
+    """The paper's fitness, Eq. (15): ``J = sum_i mu_i sigma_i / sigma_i,passive``.
+
+    The one definition used by the optimiser's evaluators
+    (:mod:`tdsuspension.optimize.objective`) and the controller tuning
+    (:mod:`tdsuspension.tuning`).
+
+    Parameters
+    ----------
+    rms : dict of str -> float or ndarray, shape (p,)
+        sigma_1..sigma_4 over :data:`RIDE_QUANTITIES` (``inf`` where not measured).
+    passive_rms : dict of str -> float
+        The passive suspension's values on the same road and window.
+    weights : sequence of 4 float
+        mu_1..mu_4 (default :data:`OBJECTIVE_WEIGHTS`).
+
+    Returns
+    -------
+    (J, ratios)
+        J (float or ndarray, ``inf`` wherever a sigma is not finite) and the ratios
+        ``sigma_i / sigma_i,passive`` per quantity.
+    """
+    mu = check_objective_weights(weights)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q in RIDE_QUANTITIES}
+        value = sum(m * ratios[q] for m, q in zip(mu, RIDE_QUANTITIES))
+    value = np.where(np.isfinite(value), value, np.inf)
+    if value.ndim == 0:
+        return float(value), {q: float(r) for q, r in ratios.items()}
+    return value, ratios
+
+
+def objective_constraints(rms: dict, passive_rms: dict, *, max_suspension_deflection,
+                          max_tire_dynamic_load, z_max: float, static_load: float) -> dict:
+    """The ride constraints of Eq. (19) (:data:`OBJECTIVE_CONSTRAINTS`), by name.
+
+    ``sigma_1 < sigma_1,passive``, ``sigma_2 < sigma_2,passive``, the largest suspension
+    deflection ``<= z_max`` (Eq. 16, m) and the largest tyre dynamic load ``<=`` the static
+    load (Eq. 17-18, N). The peaks are whatever the caller measured (a simulated window,
+    or the steady state's bound). Values are bool or bool arrays, False where not finite.
+    """
+    rms = {q: np.asarray(rms[q], dtype=float) for q in RIDE_QUANTITIES}
+    deflection = np.asarray(max_suspension_deflection, dtype=float)
+    load = np.asarray(max_tire_dynamic_load, dtype=float)
+    out = {
+        "passenger_acceleration_below_passive":
+            rms["passenger_acceleration"] < passive_rms["passenger_acceleration"],
+        "body_acceleration_below_passive": rms["body_acceleration"] < passive_rms["body_acceleration"],
+        "suspension_travel": deflection <= z_max,
+        "tire_load": load <= static_load,
+    }
+    return {k: (bool(v) if np.ndim(v) == 0 else v) for k, v in out.items()}

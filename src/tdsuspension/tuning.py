@@ -33,7 +33,9 @@ import numpy as np
 
 from ._validation import check_choice, check_real
 from .errors import ParameterError
-from .metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES
+from .frequency import line_statistics
+from .metrics import (DEFAULT_Z_MAX, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES, check_objective_weights,
+                      objective_constraints, paper_objective)
 
 __all__ = [
     "PAPER_OBJECTIVE_WEIGHTS",
@@ -48,8 +50,8 @@ __all__ = [
     "tune",
 ]
 
-#: mu_1..mu_4 of Eq. (15).
-PAPER_OBJECTIVE_WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+#: mu_1..mu_4 of Eq. (15) (:data:`tdsuspension.metrics.OBJECTIVE_WEIGHTS`, the one definition).
+PAPER_OBJECTIVE_WEIGHTS = OBJECTIVE_WEIGHTS
 
 #: Required closed-loop decay rate of a tuned design, 1/s: every mode decays at least
 #: like e^{-0.5 t}. The paper's optima have 1.75 (harmonic) and 0.70 (random).
@@ -91,16 +93,19 @@ def steady_state_rms(controller, model, road, *, quantities: Sequence[str] = RID
     dict of str -> float
         In the outputs' units.
     """
-    lines = _lines(road)
-    h = controller.transfer_function(model, lines.omega, outputs=quantities)
-    return {q: float(np.sqrt(0.5 * np.sum((lines.amplitude * np.abs(h[q])) ** 2))) for q in quantities}
+    return {q: float(v) for q, v in _line_statistics(controller, model, road, quantities)[0].items()}
 
 
 def steady_state_amplitude_bound(controller, model, road, *, quantities: Sequence[str] = RIDE_QUANTITIES) -> dict[str, float]:
     """``sum_i a_i |H(w_i)|``: an upper bound of the steady-state peak (exact for one sine)."""
+    return {q: float(v) for q, v in _line_statistics(controller, model, road, quantities)[1].items()}
+
+
+def _line_statistics(controller, model, road, quantities):
+    # the same stationary statistics as the optimiser's spectral evaluator
     lines = _lines(road)
     h = controller.transfer_function(model, lines.omega, outputs=quantities)
-    return {q: float(np.sum(lines.amplitude * np.abs(h[q]))) for q in quantities}
+    return line_statistics(h, lines.amplitude, lines.phase, lines.omega)
 
 
 @dataclass(frozen=True)
@@ -164,9 +169,7 @@ def steady_state_objective(controller, model, road, *, weights: Sequence[float] 
     model = _vehicle(model)
     margin = check_real("stability_margin", stability_margin, nonnegative=True)
     z_max = check_real("z_max", z_max, positive=True)
-    mu = np.asarray(weights, dtype=float)
-    if mu.shape != (len(RIDE_QUANTITIES),):
-        raise ParameterError(f"weights has {mu.size} entries, which is not allowed: must have 4")
+    mu = check_objective_weights(weights)
     stab = controller.stability(model)
     stable_enough = stab.stable and stab.spectral_abscissa <= -margin
     passive = steady_state_rms(Passive(), model, road)
@@ -175,16 +178,14 @@ def steady_state_objective(controller, model, road, *, weights: Sequence[float] 
         return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=passive, peak_bound=inf,
                                     spectral_abscissa=stab.spectral_abscissa,
                                     constraints={"stability_margin": False}, feasible=False)
-    rms = steady_state_rms(controller, model, road)
-    bound = steady_state_amplitude_bound(controller, model, road)
-    terms = {q: rms[q] / passive[q] for q in RIDE_QUANTITIES}
-    value = float(sum(m * terms[q] for m, q in zip(mu, RIDE_QUANTITIES)))
-    static = model.parameters.static_tire_load
+    rms_values, bounds = _line_statistics(controller, model, road, RIDE_QUANTITIES)
+    rms = {q: float(v) for q, v in rms_values.items()}
+    bound = {q: float(v) for q, v in bounds.items()}
+    value, terms = paper_objective(rms, passive, weights=mu)
     constraints = {
-        "passenger_acceleration_below_passive": rms["passenger_acceleration"] < passive["passenger_acceleration"],
-        "body_acceleration_below_passive": rms["body_acceleration"] < passive["body_acceleration"],
-        "suspension_travel": bound["suspension_deflection"] <= z_max,
-        "tire_load": bound["tire_dynamic_load"] <= static,
+        **objective_constraints(rms, passive, max_suspension_deflection=bound["suspension_deflection"],
+                                max_tire_dynamic_load=bound["tire_dynamic_load"], z_max=z_max,
+                                static_load=model.parameters.static_tire_load),
         "stability_margin": bool(stable_enough),
     }
     return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=passive, peak_bound=bound,
@@ -235,7 +236,7 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
     from .metrics import ride_metrics
 
     model = _vehicle(model)
-    mu = np.asarray(weights, dtype=float)
+    mu = check_objective_weights(weights)
     stab = controller.stability(model)
     if passive is None:
         passive = ride_metrics(Passive().simulate(model, road, duration=duration, dt=dt), settle=settle)
@@ -254,13 +255,11 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
         return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
                                     spectral_abscissa=stab.spectral_abscissa,
                                     constraints={"stability_margin": False}, feasible=False)
-    terms = {q: rms[q] / p_rms[q] for q in RIDE_QUANTITIES}
-    value = float(sum(w * terms[q] for w, q in zip(mu, RIDE_QUANTITIES)))
+    value, terms = paper_objective(rms, p_rms, weights=mu)
     constraints = {
-        "passenger_acceleration_below_passive": rms["passenger_acceleration"] < p_rms["passenger_acceleration"],
-        "body_acceleration_below_passive": rms["body_acceleration"] < p_rms["body_acceleration"],
-        "suspension_travel": peak["suspension_deflection"] <= z_max,
-        "tire_load": peak["tire_dynamic_load"] <= model.parameters.static_tire_load,
+        **objective_constraints(rms, p_rms, max_suspension_deflection=peak["suspension_deflection"],
+                                max_tire_dynamic_load=peak["tire_dynamic_load"], z_max=z_max,
+                                static_load=model.parameters.static_tire_load),
         "stability_margin": bool(stab.spectral_abscissa <= -stability_margin),
     }
     return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=p_rms, peak_bound=peak,

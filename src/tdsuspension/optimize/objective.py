@@ -78,7 +78,10 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES, peak, ride_metrics, rms
+from ..frequency import line_statistics
+from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES,
+                       check_objective_weights, objective_constraints, paper_objective, peak,
+                       ride_metrics, rms)
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
@@ -96,18 +99,13 @@ __all__ = [
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
-#: :data:`~tdsuspension.metrics.RIDE_QUANTITIES`.
-WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+#: :data:`~tdsuspension.metrics.RIDE_QUANTITIES` (:data:`tdsuspension.metrics.OBJECTIVE_WEIGHTS`).
+WEIGHTS = OBJECTIVE_WEIGHTS
 
-#: The feasibility conditions of Eq. (19), in the order they are checked.
-CONSTRAINTS = (
-    "tau_positive",                            # tau > 0
-    "stable",                                  # every characteristic root in Re s < 0
-    "passenger_acceleration_below_passive",    # sigma_1 < sigma_1,passive
-    "body_acceleration_below_passive",         # sigma_2 < sigma_2,passive
-    "suspension_travel",                       # max |x_s - x_u| <= z_max       (Eq. 16)
-    "tire_load",                               # max |k3 (x_u - x_r)| <= F      (Eq. 17-18)
-)
+#: The feasibility conditions of Eq. (19), in the order they are checked: ``tau > 0``,
+#: stability (every characteristic root in Re s < 0), then the ride constraints of
+#: :data:`tdsuspension.metrics.OBJECTIVE_CONSTRAINTS`.
+CONSTRAINTS = ("tau_positive", "stable") + OBJECTIVE_CONSTRAINTS
 
 
 # ---------------------------------------------------------------------------------------
@@ -238,16 +236,6 @@ class Evaluation:
 # ---------------------------------------------------------------------------------------
 # shared machinery
 # ---------------------------------------------------------------------------------------
-def _check_weights(weights) -> tuple[float, ...]:
-    w = check_array("weights", weights, ndim=1)
-    if w.shape != (len(RIDE_QUANTITIES),) or np.any(w < 0) or not np.any(w > 0):
-        raise ParameterError(
-            f"weights = {w.tolist()} is not allowed: must be {len(RIDE_QUANTITIES)} values >= 0 "
-            f"(not all zero), one per {', '.join(RIDE_QUANTITIES)}"
-        )
-    return tuple(float(x) for x in w)
-
-
 def _swarm(g, tau) -> tuple[np.ndarray, np.ndarray]:
     g = np.atleast_1d(check_array("g", g, ndim=None)).astype(float)
     tau = np.atleast_1d(check_array("tau", tau, ndim=None)).astype(float)
@@ -279,7 +267,7 @@ class _Evaluator:
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
         object.__setattr__(self, "z_max", float(check_real("z_max", self.z_max, positive=True)))
-        object.__setattr__(self, "weights", _check_weights(self.weights))
+        object.__setattr__(self, "weights", check_objective_weights(self.weights))
 
     @property
     def static_load(self) -> float:
@@ -334,19 +322,13 @@ class _Evaluator:
             load[measured] = f
         passive = self._passive
         weights = dict(zip(RIDE_QUANTITIES, self.weights))
-        with np.errstate(invalid="ignore"):
-            objective = sum(weights[k] * rms[k] / passive[k] for k in RIDE_QUANTITIES)
-        objective = np.where(measured & np.isfinite(objective), objective, np.inf)
-        constraints = {
-            "tau_positive": tau_ok,
-            "stable": stable,
-            "passenger_acceleration_below_passive":
-                measured & (rms["passenger_acceleration"] < passive["passenger_acceleration"]),
-            "body_acceleration_below_passive":
-                measured & (rms["body_acceleration"] < passive["body_acceleration"]),
-            "suspension_travel": measured & (deflection <= self.z_max),
-            "tire_load": measured & (load <= self.static_load),
-        }
+        objective, _ = paper_objective(rms, passive, weights=self.weights)
+        objective = np.where(measured, objective, np.inf)
+        ride = objective_constraints(rms, passive, max_suspension_deflection=deflection,
+                                     max_tire_dynamic_load=load, z_max=self.z_max,
+                                     static_load=self.static_load)
+        constraints = {"tau_positive": tau_ok, "stable": stable,
+                       **{k: measured & v for k, v in ride.items()}}
         feasible = np.logical_and.reduce([constraints[c] for c in CONSTRAINTS])
         return Evaluation(
             evaluator=self.name, g=g, tau=tau, objective=objective,
@@ -591,27 +573,10 @@ class SpectralEvaluator(_Evaluator):
         force = gamma * alpha / (1.0 - gamma * beta)
         return {k: passive[k] + forced[k] * force for k in RIDE_QUANTITIES}
 
-    @cached_property
-    def _same_frequency(self) -> np.ndarray | None:
-        """Indicator (n_lines, n_frequencies) grouping lines of equal frequency, or None."""
-        unique, inverse = np.unique(self.lines.omega, return_inverse=True)
-        if unique.size == len(self.lines):
-            return None
-        return (inverse[:, None] == np.arange(unique.size)[None, :]).astype(complex)
-
     def _statistics(self, h: dict[str, np.ndarray]):
         lines = self.lines
         if self.window is None:
-            amp = {k: np.abs(v) * lines.amplitude for k, v in h.items()}
-            peak = {k: np.sum(a, axis=-1) for k, a in amp.items()}
-            groups = self._same_frequency
-            if groups is None:      # distinct frequencies: the cross terms average out
-                rms = {k: np.sqrt(np.sum(a * a, axis=-1) / 2.0) for k, a in amp.items()}
-            else:                   # lines of one frequency add as phasors first
-                phasor = lines.amplitude * np.exp(1j * lines.phase)
-                rms = {k: np.sqrt(np.sum(np.abs((v * phasor) @ groups) ** 2, axis=-1) / 2.0)
-                       for k, v in h.items()}
-            return rms, peak
+            return line_statistics(h, lines.amplitude, lines.phase, lines.omega)
         settle, until, dt = self.window
         k0 = math.ceil(settle / dt - 1e-9)
         k1 = math.floor(until / dt + 1e-9)
