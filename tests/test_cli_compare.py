@@ -69,6 +69,7 @@ def test_compare_force_limit_applies_to_every_active_controller():
     (["compare", "--road", "harmonic", "--settle", "30"], ["settle = 30.0"]),
     (["compare", "--road", "harmonic", "--force-limit", "0"], ["force_limit = 0.0", "> 0"]),
     (["compare", "--road", "random", "--dt", "-1"], ["dt = -1.0"]),
+    (["compare", "--road", "harmonic", "--tau", "0.5"], ["--tau without --g is not allowed"]),
 ])
 def test_bad_compare_input_is_one_line_exit_2(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)

@@ -348,6 +348,8 @@ def test_tuned_and_registry_defaults():
     (lambda: controller_for("fuzzy"), "controller = 'fuzzy'"),
     (lambda: controller_for("lqr", g=1.0), "belong to the delayed feedback"),
     (lambda: controller_for("delay", scenario="bump"), "give both"),
+    (lambda: controller_for("delay", scenario="paper-random", g=1000.0), "g without tau is not allowed"),
+    (lambda: controller_for("delay", scenario="paper-harmonic", tau=0.5), "tau without g is not allowed"),
     (lambda: Backstepping.tuned("bump"), "tuned for paper-harmonic, paper-random"),
     (lambda: Passive().force([1.0, 2.0]), "last axis must have 6"),
 ])

@@ -1089,7 +1089,8 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     road : Road, optional
         Road for the LQR weights (default: the scenario's).
     g, tau : float, optional
-        Delayed feedback (``delay`` only; default the paper's optimum of the scenario).
+        Delayed feedback (``delay`` only): both, or neither for the paper's optimum of the
+        scenario.
     force_limit : float
         Saturation for every active controller, N.
 
@@ -1108,6 +1109,11 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     if name == "passive":
         return Passive()
     if name == "delay":
+        if (g is None) != (tau is None):
+            given, missing = ("g", "tau") if tau is None else ("tau", "g")
+            raise ParameterError(
+                f"{given} without {missing} is not allowed for the delayed feedback: give both (or "
+                "neither, for the paper's optimum on its harmonic and random roads)")
         if g is None or tau is None:
             if scenario not in ("paper-harmonic", "paper-random"):
                 raise ParameterError(
@@ -1115,8 +1121,7 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
                     f"scenario {scenario!r}: give both (only the paper's harmonic and random "
                     "roads have default values)")
             optimum = DelayedFeedbackController.paper_optimum(scenario)
-            g = optimum.g if g is None else g
-            tau = optimum.tau if tau is None else tau
+            g, tau = optimum.g, optimum.tau
         return DelayedFeedbackController(g=g, tau=tau, **active)
     if name == "backstepping":
         return Backstepping.tuned(tuned_for, **active)

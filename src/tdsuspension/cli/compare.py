@@ -32,9 +32,11 @@ def register(subparsers) -> None:
                    help=f"comma-separated controllers (default {','.join(DEFAULT_CONTROLLERS)}; "
                         f"available: {', '.join(CONTROLLERS)})")
     p.add_argument("--g", type=float, metavar="G",
-                   help="delayed feedback gain, N/m (default: the paper's optimum for the road)")
+                   help="delayed feedback gain, N/m; give --g and --tau together (default: the "
+                        "paper's optimum for the road)")
     p.add_argument("--tau", type=float, metavar="T",
-                   help="delayed feedback delay, s (default: the paper's optimum for the road)")
+                   help="delayed feedback delay, s; give --g and --tau together (default: the "
+                        "paper's optimum for the road)")
     p.add_argument("--duration", type=float, metavar="S", help="simulated time, s (default 20)")
     p.add_argument("--settle", type=float, metavar="S",
                    help="start of the steady-state window, s (default: harmonic 10, random 2)")
@@ -66,6 +68,10 @@ def run(args) -> int:
         for opt in ("g", "tau"):
             if getattr(args, opt) is not None:
                 raise ParameterError(f"--{opt} is not allowed without 'delay' in --controllers")
+    if (args.g is None) != (args.tau is None):
+        given, missing = ("g", "tau") if args.tau is None else ("tau", "g")
+        raise ParameterError(f"--{given} without --{missing} is not allowed: give both (or neither, "
+                             "for the paper's optimum)")
     force_limit = math.inf if args.force_limit is None else args.force_limit
     comparison = compare_scenario(ROADS[args.road], controllers=names, g=args.g, tau=args.tau,
                                   duration=args.duration, settle=args.settle, dt=args.dt,
