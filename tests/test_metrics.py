@@ -5,7 +5,7 @@ import pytest
 from scipy import signal
 
 from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
-from tdsuspension.metrics import (COMFORT_BANDS, DEFAULT_Z_MAX, check_constraints, comfort_reaction,
+from tdsuspension.metrics import (DEFAULT_Z_MAX, check_constraints, comfort_reaction,
                                   iso2631, paper_weighting, peak, ride_metrics, ride_report, rms,
                                   weighted_rms_paper, weighted_rms_spectral, wk_filter,
                                   wk_response, wk_sos)
@@ -87,6 +87,21 @@ def test_weighted_rms_of_a_sinusoid():
     assert weighted_rms_paper(y, dt) == pytest.approx(0.75 * 0.5 / math.sqrt(2), rel=1e-10)
 
 
+@pytest.mark.parametrize("dt, f0", [(0.004, 5.0), (0.01, 5.0), (0.02, 2.0), (0.01, 12.0)])
+def test_wk_filter_works_at_coarse_steps(dt, f0):
+    """A cubic-hold simulation at 10 ms is valid; its a_w must not be refused. The record
+    is resampled to 1 ms for the filter: a sine comes out with the analog |W_k(f0)|."""
+    a = 1.5
+    t = np.arange(0, 40.0, dt)
+    x = a * np.sin(2 * np.pi * f0 * t + 0.3)
+    settled = (t >= 20.0) & (t <= 39.0)        # away from the resampler's end padding
+    expected = abs(wk_response(f0)) * a / math.sqrt(2)
+    assert rms(wk_filter(x, dt)[settled]) == pytest.approx(expected, rel=5e-4)
+    # the batch axis is kept
+    both = wk_filter(np.stack([x, 2 * x]), dt)
+    assert both.shape == (2, t.size) and rms(both[1, settled]) == pytest.approx(2 * expected, rel=5e-4)
+
+
 def test_time_domain_and_spectral_wk_agree_on_a_broadband_signal(rng):
     dt = 1e-3
     x = rng.standard_normal(2**17)
@@ -113,12 +128,24 @@ def test_iso2631_on_the_harmonic_case(harmonic_batch):
     assert c.comfort[0] == comfort_reaction(float(c.a_w[0]))
 
 
-def test_comfort_bands():
-    assert comfort_reaction(0.1) == ["not uncomfortable"]
-    assert comfort_reaction(0.315) == ["a little uncomfortable"]
+#: ISO 2631-1:1997 Annex C (C.2.3), transcribed: "less than 0.315 m/s^2: not uncomfortable;
+#: 0.315 m/s^2 to 0.63 m/s^2: a little uncomfortable; 0.5 m/s^2 to 1 m/s^2: fairly
+#: uncomfortable; 0.8 m/s^2 to 1.6 m/s^2: uncomfortable; 1.25 m/s^2 to 2.5 m/s^2: very
+#: uncomfortable; greater than 2 m/s^2: extremely uncomfortable".
+ISO_2631_ANNEX_C = [("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
+                    ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6),
+                    ("very uncomfortable", 1.25, 2.5), ("extremely uncomfortable", 2.0, math.inf)]
+
+
+def test_comfort_bands_are_the_standards():
+    """Just below and above every value the standard names, the reactions are those of
+    the transcribed Annex C (its ranges overlap: all that apply are reported)."""
+    edges = sorted({v for _, lo, hi in ISO_2631_ANNEX_C for v in (lo, hi) if 0 < v < math.inf})
+    for a in [0.01] + [e * f for e in edges for f in (1 - 1e-9, 1 + 1e-9)] + [40.0]:
+        expected = [label for label, lo, hi in ISO_2631_ANNEX_C if lo <= a < hi]
+        assert comfort_reaction(a) == expected, a
     assert comfort_reaction(0.9) == ["fairly uncomfortable", "uncomfortable"]
-    assert comfort_reaction(3.0) == ["extremely uncomfortable"]
-    assert COMFORT_BANDS[0][1] == 0.315
+    assert comfort_reaction(math.inf) == ["extremely uncomfortable"]
 
 
 def test_constraints(harmonic_batch):
@@ -132,7 +159,8 @@ def test_constraints(harmonic_batch):
     amp = harmonic_steady_state(MODEL.with_feedback(g=3000.0, tau=0.5), 6.6, 0.05).amplitudes
     assert tight.suspension_travel_ok.tolist() == [False, bool(amp["suspension_deflection"] <= 0.08), False]
     assert tight.tire_load_ok.tolist() == [True, True, False]
-    assert DEFAULT_Z_MAX == 0.1
+    # the default working space accepts the paper's passive harmonic travel (as documented)
+    assert check.z_max == DEFAULT_Z_MAX and check.max_suspension_deflection[0] < check.z_max
 
 
 def test_tyre_load_constraint_can_fail():
@@ -151,3 +179,27 @@ def test_ride_report_to_dict_keys():
     keys = {"passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"}
     assert set(d["rms"]) == keys and set(d["peak"]) == keys
     assert d["stable"] is True and isinstance(d["rms"]["body_acceleration"], float)
+
+
+def test_paper_objective_and_constraints_by_hand():
+    """Eq. (15) and the ride constraints of Eq. (19), the one definition both the optimiser
+    and the controller tuning use."""
+    from tdsuspension.metrics import OBJECTIVE_WEIGHTS, objective_constraints, paper_objective
+
+    passive = {"passenger_acceleration": 2.0, "body_acceleration": 4.0, "suspension_deflection": 0.01,
+               "tire_dynamic_load": 100.0}
+    rms = {"passenger_acceleration": 1.0, "body_acceleration": 5.0, "suspension_deflection": 0.02,
+           "tire_dynamic_load": 50.0}
+    value, ratios = paper_objective(rms, passive)
+    assert ratios == {"passenger_acceleration": 0.5, "body_acceleration": 1.25,
+                      "suspension_deflection": 2.0, "tire_dynamic_load": 0.5}
+    assert value == pytest.approx(0.3 * 0.5 + 0.3 * 1.25 + 0.2 * 2.0 + 0.2 * 0.5) and OBJECTIVE_WEIGHTS == (0.3, 0.3, 0.2, 0.2)
+    batch = {k: np.array([v, np.inf]) for k, v in rms.items()}
+    values, _ = paper_objective(batch, passive, weights=(1, 0, 0, 0))
+    assert values.tolist() == [0.5, np.inf]
+    c = objective_constraints(rms, passive, max_suspension_deflection=0.05, max_tire_dynamic_load=200.0,
+                              z_max=0.04, static_load=4468.5)
+    assert c == {"passenger_acceleration_below_passive": True, "body_acceleration_below_passive": False,
+                 "suspension_travel": False, "tire_load": True}
+    with pytest.raises(ParameterError, match="weights"):
+        paper_objective(rms, passive, weights=(0, 0, 0, 0))

@@ -78,7 +78,8 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError, StabilityError
-from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel
+from .metrics import OBJECTIVE_WEIGHTS, RIDE_QUANTITIES
+from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay, check_gain
 from .parameters import VehicleParameters
 
 __all__ = [
@@ -125,9 +126,6 @@ TUNED_PARAMETERS: dict[str, dict[str, dict[str, float]]] = {
         "paper-random": {"c_sky": 1070.0744880614463},
     },
 }
-
-_STABILITY_TOL = 1e-9
-
 
 def _vehicle(model) -> VehicleModel:
     if model is None:
@@ -264,12 +262,12 @@ def _upper_half(roots: np.ndarray) -> np.ndarray:
 
 
 def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> ClosedLoopStability:
-    lam = np.linalg.eigvals(a)
-    abscissa = float(np.max(lam.real))
-    scale = float(np.max(np.abs(lam)))
-    stable = abscissa < -_STABILITY_TOL * max(scale, 1.0)
-    return ClosedLoopStability(controller=name, stable=bool(stable), method=method,
-                               spectral_abscissa=abscissa, rightmost_roots=_upper_half(lam),
+    # the same test (and tolerance) as the simulator's check before a run
+    from .stability import eigenvalue_stability
+
+    test = eigenvalue_stability(a)
+    return ClosedLoopStability(controller=name, stable=test.stable, method=method,
+                               spectral_abscissa=test.abscissa, rightmost_roots=_upper_half(test.eigenvalues),
                                note=note)
 
 
@@ -380,8 +378,14 @@ class Controller:
         suspension is). With saturation the linear (unsaturated) loop is checked: a
         stable linear loop is locally stable, and because the passive suspension is
         exponentially stable a bounded force keeps every state bounded.
+
+        The result is cached per controller and vehicle (a check-then-simulate sequence
+        analyses the loop once).
         """
-        model = _vehicle(model)
+        return _cached_stability(self, _vehicle(model).parameters)
+
+    def _stability(self, parameters: VehicleParameters) -> ClosedLoopStability:
+        model = VehicleModel(parameters=parameters)
         clm = self.closed_loop_model(model)
         ss = clm.state_space
         k = self.state_gain(model)
@@ -411,6 +415,16 @@ class Controller:
                 spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=roots,
                 classification=analysis.classification, note=note)
         a = ss.A + np.outer(ss.B, k) + fb.g * np.outer(ss.B, ss.sensor)
+        if not np.any(k):
+            # f = g y_m(t) (passive: g = 0): the exact root count decides, the eigenvalues
+            # are shown (the same test as the simulator's, robust for stiff vehicles)
+            from .stability import loop_stability
+
+            exact = loop_stability(parameters, fb.g, 0.0, sensor=fb.sensor, actuator=fb.actuator)
+            shown = _eigen_stability(self.name, a, "", note)
+            return dataclasses.replace(shown, stable=bool(exact.stable[0]),
+                                       method="exact root count (Routh-Hurwitz; tdsuspension.stability) "
+                                              "with the eigenvalues of A + g B c^T")
         return _eigen_stability(self.name, a, "eigenvalues of A + B k^T", note)
 
     def transfer_function(self, model=None, omega=None, *, outputs: Sequence[str] = OUTPUTS):
@@ -438,19 +452,21 @@ class Controller:
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                   save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
-                  divergence_limit: float | None = None):
+                  divergence_limit: float | None = None, hold: str = "linear"):
         """A :class:`~tdsuspension.simulation.Simulator` for this controller (stability checked first).
 
         Its :meth:`~tdsuspension.simulation.Simulator.run` defaults to this controller's
         ``(g, tau)``; an optimiser may pass a swarm instead (the force law, including the
-        saturation, stays this controller's).
+        saturation, stays this controller's). With `check_stability` the simulator also
+        checks every particle of a swarm before running it (the same tests, see
+        :func:`tdsuspension.stability.loop_stability`).
 
         Raises
         ------
         StabilityError
             If `check_stability` and the closed loop is not asymptotically stable.
         """
-        from .simulation import DEFAULT_DIVERGENCE_LIMIT, History, Simulator
+        from .simulation import Simulator
 
         model = _vehicle(model)
         if road is None:
@@ -458,13 +474,14 @@ class Controller:
         if check_stability:
             self.stability(model).raise_if_unstable(self.describe())
         return Simulator(model=self.closed_loop_model(model), road=road, duration=duration, dt=dt,
-                         history=History() if history is None else history,
+                         history=history,
                          force_law=self.force_law(model), save_every=save_every,
-                         divergence_limit=DEFAULT_DIVERGENCE_LIMIT if divergence_limit is None
-                         else divergence_limit, outputs=tuple(outputs))
+                         divergence_limit=divergence_limit, outputs=tuple(outputs), hold=hold,
+                         check_stability=check_stability)
 
     def simulate(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
-                 save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True):
+                 save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
+                 hold: str = "linear"):
         """Simulate this controller on a road (after the stability check).
 
         Returns
@@ -478,7 +495,7 @@ class Controller:
             For an unstable closed loop (nothing is simulated).
         """
         return self.simulator(model, road, duration=duration, dt=dt, history=history,
-                              save_every=save_every, outputs=outputs,
+                              save_every=save_every, outputs=outputs, hold=hold,
                               check_stability=check_stability).run()
 
     # ----------------------------------------------------------------- description
@@ -516,6 +533,13 @@ class Controller:
                 "delayed_feedback": self.feedback.to_dict(),
                 "force_limit": None if self.force_limit == math.inf else self.force_limit,
                 "semi_active": self.semi_active, "linear": self.is_linear}
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_stability(controller: Controller, parameters: VehicleParameters) -> ClosedLoopStability:
+    result = controller._stability(parameters)
+    result.rightmost_roots.setflags(write=False)       # shared by the cache
+    return result
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -578,8 +602,8 @@ class DelayedFeedbackController(_Active):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        object.__setattr__(self, "g", float(check_real("g", self.g)))
-        object.__setattr__(self, "tau", float(check_real("tau", self.tau, nonnegative=True)))
+        object.__setattr__(self, "g", check_gain("g", self.g))
+        object.__setattr__(self, "tau", check_delay("tau", self.tau))
         check_choice("sensor", self.sensor, SENSORS)
 
     @property
@@ -836,7 +860,7 @@ class LQRDesign:
 
 
 #: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
-LQR_OUTPUTS = ("passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load")
+LQR_OUTPUTS = RIDE_QUANTITIES
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -904,7 +928,7 @@ class LQR(_Active):
             raise ParameterError(f"road_relative = {self.road_relative!r} is not allowed: must be True or False")
 
     @classmethod
-    def from_objective(cls, model=None, road=None, *, weights: Sequence[float] = (0.3, 0.3, 0.2, 0.2),
+    def from_objective(cls, model=None, road=None, *, weights: Sequence[float] = OBJECTIVE_WEIGHTS,
                        force_weight: float | None = None, **options) -> "LQR":
         """Weights from the paper's objective (Eq. 15) on a road: ``w_i = mu_i / sigma_i,passive^2``.
 
@@ -965,7 +989,12 @@ def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weig
             f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
             "is not allowed: the force must be penalised (R > 0)")
     b = ss.B[:, None]
-    p = solve_continuous_are(ss.A, b, q, r, s=n)
+    try:
+        p = solve_continuous_are(ss.A, b, q, r, s=n)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ParameterError(
+            f"the LQR design is not possible for these vehicle parameters ({parameters.to_dict()}): "
+            f"the Riccati equation is too ill-conditioned ({exc})") from None
     p = 0.5 * (p + p.T)
     k = np.linalg.solve(r, b.T @ p + n.T)[0]
     lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
@@ -1060,7 +1089,8 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     road : Road, optional
         Road for the LQR weights (default: the scenario's).
     g, tau : float, optional
-        Delayed feedback (``delay`` only; default the paper's optimum of the scenario).
+        Delayed feedback (``delay`` only): both, or neither for the paper's optimum of the
+        scenario.
     force_limit : float
         Saturation for every active controller, N.
 
@@ -1079,6 +1109,11 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     if name == "passive":
         return Passive()
     if name == "delay":
+        if (g is None) != (tau is None):
+            given, missing = ("g", "tau") if tau is None else ("tau", "g")
+            raise ParameterError(
+                f"{given} without {missing} is not allowed for the delayed feedback: give both (or "
+                "neither, for the paper's optimum on its harmonic and random roads)")
         if g is None or tau is None:
             if scenario not in ("paper-harmonic", "paper-random"):
                 raise ParameterError(
@@ -1086,8 +1121,7 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
                     f"scenario {scenario!r}: give both (only the paper's harmonic and random "
                     "roads have default values)")
             optimum = DelayedFeedbackController.paper_optimum(scenario)
-            g = optimum.g if g is None else g
-            tau = optimum.tau if tau is None else tau
+            g, tau = optimum.g, optimum.tau
         return DelayedFeedbackController(g=g, tau=tau, **active)
     if name == "backstepping":
         return Backstepping.tuned(tuned_for, **active)

@@ -23,6 +23,7 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
+from .limits import MAX_FREQUENCY_POINTS, OMEGA_RANGE
 from .model import OUTPUTS, VehicleModel
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "harmonic_steady_state",
     "find_peaks",
     "default_omega",
+    "line_statistics",
     "PAPER_RESPONSES",
 ]
 
@@ -47,7 +49,7 @@ PAPER_RESPONSES = {
 _ACCELERATIONS = {"passenger_acceleration": 0, "body_acceleration": 1, "wheel_acceleration": 2}
 
 
-def transfer_function(model: VehicleModel, omega, outputs=OUTPUTS) -> dict[str, np.ndarray]:
+def transfer_function(model: VehicleModel, omega, *, outputs=OUTPUTS) -> dict[str, np.ndarray]:
     """Complex transfer functions from road displacement to the outputs.
 
     Parameters
@@ -56,7 +58,7 @@ def transfer_function(model: VehicleModel, omega, outputs=OUTPUTS) -> dict[str, 
         Vehicle and feedback (``g``, ``tau`` enter through ``e^{-i omega tau}``).
     omega : float or array_like, shape (n,)
         Angular frequencies, rad/s (>= 0).
-    outputs : sequence of str
+    outputs : sequence of str, keyword-only
         Names from :data:`tdsuspension.model.OUTPUTS`.
 
     Returns
@@ -170,10 +172,20 @@ class FrequencyResponse:
 
 
 def default_omega(omega_min: float = 0.1, omega_max: float = 200.0, points: int = 4000) -> np.ndarray:
-    """A logarithmic grid of angular frequencies, rad/s."""
+    """A logarithmic grid of `points` angular frequencies from `omega_min` to `omega_max`, rad/s.
+
+    The three numbers are the grid itself, so they stay positional. Frequencies must lie
+    in [1e-6, 1e7] rad/s and there are at most 200 000 points
+    (:data:`~tdsuspension.limits.OMEGA_RANGE`, :data:`~tdsuspension.limits.MAX_FREQUENCY_POINTS`).
+    """
+    low, high = OMEGA_RANGE
     omega_min = check_real("omega_min", omega_min, positive=True)
     omega_max = check_real("omega_max", omega_max, positive=True)
-    points = check_real("points", points, integer=True, low=3)
+    for name, value in (("omega_min", omega_min), ("omega_max", omega_max)):
+        if not low <= value <= high:
+            raise ParameterError(f"{name} = {value!r} is not allowed: must be within [{low:g}, {high:g}] "
+                                 "rad/s (see tdsuspension.limits)")
+    points = check_real("points", points, integer=True, low=3, high=MAX_FREQUENCY_POINTS)
     if omega_max <= omega_min:
         raise ParameterError(
             f"omega_max = {omega_max!r} is not allowed: must be > omega_min = {omega_min!r}"
@@ -213,15 +225,19 @@ def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> F
         raise ParameterError(
             "omega is not allowed: must be a 1-D array of at least 3 frequencies > 0 rad/s"
         )
+    if omega.size > MAX_FREQUENCY_POINTS or np.any((omega < OMEGA_RANGE[0]) | (omega > OMEGA_RANGE[1])):
+        raise ParameterError(
+            f"omega is not allowed: at most {MAX_FREQUENCY_POINTS} frequencies within "
+            f"[{OMEGA_RANGE[0]:g}, {OMEGA_RANGE[1]:g}] rad/s (see tdsuspension.limits)")
     omega = np.sort(omega)
-    return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs))
+    return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs=outputs))
 
 
 def _magnitude_at(model: VehicleModel, name: str, omega: float) -> float:
     if name in PAPER_RESPONSES:
         output = PAPER_RESPONSES[name][0]
-        return float(abs(transfer_function(model, [omega], [output])[output][0]) / omega)
-    return float(abs(transfer_function(model, [omega], [name])[name][0]))
+        return float(abs(transfer_function(model, [omega], outputs=[output])[output][0]) / omega)
+    return float(abs(transfer_function(model, [omega], outputs=[name])[name][0]))
 
 
 def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.ndarray,
@@ -261,6 +277,43 @@ def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.
     return peaks
 
 
+def line_statistics(responses: dict, amplitude, phase, omega) -> tuple[dict, dict]:
+    """Stationary RMS and peak bound of the steady state to a sum of sinusoids.
+
+    For a road ``x_r = sum_i a_i sin(omega_i t + phi_i)`` and transfer functions ``H`` at
+    its lines, the steady-state output is ``y = sum_i a_i |H_i| sin(omega_i t + phi_i +
+    arg H_i)``: its long-time mean square is ``sum_i a_i^2 |H_i|^2 / 2`` for distinct
+    frequencies (lines of one frequency are first added as phasors), and ``max_t |y| <=
+    sum_i a_i |H_i|`` -- exact for one line, an upper bound for several (attained for
+    rationally independent frequencies).
+
+    Parameters
+    ----------
+    responses : dict of str -> complex ndarray, shape (..., n_lines)
+        H at the lines (any leading axes, e.g. particles).
+    amplitude, phase, omega : array_like, shape (n_lines,)
+        The lines (m, rad, rad/s).
+
+    Returns
+    -------
+    (rms, peak_bound) : dicts of str -> ndarray, shape (...)
+    """
+    amplitude = np.asarray(amplitude, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    unique, inverse = np.unique(omega, return_inverse=True)
+    rms, peak = {}, {}
+    for name, h in responses.items():
+        amp = np.abs(h) * amplitude
+        peak[name] = np.sum(amp, axis=-1)
+        if unique.size == omega.size:          # distinct frequencies: the cross terms average out
+            rms[name] = np.sqrt(np.sum(amp * amp, axis=-1) / 2.0)
+        else:                                  # lines of one frequency add as phasors first
+            groups = (inverse[:, None] == np.arange(unique.size)[None, :]).astype(complex)
+            phasor = amplitude * np.exp(1j * np.asarray(phase, dtype=float))
+            rms[name] = np.sqrt(np.sum(np.abs((h * phasor) @ groups) ** 2, axis=-1) / 2.0)
+    return rms, peak
+
+
 @dataclass(frozen=True)
 class HarmonicSteadyState:
     """Steady-state response to ``x_r(t) = amplitude * sin(omega t)``.
@@ -282,7 +335,7 @@ class HarmonicSteadyState:
                 "amplitudes": dict(self.amplitudes), "phases_rad": dict(self.phases)}
 
 
-def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float,
+def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float, *,
                           outputs=OUTPUTS) -> HarmonicSteadyState:
     """Steady-state amplitudes and phases for a sinusoidal road (see :class:`HarmonicSteadyState`).
 
@@ -297,7 +350,7 @@ def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float,
     """
     omega = check_real("omega", omega, positive=True)
     amplitude = check_real("amplitude", amplitude, nonnegative=True)
-    h = transfer_function(model, [omega], outputs)
+    h = transfer_function(model, [omega], outputs=outputs)
     return HarmonicSteadyState(
         omega=omega, amplitude=amplitude,
         amplitudes={k: float(abs(v[0]) * amplitude) for k, v in h.items()},

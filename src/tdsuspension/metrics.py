@@ -19,7 +19,8 @@ ISO 2631-1
   ``(s^2 + s w5/Q5 + w5^2) / (s^2 + s w6/Q6 + w6^2)`` with f5 = 2.37 Hz, Q5 = 0.91,
   f6 = 3.35 Hz, Q6 = 0.91 (:func:`wk_response`). In the time domain it is applied as the
   bilinear transform of that analog filter (:func:`wk_filter`), from ``t = 0`` so that
-  the filter's own transient has died out by the settle time.
+  the filter's own transient has died out by the settle time; records with a step
+  longer than 1 ms are resampled for it first (band-limited), so every step works.
 * Weighted RMS ``a_w``, vibration dose value ``VDV = (int a_w^4 dt)^(1/4)``, crest factor
   ``max|a_w| / a_w`` (the basic RMS method is adequate for crest factors <= 9) and the
   comfort reactions of Annex C (overlapping bands; all that apply are reported).
@@ -42,6 +43,7 @@ __all__ = [
     "WK_PARAMETERS",
     "COMFORT_BANDS",
     "CREST_FACTOR_LIMIT",
+    "WK_MAX_STEP",
     "rms",
     "peak",
     "RideMetrics",
@@ -59,11 +61,30 @@ __all__ = [
     "check_constraints",
     "RideReport",
     "ride_report",
+    "OBJECTIVE_WEIGHTS",
+    "OBJECTIVE_CONSTRAINTS",
+    "paper_objective",
+    "objective_constraints",
+    "check_objective_weights",
 ]
 
 #: The four quantities of the paper's objective (Eq. 15), sigma_1 .. sigma_4.
 RIDE_QUANTITIES = ("passenger_acceleration", "body_acceleration", "suspension_deflection",
                    "tire_dynamic_load")
+
+#: The weights mu_1..mu_4 of the paper's objective, Eq. (15), in the order of
+#: :data:`RIDE_QUANTITIES` (the errata sheet: 0.3/0.3/0.2/0.2).
+OBJECTIVE_WEIGHTS = (0.3, 0.3, 0.2, 0.2)
+
+#: The ride constraints of Eq. (19) that :func:`objective_constraints` checks (with Eq.
+#: 16-18); stability and ``tau > 0`` are the caller's (they decide whether a ride is
+#: measured at all).
+OBJECTIVE_CONSTRAINTS = (
+    "passenger_acceleration_below_passive",    # sigma_1 < sigma_1,passive
+    "body_acceleration_below_passive",         # sigma_2 < sigma_2,passive
+    "suspension_travel",                       # max |x_s - x_u| <= z_max       (Eq. 16)
+    "tire_load",                               # max |k3 (x_u - x_r)| <= F      (Eq. 17-18)
+)
 
 #: Suspension working space z_max of Eq. (16), m. The paper gives no value; 0.1 m is a
 #: typical passenger-car rattle space (and above the passive harmonic case's 0.0875 m).
@@ -86,6 +107,10 @@ COMFORT_BANDS = (
 #: ISO 2631-1: the basic (RMS) evaluation is adequate for crest factors up to 9.
 CREST_FACTOR_LIMIT = 9.0
 
+#: Longest sample step, s, at which the digital W_k filter is applied directly; coarser
+#: records are resampled first (see :func:`wk_filter`).
+WK_MAX_STEP = 1e-3
+
 
 # ---------------------------------------------------------------------------------------
 # RMS and peaks
@@ -102,7 +127,7 @@ def peak(x, axis: int = -1) -> np.ndarray:
 
 
 def _window(result, settle: float, until: float | None) -> np.ndarray:
-    mask = result.window(settle, until)
+    mask = result.window(settle=settle, until=until)
     if mask.sum() < 2:
         raise ParameterError(
             f"settle = {settle!r} is not allowed: the window [{settle}, "
@@ -239,10 +264,32 @@ def wk_sos(dt: float) -> np.ndarray:
 
 
 def wk_filter(a, dt: float, axis: int = -1) -> np.ndarray:
-    """W_k-weighted acceleration, the filter running from the first sample (causal)."""
+    """W_k-weighted acceleration at the samples of `a`, the filter running from the first
+    sample (causal).
+
+    The digital filter (:func:`wk_sos`) runs at a step of at most :data:`WK_MAX_STEP`
+    (1 ms, where the bilinear transform is within 0.1 % of the analog W_k up to 20 Hz and
+    its 100 Hz band limit is representable). A coarser record -- e.g. a cubic-hold
+    simulation at 10 ms -- is first resampled by band-limited polyphase interpolation
+    (:func:`scipy.signal.resample_poly` with a Kaiser-windowed sinc, by the whole factor
+    that brings the step to 1 ms or below), filtered, and read back at its own samples;
+    its content above its Nyquist frequency is unknown and taken as zero. No step is
+    refused.
+    """
     from scipy import signal
 
-    return signal.sosfilt(wk_sos(dt), np.asarray(a, dtype=float), axis=axis)
+    dt = check_real("dt", dt, positive=True)
+    a = np.asarray(a, dtype=float)
+    factor = max(1, math.ceil(dt / WK_MAX_STEP - 1e-9))
+    if factor == 1:
+        return signal.sosfilt(wk_sos(dt), a, axis=axis)
+    # a long Kaiser-windowed sinc (40 input samples each side, beta 10): interpolation
+    # error ~1e-6 of the amplitude up to 0.9 of the record's Nyquist frequency (scipy's
+    # default filter, 10 samples and beta 5, errs by ~1e-3)
+    taps = signal.firwin(2 * 40 * factor + 1, 1.0 / factor, window=("kaiser", 10.0))
+    fine = signal.resample_poly(a, factor, 1, axis=axis, window=taps, padtype="line")
+    weighted = signal.sosfilt(wk_sos(dt / factor), fine, axis=axis)
+    return np.take(weighted, np.arange(a.shape[axis]) * factor, axis=axis)
 
 
 def _spectral_weighted_rms(x: np.ndarray, dt: float, weight_of_f) -> np.ndarray:
@@ -468,3 +515,72 @@ def ride_report(result, *, settle: float = 0.0, until: float | None = None,
     return RideReport(metrics=ride_metrics(result, settle=settle, until=until),
                       comfort=iso2631(result, settle=settle, until=until),
                       constraints=check_constraints(result, z_max=z_max, settle=settle, until=until))
+
+
+# ---------------------------------------------------------------------------------------
+# the paper's objective, Eq. (15), and the ride constraints of Eq. (19)
+# ---------------------------------------------------------------------------------------
+def check_objective_weights(weights) -> tuple[float, ...]:
+    """mu_1..mu_4 of Eq. (15) as floats: four values >= 0, not all zero."""
+    from ._validation import check_array
+
+    mu = check_array("weights", weights, ndim=1)
+    if mu.shape != (len(RIDE_QUANTITIES),) or np.any(mu < 0) or not np.any(mu > 0):
+        raise ParameterError(
+            f"weights = {mu.tolist()} is not allowed: must be {len(RIDE_QUANTITIES)} values >= 0 "
+            f"(not all zero), one per {', '.join(RIDE_QUANTITIES)}")
+    return tuple(float(x) for x in mu)
+
+
+def paper_objective(rms: dict, passive_rms: dict, *, weights=OBJECTIVE_WEIGHTS):
+    """The paper's fitness, Eq. (15): ``J = sum_i mu_i sigma_i / sigma_i,passive``.
+
+    The one definition used by the optimiser's evaluators
+    (:mod:`tdsuspension.optimize.objective`) and the controller tuning
+    (:mod:`tdsuspension.tuning`).
+
+    Parameters
+    ----------
+    rms : dict of str -> float or ndarray, shape (p,)
+        sigma_1..sigma_4 over :data:`RIDE_QUANTITIES` (``inf`` where not measured).
+    passive_rms : dict of str -> float
+        The passive suspension's values on the same road and window.
+    weights : sequence of 4 float
+        mu_1..mu_4 (default :data:`OBJECTIVE_WEIGHTS`).
+
+    Returns
+    -------
+    (J, ratios)
+        J (float or ndarray, ``inf`` wherever a sigma is not finite) and the ratios
+        ``sigma_i / sigma_i,passive`` per quantity.
+    """
+    mu = check_objective_weights(weights)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q in RIDE_QUANTITIES}
+        value = sum(m * ratios[q] for m, q in zip(mu, RIDE_QUANTITIES))
+    value = np.where(np.isfinite(value), value, np.inf)
+    if value.ndim == 0:
+        return float(value), {q: float(r) for q, r in ratios.items()}
+    return value, ratios
+
+
+def objective_constraints(rms: dict, passive_rms: dict, *, max_suspension_deflection,
+                          max_tire_dynamic_load, z_max: float, static_load: float) -> dict:
+    """The ride constraints of Eq. (19) (:data:`OBJECTIVE_CONSTRAINTS`), by name.
+
+    ``sigma_1 < sigma_1,passive``, ``sigma_2 < sigma_2,passive``, the largest suspension
+    deflection ``<= z_max`` (Eq. 16, m) and the largest tyre dynamic load ``<=`` the static
+    load (Eq. 17-18, N). The peaks are whatever the caller measured (a simulated window,
+    or the steady state's bound). Values are bool or bool arrays, False where not finite.
+    """
+    rms = {q: np.asarray(rms[q], dtype=float) for q in RIDE_QUANTITIES}
+    deflection = np.asarray(max_suspension_deflection, dtype=float)
+    load = np.asarray(max_tire_dynamic_load, dtype=float)
+    out = {
+        "passenger_acceleration_below_passive":
+            rms["passenger_acceleration"] < passive_rms["passenger_acceleration"],
+        "body_acceleration_below_passive": rms["body_acceleration"] < passive_rms["body_acceleration"],
+        "suspension_travel": deflection <= z_max,
+        "tire_load": load <= static_load,
+    }
+    return {k: (bool(v) if np.ndim(v) == 0 else v) for k, v in out.items()}

@@ -24,9 +24,12 @@ uniformly from ``[0, 2 pi)`` by a seeded generator (Eq. 24-25). The paper prints
 amplitude ``sqrt(G(f_i) df)``, which is the *standard deviation* of the band; a sine of
 amplitude ``a`` has standard deviation ``a / sqrt(2)``, so the amplitude that carries
 the band's variance is ``sqrt(2 G(f_i) df)`` and the total variance is
-``sum_i G(f_i) df`` (checked in the tests). With it, the "paper" random scenario
-reproduces the paper's passive Table 4 values within 5 %; with the printed amplitude
-they would all be 29 % low.
+``sum_i G(f_i) df`` (checked in the tests). With it, the "paper" random scenario gives
+exact steady-state passive RMS values (200 lines) of 0.2166 m/s^2, 0.2671 m/s^2,
+3.352 mm and 115.0 N against the paper's Table 4 0.2181, 0.2812, 3.25 mm and 112.50 N:
+-0.7 %, -5.0 %, +3.1 % and +2.2 % (the body acceleration is 5.001 % low, just outside
+5 %; the continuous PSD gives -4.998 %). With the printed amplitude all four would be
+29 % low.
 """
 
 from __future__ import annotations
@@ -40,8 +43,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import read_text
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
+from .limits import MAX_ROAD_DISPLACEMENT, MAX_ROAD_LINES, MAX_ROAD_OMEGA, MAX_SPEED
 
 __all__ = [
     "Road",
@@ -101,12 +106,22 @@ class Sinusoids:
                 f"omega, amplitude and phase have sizes {omega.size}, {amplitude.size}, "
                 f"{phase.size}, which is not allowed: they must have the same size"
             )
+        if omega.size > MAX_ROAD_LINES:
+            raise ParameterError(f"a sum of {omega.size} sinusoids is not allowed: at most "
+                                 f"{MAX_ROAD_LINES} (see tdsuspension.limits)")
         if np.any(omega <= 0):
             raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0")
+        if np.any(omega > MAX_ROAD_OMEGA):
+            raise ParameterError(f"omega = {float(omega[omega > MAX_ROAD_OMEGA][0])!r} is not allowed: "
+                                 f"must be <= {MAX_ROAD_OMEGA:g} rad/s (see tdsuspension.limits)")
         if np.any(amplitude < 0):
             raise ParameterError(
                 f"amplitude = {float(amplitude[amplitude < 0][0])!r} is not allowed: must be >= 0"
             )
+        if np.sum(amplitude) > MAX_ROAD_DISPLACEMENT:
+            raise ParameterError(
+                f"amplitudes summing to {float(np.sum(amplitude))!r} m are not allowed: at most "
+                f"{MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
         object.__setattr__(self, "omega", _readonly(omega))
         object.__setattr__(self, "amplitude", _readonly(amplitude))
         object.__setattr__(self, "phase", _readonly(phase))
@@ -237,8 +252,10 @@ class HarmonicRoad(_SumOfSinusoids):
     kind = "harmonic"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitude", float(check_real("amplitude", self.amplitude, nonnegative=True)))
-        object.__setattr__(self, "omega", float(check_real("omega", self.omega, positive=True)))
+        object.__setattr__(self, "amplitude", float(check_real("amplitude", self.amplitude, nonnegative=True,
+                                                               high=MAX_ROAD_DISPLACEMENT)))
+        object.__setattr__(self, "omega", float(check_real("omega", self.omega, positive=True,
+                                                           high=MAX_ROAD_OMEGA)))
         object.__setattr__(self, "phase", float(check_real("phase", self.phase)))
 
     def sinusoids(self) -> Sinusoids:
@@ -289,7 +306,7 @@ def iso8608_level(road_class: str, speed: float, *, waviness: float = 2.0) -> fl
     51.2
     """
     check_choice("road_class", road_class, ISO8608_CLASSES)
-    speed = check_real("speed", speed, positive=True)
+    speed = check_real("speed", speed, positive=True, high=MAX_SPEED)
     return ISO8608_CLASSES[road_class] * ISO8608_N0**waviness * speed ** (waviness - 1.0)
 
 
@@ -312,7 +329,7 @@ class RandomRoad(_SumOfSinusoids):
         Seed of ``numpy.random.default_rng`` for the phases; the same seed gives the same
         road bit for bit.
     waviness : float
-        Exponent w of the PSD (ISO 8608: 2).
+        Exponent w of the PSD (ISO 8608: 2; at most 10).
     road_class : str, optional
         ISO 8608 class this level was derived from (for reports only).
     speed : float, optional
@@ -343,13 +360,24 @@ class RandomRoad(_SumOfSinusoids):
             raise ParameterError(f"f_max = {f_max!r} is not allowed: must be > f_min = {f_min!r}")
         object.__setattr__(self, "f_min", float(f_min))
         object.__setattr__(self, "f_max", float(f_max))
-        object.__setattr__(self, "n_intervals", check_real("n_intervals", self.n_intervals, integer=True, low=1))
+        object.__setattr__(self, "n_intervals", check_real("n_intervals", self.n_intervals, integer=True, low=1,
+                                                           high=MAX_ROAD_LINES))
         object.__setattr__(self, "seed", check_real("seed", self.seed, integer=True, nonnegative=True))
-        object.__setattr__(self, "waviness", float(check_real("waviness", self.waviness, nonnegative=True)))
+        object.__setattr__(self, "waviness", float(check_real("waviness", self.waviness, nonnegative=True,
+                                                              high=10.0)))
         if self.road_class is not None:
             check_choice("road_class", self.road_class, ISO8608_CLASSES)
         if self.speed is not None:
-            object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+            object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True,
+                                                               high=MAX_SPEED)))
+        if 2.0 * math.pi * self.f_max > MAX_ROAD_OMEGA:
+            raise ParameterError(f"f_max = {self.f_max!r} is not allowed: must be <= "
+                                 f"{MAX_ROAD_OMEGA / (2 * math.pi):.6g} Hz (see tdsuspension.limits)")
+        if math.sqrt(self.band_variance) > MAX_ROAD_DISPLACEMENT:
+            raise ParameterError(
+                f"level = {self.level!r} is not allowed: on {self.f_min:g}-{self.f_max:g} Hz it gives an RMS "
+                f"road displacement of {math.sqrt(self.band_variance):.3g} m, more than "
+                f"{MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
 
     @classmethod
     def iso8608(cls, road_class: str, speed: float, *, f_min: float = 0.5, f_max: float = 30.0,
@@ -367,8 +395,10 @@ class RandomRoad(_SumOfSinusoids):
         """The paper's random scenario (Table 4), as reconstructed in the notes.
 
         Displacement PSD ``G(f) = 7.3e-6 / f^2`` m^2/Hz on 1-8 Hz; the paper does not state
-        class, speed or band, and this choice reproduces its four passive RMS values within
-        5 %.
+        class, speed or band. This choice comes close to its four passive RMS values: the
+        exact steady state deviates by -0.7 % (passenger acceleration), -5.0 % (body
+        acceleration, 0.2671 vs 0.2812 m/s^2: 5.001 % low), +3.1 % (suspension deflection)
+        and +2.2 % (tyre dynamic load); see the module docstring.
         """
         return cls(level=7.3e-6, f_min=1.0, f_max=8.0, n_intervals=n_intervals, seed=seed)
 
@@ -433,9 +463,10 @@ class BumpRoad(Road):
     kind = "bump"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "height", float(check_real("height", self.height)))
+        object.__setattr__(self, "height", float(check_real("height", self.height, low=-MAX_ROAD_DISPLACEMENT,
+                                                            high=MAX_ROAD_DISPLACEMENT)))
         object.__setattr__(self, "length", float(check_real("length", self.length, positive=True)))
-        object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True)))
+        object.__setattr__(self, "speed", float(check_real("speed", self.speed, positive=True, high=MAX_SPEED)))
         object.__setattr__(self, "start", float(check_real("start", self.start, nonnegative=True)))
 
     @classmethod
@@ -510,6 +541,10 @@ class ProfileRoad(Road):
             raise ParameterError(
                 f"time[{i}] = {float(t[i])!r} is not allowed: sample times must be strictly increasing"
             )
+        if np.any(np.abs(z) > MAX_ROAD_DISPLACEMENT):
+            i = int(np.argmax(np.abs(z) > MAX_ROAD_DISPLACEMENT))
+            raise ParameterError(f"displacement[{i}] = {float(z[i])!r} is not allowed: |displacement| "
+                                 f"must be <= {MAX_ROAD_DISPLACEMENT:g} m (see tdsuspension.limits)")
         object.__setattr__(self, "time", _readonly(t))
         object.__setattr__(self, "displacement_samples", _readonly(z))
 
@@ -527,9 +562,10 @@ class ProfileRoad(Road):
 
         The file has two columns, optionally with a header naming them: ``time`` (s) or
         ``distance`` (m), and ``displacement`` (m). A distance profile needs `speed` (m/s)
-        and is converted to time with ``t = distance / speed``; without a header the first
-        column is distance when `speed` is given, time otherwise. Lines starting with
-        ``#`` are comments.
+        and is converted to time with ``t = distance / speed``; a time profile refuses a
+        `speed`; without a header the first column is distance when `speed` is given, time
+        otherwise. Lines starting with ``#`` are comments (error messages give line
+        numbers in the file, comments and blank lines counted).
 
         Raises
         ------
@@ -538,21 +574,18 @@ class ProfileRoad(Road):
             times, or a distance column without `speed`.
         """
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ParameterError(
-                f"--file = {str(path)!r} is not allowed: cannot read the file ({exc.strerror})"
-            ) from None
-        rows = [r for r in csv.reader(line for line in text.splitlines()
-                                      if line.strip() and not line.lstrip().startswith("#"))]
+        text = read_text("--file", path)
+        # (line number in the file, row): comment and blank lines are skipped but counted
+        numbered = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
+                    if line.strip() and not line.lstrip().startswith("#")]
+        rows = list(zip((i for i, _ in numbered), csv.reader(line for _, line in numbered)))
         if not rows:
             raise ParameterError(f"--file = {str(path)!r} is not allowed: the file holds no data")
         header = None
         try:
-            float(rows[0][0])
+            float(rows[0][1][0])
         except (ValueError, IndexError):
-            header = [c.strip().lower() for c in rows[0]]
+            header = [c.strip().lower() for c in rows[0][1]]
             rows = rows[1:]
         if header is not None:
             if len(header) != 2:
@@ -568,6 +601,10 @@ class ProfileRoad(Road):
                 )
             if first in _TIME_NAMES:
                 is_distance = False
+                if speed is not None:
+                    raise ParameterError(
+                        f"--speed = {speed!r} is not allowed with the time profile {path.name} "
+                        f"(its first column is {first!r}): a speed converts distances only")
             elif first in _DISTANCE_NAMES:
                 is_distance = True
             else:
@@ -578,7 +615,7 @@ class ProfileRoad(Road):
         else:
             is_distance = speed is not None
         values = []
-        for number, row in enumerate(rows, start=2 if header else 1):
+        for number, row in rows:
             if len(row) != 2:
                 raise ParameterError(
                     f"{path.name}: line {number} has {len(row)} column(s), which is not allowed: "
@@ -601,7 +638,7 @@ class ProfileRoad(Road):
                     f"--speed = None is not allowed with the distance profile {path.name}: "
                     "give the vehicle speed in m/s"
                 )
-            speed = check_real("speed", speed, positive=True)
+            speed = check_real("speed", speed, positive=True, high=MAX_SPEED)
             column = column / speed
         return cls(time=column, displacement_samples=z, source=str(path))
 

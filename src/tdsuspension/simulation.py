@@ -70,18 +70,36 @@ the linear one). The start-discontinuity correction is applied when the force at
 node before ``t = tau`` passed the limiter (a saturated force carries no jump).
 Controllers (issue 5) only have to build a :class:`ForceLaw`.
 
-Batching, speed and divergence
-------------------------------
+Batching and speed
+------------------
 One call simulates a whole swarm of ``(g, tau)`` pairs that share the vehicle, the road,
 the step and the hold matrices (the matrices and the road's contribution are computed
 once). The inner loops are compiled with numba and single-threaded (see
 ``benchmarks/bench_simulation.py``): the delayed signal lives in a ring buffer, the
 outputs are formed in a streaming pass per particle, and nothing in a run calls a
 multi-threaded BLAS (its thread hand-off costs milliseconds on a loaded 2-core machine).
-A particle whose state leaves ``|X_i| <= divergence_limit`` (or stops being finite) is
-stopped and flagged (``diverged``, ``diverged_at``); its samples after that time are zero,
-never overflow or NaN. Divergence in a finite run is a symptom, not a proof: the
-analytic stability analysis is :mod:`tdsuspension.stability`.
+
+Stability first, divergence only as a safety net
+------------------------------------------------
+A finite run cannot tell a stable loop from a slowly growing unstable one (a loop just
+past a critical delay grows by a few percent per second and stays "bounded" for a long
+time). So, before anything is simulated, the closed loop of every particle is checked by
+the analysis where it applies (``check_stability=True``, the default;
+:func:`tdsuspension.stability.loop_stability`): the exact crossing-delay test for the
+delayed channel alone (the paper's loop, any ``g``, ``tau``), the eigenvalues for an
+undelayed state feedback. A particle that is not asymptotically stable is *not
+simulated*: ``simulated`` is False, its samples are zero and every metric is ``inf``.
+A limiter (saturation, semi-active) or a delayed channel together with a state feedback
+is not covered; there ``stability_checked`` is False and the controller layer
+(:meth:`tdsuspension.controllers.Controller.stability`) decides.
+
+The numerical guard stays as a safety net and is reported separately (``diverged``,
+``diverged_at``, :attr:`SimulationResult.bounded`): a particle whose state leaves
+``|X_i| <= divergence_limit`` (or stops being finite) is stopped; its samples after that
+time are zero, never overflow or NaN. The bound is relative to the input,
+``DIVERGENCE_FACTOR`` (1e6) times the largest of ``|x_r|``, ``|xdot_r|`` at the nodes and
+of the history's states, so that it does not depend on the units or the size of the road
+(a stable loop's response is a bounded multiple of its input).
 
 References
 ----------
@@ -99,7 +117,8 @@ import numpy as np
 
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError
-from .model import OUTPUTS, STATE_NAMES, VehicleModel
+from .limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
+from .model import OUTPUTS, STATE_NAMES, VehicleModel, check_delay, check_gain
 from .road import Road
 
 __all__ = [
@@ -111,12 +130,15 @@ __all__ = [
     "simulate",
     "discretise",
     "steady_state_response",
-    "DEFAULT_DIVERGENCE_LIMIT",
+    "DIVERGENCE_FACTOR",
+    "RESOLUTION",
     "HOLDS",
 ]
 
-#: Default bound on every state component (m, m/s) beyond which a particle is diverged.
-DEFAULT_DIVERGENCE_LIMIT = 1.0e3
+#: The safety net's default bound on every state component, relative to the input: a
+#: particle is stopped as diverged when ``|X_i|`` exceeds this factor times the largest
+#: of ``|x_r|``, ``|xdot_r|`` (at the nodes) and the history's states (m, m/s).
+DIVERGENCE_FACTOR = 1.0e6
 
 _N = 6  # state dimension
 
@@ -245,6 +267,45 @@ class History:
         return cls(function=lambda t: np.broadcast_to(x, (np.size(t), _N)).copy(),
                    derivative=lambda t: np.zeros((np.size(t), _N)))
 
+    @classmethod
+    def equilibrium(cls, model: VehicleModel, road_displacement: float, *,
+                    force_law: "ForceLaw | None" = None) -> "History":
+        """At rest, in static equilibrium on a road at height `road_displacement` (m).
+
+        At rest the velocities vanish and the force is constant, ``f = g y_m + k . X +
+        k_r x_r`` with only the displacement parts of the sensor and of ``k``; the
+        displacements solve ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r``. For the
+        paper's loop this is ``x_u = x_r``, ``x_s = x_p = (1 - g/k2) x_r`` (the actuator
+        holds the body against the suspension spring; passive: every mass at ``x_r``). A
+        saturated force is held at its limit. Default history of a measured profile (see
+        :class:`Simulator`).
+
+        Raises
+        ------
+        ParameterError
+            If the static problem is singular (no equilibrium).
+        """
+        if not isinstance(model, VehicleModel):
+            raise ParameterError("model is not allowed: must be a VehicleModel")
+        x_r = float(check_real("road_displacement", road_displacement))
+        law = _NO_LAW if force_law is None else force_law
+        d, _ = model.sensor_rows
+        b = model.actuator_vector
+        k_d = law.state_gain[3:]
+        g = model.feedback.g
+        stiffness = model.stiffness_matrix - np.outer(b, g * d + k_d)
+        rhs = (model.road_vector + b * law.road_gain) * x_r
+        try:
+            q = np.linalg.solve(stiffness, rhs)
+        except np.linalg.LinAlgError:
+            raise ParameterError("the static equilibrium is not allowed here: the static stiffness "
+                                 "with the feedback is singular (no equilibrium)") from None
+        force = float((g * d + k_d) @ q + law.road_gain * x_r)
+        if abs(force) > law.force_limit:
+            force = math.copysign(law.force_limit, force)
+            q = np.linalg.solve(model.stiffness_matrix, b * force + model.road_vector * x_r)
+        return cls.constant(np.concatenate([np.zeros(3), q]))
+
     @property
     def is_rest(self) -> bool:
         return self.function is None and self.initial is None
@@ -301,6 +362,15 @@ class History:
 
 #: Input holds: how ``u = [f, x_r]`` is represented on each step (see the module docstring).
 HOLDS = ("linear", "cubic")
+
+#: The step must resolve the road: ``omega_max * dt <= RESOLUTION`` for its fastest
+#: component (at least 2 pi steps per period; the linear hold's error there is about
+#: ``(omega dt)^2 / 12``, 8 %, the cubic hold's 0.1 %). A coarser step would alias the
+#: excitation and is refused.
+RESOLUTION = 1.0
+
+_REST = History()
+_NO_LAW = ForceLaw()
 
 
 @dataclass(frozen=True, eq=False)
@@ -988,15 +1058,26 @@ class SimulationResult:
     outputs : dict of str -> ndarray, shape (p, n)
         The requested outputs of :data:`~tdsuspension.model.OUTPUTS`.
     diverged : ndarray of bool, shape (p,)
-        True where the run was stopped because the state left the divergence limit.
+        True where the run was stopped by the numerical safety net (the state left
+        ``divergence_limit``); False for particles that were not simulated.
     diverged_at : ndarray, shape (p,)
-        Time of divergence, s (``inf`` where the run completed).
+        Time of divergence, s (``inf`` where the run completed or was not simulated).
     valid_samples : ndarray of int, shape (p,)
         Number of leading samples that were computed (the rest are zero).
     dt : float
         Integration step, s.
     hold : str
         Input hold of the run (``"linear"`` or ``"cubic"``).
+    simulated : ndarray of bool, shape (p,)
+        False where the stability analysis refused the particle (never simulated).
+    stability_checked : ndarray of bool, shape (p,)
+        True where the analysis applied (see the module docstring).
+    asymptotically_stable : ndarray of bool, shape (p,)
+        The analysis's verdict (False where it did not apply).
+    unstable_roots : ndarray of int, shape (p,)
+        Characteristic roots in the right half-plane by the analysis (-1: not checked).
+    divergence_limit : float
+        The safety net's bound on every state component, m or m/s.
     """
 
     time: np.ndarray
@@ -1015,11 +1096,37 @@ class SimulationResult:
     road_input: Road | None = None
     force_law: ForceLaw | None = None
     hold: str = "linear"
+    simulated: np.ndarray | None = None
+    stability_checked: np.ndarray | None = None
+    asymptotically_stable: np.ndarray | None = None
+    unstable_roots: np.ndarray | None = None
+    divergence_limit: float = math.inf
+
+    def __post_init__(self) -> None:
+        p = self.g.size
+        defaults = {"simulated": np.ones(p, dtype=bool), "stability_checked": np.zeros(p, dtype=bool),
+                    "asymptotically_stable": np.zeros(p, dtype=bool),
+                    "unstable_roots": np.full(p, -1, dtype=np.int64)}
+        for name, value in defaults.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
+
+    @property
+    def bounded(self) -> np.ndarray:
+        """True where the particle was simulated and stayed within the safety net's bound."""
+        return self.simulated & ~self.diverged
 
     @property
     def stable(self) -> np.ndarray:
-        """True where the run stayed bounded (the complement of :attr:`diverged`)."""
-        return ~self.diverged
+        """True where nothing says the loop is unstable.
+
+        Where the analysis applied (:attr:`stability_checked`) this is its exact verdict
+        (and the run stayed bounded, which a stable loop always does); where it did not
+        (a limiter, or a delayed channel with a state feedback) it is only the numerical
+        :attr:`bounded`.
+        """
+        verdict = np.where(self.stability_checked, self.asymptotically_stable, True)
+        return verdict & self.bounded
 
     @property
     def n_particles(self) -> int:
@@ -1037,8 +1144,8 @@ class SimulationResult:
         """One output of one particle, shape (n,)."""
         return self[name][particle]
 
-    def window(self, settle: float = 0.0, until: float | None = None) -> np.ndarray:
-        """Boolean mask of the samples with ``settle <= t <= until``."""
+    def window(self, *, settle: float = 0.0, until: float | None = None) -> np.ndarray:
+        """Boolean mask of the samples with ``settle <= t <= until`` (s; default the whole run)."""
         settle = check_real("settle", settle, nonnegative=True)
         end = self.duration if until is None else check_real("until", until)
         if settle > self.duration:
@@ -1058,7 +1165,12 @@ class SimulationResult:
             "g": self.g.tolist(),
             "tau": self.tau.tolist(),
             "stable": self.stable.tolist(),
+            "stability_checked": self.stability_checked.tolist(),
+            "unstable_roots": [None if n < 0 else int(n) for n in self.unstable_roots],
+            "simulated": self.simulated.tolist(),
+            "bounded": self.bounded.tolist(),
             "diverged_at": [None if not d else float(t) for d, t in zip(self.diverged, self.diverged_at)],
+            "divergence_limit": self.divergence_limit,
         }
         if self.model is not None:
             out["model"] = self.model.to_dict()
@@ -1076,7 +1188,7 @@ class _KernelData:
     """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
 
     rows: np.ndarray          # (_N_ROWS, 6)
-    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit, (A^T c).B, (A^T c).E, road gain
+    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit (set per run), (A^T c).B, (A^T c).E, road gain
     flags: tuple              # has_k, limited, dissipative, cubic
     out_c: np.ndarray
     out_d: np.ndarray
@@ -1107,7 +1219,7 @@ class _KernelData:
         rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
         limit = law.force_limit
         scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
-                            sim.divergence_limit, ca @ ss.B, ca @ ss.E, law.road_gain])
+                            math.inf, ca @ ss.B, ca @ ss.E, law.road_gain])
         out_rows = [ss.output_index(name) for name in sim.outputs]
         column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
                   for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
@@ -1140,6 +1252,19 @@ def _prepare_from(data: _KernelData, tau: np.ndarray, gains: np.ndarray, dt: flo
 # ---------------------------------------------------------------------------------------
 # the simulator
 # ---------------------------------------------------------------------------------------
+def _fastest_road_omega(road: Road) -> float:
+    """The road's fastest angular frequency, rad/s: its highest sine, or ``2 pi / T`` for a
+    bump crossed in T seconds; 0 for a measured profile (its samples are interpolated
+    linearly at the nodes; choose dt against its sample spacing)."""
+    if road.has_spectrum:
+        lines = road.sinusoids()
+        return float(np.max(lines.omega[lines.amplitude > 0], initial=0.0))
+    duration = getattr(road, "duration", None)
+    if getattr(road, "kind", "") == "bump" and duration:
+        return 2.0 * math.pi / float(duration)
+    return 0.0
+
+
 @dataclass(frozen=True, eq=False)
 class Simulator:
     """A prepared simulation: vehicle, road, grid, hold and force law; :meth:`run` takes the swarm.
@@ -1158,15 +1283,22 @@ class Simulator:
     duration : float
         Simulated time, s (rounded up to a whole number of steps).
     dt : float
-        Step, s (default 1e-3).
+        Step, s (default 1e-3). It must resolve the road, ``omega_max * dt <= 1``
+        (:data:`RESOLUTION`).
     history : History, optional
-        State for ``t <= 0`` (default rest).
+        State for ``t <= 0``. Default: rest -- except on a measured profile
+        (:class:`~tdsuspension.road.ProfileRoad`), whose height is measured from an
+        arbitrary datum: there the vehicle starts at rest in static equilibrium on the
+        profile's first sample (:meth:`History.equilibrium`), not with a step from 0 to
+        ``x_r(0)``. Pass :meth:`History.rest` for the step.
     force_law : ForceLaw, optional
         Instantaneous state feedback and limiter (default: the pure delayed feedback).
     save_every : int
         Keep every `save_every`-th node (default 1: all).
-    divergence_limit : float
-        Bound on every state component, m or m/s (default 1e3).
+    divergence_limit : float, optional
+        The safety net's bound on every state component, m or m/s; default
+        :data:`DIVERGENCE_FACTOR` times the largest of ``|x_r|``, ``|xdot_r|`` and the
+        history's states (see the module docstring).
     outputs : sequence of str
         Outputs to compute from the states (default all of
         :data:`~tdsuspension.model.OUTPUTS`).
@@ -1180,44 +1312,80 @@ class Simulator:
         Store the state histories in :attr:`SimulationResult.states` (default True).
         False leaves ``states`` as ``None``: an optimiser that only needs the outputs
         saves the memory traffic of six values per sample and particle.
+    check_stability : bool
+        Check every particle's closed loop before simulating it (default True; see the
+        module docstring): a loop the analysis finds unstable is not simulated. False
+        skips the check (a caller that has screened the swarm with the same test).
     """
 
     model: VehicleModel
     road: Road
     duration: float
     dt: float = 1e-3
-    history: History = field(default_factory=History)
+    history: History | None = None
     force_law: ForceLaw = field(default_factory=ForceLaw)
     save_every: int = 1
-    divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT
+    divergence_limit: float | None = None
     outputs: tuple[str, ...] = OUTPUTS
     hold: str = "linear"
     keep_states: bool = True
+    check_stability: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, VehicleModel):
             raise ParameterError("model is not allowed: must be a VehicleModel")
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
-        if not isinstance(self.history, History):
-            raise ParameterError("history is not allowed: must be a History")
         if not isinstance(self.force_law, ForceLaw):
             raise ParameterError("force_law is not allowed: must be a ForceLaw")
+        object.__setattr__(self, "_start_offset", 0.0)
+        if self.history is None:
+            from .road import ProfileRoad
+
+            start = float(self.road.displacement_samples[0]) if isinstance(self.road, ProfileRoad) else 0.0
+            if start == 0.0:
+                object.__setattr__(self, "history", _REST)
+            elif self.force_law.is_linear:
+                # every particle from its own equilibrium, by linearity: the run sees the
+                # profile minus x_r(0) from rest, and each particle's static state on
+                # x_r(0) is added afterwards (see _static_states)
+                object.__setattr__(self, "_start_offset", start)
+                object.__setattr__(self, "history", _REST)
+            else:
+                # a limiter is not linear: the equilibrium of the model's own (g, tau)
+                object.__setattr__(self, "history", History.equilibrium(self.model, start,
+                                                                        force_law=self.force_law))
+        if not isinstance(self.history, History):
+            raise ParameterError("history is not allowed: must be a History")
         check_choice("hold", self.hold, HOLDS)
         dt = check_real("dt", self.dt, positive=True)
         duration = check_real("duration", self.duration, positive=True)
         if duration < dt:
             raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
+        fastest = _fastest_road_omega(self.road)
+        if fastest * dt > RESOLUTION:
+            raise ParameterError(
+                f"dt = {dt!r} s is not allowed for this road: its fastest component "
+                f"({fastest:.6g} rad/s, {fastest / (2 * math.pi):.6g} Hz) needs omega * dt <= "
+                f"{RESOLUTION:g} (at least 2 pi steps per period), i.e. dt <= {RESOLUTION / fastest:.3g} s")
+        steps = math.ceil(duration / dt - 1e-9)
+        if steps > MAX_SIMULATION_STEPS:
+            raise ParameterError(
+                f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {steps:.3g} steps, "
+                f"more than the limit of {MAX_SIMULATION_STEPS:.3g} (shorten the run or lengthen "
+                "the step; see tdsuspension.limits)")
         object.__setattr__(self, "dt", float(dt))
         object.__setattr__(self, "duration", float(duration))
         object.__setattr__(self, "save_every", check_real("save_every", self.save_every, integer=True, low=1))
-        object.__setattr__(self, "divergence_limit",
-                           float(check_real("divergence_limit", self.divergence_limit, positive=True)))
+        if self.divergence_limit is not None:
+            object.__setattr__(self, "divergence_limit",
+                               float(check_real("divergence_limit", self.divergence_limit, positive=True)))
         outputs = (self.outputs,) if isinstance(self.outputs, str) else tuple(self.outputs)
         for name in outputs:
             check_choice("output", name, OUTPUTS)
         object.__setattr__(self, "outputs", outputs)
         object.__setattr__(self, "keep_states", bool(self.keep_states))
+        object.__setattr__(self, "check_stability", bool(self.check_stability))
 
     # ----------------------------------------------------------------- shared, computed once
     @cached_property
@@ -1266,12 +1434,40 @@ class Simulator:
         for name, a in (("displacement", r), ("velocity", rate)):
             if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
                 raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
+        if self._start_offset:
+            r = r - self._start_offset         # the run's input: the road relative to x_r(0)
         return r, rate
 
     @property
     def road_samples(self) -> np.ndarray:
         """Road displacement ``x_r`` at the nodes, m, shape (n_steps + 1,)."""
-        return self._road_nodes[0]
+        return self._road_nodes[0] + self._start_offset
+
+    def _static_states(self, g: np.ndarray):
+        """Each particle's static equilibrium on the road height ``x_r(0)`` (linear laws).
+
+        Returns ``(X, f, Y)``: states (p, 6), total actuator forces (p,) and outputs
+        (p, n_outputs) at rest, from :meth:`History.equilibrium`'s static equations
+        ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r`` solved for every gain at once.
+        """
+        model, law, z0 = self.model, self.force_law, self._start_offset
+        d, _ = model.sensor_rows
+        b = model.actuator_vector
+        k_d = law.state_gain[3:]
+        rows = g[:, None] * d[None, :] + k_d[None, :]                       # (p, 3)
+        stiffness = model.stiffness_matrix[None] - b[None, :, None] * rows[:, None, :]
+        rhs = np.broadcast_to((model.road_vector + b * law.road_gain) * z0, (g.size, 3))
+        try:
+            q = np.linalg.solve(stiffness, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            raise ParameterError("a particle's static equilibrium on the profile's first sample is "
+                                 "not allowed: its static stiffness is singular") from None
+        x = np.concatenate([np.zeros((g.size, 3)), q], axis=1)
+        f = np.einsum("pi,pi->p", rows, q) + law.road_gain * z0
+        ss = model.state_space
+        idx = [ss.output_index(name) for name in self.outputs]
+        y = x @ ss.C[idx].T + f[:, None] * ss.D[idx][None, :] + ss.F[idx][None, :] * z0
+        return x, f, y
 
     @cached_property
     def _road_term(self) -> np.ndarray:
@@ -1289,8 +1485,7 @@ class Simulator:
         law = self.force_law
         fb = self.model.feedback
         key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
-               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs,
-               self.divergence_limit)
+               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs)
         data = _KERNEL_DATA.get(key)
         if data is None:
             data = _KernelData.build(self)
@@ -1300,8 +1495,51 @@ class Simulator:
         return data
 
     # ----------------------------------------------------------------- the swarm
+    @cached_property
+    def _road_scale(self) -> float:
+        """Largest ``|x_r|`` and ``|xdot_r|`` at the nodes (m, m/s): the input's size."""
+        r, rate = self._road_nodes
+        if rate is None:
+            rate = np.diff(r) / self.dt if r.size > 1 else np.zeros(1)
+        return float(max(np.max(np.abs(r)), np.max(np.abs(rate)) if rate.size else 0.0))
+
+    def _check_memory(self, particles: int, tau_max: float) -> None:
+        """Refuse a run whose arrays would exceed :data:`~tdsuspension.limits.MAX_SIMULATION_BYTES`."""
+        nodes = self.n_steps + 1
+        n_save = self.n_steps // self.save_every + 1
+        per_particle = n_save * (6 * self.keep_states + len(self.outputs) + 1)
+        shared = nodes * 10 + 6 * n_save              # road samples and steps, the outputs' scratch
+        ring = 3 * 2 * (int(tau_max / self.dt) + 2)   # the delayed signal's history (a power of 2)
+        total = 8 * (particles * per_particle + shared + ring)
+        if total > MAX_SIMULATION_BYTES:
+            what = (f"tau = {tau_max!r} s with dt = {self.dt!r} s" if ring > particles * per_particle
+                    else f"{particles} particle(s) x {n_save} samples (duration = {self.duration!r} s, "
+                         f"dt = {self.dt!r} s)")
+            raise ParameterError(
+                f"{what} is not allowed: the run would need {total / 2**30:.3g} GiB, more than the "
+                f"limit of {MAX_SIMULATION_BYTES / 2**30:g} GiB (fewer particles or samples: "
+                "save_every, keep_states=False, a longer step; see tdsuspension.limits)")
+
+    def stability(self, g, tau):
+        """The closed-loop stability of the particles, as the run checks it.
+
+        Returns
+        -------
+        LoopStability or None
+            :func:`tdsuspension.stability.loop_stability` for a linear force law (no
+            limiter); None where the analysis does not apply (a limiter) or
+            ``check_stability`` is False.
+        """
+        if not self.check_stability or not self.force_law.is_linear:
+            return None
+        from .stability import loop_stability
+
+        fb = self.model.feedback
+        return loop_stability(self.model.parameters, g, tau, sensor=fb.sensor, actuator=fb.actuator,
+                              state_gain=self.force_law.state_gain)
+
     def run(self, g=None, tau=None) -> SimulationResult:
-        """Simulate every particle ``(g[i], tau[i])``.
+        """Simulate every particle ``(g[i], tau[i])`` whose closed loop is not found unstable.
 
         Parameters
         ----------
@@ -1313,7 +1551,9 @@ class Simulator:
         Returns
         -------
         SimulationResult
-            Arrays have a leading particle axis even for a single pair.
+            Arrays have a leading particle axis even for a single pair. Particles the
+            stability analysis refuses are not simulated (``simulated`` False, samples
+            zero; see the module docstring).
 
         Raises
         ------
@@ -1321,12 +1561,10 @@ class Simulator:
             For non-finite gains, negative delays or shapes that do not broadcast.
         """
         fb = self.model.feedback
-        g = np.atleast_1d(check_array("g", fb.g if g is None else g, ndim=None)).astype(float)
-        tau = np.atleast_1d(check_array("tau", fb.tau if tau is None else tau, ndim=None)).astype(float)
+        g = np.atleast_1d(check_gain("g", np.atleast_1d(fb.g if g is None else g))).astype(float)
+        tau = np.atleast_1d(check_delay("tau", np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
         if g.ndim != 1 or tau.ndim != 1:
             raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
-        if np.any(tau < 0):
-            raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: must be >= 0")
         if g.size != tau.size:
             if g.size != 1 and tau.size != 1:
                 raise ParameterError(
@@ -1337,15 +1575,23 @@ class Simulator:
         g = np.ascontiguousarray(g, dtype=float)
         tau = np.ascontiguousarray(tau, dtype=float)
         n_particles = g.size
+        check = self.stability(g, tau)
+        run = np.ones(n_particles, dtype=bool) if check is None else ~check.refused
+        chosen = np.flatnonzero(run)
+        everyone = chosen.size == n_particles
+        g_run = g if everyone else np.ascontiguousarray(g[chosen])
+        tau_run = tau if everyone else np.ascontiguousarray(tau[chosen])
         dt = self.dt
         ss = self.model.state_space
         data = self._kernel_data
-        lags, weights, rates, jumps = _prepare_from(data, tau, g, dt, self.hold)
-        offset = int(lags.max()) + 1 if n_particles else 1
+        self._check_memory(n_particles, float(tau_run.max()) if chosen.size else 0.0)
+        lags, weights, rates, jumps = _prepare_from(data, tau_run, g_run, dt, self.hold)
+        offset = int(lags.max()) + 1 if chosen.size else 1
 
         # history nodes -offset .. 0 (the last: left limits at t = 0); only the measured
         # signal and its rates are kept
         y_hist = np.zeros((3, offset + 1))
+        scale = self._road_scale
         if self.history.is_rest:
             x0 = np.zeros(_N)
         else:
@@ -1356,26 +1602,48 @@ class Simulator:
             if self.hold == "cubic":
                 y_hist[2] = self.history.second_derivative(t_hist) @ ss.sensor
             x0 = self.history.initial_state()
+            scale = max(scale, float(np.max(np.abs(x_hist))), float(np.max(np.abs(xd_hist))),
+                        float(np.max(np.abs(x0))))
+        limit = (self.divergence_limit if self.divergence_limit is not None
+                 else DIVERGENCE_FACTOR * max(scale, _SMALLEST_SCALE))
+        scalars = data.scalars.copy()
+        scalars[6] = limit
         ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
 
         n_save = self.n_steps // self.save_every + 1
-        states = np.zeros((n_particles, n_save if self.keep_states else 0, _N))
-        forces = np.zeros((n_particles, n_save))
-        diverged = np.full(n_particles, -1, dtype=np.int64)
+        n_run = chosen.size
+        states = np.zeros((n_run, n_save if self.keep_states else 0, _N))
+        forces = np.zeros((n_run, n_save))
+        diverged = np.full(n_run, -1, dtype=np.int64)
         n_out = data.out_c.shape[0]
-        out = np.zeros((n_particles, n_out, n_save))
+        out = np.zeros((n_run, n_out, n_save))
         scratch = np.empty((_N, n_save if n_out else 0))
         int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
                              dtype=np.int64)
         r, rate = self._road_nodes
-        if n_particles:
-            _kernel()(data.rows, data.scalars, int_flags, self._road_term, r, r if rate is None else rate,
-                      g, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
+        if n_run:
+            _kernel()(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                      g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
                       diverged, data.out_c, data.out_d, data.out_f, out)
+        if not everyone:     # the refused particles stay at zero, never simulated
+            full = lambda a, fill=0: np.full((n_particles,) + a.shape[1:], fill, dtype=a.dtype)  # noqa: E731
+            states_all, forces_all, out_all = full(states), full(forces), full(out)
+            diverged_all = full(diverged, -1)
+            states_all[chosen], forces_all[chosen], out_all[chosen] = states, forces, out
+            diverged_all[chosen] = diverged
+            states, forces, out, diverged = states_all, forces_all, out_all, diverged_all
 
         is_div = diverged >= 0
         node_of_sample = np.arange(n_save) * self.save_every
         valid = np.where(is_div, np.searchsorted(node_of_sample, np.where(is_div, diverged, 0)), n_save)
+        valid = np.where(run, valid, 0)
+        if self._start_offset:      # add each particle's static state on x_r(0) (linearity)
+            x_eq, f_eq, y_eq = self._static_states(g)
+            computed = np.arange(n_save)[None, :] < valid[:, None]           # (p, n_save)
+            if self.keep_states:
+                states += computed[..., None] * x_eq[:, None, :]
+            forces += computed * f_eq[:, None]
+            out += computed[:, None, :] * y_eq[:, :, None]
         time = node_of_sample * dt
         road = self.road_samples[node_of_sample]
         # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
@@ -1386,19 +1654,25 @@ class Simulator:
             actuator_force=forces, road=road, outputs=outputs, diverged=is_div,
             diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
-            force_law=self.force_law, hold=self.hold,
+            force_law=self.force_law, hold=self.hold, simulated=run,
+            stability_checked=np.zeros(n_particles, dtype=bool) if check is None else check.checked,
+            asymptotically_stable=np.zeros(n_particles, dtype=bool) if check is None else check.stable,
+            unstable_roots=np.full(n_particles, -1, dtype=np.int64) if check is None else check.unstable_roots,
+            divergence_limit=float(limit),
         )
 
 
-_REST = History()
-_NO_LAW = ForceLaw()
+#: Floor of the input scale of the safety net (a zero road from rest stays exactly zero).
+_SMALLEST_SCALE = 1e-12
+
+
 
 
 def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
              tau=None, history: History | None = None, force_law: ForceLaw | None = None,
-             save_every: int = 1, divergence_limit: float = DEFAULT_DIVERGENCE_LIMIT,
+             save_every: int = 1, divergence_limit: float | None = None,
              outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
-             keep_states: bool = True) -> SimulationResult:
+             keep_states: bool = True, check_stability: bool = True) -> SimulationResult:
     """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
 
     Parameters
@@ -1414,13 +1688,15 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     g, tau : float or array_like, shape (p,), optional
         Gains and delays of the swarm (broadcast against each other).
     history : History, optional
-        State before t = 0 (default rest).
+        State before t = 0 (default rest; on a measured profile the static equilibrium on
+        its first sample, see :class:`Simulator`).
     force_law : ForceLaw, optional
         Instantaneous state feedback and limiter (default none).
     save_every : int
         Keep every `save_every`-th node.
-    divergence_limit : float
-        Bound on each state component, m or m/s.
+    divergence_limit : float, optional
+        The safety net's bound on each state component, m or m/s (default: relative to
+        the input, see the module docstring).
     outputs : sequence of str
         Outputs to compute.
     hold : {"linear", "cubic"}
@@ -1428,6 +1704,9 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
         Hermite one (error ``O(dt^4)``); see the module docstring.
     keep_states : bool
         Store the state histories (default True; False leaves ``states`` as ``None``).
+    check_stability : bool
+        Check each particle's closed loop first and simulate only those the analysis does
+        not find unstable (default True; see the module docstring).
 
     Returns
     -------
@@ -1440,16 +1719,19 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
     >>> res.states.shape, res.stable.tolist()
     ((2, 2001, 6), [True, True])
+    >>> late = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=1.5e5, tau=0.046)
+    >>> late.stable.tolist(), late.simulated.tolist(), late.unstable_roots.tolist()
+    ([False], [False], [2])
     >>> fast = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, dt=0.01, hold="cubic",
     ...                 g=3000.0, tau=0.5)
     >>> bool(abs(fast.states[0, -1] - res.states[1, ::10][-1]).max() < 1e-5)
     True
     """
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
-                    history=_REST if history is None else history,
+                    history=history,
                     force_law=_NO_LAW if force_law is None else force_law,
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
-                    hold=hold, keep_states=keep_states)
+                    hold=hold, keep_states=keep_states, check_stability=check_stability)
     return sim.run(g, tau)
 
 
@@ -1478,7 +1760,7 @@ def steady_state_response(model: VehicleModel, road: Road, t, *,
 
     lines = road.sinusoids()
     t = np.asarray(t, dtype=float)
-    h = transfer_function(model, lines.omega, outputs)
+    h = transfer_function(model, lines.omega, outputs=outputs)
     arg = np.multiply.outer(t, lines.omega) + lines.phase
     result = {}
     for name in outputs:

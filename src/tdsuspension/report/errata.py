@@ -69,9 +69,10 @@ ERRATA: list[tuple[str, str, str]] = [
     ("Eq. (24)-(25), sine amplitudes",
      "sqrt(G(f_i) df)",
      "sqrt(2 G(f_i) df): a sine of amplitude a has standard deviation a/sqrt(2), so this is "
-     "the amplitude that carries the band's variance. With it the 'paper' road reproduces the "
-     "passive RMS values of Table 4 within 5 %; with the printed amplitude all four would be "
-     "29 % low."),
+     "the amplitude that carries the band's variance. With it the 'paper' road comes close to "
+     "the passive RMS values of Table 4: exact steady state -0.7 % (passenger acceleration), "
+     "-5.0 % (body acceleration, 0.2671 vs 0.2812 m/s^2), +3.1 % (suspension deflection), "
+     "+2.2 % (tyre load); with the printed amplitude all four would be 29 % low."),
     ("Eq. (19) objective",
      "mu1 sigma1^2 + mu2 sigma2^2 + mu3 sigma3^2",
      "Eq. (15) is the fitness used (four RMS ratios, weights 0.3/0.3/0.2/0.2); only the "
