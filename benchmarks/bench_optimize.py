@@ -53,11 +53,15 @@ def timing() -> None:
             optimize_feedback(sc, evaluator=ev, seed=0, iterations=2)      # warm-up
             best = None
             for _ in range(1 if ev == "time" else 3):
-                r = optimize_feedback(sc, evaluator=ev, seed=0)
+                r = optimize_feedback(sc, evaluator=ev, seed=0, polish=False)
                 best = r if best is None or r.seconds < best.seconds else best
             print(f"{road:<9}{ev:<10}{best.seconds:>9.3f}{GOALS[ev]:>7.1f}{GOALS[ev] / best.seconds:>11.1f}"
                   f"{best.objective:>13.8f}{best.g:>14.4f}{best.tau:>11.6f}"
                   f"{best.paper.objective[0]:>13.8f}{str(bool(best.paper.feasible[0])):>16}")
+            p = optimize_feedback(sc, evaluator=ev, seed=0)
+            print(f"{'':<9}{'+ polish':<10}{p.seconds:>9.3f}{'':>7}{'':>11}{p.objective:>13.8f}"
+                  f"{p.g:>14.4f}{p.tau:>11.6f}   ({p.polish.evaluations} more evaluations; "
+                  f"J {'<=' if p.objective <= p.paper.objective[0] else '>'} paper's)")
 
 
 def breakdown() -> None:
@@ -95,7 +99,8 @@ def quality(evaluator: str, seeds: int) -> None:
     for road, sc in SCENARIOS.items():
         j_paper = make_evaluator(sc, evaluator=evaluator).evaluate(*sc.paper_optimum)
         for method in METHODS:
-            runs = [optimize_feedback(sc, evaluator=evaluator, method=method, seed=s) for s in range(seeds)]
+            runs = [optimize_feedback(sc, evaluator=evaluator, method=method, seed=s, polish=False)
+                    for s in range(seeds)]
             j = np.array([r.objective for r in runs])
             reached = {}
             for r in runs:

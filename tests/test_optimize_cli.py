@@ -17,7 +17,8 @@ def test_optimize_harmonic_spectral_json(tmp_path):
     out = run_json("optimize", "--road", "harmonic", "--evaluator", "spectral", "--seed", "4",
                    "--plot", str(png))
     assert KEYS <= set(out) and out["feasible"] is True
-    assert out["evaluations"] == 4000 and out["seed"] == 4 and out["method"] == "adaptive-pso"
+    assert out["search_evaluations"] == 4000 and out["seed"] == 4 and out["method"] == "adaptive-pso"
+    assert out["evaluations"] == 4000 + out["polish"]["evaluations"]
     assert len(out["history"]["best"]) == len(out["history"]["mean"]) == 100
     assert set(out["terms"]) == {"passenger_acceleration", "body_acceleration",
                                  "suspension_deflection", "tire_dynamic_load"}

@@ -32,8 +32,11 @@ def test_harmonic_spectral_reaches_the_papers_objective_from_every_seed():
     for seed in range(5):
         res = optimize_feedback(HARMONIC, evaluator="spectral", seed=seed)
         k, g, tau = _nearest_resonator(res.g, res.tau)
-        assert res.g == pytest.approx(g, rel=1e-5) and res.tau == pytest.approx(tau, abs=1e-6)
-        assert res.feasible and res.objective <= j_paper * (1 + 1e-5)
+        assert res.g == pytest.approx(g, rel=1e-9) and res.tau == pytest.approx(tau, abs=1e-9)
+        # the swarm alone reaches the cone's tip to ~1e-5; the polish to rounding
+        assert res.search.cost <= j_paper * (1 + 1e-4)
+        assert res.feasible and res.objective <= j_paper * (1 + 1e-10)
+        assert res.objective <= res.search.cost
         assert res.paper.objective[0] == pytest.approx(j_paper, rel=1e-14)
         found.add(k)
     assert len(found) >= 2          # the optimum is not unique: tau + 2 pi k / omega, +-g
@@ -45,13 +48,27 @@ def test_harmonic_time_domain_is_no_worse_than_the_exact_resonator_of_its_basin(
     transient still alive, and the windowed minimum sits slightly off the exact
     resonator: the optimiser must do at least as well as the exact resonator it
     converged to (the paper's optimum is the k = 1, g > 0 one)."""
-    res = optimize_feedback(HARMONIC, evaluator="time", seed=0)
-    assert res.search.evaluations == 4000 and res.feasible
+    res = optimize_feedback(HARMONIC, evaluator="time", seed=0, polish=False)
+    assert res.search.evaluations == 4000 and res.feasible and res.polish is None
     _, g, tau = _nearest_resonator(res.g, res.tau)
     assert res.g == pytest.approx(g, rel=1e-3) and res.tau == pytest.approx(tau, abs=1e-4)
     exact = evaluate_feedback(HARMONIC, g, tau, evaluator="time").objective[0]
     assert res.objective <= exact
     assert res.objective == pytest.approx(res.search.cost, rel=0, abs=0)   # re-evaluation agrees
+
+
+@pytest.mark.slow
+def test_harmonic_time_domain_with_polish_is_no_worse_than_the_papers_optimum():
+    """The issue's check, with the paper's settings (40 x 100, adaptive w, time domain)
+    followed by the local polish: J no worse than at the paper's reported optimum. Seed 0
+    is one where the swarm alone settles in the tau = 1.82 s resonator (J 8e-4 higher):
+    the polish refines the best point of each basin the swarm visited."""
+    j_paper = evaluate_feedback(HARMONIC, *PAPER_HARMONIC_OPTIMUM, evaluator="time").objective[0]
+    res = optimize_feedback(HARMONIC, evaluator="time", seed=0)
+    assert res.search.cost > j_paper            # the swarm alone does not get there ...
+    assert res.feasible and res.objective <= j_paper   # ... the polish does
+    assert res.polish.improved and res.polish.evaluations <= 4 * 150
+    assert res.to_dict()["evaluations"] == 4000 + res.polish.evaluations
 
 
 def test_random_spectral_optimum_is_the_best_point_of_a_grid_and_a_local_minimum():
@@ -90,7 +107,9 @@ def test_result_dictionary_has_the_documented_keys():
     d = json.loads(dumps(res))
     assert {"g", "tau", "objective", "terms", "feasible", "history", "evaluations", "seconds",
             "seed"} <= set(d)
-    assert d["evaluations"] == 70 and d["seed"] == 3 and len(d["history"]["best"]) == 7
+    assert d["search_evaluations"] == 70 and d["seed"] == 3 and len(d["history"]["best"]) == 7
+    assert d["evaluations"] == 70 + d["polish"]["evaluations"]
+    assert d["polish"]["cost"] <= min(d["history"]["best"])
     assert set(d["history"]) >= {"best", "mean", "g", "tau"}
     assert d["bounds"] == {"g": [-2e5, 2e5], "tau": [0.0, 2.0]}
     assert math.isclose(sum(d["terms"].values()), d["objective"], rel_tol=1e-12)

@@ -53,6 +53,9 @@ def register(subparsers) -> None:
                    help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
                         "de: scipy differential evolution (same budget)")
     s.add_argument("--particles", type=int, default=40, metavar="N", help="swarm size (default 40)")
+    s.add_argument("--no-polish", dest="polish", action="store_false",
+                   help="skip the local Nelder-Mead refinement after the search (the paper's "
+                        "algorithm alone)")
     s.add_argument("--iterations", type=int, default=100, metavar="N",
                    help="iterations (default 100)")
     s.add_argument("--seed", type=int, default=0, metavar="S",
@@ -153,7 +156,8 @@ def run_optimize(args) -> int:
         result = optimize_feedback(
             scenario, evaluator=args.evaluator, method=args.method, particles=args.particles,
             iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
-            tau_bounds=args.tau_bounds, model=model, z_max=z_max, callback=progress)
+            tau_bounds=args.tau_bounds, model=model, z_max=z_max, callback=progress,
+            polish=args.polish)
     finally:
         progress.close()
     out = to_jsonable(result.to_dict())
@@ -171,7 +175,12 @@ def run_optimize(args) -> int:
     if not result.feasible:
         lines.append("no feasible point was found (exit code 1): "
                      + (result.search.message or "every particle violated a constraint of Eq. (19)"))
-    lines.append(f"{result.search.evaluations} evaluations in {result.seconds:.2f} s")
+    if result.polish is not None:
+        lines.append(f"the search alone: g = {result.search.x[0]:.10g} N/m, tau = {result.search.x[1]:.10g} s, "
+                     f"J = {result.search.cost:.8g}; local polish: {result.polish.evaluations} more "
+                     f"evaluations from {len(result.polish.starts)} basin(s)"
+                     + ("" if result.polish.improved else " (no improvement)"))
+    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
     if args.plot:
         from ..plotting import plot_convergence
 

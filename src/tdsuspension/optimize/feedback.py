@@ -32,6 +32,7 @@ from ..limits import MAX_DELAY, MAX_GAIN
 from ..model import VehicleModel
 from .baselines import METHODS
 from .objective import Evaluation, make_evaluator
+from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
 __all__ = ["FeedbackOptimization", "optimize_feedback", "evaluate_feedback",
@@ -79,6 +80,7 @@ class FeedbackOptimization:
     paper_optimum: tuple[float, float] | None
     paper: Evaluation | None
     seconds: float
+    polish: PolishResult | None = None
 
     @property
     def objective(self) -> float:
@@ -102,7 +104,10 @@ class FeedbackOptimization:
             "history": {"best": s.history_best.tolist(), "mean": s.history_mean.tolist(),
                         "g": s.history_x[:, 0].tolist(), "tau": s.history_x[:, 1].tolist(),
                         **({"weight": s.history_weight.tolist()} if s.history_weight is not None else {})},
-            "evaluations": s.evaluations, "seconds": self.seconds, "seed": s.seed,
+            "evaluations": s.evaluations + (self.polish.evaluations if self.polish else 0),
+            "search_evaluations": s.evaluations,
+            "polish": None if self.polish is None else self.polish.to_dict(),
+            "seconds": self.seconds, "seed": s.seed,
             "particles": s.particles, "iterations": s.iterations,
             "success": s.success, "message": s.message,
             "bounds": {"g": self.bounds[0].tolist(), "tau": self.bounds[1].tolist()},
@@ -131,7 +136,7 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
                       g_bounds=DEFAULT_G_BOUNDS, tau_bounds=DEFAULT_TAU_BOUNDS,
                       model: VehicleModel | None = None,
                       callback: Callable[[int, float], None] | None = None,
-                      **evaluator_options) -> FeedbackOptimization:
+                      polish: bool = True, **evaluator_options) -> FeedbackOptimization:
     """Optimise ``(g, tau)`` of the delayed feedback for a scenario (the paper's Section 4).
 
     Parameters
@@ -155,6 +160,10 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
         Vehicle and feedback channel (default Table 1, wheel displacement).
     callback : callable, optional
         ``callback(iteration, best_cost)`` after every iteration.
+    polish : bool
+        Refine the result by bounded Nelder-Mead from the best point of each distinct
+        basin the search visited (:mod:`.polish`; at most 4 x 150 extra evaluations).
+        ``False`` gives the paper's algorithm alone.
     **evaluator_options
         ``z_max``, ``weights``, ``dt``, ``window``... of the evaluator.
 
@@ -178,18 +187,24 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
     check_choice("method", method, METHODS)
     bounds = np.array([_bounds("g_bounds", g_bounds), _bounds("tau_bounds", tau_bounds, delay=True)])
     ev = make_evaluator(scenario, evaluator=evaluator, model=model, **evaluator_options)
-    search = METHODS[method](ev, bounds, particles=particles, iterations=iterations, seed=seed,
-                             callback=callback)
+    archive = Archive(ev)
+    search = METHODS[method](archive, bounds, particles=particles, iterations=iterations,
+                             seed=seed, callback=callback)
+    refined = None
+    x_best = search.x
+    if polish and search.success:
+        refined = polish_search(ev, bounds, archive, best_x=search.x, best_cost=search.cost)
+        x_best = refined.x
     optimum = getattr(scenario, "paper_optimum", None)
-    points = [search.x] + ([np.asarray(optimum, dtype=float)] if optimum is not None else [])
+    points = [x_best] + ([np.asarray(optimum, dtype=float)] if optimum is not None else [])
     both = ev.evaluate([p[0] for p in points], [p[1] for p in points])
     best = both.particle(0)
     paper = both.particle(1) if optimum is not None else None
     return FeedbackOptimization(
-        scenario=getattr(scenario, "name", "custom"), evaluator=ev.name, g=float(search.x[0]),
-        tau=float(search.x[1]), evaluation=best, search=search, bounds=bounds,
+        scenario=getattr(scenario, "name", "custom"), evaluator=ev.name, g=float(x_best[0]),
+        tau=float(x_best[1]), evaluation=best, search=search, bounds=bounds,
         paper_optimum=None if optimum is None else (float(optimum[0]), float(optimum[1])),
-        paper=paper, seconds=time.perf_counter() - started)
+        paper=paper, seconds=time.perf_counter() - started, polish=refined)
 
 
 def evaluate_feedback(scenario, g: float, tau: float, *, evaluator: str = "time",

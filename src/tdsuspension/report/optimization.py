@@ -72,7 +72,7 @@ def _survey(scenario, ctx) -> list[dict]:
     """The spectral search from several seeds, each optimum also on the time objective."""
     s = ctx.settings
     runs = [optimize_feedback(scenario, evaluator="spectral", particles=s.particles,
-                              iterations=s.iterations, seed=ctx.seed + k)
+                              iterations=s.iterations, seed=ctx.seed + k, polish=False)
             for k in range(s.spectral_seeds)]
     on_time = make_evaluator(scenario, evaluator="time").evaluate([r.g for r in runs], [r.tau for r in runs])
     return [{"seed": ctx.seed + k, "g": r.g, "tau": r.tau, "objective_spectral": r.objective,
@@ -116,8 +116,9 @@ def stage_optimization(ctx) -> Section:
         paper_g, paper_tau = sc.paper_optimum
         points, passive_time, passive_spectral = _evaluate_points(sc, [
             ("paper's optimum", paper_g, paper_tau),
-            ("time-domain PSO (paper's method)", time_run.g, time_run.tau),
-            ("spectral PSO (cross-check)", spectral_run.g, spectral_run.tau),
+            ("time-domain PSO alone (paper's algorithm)", *time_run.search.x),
+            ("time-domain PSO + local polish", time_run.g, time_run.tau),
+            ("spectral PSO + local polish (cross-check)", spectral_run.g, spectral_run.tau),
             ("paper's optimum, opposite force sign", -paper_g, paper_tau),
         ])
         flipped = points.pop()
@@ -129,8 +130,8 @@ def stage_optimization(ctx) -> Section:
         if candidates:
             best = min(candidates, key=lambda c: c[3])
         else:   # nothing feasible (only conceivable in a reduced run): keep the paper's method's point
-            best = (points[1]["label"], time_run.g, time_run.tau, points[1]["time"]["objective"],
-                    points[1]["spectral"]["objective"])
+            best = (points[2]["label"], time_run.g, time_run.tau, points[2]["time"]["objective"],
+                    points[2]["spectral"]["objective"])
         ours = {"g": best[1], "tau": best[2], "source": best[0], "objective_time": best[3],
                 "objective_spectral": best[4], "feasible": bool(candidates)}
         our_optima.append((f"{label} (ours)", {"g": ours["g"], "tau": ours["tau"]}))
@@ -166,8 +167,10 @@ def stage_optimization(ctx) -> Section:
             [[p["label"], f"{p['g']:.2f}", f"{p['tau']:.6f}", _j(p["time"]["objective"]),
               _j(p["spectral"]["objective"]), _feasible_text(p["time"])] for p in points],
             note=f"Our optimum for the comparisons: {ours['source']} (the feasible point with the lowest "
-                 "time-domain J among these searches and the seed survey below). Time domain: RMS and "
-                 "peaks over "
+                 "time-domain J among these searches and the seed survey below). 'Local polish': "
+                 "bounded Nelder-Mead from the best point of each distinct basin the swarm visited "
+                 "(tdsuspension.optimize.polish), a step beyond the paper's algorithm that only "
+                 "refines its result. Time domain: RMS and peaks over "
                  f"[{sc.settle:g}, {sc.duration:g}] s of a run from rest; spectral: exact stationary "
                  "steady state."))
         section.add(_road_text(name, road, time_run, spectral_run))
@@ -267,12 +270,13 @@ def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
         f"{', also worse than passive' if flipped is not None and flipped > 1 else ''}. The paper states "
         "neither its road nor its simulation settings, so the cause cannot be pinned down; we tune "
         "nothing to make its numbers appear. "
-        f"The time-domain search ends at g = {time_run.g:.1f} N/m, tau = {time_run.tau:.4g} s "
-        f"(J = {_j(time_run.objective)}), the spectral one at g = {spectral_run.g:.1f} N/m, "
-        f"tau = {spectral_run.tau:.4g} s. ")
-    if ours["objective_time"] is not None and time_run.objective > ours["objective_time"] + 1e-3:
-        text += ("With this seed the time-domain search stalls in a local minimum (its swarm contracts "
-                 "within a few iterations, Figure 5b); the seed survey below finds lower ones. ")
+        f"The paper's algorithm alone (time domain) ends at g = {time_run.search.x[0]:.1f} N/m, "
+        f"tau = {time_run.search.x[1]:.4g} s (J = {_j(time_run.search.cost)}); after the local polish "
+        f"at g = {time_run.g:.1f} N/m, tau = {time_run.tau:.4g} s (J = {_j(time_run.objective)}); the "
+        f"spectral search + polish at g = {spectral_run.g:.1f} N/m, tau = {spectral_run.tau:.4g} s. ")
+    if ours["objective_time"] is not None and time_run.search.cost > ours["objective_time"] + 1e-3:
+        text += ("With this seed the swarm alone stalls in a local minimum (it contracts within a few "
+                 "iterations, Figure 5b); the polish and the seed survey below find lower ones. ")
     text += (f"Our optimum is the best point of all these searches on the time-domain objective "
              f"({ours['source']}): g = {ours['g']:.1f} N/m, tau = {ours['tau']:.4g} s, J = "
              f"{_j(ours['objective_time'])}, {100 * (1 - ours['objective_time']):.0f} % below the "
