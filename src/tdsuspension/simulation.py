@@ -561,7 +561,6 @@ def _particle_loop(rows, scalars, flags, road_term, road, road_rate, g, m, w, v,
     x0, x1, x2, x3, x4, x5 = x_init[0], x_init[1], x_init[2], x_init[3], x_init[4], x_init[5]
     f = 0.0
     fd = 0.0
-    yddv = 0.0
     n_steps = road_term.shape[0]
     save_count = 0
     explicit = m >= 1 and not has_k
