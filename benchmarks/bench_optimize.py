@@ -61,7 +61,8 @@ def timing() -> None:
             p = optimize_feedback(sc, evaluator=ev, seed=0)
             print(f"{'':<9}{'+ polish':<10}{p.seconds:>9.3f}{'':>7}{'':>11}{p.objective:>13.8f}"
                   f"{p.g:>14.4f}{p.tau:>11.6f}   ({p.polish.evaluations} more evaluations; "
-                  f"J {'<=' if p.objective <= p.paper.objective[0] else '>'} paper's)")
+                  f"J {'<=' if p.objective <= p.paper.objective[0] * (1 + 1e-10) else '>'} paper's "
+                  "to 1e-10 relative)")
 
 
 def breakdown() -> None:
