@@ -58,3 +58,22 @@ def test_bad_input():
         loop_stability(PARAMS, [1.0, 2.0], [0.1, 0.2, 0.3])
     with pytest.raises(ParameterError, match="state_gain has 3 entries"):
         loop_stability(PARAMS, 1.0, 0.1, state_gain=[1.0, 2.0, 3.0])
+
+
+def test_eigenvalue_test_does_not_reject_a_stable_stiff_vehicle():
+    """A stiff vehicle inside the documented limits: ||A|| ~ 1e13 while the slowest mode
+    decays at 0.0246 1/s. Balancing keeps the tolerance far below that decay rate; the
+    undelayed state feedback is judged like the exact test judges the passive loop."""
+    import numpy as np
+
+    from tdsuspension import VehicleModel, VehicleParameters
+    from tdsuspension.stability.closed_loop import eigenvalue_stability, loop_stability
+
+    p = VehicleParameters(m_p=1e-3, k1=1e10, c1=1e3, c2=20)
+    a = VehicleModel(parameters=p).state_space.A
+    result = eigenvalue_stability(a)
+    assert result.stable and -0.03 < result.abscissa < -0.02
+    assert loop_stability(p, [0.0], [0.0]).stable[0]
+    assert loop_stability(p, [0.0], [0.0], state_gain=[0, -1, 0, 0, 0, 0]).stable[0]
+    # and a truly unstable one is still caught
+    assert not eigenvalue_stability(a + 0.05 * np.eye(6)).stable

@@ -60,8 +60,11 @@ class EigenvalueStability:
     ----------
     stable : bool
         Every eigenvalue has ``Re < -tol`` with ``tol = EIGENVALUE_TOLERANCE * eps *
-        max(1, ||a||_1)`` (:data:`EIGENVALUE_TOLERANCE`): a root on the imaginary axis is not
-        asymptotically stable.
+        max(1, ||a_b||_1)`` (:data:`EIGENVALUE_TOLERANCE`), ``a_b`` the balanced matrix
+        (:func:`scipy.linalg.matrix_balance`, a diagonal similarity, so the eigenvalues are
+        the same): a root on the imaginary axis is not asymptotically stable. Balancing
+        matters for stiff vehicles, whose raw ``||a||`` can exceed the slowest decay rate
+        by 15 orders of magnitude.
     abscissa : float
         Largest real part, 1/s.
     unstable_roots : int
@@ -80,8 +83,11 @@ def eigenvalue_stability(a) -> EigenvalueStability:
     a = check_array("a", a, ndim=2)
     if a.shape[0] != a.shape[1]:
         raise ParameterError(f"a has shape {a.shape}, which is not allowed: must be square")
-    lam = np.linalg.eigvals(a)
-    threshold = -EIGENVALUE_TOLERANCE * np.finfo(float).eps * max(float(np.linalg.norm(a, 1)), 1.0)
+    from scipy.linalg import matrix_balance
+
+    balanced, _ = matrix_balance(a, permute=False)
+    lam = np.linalg.eigvals(balanced)
+    threshold = -EIGENVALUE_TOLERANCE * np.finfo(float).eps * max(float(np.linalg.norm(balanced, 1)), 1.0)
     bad = int(np.count_nonzero(lam.real >= threshold))
     return EigenvalueStability(stable=bad == 0, abscissa=float(np.max(lam.real)),
                                unstable_roots=bad, eigenvalues=lam)
