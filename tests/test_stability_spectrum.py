@@ -195,3 +195,21 @@ def test_too_small_a_discretisation_is_reported_not_hidden():
     result = rightmost_roots(model, n_initial=8, n_max=10)
     assert not result.converged and result.roots.size >= 1
     assert result.discretisation == 10
+
+
+def test_negligible_delay_starts_newton_from_the_undelayed_roots():
+    """tau -> 0 (rho tau << 1): collocation would need N ~ 1/(rho tau); Newton on the full
+    delayed equation from eig(A + A_tau) instead. Continuous with the collocation path."""
+    import numpy as np
+
+    from tdsuspension import VehicleModel
+    from tdsuspension.stability import rightmost_roots
+
+    model = VehicleModel().with_feedback(g=13588.0, tau=1.55e-10)
+    tiny = rightmost_roots(model)
+    undelayed = np.linalg.eigvals(model.state_space.A + model.state_space.A_delay)
+    assert tiny.converged and tiny.residuals[0] < 1e-12
+    assert np.min(np.abs(undelayed - tiny.rightmost)) < 1e-6
+    small = rightmost_roots(model.with_feedback(tau=1e-4))      # collocation path
+    assert small.converged and small.discretisation > 0
+    assert abs(small.rightmost - tiny.rightmost) < 1e-3 * abs(tiny.rightmost)

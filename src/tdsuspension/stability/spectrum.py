@@ -336,6 +336,11 @@ def _initial_n(system: DelaySystem) -> int:
     return int(min(max(12, math.ceil(0.6 * rho * system.tau) + 12), 600))
 
 
+def _negligible_delay(system: DelaySystem) -> bool:
+    rho = float(np.max(np.abs(np.linalg.eigvals(system.A + system.delayed_matrix))))
+    return rho * system.tau < 1e-3
+
+
 def _refined_set(system, eigenvalues, window, tol, *, want: int = 0):
     """Newton-refine the eigenvalues (rightmost first, Im >= 0); distinct roots.
 
@@ -412,8 +417,12 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
         system = system.with_delay(check_real("tau", tau, nonnegative=True))
     count = check_real("count", count, integer=True, low=1)
     n_max = check_real("n_max", n_max, integer=True, low=4)
-    if system.tau == 0.0 or not np.any(system.delayed_matrix):
-        # no delay, or no delayed term (g = 0): the roots are those of a matrix
+    if system.tau == 0.0 or not np.any(system.delayed_matrix) or _negligible_delay(system):
+        # no delay, or no delayed term (g = 0): the roots are those of a matrix. A delay far
+        # shorter than every time scale of the loop (rho tau < 1e-3) moves the rightmost
+        # roots only slightly from those of A + A_tau (the others go to Re s -> -inf), and
+        # collocation would need N ~ 1/(rho tau) points: start Newton on the full delayed
+        # equation from the eigenvalues instead.
         lam = np.linalg.eigvals(system.A + system.delayed_matrix)
         lam = lam[np.argsort(-lam.real, kind="stable")]
         roots, res = _refined_set(system, lam, -np.inf, tol, want=count)

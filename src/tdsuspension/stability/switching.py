@@ -551,8 +551,9 @@ class StabilityAnalysis:
                          f"(residual {self.spectrum.residuals[0]:.1e}, "
                          f"N = {self.spectrum.discretisation})")
             if not self.spectrum.converged:
-                lines.append("  warning: the spectral check did not converge (delay too long "
-                             "for the largest discretisation); the exact analysis stands")
+                lines.append("  warning: the spectral check did not converge (this delay needs "
+                             "a finer discretisation than the largest tried); the exact analysis "
+                             "stands")
         return "\n".join(lines)
 
 
