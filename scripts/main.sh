@@ -7,5 +7,5 @@ cd "$(dirname "$0")/.."
 venv="${TDSUSPENSION_VENV:-.venv}"
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet .
+"$venv/bin/python" -m pip install --quiet -e .   # editable, like scripts/test.sh: one .venv serves both
 exec "$venv/bin/tdsuspension" reproduce "$@"

@@ -80,11 +80,22 @@ def test_weighted_rms_of_a_sinusoid():
     fs = 1 / dt
     warped = fs / math.pi * math.tan(math.pi * f0 / fs)
     assert rms(wk_filter(x, dt)[settled]) == pytest.approx(abs(wk_response(warped)) * a / math.sqrt(2), rel=1e-5)
-    # f0 is a DFT bin of the window: the spectral evaluations are exact
+    # f0 is a DFT bin of the window; the Hann taper spreads the line over the bins +-1/T
+    # (0.05 Hz), where the piecewise Eq. (23) is constant and the smooth |W_k| varies by ~1e-5
     assert weighted_rms_paper(x[settled], dt) == pytest.approx(a / math.sqrt(2), rel=1e-10)
-    assert weighted_rms_spectral(x[settled], dt) == pytest.approx(abs(wk_response(f0)) * a / math.sqrt(2), rel=1e-10)
+    assert weighted_rms_spectral(x[settled], dt) == pytest.approx(abs(wk_response(f0)) * a / math.sqrt(2), rel=1e-4)
     y = 0.5 * np.sin(2 * np.pi * 3.0 * t[settled])
-    assert weighted_rms_paper(y, dt) == pytest.approx(0.75 * 0.5 / math.sqrt(2), rel=1e-10)
+    assert weighted_rms_paper(y, dt) == pytest.approx(0.75 * 0.5 / math.sqrt(2), rel=1e-4)  # f/4 ramp
+
+
+def test_paper_weighting_of_a_non_integer_number_of_periods():
+    """The paper's harmonic road, 10 s window = 10.5 periods of 6.6 rad/s: without the
+    taper the line leaks into bins of other Eq. (23) weights (1.7997 instead of 1.7705)."""
+    dt = 1e-3
+    t = np.arange(10.0, 20.0, dt)
+    x = 5.0 * np.sin(6.6 * t + 0.3)
+    assert 6.6 * 10.0 / (2 * math.pi) % 1 > 0.4                       # not whole periods
+    assert weighted_rms_paper(x, dt) == pytest.approx(0.5 * 5.0 / math.sqrt(2), rel=2e-4)
 
 
 @pytest.mark.parametrize("dt, f0", [(0.004, 5.0), (0.01, 5.0), (0.02, 2.0), (0.01, 12.0)])

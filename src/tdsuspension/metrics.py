@@ -293,16 +293,24 @@ def wk_filter(a, dt: float, axis: int = -1) -> np.ndarray:
 
 
 def _spectral_weighted_rms(x: np.ndarray, dt: float, weight_of_f) -> np.ndarray:
-    """sqrt(mean of the signal after multiplying its DFT by weight(f)), via Parseval."""
+    """RMS of the signal after multiplying its spectrum by weight(f), via Parseval.
+
+    The record is tapered with a Hann window first (and the power normalised by the
+    window's mean square): a window holding a non-integer number of periods would
+    otherwise leak a line's power into bins far away, where a piecewise weighting such
+    as Eq. (23) has other values. For weight = 1 the result is the Hann-weighted RMS of
+    the record, which for a stationary signal estimates the plain RMS.
+    """
     n = x.shape[-1]
-    spectrum = np.fft.rfft(x, axis=-1)
+    taper = np.hanning(n + 2)[1:-1] if n > 2 else np.ones(n)
+    spectrum = np.fft.rfft(x * taper, axis=-1)
     f = np.fft.rfftfreq(n, dt)
     factor = np.full(f.size, 2.0)
     factor[0] = 1.0
     if n % 2 == 0:
         factor[-1] = 1.0
     power = np.abs(spectrum) ** 2 * (factor * np.abs(weight_of_f(f)) ** 2)
-    return np.sqrt(np.sum(power, axis=-1)) / n
+    return np.sqrt(np.sum(power, axis=-1) / (n * np.sum(taper**2)))
 
 
 def weighted_rms_paper(a, dt: float) -> np.ndarray:

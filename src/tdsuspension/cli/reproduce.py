@@ -41,7 +41,11 @@ def run(args) -> int:
 
     _check_out_dir(args.out)
     seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
-    result = reproduce(args.out, quick=args.quick, seed=seed,
+    import shlex
+
+    command = " ".join(["tdsuspension", "reproduce", "--out", shlex.quote(str(args.out)), "--seed", str(seed)]
+                       + (["--quick"] if args.quick else []))
+    result = reproduce(args.out, quick=args.quick, seed=seed, command=command,
                        progress=lambda line: print(f"tdsuspension reproduce: {line}", file=sys.stderr))
     emit(args, result, f"report written to {result.out_dir / 'report.html'} "
                        f"({result.seconds:.1f} s)")

@@ -160,11 +160,13 @@ def plot_comfort(values: dict, *, bands: Sequence[tuple], path=None, title: str 
     x = np.arange(len(controllers))
     width = 0.8 / max(len(roads), 1)
     finite = [v for r in roads for v in values[r].values() if v is not None and v > 0]
+    markers = ["o", "s", "D", "^"]
     for k, road in enumerate(roads):
         heights = [values[road].get(c) for c in controllers]
         heights = [h if h is not None and h > 0 else np.nan for h in heights]
-        ax.bar(x + (k - (len(roads) - 1) / 2) * width, heights, width, label=road,
-               color=COLORS[(k + 1) % len(COLORS)])
+        # a dot plot: on a log axis the length of a bar from an arbitrary floor means nothing
+        ax.plot(x + (k - (len(roads) - 1) / 2) * width * 0.6, heights, ls="none",
+                marker=markers[k % len(markers)], ms=7, label=road, color=COLORS[(k + 1) % len(COLORS)])
     ax.set_yscale("log")
     lows = [low for low, _, _ in bands if low > 0]
     top = max(finite + lows) * 2.0 if finite else 10.0
@@ -183,8 +185,9 @@ def plot_comfort(values: dict, *, bands: Sequence[tuple], path=None, title: str 
     right.minorticks_off()
     right.grid(False)
     right.spines["right"].set_visible(True)
-    right.set_ylabel("ISO 2631-1 Annex C: lower limit of each reaction", fontsize=7)
-    ax.set_xticks(x, controllers, fontsize=8, rotation=15, ha="right")
+    right.set_ylabel("ISO 2631-1 Annex C: lower limit of each reaction", fontsize=7, labelpad=2)
+    ax.set_xticks(x, controllers, fontsize=7.5, rotation=30, ha="right", rotation_mode="anchor")
+    ax.set_xlim(-0.6, len(controllers) - 0.4)
     ax.set_ylabel(r"$a_w$, $W_k$-weighted RMS (m/s$^2$)")
     if title:
         ax.set_title(title, fontsize=9, loc="left")
@@ -236,7 +239,11 @@ def plot_search_convergence(runs: Sequence[tuple], *, paper=None, path=None, tit
         for k, (label, _) in enumerate(runs):
             j = costs.get(label)
             if j is not None and np.isfinite(j):
-                axes[0].axhline(j, color=COLORS[(k + 1) % len(COLORS)], lw=0.8, ls=":")
+                color = COLORS[(k + 1) % len(COLORS)]
+                axes[0].axhline(j, color=color, lw=0.8, ls=":")
+                axes[0].annotate(f"paper's optimum: J = {j:.4g}", xy=(0.99, j),
+                                 xycoords=("axes fraction", "data"), ha="right",
+                                 va="bottom" if k == 0 else "top", fontsize=6.5, color=color)
         axes[0].plot([], [], color="k", lw=0.8, ls=":", label="paper's optimum (its J on each objective)")
     axes[0].set_yscale("log")
     _plain_log_labels(axes[0])

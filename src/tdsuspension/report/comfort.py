@@ -75,10 +75,18 @@ def stage_comfort(ctx) -> Section:
     wk = float(abs(wk_response(f_h)))
     eq23 = float(paper_weighting(f_h))
     results["weights_at_harmonic_frequency"] = {"frequency_hz": f_h, "W_k": wk, "eq23": eq23}
+    ratios = {}
+    for name, label in ROADS:
+        passive = results[name]["controllers"].get("passive")
+        if passive and passive["passenger"]["a_w"]:
+            ratios[label] = passive["passenger"]["a_w_paper"] / passive["passenger"]["a_w"]
+    results["eq23_over_wk_passive"] = ratios
     section.add(
-        f"On the harmonic road ({f_h:.3f} Hz) the two weightings nearly agree: |W_k| = {wk:.3f} and the "
-        f"paper's Eq. (23) gives {eq23:.3f}; on the random road (1-8 Hz) they differ more because Eq. (23) "
-        "is a coarse staircase of the W_k curve. " + _summary(results))
+        f"At the harmonic road's frequency ({f_h:.3f} Hz) |W_k| = {wk:.3f} while the paper's Eq. (23) "
+        f"gives {eq23:.3f}. For the passive seat acceleration, a_w by Eq. (23) over a_w by W_k is "
+        + " and ".join(f"{r:.3f} on the {k} road" for k, r in ratios.items())
+        + ": Eq. (23) is a staircase approximation of the W_k curve, too high at 1.05 Hz and, over the "
+        "random road's 1-8 Hz band, too high in some parts and too low in others. " + _summary(results))
     fig, _ = plot_comfort(chart, bands=COMFORT_BANDS,
                           title=r"$W_k$-weighted RMS seat acceleration $a_w$ per controller and road (log scale)")
     section.add(ctx.figure(fig, "iso2631_comfort",

@@ -167,6 +167,9 @@ def stage_comparison(ctx) -> Section:
              f"x_s - x_u, (d) tyre dynamic load k3 (x_u - x_r), from rest, t in [{t_range[0]:g}, {t_range[1]:g}] s.")
         section.add(ctx.figure(fig, fig_name, caption))
         section.add(_paper_table(number, label, comp, paper, out["versus_paper"], ss, wt))
+        if name == "paper-random":
+            out["road_realisation"] = _realisation(comp, sc.road)
+            section.add(_realisation_text(out["road_realisation"]))
         section.add(_improvement_table(number, label, comp, paper, ss, wt))
         section.add(_peak_table(label, out["peaks_versus_paper"], ss, wt))
         section.add(_all_controllers_table(label, comp, ss))
@@ -238,6 +241,27 @@ def _peaks_versus_paper(comp, paper_peaks) -> dict:
     return out
 
 
+def _realisation(comp, road) -> dict:
+    """RMS of this realisation of the random road over the steady-state window vs nominal."""
+    result = comp.runs["passive"].result
+    window = result.time >= comp.settle
+    lines = road.sinusoids()
+    df = float(np.min(np.diff(np.sort(lines.frequency_hz)))) if len(lines) > 1 else float("nan")
+    return {"window_rms_m": float(np.sqrt(np.mean(result.road[window] ** 2))),
+            "nominal_rms_m": float(np.sqrt(lines.variance)), "lines": len(lines),
+            "line_spacing_hz": df, "window_s": float(comp.duration - comp.settle)}
+
+
+def _realisation_text(r: dict) -> str:
+    return (f"Why the time-domain columns of Table 4 lie below the exact stationary ones: this realisation "
+            f"of the random road (seeded phases) has an RMS of {r['window_rms_m']:.6f} m over the "
+            f"{r['window_s']:g} s window against the nominal {r['nominal_rms_m']:.6f} m "
+            f"({100 * (r['window_rms_m'] / r['nominal_rms_m'] - 1):+.1f} %): with {r['lines']} lines "
+            f"{r['line_spacing_hz']:.3g} Hz apart the road repeats only after "
+            f"{1 / r['line_spacing_hz']:.1f} s, longer than the window, so a finite window does not "
+            "average the lines' cross terms out. The exact stationary column is the long-run value.")
+
+
 def _paper_table(number, label, comp, paper, versus, ss, wt) -> Table:
     rows = []
     for key in PAPER_CONTROLLERS:
@@ -289,8 +313,13 @@ def _peak_table(label, peaks, ss, wt) -> Table:
                  "values stand under the corrected labels. For the delayed feedback it prints the body as "
                  "'completely eliminated' and no passenger range.")
     else:
+        from ..comparison import PAPER_TABLES
+
+        peak = PAPER_PEAKS["paper-random"]["backstepping"]["suspension_deflection"]
+        rms = PAPER_TABLES["paper-random"]["backstepping"]["suspension_deflection"]
         note += ("Random-road peaks depend on the realisation of the random phases (and the paper's "
-                 "backstepping deflection -0.11418 m, 35 times its RMS, is probably a misprint).")
+                 f"backstepping deflection -{peak:g} m, {peak / rms:.0f} times its RMS of {rms:g} m, is "
+                 "probably a misprint).")
     return Table(f"{label.capitalize()} road: peaks, ours beside the paper's text",
                  ["controller", "quantity", f"ours, steady state {ss}", f"ours, with transient {wt}",
                   "paper", "difference, steady state"], rows, note=note)

@@ -27,6 +27,50 @@ __all__ = ["stage_optimization", "ROADS"]
 #: The two roads of the paper, (scenario, short label).
 ROADS = (("paper-harmonic", "harmonic"), ("paper-random", "random"))
 
+#: Smallest delay of "our optimum" used in the comparisons, s. The objective on the random
+#: road prefers tau -> 0 (no delay at all, a mere stiffness change); the comparisons are
+#: about a delayed feedback, so that limit is reported in the text, not used as "ours".
+MIN_DELAY = 0.01
+
+#: Time-domain J values within this relative distance of the best count as ties: the
+#: O(dt^2) step error of the 1 ms evaluator is of that size (measured in the report at
+#: the paper's harmonic optimum). Ties are broken by the larger decay rate.
+TIE_TOLERANCE = 1e-5
+
+
+def _decay_rate(model: VehicleModel, g: float, tau: float) -> float:
+    from ..stability import rightmost_roots
+
+    return -float(rightmost_roots(model.with_feedback(g=g, tau=tau)).rightmost.real)
+
+
+def _choose(candidates: list[tuple], model: VehicleModel) -> tuple[tuple, list[dict]]:
+    """Our optimum: tau >= MIN_DELAY, lowest time-domain J, ties by the decay rate."""
+    delayed = [c for c in candidates if c[2] >= MIN_DELAY]
+    if not delayed:
+        return None, []
+    j_best = min(c[3] for c in delayed)
+    tied = [c for c in delayed if c[3] <= j_best * (1 + TIE_TOLERANCE)]
+    rated = [(c, _decay_rate(model, c[1], c[2])) for c in tied]
+    best = max(rated, key=lambda cr: (cr[1], -cr[0][3]))[0]
+    return best, [{"label": c[0], "g": c[1], "tau": c[2], "objective_time": c[3],
+                   "decay_rate": rate} for c, rate in rated]
+
+
+def _step_error(scenario, g: float, tau: float) -> list[dict]:
+    """Body-acceleration RMS over the scenario's window at (g, tau) for three steps: at an
+    exact resonator it is pure step error and scales as dt^2."""
+    from ..metrics import ride_metrics
+    from ..simulation import simulate
+
+    model = VehicleModel().with_feedback(g=g, tau=tau)
+    out = []
+    for dt in (2e-3, 1e-3, 5e-4):
+        result = simulate(model, scenario.road, duration=scenario.duration, dt=dt, keep_states=False)
+        rms = ride_metrics(result, settle=scenario.settle).rms["body_acceleration"][0]
+        out.append({"dt": dt, "body_acceleration_rms": float(rms)})
+    return out
+
 
 def _point(evaluation, i: int) -> dict[str, object]:
     d = evaluation.to_dict(i)
@@ -127,13 +171,16 @@ def stage_optimization(ctx) -> Section:
                       for p in points[1:] if p["time"]["feasible"]]
         candidates += [(f"spectral PSO, seed {r['seed']}", r["g"], r["tau"], r["objective_time"],
                         r["objective_spectral"]) for r in survey if r["feasible_time"]]
-        if candidates:
-            best = min(candidates, key=lambda c: c[3])
-        else:   # nothing feasible (only conceivable in a reduced run): keep the paper's method's point
+        best, ties = _choose(candidates, model)
+        if best is None:   # nothing feasible with a delay (only conceivable in a reduced run)
             best = (points[2]["label"], time_run.g, time_run.tau, points[2]["time"]["objective"],
                     points[2]["spectral"]["objective"])
+        lowest = min(candidates, key=lambda c: c[3]) if candidates else best
         ours = {"g": best[1], "tau": best[2], "source": best[0], "objective_time": best[3],
-                "objective_spectral": best[4], "feasible": bool(candidates)}
+                "objective_spectral": best[4], "feasible": bool(ties), "ties": ties,
+                "min_delay": MIN_DELAY, "tie_tolerance": TIE_TOLERANCE,
+                "lowest_any_delay": {"source": lowest[0], "g": lowest[1], "tau": lowest[2],
+                                     "objective_time": lowest[3]}}
         our_optima.append((f"{label} (ours)", {"g": ours["g"], "tau": ours["tau"]}))
         optima[name] = ours
         road = {"scenario": sc.to_dict(), "time": time_run.to_dict(), "spectral": spectral_run.to_dict(),
@@ -144,6 +191,7 @@ def stage_optimization(ctx) -> Section:
                 "survey": survey}
         if name == "paper-harmonic":
             road["resonators"] = _resonators(sc, model, time_run.bounds)
+            road["step_error_at_paper_optimum"] = _step_error(sc, paper_g, paper_tau)
         results["roads"][name] = road
 
         labels = ("time domain (paper's method)", "spectral (cross-check)")
@@ -166,8 +214,10 @@ def stage_optimization(ctx) -> Section:
             ["point", "g (N/m)", "tau (s)", "J, time domain", "J, spectral", "feasible (time domain)"],
             [[p["label"], f"{p['g']:.2f}", f"{p['tau']:.6f}", _j(p["time"]["objective"]),
               _j(p["spectral"]["objective"]), _feasible_text(p["time"])] for p in points],
-            note=f"Our optimum for the comparisons: {ours['source']} (the feasible point with the lowest "
-                 "time-domain J among these searches and the seed survey below). 'Local polish': "
+            note=f"Our optimum for the comparisons: {ours['source']} (among the feasible points of these "
+                 f"searches and the seed survey below with tau >= {MIN_DELAY * 1e3:g} ms, the lowest "
+                 f"time-domain J; values within {TIE_TOLERANCE:g} (relative) count as ties, broken by the "
+                 "larger decay rate). 'Local polish': "
                  "bounded Nelder-Mead from the best point of each distinct basin the swarm visited "
                  "(tdsuspension.optimize.polish), a step beyond the paper's algorithm that only "
                  "refines its result. Time domain: RMS and peaks over "
@@ -232,6 +282,7 @@ def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
         j_paper, j_ours = paper["time"]["objective"], ours["objective_time"]
         rel = (j_ours - j_paper) / j_paper
         near = _nearest_resonator(road, ours["g"], ours["tau"])
+        steps = road.get("step_error_at_paper_optimum", [])
         text = (
             f"Harmonic road: our optimum ({ours['source']}) is g = {ours['g']:.2f} N/m, tau = "
             f"{ours['tau']:.6f} s; the paper reports g = {paper['g']:.4f} N/m, tau = "
@@ -240,13 +291,23 @@ def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
             "delayed resonator (table below): in the steady state the body does not move at all, "
             "which is what the paper describes ('the vibration of the car body is completely "
             "eliminated'). ")
+        if steps:
+            text += (
+                "A difference of this size is numerical, not a better design: at the paper's exact "
+                "resonator the body-acceleration RMS left in the window is "
+                + ", ".join(f"{e['body_acceleration_rms']:.2g} m/s^2 at dt = {e['dt'] * 1e3:g} ms" for e in steps)
+                + ", i.e. the O(dt^2) step error of the time-domain evaluator; a point a few hundredths "
+                "of a N/m away can cancel that error at one step and not at another. J values within "
+                f"{TIE_TOLERANCE:g} (relative) are therefore treated as ties, and among tied points "
+                "the one with the largest decay rate (the most robust) is taken. ")
         if near is not None:
             text += (f"Ours lies {abs(ours['g'] - near['g']):.3g} N/m and {abs(ours['tau'] - near['tau']):.3g} s "
                      f"from {near['label']}. ")
         return text + (
-            "The resonators tie exactly in the steady state (spectral J); in the time domain the part "
-            "of the start-up transient still alive after the settle time separates them slightly, "
-            "so which one a search returns depends on the seed.")
+            "The resonators tie exactly in the steady state (spectral J); in the time domain they differ "
+            "by the start-up transient still alive after the settle time (slower-decaying resonators, "
+            "e.g. tau = 1.82 s, score up to 1e-3 worse) and by the step error, so which one a search "
+            "returns depends on the seed.")
     from ..comparison import PAPER_TABLES
 
     paper_imp = PAPER_TABLES["paper-random"]["delay_vs_passive_percent"]
@@ -277,23 +338,20 @@ def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
     if ours["objective_time"] is not None and time_run.search.cost > ours["objective_time"] + 1e-3:
         text += ("With this seed the swarm alone stalls in a local minimum (it contracts within a few "
                  "iterations, Figure 5b); the polish and the seed survey below find lower ones. ")
-    text += (f"Our optimum is the best point of all these searches on the time-domain objective "
-             f"({ours['source']}): g = {ours['g']:.1f} N/m, tau = {ours['tau']:.4g} s, J = "
-             f"{_j(ours['objective_time'])}, {100 * (1 - ours['objective_time']):.0f} % below the "
-             "passive J = 1 -- far less than on the harmonic road: a delayed feedback can cancel the "
-             "body motion at one frequency, not over a broadband road.")
-    if ours["tau"] < 0.01:
-        delayed = [r for r in road["survey"] if r["tau"] >= 0.01 and r["feasible_time"]]
-        delayed += [{"g": p["g"], "tau": p["tau"], "objective_time": p["time"]["objective"]}
-                    for p in road["points"][1:] if p["tau"] >= 0.01 and p["time"]["feasible"]]
-        text += (f" It lies at the boundary tau -> 0 of the feasible set (Eq. 19 asks tau > 0): on this "
-                 "road the objective prefers no delay at all. Without delay the law f = g x_u only changes "
-                 f"the stiffness through which the body feels the wheel, from k2 to k2 - g = "
-                 f"{VehicleParameters().k2 - ours['g']:.0f} N/m (a softer body-wheel coupling).")
-        if delayed:
-            d = min(delayed, key=lambda r: r["objective_time"])
-            text += (f" The best point with a real delay (tau >= 10 ms) is g = {d['g']:.1f} N/m, "
-                     f"tau = {d['tau']:.4g} s, J = {_j(d['objective_time'])}.")
+    low = ours["lowest_any_delay"]
+    text += (f"Our optimum is the best point of all these searches with a real delay (tau >= "
+             f"{MIN_DELAY * 1e3:g} ms) on the time-domain objective ({ours['source']}): g = {ours['g']:.1f} N/m, "
+             f"tau = {ours['tau']:.4g} s, J = {_j(ours['objective_time'])}, "
+             f"{100 * (1 - ours['objective_time']):.0f} % below the passive J = 1 -- far less than on the "
+             "harmonic road: a delayed feedback can cancel the body motion at one frequency, not over a "
+             "broadband road.")
+    if low["tau"] < MIN_DELAY and low["objective_time"] < ours["objective_time"]:
+        text += (f" Lower still is the limit tau -> 0 ({low['source']}: g = {low['g']:.1f} N/m, tau = "
+                 f"{low['tau']:.3g} s, J = {_j(low['objective_time'])}), at the boundary of the feasible set "
+                 "(Eq. 19 asks tau > 0): on this road the objective prefers no delay at all. Without "
+                 "delay the law f = g x_u only changes the stiffness through which the body feels the "
+                 f"wheel, from k2 to k2 - g = {VehicleParameters().k2 - low['g']:.0f} N/m (a softer "
+                 "body-wheel coupling), so it is not used as 'ours' in the comparisons below.")
     return text
 
 

@@ -66,7 +66,6 @@ import json
 import os
 import platform
 import shutil
-import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -244,7 +243,7 @@ def _metadata_section(ctx: ReportContext, metadata: dict, order: list[Stage], nu
 
 def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = False, seed: int = 2021,
               progress: Callable[[str], None] | None = None,
-              stages: Sequence[Stage] | None = None) -> ReproductionResult:
+              stages: Sequence[Stage] | None = None, command: str | None = None) -> ReproductionResult:
     """Run every stage and write report.html, report.md, results.json and figures/.
 
     Parameters
@@ -260,6 +259,9 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         Receives one line per stage (the CLI prints them on stderr).
     stages : sequence of Stage, optional
         The sections to build, in report order (default :data:`STAGES`).
+    command : str, optional
+        The command line to record in the metadata (the CLI passes its own); default: this
+        call written as Python.
 
     Returns
     -------
@@ -304,7 +306,8 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         metadata = {
             "versions": _versions(), "seed": seed, "quick": quick,
             "platform": platform.platform(), "cpu_count": os.cpu_count(),
-            "command": " ".join(["tdsuspension", "reproduce"] + sys.argv[2:]) if sys.argv else "",
+            "command": command if command is not None else (
+                f"tdsuspension.report.reproduce({str(out_dir)!r}, quick={quick}, seed={seed})"),
             "stage_seconds": timings, "total_seconds": None,
             "compute_order": [s.key for s in order],
             "parameters": VehicleParameters().to_dict(),
