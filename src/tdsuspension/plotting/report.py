@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._base import COLORS, new_figure, save_figure
-from .simulation import _PANELS
+from .simulation import _PANELS, plot_time_histories
 
 __all__ = ["plot_controller_histories", "plot_window_rms", "plot_comfort", "plot_search_convergence",
            "plot_improvement_bars"]
@@ -55,38 +55,8 @@ def plot_controller_histories(curves: Sequence[tuple], *, path=None, t_range=Non
     -------
     (Figure, ndarray of Axes)
     """
-    n = len(quantities)
-    cols = 2 if n > 1 else 1
-    rows = (n + cols - 1) // cols
-    fig = new_figure(7.4, 2.4 * rows + 0.9)
-    axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
-    for ax, name in zip(axes, quantities):
-        panel, unit = _PANELS.get(name, (name.replace("_", " "), ""))
-        for k, (label, result) in enumerate(curves):
-            ls, lw = _STYLES[k % len(_STYLES)]
-            valid = int(result.valid_samples[0])
-            t = result.time[:valid]
-            y = result.outputs[name][0, :valid]
-            if t_range is not None:
-                keep = (t >= t_range[0]) & (t <= t_range[1])
-                t, y = t[keep], y[keep]
-            ax.plot(t, y, color=COLORS[k % len(COLORS)], ls=ls, lw=lw, label=label)
-        ax.set_title(panel, fontsize=9, loc="left")
-        ax.set_ylabel(unit)
-        if t_range is not None:
-            ax.set_xlim(*t_range)
-    for ax in axes[n:]:
-        ax.set_visible(False)
-    for ax in axes[max(0, n - cols):n]:
-        ax.set_xlabel("time t (s)")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    handles, labels = axes[0].get_legend_handles_labels()
-    if labels:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 2), fontsize=8)
-    if path is not None:
-        save_figure(fig, path)
-    return fig, axes[:n]
+    return plot_time_histories(curves, path=path, quantities=quantities, t_range=t_range,
+                               title=title, styles=_STYLES, legend_columns=2)
 
 
 def plot_window_rms(windows: dict, reference: dict, *, path=None, title: str = ""):

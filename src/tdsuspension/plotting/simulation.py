@@ -17,7 +17,8 @@ _PANELS = {
 
 
 def plot_time_histories(curves: Sequence[tuple], *, path=None,
-                        quantities: Sequence[str] = tuple(_PANELS), t_range=None):
+                        quantities: Sequence[str] = tuple(_PANELS), t_range=None, title: str = "",
+                        styles: Sequence[tuple] | None = None, legend_columns: int = 3):
     """The paper's Figure 6: time histories of the four ride quantities, one panel each.
 
     Parameters
@@ -30,36 +31,52 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
     quantities : sequence of str
         Outputs to plot (default the paper's four, laid out 2 x 2).
     t_range : (float, float), optional
-        Time axis limits, s.
+        Time axis limits, s (the data are cropped to them).
+    title : str
+        Figure title.
+    styles : sequence of (linestyle, linewidth), optional
+        Cycled over the curves together with the colours (default: solid lines), so that
+        overlapping curves stay distinguishable in print.
+    legend_columns : int
+        Columns of the legend below the panels.
 
     Returns
     -------
     (Figure, ndarray of Axes)
     """
+    styles = list(styles) if styles else [("-", 1.0)]
     n = len(quantities)
     cols = 2 if n > 1 else 1
     rows = (n + cols - 1) // cols
-    fig = new_figure(7.2, 2.3 * rows + 0.5)
+    fig = new_figure(7.4, 2.4 * rows + (0.9 if title else 0.5))
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
     for ax, name in zip(axes, quantities):
-        title, unit = _PANELS.get(name, (name.replace("_", " "), ""))
+        panel, unit = _PANELS.get(name, (name.replace("_", " "), ""))
         for k, entry in enumerate(curves):
             label, result = entry[0], entry[1]
             particle = entry[2] if len(entry) > 2 else 0
             valid = int(result.valid_samples[particle])
-            ax.plot(result.time[:valid], result.outputs[name][particle, :valid],
-                    color=COLORS[k % len(COLORS)], lw=1.0, label=label)
-        ax.set_title(title, fontsize=9, loc="left")
+            t = result.time[:valid]
+            y = result.outputs[name][particle, :valid]
+            if t_range is not None:
+                keep = (t >= t_range[0]) & (t <= t_range[1])
+                t, y = t[keep], y[keep]
+            ls, lw = styles[k % len(styles)]
+            ax.plot(t, y, color=COLORS[k % len(COLORS)], ls=ls, lw=lw, label=label)
+        ax.set_title(panel, fontsize=9, loc="left")
         ax.set_ylabel(unit)
         if t_range is not None:
             ax.set_xlim(*t_range)
     for ax in axes[n:]:
         ax.set_visible(False)
     for ax in axes[max(0, n - cols):n]:
-        ax.set_xlabel("time (s)")
+        ax.set_xlabel("time t (s)")
+    if title:
+        fig.suptitle(title, fontsize=9)
     handles, labels = axes[0].get_legend_handles_labels()
     if labels:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 3))
+        fig.legend(handles, labels, loc="outside lower center",
+                   ncols=min(len(labels), legend_columns), fontsize=8)
     if path is not None:
         save_figure(fig, path)
     return fig, axes[:n]
