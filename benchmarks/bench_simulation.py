@@ -28,6 +28,8 @@ Run: ``python -W ignore benchmarks/bench_simulation.py`` (needs ``pip install -e
 
 from __future__ import annotations
 
+import contextlib
+import tempfile
 import time
 
 import numpy as np
@@ -82,7 +84,10 @@ def jitcdde_solver(tol):
         rhs.append(expr)
     dde = jitcdde(rhs, verbose=False)
     t0 = time.perf_counter()
-    dde.compile_C(simplify=False, do_cse=False, verbose=False)
+    # jitcdde builds its C module with setuptools in the working directory, which would
+    # read this project's pyproject.toml (PEP 639 licence, too new for an old setuptools)
+    with tempfile.TemporaryDirectory() as build_dir, contextlib.chdir(build_dir):
+        dde.compile_C(simplify=False, do_cse=False, verbose=False)
     compile_time = time.perf_counter() - t0
 
     def run():
