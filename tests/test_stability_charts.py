@@ -136,6 +136,93 @@ def test_map_to_dict(small_map):
     assert sum(r["points"] for r in out["regions"]) == 13 * 7
     assert any(r["delay_independent"] for r in out["regions"])
     assert np.array(out["region"]).shape == (7, 13)
+    cb = out["class_boundaries"]
+    assert len(cb["zeta2"]) == len(cb["breakpoints_g1"]) == len(cb["delay_independent_g1"]) == 201
+    assert [len(c) for c in cb["interval_classes"]] == [len(b) + 1 for b in cb["breakpoints_g1"]]
+
+
+def test_class_boundaries_agree_with_the_sign_lists(small_map):
+    """Two exact routes to the same classes: the grid's discriminant sign lists and the
+    breakpoints of the class boundaries (stationary values of |P|^2/|Q/g|^2 and the
+    imaginary-axis crossings of the delay-free loop), on the grid's own rows."""
+    check = small_map.cross_check()
+    assert check["agree"] == check["points"] == 13 * 7
+    b = small_map.boundaries
+    assert b.zeta2.size == 201 and b.zeta2[0] == small_map.zeta2[0] and b.zeta2[-1] == small_map.zeta2[-1]
+    # each row: increasing breakpoints inside the range, one class per interval
+    for breaks, classes in zip(b.breakpoints, b.classes):
+        assert np.all(np.diff(breaks) > 0) and classes.size == breaks.size + 1
+        assert np.all((breaks > -24) & (breaks < 24))
+
+
+@pytest.mark.parametrize("sensor, changes", [("wheel_velocity", {"c1": 300.0, "k3": 250000.0}),
+                                             ("suspension_deflection", {"m_s": 420.0})])
+def test_class_boundaries_other_vehicles_and_sensors(sensor, changes):
+    dmap = damping_gain_map(VehicleParameters(**changes), g1=np.linspace(-20, 20, 11),
+                            zeta2=np.linspace(0.3, 2.5, 4), sensor=sensor, boundary_rows=5)
+    check = dmap.cross_check()
+    assert check["agree"] == check["points"]
+
+
+def test_delay_independent_boundary_is_min_of_the_gain_ratio():
+    """At Table 1's zeta2 the delay-independent interval ends where g^2 first reaches
+    min_w |P(iw)|^2 / |Q(iw)/g|^2 -- computed here in floating point by minimising the
+    ratio over w -- and F has no real root just inside and real roots just outside."""
+    from scipy.optimize import minimize_scalar
+
+    params = VehicleParameters()
+    zeta2 = params.nondimensional().zeta2
+    dmap = damping_gain_map(params, g1=np.linspace(-30, 30, 5), zeta2=[zeta2, zeta2 + 0.1],
+                            boundary_rows=2)
+    low, high = dmap.boundaries.delay_independent_interval()[0]
+    fc = feedback_characteristic(params)
+    p = np.array([float(c) for c in fc.p[::-1]])
+    q = np.array([float(c) for c in fc.q_per_gain[::-1]])
+
+    def ratio(w):
+        return abs(np.polyval(p, 1j * w) / np.polyval(q, 1j * w))
+
+    w = np.linspace(0.5, 200.0, 20000)
+    w0 = w[np.argmin(ratio(w))]
+    best = minimize_scalar(ratio, bracket=(0.99 * w0, w0, 1.01 * w0), tol=1e-12)
+    g_star = best.fun
+    assert high * params.k1 == pytest.approx(g_star, rel=1e-9)
+    assert low == pytest.approx(-high, rel=1e-12)   # F depends on g^2 only
+    for factor, real_roots in ((1 - 1e-8, 0), (1 + 1e-8, 4)):
+        f = f_polynomial(fc.at_gain(high * params.k1 * factor))
+        assert ex.count_real_roots(f) == real_roots
+    # and it is the chart's delay-independent range (grid resolution) at Table 1
+    chart = gain_delay_chart(g=np.linspace(-1.5e5, 1.5e5, 301), tau=[0.0, 0.5],
+                             abscissa_resolution=None)
+    lo_g, hi_g = chart.to_dict()["delay_independent_g_ranges"][0]
+    assert hi_g <= g_star < hi_g + 1000.0 and -g_star < lo_g <= -g_star + 1000.0
+
+
+def test_stability_breakpoint_is_an_imaginary_axis_crossing():
+    """The right-hand breakpoint where the delay-free loop turns unstable: the roots of
+    P + g Q (numpy, floating point) move into the right half-plane there."""
+    params = VehicleParameters()
+    zeta2 = params.nondimensional().zeta2
+    dmap = damping_gain_map(params, g1=np.linspace(-30, 30, 5), zeta2=[zeta2, zeta2 + 0.1],
+                            boundary_rows=2)
+    breaks, classes = dmap.boundaries.breakpoints[0], dmap.boundaries.classes[0]
+    k = int(np.argmax(classes == 4))            # first unstable interval
+    g_cross = breaks[k - 1] * params.k1
+    fc = feedback_characteristic(params)
+    p = np.array([float(c) for c in fc.p[::-1]])
+    q = np.array([0.0, 0.0] + [float(c) for c in fc.q_per_gain[::-1]])
+
+    def abscissa(g):
+        return np.max(np.roots(p + g * q).real)
+
+    assert abscissa(g_cross * (1 - 1e-7)) < 0 < abscissa(g_cross * (1 + 1e-7))
+
+
+def test_boundary_rows_is_checked():
+    for bad in (1, -3, 2.5, True, 10**6):
+        with pytest.raises(ParameterError, match=r"^boundary_rows = .* is not allowed: must be 0 or an integer"):
+            damping_gain_map(g1=[0.0, 1.0], zeta2=[0.5, 1.0], boundary_rows=bad)
+    assert damping_gain_map(g1=[0.0, 1.0], zeta2=[0.5, 1.0], boundary_rows=0).boundaries is None
 
 
 def test_chart_input_checks():

@@ -87,7 +87,13 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
 
 
 def plot_damping_gain_map(result, *, path=None):
-    """The paper's Figure 3: regions of the (g1, zeta2) plane by sign list of F.
+    """The paper's Figure 3: classes of the (g1, zeta2) plane.
+
+    Coloured by what Theorem 1 needs: stable at tau = 0 or not, and how many real roots F
+    has. With ``result.boundaries`` (the default of
+    :func:`tdsuspension.stability.damping_gain_map`) the colours and lines are the exact
+    class boundaries, drawn at fine resolution; without, the grid of sign lists is drawn
+    cell by cell, with thin lines between sign lists and the regions numbered.
 
     Parameters
     ----------
@@ -103,32 +109,61 @@ def plot_damping_gain_map(result, *, path=None):
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
+    from ..stability.charts import MAP_CLASSES, map_class
+
     fig = new_figure(6.8, 4.8)
     ax = fig.subplots()
-    # colour by class (what Theorem 1 needs); thin lines separate the sign lists
-    classes = {
-        "delay-independent stable (F has no real root)": "#86efac",
-        "stable at tau = 0, 4 real roots of F": "#bfdbfe",
-        "stable at tau = 0, 8 real roots of F": "#fde68a",
-        "stable at tau = 0, other": "#e9d5ff",
-        "unstable at tau = 0": "#fecaca",
-    }
-    names = list(classes)
+    colours = ["#86efac", "#bfdbfe", "#fde68a", "#e9d5ff", "#fecaca"]
+    cmap = ListedColormap(colours)
+    norm = BoundaryNorm(np.arange(-0.5, len(MAP_CLASSES) + 0.5), cmap.N)
+    if result.boundaries is not None:
+        b = result.boundaries
+        g1 = np.linspace(b.g1_range[0], b.g1_range[1], 1201)
+        grid_class = b.classify(g1)
+        zeta2 = b.zeta2
+        ax.pcolormesh(g1, zeta2, grid_class, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
+        for k in np.unique(grid_class):
+            if k != 0:
+                ax.contour(g1, zeta2, (grid_class == k).astype(float), levels=[0.5],
+                           colors="#6b7280", linewidths=0.5)
+        ax.contour(g1, zeta2, (grid_class == 0).astype(float), levels=[0.5],
+                   colors="#166534", linewidths=1.6)
+        present = set(np.unique(grid_class).tolist())
+        title = (f"exact class boundaries ({zeta2.size} rows of zeta2); "
+                 "thick line: delay-independent boundary")
+    else:
+        region_class = np.array([map_class(r["real_roots_of_F"], r["stable_at_zero_delay"])
+                                 for r in result.regions] or [0])
+        grid_class = region_class[result.region]
+        ax.pcolormesh(result.g1, result.zeta2, grid_class, cmap=cmap, norm=norm,
+                      shading="nearest", rasterized=True)
+        _sign_list_lines(ax, result)
+        ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
+                   colors="#166534", linewidths=1.6)
+        present = set(region_class.tolist())
+        title = (f"{len(result.regions)} sign-list regions of F (numbered; thin lines); "
+                 "thick line: delay-independent boundary")
+    handles = [Patch(color=colours[k], label=name) for k, name in enumerate(MAP_CLASSES) if k in present]
+    markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
+    for k, p in enumerate(result.points):
+        marker, size = markers[k % len(markers)]
+        # named in the legend: nearby points would make annotations collide
+        handles += ax.plot(p["g1"], p["zeta2"], marker=marker, ms=size, ls="none",
+                           color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5, zorder=5 + k,
+                           label=f"{p['label']} (g1 = {p['g1']:.3g})")
+    ax.set_xlabel(r"$g_1 = g / k_1$")
+    ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
+    ax.set_title(title, fontsize=8)
+    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7)
+    if path is not None:
+        save_figure(fig, path)
+    return fig, ax
 
-    def class_of(reg):
-        if reg["delay_independent"]:
-            return 0
-        if not reg["stable_at_zero_delay"]:
-            return 4
-        return {4: 1, 8: 2}.get(reg["real_roots_of_F"], 3)
 
-    region_class = np.array([class_of(r) for r in result.regions] or [0])
-    grid_class = region_class[result.region]
-    cmap = ListedColormap(list(classes.values()))
-    ax.pcolormesh(result.g1, result.zeta2, grid_class, cmap=cmap,
-                  norm=BoundaryNorm(np.arange(-0.5, len(classes) + 0.5), cmap.N),
-                  shading="nearest", rasterized=True)
-    # sign-list boundaries: where neighbouring grid points belong to different regions
+def _sign_list_lines(ax, result) -> None:
+    """Thin lines between grid cells of different sign lists, and the regions numbered."""
+    from scipy import ndimage
+
     gx = 0.5 * (result.g1[1:] + result.g1[:-1])
     zy = 0.5 * (result.zeta2[1:] + result.zeta2[:-1])
     dz, dg = np.diff(result.zeta2)[0], np.diff(result.g1)[0]
@@ -138,10 +173,6 @@ def plot_damping_gain_map(result, *, path=None):
     for i, j in zip(*np.nonzero(np.diff(result.region, axis=0) != 0)):
         ax.plot([result.g1[j] - dg / 2, result.g1[j] + dg / 2], [zy[i], zy[i]],
                 color="#6b7280", lw=0.3)
-    ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
-               colors="#166534", linewidths=1.6)
-    from scipy import ndimage
-
     for k, reg in enumerate(result.regions):
         # a region may fall apart into pieces (e.g. both sides of g1 = 0): label its largest
         # piece at the piece's grid point nearest to the piece's centre, so the number sits
@@ -156,23 +187,6 @@ def plot_damping_gain_map(result, *, path=None):
             i = int(np.argmin((zi - zi.mean()) ** 2 + (gj - gj.mean()) ** 2))
             ax.text(result.g1[gj[i]], result.zeta2[zi[i]], str(reg["id"]),
                     ha="center", va="center", fontsize=7, color="#374151")
-    handles = [Patch(color=c, label=n) for n, c in classes.items()
-               if np.any(region_class == names.index(n))]
-    markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
-    for k, p in enumerate(result.points):
-        marker, size = markers[k % len(markers)]
-        # named in the legend: nearby points would make annotations collide
-        handles += ax.plot(p["g1"], p["zeta2"], marker=marker, ms=size, ls="none",
-                           color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5, zorder=5 + k,
-                           label=f"{p['label']} (g1 = {p['g1']:.3g})")
-    ax.set_xlabel(r"$g_1 = g / k_1$")
-    ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
-    ax.set_title(f"{len(result.regions)} sign-list regions of F (numbered; thin lines); "
-                 "thick line: delay-independent boundary", fontsize=8)
-    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7)
-    if path is not None:
-        save_figure(fig, path)
-    return fig, ax
 
 
 def plot_stability_analysis(analysis, *, path=None, tau=None, abscissa=None):

@@ -136,7 +136,7 @@ def stage_stability(ctx) -> Section:
     import numpy as np
 
     from ..stability import (analyze_stability, characteristic_quasi_polynomial,
-                             damping_gain_map, gain_delay_chart)
+                             class_boundaries, damping_gain_map, gain_delay_chart)
 
     params = VehicleParameters()
     optima = [("harmonic (paper)", PAPER["harmonic_optimum"]), ("random (paper)", PAPER["random_optimum"])]
@@ -183,11 +183,23 @@ def stage_stability(ctx) -> Section:
     dmap = damping_gain_map(params, g1=np.linspace(-30.0, 30.0, n_g1), zeta2=np.linspace(0.05, 3.0, n_z),
                             points=[(label, params.g1_from_gain(o["g"]), zeta2_table) for label, o in optima])
     fig, _ = dmap.plot()
+    rows = dmap.boundaries.zeta2.size
     section.add(ctx.figure(fig, "figure3_g1_zeta2_map",
                            "Figure 3 reproduced: the (g1, zeta2) plane coloured by the number of real "
                            "roots of F and the zero-delay stability; the delay-independent region is the "
-                           "one with no real root and a stable delay-free loop. Thin lines: boundaries "
-                           "between sign lists. Points: the optima at Table 1's zeta2."))
+                           "one with no real root and a stable delay-free loop. The boundaries are exact "
+                           f"on {rows} rows of zeta2: along a row the class can change only where g^2 "
+                           "equals a stationary value of |P(iw)|^2 / |Q(iw)/g|^2 (the number of real roots "
+                           "of F changes) or where the delay-free loop has a root on the imaginary axis; "
+                           "each interval between these breakpoints is classified in exact arithmetic. "
+                           "Points: the optima at Table 1's zeta2."))
+    check = dmap.cross_check()
+    di_low, di_high = class_boundaries(params, zeta2=[zeta2_table]).delay_independent_interval()[0]
+    section.add(f"Cross-check: the classes from the discriminant sign lists on the "
+                f"{dmap.g1.size} x {dmap.zeta2.size} grid and from the exact boundaries agree at "
+                f"{check['agree']} of {check['points']} grid points. At Table 1's damping "
+                f"(zeta2 = {zeta2_table:.4f}) the delay-independent interval is "
+                f"g1 in [{di_low:.4f}, {di_high:.4f}], i.e. |g| < {di_high * params.k1:,.0f} N/m.")
     region_rows = [[str(r["id"]), _signs(r["sign_list"]), str(r["real_roots_of_F"]),
                     "yes" if r["stable_at_zero_delay"] else "no",
                     "yes" if r["delay_independent"] else "no", f"{100 * r['area_fraction']:.1f} %"]
@@ -217,6 +229,8 @@ def stage_stability(ctx) -> Section:
                 f"{(chart.g[1] - chart.g[0]):.0f} N/m), and {100 * chart.stable_fraction:.1f} % of the "
                 f"chart is stable. The exact chart took {chart.seconds:.2f} s for {ng} x {nt} points.")
     results["g1_zeta2_map"] = dmap.to_dict()
+    results["g1_zeta2_map"]["cross_check"] = check
+    results["g1_zeta2_map"]["delay_independent_g1_at_table1"] = [float(di_low), float(di_high)]
     results["gain_delay_chart"] = chart.to_dict()
     results["characteristic_at_unit_gain"] = cq.to_dict()
     ctx.results["stability"] = results

@@ -19,7 +19,17 @@ from .characteristic import (
     symbolic_characteristic,
 )
 from .closed_loop import LoopStability, eigenvalue_stability, loop_stability
-from .charts import PAPER_OPTIMA, DampingGainMap, GainDelayChart, damping_gain_map, gain_delay_chart
+from .charts import (
+    MAP_CLASSES,
+    PAPER_OPTIMA,
+    ClassBoundaries,
+    DampingGainMap,
+    GainDelayChart,
+    class_boundaries,
+    damping_gain_map,
+    gain_delay_chart,
+    map_class,
+)
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
 from .switching import (
     CLASSIFICATIONS,
@@ -62,6 +72,10 @@ __all__ = [
     "rightmost_roots",
     "GainDelayChart",
     "DampingGainMap",
+    "ClassBoundaries",
+    "MAP_CLASSES",
+    "map_class",
+    "class_boundaries",
     "gain_delay_chart",
     "damping_gain_map",
     "PAPER_OPTIMA",

@@ -404,6 +404,21 @@ def _variations_at_rational(seq: list[Poly], x: Fraction) -> int:
     return sum(1 for a, b in zip(signs, signs[1:]) if a != b)
 
 
+def _root_bound(p: Poly) -> Fraction:
+    """A bound on the moduli of the roots of `p` (Fujiwara's, rounded up to an integer).
+
+    ``|z| <= 2 max_k |a_{n-k} / a_n|^(1/k)``: far tighter than Cauchy's ``1 + max |a_k / a_n|``
+    when the coefficients span many orders of magnitude, which saves the bisection dozens
+    of halvings. Computed with logarithms (the coefficients may exceed the float range)
+    and inflated by 1 % against rounding.
+    """
+    n = len(p) - 1
+    log_lead = math.log(abs(p[-1]))
+    exponent = max(((math.log(abs(c)) - log_lead) / (n - j) for j, c in enumerate(p[:-1]) if c),
+                   default=0.0)
+    return Fraction(math.ceil(2.02 * math.exp(exponent)) + 1)
+
+
 def isolate_real_roots(p: Poly, *, rel: float = 1e-12) -> list[tuple[Fraction, Fraction]]:
     """Disjoint rational intervals ``(lo, hi]``, one around each distinct real root of p.
 
@@ -416,7 +431,7 @@ def isolate_real_roots(p: Poly, *, rel: float = 1e-12) -> list[tuple[Fraction, F
         return []
     sqf = primitive(divmod_exact(p, gcd(p, derivative(p)))[0]) if degree(gcd(p, derivative(p))) >= 1 else p
     seq = sturm_sequence(sqf)
-    bound = 1 + max(Fraction(abs(c), abs(sqf[-1])) for c in sqf[:-1])
+    bound = _root_bound(sqf)
     rel_f = Fraction(rel)
     out = []
     stack = [(-bound, bound, _variations_at_rational(seq, -bound) - _variations_at_rational(seq, bound))]
