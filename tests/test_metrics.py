@@ -2,7 +2,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy import signal
+from scipy import integrate, signal
 
 from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
 from tdsuspension.metrics import (DEFAULT_Z_MAX, check_constraints, comfort_reaction,
@@ -53,12 +53,37 @@ def test_paper_weighting_eq23():
     np.testing.assert_allclose(paper_weighting(f), [0, 0, 0.5, 0.5, 0.75, 1, 1, 1, 0.5, 12.5 / 80, 0])
 
 
+#: ISO 2631-1:1997 Table 3 (principal weightings), W_k x 1000 at the nominal one-third-
+#: octave centre frequencies of bands -10 .. 26 (0.1 - 400 Hz), transcribed. The table
+#: prints three significant figures.
+ISO_2631_TABLE_3_WK = {
+    0.1: 31.2, 0.125: 48.6, 0.16: 79.0, 0.2: 121, 0.25: 182, 0.315: 263, 0.4: 352, 0.5: 418,
+    0.63: 459, 0.8: 477, 1.0: 482, 1.25: 484, 1.6: 494, 2.0: 531, 2.5: 631, 3.15: 804,
+    4.0: 967, 5.0: 1039, 6.3: 1054, 8.0: 1036, 10.0: 988, 12.5: 902, 16.0: 768, 20.0: 636,
+    25.0: 513, 31.5: 405, 40.0: 314, 50.0: 246, 63.0: 186, 80.0: 132, 100.0: 88.7,
+    125.0: 54.0, 160.0: 28.5, 200.0: 15.2, 250.0: 7.90, 315.0: 3.98, 400.0: 1.95,
+}
+
+
 def test_wk_matches_the_iso_2631_table():
-    """ISO 2631-1 Table 3, W_k x 1000 at one-third-octave centre frequencies."""
-    table = {0.5: 418, 1.0: 482, 2.0: 531, 4.0: 967, 6.3: 1054, 8.0: 1036, 10.0: 988,
-             16.0: 768, 31.5: 405, 80.0: 132}
-    f = np.array(list(table))
-    np.testing.assert_allclose(1000 * np.abs(wk_response(f)), list(table.values()), atol=1.0)
+    """|W_k| at every row of ISO 2631-1 Table 3, 0.1 - 400 Hz, so the band limits (f1, Q1,
+    f2, Q2) are checked as well as the transition and the step.
+
+    Tolerance: one unit in the table's last (third significant) digit. Rounding alone
+    allows half a unit; the realisable filter of Annex A (Table A.1 parameters) differs
+    from the printed values by up to 0.7 of a unit (16 Hz: 768.7 against 768), which
+    the standard's own rounding of the table does not explain.
+    """
+    f = np.array(list(ISO_2631_TABLE_3_WK))
+    printed = np.array(list(ISO_2631_TABLE_3_WK.values()))
+    unit = np.where(printed >= 1000, 1.0, 10.0 ** (np.floor(np.log10(printed)) - 2))
+    computed = 1000 * np.abs(wk_response(f))
+    assert np.all(np.abs(computed - printed) <= unit), np.round((computed - printed) / unit, 2)
+    # the digital filter at 1 ms (bilinear, warped) stays within the table up to 12.5 Hz
+    fs = 1e3
+    low = f <= 12.5
+    _, h = signal.sosfreqz(wk_sos(1 / fs), worN=f[low], fs=fs)
+    np.testing.assert_allclose(1000 * np.abs(h), printed[low], rtol=2e-3)
 
 
 def test_digital_wk_is_the_bilinear_transform_of_the_analog_filter():
@@ -136,7 +161,43 @@ def test_iso2631_on_the_harmonic_case(harmonic_batch):
         assert c.a_w_paper[i] == pytest.approx(0.5 * amp / math.sqrt(2), rel=1e-3)   # 1.05 Hz: w = 0.5
     assert np.isinf(c.a_w[2]) and c.comfort[2] == ["extremely uncomfortable"]
     assert c.basic_method_valid.tolist() == [True, True, False]
-    assert c.comfort[0] == comfort_reaction(float(c.a_w[0]))
+    # passive a_w = 0.483 x 5.05 / sqrt 2 = 1.72 m/s^2: Annex C's "very uncomfortable" band
+    # only (1.25 - 2.5); the delayed loop's a_w gets its bands from the transcription
+    assert 1.6 < c.a_w[0] < 2.0 and c.comfort[0] == ["very uncomfortable"]
+    assert c.comfort[1] == [label for label, lo, hi in ISO_2631_ANNEX_C if lo <= c.a_w[1] < hi]
+
+
+@pytest.mark.parametrize("save_every", [1, 4])
+def test_iso2631_on_a_multi_line_road_equals_the_line_sum(save_every):
+    """Time-domain a_w (simulation + digital W_k) against the exact stationary value
+    ``sqrt(sum_i a_i^2 |H(w_i)|^2 |W(f_i)|^2 / 2)`` of a 35-line random road, for W_k and
+    for the paper's Eq. (23), with the transfer function and the analog weightings.
+
+    The lines lie at 1.1, 1.3, .. 7.9 Hz, harmonics of 0.1 Hz: over the 20 s window the
+    cross terms vanish, so the window's mean square is the line sum (up to the one extra
+    end sample, 5e-5). With ``save_every = 4`` the record has a 4 ms step (W_k resampled).
+    """
+    from tdsuspension.frequency import transfer_function
+
+    road = RandomRoad(level=7.3e-6, f_min=1.0, f_max=8.0, n_intervals=35, seed=3)
+    res = simulate(MODEL, road, duration=40.0, dt=1e-3, save_every=save_every)
+    c = iso2631(res, settle=20.0)
+    lines = road.sinusoids()
+    f = lines.frequency_hz
+    assert np.allclose(f * 10, np.round(f * 10))
+    h = np.abs(transfer_function(MODEL, lines.omega, outputs=["passenger_acceleration"])["passenger_acceleration"])
+    response = lines.amplitude * h
+    a_w = math.sqrt(np.sum((response * np.abs(wk_response(f))) ** 2) / 2)
+    a_w_paper = math.sqrt(np.sum((response * paper_weighting(f)) ** 2) / 2)
+    assert c.a_w[0] == pytest.approx(a_w, rel=1e-3)
+    assert c.a_w_paper[0] == pytest.approx(a_w_paper, rel=1e-3)
+    # the weightings matter here: unweighted, the RMS is 1.6x the W_k value
+    assert math.sqrt(np.sum(response**2) / 2) > 1.5 * a_w
+    # VDV: the 4th-power integral of the weighted record, by the trapezoid rule on it
+    dt = 1e-3 * save_every
+    weighted = wk_filter(res.outputs["passenger_acceleration"][0], dt)[res.window(settle=20.0)]
+    assert c.vdv[0] == pytest.approx(integrate.trapezoid(weighted**4, dx=dt) ** 0.25, rel=1e-4)
+    assert c.vdv[0] ** 4 == pytest.approx(np.mean(weighted**4) * 20.0, rel=1e-3)
 
 
 #: ISO 2631-1:1997 Annex C (C.2.3), transcribed: "less than 0.315 m/s^2: not uncomfortable;
