@@ -27,6 +27,33 @@ def test_iso8608_class_levels():
     assert iso8608_level("C", 20.0) == pytest.approx(256e-6 * 0.01 * 20.0)
 
 
+@pytest.mark.parametrize("waviness", [1.0, 1.5, 2.0, 3.0])
+def test_iso8608_temporal_psd_is_the_spatial_one_by_change_of_variables(waviness):
+    """ISO 8608: G_d(n) = G_d(n0) (n/n0)^-w. Driven at v, f = n v and G(f) df = G_d(n) dn:
+    the variance in a temporal band is the spatial integral over [f1/v, f2/v] (quad),
+    for any waviness (w = 1 has its own closed form, the log)."""
+    from scipy.integrate import quad
+
+    v, f1, f2 = 17.0, 0.7, 23.0
+    road = RandomRoad.iso8608("D", v, f_min=f1, f_max=f2, n_intervals=4000, waviness=waviness)
+
+    def spatial(n):
+        return ISO8608_CLASSES["D"] * (n / 0.1) ** -waviness
+
+    by_distance = quad(spatial, f1 / v, f2 / v, limit=200)[0]
+    by_time = quad(lambda f: float(road.psd(f)), f1, f2, limit=200)[0]
+    assert road.band_variance == pytest.approx(by_distance, rel=1e-9)
+    assert by_time == pytest.approx(by_distance, rel=1e-9)
+    # pointwise: G(f) = G_d(f / v) / v
+    f = np.array([1.0, 4.2, 19.0])
+    np.testing.assert_allclose(road.psd(f), spatial(f / v) / v, rtol=1e-12)
+    # the lines carry the band's variance: the midpoint rule on 4000 intervals, whose
+    # relative error ~ (df^2 / 24) int G'' / int G = w (w - 1) / 24 (df / f_min)^2 for w > 1
+    # (1.6e-5 for w = 3); bounded here by w (w + 1) / 24 (df / f_min)^2, which covers w = 1
+    df = (f2 - f1) / 4000
+    assert road.sinusoids().variance == pytest.approx(by_distance, rel=waviness * (waviness + 1) / 24 * (df / f1) ** 2)
+
+
 def test_random_road_spectrum_reconstructs_the_displacement():
     road = RandomRoad.paper(seed=4, n_intervals=37)
     lines = road.sinusoids()
