@@ -189,8 +189,18 @@ def test_paper_harmonic_optimum_is_a_delayed_resonator():
 
 
 def test_rms_of_steady_state():
+    """HarmonicSteadyState.rms against the mean square of the signal it describes, sampled
+    over one period (equally spaced samples: exact for a sinusoid), and its phase against
+    the time of the signal's maximum."""
     s = harmonic_steady_state(VehicleModel(), 6.6, 0.05)
-    assert s.rms("tire_dynamic_load") == pytest.approx(s.amplitudes["tire_dynamic_load"] / np.sqrt(2))
+    amp, phase = s.amplitudes["tire_dynamic_load"], s.phases["tire_dynamic_load"]
+    t = np.arange(1000) * (2 * np.pi / 6.6 / 1000)
+    y = amp * np.sin(6.6 * t + phase)
+    assert s.rms("tire_dynamic_load") == pytest.approx(np.sqrt(np.mean(y * y)), rel=1e-12)
+    h = transfer_function(VehicleModel(), [6.6], outputs=["tire_dynamic_load"])["tire_dynamic_load"][0]
+    assert y[np.argmax(y)] == pytest.approx(0.05 * abs(h), rel=1e-4)
+    peak_time = (np.pi / 2 - np.angle(h)) % (2 * np.pi) / 6.6
+    assert t[np.argmax(y)] == pytest.approx(peak_time, abs=2 * np.pi / 6.6 / 1000)
 
 
 @pytest.mark.parametrize("omega", [[-1.0, 2.0, 3.0], [np.nan, 1.0, 2.0]])
