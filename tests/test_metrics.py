@@ -93,6 +93,13 @@ def test_digital_wk_is_the_bilinear_transform_of_the_analog_filter():
     _, h = signal.sosfreqz(wk_sos(dt), worN=f, fs=fs)
     warped = fs / math.pi * np.tan(math.pi * f / fs)
     np.testing.assert_allclose(h, wk_response(warped), rtol=1e-8)
+    # the documented accuracy against the analog W_k itself (wk_sos, wk_filter): the
+    # largest magnitude error up to 12.5, 20, 50 and 80 Hz at 1 kHz, and up to 80 Hz at 4 kHz
+    for rate, top, bound in [(1e3, 12.5, 3e-4), (1e3, 20.0, 1.3e-3), (1e3, 50.0, 1e-2),
+                             (1e3, 80.0, 3.5e-2), (4e3, 80.0, 2.2e-3)]:
+        band = np.linspace(0.1, top, 400)
+        _, h = signal.sosfreqz(wk_sos(1 / rate), worN=band, fs=rate)
+        assert np.max(np.abs(np.abs(h) / np.abs(wk_response(band)) - 1)) < bound, (rate, top)
     with pytest.raises(ParameterError, match="dt = 0.01"):
         wk_sos(0.01)
 

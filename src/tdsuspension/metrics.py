@@ -246,8 +246,10 @@ def wk_sos(dt: float) -> np.ndarray:
     """Second-order sections of the digital W_k filter for sample step `dt` (bilinear).
 
     The digital response at f equals the analog one at the warped frequency
-    ``(fs/pi) tan(pi f / fs)`` (exact property of the bilinear transform), i.e. within
-    about 1 % below fs/20.
+    ``(fs/pi) tan(pi f / fs)`` (exact property of the bilinear transform), so its
+    magnitude falls short of the analog W_k by an error growing as ``(f/fs)^2``: at
+    fs = 1 kHz 0.03 % at 12.5 Hz, 0.12 % at 20 Hz, 0.9 % at 50 Hz and 3.4 % (0.3 dB) at
+    80 Hz, the top of ISO 2631-1's range; at fs = 4 kHz 0.2 % at 80 Hz.
     """
     from scipy import signal
 
@@ -268,7 +270,8 @@ def wk_filter(a, dt: float, axis: int = -1) -> np.ndarray:
     sample (causal).
 
     The digital filter (:func:`wk_sos`) runs at a step of at most :data:`WK_MAX_STEP`
-    (1 ms, where the bilinear transform is within 0.1 % of the analog W_k up to 20 Hz and
+    (1 ms, where the bilinear transform is within 0.03 % of the analog W_k up to 12.5 Hz,
+    0.12 % at 20 Hz, and
     its 100 Hz band limit is representable). A coarser record -- e.g. a cubic-hold
     simulation at 10 ms -- is first resampled by band-limited polyphase interpolation
     (:func:`scipy.signal.resample_poly` with a Kaiser-windowed sinc, by the whole factor
