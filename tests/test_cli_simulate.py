@@ -123,3 +123,41 @@ def test_profiles_start_standing_on_the_road_and_report_file_lines(tmp_path):
     timed.write_text("time,displacement\n0,0\n1,0.01\n")
     assert_one_line_error(run_cli("simulate", "--road", "file", "--file", str(timed), "--speed", "10"),
                           "--speed = 10.0 is not allowed with the time profile")
+
+
+def test_a_profile_starts_on_its_first_sample_whatever_its_clock(tmp_path):
+    """A logger's time column need not start at 0: the run covers the profile from its
+    first sample (no dropped samples before t = 0, no dead time before the first one)."""
+    late = tmp_path / "late.csv"
+    late.write_text("time,displacement\n10,0\n10.5,0.02\n11,0\n12,0\n")
+    out = run_json("simulate", "--road", "file", "--file", str(late))
+    assert out["duration"] == pytest.approx(2.0)
+    early = tmp_path / "early.csv"
+    early.write_text("time,displacement\n-1,0\n0,0.05\n1,0.05\n")
+    out = run_json("simulate", "--road", "file", "--file", str(early))
+    assert out["duration"] == pytest.approx(2.0)
+    # a 1 s ramp of 5 cm, not a 5 cm step at t = 0 (9500 N)
+    assert out["peak"]["tire_dynamic_load"] < 500
+
+
+def test_lqr_on_a_bump_or_a_profile_uses_the_paper_random_weights(tmp_path):
+    bump = run_json("simulate", "--road", "bump", "--controller", "lqr")
+    assert bump["stable"] is True and bump["simulated"] is True
+    profile = tmp_path / "p.csv"
+    profile.write_text("time,displacement\n0,0\n0.5,0.02\n1,0\n3,0\n")
+    out = run_json("simulate", "--road", "file", "--file", str(profile), "--controller", "lqr")
+    assert out["simulated"] is True
+    random = run_json("simulate", "--road", "random", "--controller", "lqr", "--duration", "3", "--settle", "1")
+    assert out["controller"]["parameters"]["output_weights"] == random["controller"]["parameters"]["output_weights"]
+
+
+def test_plot_and_csv_must_be_different_files(tmp_path):
+    same = tmp_path / "x.png"
+    assert_one_line_error(run_cli("simulate", "--road", "bump", "--plot", str(same), "--csv", str(same)),
+                          "--csv", "--plot", "different")
+    assert not same.exists()
+
+
+@pytest.mark.parametrize("option", ["--plot", "--csv", "--params"])
+def test_empty_file_names_are_errors_not_ignored(option):
+    assert_one_line_error(run_cli("simulate", "--road", "bump", option, ""), f"{option} = ''")

@@ -783,3 +783,14 @@ def test_the_step_must_resolve_the_road():
     with pytest.raises(ParameterError, match="for this road"):
         simulate(MODEL, BumpRoad(length=0.01, speed=10.0), duration=1.0)
     assert simulate(MODEL, RandomRoad.paper(), duration=1.0, dt=0.0199, hold="cubic").stable[0]
+
+
+def test_a_profile_sampled_before_zero_starts_on_the_road_at_zero():
+    """Samples at t < 0: the vehicle starts at rest on x_r(0), not on the first sample
+    (which would be a 0.05 m step under the tyre, 9500 N, at t = 0)."""
+    from tdsuspension.road import ProfileRoad
+
+    road = ProfileRoad(time=[-1.0, 0.0, 1.0], displacement_samples=[0.0, 0.05, 0.05])
+    run = simulate(MODEL, road, duration=1.0)
+    assert np.max(np.abs(run.outputs["tire_dynamic_load"])) < 1e-6
+    np.testing.assert_allclose(run.states[0, :, 3:], 0.05, rtol=1e-12)

@@ -1083,7 +1083,8 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     scenario : str, optional
         ``"paper-harmonic"`` or ``"paper-random"`` select the gains tuned for that road
         and, for ``delay``, the paper's optimum; other scenarios use the paper-random
-        gains (LQR: weights from `road`).
+        gains (LQR: weights from `road`, or from the paper-random road for a road
+        without a spectrum, a bump or a measured profile).
     model : VehicleModel, optional
         Vehicle (LQR weights are computed for it).
     road : Road, optional
@@ -1128,8 +1129,10 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     if name in ("skyhook", "skyhook-semiactive"):
         return Skyhook.tuned(tuned_for, semi_active=name == "skyhook-semiactive", **active)
     # lqr
-    if road is None:
+    if road is None or not road.has_spectrum:
+        # a bump or a measured profile has no spectrum to weigh by: the paper-random
+        # weights, as the other controllers' gains on such roads
         from .scenarios import get_scenario
 
-        road = get_scenario(scenario if scenario is not None else "paper-random").road
+        road = get_scenario(tuned_for if road is not None or scenario is None else scenario).road
     return LQR.from_objective(model, road, **active)

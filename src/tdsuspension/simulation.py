@@ -1288,8 +1288,9 @@ class Simulator:
         State for ``t <= 0``. Default: rest -- except on a measured profile
         (:class:`~tdsuspension.road.ProfileRoad`), whose height is measured from an
         arbitrary datum: there the vehicle starts at rest in static equilibrium on the
-        profile's first sample (:meth:`History.equilibrium`), not with a step from 0 to
-        ``x_r(0)``. Pass :meth:`History.rest` for the step.
+        profile's height at t = 0, ``x_r(0)`` (its first sample unless it has samples
+        before t = 0; :meth:`History.equilibrium`), not with a step from 0 to ``x_r(0)``.
+        Pass :meth:`History.rest` for the step.
     force_law : ForceLaw, optional
         Instantaneous state feedback and limiter (default: the pure delayed feedback).
     save_every : int
@@ -1341,7 +1342,7 @@ class Simulator:
         if self.history is None:
             from .road import ProfileRoad
 
-            start = float(self.road.displacement_samples[0]) if isinstance(self.road, ProfileRoad) else 0.0
+            start = float(self.road.displacement(0.0)) if isinstance(self.road, ProfileRoad) else 0.0
             if start == 0.0:
                 object.__setattr__(self, "history", _REST)
             elif self.force_law.is_linear:

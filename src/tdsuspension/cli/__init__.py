@@ -37,10 +37,16 @@ def build_parser() -> CliParser:
 def _check_outputs(args) -> None:
     """Output files are checked before anything is computed (suffix, existing directory);
     the options then hold the absolute paths that are reported."""
-    if getattr(args, "plot", None):
+    for option in ("plot", "params", "csv", "file"):
+        if getattr(args, option, None) == "":
+            raise UsageError(f"--{option} = '' is not allowed: give a file name")
+    if getattr(args, "plot", None) is not None:
         args.plot = str(check_output_path("--plot", args.plot, formats=FIGURE_FORMATS))
-    if getattr(args, "csv", None):
+    if getattr(args, "csv", None) is not None:
         args.csv = str(check_output_path("--csv", args.csv))
+        if args.csv == getattr(args, "plot", None):
+            raise UsageError(f"--csv = {args.csv!r} is not allowed: it is the --plot file; "
+                             "the figure and the time histories need different files")
 
 
 #: Numerical failures that no accepted input should cause; if one does, it is reported

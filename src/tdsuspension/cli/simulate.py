@@ -73,10 +73,11 @@ def register(subparsers) -> None:
     road.add_argument("--file", metavar="CSV",
                       help="file: profile with columns time (s) or distance (m, with --speed), "
                            "displacement (m); the vehicle starts at rest in static equilibrium on "
-                           "its first sample")
+                           "its first sample (t = 0 there)")
     run_group = p.add_argument_group("simulation")
     run_group.add_argument("--duration", type=float, metavar="S",
-                           help="simulated time, s (default: harmonic 20, random 20, bump 5, file: its length)")
+                           help="simulated time, s (default: harmonic 20, random 20, bump: 4 s past its end, "
+                                "at least 5; file: its length)")
     run_group.add_argument("--settle", type=float, metavar="S",
                            help="metrics window starts here, s (default: harmonic 10, random 2, bump/file 0)")
     run_group.add_argument("--dt", type=float, metavar="S",
@@ -138,6 +139,11 @@ def _road_and_defaults(args):
     if args.file is None:
         raise ParameterError("--file = None is not allowed with --road file: give the CSV profile")
     road = ProfileRoad.from_csv(args.file, speed=args.speed)
+    if road.time[0] != 0.0:
+        # the run starts on the first sample, whatever the logger's clock (no samples lost
+        # before t = 0, no dead time before the first one)
+        road = ProfileRoad(time=road.time - road.time[0], displacement_samples=road.displacement_samples,
+                           source=road.source)
     return road, "file", road.duration, 0.0, None
 
 
