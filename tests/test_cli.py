@@ -1,4 +1,5 @@
 import json
+import os
 import subprocess
 import sys
 
@@ -117,3 +118,13 @@ def test_every_command_parses_negative_exponents(argv, dest, value):
     from tdsuspension.cli import build_parser
 
     assert getattr(build_parser().parse_args(argv), dest) == value
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs a directory where no file can be created")
+@pytest.mark.parametrize("args", [
+    ["frf", "--plot", "/proc/tdsuspension-audit.png"],
+    ["stability", "--g", "1000", "--plot", "/proc/tdsuspension-audit.svg"],
+])
+def test_an_unwritable_figure_is_one_line_exit_2(args):
+    """The directory exists (checked first) but the file cannot be created: no traceback."""
+    assert_one_line_error(run_cli(*args), "/proc/tdsuspension-audit", "cannot write")

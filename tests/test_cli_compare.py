@@ -99,3 +99,10 @@ def test_simulate_accepts_every_controller(tmp_path):
 ])
 def test_bad_simulate_controller_input_is_one_line_exit_2(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)
+
+
+def test_compare_force_limit_needs_an_active_controller():
+    """As simulate: a saturation without any actuator is a mistake, not silently ignored."""
+    assert_one_line_error(run_cli("compare", "--road", "harmonic", "--controllers", "passive",
+                                  "--force-limit", "800"),
+                          "--force-limit", "passive", "no actuator")

@@ -88,3 +88,11 @@ def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):
 ])
 def test_errors_are_one_line(args, fragments):
     assert_one_line_error(run_cli(*args), *fragments)
+
+
+@pytest.mark.parametrize("tau, fragment", [("-0.1", "tau = -0.1"), ("-1e-300", "tau = -1e-300")])
+def test_evaluate_a_negative_delay_is_bad_input_not_an_unstable_loop(tau, fragment):
+    """g = 1000 N/m is delay-independent stable: a negative delay is an error (exit 2),
+    never reported as an UNSTABLE closed loop (exit 1)."""
+    assert_one_line_error(run_cli("evaluate", "--road", "harmonic", "--g", "1000", "--tau", tau),
+                          fragment, ">= 0")

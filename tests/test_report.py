@@ -1,6 +1,7 @@
 """End-to-end checks of `tdsuspension reproduce --quick` and the report writers."""
 
 import json
+import os
 import re
 from html.parser import HTMLParser
 from pathlib import Path
@@ -297,3 +298,10 @@ def test_swapped_labels_of_the_papers_peaks_make_peak_over_rms_uniform():
         printed = [peaks["body_acceleration"] / rms["passenger_acceleration"],
                    peaks["passenger_acceleration"] / rms["body_acceleration"]]
         assert max(printed) / min(printed) > 1.4
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs a directory where nothing can be created")
+def test_an_uncreatable_report_directory_is_one_line_exit_2():
+    """Fails before any stage runs (mkdtemp beside the target), so this is fast."""
+    assert_one_line_error(run_cli("reproduce", "--quick", "--out", "/proc/tdsuspension-audit"),
+                          "/proc/tdsuspension-audit", "cannot create")

@@ -72,6 +72,8 @@ def run(args) -> int:
         given, missing = ("g", "tau") if args.tau is None else ("tau", "g")
         raise ParameterError(f"--{given} without --{missing} is not allowed: give both (or neither, "
                              "for the paper's optimum)")
+    if args.force_limit is not None and set(names) <= {"passive"}:
+        raise ParameterError("--force-limit is not allowed with --controllers passive: it has no actuator")
     force_limit = math.inf if args.force_limit is None else args.force_limit
     comparison = compare_scenario(ROADS[args.road], controllers=names, g=args.g, tau=args.tau,
                                   duration=args.duration, settle=args.settle, dt=args.dt,

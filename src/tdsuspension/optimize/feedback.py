@@ -29,7 +29,7 @@ import numpy as np
 from .._validation import check_array, check_choice
 from ..errors import ParameterError
 from ..limits import MAX_DELAY, MAX_GAIN
-from ..model import VehicleModel
+from ..model import VehicleModel, check_delay, check_gain
 from .baselines import METHODS
 from .objective import Evaluation, make_evaluator
 from .polish import Archive, PolishResult, polish as polish_search
@@ -214,6 +214,9 @@ def evaluate_feedback(scenario, g: float, tau: float, *, evaluator: str = "time"
     Parameters are those of :func:`optimize_feedback`; returns a one-particle
     :class:`~tdsuspension.optimize.objective.Evaluation`.
     """
+    # a negative delay is bad input, not an unstable loop (the swarm's evaluator counts
+    # such a particle as unstable)
+    g, tau = check_gain("g", g), check_delay("tau", tau)
     ev = make_evaluator(scenario, evaluator=evaluator, model=model, **evaluator_options)
     return ev.evaluate(g, tau)
 

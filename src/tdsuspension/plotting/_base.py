@@ -7,6 +7,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from .._io import FIGURE_FORMATS, check_output_path
+from ..errors import ParameterError
 
 __all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure"]
 
@@ -38,10 +39,14 @@ def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
     Raises
     ------
     ParameterError
-        If the suffix is not one of :data:`~tdsuspension._io.FIGURE_FORMATS` or the
-        parent directory does not exist (it is not created).
+        If the suffix is not one of :data:`~tdsuspension._io.FIGURE_FORMATS`, the
+        parent directory does not exist (it is not created) or the file cannot be written.
     """
     check_output_path("path", path, formats=FIGURE_FORMATS)
     path = Path(path)
-    fig.savefig(path, dpi=dpi)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as exc:
+        raise ParameterError(f"path = {str(path)!r} is not allowed: cannot write the file "
+                             f"({exc.strerror or exc})") from None
     return path

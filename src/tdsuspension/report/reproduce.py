@@ -283,10 +283,14 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     numbers = {s.key: i for i, s in enumerate(stages, start=1)}
     out = Path(out_dir).resolve()
     _check_target(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda line: None)
     started = time.perf_counter()
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    except OSError as exc:
+        raise ParameterError(f"out_dir = {str(out_dir)!r} is not allowed: cannot create the directory "
+                             f"({exc.strerror or exc})") from None
     umask = os.umask(0)
     os.umask(umask)
     tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; the report is an ordinary directory
