@@ -90,3 +90,11 @@ def test_frf_reports_closed_loop_stability():
     assert unstable.returncode == 0 and "UNSTABLE" in unstable.stdout
     passive = run_json("frf", "--omega-max", "50", "--points", "50")
     assert "stable" not in passive
+
+
+def test_a_crossing_without_critical_delays_below_tau_max_says_so():
+    """--tau-max 0.1 at g = 1.5e5: the 5.0 rad/s crossing's first critical delay is 0.417 s."""
+    text = run_cli("stability", "--g", "1.5e5", "--tau-max", "0.1").stdout
+    line = next(l for l in text.splitlines() if "crossing omega = 5.0009" in l)
+    assert line.endswith("tau = none up to 0.1 s"), line
+    assert "0.0450812" in next(l for l in text.splitlines() if "crossing omega = 9.574" in l)

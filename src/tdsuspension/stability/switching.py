@@ -538,7 +538,8 @@ class StabilityAnalysis:
             delays = c.critical_delays(self.tau_max)
             shown = ", ".join(f"{t:.6g}" for t in delays[:6]) + (" ..." if delays.size > 6 else "")
             word = {1: "destabilising", -1: "stabilising", 0: "touching"}[c.direction]
-            lines.append(f"  crossing omega = {c.omega:.8g} rad/s ({word}): tau = {shown or '-'} s")
+            shown = f"{shown} s" if shown else f"none up to {self.tau_max:g} s"
+            lines.append(f"  crossing omega = {c.omega:.8g} rad/s ({word}): tau = {shown}")
         intervals = ", ".join(
             f"[{lo:.6g}, {'inf' if hi is None else f'{hi:.6g}'})" for lo, hi in self.stable_delay_intervals
         ) or "none"
