@@ -128,3 +128,9 @@ def test_every_command_parses_negative_exponents(argv, dest, value):
 def test_an_unwritable_figure_is_one_line_exit_2(args):
     """The directory exists (checked first) but the file cannot be created: no traceback."""
     assert_one_line_error(run_cli(*args), "/proc/tdsuspension-audit", "cannot write")
+
+
+def test_an_unknown_option_points_to_its_commands_help():
+    assert_one_line_error(run_cli("simulate", "--road", "bump", "--bogus", "1"),
+                          "unrecognized arguments: --bogus 1", "see 'tdsuspension simulate --help'")
+    assert_one_line_error(run_cli("--bogus"), "unrecognized arguments: --bogus", "see 'tdsuspension --help'")

@@ -49,6 +49,15 @@ class CliParser(argparse.ArgumentParser):
     def error(self, message: str):  # noqa: D401 - argparse API
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
+    def parse_args(self, args=None, namespace=None):
+        # argparse reports leftovers from the top-level parser; point to the command's help
+        namespace, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = getattr(namespace, "command", None)
+            prog = f"{self.prog} {command}" if command else self.prog
+            raise UsageError(f"unrecognized arguments: {' '.join(extras)} (see '{prog} --help')")
+        return namespace
+
 
 def fail(message: str, code: int = 2) -> int:
     """Print one line on stderr and return `code`."""
