@@ -161,3 +161,20 @@ def test_plot_and_csv_must_be_different_files(tmp_path):
 @pytest.mark.parametrize("option", ["--plot", "--csv", "--params"])
 def test_empty_file_names_are_errors_not_ignored(option):
     assert_one_line_error(run_cli("simulate", "--road", "bump", option, ""), f"{option} = ''")
+
+
+def test_a_step_that_under_resolves_the_delayed_loop_is_pointed_out():
+    """Close to its stability boundary (g = 1.5e5 N/m, tau = 0.045 s) the delayed loop has
+    a root near 88 rad/s that decays slowly; dt = 0.05 s (|s| dt = 4.4) gets the body RMS
+    wrong by a third, and the output says so. At dt = 1 ms there is no note."""
+    args = ("simulate", "--road", "harmonic", "--controller", "delay", "--g", "1.5e5",
+            "--tau", "0.045", "--json")
+    coarse = run_json(*args, "--dt", "0.05")
+    fine = run_json(*args, "--dt", "0.001")
+    assert "under-resolves the delayed loop" in coarse["note"] and "dt <= 0.0113 s" in coarse["note"]
+    assert "note" not in fine
+    error = abs(coarse["rms"]["body_acceleration"] / fine["rms"]["body_acceleration"] - 1)
+    assert error > 0.2
+    compared = run_json("compare", "--road", "harmonic", "--g", "1.5e5", "--tau", "0.045",
+                        "--dt", "0.05", "--controllers", "passive,delay")
+    assert list(compared["notes"]) == ["delay"]

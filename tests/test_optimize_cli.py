@@ -82,6 +82,11 @@ def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):
     (("optimize", "--road", "harmonic", "--tau-bounds", "-1", "2"), ("tau_bounds = [-1.0, 2.0]",)),
     (("optimize", "--road", "harmonic", "--iterations", "0"), ("iterations = 0 is not allowed",)),
     (("optimize", "--road", "bump"), ("--road", "invalid choice")),
+    # a budget that would run for days is refused before anything runs
+    (("optimize", "--road", "harmonic", "--particles", "10000", "--iterations", "100000"),
+     ("particles x iterations x simulation steps = 10000 x 100000 x 20000 is not allowed", "at most 1e+10")),
+    (("optimize", "--road", "harmonic", "--evaluator", "spectral", "--particles", "10000",
+      "--iterations", "1000"), ("particles x iterations = 10000 x 1000 is not allowed", "at most 2e+06")),
     (("evaluate", "--road", "harmonic", "--g", "1e4"), ("--tau",)),
     (("evaluate", "--road", "harmonic", "--g", "1e4", "--tau", "0.1", "--z-max", "-1"),
      ("z_max = -1.0 is not allowed",)),
@@ -96,3 +101,13 @@ def test_evaluate_a_negative_delay_is_bad_input_not_an_unstable_loop(tau, fragme
     never reported as an UNSTABLE closed loop (exit 1)."""
     assert_one_line_error(run_cli("evaluate", "--road", "harmonic", "--g", "1000", "--tau", tau),
                           fragment, ">= 0")
+
+
+def test_an_optimum_on_the_lower_delay_bound_is_pointed_out():
+    """On the paper's random road the best design found has tau -> 0 (no delay): the
+    output says so and how to ask for the best delayed design instead."""
+    out = run_json("optimize", "--road", "random", "--evaluator", "spectral")
+    assert out["tau"] < 1e-3 and "lower delay bound" in out["note"]
+    delayed = run_json("optimize", "--road", "random", "--evaluator", "spectral",
+                       "--tau-bounds", "0.01", "2")
+    assert delayed["tau"] >= 0.01 + 1e-3 and "note" not in delayed

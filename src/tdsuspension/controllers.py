@@ -248,6 +248,30 @@ class ClosedLoopStability:
                 "change its gains"
             )
 
+    def resolution_note(self, dt: float, hold: str | None = None) -> str:
+        """A warning if the step `dt` does not resolve the delayed loop's slow roots, else "".
+
+        The hold integrates the delay-free dynamics exactly, but the delayed feedback is
+        interpolated between steps, so a delayed loop's own oscillations need the step the
+        road's do (``|s| dt <= 1``, :data:`tdsuspension.simulation.RESOLUTION`). Checked
+        for the rightmost roots that persist in a ride simulation (``Re s > -10`` 1/s); a
+        loop close to its stability boundary has such a root at a high frequency. With
+        ``hold="linear"`` the note also suggests the cubic hold.
+        """
+        from .simulation import RESOLUTION
+
+        if self.classification is None or not self.stable:
+            return ""
+        roots = np.asarray(self.rightmost_roots, dtype=complex)
+        slow = roots[(roots.real > -10.0) & (np.abs(roots) * dt > RESOLUTION)]
+        if slow.size == 0:
+            return ""
+        worst = slow[np.argmax(np.abs(slow))]
+        return (f"dt = {dt:g} s under-resolves the delayed loop: its root {worst.real:.4g}"
+                f"{worst.imag:+.4g}i 1/s has |s| dt = {abs(worst) * dt:.3g} > {RESOLUTION:g} (the "
+                f"delayed feedback is interpolated between steps); use dt <= "
+                f"{RESOLUTION / abs(worst):.3g} s" + (" or the cubic hold" if hold == "linear" else ""))
+
     def to_dict(self) -> dict[str, object]:
         return {"controller": self.controller, "stable": self.stable, "method": self.method,
                 "spectral_abscissa": self.spectral_abscissa,

@@ -42,7 +42,7 @@ __all__ = [
     "MAX_ROAD_OMEGA", "MAX_ROAD_LINES", "MAX_SPEED", "MAX_SIMULATION_STEPS",
     "MAX_SIMULATION_BYTES", "MAX_CHART_AXIS", "MAX_CHART_POINTS", "MAX_ABSCISSA_AXIS",
     "MAX_REGION_MAP_POINTS",
-    "MAX_PARTICLES", "MAX_ITERATIONS",
+    "MAX_PARTICLES", "MAX_ITERATIONS", "MAX_EVALUATIONS", "MAX_OPTIMIZER_STEPS",
 ]
 
 #: Masses m_p, m_s, m_u, kg (inclusive).
@@ -85,3 +85,8 @@ MAX_ABSCISSA_AXIS = 200
 MAX_PARTICLES = 10_000
 #: Largest number of optimiser iterations.
 MAX_ITERATIONS = 100_000
+#: Largest budget of one optimiser run, particles x iterations (the paper's: 4000).
+MAX_EVALUATIONS = 2_000_000
+#: Largest work of one time-domain optimiser run, evaluations x simulation steps (the
+#: paper's: 8e7; this cap is a few minutes at the simulator's batch rate).
+MAX_OPTIMIZER_STEPS = 1e10

@@ -86,6 +86,10 @@ def run(args) -> int:
         status = "" if r.stable else "  -- UNSTABLE, not simulated: " + (
             f"rightmost root {complex(r.stability.rightmost_roots[0]):.4g}" if r.stability.rightmost_roots.size else "")
         lines.append(f"  {name}: {desc or 'no parameters'}{status}")
+        note = r.stability.resolution_note(comparison.dt)
+        if note:
+            out.setdefault("notes", {})[name] = note
+            lines.append(f"    note: {note}")
     lines.append("")
     lines.append(comparison.table("steady_state"))
     lines.append("")

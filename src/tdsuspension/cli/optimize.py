@@ -172,6 +172,13 @@ def run_optimize(args) -> int:
     lines += _terms_lines(ev)
     if out["paper"] is not None:
         lines.append(_point_line("paper's optimum", out["paper"]))
+    tau_low = float(args.tau_bounds[0])
+    if result.feasible and result.tau - tau_low < 1e-3:
+        note = ("the optimum lies on the lower delay bound (tau within 1 ms of it): on this road "
+                "the delay does not help, and the best design is a plain undelayed feedback; "
+                "raise the bound (e.g. --tau-bounds 0.01 2) for the best delayed design")
+        out["note"] = note
+        lines.append("note: " + note)
     if not result.feasible:
         lines.append("no feasible point was found (exit code 1): "
                      + (result.search.message or "every particle violated a constraint of Eq. (19)"))

@@ -82,7 +82,8 @@ def register(subparsers) -> None:
                            help="metrics window starts here, s (default: harmonic 10, random 2, bump/file 0)")
     run_group.add_argument("--dt", type=float, metavar="S",
                            help="step, s (default 0.001); it must resolve the road: omega_max * dt "
-                                "<= 1 for its fastest sine (or bump)")
+                                "<= 1 for its fastest sine (or bump); a note warns when it does not "
+                                "resolve the delayed loop's slowly decaying roots (|s| dt > 1)")
     run_group.add_argument("--hold", choices=("linear", "cubic"), default="linear",
                            help="input hold on each step: linear (the paper's method, default; "
                                 "error O(dt^2)) or cubic (Hermite from values and rates, error "
@@ -241,6 +242,10 @@ def run(args) -> int:
         curves.insert(0, ("passive", passive))
     lines = [title, f"simulated {result.duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
                     f"[{settle:g}, {result.duration:g}] s"]
+    note = stability.resolution_note(dt, args.hold)
+    if note:
+        out["note"] = note
+        lines.append("note: " + note)
     if not stable:
         lines.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s (numerical "
                      f"safety net: a state passed {result.divergence_limit:.3g})")

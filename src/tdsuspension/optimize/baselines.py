@@ -27,7 +27,7 @@ import numpy as np
 
 from .._validation import check_array, check_real
 from ..errors import ParameterError
-from ..limits import MAX_ITERATIONS, MAX_PARTICLES
+from ..limits import MAX_EVALUATIONS, MAX_ITERATIONS, MAX_PARTICLES
 from .pso import AdaptiveInertia, ConstantInertia, particle_swarm
 from .result import OptimizationResult
 
@@ -99,6 +99,9 @@ def differential_evolution(objective, bounds, *, particles: int = 40, iterations
         )
     particles = check_real("particles", particles, integer=True, low=5, high=MAX_PARTICLES)
     iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
+    if particles * iterations > MAX_EVALUATIONS:
+        raise ParameterError(f"particles x iterations = {particles} x {iterations} is not allowed: "
+                             f"at most {MAX_EVALUATIONS:g} evaluations (see tdsuspension.limits)")
     if rng is None:
         if seed is not None:
             seed = check_real("seed", seed, integer=True, nonnegative=True)

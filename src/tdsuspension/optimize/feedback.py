@@ -26,12 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_array, check_choice
+from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..limits import MAX_DELAY, MAX_GAIN
+from ..limits import MAX_DELAY, MAX_GAIN, MAX_ITERATIONS, MAX_OPTIMIZER_STEPS, MAX_PARTICLES
 from ..model import VehicleModel, check_delay, check_gain
 from .baselines import METHODS
-from .objective import Evaluation, make_evaluator
+from .objective import Evaluation, TimeDomainEvaluator, make_evaluator
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -131,6 +131,21 @@ def _bounds(name: str, value, *, delay: bool = False) -> tuple[float, float]:
     return float(b[0]), float(b[1])
 
 
+def _check_work(ev, particles, iterations) -> None:
+    """Refuse a time-domain run whose simulation work exceeds MAX_OPTIMIZER_STEPS."""
+    if not isinstance(ev, TimeDomainEvaluator):
+        return
+    particles = check_real("particles", particles, integer=True, low=2, high=MAX_PARTICLES)
+    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
+    steps = ev.simulator.n_steps
+    if float(particles) * float(iterations) * steps > MAX_OPTIMIZER_STEPS:
+        raise ParameterError(
+            f"particles x iterations x simulation steps = {particles} x {iterations} x {steps} "
+            f"is not allowed: at most {MAX_OPTIMIZER_STEPS:g} for the time-domain evaluator "
+            "(see tdsuspension.limits; the spectral evaluator, a coarser dt or a smaller "
+            "budget keeps within it)")
+
+
 def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adaptive-pso",
                       particles: int = 40, iterations: int = 100, seed: int | None = 0,
                       g_bounds=DEFAULT_G_BOUNDS, tau_bounds=DEFAULT_TAU_BOUNDS,
@@ -187,6 +202,7 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
     check_choice("method", method, METHODS)
     bounds = np.array([_bounds("g_bounds", g_bounds), _bounds("tau_bounds", tau_bounds, delay=True)])
     ev = make_evaluator(scenario, evaluator=evaluator, model=model, **evaluator_options)
+    _check_work(ev, particles, iterations)
     archive = Archive(ev)
     search = METHODS[method](archive, bounds, particles=particles, iterations=iterations,
                              seed=seed, callback=callback)

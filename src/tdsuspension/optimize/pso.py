@@ -28,7 +28,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..limits import MAX_ITERATIONS, MAX_PARTICLES
+from ..limits import MAX_EVALUATIONS, MAX_ITERATIONS, MAX_PARTICLES
 from .result import OptimizationResult
 
 __all__ = [
@@ -208,6 +208,9 @@ def particle_swarm(
         )
     particles = check_real("particles", particles, integer=True, low=2, high=MAX_PARTICLES)
     iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
+    if particles * iterations > MAX_EVALUATIONS:
+        raise ParameterError(f"particles x iterations = {particles} x {iterations} is not allowed: "
+                             f"at most {MAX_EVALUATIONS:g} evaluations (see tdsuspension.limits)")
     c1 = check_real("c1", c1, nonnegative=True)
     c2 = check_real("c2", c2, nonnegative=True)
     velocity_clamp = check_real("velocity_clamp", velocity_clamp, positive=True)
