@@ -178,3 +178,11 @@ def test_a_step_that_under_resolves_the_delayed_loop_is_pointed_out():
     compared = run_json("compare", "--road", "harmonic", "--g", "1.5e5", "--tau", "0.045",
                         "--dt", "0.05", "--controllers", "passive,delay")
     assert list(compared["notes"]) == ["delay"]
+
+
+def test_a_changed_paper_road_is_not_called_the_papers():
+    out = run_json("simulate", "--road", "random", "--band", "1", "6", "--intervals", "50",
+                   "--duration", "2", "--settle", "1", "--json")
+    assert out["scenario"] == "paper-level-1-6Hz-50-lines"
+    assert run_json("simulate", "--road", "random", "--duration", "2", "--settle", "1",
+                    "--json")["scenario"] == "paper-random"

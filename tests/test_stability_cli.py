@@ -62,6 +62,8 @@ def test_stability_map_g1_zeta2():
     (["stability", "--g", "1e4", "--tau-max", "0"], ["tau_max = 0.0", "> 0"]),
     (["stability-map", "--plane", "g-tau", "--resolution", "1", "5"], ["--resolution 1"]),
     (["stability-map", "--plane", "g-tau", "--mark", "oops"], ["--mark 'oops'"]),
+    (["stability-map", "--plane", "g-tau", "--mark", "=1,2"], ["--mark '=1,2'", "label before '=' is empty"]),
+    (["stability-map", "--plane", "g-tau", "--grid"], ["--grid is not allowed without --json"]),
     (["stability-map", "--plane", "g-tau", "--g-min", "5", "--g-max", "1"], ["--g-max = 1.0"]),
     (["stability-map", "--plane", "x-y"], ["--plane", "invalid choice"]),
     # each bound is checked on its own first, under its own name, as a plain float

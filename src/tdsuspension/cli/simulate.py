@@ -125,7 +125,8 @@ def _road_and_defaults(args):
                               n_intervals=200 if args.intervals is None else args.intervals, seed=seed)
             sc = SCENARIOS["paper-random"]
             paper = args.band is None and args.intervals is None
-            return road, "paper-random", sc.duration, sc.settle, sc.paper_optimum if paper else None
+            name = "paper-random" if paper else f"paper-level-{f1:g}-{f2:g}Hz-{road.n_intervals}-lines"
+            return road, name, sc.duration, sc.settle, sc.paper_optimum if paper else None
         f1, f2 = (0.5, 30.0) if args.band is None else args.band
         road = RandomRoad.iso8608(args.road_class, 20.0 if args.speed is None else args.speed,
                                   f_min=f1, f_max=f2, seed=seed,

@@ -122,6 +122,9 @@ def _parse_marks(items) -> list[tuple[str, float, float]]:
         except ValueError:
             raise ParameterError(
                 f"--mark {item!r} is not allowed: must be LABEL=X,Y with two numbers") from None
+        if sep and not label.strip():
+            raise ParameterError(f"--mark {item!r} is not allowed: the label before '=' is empty "
+                                 "(LABEL=X,Y, or X,Y for an unlabelled point)")
         marks.append((label if sep else rest, x, y))
     return marks
 
@@ -175,6 +178,8 @@ def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, i
 def run_map(args) -> int:
     from ..stability.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
+    if args.grid and not args.json:
+        raise ParameterError("--grid is not allowed without --json: the grids are part of the JSON output")
     ranges = _plane_ranges(args)
     params = vehicle_from_args(args)
     marks = _parse_marks(args.mark)
