@@ -31,6 +31,21 @@ def test_peaks_are_stationary_points_of_the_exact_curve():
             assert peak.magnitude >= near[1] - 1e-12
 
 
+def test_a_window_that_cuts_a_resonance_flank_keeps_the_peak():
+    """A peak is judged on the curve beyond the window: with the grid ending at 6 rad/s,
+    just above |H2|'s first resonance (5.89 rad/s), the peak is still found, at the
+    full-range value; |H1|'s maximum at 6.04 rad/s lies outside and is not reported."""
+    full = frequency_response(VehicleModel())
+    cut = frequency_response(VehicleModel(), default_omega(0.1, 6.0, 2000))
+    (low,) = cut.peaks("H2")
+    assert low.omega_rad_s == pytest.approx(full.peaks("H2")[0].omega_rad_s, rel=1e-8)
+    assert low.magnitude == pytest.approx(full.peaks("H2")[0].magnitude, rel=1e-12)
+    assert cut.peaks("H1") == []
+    # a window starting just below the wheel-hop resonance (64.9 rad/s) keeps it too
+    (high,) = frequency_response(VehicleModel(), default_omega(64.0, 300.0, 2000)).peaks("H2")
+    assert high.omega_rad_s == pytest.approx(full.peaks("H2")[1].omega_rad_s, rel=1e-8)
+
+
 def test_low_frequency_limit():
     """omega -> 0: every mass follows the road; accelerations and deflections vanish."""
     for fb in (DelayedFeedback(), DelayedFeedback(g=-20000.0, tau=0.4)):

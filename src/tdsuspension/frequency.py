@@ -233,11 +233,20 @@ def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> F
     return FrequencyResponse(model=model, omega=omega, responses=transfer_function(model, omega, outputs=outputs))
 
 
-def _magnitude_at(model: VehicleModel, name: str, omega: float) -> float:
+def _magnitudes(model: VehicleModel, name: str, omega) -> np.ndarray:
+    omega = np.asarray(omega, dtype=float)
     if name in PAPER_RESPONSES:
         output = PAPER_RESPONSES[name][0]
-        return float(abs(transfer_function(model, [omega], outputs=[output])[output][0]) / omega)
-    return float(abs(transfer_function(model, [omega], outputs=[name])[name][0]))
+        return np.abs(transfer_function(model, omega, outputs=[output])[output]) / omega
+    return np.abs(transfer_function(model, omega, outputs=[name])[name])
+
+
+def _magnitude_at(model: VehicleModel, name: str, omega: float) -> float:
+    return float(_magnitudes(model, name, [omega])[0])
+
+
+#: Peaks are judged on the curve continued this factor beyond each end of the grid.
+PEAK_CONTEXT = 10.0
 
 
 def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.ndarray,
@@ -258,15 +267,27 @@ def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.
 
     Notes
     -----
-    Each grid maximum ``i`` is refined on ``[omega[i-1], omega[i+1]]`` with Brent's
-    bounded method on the exact transfer function, not on the sampled curve.
+    A peak is a property of the transfer function, not of the window: the prominence is
+    measured on the curve continued (exactly, 200 log-spaced points each side) a factor
+    :data:`PEAK_CONTEXT` beyond both ends of the grid, so that a resonance just inside
+    the window is not lost because the window cuts its flank; only maxima inside the
+    grid are returned. Each grid maximum ``i`` is refined on ``[omega[i-1], omega[i+1]]``
+    with Brent's bounded method on the exact transfer function, not on the sampled curve.
     """
     from scipy import signal  # slow imports (~1 s together), needed only here
     from scipy.optimize import minimize_scalar
 
+    omega = np.asarray(omega, dtype=float)
     mag = np.asarray(magnitude, dtype=float)
     min_prominence = check_real("min_prominence", min_prominence, nonnegative=True)
-    interior, _ = signal.find_peaks(mag, prominence=min_prominence * float(np.max(mag)))
+    low = max(OMEGA_RANGE[0], omega[0] / PEAK_CONTEXT)
+    high = min(OMEGA_RANGE[1], omega[-1] * PEAK_CONTEXT)
+    before = np.geomspace(low, omega[0], 201)[:-1] if low < omega[0] else np.empty(0)
+    after = np.geomspace(omega[-1], high, 201)[1:] if high > omega[-1] else np.empty(0)
+    curve = np.concatenate([_magnitudes(model, name, before), mag, _magnitudes(model, name, after)])
+    found, _ = signal.find_peaks(curve, prominence=min_prominence * float(np.max(mag)))
+    found = found - before.size
+    interior = found[(found >= 1) & (found <= mag.size - 2)]
     peaks = []
     for i in interior:
         lo, hi = float(omega[i - 1]), float(omega[i + 1])
