@@ -218,22 +218,32 @@ def main():
     rng = np.random.default_rng(1)
     g = rng.uniform(-35000.0, 35000.0, 40)
     tau = rng.uniform(0.01, 1.2, 40)
-    print("batch: 40 particles x 20000 steps of 1 ms, the four outputs of the objective:")
-    for hold in ("linear", "cubic"):
-        for keep in (True, False):
-            sim = Simulator(model=MODEL, road=ROAD, duration=DURATION, dt=1e-3, outputs=OBJECTIVE_OUTPUTS,
-                            hold=hold, keep_states=keep)
-            sim.run(g, tau)
-            steps_total = 40 * sim.n_steps
-            t_b, res = best_of(lambda: sim.run(g, tau), repeat=10)
-            print(f"  {hold:6s} hold, keep_states={keep!s:5s}: {t_b * 1e3:6.1f} ms = "
-                  f"{steps_total / t_b:.3g} particle-steps/s (floor 2e7); "
-                  f"{int(res.stable.sum())}/40 stable by the exact check, {int(res.bounded.sum())} bounded")
+    import numba
+
+    threads = numba.config.NUMBA_NUM_THREADS
+    print(f"batch: 40 particles x 20000 steps of 1 ms, the four outputs of the objective "
+          f"(particles shared among numba's threads; {threads} available):")
+    for n_threads in sorted({1, threads}):
+        numba.set_num_threads(n_threads)
+        for hold in ("linear", "cubic"):
+            for keep in (True, False):
+                sim = Simulator(model=MODEL, road=ROAD, duration=DURATION, dt=1e-3,
+                                outputs=OBJECTIVE_OUTPUTS, hold=hold, keep_states=keep)
+                sim.run(g, tau)
+                steps_total = 40 * sim.n_steps
+                t_b, res = best_of(lambda: sim.run(g, tau), repeat=10)
+                print(f"  {n_threads} thread{'s' if n_threads > 1 else ' '}, {hold:6s} hold, "
+                      f"keep_states={keep!s:5s}: {t_b * 1e3:6.1f} ms = "
+                      f"{steps_total / t_b:.3g} particle-steps/s (floor 2e7); "
+                      f"{int(res.stable.sum())}/40 stable by the exact check, "
+                      f"{int(res.bounded.sum())} bounded")
+    numba.set_num_threads(threads)
     sim = Simulator(model=MODEL, road=ROAD, duration=DURATION, dt=1e-3, outputs=OBJECTIVE_OUTPUTS)
     t_b, _ = best_of(lambda: sim.run(g, tau), repeat=5)
     t_n, _ = best_of(lambda: numpy_batch(sim, g, tau), repeat=1)
     print(f"  the same linear-hold step in numpy (no numba): {t_n:.2f} s = "
-          f"{40 * sim.n_steps / t_n:.3g} particle-steps/s ({t_n / t_b:.0f}x slower)")
+          f"{40 * sim.n_steps / t_n:.3g} particle-steps/s ({t_n / t_b:.0f}x slower than the compiled "
+          f"batch on {threads} threads)")
 
 
 if __name__ == "__main__":

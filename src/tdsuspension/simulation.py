@@ -763,6 +763,36 @@ def _batch_loop(rows, scalars, flags, road_term, road, road_rate, gains, lags, w
     return 0
 
 
+def _parallel_batch_loop(rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
+                         y_hist, ring, x_init, states, scratch, forces, diverged, out_c, out_d, out_f,
+                         outputs):
+    """:func:`_batch_loop` with the particles shared among threads (numba ``prange``); each
+    particle gets its own ring buffer and scratch, so the results are bit-identical to
+    the serial loop whatever the number of threads."""
+    save_every = flags[5]
+    n_save = forces.shape[1]
+    for p in _prange(gains.shape[0]):
+        ring_p = np.empty_like(ring)
+        scratch_p = np.empty_like(scratch)
+        node = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
+                         w[p], v[p], jumps[p], y_hist, ring_p, x_init, states[p], scratch_p, forces[p])
+        diverged[p] = node
+        n_valid = n_save if node < 0 else (node + save_every - 1) // save_every
+        if out_c.shape[0]:
+            _outputs(scratch_p, forces[p], road, save_every, n_valid, out_c, out_d, out_f, outputs[p])
+    return 0
+
+
+#: Batches of at least this many particles share them among numba's threads
+#: (:func:`_parallel_batch_loop`; bit-identical results). Set the environment variable
+#: ``NUMBA_NUM_THREADS=1`` to keep every run on one core.
+PARALLEL_PARTICLES = 4
+
+#: ``range`` when interpreted; :func:`_kernel` sets it to ``numba.prange`` before compiling
+#: :func:`_parallel_batch_loop`.
+_prange = range
+
+
 def _road_term_loop(r, rd, g0, g1, d0, d1, cubic, out):
     """The road's contribution to every step, ``Gamma0 r_k + Gamma1 r_k+1 (+ rate terms)``."""
     for k in range(out.shape[0]):
@@ -893,6 +923,11 @@ def _kernel(name: str = "batch") -> Callable:
         _particle = numba.njit(cache=True, fastmath={"contract"})(_particle_loop)
         _outputs = numba.njit(cache=True, fastmath={"contract"})(_outputs_pass)
         _KERNELS[name] = numba.njit(cache=True)(_batch_loop)
+    elif name == "parallel_batch":
+        global _prange
+        _kernel("batch")
+        _prange = numba.prange
+        _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "road_term":
         _KERNELS[name] = numba.njit(cache=True)(_road_term_loop)
     elif name == "expm":
@@ -1622,7 +1657,8 @@ class Simulator:
                              dtype=np.int64)
         r, rate = self._road_nodes
         if n_run:
-            _kernel()(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+            kernel = _kernel("parallel_batch" if n_run >= PARALLEL_PARTICLES else "batch")
+            kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
                       g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
                       diverged, data.out_c, data.out_d, data.out_f, out)
         if not everyone:     # the refused particles stay at zero, never simulated
