@@ -6,6 +6,7 @@ import re
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli
@@ -305,3 +306,44 @@ def test_an_uncreatable_report_directory_is_one_line_exit_2():
     """Fails before any stage runs (mkdtemp beside the target), so this is fast."""
     assert_one_line_error(run_cli("reproduce", "--quick", "--out", "/proc/tdsuspension-audit"),
                           "/proc/tdsuspension-audit", "cannot create")
+
+
+def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
+    """`reproduce --set`: every number is computed for the user's vehicle, the report says
+    at the top that the paper's numbers are Table 1's, and the metadata records it."""
+    base_out, _ = quick_report
+    params = tmp_path / "car.toml"
+    params.write_text("[vehicle]\nm_s = 320.0\n")
+    out = tmp_path / "other"
+    proc = run_cli("reproduce", "--quick", "--out", str(out), "--seed", "7", "--params", str(params),
+                   "--set", "c2=1200", timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads((out / "results.json").read_text())
+    base = json.loads((base_out / "results.json").read_text())
+    meta = data["metadata"]
+    assert meta["parameters"]["c2"] == 1200.0 and meta["parameters"]["m_s"] == 320.0
+    assert meta["table1"] is False and base["metadata"]["table1"] is True
+    assert "--set c2=1200" in meta["command"] and "--params" in meta["command"]
+    md = (out / "report.md").read_text()
+    assert "another vehicle than the paper's: m_s = 320 (Table 1: 345), c2 = 1200 (Table 1: 1500)" in md
+    assert "another vehicle" not in (base_out / "report.md").read_text()
+    # the numbers are this vehicle's: the passive |H1| peak against the exact transfer function
+    from tdsuspension import VehicleModel, VehicleParameters, frequency_response
+
+    (h1,) = frequency_response(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0))).peaks("H1")
+    ours = data["frequency_response"]["passive_peaks"]["H1"][0]
+    assert ours["magnitude"] == pytest.approx(h1.magnitude, rel=1e-6)
+    assert ours["magnitude"] != pytest.approx(base["frequency_response"]["passive_peaks"]["H1"][0]["magnitude"],
+                                              rel=1e-3)
+    # the comparison and optimisation stages use it too: their passive RMS on the harmonic
+    # road (x_r = 0.05 sin 6.6 t) is this vehicle's exact steady state |T(6.6 i)| 0.05 / sqrt(2)
+    from tdsuspension import transfer_function
+
+    t = transfer_function(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0)), [6.6],
+                          outputs=["passenger_acceleration"])["passenger_acceleration"][0]
+    exact = abs(t) * 0.05 / np.sqrt(2.0)
+    harmonic = data["comparison"]["paper-harmonic"]
+    assert harmonic["controllers"]["passive"]["rms"]["passenger_acceleration"] == pytest.approx(exact, rel=5e-3)
+    passive_opt = data["optimization"]["roads"]["paper-harmonic"]["passive_rms"]
+    assert passive_opt["spectral"]["passenger_acceleration"] == pytest.approx(exact, rel=1e-9)
+    assert data["model"]["parameters"]["c2"] == 1200.0

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .._validation import check_real
 from ..errors import ParameterError
-from ._common import emit
+from ._common import add_vehicle_options, emit, vehicle_from_args
 
 
 def register(subparsers) -> None:
@@ -20,6 +20,7 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="reduced run (seconds), for checks")
     p.add_argument("--seed", type=int, default=2021, help="seed of all random choices (default 2021)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    add_vehicle_options(p)
     p.set_defaults(run=run)
 
 
@@ -43,9 +44,12 @@ def run(args) -> int:
     seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
     import shlex
 
+    parameters = vehicle_from_args(args)
+    vehicle = ((["--params", shlex.quote(args.params)] if args.params else [])
+               + [x for a in args.assignments for x in ("--set", shlex.quote(a))])
     command = " ".join(["tdsuspension", "reproduce", "--out", shlex.quote(str(args.out)), "--seed", str(seed)]
-                       + (["--quick"] if args.quick else []))
-    result = reproduce(args.out, quick=args.quick, seed=seed, command=command,
+                       + (["--quick"] if args.quick else []) + vehicle)
+    result = reproduce(args.out, quick=args.quick, seed=seed, command=command, parameters=parameters,
                        progress=lambda line: print(f"tdsuspension reproduce: {line}", file=sys.stderr))
     emit(args, result, f"report written to {result.out_dir / 'report.html'} "
                        f"({result.seconds:.1f} s)")

@@ -129,7 +129,7 @@ def stage_comparison(ctx) -> Section:
     """Section 5: Tables 3 and 4 ours beside the paper's, Figure 6, skyhook and LQR."""
     from ..plotting import plot_controller_histories, plot_improvement_bars, plot_window_rms
 
-    model = VehicleModel()
+    model = ctx.model
     section = Section("Harmonic and random comparisons (Section 5, Tables 3 and 4, Figure 6)")
     section.add(_intro())
     results: dict[str, object] = {}
@@ -195,7 +195,7 @@ def stage_comparison(ctx) -> Section:
                                    "divided by the paper's Table 3 value, against T (1: agreement)."))
             section.add(_window_text(crossings, out["versus_paper"], out["peaks_versus_paper"]))
         results[name] = out
-    section.add(_backstepping_text(results))
+    section.add(_backstepping_text(results, model.parameters))
     ctx.results["comparison"] = results
     ctx.shared["comparisons"] = comparisons
     return section
@@ -389,10 +389,8 @@ def _window_text(crossings, versus, peaks) -> str:
     return text
 
 
-def _backstepping_text(results) -> str:
-    from ..parameters import VehicleParameters
-
-    p = VehicleParameters()
+def _backstepping_text(results, p) -> str:
+    """The backstepping design in words; `p`: the vehicle's parameters."""
     bs_h = results["paper-harmonic"]["controllers"]["backstepping"]["controller"]["parameters"]
     stiff = bs_h["k_p"] + bs_h["k_b"] * bs_h["k_a"]
     damp = p.m_s * bs_h["k_a"] + bs_h["k_b"] + bs_h["wheel_damping"]

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from ..model import VehicleModel
+from ..parameters import VehicleParameters
 from .document import Figure
 
 __all__ = ["ReportContext", "RunSettings"]
@@ -53,6 +55,8 @@ class ReportContext:
         Seed of every random choice (road phases, optimiser).
     results : dict
         Every number the report shows, by stage key; written to results.json.
+    parameters : VehicleParameters
+        The vehicle (default the paper's Table 1).
     shared : dict
         Objects one stage computes for later ones (e.g. ``"our_optima"``, a list of
         ``(label, {"g": .., "tau": ..})`` the stability stage marks and classifies; the
@@ -64,6 +68,16 @@ class ReportContext:
     seed: int
     results: dict = field(default_factory=dict)
     shared: dict = field(default_factory=dict)
+    parameters: VehicleParameters = field(default_factory=VehicleParameters)
+
+    @property
+    def model(self) -> VehicleModel:
+        """The vehicle of this run (Table 1 unless the user gave others), passive."""
+        return VehicleModel(parameters=self.parameters)
+
+    @property
+    def is_table1(self) -> bool:
+        return self.parameters == VehicleParameters()
 
     @property
     def settings(self) -> RunSettings:

@@ -17,7 +17,6 @@ import math
 import numpy as np
 
 from ..model import VehicleModel
-from ..parameters import VehicleParameters
 from ..optimize import delayed_resonator, make_evaluator, optimize_feedback
 from .document import Section, Table
 from .stages import _fmt
@@ -57,13 +56,13 @@ def _choose(candidates: list[tuple], model: VehicleModel) -> tuple[tuple, list[d
                    "decay_rate": rate} for c, rate in rated]
 
 
-def _step_error(scenario, g: float, tau: float) -> list[dict]:
+def _step_error(scenario, model: VehicleModel, g: float, tau: float) -> list[dict]:
     """Body-acceleration RMS over the scenario's window at (g, tau) for three steps: at an
     exact resonator it is pure step error and scales as dt^2."""
     from ..metrics import ride_metrics
     from ..simulation import simulate
 
-    model = VehicleModel().with_feedback(g=g, tau=tau)
+    model = model.with_feedback(g=g, tau=tau)
     out = []
     for dt in (2e-3, 1e-3, 5e-4):
         result = simulate(model, scenario.road, duration=scenario.duration, dt=dt, keep_states=False)
@@ -101,12 +100,12 @@ def _feasible_text(p: dict) -> str:
     return "no, violates " + ", ".join(CONSTRAINT_TEXT.get(v, v) for v in p["violated"])
 
 
-def _evaluate_points(scenario, points: list[tuple[str, float, float]]) -> list[dict]:
+def _evaluate_points(scenario, model: VehicleModel, points: list[tuple[str, float, float]]) -> list[dict]:
     """Every point on both objectives (one batch each)."""
     g = np.array([p[1] for p in points])
     tau = np.array([p[2] for p in points])
-    on_time = make_evaluator(scenario, evaluator="time").evaluate(g, tau)
-    on_spectral = make_evaluator(scenario, evaluator="spectral").evaluate(g, tau)
+    on_time = make_evaluator(scenario, evaluator="time", model=model).evaluate(g, tau)
+    on_spectral = make_evaluator(scenario, evaluator="spectral", model=model).evaluate(g, tau)
     return [{"label": label, "g": float(gi), "tau": float(ti), "time": _point(on_time, i),
              "spectral": _point(on_spectral, i)}
             for i, (label, gi, ti) in enumerate(points)], on_time.passive_rms, on_spectral.passive_rms
@@ -116,9 +115,10 @@ def _survey(scenario, ctx) -> list[dict]:
     """The spectral search from several seeds, each optimum also on the time objective."""
     s = ctx.settings
     runs = [optimize_feedback(scenario, evaluator="spectral", particles=s.particles,
-                              iterations=s.iterations, seed=ctx.seed + k, polish=False)
+                              iterations=s.iterations, seed=ctx.seed + k, polish=False, model=ctx.model)
             for k in range(s.spectral_seeds)]
-    on_time = make_evaluator(scenario, evaluator="time").evaluate([r.g for r in runs], [r.tau for r in runs])
+    on_time = make_evaluator(scenario, evaluator="time", model=ctx.model).evaluate(
+        [r.g for r in runs], [r.tau for r in runs])
     return [{"seed": ctx.seed + k, "g": r.g, "tau": r.tau, "objective_spectral": r.objective,
              "objective_time": float(on_time.objective[k]), "feasible_time": bool(on_time.feasible[k])}
             for k, r in enumerate(runs)]
@@ -129,7 +129,7 @@ def _resonators(scenario, model: VehicleModel, bounds) -> dict:
     fam = delayed_resonator(model, road.omega, tau_min=float(bounds[1][0]), tau_max=float(bounds[1][1]))
     points = [(f"resonator {j + 1} (g {'+' if g > 0 else '-'}R, branch {int(k)})", float(g), float(t))
               for j, (g, t, k) in enumerate(zip(fam.g, fam.tau, fam.branch))]
-    evaluated, _, _ = _evaluate_points(scenario, points) if points else ([], None, None)
+    evaluated, _, _ = _evaluate_points(scenario, model, points) if points else ([], None, None)
     from ..stability import analyze_stability
 
     for e in evaluated:
@@ -145,7 +145,7 @@ def stage_optimization(ctx) -> Section:
     from ..plotting import plot_search_convergence
 
     s = ctx.settings
-    model = VehicleModel()
+    model = ctx.model
     section = Section("Choosing the gain and the delay (Section 4, Figure 5)")
     results: dict[str, object] = {"roads": {}}
     our_optima, optima = [], {}
@@ -153,12 +153,12 @@ def stage_optimization(ctx) -> Section:
     for name, label in ROADS:
         sc = ctx.scenario(name)
         time_run = optimize_feedback(sc, evaluator="time", particles=s.particles,
-                                     iterations=s.iterations, seed=ctx.seed)
+                                     iterations=s.iterations, seed=ctx.seed, model=model)
         spectral_run = optimize_feedback(sc, evaluator="spectral", particles=s.particles,
-                                         iterations=s.iterations, seed=ctx.seed)
+                                         iterations=s.iterations, seed=ctx.seed, model=model)
         first = first or time_run
         paper_g, paper_tau = sc.paper_optimum
-        points, passive_time, passive_spectral = _evaluate_points(sc, [
+        points, passive_time, passive_spectral = _evaluate_points(sc, model, [
             ("paper's optimum", paper_g, paper_tau),
             ("time-domain PSO alone (paper's algorithm)", *time_run.search.x),
             ("time-domain PSO + local polish", time_run.g, time_run.tau),
@@ -191,7 +191,7 @@ def stage_optimization(ctx) -> Section:
                 "survey": survey}
         if name == "paper-harmonic":
             road["resonators"] = _resonators(sc, model, time_run.bounds)
-            road["step_error_at_paper_optimum"] = _step_error(sc, paper_g, paper_tau)
+            road["step_error_at_paper_optimum"] = _step_error(sc, model, paper_g, paper_tau)
         results["roads"][name] = road
 
         labels = ("time domain (paper's method)", "spectral (cross-check)")
@@ -223,7 +223,7 @@ def stage_optimization(ctx) -> Section:
                  "refines its result. Time domain: RMS and peaks over "
                  f"[{sc.settle:g}, {sc.duration:g}] s of a run from rest; spectral: exact stationary "
                  "steady state."))
-        section.add(_road_text(name, road, time_run, spectral_run))
+        section.add(_road_text(name, road, time_run, spectral_run, model.parameters.k2))
         if name == "paper-harmonic":
             section.add(_resonator_table(road["resonators"], paper_g, paper_tau))
         section.add(_survey_table(label, road["survey"], s.iterations))
@@ -275,7 +275,7 @@ def _nearest_resonator(road: dict, g: float, tau: float):
     return min(evaluations, key=lambda e: abs(e["tau"] - tau) / 0.01 + abs(e["g"] - g) / 100.0)
 
 
-def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
+def _road_text(name: str, road: dict, time_run, spectral_run, k2: float) -> str:
     paper = road["paper_optimum"]
     ours = road["our_optimum"]
     if name == "paper-harmonic":
@@ -350,7 +350,7 @@ def _road_text(name: str, road: dict, time_run, spectral_run) -> str:
                  f"{low['tau']:.3g} s, J = {_j(low['objective_time'])}), at the boundary of the feasible set "
                  "(Eq. 19 asks tau > 0): on this road the objective prefers no delay at all. Without "
                  "delay the law f = g x_u only changes the stiffness through which the body feels the "
-                 f"wheel, from k2 to k2 - g = {VehicleParameters().k2 - low['g']:.0f} N/m (a softer "
+                 f"wheel, from k2 to k2 - g = {k2 - low['g']:.0f} N/m (a softer "
                  "body-wheel coupling), so it is not used as 'ours' in the comparisons below.")
     return text
 

@@ -243,7 +243,8 @@ def _metadata_section(ctx: ReportContext, metadata: dict, order: list[Stage], nu
 
 def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = False, seed: int = 2021,
               progress: Callable[[str], None] | None = None,
-              stages: Sequence[Stage] | None = None, command: str | None = None) -> ReproductionResult:
+              stages: Sequence[Stage] | None = None, command: str | None = None,
+              parameters=None) -> ReproductionResult:
     """Run every stage and write report.html, report.md, results.json and figures/.
 
     Parameters
@@ -262,6 +263,10 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     command : str, optional
         The command line to record in the metadata (the CLI passes its own); default: this
         call written as Python.
+    parameters : VehicleParameters, optional
+        The vehicle (default the paper's Table 1). With another vehicle every number is
+        computed for it; the paper's numbers beside ours stay those of Table 1, and the
+        report says so at the top.
 
     Returns
     -------
@@ -278,6 +283,10 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     from ..metrics import DEFAULT_Z_MAX
     from ..parameters import VehicleParameters
 
+    if parameters is None:
+        parameters = VehicleParameters()
+    elif not isinstance(parameters, VehicleParameters):
+        raise ParameterError(f"parameters = {parameters!r} is not allowed: must be a VehicleParameters")
     stages = STAGES if stages is None else tuple(stages)
     order = compute_order(stages)
     numbers = {s.key: i for i, s in enumerate(stages, start=1)}
@@ -295,7 +304,7 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     os.umask(umask)
     tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; the report is an ordinary directory
     try:
-        ctx = ReportContext(workdir=tmp, quick=quick, seed=seed)
+        ctx = ReportContext(workdir=tmp, quick=quick, seed=seed, parameters=parameters)
         built: dict[str, Section] = {}
         timings: dict[str, float] = {}
         for i, stage in enumerate(order, start=1):
@@ -314,7 +323,8 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
                 f"tdsuspension.report.reproduce({str(out_dir)!r}, quick={quick}, seed={seed})"),
             "stage_seconds": timings, "total_seconds": None,
             "compute_order": [s.key for s in order],
-            "parameters": VehicleParameters().to_dict(),
+            "parameters": parameters.to_dict(),
+            "table1": ctx.is_table1,
             "scenarios": {k: v.to_dict() for k, v in ctx.shared.get("scenarios", {}).items()},
             "settings": ctx.settings.to_dict(),
             "simulation": {"hold": "linear", "history": "rest", "z_max": DEFAULT_Z_MAX,
@@ -323,6 +333,15 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         intro = ("Every number below was computed by tdsuspension in this run; the paper's values "
                  "stand beside ours, and where they differ the text says why. Nothing is tuned to "
                  "match the paper.")
+        if not ctx.is_table1:
+            table1 = VehicleParameters().to_dict()
+            changed = ", ".join(f"{k} = {v:g} (Table 1: {table1[k]:g})"
+                                for k, v in parameters.to_dict().items() if v != table1[k])
+            intro += (f" This run is for another vehicle than the paper's: {changed}. Every number "
+                      "of ours is computed for it; the paper's numbers beside them are those of "
+                      "Table 1 and are not expected to match. Backstepping and skyhook keep the "
+                      "gains tuned for Table 1 (tdsuspension.tuning.tune re-tunes them); the paper's "
+                      "optima are evaluated on this vehicle as they are.")
         metadata["total_seconds"] = time.perf_counter() - started
         ctx.results["metadata"] = metadata
         meta = _metadata_section(ctx, metadata, order, numbers)

@@ -10,7 +10,6 @@ import math
 
 from ..frequency import default_omega, frequency_response
 from ..model import VehicleModel
-from ..parameters import VehicleParameters
 from .document import Equation, Section, Table
 from .errata import ERRATA
 
@@ -36,7 +35,7 @@ def _fmt(x: float, digits: int = 4) -> str:
 
 def stage_model(ctx) -> Section:
     """Section 1: model, parameters (Table 1), equations and the errata applied."""
-    params = VehicleParameters()
+    params = ctx.parameters
     groups = params.nondimensional()
     model = VehicleModel(params)
     ss = model.state_space
@@ -79,9 +78,9 @@ def stage_frequency(ctx) -> Section:
     from ..plotting import plot_frequency_response
 
     omega = default_omega(0.1, 200.0, 1500 if ctx.quick else 6000)
-    passive = frequency_response(VehicleModel(), omega)
+    passive = frequency_response(ctx.model, omega)
     opt = PAPER["harmonic_optimum"]
-    active = frequency_response(VehicleModel().with_feedback(g=opt["g"], tau=opt["tau"]), omega)
+    active = frequency_response(ctx.model.with_feedback(g=opt["g"], tau=opt["tau"]), omega)
     fig, _ = plot_frequency_response(
         [("passive (g = 0)", passive),
          (f"paper's harmonic optimum g = {opt['g']:.0f} N/m, tau = {opt['tau']:.3f} s", active)],
@@ -138,7 +137,7 @@ def stage_stability(ctx) -> Section:
     from ..stability import (analyze_stability, characteristic_quasi_polynomial,
                              class_boundaries, damping_gain_map, gain_delay_chart)
 
-    params = VehicleParameters()
+    params = ctx.parameters
     optima = [("harmonic (paper)", PAPER["harmonic_optimum"]), ("random (paper)", PAPER["random_optimum"])]
     optima += ctx.shared.get("our_optima", [])
     model = VehicleModel(params)
@@ -192,12 +191,12 @@ def stage_stability(ctx) -> Section:
                            "equals a stationary value of |P(iw)|^2 / |Q(iw)/g|^2 (the number of real roots "
                            "of F changes) or where the delay-free loop has a root on the imaginary axis; "
                            "each interval between these breakpoints is classified in exact arithmetic. "
-                           "Points: the optima at Table 1's zeta2."))
+                           "Points: the optima at the vehicle's zeta2 (Table 1's unless the run says otherwise)."))
     check = dmap.cross_check()
     di_low, di_high = class_boundaries(params, zeta2=[zeta2_table]).delay_independent_interval()[0]
     section.add(f"Cross-check: the classes from the discriminant sign lists on the "
                 f"{dmap.g1.size} x {dmap.zeta2.size} grid and from the exact boundaries agree at "
-                f"{check['agree']} of {check['points']} grid points. At Table 1's damping "
+                f"{check['agree']} of {check['points']} grid points. At the vehicle's damping "
                 f"(zeta2 = {zeta2_table:.4f}) the delay-independent interval is "
                 f"g1 in [{di_low:.4f}, {di_high:.4f}], i.e. |g| < {di_high * params.k1:,.0f} N/m.")
     region_rows = [[str(r["id"]), _signs(r["sign_list"]), str(r["real_roots_of_F"]),
@@ -230,7 +229,7 @@ def stage_stability(ctx) -> Section:
                 f"chart is stable. The exact chart took {chart.seconds:.2f} s for {ng} x {nt} points.")
     results["g1_zeta2_map"] = dmap.to_dict()
     results["g1_zeta2_map"]["cross_check"] = check
-    results["g1_zeta2_map"]["delay_independent_g1_at_table1"] = [float(di_low), float(di_high)]
+    results["g1_zeta2_map"]["delay_independent_g1_at_vehicle_zeta2"] = [float(di_low), float(di_high)]
     results["gain_delay_chart"] = chart.to_dict()
     results["characteristic_at_unit_gain"] = cq.to_dict()
     ctx.results["stability"] = results
