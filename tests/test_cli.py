@@ -52,6 +52,14 @@ def test_params_file_and_set(tmp_path):
     assert out["parameters"]["k1"] == 9000.0
 
 
+def test_params_feedback_groups():
+    out = run_json("params", "--g", "18815.15", "--tau", "0.868")["nondimensional"]
+    assert out["g1"] == 18815.15 / 8000.0
+    assert out["tau_star"] == 0.868 / out["time_scale"]
+    assert run_json("params")["nondimensional"]["g1"] == 0.0
+    assert_one_line_error(run_cli("params", "--tau", "-1"), "tau = -1.0 is not allowed")
+
+
 @pytest.mark.parametrize("args, fragments", [
     (["frf", "--set", "m_p=-70"], ["m_p = -70.0", "must be > 0"]),
     (["frf", "--set", "m_s=0"], ["m_s = 0.0", "must be > 0"]),

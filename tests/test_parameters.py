@@ -123,3 +123,28 @@ def test_dimensionless_equations_have_the_scaled_spectrum(rng):
         dimensionless = np.sort_complex(np.linalg.eigvals(a_star))
         dimensional = np.sort_complex(np.linalg.eigvals(VehicleModel(p).state_space.A) * n.time_scale)
         np.testing.assert_allclose(dimensionless, dimensional, rtol=1e-9)
+
+
+def test_dimensionless_feedback_groups_give_the_scaled_delayed_roots(rng):
+    """g1 = g/k1 and tau* = tau/T: the delayed loop's rightmost root s (spectral method, in
+    1/s) satisfies the dimensionless characteristic equation of Eq. (6)-(8) at s* = s T."""
+    from tdsuspension.stability import rightmost_roots
+
+    for g, tau in ((18815.15, 0.868), (-33108.8, 0.992), (-1.1e5, 0.03)):
+        p = VehicleParameters(**{k: v * rng.uniform(0.7, 1.4) for k, v in TABLE_1.items()})
+        n = p.nondimensional(g=g, tau=tau)
+        assert n.g1 == pytest.approx(g / p.k1) and n.tau_star == pytest.approx(tau / n.time_scale)
+        z1, z2, g1_, g2_, k1, k2 = (n.zeta1, n.suspension_damping, n.gamma1, n.gamma2,
+                                    n.kappa1, n.kappa2)
+        c_star = np.array([[z1, -z1, 0], [-g1_ * z1, g1_ * (z1 + z2), -g1_ * z2],
+                           [0, -g2_ * z2, g2_ * z2]])
+        k_star = np.array([[1, -1, 0], [-g1_, g1_ * (1 + k1), -g1_ * k1],
+                           [0, -g2_ * k1, g2_ * (k1 + k2)]])
+        b_star = np.outer([0.0, -g1_, g2_], [0.0, 0.0, 1.0]) * n.g1     # f / (m_i k1 / m_p)
+        s = complex(rightmost_roots(VehicleModel(p).with_feedback(g=g, tau=tau)).rightmost) * n.time_scale
+        char = s * s * np.eye(3) + s * c_star + k_star - np.exp(-s * n.tau_star) * b_star
+        scale = np.linalg.det(abs(s) ** 2 * np.eye(3) + abs(s) * np.abs(c_star) + np.abs(k_star))
+        assert abs(np.linalg.det(char)) < 1e-8 * scale
+    assert VehicleParameters().nondimensional().g1 == 0.0
+    with pytest.raises(ParameterError, match=r"^tau = -1.0 is not allowed: must be >= 0"):
+        VehicleParameters().nondimensional(tau=-1.0)

@@ -208,9 +208,10 @@ class VehicleParameters:
         """Feedback gain ``g = g1 * k1`` in N/m."""
         return g1 * self.k1
 
-    def nondimensional(self) -> "NondimensionalGroups":
-        """The dimensionless groups of the paper's Eq. (6)-(8)."""
-        return NondimensionalGroups.from_parameters(self)
+    def nondimensional(self, *, g: float = 0.0, tau: float = 0.0) -> "NondimensionalGroups":
+        """The dimensionless groups of the paper's Eq. (6)-(8), with the feedback's
+        ``g1 = g / k1`` and ``tau* = tau / T`` for a gain `g` (N/m) and delay `tau` (s)."""
+        return NondimensionalGroups.from_parameters(self, g=g, tau=tau)
 
     def to_dict(self) -> dict[str, float]:
         """Plain dictionary (for JSON)."""
@@ -251,7 +252,8 @@ class NondimensionalGroups:
 
     ``zeta1 = c1 / sqrt(m_p k1)``, ``zeta2 = c2 / sqrt(m_p k2)``,
     ``gamma1 = m_p / m_s``, ``gamma2 = m_p / m_u``, ``kappa1 = k2 / k1``,
-    ``kappa2 = k3 / k1`` and ``g1 = g / k1``.
+    ``kappa2 = k3 / k1`` and, for a feedback gain g (N/m) and delay tau (s), ``g1 = g / k1``
+    and ``tau* = tau / T`` (both 0 when no feedback is given).
 
     Notes
     -----
@@ -273,9 +275,15 @@ class NondimensionalGroups:
     kappa1: float
     kappa2: float
     time_scale: float
+    g1: float = 0.0
+    tau_star: float = 0.0
 
     @classmethod
-    def from_parameters(cls, p: VehicleParameters) -> "NondimensionalGroups":
+    def from_parameters(cls, p: VehicleParameters, *, g: float = 0.0,
+                        tau: float = 0.0) -> "NondimensionalGroups":
+        g = check_real("g", g)
+        tau = check_real("tau", tau, nonnegative=True)
+        time_scale = math.sqrt(p.m_p / p.k1)
         return cls(
             zeta1=p.c1 / math.sqrt(p.m_p * p.k1),
             zeta2=p.c2 / math.sqrt(p.m_p * p.k2),
@@ -283,7 +291,9 @@ class NondimensionalGroups:
             gamma2=p.m_p / p.m_u,
             kappa1=p.k2 / p.k1,
             kappa2=p.k3 / p.k1,
-            time_scale=math.sqrt(p.m_p / p.k1),
+            time_scale=time_scale,
+            g1=g / p.k1,
+            tau_star=tau / time_scale,
         )
 
     @property

@@ -20,8 +20,9 @@ file against this list):
 ``generator``
     ``"tdsuspension-reproduction"`` (:data:`MARKER`).
 ``model``
-    ``parameters`` (Table 1, SI), ``nondimensional`` (Eq. 6-8 groups),
-    ``static_tire_load_N``, ``state_space`` (A, B, E of Eq. 5).
+    ``parameters`` (Table 1 unless the run was given another vehicle, SI),
+    ``nondimensional`` (Eq. 6-8 groups), ``nondimensional_at_paper_optima`` (with g1 and
+    tau* of the paper's two optima), ``static_tire_load_N``, ``state_space`` (A, B, E of Eq. 5).
 ``frequency_response``
     ``passive_peaks`` (H1, H2: omega_rad_s, frequency_hz, magnitude), ``paper_peaks``,
     ``harmonic_optimum_peaks``.
@@ -120,7 +121,8 @@ STAGES: tuple[Stage, ...] = (
 #: Top-level keys of results.json and the keys each must hold (see the module docstring).
 RESULT_KEYS: dict[str, tuple[str, ...]] = {
     "generator": (),
-    "model": ("parameters", "nondimensional", "static_tire_load_N", "state_space"),
+    "model": ("parameters", "nondimensional", "nondimensional_at_paper_optima", "static_tire_load_N",
+              "state_space"),
     "frequency_response": ("passive_peaks", "paper_peaks", "harmonic_optimum_peaks"),
     "stability": ("optima", "g1_zeta2_map", "gain_delay_chart", "characteristic_at_unit_gain"),
     "optimization": ("settings", "roads"),

@@ -37,11 +37,14 @@ def stage_model(ctx) -> Section:
     """Section 1: model, parameters (Table 1), equations and the errata applied."""
     params = ctx.parameters
     groups = params.nondimensional()
+    feedback_groups = [(label, params.nondimensional(g=PAPER[key]["g"], tau=PAPER[key]["tau"]))
+                       for label, key in (("harmonic", "harmonic_optimum"), ("random", "random_optimum"))]
     model = VehicleModel(params)
     ss = model.state_space
     ctx.results["model"] = {
         "parameters": params.to_dict(),
         "nondimensional": groups.to_dict(),
+        "nondimensional_at_paper_optima": {label: n.to_dict() for label, n in feedback_groups},
         "static_tire_load_N": params.static_tire_load,
         "state_space": {"A": ss.A.tolist(), "B": ss.B.tolist(), "E": ss.E.tolist()},
     }
@@ -64,9 +67,12 @@ def stage_model(ctx) -> Section:
                  "A = [[-M^-1 C, -M^-1 K], [I, 0]],  B = [M^-1 b; 0],  E = [M^-1 k3 e_u; 0]"),
         Table("Table 1 — vehicle parameters", ["parameter", "meaning", "unit", "ours", "paper"], rows),
         Table("Dimensionless groups of Eq. (6)–(8)", ["group", "value"],
-              [[k, _fmt(v, 6)] for k, v in groups.to_dict().items()],
+              [[k, _fmt(v, 6)] for k, v in groups.to_dict().items() if k not in ("g1", "tau_star")],
               note="zeta2 = c2/sqrt(m_p k2) as the paper defines it; the damping term of "
-                   "Eq. (7)–(8) is then zeta2·sqrt(kappa1) (see the errata)."),
+                   "Eq. (7)–(8) is then zeta2·sqrt(kappa1) (see the errata). The feedback's "
+                   "groups g1 = g/k1 and tau* = tau/T at the paper's optima: "
+                   + "; ".join(f"{label} g1 = {n.g1:.5g}, tau* = {n.tau_star:.5g}"
+                               for label, n in feedback_groups) + "."),
         Table("Errata applied", ["topic", "the paper prints", "tdsuspension uses"],
               [list(e) for e in ERRATA]),
     )
