@@ -87,13 +87,14 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
 
 
 def plot_damping_gain_map(result, *, path=None):
-    """The paper's Figure 3: classes of the (g1, zeta2) plane.
+    """The paper's Figure 3: the (g1, zeta2) plane by class and by sign list of F.
 
     Coloured by what Theorem 1 needs: stable at tau = 0 or not, and how many real roots F
     has. With ``result.boundaries`` (the default of
-    :func:`tdsuspension.stability.damping_gain_map`) the colours and lines are the exact
-    class boundaries, drawn at fine resolution; without, the grid of sign lists is drawn
-    cell by cell, with thin lines between sign lists and the regions numbered.
+    :func:`tdsuspension.stability.damping_gain_map`) the figure has two panels: the exact
+    class boundaries at fine resolution on top, and below the grid of exact sign lists
+    (the paper's Table 2 regions), cell by cell, with thin lines between sign lists and
+    the larger regions numbered as in the region table. Without, only the second.
 
     Parameters
     ----------
@@ -104,60 +105,80 @@ def plot_damping_gain_map(result, *, path=None):
 
     Returns
     -------
-    (Figure, Axes)
+    (Figure, ndarray of Axes)
     """
-    from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-    from ..stability.charts import MAP_CLASSES, map_class
+    from ..stability.charts import MAP_CLASSES
 
-    fig = new_figure(6.8, 4.8)
-    ax = fig.subplots()
-    colours = ["#86efac", "#bfdbfe", "#fde68a", "#e9d5ff", "#fecaca"]
-    cmap = ListedColormap(colours)
-    norm = BoundaryNorm(np.arange(-0.5, len(MAP_CLASSES) + 0.5), cmap.N)
-    if result.boundaries is not None:
-        b = result.boundaries
-        g1 = np.linspace(b.g1_range[0], b.g1_range[1], 1201)
-        grid_class = b.classify(g1)
-        zeta2 = b.zeta2
-        ax.pcolormesh(g1, zeta2, grid_class, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
-        for k in np.unique(grid_class):
-            if k != 0:
-                ax.contour(g1, zeta2, (grid_class == k).astype(float), levels=[0.5],
-                           colors="#6b7280", linewidths=0.5)
-        ax.contour(g1, zeta2, (grid_class == 0).astype(float), levels=[0.5],
-                   colors="#166534", linewidths=1.6)
-        present = set(np.unique(grid_class).tolist())
-        title = (f"exact class boundaries ({zeta2.size} rows of zeta2); "
-                 "thick line: delay-independent boundary")
-    else:
-        region_class = np.array([map_class(r["real_roots_of_F"], r["stable_at_zero_delay"])
-                                 for r in result.regions] or [0])
-        grid_class = region_class[result.region]
-        ax.pcolormesh(result.g1, result.zeta2, grid_class, cmap=cmap, norm=norm,
-                      shading="nearest", rasterized=True)
-        _sign_list_lines(ax, result)
-        ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
-                   colors="#166534", linewidths=1.6)
-        present = set(region_class.tolist())
-        title = (f"{len(result.regions)} sign-list regions of F (numbered; thin lines); "
-                 "thick line: delay-independent boundary")
-    handles = [Patch(color=colours[k], label=name) for k, name in enumerate(MAP_CLASSES) if k in present]
+    both = result.boundaries is not None
+    fig = new_figure(6.8, 8.6 if both else 4.8)
+    axes = np.atleast_1d(fig.subplots(2 if both else 1, 1, sharex=True))
+    present: set = set()
+    if both:
+        present |= _draw_exact_classes(axes[0], result)
+    present |= _draw_sign_list_grid(axes[-1], result)
+    handles = [Patch(color=_MAP_COLOURS[k], label=name) for k, name in enumerate(MAP_CLASSES)
+               if k in present]
     markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
-    for k, p in enumerate(result.points):
-        marker, size = markers[k % len(markers)]
-        # named in the legend: nearby points would make annotations collide
-        handles += ax.plot(p["g1"], p["zeta2"], marker=marker, ms=size, ls="none",
+    for ax in axes:
+        for k, p in enumerate(result.points):
+            marker, size = markers[k % len(markers)]
+            # named in the legend: nearby points would make annotations collide
+            line = ax.plot(p["g1"], p["zeta2"], marker=marker, ms=size, ls="none",
                            color=COLORS[(k + 1) % len(COLORS)], mec="k", mew=0.5, zorder=5 + k,
                            label=f"{p['label']} (g1 = {p['g1']:.3g})")
-    ax.set_xlabel(r"$g_1 = g / k_1$")
-    ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
-    ax.set_title(title, fontsize=8)
+            if ax is axes[0]:
+                handles += line
+        ax.set_ylabel(r"$\zeta_2 = c_2 / \sqrt{m_p k_2}$")
+    axes[-1].set_xlabel(r"$g_1 = g / k_1$")
     fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7)
     if path is not None:
         save_figure(fig, path)
-    return fig, ax
+    return fig, axes
+
+
+_MAP_COLOURS = ["#86efac", "#bfdbfe", "#fde68a", "#e9d5ff", "#fecaca"]
+
+
+def _map_colours():
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    cmap = ListedColormap(_MAP_COLOURS)
+    return cmap, BoundaryNorm(np.arange(-0.5, len(_MAP_COLOURS) + 0.5), cmap.N)
+
+
+def _draw_exact_classes(ax, result) -> set:
+    """The classes from the exact boundaries, at 1201 gains per row."""
+    b = result.boundaries
+    cmap, norm = _map_colours()
+    g1 = np.linspace(b.g1_range[0], b.g1_range[1], 1201)
+    grid_class = b.classify(g1)
+    ax.pcolormesh(g1, b.zeta2, grid_class, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
+    for k in np.unique(grid_class):
+        if k != 0:
+            ax.contour(g1, b.zeta2, (grid_class == k).astype(float), levels=[0.5],
+                       colors="#6b7280", linewidths=0.5)
+    ax.contour(g1, b.zeta2, (grid_class == 0).astype(float), levels=[0.5],
+               colors="#166534", linewidths=1.6)
+    ax.set_title(f"(a) classes, exact boundaries on {b.zeta2.size} rows of zeta2; thick line: "
+                 "delay-independent boundary", fontsize=8, loc="left")
+    return set(np.unique(grid_class).tolist())
+
+
+def _draw_sign_list_grid(ax, result) -> set:
+    """The exact sign list of F at every grid point, coloured by class."""
+    cmap, norm = _map_colours()
+    grid_class = result.grid_class
+    ax.pcolormesh(result.g1, result.zeta2, grid_class, cmap=cmap, norm=norm,
+                  shading="nearest", rasterized=True)
+    _sign_list_lines(ax, result)
+    ax.contour(result.g1, result.zeta2, result.delay_independent.astype(float), levels=[0.5],
+               colors="#166534", linewidths=1.6)
+    ax.set_title(f"({'b' if result.boundaries is not None else 'a'}) {len(result.regions)} sign lists "
+                 f"of F on the {result.g1.size} x {result.zeta2.size} grid (thin lines; the larger "
+                 "regions numbered)", fontsize=8, loc="left")
+    return set(np.unique(grid_class).tolist())
 
 
 def _sign_list_lines(ax, result) -> None:

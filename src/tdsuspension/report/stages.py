@@ -192,8 +192,11 @@ def stage_stability(ctx) -> Section:
     section.add(ctx.figure(fig, "figure3_g1_zeta2_map",
                            "Figure 3 reproduced: the (g1, zeta2) plane coloured by the number of real "
                            "roots of F and the zero-delay stability; the delay-independent region is the "
-                           "one with no real root and a stable delay-free loop. The boundaries are exact "
-                           f"on {rows} rows of zeta2: along a row the class can change only where g^2 "
+                           "one with no real root and a stable delay-free loop. (b) The regions of the "
+                           "paper's Table 2: the exact sign list of F at every grid point, thin lines "
+                           "between different lists, numbered as in the table below. (a) The same "
+                           f"classes with exact boundaries on {rows} rows of zeta2: along a row the class "
+                           "can change only where g^2 "
                            "equals a stationary value of |P(iw)|^2 / |Q(iw)/g|^2 (the number of real roots "
                            "of F changes) or where the delay-free loop has a root on the imaginary axis; "
                            "each interval between these breakpoints is classified in exact arithmetic. "
