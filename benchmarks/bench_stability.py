@@ -87,6 +87,11 @@ def main() -> None:
     t0 = time.perf_counter()
     spectral_abscissa_grid(VehicleModel(), np.linspace(-4e5, 4e5, 48), np.linspace(0, 1, 48))
     print(f"  spectral-abscissa colour map, 48 x 48     {time.perf_counter() - t0:8.3f} s")
+    # the whole chart as the CLI and the report draw it: with the default colour map
+    full, _ = _time(lambda: gain_delay_chart(VehicleParameters(c2=1499.0 + rng.uniform()), g=g, tau=tau),
+                    repeat=3)
+    print(f"  gain_delay_chart with the 48 x 48 spectral-abscissa layer (default), median of 3 "
+          f"new vehicles {full:.3f} s (goal <= 2 s)")
 
     # ------------------------------------------------------------------ one spectral check
     print("\nspectral check at one point (rightmost roots, converged N, Newton; goal <= 10 ms)")

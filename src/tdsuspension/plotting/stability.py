@@ -42,13 +42,13 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
     counts = np.clip(chart.unstable_roots, 0, None)
     top = int(max(2, counts.max()))
     levels = np.arange(-0.5, top + 1.5, 1.0)
-    shades = ["#ffffff"] + [f"#{v:02x}{v:02x}{v:02x}" for v in
+    shades = ["#dcfce7"] + [f"#{v:02x}{v:02x}{v:02x}" for v in
                             np.linspace(225, 120, max(top, 1)).astype(int)]
     cmap = ListedColormap(shades[: len(levels) - 1])
     mesh = ax.pcolormesh(g, chart.tau, counts.T, cmap=cmap,
                          norm=BoundaryNorm(levels, cmap.N), shading="nearest", rasterized=True)
     cbar = fig.colorbar(mesh, ax=ax, pad=0.01)
-    cbar.set_label("roots with Re s > 0 (white: stable)")
+    cbar.set_label("roots with Re s > 0 (green: stable)")
     step = max(1, int(np.ceil((top + 1) / 10)))
     cbar.set_ticks(np.arange(0, top + 1, step))
     if curves:

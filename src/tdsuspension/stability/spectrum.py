@@ -485,8 +485,8 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
 
     Notes
     -----
-    One discretisation per delay (the largest first N of :func:`rightmost_roots` over the
-    gains, no convergence loop) and four Newton steps on ``det Z(s)`` for the three
+    One discretisation per gain and delay (the first N of :func:`rightmost_roots`, rounded
+    up to a multiple of 8 so that gains share stacked eigenvalue calls; no convergence loop) and four Newton steps on ``det Z(s)`` for the three
     rightmost eigenvalues: a display quantity; use :func:`rightmost_roots` for a checked
     value.
     """
@@ -509,8 +509,19 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
         if t == 0.0:
             lam = np.linalg.eigvals(np.stack(mats))
         else:
-            n = max(m[1] for m in mats)
-            lam = np.linalg.eigvals(np.stack([generator_matrix(m[0], n) for m in mats]))
+            # gains grouped by their first N rounded up to a multiple of 8: one stacked
+            # eigenvalue call per group (the cost grows as N^3, so the small-|g| majority
+            # is not computed at the largest N)
+            sizes = np.array([-(-m[1] // 8) * 8 for m in mats])
+            parts = {}
+            for n in np.unique(sizes):
+                idx = np.flatnonzero(sizes == n)
+                parts[int(n)] = (idx, np.linalg.eigvals(
+                    np.stack([generator_matrix(mats[i][0], int(n)) for i in idx])))
+            width = max(part.shape[1] for _, part in parts.values())
+            lam = np.full((len(mats), width), complex(-np.inf, 0.0))   # padding sorts last
+            for idx, part in parts.values():
+                lam[idx, :part.shape[1]] = part
         # Newton-refine the three rightmost eigenvalues of each matrix on det Z
         order = np.argsort(-lam.real, axis=1)[:, :3]
         cand = np.take_along_axis(lam, order, axis=1)
