@@ -82,6 +82,10 @@ def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):
     (("optimize", "--road", "harmonic", "--tau-bounds", "-1", "2"), ("tau_bounds = [-1.0, 2.0]",)),
     (("optimize", "--road", "harmonic", "--iterations", "0"), ("iterations = 0 is not allowed",)),
     (("optimize", "--road", "bump"), ("--road", "invalid choice")),
+    (("optimize", "--road", "harmonic", "--evaluator", "spectral", "--force-limit", "300"),
+     ("--force-limit is not allowed with --evaluator spectral",)),
+    (("evaluate", "--road", "harmonic", "--g", "1e4", "--tau", "0.1", "--force-limit", "0"),
+     ("force_limit = 0.0 is not allowed",)),
     # a budget that would run for days is refused before anything runs
     (("optimize", "--road", "harmonic", "--particles", "10000", "--iterations", "100000"),
      ("particles x iterations x simulation steps = 10000 x 100000 x 20000 is not allowed", "at most 1e+10")),
@@ -111,3 +115,13 @@ def test_an_optimum_on_the_lower_delay_bound_is_pointed_out():
     delayed = run_json("optimize", "--road", "random", "--evaluator", "spectral",
                        "--tau-bounds", "0.01", "2")
     assert delayed["tau"] >= 0.01 + 1e-3 and "note" not in delayed
+
+
+def test_optimize_and_evaluate_with_an_actuator_limit():
+    g, tau = PAPER_HARMONIC_OPTIMUM
+    point = ("evaluate", "--road", "harmonic", "--g", repr(g), "--tau", repr(tau))
+    ideal, limited = run_json(*point), run_json(*point, "--force-limit", "300")
+    assert limited["objective"] > ideal["objective"]
+    out = run_json("optimize", "--road", "harmonic", "--particles", "6", "--iterations", "2",
+                   "--force-limit", "300", "--no-polish")
+    assert out["force_limit"] == 300.0 and out["evaluations"] == 12

@@ -322,3 +322,25 @@ def test_tuning_and_the_spectral_evaluator_share_one_objective():
         assert tuned.value == pytest.approx(float(spectral.objective[0]), rel=1e-9), scenario
         for name in CONSTRAINTS[2:]:
             assert tuned.constraints[name] == bool(spectral.constraints[name][0]), (scenario, name)
+
+
+def test_time_evaluator_simulates_through_the_controller_interface():
+    """The swarm is simulated with the delayed-feedback controller's force law (the same
+    path as `simulate` and `compare`): with a 300 N actuator limit the evaluator's RMS
+    equal a saturated DelayedFeedbackController run, and differ from the ideal actuator."""
+    from tdsuspension.controllers import DelayedFeedbackController
+
+    sc = get_scenario("paper-harmonic")
+    g, tau = PAPER_HARMONIC_OPTIMUM
+    limited = TimeDomainEvaluator.from_scenario(sc, force_limit=300.0).evaluate([g, 0.5 * g], [tau, tau])
+    ideal = TimeDomainEvaluator.from_scenario(sc).evaluate([g], [tau])
+    for i, gi in enumerate((g, 0.5 * g)):
+        run = DelayedFeedbackController(g=gi, tau=tau, force_limit=300.0).simulate(
+            VehicleModel(), sc.road, duration=sc.duration, dt=sc.dt, outputs=RIDE_QUANTITIES)
+        rms = ride_metrics(run, settle=sc.settle).rms
+        for name in RIDE_QUANTITIES:
+            assert limited.rms[name][i] == pytest.approx(rms[name][0], rel=1e-12), name
+        assert np.max(np.abs(run.actuator_force[0])) <= 300.0 + 1e-9
+    assert limited.objective[0] > 1.5 * ideal.objective[0]
+    with pytest.raises(ParameterError, match=r"^force_limit = -1.0 is not allowed"):
+        TimeDomainEvaluator.from_scenario(sc, force_limit=-1.0)

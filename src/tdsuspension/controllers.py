@@ -79,7 +79,8 @@ import numpy as np
 from ._validation import check_array, check_choice, check_real
 from .errors import ParameterError, StabilityError
 from .metrics import OBJECTIVE_WEIGHTS, RIDE_QUANTITIES
-from .model import OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay, check_gain
+from .model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
+                    check_gain)
 from .parameters import VehicleParameters
 
 __all__ = [
@@ -476,7 +477,7 @@ class Controller:
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                   save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
-                  divergence_limit: float | None = None, hold: str = "linear"):
+                  divergence_limit: float | None = None, hold: str = "linear", keep_states: bool = True):
         """A :class:`~tdsuspension.simulation.Simulator` for this controller (stability checked first).
 
         Its :meth:`~tdsuspension.simulation.Simulator.run` defaults to this controller's
@@ -501,7 +502,7 @@ class Controller:
                          history=history,
                          force_law=self.force_law(model), save_every=save_every,
                          divergence_limit=divergence_limit, outputs=tuple(outputs), hold=hold,
-                         check_stability=check_stability)
+                         check_stability=check_stability, keep_states=keep_states)
 
     def simulate(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                  save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
@@ -623,16 +624,18 @@ class DelayedFeedbackController(_Active):
     g: float = 0.0
     tau: float = 0.0
     sensor: str = "wheel_displacement"
+    actuator: str = "body_wheel"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         object.__setattr__(self, "g", check_gain("g", self.g))
         object.__setattr__(self, "tau", check_delay("tau", self.tau))
         check_choice("sensor", self.sensor, SENSORS)
+        check_choice("actuator", self.actuator, ACTUATORS)
 
     @property
     def feedback(self) -> DelayedFeedback:
-        return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor)
+        return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor, actuator=self.actuator)
 
     def stable_swarm(self, g, tau, *, model=None) -> np.ndarray:
         """Closed-loop stability of a whole swarm of ``(g, tau)`` with this sensor (vectorised).
@@ -652,7 +655,7 @@ class DelayedFeedbackController(_Active):
         """
         from .stability import stable_mask
 
-        return stable_mask(_vehicle(model).parameters, g, tau, sensor=self.sensor)
+        return stable_mask(_vehicle(model).parameters, g, tau, sensor=self.sensor, actuator=self.actuator)
 
     @classmethod
     def paper_optimum(cls, scenario: str, **options) -> "DelayedFeedbackController":

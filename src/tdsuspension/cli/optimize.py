@@ -33,6 +33,9 @@ def _add_problem_options(p) -> None:
                            "from the transfer function at the road's sinusoids")
     prob.add_argument("--z-max", type=float, default=None, metavar="M",
                       help="suspension working space of Eq. (16), m (default 0.1)")
+    prob.add_argument("--force-limit", type=float, default=None, metavar="N",
+                      help="actuator saturation |f| <= N, newtons (time evaluator only: the "
+                           "saturated loop is nonlinear); default none")
 
 
 def register(subparsers) -> None:
@@ -90,6 +93,19 @@ def _scenario(args):
     if args.road_seed is not None and args.road != "random":
         raise ParameterError(f"--road-seed is not allowed with --road {args.road}: it belongs to --road random")
     return get_scenario(ROADS[args.road], seed=args.road_seed)
+
+
+def _evaluator_options(args) -> dict:
+    """z_max, and the force limit (time evaluator only)."""
+    from ..metrics import DEFAULT_Z_MAX
+
+    options = {"z_max": DEFAULT_Z_MAX if args.z_max is None else args.z_max}
+    if args.force_limit is not None:
+        if args.evaluator != "time":
+            raise ParameterError(f"--force-limit is not allowed with --evaluator {args.evaluator}: a "
+                                 "saturated loop is nonlinear; use --evaluator time")
+        options["force_limit"] = args.force_limit
+    return options
 
 
 def _problem(args) -> tuple:
@@ -150,24 +166,27 @@ def run_optimize(args) -> int:
     from ..optimize.feedback import optimize_feedback
 
     scenario, model, z_max = _problem(args)
+    options = _evaluator_options(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
         result = optimize_feedback(
             scenario, evaluator=args.evaluator, method=args.method, particles=args.particles,
             iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
-            tau_bounds=args.tau_bounds, model=model, z_max=z_max, callback=progress,
-            polish=args.polish)
+            tau_bounds=args.tau_bounds, model=model, callback=progress,
+            polish=args.polish, **options)
     finally:
         progress.close()
     out = to_jsonable(result.to_dict())
+    out["force_limit"] = args.force_limit
     ev = out["evaluation"]
     out["stable"] = bool(ev["constraints"]["stable"])
     lines = [f"road: {scenario.name}; evaluator: {result.evaluator} ({ev['window']['kind']} window); "
              f"method: {result.method}, {result.search.particles} particles x "
              f"{result.search.iterations} iterations, seed {result.search.seed}",
              f"search box: g in [{args.g_bounds[0]:g}, {args.g_bounds[1]:g}] N/m, "
-             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {z_max:g} m",
+             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {z_max:g} m"
+             + (f"; actuator force limit {args.force_limit:g} N" if args.force_limit is not None else ""),
              _point_line("best", ev)]
     lines += _terms_lines(ev)
     if out["paper"] is not None:
@@ -203,7 +222,7 @@ def run_evaluate(args) -> int:
 
     scenario, model, z_max = _problem(args)
     evaluation = evaluate_feedback(scenario, args.g, args.tau, evaluator=args.evaluator,
-                                   model=model, z_max=z_max)
+                                   model=model, **_evaluator_options(args))
     out = evaluation.to_dict(0)
     out["scenario"] = scenario.name
     out["stable"] = bool(evaluation.constraints["stable"][0])

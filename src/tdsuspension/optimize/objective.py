@@ -85,7 +85,6 @@ from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, 
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
-from ..stability import stable_mask
 
 __all__ = [
     "WEIGHTS",
@@ -285,10 +284,18 @@ class _Evaluator:
         out = np.zeros(g.shape, dtype=bool)
         ok = tau >= 0
         if ok.any():
-            fb = self.model.feedback
-            out[ok] = stable_mask(self.model.parameters, g[ok], tau[ok],
-                                  sensor=fb.sensor, actuator=fb.actuator)
+            out[ok] = self.controller.stable_swarm(g[ok], tau[ok], model=self.model)
         return out
+
+    @property
+    def controller(self):
+        """The delayed-feedback controller on the model's channel (the controller interface
+        ``simulate`` and ``compare`` use); its ``(g, tau)`` are the swarm's."""
+        from ..controllers import DelayedFeedbackController
+
+        fb = self.model.feedback
+        return DelayedFeedbackController(sensor=fb.sensor, actuator=fb.actuator,
+                                         force_limit=getattr(self, "force_limit", math.inf))
 
     def evaluate(self, g, tau) -> Evaluation:
         """J, terms and every constraint for the swarm ``(g[i], tau[i])``.
@@ -384,6 +391,11 @@ class TimeDomainEvaluator(_Evaluator):
     divergence_limit : float, optional
         Passed to the simulator's safety net (default relative to the road; a stable
         particle never reaches it).
+    force_limit : float
+        Actuator saturation, N (default none). The simulator comes from the controller
+        interface, :meth:`DelayedFeedbackController.simulator
+        <tdsuspension.controllers.Controller.simulator>` on the model's feedback channel,
+        so the swarm is simulated with the same force law as ``simulate`` and ``compare``.
 
     Examples
     --------
@@ -402,11 +414,15 @@ class TimeDomainEvaluator(_Evaluator):
     z_max: float = DEFAULT_Z_MAX
     weights: tuple[float, ...] = WEIGHTS
     divergence_limit: float | None = None
+    force_limit: float = math.inf
 
     name = "time"
 
     def __post_init__(self) -> None:
         self._check_common()
+        from ..controllers import _check_limit
+
+        object.__setattr__(self, "force_limit", _check_limit(self.force_limit))
         duration = check_real("duration", self.duration, positive=True)
         settle = check_real("settle", self.settle, nonnegative=True)
         if settle >= duration:
@@ -428,9 +444,9 @@ class TimeDomainEvaluator(_Evaluator):
         """The prepared batch simulator (outputs: the four ride quantities; no states kept)."""
         # check_stability=False: evaluate() screens the swarm with the same exact test
         # (stable_mask) and runs only the stable particles
-        return Simulator(model=self.model, road=self.road, duration=self.duration, dt=self.dt,
-                         divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
-                         keep_states=False, check_stability=False)
+        return self.controller.simulator(self.model, self.road, duration=self.duration, dt=self.dt,
+                                    divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
+                                    keep_states=False, check_stability=False)
 
     @property
     def _window_info(self) -> dict:
