@@ -108,17 +108,20 @@ def test_nondimensional_groups_by_hand():
     assert c2_from_zeta2(p, g.zeta2) == pytest.approx(p.c2)
 
 
+def _dimensionless_matrices(n):
+    """C* and K* of Eq. (6)-(8) (with the sqrt(kappa1) correction), written out by hand."""
+    z1, z2, g1, g2, k1, k2 = (n.zeta1, n.suspension_damping, n.gamma1, n.gamma2, n.kappa1, n.kappa2)
+    c_star = np.array([[z1, -z1, 0], [-g1 * z1, g1 * (z1 + z2), -g1 * z2], [0, -g2 * z2, g2 * z2]])
+    k_star = np.array([[1, -1, 0], [-g1, g1 * (1 + k1), -g1 * k1], [0, -g2 * k1, g2 * (k1 + k2)]])
+    return c_star, k_star
+
+
 def test_dimensionless_equations_have_the_scaled_spectrum(rng):
     """Eq. (6)-(8) (with the sqrt(kappa1) correction) in t* = t/T have eigenvalues lambda*T."""
     for _ in range(5):
         p = VehicleParameters(**{k: v * rng.uniform(0.5, 2.0) for k, v in TABLE_1.items()})
         n = p.nondimensional()
-        z1, z2, g1, g2, k1, k2 = (n.zeta1, n.suspension_damping, n.gamma1, n.gamma2,
-                                  n.kappa1, n.kappa2)
-        c_star = np.array([[z1, -z1, 0], [-g1 * z1, g1 * (z1 + z2), -g1 * z2],
-                           [0, -g2 * z2, g2 * z2]])
-        k_star = np.array([[1, -1, 0], [-g1, g1 * (1 + k1), -g1 * k1],
-                           [0, -g2 * k1, g2 * (k1 + k2)]])
+        c_star, k_star = _dimensionless_matrices(n)
         a_star = np.block([[-c_star, -k_star], [np.eye(3), np.zeros((3, 3))]])
         dimensionless = np.sort_complex(np.linalg.eigvals(a_star))
         dimensional = np.sort_complex(np.linalg.eigvals(VehicleModel(p).state_space.A) * n.time_scale)
@@ -134,13 +137,8 @@ def test_dimensionless_feedback_groups_give_the_scaled_delayed_roots(rng):
         p = VehicleParameters(**{k: v * rng.uniform(0.7, 1.4) for k, v in TABLE_1.items()})
         n = p.nondimensional(g=g, tau=tau)
         assert n.g1 == pytest.approx(g / p.k1) and n.tau_star == pytest.approx(tau / n.time_scale)
-        z1, z2, g1_, g2_, k1, k2 = (n.zeta1, n.suspension_damping, n.gamma1, n.gamma2,
-                                    n.kappa1, n.kappa2)
-        c_star = np.array([[z1, -z1, 0], [-g1_ * z1, g1_ * (z1 + z2), -g1_ * z2],
-                           [0, -g2_ * z2, g2_ * z2]])
-        k_star = np.array([[1, -1, 0], [-g1_, g1_ * (1 + k1), -g1_ * k1],
-                           [0, -g2_ * k1, g2_ * (k1 + k2)]])
-        b_star = np.outer([0.0, -g1_, g2_], [0.0, 0.0, 1.0]) * n.g1     # f / (m_i k1 / m_p)
+        c_star, k_star = _dimensionless_matrices(n)
+        b_star = np.outer([0.0, -n.gamma1, n.gamma2], [0.0, 0.0, 1.0]) * n.g1   # f / (m_i k1 / m_p)
         s = complex(rightmost_roots(VehicleModel(p).with_feedback(g=g, tau=tau)).rightmost) * n.time_scale
         char = s * s * np.eye(3) + s * c_star + k_star - np.exp(-s * n.tau_star) * b_star
         scale = np.linalg.det(abs(s) ** 2 * np.eye(3) + abs(s) * np.abs(c_star) + np.abs(k_star))

@@ -751,15 +751,10 @@ def _batch_loop(rows, scalars, flags, road_term, road, road_rate, gains, lags, w
                 outputs):
     """All particles, one after the other; `scratch` (6, n) holds a particle's states for
     the outputs pass."""
-    save_every = flags[5]
-    n_save = forces.shape[1]
     for p in range(gains.shape[0]):
-        node = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
-                         w[p], v[p], jumps[p], y_hist, ring, x_init, states[p], scratch, forces[p])
-        diverged[p] = node
-        n_valid = n_save if node < 0 else (node + save_every - 1) // save_every
-        if out_c.shape[0]:
-            _outputs(scratch, forces[p], road, save_every, n_valid, out_c, out_d, out_f, outputs[p])
+        _one_particle(p, rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
+                      y_hist, ring, x_init, states, scratch, forces, diverged, out_c, out_d, out_f,
+                      outputs)
     return 0
 
 
@@ -769,18 +764,25 @@ def _parallel_batch_loop(rows, scalars, flags, road_term, road, road_rate, gains
     """:func:`_batch_loop` with the particles shared among threads (numba ``prange``); each
     particle gets its own ring buffer and scratch, so the results are bit-identical to
     the serial loop whatever the number of threads."""
+    for p in _prange(gains.shape[0]):
+        _one_particle(p, rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
+                      y_hist, np.empty_like(ring), x_init, states, np.empty_like(scratch), forces,
+                      diverged, out_c, out_d, out_f, outputs)
+    return 0
+
+
+def _one_particle_step(p, rows, scalars, flags, road_term, road, road_rate, gains, lags, w, v, jumps,
+                       y_hist, ring, x_init, states, scratch, forces, diverged, out_c, out_d, out_f,
+                       outputs):
+    """Particle `p` of a batch: its run, its divergence node and its outputs."""
     save_every = flags[5]
     n_save = forces.shape[1]
-    for p in _prange(gains.shape[0]):
-        ring_p = np.empty_like(ring)
-        scratch_p = np.empty_like(scratch)
-        node = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
-                         w[p], v[p], jumps[p], y_hist, ring_p, x_init, states[p], scratch_p, forces[p])
-        diverged[p] = node
-        n_valid = n_save if node < 0 else (node + save_every - 1) // save_every
-        if out_c.shape[0]:
-            _outputs(scratch_p, forces[p], road, save_every, n_valid, out_c, out_d, out_f, outputs[p])
-    return 0
+    node = _particle(rows, scalars, flags, road_term, road, road_rate, gains[p], lags[p],
+                     w[p], v[p], jumps[p], y_hist, ring, x_init, states[p], scratch, forces[p])
+    diverged[p] = node
+    n_valid = n_save if node < 0 else (node + save_every - 1) // save_every
+    if out_c.shape[0]:
+        _outputs(scratch, forces[p], road, save_every, n_valid, out_c, out_d, out_f, outputs[p])
 
 
 #: Batches of at least this many particles share them among numba's threads
@@ -900,6 +902,7 @@ def _expm_loop(m, out):
 _particle = _particle_loop
 _outputs = _outputs_pass
 _expm = _expm_loop
+_one_particle = _one_particle_step
 
 
 def _kernel(name: str = "batch") -> Callable:
@@ -913,7 +916,7 @@ def _kernel(name: str = "batch") -> Callable:
     of a sum of sinusoids (no BLAS: the thread hand-off of a multi-threaded BLAS costs
     more than the whole product on a loaded 2-core machine).
     """
-    global _particle, _outputs, _expm
+    global _particle, _outputs, _expm, _one_particle
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -922,6 +925,7 @@ def _kernel(name: str = "batch") -> Callable:
         # contract: fused multiply-adds (no reassociation: the sums keep their order)
         _particle = numba.njit(cache=True, fastmath={"contract"})(_particle_loop)
         _outputs = numba.njit(cache=True, fastmath={"contract"})(_outputs_pass)
+        _one_particle = numba.njit(cache=True)(_one_particle_step)
         _KERNELS[name] = numba.njit(cache=True)(_batch_loop)
     elif name == "parallel_batch":
         global _prange
