@@ -186,3 +186,27 @@ def test_a_changed_paper_road_is_not_called_the_papers():
     assert out["scenario"] == "paper-level-1-6Hz-50-lines"
     assert run_json("simulate", "--road", "random", "--duration", "2", "--settle", "1",
                     "--json")["scenario"] == "paper-random"
+
+
+@pytest.mark.parametrize("sensor, g, tau", [("wheel_velocity", 1000.0, 0.1),
+                                            ("body_displacement", -5000.0, 0.3),
+                                            ("suspension_deflection", 4000.0, 0.2)])
+def test_simulate_another_feedback_channel_matches_its_transfer_function(sensor, g, tau):
+    """--sensor: the steady-state RMS of the delayed loop equals |T(i w)| A / sqrt(2) of the
+    same channel's exact transfer function (x_r = 0.05 sin 6.6 t)."""
+    from tdsuspension import DelayedFeedback, VehicleModel, transfer_function
+
+    out = run_json("simulate", "--road", "harmonic", "--controller", "delay", "--sensor", sensor,
+                   "--g", repr(g), "--tau", repr(tau), "--duration", "30", "--settle", "20")
+    assert out["controller"]["delayed_feedback"]["sensor"] == sensor
+    model = VehicleModel(feedback=DelayedFeedback(g=g, tau=tau, sensor=sensor))
+    t = transfer_function(model, [6.6], outputs=["body_acceleration"])["body_acceleration"][0]
+    assert out["rms"]["body_acceleration"] == pytest.approx(abs(t) * 0.05 / np.sqrt(2), rel=2e-3)
+
+
+def test_sensor_options_belong_to_the_delayed_feedback():
+    assert_one_line_error(run_cli("simulate", "--road", "harmonic", "--sensor", "wheel_velocity"),
+                          "--sensor is not allowed with --controller passive")
+    assert_one_line_error(run_cli("simulate", "--road", "harmonic", "--controller", "delay",
+                                  "--actuator", "body_wheel"),
+                          "--actuator without --g and --tau is not allowed")

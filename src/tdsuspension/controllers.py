@@ -1100,7 +1100,8 @@ def _tuned(kind: str, scenario: str) -> dict[str, float]:
 
 def controller_for(name: str, *, scenario: str | None = None, model=None, road=None,
                    g: float | None = None, tau: float | None = None,
-                   force_limit: float = math.inf) -> Controller:
+                   force_limit: float = math.inf, sensor: str = "wheel_displacement",
+                   actuator: str = "body_wheel") -> Controller:
     """A controller by registry name with the defaults for a scenario.
 
     Parameters
@@ -1121,6 +1122,9 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
         scenario.
     force_limit : float
         Saturation for every active controller, N.
+    sensor, actuator : str
+        The delayed feedback's measured signal and force location (``delay`` only; the
+        other controllers act between body and wheel).
 
     Raises
     ------
@@ -1132,6 +1136,9 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     if name != "delay" and (g is not None or tau is not None):
         raise ParameterError(f"g = {g!r}, tau = {tau!r} are not allowed for controller {name!r}: "
                              "they belong to the delayed feedback")
+    if name != "delay" and (sensor, actuator) != ("wheel_displacement", "body_wheel"):
+        raise ParameterError(f"sensor = {sensor!r}, actuator = {actuator!r} are not allowed for "
+                             f"controller {name!r}: they belong to the delayed feedback")
     tuned_for = scenario if scenario in ("paper-harmonic", "paper-random") else "paper-random"
     active = {} if force_limit == math.inf else {"force_limit": force_limit}
     if name == "passive":
@@ -1150,7 +1157,7 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
                     "roads have default values)")
             optimum = DelayedFeedbackController.paper_optimum(scenario)
             g, tau = optimum.g, optimum.tau
-        return DelayedFeedbackController(g=g, tau=tau, **active)
+        return DelayedFeedbackController(g=g, tau=tau, sensor=sensor, actuator=actuator, **active)
     if name == "backstepping":
         return Backstepping.tuned(tuned_for, **active)
     if name in ("skyhook", "skyhook-semiactive"):

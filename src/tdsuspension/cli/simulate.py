@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers import CONTROLLERS
+from ..model import ACTUATORS, SENSORS
 from ..errors import ParameterError
 from ..road import ISO8608_CLASSES, BumpRoad, HarmonicRoad, ProfileRoad, RandomRoad
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
@@ -49,6 +50,10 @@ def register(subparsers) -> None:
     ctl.add_argument("--tau", type=float, metavar="T",
                      help="feedback delay, s; give --g and --tau together (default for the "
                           "paper's harmonic and random roads: the paper's optimum)")
+    ctl.add_argument("--sensor", choices=sorted(SENSORS), default=None,
+                     help="delay only: measured signal (default wheel_displacement)")
+    ctl.add_argument("--actuator", choices=sorted(ACTUATORS), default=None,
+                     help="delay only: where the force acts (default body_wheel)")
     road = p.add_argument_group("road")
     road.add_argument("--road", required=True, choices=ROADS, help="road input")
     road.add_argument("--amplitude", type=float, metavar="M",
@@ -165,6 +170,10 @@ def _controller_options(args, optimum) -> tuple:
     if args.controller == "passive" and args.force_limit is not None:
         raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
     if args.controller != "delay":
+        for name in ("sensor", "actuator"):
+            if getattr(args, name) is not None:
+                raise ParameterError(f"--{name} is not allowed with --controller {args.controller}: "
+                                     "it belongs to --controller delay")
         if given:
             hint = "use --controller delay" if args.controller == "passive" else "it belongs to --controller delay"
             raise ParameterError(f"--{given[0]} is not allowed with --controller {args.controller}: {hint}")
@@ -175,6 +184,11 @@ def _controller_options(args, optimum) -> tuple:
             f"--{given[0]} without --{missing} is not allowed with --controller delay: give both "
             "(or neither, for the paper's optimum on its harmonic and random roads)")
     if not given:
+        channel = [f"--{k}" for k in ("sensor", "actuator") if getattr(args, k) is not None]
+        if channel:
+            raise ParameterError(
+                f"{' and '.join(channel)} without --g and --tau is not allowed: the paper's optimum is "
+                "for the wheel displacement fed back between body and wheel; give --g and --tau")
         if optimum is None:
             raise ParameterError(
                 "--g and --tau are required with --controller delay on this road "
@@ -213,8 +227,10 @@ def run(args) -> int:
     z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
     g, tau = _controller_options(args, optimum)
     model = VehicleModel(parameters=vehicle_from_args(args))
+    channel = {k: getattr(args, k) for k in ("sensor", "actuator") if getattr(args, k) is not None}
     controller = controller_for(args.controller, scenario=scenario, model=model, road=road, g=g, tau=tau,
-                                force_limit=math.inf if args.force_limit is None else args.force_limit)
+                                force_limit=math.inf if args.force_limit is None else args.force_limit,
+                                **channel)
     delayed = args.controller == "delay"
     label = (f"delay g = {g:g} N/m, tau = {tau:g} s" if delayed else controller.name)
     # the closed loop is checked before anything is simulated (exact analysis for the
