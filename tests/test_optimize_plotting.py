@@ -27,3 +27,21 @@ def test_convergence_figure_from_runs_and_raw_results(tmp_path):
     assert axes[0].lines[-2].get_xdata()[-1] == 9          # the raw run: 9 iterations
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "paper-harmonic: best" in labels and "sphere: swarm mean" in labels
+
+
+def test_convergence_figure_marks_the_polished_point():
+    """The local polish after the swarm: an open marker past the last iteration at the
+    run's final J, g and tau (only when the polish improved on the swarm)."""
+    from tdsuspension.plotting import plot_convergence
+
+    run = optimize_feedback(get_scenario("paper-random"), evaluator="spectral", seed=0)
+    assert run.polish is not None and run.polish.improved
+    fig, axes = plot_convergence([run])
+    marker = [line for line in axes[0].lines if "after polish" in str(line.get_label())]
+    assert len(marker) == 1
+    assert marker[0].get_xdata()[0] > run.search.iterations
+    assert marker[0].get_ydata()[0] == float(run.evaluation.objective[0]) < run.search.history_best[-1]
+    assert any(np.allclose(line.get_ydata(), run.tau) and line.get_marker() == "o" for line in axes[2].lines)
+    plain = optimize_feedback(get_scenario("paper-random"), evaluator="spectral", seed=0, polish=False)
+    _, axes = plot_convergence([plain])
+    assert not any("after polish" in str(line.get_label()) for line in axes[0].lines)

@@ -38,7 +38,9 @@ def plot_convergence(results, *, path=None, gain_scale: float = 1e3, mean: bool 
     gain_scale : float
         The gain axis is in units of this many N/m (default kN/m).
     mean : bool
-        Also draw the swarm's mean feasible fitness per iteration (dashed).
+        Also draw the swarm's mean feasible fitness per iteration (dashed). A run whose
+        local polish improved on the swarm gets an open marker past the last iteration
+        with the polished J, g and tau.
     paper : bool
         Mark the paper's reported (g, tau) of each run, when known (dotted).
 
@@ -62,6 +64,16 @@ def plot_convergence(results, *, path=None, gain_scale: float = 1e3, mean: bool 
             axes[0].plot(it, avg, color=color, lw=0.8, ls="--", alpha=0.8, label=f"{label}: swarm mean")
         axes[1].plot(it, search.history_x[:, 0] / gain_scale, color=color, lw=1.2, label=label)
         axes[2].plot(it, search.history_x[:, 1], color=color, lw=1.2, label=label)
+        polish = getattr(res, "polish", None)
+        if polish is not None and polish.improved:
+            # the local polish after the swarm: one marker past the last iteration
+            x = it[-1] + 0.03 * it[-1] + 1
+            j = float(res.evaluation.objective[0])
+            axes[0].plot([it[-1], x], [best[-1], j], color=color, lw=0.8, ls=":")
+            axes[0].plot(x, j, marker="o", mfc="white", color=color, ls="none",
+                         label=f"{label}: after polish ({polish.evaluations} evaluations)")
+            axes[1].plot(x, res.g / gain_scale, marker="o", mfc="white", color=color, ls="none")
+            axes[2].plot(x, res.tau, marker="o", mfc="white", color=color, ls="none")
         optimum = getattr(res, "paper_optimum", None)
         if paper and optimum is not None:
             axes[1].axhline(optimum[0] / gain_scale, color=color, lw=0.8, ls=":")
@@ -81,7 +93,7 @@ def plot_convergence(results, *, path=None, gain_scale: float = 1e3, mean: bool 
         axes[0].plot([], [], color=COLORS[0], lw=0.8, ls=":", label="paper's optimum")
         handles, labels = axes[0].get_legend_handles_labels()
     if labels:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 3))
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 2), fontsize=8)
     if path is not None:
         save_figure(fig, path)
     return fig, axes
