@@ -95,9 +95,10 @@ def _scenario(args):
     return get_scenario(ROADS[args.road], seed=args.road_seed)
 
 
-def _evaluator_options(args) -> dict:
-    """z_max, and the force limit (time evaluator only)."""
+def _problem(args) -> tuple:
+    """(scenario, model, evaluator options): z_max, and the force limit (time evaluator only)."""
     from ..metrics import DEFAULT_Z_MAX
+    from ..model import VehicleModel
 
     options = {"z_max": DEFAULT_Z_MAX if args.z_max is None else args.z_max}
     if args.force_limit is not None:
@@ -105,16 +106,7 @@ def _evaluator_options(args) -> dict:
             raise ParameterError(f"--force-limit is not allowed with --evaluator {args.evaluator}: a "
                                  "saturated loop is nonlinear; use --evaluator time")
         options["force_limit"] = args.force_limit
-    return options
-
-
-def _problem(args) -> tuple:
-    from ..metrics import DEFAULT_Z_MAX
-    from ..model import VehicleModel
-
-    model = VehicleModel(parameters=vehicle_from_args(args))
-    z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
-    return _scenario(args), model, z_max
+    return _scenario(args), VehicleModel(parameters=vehicle_from_args(args)), options
 
 
 class _Progress:
@@ -165,8 +157,7 @@ def run_optimize(args) -> int:
     from .._json import to_jsonable
     from ..optimize.feedback import optimize_feedback
 
-    scenario, model, z_max = _problem(args)
-    options = _evaluator_options(args)
+    scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
@@ -185,7 +176,7 @@ def run_optimize(args) -> int:
              f"method: {result.method}, {result.search.particles} particles x "
              f"{result.search.iterations} iterations, seed {result.search.seed}",
              f"search box: g in [{args.g_bounds[0]:g}, {args.g_bounds[1]:g}] N/m, "
-             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {z_max:g} m"
+             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {options['z_max']:g} m"
              + (f"; actuator force limit {args.force_limit:g} N" if args.force_limit is not None else ""),
              _point_line("best", ev)]
     lines += _terms_lines(ev)
@@ -220,9 +211,9 @@ def run_optimize(args) -> int:
 def run_evaluate(args) -> int:
     from ..optimize.feedback import evaluate_feedback
 
-    scenario, model, z_max = _problem(args)
+    scenario, model, options = _problem(args)
     evaluation = evaluate_feedback(scenario, args.g, args.tau, evaluator=args.evaluator,
-                                   model=model, **_evaluator_options(args))
+                                   model=model, **options)
     out = evaluation.to_dict(0)
     out["scenario"] = scenario.name
     out["stable"] = bool(evaluation.constraints["stable"][0])

@@ -25,10 +25,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .._validation import check_array, check_real
+from .._validation import check_array
 from ..errors import ParameterError
-from ..limits import MAX_EVALUATIONS, MAX_ITERATIONS, MAX_PARTICLES
-from .pso import AdaptiveInertia, ConstantInertia, particle_swarm
+from .pso import AdaptiveInertia, ConstantInertia, check_budget, particle_swarm, seeded_rng
 from .result import OptimizationResult
 
 __all__ = ["standard_pso", "adaptive_pso", "differential_evolution", "METHODS"]
@@ -97,17 +96,8 @@ def differential_evolution(objective, bounds, *, particles: int = 40, iterations
         raise ParameterError(
             f"bounds = {bounds.tolist()} is not allowed: must be (n_dims, 2) with upper > lower"
         )
-    particles = check_real("particles", particles, integer=True, low=5, high=MAX_PARTICLES)
-    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
-    if particles * iterations > MAX_EVALUATIONS:
-        raise ParameterError(f"particles x iterations = {particles} x {iterations} is not allowed: "
-                             f"at most {MAX_EVALUATIONS:g} evaluations (see tdsuspension.limits)")
-    if rng is None:
-        if seed is not None:
-            seed = check_real("seed", seed, integer=True, nonnegative=True)
-        rng = np.random.default_rng(seed)
-    else:
-        seed = None
+    particles, iterations = check_budget(particles, iterations, min_particles=5)
+    rng, seed = seeded_rng(rng, seed)
     lo, hi = bounds[:, 0], bounds[:, 1]
     n_dims = bounds.shape[0]
     init = lo + rng.random((particles, n_dims)) * (hi - lo)

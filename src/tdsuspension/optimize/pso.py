@@ -45,6 +45,34 @@ __all__ = [
 BOUND_HANDLING = ("clip", "reflect")
 
 
+def check_budget(particles, iterations, *, min_particles: int = 2) -> tuple[int, int]:
+    """Swarm size and iterations checked against the limits, ``particles * iterations``
+    included (:data:`~tdsuspension.limits.MAX_EVALUATIONS`)."""
+    particles = check_real("particles", particles, integer=True, low=min_particles, high=MAX_PARTICLES)
+    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
+    if particles * iterations > MAX_EVALUATIONS:
+        raise ParameterError(f"particles x iterations = {particles} x {iterations} is not allowed: "
+                             f"at most {MAX_EVALUATIONS:g} evaluations (see tdsuspension.limits)")
+    return particles, iterations
+
+
+def seeded_rng(rng, seed) -> tuple[np.random.Generator, int | None]:
+    """The search's generator: `rng` itself (its seed then unknown, None), or a new one
+    from the checked `seed`."""
+    if rng is not None:
+        return rng, None
+    if seed is not None:
+        seed = check_real("seed", seed, integer=True, nonnegative=True)
+    return np.random.default_rng(seed), seed
+
+
+def _check_weight_range(w_min, w_max) -> None:
+    check_real("w_min", w_min, nonnegative=True)
+    check_real("w_max", w_max, nonnegative=True)
+    if w_max < w_min:
+        raise ParameterError(f"w_max = {w_max!r} is not allowed: must be >= w_min = {w_min!r}")
+
+
 @dataclass(frozen=True)
 class AdaptiveInertia:
     """The paper's fitness-adaptive inertia weight, Eq. (20) with its sign corrected."""
@@ -53,12 +81,7 @@ class AdaptiveInertia:
     w_max: float = 0.9
 
     def __post_init__(self) -> None:
-        check_real("w_min", self.w_min, nonnegative=True)
-        check_real("w_max", self.w_max, nonnegative=True)
-        if self.w_max < self.w_min:
-            raise ParameterError(
-                f"w_max = {self.w_max!r} is not allowed: must be >= w_min = {self.w_min!r}"
-            )
+        _check_weight_range(self.w_min, self.w_max)
 
     def weights(self, costs: np.ndarray, iteration: int, iterations: int) -> np.ndarray:
         """Per-particle inertia weights, shape (n_particles,)."""
@@ -109,12 +132,7 @@ class LinearDecreasingInertia:
     method = "linear-pso"
 
     def __post_init__(self) -> None:
-        check_real("w_min", self.w_min, nonnegative=True)
-        check_real("w_max", self.w_max, nonnegative=True)
-        if self.w_max < self.w_min:
-            raise ParameterError(
-                f"w_max = {self.w_max!r} is not allowed: must be >= w_min = {self.w_min!r}"
-            )
+        _check_weight_range(self.w_min, self.w_max)
 
     def weights(self, costs: np.ndarray, iteration: int, iterations: int) -> np.ndarray:
         frac = iteration / max(iterations - 1, 1)
@@ -206,11 +224,7 @@ def particle_swarm(
         raise ParameterError(
             f"bounds[{i}] = {bounds[i].tolist()} is not allowed: the upper bound must exceed the lower"
         )
-    particles = check_real("particles", particles, integer=True, low=2, high=MAX_PARTICLES)
-    iterations = check_real("iterations", iterations, integer=True, low=1, high=MAX_ITERATIONS)
-    if particles * iterations > MAX_EVALUATIONS:
-        raise ParameterError(f"particles x iterations = {particles} x {iterations} is not allowed: "
-                             f"at most {MAX_EVALUATIONS:g} evaluations (see tdsuspension.limits)")
+    particles, iterations = check_budget(particles, iterations)
     c1 = check_real("c1", c1, nonnegative=True)
     c2 = check_real("c2", c2, nonnegative=True)
     velocity_clamp = check_real("velocity_clamp", velocity_clamp, positive=True)
@@ -221,12 +235,7 @@ def particle_swarm(
             f"inertia = {inertia!r} is not allowed: must be AdaptiveInertia, ConstantInertia, "
             "LinearDecreasingInertia or an object with weights() and to_dict()"
         )
-    if rng is None:
-        if seed is not None:
-            seed = check_real("seed", seed, integer=True, nonnegative=True)
-        rng = np.random.default_rng(seed)
-    else:
-        seed = None
+    rng, seed = seeded_rng(rng, seed)
 
     lo, hi = bounds[:, 0], bounds[:, 1]
     width = hi - lo
