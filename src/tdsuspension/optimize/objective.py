@@ -259,6 +259,9 @@ class _Evaluator:
     """
 
     name = "evaluator"
+    #: Actuator saturation, N (a field of the time-domain evaluator; the steady state of
+    #: the spectral one needs a linear loop).
+    force_limit = math.inf
 
     def _check_common(self) -> None:
         if not isinstance(self.model, VehicleModel):
@@ -287,7 +290,7 @@ class _Evaluator:
             out[ok] = self.controller.stable_swarm(g[ok], tau[ok], model=self.model)
         return out
 
-    @property
+    @cached_property
     def controller(self):
         """The delayed-feedback controller on the model's channel (the controller interface
         ``simulate`` and ``compare`` use); its ``(g, tau)`` are the swarm's."""
@@ -295,7 +298,7 @@ class _Evaluator:
 
         fb = self.model.feedback
         return DelayedFeedbackController(sensor=fb.sensor, actuator=fb.actuator,
-                                         force_limit=getattr(self, "force_limit", math.inf))
+                                         force_limit=self.force_limit)
 
     def evaluate(self, g, tau) -> Evaluation:
         """J, terms and every constraint for the swarm ``(g[i], tau[i])``.
@@ -443,10 +446,11 @@ class TimeDomainEvaluator(_Evaluator):
     def simulator(self) -> Simulator:
         """The prepared batch simulator (outputs: the four ride quantities; no states kept)."""
         # check_stability=False: evaluate() screens the swarm with the same exact test
-        # (stable_mask) and runs only the stable particles
+        # (the controller's stable_swarm: stable_mask) and runs only the stable particles
         return self.controller.simulator(self.model, self.road, duration=self.duration, dt=self.dt,
-                                    divergence_limit=self.divergence_limit, outputs=RIDE_QUANTITIES,
-                                    keep_states=False, check_stability=False)
+                                         divergence_limit=self.divergence_limit,
+                                         outputs=RIDE_QUANTITIES, keep_states=False,
+                                         check_stability=False)
 
     @property
     def _window_info(self) -> dict:
