@@ -1,0 +1,30 @@
+"""Time simulation of delayed loops: batched, exact discretisation with held inputs.
+
+:mod:`.inputs` (force law, history, step check), :mod:`.discretisation` (hold matrices,
+interpolation weights), :mod:`.kernels` (the compiled loops), :mod:`.result` (the result
+object), :mod:`.simulator` (the paper's model). The method is described in
+``docs/simulation.md``.
+"""
+
+from .discretisation import HOLDS, Discretisation, _interpolation_weights, _jump_correction, _lags, discretise
+from .discretisation import _DISCRETISATIONS  # noqa: F401  (cleared by the benchmark)
+from .inputs import RESOLUTION, ForceLaw, History, check_step
+from .kernels import PARALLEL_PARTICLES, _kernel
+from .result import SimulationResult
+from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, Simulator, simulate, steady_state_response  # noqa: F401
+
+__all__ = [
+    "ForceLaw",
+    "History",
+    "Discretisation",
+    "Simulator",
+    "SimulationResult",
+    "simulate",
+    "discretise",
+    "steady_state_response",
+    "DIVERGENCE_FACTOR",
+    "RESOLUTION",
+    "check_step",
+    "HOLDS",
+    "PARALLEL_PARTICLES",
+]

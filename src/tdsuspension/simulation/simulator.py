@@ -1,0 +1,599 @@
+"""The simulator of the paper's model: :class:`Simulator` and :func:`simulate`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .._validation import check_choice, check_real
+from ..errors import ParameterError
+from ..limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
+from ..model import OUTPUTS, VehicleModel, check_delay, check_gain
+from ..road import Road
+from .discretisation import _HERMITE_BASES, HOLDS, Discretisation, discretise
+from .inputs import _NO_LAW, _REST, ForceLaw, History, _numeric_derivative, check_step
+from .kernels import (_N_ROWS, _ROW_C, _ROW_CA, _ROW_CAA, _ROW_D0, _ROW_D1, _ROW_FOLD, _ROW_G0, _ROW_G1, _ROW_K,
+                      _ROW_KA, _ROW_V, PARALLEL_PARTICLES, _kernel)
+from .result import SimulationResult
+
+__all__ = ["Simulator", "simulate", "steady_state_response", "DIVERGENCE_FACTOR"]
+
+#: The safety net's default bound on every state component, relative to the input: a
+#: particle is stopped as diverged when ``|X_i|`` exceeds this factor times the largest
+#: of ``|x_r|``, ``|xdot_r|`` (at the nodes) and the history's states (m, m/s).
+DIVERGENCE_FACTOR = 1.0e6
+
+_N = 6  # state dimension of the paper's model
+
+@dataclass(frozen=True, eq=False)
+class _KernelData:
+    """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
+
+    rows: np.ndarray          # (_N_ROWS, 6)
+    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit (set per run), (A^T c).B, (A^T c).E, road gain
+    flags: tuple              # has_k, limited, dissipative, cubic
+    out_c: np.ndarray
+    out_d: np.ndarray
+    out_f: np.ndarray
+    a: np.ndarray             # the kernel's system matrix (state feedback folded in if linear)
+    b: np.ndarray | None      # force column for the jump correction (None: no correction)
+    gamma1: np.ndarray        # force columns of Gamma1, Gamma1_dot
+    gamma1_dot: np.ndarray
+    road_columns: tuple       # road columns of Gamma0, Gamma1, Gamma0_dot, Gamma1_dot
+
+    @classmethod
+    def build(cls, sim: "Simulator") -> "_KernelData":
+        ss, a_kernel, folded = sim._system
+        d = sim.discretisation
+        law = sim.force_law
+        k = np.zeros(_N) if folded else np.array(law.state_gain)
+        ca = a_kernel.T @ ss.sensor
+        rows = np.zeros((_N_ROWS, _N))
+        rows[:_N] = d.Phi
+        rows[_ROW_G0], rows[_ROW_G1] = d.Gamma0[:, 0], d.Gamma1[:, 0]
+        rows[_ROW_D0], rows[_ROW_D1] = d.Gamma0_dot[:, 0], d.Gamma1_dot[:, 0]
+        rows[_ROW_C] = ss.sensor
+        rows[_ROW_CA] = ca                        # ydot = c (A X + B f + E r)
+        rows[_ROW_K] = k
+        rows[_ROW_KA] = a_kernel.T @ k
+        rows[_ROW_V] = np.concatenate([sim.model.actuator_vector, np.zeros(3)])
+        rows[_ROW_FOLD] = law.state_gain if folded else 0.0
+        rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
+        limit = law.force_limit
+        scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
+                            math.inf, ca @ ss.B, ca @ ss.E, law.road_gain])
+        out_rows = [ss.output_index(name) for name in sim.outputs]
+        column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
+                  for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
+        return cls(
+            rows=rows, scalars=scalars,
+            flags=(bool(np.any(k != 0)), limit != math.inf, law.dissipative_only, sim.hold == "cubic"),
+            out_c=np.ascontiguousarray(ss.C[out_rows].reshape(len(out_rows), _N)),
+            out_d=np.ascontiguousarray(ss.D[out_rows]), out_f=np.ascontiguousarray(ss.F[out_rows]),
+            a=np.ascontiguousarray(d.A),
+            b=np.ascontiguousarray(ss.B),
+            gamma1=column[1], gamma1_dot=column[3], road_columns=tuple(column[4:]))
+
+
+_KERNEL_DATA: dict[tuple, _KernelData] = {}
+
+
+def _prepare_from(data: _KernelData, tau: np.ndarray, gains: np.ndarray, dt: float, hold: str):
+    p = tau.shape[0]
+    lags = np.empty(p, dtype=np.int64)
+    w = np.empty((p, 6))
+    v = np.empty((p, 6))
+    jumps = np.empty((p, 3, _N))
+    correct = data.b is not None
+    _kernel("prepare")(tau, gains, float(dt), _HERMITE_BASES[hold], data.a,
+                       data.b if correct else data.gamma1, data.gamma1, data.gamma1_dot, correct,
+                       lags, w, v, jumps)
+    return lags, w, v, jumps
+
+
+@dataclass(frozen=True, eq=False)
+class Simulator:
+    """A prepared simulation: vehicle, road, grid, hold and force law; :meth:`run` takes the swarm.
+
+    Everything that does not depend on ``(g, tau)`` (the hold matrices, the road samples
+    and their contribution to every step) is computed once, so that an optimiser can call
+    :meth:`run` once per iteration with all its particles.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle, sensor and actuator (its feedback's ``g``/``tau`` are the defaults of
+        :meth:`run`).
+    road : Road
+        Road input.
+    duration : float
+        Simulated time, s (rounded up to a whole number of steps).
+    dt : float
+        Step, s (default 1e-3). It must resolve the road, ``omega_max * dt <= 1``
+        (:data:`RESOLUTION`, :func:`check_step`; for a bump or a measured profile
+        ``omega_max`` is the band of 99 % of its velocity's variance).
+    history : History, optional
+        State for ``t <= 0``. Default: rest -- except on a measured profile
+        (:class:`~tdsuspension.road.ProfileRoad`), whose height is measured from an
+        arbitrary datum: there the vehicle starts at rest in static equilibrium on the
+        profile's height at t = 0, ``x_r(0)`` (its first sample unless it has samples
+        before t = 0; :meth:`History.equilibrium`), not with a step from 0 to ``x_r(0)``.
+        Pass :meth:`History.rest` for the step.
+    force_law : ForceLaw, optional
+        Instantaneous state feedback and limiter (default: the pure delayed feedback).
+    save_every : int
+        Keep every `save_every`-th node (default 1: all).
+    divergence_limit : float, optional
+        The safety net's bound on every state component, m or m/s; default
+        :data:`DIVERGENCE_FACTOR` times the largest of ``|x_r|``, ``|xdot_r|`` and the
+        history's states (see the module docstring).
+    outputs : sequence of str
+        Outputs to compute from the states (default all of
+        :data:`~tdsuspension.model.OUTPUTS`).
+    hold : {"linear", "cubic"}
+        Input hold on each step (see the module docstring): ``"linear"`` (default) is the
+        paper's linear function equivalent excitation, global error ``O(dt^2)``;
+        ``"cubic"`` holds the inputs as cubic Hermite polynomials of their values and
+        rates, global error ``O(dt^4)``, and reaches the same accuracy with steps about
+        ten times longer.
+    keep_states : bool
+        Store the state histories in :attr:`SimulationResult.states` (default True).
+        False leaves ``states`` as ``None``: an optimiser that only needs the outputs
+        saves the memory traffic of six values per sample and particle.
+    check_stability : bool
+        Check every particle's closed loop before simulating it (default True; see the
+        module docstring): a loop the analysis finds unstable is not simulated. False
+        skips the check (a caller that has screened the swarm with the same test).
+    """
+
+    model: VehicleModel
+    road: Road
+    duration: float
+    dt: float = 1e-3
+    history: History | None = None
+    force_law: ForceLaw = field(default_factory=ForceLaw)
+    save_every: int = 1
+    divergence_limit: float | None = None
+    outputs: tuple[str, ...] = OUTPUTS
+    hold: str = "linear"
+    keep_states: bool = True
+    check_stability: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, VehicleModel):
+            raise ParameterError("model is not allowed: must be a VehicleModel")
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        if not isinstance(self.force_law, ForceLaw):
+            raise ParameterError("force_law is not allowed: must be a ForceLaw")
+        object.__setattr__(self, "_start_offset", 0.0)
+        if self.history is None:
+            from ..road import ProfileRoad
+
+            start = float(self.road.displacement(0.0)) if isinstance(self.road, ProfileRoad) else 0.0
+            if start == 0.0:
+                object.__setattr__(self, "history", _REST)
+            elif self.force_law.is_linear:
+                # every particle from its own equilibrium, by linearity: the run sees the
+                # profile minus x_r(0) from rest, and each particle's static state on
+                # x_r(0) is added afterwards (see _static_states)
+                object.__setattr__(self, "_start_offset", start)
+                object.__setattr__(self, "history", _REST)
+            else:
+                # a limiter is not linear: the equilibrium of the model's own (g, tau)
+                object.__setattr__(self, "history", History.equilibrium(self.model, start,
+                                                                        force_law=self.force_law))
+        if not isinstance(self.history, History):
+            raise ParameterError("history is not allowed: must be a History")
+        check_choice("hold", self.hold, HOLDS)
+        dt = check_real("dt", self.dt, positive=True)
+        duration = check_real("duration", self.duration, positive=True)
+        if duration < dt:
+            raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
+        check_step(self.road, dt, duration=duration)
+        steps = math.ceil(duration / dt - 1e-9)
+        if steps > MAX_SIMULATION_STEPS:
+            raise ParameterError(
+                f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {steps:.3g} steps, "
+                f"more than the limit of {MAX_SIMULATION_STEPS:.3g} (shorten the run or lengthen "
+                "the step; see tdsuspension.limits)")
+        object.__setattr__(self, "dt", float(dt))
+        object.__setattr__(self, "duration", float(duration))
+        object.__setattr__(self, "save_every", check_real("save_every", self.save_every, integer=True, low=1))
+        if self.divergence_limit is not None:
+            object.__setattr__(self, "divergence_limit",
+                               float(check_real("divergence_limit", self.divergence_limit, positive=True)))
+        outputs = (self.outputs,) if isinstance(self.outputs, str) else tuple(self.outputs)
+        for name in outputs:
+            check_choice("output", name, OUTPUTS)
+        object.__setattr__(self, "outputs", outputs)
+        object.__setattr__(self, "keep_states", bool(self.keep_states))
+        object.__setattr__(self, "check_stability", bool(self.check_stability))
+
+    # ----------------------------------------------------------------- shared, computed once
+    @cached_property
+    def n_steps(self) -> int:
+        return int(math.ceil(self.duration / self.dt - 1e-9))
+
+    @cached_property
+    def node_time(self) -> np.ndarray:
+        return np.arange(self.n_steps + 1) * self.dt
+
+    @cached_property
+    def _system(self):
+        ss = self.model.state_space
+        k = self.force_law.state_gain
+        folded = self.force_law.is_linear
+        a = ss.A + np.outer(ss.B, k) if folded else ss.A
+        return ss, a, folded
+
+    @cached_property
+    def discretisation(self) -> Discretisation:
+        ss, a, _ = self._system
+        return discretise(a, ss.B, ss.E, self.dt, hold=self.hold)
+
+    @cached_property
+    def _road_nodes(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Road displacement and (cubic hold only) rate at the nodes.
+
+        Sums of sinusoids: both exact, sampled by rotation (no sine per node); roads with
+        a ``velocity`` method (the bump): exact; others (measured profiles): central
+        differences of the displacement.
+        """
+        n = self.n_steps + 1
+        rate = None
+        if self.road.has_spectrum:
+            lines = self.road.sinusoids()
+            r = np.empty(n)
+            rate = np.empty(n)
+            _kernel("sinusoids")(lines.omega, lines.amplitude, lines.phase, self.dt, 256, r, rate)
+        else:
+            r = np.asarray(self.road.displacement(self.node_time), dtype=float)
+            if self.hold == "cubic":
+                velocity = getattr(self.road, "velocity", None)
+                rate = np.asarray(velocity(self.node_time) if callable(velocity)
+                                  else _numeric_derivative(self.road.displacement, self.node_time),
+                                  dtype=float)
+        for name, a in (("displacement", r), ("velocity", rate)):
+            if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
+                raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
+        if self._start_offset:
+            r = r - self._start_offset         # the run's input: the road relative to x_r(0)
+        return r, rate
+
+    @property
+    def road_samples(self) -> np.ndarray:
+        """Road displacement ``x_r`` at the nodes, m, shape (n_steps + 1,)."""
+        return self._road_nodes[0] + self._start_offset
+
+    def _static_states(self, g: np.ndarray):
+        """Each particle's static equilibrium on the road height ``x_r(0)`` (linear laws).
+
+        Returns ``(X, f, Y)``: states (p, 6), total actuator forces (p,) and outputs
+        (p, n_outputs) at rest, from :meth:`History.equilibrium`'s static equations
+        ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r`` solved for every gain at once.
+        """
+        model, law, z0 = self.model, self.force_law, self._start_offset
+        d, _ = model.sensor_rows
+        b = model.actuator_vector
+        k_d = law.state_gain[3:]
+        rows = g[:, None] * d[None, :] + k_d[None, :]                       # (p, 3)
+        stiffness = model.stiffness_matrix[None] - b[None, :, None] * rows[:, None, :]
+        rhs = np.broadcast_to((model.road_vector + b * law.road_gain) * z0, (g.size, 3))
+        try:
+            q = np.linalg.solve(stiffness, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            raise ParameterError("a particle's static equilibrium on the profile's first sample is "
+                                 "not allowed: its static stiffness is singular") from None
+        x = np.concatenate([np.zeros((g.size, 3)), q], axis=1)
+        f = np.einsum("pi,pi->p", rows, q) + law.road_gain * z0
+        ss = model.state_space
+        idx = [ss.output_index(name) for name in self.outputs]
+        y = x @ ss.C[idx].T + f[:, None] * ss.D[idx][None, :] + ss.F[idx][None, :] * z0
+        return x, f, y
+
+    @cached_property
+    def _road_term(self) -> np.ndarray:
+        data = self._kernel_data
+        r, rate = self._road_nodes
+        cubic = self.hold == "cubic"
+        term = np.empty((self.n_steps, _N))
+        _kernel("road_term")(r, rate if cubic else r, *data.road_columns, cubic, term)
+        return term
+
+    @cached_property
+    def _kernel_data(self) -> "_KernelData":
+        """What the kernel needs besides the road and the particles (cached like the
+        discretisation: a function of the model, the force law, the step and the hold)."""
+        law = self.force_law
+        fb = self.model.feedback
+        key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
+               law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs)
+        data = _KERNEL_DATA.get(key)
+        if data is None:
+            data = _KernelData.build(self)
+            if len(_KERNEL_DATA) > 256:
+                _KERNEL_DATA.clear()
+            _KERNEL_DATA[key] = data
+        return data
+
+    # ----------------------------------------------------------------- the swarm
+    @cached_property
+    def _road_scale(self) -> float:
+        """Largest ``|x_r|`` and ``|xdot_r|`` at the nodes (m, m/s): the input's size."""
+        r, rate = self._road_nodes
+        if rate is None:
+            rate = np.diff(r) / self.dt if r.size > 1 else np.zeros(1)
+        return float(max(np.max(np.abs(r)), np.max(np.abs(rate)) if rate.size else 0.0))
+
+    def _check_memory(self, particles: int, tau_max: float) -> None:
+        """Refuse a run whose arrays would exceed :data:`~tdsuspension.limits.MAX_SIMULATION_BYTES`."""
+        nodes = self.n_steps + 1
+        n_save = self.n_steps // self.save_every + 1
+        per_particle = n_save * (6 * self.keep_states + len(self.outputs) + 1)
+        shared = nodes * 10 + 6 * n_save              # road samples and steps, the outputs' scratch
+        ring = 3 * 2 * (int(tau_max / self.dt) + 2)   # the delayed signal's history (a power of 2)
+        total = 8 * (particles * per_particle + shared + ring)
+        if total > MAX_SIMULATION_BYTES:
+            what = (f"tau = {tau_max!r} s with dt = {self.dt!r} s" if ring > particles * per_particle
+                    else f"{particles} particle(s) x {n_save} samples (duration = {self.duration!r} s, "
+                         f"dt = {self.dt!r} s)")
+            raise ParameterError(
+                f"{what} is not allowed: the run would need {total / 2**30:.3g} GiB, more than the "
+                f"limit of {MAX_SIMULATION_BYTES / 2**30:g} GiB (fewer particles or samples: "
+                "save_every, keep_states=False, a longer step; see tdsuspension.limits)")
+
+    def stability(self, g, tau):
+        """The closed-loop stability of the particles, as the run checks it.
+
+        Returns
+        -------
+        LoopStability or None
+            :func:`tdsuspension.stability.loop_stability` for a linear force law (no
+            limiter); None where the analysis does not apply (a limiter) or
+            ``check_stability`` is False.
+        """
+        if not self.check_stability or not self.force_law.is_linear:
+            return None
+        from ..stability import loop_stability
+
+        fb = self.model.feedback
+        return loop_stability(self.model.parameters, g, tau, sensor=fb.sensor, actuator=fb.actuator,
+                              state_gain=self.force_law.state_gain)
+
+    def run(self, g=None, tau=None) -> SimulationResult:
+        """Simulate every particle ``(g[i], tau[i])`` whose closed loop is not found unstable.
+
+        Parameters
+        ----------
+        g : float or array_like, shape (p,), optional
+            Feedback gains (default: the model's), broadcast against `tau`.
+        tau : float or array_like, shape (p,), optional
+            Delays, s, >= 0 (default: the model's).
+
+        Returns
+        -------
+        SimulationResult
+            Arrays have a leading particle axis even for a single pair. Particles the
+            stability analysis refuses are not simulated (``simulated`` False, samples
+            zero; see the module docstring).
+
+        Raises
+        ------
+        ParameterError
+            For non-finite gains, negative delays or shapes that do not broadcast.
+        """
+        fb = self.model.feedback
+        g = np.atleast_1d(check_gain("g", np.atleast_1d(fb.g if g is None else g))).astype(float)
+        tau = np.atleast_1d(check_delay("tau", np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
+        if g.ndim != 1 or tau.ndim != 1:
+            raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
+        if g.size != tau.size:
+            if g.size != 1 and tau.size != 1:
+                raise ParameterError(
+                    f"g has {g.size} and tau {tau.size} values, which is not allowed: "
+                    "they must have the same length (or one of them length 1)"
+                )
+            g, tau = np.broadcast_arrays(g, tau)
+        g = np.ascontiguousarray(g, dtype=float)
+        tau = np.ascontiguousarray(tau, dtype=float)
+        n_particles = g.size
+        check = self.stability(g, tau)
+        run = np.ones(n_particles, dtype=bool) if check is None else ~check.refused
+        chosen = np.flatnonzero(run)
+        everyone = chosen.size == n_particles
+        g_run = g if everyone else np.ascontiguousarray(g[chosen])
+        tau_run = tau if everyone else np.ascontiguousarray(tau[chosen])
+        dt = self.dt
+        ss = self.model.state_space
+        data = self._kernel_data
+        self._check_memory(n_particles, float(tau_run.max()) if chosen.size else 0.0)
+        lags, weights, rates, jumps = _prepare_from(data, tau_run, g_run, dt, self.hold)
+        offset = int(lags.max()) + 1 if chosen.size else 1
+
+        # history nodes -offset .. 0 (the last: left limits at t = 0); only the measured
+        # signal and its rates are kept
+        y_hist = np.zeros((3, offset + 1))
+        scale = self._road_scale
+        if self.history.is_rest:
+            x0 = np.zeros(_N)
+        else:
+            t_hist = -dt * np.arange(offset, -1, -1, dtype=float)
+            x_hist, xd_hist = self.history.sample(t_hist)
+            y_hist[0] = x_hist @ ss.sensor
+            y_hist[1] = xd_hist @ ss.sensor
+            if self.hold == "cubic":
+                y_hist[2] = self.history.second_derivative(t_hist) @ ss.sensor
+            x0 = self.history.initial_state()
+            scale = max(scale, float(np.max(np.abs(x_hist))), float(np.max(np.abs(xd_hist))),
+                        float(np.max(np.abs(x0))))
+        limit = (self.divergence_limit if self.divergence_limit is not None
+                 else DIVERGENCE_FACTOR * max(scale, _SMALLEST_SCALE))
+        scalars = data.scalars.copy()
+        scalars[6] = limit
+        ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
+
+        n_save = self.n_steps // self.save_every + 1
+        n_run = chosen.size
+        states = np.zeros((n_run, n_save if self.keep_states else 0, _N))
+        forces = np.zeros((n_run, n_save))
+        diverged = np.full(n_run, -1, dtype=np.int64)
+        n_out = data.out_c.shape[0]
+        out = np.zeros((n_run, n_out, n_save))
+        scratch = np.empty((_N, n_save if n_out else 0))
+        int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
+                             dtype=np.int64)
+        r, rate = self._road_nodes
+        if n_run:
+            kernel = _kernel("parallel_batch" if n_run >= PARALLEL_PARTICLES else "batch")
+            kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                      g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
+                      diverged, data.out_c, data.out_d, data.out_f, out)
+        if not everyone:     # the refused particles stay at zero, never simulated
+            full = lambda a, fill=0: np.full((n_particles,) + a.shape[1:], fill, dtype=a.dtype)  # noqa: E731
+            states_all, forces_all, out_all = full(states), full(forces), full(out)
+            diverged_all = full(diverged, -1)
+            states_all[chosen], forces_all[chosen], out_all[chosen] = states, forces, out
+            diverged_all[chosen] = diverged
+            states, forces, out, diverged = states_all, forces_all, out_all, diverged_all
+
+        is_div = diverged >= 0
+        node_of_sample = np.arange(n_save) * self.save_every
+        valid = np.where(is_div, np.searchsorted(node_of_sample, np.where(is_div, diverged, 0)), n_save)
+        valid = np.where(run, valid, 0)
+        if self._start_offset:      # add each particle's static state on x_r(0) (linearity)
+            x_eq, f_eq, y_eq = self._static_states(g)
+            computed = np.arange(n_save)[None, :] < valid[:, None]           # (p, n_save)
+            if self.keep_states:
+                states += computed[..., None] * x_eq[:, None, :]
+            forces += computed * f_eq[:, None]
+            out += computed[:, None, :] * y_eq[:, :, None]
+        time = node_of_sample * dt
+        road = self.road_samples[node_of_sample]
+        # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
+        # stay exactly zero)
+        outputs = {name: out[:, k, :] for k, name in enumerate(self.outputs)}
+        return SimulationResult(
+            time=time, g=g, tau=tau, states=states if self.keep_states else None,
+            actuator_force=forces, road=road, outputs=outputs, diverged=is_div,
+            diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
+            dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
+            force_law=self.force_law, hold=self.hold, simulated=run,
+            stability_checked=np.zeros(n_particles, dtype=bool) if check is None else check.checked,
+            asymptotically_stable=np.zeros(n_particles, dtype=bool) if check is None else check.stable,
+            unstable_roots=np.full(n_particles, -1, dtype=np.int64) if check is None else check.unstable_roots,
+            divergence_limit=float(limit),
+        )
+
+
+#: Floor of the input scale of the safety net (a zero road from rest stays exactly zero).
+_SMALLEST_SCALE = 1e-12
+
+
+
+
+def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
+             tau=None, history: History | None = None, force_law: ForceLaw | None = None,
+             save_every: int = 1, divergence_limit: float | None = None,
+             outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
+             keep_states: bool = True, check_stability: bool = True) -> SimulationResult:
+    """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Vehicle, sensor and actuator; its feedback's ``g``/``tau`` are the defaults.
+    road : Road
+        Road input ``x_r(t)``.
+    duration : float
+        Simulated time, s.
+    dt : float
+        Step, s (default 1e-3).
+    g, tau : float or array_like, shape (p,), optional
+        Gains and delays of the swarm (broadcast against each other).
+    history : History, optional
+        State before t = 0 (default rest; on a measured profile the static equilibrium on
+        its first sample, see :class:`Simulator`).
+    force_law : ForceLaw, optional
+        Instantaneous state feedback and limiter (default none).
+    save_every : int
+        Keep every `save_every`-th node.
+    divergence_limit : float, optional
+        The safety net's bound on each state component, m or m/s (default: relative to
+        the input, see the module docstring).
+    outputs : sequence of str
+        Outputs to compute.
+    hold : {"linear", "cubic"}
+        Input hold: the paper's linear one (default, error ``O(dt^2)``) or the cubic
+        Hermite one (error ``O(dt^4)``); see the module docstring.
+    keep_states : bool
+        Store the state histories (default True; False leaves ``states`` as ``None``).
+    check_stability : bool
+        Check each particle's closed loop first and simulate only those the analysis does
+        not find unstable (default True; see the module docstring).
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.road import HarmonicRoad
+    >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
+    >>> res.states.shape, res.stable.tolist()
+    ((2, 2001, 6), [True, True])
+    >>> late = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=1.5e5, tau=0.046)
+    >>> late.stable.tolist(), late.simulated.tolist(), late.unstable_roots.tolist()
+    ([False], [False], [2])
+    >>> fast = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, dt=0.01, hold="cubic",
+    ...                 g=3000.0, tau=0.5)
+    >>> bool(abs(fast.states[0, -1] - res.states[1, ::10][-1]).max() < 1e-5)
+    True
+    """
+    sim = Simulator(model=model, road=road, duration=duration, dt=dt,
+                    history=history,
+                    force_law=_NO_LAW if force_law is None else force_law,
+                    save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
+                    hold=hold, keep_states=keep_states, check_stability=check_stability)
+    return sim.run(g, tau)
+
+
+def steady_state_response(model: VehicleModel, road: Road, t, *,
+                          outputs: Sequence[str] = OUTPUTS) -> dict[str, np.ndarray]:
+    """Exact steady-state outputs for a road that is a sum of sinusoids.
+
+    ``y(t) = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with ``H`` the transfer
+    function of :func:`tdsuspension.frequency.transfer_function` (delay factor
+    ``e^{-i w tau}``). Meaningful only for a stable closed loop.
+
+    Parameters
+    ----------
+    model : VehicleModel
+    road : Road
+        A road with ``has_spectrum`` (harmonic, multisine, random).
+    t : array_like, shape (n,)
+        Times, s.
+    outputs : sequence of str
+
+    Returns
+    -------
+    dict of str -> ndarray, shape (n,)
+    """
+    from ..frequency import transfer_function
+
+    lines = road.sinusoids()
+    t = np.asarray(t, dtype=float)
+    h = transfer_function(model, lines.omega, outputs=outputs)
+    arg = np.multiply.outer(t, lines.omega) + lines.phase
+    result = {}
+    for name in outputs:
+        hz = h[name] * lines.amplitude
+        # a |H| sin(wt + phi + arg H) = Im(a H e^{i(wt+phi)})
+        result[name] = np.sin(arg) @ hz.real + np.cos(arg) @ hz.imag
+    return result
+
