@@ -11,7 +11,7 @@ from .discretisation import _DISCRETISATIONS  # noqa: F401  (cleared by the benc
 from .inputs import RESOLUTION, ForceLaw, History, check_step
 from .kernels import PARALLEL_PARTICLES, _kernel
 from .result import SimulationResult
-from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, Simulator, simulate, steady_state_response  # noqa: F401
+from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, KERNELS, Simulator, simulate, steady_state_response  # noqa: F401
 
 __all__ = [
     "ForceLaw",
@@ -26,5 +26,6 @@ __all__ = [
     "RESOLUTION",
     "check_step",
     "HOLDS",
+    "KERNELS",
     "PARALLEL_PARTICLES",
 ]

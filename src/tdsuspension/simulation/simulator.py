@@ -14,13 +14,14 @@ from ..errors import ParameterError
 from ..limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
 from ..model import OUTPUTS, VehicleModel, check_delay, check_gain
 from ..road import Road
+from .generic import LinearLoop, run_loop
 from .discretisation import _HERMITE_BASES, HOLDS, Discretisation, discretise
 from .inputs import _NO_LAW, _REST, ForceLaw, History, _numeric_derivative, check_step
 from .kernels import (_N_ROWS, _ROW_C, _ROW_CA, _ROW_CAA, _ROW_D0, _ROW_D1, _ROW_FOLD, _ROW_G0, _ROW_G1, _ROW_K,
                       _ROW_KA, _ROW_V, PARALLEL_PARTICLES, _kernel)
 from .result import SimulationResult
 
-__all__ = ["Simulator", "simulate", "steady_state_response", "DIVERGENCE_FACTOR"]
+__all__ = ["Simulator", "simulate", "steady_state_response", "DIVERGENCE_FACTOR", "KERNELS"]
 
 #: The safety net's default bound on every state component, relative to the input: a
 #: particle is stopped as diverged when ``|X_i|`` exceeds this factor times the largest
@@ -28,6 +29,9 @@ __all__ = ["Simulator", "simulate", "steady_state_response", "DIVERGENCE_FACTOR"
 DIVERGENCE_FACTOR = 1.0e6
 
 _N = 6  # state dimension of the paper's model
+
+#: The compiled loops a :class:`Simulator` can run (see ``docs/simulation.md``).
+KERNELS = ("auto", "generic", "paper")
 
 @dataclass(frozen=True, eq=False)
 class _KernelData:
@@ -148,6 +152,11 @@ class Simulator:
         Check every particle's closed loop before simulating it (default True; see the
         module docstring): a loop the analysis finds unstable is not simulated. False
         skips the check (a caller that has screened the swarm with the same test).
+    kernel : {"auto", "generic", "paper"}
+        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) runs the generic kernel
+        wherever it applies and the paper's 6-state kernel elsewhere (a delay shorter than
+        the step with a nonzero gain; a limiter with a state feedback, a road feed-forward
+        or a dissipative-only device); ``"generic"`` refuses a run it cannot do.
     """
 
     model: VehicleModel
@@ -162,6 +171,7 @@ class Simulator:
     hold: str = "linear"
     keep_states: bool = True
     check_stability: bool = True
+    kernel: str = "auto"
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, VehicleModel):
@@ -190,6 +200,7 @@ class Simulator:
         if not isinstance(self.history, History):
             raise ParameterError("history is not allowed: must be a History")
         check_choice("hold", self.hold, HOLDS)
+        check_choice("kernel", self.kernel, KERNELS)
         dt = check_real("dt", self.dt, positive=True)
         duration = check_real("duration", self.duration, positive=True)
         if duration < dt:
@@ -304,6 +315,52 @@ class Simulator:
         term = np.empty((self.n_steps, _N))
         _kernel("road_term")(r, rate if cubic else r, *data.road_columns, cubic, term)
         return term
+
+    @property
+    def _generic_possible(self) -> bool:
+        """The generic kernel applies: a linear law (its state feedback folded into A), or a
+        saturation of the pure delayed force; never a dissipative-only device."""
+        law = self.force_law
+        return law.is_linear or (not law.dissipative_only and not np.any(law.state_gain)
+                                 and law.road_gain == 0.0)
+
+    def _uses_generic(self, gains: np.ndarray, lags: np.ndarray) -> bool:
+        """Which kernel runs this batch (:data:`KERNELS`): the generic one wherever it applies
+        (every nonzero gain at a delay of at least one step)."""
+        applies = self._generic_possible and not np.any((lags == 0) & (gains != 0.0))
+        if self.kernel == "generic" and not applies:
+            raise ParameterError(
+                "kernel = 'generic' is not allowed for this run: it needs every delay with a nonzero "
+                f"gain to be at least dt = {self.dt!r} s and no limiter together with a state feedback, "
+                "a road feed-forward or a dissipative-only device; use kernel = 'auto'")
+        return applies and self.kernel != "paper"
+
+    @cached_property
+    def _generic_loop(self) -> LinearLoop:
+        """The paper's loop for the generic kernel: the state feedback and the road
+        feed-forward of a linear law folded into the matrices, the outputs and, last, the
+        total actuator force."""
+        ss, a, folded = self._system
+        law = self.force_law
+        k = law.state_gain if folded else np.zeros(_N)
+        k_r = law.road_gain if folded else 0.0
+        idx = [ss.output_index(name) for name in self.outputs]
+        d = ss.D[idx]
+        out_c = np.vstack([ss.C[idx].reshape(len(idx), _N) + np.outer(d, k), k[None, :]])
+        out_d = np.concatenate([d, [1.0]])[:, None]
+        out_e = np.concatenate([ss.F[idx] + d * k_r, [k_r]])[:, None]
+        return LinearLoop(A=a, B=ss.B[:, None], E=(ss.E + ss.B * k_r)[:, None], sensors=ss.sensor[None, :],
+                          out_c=out_c, out_d=out_d, out_e=out_e, dt=self.dt, hold=self.hold)
+
+    @cached_property
+    def _generic_road(self):
+        """The road's part of every step, of the measured signal's rates and of the outputs."""
+        loop = self._generic_loop
+        r, rate = self._road_nodes
+        u = r[:, None]
+        u_rate = None if rate is None else rate[:, None]
+        return (loop.road_term(u, u_rate), loop.signal_road_parts(u, u_rate, None),
+                np.ascontiguousarray(u @ loop.out_e.T))
 
     @cached_property
     def _kernel_data(self) -> "_KernelData":
@@ -448,11 +505,22 @@ class Simulator:
         int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
                              dtype=np.int64)
         r, rate = self._road_nodes
-        if n_run:
+        if n_run and self._uses_generic(g_run, lags):
+            res = run_loop(self._generic_loop, gains=g_run[None, :], delays=tau_run[None, :],
+                           road_term=self._generic_road[0], signal_road=self._generic_road[1],
+                           out_road=self._generic_road[2], limit=limit,
+                           force_limits=[self.force_law.force_limit], history=y_hist[None],
+                           x_init=x0, save_every=self.save_every, keep_states=self.keep_states)
+            out = res.outputs[:, :n_out]
+            forces = res.outputs[:, n_out]
+            diverged = res.diverged
+            if self.keep_states:
+                states = res.states
+        elif n_run:
             kernel = _kernel("parallel_batch" if n_run >= PARALLEL_PARTICLES else "batch")
             kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
-                      g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
-                      diverged, data.out_c, data.out_d, data.out_f, out)
+                   g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
+                   diverged, data.out_c, data.out_d, data.out_f, out)
         if not everyone:     # the refused particles stay at zero, never simulated
             full = lambda a, fill=0: np.full((n_particles,) + a.shape[1:], fill, dtype=a.dtype)  # noqa: E731
             states_all, forces_all, out_all = full(states), full(forces), full(out)
@@ -500,7 +568,8 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
              tau=None, history: History | None = None, force_law: ForceLaw | None = None,
              save_every: int = 1, divergence_limit: float | None = None,
              outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
-             keep_states: bool = True, check_stability: bool = True) -> SimulationResult:
+             keep_states: bool = True, check_stability: bool = True,
+             kernel: str = "auto") -> SimulationResult:
     """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
 
     Parameters
@@ -535,6 +604,8 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     check_stability : bool
         Check each particle's closed loop first and simulate only those the analysis does
         not find unstable (default True; see the module docstring).
+    kernel : {"auto", "generic", "paper"}
+        The compiled loop (see :class:`Simulator`).
 
     Returns
     -------
@@ -559,7 +630,8 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
                     history=history,
                     force_law=_NO_LAW if force_law is None else force_law,
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
-                    hold=hold, keep_states=keep_states, check_stability=check_stability)
+                    hold=hold, keep_states=keep_states, check_stability=check_stability,
+                    kernel=kernel)
     return sim.run(g, tau)
 
 
