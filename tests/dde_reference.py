@@ -1,12 +1,14 @@
 """An independent delay-differential integrator for the tests: the method of steps.
 
-On each interval [k tau, (k+1) tau] the delayed state is known from the previous
-intervals' dense output, so the DDE is an ODE; scipy's DOP853 integrates it with tight
-tolerances. Road breakpoints (e.g. the ends of a bump) split the intervals so the
-integrator never steps across a kink.
+On each interval between consecutive marks (multiples of the shortest delay, the
+propagated start discontinuities and the road's breakpoints) every delayed state is known
+from the previous intervals' dense output, so the DDE is an ODE; scipy's DOP853
+integrates it with tight tolerances.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -14,9 +16,23 @@ from scipy.integrate import solve_ivp
 
 def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
                     breakpoints=(), rtol=1e-11, atol=1e-14):
-    """Return a function t -> X(t) (shape (6,)) solving Xdot = A X + A_delay X(t - tau) + E r(t)."""
-    history = history or (lambda t: np.zeros(6))
+    """Return a function t -> X(t) solving ``Xdot = A X + sum_j A_delay[j] X(t - tau[j]) + E r(t)``.
+
+    `A_delay` and `tau` are one matrix and one delay, or sequences of them (several
+    delayed channels); `E r(t)` is ``E @ road(t)`` (a matrix and a vector of contact
+    inputs) or ``E * road(t)`` (a column and a scalar road).
+    """
+    A = np.asarray(A, float)
+    n = A.shape[0]
+    if np.ndim(tau) == 0:
+        delayed, taus = [np.asarray(A_delay, float)], [float(tau)]
+    else:
+        delayed, taus = [np.asarray(a, float) for a in A_delay], [float(t) for t in tau]
+    active = [(a, t) for a, t in zip(delayed, taus) if np.any(a)]
+    history = history or (lambda t: np.zeros(n))
     x0 = history(0.0) if x0 is None else np.asarray(x0, float)
+    E = np.asarray(E, float)
+    forcing = (lambda t: E * road(t)) if E.ndim == 1 else (lambda t: E @ np.asarray(road(t), float))
     pieces = []  # (t0, t1, dense)
 
     def state(t):
@@ -28,16 +44,31 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         raise ValueError(t)
 
     marks = {0.0, t_end}
-    k = 1
-    while k * tau < t_end:
-        marks.add(k * tau)
-        k += 1
+    if active:
+        shortest = min(t for _, t in active)
+        k = 1
+        while k * shortest < t_end:
+            marks.add(k * shortest)
+            k += 1
+        # the start discontinuity propagates to sums of the delays (smoother each time)
+        for order in (1, 2, 3):
+            for combo in itertools.combinations_with_replacement([t for _, t in active], order):
+                if sum(combo) < t_end:
+                    marks.add(sum(combo))
     marks.update(b for b in breakpoints if 0 < b < t_end)
     marks = sorted(marks)
     x = x0
+
+    def rhs(t, xx):
+        out = A @ xx + forcing(t)
+        for a, d in active:
+            out = out + a @ state(t - d)
+        return out
+
     for t0, t1 in zip(marks[:-1], marks[1:]):
-        sol = solve_ivp(lambda t, xx: A @ xx + A_delay @ state(t - tau) + E * road(t),
-                        (t0, t1), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        if t1 - t0 < 1e-12:
+            continue
+        sol = solve_ivp(rhs, (t0, t1), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
         pieces.append((t0, t1, sol.sol))
         x = sol.y[:, -1]
     return state

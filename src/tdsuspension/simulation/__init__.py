@@ -10,6 +10,7 @@ from .discretisation import HOLDS, Discretisation, _interpolation_weights, _jump
 from .discretisation import _DISCRETISATIONS  # noqa: F401  (cleared by the benchmark)
 from .inputs import RESOLUTION, ForceLaw, History, check_step
 from .kernels import PARALLEL_PARTICLES, _kernel
+from .plant import PlantSimulationResult, simulate_plant
 from .result import SimulationResult
 from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, KERNELS, Simulator, simulate, steady_state_response  # noqa: F401
 
@@ -20,6 +21,8 @@ __all__ = [
     "Simulator",
     "SimulationResult",
     "simulate",
+    "simulate_plant",
+    "PlantSimulationResult",
     "discretise",
     "steady_state_response",
     "DIVERGENCE_FACTOR",

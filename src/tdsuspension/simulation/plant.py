@@ -1,0 +1,268 @@
+"""Simulation of any :class:`~tdsuspension.plant.Plant`: several delayed channels, one road
+input per contact with its wheelbase delay, outputs by the plant's names."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_choice, check_real
+from ..errors import ParameterError
+from ..limits import MAX_SIMULATION_STEPS
+from ..road import Road
+from .discretisation import HOLDS
+from .generic import LinearLoop, run_loop
+from .inputs import _numeric_derivative, check_step
+
+__all__ = ["PlantSimulationResult", "simulate_plant"]
+
+#: The safety net's bound relative to the input (as for the paper's model).
+_DIVERGENCE_FACTOR = 1.0e6
+
+
+@dataclass(frozen=True, eq=False)
+class PlantSimulationResult:
+    """Time histories of a batch of runs of one plant (or a stack of plants).
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        Sample times, s.
+    gains, delays : ndarray, shape (p, K)
+        Each particle's channel gains and delays (s), in the order of `channels`.
+    channels : tuple of str
+    outputs : dict of str -> ndarray, shape (p, n)
+        The plant's outputs by name.
+    states : ndarray, shape (p, n, n_states), or None
+    state_names : tuple of str
+    diverged_at : ndarray, shape (p,)
+        Time the safety net stopped a particle, s (``inf``: never).
+    contact_delays : ndarray, shape (n_contacts,)
+        Each contact's road delay behind the front of its track, s.
+    dt : float
+    hold : str
+    """
+
+    time: np.ndarray
+    gains: np.ndarray
+    delays: np.ndarray
+    channels: tuple
+    outputs: dict
+    states: np.ndarray | None
+    state_names: tuple
+    diverged_at: np.ndarray
+    contact_delays: np.ndarray
+    dt: float
+    hold: str
+
+    @property
+    def bounded(self) -> np.ndarray:
+        return ~np.isfinite(self.diverged_at)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        check_choice("output", name, self.outputs)
+        return self.outputs[name]
+
+    def to_dict(self, *, series: bool = False) -> dict[str, object]:
+        out: dict[str, object] = {
+            "n_particles": int(self.gains.shape[0]), "dt": self.dt, "hold": self.hold,
+            "duration": float(self.time[-1]), "samples": int(self.time.size), "channels": list(self.channels),
+            "gains": self.gains.tolist(), "delays": self.delays.tolist(), "bounded": self.bounded.tolist(),
+            "diverged_at": [None if math.isinf(t) else float(t) for t in self.diverged_at],
+            "contact_delays_s": self.contact_delays.tolist(),
+        }
+        if series:
+            out["time"] = self.time.tolist()
+            out["outputs"] = {k: v.tolist() for k, v in self.outputs.items()}
+        return out
+
+
+def _track_roads(plant, road) -> dict[str, Road]:
+    tracks = {c.track for c in plant.contacts}
+    if isinstance(road, Road):
+        return {t: road for t in tracks}
+    if not isinstance(road, Mapping):
+        raise ParameterError(f"road = {road!r} is not allowed: must be a Road or a mapping of track to Road")
+    out = {}
+    for t in tracks:
+        if t not in road:
+            raise ParameterError(f"road is not allowed: it has no profile for track {t!r} "
+                                 f"(the tracks of {plant.name!r}: {', '.join(sorted(tracks))})")
+        if not isinstance(road[t], Road):
+            raise ParameterError(f"road[{t!r}] = {road[t]!r} is not allowed: must be a Road")
+        out[t] = road[t]
+    for t in road:
+        if t not in tracks:
+            raise ParameterError(f"road[{t!r}] is not allowed: {plant.name!r} has no contact on that track")
+    return out
+
+
+def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Displacement and its first two rates at times `t` (exact for sums of sinusoids and
+    roads with a ``velocity``; central differences otherwise)."""
+    if road.has_spectrum:
+        lines = road.sinusoids()
+        return tuple(lines.evaluate(t, derivative=k) for k in range(3))
+    r = np.asarray(road.displacement(t), dtype=float)
+    velocity = getattr(road, "velocity", None)
+    if callable(velocity):
+        rd = np.asarray(velocity(t), dtype=float)
+        rdd = _numeric_derivative(velocity, t)
+    else:
+        rd = _numeric_derivative(road.displacement, t)
+        rdd = _numeric_derivative(lambda s: _numeric_derivative(road.displacement, s), t)
+    return r, rd, rdd
+
+
+def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index):
+    """The plant as a :class:`LinearLoop` and the road's parts of the run."""
+    m = plant.matrices
+    delays = plant.contact_delays(speed)
+    contacts = plant.contacts
+    n_con = len(contacts)
+    has_rate = bool(np.any(m.E_dot))
+    u = np.empty((node_time.size, n_con))
+    ud = np.empty_like(u)
+    udd = np.empty_like(u)
+    for c, (contact, d) in enumerate(zip(contacts, delays)):
+        u[:, c], ud[:, c], udd[:, c] = _road_samples(roads[contact.track], node_time - d)
+    actuators = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
+    b = m.B_x[:, actuators]
+    e = np.hstack([m.E, m.E_dot]) if has_rate else np.asarray(m.E)
+    out_e = np.hstack([m.F_y, m.G_y]) if has_rate else np.asarray(m.F_y)
+    loop = LinearLoop(A=m.A, B=b, E=e, sensors=m.sensors, out_c=m.C_y[output_index],
+                      out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold)
+    values = np.hstack([u, ud]) if has_rate else u
+    rates = np.hstack([ud, udd]) if has_rate else ud
+    road = (loop.road_term(values, rates), loop.signal_road_parts(values, rates, None),
+            np.ascontiguousarray(values @ loop.out_e.T))
+    scale = float(max(np.max(np.abs(u)), np.max(np.abs(ud))))
+    return loop, road, delays, scale
+
+
+def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
+                   speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
+                   force_limits: Mapping[str, float] | None = None, save_every: int = 1,
+                   keep_states: bool = True, divergence_limit: float | None = None) -> PlantSimulationResult:
+    """Simulate a plant's delayed loop for a batch of channel settings.
+
+    Parameters
+    ----------
+    plant : Plant or sequence of Plant
+        The vehicle and its channels ``f_j = g_j y_j(t - tau_j)``. A sequence of plants
+        of the same structure (same channels and outputs) runs one particle per plant.
+    road : Road or mapping of track -> Road
+        One profile for every track, or one per track (``"left"``, ``"right"``,
+        ``"centre"``); each contact sees its track's profile delayed by
+        ``Plant.contact_delays(speed)``.
+    duration : float
+        Simulated time, s.
+    dt : float
+        Step, s (it must resolve the road, see :func:`check_step`).
+    gains, delays : array_like, shape (p, K) or (K,), optional
+        Each particle's channel gains and delays (s), in the order of ``plant.channels``;
+        default the plant's own. A nonzero gain needs a delay of at least `dt`.
+    speed : float, optional
+        Vehicle speed for the wheelbase delays, m/s (default the road's speed if it has
+        one, else :data:`tdsuspension.frequency.DEFAULT_SPEED`).
+    hold : {"linear", "cubic"}
+    outputs : sequence of str, optional
+        Output names of the plant (default all).
+    force_limits : mapping of channel name -> float, optional
+        Saturation ``|f_j| <= limit``, N.
+    save_every : int
+    keep_states : bool
+    divergence_limit : float, optional
+        Bound on every state component (default 1e6 times the road's largest value and rate).
+
+    Returns
+    -------
+    PlantSimulationResult
+
+    Raises
+    ------
+    ParameterError
+        For a road without a profile for a track, an unknown output, a delay shorter than
+        `dt` with a nonzero gain, plants of different structure.
+    """
+    from ..frequency import DEFAULT_SPEED
+    from ..plant import Plant
+
+    plants = (plant,) if isinstance(plant, Plant) else tuple(plant)
+    if not plants or not all(isinstance(p, Plant) for p in plants):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant or a sequence of Plants")
+    first = plants[0]
+    for p in plants[1:]:
+        if p.channel_names != first.channel_names or p.output_names != first.output_names \
+                or p.state_names != first.state_names:
+            raise ParameterError(f"plant {p.name!r} is not allowed in this batch: its channels, outputs or "
+                                 f"states differ from those of {first.name!r}")
+    check_choice("hold", hold, HOLDS)
+    dt = float(check_real("dt", dt, positive=True))
+    duration = float(check_real("duration", duration, positive=True))
+    if duration < dt:
+        raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
+    save_every = int(check_real("save_every", save_every, integer=True, low=1))
+    roads = _track_roads(first, road)
+    for r in roads.values():
+        check_step(r, dt, duration=duration)
+    n_steps = math.ceil(duration / dt - 1e-9)
+    if n_steps > MAX_SIMULATION_STEPS:
+        raise ParameterError(f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {n_steps:.3g} steps, "
+                             f"more than the limit of {MAX_SIMULATION_STEPS:.3g}")
+    if speed is None:
+        speeds = {getattr(r, "speed", None) for r in roads.values()} - {None}
+        speed = speeds.pop() if len(speeds) == 1 else DEFAULT_SPEED
+    names = first.output_names if outputs is None else ((outputs,) if isinstance(outputs, str) else tuple(outputs))
+    for name in names:
+        check_choice("output", name, first.output_names)
+    index = [first.output_names.index(name) for name in names]
+    k = len(first.channels)
+    default_g = np.array([[c.gain for c in p.channels] for p in plants])
+    default_tau = np.array([[c.delay for c in p.channels] for p in plants])
+    g = default_g if gains is None else np.atleast_2d(np.asarray(gains, dtype=float))
+    tau = default_tau if delays is None else np.atleast_2d(np.asarray(delays, dtype=float))
+    if g.ndim != 2 or tau.ndim != 2 or g.shape[1] != k or tau.shape[1] != k or (
+            g.shape[0] != tau.shape[0] and 1 not in (g.shape[0], tau.shape[0])):
+        raise ParameterError(f"gains of shape {g.shape} and delays of shape {tau.shape} are not allowed: "
+                             f"must be (p, {k}), one column per channel ({', '.join(first.channel_names)})")
+    g, tau = (np.ascontiguousarray(a) for a in np.broadcast_arrays(g, tau))
+    if g.ndim != 2 or g.shape[1] != k:
+        raise ParameterError(f"gains and delays of shape {g.shape} are not allowed: must be (p, {k}), one "
+                             f"column per channel ({', '.join(first.channel_names)})")
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(tau)) and np.all(tau >= 0)):
+        raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0")
+    if len(plants) > 1 and g.shape[0] != len(plants):
+        raise ParameterError(f"{g.shape[0]} particles are not allowed with {len(plants)} plants: one each")
+    limits = np.full(k, math.inf)
+    for name, value in dict(force_limits or {}).items():
+        check_choice("force_limits", name, first.channel_names)
+        limits[first.channel_names.index(name)] = check_real(f"force_limits[{name!r}]", value, positive=True)
+    node_time = np.arange(n_steps + 1) * dt
+    n_save = n_steps // save_every + 1
+    p_total = g.shape[0]
+    out = np.zeros((p_total, len(names), n_save))
+    states = np.zeros((p_total, n_save, 2 * first.n_dof)) if keep_states else None
+    diverged = np.full(p_total, -1, dtype=np.int64)
+    groups = [np.arange(p_total)] if len(plants) == 1 else [np.array([i]) for i in range(p_total)]
+    contact_delays = first.contact_delays(speed)
+    for case, rows in zip(plants, groups):
+        loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, node_time=node_time,
+                                                            speed=speed, output_index=index)
+        limit = (divergence_limit if divergence_limit is not None
+                 else _DIVERGENCE_FACTOR * max(scale, 1e-12))
+        res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
+                       out_road=parts[2], limit=limit, force_limits=limits, save_every=save_every,
+                       keep_states=keep_states)
+        out[rows] = res.outputs
+        diverged[rows] = res.diverged
+        if keep_states:
+            states[rows] = res.states
+    return PlantSimulationResult(
+        time=node_time[::save_every][:n_save], gains=g.copy(), delays=tau.copy(), channels=first.channel_names,
+        outputs={name: out[:, i, :] for i, name in enumerate(names)}, states=states,
+        state_names=first.state_names, diverged_at=np.where(diverged >= 0, diverged * dt, np.inf),
+        contact_delays=np.asarray(contact_delays), dt=dt, hold=hold)

@@ -1,0 +1,163 @@
+"""The generic batched simulator on any plant, against the method-of-steps reference."""
+
+import numpy as np
+import pytest
+
+from dde_reference import method_of_steps
+from tdsuspension import ParameterError, VehicleModel
+from tdsuspension.models import full_car, half_car, seat_quarter_car
+from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
+from tdsuspension.simulation import Simulator, simulate_plant
+
+ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
+SPEED = 15.0
+DURATION = 3.0
+
+
+def _reference(plant, road, speed, t_end):
+    """The plant's DDE by the method of steps: every channel its own delay, every contact
+    its track's road delayed by the wheelbase."""
+    m = plant.matrices
+    delays = plant.contact_delays(speed)
+    lines = road.sinusoids()
+    has_rate = bool(np.any(m.E_dot))
+
+    def inputs(t):
+        u = np.array([lines.evaluate(np.array([t - d]))[0] for d in delays])
+        if not has_rate:
+            return u
+        return np.concatenate([u, [lines.evaluate(np.array([t - d]), derivative=1)[0] for d in delays]])
+
+    e = np.hstack([m.E, m.E_dot]) if has_rate else m.E
+    return method_of_steps(m.A, plant.delayed_matrices(), e, [c.delay for c in plant.channels], inputs, t_end)
+
+
+def _state_error(result, reference, particle=0, grid=0.05):
+    every = int(round(grid / result.dt))
+    t = result.time[::every]
+    x = result.states[particle, ::every]
+    ref = np.array([reference(tt) for tt in t])
+    return float(np.max(np.max(np.abs(x - ref), axis=0) / np.max(np.abs(ref), axis=0)))
+
+
+def _channels(plant, settings):
+    for name, (gain, delay) in settings.items():
+        plant = plant.with_channel(name, gain=gain, delay=delay)
+    return plant
+
+
+HALF_ONE = {"front": (4000.0, 0.12)}
+HALF_TWO = {"front": (4000.0, 0.12), "rear": (-3000.0, 0.0731)}
+FULL_FOUR = {"front_left": (3000.0, 0.1), "front_right": (-2000.0, 0.0457),
+             "rear_left": (2500.0, 0.0833), "rear_right": (1500.0, 0.151)}
+
+
+@pytest.mark.parametrize("make, settings", [(half_car, HALF_ONE), (half_car, HALF_TWO), (full_car, FULL_FOUR)],
+                         ids=["half-car-one-channel", "half-car-two-delays", "full-car-four-delays"])
+@pytest.mark.parametrize("hold, dt, tolerance", [("cubic", 2e-3, 2e-6), ("linear", 1e-3, 2e-3)])
+def test_against_method_of_steps(make, settings, hold, dt, tolerance):
+    """Several delayed channels and wheelbase delays (rear contacts see the road later)."""
+    plant = _channels(make(), settings)
+    assert np.max(plant.contact_delays(SPEED)) > 0.1       # the wheelbase delay is in play
+    reference = _reference(plant, ROAD, SPEED, DURATION)
+    res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold)
+    assert res.bounded.all()
+    err = _state_error(res, reference)
+    assert err < tolerance, err
+    # without the wheelbase delay the run is a different one: the check can fail
+    wrong = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=1e9, hold=hold)
+    assert _state_error(wrong, reference) > 100 * tolerance
+
+
+def test_outputs_by_name_are_the_plant_rows():
+    """Output samples equal C X + D f + F u formed from the states and the delayed forces."""
+    plant = _channels(half_car(), HALF_TWO)
+    res = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, speed=SPEED, hold="cubic")
+    m = plant.matrices
+    t = res.time
+    x = res.states[0]
+    lines = ROAD.sinusoids()
+    u = np.column_stack([lines.evaluate(t - d) for d in plant.contact_delays(SPEED)])
+    reference = _reference(plant, ROAD, SPEED, 1.0)
+    forces = np.zeros((t.size, len(plant.actuators)))
+    for j, ch in enumerate(plant.channels):
+        a = plant.actuator_names.index(ch.actuator)
+        forces[:, a] += ch.gain * np.array([m.sensors[j] @ reference(tt - ch.delay) for tt in t])
+    for i, name in enumerate(plant.output_names):
+        expected = x @ m.C_y[i] + forces @ m.D_y[i] + u @ m.F_y[i]
+        scale = np.max(np.abs(expected))
+        assert np.max(np.abs(res.outputs[name][0] - expected)) < 1e-4 * scale, name
+
+
+def test_paper_model_generic_kernel_equals_the_paper_kernel():
+    """The paper's model through the generic kernel: the paper's kernel's numbers to 1e-12."""
+    rng = np.random.default_rng(7)
+    g = rng.uniform(-30000.0, 30000.0, 6)
+    tau = rng.uniform(0.01, 1.0, 6)
+    road = RandomRoad.paper(seed=3, n_intervals=40)
+    for hold in ("linear", "cubic"):
+        runs = {k: Simulator(model=VehicleModel(), road=road, duration=4.0, dt=2e-3, hold=hold,
+                             kernel=k).run(g, tau) for k in ("paper", "generic")}
+        a, b = runs["paper"], runs["generic"]
+        assert a.simulated.any()
+        for name in a.outputs:
+            scale = np.max(np.abs(a.outputs[name]))
+            assert np.max(np.abs(a.outputs[name] - b.outputs[name])) <= 1e-12 * scale, name
+        np.testing.assert_array_equal(a.valid_samples, b.valid_samples)
+        assert np.max(np.abs(a.states - b.states)) <= 1e-12 * np.max(np.abs(a.states))
+
+
+def test_paper_preset_through_the_plant_equals_the_paper_model():
+    """simulate_plant on the seat-quarter-car preset gives the paper model's run."""
+    g, tau = 18815.15, 0.868
+    plant = seat_quarter_car().with_channel("suspension", gain=g, delay=tau)
+    road = RandomRoad.paper(seed=3, n_intervals=40)
+    a = simulate_plant(plant, road, duration=4.0, dt=2e-3, hold="cubic")
+    b = Simulator(model=VehicleModel(), road=road, duration=4.0, dt=2e-3, hold="cubic").run(g, tau)
+    for name in ("passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"):
+        scale = np.max(np.abs(b.outputs[name]))
+        assert np.max(np.abs(a.outputs[name][0] - b.outputs[name][0])) < 1e-9 * scale, name
+
+
+def test_a_batch_of_plants_equals_single_runs():
+    base = _channels(half_car(), HALF_ONE)
+    plants = [base.with_values({"k_front": k}) for k in (16000.0, 18000.0, 21000.0)]
+    batch = simulate_plant(plants, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
+    for i, p in enumerate(plants):
+        one = simulate_plant(p, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
+        np.testing.assert_array_equal(batch.states[i], one.states[0])
+    assert np.max(np.abs(batch.states[0] - batch.states[2])) > 0
+
+
+def test_particles_are_independent_of_the_batch():
+    """A particle gives the same numbers alone and in a batch (SIMD lanes, threads)."""
+    plant = _channels(half_car(), HALF_TWO)
+    rng = np.random.default_rng(11)
+    gains = rng.uniform(-4000.0, 4000.0, (9, 2))
+    delays = rng.uniform(0.01, 0.2, (9, 2))
+    batch = simulate_plant(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
+    for i in (0, 5, 8):
+        one = simulate_plant(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains[i], delays=delays[i])
+        np.testing.assert_array_equal(batch.states[i], one.states[0])
+
+
+def test_saturation_per_channel_bounds_the_force():
+    plant = _channels(half_car(), HALF_TWO)
+    free = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED)
+    peak = np.max(np.abs(free.outputs["front_force"]))
+    limited = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED,
+                             force_limits={"front": 0.5 * peak})
+    assert np.max(np.abs(limited.outputs["front_force"])) <= 0.5 * peak * (1 + 1e-12)
+    np.testing.assert_array_equal(limited.outputs["rear_force"][0, :100], free.outputs["rear_force"][0, :100])
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"delays": [0.0005, 0.1], "gains": [1000.0, 0.0]}, "at least the step"),
+    ({"outputs": ["nope"]}, "output"),
+    ({"road": {"left": ROAD}}, "track 'centre'"),
+    ({"gains": [[1.0, 2.0, 3.0]]}, "one column per channel"),
+])
+def test_bad_input_is_refused(kwargs, words):
+    options = {"road": ROAD, "duration": 0.5, **kwargs}
+    with pytest.raises(ParameterError, match=words):
+        simulate_plant(half_car(), **options)
