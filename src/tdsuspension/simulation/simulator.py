@@ -324,16 +324,17 @@ class Simulator:
         return law.is_linear or (not law.dissipative_only and not np.any(law.state_gain)
                                  and law.road_gain == 0.0)
 
-    def _uses_generic(self, gains: np.ndarray, lags: np.ndarray) -> bool:
-        """Which kernel runs this batch (:data:`KERNELS`): the generic one wherever it applies
-        (every nonzero gain at a delay of at least one step)."""
-        applies = self._generic_possible and not np.any((lags == 0) & (gains != 0.0))
-        if self.kernel == "generic" and not applies:
+    def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
+        """Which particles the generic kernel runs (:data:`KERNELS`): with ``"auto"`` every
+        particle it applies to (a nonzero gain at a delay of at least one step), so that a
+        particle's numbers do not depend on the batch it is in."""
+        applies = self._generic_possible & ~((lags == 0) & (gains != 0.0))
+        if self.kernel == "generic" and not applies.all():
             raise ParameterError(
                 "kernel = 'generic' is not allowed for this run: it needs every delay with a nonzero "
                 f"gain to be at least dt = {self.dt!r} s and no limiter together with a state feedback, "
                 "a road feed-forward or a dissipative-only device; use kernel = 'auto'")
-        return applies and self.kernel != "paper"
+        return applies if self.kernel != "paper" else np.zeros_like(applies)
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
@@ -505,22 +506,30 @@ class Simulator:
         int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
                              dtype=np.int64)
         r, rate = self._road_nodes
-        if n_run and self._uses_generic(g_run, lags):
-            res = run_loop(self._generic_loop, gains=g_run[None, :], delays=tau_run[None, :],
+        generic = self._generic_particles(g_run, lags) if n_run else np.zeros(0, dtype=bool)
+        paper = ~generic
+        if paper.any():
+            pick = np.flatnonzero(paper)
+            sub = (lambda a: a) if paper.all() else (lambda a: np.ascontiguousarray(a[pick]))  # noqa: E731
+            st, fo, dv, ou = (sub(states), sub(forces), sub(diverged), sub(out))
+            kernel = _kernel("parallel_batch" if pick.size >= PARALLEL_PARTICLES else "batch")
+            kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+                   sub(g_run), sub(lags), sub(weights), sub(rates), sub(jumps), y_hist, ring, x0, st, scratch,
+                   fo, dv, data.out_c, data.out_d, data.out_f, ou)
+            states[pick], forces[pick], diverged[pick], out[pick] = st, fo, dv, ou
+        if generic.any():
+            pick = np.flatnonzero(generic)
+            res = run_loop(self._generic_loop, gains=g_run[pick][None, :], delays=tau_run[pick][None, :],
                            road_term=self._generic_road[0], signal_road=self._generic_road[1],
                            out_road=self._generic_road[2], limit=limit,
-                           force_limits=[self.force_law.force_limit], history=y_hist[None],
+                           force_limits=[self.force_law.force_limit],
+                           history=y_hist[None, :, -(int(lags[pick].max()) + 2):],
                            x_init=x0, save_every=self.save_every, keep_states=self.keep_states)
-            out = res.outputs[:, :n_out]
-            forces = res.outputs[:, n_out]
-            diverged = res.diverged
+            out[pick] = res.outputs[:, :n_out]
+            forces[pick] = res.outputs[:, n_out]
+            diverged[pick] = res.diverged
             if self.keep_states:
-                states = res.states
-        elif n_run:
-            kernel = _kernel("parallel_batch" if n_run >= PARALLEL_PARTICLES else "batch")
-            kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
-                   g_run, lags, weights, rates, jumps, y_hist, ring, x0, states, scratch, forces,
-                   diverged, data.out_c, data.out_d, data.out_f, out)
+                states[pick] = res.states
         if not everyone:     # the refused particles stay at zero, never simulated
             full = lambda a, fill=0: np.full((n_particles,) + a.shape[1:], fill, dtype=a.dtype)  # noqa: E731
             states_all, forces_all, out_all = full(states), full(forces), full(out)
