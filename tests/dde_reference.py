@@ -8,6 +8,7 @@ integrates it with tight tolerances.
 
 from __future__ import annotations
 
+import bisect
 import itertools
 
 import numpy as np
@@ -34,14 +35,16 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
     E = np.asarray(E, float)
     forcing = (lambda t: E * road(t)) if E.ndim == 1 else (lambda t: E @ np.asarray(road(t), float))
     pieces = []  # (t0, t1, dense)
+    starts = []
 
     def state(t):
         if t <= 0.0:
             return history(t)
-        for t0, t1, sol in reversed(pieces):
-            if t >= t0 - 1e-15:
-                return sol(min(t, t1))
-        raise ValueError(t)
+        i = bisect.bisect_right(starts, t + 1e-15) - 1
+        if i < 0:
+            raise ValueError(t)
+        t0, t1, sol = pieces[i]
+        return sol(min(t, t1))
 
     marks = {0.0, t_end}
     if active:
@@ -70,5 +73,6 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
             continue
         sol = solve_ivp(rhs, (t0, t1), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
         pieces.append((t0, t1, sol.sol))
+        starts.append(t0)
         x = sol.y[:, -1]
     return state

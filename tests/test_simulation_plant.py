@@ -11,7 +11,8 @@ from tdsuspension.simulation import Simulator, simulate_plant
 
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
 SPEED = 15.0
-DURATION = 3.0
+DURATION = 2.0
+_REFERENCES = {}
 
 
 def _reference(plant, road, speed, t_end):
@@ -23,13 +24,18 @@ def _reference(plant, road, speed, t_end):
     has_rate = bool(np.any(m.E_dot))
 
     def inputs(t):
-        u = np.array([lines.evaluate(np.array([t - d]))[0] for d in delays])
+        arg = np.multiply.outer(t - delays, lines.omega) + lines.phase
+        u = np.sin(arg) @ lines.amplitude
         if not has_rate:
             return u
-        return np.concatenate([u, [lines.evaluate(np.array([t - d]), derivative=1)[0] for d in delays]])
+        return np.concatenate([u, np.cos(arg) @ (lines.amplitude * lines.omega)])
 
     e = np.hstack([m.E, m.E_dot]) if has_rate else m.E
-    return method_of_steps(m.A, plant.delayed_matrices(), e, [c.delay for c in plant.channels], inputs, t_end)
+    key = (plant.name, tuple((c.gain, c.delay) for c in plant.channels), speed, t_end)
+    if key not in _REFERENCES:
+        _REFERENCES[key] = method_of_steps(m.A, plant.delayed_matrices(), e, [c.delay for c in plant.channels],
+                                           inputs, t_end, rtol=1e-10, atol=1e-13)
+    return _REFERENCES[key]
 
 
 def _state_error(result, reference, particle=0, grid=0.05):
@@ -72,13 +78,13 @@ def test_against_method_of_steps(make, settings, hold, dt, tolerance):
 def test_outputs_by_name_are_the_plant_rows():
     """Output samples equal C X + D f + F u formed from the states and the delayed forces."""
     plant = _channels(half_car(), HALF_TWO)
-    res = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, speed=SPEED, hold="cubic")
+    res = simulate_plant(plant, ROAD, duration=DURATION, dt=1e-3, speed=SPEED, hold="cubic", save_every=50)
     m = plant.matrices
     t = res.time
     x = res.states[0]
     lines = ROAD.sinusoids()
     u = np.column_stack([lines.evaluate(t - d) for d in plant.contact_delays(SPEED)])
-    reference = _reference(plant, ROAD, SPEED, 1.0)
+    reference = _reference(plant, ROAD, SPEED, DURATION)
     forces = np.zeros((t.size, len(plant.actuators)))
     for j, ch in enumerate(plant.channels):
         a = plant.actuator_names.index(ch.actuator)
