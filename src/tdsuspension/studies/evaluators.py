@@ -1,0 +1,375 @@
+"""Evaluators: the rows of a chunk of population members, one batch per shared plant.
+
+For each member the vehicle and road are built from its factor values (a value the model
+refuses makes every row of the member ``invalid``, never clipped), every controller's
+loop is checked for stability (``unstable`` rows are never evaluated), and the stable
+loops are evaluated together: the controllers of one member share its plant, so their
+gains and delays form one batch of the transfer function or of the simulator.
+
+- ``spectral``: exact steady state. A harmonic road from the transfer function at its
+  line; a random road (the paper's or ISO 8608) from its continuous spectrum,
+  ``sigma^2 = int |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre panels between the loop's
+  natural frequencies, the number of nodes doubled until the result settles (the batched
+  counterpart of :func:`tdsuspension.stationary.stationary_rms`, checked against it).
+- ``time``: the batched simulator (:func:`simulate_batch`, the one adapter to it).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from ..errors import ParameterError, StabilityError, TdsuspensionError
+from .cases import Member
+from .spec import Study
+
+__all__ = ["evaluate_members", "loop_stable", "simulate_batch", "time_model_supported", "band_rms",
+           "member_plant", "margin_outputs"]
+
+#: Relative accuracy at which the band quadrature stops doubling its nodes.
+BAND_RTOL = 1e-9
+
+
+@lru_cache(maxsize=8)
+def _base(study: Study):
+    return study.plant()
+
+
+def _passive(plant):
+    """The plant with every channel's gain at zero."""
+    import dataclasses
+
+    if all(c.gain == 0 for c in plant.channels):
+        return plant
+    return dataclasses.replace(plant, channels=tuple(dataclasses.replace(c, gain=0.0) for c in plant.channels))
+
+
+def member_plant(study: Study, member: Member, base=None):
+    """The member's vehicle (passive): the base plant with its model factors applied."""
+    base = _base(study) if base is None else base
+    known = base.parameters()
+    aliases = dict(base.aliases)
+    changes = {}
+    relative = {f.name for f in study.factors if f.relative}
+    controller_labels = {c.label for c in study.controllers}
+    for name, value in member.values:
+        if name in ("speed", "road_class") or name.partition(".")[0] in controller_labels:
+            continue
+        target = aliases.get(name, name)
+        changes[name] = known[target] * value if name in relative else value
+    plant = base.with_values(changes, source="factors") if changes else base
+    return _passive(plant)
+
+
+def _road(study: Study, member: Member):
+    """(road object, speed) of the member."""
+    from ..road import HarmonicRoad, RandomRoad
+
+    speed = float(member.value("speed", study.speed))
+    if not speed > 0:
+        raise ParameterError(f"factors.speed = {speed!r} is not allowed: must be > 0 m/s")
+    if study.road == "harmonic":
+        return HarmonicRoad(amplitude=study.amplitude, omega=study.omega), speed
+    road_class = member.value("road_class", study.road_class)
+    if road_class is None:
+        return RandomRoad.paper(seed=member.road_seed), speed
+    return RandomRoad.iso8608(road_class, speed, seed=member.road_seed), speed
+
+
+def _controller_settings(study: Study, member: Member, spec, plant):
+    """(gains, delays) of every channel for controller `spec` of the member."""
+    from ..model import check_delay, check_gain
+
+    gains = np.zeros(len(plant.channels))
+    delays = np.array([c.delay for c in plant.channels])
+    if spec.kind == "passive":
+        return gains, delays
+    relative = {f.name for f in study.factors if f.relative}
+    values = dict(spec.parameters)
+    for key in values:
+        name = f"{spec.label}.{key}"
+        given = member.value(name)
+        if given is not None:
+            values[key] = values[key] * given if name in relative else given
+    channel = spec.channel or plant.channels[0].name
+    j = plant.channel_names.index(channel)
+    gains[j] = check_gain(f"{spec.label}.g", values["g"])
+    delays[j] = check_delay(f"{spec.label}.tau", values["tau"])
+    return gains, delays
+
+
+def _with_loop(plant, gains, delays):
+    import dataclasses
+
+    return dataclasses.replace(plant, channels=tuple(
+        dataclasses.replace(c, gain=float(g), delay=float(t)) for c, g, t in zip(plant.channels, gains, delays)))
+
+
+def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
+    """Whether the loop of `plant` with these channel gains and delays is asymptotically
+    stable: eigenvalues for a delay-free loop (:func:`tdsuspension.plant.modes`), the exact
+    delay analysis for one delayed channel.
+
+    Raises
+    ------
+    ParameterError
+        For several active delayed channels (not analysed here yet).
+    """
+    from ..plant import modes
+
+    active = [j for j, g in enumerate(gains) if g != 0]
+    loop = _with_loop(plant, gains, delays)
+    if not active or all(delays[j] == 0 for j in active):
+        return bool(modes(loop, closed_loop=True).stable)
+    if len(active) > 1:
+        raise ParameterError(f"{len(active)} active delayed channels are not allowed here yet: the study's "
+                             "stability check takes one delayed channel")
+    from ..stability.characteristic import plant_characteristic
+    from ..stability.switching import analyze_quasi_polynomial
+
+    j = active[0]
+    if characteristic is None:
+        characteristic = plant_characteristic(plant, channel=plant.channels[j].name)
+    analysis = analyze_quasi_polynomial(characteristic.at_gain(float(gains[j])))
+    return bool(analysis.is_stable(float(delays[j])))
+
+
+def margin_outputs(plant, gains, delays) -> dict[str, float]:
+    """Stability-margin columns of a stable case (the place for the delay and gain margins
+    of :mod:`tdsuspension.stability` once it has them); none yet."""
+    return {}
+
+
+# ---------------------------------------------------------------------- spectral
+def _panels(plant, lo: float, hi: float) -> np.ndarray:
+    from ..plant import modes
+
+    freqs = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
+    edges = sorted({lo, hi, *(f for f in freqs if lo < f < hi)})
+    return np.array(edges)
+
+
+def _gauss_nodes(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    a, b = edges[:-1, None], edges[1:, None]
+    nodes = (a + b) / 2 + (b - a) / 2 * x
+    weights = (b - a) / 2 * w
+    return nodes.ravel(), np.broadcast_to(weights, nodes.shape).ravel()
+
+
+def band_rms(plant, spectrum, gains, delays, *, speed: float, outputs) -> dict[str, np.ndarray]:
+    """Stationary RMS on a band-limited spectrum for a batch of loops of one plant.
+
+    ``sigma^2 = int_{f_min}^{f_max} |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre on panels
+    split at the natural frequencies, each panel subdivided and the nodes doubled until
+    the largest relative change is below :data:`BAND_RTOL`.
+
+    Parameters
+    ----------
+    plant : Plant
+    spectrum : RoadSpectrum
+        With a finite band.
+    gains, delays : ndarray, shape (k, n_channels)
+    speed : float
+        m/s (wheelbase delays).
+    outputs : sequence of str
+
+    Returns
+    -------
+    dict of str -> ndarray, shape (k,)
+    """
+    from ..frequency import plant_transfer_function
+
+    edges = _panels(plant, spectrum.f_min, spectrum.f_max)
+    previous = None
+    for pieces in (4, 8, 16, 32, 64):
+        fine = np.unique(np.concatenate([np.linspace(a, b, pieces + 1) for a, b in zip(edges[:-1], edges[1:])]))
+        nodes, weights = _gauss_nodes(fine, 8)
+        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=outputs, gains=gains, delays=delays,
+                                    speed=speed)
+        g = spectrum.psd(nodes) * weights
+        current = {k: np.sqrt(np.abs(v) ** 2 @ g) for k, v in h.items()}
+        if previous is not None:
+            change = max(float(np.max(np.abs(current[k] - previous[k]) / np.maximum(np.abs(current[k]), 1e-300)))
+                         for k in outputs)
+            if change < BAND_RTOL:
+                break
+        previous = current
+    return current
+
+
+def _spectral(study, plant, road, speed, gains, delays, outputs):
+    from ..frequency import plant_transfer_function
+    from ..stationary import RoadSpectrum
+
+    if study.road == "harmonic":
+        h = plant_transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
+        amplitude = {k: road.amplitude * np.abs(v[..., 0]) for k, v in h.items()}
+        return {k: v / math.sqrt(2.0) for k, v in amplitude.items()}, amplitude
+    rms = band_rms(plant, RoadSpectrum.of_road(road), gains, delays, speed=speed, outputs=outputs)
+    # a Gaussian stationary response has no bounded peak
+    return rms, {k: np.full(len(gains), math.nan) for k in outputs}
+
+
+# ---------------------------------------------------------------------- time
+def time_model_supported(plant) -> str | None:
+    """Why the time evaluator cannot take `plant` (None when it can)."""
+    from ..models.paper import PAPER_PARAMETER_NAMES, seat_quarter_car
+    from ..parameters import VehicleParameters
+
+    try:
+        values = {k: plant.parameters()[v] for k, v in PAPER_PARAMETER_NAMES.items()}
+        values.update({k: plant.parameters()[k] for k in ("k1", "k2", "k3", "c1", "c2")})
+        same = seat_quarter_car(VehicleParameters(**values), channel=plant.channels[0])
+    except (KeyError, IndexError, TdsuspensionError):
+        same = None
+    if same is None or any(not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
+                           for k in ("A", "B_x", "E", "C_y", "sensors")):
+        return (f"the time simulator takes the paper's model (seat-quarter-car) so far, not {plant.name!r}; "
+                "use evaluator = 'spectral'")
+    return None
+
+
+def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs):
+    """RMS and peak of each output after `settle` for a batch of loops of one plant, by the
+    time simulator (the one place a study calls it).
+
+    Returns
+    -------
+    (rms, peak, simulated) : dicts of str -> ndarray (k,), and ndarray of bool (k,)
+    """
+    from ..model import DelayedFeedback, VehicleModel
+    from ..models.paper import PAPER_PARAMETER_NAMES
+    from ..parameters import VehicleParameters
+    from ..simulation import simulate
+
+    p = plant.parameters()
+    values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
+    values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
+    model = VehicleModel(parameters=VehicleParameters(**values), feedback=DelayedFeedback())
+    names = [k for k in outputs]
+    result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
+                      keep_states=False)
+    window = result.time >= settle
+    rms = {k: np.sqrt(np.mean(result.outputs[k][:, window] ** 2, axis=-1)) for k in names}
+    peak = {k: np.max(np.abs(result.outputs[k][:, window]), axis=-1) for k in names}
+    return rms, peak, np.asarray(result.simulated & ~result.diverged)
+
+
+def _time_settings(study: Study) -> tuple[float, float, float]:
+    from ..scenarios import get_scenario
+
+    base = get_scenario("paper-harmonic" if study.road == "harmonic" else "paper-random")
+    if study.road == "random" and (study.road_class is not None
+                                   or any(f.name == "road_class" for f in study.factors)):
+        base = get_scenario("iso8608-C-20mps")
+    duration = study.duration or base.duration
+    settle = base.settle if study.settle is None else study.settle
+    dt = study.dt or base.dt
+    if settle >= duration:
+        raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+    return duration, dt, settle
+
+
+# ---------------------------------------------------------------------- rows
+def _base_row(study: Study, member: Member, spec, case: int) -> dict:
+    row = {"case": case, "member": member.index, "draw": member.draw, "controller": spec.label,
+           "kind": spec.kind}
+    if study.sampling == "saltelli":
+        row["block"] = member.block
+    row.update(dict(member.values))
+    row.update({"g": math.nan, "tau": math.nan, "road_seed": member.road_seed, "stable": False,
+                "status": "ok", "error": ""})
+    return row
+
+
+def evaluate_members(study: Study, members: list[Member], *, first_case: dict[int, int] | None = None) -> list[dict]:
+    """The rows of every case of `members` (every controller of each), in case order.
+
+    Parameters
+    ----------
+    study : Study
+    members : list of Member
+    first_case : dict, optional
+        Case number of each member's first controller (default ``index * controllers``).
+    """
+    base = _base(study)
+    rows = []
+    for member in members:
+        start = member.index * len(study.controllers) if first_case is None else first_case[member.index]
+        rows.extend(_evaluate_member(study, base, member, start))
+    return rows
+
+
+def _evaluate_member(study: Study, base, member: Member, start: int) -> list[dict]:
+    specs = study.controllers
+    rows = [_base_row(study, member, spec, start + i) for i, spec in enumerate(specs)]
+    outputs = list(base.output_names)
+    try:
+        plant = member_plant(study, member, base)
+        road, speed = _road(study, member)
+    except ParameterError as exc:
+        for row in rows:
+            row.update(status="invalid", error=str(exc))
+        return rows
+    # every member has its passive reference, evaluated with its controllers in one batch
+    settings, valid = [np.zeros(len(plant.channels))], []
+    delays0 = np.array([c.delay for c in plant.channels])
+    batch_delays = [delays0]
+    characteristic = {}
+    for row, spec in zip(rows, specs):
+        try:
+            gains, delays = _controller_settings(study, member, spec, plant)
+        except ParameterError as exc:
+            row.update(status="invalid", error=str(exc))
+            continue
+        active = np.flatnonzero(gains)
+        if active.size:
+            row["g"], row["tau"] = float(gains[active[0]]), float(delays[active[0]])
+        try:
+            key = int(active[0]) if active.size == 1 and delays[active[0]] > 0 else None
+            if key is not None and key not in characteristic:
+                from ..stability.characteristic import plant_characteristic
+
+                characteristic[key] = plant_characteristic(plant, channel=plant.channels[key].name)
+            stable = loop_stable(plant, gains, delays, characteristic=characteristic.get(key))
+        except ParameterError as exc:
+            row.update(status="failed", error=str(exc))
+            continue
+        row["stable"] = stable
+        if not stable:
+            row["status"] = "unstable"
+            continue
+        row.update(margin_outputs(plant, gains, delays))
+        settings.append(gains)
+        batch_delays.append(delays)
+        valid.append(row)
+    gains = np.array(settings)
+    delays = np.array(batch_delays)
+    try:
+        if study.evaluator == "spectral":
+            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs)
+            done = np.ones(len(gains), dtype=bool)
+        else:
+            duration, dt, settle = _time_settings(study)
+            rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
+                                             outputs=outputs)
+    except (StabilityError, ParameterError) as exc:
+        for row in [rows[i] for i in range(len(rows)) if rows[i]["status"] == "ok"]:
+            row.update(status="failed", error=str(exc))
+        return rows
+    weights = dict(base.objective.weights)
+    reference = {k: float(rms[k][0]) for k in weights}
+    for i, row in enumerate(valid, start=1):
+        if not done[i]:
+            row.update(status="failed", error="the simulation did not complete (diverged or refused by its "
+                                              "stability check)")
+            continue
+        for k in outputs:
+            row[k] = float(rms[k][i])
+            row[f"peak_{k}"] = float(peak[k][i])
+        row["objective"] = (sum(w * float(rms[k][i]) / reference[k] for k, w in weights.items())
+                            if done[0] else math.nan)
+    return rows

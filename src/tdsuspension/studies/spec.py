@@ -1,0 +1,434 @@
+"""Study files (TOML, ``format = 1``): what a study ranges over, validated when read.
+
+The format is documented in ``docs/studies.md``. Every refusal names the entry as it is
+written in the file (``factors.m_x``, ``controller[2].g``) and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .._io import read_text
+from .._validation import check_real
+from ..errors import ParameterError
+
+__all__ = ["FORMAT", "Study", "Factor", "ControllerSpec", "read_study", "parse_study", "EVALUATORS",
+           "SAMPLINGS", "ROADS", "DISTRIBUTIONS", "ROAD_FACTORS", "CONTROLLER_KINDS"]
+
+#: The study-file format this version reads.
+FORMAT = 1
+#: ``evaluator = ...``: the exact stationary response, or the time simulator.
+EVALUATORS = ("spectral", "time")
+#: ``sampling = ...``: how the distributed factors are drawn (``scipy.stats.qmc``).
+SAMPLINGS = ("sobol", "lhs", "random", "saltelli")
+#: ``road = ...``, as the command line's ``--road``.
+ROADS = ("random", "harmonic")
+#: Factor distributions.
+DISTRIBUTIONS = ("uniform", "normal", "lognormal", "discrete")
+#: Factors of the road rather than of the vehicle.
+ROAD_FACTORS = ("speed", "road_class")
+#: Controller kinds and their parameters.
+CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau")}
+
+_TOP = {"format", "name", "model", "road", "evaluator", "seed", "samples", "sampling", "chunk", "factors",
+        "controller", "parameters", "road_class", "speed", "amplitude", "omega", "duration", "settle", "dt",
+        "description"}
+_FACTOR_KEYS = {"distribution", "low", "high", "mean", "std", "values", "weights", "relative"}
+_REQUIRED = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("mean", "std"),
+             "discrete": ("values",)}
+#: Largest number of cases a study may have.
+MAX_CASES = 10_000_000
+
+
+@dataclass(frozen=True)
+class Factor:
+    """One factor: a grid (``values``, every draw at every value) or a distribution.
+
+    ``relative`` multiplies the base value (controller parameters and model parameters).
+    """
+
+    name: str
+    distribution: str | None = None          # None: a grid
+    values: tuple = ()
+    weights: tuple[float, ...] = ()
+    low: float = math.nan
+    high: float = math.nan
+    mean: float = math.nan
+    std: float = math.nan
+    relative: bool = False
+
+    @property
+    def is_grid(self) -> bool:
+        return self.distribution is None
+
+    def ppf(self, u):
+        """The factor's values at the unit-cube coordinates `u` (inverse CDF), array."""
+        import numpy as np
+        from scipy import stats
+
+        u = np.asarray(u, dtype=float)
+        if self.distribution == "uniform":
+            return self.low + (self.high - self.low) * u
+        if self.distribution == "normal":
+            return stats.norm.ppf(u, loc=self.mean, scale=self.std)
+        if self.distribution == "lognormal":
+            # mean and std of the variable itself
+            s2 = math.log1p((self.std / self.mean) ** 2)
+            return stats.lognorm.ppf(u, s=math.sqrt(s2), scale=self.mean * math.exp(-s2 / 2))
+        weights = np.asarray(self.weights or [1.0] * len(self.values), dtype=float)
+        edges = np.cumsum(weights) / weights.sum()
+        index = np.minimum(np.searchsorted(edges, u, side="right"), len(self.values) - 1)
+        return np.asarray(self.values, dtype=object)[index]
+
+    def to_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {"name": self.name, "relative": self.relative}
+        if self.is_grid:
+            out["values"] = list(self.values)
+        else:
+            out["distribution"] = self.distribution
+            for key in ("low", "high", "mean", "std"):
+                if not math.isnan(getattr(self, key)):
+                    out[key] = getattr(self, key)
+            if self.values:
+                out["values"] = list(self.values)
+            if self.weights:
+                out["weights"] = list(self.weights)
+        return out
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller of the study: its kind, label and base parameters."""
+
+    kind: str
+    label: str
+    parameters: tuple[tuple[str, float], ...] = ()
+    channel: str | None = None
+
+    def value(self, name: str) -> float:
+        return dict(self.parameters)[name]
+
+    def to_dict(self) -> dict[str, object]:
+        return {"name": self.kind, "label": self.label, **dict(self.parameters),
+                **({} if self.channel is None else {"channel": self.channel})}
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study: model, road, evaluator, factors, controllers, sampling, seed.
+
+    Build one with :func:`read_study` or :func:`parse_study`; ``text`` keeps the file.
+    """
+
+    name: str
+    model: str
+    road: str
+    evaluator: str
+    seed: int
+    samples: int
+    sampling: str
+    factors: tuple[Factor, ...]
+    controllers: tuple[ControllerSpec, ...]
+    parameters: tuple[tuple[str, float], ...] = ()
+    road_class: str | None = None
+    speed: float = 20.0
+    amplitude: float = 0.05
+    omega: float = 6.6
+    duration: float | None = None
+    settle: float | None = None
+    dt: float | None = None
+    chunk: int | None = None
+    description: str = ""
+    text: str = field(default="", repr=False, compare=False)
+    base_dir: str = field(default=".", repr=False, compare=False)
+
+    @property
+    def grid_factors(self) -> tuple[Factor, ...]:
+        return tuple(f for f in self.factors if f.is_grid)
+
+    @property
+    def distributed_factors(self) -> tuple[Factor, ...]:
+        return tuple(f for f in self.factors if not f.is_grid)
+
+    def plant(self):
+        """The study's base plant (its model with ``[parameters]`` applied)."""
+        from ..models import load_model
+
+        spec = self.model
+        if spec.lower().endswith(".toml") and not Path(spec).is_absolute():
+            spec = str(Path(self.base_dir) / spec)
+        plant = load_model(spec, option="model")
+        return plant.with_values(dict(self.parameters), source="parameters") if self.parameters else plant
+
+    def to_dict(self) -> dict[str, object]:
+        return {"format": FORMAT, "name": self.name, "model": self.model, "road": self.road,
+                "evaluator": self.evaluator, "seed": self.seed, "samples": self.samples,
+                "sampling": self.sampling, "factors": [f.to_dict() for f in self.factors],
+                "controllers": [c.to_dict() for c in self.controllers], "parameters": dict(self.parameters),
+                "road_class": self.road_class, "speed": self.speed}
+
+
+def read_study(path: str | Path) -> Study:
+    """Read and validate a study file.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the entry, its value and what is allowed.
+    """
+    path = Path(path)
+    text = read_text("STUDY", path)
+    return parse_study(text, label=path.name, base_dir=str(path.parent))
+
+
+def _refuse(label: str, entry: str, value, requirement: str) -> ParameterError:
+    return ParameterError(f"{label}: {entry} = {value!r} is not allowed: {requirement}",
+                          parameter=entry, value=value)
+
+
+def _number(label: str, entry: str, value, **bounds) -> float:
+    try:
+        return check_real(entry, value, **bounds)
+    except ParameterError as exc:
+        raise exc.restated(f"{label}: {entry} = {value!r}", parameter=entry, value=value) from None
+
+
+def _choice(label: str, entry: str, value, choices) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise _refuse(label, entry, value, f"must be one of {', '.join(choices)}")
+    return value
+
+
+def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Study:
+    """A study from the text of a study file (see :func:`read_study`)."""
+    try:
+        data = tomllib.loads(text.removeprefix("\ufeff"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{label} is not allowed: not valid TOML ({exc})") from None
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise ParameterError(f"{label}: key {unknown[0]!r} is not allowed: must be one of {', '.join(sorted(_TOP))}")
+    if "format" not in data:
+        raise ParameterError(f"{label}: format is missing: write format = {FORMAT} at the top")
+    if data["format"] != FORMAT or isinstance(data["format"], bool):
+        raise _refuse(label, "format", data["format"], f"this version reads format = {FORMAT}")
+    name = data.get("name", Path(label).stem)
+    if not isinstance(name, str) or not name:
+        raise _refuse(label, "name", name, "must be a non-empty string")
+    from ..models import DEFAULT_MODEL
+
+    model = data.get("model", DEFAULT_MODEL)
+    if not isinstance(model, str) or not model:
+        raise _refuse(label, "model", model, "must be a preset's name or a model file (.toml)")
+    road = _choice(label, "road", data.get("road", "random"), ROADS)
+    evaluator = _choice(label, "evaluator", data.get("evaluator", "spectral"), EVALUATORS)
+    seed = _number(label, "seed", data.get("seed", 0), integer=True, nonnegative=True)
+    samples = _number(label, "samples", data.get("samples", 1), integer=True, low=1, high=MAX_CASES)
+    sampling = _choice(label, "sampling", data.get("sampling", "sobol"), SAMPLINGS)
+    chunk = data.get("chunk")
+    if chunk is not None:
+        chunk = _number(label, "chunk", chunk, integer=True, low=1, high=1_000_000)
+    options = {}
+    for key, bounds in (("speed", {"positive": True}), ("amplitude", {"nonnegative": True}),
+                        ("omega", {"positive": True}), ("duration", {"positive": True}),
+                        ("settle", {"nonnegative": True}), ("dt", {"positive": True})):
+        if key in data:
+            options[key] = float(_number(label, key, data[key], **bounds))
+    from ..road import ISO8608_CLASSES
+
+    road_class = data.get("road_class")
+    if road_class is not None:
+        if road != "random":
+            raise _refuse(label, "road_class", road_class, "belongs to road = 'random' (ISO 8608 classes)")
+        _choice(label, "road_class", road_class, tuple(ISO8608_CLASSES))
+    for key in ("amplitude", "omega"):
+        if key in options and road != "harmonic":
+            raise _refuse(label, key, data[key], "belongs to road = 'harmonic'")
+    if evaluator != "time":
+        for key in ("duration", "settle", "dt"):
+            if key in options:
+                raise _refuse(label, key, data[key], "belongs to evaluator = 'time'")
+
+    parameters = data.get("parameters", {})
+    if not isinstance(parameters, dict):
+        raise _refuse(label, "parameters", parameters, "must be a table of NAME = VALUE")
+    controllers = _controllers(label, data.get("controller", [{"name": "passive"}]))
+    factors = _factors(label, data.get("factors", {}))
+    study = Study(name=name, model=model, road=road, evaluator=evaluator, seed=seed, samples=samples,
+                  sampling=sampling, factors=factors, controllers=controllers,
+                  parameters=tuple((str(k), v) for k, v in parameters.items()), road_class=road_class,
+                  chunk=chunk, description=str(data.get("description", "")), text=text, base_dir=base_dir,
+                  **options)
+    _check_against_model(label, study)
+    return study
+
+
+def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
+    if not isinstance(entries, list) or not entries:
+        raise _refuse(label, "controller", entries, "must be one or more [[controller]] tables")
+    out, labels = [], set()
+    for i, entry in enumerate(entries, start=1):
+        where = f"controller[{i}]"
+        if not isinstance(entry, dict):
+            raise _refuse(label, where, entry, "must be a table")
+        kind = _choice(label, f"{where}.name", entry.get("name"), tuple(CONTROLLER_KINDS))
+        allowed = {"name", "label", "channel", *CONTROLLER_KINDS[kind]}
+        extra = sorted(set(entry) - allowed)
+        if extra:
+            raise ParameterError(f"{label}: {where}.{extra[0]} is not allowed: a {kind!r} controller takes "
+                                 f"{', '.join(sorted(allowed))}")
+        tag = entry.get("label", kind)
+        if not isinstance(tag, str) or not tag or "." in tag:
+            raise _refuse(label, f"{where}.label", tag, "must be a non-empty string without '.'")
+        if tag in labels:
+            raise _refuse(label, f"{where}.label", tag, "is another controller's label: give each its own "
+                                                         "label = \"...\"")
+        labels.add(tag)
+        values = []
+        for key in CONTROLLER_KINDS[kind]:
+            if key not in entry:
+                raise ParameterError(f"{label}: {where}.{key} is missing: a {kind!r} controller needs "
+                                     f"{', '.join(CONTROLLER_KINDS[kind])}")
+            bounds = {"nonnegative": True} if key == "tau" else {}
+            values.append((key, float(_number(label, f"{where}.{key}", entry[key], **bounds))))
+        channel = entry.get("channel")
+        if channel is not None and not isinstance(channel, str):
+            raise _refuse(label, f"{where}.channel", channel, "must be a channel's name")
+        out.append(ControllerSpec(kind=kind, label=tag, parameters=tuple(values), channel=channel))
+    return tuple(out)
+
+
+def _factors(label: str, table) -> tuple[Factor, ...]:
+    if not isinstance(table, dict):
+        raise _refuse(label, "factors", table, "must be a table of NAME = { ... }")
+    out = []
+    for name, entry in table.items():
+        where = f"factors.{name}"
+        if not isinstance(entry, dict):
+            raise _refuse(label, where, entry, "must be a table: { values = [...] } or { distribution = ... }")
+        extra = sorted(set(entry) - _FACTOR_KEYS)
+        if extra:
+            raise ParameterError(f"{label}: {where}.{extra[0]} is not allowed: must be one of "
+                                 f"{', '.join(sorted(_FACTOR_KEYS))}")
+        relative = entry.get("relative", False)
+        if not isinstance(relative, bool):
+            raise _refuse(label, f"{where}.relative", relative, "must be true or false")
+        distribution = entry.get("distribution")
+        if distribution is None:
+            if "values" not in entry:
+                raise ParameterError(f"{label}: {where} is not allowed without values or distribution: give "
+                                     "values = [...] (a grid) or distribution = 'uniform', 'normal', "
+                                     "'lognormal', 'discrete'")
+            other = sorted(set(entry) - {"values", "relative"})
+            if other:
+                raise ParameterError(f"{label}: {where}.{other[0]} is not allowed for a grid: it takes values "
+                                     "(and relative)")
+            values = _values(label, f"{where}.values", entry["values"], categorical=name == "road_class")
+            out.append(Factor(name=name, values=values, relative=relative))
+            continue
+        distribution = _choice(label, f"{where}.distribution", distribution, DISTRIBUTIONS)
+        needed = _REQUIRED[distribution]
+        allowed = {"distribution", "relative", *needed, *(("weights",) if distribution == "discrete" else ())}
+        other = sorted(set(entry) - allowed)
+        if other:
+            raise ParameterError(f"{label}: {where}.{other[0]} is not allowed for distribution = "
+                                 f"{distribution!r}: it takes {', '.join(needed)}")
+        missing = [k for k in needed if k not in entry]
+        if missing:
+            raise ParameterError(f"{label}: {where}.{missing[0]} is missing: distribution = {distribution!r} "
+                                 f"needs {', '.join(needed)}")
+        if name == "road_class" and distribution != "discrete":
+            raise _refuse(label, f"{where}.distribution", distribution, "road_class takes values or 'discrete'")
+        kwargs: dict[str, object] = {}
+        if distribution == "discrete":
+            values = _values(label, f"{where}.values", entry["values"], categorical=name == "road_class")
+            kwargs["values"] = values
+            if "weights" in entry:
+                weights = entry["weights"]
+                if not isinstance(weights, list) or len(weights) != len(values):
+                    raise _refuse(label, f"{where}.weights", weights, f"must be a list of {len(values)} numbers")
+                kwargs["weights"] = tuple(float(_number(label, f"{where}.weights", w, nonnegative=True))
+                                          for w in weights)
+                if sum(kwargs["weights"]) <= 0:
+                    raise _refuse(label, f"{where}.weights", weights, "must not all be 0")
+        else:
+            for key in needed:
+                kwargs[key] = float(_number(label, f"{where}.{key}", entry[key]))
+            if distribution == "uniform" and not kwargs["high"] > kwargs["low"]:
+                raise _refuse(label, f"{where}.high", entry["high"], f"must be > low = {entry['low']!r}")
+            if distribution in ("normal", "lognormal") and not kwargs["std"] >= 0:
+                raise _refuse(label, f"{where}.std", entry["std"], "must be >= 0 (a standard deviation)")
+            if distribution == "lognormal" and not kwargs["mean"] > 0:
+                raise _refuse(label, f"{where}.mean", entry["mean"], "must be > 0 (a lognormal variable is "
+                                                                     "positive)")
+        out.append(Factor(name=name, distribution=distribution, relative=relative, **kwargs))
+    return tuple(out)
+
+
+def _values(label: str, entry: str, values, *, categorical: bool) -> tuple:
+    if not isinstance(values, list) or not values:
+        raise _refuse(label, entry, values, "must be a non-empty list")
+    if categorical:
+        from ..road import ISO8608_CLASSES
+
+        return tuple(_choice(label, entry, v, tuple(ISO8608_CLASSES)) for v in values)
+    return tuple(float(_number(label, entry, v)) for v in values)
+
+
+def _check_against_model(label: str, study: Study) -> None:
+    """Every factor and controller must exist in the study's model and road."""
+    try:
+        plant = study.plant()
+    except ParameterError as exc:
+        raise ParameterError(f"{label}: {exc}") from None
+    known = {**plant.parameters(), **{a: None for a, _ in plant.aliases}}
+    labels = {c.label: c for c in study.controllers}
+    for c in study.controllers:
+        if c.kind == "delay":
+            if not plant.channels:
+                raise ParameterError(f"{label}: controller {c.label!r} is not allowed: model {plant.name!r} has no "
+                                     "delayed feedback channel")
+            if c.channel is None and len(plant.channels) > 1:
+                raise ParameterError(f"{label}: controller {c.label!r} needs channel = one of "
+                                     f"{', '.join(plant.channel_names)} (the model has several)")
+            if c.channel is not None and c.channel not in plant.channel_names:
+                raise _refuse(label, f"controller {c.label!r} channel", c.channel,
+                              f"must be one of {', '.join(plant.channel_names)}")
+    for f in study.factors:
+        where = f"factors.{f.name}"
+        if f.name in ROAD_FACTORS:
+            if study.road == "harmonic" and f.name == "road_class":
+                raise ParameterError(f"{label}: {where} is not allowed with road = 'harmonic': road_class "
+                                     "belongs to road = 'random'")
+            if f.relative:
+                raise _refuse(label, f"{where}.relative", True, f"{f.name} takes absolute values")
+            continue
+        owner, dot, parameter = f.name.partition(".")
+        if dot and owner in labels:
+            kind = labels[owner].kind
+            if parameter not in CONTROLLER_KINDS[kind]:
+                raise ParameterError(f"{label}: {where} is not allowed: controller {owner!r} ({kind}) has "
+                                     f"{'parameters ' + ', '.join(CONTROLLER_KINDS[kind]) if CONTROLLER_KINDS[kind] else 'no parameters'}")
+            continue
+        if f.name not in known:
+            controllers = [f"{c.label}.{p}" for c in study.controllers for p in CONTROLLER_KINDS[c.kind]]
+            raise ParameterError(f"{label}: {where} is not allowed: model {plant.name!r} has no parameter of "
+                                 f"that name; factors are its parameters ({', '.join(known)}), "
+                                 f"{', '.join(ROAD_FACTORS)}"
+                                 f"{', ' + ', '.join(controllers) if controllers else ''}")
+    if study.evaluator == "time":
+        from .evaluators import time_model_supported
+
+        reason = time_model_supported(plant)
+        if reason is not None:
+            raise _refuse(label, "evaluator", "time", reason)
+    cases = study.samples * math.prod(len(f.values) for f in study.grid_factors) * len(study.controllers)
+    if study.sampling == "saltelli":
+        cases *= len(study.distributed_factors) + 2
+    if cases > MAX_CASES:
+        raise _refuse(label, "samples", study.samples, f"the study would have {cases} cases, more than {MAX_CASES}")
+    if study.sampling == "saltelli" and not study.distributed_factors:
+        raise _refuse(label, "sampling", "saltelli", "needs at least one distributed factor")
