@@ -25,7 +25,7 @@ from ..errors import ParameterError, StabilityError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
-__all__ = ["evaluate_members", "loop_stable", "simulate_batch", "time_model_supported", "band_rms",
+__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported", "band_rms",
            "member_plant", "margin_outputs"]
 
 #: Relative accuracy at which the band quadrature stops doubling its nodes.
@@ -303,9 +303,17 @@ def evaluate_members(study: Study, members: list[Member], *, first_case: dict[in
     return rows
 
 
-def _evaluate_member(study: Study, base, member: Member, start: int) -> list[dict]:
+def evaluate_case(study: Study, member: Member, controller: int) -> dict:
+    """The row of one case: `member` with the study's controller number `controller`."""
+    start = member.index * len(study.controllers)
+    return _evaluate_member(study, _base(study), member, start, only=controller)[0]
+
+
+def _evaluate_member(study: Study, base, member: Member, start: int, *, only: int | None = None) -> list[dict]:
     specs = study.controllers
     rows = [_base_row(study, member, spec, start + i) for i, spec in enumerate(specs)]
+    if only is not None:
+        specs, rows = specs[only:only + 1], rows[only:only + 1]
     outputs = list(base.output_names)
     try:
         plant = member_plant(study, member, base)
@@ -373,3 +381,12 @@ def _evaluate_member(study: Study, base, member: Member, start: int) -> list[dic
         row["objective"] = (sum(w * float(rms[k][i]) / reference[k] for k, w in weights.items())
                             if done[0] else math.nan)
     return rows
+
+
+def columns(study: Study) -> list[str]:
+    """The table's columns, in order."""
+    outputs = list(_base(study).output_names)
+    head = ["case", "member", "draw", "controller", "kind"] + (["block"] if study.sampling == "saltelli" else [])
+    factors = [f.name for f in study.factors]
+    return (head + factors + ["g", "tau", "road_seed", "stable", "status", "error"] + outputs
+            + [f"peak_{k}" for k in outputs] + ["objective"])
