@@ -22,7 +22,7 @@ from ._common import CliParser, UsageError, fail
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Command modules, in the order `--help` lists them.
-COMMANDS = ("models", "modes", "params", "frf", "stability", "simulate", "compare", "optimize", "reproduce")
+COMMANDS = ("models", "modes", "params", "frf", "stability", "simulate", "compare", "optimize", "reproduce", "study")
 
 
 def build_parser() -> CliParser:

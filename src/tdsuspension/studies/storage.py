@@ -7,6 +7,7 @@
     DIR/parts/part-NNNNNN.parquet   one per finished chunk, written whole (rename)
     DIR/results.parquet     every case, in case order, with the study file in its metadata
     DIR/results.csv         the same on request
+    DIR/report/             figures and summary.json of ``tdsuspension study report``
 
 Nothing else is ever written in DIR, and a DIR holding files the tool did not write is
 refused.
@@ -30,7 +31,7 @@ CSV = "results.csv"
 MANIFEST = "manifest.json"
 PARTS = "parts"
 LOCK = ".lock"
-_OURS = {TABLE, CSV, MANIFEST, PARTS, LOCK}
+_OURS = {TABLE, CSV, MANIFEST, PARTS, LOCK, "report"}
 
 try:
     import fcntl
