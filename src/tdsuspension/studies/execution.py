@@ -293,6 +293,7 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
     finally:
         if directory is not None:
             directory.close()
+            directory.discard_if_empty()
 
 
 def run_study(study: Study | str | Path, *, out: str | Path | None = None, resume: bool = False,

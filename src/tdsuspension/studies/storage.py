@@ -76,6 +76,7 @@ class StudyDirectory:
         self.path = Path(path)
         self.option = option
         self._fd = None
+        self.created = False
 
     # ------------------------------------------------------------------ lock
     def open(self, *, create: bool) -> "StudyDirectory":
@@ -87,6 +88,7 @@ class StudyDirectory:
                 raise ParameterError(f"{where} is not allowed: no such directory")
             try:
                 self.path.mkdir(parents=False)
+                self.created = True
             except OSError as exc:
                 raise ParameterError(f"{where} is not allowed: cannot create it ({_reason(exc)})") from None
         foreign = sorted(p.name for p in self.path.iterdir() if p.name not in _OURS and not p.name.startswith(
@@ -112,6 +114,18 @@ class StudyDirectory:
         if self._fd is not None:
             os.close(self._fd)          # releases the flock
             self._fd = None
+
+    def discard_if_empty(self) -> None:
+        """Remove the directory again if this run created it and wrote no result into it."""
+        if not self.created or self.done_chunks() or (self.path / TABLE).exists():
+            return
+        for name in (MANIFEST, LOCK):
+            (self.path / name).unlink(missing_ok=True)
+        for leftover in (self.path / PARTS, self.path):
+            try:
+                leftover.rmdir()
+            except OSError:
+                pass
 
     def __enter__(self):
         return self
