@@ -120,6 +120,8 @@ def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
     from ..plant import modes
 
     active = [j for j, g in enumerate(gains) if g != 0]
+    if not active and all(c.gain == 0 for c in plant.channels):
+        return bool(modes(plant).stable)
     loop = _with_loop(plant, gains, delays)
     if not active or all(delays[j] == 0 for j in active):
         return bool(modes(loop, closed_loop=True).stable)
