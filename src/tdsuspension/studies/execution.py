@@ -264,11 +264,11 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
             if bar is not None:
                 bar.update(len(frame))
 
-        backend = _InProcess() if (workers == 0 and scheduler is None) else _Dask(workers=workers,
-                                                                                  scheduler=scheduler)
+        # nothing missing: no cluster is started
+        backend = _InProcess() if (not tasks or (workers == 0 and scheduler is None)) else _Dask(
+            workers=workers, scheduler=scheduler)
         try:
-            if tasks:
-                backend.run(study, tasks, evaluate, on_done)
+            backend.run(study, tasks, evaluate, on_done)
         finally:
             backend.close()
             if bar is not None:
