@@ -126,10 +126,12 @@ class _Dask:
             self.name = f"scheduler {scheduler}"
         else:
             n = workers or os.cpu_count() or 1
-            # the scheduler's HTTP server (health, metrics) on a free loopback port, no dashboard
+            # the scheduler's HTTP server (health, metrics) on a free loopback port, no dashboard;
+            # one core per worker process, numba's threads included
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                         scheduler_port=0, dashboard_address=None, silence_logs=logging.ERROR,
-                                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+                                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                                        env={"NUMBA_NUM_THREADS": "1"})
             self.client = Client(self.cluster)
             self.name = f"local cluster, {n} worker process{'es' if n != 1 else ''}"
 
