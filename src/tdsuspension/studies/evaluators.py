@@ -25,8 +25,8 @@ from ..errors import ParameterError, StabilityError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
-__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported", "band_rms",
-           "member_plant", "margin_outputs"]
+__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported",
+           "band_rms", "member_plant", "margin_outputs"]
 
 #: Relative accuracy at which the band quadrature stops doubling its nodes.
 BAND_RTOL = 1e-9

@@ -5,7 +5,6 @@ exceedance, Sobol' indices; :func:`write_report` adds the figures
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -140,7 +139,3 @@ def write_report(directory, *, option: str = "DIR") -> StudyReport:
                          figures=tuple(str(f) for f in figures))
     (out / "summary.json").write_text(json.dumps(to_jsonable(report.to_dict()), indent=2), encoding="utf-8")
     return report
-
-
-def _finite(x) -> bool:
-    return isinstance(x, float) and math.isfinite(x)

@@ -410,8 +410,9 @@ def _check_against_model(label: str, study: Study) -> None:
         if dot and owner in labels:
             kind = labels[owner].kind
             if parameter not in CONTROLLER_KINDS[kind]:
+                has = CONTROLLER_KINDS[kind]
                 raise ParameterError(f"{label}: {where} is not allowed: controller {owner!r} ({kind}) has "
-                                     f"{'parameters ' + ', '.join(CONTROLLER_KINDS[kind]) if CONTROLLER_KINDS[kind] else 'no parameters'}")
+                                     + (f"parameters {', '.join(has)}" if has else "no parameters"))
             continue
         if f.name not in known:
             controllers = [f"{c.label}.{p}" for c in study.controllers for p in CONTROLLER_KINDS[c.kind]]

@@ -16,7 +16,6 @@ refused.
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 from pathlib import Path
@@ -223,7 +222,3 @@ def frame_of(rows: list[dict], columns: list[str]):
         if name in frame:
             frame[name] = frame[name].astype(str)
     return frame
-
-
-def is_nan(value) -> bool:
-    return isinstance(value, float) and math.isnan(value)
