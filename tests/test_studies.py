@@ -357,3 +357,34 @@ def test_missing_libraries_are_named_with_the_install_line(monkeypatch):
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "pyarrow" else real(name, *a))
     with pytest.raises(ParameterError, match=r"pyarrow, which is not installed: pip install 'tdsuspension\[studies\]'"):
         _deps.require()
+
+
+def test_sigterm_keeps_what_was_written_and_resume_finishes(tmp_path):
+    import json
+    import signal
+    import subprocess
+    import time
+
+    from cli_helpers import command
+
+    text = EXAMPLE.replace("samples = 64", "samples = 4").replace('sampling = "sobol"',
+                                                                  'sampling = "sobol"\nchunk = 2')
+    (tmp_path / "s.toml").write_text(text)
+    proc = subprocess.Popen(command() + ["study", "run", "s.toml", "--out", "out", "--workers", "0"], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    parts = tmp_path / "out" / "parts"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (parts.is_dir() and any(parts.glob("*.parquet"))):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert err.strip().splitlines() == ["tdsuspension: terminated (SIGTERM)"]
+    written = {p.name: p.read_bytes() for p in parts.glob("*.parquet")}
+    assert 1 <= len(written) < 12 and not (tmp_path / "out" / "results.parquet").exists()
+    done = run_cli("study", "run", "s.toml", "--out", "out", "--workers", "0", "--resume", "--json", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["resumed"] == 2 * len(written) and summary["cases"] == 24     # chunks of one member
+    for name, data in written.items():          # the parts written before the signal are kept as they were
+        assert (parts / name).read_bytes() == data
