@@ -17,7 +17,7 @@ from tdsuspension.models import half_car, paper_channel, quarter_car, seat_quart
 from tdsuspension.parameters import VehicleParameters
 from tdsuspension.plant import Output
 from tdsuspension.road import RandomRoad
-from tdsuspension.stationary import RoadSpectrum, stationary_rms
+from tdsuspension.stationary import RoadSpectrum, stationary_rms, stationary_rms_batch
 
 
 def i4(b, a) -> float:
@@ -44,7 +44,7 @@ def quarter_car_closed_forms(p: VehicleParameters, level: float) -> dict[str, fl
     return {name: 2 * math.pi**2 * level * i4(b, a) for name, b in per_velocity.items()}
 
 
-@pytest.mark.parametrize("method", ["lyapunov", "quadrature"])
+@pytest.mark.parametrize("method", ["lyapunov", "quadrature", "panels"])
 def test_quarter_car_white_velocity_against_closed_forms(method):
     p = VehicleParameters()
     spectrum = RoadSpectrum.iso8608("C", 20.0)
@@ -123,3 +123,56 @@ def test_methods_that_do_not_apply_and_unstable_loops_are_refused():
         stationary_rms(unstable, RoadSpectrum(level=1e-5))
     with pytest.raises(ParameterError, match="f_max"):
         RoadSpectrum(level=1e-5, f_min=3.0, f_max=2.0)
+
+
+def test_panels_on_the_whole_axis_against_lyapunov():
+    """White road velocity from 0 to infinity (the tail mapped onto a finite interval)
+    against the exact Lyapunov covariance, unbounded outputs reported alike."""
+    spectrum = RoadSpectrum(level=7.3e-6)
+    plant = seat_quarter_car(channel=paper_channel(gain=-800.0, delay=0.0, sensor="suspension_velocity"))
+    lyap = stationary_rms(plant, spectrum, method="lyapunov")
+    panels = stationary_rms_batch(plant, spectrum)
+    assert panels.converged and panels.change < 1e-9
+    for name in plant.output_names:
+        if math.isinf(lyap.rms[name]):
+            assert math.isinf(panels.rms[name][0]), name
+        else:
+            assert panels.rms[name][0] == pytest.approx(lyap.rms[name], rel=1e-9), name
+
+
+def test_one_batch_of_delayed_loops_against_the_adaptive_quadrature_loop_by_loop():
+    """One panel rule for a batch of (g, tau) of the paper's model on its random-road band,
+    and the half car with wheelbase delays, against quad_vec loop by loop."""
+    names = ["passenger_acceleration", "tire_dynamic_load", "suspension_deflection"]
+    plant = seat_quarter_car()
+    spectrum = RoadSpectrum.of_road(RandomRoad.paper())
+    gains = np.array([[0.0], [-33108.8], [18815.1535]])
+    delays = np.array([[0.0], [0.992], [0.868044]])
+    batch = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, outputs=names)
+    assert batch.rms["passenger_acceleration"].shape == (3,) and batch.converged
+    for k in range(3):
+        loop = plant.with_channel("suspension", gain=float(gains[k, 0]), delay=float(delays[k, 0]))
+        exact = stationary_rms(loop, spectrum, outputs=names, method="quadrature").rms
+        for name in names:
+            assert batch.rms[name][k] == pytest.approx(exact[name], rel=1e-8), (k, name)
+    # the delayed loops differ from the passive one, so the batch did not repeat one loop
+    assert abs(batch.rms["passenger_acceleration"][2] / batch.rms["passenger_acceleration"][0] - 1) > 0.05
+    hc = with_unit_dynamic_index(half_car())
+    band = RoadSpectrum.iso8608("B", 15.0, f_min=0.5, f_max=30.0)
+    ours = stationary_rms(hc, band, outputs=["front_corner_acceleration", "body_pitch_acceleration"], speed=15.0,
+                          method="panels")
+    theirs = stationary_rms(hc, band, outputs=["front_corner_acceleration", "body_pitch_acceleration"], speed=15.0,
+                            method="quadrature")
+    for name, value in theirs.rms.items():
+        assert ours.rms[name] == pytest.approx(value, rel=1e-8), name
+
+
+def test_a_batch_with_an_unstable_loop_is_refused_naming_it():
+    plant = seat_quarter_car()
+    spectrum = RoadSpectrum.of_road(RandomRoad.paper())
+    with pytest.raises(StabilityError, match="loop 1 .*unstable"):
+        stationary_rms_batch(plant, spectrum, gains=[[18815.15], [-1.5e5]], delays=[[0.868], [0.046]])
+    with pytest.raises(ParameterError, match=r"gains of shape \(2, 2\)"):
+        stationary_rms_batch(plant, spectrum, gains=np.zeros((2, 2)), delays=np.zeros((2, 2)))
+    with pytest.raises(ParameterError, match="stable of shape"):
+        stationary_rms_batch(plant, spectrum, gains=[[0.0]], delays=[[0.0]], stable=[True, True])

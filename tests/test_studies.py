@@ -13,7 +13,7 @@ from cli_helpers import assert_one_line_error, run_cli
 from studies_helpers import HARMONIC, Interrupt, failing_evaluate
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import case_count, execute, members, parse_study, read_table, run_study
-from tdsuspension.studies.evaluators import band_rms, evaluate_members
+from tdsuspension.studies.evaluators import evaluate_members
 from tdsuspension.studies.report import sobol_indices, summarise
 from tdsuspension.studies.storage import StudyDirectory
 
@@ -194,14 +194,14 @@ def test_harmonic_spectral_against_the_three_dof_steady_state():
 def test_band_quadrature_against_the_adaptive_stationary_rms():
     from tdsuspension.models import seat_quarter_car
     from tdsuspension.road import RandomRoad
-    from tdsuspension.stationary import RoadSpectrum, stationary_rms
+    from tdsuspension.stationary import RoadSpectrum, stationary_rms, stationary_rms_batch
 
     plant = seat_quarter_car()
     spectrum = RoadSpectrum.of_road(RandomRoad.paper())
     names = ["passenger_acceleration", "tire_dynamic_load", "suspension_deflection"]
     gains = np.array([[0.0], [-33108.8]])
     delays = np.array([[0.0], [0.992]])
-    batch = band_rms(plant, spectrum, gains, delays, speed=20.0, outputs=names)
+    batch = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, speed=20.0, outputs=names).rms
     for k in range(2):
         loop = plant.with_channel("suspension", gain=float(gains[k, 0]), delay=float(delays[k, 0]))
         exact = stationary_rms(loop, spectrum, outputs=names, method="quadrature", rtol=1e-10).rms

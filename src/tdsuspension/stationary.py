@@ -9,7 +9,11 @@ transfer function ``H`` (per unit road displacement) has the variance
   one position, no channel measuring an absolute displacement): the loop in coordinates relative to the road, driven by the white road
   velocity, solves ``A P + P A^T + q B_w B_w^T = 0`` exactly;
 - ``"quadrature"`` (any loop, with delays and wheelbase delays): adaptive Gauss-Kronrod
-  quadrature of ``|H|^2 G`` with breakpoints at the natural frequencies.
+  quadrature of ``|H|^2 G`` with breakpoints at the natural frequencies;
+- ``"panels"`` (any loop, and batches of gains and delays through
+  :func:`stationary_rms_batch`): fixed Gauss-Legendre panels split at the natural
+  frequencies (the tail above the last one mapped onto a finite interval), refined until
+  the result settles.
 
 An output whose response to a static road offset is not zero (an absolute displacement)
 has an unbounded variance under white road velocity: it is reported as ``inf``.
@@ -26,10 +30,17 @@ from ._validation import check_choice, check_names, check_real
 from .errors import ParameterError, StabilityError
 from .frequency import plant_transfer_function
 
-__all__ = ["RoadSpectrum", "StationaryResponse", "stationary_rms", "METHODS"]
+__all__ = ["RoadSpectrum", "StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch",
+           "METHODS"]
 
 #: The methods of :func:`stationary_rms`.
-METHODS = ("auto", "lyapunov", "quadrature")
+METHODS = ("auto", "lyapunov", "quadrature", "panels")
+
+#: Subdivisions of each panel tried in turn by the panel quadrature (8 nodes per piece).
+PANEL_REFINEMENTS = (4, 8, 16, 32, 64, 128)
+
+#: Gauss-Legendre nodes per piece of a panel.
+PANEL_NODES = 8
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -176,6 +187,40 @@ def _lyapunov(plant, spectrum: RoadSpectrum, names) -> dict[str, float]:
     return out
 
 
+@dataclass(frozen=True, eq=False)
+class StationaryBatch:
+    """Stationary RMS of each output for a batch of loops of one plant (panel quadrature).
+
+    Attributes
+    ----------
+    rms : dict of str -> ndarray, shape (k,)
+        RMS per loop (``inf`` where the variance is unbounded).
+    gains, delays : ndarray, shape (k, n_channels)
+        The loops' channel gains and delays (s).
+    nodes : int
+        Frequency nodes of the last refinement.
+    change : float
+        Largest relative change of an RMS between the last two refinements.
+    converged : bool
+        Whether `change` is below the requested tolerance.
+    spectrum : RoadSpectrum
+    """
+
+    rms: dict
+    gains: np.ndarray
+    delays: np.ndarray
+    nodes: int
+    change: float
+    converged: bool
+    spectrum: RoadSpectrum
+
+    def to_dict(self) -> dict[str, object]:
+        return {"method": "panels", "spectrum": self.spectrum.to_dict(), "gains": self.gains.tolist(),
+                "delays": self.delays.tolist(), "nodes": self.nodes, "change": self.change,
+                "converged": self.converged,
+                "rms": {k: [None if math.isinf(x) else float(x) for x in v] for k, v in self.rms.items()}}
+
+
 def _check_stable(plant) -> None:
     """The quadrature needs a stable loop (else |H| is no steady state)."""
     active = [c for c in plant.channels if c.gain != 0]
@@ -235,6 +280,161 @@ def _quadrature(plant, spectrum: RoadSpectrum, names, *, speed, rtol: float) -> 
     return out
 
 
+def _gauss_panels(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    a, b = edges[:-1, None], edges[1:, None]
+    return ((a + b) / 2 + (b - a) / 2 * x).ravel(), np.broadcast_to((b - a) / 2 * w, (a.size, n)).ravel()
+
+
+def _panel_nodes(edges: list[float], pieces: int) -> tuple[np.ndarray, np.ndarray]:
+    """Frequency nodes (Hz) and weights of `pieces` Gauss pieces per panel; an infinite last
+    edge maps ``[f_last, inf)`` onto ``u = f_last / f`` in ``(0, 1]`` (``df = f_last du / u^2``)."""
+    finite = edges[:-1] if math.isinf(edges[-1]) else edges
+    fine = np.unique(np.concatenate([np.linspace(a, b, pieces + 1) for a, b in zip(finite[:-1], finite[1:])])) \
+        if len(finite) > 1 else np.array([])
+    nodes, weights = _gauss_panels(fine, PANEL_NODES) if fine.size else (np.array([]), np.array([]))
+    if math.isinf(edges[-1]):
+        top = finite[-1]
+        u, wu = _gauss_panels(np.linspace(0.0, 1.0, pieces + 1), PANEL_NODES)
+        nodes = np.concatenate([nodes, top / u])
+        weights = np.concatenate([weights, wu * top / u**2])
+    return nodes, weights
+
+
+def _batch_stable(plant, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
+    """Each loop's verdict: eigenvalues without an active delay, else the exact analysis of
+    its one delayed channel (the channel's characteristic computed once for the batch)."""
+    import dataclasses
+
+    from .plant import modes
+    from .stability.characteristic import plant_characteristic
+    from .stability.switching import analyze_quasi_polynomial
+
+    verdicts = np.empty(len(gains), dtype=bool)
+    characteristic = {}
+    for i, (g, t) in enumerate(zip(gains, delays)):
+        active = np.flatnonzero(g)
+        if len(active) > 1:
+            raise ParameterError(f"a loop with {len(active)} active delayed channels is not allowed here yet: "
+                                 "its stability cannot be checked")
+        if active.size == 0 or t[active[0]] == 0:
+            loop = dataclasses.replace(plant, channels=tuple(
+                dataclasses.replace(c, gain=float(gi), delay=float(ti)) for c, gi, ti in zip(plant.channels, g, t)))
+            verdicts[i] = bool(modes(loop, closed_loop=True).stable)
+            continue
+        j = int(active[0])
+        if j not in characteristic:
+            characteristic[j] = plant_characteristic(plant, channel=plant.channels[j].name)
+        analysis = analyze_quasi_polynomial(characteristic[j].at_gain(float(g[j])))
+        verdicts[i] = bool(analysis.is_stable(float(t[j])))
+    return verdicts
+
+
+def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
+                         speed: float | None = None, rtol: float = 1e-9, stable=None) -> StationaryBatch:
+    """Stationary RMS of a plant's outputs for a batch of channel gains and delays, by one
+    fixed Gauss-Legendre rule shared by the whole batch.
+
+    ``sigma^2 = int |H(2 pi f)|^2 G(f) df`` on panels split at the plant's natural
+    frequencies (the tail above the last one mapped onto a finite interval), each panel cut
+    into 4, 8, ... pieces of 8 nodes until the largest relative change of an RMS is below
+    `rtol`. One transfer-function evaluation per refinement serves every loop.
+
+    Parameters
+    ----------
+    plant : Plant
+    spectrum : RoadSpectrum
+    gains, delays : array_like, shape (k, n_channels) or (n_channels,), optional
+        Channel gains and delays (s) of each loop (default the plant's own).
+    outputs : sequence of str, optional
+        Output names (default all).
+    speed : float, optional
+        m/s, for wheelbase delays (default :data:`tdsuspension.frequency.DEFAULT_SPEED`).
+    rtol : float
+        Relative change between refinements at which the refinement stops.
+    stable : array_like of bool, shape (k,), optional
+        Stability verdicts the caller already holds for these loops (default: each loop is
+        checked here).
+
+    Returns
+    -------
+    StationaryBatch
+
+    Raises
+    ------
+    StabilityError
+        If a loop is unstable (a transfer function is no steady state then).
+    ParameterError
+        For bad arguments.
+    """
+    from .plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
+    if not isinstance(spectrum, RoadSpectrum):
+        raise ParameterError(f"spectrum = {spectrum!r} is not allowed: must be a RoadSpectrum")
+    rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
+    names = list(plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names))
+    if speed is not None:
+        plant.contact_delays(speed)
+    n_ch = len(plant.channels)
+    gains = np.atleast_2d(np.asarray([c.gain for c in plant.channels] if gains is None else gains, dtype=float))
+    delays = np.atleast_2d(np.asarray([c.delay for c in plant.channels] if delays is None else delays, dtype=float))
+    for label, value in (("gains", gains), ("delays", delays)):
+        if value.ndim != 2 or value.shape[1] != n_ch:
+            raise ParameterError(f"{label} of shape {value.shape} is not allowed: must be (k, {n_ch}) "
+                                 f"(one column per channel of {plant.name!r})")
+    if gains.shape != delays.shape:
+        raise ParameterError(f"gains of shape {gains.shape} and delays of shape {delays.shape} are not allowed: "
+                             "must have the same shape")
+    if not np.all(np.isfinite(gains)) or not np.all(np.isfinite(delays)) or np.any(delays < 0):
+        raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0 s")
+    verdicts = _batch_stable(plant, gains, delays) if stable is None else np.asarray(stable, dtype=bool)
+    if verdicts.shape != (len(gains),):
+        raise ParameterError(f"stable of shape {verdicts.shape} is not allowed: must be ({len(gains)},)")
+    if not verdicts.all():
+        bad = int(np.flatnonzero(~verdicts)[0])
+        raise StabilityError(f"loop {bad} (gains {gains[bad].tolist()}, delays {delays[bad].tolist()} s) is not "
+                             "allowed: it is unstable; no stationary response")
+    k = len(gains)
+    rms: dict[str, np.ndarray] = {}
+    if spectrum.f_min == 0.0 and spectrum.waviness >= 1.0:
+        # a response to a static offset (H(0) != 0) makes the integral diverge at 0
+        h0 = plant_transfer_function(plant, [0.0, 1.0], outputs=names, gains=gains, delays=delays, speed=speed)
+        for name in names:
+            at0, probe = np.abs(h0[name][..., 0]), np.abs(h0[name][..., 1])
+            if np.any(at0 > 1e-9 * np.maximum(probe, 1e-300)):
+                rms[name] = np.where(at0 > 1e-9 * np.maximum(probe, 1e-300), math.inf, math.nan)
+    from .plant import modes
+
+    natural = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
+    lo, hi = spectrum.f_min, spectrum.f_max
+    edges = [lo] + sorted(f for f in natural if lo < f < hi) + [hi]
+    if math.isinf(hi) and len(edges) == 2:
+        edges = [lo, max(lo, 0.0) + 1.0, hi]
+    previous, change, n_nodes = None, math.inf, 0
+    for pieces in PANEL_REFINEMENTS:
+        nodes, weights = _panel_nodes(edges, pieces)
+        n_nodes = nodes.size
+        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=names, gains=gains, delays=delays,
+                                    speed=speed)
+        g = spectrum.psd(nodes) * weights
+        current = {name: np.sqrt(np.abs(h[name]).reshape(k, -1) ** 2 @ g) for name in names}
+        if previous is not None:
+            change = max(float(np.max(np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)))
+                         for n in names)
+            if change < rtol:
+                break
+        previous = current
+    for name in names:
+        value = current[name]
+        if name in rms:
+            value = np.where(np.isinf(rms[name]), math.inf, value)
+        rms[name] = value
+    return StationaryBatch(rms={n: rms[n] for n in names}, gains=gains, delays=delays, nodes=int(n_nodes),
+                           change=float(change), converged=bool(change < rtol), spectrum=spectrum)
+
+
 def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,
                    method: str = "auto", rtol: float = 1e-10) -> StationaryResponse:
     """Stationary RMS of a plant's outputs on a road spectrum (every track the same profile).
@@ -249,10 +449,12 @@ def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float 
     speed : float, optional
         m/s, for the wheelbase delays of multi-axle models (default
         :data:`tdsuspension.frequency.DEFAULT_SPEED`).
-    method : {"auto", "lyapunov", "quadrature"}
-        ``"auto"`` takes the Lyapunov equation where it applies.
+    method : {"auto", "lyapunov", "quadrature", "panels"}
+        ``"auto"`` takes the Lyapunov equation where it applies, else the adaptive
+        quadrature; ``"panels"`` is :func:`stationary_rms_batch` on this one loop.
     rtol : float
-        Relative tolerance of the quadrature.
+        Relative tolerance of the quadrature (of the panels: the relative change between
+        refinements).
 
     Returns
     -------
@@ -284,6 +486,12 @@ def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float 
         method = "lyapunov" if reason is None else "quadrature"
     if method == "lyapunov":
         rms = _lyapunov(plant, spectrum, names)
+    elif method == "panels":
+        batch = stationary_rms_batch(plant, spectrum, outputs=names, speed=speed, rtol=rtol)
+        if not batch.converged:
+            raise ParameterError(f"method = 'panels' is not allowed here: it did not settle to rtol = {rtol!r} "
+                                 f"(last relative change {batch.change:.3g}); use 'quadrature'")
+        rms = {k: float(v[0]) for k, v in batch.rms.items()}
     else:
         rms = _quadrature(plant, spectrum, names, speed=speed, rtol=rtol)
     return StationaryResponse(rms={k: rms[k] for k in names}, method=method, spectrum=spectrum)

@@ -7,10 +7,9 @@ loops are evaluated together: the controllers of one member share its plant, so 
 gains and delays form one batch of the transfer function or of the simulator.
 
 - ``spectral``: exact steady state. A harmonic road from the transfer function at its
-  line; a random road (the paper's or ISO 8608) from its continuous spectrum,
-  ``sigma^2 = int |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre panels between the loop's
-  natural frequencies, the number of nodes doubled until the result settles (the batched
-  counterpart of :func:`tdsuspension.stationary.stationary_rms`, checked against it).
+  line; a random road (the paper's or ISO 8608) from its continuous spectrum by
+  :func:`tdsuspension.stationary.stationary_rms_batch` (one panel quadrature for the
+  member's loops).
 - ``time``: the batched simulator (:func:`simulate_batch`, the one adapter to it).
 """
 
@@ -21,14 +20,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import ParameterError, StabilityError, TdsuspensionError
+from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
 __all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported",
-           "band_rms", "member_plant", "margin_outputs"]
+           "member_plant", "margin_outputs"]
 
-#: Relative accuracy at which the band quadrature stops doubling its nodes.
+#: Relative change at which the band quadrature stops refining.
 BAND_RTOL = 1e-9
 
 
@@ -145,72 +144,20 @@ def margin_outputs(plant, gains, delays) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------------- spectral
-def _panels(plant, lo: float, hi: float) -> np.ndarray:
-    from ..plant import modes
-
-    freqs = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
-    edges = sorted({lo, hi, *(f for f in freqs if lo < f < hi)})
-    return np.array(edges)
-
-
-def _gauss_nodes(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(n)
-    a, b = edges[:-1, None], edges[1:, None]
-    nodes = (a + b) / 2 + (b - a) / 2 * x
-    weights = (b - a) / 2 * w
-    return nodes.ravel(), np.broadcast_to(weights, nodes.shape).ravel()
-
-
-def band_rms(plant, spectrum, gains, delays, *, speed: float, outputs) -> dict[str, np.ndarray]:
-    """Stationary RMS on a band-limited spectrum for a batch of loops of one plant.
-
-    ``sigma^2 = int_{f_min}^{f_max} |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre on panels
-    split at the natural frequencies, each panel subdivided and the nodes doubled until
-    the largest relative change is below :data:`BAND_RTOL`.
-
-    Parameters
-    ----------
-    plant : Plant
-    spectrum : RoadSpectrum
-        With a finite band.
-    gains, delays : ndarray, shape (k, n_channels)
-    speed : float
-        m/s (wheelbase delays).
-    outputs : sequence of str
-
-    Returns
-    -------
-    dict of str -> ndarray, shape (k,)
-    """
+def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
     from ..frequency import plant_transfer_function
-
-    edges = _panels(plant, spectrum.f_min, spectrum.f_max)
-    previous = None
-    for pieces in (4, 8, 16, 32, 64):
-        fine = np.unique(np.concatenate([np.linspace(a, b, pieces + 1) for a, b in zip(edges[:-1], edges[1:])]))
-        nodes, weights = _gauss_nodes(fine, 8)
-        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=outputs, gains=gains, delays=delays,
-                                    speed=speed)
-        g = spectrum.psd(nodes) * weights
-        current = {k: np.sqrt(np.abs(v) ** 2 @ g) for k, v in h.items()}
-        if previous is not None:
-            change = max(float(np.max(np.abs(current[k] - previous[k]) / np.maximum(np.abs(current[k]), 1e-300)))
-                         for k in outputs)
-            if change < BAND_RTOL:
-                break
-        previous = current
-    return current
-
-
-def _spectral(study, plant, road, speed, gains, delays, outputs):
-    from ..frequency import plant_transfer_function
-    from ..stationary import RoadSpectrum
+    from ..stationary import RoadSpectrum, stationary_rms_batch
 
     if study.road == "harmonic":
         h = plant_transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
         amplitude = {k: road.amplitude * np.abs(v[..., 0]) for k, v in h.items()}
         return {k: v / math.sqrt(2.0) for k, v in amplitude.items()}, amplitude
-    rms = band_rms(plant, RoadSpectrum.of_road(road), gains, delays, speed=speed, outputs=outputs)
+    batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
+                                 speed=speed, rtol=BAND_RTOL, stable=stable)
+    if not batch.converged:
+        raise TdsuspensionError(f"the band quadrature did not settle to {BAND_RTOL:g} (last relative change "
+                             f"{batch.change:.3g})")
+    rms = batch.rms
     # a Gaussian stationary response has no bounded peak
     return rms, {k: np.full(len(gains), math.nan) for k in outputs}
 
@@ -358,15 +305,18 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         valid.append(row)
     gains = np.array(settings)
     delays = np.array(batch_delays)
+    # the loops after the passive reference passed the screen above
+    stable = np.ones(len(gains), dtype=bool)
+    stable[0] = loop_stable(plant, gains[0], delays[0])
     try:
         if study.evaluator == "spectral":
-            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs)
+            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs, stable)
             done = np.ones(len(gains), dtype=bool)
         else:
             duration, dt, settle = _time_settings(study)
             rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
                                              outputs=outputs)
-    except (StabilityError, ParameterError) as exc:
+    except TdsuspensionError as exc:
         for row in [rows[i] for i in range(len(rows)) if rows[i]["status"] == "ok"]:
             row.update(status="failed", error=str(exc))
         return rows
