@@ -113,11 +113,6 @@ def test_bad_top_level_entries_are_refused(old, new, fragment):
     assert fragment in str(info.value)
 
 
-def test_the_time_evaluator_refuses_a_model_it_cannot_simulate():
-    with pytest.raises(ParameterError, match="evaluator = 'time'.*seat-quarter-car"):
-        parse_study('format = 1\nmodel = "half-car"\nevaluator = "time"\n[[controller]]\nname = "passive"\n')
-
-
 def test_bad_study_files_on_the_command_line(tmp_path):
     cases = {
         "unknown.toml": ('wheel_size = { values = [1.0] }', "factors.wheel_size is not allowed"),
@@ -225,6 +220,33 @@ def test_monte_carlo_passive_rms_against_the_exact_spectral_value():
         assert estimate == pytest.approx(float(exact[name].iloc[0]), rel=0.01), name
         # the runs differ (independent phases), the spectral value does not
         assert timed[name].std() > 0 and exact[name].nunique() == 1
+
+
+@pytest.mark.slow
+def test_time_evaluator_on_the_half_car_against_the_exact_spectral_value():
+    """The half car through the plant simulator (wheelbase delay at 15 m/s, a delayed
+    channel on the front wheel): the mean square of 8 independently seeded 28 s runs against
+    the exact stationary RMS of the road's continuous spectrum, passive and delayed."""
+    text = ('format = 1\nmodel = "half-car"\nroad = "random"\nevaluator = "time"\nseed = 4\nsamples = 8\n'
+            'duration = 30.0\nsettle = 2.0\ndt = 0.002\n[factors]\nspeed = { values = [15.0] }\n'
+            '[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\nchannel = "front"\n'
+            'g = -3000.0\ntau = 0.05\n')
+    timed = run_study(parse_study(text), workers=0)
+    exact = run_study(parse_study(text.replace('"time"', '"spectral"').replace(
+        "duration = 30.0\nsettle = 2.0\ndt = 0.002\n", "")), workers=0)
+    assert (timed["status"] == "ok").all() and (exact["status"] == "ok").all()
+    assert timed["road_seed"].nunique() == 8
+    names = ("body_acceleration", "body_pitch_acceleration", "front_suspension_deflection",
+             "rear_tire_dynamic_load")
+    for controller in ("passive", "delay"):
+        t, e = timed[timed["controller"] == controller], exact[exact["controller"] == controller]
+        for name in names + (("front_force",) if controller == "delay" else ()):
+            estimate = math.sqrt(float(np.mean(t[name].to_numpy() ** 2)))
+            assert estimate == pytest.approx(float(e[name].iloc[0]), rel=0.01), (controller, name)
+    # the delayed channel changes the response, so the two comparisons are not one
+    passive, delay = (exact[exact["controller"] == c]["front_suspension_deflection"].iloc[0]
+                      for c in ("passive", "delay"))
+    assert abs(delay / passive - 1) > 0.05
 
 
 def test_sobol_indices_of_an_additive_function():

@@ -10,7 +10,8 @@ gains and delays form one batch of the transfer function or of the simulator.
   line; a random road (the paper's or ISO 8608) from its continuous spectrum by
   :func:`tdsuspension.stationary.stationary_rms_batch` (one panel quadrature for the
   member's loops).
-- ``time``: the batched simulator (:func:`simulate_batch`, the one adapter to it).
+- ``time``: the plant simulator on any model (:func:`simulate_batch`, the one adapter to
+  :func:`tdsuspension.simulation.simulate_plant`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
-__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported",
+__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch",
            "member_plant", "margin_outputs"]
 
 #: Relative change at which the band quadrature stops refining.
@@ -163,48 +164,47 @@ def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
 
 
 # ---------------------------------------------------------------------- time
-def time_model_supported(plant) -> str | None:
-    """Why the time evaluator cannot take `plant` (None when it can)."""
-    from ..models.paper import PAPER_PARAMETER_NAMES, seat_quarter_car
-    from ..parameters import VehicleParameters
+def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs,
+                   speed: float) -> tuple[dict, dict, np.ndarray]:
+    """RMS and peak of each output after `settle` for a batch of loops of one plant, by
+    :func:`tdsuspension.simulation.simulate_plant` (the one place a study calls it).
 
-    try:
-        values = {k: plant.parameters()[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-        values.update({k: plant.parameters()[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-        same = seat_quarter_car(VehicleParameters(**values), channel=plant.channels[0])
-    except (KeyError, IndexError, TdsuspensionError):
-        same = None
-    if same is None or any(not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
-                           for k in ("A", "B_x", "E", "C_y", "sensors")):
-        return (f"the time simulator takes the paper's model (seat-quarter-car) so far, not {plant.name!r}; "
-                "use evaluator = 'spectral'")
-    return None
-
-
-def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs):
-    """RMS and peak of each output after `settle` for a batch of loops of one plant, by the
-    time simulator (the one place a study calls it).
+    Parameters
+    ----------
+    plant : Plant
+    road : Road
+        The profile of every track.
+    gains, delays : ndarray, shape (k, n_channels)
+    duration, dt, settle : float
+        s.
+    outputs : sequence of str
+    speed : float
+        m/s (wheelbase delays).
 
     Returns
     -------
     (rms, peak, simulated) : dicts of str -> ndarray (k,), and ndarray of bool (k,)
+        ``simulated`` is False for a loop that diverged or whose active delay is shorter
+        than `dt` (the simulator needs at least one step of delay); its values are NaN.
     """
-    from ..model import DelayedFeedback, VehicleModel
-    from ..models.paper import PAPER_PARAMETER_NAMES
-    from ..parameters import VehicleParameters
-    from ..simulation import simulate
+    from ..simulation import simulate_plant
 
-    p = plant.parameters()
-    values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-    values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-    model = VehicleModel(parameters=VehicleParameters(**values), feedback=DelayedFeedback())
-    names = [k for k in outputs]
-    result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
-                      keep_states=False)
+    names = list(outputs)
+    k = len(gains)
+    runnable = ~np.any((gains != 0) & (delays < dt), axis=1)
+    rms = {n: np.full(k, math.nan) for n in names}
+    peak = {n: np.full(k, math.nan) for n in names}
+    simulated = np.zeros(k, dtype=bool)
+    if not runnable.any():
+        return rms, peak, simulated
+    result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable], delays=delays[runnable],
+                            speed=speed, outputs=names, keep_states=False)
     window = result.time >= settle
-    rms = {k: np.sqrt(np.mean(result.outputs[k][:, window] ** 2, axis=-1)) for k in names}
-    peak = {k: np.max(np.abs(result.outputs[k][:, window]), axis=-1) for k in names}
-    return rms, peak, np.asarray(result.simulated & ~result.diverged)
+    for n in names:
+        rms[n][runnable] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
+        peak[n][runnable] = np.max(np.abs(result.outputs[n][:, window]), axis=-1)
+    simulated[runnable] = result.bounded
+    return rms, peak, simulated
 
 
 def _time_settings(study: Study) -> tuple[float, float, float]:
@@ -315,7 +315,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         else:
             duration, dt, settle = _time_settings(study)
             rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
-                                             outputs=outputs)
+                                             outputs=outputs, speed=speed)
     except TdsuspensionError as exc:
         for row in [rows[i] for i in range(len(rows)) if rows[i]["status"] == "ok"]:
             row.update(status="failed", error=str(exc))
@@ -324,8 +324,8 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     reference = {k: float(rms[k][0]) for k in weights}
     for i, row in enumerate(valid, start=1):
         if not done[i]:
-            row.update(status="failed", error="the simulation did not complete (diverged or refused by its "
-                                              "stability check)")
+            row.update(status="failed", error="the simulation did not complete (it diverged, or the active "
+                                              "delay is shorter than the step dt)")
             continue
         for k in outputs:
             row[k] = float(rms[k][i])

@@ -420,12 +420,6 @@ def _check_against_model(label: str, study: Study) -> None:
                                  f"that name; factors are its parameters ({', '.join(known)}), "
                                  f"{', '.join(ROAD_FACTORS)}"
                                  f"{', ' + ', '.join(controllers) if controllers else ''}")
-    if study.evaluator == "time":
-        from .evaluators import time_model_supported
-
-        reason = time_model_supported(plant)
-        if reason is not None:
-            raise _refuse(label, "evaluator", "time", reason)
     cases = study.samples * math.prod(len(f.values) for f in study.grid_factors) * len(study.controllers)
     if study.sampling == "saltelli":
         cases *= len(study.distributed_factors) + 2
