@@ -20,15 +20,15 @@ from ._common import add_output_options, add_vehicle_options, emit, vehicle_from
 ROADS = {"harmonic": "paper-harmonic", "random": "paper-random"}
 
 
-def _add_problem_options(p) -> None:
+def _add_problem_options(p, *, population: bool = False) -> None:
     add_vehicle_options(p)
     prob = p.add_argument_group("problem")
-    prob.add_argument("--road", required=True, choices=tuple(ROADS),
+    prob.add_argument("--road", required=not population, default=None, choices=tuple(ROADS),
                       help="harmonic: the paper's 0.05 sin(6.6 t) m (Table 3); random: the "
                            "paper's random road (Table 4, reconstructed)")
     prob.add_argument("--road-seed", type=int, default=None, metavar="S",
                       help="random: seed of the road's phases (default 2021, the scenario's)")
-    prob.add_argument("--evaluator", choices=tuple(EVALUATORS), default="time",
+    prob.add_argument("--evaluator", choices=tuple(EVALUATORS), default=None,
                       help="time: batched time simulation, window after the settle time "
                            "(the paper's method; default); spectral: exact steady state "
                            "from the transfer function at the road's sinusoids")
@@ -51,7 +51,15 @@ def register(subparsers) -> None:
                     "(g, tau), its objective and terms, and the objective at the paper's "
                     "reported optimum. A progress bar goes to stderr when it is a terminal. "
                     "Exit code 1 if no feasible (stable) point was found.")
-    _add_problem_options(p)
+    _add_problem_options(p, population=True)
+    rob = p.add_argument_group("robust design over a population")
+    rob.add_argument("--population", metavar="STUDY.toml", default=None,
+                     help="a study file (docs/studies.md): optimise the (g, tau) of its delayed "
+                          "controller over its sampled vehicles, roads and speeds with the spectral "
+                          "evaluator, every member stable; replaces --road and the vehicle options")
+    rob.add_argument("--robust", default=None, metavar="CRITERION",
+                     help="with --population: minimise the mean, quantile:Q (e.g. quantile:0.9) or "
+                          "worst of the members' objective (default worst)")
     s = p.add_argument_group("search")
     s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
                    help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
@@ -91,6 +99,9 @@ def register(subparsers) -> None:
 def _scenario(args):
     from ..scenarios import get_scenario
 
+    if args.road is None:
+        raise ParameterError("--road is required (harmonic or random), or --population STUDY.toml for a robust "
+                             "design")
     if args.road_seed is not None and args.road != "random":
         raise ParameterError(f"--road-seed is not allowed with --road {args.road}: it belongs to --road random")
     # checked here: the scenario calls it `seed`, which is --seed (the optimiser's) in this command
@@ -104,6 +115,8 @@ def _problem(args) -> tuple:
     from ..metrics import DEFAULT_Z_MAX
     from ..model import VehicleModel
 
+    if args.evaluator is None:
+        args.evaluator = "time"
     options = {"z_max": DEFAULT_Z_MAX if args.z_max is None else args.z_max}
     if args.force_limit is not None:
         if args.evaluator != "time":
@@ -157,10 +170,70 @@ def _point_line(label: str, ev: dict) -> str:
     return f"{label}: g = {ev['g']:.10g} N/m, tau = {ev['tau']:.10g} s, J = {j_text} ({state})"
 
 
+def _population_conflicts(args) -> None:
+    given = [name for name, value in (("--road", args.road), ("--road-seed", args.road_seed),
+                                      ("--evaluator", args.evaluator), ("--z-max", args.z_max),
+                                      ("--force-limit", args.force_limit), ("--params", args.params),
+                                      ("--set", args.assignments or None), ("--plot", args.plot))
+             if value is not None]
+    if given:
+        raise ParameterError(f"{given[0]} is not allowed with --population: the study file names the model, its "
+                             "values, the roads and the spectral evaluator")
+
+
+def _summary_line(label: str, s: dict) -> str:
+    def num(x):
+        return "unstable" if x is None else f"{x:.6g}"
+
+    state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE" if s["unstable"]
+             else f"all {len(s['members'])} members stable")
+    return (f"{label}: g = {s['g']:.10g} N/m, tau = {s['tau']:.10g} s; J over the population: mean "
+            f"{num(s['mean'])}, median {num(s['q50'])}, 90 % {num(s['q90'])}, worst {num(s['worst'])} ({state})")
+
+
+def run_population(args) -> int:
+    from .._json import to_jsonable
+    from ..studies import read_study
+    from ..studies.robust import RobustCriterion, optimize_population
+
+    _population_conflicts(args)
+    criterion = RobustCriterion.parse("worst" if args.robust is None else args.robust, option="--robust")
+    study = read_study(args.population, option="--population")
+    show = not args.json and sys.stderr.isatty()
+    progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
+    try:
+        result = optimize_population(study, robust=criterion, method=args.method, particles=args.particles,
+                                     iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
+                                     tau_bounds=args.tau_bounds, polish=args.polish, callback=progress)
+    finally:
+        progress.close()
+    out = to_jsonable(result.to_dict())
+    lines = [f"study {study.name!r}: {out['members']} members (model {study.model}, road {study.road}), "
+             f"spectral evaluator; criterion: {criterion.name} of J; method: {out['method']}, {out['particles']} "
+             f"particles x {out['iterations']} iterations, seed {out['seed']}",
+             _summary_line("robust optimum", out["robust"]),
+             _summary_line("paper's optimum", out["paper"])]
+    if out.get("note"):
+        lines.append("note: " + out["note"])
+    if result.invalid:
+        lines.append(f"{len(result.invalid)} member(s) left out (values the model refuses), first: "
+                     f"{result.invalid[0][1]}")
+    if not result.feasible:
+        lines.append("no design keeps every member stable (exit code 1): " + (result.search.message or ""))
+    lines.append(f"{out['evaluations']} designs on the whole population in {result.seconds:.2f} s")
+    emit(args, out, "\n".join(lines))
+    return 0 if result.feasible else 1
+
+
 def run_optimize(args) -> int:
     from .._json import to_jsonable
     from ..optimize.feedback import optimize_feedback
 
+    if args.population is not None:
+        return run_population(args)
+    if args.robust is not None:
+        raise ParameterError(f"--robust {args.robust} is not allowed without --population STUDY.toml: it "
+                             "aggregates the objective over a study's population")
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)

@@ -25,7 +25,7 @@ from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
-__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch",
+__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
            "member_plant", "margin_outputs"]
 
 #: Relative change at which the band quadrature stops refining.
@@ -258,6 +258,12 @@ def evaluate_case(study: Study, member: Member, controller: int) -> dict:
     return _evaluate_member(study, _base(study), member, start, only=controller)[0]
 
 
+def case_objective(rms: dict, reference: dict, weights: dict):
+    """The Eq. (15)-like J of a case: ``sum_i mu_i sigma_i / sigma_i,passive`` over the
+    model's objective outputs, against the same member's passive RMS."""
+    return sum(w * np.asarray(rms[k]) / reference[k] for k, w in weights.items())
+
+
 def _evaluate_member(study: Study, base, member: Member, start: int, *, only: int | None = None) -> list[dict]:
     specs = study.controllers
     rows = [_base_row(study, member, spec, start + i) for i, spec in enumerate(specs)]
@@ -330,7 +336,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         for k in outputs:
             row[k] = float(rms[k][i])
             row[f"peak_{k}"] = float(peak[k][i])
-        row["objective"] = (sum(w * float(rms[k][i]) / reference[k] for k, w in weights.items())
+        row["objective"] = (float(case_objective({k: rms[k][i] for k in weights}, reference, weights))
                             if done[0] else math.nan)
     return rows
 

@@ -171,8 +171,8 @@ class Study:
                 "road_class": self.road_class, "speed": self.speed}
 
 
-def read_study(path: str | Path) -> Study:
-    """Read and validate a study file.
+def read_study(path: str | Path, *, option: str = "STUDY") -> Study:
+    """Read and validate a study file (`option`: how refusals to read it name it).
 
     Raises
     ------
@@ -180,7 +180,7 @@ def read_study(path: str | Path) -> Study:
         One line naming the entry, its value and what is allowed.
     """
     path = Path(path)
-    text = read_text("STUDY", path)
+    text = read_text(option, path)
     return parse_study(text, label=path.name, base_dir=str(path.parent))
 
 

@@ -1,0 +1,460 @@
+"""Robust design: the ``(g, tau)`` of a study's delayed controller that minimises the mean,
+a quantile or the worst case of the case objective over the study's population (vehicles,
+roads, speeds, controller drifts), every member's loop stable (``docs/studies.md``).
+
+:class:`PopulationObjective` is the swarm objective (positions ``(p, 2)`` in, costs ``(p,)``
+out) built from the study's members with the spectral evaluator; :func:`optimize_population`
+runs an optimiser of :data:`tdsuspension.optimize.baselines.METHODS` on it and evaluates the
+robust optimum and the paper's optimum on the same population.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_callable, check_choice, check_flag
+from ..errors import ParameterError, TdsuspensionError
+from .cases import members as study_members
+from .evaluators import case_objective
+from .spec import Study
+
+__all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "PopulationSummary", "RobustOptimization",
+           "optimize_population", "case_objective"]
+
+#: The robust criteria: ``mean``, ``quantile:Q`` (0 < Q < 1) and ``worst``.
+CRITERIA = ("mean", "quantile", "worst")
+
+
+@dataclass(frozen=True)
+class RobustCriterion:
+    """How a population's objectives become one cost: their mean, a quantile, or the worst.
+
+    Attributes
+    ----------
+    kind : {"mean", "quantile", "worst"}
+    level : float
+        The quantile's level, 0 < level < 1 (``quantile`` only).
+    """
+
+    kind: str
+    level: float | None = None
+
+    def __post_init__(self) -> None:
+        check_choice("robust", self.kind, CRITERIA)
+        if self.kind == "quantile":
+            if not (isinstance(self.level, (int, float)) and 0 < self.level < 1):
+                raise ParameterError(f"robust = 'quantile:{self.level}' is not allowed: the level must lie "
+                                     "strictly between 0 and 1 (e.g. quantile:0.9)")
+        elif self.level is not None:
+            raise ParameterError(f"robust = '{self.kind}:{self.level}' is not allowed: only quantile takes a level")
+
+    @classmethod
+    def parse(cls, text, *, option: str = "robust") -> "RobustCriterion":
+        """``"mean"``, ``"worst"`` or ``"quantile:0.9"``; refusals name `option`."""
+        if isinstance(text, RobustCriterion):
+            return text
+        allowed = "mean, quantile:Q with 0 < Q < 1 (e.g. quantile:0.9), or worst"
+        if not isinstance(text, str):
+            raise ParameterError(f"{option} = {text!r} is not allowed: must be {allowed}")
+        kind, sep, level = text.strip().partition(":")
+        if kind not in CRITERIA or (kind == "quantile") != bool(sep):
+            raise ParameterError(f"{option} = {text!r} is not allowed: must be {allowed}")
+        if kind != "quantile":
+            return cls(kind)
+        try:
+            q = float(level)
+        except ValueError:
+            q = math.nan
+        if not 0 < q < 1:
+            raise ParameterError(f"{option} = {text!r} is not allowed: must be {allowed}")
+        return cls(kind, q)
+
+    @property
+    def name(self) -> str:
+        return f"quantile:{self.level:g}" if self.kind == "quantile" else self.kind
+
+    def aggregate(self, values) -> np.ndarray:
+        """One cost per row of `values` (shape (p, n)); ``inf`` where a member is not finite
+        (unstable: every member must be stable)."""
+        values = np.atleast_2d(np.asarray(values, dtype=float))
+        bad = ~np.all(np.isfinite(values), axis=1)
+        safe = np.where(np.isfinite(values), values, 0.0)
+        if self.kind == "mean":
+            out = safe.mean(axis=1)
+        elif self.kind == "worst":
+            out = safe.max(axis=1)
+        else:
+            out = np.quantile(safe, self.level, axis=1)
+        return np.where(bad, math.inf, out)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"kind": self.kind, "level": self.level, "name": self.name}
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    """One population member ready for a swarm: its plant, road, channel and passive RMS."""
+
+    index: int
+    plant: object
+    road: object
+    speed: float
+    reference: dict
+    paper: tuple | None          # (VehicleParameters, sensor, actuator) of the paper's model
+
+
+def _paper_structure(plant, channel: int):
+    """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
+    channels as channel `channel` (then the swarm's exact stability test applies), else None."""
+    from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
+        seat_quarter_car
+    from ..parameters import VehicleParameters
+
+    ch = plant.channels[channel]
+    names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
+             if paper_channel(sensor=s, actuator=a).sensor == ch.sensor and actuator == ch.actuator]
+    if not names:
+        return None
+    try:
+        p = plant.parameters()
+        values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
+        values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
+        parameters = VehicleParameters(**values)
+        same = seat_quarter_car(parameters, channel=paper_channel(sensor=names[0][0], actuator=names[0][1]))
+    except (KeyError, TdsuspensionError):
+        return None
+    if len(plant.channels) != 1 or any(
+            not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
+            for k in ("M", "C", "K", "B_x", "E", "sensors")):
+        return None
+    return parameters, names[0][0], names[0][1]
+
+
+class PopulationObjective:
+    """The objective of every member of a study's population for a swarm of ``(g, tau)``.
+
+    Each member's vehicle, road and speed come from its factor values; a controller factor
+    (``LABEL.g``, ``LABEL.tau``) of the optimised controller acts on the swarm's values as
+    in a study (``relative = true`` multiplies, otherwise replaces). A member whose values
+    the model refuses is left out (:attr:`invalid`).
+
+    Parameters
+    ----------
+    study : Study
+        With ``evaluator = "spectral"`` and a controller of kind ``delay``.
+    controller : str, optional
+        The label of the delayed controller optimised (default the study's first ``delay``).
+    criterion : RobustCriterion or str
+        How :meth:`__call__` aggregates the members' objectives.
+    """
+
+    def __init__(self, study: Study, *, controller: str | None = None, criterion="worst") -> None:
+        from .evaluators import _base, _passive, _road, member_plant
+
+        if not isinstance(study, Study):
+            raise ParameterError(f"study = {study!r} is not allowed: must be a Study")
+        if study.evaluator != "spectral":
+            raise ParameterError(f"{study.name}: evaluator = {study.evaluator!r} is not allowed for a robust design: "
+                                 "it needs evaluator = 'spectral' (thousands of loops per iteration)")
+        delays = [c for c in study.controllers if c.kind == "delay"]
+        if controller is not None:
+            check_choice("controller", controller, [c.label for c in delays])
+            delays = [c for c in delays if c.label == controller]
+        if not delays:
+            raise ParameterError(f"{study.name}: the study has no controller of kind 'delay', which is not allowed "
+                                 "for a robust design: add [[controller]] name = \"delay\" (its g and tau are the "
+                                 "starting design; the population's factors on it apply to the swarm)")
+        self.study = study
+        self.spec = delays[0]
+        self.criterion = RobustCriterion.parse(criterion)
+        base = _base(study)
+        self.weights = dict(base.objective.weights)
+        self.outputs = list(self.weights)
+        self.channel = base.channel_names.index(self.spec.channel or base.channels[0].name)
+        self.members: list[_Prepared] = []
+        self.invalid: list[tuple[int, str]] = []
+        population = study_members(study)
+        self._member_values = {m.index: m for m in population}
+        for member in population:
+            try:
+                plant = _passive(member_plant(study, member, base))
+                road, speed = _road(study, member)
+                self._scales(member)
+            except ParameterError as exc:
+                self.invalid.append((member.index, str(exc)))
+                continue
+            rms = self._measure(plant, road, speed, np.zeros((1, len(plant.channels))),
+                                np.array([[c.delay for c in plant.channels]]))
+            self.members.append(_Prepared(index=member.index, plant=plant, road=road, speed=speed,
+                                          reference={k: float(v[0]) for k, v in rms.items()},
+                                          paper=_paper_structure(plant, self.channel)))
+        if not self.members:
+            raise ParameterError(f"{study.name}: every member of the population is invalid, which is not allowed "
+                                 f"for a robust design (first: {self.invalid[0][1]})")
+        self._characteristic: dict[int, object] = {}
+        self.evaluations = 0
+
+    def _scales(self, member) -> dict[str, tuple[str, float]]:
+        """How the member changes the swarm's (g, tau): name -> ("times" | "set", value)."""
+        relative = {f.name for f in self.study.factors if f.relative}
+        out = {}
+        for key in ("g", "tau"):
+            name = f"{self.spec.label}.{key}"
+            given = member.value(name)
+            if given is not None:
+                out[key] = ("times" if name in relative else "set", float(given))
+        return out
+
+    def _settings(self, member_index: int, g: np.ndarray, tau: np.ndarray, n_channels: int):
+        scales = self._scales(self._member_values[member_index])
+        values = {"g": g.astype(float), "tau": tau.astype(float)}
+        for key, (how, v) in scales.items():
+            values[key] = values[key] * v if how == "times" else np.full_like(values[key], v)
+        gains = np.zeros((g.size, n_channels))
+        delays = np.zeros((g.size, n_channels))
+        gains[:, self.channel] = values["g"]
+        delays[:, self.channel] = values["tau"]
+        return gains, delays
+
+    def _measure(self, plant, road, speed, gains, delays) -> dict[str, np.ndarray]:
+        from ..frequency import plant_transfer_function
+        from ..stationary import RoadSpectrum, stationary_rms_batch
+        from .evaluators import BAND_RTOL
+
+        if self.study.road == "harmonic":
+            h = plant_transfer_function(plant, [road.omega], outputs=self.outputs, gains=gains, delays=delays,
+                                        speed=speed)
+            return {k: road.amplitude * np.abs(v[..., 0]) / math.sqrt(2.0) for k, v in h.items()}
+        batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays,
+                                     outputs=self.outputs, speed=speed, rtol=BAND_RTOL,
+                                     stable=np.ones(len(gains), dtype=bool))
+        return batch.rms
+
+    def _stable(self, member: _Prepared, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
+        j = self.channel
+        g, tau = gains[:, j], delays[:, j]
+        ok = np.isfinite(g) & np.isfinite(tau) & (tau >= 0)
+        out = np.zeros(g.size, dtype=bool)
+        if not ok.any():
+            return out
+        if member.paper is not None:
+            from ..stability import stable_mask
+
+            parameters, sensor, actuator = member.paper
+            out[ok] = stable_mask(parameters, g[ok], tau[ok], sensor=sensor, actuator=actuator)
+            return out
+        from .evaluators import loop_stable
+
+        if member.index not in self._characteristic:
+            from ..stability.characteristic import plant_characteristic
+
+            self._characteristic[member.index] = plant_characteristic(member.plant,
+                                                                      channel=member.plant.channels[j].name)
+        for i in np.flatnonzero(ok):
+            out[i] = loop_stable(member.plant, gains[i], delays[i], characteristic=self._characteristic[member.index])
+        return out
+
+    def objectives(self, g, tau) -> np.ndarray:
+        """J of every member for each ``(g[i], tau[i])``: shape (p, n_members); ``inf`` where
+        that member's loop is unstable (never evaluated)."""
+        g = np.atleast_1d(np.asarray(g, dtype=float))
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        g, tau = np.broadcast_arrays(g, tau)
+        out = np.full((g.size, len(self.members)), math.inf)
+        for column, member in enumerate(self.members):
+            gains, delays = self._settings(member.index, g, tau, len(member.plant.channels))
+            stable = self._stable(member, gains, delays)
+            if stable.any():
+                rms = self._measure(member.plant, member.road, member.speed, gains[stable], delays[stable])
+                out[stable, column] = case_objective(rms, member.reference, self.weights)
+        self.evaluations += g.size
+        return out
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of positions (p, 2) = columns (g, tau): the criterion over the members."""
+        x = np.atleast_2d(np.asarray(swarm, dtype=float))
+        if x.ndim != 2 or x.shape[1] != 2:
+            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) with "
+                                 "columns g (N/m) and tau (s)")
+        return self.criterion.aggregate(self.objectives(x[:, 0], x[:, 1]))
+
+    def summary(self, g: float, tau: float) -> "PopulationSummary":
+        """The population's objectives at one design."""
+        values = self.objectives([g], [tau])[0]
+        return PopulationSummary.of(g, tau, values, criterion=self.criterion,
+                                    members=[m.index for m in self.members])
+
+
+@dataclass(frozen=True, eq=False)
+class PopulationSummary:
+    """One design on the population: each member's J and their mean, quantiles and worst.
+
+    Attributes
+    ----------
+    g, tau : float
+        Gain (N/m) and delay (s) of the design (before the members' controller factors).
+    objectives : ndarray, shape (n_members,)
+        J of each member (``inf``: its loop is unstable).
+    members : list of int
+        The members' indices in the study.
+    cost : float
+        The criterion's value (``inf`` when a member is unstable).
+    """
+
+    g: float
+    tau: float
+    objectives: np.ndarray
+    members: list
+    cost: float
+    criterion: RobustCriterion
+
+    @classmethod
+    def of(cls, g, tau, values, *, criterion: RobustCriterion, members) -> "PopulationSummary":
+        values = np.asarray(values, dtype=float)
+        return cls(g=float(g), tau=float(tau), objectives=values, members=list(members),
+                   cost=float(criterion.aggregate(values[None, :])[0]), criterion=criterion)
+
+    @property
+    def unstable(self) -> int:
+        return int(np.sum(~np.isfinite(self.objectives)))
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.objectives)) if self.unstable == 0 else math.inf
+
+    @property
+    def worst(self) -> float:
+        return float(np.max(self.objectives))
+
+    def quantile(self, level: float) -> float:
+        return float(np.quantile(self.objectives, level)) if self.unstable == 0 else math.inf
+
+    def to_dict(self) -> dict[str, object]:
+        def num(x):
+            return None if not math.isfinite(x) else float(x)
+
+        return {"g": self.g, "tau": self.tau, "criterion": self.criterion.name, "cost": num(self.cost),
+                "unstable": self.unstable, "mean": num(self.mean), "q50": num(self.quantile(0.5)),
+                "q90": num(self.quantile(0.9)), "worst": num(self.worst),
+                "objectives": [num(x) for x in self.objectives], "members": self.members}
+
+
+@dataclass(frozen=True, eq=False)
+class RobustOptimization:
+    """Outcome of :func:`optimize_population`.
+
+    Attributes
+    ----------
+    study : str
+    criterion : RobustCriterion
+    g, tau : float
+        The robust optimum, N/m and s.
+    robust : PopulationSummary
+        The population at the robust optimum.
+    paper : PopulationSummary
+        The population at the paper's optimum for the study's road (harmonic or random).
+    search : OptimizationResult
+    polish : PolishResult or None
+    invalid : list of (int, str)
+        Members left out (values the model refuses) and why.
+    evaluations : int
+        Designs evaluated on the whole population.
+    seconds : float
+    """
+
+    study: str
+    criterion: RobustCriterion
+    g: float
+    tau: float
+    robust: PopulationSummary
+    paper: PopulationSummary
+    search: object
+    polish: object
+    invalid: list
+    evaluations: int
+    seconds: float
+    bounds: np.ndarray
+
+    @property
+    def feasible(self) -> bool:
+        return math.isfinite(self.robust.cost)
+
+    @property
+    def note(self) -> str | None:
+        """Said when the paper's optimum scores better than the search's result."""
+        if self.paper.cost < self.robust.cost:
+            return (f"the paper's optimum scores better on this criterion ({self.paper.cost:.6g} against "
+                    f"{self.robust.cost:.6g}): the search budget is too small for this population (more "
+                    "--particles / --iterations, or keep the polish)")
+        return None
+
+    def to_dict(self) -> dict[str, object]:
+        s = self.search
+        return {"note": self.note, "study": self.study, "criterion": self.criterion.to_dict(), "g": self.g, "tau": self.tau,
+                "feasible": self.feasible, "robust": self.robust.to_dict(), "paper": self.paper.to_dict(),
+                "members": len(self.robust.members), "invalid": [{"member": i, "error": e} for i, e in self.invalid],
+                "method": s.method, "particles": s.particles, "iterations": s.iterations, "seed": s.seed,
+                "search": {"x": s.x.tolist(), "cost": s.cost if math.isfinite(s.cost) else None,
+                           "success": s.success, "message": s.message, "history_best": s.history_best.tolist()},
+                "polish": None if self.polish is None else self.polish.to_dict(),
+                "bounds": {"g": self.bounds[0].tolist(), "tau": self.bounds[1].tolist()},
+                "evaluations": self.evaluations, "seconds": self.seconds}
+
+
+def optimize_population(study: Study, *, robust="worst", method: str = "adaptive-pso", particles: int = 40,
+                        iterations: int = 100, seed: int | None = 0, g_bounds=None, tau_bounds=None,
+                        controller: str | None = None, polish: bool = True,
+                        callback: Callable[[int, float], None] | None = None) -> RobustOptimization:
+    """Robust ``(g, tau)`` over a study's population (spectral evaluator).
+
+    Parameters
+    ----------
+    study : Study
+    robust : str or RobustCriterion
+        ``"mean"``, ``"quantile:Q"`` or ``"worst"`` of the members' J; a design with any
+        unstable member is infeasible.
+    method, particles, iterations, seed, g_bounds, tau_bounds, polish, callback
+        As for :func:`tdsuspension.optimize.optimize_feedback` (default box
+        ``[-2e5, 2e5] N/m x [0, 2] s``).
+    controller : str, optional
+        Label of the study's delayed controller to optimise (default its first).
+
+    Returns
+    -------
+    RobustOptimization
+
+    Raises
+    ------
+    ParameterError
+        For a study the robust design cannot take, or bad options.
+    """
+    from ..optimize.baselines import METHODS
+    from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS, _bounds
+    from ..optimize.polish import Archive, polish as polish_search
+    from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
+
+    started = time.perf_counter()
+    check_choice("method", method, METHODS)
+    check_callable("callback", callback, optional=True)
+    polish = check_flag("polish", polish)
+    bounds = np.array([_bounds("g_bounds", DEFAULT_G_BOUNDS if g_bounds is None else g_bounds),
+                       _bounds("tau_bounds", DEFAULT_TAU_BOUNDS if tau_bounds is None else tau_bounds, delay=True)])
+    objective = PopulationObjective(study, controller=controller, criterion=robust)
+    archive = Archive(objective)
+    search = METHODS[method](archive, bounds, particles=particles, iterations=iterations, seed=seed,
+                             callback=callback)
+    refined, x = None, search.x
+    if polish and search.success:
+        refined = polish_search(objective, bounds, archive, best_x=search.x, best_cost=search.cost)
+        x = refined.x
+    paper_g, paper_tau = PAPER_HARMONIC_OPTIMUM if study.road == "harmonic" else PAPER_RANDOM_OPTIMUM
+    return RobustOptimization(
+        study=study.name, criterion=objective.criterion, g=float(x[0]), tau=float(x[1]),
+        robust=objective.summary(float(x[0]), float(x[1])), paper=objective.summary(paper_g, paper_tau),
+        search=search, polish=refined, invalid=list(objective.invalid), evaluations=objective.evaluations,
+        seconds=time.perf_counter() - started, bounds=bounds)
