@@ -1,13 +1,26 @@
-"""The ``--model`` option: a preset or a model file, with ``--set`` and the one channel's
-``--g``/``--tau``."""
+"""The ``--model`` option: a preset or a model file, with ``--set``, the one channel's
+``--g``/``--tau`` and each channel's ``--channel NAME:g=VALUE,tau=VALUE``."""
 
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..errors import ParameterError
 
-__all__ = ["add_model_options", "plant_from_args"]
+__all__ = ["add_model_options", "plant_from_args", "add_channel_option", "parse_channel",
+           "apply_channels"]
+
+#: What ``--channel`` accepts, for its help and its refusals.
+CHANNEL_FORM = "NAME:g=VALUE,tau=VALUE"
+
+
+def add_channel_option(group) -> None:
+    """``--channel NAME:g=VALUE,tau=VALUE`` (repeatable), destination ``channels``."""
+    group.add_argument("--channel", action="append", default=[], dest="channels", metavar=CHANNEL_FORM,
+                       help="gain (N/m, N s/m for a velocity sensor) and/or delay (s) of the model's "
+                            "delayed channel NAME; repeatable, one per channel (see 'tdsuspension models "
+                            "--model NAME' for the names); the others keep the model's values")
 
 
 def add_model_options(parser: argparse.ArgumentParser, *, feedback: bool = True) -> None:
@@ -26,6 +39,69 @@ def add_model_options(parser: argparse.ArgumentParser, *, feedback: bool = True)
                                 "default the model's")
         group.add_argument("--tau", type=float, default=None, metavar="T",
                            help="delay of the model's delayed channel, s; default the model's")
+        add_channel_option(group)
+
+
+def parse_channel(text: str) -> tuple[str, dict[str, float]]:
+    """``"front:g=1e4,tau=0.01"`` -> ``("front", {"gain": 1e4, "delay": 0.01})``.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``--channel`` and echoing `text`, for anything but ``NAME:KEY=VALUE[,...]``
+        with keys ``g`` and ``tau`` (each at most once) and finite numbers.
+    """
+    def refuse(why: str) -> ParameterError:
+        return ParameterError(f"--channel {text!r} is not allowed: {why} (the form is {CHANNEL_FORM}, "
+                              "g and/or tau)", parameter="--channel", value=text)
+
+    if not isinstance(text, str):
+        raise refuse("must be a string")
+    name, sep, rest = text.partition(":")
+    name = name.strip()
+    if not sep or not name:
+        raise refuse("it must start with the channel's name and ':'")
+    if not rest.strip():
+        raise refuse("nothing follows the ':'")
+    values: dict[str, float] = {}
+    for item in rest.split(","):
+        key, eq, value = (part.strip() for part in item.partition("="))
+        if not eq or key not in ("g", "tau"):
+            raise refuse(f"{item.strip()!r} is not g=VALUE or tau=VALUE")
+        field = "gain" if key == "g" else "delay"
+        if field in values:
+            raise refuse(f"{key} is given twice")
+        try:
+            number = float(value)
+        except ValueError:
+            raise refuse(f"{key} = {value!r} is not a number") from None
+        if not math.isfinite(number):
+            raise refuse(f"{key} = {value} is not finite")
+        values[field] = number
+    return name, values
+
+
+def apply_channels(plant, specs) -> object:
+    """`plant` with each ``--channel`` text applied (a refusal names ``--channel``)."""
+    seen: set[str] = set()
+    for text in specs:
+        name, values = parse_channel(text)
+        if name not in plant.channel_names:
+            raise ParameterError(
+                f"--channel {text!r} is not allowed: model {plant.name!r} has no channel {name!r} (its "
+                f"channels: {', '.join(plant.channel_names) or 'none'})", parameter="--channel", value=text)
+        if name in seen:
+            raise ParameterError(f"--channel {text!r} is not allowed: channel {name!r} is already set by "
+                                 "another --channel", parameter="--channel", value=text)
+        seen.add(name)
+        try:
+            plant = plant.with_channel(name, **values)
+        except ParameterError as exc:
+            restated = exc.restated(f"--channel {text!r}", parameter="--channel", value=text)
+            if restated is None:
+                raise
+            raise restated from None
+    return plant
 
 
 def plant_from_args(args: argparse.Namespace):
@@ -34,12 +110,16 @@ def plant_from_args(args: argparse.Namespace):
 
     plant = load_model(args.model).with_values(args.assignments)
     g, tau = getattr(args, "g", None), getattr(args, "tau", None)
+    channels = getattr(args, "channels", None) or []
     if g is not None or tau is not None:
+        if channels:
+            raise ParameterError("--g/--tau are not allowed with --channel: --g and --tau are the shorthand "
+                                 "for a model's only channel; give its gain and delay in --channel")
         if len(plant.channels) != 1:
             raise ParameterError(
                 f"--g/--tau are not allowed with --model = {args.model!r}: it has "
                 f"{len(plant.channels)} delayed channels ({', '.join(plant.channel_names) or 'none'}); "
-                "set each channel in a model file")
+                f"set each with --channel {CHANNEL_FORM}")
         # one option at a time, so that a refusal names the option (--g, --tau) it came from
         for option, field, value in (("g", "gain", g), ("tau", "delay", tau)):
             if value is None:
@@ -51,4 +131,4 @@ def plant_from_args(args: argparse.Namespace):
                 if restated is None:
                     raise
                 raise restated from None
-    return plant
+    return apply_channels(plant, channels)
