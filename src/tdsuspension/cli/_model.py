@@ -53,7 +53,7 @@ def parse_channel(text: str) -> tuple[str, dict[str, float]]:
     """
     def refuse(why: str) -> ParameterError:
         return ParameterError(f"--channel {text!r} is not allowed: {why} (the form is {CHANNEL_FORM}, "
-                              "g and/or tau)", parameter="--channel", value=text)
+                              "g and/or tau)", parameter="channel", value=text)
 
     if not isinstance(text, str):
         raise refuse("must be a string")
@@ -74,9 +74,9 @@ def parse_channel(text: str) -> tuple[str, dict[str, float]]:
         try:
             number = float(value)
         except ValueError:
-            raise refuse(f"{key} = {value!r} is not a number") from None
+            raise refuse(f"the value of {key}, {value!r}, is not a number") from None
         if not math.isfinite(number):
-            raise refuse(f"{key} = {value} is not finite")
+            raise refuse(f"the value of {key}, {value}, is not finite")
         values[field] = number
     return name, values
 
@@ -89,15 +89,15 @@ def apply_channels(plant, specs) -> object:
         if name not in plant.channel_names:
             raise ParameterError(
                 f"--channel {text!r} is not allowed: model {plant.name!r} has no channel {name!r} (its "
-                f"channels: {', '.join(plant.channel_names) or 'none'})", parameter="--channel", value=text)
+                f"channels: {', '.join(plant.channel_names) or 'none'})", parameter="channel", value=text)
         if name in seen:
             raise ParameterError(f"--channel {text!r} is not allowed: channel {name!r} is already set by "
-                                 "another --channel", parameter="--channel", value=text)
+                                 "another --channel", parameter="channel", value=text)
         seen.add(name)
         try:
             plant = plant.with_channel(name, **values)
         except ParameterError as exc:
-            restated = exc.restated(f"--channel {text!r}", parameter="--channel", value=text)
+            restated = exc.restated(f"--channel {text!r}", parameter="channel", value=text)
             if restated is None:
                 raise
             raise restated from None

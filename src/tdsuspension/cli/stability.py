@@ -17,14 +17,15 @@ from .._validation import check_real
 from ..errors import ParameterError
 from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS, MAX_DELAY, MAX_GAIN,
                       MAX_REGION_MAP_POINTS)
+from ..model import ACTUATORS, SENSORS
 from ._common import (
-    add_feedback_options,
     add_output_options,
     add_vehicle_options,
     emit,
     model_from_args,
     vehicle_from_args,
 )
+from ._model import add_channel_option, plant_from_args
 
 
 #: Range options of each plane: (name, default, unit).
@@ -44,7 +45,22 @@ def register(subparsers) -> None:
                     "classification; the rightmost characteristic root at --tau comes from "
                     "an independent spectral method.")
     add_vehicle_options(p)
-    add_feedback_options(p)
+    fb = p.add_argument_group("delayed feedback f = g * y(t - tau)")
+    fb.add_argument("--g", type=float, default=None, metavar="G",
+                    help="gain of the model's only delayed channel, N/m (N s/m for velocity sensors); default "
+                         "0 for the paper's model, the model's own with --model")
+    fb.add_argument("--tau", type=float, default=None, metavar="T",
+                    help="delay of that channel, s (>= 0); default 0, or the model's own with --model")
+    fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS),
+                    help="measured signal of the paper's model (default wheel_displacement)")
+    fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS),
+                    help="where the force acts in the paper's model (default body_wheel)")
+    from ..models import PRESETS
+
+    fb.add_argument("--model", default=None, metavar="NAME|FILE.toml",
+                    help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file; its channels' "
+                         "gains and delays are the defaults (default: the paper's model, with --params)")
+    add_channel_option(fb)
     p.add_argument("--tau-max", type=float, default=None, metavar="T",
                    help="list critical delays up to T s (default: up to the last possible "
                         "stability switch)")
@@ -62,8 +78,6 @@ def register(subparsers) -> None:
                    help="which parameter plane")
     add_vehicle_options(m)
     fb = m.add_argument_group("feedback channel")
-    from ..model import ACTUATORS, SENSORS
-
     fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS))
     fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS))
     r = m.add_argument_group("ranges (g-tau plane only)")
@@ -94,6 +108,10 @@ def register(subparsers) -> None:
 def run_stability(args) -> int:
     from ..stability import analyze_stability
 
+    if args.model is not None or args.channels:
+        return _run_plant_stability(args)
+    args.g = 0.0 if args.g is None else args.g
+    args.tau = 0.0 if args.tau is None else args.tau
     model = model_from_args(args)
     result = analyze_stability(model, tau_max=args.tau_max)
     out = result.to_dict()
@@ -107,6 +125,50 @@ def run_stability(args) -> int:
         abscissa = [rightmost_roots(model, tau=t, count=2, bands=result.gain_above_one).abscissa
                     for t in taus]
         plot_stability_analysis(result, path=args.plot, tau=taus, abscissa=abscissa)
+        out["plot"] = args.plot
+        text += f"\nfigure written to {args.plot}"
+    emit(args, out, text)
+    return 0
+
+
+def _plant_from_stability_args(args):
+    from ..models import DEFAULT_MODEL
+
+    if args.params:
+        raise ParameterError("--params is not allowed with --model or --channel: a model file gives the whole "
+                             "vehicle (see 'tdsuspension models --export NAME')")
+    for option, default in (("sensor", "wheel_displacement"), ("actuator", "body_wheel")):
+        if getattr(args, option) != default:
+            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with --model or --channel: "
+                                 "the model names each channel's sensor and actuator")
+    if args.model is None:
+        args.model = DEFAULT_MODEL
+    return plant_from_args(args)
+
+
+def _run_plant_stability(args) -> int:
+    from ..stability.plant_stability import analyze_plant_stability
+
+    plant = _plant_from_stability_args(args)
+    result = analyze_plant_stability(plant, tau_max=args.tau_max)
+    out = result.to_dict()
+    text = result.summary()
+    if args.plot:
+        if result.method != "one delay":
+            raise ParameterError(f"--plot {args.plot} is not allowed without --chart for a loop with several "
+                                 "active delayed channels (the delay axis of the figure is one channel's)")
+        from ..plotting import plot_stability_analysis
+        from ..stability import rightmost_roots
+
+        from ..stability.plant_stability import one_channel_delay_system
+
+        exact = result.exact
+        system = one_channel_delay_system(plant)
+        channel = result.deciding_channel
+        top = min(max(exact.tau_max, exact.switch_horizon, channel.delay, 0.1) * 1.2, MAX_DELAY)
+        taus = np.linspace(0.0, top, 121)
+        abscissa = [rightmost_roots(system, tau=t, count=2, bands=exact.gain_above_one).abscissa for t in taus]
+        plot_stability_analysis(exact, path=args.plot, tau=taus, abscissa=abscissa)
         out["plot"] = args.plot
         text += f"\nfigure written to {args.plot}"
     emit(args, out, text)
