@@ -114,8 +114,9 @@ def run_stability(args) -> int:
     args.tau = 0.0 if args.tau is None else args.tau
     model = model_from_args(args)
     result = analyze_stability(model, tau_max=args.tau_max)
-    out = result.to_dict()
-    text = result.summary()
+    margins = _paper_margins(model, bool(result.is_stable(model.feedback.tau)))
+    out = {**result.to_dict(), **margins.to_dict()}
+    text = result.summary() + "\n" + margins.summary()
     if args.plot:
         from ..plotting import plot_stability_analysis
         from ..stability import rightmost_roots
@@ -129,6 +130,17 @@ def run_stability(args) -> int:
         text += f"\nfigure written to {args.plot}"
     emit(args, out, text)
     return 0
+
+
+def _paper_margins(model, stable: bool):
+    """The margins of the paper's loop, on its plant (the seat-quarter-car preset)."""
+    from ..models import paper_channel, seat_quarter_car
+    from ..stability.margins import stability_margins
+
+    fb = model.feedback
+    plant = seat_quarter_car(model.parameters, channel=paper_channel(gain=fb.g, delay=fb.tau, sensor=fb.sensor,
+                                                                     actuator=fb.actuator))
+    return stability_margins(plant, stable=stable)
 
 
 def _plant_from_stability_args(args):
@@ -149,10 +161,13 @@ def _plant_from_stability_args(args):
 def _run_plant_stability(args) -> int:
     from ..stability.plant_stability import analyze_plant_stability
 
+    from ..stability.margins import stability_margins
+
     plant = _plant_from_stability_args(args)
     result = analyze_plant_stability(plant, tau_max=args.tau_max)
-    out = result.to_dict()
-    text = result.summary()
+    margins = stability_margins(plant, stable=result.stable)
+    out = {**result.to_dict(), **margins.to_dict()}
+    text = result.summary() + "\n" + margins.summary()
     if args.plot:
         if result.method != "one delay":
             raise ParameterError(f"--plot {args.plot} is not allowed without --chart for a loop with several "

@@ -1,0 +1,407 @@
+"""Delay and gain margins of a plant's delayed loop, two-sided.
+
+The delay margin is the interval of the factor ``s`` (every delay times s, or one delay
+alone) that contains ``s = 1`` and keeps the loop asymptotically stable; the gain margin is
+the same for a factor on the gains. A bound is where a root reaches the imaginary axis, so
+every bound is a point where ``det Z(i w) = 0`` for some ``w >= 0``:
+
+- one factor on one channel j (its gain or its delay): ``Z(s) = Z_j(s) - k g_j e^{-s tau_j}
+  b_j c_j(s)^T`` with ``Z_j`` the rest of the loop, so on the axis ``k e^{-i w tau_j} h_j(i w) = 1``
+  with ``h_j = g_j c_j^T Z_j^{-1} b_j``: the gain bounds are the real values ``1 / (e^{-i w tau_j}
+  h_j)``, the delay bounds ``tau = (arg h_j + 2 pi l) / w`` where ``|h_j(i w)| = 1``;
+- a factor on every gain: ``1 / mu`` for the real eigenvalues mu of the m x m matrix
+  ``H(i w) = [g_j e^{-i w tau_j} c_i^T Z_0^{-1} b_j]``;
+- a factor on every delay: exact for one delay or one common delay (the crossing
+  analyses), otherwise the spectral verdict followed along s and bisected.
+
+Frequencies are swept on a fine grid up to the bound on the roots of ``Re s >= 0`` and every
+sign change is refined (docs/stability.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..limits import MAX_DELAY, MAX_GAIN
+from .delays import ChannelSystem, argument_principle_count, channel_system
+
+__all__ = ["Margin", "StabilityMargins", "delay_margin", "gain_margin", "stability_margins", "delay_independent"]
+
+
+@dataclass(frozen=True)
+class Margin:
+    """An interval of a factor on the delays or gains containing 1 with the loop stable.
+
+    Attributes
+    ----------
+    quantity : {"delay", "gain"}
+    scope : str
+        ``"all"`` (every active channel scaled) or a channel's name.
+    lower, upper : float or None
+        The factor's bounds; None where the loop stays stable without bound.
+    complete : bool
+        False if the search stopped at a limit (the delay or gain limit, or the number of
+        evaluations) before finding the bound; the bound given is then the last factor
+        checked.
+    method : str
+    """
+
+    quantity: str
+    scope: str
+    lower: float | None
+    upper: float | None
+    complete: bool = True
+    method: str = ""
+
+    @property
+    def unbounded(self) -> bool:
+        return self.lower is None or self.upper is None
+
+    def to_dict(self) -> dict[str, object]:
+        return {"lower": self.lower, "upper": self.upper, "unbounded": self.unbounded,
+                "complete": self.complete, "method": self.method}
+
+
+@dataclass(frozen=True)
+class StabilityMargins:
+    """Common and per-channel delay and gain margins (None where the loop is unstable)."""
+
+    delay: Margin | None
+    gain: Margin | None
+    delay_per_channel: dict
+    gain_per_channel: dict
+
+    def to_dict(self) -> dict[str, dict]:
+        def one(common, per):
+            if common is None:
+                return {"lower": None, "upper": None, "unbounded": False, "stable": False}
+            out = common.to_dict()
+            out["stable"] = True
+            out["per_channel"] = {k: v.to_dict() for k, v in per.items()}
+            return out
+        return {"delay_margin": one(self.delay, self.delay_per_channel),
+                "gain_margin": one(self.gain, self.gain_per_channel)}
+
+    def summary(self) -> str:
+        if self.delay is None:
+            return "  margins: none (the loop is not stable)"
+
+        def show(m):
+            lo = "-inf" if m.lower is None else f"{m.lower:.6g}"
+            hi = "inf" if m.upper is None else f"{m.upper:.6g}"
+            return f"[{lo}, {hi}]" + ("" if m.complete else " (search stopped at a limit)")
+        lines = [f"  delay margin (all delays times s): s in {show(self.delay)}",
+                 f"  gain margin (all gains times k): k in {show(self.gain)}"]
+        for name, m in self.delay_per_channel.items():
+            lines.append(f"    {name}: delay factor in {show(m)}, gain factor in {show(self.gain_per_channel[name])}")
+        return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------- frequency data
+def _omega_grid(system: ChannelSystem, top: float, points: int = 6000) -> np.ndarray:
+    base = max(system.natural_scale(), 1e-2)
+    low = np.geomspace(base * 1e-4, top, points)
+    return np.concatenate([[0.0], low])
+
+
+def _loop_rows(system: ChannelSystem, omega: np.ndarray, *, exclude: int | None = None):
+    """``Z_rest(i w)^{-1} b_j`` and ``c_j(i w)`` for every channel, batched over w."""
+    s = 1j * omega
+    keep = system.gains.copy()
+    if exclude is not None:
+        keep[exclude] = 0.0
+    rest = system.with_values(gains=keep)
+    z, _ = rest.characteristic_matrix(s)
+    x = np.linalg.solve(z, np.broadcast_to(system.b.T, (s.size,) + system.b.T.shape))   # (k, n, m)
+    c = system.d[None, :, :] + s[:, None, None] * system.v[None, :, :]                    # (k, m, n)
+    return x, c
+
+
+def _refine(fun, a: float, b: float, fa: float, iterations: int = 60) -> float:
+    for _ in range(iterations):
+        mid = 0.5 * (a + b)
+        fm = fun(mid)
+        if fm == 0:
+            return mid
+        if (fm > 0) == (fa > 0):
+            a, fa = mid, fm
+        else:
+            b = mid
+        if b - a <= 1e-15 * max(abs(b), 1e-300):
+            break
+    return 0.5 * (a + b)
+
+
+def _single_channel_h(system: ChannelSystem, j: int, omega: np.ndarray) -> np.ndarray:
+    """``h_j(i w) = g_j c_j^T Z_rest^{-1} b_j`` (without the channel's own delay factor)."""
+    x, c = _loop_rows(system, np.atleast_1d(omega), exclude=j)
+    return system.gains[j] * np.einsum("kn,kn->k", c[:, j, :], x[:, :, j])
+
+
+def _frequency_top(system: ChannelSystem, factor: float) -> float:
+    scaled = system.with_values(gains=system.gains * max(factor, 1.0))
+    return 1.05 * scaled.root_bound() + 1.0
+
+
+def _bracket_bounds(values: np.ndarray) -> tuple[float | None, float | None]:
+    below = values[values < 1.0]
+    above = values[values > 1.0]
+    return (float(below.max()) if below.size else None, float(above.min()) if above.size else None)
+
+
+# ---------------------------------------------------------------------- gain margins
+def _gain_candidates_single(system: ChannelSystem, j: int, k_max: float) -> np.ndarray:
+    top = _frequency_top(system, k_max)
+    omega = _omega_grid(system, top)
+
+    def k_of(w):
+        h = _single_channel_h(system, j, np.atleast_1d(w)) * np.exp(-1j * np.atleast_1d(w) * system.delays[j])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return 1.0 / h
+
+    k = k_of(omega)
+    out = [float(k[0].real)] if np.isfinite(k[0]) else []
+    im = k.imag
+    for i in np.flatnonzero(np.sign(im[1:-1]) * np.sign(im[2:]) < 0) + 1:
+        w = _refine(lambda x: float(k_of(x)[0].imag), omega[i], omega[i + 1], im[i])
+        value = k_of(w)[0]
+        if abs(value.imag) <= 1e-6 * abs(value):
+            out.append(float(value.real))
+    return np.array(out)
+
+
+def _gain_candidates_common(system: ChannelSystem, k_max: float) -> np.ndarray:
+    active = np.flatnonzero(system.gains != 0)
+    top = _frequency_top(system, k_max)
+    omega = _omega_grid(system, top)
+
+    def mus(w):
+        w = np.atleast_1d(w)
+        zero = system.with_values(gains=np.zeros_like(system.gains))
+        x, c = _loop_rows(zero, w)
+        e = system.gains[None, :] * np.exp(-1j * w[:, None] * system.delays[None, :])
+        h = np.einsum("kin,knj->kij", c[:, active, :], x[:, :, active]) * e[:, None, active]
+        return np.linalg.eigvals(h)
+
+    mu = mus(omega)
+    out = [float(1.0 / m.real) for m in mu[0] if m != 0]
+    # follow each eigenvalue branch by nearest neighbour
+    for i in range(1, omega.size - 1):
+        prev, cur = mu[i], mu[i + 1]
+        order = [int(np.argmin(np.abs(cur - p))) for p in prev]
+        for a, b in zip(range(prev.size), order):
+            if prev[a] != 0 and np.sign(prev[a].imag) * np.sign(cur[b].imag) < 0:
+                def im(x, a=a):
+                    vals = mus(x)[0]
+                    return float(vals[int(np.argmin(np.abs(vals - prev[a])))].imag)
+                w = _refine(im, omega[i], omega[i + 1], prev[a].imag)
+                vals = mus(w)[0]
+                m = vals[int(np.argmin(np.abs(vals - 0.5 * (prev[a] + cur[b]))))]
+                if m != 0 and abs(m.imag) <= 1e-6 * abs(m):
+                    out.append(float(1.0 / m.real))
+    return np.array(out)
+
+
+def gain_margin(plant_or_system, *, channel: str | None = None) -> Margin:
+    """The interval of the gain factor k (every active gain times k, or `channel`'s alone)
+    that contains 1 and keeps the loop stable.
+
+    The gains accepted are ``|k g_j| <= MAX_GAIN``; where the loop is stable up to that
+    limit the bound is the limit and ``complete`` is False.
+    """
+    system = _as_system(plant_or_system)
+    gains = np.abs(system.gains[system.gains != 0]) if channel is None else \
+        np.abs(system.gains[[_index(system, channel)]])
+    if not gains.size or not np.all(gains > 0):
+        raise ParameterError(f"channel = {channel!r} is not allowed for a gain margin: its gain is 0"
+                             if channel is not None else "a gain margin needs a channel with a nonzero gain")
+    k_max = MAX_GAIN / float(gains.max())
+    if channel is None and np.count_nonzero(system.gains) > 1:
+        candidates = _gain_candidates_common(system, k_max)
+        method = "real eigenvalues of the loop matrix on the imaginary axis"
+    else:
+        j = _index(system, channel) if channel is not None else int(np.flatnonzero(system.gains)[0])
+        candidates = _gain_candidates_single(system, j, k_max)
+        method = "real gains putting a root on the imaginary axis"
+    candidates = candidates[np.isfinite(candidates)]
+    lower, upper = _bracket_bounds(candidates)
+    complete = True
+    if upper is None or upper > k_max:
+        upper, complete = k_max, False
+    if lower is None or lower < -k_max:
+        lower, complete = -k_max, False
+    return Margin("gain", channel or "all", lower, upper, complete, method)
+
+
+# ---------------------------------------------------------------------- delay margins
+def _delay_bounds_single(system: ChannelSystem, j: int) -> Margin:
+    """One channel's delay alone (the others fixed): ``|h_j(i w)| = 1``."""
+    tau0 = float(system.delays[j])
+    name = system.names[j] if system.names else str(j)
+    top = _frequency_top(system, 1.0)
+    omega = _omega_grid(system, top)[1:]
+    h = _single_channel_h(system, j, omega)
+    f = np.abs(h) - 1.0
+    crossings = []
+    for i in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
+        w = _refine(lambda x: float(abs(_single_channel_h(system, j, np.array([x]))[0]) - 1.0),
+                    omega[i], omega[i + 1], f[i])
+        crossings.append((w, float(np.angle(_single_channel_h(system, j, np.array([w]))[0]))))
+    # e^{-i w tau} h = 1  <=>  w tau = arg h (mod 2 pi)
+    limit = MAX_DELAY
+    critical = []
+    for w, phase in crossings:
+        theta = phase % (2 * math.pi)
+        count = int(math.floor((limit * w - theta) / (2 * math.pi))) + 1
+        if count > 0:
+            critical.append((theta + 2 * math.pi * np.arange(min(count, 1_000_000))) / w)
+    taus = np.concatenate(critical) if critical else np.zeros(0)
+    method = "delays putting a root on the imaginary axis (|h(i w)| = 1)"
+    if tau0 == 0:
+        # no factor moves a zero delay: the margin is the whole half-line
+        return Margin("delay", name, 0.0, None, True, method + "; the delay is 0")
+    below = taus[taus < tau0 * (1 - 1e-12)]
+    above = taus[taus > tau0 * (1 + 1e-12)]
+    lower = float(below.max()) / tau0 if below.size else 0.0
+    if not crossings:
+        return Margin("delay", name, lower, None, True, method)
+    upper = float(above.min()) / tau0 if above.size else MAX_DELAY / tau0
+    return Margin("delay", name, lower, upper, bool(above.size), method)
+
+
+def _argument_stable(system: ChannelSystem) -> bool:
+    count = argument_principle_count(system)
+    return count.count == 0 and not count.on_axis
+
+
+def delay_independent(system: ChannelSystem, *, points: int = 4000) -> bool:
+    """A sufficient condition for stability at every set of delays: the passive loop is
+    stable and ``||H(i w)||_2 < 1`` at every frequency up to the root bound, with
+    ``H = [g_j c_i^T Z_0^{-1} b_j]`` (then ``det(I - H diag(e^{-i w tau_j})) != 0`` for
+    all delays, since that diagonal is unitary)."""
+    active = np.flatnonzero(system.gains != 0)
+    passive = system.with_values(gains=np.zeros_like(system.gains))
+    if not _argument_stable(passive):
+        return False
+    omega = np.concatenate([np.linspace(0.0, _frequency_top(system, 1.0), points), _omega_grid(system, 1.0)])
+    x, c = _loop_rows(passive, omega)
+    h = np.einsum("kin,knj->kij", c[:, active, :], x[:, :, active]) * system.gains[None, None, active]
+    return bool(np.max(np.linalg.norm(h, ord=2, axis=(1, 2))) < 1.0 - 1e-9)
+
+
+def _delay_bounds_common_scan(system: ChannelSystem, *, max_evaluations: int = 200) -> Margin:
+    """Every delay times s: the argument-principle count followed along s (it changes only
+    where a root crosses the axis), bisected at the first change either side of 1."""
+    tau0 = system.delays.copy()
+    s_max = MAX_DELAY / float(tau0.max())
+    method = "argument-principle count along s, bisected at each change"
+    if not _argument_stable(system):
+        raise ParameterError("the loop is not stable at its delays: it has no delay margin")
+    if delay_independent(system):
+        return Margin("delay", "all", 0.0, None, True, "delay-independent (small-gain bound on the loop matrix)")
+    top = _frequency_top(system, 1.0)
+    # two switches in s are at least 2 pi / (w tau_max) apart for a crossing at w <= top
+    step = math.pi / (2.0 * top * float(tau0.max()))
+
+    def stable(s):
+        return _argument_stable(system.with_values(delays=tau0 * s))
+
+    def search(direction):
+        s, evaluations = 1.0, 0
+        while evaluations < max_evaluations:
+            nxt = s + direction * step
+            if direction < 0 and nxt <= 0:
+                return (0.0, True) if stable(0.0) else (_bisect(stable, 0.0, s), True)
+            if direction > 0 and nxt >= s_max:
+                return (s_max, False) if stable(s_max) else (_bisect(stable, s_max, s), True)
+            evaluations += 1
+            if not stable(nxt):
+                return _bisect(stable, nxt, s), True
+            s = nxt
+        return s, False
+
+    lower, ok_lo = search(-1)
+    upper, ok_up = search(+1)
+    return Margin("delay", "all", lower, upper, ok_lo and ok_up, method)
+
+
+def _bisect(stable, unstable_at: float, stable_at: float, rtol: float = 1e-9) -> float:
+    a, b = stable_at, unstable_at
+    while abs(b - a) > rtol * max(abs(a), abs(b), 1e-12):
+        mid = 0.5 * (a + b)
+        if stable(mid):
+            a = mid
+        else:
+            b = mid
+    return 0.5 * (a + b)
+
+
+def delay_margin(plant, *, channel: str | None = None) -> Margin:
+    """The interval of the delay factor s (every delay times s, or `channel`'s alone) that
+    contains 1 and keeps the loop stable (lower >= 0; upper None where stable for every
+    larger delay)."""
+    from .equal_delays import analyze_equal_delays
+    from .plant_stability import active_channels
+
+    system = _as_system(plant)
+    if channel is not None:
+        return _delay_bounds_single(system, _index(system, channel))
+    active = np.flatnonzero(system.gains != 0)
+    if active.size == 1:
+        margin = _delay_bounds_single(system, int(active[0]))
+        return Margin("delay", "all", margin.lower, margin.upper, margin.complete, margin.method)
+    delays = {float(system.delays[j]) for j in active}
+    if len(delays) == 1 and not isinstance(plant, ChannelSystem):
+        tau0 = delays.pop()
+        exact = analyze_equal_delays(plant, channels=[c.name for c in active_channels(plant)])
+        for lo, hi in exact.stable_delay_intervals:
+            inside = (lo <= tau0 if lo == 0 and exact.stable_at_zero_delay else lo < tau0) and \
+                (hi is None or tau0 < hi)
+            if inside:
+                if tau0 == 0:
+                    return Margin("delay", "all", 0.0, None, True, "exact, one common delay")
+                return Margin("delay", "all", lo / tau0, None if hi is None else hi / tau0, True,
+                              "exact, one common delay")
+        raise ParameterError("the loop is not stable at its delays: it has no delay margin")
+    return _delay_bounds_common_scan(system)
+
+
+def stability_margins(plant, *, stable: bool | None = None) -> StabilityMargins:
+    """Common and per-channel delay and gain margins of a stable loop (None if unstable).
+
+    Parameters
+    ----------
+    plant : Plant
+    stable : bool, optional
+        The verdict on the loop if already known (default: :func:`analyze_plant_stability`).
+    """
+    from .plant_stability import analyze_plant_stability
+
+    if stable is None:
+        stable = analyze_plant_stability(plant).stable
+    if not stable:
+        return StabilityMargins(None, None, {}, {})
+    system = channel_system(plant)
+    active = [n for n, g in zip(system.names, system.gains) if g != 0]
+    if not active:
+        return StabilityMargins(Margin("delay", "all", 0.0, None, True, "no active channel"),
+                                Margin("gain", "all", None, None, True, "no active channel"), {}, {})
+    several = len(active) > 1
+    return StabilityMargins(
+        delay=delay_margin(plant), gain=gain_margin(plant),
+        delay_per_channel={n: delay_margin(plant, channel=n) for n in active} if several else {},
+        gain_per_channel={n: gain_margin(plant, channel=n) for n in active} if several else {})
+
+
+def _as_system(plant) -> ChannelSystem:
+    return plant if isinstance(plant, ChannelSystem) else channel_system(plant)
+
+
+def _index(system: ChannelSystem, channel: str) -> int:
+    if channel not in system.names:
+        raise ParameterError(f"channel = {channel!r} is not allowed: must be one of {', '.join(system.names)}")
+    return system.names.index(channel)
