@@ -121,19 +121,16 @@ def _loop_rows(system: ChannelSystem, omega: np.ndarray, *, exclude: int | None 
     return x, c
 
 
-def _refine(fun, a: float, b: float, fa: float, iterations: int = 60) -> float:
-    for _ in range(iterations):
-        mid = 0.5 * (a + b)
-        fm = fun(mid)
-        if fm == 0:
-            return mid
-        if (fm > 0) == (fa > 0):
-            a, fa = mid, fm
-        else:
-            b = mid
-        if b - a <= 1e-15 * max(abs(b), 1e-300):
-            break
-    return 0.5 * (a + b)
+def _refine(fun, a: float, b: float, fa: float) -> float:
+    """The root of `fun` in ``[a, b]`` where it changes sign (Brent's method)."""
+    from scipy.optimize import brentq
+
+    fb = fun(b)
+    if fa == 0 or fb == 0:
+        return a if fa == 0 else b
+    if (fa > 0) == (fb > 0):
+        return 0.5 * (a + b)
+    return float(brentq(fun, a, b, xtol=1e-15 * max(abs(b), 1e-300), rtol=1e-15, maxiter=200))
 
 
 def _single_channel_h(system: ChannelSystem, j: int, omega: np.ndarray) -> np.ndarray:
@@ -166,7 +163,10 @@ def _gain_candidates_single(system: ChannelSystem, j: int, k_max: float) -> np.n
     k = k_of(omega)
     out = [float(k[0].real)] if np.isfinite(k[0]) else []
     im = k.imag
-    for i in np.flatnonzero(np.sign(im[1:-1]) * np.sign(im[2:]) < 0) + 1:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # a sign change of Im k through a pole of k (h = 0) is no real gain
+        near = np.abs(np.log(np.abs(k[2:]) / np.abs(k[1:-1]))) < np.log(10.0)
+    for i in np.flatnonzero((np.sign(im[1:-1]) * np.sign(im[2:]) < 0) & near) + 1:
         w = _refine(lambda x: float(k_of(x)[0].imag), omega[i], omega[i + 1], im[i])
         value = k_of(w)[0]
         if abs(value.imag) <= 1e-6 * abs(value):
