@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 
@@ -189,7 +190,7 @@ def _eval_desc(p: tuple, s):
 
 
 def analyze_equal_delays(plant, *, channels=None) -> EqualDelayAnalysis:
-    """Exact crossing analysis of a plant whose active channels share one delay.
+    """Exact crossing analysis of a plant whose active channels share one delay (cached).
 
     Parameters
     ----------
@@ -201,6 +202,12 @@ def analyze_equal_delays(plant, *, channels=None) -> EqualDelayAnalysis:
     -------
     EqualDelayAnalysis
     """
+    names = tuple(c.name for c in plant.channels if c.gain != 0) if channels is None else tuple(channels)
+    return _analyze_equal_delays(plant, names)
+
+
+@lru_cache(maxsize=16)
+def _analyze_equal_delays(plant, channels: tuple) -> EqualDelayAnalysis:
     qs = equal_delay_polynomials(plant, channels)
     common = qs[0]
     for q in qs[1:]:
@@ -237,7 +244,7 @@ def analyze_equal_delays(plant, *, channels=None) -> EqualDelayAnalysis:
             if lo <= 0 <= hi and poly.eval(0) == 0:
                 continue  # w = 0 is never a crossing: D(0, z) = D(0, 1) for every delay
             if lo != hi:
-                lo, hi = sqf.refine_root(lo, hi, eps=max(abs(hi), 1) * sp.Rational(1, 10**18))
+                lo, hi = sqf.refine_root(lo, hi, eps=abs(hi) * sp.Rational(1, 10**14))
             omega = float((lo + hi) / 2)
             if omega <= 0:
                 continue
