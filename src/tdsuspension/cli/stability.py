@@ -28,6 +28,9 @@ from ._common import (
 from ._model import add_channel_option, plant_from_args
 
 
+#: Largest number of points per axis of a --chart (one eigenvalue problem per point).
+MAX_CHANNEL_CHART_AXIS = 60
+
 #: Range options of each plane: (name, default, unit).
 _PLANE_OPTIONS = {
     "g-tau": (("g-min", -4e5, "N/m"), ("g-max", 4e5, "N/m"), ("tau-min", 0.0, "s"), ("tau-max", 1.0, "s")),
@@ -61,6 +64,16 @@ def register(subparsers) -> None:
                     help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file; its channels' "
                          "gains and delays are the defaults (default: the paper's model, with --params)")
     add_channel_option(fb)
+    ch = p.add_argument_group("stability chart over two channel parameters (with --model or --channel)")
+    ch.add_argument("--chart", metavar="X,Y",
+                    help="draw the spectral abscissa over two of g_NAME, tau_NAME (NAME a channel of the "
+                         "model, e.g. tau_front,tau_rear or g_front,g_rear), stability boundary traced")
+    ch.add_argument("--chart-x", metavar="LO:HI", help="range of X (default: 0 to twice the model's delay, or "
+                                                      "+-2 times its gain)")
+    ch.add_argument("--chart-y", metavar="LO:HI", help="range of Y (default as for X)")
+    ch.add_argument("--chart-resolution", type=int, nargs=2, default=None, metavar=("NX", "NY"),
+                    help=f"grid points (default 21 21, at most {MAX_CHANNEL_CHART_AXIS} each)")
+    ch.add_argument("--chart-grids", action="store_true", help="include the grids in the JSON")
     p.add_argument("--tau-max", type=float, default=None, metavar="T",
                    help="list critical delays up to T s (default: up to the last possible "
                         "stability switch)")
@@ -108,6 +121,14 @@ def register(subparsers) -> None:
 def run_stability(args) -> int:
     from ..stability import analyze_stability
 
+    if args.chart is None:
+        for option in ("chart_x", "chart_y", "chart_resolution"):
+            if getattr(args, option) is not None:
+                raise ParameterError(f"--{option.replace('_', '-')} is not allowed without --chart")
+        if args.chart_grids:
+            raise ParameterError("--chart-grids is not allowed without --chart")
+    if args.chart is not None:
+        return _run_channel_chart(args)
     if args.model is not None or args.channels:
         return _run_plant_stability(args)
     args.g = 0.0 if args.g is None else args.g
@@ -156,6 +177,64 @@ def _plant_from_stability_args(args):
     if args.model is None:
         args.model = DEFAULT_MODEL
     return plant_from_args(args)
+
+
+def _chart_range(text: str | None, option: str, name: str, plant) -> tuple[float, float]:
+    kind, _, channel = name.partition("_")
+    c = next(c for c in plant.channels if c.name == channel)
+    if text is None:
+        if kind == "tau":
+            return 0.0, min(max(2.0 * c.delay, 0.1), MAX_DELAY)
+        g = abs(c.gain) or 1e5
+        return -2.0 * g, 2.0 * g
+    lo_text, sep, hi_text = text.partition(":")
+    try:
+        lo, hi = float(lo_text), float(hi_text)
+    except ValueError:
+        lo = hi = math.nan
+    if not sep or not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
+        raise ParameterError(f"{option} {text!r} is not allowed: must be LO:HI with finite numbers, HI > LO")
+    if kind == "tau" and (lo < 0 or hi > MAX_DELAY):
+        raise ParameterError(f"{option} {text!r} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
+    if kind == "g" and max(abs(lo), abs(hi)) > MAX_GAIN:
+        raise ParameterError(f"{option} {text!r} is not allowed: gains must be within +-{MAX_GAIN:g} "
+                             "(see tdsuspension.limits)")
+    return lo, hi
+
+
+def _run_channel_chart(args) -> int:
+    from ..stability.channel_chart import channel_chart, chart_parameters
+
+    plant = _plant_from_stability_args(args)
+    names = [part.strip() for part in args.chart.split(",")]
+    allowed = chart_parameters(plant)
+    if len(names) != 2 or any(n not in allowed for n in names) or names[0] == names[1]:
+        raise ParameterError(f"--chart {args.chart!r} is not allowed: must be two different names X,Y out of "
+                             f"{', '.join(allowed)}")
+    nx, ny = args.chart_resolution or (21, 21)
+    for value in (nx, ny):
+        if not 2 <= value <= MAX_CHANNEL_CHART_AXIS:
+            raise ParameterError(f"--chart-resolution {value} is not allowed: must be within "
+                                 f"[2, {MAX_CHANNEL_CHART_AXIS}]")
+    if args.chart_grids and not args.json:
+        raise ParameterError("--chart-grids is not allowed without --json: the grids are part of the JSON output")
+    (x0, x1), (y0, y1) = (_chart_range(args.chart_x, "--chart-x", names[0], plant),
+                          _chart_range(args.chart_y, "--chart-y", names[1], plant))
+    chart = channel_chart(plant, x=names[0], y=names[1], x_values=np.linspace(x0, x1, nx),
+                          y_values=np.linspace(y0, y1, ny))
+    out = chart.to_dict(grids=args.chart_grids)
+    point = chart.point
+    text = (f"{plant.name}: stability chart over {names[0]} in [{x0:g}, {x1:g}] and {names[1]} in "
+            f"[{y0:g}, {y1:g}], {nx} x {ny} points, {chart.seconds:.2f} s\n"
+            f"  stable fraction of the chart: {chart.stable_fraction:.3f}\n"
+            f"  the model's values ({point['x']:g}, {point['y']:g}): "
+            f"{'stable' if point['stable'] else 'unstable'}, spectral abscissa {point['spectral_abscissa']:.6g} 1/s")
+    if args.plot:
+        chart.plot(path=args.plot)
+        out["plot"] = args.plot
+        text += f"\nfigure written to {args.plot}"
+    emit(args, out, text)
+    return 0
 
 
 def _run_plant_stability(args) -> int:

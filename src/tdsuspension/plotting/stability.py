@@ -8,7 +8,7 @@ from ..limits import MAX_DELAY
 
 from ._base import COLORS, new_figure, save_figure
 
-__all__ = ["plot_gain_delay_chart", "plot_damping_gain_map", "plot_stability_analysis"]
+__all__ = ["plot_gain_delay_chart", "plot_damping_gain_map", "plot_stability_analysis", "plot_channel_chart"]
 
 _DESTABILISING = "#b91c1c"
 _STABILISING = "#2563eb"
@@ -257,3 +257,40 @@ def plot_stability_analysis(analysis, *, path=None, tau=None, abscissa=None):
     if path is not None:
         save_figure(fig, path)
     return fig, axes
+
+
+def plot_channel_chart(chart, *, path=None):
+    """Spectral abscissa over two channel parameters, the stability boundary traced.
+
+    Parameters
+    ----------
+    chart : ChannelChart
+        From :func:`tdsuspension.stability.channel_chart.channel_chart`.
+    path : str or Path, optional
+
+    Returns
+    -------
+    (Figure, Axes)
+    """
+    from matplotlib.colors import TwoSlopeNorm
+
+    fig = new_figure(6.0, 4.8)
+    ax = fig.subplots()
+    a = np.asarray(chart.abscissa, dtype=float)
+    span = max(float(np.nanmax(np.abs(a))), 1e-9)
+    lo, hi = min(float(np.nanmin(a)), -1e-9 * span), max(float(np.nanmax(a)), 1e-9 * span)
+    mesh = ax.pcolormesh(chart.x, chart.y, a.T, cmap="RdBu_r", norm=TwoSlopeNorm(0.0, lo, hi),
+                         shading="nearest", rasterized=True)
+    fig.colorbar(mesh, ax=ax, pad=0.01).set_label("spectral abscissa max Re s, 1/s (blue: stable)")
+    if a.shape[0] > 1 and a.shape[1] > 1 and lo < 0 < hi:
+        ax.contour(chart.x, chart.y, a.T, levels=[0.0], colors="k", linewidths=1.2)
+    ax.plot([chart.point["x"]], [chart.point["y"]], marker="o", color="k", ms=5, ls="none",
+            label="the model's values")
+    unit = lambda name: "s" if name.startswith("tau_") else "N/m"  # noqa: E731
+    ax.set_xlabel(f"{chart.x_name}, {unit(chart.x_name)}")
+    ax.set_ylabel(f"{chart.y_name}, {unit(chart.y_name)}")
+    ax.set_title(f"{chart.model}: stability chart (boundary in black)")
+    ax.legend(loc="best")
+    if path is not None:
+        save_figure(fig, path)
+    return fig, ax
