@@ -8,7 +8,13 @@
   the infinitesimal generator, refined by Newton;
 - :mod:`.closed_loop`: which test decides a linear loop (exact for the delayed channel,
   eigenvalues for undelayed state feedback), per particle (:func:`loop_stability`);
-- :mod:`.charts`: parameter-plane maps (the paper's Figure 3, and a (g, tau) chart).
+- :mod:`.charts`: parameter-plane maps (the paper's Figure 3, and a (g, tau) chart);
+- :mod:`.delays`: several delayed channels -- collocation with Newton, and the
+  argument-principle count;
+- :mod:`.equal_delays`: the exact crossing analysis when the channels share one delay;
+- :mod:`.plant_stability`: the verdict on any plant's loop (:func:`analyze_plant_stability`);
+- :mod:`.margins`: two-sided delay and gain margins;
+- :mod:`.channel_chart`: charts over any two channel parameters.
 """
 
 from .characteristic import (
@@ -30,6 +36,18 @@ from .charts import (
     gain_delay_chart,
     map_class,
 )
+from .channel_chart import ChannelChart, channel_chart
+from .delays import (
+    ArgumentCount,
+    ChannelSystem,
+    StateDelaySystem,
+    argument_principle_count,
+    channel_roots,
+    channel_system,
+)
+from .equal_delays import EqualDelayAnalysis, analyze_equal_delays
+from .margins import Margin, StabilityMargins, delay_margin, gain_margin, stability_margins
+from .plant_stability import PlantStability, analyze_plant_stability
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
 from .switching import (
     CLASSIFICATIONS,
@@ -82,4 +100,21 @@ __all__ = [
     "LoopStability",
     "loop_stability",
     "eigenvalue_stability",
+    "ChannelSystem",
+    "StateDelaySystem",
+    "ArgumentCount",
+    "channel_system",
+    "channel_roots",
+    "argument_principle_count",
+    "EqualDelayAnalysis",
+    "analyze_equal_delays",
+    "PlantStability",
+    "analyze_plant_stability",
+    "Margin",
+    "StabilityMargins",
+    "delay_margin",
+    "gain_margin",
+    "stability_margins",
+    "ChannelChart",
+    "channel_chart",
 ]

@@ -157,7 +157,7 @@ def _gain_candidates_single(system: ChannelSystem, j: int, k_max: float) -> np.n
 
     def k_of(w):
         h = _single_channel_h(system, j, np.atleast_1d(w)) * np.exp(-1j * np.atleast_1d(w) * system.delays[j])
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             return 1.0 / h
 
     k = k_of(omega)
@@ -221,7 +221,8 @@ def gain_margin(plant_or_system, *, channel: str | None = None) -> Margin:
                              if channel is not None else "a gain margin needs a channel with a nonzero gain")
     k_max = MAX_GAIN / float(gains.max())
     if channel is None and np.count_nonzero(system.gains) > 1:
-        candidates = _gain_candidates_common(system, k_max)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            candidates = _gain_candidates_common(system, k_max)
         method = "real eigenvalues of the loop matrix on the imaginary axis"
     else:
         j = _index(system, channel) if channel is not None else int(np.flatnonzero(system.gains)[0])
