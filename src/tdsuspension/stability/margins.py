@@ -102,10 +102,17 @@ class StabilityMargins:
 
 
 # ---------------------------------------------------------------------- frequency data
-def _omega_grid(system: ChannelSystem, top: float, points: int = 6000) -> np.ndarray:
+def _omega_grid(system: ChannelSystem, top: float, points: int = 6000, max_points: int = 200_000) -> np.ndarray:
+    """0, a geometric grid up to `top` (rad/s), and a linear one fine enough for the
+    delays' phases ``w tau`` (steps of at most 0.2 rad, up to `max_points`)."""
     base = max(system.natural_scale(), 1e-2)
     low = np.geomspace(base * 1e-4, top, points)
-    return np.concatenate([[0.0], low])
+    tau = system.tau_max
+    parts = [[0.0], low]
+    if tau > 0:
+        step = max(0.2 / tau, top / max_points)
+        parts.append(np.arange(step, top, step))
+    return np.unique(np.concatenate(parts))
 
 
 def _loop_rows(system: ChannelSystem, omega: np.ndarray, *, exclude: int | None = None):
