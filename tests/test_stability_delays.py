@@ -212,3 +212,20 @@ def test_channel_system_of_the_paper_model_has_the_exact_characteristic_function
     qp = plant_quasi_polynomial(plant)
     s = np.array([0.3 + 2j, -1 + 40j, 5.0])
     assert channel_system(plant).determinant(s) == pytest.approx(qp(s, 0.07), rel=1e-10)
+
+
+def test_bad_inputs_are_refused_naming_the_argument():
+    from tdsuspension.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="plant = None"):
+        analyze_equal_delays(None)
+    with pytest.raises(ParameterError, match="plant = None"):
+        channel_roots(None)
+    plant = load_model("half-car").with_channel("front", gain=1e4, delay=0.01).with_channel("rear", gain=1e4,
+                                                                                           delay=0.02)
+    with pytest.raises(ParameterError, match="delays differ"):
+        analyze_equal_delays(plant)
+    with pytest.raises(ParameterError, match="'middle'"):
+        analyze_equal_delays(plant, channels=["middle"])
+    with pytest.raises(ParameterError, match="delays must be >= 0"):
+        StateDelaySystem(A=[[0.0]], B=[[1.0]], Cs=[[1.0]], gains=[1.0], delays=[-1.0])

@@ -101,6 +101,10 @@ def channel_chart(plant, *, x: str, y: str, x_values, y_values) -> ChannelChart:
     -------
     ChannelChart
     """
+    from ..plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
     kx, jx = _parse(plant, x, "x")
     ky, jy = _parse(plant, y, "y")
     if (kx, jx) == (ky, jy):

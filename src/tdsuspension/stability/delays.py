@@ -59,16 +59,24 @@ class StateDelaySystem:
     names: tuple = ()
 
     def __post_init__(self) -> None:
-        a = np.atleast_2d(np.asarray(self.A, dtype=float))
-        ns = a.shape[0]
-        b = np.asarray(self.B, dtype=float).reshape(ns, -1)
-        m = b.shape[1]
-        cs = np.asarray(self.Cs, dtype=float).reshape(m, ns)
-        g = np.asarray(self.gains, dtype=float).reshape(m)
-        t = np.asarray(self.delays, dtype=float).reshape(m)
-        if a.shape != (ns, ns) or np.any(t < 0) or not all(np.all(np.isfinite(x)) for x in (a, b, cs, g, t)):
-            raise ParameterError("A, B, Cs, gains, delays are not allowed: A must be square, B (N, m), Cs (m, N), "
-                                 "gains and delays (m,) finite, delays >= 0")
+        try:
+            a = np.atleast_2d(np.asarray(self.A, dtype=float))
+            ns = a.shape[0]
+            b = np.asarray(self.B, dtype=float).reshape(ns, -1)
+            m = b.shape[1]
+            cs = np.asarray(self.Cs, dtype=float).reshape(m, ns)
+            g = np.asarray(self.gains, dtype=float).reshape(m)
+            t = np.asarray(self.delays, dtype=float).reshape(m)
+        except (TypeError, ValueError):
+            raise ParameterError("A, B, Cs, gains, delays are not allowed: A must be N x N, B N x m, Cs m x N, "
+                                 "gains and delays of length m (real numbers)") from None
+        if a.shape != (ns, ns):
+            raise ParameterError(f"A of shape {a.shape} is not allowed: must be square")
+        for name, value in (("A", a), ("B", b), ("Cs", cs), ("gains", g), ("delays", t)):
+            if not np.all(np.isfinite(value)):
+                raise ParameterError(f"{name} = {value.tolist()!r} is not allowed: entries must be finite")
+        if np.any(t < 0):
+            raise ParameterError(f"delays = {t.tolist()!r} is not allowed: delays must be >= 0 (s)")
         for name, value in (("A", a), ("B", b), ("Cs", cs), ("gains", g), ("delays", t)):
             object.__setattr__(self, name, value)
 

@@ -44,6 +44,7 @@ def equal_delay_polynomials(plant, channels=None) -> tuple[tuple, ...]:
     channels : sequence of str, optional
         The channels sharing the delay (default: those with a nonzero gain).
     """
+    _check_plant(plant)
     names = [c.name for c in plant.channels if c.gain != 0] if channels is None else list(channels)
     chosen = [c for c in plant.channels if c.name in names]
     m_exact = plant.exact_matrices()
@@ -202,8 +203,23 @@ def analyze_equal_delays(plant, *, channels=None) -> EqualDelayAnalysis:
     -------
     EqualDelayAnalysis
     """
+    _check_plant(plant)
     names = tuple(c.name for c in plant.channels if c.gain != 0) if channels is None else tuple(channels)
+    for name in names:
+        if name not in plant.channel_names:
+            raise ParameterError(f"channels: {name!r} is not allowed: must be among {', '.join(plant.channel_names)}")
+    delays = {c.delay for c in plant.channels if c.name in names}
+    if len(delays) > 1:
+        raise ParameterError(f"channels = {list(names)!r} is not allowed: their delays differ "
+                             f"({', '.join(f'{t:g}' for t in sorted(delays))} s); the exact analysis needs one delay")
     return _analyze_equal_delays(plant, names)
+
+
+def _check_plant(plant) -> None:
+    from ..plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
 
 
 @lru_cache(maxsize=16)
