@@ -79,3 +79,12 @@ def test_channel_is_accepted_by_the_commands_taking_the_model_option():
     out = run_json("modes", "--model", "half-car", "--channel", "front:g=2e4", "--closed-loop")
     assert out["stable"] is True
     assert_one_line_error(run_cli("modes", "--model", "half-car", "--channel", "front:g=x"), "--channel")
+
+
+def test_paper_only_options_are_refused_with_a_model(tmp_path):
+    assert_one_line_error(run_cli("stability", "--model", "quarter-car", "--sensor", "body_velocity"),
+                          "--sensor body_velocity", "--model")
+    params = tmp_path / "p.toml"
+    params.write_text("k2 = 17000.0\n")
+    assert_one_line_error(run_cli("stability", "--model", "quarter-car", "--params", str(params)),
+                          "--params", "--model")

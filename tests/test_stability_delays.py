@@ -229,3 +229,11 @@ def test_bad_inputs_are_refused_naming_the_argument():
         analyze_equal_delays(plant, channels=["middle"])
     with pytest.raises(ParameterError, match="delays must be >= 0"):
         StateDelaySystem(A=[[0.0]], B=[[1.0]], Cs=[[1.0]], gains=[1.0], delays=[-1.0])
+
+
+def test_a_root_on_the_axis_leaves_the_argument_count_undecided():
+    # x' = -x(t - pi/2) has the roots +-i exactly
+    on = argument_principle_count(scalar([-1.0], [math.pi / 2]))
+    assert on.count is None and on.on_axis
+    off = argument_principle_count(scalar([-1.0], [math.pi / 2 * (1 - 1e-3)]))
+    assert off.count == 0 and not off.on_axis

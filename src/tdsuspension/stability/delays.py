@@ -493,8 +493,13 @@ def argument_principle_count(system, *, max_step: float = 0.4, max_samples: int 
     while True:
         ratio = values[1:] / values[:-1]
         step = np.abs(np.angle(ratio))
-        tiny = np.abs(values) <= 1e-13 * scale
-        if tiny.any() or not np.all(np.isfinite(values)):
+        if not np.all(np.isfinite(values)):
+            on_axis = True
+            break
+        # a sample within rounding of a root: the backward error of Z there, not |det|
+        # (which may be small merely because the modes' scales are far apart)
+        near = np.flatnonzero(np.abs(values) <= 1e-6 * scale)
+        if near.size and np.any(sp_.backward_error(system, point(t[near])) <= 1e-13):
             on_axis = True
             break
         bad = np.flatnonzero(step > max_step)
