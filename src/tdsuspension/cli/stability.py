@@ -3,6 +3,9 @@
 ``stability`` analyses one loop (gain g, any delay): Theorem 1's classification, the sign
 list and real roots of F, crossing frequencies with their critical delays, the stable
 delay intervals, and the rightmost root at ``--tau`` from the independent spectral method.
+With ``--model``/``--channel`` it analyses any vehicle with one or several delayed channels
+(docs/stability.md), with two-sided delay and gain margins; ``--chart X,Y`` draws the
+spectral abscissa over two channel parameters.
 ``stability-map`` draws a parameter plane: ``g1-zeta2`` (the paper's Figure 3 / Table 2)
 or ``g-tau`` (critical-delay curves, stable region, spectral abscissa).
 """
@@ -46,7 +49,10 @@ def register(subparsers) -> None:
                     "(Yang's discriminant sequence and a Sturm sequence), crossing "
                     "frequencies, critical delays, stable delay intervals and Theorem 1's "
                     "classification; the rightmost characteristic root at --tau comes from "
-                    "an independent spectral method.")
+                    "an independent spectral method. With --model and --channel, any vehicle with one "
+                    "or several delayed channels: one common delay is analysed exactly, distinct "
+                    "delays by collocation checked by the argument principle. Delay and gain margins "
+                    "are reported; --chart X,Y draws a stability chart over two channel parameters.")
     add_vehicle_options(p)
     fb = p.add_argument_group("delayed feedback f = g * y(t - tau)")
     fb.add_argument("--g", type=float, default=None, metavar="G",
@@ -128,6 +134,9 @@ def run_stability(args) -> int:
         if args.chart_grids:
             raise ParameterError("--chart-grids is not allowed without --chart")
     if args.chart is not None:
+        if args.tau_max is not None:
+            raise ParameterError("--tau-max is not allowed with --chart: it bounds the critical delays listed "
+                                 "by the analysis, not the chart's axes (use --chart-x/--chart-y)")
         return _run_channel_chart(args)
     if args.model is not None or args.channels:
         return _run_plant_stability(args)
