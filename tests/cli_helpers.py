@@ -10,7 +10,8 @@ matplotlib's settings as read from its configuration file, an 80-column terminal
 changes is put back afterwards: working directory, environment, streams, signal handlers,
 warning filters, numpy's error state, matplotlib's settings, logging. An exception that
 escapes ``main()`` becomes a traceback on stderr and exit code 1, as in a process; exit
-codes of ``SystemExit`` as the interpreter reports them.
+codes of ``SystemExit`` as the interpreter reports them. Runs from several threads take
+turns (the timeout then counts only in the main thread, where signals arrive).
 
 ``process=True`` runs the real console script instead, for the tests whose point is the
 process (signals, a closed or full standard output, locks held by another process).
@@ -252,7 +253,17 @@ def _exit_code(exc: SystemExit) -> tuple[int, str]:
     return 1, f"{exc.code}\n"
 
 
+#: One run at a time: the working directory, the environment and the standard streams are
+#: the process's, so runs from several threads (a test's thread pool) take turns.
+_ONE_AT_A_TIME = threading.RLock()
+
+
 def _run_in_process(argv: list[str], *, cwd, timeout: float | None) -> subprocess.CompletedProcess:
+    with _ONE_AT_A_TIME:
+        return _run_here(argv, cwd=cwd, timeout=timeout)
+
+
+def _run_here(argv: list[str], *, cwd, timeout: float | None) -> subprocess.CompletedProcess:
     from tdsuspension.cli import main
 
     env = cli_environment()

@@ -76,7 +76,8 @@ def test_messages_name_the_option_and_the_value_as_typed(capsys, argv, fragment,
 
 
 def test_the_console_script_prints_the_typed_option_too():
-    assert_one_line_error(run_cli("frf", "--omega-max", "1e999"), "--omega-max = 1e999 is not allowed")
+    assert_one_line_error(run_cli("frf", "--omega-max", "1e999", process=True),
+                          "--omega-max = 1e999 is not allowed")
 
 
 def _json(capsys, argv) -> tuple[int, dict]:

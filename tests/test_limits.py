@@ -1,8 +1,7 @@
 """The limits of tdsuspension.limits: huge, tiny and malformed inputs get one line and exit
-code 2 (through the real console script), accepted extremes run without a warning."""
+code 2 (through the command line as a user runs it), accepted extremes run without a warning."""
 
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -50,8 +49,7 @@ CASES = [
 def test_bad_and_huge_inputs_are_one_line_exit_2(tmp_path):
     (tmp_path / "afile").write_text("not a directory\n")
     (tmp_path / "latin1.toml").write_bytes(b"\xff\xfe m_p = 70\n")
-    with ThreadPoolExecutor(max_workers=4) as pool:      # independent processes, in parallel
-        procs = list(pool.map(lambda case: run_cli(*case[0], cwd=tmp_path, timeout=120), CASES))
+    procs = [run_cli(*args, cwd=tmp_path, timeout=120) for args, _ in CASES]
     for (args, fragments), proc in zip(CASES, procs):
         try:
             assert_one_line_error(proc, *fragments)

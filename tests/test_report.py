@@ -524,7 +524,8 @@ def test_a_run_holding_the_lock_refuses_the_cli_run(tmp_path):
     lock = tmp_path / ".results.lock"
     with open(lock, "w") as held:
         fcntl.flock(held, fcntl.LOCK_EX)
-        proc = run_cli("reproduce", "--quick", "--out", "results", cwd=tmp_path, timeout=60)
+        # the lock is held by another process: this one, the run is the console script
+        proc = run_cli("reproduce", "--quick", "--out", "results", cwd=tmp_path, timeout=60, process=True)
     assert_one_line_error(proc, "--out = 'results' is not allowed: another tdsuspension run is writing it")
     assert _siblings(tmp_path) == [".results.lock"]      # not ours: left where it was
 
