@@ -163,10 +163,10 @@ def test_delayed_transfer_function_equals_method_of_steps_steady_state(omega):
     x = np.array([history(tt) for tt in t]).T
     h = transfer_function(model, [omega])
     force = ss.A_delay[1] / ss.B[1]  # row g*c
+    x_delayed = np.array([history(tt - model.feedback.tau) for tt in t]).T
     for name in ("passenger_acceleration", "body_acceleration", "suspension_deflection",
                  "tire_dynamic_load", "actuator_force"):
         i = ss.output_index(name)
-        x_delayed = np.array([history(tt - model.feedback.tau) for tt in t]).T
         y = ss.C[i] @ x + ss.D[i] * (force @ x_delayed) + ss.F[i] * amp * np.sin(omega * t)
         fitted = _fit_sinusoid(t, y, omega)
         expected = amp * h[name][0]
