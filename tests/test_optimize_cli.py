@@ -1,4 +1,4 @@
-"""`tdsuspension optimize` and `tdsuspension evaluate` (the real console script)."""
+"""`tdsuspension optimize` and `tdsuspension evaluate` through the command line (tests/cli_helpers.py)."""
 
 import io
 import json
