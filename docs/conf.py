@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import tdsuspension
 
-# The tutorials run matplotlib without a display, and numba's cache stays out of the tree.
+# The tutorials run matplotlib without a display.
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))
+
+from gallery_figures import ProjectFigureScraper  # noqa: E402  (needs the path above)
+
 
 project = "tdsuspension"
 author = "tdsuspension developers"
@@ -30,12 +35,9 @@ extensions = [
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
-exclude_patterns = ["_build", "**/GALLERY_HEADER.rst", "tutorials/*.py"]
+exclude_patterns = ["_build", "**/GALLERY_HEADER.rst", "tutorials/*.py", "sg_execution_times.rst"]
 templates_path = ["_templates"]
 
-# Pages that other parts of the project add when they land (globbed in the toctrees);
-# until then their patterns match nothing, which is not an error.
-suppress_warnings = ["toc.empty_glob"]
 
 # API reference: one page per public module, one per public name defined in it.
 # Re-exports are not documented twice: a name is documented where it is defined.
@@ -63,9 +65,11 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": ("matplotlib", ProjectFigureScraper()),
     "reset_modules": ("matplotlib",),
     "show_memory": False,
+    # the timing page loads its table scripts from CDNs: the site must read offline
+    "write_computation_times": False,
     "show_signature": False,
     "abort_on_example_error": True,
     "only_warn_on_example_error": False,
@@ -85,3 +89,17 @@ html_theme_options = {
 }
 html_show_sourcelink = False
 html_copy_source = False
+
+# Explanation pages that other parts of the project write: listed where the line
+# ``optional-pages`` stands in the index's toctree, once the page exists.
+OPTIONAL_PAGES = ("simulation", "studies")
+
+
+def _list_optional_pages(app, docname, source):
+    if docname == "index":
+        present = "".join(f"{name}\n" for name in OPTIONAL_PAGES if (HERE / f"{name}.md").exists())
+        source[0] = source[0].replace("optional-pages\n", present)
+
+
+def setup(app):
+    app.connect("source-read", _list_optional_pages)

@@ -4,4 +4,6 @@ import sys
 
 from .cli import main
 
-sys.exit(main())
+# importing the module (the API reference's generator does) must not run the command
+if __name__ == "__main__":
+    sys.exit(main())
