@@ -45,6 +45,36 @@ autosummary_generate = True
 autosummary_imported_members = False
 autosummary_ignore_module_all = True
 autodoc_default_options = {"members": False}
+
+
+def _is_private(module_name: str) -> bool:
+    return any(part.startswith("_") for part in module_name.split("."))
+
+
+def _reexported_from_private_modules() -> dict[str, dict[str, list[str]]]:
+    """Public classes and functions whose definition lives in a private module, by the
+    public module (the shortest name first) that lists them in ``__all__``, where they are
+    documented: ``{module: {"classes": [...], "functions": [...]}}``."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    names = sorted((info.name for info in pkgutil.walk_packages(tdsuspension.__path__, "tdsuspension.")
+                    if not _is_private(info.name)), key=lambda name: (name.count("."), name))
+    claimed, pages = set(), {}
+    for module_name in ["tdsuspension", *names]:
+        module = importlib.import_module(module_name)
+        for name in getattr(module, "__all__", ()):
+            obj = getattr(module, name)
+            if ((inspect.isclass(obj) or inspect.isfunction(obj)) and _is_private(obj.__module__)
+                    and id(obj) not in claimed):
+                claimed.add(id(obj))
+                kind = "classes" if inspect.isclass(obj) else "functions"
+                pages.setdefault(module_name, {"classes": [], "functions": []})[kind].append(name)
+    return pages
+
+
+autosummary_context = {"reexported": _reexported_from_private_modules()}
 autodoc_typehints = "none"
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False
