@@ -312,7 +312,7 @@ def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> C
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, kw_only=True)
 class Controller:
-    """Base class: a control law ``f = limit(g y_m(t - tau) + k . X + k_r x_r)``.
+    """Base class: a control law ``f = limit(g y_m(t - tau) + k @ X + k_r x_r)``.
 
     Subclasses provide :meth:`state_gain` (and :attr:`feedback`, :meth:`road_gain`,
     :attr:`force_limit`, :attr:`semi_active` where they differ from the defaults).
@@ -1045,7 +1045,7 @@ def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weig
 
 @dataclass(frozen=True, kw_only=True)
 class StateFeedback(_Active):
-    """A given linear state feedback ``f = k . X + k_r x_r`` (e.g. from another design tool).
+    """A given linear state feedback ``f = k @ X + k_r x_r`` (e.g. from another design tool).
 
     Parameters
     ----------

@@ -10,8 +10,8 @@ matrices with ``f = g e^{-i w tau} (d + i w v) . Q``.
 
 The paper's Figure 2 plots ``|H1| = w |X_p / X_r|`` and ``|H2| = w |X_s / X_r|``, i.e.
 passenger and body acceleration per unit road *velocity*. Its horizontal axis is in
-rad/s, although labelled Hz; with Table 1 the passive peaks are |H1| = 15.92 at 6.04 rad/s,
-|H2| = 12.46 at 5.89 rad/s and 8.17 at 64.9 rad/s, as the paper's text states.
+rad/s, although labelled Hz; with Table 1 the passive peaks are ``|H1| = 15.92`` at 6.04 rad/s,
+``|H2| = 12.46`` at 5.89 rad/s and 8.17 at 64.9 rad/s, as the paper's text states.
 """
 
 from __future__ import annotations
@@ -231,7 +231,7 @@ class FrequencyResponse:
         return self.responses["body_acceleration"] / (1j * self.omega)
 
     def magnitude(self, name: str) -> np.ndarray:
-        """|H| of an output name or of ``"H1"`` / ``"H2"``."""
+        """``|H|`` of an output name or of ``"H1"`` / ``"H2"``."""
         if name in PAPER_RESPONSES:
             return np.abs(getattr(self, name))
         check_choice("response", name, list(self.responses) + list(PAPER_RESPONSES))
@@ -351,7 +351,7 @@ def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.
     name : str
         ``"H1"``, ``"H2"`` or an output name.
     omega, magnitude : ndarray, shape (n,)
-        The sampled curve (rad/s, |H|).
+        The sampled curve (rad/s, ``|H|``).
     min_prominence : float
         Keep maxima whose topographic prominence is at least this fraction of the curve's
         largest value (drops the small ripples a delay adds at high frequency).

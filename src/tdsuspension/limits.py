@@ -51,7 +51,7 @@ MASS_RANGE = (1e-3, 1e7)
 STIFFNESS_RANGE = (1.0, 1e10)
 #: Dampings c1, c2, N s/m (inclusive).
 DAMPING_RANGE = (0.0, 1e8)
-#: Largest |g| of the delayed feedback, N/m (N s/m for velocity sensors).
+#: Largest ``|g|`` of the delayed feedback, N/m (N s/m for velocity sensors).
 MAX_GAIN = 1e8
 #: Largest delay tau (and tau_max of an analysis or chart), s.
 MAX_DELAY = 100.0

@@ -323,7 +323,7 @@ def weighted_rms_paper(a, dt: float) -> np.ndarray:
 
 
 def weighted_rms_spectral(a, dt: float) -> np.ndarray:
-    """Weighted RMS with the analog |W_k| applied to the DFT of `a` (last axis).
+    """Weighted RMS with the analog ``|W_k|`` applied to the DFT of `a` (last axis).
 
     An independent way to the same number as ``rms(wk_filter(a))`` for records much
     longer than the filter's memory (the DFT treats the window as periodic).

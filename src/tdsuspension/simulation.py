@@ -150,7 +150,7 @@ _N = 6  # state dimension
 @dataclass(frozen=True, eq=False)
 class ForceLaw:
     """How the actuator force is formed:
-    ``f = limit(g * y_m(t - tau) + state_gain . X(t) + road_gain * x_r(t))``.
+    ``f = limit(g * y_m(t - tau) + state_gain @ X(t) + road_gain * x_r(t))``.
 
     Parameters
     ----------

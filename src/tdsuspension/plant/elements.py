@@ -36,7 +36,7 @@ __all__ = [
 #: The name that stands for the road surface at one end of a spring or damper.
 ROAD = "road"
 
-#: Largest |x| or |y| of a mass, body or point, m.
+#: Largest ``|x|`` or ``|y|`` of a mass, body or point, m.
 MAX_POSITION = 100.0
 
 #: Moments of inertia of a rigid body, kg m^2 (inclusive).

@@ -12,7 +12,7 @@ __all__ = ["plot_frequency_response"]
 
 def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
                             names: Sequence[str] = ("H1", "H2"), mark_peaks=True):
-    """The paper's Figure 2: |H1| and |H2| against angular frequency.
+    """The paper's Figure 2: ``|H1|`` and ``|H2|`` against angular frequency.
 
     Parameters
     ----------

@@ -38,7 +38,7 @@ LABELS = {
 #: The paper's three controllers, and their key in its tables.
 PAPER_CONTROLLERS = {"passive": "passive", "backstepping": "backstepping", "delay-paper": "delay"}
 
-#: Peaks (largest |value|) of the "fluctuation ranges" of Sections 5.1 and 5.3. Section 5.1
+#: Peaks (largest ``|value|``) of the "fluctuation ranges" of Sections 5.1 and 5.3. Section 5.1
 #: swaps the passenger and body labels of the passive and backstepping values (with the
 #: labels exchanged, peak / Table 3 RMS is uniform within each controller: 1.53-1.58 passive,
 #: 1.43-1.46 backstepping; as printed 1.20 and 2.04, 1.89 and 1.08 for the accelerations);

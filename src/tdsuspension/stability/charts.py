@@ -333,7 +333,7 @@ class ClassBoundaries:
 
     Along a row (fixed zeta2) the class of a gain can change only where
 
-    * the number of real roots of F changes: F = |P(iw)|^2 - g^2 |Q(iw)/g|^2 = 0 has
+    * the number of real roots of F changes: ``F = |P(iw)|^2 - g^2 |Q(iw)/g|^2 = 0`` has
       the real roots where the ratio ``R(w) = |P(iw)|^2 / |Q(iw)/g|^2`` takes the value
       g^2, so the count changes only at the values of R at its stationary points (and at
       its limits at w = 0 and w -> oo when these are finite);

@@ -132,7 +132,7 @@ class LoopStability:
 
 def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_displacement",
                    actuator: str = "body_wheel", state_gain=None) -> LoopStability:
-    """Asymptotic stability of ``f = g y_m(t - tau) + k . X`` for a swarm of ``(g, tau)``.
+    """Asymptotic stability of ``f = g y_m(t - tau) + k @ X`` for a swarm of ``(g, tau)``.
 
     Parameters
     ----------

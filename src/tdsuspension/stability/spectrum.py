@@ -61,7 +61,7 @@ __all__ = [
 ]
 
 #: A Newton iterate is accepted as a root when its backward error
-#: (:func:`backward_error`) is below this and its last step is below 1e-6 |s| (or
+#: (:func:`backward_error`) is below this and its last step is below ``1e-6 |s|`` (or
 #: Newton's step fell to rounding level): exact roots come out near 1e-16.
 BACKWARD_ERROR_TOLERANCE = 1e-13
 
