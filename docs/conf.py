@@ -51,30 +51,63 @@ def _is_private(module_name: str) -> bool:
     return any(part.startswith("_") for part in module_name.split("."))
 
 
-def _reexported_from_private_modules() -> dict[str, dict[str, list[str]]]:
-    """Public classes and functions whose definition lives in a private module, by the
-    public module (the shortest name first) that lists them in ``__all__``, where they are
-    documented: ``{module: {"classes": [...], "functions": [...]}}``."""
+def _has_own_page(module_name: str) -> bool:
+    """Public, and reachable by name: a package attribute of the same name (``plant.modes``
+    the function hiding ``plant/modes.py``) makes autosummary document that instead."""
     import importlib
-    import inspect
+    import sys
+
+    if _is_private(module_name):
+        return False
+    importlib.import_module(module_name)
+    parent, _, last = module_name.rpartition(".")
+    return not parent or getattr(sys.modules[parent], last, None) is sys.modules[module_name]
+
+
+def _all_modules() -> list[str]:
     import pkgutil
 
-    names = sorted((info.name for info in pkgutil.walk_packages(tdsuspension.__path__, "tdsuspension.")
-                    if not _is_private(info.name)), key=lambda name: (name.count("."), name))
-    claimed, pages = set(), {}
-    for module_name in ["tdsuspension", *names]:
+    names = [info.name for info in pkgutil.walk_packages(tdsuspension.__path__, "tdsuspension.")]
+    return sorted(["tdsuspension", *names], key=lambda name: (name.count("."), name))
+
+
+def _homeless_names() -> dict[str, dict[str, list[str]]]:
+    """Public classes and functions whose defining module has no page of its own (a private
+    or a hidden module), by the page where they are documented: the first module with a
+    page (the shortest name first) that lists them in ``__all__``, else the nearest package
+    above their module. ``{module: {"classes": [...], "functions": [...]}}``."""
+    import importlib
+    import inspect
+
+    with_page = [name for name in _all_modules() if _has_own_page(name)]
+    homes = {}
+    for module_name in (name for name in _all_modules() if not _is_private(name)):
         module = importlib.import_module(module_name)
         for name in getattr(module, "__all__", ()):
             obj = getattr(module, name)
-            if ((inspect.isclass(obj) or inspect.isfunction(obj)) and _is_private(obj.__module__)
-                    and id(obj) not in claimed):
-                claimed.add(id(obj))
-                kind = "classes" if inspect.isclass(obj) else "functions"
-                pages.setdefault(module_name, {"classes": [], "functions": []})[kind].append(name)
+            if not (inspect.isclass(obj) or inspect.isfunction(obj)) or _has_own_page(obj.__module__):
+                continue
+            if id(obj) in homes and homes[id(obj)][0] in with_page:
+                continue
+            home = module_name
+            while home not in with_page:
+                home = home.rpartition(".")[0]
+            # a home that does not export the name documents it by its full path
+            if home != module_name:
+                name = f"{obj.__module__}.{obj.__qualname__}"
+            homes[id(obj)] = (home, name, "classes" if inspect.isclass(obj) else "functions")
+    pages = {}
+    for home, name, kind in homes.values():
+        entry = pages.setdefault(home, {"classes": [], "functions": []})
+        if name not in entry[kind]:
+            entry[kind].append(name)
     return pages
 
 
-autosummary_context = {"reexported": _reexported_from_private_modules()}
+autosummary_context = {
+    "reexported": _homeless_names(),
+    "hidden": [name for name in _all_modules() if not _has_own_page(name)],
+}
 autodoc_typehints = "none"
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False

@@ -98,21 +98,30 @@ def _public_modules() -> list[str]:
                   if not any(part.startswith("_") for part in info.name.split(".")))
 
 
+def _hidden_by_a_package_attribute(module_name: str) -> bool:
+    # ``tdsuspension.plant.modes`` is also the function ``modes``: the name finds that first
+    parent, _, last = module_name.rpartition(".")
+    return getattr(sys.modules[parent], last, None) is not sys.modules[module_name]
+
+
 def test_every_public_module_and_name_has_its_api_entry(site):
     api = "".join(text for path, text in _pages(site).items() if path.parent.name == "api")
     anchors = set(re.findall(r'id="(tdsuspension[\w.]*)"', api))
+    modules = ["tdsuspension", *_public_modules()]
     missing = []
-    for module_name in ["tdsuspension", *_public_modules()]:
-        if not (site / "api" / f"{module_name}.html").exists():
-            missing.append(module_name)
+    for module_name in modules:
         module = importlib.import_module(module_name)
+        if module_name != "tdsuspension" and not _hidden_by_a_package_attribute(module_name):
+            if not (site / "api" / f"{module_name}.html").exists():
+                missing.append(module_name)
         for name in getattr(module, "__all__", ()):
             obj = getattr(module, name)
             if not (inspect.isclass(obj) or inspect.isfunction(obj)):
                 continue
-            defined = f"{obj.__module__}.{obj.__qualname__}"
-            if defined not in anchors and f"{module_name}.{name}" not in anchors:
-                missing.append(defined)
+            # documented where it is defined, or where a public module exports it
+            places = {f"{obj.__module__}.{obj.__qualname__}", *(f"{m}.{name}" for m in modules)}
+            if not places & anchors:
+                missing.append(f"{module_name}.{name}")
     assert not missing, missing
 
 
