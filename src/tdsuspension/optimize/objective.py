@@ -1,67 +1,18 @@
 """The paper's fitness, Eq. (15), with the constraints of Eq. (19), for a whole swarm.
 
-For each particle ``(g, tau)`` (gain in N/m for the paper's wheel-displacement sensor,
-delay in s)
+For each particle ``(g, tau)``, ``J = sum_i mu_i sigma_i / sigma_i,passive`` with
+``mu = (0.3, 0.3, 0.2, 0.2)`` over the RMS passenger and body acceleration, suspension
+deflection and tyre dynamic load; a particle is feasible when ``tau > 0``, its loop is
+stable (:func:`tdsuspension.stability.stable_mask`, decided before anything is
+computed), ``sigma_1,2 < passive``, and suspension travel and tyre load stay within
+Eq. (16)-(18). An infeasible particle costs ``+inf``; :meth:`evaluate` returns the full
+:class:`Evaluation`. Two evaluators: :class:`TimeDomainEvaluator` (``"time"``, the
+paper's method: one batched simulation of the stable particles) and
+:class:`SpectralEvaluator` (``"spectral"``: the exact steady state of a sum-of-sinusoids
+road, stationary or sampled at the time-domain evaluator's instants).
 
-``J = sum_i mu_i sigma_i / sigma_i,passive``,  ``mu = (0.3, 0.3, 0.2, 0.2)``,
-
-over sigma_1 passenger acceleration, sigma_2 body acceleration, sigma_3 suspension
-deflection and sigma_4 tyre dynamic load (RMS values; Eq. 15 -- Eq. 19 prints another,
-squared three-term objective, of which only the constraints are used, see
-``docs/errata.md``). A particle is feasible when (Eq. 19)
-
-* ``tau > 0``;
-* the delayed loop is asymptotically stable -- decided by the exact crossing-delay test
-  :func:`tdsuspension.stability.stable_mask` *before* anything is computed, so an
-  unstable particle is never simulated;
-* ``sigma_1 < sigma_1,passive`` and ``sigma_2 < sigma_2,passive``;
-* ``max |x_s - x_u| <= z_max`` (Eq. 16) and ``max |k3 (x_u - x_r)| <= F`` with the
-  static load ``F = (m_p + m_s + m_u) 9.81`` (Eq. 17-18; the paper prints k2, the tyre
-  stiffness k3 is meant).
-
-An evaluator returns ``+inf`` for an infeasible particle (the pyswarms contract of
-:func:`~tdsuspension.optimize.particle_swarm`) and, through :meth:`evaluate`, the full
-:class:`Evaluation` (J of every stable particle, its terms and every constraint).
-
-Two evaluators
---------------
-:class:`TimeDomainEvaluator` (``"time"``, the paper's method)
-    One batched :class:`~tdsuspension.simulation.Simulator`, prepared once, runs the
-    stable particles of a swarm in one call; RMS and peaks over the window
-    ``settle <= t <= duration`` of the sampled histories (the start-up transient before
-    `settle` is excluded, the part of it still alive after `settle` is not).
-:class:`SpectralEvaluator` (``"spectral"``)
-    Exact steady state for a road that is a finite sum of sinusoids
-    ``x_r = sum_i a_i sin(w_i t + phi_i)`` (harmonic, multisine, random roads): every
-    output is ``y = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with the closed
-    loop's transfer function ``H`` (delay factor ``e^{-i w tau}``). Two windows:
-
-    * stationary (default): the long-time RMS ``sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2``
-      (lines of equal frequency are first added as phasors) and, for the constraints,
-      the bound
-      ``max_t |y(t)| <= sum_i a_i |H(w_i)|`` -- *exact* for a single line (the harmonic
-      road), an upper bound for several (attained when the frequencies are rationally
-      independent), so a particle it accepts satisfies Eq. (16)-(17) at every instant of
-      the steady state; it may reject one that a finite window would accept.
-    * sampled (``window=(settle, until, dt)``): the steady-state signal evaluated exactly
-      at the time-domain evaluator's sample times; RMS and peak are then defined exactly
-      as in the time domain, without transient and without discretisation error (the
-      agreement test of the two evaluators; slower, meant for checks and single points).
-
-Vectorised transfer function
-----------------------------
-With ``Z0(s) = M s^2 + C s + K``, road forcing ``r = k3 e_u``, actuator direction ``b``,
-sensor row ``sigma(s) = d + s v`` and ``gamma = g e^{-s tau}``, the closed loop
-``(Z0 - gamma b sigma^T) Q = r`` gives, by Sherman-Morrison, ``Q = u + w f`` with
-``u = Z0^-1 r``, ``w = Z0^-1 b`` and the actuator force per unit road displacement
-
-``f = gamma alpha / (1 - gamma beta)``,  ``alpha = sigma . u``,  ``beta = sigma . w``.
-
-Every output is affine in ``f``: ``H = H_passive + H_force f``. The line quantities are
-computed once; a swarm costs a few complex operations per particle and line. The
-denominator vanishes only when ``s = i w`` is a characteristic root, which the stability
-test excludes. (Tested against :func:`tdsuspension.frequency.transfer_function`, a
-direct 3 x 3 solve per particle.)
+The windows, the spectral bounds and the vectorised transfer function:
+``docs/objective.md`` (the documentation's page "The objective and its two evaluators").
 
 References
 ----------

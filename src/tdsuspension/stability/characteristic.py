@@ -1,55 +1,17 @@
 """The characteristic quasi-polynomial ``D(s, tau) = P(s) + Q(s) e^{-s tau}``, exactly.
 
-Derivation (the paper's Eq. 9-10, whose printed coefficients are garbled)
--------------------------------------------------------------------------
-Laplace-transforming Eq. (4) with the delayed feedback ``f = g y_m(t - tau)``,
-``y_m = (d + s v) . q``, gives ``Z(s) q = 0`` with the 3 x 3 characteristic matrix
+``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T`` has a delayed part of rank one, so
+by the matrix-determinant lemma ``P(s) = det Z0(s) / det M`` (monic, the paper's Eq. 10)
+and ``Q(s) = -g (d + s v)^T adj(Z0(s)) b / det M`` with ``Z0 = M s^2 + C s + K``; the
+paper's printed coefficients (Eq. 9-10) are garbled. Everything is computed in exact
+rational arithmetic (a float is read as the shortest decimal that rounds to it), for the
+paper's model and for any plant (:func:`plant_characteristic`);
+:func:`symbolic_characteristic` derives the same polynomials from the dimensionless
+Eq. (6)-(8). Neutral quasi-polynomials (``deg Q >= deg P``) are refused with a
+:class:`~tdsuspension.errors.ParameterError`.
 
-``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T``
-
-(:meth:`tdsuspension.model.VehicleModel.characteristic_matrix`). The delayed part has rank
-one, so by the matrix-determinant lemma, with ``Z0(s) = M s^2 + C s + K``,
-
-``det Z(s) = det Z0(s) - g e^{-s tau} (d + s v)^T adj(Z0(s)) b``.
-
-Hence ``P(s) = det Z0(s) / det M`` and ``Q(s) = -g (d + s v)^T adj(Z0(s)) b / det M``:
-both are divided by ``det M = m_p m_s m_u`` so that **P is monic** (the normalisation of
-the paper's Eq. 10). deg P = 6; deg Q = 4 for displacement sensors, 5 for velocity
-sensors. For the paper's loop (wheel displacement, actuator between body and wheel)
-
-``Q(s) = -(g / (m_s m_u)) s^2 (m_s s^2 + c1 (1 + m_s/m_p) s + k1 (1 + m_s/m_p))``
-
-has a double root at s = 0: the actuator force is internal to the body-wheel pair, so a
-static force leaves the wheel where it is.
-
-Everything is computed in exact rational arithmetic (a float parameter is read as the
-shortest decimal that rounds to it, e.g. ``c2 = 1500.0 -> 1500``, ``0.1 -> 1/10``), for any
-plant (:func:`plant_characteristic`): ``det Z0`` and ``det(Z0 - b (d + s v)^T)`` are
-evaluated exactly at ``2n + 1`` integer points and interpolated, and the lemma turns their
-difference into ``-(d + s v)^T adj(Z0) b``. The paper's model is the ``seat-quarter-car``
-preset.
-
-Normalised variables
---------------------
-With ``T = sqrt(m_p / k1)`` (:class:`~tdsuspension.parameters.NondimensionalGroups`),
-``s* = s T`` and ``tau* = tau / T`` leave ``s tau = s* tau*`` unchanged and
-
-``P*(s*) = T^6 P(s*/T)``, ``Q*(s*) = T^6 Q(s*/T)``
-
-(P* is again monic). Their coefficients lie in Q(T) (T is irrational for Table 1:
-``T = sqrt(14)/40 s``, which is where the paper's Appendix gets its ``sqrt(14)``), so
-:meth:`CharacteristicQuasiPolynomial.normalized` returns them as exact sympy numbers.
-:func:`symbolic_characteristic` derives the same polynomials symbolically from the
-dimensionless Eq. (6)-(8) in the groups ``zeta1, zeta2, gamma1, gamma2, kappa1, kappa2,
-g1`` -- with the suspension damping ``zeta2 sqrt(kappa1)`` (the erratum in
-:class:`~tdsuspension.parameters.NondimensionalGroups`).
-
-Neutral type
-------------
-If ``deg Q >= deg P`` the delayed term contains the highest derivative (a neutral
-equation): infinitely many roots may approach the imaginary axis, and neither Theorem 1
-nor the spectral method of :mod:`.spectrum` applies. Such a quasi-polynomial is refused
-with a :class:`~tdsuspension.errors.ParameterError`.
+The derivation, the normalised variables and the paper's Appendix: ``docs/root-counting.md``
+(the documentation's page "Exact root counting").
 """
 
 from __future__ import annotations

@@ -1,41 +1,16 @@
 """Rightmost characteristic roots of the delayed loop by spectral discretisation.
 
 This is the numerical path, independent of the exact analysis in
-:mod:`~tdsuspension.stability.switching`: it uses only the state-space matrices of
-:mod:`tdsuspension.model`, never the polynomials P and Q.
+:mod:`~tdsuspension.stability.switching`: it uses only the state-space matrices, never
+the polynomials P and Q. The infinitesimal generator of ``x'(t) = A x(t) + B C^T x(t - tau)``
+is discretised by Chebyshev collocation on ``[-tau, 0]`` (Breda, Maset & Vermiglio, SIAM
+J. Sci. Comput. 27, 2005), by default on the history of the delayed signal only
+(``reduced=True``); each eigenvalue is refined by Newton's method on the determinant of
+the characteristic matrix and reported with its backward error (:func:`backward_error`).
+N is raised until the refined rightmost roots of two successive discretisations agree.
 
-Method
-------
-The closed loop ``x'(t) = A x(t) + B C^T x(t - tau)`` (delayed term of rank r; for the
-suspension ``B = g * b_state``, ``C = sensor row``, r = 1) is a linear semigroup on the
-history space. Its infinitesimal generator is discretised by Chebyshev collocation on
-``[-tau, 0]`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 27, 2005; the method of
-DDE-BIFTOOL's and TDS-CONTROL's root finders): with the N+1 Chebyshev points
-``theta_j = tau (cos(j pi / N) - 1) / 2`` and the Chebyshev differentiation matrix ``D``,
-the eigenvalues of the matrix
-
-.. math::
-
-    \\mathcal A_N = \\begin{bmatrix} A & 0 & \\cdots & B C^T \\\\
-                    \\tfrac{2}{\\tau} D_{1:N,0} \\otimes I & \\multicolumn{3}{c}
-                    {\\tfrac{2}{\\tau} D_{1:N,1:N} \\otimes I} \\end{bmatrix}
-
-converge to the rightmost roots of ``det(s I - A - B C^T e^{-s tau})`` spectrally fast
-(``generator_matrix(..., reduced=False)``, size n(N+1)).
-
-Because only ``y = C^T x`` is delayed, it is enough to discretise the history of `y`
-(r components instead of n): the unknowns are ``x(0)`` and ``y(theta_j)``, j = 1..N, with
-``y(theta_0) = C^T x(0)``; the rows ``x' = A x(0) + B y(theta_N)`` and
-``y'(theta_j) = (2/tau) sum_k D_jk y(theta_k)`` give a matrix of size n + N r with the same
-limit spectrum (``reduced=True``, the default; six times smaller for the suspension).
-
-Each eigenvalue is then refined by Newton's method on the determinant of the
-characteristic matrix (for the suspension the 3 x 3 ``Z(s)`` of
-:meth:`~tdsuspension.model.VehicleModel.characteristic_matrix`), using
-``(det Z)' / det Z = tr(Z^{-1} Z')``, and its residual is
-reported as the backward error ``sigma_min(Z(s)) / (||M|| |s|^2 + ||C|| |s| + ||K|| +
-|g| ||b (d + s v)^T|| |e^{-s tau}|)``. N is raised until the refined rightmost roots of two successive
-discretisations agree.
+The method and its reduced form: ``docs/root-counting.md`` (the documentation's page
+"Exact root counting", section "The independent check").
 """
 
 from __future__ import annotations

@@ -1,40 +1,17 @@
 """Stability switches of ``D(s, tau) = P(s) + Q(s) e^{-s tau}`` (the paper's Section 3).
 
-The analytic path, exact wherever a count is made.
+The analytic path, exact wherever a count is made: the real roots of
+``F(w) = |P(i w)|^2 - |Q(i w)|^2`` (Eq. 11) are counted twice, by Yang's discriminant
+sequence (:func:`discriminant_sequence`, the Maple ``DISCR`` of the paper's Appendix) and
+by a Sturm sequence (:func:`sturm_real_root_count`); each positive root ``w_k`` gives the
+critical delays ``tau_{k,j} = (theta_k + 2 pi j) / w_k`` with crossing direction
+``sign F'(w_k)`` (Cooke & van den Driessche, Funkcial. Ekvac. 29, 1986), and the number
+of right-half-plane roots ``N(tau)`` follows from the exact Routh-Hurwitz count at
+``tau = 0``. The paper's Theorem 1 is the result. :func:`stable_mask` applies the same
+theory to a whole swarm of (g, tau) at once.
 
-1. ``F(w) = |P(i w)|^2 - |Q(i w)|^2`` (Eq. 11), an even polynomial of degree 2 deg P
-   (12 for the suspension), with exact rational coefficients.
-2. Its real roots are counted twice, independently and exactly: by Yang's discriminant
-   sequence / revised sign list (:func:`discriminant_sequence`; what the Maple program
-   ``DISCR`` of the paper's Appendix computes) and by a Sturm sequence
-   (:func:`sturm_real_root_count`).
-3. For each positive root ``w_k`` of F (isolated exactly, located in floating point) the
-   root ``s = i w_k`` of D occurs at the critical delays (Cooke & van den Driessche,
-   Funkcial. Ekvac. 29, 1986)
-
-   ``tau_{k,j} = (theta_k + 2 pi j) / w_k``, ``j = 0, 1, ...``, where
-   ``theta_k in [0, 2 pi)`` solves ``e^{-i theta_k} = -P(i w_k) / Q(i w_k)``
-   (i.e. ``e^{-i w_k tau} = -P(i w_k)/Q(i w_k)`` at ``tau = tau_{k,j}``),
-
-   and crosses the imaginary axis in the direction ``sign F'(w_k)`` (+1: into the right
-   half-plane). For simple positive roots these signs alternate and the largest root
-   has +1, so the directions follow from the exact count alone.
-4. The number of right-half-plane roots is then, for tau not a critical delay,
-
-   ``N(tau) = N(0) + 2 sum_k dir_k #{j : tau_{k,j} < tau}``,
-
-   with ``N(0)`` the exact Routh-Hurwitz count of ``P + Q``; the stable delay intervals are
-   where ``N = 0``. The paper's Theorem 1 follows: no positive root of F and stable at
-   tau = 0 means delay-independent stability; otherwise finitely many switches, and
-   eventually instability, because N(tau) grows like
-   ``(tau / pi) sum_k dir_k w_k > 0``.
-
-``w = 0`` is never a crossing: ``D(0, tau) = P(0) + Q(0)`` does not depend on tau (for the
-paper's loop Q has a double root at 0 and ``F(0) = P(0)^2 > 0``). Roots common to P and Q
-("fixed roots", e.g. a mode the loop cannot see) are the same for every delay; they are
-split off exactly before the crossing analysis.
-
-:func:`stable_mask` applies the same theory to a whole swarm of (g, tau) at once.
+The theory, step by step: ``docs/root-counting.md`` (the documentation's page "Exact root
+counting").
 """
 
 from __future__ import annotations
