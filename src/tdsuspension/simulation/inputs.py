@@ -21,7 +21,7 @@ _N = 6  # state dimension of the paper's model
 @dataclass(frozen=True, eq=False)
 class ForceLaw:
     """How the actuator force is formed:
-    ``f = limit(g * y_m(t - tau) + state_gain . X(t) + road_gain * x_r(t))``.
+    ``f = limit(g * y_m(t - tau) + state_gain @ X(t) + road_gain * x_r(t))``.
 
     Parameters
     ----------
