@@ -153,10 +153,10 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
                                   outputs: Sequence[str] = OUTPUTS) -> dict[str, np.ndarray]:
     """Transfer functions from road displacement to the outputs of a linear closed loop.
 
-    With ``f = k . X + k_r x_r + g e^{-s tau} c . X`` the state-space model (Eq. 5) gives
-    ``(s I - A - B k^T - g e^{-s tau} B c^T) X = (E + B k_r) X_r`` and
-    ``Y = C X + D f + F X_r``; accelerations are formed as ``s`` times the velocity
-    components (no cancellation at low frequency).
+    ``f = k . X + k_r x_r + g e^{-s tau} c . X`` on the paper's actuator: the paper
+    preset's plant through :func:`tdsuspension.frequency.plant_transfer_function` (the one
+    closed-loop transfer function; accelerations as ``s^2`` times the displacements, no
+    cancellation at low frequency).
 
     Parameters
     ----------
@@ -180,31 +180,23 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     dict of str -> complex ndarray, shape (n,)
         Output per unit road displacement.
     """
+    from .frequency import plant_transfer_function
+
     model = _vehicle(model)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
     if np.any(omega < 0):
         raise ParameterError(f"omega = {float(omega[omega < 0][0])!r} is not allowed: must be >= 0 rad/s")
     for name in outputs:
         check_choice("output", name, OUTPUTS)
-    base = VehicleModel(parameters=model.parameters, feedback=DelayedFeedback(sensor=sensor))
-    ss = base.state_space
-    k = np.zeros(6) if state_gain is None else np.asarray(state_gain, dtype=float)
-    s = 1j * omega
-    delay = g * np.exp(-s * tau)
-    a = ss.A + np.outer(ss.B, k)
-    z = (s[:, None, None] * np.eye(6) - a
-         - delay[:, None, None] * np.outer(ss.B, ss.sensor))
-    rhs = np.broadcast_to((ss.E + ss.B * road_gain).astype(complex), (omega.size, 6))
-    x = np.linalg.solve(z, rhs[..., None])[..., 0]
-    f = x @ k + road_gain + delay * (x @ ss.sensor)
-    result = {}
-    for name in outputs:
-        i = ss.output_index(name)
-        if i < 3:          # accelerations: s times the velocity states
-            result[name] = s * x[:, i]
-        else:
-            result[name] = x @ ss.C[i] + ss.D[i] * f + ss.F[i]
-    return result
+    plant = VehicleModel(parameters=model.parameters, feedback=DelayedFeedback(sensor=sensor)).plant
+    actuator = plant.actuator_names.index(plant.channels[0].actuator)
+    k_x = np.zeros((len(plant.actuators), 2 * plant.n_dof))
+    k_r = np.zeros((len(plant.actuators), len(plant.contacts)))
+    if state_gain is not None:
+        k_x[actuator] = np.asarray(state_gain, dtype=float)
+    k_r[actuator] = road_gain
+    return plant_transfer_function(plant, omega, outputs=list(outputs), gains=[float(g)], delays=[float(tau)],
+                                   state_gain=k_x, road_gain=k_r)
 
 
 @dataclass(frozen=True, eq=False)
@@ -977,7 +969,7 @@ class LQR(_Active):
         Eq. (18): an RMS force equal to the vehicle's weight costs as much as the whole
         passive ride.
         """
-        from .tuning import steady_state_rms
+        from .frequency import line_statistics
 
         model = _vehicle(model)
         if road is None:
@@ -987,8 +979,14 @@ class LQR(_Active):
         mu = np.array(check_array("weights", weights, ndim=1), dtype=float)
         if mu.shape != (4,):
             raise ParameterError(f"weights has {mu.size} entries, which is not allowed: must have 4")
-        sigma = steady_state_rms(Passive(), model, road, quantities=LQR_OUTPUTS)
-        w = mu / np.array([sigma[q] for q in LQR_OUTPUTS]) ** 2
+        if not getattr(road, "has_spectrum", False):
+            raise ParameterError(
+                f"road = {road!r} is not allowed here: the exact steady state needs a sum of "
+                "sinusoids (harmonic, multisine or random road)")
+        lines = road.sinusoids()
+        passive = Passive().transfer_function(model, lines.omega, outputs=LQR_OUTPUTS)
+        sigma, _ = line_statistics(passive, lines.amplitude, lines.phase, lines.omega)
+        w = mu / np.array([float(sigma[q]) for q in LQR_OUTPUTS]) ** 2
         if force_weight is None:
             force_weight = 1.0 / model.parameters.static_tire_load**2
         return cls(output_weights=tuple(w), force_weight=force_weight, **options)

@@ -33,6 +33,13 @@ __all__ = [
     "frequency_response",
     "transfer_function",
     "plant_transfer_function",
+    "ChannelResponses",
+    "channel_responses",
+    "line_steady_state",
+    "PlantFrequencyResponse",
+    "plant_frequency_response",
+    "point_accelerations",
+    "response_points",
     "DEFAULT_SPEED",
     "harmonic_steady_state",
     "find_peaks",
@@ -64,16 +71,87 @@ def _road_input(plant, omega: np.ndarray, *, speed: float | None, track: str | N
     return u
 
 
+def _check_plant_omega(plant, omega, *, positive: bool = False) -> np.ndarray:
+    from .plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
+    omega = np.atleast_1d(check_array("omega", omega)).astype(float)
+    if omega.ndim != 1:
+        raise ParameterError(f"omega has {omega.ndim} dimensions, which is not allowed: must be 1-D",
+                             parameter="omega", value=omega)
+    bad = omega <= 0 if positive else omega < 0
+    if np.any(bad):
+        value = float(omega[bad][0])
+        bound = "> 0" if positive else ">= 0"
+        raise ParameterError(f"omega = {value!r} is not allowed: frequencies must be {bound} rad/s",
+                             parameter="omega", value=value)
+    return omega
+
+
+def _state_gain(plant, state_gain, road_gain) -> tuple[np.ndarray, np.ndarray]:
+    """The instantaneous feedback ``f = K_x X + K_r r`` as arrays (n_actuators, 2 n) and
+    (n_actuators, n_contacts) (zeros when not given)."""
+    n_a, n_x, n_c = len(plant.actuators), 2 * plant.n_dof, len(plant.contacts)
+    k = np.zeros((n_a, n_x)) if state_gain is None else check_array("state_gain", state_gain, ndim=None)
+    r = np.zeros((n_a, n_c)) if road_gain is None else check_array("road_gain", road_gain, ndim=None)
+    try:
+        k = np.broadcast_to(k, (n_a, n_x))
+    except ValueError:
+        raise ParameterError(f"state_gain has shape {k.shape}, which is not allowed: must be "
+                             f"(actuators, states) = ({n_a}, {n_x})", parameter="state_gain") from None
+    try:
+        r = np.broadcast_to(r, (n_a, n_c))
+    except ValueError:
+        raise ParameterError(f"road_gain has shape {r.shape}, which is not allowed: must be "
+                             f"(actuators, contacts) = ({n_a}, {n_c})", parameter="road_gain") from None
+    return k, r
+
+
+def _dynamic_stiffness(plant, s: np.ndarray, state_gain: np.ndarray) -> np.ndarray:
+    """``M s^2 + C s + K - B (K_v s + K_d)`` for the instantaneous feedback, (w, n, n)."""
+    m = plant.matrices
+    n = plant.n_dof
+    ss = s[:, None, None]
+    z = m.M * ss**2 + m.C * ss + m.K
+    if np.any(state_gain):
+        z = z - m.B @ (state_gain[:, :n] * ss + state_gain[:, n:])
+    return z
+
+
+def _plant_outputs(plant, names, s: np.ndarray, q: np.ndarray, force: np.ndarray,
+                   road: np.ndarray | None) -> dict[str, np.ndarray]:
+    """Outputs of the plant for generalised coordinates `q` (..., w, n), actuator forces
+    `force` (..., w, n_actuators) and the road under each contact `road` (w, n_contacts;
+    None for no road), all complex amplitudes at ``s = i omega``."""
+    m = plant.matrices
+    state = np.concatenate([s[:, None] * q, np.broadcast_to(q, q.shape)], axis=-1)
+    direct = 0.0 if road is None else road @ m.F_y.T + s[:, None] * (road @ m.G_y.T)   # (w, outputs)
+    result = {}
+    for name in names:
+        i = plant.output_names.index(name)
+        output = plant.outputs[i]
+        if output.quantity == "acceleration":
+            # s^2 T q: no cancellation of nearly equal spring and damper forces at low frequency
+            t = np.array(plant._node_row(output.of, float))
+            result[name] = s**2 * (q @ t)
+        else:
+            result[name] = state @ m.C_y[i] + force @ m.D_y[i] + (0.0 if road is None else direct[:, i])
+    return result
+
+
 def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=None, speed: float | None = None,
-                            track: str | None = None) -> dict[str, np.ndarray]:
+                            track: str | None = None, state_gain=None, road_gain=None) -> dict[str, np.ndarray]:
     """Closed-loop transfer functions of a plant from the road to its outputs.
 
-    With every delayed channel ``f_j = g_j e^{-s tau_j} (d_j + s v_j) . Q`` the second-order
-    form gives ``Z(s) Q = (K_road + s C_road) u``,
-    ``Z(s) = M s^2 + C s + K - sum_j g_j e^{-s tau_j} B_{a_j} (d_j + s v_j)^T``, where
-    ``u_c = e^{-s delta_c}`` is the road under contact c with its wheelbase delay
-    ``delta_c``. Accelerations are ``s^2 T Q`` (no cancellation of nearly equal spring and
-    damper forces at low frequency); the other outputs follow from the output matrices.
+    With every delayed channel ``f_j = g_j e^{-s tau_j} (d_j + s v_j) . Q`` and the
+    instantaneous feedback ``f = K_x X + K_r r`` the second-order form gives
+    ``Z(s) Q = (K_road + s C_road + B K_r) u``,
+    ``Z(s) = M s^2 + C s + K - B (K_v s + K_d) - sum_j g_j e^{-s tau_j} B_{a_j} (d_j + s v_j)^T``,
+    where ``u_c = e^{-s delta_c}`` is the road under contact c with its wheelbase delay
+    ``delta_c`` and ``K_x = [K_v, K_d]`` in the state order ``X = [q'; q]``. Accelerations
+    are ``s^2 T Q`` (no cancellation of nearly equal spring and damper forces at low
+    frequency); the other outputs follow from the output matrices.
 
     Parameters
     ----------
@@ -90,23 +168,27 @@ def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=No
     track : str, optional
         Excite only this track (``"left"``, ``"right"``); default every track with the
         same profile.
+    state_gain : array_like, shape (n_actuators, 2 n_dof), optional
+        ``K_x``, N per m/s and N per m (default none).
+    road_gain : array_like, shape (n_actuators, n_contacts), optional
+        ``K_r``, N/m, on the road displacement under each contact (default none).
 
     Returns
     -------
     dict of str -> complex ndarray, shape (..., n)
         Output per unit road displacement.
     """
-    from .plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
-    omega = np.atleast_1d(check_array("omega", omega))
-    if omega.ndim != 1:
-        raise ParameterError(f"omega has {omega.ndim} dimensions, which is not allowed: must be 1-D")
-    if np.any(omega < 0):
-        bad = float(omega[omega < 0][0])
-        raise ParameterError(f"omega = {bad!r} is not allowed: frequencies must be >= 0 rad/s")
+    omega = _check_plant_omega(plant, omega)
     names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)
+    s, q, force, u = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
+                                  state_gain=state_gain, road_gain=road_gain)
+    return _plant_outputs(plant, names, s, q, force, u)
+
+
+def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_gain):
+    """(s, q, force, u): the generalised coordinates, actuator forces and road under each
+    contact per unit road displacement (see :func:`plant_transfer_function`)."""
+    k_x, k_r = _state_gain(plant, state_gain, road_gain)
     n_ch = len(plant.channels)
     gains = np.array([c.gain for c in plant.channels]) if gains is None else check_array("gains", gains)
     delays = np.array([c.delay for c in plant.channels]) if delays is None else check_array("delays", delays)
@@ -118,7 +200,7 @@ def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=No
     n = plant.n_dof
     s = 1j * omega
     ss = s[:, None, None]
-    z = m.M * ss**2 + m.C * ss + m.K                                  # (w, n, n)
+    z = _dynamic_stiffness(plant, s, k_x)                             # (w, n, n)
     z = np.broadcast_to(z, (*batch, *z.shape))         # each channel's term makes a new array
     sensors = [(row[n:], row[:n]) for row in m.sensors]               # (d_j, v_j)
     gamma = (gains[..., None, :] * np.exp(-np.multiply.outer(s, np.ones(n_ch))
@@ -130,25 +212,234 @@ def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=No
         z = z - gamma[..., j][..., None, None] * b[:, None] * sensor
     u = _road_input(plant, omega, speed=speed, track=track)           # (w, c)
     rhs = (u @ m.K_road.T) + s[:, None] * (u @ m.C_road.T)            # (w, n)
+    if np.any(k_r):
+        rhs = rhs + u @ (m.B @ k_r).T
     rhs = np.broadcast_to(rhs, (*batch, *rhs.shape))
     q = np.linalg.solve(z, rhs[..., None])[..., 0]                    # (..., w, n)
     force = np.zeros((*q.shape[:-1], len(plant.actuators)), dtype=complex)
+    if np.any(k_x) or np.any(k_r):
+        force = force + (s[:, None] * q) @ k_x[:, :n].T + q @ k_x[:, n:].T + u @ k_r.T
     for j, ch in enumerate(plant.channels):
         d, v = sensors[j]
         a = plant.actuator_names.index(ch.actuator)
         force[..., a] += gamma[..., j] * (q @ d + s * (q @ v))
-    state = np.concatenate([s[:, None] * q, q], axis=-1)
-    road = u @ m.F_y.T + s[:, None] * (u @ m.G_y.T)                   # (w, outputs)
-    result = {}
-    for name in names:
-        i = plant.output_names.index(name)
-        output = plant.outputs[i]
-        if output.quantity == "acceleration":
-            t = np.array(plant._node_row(output.of, float))
-            result[name] = s**2 * (q @ t)
-        else:
-            result[name] = state @ m.C_y[i] + force @ m.D_y[i] + road[:, i]
-    return result
+    return s, q, force, u
+
+
+@dataclass(frozen=True)
+class ChannelResponses:
+    """The parts of the closed loop of one delayed channel that do not depend on its
+    gain and delay, at a set of frequencies.
+
+    With ``gamma = g e^{-i omega tau}`` the channel's force per unit road displacement is
+    ``f = gamma alpha / (1 - gamma beta)`` (Sherman-Morrison on
+    ``(Z_0 - gamma b sigma^T) Q = r``: ``alpha = sigma . Z_0^-1 r``,
+    ``beta = sigma . Z_0^-1 b``), and every output is ``H = passive + forced f``.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n,)
+        rad/s.
+    passive, forced : dict of str -> complex ndarray, shape (n,)
+        Output per unit road displacement with no force, and per unit actuator force
+        with no road.
+    alpha, beta : complex ndarray, shape (n,)
+        ``alpha`` per unit road displacement (the sensor's units per m), ``beta`` per N.
+    """
+
+    omega: np.ndarray
+    passive: dict = field(repr=False)
+    forced: dict = field(repr=False)
+    alpha: np.ndarray = field(repr=False)
+    beta: np.ndarray = field(repr=False)
+
+    def closed_loop(self, g, tau) -> dict[str, np.ndarray]:
+        """H for a batch of ``(g, tau)`` (broadcast arrays, shape (...)), shape (..., n)."""
+        g = np.asarray(g, dtype=float)[..., None]
+        tau = np.asarray(tau, dtype=float)[..., None]
+        gamma = g * np.exp(-1j * tau * self.omega)
+        force = gamma * self.alpha / (1.0 - gamma * self.beta)
+        return {k: self.passive[k] + self.forced[k] * force for k in self.passive}
+
+
+def channel_responses(plant, omega, *, channel: str | None = None, outputs=None, speed: float | None = None,
+                      track: str | None = None) -> ChannelResponses:
+    """The gain- and delay-free parts of one delayed channel's loop (:class:`ChannelResponses`).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant; its other channels are left open (their gains do not enter).
+    omega : array_like, shape (n,)
+        Angular frequencies, rad/s (> 0).
+    channel : str, optional
+        The channel's name (default the plant's only channel).
+    outputs, speed, track
+        As in :func:`plant_transfer_function`.
+
+    Returns
+    -------
+    ChannelResponses
+        ``closed_loop(g, tau)`` equals :func:`plant_transfer_function` with the channel's
+        gain and delay (tested).
+    """
+    omega = _check_plant_omega(plant, omega, positive=True)
+    names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)
+    if channel is None:
+        if len(plant.channels) != 1:
+            raise ParameterError(f"channel = None is not allowed for a plant with {len(plant.channels)} "
+                                 f"delayed channels: name one of {', '.join(plant.channel_names) or '(none)'}",
+                                 parameter="channel")
+        channel = plant.channel_names[0]
+    check_choice("channel", channel, plant.channel_names)
+    j = plant.channel_names.index(channel)
+    ch = plant.channels[j]
+    m = plant.matrices
+    n = plant.n_dof
+    s = 1j * omega
+    a = plant.actuator_names.index(ch.actuator)
+    z0 = _dynamic_stiffness(plant, s, np.zeros((len(plant.actuators), 2 * n)))
+    u = _road_input(plant, omega, speed=speed, track=track)
+    road = (u @ m.K_road.T) + s[:, None] * (u @ m.C_road.T)
+    rhs = np.stack([road, np.broadcast_to(m.B[:, a], road.shape)], axis=-1).astype(complex)
+    sol = np.linalg.solve(z0, rhs)                                     # (w, n, 2)
+    q_road, q_force = sol[..., 0], sol[..., 1]
+    d, v = m.sensors[j][n:], m.sensors[j][:n]
+    alpha = q_road @ d + s * (q_road @ v)
+    beta = q_force @ d + s * (q_force @ v)
+    unit = np.zeros((omega.size, len(plant.actuators)), dtype=complex)
+    unit[:, a] = 1.0
+    passive = _plant_outputs(plant, names, s, q_road, np.zeros_like(unit), u)
+    forced = _plant_outputs(plant, names, s, q_force, unit, None)
+    return ChannelResponses(omega=omega, passive=passive, forced=forced, alpha=alpha, beta=beta)
+
+
+def response_points(plant) -> tuple[str, ...]:
+    """The nodes whose acceleration :func:`point_accelerations` gives by default: every
+    point mass, every rigid body's centre of mass and every point on a body."""
+    return tuple([m.name for m in plant.masses] + [b.name for b in plant.bodies] + [p.name for p in plant.points])
+
+
+def point_accelerations(plant, omega, *, points=None, gains=None, delays=None, speed: float | None = None,
+                        track: str | None = None) -> dict[str, np.ndarray]:
+    """Vertical acceleration of masses and body points per unit road displacement.
+
+    ``s^2 T_P Q`` with the closed loop of :func:`plant_transfer_function` (the same solve)
+    and ``T_P`` the point's row (``z_P = z - (x_P - x_B) theta + (y_P - y_B) phi``).
+
+    Parameters
+    ----------
+    plant : Plant
+    omega : array_like, shape (n,)
+        rad/s (>= 0).
+    points : sequence of str, optional
+        Mass, body or point names (default :func:`response_points`).
+    gains, delays, speed, track
+        As in :func:`plant_transfer_function`.
+
+    Returns
+    -------
+    dict of str -> complex ndarray, shape (..., n)
+        (m/s^2) per m of road.
+    """
+    omega = _check_plant_omega(plant, omega)
+    allowed = response_points(plant)
+    names = allowed if points is None else check_names("points", points, allowed)
+    s, q, _, _ = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
+                              state_gain=None, road_gain=None)
+    return {name: s**2 * (q @ np.array(plant._node_row(name, float))) for name in names}
+
+
+@dataclass(frozen=True)
+class PlantFrequencyResponse:
+    """Accelerations of a plant's masses and body points per unit road velocity.
+
+    Attributes
+    ----------
+    plant : Plant
+    omega : ndarray, shape (n,)
+        rad/s.
+    accelerations : dict of str -> complex ndarray, shape (n,)
+        Per unit road displacement, by mass or point name.
+    track : str or None
+        The excited track (None: every track with the same profile).
+    speed : float or None
+        m/s, for the wheelbase delays.
+    aliases : dict of str -> str
+        Other names of some points (the paper's ``H1`` -> ``passenger``, ``H2`` -> ``body``).
+    """
+
+    plant: object
+    omega: np.ndarray
+    accelerations: dict = field(repr=False)
+    track: str | None = None
+    speed: float | None = None
+    aliases: dict = field(default_factory=dict)
+
+    def _point(self, name: str) -> str:
+        point = self.aliases.get(name, name)
+        check_choice("response", point, list(self.accelerations) + list(self.aliases))
+        return point
+
+    def _curve(self, point: str, omega) -> np.ndarray:
+        omega = np.asarray(omega, dtype=float)
+        if omega.size == 0:
+            return np.empty(0)
+        h = point_accelerations(self.plant, omega, points=[point], speed=self.speed, track=self.track)[point]
+        return np.abs(h) / omega
+
+    def magnitude(self, name: str) -> np.ndarray:
+        """|acceleration / road velocity| of a mass or point (or an alias), 1/s."""
+        return np.abs(self.accelerations[self._point(name)]) / self.omega
+
+    def peaks(self, name: str, *, min_prominence: float = 0.02) -> list[Peak]:
+        """Interior local maxima of :meth:`magnitude`, refined on the exact response
+        (as :func:`find_peaks`)."""
+        point = self._point(name)
+        min_prominence = check_real("min_prominence", min_prominence, nonnegative=True)
+        return _find_peaks(lambda w: self._curve(point, w), self.omega, self.magnitude(point), min_prominence)
+
+    def to_dict(self) -> dict[str, object]:
+        peaks = {name: [p.to_dict() for p in self.peaks(name)] for name in self.accelerations}
+        peaks.update({alias: peaks[point] for alias, point in self.aliases.items()})
+        return {"model": self.plant.name, "omega_range_rad_s": [float(self.omega[0]), float(self.omega[-1])],
+                "points": int(self.omega.size), "track": self.track or "all", "peaks": peaks}
+
+
+def plant_frequency_response(plant, omega=None, *, track: str | None = None, speed: float | None = None,
+                             aliases=None) -> PlantFrequencyResponse:
+    """Frequency response of every mass and body point of a plant (:class:`PlantFrequencyResponse`).
+
+    Parameters
+    ----------
+    plant : Plant
+    omega : array_like, optional
+        rad/s (> 0, at least 3; default :func:`default_omega`).
+    track : str, optional
+        Excite only this track (default every track with the same profile).
+    speed : float, optional
+        m/s (default :data:`DEFAULT_SPEED`).
+    aliases : mapping of str -> str, optional
+        Other names of points.
+
+    Examples
+    --------
+    >>> from tdsuspension.models import load_model
+    >>> fr = plant_frequency_response(load_model("seat-quarter-car"))
+    >>> [round(p.magnitude, 2) for p in fr.peaks("body")]
+    [12.46, 8.17]
+    """
+    omega = default_omega() if omega is None else _check_plant_omega(plant, omega, positive=True)
+    if omega.size < 3:
+        raise ParameterError(f"omega has {omega.size} values, which is not allowed: at least 3",
+                             parameter="omega", value=omega)
+    omega = np.sort(omega)
+    accelerations = point_accelerations(plant, omega, speed=speed, track=track)
+    aliases = dict(aliases or {})
+    for alias, point in aliases.items():
+        check_choice(f"alias {alias}", point, list(accelerations))
+    return PlantFrequencyResponse(plant=plant, omega=omega, accelerations=accelerations, track=track,
+                                  speed=speed, aliases=aliases)
 
 
 def transfer_function(model: VehicleModel, omega, *, outputs=OUTPUTS) -> dict[str, np.ndarray]:
@@ -365,27 +656,32 @@ def find_peaks(model: VehicleModel, name: str, omega: np.ndarray, magnitude: np.
     grid are returned. Each grid maximum ``i`` is refined on ``[omega[i-1], omega[i+1]]``
     with Brent's bounded method on the exact transfer function, not on the sampled curve.
     """
+    min_prominence = check_real("min_prominence", min_prominence, nonnegative=True)
+    return _find_peaks(lambda w: _magnitudes(model, name, w), omega, magnitude, min_prominence)
+
+
+def _find_peaks(curve, omega, magnitude, min_prominence: float) -> list[Peak]:
+    """:func:`find_peaks` for any exact magnitude function ``curve(omega) -> |H|``."""
     from scipy import signal  # slow imports (~1 s together), needed only here
     from scipy.optimize import minimize_scalar
 
     omega = np.asarray(omega, dtype=float)
     mag = np.asarray(magnitude, dtype=float)
-    min_prominence = check_real("min_prominence", min_prominence, nonnegative=True)
     low = max(OMEGA_RANGE[0], omega[0] / PEAK_CONTEXT)
     high = min(OMEGA_RANGE[1], omega[-1] * PEAK_CONTEXT)
     before = np.geomspace(low, omega[0], 201)[:-1] if low < omega[0] else np.empty(0)
     after = np.geomspace(omega[-1], high, 201)[1:] if high > omega[-1] else np.empty(0)
-    curve = np.concatenate([_magnitudes(model, name, before), mag, _magnitudes(model, name, after)])
-    found, _ = signal.find_peaks(curve, prominence=min_prominence * float(np.max(mag)))
+    curve_context = np.concatenate([curve(before), mag, curve(after)])
+    found, _ = signal.find_peaks(curve_context, prominence=min_prominence * float(np.max(mag)))
     found = found - before.size
     interior = found[(found >= 1) & (found <= mag.size - 2)]
     peaks = []
     for i in interior:
         lo, hi = float(omega[i - 1]), float(omega[i + 1])
-        res = minimize_scalar(lambda w: -_magnitude_at(model, name, w), bounds=(lo, hi),
+        res = minimize_scalar(lambda w: -float(curve(np.array([w]))[0]), bounds=(lo, hi),
                               method="bounded", options={"xatol": 1e-10 * max(1.0, hi)})
         w_best = float(res.x) if -res.fun >= mag[i] else float(omega[i])
-        peaks.append(Peak(omega_rad_s=w_best, magnitude=_magnitude_at(model, name, w_best)))
+        peaks.append(Peak(omega_rad_s=w_best, magnitude=float(curve(np.array([w_best]))[0])))
     return peaks
 
 
@@ -424,6 +720,34 @@ def line_statistics(responses: dict, amplitude, phase, omega) -> tuple[dict, dic
             phasor = amplitude * np.exp(1j * np.asarray(phase, dtype=float))
             rms[name] = np.sqrt(np.sum(np.abs((h * phasor) @ groups) ** 2, axis=-1) / 2.0)
     return rms, peak
+
+
+def line_steady_state(responses: dict, amplitude, phase, omega, t) -> dict[str, np.ndarray]:
+    """The exact steady state of a linear loop driven by a sum of sinusoids, at times `t`.
+
+    For a road ``x_r = sum_i a_i sin(omega_i t + phi_i)`` and transfer functions ``H`` at
+    its lines, ``y(t) = sum_i a_i |H_i| sin(omega_i t + phi_i + arg H_i)
+    = Im(sum_i a_i H_i e^{i (omega_i t + phi_i)})``.
+
+    Parameters
+    ----------
+    responses : dict of str -> complex ndarray, shape (..., n_lines)
+        H at the lines (any leading axes, e.g. particles).
+    amplitude, phase, omega : array_like, shape (n_lines,)
+        The lines (m, rad, rad/s).
+    t : array_like, shape (n,)
+        Times, s.
+
+    Returns
+    -------
+    dict of str -> ndarray, shape (..., n)
+    """
+    amplitude = np.asarray(amplitude, dtype=float)
+    phase = np.asarray(phase, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    t = np.asarray(t, dtype=float)
+    rotation = np.exp(1j * (np.multiply.outer(omega, t) + phase[:, None]))          # (L, n)
+    return {name: ((h * amplitude) @ rotation).imag for name, h in responses.items()}
 
 
 @dataclass(frozen=True)

@@ -65,6 +65,9 @@ __all__ = [
     "OBJECTIVE_CONSTRAINTS",
     "paper_objective",
     "objective_constraints",
+    "RideObjective",
+    "RideConstraint",
+    "ObjectiveValue",
     "check_objective_weights",
 ]
 
@@ -543,6 +546,121 @@ def check_objective_weights(weights) -> tuple[float, ...]:
     return tuple(float(x) for x in mu)
 
 
+@dataclass(frozen=True)
+class RideConstraint:
+    """One ride constraint of an Eq. (19)-like objective.
+
+    ``kind = "below_passive"``: the output's RMS must be below the passive one;
+    ``kind = "peak"``: the output's largest magnitude must be ``<= limit`` (m for a
+    deflection, N for a load).
+    """
+
+    name: str
+    output: str
+    kind: str
+    limit: float = math.inf
+
+    def to_dict(self) -> dict[str, object]:
+        return {"name": self.name, "output": self.output, "kind": self.kind, "limit": self.limit}
+
+
+@dataclass(frozen=True)
+class ObjectiveValue:
+    """J, its ratios and the ride constraints of :meth:`RideObjective.evaluate`."""
+
+    value: object
+    ratios: dict
+    constraints: dict
+
+    def to_dict(self) -> dict[str, object]:
+        def plain(x):
+            return x.tolist() if isinstance(x, np.ndarray) else x
+
+        return {"value": plain(self.value), "ratios": {k: plain(v) for k, v in self.ratios.items()},
+                "constraints": {k: plain(v) for k, v in self.constraints.items()}}
+
+
+@dataclass(frozen=True)
+class RideObjective:
+    """An Eq. (15)-like fitness by output name, ``J = sum_i w_i sigma_i / sigma_i,passive``,
+    with ride constraints (Eq. 19): the one objective stack of the optimiser's evaluators
+    and the controller tuning.
+
+    Attributes
+    ----------
+    weights : tuple of (output name, weight)
+        In the order the terms are summed.
+    constraints : tuple of RideConstraint
+    """
+
+    weights: tuple
+    constraints: tuple = ()
+
+    def __post_init__(self) -> None:
+        weights = tuple((str(k), float(v)) for k, v in self.weights)
+        if not weights or any(v < 0 for _, v in weights) or not any(v > 0 for _, v in weights):
+            raise ParameterError(f"weights = {dict(weights)!r} is not allowed: name at least one output, "
+                                 "every weight >= 0 and one > 0")
+        for c in self.constraints:
+            check_choice("constraint kind", c.kind, ("below_passive", "peak"))
+        object.__setattr__(self, "weights", weights)
+        object.__setattr__(self, "constraints", tuple(self.constraints))
+
+    @classmethod
+    def paper(cls, *, weights=OBJECTIVE_WEIGHTS, z_max: float = DEFAULT_Z_MAX,
+              static_load: float = math.inf) -> "RideObjective":
+        """Eq. (15) over :data:`RIDE_QUANTITIES` with the constraints of Eq. (19)
+        (:data:`OBJECTIVE_CONSTRAINTS`): travel ``<= z_max`` (m), tyre load ``<= static_load`` (N)."""
+        mu = check_objective_weights(weights)
+        return cls(weights=tuple(zip(RIDE_QUANTITIES, mu)), constraints=(
+            RideConstraint("passenger_acceleration_below_passive", "passenger_acceleration", "below_passive"),
+            RideConstraint("body_acceleration_below_passive", "body_acceleration", "below_passive"),
+            RideConstraint("suspension_travel", "suspension_deflection", "peak", float(z_max)),
+            RideConstraint("tire_load", "tire_dynamic_load", "peak", float(static_load)),
+        ))
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """Every output the objective and its constraints read."""
+        names = [k for k, _ in self.weights] + [c.output for c in self.constraints]
+        return tuple(dict.fromkeys(names))
+
+    @property
+    def peak_outputs(self) -> tuple[str, ...]:
+        """The outputs whose peaks the constraints read."""
+        return tuple(dict.fromkeys(c.output for c in self.constraints if c.kind == "peak"))
+
+    def value(self, rms: dict, passive_rms: dict):
+        """(J, ratios): J is ``inf`` wherever a sigma is not finite; float for scalars."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q, _ in self.weights}
+            value = sum(w * ratios[q] for q, w in self.weights)
+        value = np.where(np.isfinite(value), value, np.inf)
+        if value.ndim == 0:
+            return float(value), {q: float(r) for q, r in ratios.items()}
+        return value, ratios
+
+    def check(self, rms: dict, passive_rms: dict, peaks: dict) -> dict:
+        """Each constraint by name: bool or bool array, False where not finite."""
+        out = {}
+        for c in self.constraints:
+            if c.kind == "below_passive":
+                v = np.asarray(rms[c.output], dtype=float) < passive_rms[c.output]
+            else:
+                v = np.asarray(peaks[c.output], dtype=float) <= c.limit
+            out[c.name] = bool(v) if np.ndim(v) == 0 else v
+        return out
+
+    def evaluate(self, rms: dict, passive_rms: dict, peaks: dict) -> ObjectiveValue:
+        """J, ratios and constraints from the RMS values, the passive ones and the peaks
+        (whatever the caller measured: a simulated window or the steady state's bound)."""
+        value, ratios = self.value(rms, passive_rms)
+        return ObjectiveValue(value=value, ratios=ratios, constraints=self.check(rms, passive_rms, peaks))
+
+    def to_dict(self) -> dict[str, object]:
+        return {"weights": dict(self.weights), "constraints": [c.to_dict() for c in self.constraints]}
+
+
 def paper_objective(rms: dict, passive_rms: dict, *, weights=OBJECTIVE_WEIGHTS):
     """The paper's fitness, Eq. (15): ``J = sum_i mu_i sigma_i / sigma_i,passive``.
 
@@ -565,14 +683,7 @@ def paper_objective(rms: dict, passive_rms: dict, *, weights=OBJECTIVE_WEIGHTS):
         J (float or ndarray, ``inf`` wherever a sigma is not finite) and the ratios
         ``sigma_i / sigma_i,passive`` per quantity.
     """
-    mu = check_objective_weights(weights)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q in RIDE_QUANTITIES}
-        value = sum(m * ratios[q] for m, q in zip(mu, RIDE_QUANTITIES))
-    value = np.where(np.isfinite(value), value, np.inf)
-    if value.ndim == 0:
-        return float(value), {q: float(r) for q, r in ratios.items()}
-    return value, ratios
+    return RideObjective.paper(weights=weights).value(rms, passive_rms)
 
 
 def objective_constraints(rms: dict, passive_rms: dict, *, max_suspension_deflection,
@@ -584,14 +695,6 @@ def objective_constraints(rms: dict, passive_rms: dict, *, max_suspension_deflec
     load (Eq. 17-18, N). The peaks are whatever the caller measured (a simulated window,
     or the steady state's bound). Values are bool or bool arrays, False where not finite.
     """
-    rms = {q: np.asarray(rms[q], dtype=float) for q in RIDE_QUANTITIES}
-    deflection = np.asarray(max_suspension_deflection, dtype=float)
-    load = np.asarray(max_tire_dynamic_load, dtype=float)
-    out = {
-        "passenger_acceleration_below_passive":
-            rms["passenger_acceleration"] < passive_rms["passenger_acceleration"],
-        "body_acceleration_below_passive": rms["body_acceleration"] < passive_rms["body_acceleration"],
-        "suspension_travel": deflection <= z_max,
-        "tire_load": load <= static_load,
-    }
-    return {k: (bool(v) if np.ndim(v) == 0 else v) for k, v in out.items()}
+    stack = RideObjective.paper(z_max=z_max, static_load=static_load)
+    return stack.check(rms, passive_rms, {"suspension_deflection": max_suspension_deflection,
+                                          "tire_dynamic_load": max_tire_dynamic_load})

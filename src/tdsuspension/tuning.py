@@ -34,8 +34,7 @@ import numpy as np
 from ._validation import check_choice, check_real
 from .errors import ParameterError
 from .frequency import line_statistics
-from .metrics import (DEFAULT_Z_MAX, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES, check_objective_weights,
-                      objective_constraints, paper_objective)
+from .metrics import DEFAULT_Z_MAX, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES, RideObjective, check_objective_weights
 
 __all__ = [
     "PAPER_OBJECTIVE_WEIGHTS",
@@ -181,13 +180,10 @@ def steady_state_objective(controller, model, road, *, weights: Sequence[float] 
     rms_values, bounds = _line_statistics(controller, model, road, RIDE_QUANTITIES)
     rms = {q: float(v) for q, v in rms_values.items()}
     bound = {q: float(v) for q, v in bounds.items()}
-    value, terms = paper_objective(rms, passive, weights=mu)
-    constraints = {
-        **objective_constraints(rms, passive, max_suspension_deflection=bound["suspension_deflection"],
-                                max_tire_dynamic_load=bound["tire_dynamic_load"], z_max=z_max,
-                                static_load=model.parameters.static_tire_load),
-        "stability_margin": bool(stable_enough),
-    }
+    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=model.parameters.static_tire_load)
+    ride = stack.evaluate(rms, passive, bound)
+    value, terms = ride.value, ride.ratios
+    constraints = {**ride.constraints, "stability_margin": bool(stable_enough)}
     return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=passive, peak_bound=bound,
                                 spectral_abscissa=stab.spectral_abscissa, constraints=constraints,
                                 feasible=all(constraints.values()))
@@ -255,13 +251,10 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
         return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
                                     spectral_abscissa=stab.spectral_abscissa,
                                     constraints={"stability_margin": False}, feasible=False)
-    value, terms = paper_objective(rms, p_rms, weights=mu)
-    constraints = {
-        **objective_constraints(rms, p_rms, max_suspension_deflection=peak["suspension_deflection"],
-                                max_tire_dynamic_load=peak["tire_dynamic_load"], z_max=z_max,
-                                static_load=model.parameters.static_tire_load),
-        "stability_margin": bool(stab.spectral_abscissa <= -stability_margin),
-    }
+    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=model.parameters.static_tire_load)
+    ride = stack.evaluate(rms, p_rms, peak)
+    value, terms = ride.value, ride.ratios
+    constraints = {**ride.constraints, "stability_margin": bool(stab.spectral_abscissa <= -stability_margin)}
     return SteadyStateObjective(value=value, terms=terms, rms=rms, passive_rms=p_rms, peak_bound=peak,
                                 spectral_abscissa=stab.spectral_abscissa, constraints=constraints,
                                 feasible=all(constraints.values()))

@@ -78,10 +78,9 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_instance, check_real, refuse
 from ..errors import ParameterError
-from ..frequency import line_statistics
+from ..frequency import line_statistics, line_steady_state
 from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES,
-                       check_objective_weights, objective_constraints, paper_objective, peak,
-                       ride_metrics, rms)
+                       RideObjective, check_objective_weights, peak, ride_metrics, rms)
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
@@ -277,6 +276,11 @@ class _Evaluator:
         return float(self.model.parameters.static_tire_load)
 
     @property
+    def objective(self) -> RideObjective:
+        """The Eq. (15) objective and the ride constraints of Eq. (19) (the one stack)."""
+        return RideObjective.paper(weights=self.weights, z_max=self.z_max, static_load=self.static_load)
+
+    @property
     def passive_rms(self) -> dict[str, float]:
         """sigma_i,passive of the passive suspension on the same road and window."""
         return dict(self._passive)
@@ -332,13 +336,11 @@ class _Evaluator:
             load[measured] = f
         passive = self._passive
         weights = dict(zip(RIDE_QUANTITIES, self.weights))
-        objective, _ = paper_objective(rms, passive, weights=self.weights)
-        objective = np.where(measured, objective, np.inf)
-        ride = objective_constraints(rms, passive, max_suspension_deflection=deflection,
-                                     max_tire_dynamic_load=load, z_max=self.z_max,
-                                     static_load=self.static_load)
+        ride = self.objective.evaluate(rms, passive, {"suspension_deflection": deflection,
+                                                      "tire_dynamic_load": load})
+        objective = np.where(measured, ride.value, np.inf)
         constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.items()}}
+                       **{k: measured & v for k, v in ride.constraints.items()}}
         feasible = np.logical_and.reduce([constraints[c] for c in CONSTRAINTS])
         return Evaluation(
             evaluator=self.name, g=g, tau=tau, objective=objective,
@@ -580,9 +582,11 @@ class SpectralEvaluator(_Evaluator):
         return self.road.sinusoids()
 
     @cached_property
-    def _line_responses(self):
-        """(passive H, force H, alpha, beta) per line; see the module docstring."""
-        return line_responses(self.model, self.lines.omega)
+    def _channel(self):
+        """The channel's gain- and delay-free parts at the lines (see the module docstring)."""
+        from ..frequency import channel_responses
+
+        return channel_responses(self.model.plant, self.lines.omega, outputs=RIDE_QUANTITIES)
 
     def responses(self, g, tau) -> dict[str, np.ndarray]:
         """Closed-loop transfer functions at the road's lines, shape (p, n_lines) each.
@@ -591,10 +595,7 @@ class SpectralEvaluator(_Evaluator):
         meaningful for stable particles only.
         """
         g, tau = _swarm(g, tau)
-        passive, forced, alpha, beta = self._line_responses
-        gamma = g[:, None] * np.exp(-1j * np.multiply.outer(tau, self.lines.omega))
-        force = gamma * alpha / (1.0 - gamma * beta)
-        return {k: passive[k] + forced[k] * force for k in RIDE_QUANTITIES}
+        return self._channel.closed_loop(g, tau)
 
     def _statistics(self, h: dict[str, np.ndarray]):
         lines = self.lines
@@ -606,12 +607,10 @@ class SpectralEvaluator(_Evaluator):
         t = np.arange(k0, k1 + 1) * dt
         sums = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
         peak = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
-        coeff = {k: v * (lines.amplitude * np.exp(1j * lines.phase)) for k, v in h.items()}
         chunk = max(1, 1_000_000 // max(len(lines), 1))
         for start in range(0, t.size, chunk):
-            rot = np.exp(1j * np.multiply.outer(lines.omega, t[start:start + chunk]))  # (L, n)
-            for k, c in coeff.items():
-                y = (c @ rot).imag           # y(t) = Im(sum_i a_i H_i e^{i(w_i t + phi_i)})
+            part = line_steady_state(h, lines.amplitude, lines.phase, lines.omega, t[start:start + chunk])
+            for k, y in part.items():
                 sums[k] += np.sum(y * y, axis=-1)
                 peak[k] = np.maximum(peak[k], np.max(np.abs(y), axis=-1))
         rms = {k: np.sqrt(s / t.size) for k, s in sums.items()}
@@ -619,7 +618,7 @@ class SpectralEvaluator(_Evaluator):
 
     @cached_property
     def _passive(self) -> dict[str, float]:
-        passive = self._line_responses[0]
+        passive = self._channel.passive
         rms, _ = self._statistics({k: passive[k][None, :] for k in RIDE_QUANTITIES})
         return {k: float(v[0]) for k, v in rms.items()}
 
@@ -645,6 +644,8 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
     alpha, beta : complex ndarray, shape (n,)
         ``f = gamma alpha / (1 - gamma beta)`` with ``gamma = g e^{-i omega tau}``.
     """
+    from ..frequency import channel_responses
+
     check_instance("model", model, VehicleModel)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
     if omega.ndim != 1:
@@ -652,23 +653,8 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
                              "1-D array of frequencies", parameter="omega", value=omega)
     if np.any(omega <= 0):
         raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0 rad/s")
-    s = 1j * omega
-    z0 = model.passive().characteristic_matrix(s)                      # (n, 3, 3)
-    rhs = np.stack([np.broadcast_to(model.road_vector, (omega.size, 3)),
-                    np.broadcast_to(model.actuator_vector, (omega.size, 3))], axis=-1)
-    sol = np.linalg.solve(z0, rhs.astype(complex))                    # (n, 3, 2)
-    u, w = sol[..., 0], sol[..., 1]
-    d_row, v_row = model.sensor_rows
-    alpha = u @ d_row + s * (u @ v_row)
-    beta = w @ d_row + s * (w @ v_row)
-    k3 = model.parameters.k3
-    s2 = s * s
-    # outputs of q = u (road, no force) and of q = w (unit force), with the direct terms
-    passive = {"passenger_acceleration": s2 * u[:, 0], "body_acceleration": s2 * u[:, 1],
-               "suspension_deflection": u[:, 1] - u[:, 2], "tire_dynamic_load": k3 * (u[:, 2] - 1.0)}
-    forced = {"passenger_acceleration": s2 * w[:, 0], "body_acceleration": s2 * w[:, 1],
-              "suspension_deflection": w[:, 1] - w[:, 2], "tire_dynamic_load": k3 * w[:, 2]}
-    return passive, forced, alpha, beta
+    parts = channel_responses(model.plant, omega, outputs=RIDE_QUANTITIES)
+    return parts.passive, parts.forced, parts.alpha, parts.beta
 
 
 #: Evaluators by name.
