@@ -111,8 +111,6 @@ def plot_damping_gain_map(result, *, path=None):
     """
     from matplotlib.patches import Patch
 
-    from ..stability.charts import MAP_CLASSES
-
     both = result.boundaries is not None
     fig = new_figure(6.8, 8.6 if both else 4.8)
     axes = np.atleast_1d(fig.subplots(2 if both else 1, 1, sharex=True))
@@ -120,7 +118,7 @@ def plot_damping_gain_map(result, *, path=None):
     if both:
         present |= _draw_exact_classes(axes[0], result)
     present |= _draw_sign_list_grid(axes[-1], result)
-    handles = [Patch(color=_MAP_COLOURS[k], label=name) for k, name in enumerate(MAP_CLASSES)
+    handles = [Patch(color=_MAP_COLOURS[k], label=name) for k, name in enumerate(result.class_names)
                if k in present]
     markers = [("*", 12), ("*", 12), ("P", 8), ("X", 8), ("D", 6), ("s", 6)]
     for ax in axes:

@@ -19,6 +19,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from typing import ClassVar
 from fractions import Fraction
 
 import numpy as np
@@ -549,6 +550,10 @@ class DampingGainMap:
     actuator: str = "body_wheel"
     seconds: float = 0.0
     boundaries: ClassBoundaries | None = field(default=None, repr=False)
+
+    #: The names of the classes of :attr:`grid_class` (read by the plot, which does not
+    #: import this module).
+    class_names: ClassVar[tuple[str, ...]] = MAP_CLASSES
 
     @property
     def delay_independent_fraction(self) -> float:
