@@ -43,15 +43,30 @@ def _imported(module: str, path: pathlib.Path, node, modules) -> list[str]:
     return [m for m in found if m in modules and m != module]
 
 
+def _with_packages(module: str, targets: list[str], modules) -> set[str]:
+    """The targets and the packages an import of them initialises first (``import a.b.c``
+    runs ``a/__init__`` and ``a/b/__init__``), except the importer's own packages."""
+    own = {".".join(module.split(".")[:k]) for k in range(1, module.count(".") + 2)}
+    out = set()
+    for target in targets:
+        parts = target.split(".")
+        for k in range(1, len(parts) + 1):
+            name = ".".join(parts[:k])
+            if name in modules and name not in own and name != module:
+                out.add(name)
+    return out
+
+
 @functools.lru_cache(maxsize=1)
 def import_graph() -> dict[str, set[str]]:
-    """Module -> the package modules it imports anywhere in its text (also inside functions)."""
+    """Module -> the package modules it imports anywhere in its text (also inside functions),
+    with the packages whose ``__init__`` such an import runs first."""
     modules = _modules()
     graph = {m: set() for m in modules}
     for module, path in modules.items():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, (ast.Import, ast.ImportFrom)):
-                graph[module].update(_imported(module, path, node, modules))
+                graph[module].update(_with_packages(module, _imported(module, path, node, modules), modules))
     return graph
 
 

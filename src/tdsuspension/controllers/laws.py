@@ -1,69 +1,5 @@
-"""Suspension controllers behind one interface: passive, the paper's delayed feedback,
-backstepping (the paper's baseline), skyhook (ideal and clipped semi-active), LQR, and a
-general state feedback.
-
-Every controller is a frozen dataclass whose options are keyword-only. It says how the
-actuator force between body and wheel is formed (the paper's actuator: ``+f`` on the
-left-hand side of the body equation (2), ``-f`` on that of the wheel equation (3), i.e.
-``b = [0, -1, +1]``; a positive force pushes the body down and the wheel up):
-
-``f(t) = limit( g * y_m(t - tau) + k . X(t) + k_r * x_r(t) )``
-
-with the delayed channel ``(g, tau, sensor)`` of :class:`~tdsuspension.model.DelayedFeedback`,
-an instantaneous state feedback ``k`` in the state order of
-:data:`~tdsuspension.model.STATE_NAMES` ``X = [xdot_p, xdot_s, xdot_u, x_p, x_s, x_u]``
-(N per m/s, N per m), a road feed-forward ``k_r`` (N/m; only the road-relative LQR uses
-it) and a limiter: saturation ``|f| <= force_limit`` (every active controller has one,
-default none) or a semi-active device that may only dissipate. That is exactly the
-simulator's :class:`~tdsuspension.simulation.ForceLaw`, so :meth:`Controller.simulate`,
-the comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same
-objects:
-
-- :meth:`Controller.stability` checks the closed loop *before* anything is simulated:
-  eigenvalues of ``A + B k^T`` for undelayed loops, the exact stability-switch analysis
-  of :mod:`tdsuspension.stability` (Cooke-van den Driessche, the paper's Section 3) for the
-  delayed one, passivity for the semi-active device. :meth:`Controller.simulate` and
-  :meth:`Controller.simulator` raise :class:`~tdsuspension.errors.StabilityError` for an
-  unstable design instead of simulating it into overflow.
-- :meth:`Controller.force` evaluates the control law at a given state (what the
-  simulator applies at a node), :meth:`Controller.transfer_function` the closed-loop
-  frequency response of a linear controller.
-
-Controllers (registry :data:`CONTROLLERS`, factory :func:`controller_for`)
---------------------------------------------------------------------------
-``passive``             :class:`Passive` -- no actuator force.
-``delay``               :class:`DelayedFeedbackController` -- the paper's
-                        ``f = g x_u(t - tau)``.
-``backstepping``        :class:`Backstepping` -- the paper's baseline, derived below.
-``skyhook``             :class:`Skyhook` -- ideal skyhook damper ``f = c_sky xdot_s``.
-``skyhook-semiactive``  :class:`Skyhook` with ``semi_active=True`` -- Karnopp's clipped
-                        form.
-``lqr``                 :class:`LQR` -- full-state LQR (scipy's Riccati solver) on the
-                        paper's four objective terms and the force.
-``state-feedback``      :class:`StateFeedback` -- any gain vector.
-
-Defaults: how the baselines were made fair
-------------------------------------------
-The paper tunes its delayed feedback per road on the objective of Eq. (15). The
-baselines get the same treatment: the free gains of backstepping and skyhook were
-tuned per scenario on the *same* Eq. (15) objective (steady state, computed exactly in
-the frequency domain; :func:`tdsuspension.tuning.tune`), subject to the constraints of
-Eq. (19) and one stated robustness requirement, a closed-loop decay rate of at least
-:data:`~tdsuspension.tuning.DEFAULT_STABILITY_MARGIN` = 0.5 1/s (every mode decays at
-least like ``e^{-t/2}``; both of the paper's optima satisfy it, with 1.75 and 0.70 1/s).
-The values are stored in :data:`TUNED_PARAMETERS` (reproduced by a test);
-``Backstepping.tuned(scenario)`` returns them, the plain constructor gives the
-``paper-random`` set (the broadband road). The LQR weights are the Eq. (15) weights
-divided by the squared passive RMS values on the road (the quadratic analogue of
-Eq. 15), the force weight ``1/F^2`` with the static tyre load ``F`` of Eq. (18)
-(:meth:`LQR.from_objective`). The semi-active skyhook is nonlinear: its ``c_sky`` was
-tuned on the same objective evaluated by time simulation over the scenario's
-steady-state window (``tune(..., evaluator="time")``).
-
-Information: the delayed feedback uses one signal (``x_u``) through a delay; the
-baselines use the full state without delay and an ideal actuator -- they are
-upper-bound designs, not equal-information ones.
-"""
+"""Control laws behind one interface: passive, delayed feedback, skyhook, LQR and a general
+state feedback (see :mod:`tdsuspension.controllers`)."""
 
 from __future__ import annotations
 
@@ -76,27 +12,24 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._validation import check_array, check_choice, check_real
-from .errors import ParameterError, StabilityError
-from .metrics import OBJECTIVE_WEIGHTS, RIDE_QUANTITIES
-from .model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
-                    check_gain)
-from .parameters import VehicleParameters
+from .._validation import check_array, check_choice, check_real
+from ..errors import ParameterError, StabilityError
+from ..metrics import OBJECTIVE_WEIGHTS
+from ..model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
+                     check_gain)
+from ..parameters import VehicleParameters
+from .design import LQR_OUTPUTS, LQRDesign, _lqr_design
+from .tuned import TUNED_PARAMETERS, _tuned
 
 __all__ = [
     "Controller",
     "Passive",
     "DelayedFeedbackController",
-    "Backstepping",
     "Skyhook",
     "LQR",
-    "LQRDesign",
     "StateFeedback",
+    "PlantStateFeedback",
     "ClosedLoopStability",
-    "CONTROLLERS",
-    "TUNED_PARAMETERS",
-    "controller_for",
-    "controller_names",
     "closed_loop_transfer_function",
     "RELATIVE_DISPLACEMENTS",
 ]
@@ -105,28 +38,6 @@ __all__ = [
 #: state relative to the road.
 RELATIVE_DISPLACEMENTS = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
 
-#: Controller parameters tuned per scenario on the Eq. (15) objective (see the module
-#: docstring); reproduced by ``tests/test_controllers.py`` with :func:`tdsuspension.tuning.tune`
-#: from :data:`tdsuspension.tuning.TUNING_SPACES`. Units: k_a 1/s, k_b and wheel_damping
-#: and c_sky N s/m. The Eq. (15) objective is evaluated in steady state, exactly, for the
-#: linear controllers and by time simulation of the scenario (its duration, settle and
-#: step) for the semi-active skyhook.
-TUNED_PARAMETERS: dict[str, dict[str, dict[str, float]]] = {
-    "backstepping": {
-        "paper-harmonic": {"k_a": 23.82296342912481, "k_b": 15155.145439161292,
-                           "wheel_damping": 80.74268323875889},
-        "paper-random": {"k_a": 32.70967631879014, "k_b": 234.38256968405238,
-                         "wheel_damping": 49.302179308016875},
-    },
-    "skyhook": {
-        "paper-harmonic": {"c_sky": 30724.066758592755},
-        "paper-random": {"c_sky": 30724.066840126994},
-    },
-    "skyhook-semiactive": {
-        "paper-harmonic": {"c_sky": 4742.135810020945},
-        "paper-random": {"c_sky": 1070.0744880614463},
-    },
-}
 
 def _vehicle(model) -> VehicleModel:
     if model is None:
@@ -136,6 +47,33 @@ def _vehicle(model) -> VehicleModel:
     if isinstance(model, VehicleModel):
         return model
     raise ParameterError(f"model = {model!r} is not allowed: must be a VehicleModel or VehicleParameters")
+
+
+def _check_plant(plant) -> None:
+    from ..plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant (tdsuspension.models.load_model)")
+
+
+def _zero_gains(plant) -> tuple[np.ndarray, np.ndarray]:
+    return (np.zeros((len(plant.actuators), 2 * plant.n_dof)),
+            np.zeros((len(plant.actuators), len(plant.contacts))))
+
+
+def _rigid_heave(plant) -> np.ndarray:
+    """The coordinates in which every node of the plant is 1 m higher (heave 1, no rotation),
+    in the order of the plant's degrees of freedom."""
+    h = [1.0] * len(plant.masses)
+    for body in plant.bodies:
+        h += [1.0] + [0.0] * sum(v is not None for v in (body.pitch_inertia, body.roll_inertia))
+    return np.array(h)
+
+
+def _channel_actuators(plant) -> list[int]:
+    """The actuators the plant's delayed channels drive (its active suspension)."""
+    names = dict.fromkeys(c.actuator for c in plant.channels)
+    return [plant.actuator_names.index(a) for a in names]
 
 
 def _check_limit(value) -> float:
@@ -180,7 +118,7 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     dict of str -> complex ndarray, shape (n,)
         Output per unit road displacement.
     """
-    from .frequency import plant_transfer_function
+    from ..frequency import plant_transfer_function
 
     model = _vehicle(model)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
@@ -262,7 +200,7 @@ class ClosedLoopStability:
         loop close to its stability boundary has such a root at a high frequency. With
         ``hold="linear"`` the note also suggests the cubic hold.
         """
-        from .simulation import RESOLUTION
+        from ..simulation import RESOLUTION
 
         if self.classification is None or not self.stable:
             return ""
@@ -291,7 +229,7 @@ def _upper_half(roots: np.ndarray) -> np.ndarray:
 
 def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> ClosedLoopStability:
     # the same test (and tolerance) as the simulator's check before a run
-    from .stability import eigenvalue_stability
+    from ..stability import eigenvalue_stability
 
     test = eigenvalue_stability(a)
     return ClosedLoopStability(controller=name, stable=test.stable, method=method,
@@ -357,7 +295,7 @@ class Controller:
 
     def force_law(self, model=None):
         """The simulator's :class:`~tdsuspension.simulation.ForceLaw` for this controller."""
-        from .simulation import ForceLaw
+        from ..simulation import ForceLaw
 
         return ForceLaw(state_gain=self.state_gain(model), force_limit=self.force_limit,
                         dissipative_only=self.semi_active, road_gain=self.road_gain(model))
@@ -432,7 +370,7 @@ class Controller:
                 raise ParameterError(
                     f"controller {self.name!r} is not allowed: a delayed channel together with an "
                     "instantaneous state feedback is not supported by the stability analysis")
-            from .stability import analyze_stability
+            from ..stability import analyze_stability
 
             analysis = analyze_stability(clm)
             roots = _upper_half(analysis.spectrum.roots)
@@ -447,7 +385,7 @@ class Controller:
         if not np.any(k):
             # f = g y_m(t) (passive: g = 0): the exact root count decides, the eigenvalues
             # are shown (the same test as the simulator's, robust for stiff vehicles)
-            from .stability import loop_stability
+            from ..stability import loop_stability
 
             exact = loop_stability(parameters, fb.g, 0.0, sensor=fb.sensor, actuator=fb.actuator)
             shown = _eigen_stability(self.name, a, "", note)
@@ -478,6 +416,75 @@ class Controller:
                                              road_gain=self.road_gain(model), g=fb.g, tau=fb.tau,
                                              sensor=fb.sensor, outputs=outputs)
 
+    # ----------------------------------------------------------------- any vehicle
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """The instantaneous law on a plant: ``f = K_x X + K_r r``.
+
+        Returns
+        -------
+        K_x : ndarray, shape (n_actuators, 2 n_dof)
+            N per m/s and N per m, state ``X = [q'; q]``.
+        K_r : ndarray, shape (n_actuators, n_contacts)
+            N/m on the road under each contact.
+
+        Raises
+        ------
+        ParameterError
+            If this law is not defined on `plant`.
+        """
+        _check_plant(plant)
+        raise ParameterError(f"controller {self.name!r} is not allowed on model {plant.name!r}: it is "
+                             "defined for the paper's seat-quarter-car model only")
+
+    def closed_loop_plant(self, plant):
+        """`plant` with this controller's delayed channel (its gains otherwise zero)."""
+        _check_plant(plant)
+        return dataclasses.replace(plant, channels=tuple(dataclasses.replace(c, gain=0.0, delay=0.0)
+                                                         for c in plant.channels))
+
+    def plant_transfer_function(self, plant, omega, *, outputs=None, speed: float | None = None,
+                                track: str | None = None) -> dict[str, np.ndarray]:
+        """Closed-loop transfer functions of a linear controller on any plant
+        (:func:`tdsuspension.frequency.plant_transfer_function`)."""
+        from ..frequency import plant_transfer_function
+
+        if not self.is_linear:
+            raise ParameterError(
+                f"controller {self.name!r} with force_limit = {self.force_limit!r}, semi_active = "
+                f"{self.semi_active!r} is not allowed here: only a linear controller has a transfer function")
+        k_x, k_r = self.plant_gains(plant)
+        return plant_transfer_function(self.closed_loop_plant(plant), omega, outputs=outputs, speed=speed,
+                                       track=track, state_gain=k_x, road_gain=k_r)
+
+    def plant_stability(self, plant) -> ClosedLoopStability:
+        """The closed loop on any plant: eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j c_j^T``
+        without delay, the exact one-delay analysis with one (semi-active: passivity)."""
+        k_x, _ = self.plant_gains(plant)
+        loop = self.closed_loop_plant(plant)
+        m = loop.matrices
+        delayed = [c for c in loop.channels if c.gain != 0 and c.delay > 0]
+        if self.semi_active:
+            passive = _eigen_stability(self.name, np.array(m.A), "passivity")
+            return dataclasses.replace(passive, method="passivity (dissipative device; the passive "
+                                                       "eigenvalues are shown)")
+        if delayed:
+            if np.any(k_x):
+                raise ParameterError(f"controller {self.name!r} is not allowed: a delayed channel together "
+                                     "with an instantaneous state feedback is not supported by the "
+                                     "stability analysis")
+            from ..stability.characteristic import plant_quasi_polynomial
+            from ..stability.switching import analyze_quasi_polynomial
+
+            channel = delayed[0]
+            analysis = analyze_quasi_polynomial(plant_quasi_polynomial(loop, channel=channel.name))
+            return ClosedLoopStability(
+                controller=self.name, stable=bool(analysis.is_stable(channel.delay)),
+                method="delay stability switches (exact; tdsuspension.stability)",
+                spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex),
+                classification=analysis.classification)
+        a = np.array(m.A) + np.array(m.B_x) @ k_x + sum(np.array(a_j) for a_j in loop.delayed_matrices())
+        return _eigen_stability(self.name, a, "eigenvalues of A + B_x K_x")
+
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                   save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
@@ -495,7 +502,7 @@ class Controller:
         StabilityError
             If `check_stability` and the closed loop is not asymptotically stable.
         """
-        from .simulation import Simulator
+        from ..simulation import Simulator
 
         model = _vehicle(model)
         if road is None:
@@ -596,6 +603,10 @@ class Passive(Controller):
 
     _name: ClassVar[str] = "passive"
 
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        _check_plant(plant)
+        return _zero_gains(plant)
+
 
 @dataclass(frozen=True, kw_only=True)
 class DelayedFeedbackController(_Active):
@@ -641,6 +652,25 @@ class DelayedFeedbackController(_Active):
     def feedback(self) -> DelayedFeedback:
         return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor, actuator=self.actuator)
 
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        _check_plant(plant)
+        return _zero_gains(plant)
+
+    def closed_loop_plant(self, plant):
+        """`plant` with ``(g, tau)`` on its one delayed channel (the sensor and actuator are
+        the plant's; on the paper's preset the ones of this controller)."""
+        from ..models.paper import paper_channel
+
+        plant = super().closed_loop_plant(plant)
+        if len(plant.channels) != 1:
+            raise ParameterError(
+                f"controller 'delay' is not allowed on model {plant.name!r}: it has {len(plant.channels)} "
+                f"delayed channels ({', '.join(plant.channel_names) or 'none'}); one is supported")
+        if plant.name == "seat-quarter-car":
+            channel = paper_channel(gain=self.g, delay=self.tau, sensor=self.sensor, actuator=self.actuator)
+            return dataclasses.replace(plant, channels=(channel,))
+        return plant.with_channel(plant.channel_names[0], gain=self.g, delay=self.tau)
+
     def stable_swarm(self, g, tau, *, model=None) -> np.ndarray:
         """Closed-loop stability of a whole swarm of ``(g, tau)`` with this sensor (vectorised).
 
@@ -657,14 +687,14 @@ class DelayedFeedbackController(_Active):
         -------
         ndarray of bool
         """
-        from .stability import stable_mask
+        from ..stability import stable_mask
 
         return stable_mask(_vehicle(model).parameters, g, tau, sensor=self.sensor, actuator=self.actuator)
 
     @classmethod
     def paper_optimum(cls, scenario: str, **options) -> "DelayedFeedbackController":
         """The paper's reported optimum ``(g, tau)`` for ``"paper-harmonic"`` or ``"paper-random"``."""
-        from .scenarios import get_scenario
+        from ..scenarios import get_scenario
 
         sc = get_scenario(scenario)
         if sc.paper_optimum is None:
@@ -673,124 +703,6 @@ class DelayedFeedbackController(_Active):
                 "paper-harmonic and paper-random")
         g, tau = sc.paper_optimum
         return cls(g=g, tau=tau, **options)
-
-
-@dataclass(frozen=True, kw_only=True)
-class Backstepping(_Active):
-    """Backstepping active suspension, the paper's baseline ("inverse control").
-
-    The paper does not give its design; this one follows the errata sheet's outline and is
-    derived here. The body equation (2) with the actuator reads
-
-    ``m_s xddot_s = F_p - f``,
-    ``F_p = k1 (x_p - x_s) + c1 (xdot_p - xdot_s) + k2 (x_u - x_s) + c2 (xdot_u - xdot_s)``
-
-    (``F_p``: the passive seat and suspension forces on the body).
-
-    Step 1 (states and virtual control). Regulate the body: ``z1 = x_s``. Treat the body
-    velocity as the virtual control of ``z1dot = xdot_s`` and choose
-    ``alpha(z1) = -k_a z1`` (``k_a > 0``, 1/s); the error of the virtual control is
-    ``z2 = xdot_s - alpha = xdot_s + k_a z1``, so ``z1dot = -k_a z1 + z2``.
-
-    Step 2 (the force). ``m_s z2dot = F_p - f + m_s k_a xdot_s``. Choose
-
-    ``f = F_p - c_w (xdot_u - xdot_s) + m_s k_a xdot_s + k_p z1 + k_b z2``
-
-    so that ``m_s z2dot = -k_p z1 - k_b z2 + c_w (xdot_u - xdot_s)``.
-
-    Lyapunov argument. ``V = k_p z1^2 / 2 + m_s z2^2 / 2`` (J) gives
-
-    ``Vdot = -k_p k_a z1^2 - k_b z2^2 + c_w z2 (xdot_u - xdot_s)``.
-
-    With ``c_w = 0`` (the errata sheet's design; there ``k_p = 1`` N/m, the weight that
-    makes V dimensionally consistent) ``Vdot <= 0`` with equality only at ``z = 0``: the
-    body converges exponentially to rest whatever the road does. But then the body is
-    decoupled, the seat is a passive oscillator on a fixed base and the wheel obeys
-    ``m_u xddot_u + k3 x_u = k3 x_r + (decaying terms)``: with no tyre damping in
-    Table 1 the wheel is an *undamped* oscillator at ``sqrt(k3 / m_u)`` (68.5 rad/s) --
-    the closed loop is only marginally stable, and :meth:`stability` says so. The term
-    ``c_w (xdot_u - xdot_s)`` (``wheel_damping``) leaves that much of the suspension
-    damping uncancelled; for the body it is an input, and
-    ``Vdot <= -k_p k_a z1^2 - (k_b/2) z2^2 + c_w^2 (xdot_u - xdot_s)^2 / (2 k_b)``,
-    i.e. the body subsystem is input-to-state stable with respect to the suspension
-    velocity, while the wheel gains the damping ``c_w``. Asymptotic stability of the
-    whole loop is then checked on the eigenvalues (:meth:`stability`).
-
-    Closed-loop body: ``m_s xddot_s + (m_s k_a + k_b + c_w) xdot_s + (k_p + k_b k_a) x_s
-    = c_w xdot_u``.
-
-    The law is a linear state feedback; its gain in the state order
-    ``[xdot_p, xdot_s, xdot_u, x_p, x_s, x_u]`` is
-
-    ``k = [c1, -(c1 + c2) + c_w + m_s k_a + k_b, c2 - c_w, k1, -(k1 + k2) + k_p + k_b k_a, k2]``.
-
-    It uses the absolute body displacement and velocity (in practice from inertial
-    sensing) and the seat and wheel states, without delay.
-
-    Parameters
-    ----------
-    k_a : float
-        Gain of the virtual control, 1/s (> 0).
-    k_b : float
-        Gain on z2, N s/m (> 0).
-    k_p : float
-        Weight of z1 in V (the errata sheet's value 1 N/m), N/m (> 0).
-    wheel_damping : float
-        ``c_w``, the suspension damping left uncancelled, N s/m (>= 0).
-    force_limit : float
-        Saturation, N (default none).
-
-    Defaults are the gains tuned on the paper-random scenario (see the module docstring
-    and :data:`TUNED_PARAMETERS`); :meth:`tuned` gives them per scenario.
-
-    Examples
-    --------
-    >>> bs = Backstepping(k_a=2.0, k_b=3000.0, wheel_damping=0.0)
-    >>> bs.stability().stable          # the undamped wheel: only marginally stable
-    False
-    """
-
-    _name: ClassVar[str] = "backstepping"
-    k_a: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["k_a"]
-    k_b: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["k_b"]
-    k_p: float = 1.0
-    wheel_damping: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["wheel_damping"]
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        object.__setattr__(self, "k_a", float(check_real("k_a", self.k_a, positive=True)))
-        object.__setattr__(self, "k_b", float(check_real("k_b", self.k_b, positive=True)))
-        object.__setattr__(self, "k_p", float(check_real("k_p", self.k_p, positive=True)))
-        object.__setattr__(self, "wheel_damping",
-                           float(check_real("wheel_damping", self.wheel_damping, nonnegative=True)))
-
-    @classmethod
-    def tuned(cls, scenario: str = "paper-random", **options) -> "Backstepping":
-        """The gains tuned on the Eq. (15) objective for a scenario (:data:`TUNED_PARAMETERS`)."""
-        return cls(**{**_tuned("backstepping", scenario), **options})
-
-    def state_gain(self, model=None) -> np.ndarray:
-        p = _vehicle(model).parameters
-        ka, kb, kp, cw = self.k_a, self.k_b, self.k_p, self.wheel_damping
-        return np.array([p.c1, -(p.c1 + p.c2) + cw + p.m_s * ka + kb, p.c2 - cw,
-                         p.k1, -(p.k1 + p.k2) + kp + kb * ka, p.k2])
-
-    def errors(self, states) -> tuple[np.ndarray, np.ndarray]:
-        """``(z1, z2) = (x_s, xdot_s + k_a x_s)`` for states of shape (..., 6)."""
-        x = np.asarray(states, dtype=float)
-        return x[..., 4], x[..., 1] + self.k_a * x[..., 4]
-
-    def lyapunov(self, states, model=None) -> np.ndarray:
-        """``V = k_p z1^2 / 2 + m_s z2^2 / 2``, J."""
-        z1, z2 = self.errors(states)
-        return 0.5 * self.k_p * z1**2 + 0.5 * _vehicle(model).parameters.m_s * z2**2
-
-    def lyapunov_rate(self, states) -> np.ndarray:
-        """``Vdot = -k_p k_a z1^2 - k_b z2^2 + c_w z2 (xdot_u - xdot_s)`` (W) before saturation."""
-        x = np.asarray(states, dtype=float)
-        z1, z2 = self.errors(x)
-        return (-self.k_p * self.k_a * z1**2 - self.k_b * z2**2
-                + self.wheel_damping * z2 * (x[..., 2] - x[..., 1]))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -845,53 +757,16 @@ class Skyhook(_Active):
         k[STATE_NAMES.index("body_velocity")] = self.c_sky
         return k
 
-
-@dataclass(frozen=True, eq=False)
-class LQRDesign:
-    """The Riccati solution behind an :class:`LQR` controller.
-
-    Cost ``J = int (z^T W z + r f^2) dt`` with the regulated outputs ``z = C_z X + D_z f``
-    (passenger and body acceleration, suspension deflection, tyre dynamic load); with
-    ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + r`` the gain is
-    ``K = R^-1 (B^T P + N^T)`` where P solves
-    ``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0``.
-
-    Attributes
-    ----------
-    K : ndarray, shape (6,)
-        ``f = -K X_rel`` (N per state unit).
-    P : ndarray, shape (6, 6)
-    Q, N, R : ndarray
-    A, B : ndarray
-    closed_loop_eigenvalues : ndarray of complex
-    """
-
-    K: np.ndarray
-    P: np.ndarray
-    Q: np.ndarray
-    N: np.ndarray
-    R: np.ndarray
-    A: np.ndarray
-    B: np.ndarray
-    closed_loop_eigenvalues: np.ndarray
-
-    def riccati_residual(self) -> np.ndarray:
-        """``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q`` (zero for the exact solution)."""
-        b = self.B[:, None]
-        pbn = self.P @ b + self.N
-        return self.A.T @ self.P + self.P @ self.A - pbn @ np.linalg.solve(self.R, pbn.T) + self.Q
-
-    def relative_residual(self) -> float:
-        """``||residual|| / (||A^T P|| + ||P A|| + ||Q|| + ||(PB + N) R^-1 (PB + N)^T||)``."""
-        b = self.B[:, None]
-        pbn = self.P @ b + self.N
-        scale = (np.linalg.norm(self.A.T @ self.P) + np.linalg.norm(self.P @ self.A)
-                 + np.linalg.norm(self.Q) + np.linalg.norm(pbn @ np.linalg.solve(self.R, pbn.T)))
-        return float(np.linalg.norm(self.riccati_residual()) / max(scale, np.finfo(float).tiny))
-
-
-#: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
-LQR_OUTPUTS = RIDE_QUANTITIES
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """Per actuator of the plant's active suspension (the actuators its channels drive),
+        ``f_a = c_sky zdot_reaction``: the sprung point the actuator pushes down with ``-f``
+        feels a damper to the sky."""
+        _check_plant(plant)
+        k_x, k_r = _zero_gains(plant)
+        for a in _channel_actuators(plant):
+            reaction = plant.actuators[a].reaction
+            k_x[a, :plant.n_dof] = self.c_sky * np.array(plant._node_row(reaction, float))
+        return k_x, k_r
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -969,11 +844,11 @@ class LQR(_Active):
         Eq. (18): an RMS force equal to the vehicle's weight costs as much as the whole
         passive ride.
         """
-        from .frequency import line_statistics
+        from ..frequency import line_statistics
 
         model = _vehicle(model)
         if road is None:
-            from .scenarios import get_scenario
+            from ..scenarios import get_scenario
 
             road = get_scenario("paper-random").road
         mu = np.array(check_array("weights", weights, ndim=1), dtype=float)
@@ -1009,36 +884,51 @@ class LQR(_Active):
             return 0.0
         return float(self.design(model).K @ RELATIVE_DISPLACEMENTS)
 
+    def plant_design(self, plant, road=None):
+        """The LQR of any plant (:func:`~tdsuspension.controllers.design.plant_lqr_design`).
 
-@functools.lru_cache(maxsize=128)
-def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weight: float) -> LQRDesign:
-    from scipy.linalg import solve_continuous_are
+        On the paper's preset the four weights of this controller; on another plant the
+        plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default the
+        paper-random road), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
+        vehicle's weight: each actuator's share costs as much as the passive ride).
+        """
+        from .design import objective_output_weights, plant_lqr_design
 
-    ss = VehicleModel(parameters=parameters).state_space
-    rows = [ss.output_index(q) for q in LQR_OUTPUTS]
-    cz, dz = ss.C[rows], ss.D[rows]
-    w = np.diag(output_weights)
-    q = cz.T @ w @ cz
-    n = cz.T @ w @ dz[:, None]
-    r = np.array([[float(dz @ w @ dz) + force_weight]])
-    if not r[0, 0] > 0:
-        raise ParameterError(
-            f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
-            "is not allowed: the force must be penalised (R > 0)")
-    b = ss.B[:, None]
-    try:
-        p = solve_continuous_are(ss.A, b, q, r, s=n)
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise ParameterError(
-            f"the LQR design is not possible for these vehicle parameters ({parameters.to_dict()}): "
-            f"the Riccati equation is too ill-conditioned ({exc})") from None
-    p = 0.5 * (p + p.T)
-    k = np.linalg.solve(r, b.T @ p + n.T)[0]
-    lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
-    design = LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=ss.A.copy(), B=ss.B.copy(), closed_loop_eigenvalues=lam)
-    for value in (k, p, q, n, r, design.A, design.B, lam):
-        value.setflags(write=False)      # shared by the cache
-    return design
+        _check_plant(plant)
+        if plant.name == "seat-quarter-car":
+            weights = dict(zip(LQR_OUTPUTS, self.output_weights))
+            force = np.zeros(len(plant.actuators))
+            force[plant.actuator_names.index(plant.channels[0].actuator)] = self.force_weight
+            # the paper's design drives one actuator: the others are held at zero force
+            actuated = [plant.actuator_names.index(plant.channels[0].actuator)]
+        else:
+            if road is None:
+                from ..scenarios import get_scenario
+
+                road = get_scenario("paper-random").road
+            weights = objective_output_weights(plant, road)
+            actuated = _channel_actuators(plant)
+            share = plant.static_equilibrium().total_weight / len(actuated)
+            force = np.full(len(plant.actuators), 1.0 / share**2)
+        sub = dataclasses.replace(plant, actuators=tuple(plant.actuators[a] for a in actuated),
+                                  channels=(), outputs=tuple(o for o in plant.outputs
+                                                             if o.quantity != "actuator_force"
+                                                             or o.of in {plant.actuators[a].name for a in actuated}),
+                                  objective=None)
+        return plant_lqr_design(sub, output_weights=weights, force_weight=force[actuated]), actuated
+
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """``f = -K X_rel``; with ``road_relative`` the displacements are measured from the road
+        (``X_rel = X - x_r [0; h]``, h the rigid heave of every node), which gives the road
+        feed-forward ``K . [0; h]`` shared by the contacts (exact when every contact sees
+        the same road, i.e. without wheelbase delay)."""
+        design, actuated = self.plant_design(plant)
+        k_x, k_r = _zero_gains(plant)
+        k_x[actuated] = -design.K
+        if self.road_relative:
+            heave = np.concatenate([np.zeros(plant.n_dof), _rigid_heave(plant)])
+            k_r[actuated] = (design.K @ heave)[:, None] / len(plant.contacts)
+        return k_x, k_r
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -1080,103 +970,58 @@ class StateFeedback(_Active):
     def road_gain(self, model=None) -> float:
         return self.road_feedforward
 
-
-# ---------------------------------------------------------------------------------------
-# registry
-# ---------------------------------------------------------------------------------------
-#: Controller names and what they build (see :func:`controller_for`).
-CONTROLLERS: dict[str, str] = {
-    "passive": "passive suspension (no actuator force)",
-    "delay": "the paper's delayed wheel-displacement feedback f = g x_u(t - tau)",
-    "backstepping": "backstepping active suspension (the paper's baseline), gains tuned on Eq. (15)",
-    "skyhook": "ideal skyhook damper f = c_sky xdot_s, c_sky tuned on Eq. (15)",
-    "skyhook-semiactive": "Karnopp's clipped (semi-active) skyhook, c_sky tuned on Eq. (15)",
-    "lqr": "full-state LQR on the four Eq. (15) terms and the force (road-relative coordinates)",
-}
-
-
-def controller_names() -> list[str]:
-    return list(CONTROLLERS)
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """The paper's 6-entry gain on its preset's channel actuator; on another plant the
+        gain of :class:`PlantStateFeedback`."""
+        _check_plant(plant)
+        if plant.name != "seat-quarter-car":
+            raise ParameterError(f"controller 'state-feedback' with a {len(self.gain)}-entry gain is not "
+                                 f"allowed on model {plant.name!r}: use PlantStateFeedback with a gain of "
+                                 f"shape (actuators, states) = ({len(plant.actuators)}, {2 * plant.n_dof})")
+        k_x, k_r = _zero_gains(plant)
+        a = plant.actuator_names.index(plant.channels[0].actuator)
+        k_x[a] = self.gain
+        k_r[a] = self.road_feedforward
+        return k_x, k_r
 
 
-def _tuned(kind: str, scenario: str) -> dict[str, float]:
-    table = TUNED_PARAMETERS[kind]
-    if scenario not in table:
-        raise ParameterError(
-            f"scenario = {scenario!r} is not allowed for tuned {kind} gains: tuned for "
-            f"{', '.join(table)} (use tdsuspension.tuning.tune for another road)")
-    return dict(table[scenario])
-
-
-def controller_for(name: str, *, scenario: str | None = None, model=None, road=None,
-                   g: float | None = None, tau: float | None = None,
-                   force_limit: float = math.inf, sensor: str = "wheel_displacement",
-                   actuator: str = "body_wheel") -> Controller:
-    """A controller by registry name with the defaults for a scenario.
+@dataclass(frozen=True, kw_only=True)
+class PlantStateFeedback(_Active):
+    """A given state feedback on any plant, ``f = K_x X + K_r r``.
 
     Parameters
     ----------
-    name : str
-        One of :data:`CONTROLLERS`.
-    scenario : str, optional
-        ``"paper-harmonic"`` or ``"paper-random"`` select the gains tuned for that road
-        and, for ``delay``, the paper's optimum; other scenarios use the paper-random
-        gains (LQR: weights from `road`, or from the paper-random road for a road
-        without a spectrum, a bump or a measured profile).
-    model : VehicleModel, optional
-        Vehicle (LQR weights are computed for it).
-    road : Road, optional
-        Road for the LQR weights (default: the scenario's).
-    g, tau : float, optional
-        Delayed feedback (``delay`` only): both, or neither for the paper's optimum of the
-        scenario.
+    gain : array_like, shape (n_actuators, 2 n_dof)
+        ``K_x`` in the plant's state order ``X = [q'; q]`` (N s/m, N/m).
+    road_feedforward : array_like, shape (n_actuators, n_contacts), optional
+        ``K_r``, N/m (default zero).
     force_limit : float
-        Saturation for every active controller, N.
-    sensor, actuator : str
-        The delayed feedback's measured signal and force location (``delay`` only; the
-        other controllers act between body and wheel).
-
-    Raises
-    ------
-    ParameterError
-        For an unknown name, or ``g``/``tau`` missing for ``delay`` on a road without a
-        paper optimum, or given for another controller.
+        Saturation, N.
     """
-    check_choice("controller", name, CONTROLLERS)
-    if name != "delay" and (g is not None or tau is not None):
-        raise ParameterError(f"g = {g!r}, tau = {tau!r} are not allowed for controller {name!r}: "
-                             "they belong to the delayed feedback")
-    if name != "delay" and (sensor, actuator) != ("wheel_displacement", "body_wheel"):
-        raise ParameterError(f"sensor = {sensor!r}, actuator = {actuator!r} are not allowed for "
-                             f"controller {name!r}: they belong to the delayed feedback")
-    tuned_for = scenario if scenario in ("paper-harmonic", "paper-random") else "paper-random"
-    active = {} if force_limit == math.inf else {"force_limit": force_limit}
-    if name == "passive":
-        return Passive()
-    if name == "delay":
-        if (g is None) != (tau is None):
-            given, missing = ("g", "tau") if tau is None else ("tau", "g")
-            raise ParameterError(
-                f"{given} without {missing} is not allowed for the delayed feedback: give both (or "
-                "neither, for the paper's optimum on its harmonic and random roads)")
-        if g is None or tau is None:
-            if scenario not in ("paper-harmonic", "paper-random"):
-                raise ParameterError(
-                    f"g = {g!r}, tau = {tau!r} are not allowed for the delayed feedback on "
-                    f"scenario {scenario!r}: give both (only the paper's harmonic and random "
-                    "roads have default values)")
-            optimum = DelayedFeedbackController.paper_optimum(scenario)
-            g, tau = optimum.g, optimum.tau
-        return DelayedFeedbackController(g=g, tau=tau, sensor=sensor, actuator=actuator, **active)
-    if name == "backstepping":
-        return Backstepping.tuned(tuned_for, **active)
-    if name in ("skyhook", "skyhook-semiactive"):
-        return Skyhook.tuned(tuned_for, semi_active=name == "skyhook-semiactive", **active)
-    # lqr
-    if road is None or not road.has_spectrum:
-        # a bump or a measured profile has no spectrum to weigh by: the paper-random
-        # weights, as the other controllers' gains on such roads
-        from .scenarios import get_scenario
 
-        road = get_scenario(tuned_for if road is not None or scenario is None else scenario).road
-    return LQR.from_objective(model, road, **active)
+    _name: ClassVar[str] = "state-feedback"
+    gain: tuple = ()
+    road_feedforward: tuple = ()
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        k = np.array(check_array("gain", self.gain, ndim=2), dtype=float)
+        object.__setattr__(self, "gain", tuple(map(tuple, k)))
+        if len(self.road_feedforward):
+            r = np.array(check_array("road_feedforward", self.road_feedforward, ndim=2), dtype=float)
+            object.__setattr__(self, "road_feedforward", tuple(map(tuple, r)))
+
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        _check_plant(plant)
+        k_x, k_r = _zero_gains(plant)
+        k = np.array(self.gain)
+        if k.shape != k_x.shape:
+            raise ParameterError(f"gain has shape {k.shape}, which is not allowed on model {plant.name!r}: "
+                                 f"must be (actuators, states) = {k_x.shape}")
+        if len(self.road_feedforward):
+            r = np.array(self.road_feedforward)
+            if r.shape != k_r.shape:
+                raise ParameterError(f"road_feedforward has shape {r.shape}, which is not allowed on model "
+                                     f"{plant.name!r}: must be (actuators, contacts) = {k_r.shape}")
+            k_r = r
+        return k, k_r

@@ -1,0 +1,150 @@
+"""Backstepping: the paper's baseline controller, derived for the paper's seat-body-wheel model."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .._validation import check_real
+from ..errors import ParameterError
+from .laws import _Active, _vehicle
+from .tuned import TUNED_PARAMETERS, _tuned
+
+__all__ = ["Backstepping"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Backstepping(_Active):
+    """Backstepping active suspension, the paper's baseline ("inverse control").
+
+    The paper does not give its design; this one follows the errata sheet's outline and is
+    derived here. The body equation (2) with the actuator reads
+
+    ``m_s xddot_s = F_p - f``,
+    ``F_p = k1 (x_p - x_s) + c1 (xdot_p - xdot_s) + k2 (x_u - x_s) + c2 (xdot_u - xdot_s)``
+
+    (``F_p``: the passive seat and suspension forces on the body).
+
+    Step 1 (states and virtual control). Regulate the body: ``z1 = x_s``. Treat the body
+    velocity as the virtual control of ``z1dot = xdot_s`` and choose
+    ``alpha(z1) = -k_a z1`` (``k_a > 0``, 1/s); the error of the virtual control is
+    ``z2 = xdot_s - alpha = xdot_s + k_a z1``, so ``z1dot = -k_a z1 + z2``.
+
+    Step 2 (the force). ``m_s z2dot = F_p - f + m_s k_a xdot_s``. Choose
+
+    ``f = F_p - c_w (xdot_u - xdot_s) + m_s k_a xdot_s + k_p z1 + k_b z2``
+
+    so that ``m_s z2dot = -k_p z1 - k_b z2 + c_w (xdot_u - xdot_s)``.
+
+    Lyapunov argument. ``V = k_p z1^2 / 2 + m_s z2^2 / 2`` (J) gives
+
+    ``Vdot = -k_p k_a z1^2 - k_b z2^2 + c_w z2 (xdot_u - xdot_s)``.
+
+    With ``c_w = 0`` (the errata sheet's design; there ``k_p = 1`` N/m, the weight that
+    makes V dimensionally consistent) ``Vdot <= 0`` with equality only at ``z = 0``: the
+    body converges exponentially to rest whatever the road does. But then the body is
+    decoupled, the seat is a passive oscillator on a fixed base and the wheel obeys
+    ``m_u xddot_u + k3 x_u = k3 x_r + (decaying terms)``: with no tyre damping in
+    Table 1 the wheel is an *undamped* oscillator at ``sqrt(k3 / m_u)`` (68.5 rad/s) --
+    the closed loop is only marginally stable, and :meth:`stability` says so. The term
+    ``c_w (xdot_u - xdot_s)`` (``wheel_damping``) leaves that much of the suspension
+    damping uncancelled; for the body it is an input, and
+    ``Vdot <= -k_p k_a z1^2 - (k_b/2) z2^2 + c_w^2 (xdot_u - xdot_s)^2 / (2 k_b)``,
+    i.e. the body subsystem is input-to-state stable with respect to the suspension
+    velocity, while the wheel gains the damping ``c_w``. Asymptotic stability of the
+    whole loop is then checked on the eigenvalues (:meth:`stability`).
+
+    Closed-loop body: ``m_s xddot_s + (m_s k_a + k_b + c_w) xdot_s + (k_p + k_b k_a) x_s
+    = c_w xdot_u``.
+
+    The law is a linear state feedback; its gain in the state order
+    ``[xdot_p, xdot_s, xdot_u, x_p, x_s, x_u]`` is
+
+    ``k = [c1, -(c1 + c2) + c_w + m_s k_a + k_b, c2 - c_w, k1, -(k1 + k2) + k_p + k_b k_a, k2]``.
+
+    It uses the absolute body displacement and velocity (in practice from inertial
+    sensing) and the seat and wheel states, without delay.
+
+    Parameters
+    ----------
+    k_a : float
+        Gain of the virtual control, 1/s (> 0).
+    k_b : float
+        Gain on z2, N s/m (> 0).
+    k_p : float
+        Weight of z1 in V (the errata sheet's value 1 N/m), N/m (> 0).
+    wheel_damping : float
+        ``c_w``, the suspension damping left uncancelled, N s/m (>= 0).
+    force_limit : float
+        Saturation, N (default none).
+
+    Defaults are the gains tuned on the paper-random scenario (see the module docstring
+    and :data:`TUNED_PARAMETERS`); :meth:`tuned` gives them per scenario.
+
+    Examples
+    --------
+    >>> bs = Backstepping(k_a=2.0, k_b=3000.0, wheel_damping=0.0)
+    >>> bs.stability().stable          # the undamped wheel: only marginally stable
+    False
+    """
+
+    _name: ClassVar[str] = "backstepping"
+    k_a: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["k_a"]
+    k_b: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["k_b"]
+    k_p: float = 1.0
+    wheel_damping: float = TUNED_PARAMETERS["backstepping"]["paper-random"]["wheel_damping"]
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "k_a", float(check_real("k_a", self.k_a, positive=True)))
+        object.__setattr__(self, "k_b", float(check_real("k_b", self.k_b, positive=True)))
+        object.__setattr__(self, "k_p", float(check_real("k_p", self.k_p, positive=True)))
+        object.__setattr__(self, "wheel_damping",
+                           float(check_real("wheel_damping", self.wheel_damping, nonnegative=True)))
+
+    @classmethod
+    def tuned(cls, scenario: str = "paper-random", **options) -> "Backstepping":
+        """The gains tuned on the Eq. (15) objective for a scenario (:data:`TUNED_PARAMETERS`)."""
+        return cls(**{**_tuned("backstepping", scenario), **options})
+
+    def state_gain(self, model=None) -> np.ndarray:
+        p = _vehicle(model).parameters
+        ka, kb, kp, cw = self.k_a, self.k_b, self.k_p, self.wheel_damping
+        return np.array([p.c1, -(p.c1 + p.c2) + cw + p.m_s * ka + kb, p.c2 - cw,
+                         p.k1, -(p.k1 + p.k2) + kp + kb * ka, p.k2])
+
+    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """The law on the paper's preset (its channel's actuator); refused on any other
+        model, for which it is not derived."""
+        from ..parameters import VehicleParameters
+        from .laws import _check_plant, _zero_gains
+
+        _check_plant(plant)
+        if plant.name != "seat-quarter-car":
+            raise ParameterError(f"controller 'backstepping' is not allowed on model {plant.name!r}: it is "
+                                 "derived for the paper's seat-quarter-car model only")
+        v = plant.parameters()
+        parameters = VehicleParameters(m_p=v["passenger"], m_s=v["body"], m_u=v["wheel"], k1=v["k1"],
+                                       k2=v["k2"], k3=v["k3"], c1=v["c1"], c2=v["c2"])
+        k_x, k_r = _zero_gains(plant)
+        k_x[plant.actuator_names.index(plant.channels[0].actuator)] = self.state_gain(parameters)
+        return k_x, k_r
+
+    def errors(self, states) -> tuple[np.ndarray, np.ndarray]:
+        """``(z1, z2) = (x_s, xdot_s + k_a x_s)`` for states of shape (..., 6)."""
+        x = np.asarray(states, dtype=float)
+        return x[..., 4], x[..., 1] + self.k_a * x[..., 4]
+
+    def lyapunov(self, states, model=None) -> np.ndarray:
+        """``V = k_p z1^2 / 2 + m_s z2^2 / 2``, J."""
+        z1, z2 = self.errors(states)
+        return 0.5 * self.k_p * z1**2 + 0.5 * _vehicle(model).parameters.m_s * z2**2
+
+    def lyapunov_rate(self, states) -> np.ndarray:
+        """``Vdot = -k_p k_a z1^2 - k_b z2^2 + c_w z2 (xdot_u - xdot_s)`` (W) before saturation."""
+        x = np.asarray(states, dtype=float)
+        z1, z2 = self.errors(x)
+        return (-self.k_p * self.k_a * z1**2 - self.k_b * z2**2
+                + self.wheel_damping * z2 * (x[..., 2] - x[..., 1]))

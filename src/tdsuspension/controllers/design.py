@@ -1,0 +1,228 @@
+"""Controller design from a vehicle's matrices: the Riccati (LQR) solution."""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..metrics import RIDE_QUANTITIES
+from ..model import VehicleModel
+from ..parameters import VehicleParameters
+
+__all__ = ["LQRDesign", "LQR_OUTPUTS", "PlantLQRDesign", "plant_lqr_design", "objective_output_weights",
+           "riccati_gain"]
+
+
+def riccati_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, n: np.ndarray, r: np.ndarray):
+    """``(K, P)`` of the LQR ``min int (X^T Q X + 2 X^T N f + f^T R f) dt``, ``f = -K X``.
+
+    P solves ``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0`` (scipy's
+    :func:`~scipy.linalg.solve_continuous_are`); ``K = R^-1 (B^T P + N^T)``.
+
+    Raises
+    ------
+    ParameterError
+        If the Riccati equation has no stabilising solution the solver can find.
+    """
+    from scipy.linalg import solve_continuous_are
+
+    try:
+        p = solve_continuous_are(a, b, q, r, s=n)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ParameterError(f"the LQR design is not possible: the Riccati equation has no "
+                             f"stabilising solution the solver can find ({exc})") from None
+    p = 0.5 * (p + p.T)
+    return np.linalg.solve(r, b.T @ p + n.T), p
+
+
+@dataclass(frozen=True, eq=False)
+class LQRDesign:
+    """The Riccati solution behind an :class:`LQR` controller.
+
+    Cost ``J = int (z^T W z + r f^2) dt`` with the regulated outputs ``z = C_z X + D_z f``
+    (passenger and body acceleration, suspension deflection, tyre dynamic load); with
+    ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + r`` the gain is
+    ``K = R^-1 (B^T P + N^T)`` where P solves
+    ``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0``.
+
+    Attributes
+    ----------
+    K : ndarray, shape (6,)
+        ``f = -K X_rel`` (N per state unit).
+    P : ndarray, shape (6, 6)
+    Q, N, R : ndarray
+    A, B : ndarray
+    closed_loop_eigenvalues : ndarray of complex
+    """
+
+    K: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    N: np.ndarray
+    R: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    closed_loop_eigenvalues: np.ndarray
+
+    def riccati_residual(self) -> np.ndarray:
+        """``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q`` (zero for the exact solution)."""
+        b = self.B[:, None]
+        pbn = self.P @ b + self.N
+        return self.A.T @ self.P + self.P @ self.A - pbn @ np.linalg.solve(self.R, pbn.T) + self.Q
+
+    def relative_residual(self) -> float:
+        """``||residual|| / (||A^T P|| + ||P A|| + ||Q|| + ||(PB + N) R^-1 (PB + N)^T||)``."""
+        b = self.B[:, None]
+        pbn = self.P @ b + self.N
+        scale = (np.linalg.norm(self.A.T @ self.P) + np.linalg.norm(self.P @ self.A)
+                 + np.linalg.norm(self.Q) + np.linalg.norm(pbn @ np.linalg.solve(self.R, pbn.T)))
+        return float(np.linalg.norm(self.riccati_residual()) / max(scale, np.finfo(float).tiny))
+
+
+#: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
+LQR_OUTPUTS = RIDE_QUANTITIES
+
+
+
+@functools.lru_cache(maxsize=128)
+def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weight: float) -> LQRDesign:
+    ss = VehicleModel(parameters=parameters).state_space
+    rows = [ss.output_index(q) for q in LQR_OUTPUTS]
+    cz, dz = ss.C[rows], ss.D[rows]
+    w = np.diag(output_weights)
+    q = cz.T @ w @ cz
+    n = cz.T @ w @ dz[:, None]
+    r = np.array([[float(dz @ w @ dz) + force_weight]])
+    if not r[0, 0] > 0:
+        raise ParameterError(
+            f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
+            "is not allowed: the force must be penalised (R > 0)")
+    b = ss.B[:, None]
+    try:
+        k_matrix, p = riccati_gain(ss.A, b, q, n, r)
+    except ParameterError:
+        raise ParameterError(
+            f"the LQR design is not possible for these vehicle parameters ({parameters.to_dict()}): "
+            "the Riccati equation is too ill-conditioned") from None
+    k = k_matrix[0]
+    lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
+    design = LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=ss.A.copy(), B=ss.B.copy(), closed_loop_eigenvalues=lam)
+    for value in (k, p, q, n, r, design.A, design.B, lam):
+        value.setflags(write=False)      # shared by the cache
+    return design
+
+
+@dataclass(frozen=True, eq=False)
+class PlantLQRDesign:
+    """The LQR of any plant: ``f = -K X`` on every actuator (state ``X = [q'; q]``).
+
+    Cost ``int (z^T W z + f^T R_f f) dt`` over named outputs ``z = C_z X + D_z f``;
+    ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + R_f``.
+
+    Attributes
+    ----------
+    K : ndarray, shape (n_actuators, 2 n_dof)
+    P, Q, N, R, A, B : ndarray
+    outputs : tuple of str
+        The weighted outputs.
+    closed_loop_eigenvalues : ndarray of complex
+    """
+
+    K: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    N: np.ndarray
+    R: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    outputs: tuple
+    closed_loop_eigenvalues: np.ndarray
+
+    def riccati_residual(self) -> np.ndarray:
+        pbn = self.P @ self.B + self.N
+        return self.A.T @ self.P + self.P @ self.A - pbn @ np.linalg.solve(self.R, pbn.T) + self.Q
+
+    def relative_residual(self) -> float:
+        pbn = self.P @ self.B + self.N
+        scale = (np.linalg.norm(self.A.T @ self.P) + np.linalg.norm(self.P @ self.A)
+                 + np.linalg.norm(self.Q) + np.linalg.norm(pbn @ np.linalg.solve(self.R, pbn.T)))
+        return float(np.linalg.norm(self.riccati_residual()) / max(scale, np.finfo(float).tiny))
+
+    def to_dict(self) -> dict[str, object]:
+        return {"K": self.K.tolist(), "outputs": list(self.outputs),
+                "closed_loop_eigenvalues": [complex(v) for v in self.closed_loop_eigenvalues],
+                "relative_residual": self.relative_residual()}
+
+
+def plant_lqr_design(plant, *, output_weights, force_weight) -> PlantLQRDesign:
+    """The LQR of a plant from its matrices (:class:`PlantLQRDesign`).
+
+    Parameters
+    ----------
+    plant : Plant
+    output_weights : mapping of output name -> weight
+        ``W``, 1/(output unit)^2 (>= 0).
+    force_weight : float or array_like, shape (n_actuators,)
+        ``R_f`` per actuator, 1/N^2 (>= 0; R must be positive definite overall).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown output, a negative weight, R not positive definite, or no
+        stabilising solution.
+    """
+    from .._validation import check_array, check_names
+
+    weights = dict(output_weights)
+    names = check_names("output_weights", list(weights), plant.output_names)
+    w = np.array([float(weights[k]) for k in names])
+    if np.any(~np.isfinite(w)) or np.any(w < 0):
+        raise ParameterError(f"output_weights = {weights!r} is not allowed: every weight must be finite and >= 0")
+    n_a = len(plant.actuators)
+    r_f = np.broadcast_to(check_array("force_weight", force_weight, ndim=None), (n_a,)).astype(float)
+    if np.any(r_f < 0):
+        raise ParameterError(f"force_weight = {r_f.tolist()!r} is not allowed: must be >= 0")
+    m = plant.matrices
+    rows = [plant.output_names.index(k) for k in names]
+    cz, dz = m.C_y[rows], m.D_y[rows]
+    q = cz.T @ (w[:, None] * cz)
+    n = cz.T @ (w[:, None] * dz)
+    r = dz.T @ (w[:, None] * dz) + np.diag(r_f)
+    if np.any(np.linalg.eigvalsh(0.5 * (r + r.T)) <= 0):
+        raise ParameterError(f"force_weight = {r_f.tolist()!r} is not allowed with these output weights: "
+                             "every actuator's force must be penalised (R > 0)")
+    k, p = riccati_gain(m.A, m.B_x, q, n, r)
+    lam = np.linalg.eigvals(m.A - m.B_x @ k)
+    return PlantLQRDesign(K=k, P=p, Q=q, N=n, R=r, A=np.array(m.A), B=np.array(m.B_x), outputs=tuple(names),
+                          closed_loop_eigenvalues=lam)
+
+
+def objective_output_weights(plant, road, *, speed: float | None = None) -> dict[str, float]:
+    """LQR weights from the plant's objective on a road: ``w_i = mu_i / sigma_i,passive^2``
+    (the quadratic analogue of Eq. 15; ``sigma`` the passive steady-state RMS on `road`,
+    a sum of sinusoids; 0 for an output the road leaves at rest)."""
+    from ..frequency import line_statistics, plant_transfer_function
+
+    if not getattr(road, "has_spectrum", False):
+        raise ParameterError(f"road = {road!r} is not allowed here: the exact steady state needs a sum of "
+                             "sinusoids (harmonic, multisine or random road)")
+    lines = road.sinusoids()
+    names = [k for k, _ in plant.objective.weights]
+    passive = plant_transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
+                                      delays=np.zeros(len(plant.channels)), speed=speed)
+    sigma, _ = line_statistics(passive, lines.amplitude, lines.phase, lines.omega)
+    # an output the road leaves at rest by symmetry (the roll of a car on identical tracks)
+    # gets no weight: judged against its response to each track alone
+    scale = {k: 0.0 for k in names}
+    for track in sorted({c.track for c in plant.contacts}):
+        alone = plant_transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
+                                        delays=np.zeros(len(plant.channels)), speed=speed, track=track)
+        part, _ = line_statistics(alone, lines.amplitude, lines.phase, lines.omega)
+        for k in names:
+            scale[k] += float(part[k]) ** 2
+    return {k: (mu / float(sigma[k]) ** 2 if float(sigma[k]) > 1e-9 * math.sqrt(scale[k]) else 0.0)
+            for k, mu in plant.objective.weights}

@@ -1,0 +1,112 @@
+"""Controllers on any vehicle: the plant API against the paper's controllers and independent
+solutions (closed forms, the Lyapunov cost of the LQR loop)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tdsuspension.controllers import (LQR, Backstepping, DelayedFeedbackController, Passive, PlantStateFeedback,
+                                      Skyhook, StateFeedback, plant_lqr_design)
+from tdsuspension.errors import ParameterError
+from tdsuspension.model import VehicleModel
+from tdsuspension.models import load_model
+
+OMEGA = np.geomspace(0.5, 150.0, 19)
+
+
+@pytest.mark.parametrize("controller", [
+    Passive(), Skyhook(c_sky=2500.0), LQR(), Backstepping(),
+    StateFeedback(gain=(10.0, -300.0, 20.0, 400.0, 500.0, -600.0), road_feedforward=30.0),
+    DelayedFeedbackController(g=18815.15, tau=0.868), DelayedFeedbackController(g=900.0, tau=0.05, sensor="body_velocity"),
+], ids=lambda c: c.name)
+def test_on_the_paper_preset_every_controller_is_the_paper_one(controller):
+    plant = load_model("seat-quarter-car")
+    paper = controller.transfer_function(VehicleModel(), OMEGA)
+    generic = controller.plant_transfer_function(plant, OMEGA, outputs=list(paper))
+    for name, h in paper.items():
+        np.testing.assert_allclose(generic[name], h, rtol=1e-9, atol=1e-12 * np.max(np.abs(h)))
+    assert controller.plant_stability(plant).stable == controller.stability().stable
+
+
+def test_skyhook_on_the_quarter_car_equals_the_closed_form():
+    # body: m_s s^2 X_s + (c2 s + k2)(X_s - X_u) = -c s X_s; wheel: ... + k3 (X_u - X_r) = +c s X_s
+    plant = load_model("quarter-car")
+    v = plant.parameters()
+    m_s, m_u, k2, c2, k3, c = v["body"], v["wheel"], v["k2"], v["c2"], v["k3"], 3000.0
+    s = 1j * OMEGA
+    z2 = c2 * s + k2
+    a11, a12 = m_s * s**2 + z2 + c * s, -z2
+    a21, a22 = -z2 - c * s, m_u * s**2 + z2 + k3
+    det = a11 * a22 - a12 * a21
+    x_s, x_u = -a12 * k3 / det, a11 * k3 / det
+    h = Skyhook(c_sky=c).plant_transfer_function(plant, OMEGA, outputs=["body_acceleration",
+                                                                         "suspension_deflection"])
+    np.testing.assert_allclose(h["body_acceleration"], s**2 * x_s, rtol=1e-10)
+    np.testing.assert_allclose(h["suspension_deflection"], x_s - x_u, rtol=1e-9)
+
+
+@pytest.mark.parametrize("model", ["quarter-car", "half-car", "full-car"])
+def test_lqr_of_any_plant_has_the_riccati_matrix_as_its_closed_loop_cost(model):
+    # the cost of the loop f = -K X from X0 is X0^T X X0 with X the closed-loop Lyapunov
+    # solution; for the optimal K it equals P, and any other gain costs more
+    from scipy.linalg import solve_continuous_lyapunov
+
+    plant = load_model(model)
+    weights = {name: 1.0 / (i + 1) for i, name in enumerate(plant.output_names) if "force" not in name}
+    design = plant_lqr_design(plant, output_weights=weights, force_weight=1e-6)
+    a, b, q, n, r = design.A, design.B, design.Q, design.N, design.R
+
+    def cost(k):
+        closed = a - b @ k
+        weight = q - n @ k - k.T @ n.T + k.T @ r @ k
+        return solve_continuous_lyapunov(closed.T, -weight)
+
+    np.testing.assert_allclose(cost(design.K), design.P, rtol=1e-7, atol=1e-9 * np.max(np.abs(design.P)))
+    assert design.relative_residual() < 1e-10
+    assert np.all(design.closed_loop_eigenvalues.real < 0)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        other = design.K * (1 + 0.01 * rng.standard_normal(design.K.shape))
+        assert np.all(np.linalg.eigvals(a - b @ other).real < 0)
+        excess = np.linalg.eigvalsh(cost(other) - design.P)
+        assert excess.min() > -1e-8 * np.linalg.norm(design.P) and excess.max() > 0
+
+
+def test_lqr_on_the_full_car_ignores_the_roll_a_symmetric_road_leaves_at_rest():
+    design, actuated = LQR().plant_design(load_model("full-car"))
+    assert len(actuated) == 4 and design.K.shape == (4, 14)
+    assert LQR().plant_stability(load_model("full-car")).stable
+
+
+def test_skyhook_acts_on_each_active_actuator_of_the_half_car():
+    plant = load_model("half-car")
+    k_x, k_r = Skyhook(c_sky=1000.0).plant_gains(plant)
+    velocity = k_x[:, :plant.n_dof]
+    body = plant.dof_names.index("body")
+    assert velocity[:, body].tolist() == [1000.0, 1000.0] and not np.any(k_r)
+    assert np.all(velocity[:, [plant.dof_names.index("front_wheel"), plant.dof_names.index("rear_wheel")]] == 0)
+
+
+@pytest.mark.parametrize("controller, model, fragment", [
+    (Backstepping(), "half-car", "controller 'backstepping' is not allowed on model 'half-car': it is derived "
+                                 "for the paper's seat-quarter-car model only"),
+    (DelayedFeedbackController(g=1.0, tau=0.1), "half-car", "it has 2 delayed channels"),
+    (StateFeedback(), "quarter-car", "use PlantStateFeedback with a gain of shape (actuators, states) = (1, 4)"),
+    (PlantStateFeedback(gain=[[1.0, 2.0]]), "quarter-car", "gain has shape (1, 2)"),
+])
+def test_laws_not_defined_on_a_model_are_refused_in_one_line(controller, model, fragment):
+    with pytest.raises(ParameterError) as info:
+        controller.plant_transfer_function(load_model(model), OMEGA)
+    assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_given_plant_state_feedback_equals_the_transfer_function_with_that_gain():
+    from tdsuspension.frequency import plant_transfer_function
+
+    plant = load_model("quarter-car")
+    gain = [[50.0, -20.0, 3000.0, -1000.0]]
+    h = PlantStateFeedback(gain=gain).plant_transfer_function(plant, OMEGA)
+    direct = plant_transfer_function(plant, OMEGA, state_gain=gain)
+    for name in h:
+        np.testing.assert_array_equal(h[name], direct[name])
