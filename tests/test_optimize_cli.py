@@ -125,3 +125,41 @@ def test_optimize_and_evaluate_with_an_actuator_limit():
     out = run_json("optimize", "--road", "harmonic", "--particles", "6", "--iterations", "2",
                    "--force-limit", "300", "--no-polish")
     assert out["force_limit"] == 300.0 and out["evaluations"] == 12
+
+
+def test_evaluate_on_another_model_uses_its_objective_and_the_exact_steady_state():
+    # the quarter car on the harmonic road: one line, so the RMS is |H| a / sqrt(2) exactly,
+    # with |H| from the closed form of the passive quarter car (g = 0 channel aside)
+    import numpy as np
+
+    out = run_json("evaluate", "--model", "quarter-car", "--road", "harmonic", "--g", "2000", "--tau", "0.05")
+    assert out["model"] == "quarter-car" and out["evaluator"] == "spectral"
+    assert set(out["terms"]) == {"body_acceleration", "suspension_deflection", "tire_dynamic_load"}
+    assert out["constraints"]["stable"] is True
+    m_s, m_u, k2, c2, k3, w, a = 345.0, 40.5, 16000.0, 1500.0, 190000.0, 6.6, 0.05
+    s = 1j * w
+    z2 = c2 * s + k2
+    det = (m_s * s**2 + z2) * (m_u * s**2 + z2 + k3) - z2**2
+    body = abs(s**2 * z2 * k3 / det)
+    assert out["passive_rms"]["body_acceleration"] == pytest.approx(body * a / np.sqrt(2), rel=1e-10)
+    assert out["limits"]["tire_dynamic_load_no_lift_off"] == pytest.approx((345.0 + 40.5) * 9.81)
+
+
+def test_optimize_on_another_model_runs_without_the_papers_optimum():
+    out = run_json("optimize", "--model", "quarter-car", "--road", "harmonic", "--particles", "10",
+                   "--iterations", "8", "--no-polish", "--seed", "1")
+    assert out["evaluator"] == "spectral" and out["paper"] is None
+    assert out["feasible"] is True and 0 < out["objective"] < 1
+    assert out["objective"] == pytest.approx(sum(out["terms"].values()), rel=1e-12)
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["evaluate", "--model", "half-car", "--road", "harmonic", "--g", "1", "--tau", "0.1"],
+     ["--model = 'half-car' is not allowed here: it has 2 delayed channels"]),
+    (["evaluate", "--model", "quarter-car", "--road", "harmonic", "--g", "1", "--tau", "0.1", "--evaluator",
+      "time"], ["--evaluator time is not allowed with --model = 'quarter-car'"]),
+    (["optimize", "--model", "quarter-car", "--road", "harmonic", "--z-max", "0.2"],
+     ["--z-max is not allowed with --model = 'quarter-car'"]),
+])
+def test_paper_only_options_on_another_model_are_refused_in_one_line(args, fragments):
+    assert_one_line_error(run_cli(*args), *fragments)

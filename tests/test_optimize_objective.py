@@ -344,3 +344,56 @@ def test_time_evaluator_simulates_through_the_controller_interface():
     assert limited.objective[0] > 1.5 * ideal.objective[0]
     with pytest.raises(ParameterError, match=r"^force_limit = -1.0 is not allowed"):
         TimeDomainEvaluator.from_scenario(sc, force_limit=-1.0)
+
+
+# ---------------------------------------------------------------------------------------
+# any vehicle: the plant's objective on its one delayed channel
+# ---------------------------------------------------------------------------------------
+def test_the_plant_evaluator_on_the_paper_preset_gives_the_paper_evaluator():
+    # independent pieces: the paper's fast exact stability engine and constraints from
+    # VehicleParameters against the plant's one-delay analysis and static equilibrium
+    from tdsuspension.models import load_model
+    from tdsuspension.optimize import PlantSpectralEvaluator
+
+    sc = get_scenario("paper-harmonic")
+    g = np.array([18815.1534673518, 3000.0, -2.0e4, 3.0e5])
+    tau = np.array([0.868044394480619, 0.1, 0.3, 0.01])
+    paper = make_evaluator(sc, evaluator="spectral").evaluate(g, tau)
+    plant = make_evaluator(sc, evaluator="spectral", model=load_model("seat-quarter-car")).evaluate(g, tau)
+    assert isinstance(make_evaluator(sc, evaluator="spectral", model=load_model("quarter-car")),
+                      PlantSpectralEvaluator)
+    np.testing.assert_array_equal(plant.constraints["stable"], paper.constraints["stable"])
+    np.testing.assert_array_equal(plant.feasible, paper.feasible)
+    finite = np.isfinite(paper.objective)
+    np.testing.assert_allclose(plant.objective[finite], paper.objective[finite], rtol=1e-12)
+    assert np.array_equal(np.isfinite(plant.objective), finite)
+    assert plant.constraints["tire_dynamic_load_no_lift_off"].tolist() == paper.constraints["tire_load"].tolist()
+
+
+def test_the_plant_objective_names_its_outputs_and_flags_lift_off():
+    from tdsuspension.metrics import RideObjective
+    from tdsuspension.models import load_model
+
+    plant = load_model("half-car")
+    objective = RideObjective.for_plant(plant)
+    loads = plant.static_equilibrium().contact_loads
+    by_name = {c.name: c for c in objective.constraints}
+    assert by_name["front_tire_dynamic_load_no_lift_off"].limit == loads["front_wheel"]
+    assert by_name["rear_suspension_deflection_travel"].limit == 0.1
+    assert {"body_acceleration_below_passive", "body_pitch_acceleration_below_passive"} <= set(by_name)
+    # a dynamic load above the static one lifts the wheel off
+    peaks = {k: 0.0 for k in objective.outputs}
+    peaks["front_tire_dynamic_load"] = loads["front_wheel"] * 1.001
+    rms = {k: 1.0 for k in objective.outputs}
+    checked = objective.check(rms, {k: 2.0 for k in objective.outputs}, peaks)
+    assert checked["front_tire_dynamic_load_no_lift_off"] is False
+    assert checked["rear_tire_dynamic_load_no_lift_off"] is True
+
+
+def test_the_plant_evaluator_refuses_the_time_domain_and_several_channels():
+    from tdsuspension.models import load_model
+
+    with pytest.raises(ParameterError, match="evaluator = 'time' is not allowed with model 'quarter-car'"):
+        make_evaluator(get_scenario("paper-random"), evaluator="time", model=load_model("quarter-car"))
+    with pytest.raises(ParameterError, match="2 delayed channels is not allowed here"):
+        make_evaluator(get_scenario("paper-random"), evaluator="spectral", model=load_model("half-car"))

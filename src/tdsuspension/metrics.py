@@ -619,6 +619,31 @@ class RideObjective:
             RideConstraint("tire_load", "tire_dynamic_load", "peak", float(static_load)),
         ))
 
+    @classmethod
+    def for_plant(cls, plant) -> "RideObjective":
+        """The plant's declared objective with its constraints, by output name.
+
+        Terms: ``plant.objective``. Constraints: every weighted acceleration's RMS below
+        the passive one (``NAME_below_passive``; the paper's sigma_1, sigma_2), every
+        travel limit on the output of that element's deflection (``NAME_travel``, m) and
+        no wheel lift-off, each tyre's dynamic load at most its static load
+        (``NAME_no_lift_off``, N, from :meth:`Plant.static_equilibrium`).
+        """
+        outputs = {o.name: o for o in plant.outputs}
+        constraints = [RideConstraint(f"{name}_below_passive", name, "below_passive")
+                       for name, w in plant.objective.weights
+                       if w > 0 and outputs[name].quantity == "acceleration"]
+        for limit in plant.travel_limits:
+            found = [o.name for o in plant.outputs if o.quantity == "deflection" and o.of == limit.element]
+            if not found:
+                raise ParameterError(f"travel limit on {limit.element!r} is not allowed without an output of "
+                                     f"its deflection: add one (quantity = \"deflection\", of = {limit.element!r})")
+            constraints.append(RideConstraint(f"{found[0]}_travel", found[0], "peak", float(limit.limit)))
+        loads = plant.static_equilibrium().contact_loads
+        constraints += [RideConstraint(f"{o.name}_no_lift_off", o.name, "peak", float(loads[o.of]))
+                        for o in plant.outputs if o.quantity == "dynamic_load"]
+        return cls(weights=plant.objective.weights, constraints=tuple(constraints))
+
     @property
     def outputs(self) -> tuple[str, ...]:
         """Every output the objective and its constraints read."""

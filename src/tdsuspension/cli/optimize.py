@@ -21,6 +21,13 @@ ROADS = {"harmonic": "paper-harmonic", "random": "paper-random"}
 
 
 def _add_problem_options(p) -> None:
+    from ..models import DEFAULT_MODEL, PRESETS
+
+    p.add_argument_group("vehicle model").add_argument(
+        "--model", default=DEFAULT_MODEL, metavar="NAME|FILE.toml",
+        help=f"a preset ({', '.join(PRESETS)}) or a model file, optimised on its one delayed channel "
+             f"with its declared objective; default {DEFAULT_MODEL} (the paper's; --params and --z-max "
+             "apply to it only, --set NAME=VALUE to any)")
     add_vehicle_options(p)
     prob = p.add_argument_group("problem")
     prob.add_argument("--road", required=True, choices=tuple(ROADS),
@@ -28,10 +35,11 @@ def _add_problem_options(p) -> None:
                            "paper's random road (Table 4, reconstructed)")
     prob.add_argument("--road-seed", type=int, default=None, metavar="S",
                       help="random: seed of the road's phases (default 2021, the scenario's)")
-    prob.add_argument("--evaluator", choices=tuple(EVALUATORS), default="time",
+    prob.add_argument("--evaluator", choices=tuple(EVALUATORS), default=None,
                       help="time: batched time simulation, window after the settle time "
-                           "(the paper's method; default); spectral: exact steady state "
-                           "from the transfer function at the road's sinusoids")
+                           "(the paper's method; the default for the paper's model); spectral: "
+                           "exact steady state from the transfer function at the road's sinusoids "
+                           "(the default, and the only one so far, for other models)")
     prob.add_argument("--z-max", type=float, default=None, metavar="M",
                       help="suspension working space of Eq. (16), m (default 0.1)")
     prob.add_argument("--force-limit", type=float, default=None, metavar="N",
@@ -99,11 +107,44 @@ def _scenario(args):
     return get_scenario(ROADS[args.road], seed=seed)
 
 
+def _is_paper(args) -> bool:
+    from ..models import DEFAULT_MODEL
+
+    return args.model == DEFAULT_MODEL
+
+
+def _plant_problem(args) -> tuple:
+    """(scenario, plant, no options) for a model other than the paper's."""
+    from ..models import load_model
+
+    if args.evaluator is None:
+        args.evaluator = "spectral"
+    for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
+        if value is not None:
+            raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
+                                 "paper's model; a model file declares its travel limits, and --set "
+                                 "NAME=VALUE changes its parameters")
+    if args.evaluator != "spectral":
+        raise ParameterError(f"--evaluator {args.evaluator} is not allowed with --model = {args.model!r}: "
+                             "the time-domain evaluator runs on the paper's model only for now; use "
+                             "--evaluator spectral")
+    plant = load_model(args.model).with_values(args.assignments)
+    if len(plant.channels) != 1:
+        raise ParameterError(f"--model = {args.model!r} is not allowed here: it has {len(plant.channels)} delayed "
+                             f"channels ({', '.join(plant.channel_names) or 'none'}) and the optimiser takes "
+                             "one; write a model file with one [[feedback]]")
+    return _scenario(args), plant, {}
+
+
 def _problem(args) -> tuple:
     """(scenario, model, evaluator options): z_max, and the force limit (time evaluator only)."""
     from ..metrics import DEFAULT_Z_MAX
     from ..model import VehicleModel
 
+    if not _is_paper(args):
+        return _plant_problem(args)
+    if args.evaluator is None:
+        args.evaluator = "time"
     options = {"z_max": DEFAULT_Z_MAX if args.z_max is None else args.z_max}
     if args.force_limit is not None:
         if args.evaluator != "time":
@@ -181,7 +222,8 @@ def run_optimize(args) -> int:
              f"method: {result.method}, {result.search.particles} particles x "
              f"{result.search.iterations} iterations, seed {result.search.seed}",
              f"search box: g in [{args.g_bounds[0]:g}, {args.g_bounds[1]:g}] N/m, "
-             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s; z_max = {options['z_max']:g} m"
+             f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s"
+             + (f"; z_max = {options['z_max']:g} m" if "z_max" in options else f"; model {args.model}")
              + (f"; actuator force limit {args.force_limit:g} N" if args.force_limit is not None else ""),
              _point_line("best", ev)]
     lines += _terms_lines(ev)
@@ -232,7 +274,12 @@ def run_evaluate(args) -> int:
              _point_line("point", text)]
     lines += _terms_lines(text)
     c = text
-    if c["max_suspension_deflection"] is not None:
+    if "limits" in c:
+        lines += [f"  {name}: peak {c['peaks'][output]:.4g} (limit {limit:.4g})"
+                  if c["peaks"].get(output) is not None else f"  {name}: not evaluated"
+                  for name, limit in c["limits"].items()
+                  for output in [next(o for o in c["peaks"] if name.startswith(o))]]
+    elif c["max_suspension_deflection"] is not None:
         lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
                      f"(z_max {c['z_max']:g}); max tyre load {c['max_tire_dynamic_load']:.4g} N "
                      f"(static {c['static_load']:.1f} N)")

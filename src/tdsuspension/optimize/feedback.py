@@ -214,6 +214,8 @@ def optimize_feedback(scenario, *, evaluator: str = "time", method: str = "adapt
         refined = polish_search(ev, bounds, archive, best_x=search.x, best_cost=search.cost)
         x_best = refined.x
     optimum = getattr(scenario, "paper_optimum", None)
+    if getattr(getattr(ev, "plant", None), "name", "seat-quarter-car") != "seat-quarter-car":
+        optimum = None          # the paper's optimum is a point of the paper's vehicle only
     points = [x_best] + ([np.asarray(optimum, dtype=float)] if optimum is not None else [])
     both = ev.evaluate([p[0] for p in points], [p[1] for p in points])
     best = both.particle(0)

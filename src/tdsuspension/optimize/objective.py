@@ -94,6 +94,8 @@ __all__ = [
     "SpectralEvaluator",
     "make_evaluator",
     "line_responses",
+    "PlantEvaluation",
+    "PlantSpectralEvaluator",
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
@@ -657,6 +659,222 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
     return parts.passive, parts.forced, parts.alpha, parts.beta
 
 
+# ---------------------------------------------------------------------------------------
+# any vehicle: the plant's objective on its one delayed channel
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PlantEvaluation:
+    """The plant's objective and constraints for a swarm ``(g, tau)`` on one channel.
+
+    Attributes
+    ----------
+    g, tau : ndarray, shape (p,)
+    objective, cost : ndarray, shape (p,)
+        J (inf where not measured) and J where feasible, else inf.
+    feasible : ndarray of bool, shape (p,)
+    rms, peaks : dict of str -> ndarray, shape (p,)
+        By output name (peaks: the steady state's bound, exact for one line).
+    passive_rms : dict of str -> float
+    ratios : dict of str -> ndarray
+        ``sigma_i / sigma_i,passive`` of the weighted outputs.
+    constraints : dict of str -> ndarray of bool
+        ``tau_positive``, ``stable`` and the plant's ride constraints.
+    objective_definition : RideObjective
+    """
+
+    model: str
+    channel: str
+    g: np.ndarray
+    tau: np.ndarray
+    objective: np.ndarray
+    cost: np.ndarray
+    feasible: np.ndarray
+    rms: dict
+    peaks: dict
+    passive_rms: dict
+    ratios: dict
+    constraints: dict
+    objective_definition: RideObjective
+
+    evaluator = "spectral"
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.g.size)
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
+        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
+        for a particle that was not evaluated)."""
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = list(self.constraints) if measured else ["tau_positive", "stable"]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+    def particle(self, i: int) -> "PlantEvaluation":
+        """Particle `i` alone, as a one-particle evaluation."""
+        i = check_real("particle", i, integer=True, low=-self.n_particles, high=self.n_particles - 1)
+        i = i % self.n_particles
+        pick = lambda v: np.asarray(v)[i:i + 1].copy()  # noqa: E731
+        return PlantEvaluation(
+            model=self.model, channel=self.channel, g=pick(self.g), tau=pick(self.tau),
+            objective=pick(self.objective), cost=pick(self.cost), feasible=pick(self.feasible),
+            rms={k: pick(v) for k, v in self.rms.items()}, peaks={k: pick(v) for k, v in self.peaks.items()},
+            passive_rms=dict(self.passive_rms), ratios={k: pick(v) for k, v in self.ratios.items()},
+            constraints={k: pick(v) for k, v in self.constraints.items()},
+            objective_definition=self.objective_definition)
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        """JSON-ready values; one particle gives scalars (default: the only one)."""
+        if particle is None and self.n_particles == 1:
+            particle = 0
+        if particle is None:
+            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
+            violated = self.violated
+        else:
+            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
+            violated = self.violated[particle]
+        return {"evaluator": self.evaluator, "model": self.model, "channel": self.channel,
+                "g": pick(self.g), "tau": pick(self.tau), "objective": pick(self.objective),
+                "feasible": pick(self.feasible), "terms": {k: pick(v) for k, v in self.terms.items()},
+                "ratios": {k: pick(v) for k, v in self.ratios.items()},
+                "rms": {k: pick(v) for k, v in self.rms.items()},
+                "peaks": {k: pick(v) for k, v in self.peaks.items()},
+                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
+                "constraints": {k: pick(v) for k, v in self.constraints.items()},
+                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
+                "violated": violated, "window": {"kind": "stationary"}}
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantSpectralEvaluator:
+    """The plant's declared objective (by output name) from the exact steady state of a
+    sum-of-sinusoids road, for a swarm on the plant's one delayed channel.
+
+    Every particle is screened first by the exact one-delay stability analysis of the
+    plant (:func:`tdsuspension.stability.characteristic.plant_characteristic`), so an
+    unstable particle is never evaluated. The constraints are those of
+    :meth:`~tdsuspension.metrics.RideObjective.for_plant` (travel limits, no wheel
+    lift-off, weighted accelerations below passive) on the stationary peak bound
+    ``sum_i a_i |H(w_i)|`` (exact for one line).
+
+    Parameters
+    ----------
+    road : Road
+        A sum of sinusoids (harmonic, multisine, random).
+    plant : Plant
+    channel : str, optional
+        The delayed channel (default the plant's only one); the others must have zero gain.
+    speed : float, optional
+        m/s, for the wheelbase delays (default :data:`tdsuspension.frequency.DEFAULT_SPEED`).
+    """
+
+    road: Road
+    plant: object
+    channel: str | None = None
+    speed: float | None = None
+
+    name = "spectral"
+
+    def __post_init__(self) -> None:
+        from ..plant import Plant
+
+        check_instance("plant", self.plant, Plant)
+        if not isinstance(self.road, Road) or not self.road.has_spectrum:
+            raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
+                                 "of sinusoids (harmonic, multisine, random)")
+        if self.channel is None:
+            if len(self.plant.channels) != 1:
+                raise ParameterError(
+                    f"model {self.plant.name!r} with {len(self.plant.channels)} delayed channels is not allowed "
+                    "here: the optimiser takes one channel (name it, the others at zero gain)")
+            object.__setattr__(self, "channel", self.plant.channel_names[0])
+        check_choice("channel", self.channel, self.plant.channel_names)
+        others = [c.name for c in self.plant.channels if c.name != self.channel and c.gain != 0]
+        if others:
+            raise ParameterError(f"channel = {self.channel!r} is not allowed while {', '.join(others)} "
+                                 "have nonzero gains: the optimiser takes one delayed channel")
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def _parts(self):
+        from ..frequency import channel_responses
+
+        lines = self.road.sinusoids()
+        return channel_responses(self.plant, lines.omega, channel=self.channel,
+                                 outputs=list(self.objective.outputs), speed=self.speed)
+
+    @cached_property
+    def passive_rms(self) -> dict[str, float]:
+        lines = self.road.sinusoids()
+        rms_values, _ = line_statistics(self._parts.passive, lines.amplitude, lines.phase, lines.omega)
+        return {k: float(v) for k, v in rms_values.items()}
+
+    @cached_property
+    def _characteristic(self):
+        from ..stability.characteristic import plant_characteristic
+
+        return plant_characteristic(self.plant, channel=self.channel)
+
+    def stable(self, g, tau) -> np.ndarray:
+        """The exact one-delay stability test of the swarm (False for tau < 0)."""
+        from ..stability.switching import analyze_quasi_polynomial
+
+        g, tau = _swarm(g, tau)
+        out = np.zeros(g.shape, dtype=bool)
+        for value in np.unique(g):
+            at = (g == value) & (tau >= 0)
+            if at.any():
+                analysis = analyze_quasi_polynomial(self._characteristic.at_gain(float(value)))
+                out[at] = analysis.is_stable(tau[at])
+        return out
+
+    def evaluate(self, g, tau) -> PlantEvaluation:
+        """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``."""
+        g, tau = _swarm(g, tau)
+        p = g.size
+        tau_ok = tau > 0
+        stable = self.stable(g, tau)
+        measured = tau_ok & stable
+        names = self.objective.outputs
+        rms_values = {k: np.full(p, np.inf) for k in names}
+        peaks = {k: np.full(p, np.inf) for k in names}
+        if measured.any():
+            lines = self.road.sinusoids()
+            h = self._parts.closed_loop(g[measured], tau[measured])
+            r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+            for k in names:
+                rms_values[k][measured] = r[k]
+                peaks[k][measured] = b[k]
+        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
+        objective = np.where(measured, ride.value, np.inf)
+        constraints = {"tau_positive": tau_ok, "stable": stable,
+                       **{k: measured & v for k, v in ride.constraints.items()}}
+        feasible = np.logical_and.reduce(list(constraints.values()))
+        return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
+                               cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
+                               peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
+                               constraints=constraints, objective_definition=self.objective)
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of shape (p, 2) = columns (g, tau); ``+inf`` where infeasible."""
+        x = check_array("swarm", swarm, ndim=2)
+        if x.shape[1] != 2:
+            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) "
+                                 "with columns g and tau (s)")
+        return self.evaluate(x[:, 0], x[:, 1]).cost
+
+
 #: Evaluators by name.
 EVALUATORS = {"time": TimeDomainEvaluator, "spectral": SpectralEvaluator}
 
@@ -678,8 +896,10 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     scenario : Scenario
         Road, duration, settle time and step (see :mod:`tdsuspension.scenarios`).
     evaluator : {"time", "spectral"}
-    model : VehicleModel, optional
-        Vehicle and feedback channel (default Table 1, wheel-displacement feedback).
+    model : VehicleModel or Plant, optional
+        Vehicle and feedback channel (default Table 1, wheel-displacement feedback); a
+        :class:`~tdsuspension.plant.Plant` gives :class:`PlantSpectralEvaluator` on its one
+        delayed channel (spectral evaluator only).
     **options
         Keyword options of the evaluator class (``z_max``, ``weights``, ``dt``, ...).
 
@@ -688,10 +908,21 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     ParameterError
         For an unknown evaluator or option.
     """
+    from ..plant import Plant
+
     check_choice("evaluator", evaluator, EVALUATORS)
     check_scenario(scenario)
+    if isinstance(model, Plant):
+        if evaluator != "spectral":
+            raise ParameterError(f"evaluator = {evaluator!r} is not allowed with model {model.name!r}: only "
+                                 "the spectral evaluator runs on any vehicle (the time-domain one needs "
+                                 "the generic simulator)")
+        try:
+            return PlantSpectralEvaluator(road=scenario.road, plant=model, **options)
+        except TypeError as exc:
+            raise ParameterError(f"an option of the spectral evaluator is not allowed: {exc}") from None
     if model is not None:
-        check_instance("model", model, VehicleModel, "VehicleModel or None")
+        check_instance("model", model, VehicleModel, "VehicleModel, Plant or None")
     try:
         return EVALUATORS[evaluator].from_scenario(scenario, model=model, **options)
     except TypeError as exc:
