@@ -28,7 +28,8 @@ COMMANDS = ("models", "modes", "params", "frf", "stability", "simulate", "compar
 def build_parser() -> CliParser:
     parser = CliParser(
         prog="tdsuspension",
-        description="Time-delay active suspension design for the 3-DOF seat-body-wheel model.",
+        description="Time-delay active suspension design for linear vehicles: the paper's 3-DOF "
+                    "seat-body-wheel model (the default), quarter, half and full cars, or a model file.",
     )
     parser.add_argument("--version", action="version", version=f"tdsuspension {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

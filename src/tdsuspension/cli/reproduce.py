@@ -7,6 +7,9 @@ import sys
 from .._validation import check_real
 from ._common import add_vehicle_options, emit, vehicle_from_args
 
+#: The one model the paper's report is about.
+PAPER_MODEL = "seat-quarter-car"
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -18,13 +21,20 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="reduced run (seconds), for checks")
     p.add_argument("--seed", type=int, default=2021, help="seed of all random choices (default 2021)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.add_argument("--model", default=PAPER_MODEL, metavar="NAME",
+                   help=f"only {PAPER_MODEL}, the paper's model: the report reproduces that paper")
     add_vehicle_options(p)
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
+    from ..errors import ParameterError
     from ..report import reproduce
 
+    if args.model != PAPER_MODEL:
+        raise ParameterError(f"--model = {args.model!r} is not allowed for reproduce: it reproduces the paper, "
+                             f"whose vehicle is {PAPER_MODEL}; use frf, modes, stability or optimize "
+                             "--model for another vehicle")
     seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
     import shlex
 
