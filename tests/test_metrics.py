@@ -282,3 +282,30 @@ def test_paper_objective_and_constraints_by_hand():
                  "suspension_travel": False, "tire_load": True}
     with pytest.raises(ParameterError, match="weights"):
         paper_objective(rms, passive, weights=(0, 0, 0, 0))
+
+
+def test_weighted_rms_of_road_lines_equals_the_time_domain_wk_filter():
+    # the phasor sum with |W_k| against the bilinear W_k filter applied to the sampled
+    # steady state (independent: time domain, digital filter, sample RMS)
+    from tdsuspension.frequency import line_steady_state, plant_transfer_function
+    from tdsuspension.metrics import weighted_rms_lines, wk_filter
+    from tdsuspension.models import load_model
+
+    plant = load_model("half-car-seat")
+    amplitude, phase, omega = np.array([0.01, 0.003, 0.002]), np.array([0.2, 1.0, -0.5]), np.array([6.6, 25.0, 60.0])
+    h = plant_transfer_function(plant, omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
+    exact = weighted_rms_lines(h, amplitude, phase, omega)
+    dt = 5e-4
+    t = np.arange(0.0, 80.0, dt)
+    y = line_steady_state({"a": h}, amplitude, phase, omega, t)["a"]
+    weighted = wk_filter(y, dt)[t > 20.0]
+    assert float(np.sqrt(np.mean(weighted**2))) == pytest.approx(float(exact), rel=2e-3)
+
+
+def test_comfort_is_judged_at_the_passenger_or_else_the_most_weighted_acceleration():
+    from tdsuspension.metrics import comfort_output
+    from tdsuspension.models import load_model
+
+    assert comfort_output(load_model("seat-quarter-car")) == "passenger_acceleration"
+    assert comfort_output(load_model("full-car-seat")) == "passenger_acceleration"
+    assert comfort_output(load_model("quarter-car")) == "body_acceleration"

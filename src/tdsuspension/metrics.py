@@ -67,6 +67,9 @@ __all__ = [
     "objective_constraints",
     "RideObjective",
     "RideConstraint",
+    "COMFORT_POINTS",
+    "comfort_output",
+    "weighted_rms_lines",
     "ObjectiveValue",
     "check_objective_weights",
 ]
@@ -544,6 +547,48 @@ def check_objective_weights(weights) -> tuple[float, ...]:
             f"weights = {mu.tolist()} is not allowed: must be {len(RIDE_QUANTITIES)} values >= 0 "
             f"(not all zero), one per {', '.join(RIDE_QUANTITIES)}")
     return tuple(float(x) for x in mu)
+
+
+#: Names of the node where ISO 2631-1 comfort is judged, in order of preference.
+COMFORT_POINTS = ("passenger", "driver", "seat")
+
+
+def comfort_output(plant) -> str:
+    """The acceleration output where a plant's ride comfort is judged: that of its
+    passenger, driver or seat node if it has one, else its most-weighted acceleration.
+
+    Raises
+    ------
+    ParameterError
+        If the plant has no acceleration output.
+    """
+    accelerations = {o.of: o.name for o in plant.outputs if o.quantity == "acceleration"}
+    for point in COMFORT_POINTS:
+        if point in accelerations:
+            return accelerations[point]
+    weighted = sorted(((w, name) for name, w in plant.objective.weights
+                       if name in accelerations.values()), reverse=True)
+    if weighted:
+        return weighted[0][1]
+    if accelerations:
+        return next(iter(accelerations.values()))
+    raise ParameterError(f"model {plant.name!r} is not allowed here: it has no acceleration output for "
+                         "the ISO 2631-1 comfort")
+
+
+def weighted_rms_lines(h, amplitude, phase, omega) -> np.ndarray:
+    """ISO 2631-1 weighted RMS ``a_w`` of the steady state to a sum of sinusoids.
+
+    ``a_w^2 = sum_i a_i^2 |H_i|^2 |W_k(f_i)|^2 / 2`` for distinct frequencies (lines of
+    one frequency added as phasors first), with ``H`` an acceleration per unit road
+    displacement ((m/s^2)/m) at the lines, shape (..., n_lines); m/s^2.
+    """
+    from .frequency import line_statistics
+
+    omega = np.asarray(omega, dtype=float)
+    weight = wk_response(omega / (2.0 * math.pi))
+    rms_values, _ = line_statistics({"a": np.asarray(h) * weight}, amplitude, phase, omega)
+    return rms_values["a"]
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,7 @@ from .._validation import check_array, check_choice, check_instance, check_real,
 from ..errors import ParameterError
 from ..frequency import line_statistics, line_steady_state
 from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES,
-                       RideObjective, check_objective_weights, peak, ride_metrics, rms)
+                       RideObjective, check_objective_weights, peak, ride_metrics, rms, weighted_rms_lines)
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
@@ -680,6 +680,9 @@ class PlantEvaluation:
     constraints : dict of str -> ndarray of bool
         ``tau_positive``, ``stable`` and the plant's ride constraints.
     objective_definition : RideObjective
+    comfort : dict
+        ISO 2631-1 at the seat or driver point (:func:`~tdsuspension.metrics.comfort_output`):
+        ``output``, ``a_w`` (m/s^2, shape (p,)) and ``passive_a_w``.
     """
 
     model: str
@@ -695,6 +698,7 @@ class PlantEvaluation:
     ratios: dict
     constraints: dict
     objective_definition: RideObjective
+    comfort: dict = field(default_factory=dict)
 
     evaluator = "spectral"
 
@@ -729,7 +733,8 @@ class PlantEvaluation:
             rms={k: pick(v) for k, v in self.rms.items()}, peaks={k: pick(v) for k, v in self.peaks.items()},
             passive_rms=dict(self.passive_rms), ratios={k: pick(v) for k, v in self.ratios.items()},
             constraints={k: pick(v) for k, v in self.constraints.items()},
-            objective_definition=self.objective_definition)
+            objective_definition=self.objective_definition,
+            comfort={**self.comfort, "a_w": pick(self.comfort["a_w"])} if self.comfort else {})
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
@@ -750,7 +755,9 @@ class PlantEvaluation:
                 "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
                 "constraints": {k: pick(v) for k, v in self.constraints.items()},
                 "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
-                "violated": violated, "window": {"kind": "stationary"}}
+                "violated": violated, "window": {"kind": "stationary"},
+                "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
+                             "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -811,8 +818,16 @@ class PlantSpectralEvaluator:
         from ..frequency import channel_responses
 
         lines = self.road.sinusoids()
-        return channel_responses(self.plant, lines.omega, channel=self.channel,
-                                 outputs=list(self.objective.outputs), speed=self.speed)
+        outputs = list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+        return channel_responses(self.plant, lines.omega, channel=self.channel, outputs=outputs,
+                                 speed=self.speed)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
+        from ..metrics import comfort_output
+
+        return comfort_output(self.plant)
 
     @cached_property
     def passive_rms(self) -> dict[str, float]:
@@ -849,13 +864,18 @@ class PlantSpectralEvaluator:
         names = self.objective.outputs
         rms_values = {k: np.full(p, np.inf) for k in names}
         peaks = {k: np.full(p, np.inf) for k in names}
+        a_w = np.full(p, np.inf)
+        lines = self.road.sinusoids()
         if measured.any():
-            lines = self.road.sinusoids()
             h = self._parts.closed_loop(g[measured], tau[measured])
             r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
             for k in names:
                 rms_values[k][measured] = r[k]
                 peaks[k][measured] = b[k]
+            a_w[measured] = weighted_rms_lines(h[self.comfort_output], lines.amplitude, lines.phase, lines.omega)
+        passive_a_w = float(weighted_rms_lines(self._parts.passive[self.comfort_output], lines.amplitude,
+                                               lines.phase, lines.omega))
+        comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": passive_a_w}
         ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
         objective = np.where(measured, ride.value, np.inf)
         constraints = {"tau_positive": tau_ok, "stable": stable,
@@ -864,7 +884,7 @@ class PlantSpectralEvaluator:
         return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
                                cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
                                peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
-                               constraints=constraints, objective_definition=self.objective)
+                               constraints=constraints, objective_definition=self.objective, comfort=comfort)
 
     def __call__(self, swarm) -> np.ndarray:
         """Costs of a swarm of shape (p, 2) = columns (g, tau); ``+inf`` where infeasible."""
