@@ -157,7 +157,7 @@ def test_optimize_on_another_model_runs_without_the_papers_optimum():
     (["evaluate", "--model", "half-car", "--road", "harmonic", "--g", "1", "--tau", "0.1"],
      ["--model = 'half-car' is not allowed here: it has 2 delayed channels"]),
     (["evaluate", "--model", "quarter-car", "--road", "harmonic", "--g", "1", "--tau", "0.1", "--evaluator",
-      "time"], ["--evaluator time is not allowed with --model = 'quarter-car'"]),
+      "time", "--force-limit", "100"], ["--force-limit is not allowed with --model = 'quarter-car'"]),
     (["optimize", "--model", "quarter-car", "--road", "harmonic", "--z-max", "0.2"],
      ["--z-max is not allowed with --model = 'quarter-car'"]),
 ])

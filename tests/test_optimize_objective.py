@@ -390,10 +390,27 @@ def test_the_plant_objective_names_its_outputs_and_flags_lift_off():
     assert checked["rear_tire_dynamic_load_no_lift_off"] is True
 
 
-def test_the_plant_evaluator_refuses_the_time_domain_and_several_channels():
+def test_the_plant_evaluator_refuses_several_channels():
     from tdsuspension.models import load_model
 
-    with pytest.raises(ParameterError, match="evaluator = 'time' is not allowed with model 'quarter-car'"):
-        make_evaluator(get_scenario("paper-random"), evaluator="time", model=load_model("quarter-car"))
-    with pytest.raises(ParameterError, match="2 delayed channels is not allowed here"):
-        make_evaluator(get_scenario("paper-random"), evaluator="spectral", model=load_model("half-car"))
+    for evaluator in ("spectral", "time"):
+        with pytest.raises(ParameterError, match="2 delayed channels is not allowed here"):
+            make_evaluator(get_scenario("paper-random"), evaluator=evaluator, model=load_model("half-car"))
+
+
+def test_plant_time_and_spectral_evaluators_agree_on_the_harmonic_road():
+    # the batched generic simulation's window after the transient against the exact
+    # steady state (one line: RMS and peak both exact in the spectral evaluator)
+    from tdsuspension.models import load_model
+
+    plant = load_model("quarter-car")
+    sc = get_scenario("paper-harmonic")
+    g, tau = np.array([2000.0, -3000.0]), np.array([0.05, 0.3])
+    spectral = make_evaluator(sc, evaluator="spectral", model=plant).evaluate(g, tau)
+    timed = make_evaluator(sc, evaluator="time", model=plant, duration=30.0, settle=20.0).evaluate(g, tau)
+    assert timed.evaluator == "time" and timed.to_dict(0)["window"]["kind"] == "time"
+    np.testing.assert_array_equal(timed.constraints["stable"], spectral.constraints["stable"])
+    for name in spectral.rms:
+        np.testing.assert_allclose(timed.rms[name], spectral.rms[name], rtol=2e-3)
+        np.testing.assert_allclose(timed.peaks[name], spectral.peaks[name], rtol=5e-3)
+    np.testing.assert_allclose(timed.comfort["a_w"], spectral.comfort["a_w"], rtol=5e-3)

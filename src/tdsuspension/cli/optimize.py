@@ -39,7 +39,7 @@ def _add_problem_options(p) -> None:
                       help="time: batched time simulation, window after the settle time "
                            "(the paper's method; the default for the paper's model); spectral: "
                            "exact steady state from the transfer function at the road's sinusoids "
-                           "(the default, and the only one so far, for other models)")
+                           "(the default for other models)")
     prob.add_argument("--z-max", type=float, default=None, metavar="M",
                       help="suspension working space of Eq. (16), m (default 0.1)")
     prob.add_argument("--force-limit", type=float, default=None, metavar="N",
@@ -124,10 +124,6 @@ def _plant_problem(args) -> tuple:
             raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
                                  "paper's model; a model file declares its travel limits, and --set "
                                  "NAME=VALUE changes its parameters")
-    if args.evaluator != "spectral":
-        raise ParameterError(f"--evaluator {args.evaluator} is not allowed with --model = {args.model!r}: "
-                             "the time-domain evaluator runs on the paper's model only for now; use "
-                             "--evaluator spectral")
     plant = load_model(args.model).with_values(args.assignments)
     if len(plant.channels) != 1:
         raise ParameterError(f"--model = {args.model!r} is not allowed here: it has {len(plant.channels)} delayed "

@@ -96,6 +96,7 @@ __all__ = [
     "line_responses",
     "PlantEvaluation",
     "PlantSpectralEvaluator",
+    "PlantTimeDomainEvaluator",
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
@@ -699,8 +700,8 @@ class PlantEvaluation:
     constraints: dict
     objective_definition: RideObjective
     comfort: dict = field(default_factory=dict)
-
-    evaluator = "spectral"
+    evaluator: str = "spectral"
+    window: dict = field(default_factory=lambda: {"kind": "stationary"})
 
     @property
     def n_particles(self) -> int:
@@ -734,7 +735,8 @@ class PlantEvaluation:
             passive_rms=dict(self.passive_rms), ratios={k: pick(v) for k, v in self.ratios.items()},
             constraints={k: pick(v) for k, v in self.constraints.items()},
             objective_definition=self.objective_definition,
-            comfort={**self.comfort, "a_w": pick(self.comfort["a_w"])} if self.comfort else {})
+            comfort={**self.comfort, "a_w": pick(self.comfort["a_w"])} if self.comfort else {},
+            evaluator=self.evaluator, window=dict(self.window))
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
@@ -755,13 +757,114 @@ class PlantEvaluation:
                 "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
                 "constraints": {k: pick(v) for k, v in self.constraints.items()},
                 "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
-                "violated": violated, "window": {"kind": "stationary"},
+                "violated": violated, "window": dict(self.window),
                 "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
                              "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
+class _PlantEvaluator:
+    """The plant's objective for a swarm on one delayed channel: channel checks, the exact
+    one-delay stability screen and the assembly of :class:`PlantEvaluation`.
+
+    Subclasses provide ``road``, ``plant``, ``channel``, ``speed``, ``passive_rms``,
+    ``_passive_a_w`` and ``_measure(g, tau) -> (rms, peaks, a_w)`` for stable particles
+    with ``tau > 0``.
+    """
+
+    def _check_plant(self) -> None:
+        from ..plant import Plant
+
+        check_instance("plant", self.plant, Plant)
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        if self.channel is None:
+            if len(self.plant.channels) != 1:
+                raise ParameterError(
+                    f"model {self.plant.name!r} with {len(self.plant.channels)} delayed channels is not allowed "
+                    "here: the optimiser takes one channel (name it, the others at zero gain)")
+            object.__setattr__(self, "channel", self.plant.channel_names[0])
+        check_choice("channel", self.channel, self.plant.channel_names)
+        others = [c.name for c in self.plant.channels if c.name != self.channel and c.gain != 0]
+        if others:
+            raise ParameterError(f"channel = {self.channel!r} is not allowed while {', '.join(others)} "
+                                 "have nonzero gains: the optimiser takes one delayed channel")
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
+        from ..metrics import comfort_output
+
+        return comfort_output(self.plant)
+
+    @property
+    def _outputs(self) -> list[str]:
+        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+
+    @cached_property
+    def _characteristic(self):
+        from ..stability.characteristic import plant_characteristic
+
+        return plant_characteristic(self.plant, channel=self.channel)
+
+    def stable(self, g, tau) -> np.ndarray:
+        """The exact one-delay stability test of the swarm (False for tau < 0)."""
+        from ..stability.switching import analyze_quasi_polynomial
+
+        g, tau = _swarm(g, tau)
+        out = np.zeros(g.shape, dtype=bool)
+        for value in np.unique(g):
+            at = (g == value) & (tau >= 0)
+            if at.any():
+                analysis = analyze_quasi_polynomial(self._characteristic.at_gain(float(value)))
+                out[at] = analysis.is_stable(tau[at])
+        return out
+
+    def evaluate(self, g, tau) -> PlantEvaluation:
+        """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``;
+        unstable particles and those with ``tau <= 0`` are never evaluated (``inf``)."""
+        g, tau = _swarm(g, tau)
+        p = g.size
+        tau_ok = tau > 0
+        stable = self.stable(g, tau)
+        measured = tau_ok & stable
+        names = self.objective.outputs
+        rms_values = {k: np.full(p, np.inf) for k in names}
+        peaks = {k: np.full(p, np.inf) for k in names}
+        a_w = np.full(p, np.inf)
+        if measured.any():
+            r, b, w = self._measure(g[measured], tau[measured])
+            for k in names:
+                rms_values[k][measured] = r[k]
+                peaks[k][measured] = b[k]
+            a_w[measured] = w
+        comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": self._passive_a_w}
+        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
+        objective = np.where(measured, ride.value, np.inf)
+        constraints = {"tau_positive": tau_ok, "stable": stable,
+                       **{k: measured & v for k, v in ride.constraints.items()}}
+        feasible = np.logical_and.reduce(list(constraints.values()))
+        return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
+                               cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
+                               peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
+                               constraints=constraints, objective_definition=self.objective, comfort=comfort,
+                               evaluator=self.name, window=self._window_info)
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of shape (p, 2) = columns (g, tau); ``+inf`` where infeasible."""
+        x = check_array("swarm", swarm, ndim=2)
+        if x.shape[1] != 2:
+            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) "
+                                 "with columns g and tau (s)")
+        return self.evaluate(x[:, 0], x[:, 1]).cost
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
-class PlantSpectralEvaluator:
+class PlantSpectralEvaluator(_PlantEvaluator):
     """The plant's declared objective (by output name) from the exact steady state of a
     sum-of-sinusoids road, for a swarm on the plant's one delayed channel.
 
@@ -790,44 +893,20 @@ class PlantSpectralEvaluator:
 
     name = "spectral"
 
-    def __post_init__(self) -> None:
-        from ..plant import Plant
+    _window_info = {"kind": "stationary"}
 
-        check_instance("plant", self.plant, Plant)
-        if not isinstance(self.road, Road) or not self.road.has_spectrum:
+    def __post_init__(self) -> None:
+        self._check_plant()
+        if not self.road.has_spectrum:
             raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
                                  "of sinusoids (harmonic, multisine, random)")
-        if self.channel is None:
-            if len(self.plant.channels) != 1:
-                raise ParameterError(
-                    f"model {self.plant.name!r} with {len(self.plant.channels)} delayed channels is not allowed "
-                    "here: the optimiser takes one channel (name it, the others at zero gain)")
-            object.__setattr__(self, "channel", self.plant.channel_names[0])
-        check_choice("channel", self.channel, self.plant.channel_names)
-        others = [c.name for c in self.plant.channels if c.name != self.channel and c.gain != 0]
-        if others:
-            raise ParameterError(f"channel = {self.channel!r} is not allowed while {', '.join(others)} "
-                                 "have nonzero gains: the optimiser takes one delayed channel")
-
-    @cached_property
-    def objective(self) -> RideObjective:
-        return RideObjective.for_plant(self.plant)
 
     @cached_property
     def _parts(self):
         from ..frequency import channel_responses
 
-        lines = self.road.sinusoids()
-        outputs = list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
-        return channel_responses(self.plant, lines.omega, channel=self.channel, outputs=outputs,
-                                 speed=self.speed)
-
-    @cached_property
-    def comfort_output(self) -> str:
-        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
-        from ..metrics import comfort_output
-
-        return comfort_output(self.plant)
+        return channel_responses(self.plant, self.road.sinusoids().omega, channel=self.channel,
+                                 outputs=self._outputs, speed=self.speed)
 
     @cached_property
     def passive_rms(self) -> dict[str, float]:
@@ -836,63 +915,113 @@ class PlantSpectralEvaluator:
         return {k: float(v) for k, v in rms_values.items()}
 
     @cached_property
-    def _characteristic(self):
-        from ..stability.characteristic import plant_characteristic
-
-        return plant_characteristic(self.plant, channel=self.channel)
-
-    def stable(self, g, tau) -> np.ndarray:
-        """The exact one-delay stability test of the swarm (False for tau < 0)."""
-        from ..stability.switching import analyze_quasi_polynomial
-
-        g, tau = _swarm(g, tau)
-        out = np.zeros(g.shape, dtype=bool)
-        for value in np.unique(g):
-            at = (g == value) & (tau >= 0)
-            if at.any():
-                analysis = analyze_quasi_polynomial(self._characteristic.at_gain(float(value)))
-                out[at] = analysis.is_stable(tau[at])
-        return out
-
-    def evaluate(self, g, tau) -> PlantEvaluation:
-        """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``."""
-        g, tau = _swarm(g, tau)
-        p = g.size
-        tau_ok = tau > 0
-        stable = self.stable(g, tau)
-        measured = tau_ok & stable
-        names = self.objective.outputs
-        rms_values = {k: np.full(p, np.inf) for k in names}
-        peaks = {k: np.full(p, np.inf) for k in names}
-        a_w = np.full(p, np.inf)
+    def _passive_a_w(self) -> float:
         lines = self.road.sinusoids()
-        if measured.any():
-            h = self._parts.closed_loop(g[measured], tau[measured])
-            r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
-            for k in names:
-                rms_values[k][measured] = r[k]
-                peaks[k][measured] = b[k]
-            a_w[measured] = weighted_rms_lines(h[self.comfort_output], lines.amplitude, lines.phase, lines.omega)
-        passive_a_w = float(weighted_rms_lines(self._parts.passive[self.comfort_output], lines.amplitude,
-                                               lines.phase, lines.omega))
-        comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": passive_a_w}
-        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
-        objective = np.where(measured, ride.value, np.inf)
-        constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.constraints.items()}}
-        feasible = np.logical_and.reduce(list(constraints.values()))
-        return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
-                               cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
-                               peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
-                               constraints=constraints, objective_definition=self.objective, comfort=comfort)
+        return float(weighted_rms_lines(self._parts.passive[self.comfort_output], lines.amplitude,
+                                        lines.phase, lines.omega))
 
-    def __call__(self, swarm) -> np.ndarray:
-        """Costs of a swarm of shape (p, 2) = columns (g, tau); ``+inf`` where infeasible."""
-        x = check_array("swarm", swarm, ndim=2)
-        if x.shape[1] != 2:
-            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) "
-                                 "with columns g and tau (s)")
-        return self.evaluate(x[:, 0], x[:, 1]).cost
+    def _measure(self, g, tau):
+        lines = self.road.sinusoids()
+        h = self._parts.closed_loop(g, tau)
+        r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+        return r, b, weighted_rms_lines(h[self.comfort_output], lines.amplitude, lines.phase, lines.omega)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantTimeDomainEvaluator(_PlantEvaluator):
+    """The plant's declared objective from batched time simulations of its one delayed
+    channel (:func:`tdsuspension.simulation.simulate_plant`), RMS and peaks over
+    ``settle <= t <= duration``; stable particles only (the exact one-delay screen first).
+
+    Parameters
+    ----------
+    road : Road
+    plant : Plant
+    duration, settle : float
+        Simulated time and start of the window, s (``0 <= settle < duration``).
+    dt : float
+        Step, s.
+    channel, speed
+        As in :class:`PlantSpectralEvaluator`.
+    hold : {"linear", "cubic"}
+    """
+
+    road: Road
+    plant: object
+    duration: float
+    settle: float
+    dt: float = 1e-3
+    channel: str | None = None
+    speed: float | None = None
+    hold: str = "linear"
+
+    name = "time"
+
+    def __post_init__(self) -> None:
+        self._check_plant()
+        duration = check_real("duration", self.duration, positive=True)
+        settle = check_real("settle", self.settle, nonnegative=True)
+        if settle >= duration:
+            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+        object.__setattr__(self, "duration", float(duration))
+        object.__setattr__(self, "settle", float(settle))
+        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+
+    @classmethod
+    def from_scenario(cls, scenario, *, plant, **options) -> "PlantTimeDomainEvaluator":
+        settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
+        return cls(road=scenario.road, plant=plant, **settings)
+
+    @property
+    def _window_info(self) -> dict:
+        return {"kind": "time", "settle": self.settle, "until": self.duration, "dt": self.dt}
+
+    #: Particles simulated per call (bounds the memory of a large swarm).
+    chunk = 256
+
+    def _run(self, g, tau) -> dict:
+        """(rms, peaks, a_w) of the window for gains `g` and delays `tau` of the channel."""
+        from ..metrics import wk_filter
+        from ..simulation import simulate_plant
+
+        j = self.plant.channel_names.index(self.channel)
+        k = len(self.plant.channels)
+        rms_values = {name: np.empty(g.size) for name in self._outputs}
+        peaks = {name: np.empty(g.size) for name in self._outputs}
+        a_w = np.empty(g.size)
+        for start in range(0, g.size, self.chunk):
+            part = slice(start, start + self.chunk)
+            gains = np.zeros((g[part].size, k))
+            delays = np.zeros((g[part].size, k))
+            gains[:, j], delays[:, j] = g[part], tau[part]
+            result = simulate_plant(self.plant, self.road, duration=self.duration, dt=self.dt, gains=gains,
+                                    delays=delays, speed=self.speed, hold=self.hold, outputs=self._outputs,
+                                    keep_states=False)
+            window = result.time >= self.settle - 1e-9 * self.dt
+            bounded = result.bounded
+            for name in self._outputs:
+                x = result.outputs[name][:, window]
+                rms_values[name][part] = np.where(bounded, rms(x), np.inf)
+                peaks[name][part] = np.where(bounded, peak(x), np.inf)
+            # W_k from t = 0: its own transient has died out by the settle time
+            weighted = wk_filter(result.outputs[self.comfort_output], self.dt)[:, window]
+            a_w[part] = np.where(bounded, rms(weighted), np.inf)
+        return rms_values, peaks, a_w
+
+    @cached_property
+    def _passive(self):
+        return self._run(np.zeros(1), np.zeros(1))
+
+    @cached_property
+    def passive_rms(self) -> dict[str, float]:
+        return {k: float(v[0]) for k, v in self._passive[0].items()}
+
+    @cached_property
+    def _passive_a_w(self) -> float:
+        return float(self._passive[2][0])
+
+    def _measure(self, g, tau):
+        return self._run(g, tau)
 
 
 #: Evaluators by name.
@@ -933,14 +1062,12 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     check_choice("evaluator", evaluator, EVALUATORS)
     check_scenario(scenario)
     if isinstance(model, Plant):
-        if evaluator != "spectral":
-            raise ParameterError(f"evaluator = {evaluator!r} is not allowed with model {model.name!r}: only "
-                                 "the spectral evaluator runs on any vehicle (the time-domain one needs "
-                                 "the generic simulator)")
         try:
+            if evaluator == "time":
+                return PlantTimeDomainEvaluator.from_scenario(scenario, plant=model, **options)
             return PlantSpectralEvaluator(road=scenario.road, plant=model, **options)
         except TypeError as exc:
-            raise ParameterError(f"an option of the spectral evaluator is not allowed: {exc}") from None
+            raise ParameterError(f"an option of the {evaluator} evaluator is not allowed: {exc}") from None
     if model is not None:
         check_instance("model", model, VehicleModel, "VehicleModel, Plant or None")
     try:
