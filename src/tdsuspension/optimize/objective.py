@@ -1047,8 +1047,8 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     evaluator : {"time", "spectral"}
     model : VehicleModel or Plant, optional
         Vehicle and feedback channel (default Table 1, wheel-displacement feedback); a
-        :class:`~tdsuspension.plant.Plant` gives :class:`PlantSpectralEvaluator` on its one
-        delayed channel (spectral evaluator only).
+        :class:`~tdsuspension.plant.Plant` gives :class:`PlantSpectralEvaluator` or
+        :class:`PlantTimeDomainEvaluator` on its one delayed channel, with its declared objective.
     **options
         Keyword options of the evaluator class (``z_max``, ``weights``, ``dt``, ...).
 
