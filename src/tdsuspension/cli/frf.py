@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import ParameterError
-from ..frequency import PAPER_RESPONSES, default_omega, frequency_response, plant_frequency_response
+from ..frequency import PAPER_RESPONSES, default_omega, plant_frequency_response
 from ._common import add_feedback_options, add_output_options, add_vehicle_options, emit, model_from_args
 
 #: The paper's |H1| and |H2| are the passenger's and the body's acceleration per road velocity.
@@ -85,7 +85,7 @@ def _paper(args, omega):
                     "body": f"|H2|, {PAPER_RESPONSES['H2'][1]}"}
     active = model.feedback.is_active
     fr = plant_frequency_response(model.plant, omega, aliases=PAPER_ALIASES)
-    result = {**frequency_response(model, omega).to_dict(), "peaks": fr.to_dict()["peaks"]}
+    result = {"model": model.to_dict(), **{k: v for k, v in fr.to_dict().items() if k not in ("model", "track")}}
     curves = [("passive" if not active else
                f"g = {model.feedback.g:g} {model.feedback.gain_unit}, tau = {model.feedback.tau:g} s", fr)]
     lines = _peak_lines("controlled:" if active else "passive:", fr, descriptions)
