@@ -1,0 +1,46 @@
+"""Suspension controllers behind one interface: passive, the paper's delayed feedback,
+backstepping (the paper's baseline), skyhook (ideal and clipped semi-active), LQR, and a
+general state feedback, on the paper's model and on any :class:`~tdsuspension.plant.Plant`.
+
+Every controller is a frozen dataclass with keyword-only options that forms the actuator
+force as ``f(t) = limit(g * y_m(t - tau) + k @ X(t) + k_r * x_r(t))`` (the simulator's
+:class:`~tdsuspension.simulation.ForceLaw`), so that :meth:`Controller.simulate`, the
+comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same objects.
+:meth:`Controller.stability` checks the closed loop *before* anything is simulated, and an
+unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
+:data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``laws`` (the
+control laws), ``design`` (LQR and Riccati), ``backstepping`` (the paper's derivation),
+``tuned`` (the baselines tuned per road), ``registry``.
+
+The force law, the registry and how the baselines were made fair: ``docs/controllers.md``
+(the documentation's page "Controllers and how the baselines were made fair").
+"""
+
+from .backstepping import Backstepping
+from .design import LQR_OUTPUTS, LQRDesign, PlantLQRDesign, plant_lqr_design
+from .laws import (LQR, RELATIVE_DISPLACEMENTS, ClosedLoopStability, Controller, DelayedFeedbackController,
+                   PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function)
+from .registry import CONTROLLERS, controller_for, controller_names
+from .tuned import TUNED_PARAMETERS
+
+__all__ = [
+    "Controller",
+    "Passive",
+    "DelayedFeedbackController",
+    "Backstepping",
+    "Skyhook",
+    "LQR",
+    "LQRDesign",
+    "StateFeedback",
+    "PlantStateFeedback",
+    "PlantLQRDesign",
+    "plant_lqr_design",
+    "ClosedLoopStability",
+    "CONTROLLERS",
+    "TUNED_PARAMETERS",
+    "controller_for",
+    "controller_names",
+    "closed_loop_transfer_function",
+    "RELATIVE_DISPLACEMENTS",
+    "LQR_OUTPUTS",
+]
