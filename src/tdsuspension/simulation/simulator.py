@@ -153,10 +153,11 @@ class Simulator:
         module docstring): a loop the analysis finds unstable is not simulated. False
         skips the check (a caller that has screened the swarm with the same test).
     kernel : {"auto", "generic", "paper"}
-        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) runs the generic kernel
-        wherever it applies and the paper's 6-state kernel elsewhere (a delay shorter than
-        the step with a nonzero gain; a limiter with a state feedback, a road feed-forward
-        or a dissipative-only device); ``"generic"`` refuses a run it cannot do.
+        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"paper"`` run the
+        paper's hand-unrolled 6-state kernel, which is faster on this model than the
+        generic one (``benchmarks/bench_simulation.py``); ``"generic"`` runs the kernel of
+        :func:`simulate_plant` (the same numbers to 1e-12) and refuses a run it cannot do
+        (a limiter with a state feedback, a road feed-forward or a dissipative-only device).
     """
 
     model: VehicleModel
@@ -325,16 +326,15 @@ class Simulator:
                                  and law.road_gain == 0.0)
 
     def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
-        """Which particles the generic kernel runs (:data:`KERNELS`): with ``"auto"`` every
-        particle it applies to (a nonzero gain at a delay of at least one step), so that a
-        particle's numbers do not depend on the batch it is in."""
+        """Which particles the generic kernel runs (:data:`KERNELS`): all of them with
+        ``"generic"``, none otherwise (the paper's kernel is the faster one on its model)."""
         applies = self._generic_possible & ~((lags == 0) & (gains != 0.0))
         if self.kernel == "generic" and not applies.all():
             raise ParameterError(
                 "kernel = 'generic' is not allowed for this run: it needs every delay with a nonzero "
                 f"gain to be at least dt = {self.dt!r} s and no limiter together with a state feedback, "
                 "a road feed-forward or a dissipative-only device; use kernel = 'auto'")
-        return applies if self.kernel != "paper" else np.zeros_like(applies)
+        return applies if self.kernel == "generic" else np.zeros_like(applies)
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
