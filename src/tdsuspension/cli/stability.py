@@ -3,6 +3,9 @@
 ``stability`` analyses one loop (gain g, any delay): Theorem 1's classification, the sign
 list and real roots of F, crossing frequencies with their critical delays, the stable
 delay intervals, and the rightmost root at ``--tau`` from the independent spectral method.
+With ``--model``/``--channel`` it analyses any vehicle with one or several delayed channels
+(docs/stability.md), with two-sided delay and gain margins; ``--chart X,Y`` draws the
+spectral abscissa over two channel parameters.
 ``stability-map`` draws a parameter plane: ``g1-zeta2`` (the paper's Figure 3 / Table 2)
 or ``g-tau`` (critical-delay curves, stable region, spectral abscissa).
 """
@@ -17,15 +20,19 @@ from .._validation import check_real
 from ..errors import ParameterError
 from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS, MAX_DELAY, MAX_GAIN,
                       MAX_REGION_MAP_POINTS)
+from ..model import ACTUATORS, SENSORS
 from ._common import (
-    add_feedback_options,
     add_output_options,
     add_vehicle_options,
     emit,
     model_from_args,
     vehicle_from_args,
 )
+from ._model import add_channel_option, plant_from_args
 
+
+#: Largest number of points per axis of a --chart (one eigenvalue problem per point).
+MAX_CHANNEL_CHART_AXIS = 60
 
 #: Range options of each plane: (name, default, unit).
 _PLANE_OPTIONS = {
@@ -42,9 +49,37 @@ def register(subparsers) -> None:
                     "(Yang's discriminant sequence and a Sturm sequence), crossing "
                     "frequencies, critical delays, stable delay intervals and Theorem 1's "
                     "classification; the rightmost characteristic root at --tau comes from "
-                    "an independent spectral method.")
+                    "an independent spectral method. With --model and --channel, any vehicle with one "
+                    "or several delayed channels: one common delay is analysed exactly, distinct "
+                    "delays by collocation checked by the argument principle. Delay and gain margins "
+                    "are reported; --chart X,Y draws a stability chart over two channel parameters.")
     add_vehicle_options(p)
-    add_feedback_options(p)
+    fb = p.add_argument_group("delayed feedback f = g * y(t - tau)")
+    fb.add_argument("--g", type=float, default=None, metavar="G",
+                    help="gain of the model's only delayed channel, N/m (N s/m for velocity sensors); default "
+                         "0 for the paper's model, the model's own with --model")
+    fb.add_argument("--tau", type=float, default=None, metavar="T",
+                    help="delay of that channel, s (>= 0); default 0, or the model's own with --model")
+    fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS),
+                    help="measured signal of the paper's model (default wheel_displacement)")
+    fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS),
+                    help="where the force acts in the paper's model (default body_wheel)")
+    from ..models import PRESETS
+
+    fb.add_argument("--model", default=None, metavar="NAME|FILE.toml",
+                    help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file; its channels' "
+                         "gains and delays are the defaults (default: the paper's model, with --params)")
+    add_channel_option(fb)
+    ch = p.add_argument_group("stability chart over two channel parameters (with --model or --channel)")
+    ch.add_argument("--chart", metavar="X,Y",
+                    help="draw the spectral abscissa over two of g_NAME, tau_NAME (NAME a channel of the "
+                         "model, e.g. tau_front,tau_rear or g_front,g_rear), stability boundary traced")
+    ch.add_argument("--chart-x", metavar="LO:HI", help="range of X (default: 0 to twice the model's delay, or "
+                                                      "+-2 times its gain)")
+    ch.add_argument("--chart-y", metavar="LO:HI", help="range of Y (default as for X)")
+    ch.add_argument("--chart-resolution", type=int, nargs=2, default=None, metavar=("NX", "NY"),
+                    help=f"grid points (default 21 21, at most {MAX_CHANNEL_CHART_AXIS} each)")
+    ch.add_argument("--chart-grids", action="store_true", help="include the grids in the JSON")
     p.add_argument("--tau-max", type=float, default=None, metavar="T",
                    help="list critical delays up to T s (default: up to the last possible "
                         "stability switch)")
@@ -62,8 +97,6 @@ def register(subparsers) -> None:
                    help="which parameter plane")
     add_vehicle_options(m)
     fb = m.add_argument_group("feedback channel")
-    from ..model import ACTUATORS, SENSORS
-
     fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS))
     fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS))
     r = m.add_argument_group("ranges (g-tau plane only)")
@@ -94,10 +127,26 @@ def register(subparsers) -> None:
 def run_stability(args) -> int:
     from ..stability import analyze_stability
 
+    if args.chart is None:
+        for option in ("chart_x", "chart_y", "chart_resolution"):
+            if getattr(args, option) is not None:
+                raise ParameterError(f"--{option.replace('_', '-')} is not allowed without --chart")
+        if args.chart_grids:
+            raise ParameterError("--chart-grids is not allowed without --chart")
+    if args.chart is not None:
+        if args.tau_max is not None:
+            raise ParameterError("--tau-max is not allowed with --chart: it bounds the critical delays listed "
+                                 "by the analysis, not the chart's axes (use --chart-x/--chart-y)")
+        return _run_channel_chart(args)
+    if args.model is not None or args.channels:
+        return _run_plant_stability(args)
+    args.g = 0.0 if args.g is None else args.g
+    args.tau = 0.0 if args.tau is None else args.tau
     model = model_from_args(args)
     result = analyze_stability(model, tau_max=args.tau_max)
-    out = result.to_dict()
-    text = result.summary()
+    margins = _paper_margins(model, bool(result.is_stable(model.feedback.tau)))
+    out = {**result.to_dict(), **margins.to_dict()}
+    text = result.summary() + "\n" + margins.summary()
     if args.plot:
         from ..plotting import plot_stability_analysis
         from ..stability import rightmost_roots
@@ -107,6 +156,122 @@ def run_stability(args) -> int:
         abscissa = [rightmost_roots(model, tau=t, count=2, bands=result.gain_above_one).abscissa
                     for t in taus]
         plot_stability_analysis(result, path=args.plot, tau=taus, abscissa=abscissa)
+        out["plot"] = args.plot
+        text += f"\nfigure written to {args.plot}"
+    emit(args, out, text)
+    return 0
+
+
+def _paper_margins(model, stable: bool):
+    """The margins of the paper's loop, on its plant (the seat-quarter-car preset)."""
+    from ..models import paper_channel, seat_quarter_car
+    from ..stability.margins import stability_margins
+
+    fb = model.feedback
+    plant = seat_quarter_car(model.parameters, channel=paper_channel(gain=fb.g, delay=fb.tau, sensor=fb.sensor,
+                                                                     actuator=fb.actuator))
+    return stability_margins(plant, stable=stable)
+
+
+def _plant_from_stability_args(args):
+    from ..models import DEFAULT_MODEL
+
+    if args.params:
+        raise ParameterError("--params is not allowed with --model or --channel: a model file gives the whole "
+                             "vehicle (see 'tdsuspension models --export NAME')")
+    for option, default in (("sensor", "wheel_displacement"), ("actuator", "body_wheel")):
+        if getattr(args, option) != default:
+            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with --model or --channel: "
+                                 "the model names each channel's sensor and actuator")
+    if args.model is None:
+        args.model = DEFAULT_MODEL
+    return plant_from_args(args)
+
+
+def _chart_range(text: str | None, option: str, name: str, plant) -> tuple[float, float]:
+    kind, _, channel = name.partition("_")
+    c = next(c for c in plant.channels if c.name == channel)
+    if text is None:
+        if kind == "tau":
+            return 0.0, min(max(2.0 * c.delay, 0.1), MAX_DELAY)
+        g = abs(c.gain) or 1e5
+        return -2.0 * g, 2.0 * g
+    lo_text, sep, hi_text = text.partition(":")
+    try:
+        lo, hi = float(lo_text), float(hi_text)
+    except ValueError:
+        lo = hi = math.nan
+    if not sep or not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
+        raise ParameterError(f"{option} {text!r} is not allowed: must be LO:HI with finite numbers, HI > LO")
+    if kind == "tau" and (lo < 0 or hi > MAX_DELAY):
+        raise ParameterError(f"{option} {text!r} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
+    if kind == "g" and max(abs(lo), abs(hi)) > MAX_GAIN:
+        raise ParameterError(f"{option} {text!r} is not allowed: gains must be within +-{MAX_GAIN:g} "
+                             "(see tdsuspension.limits)")
+    return lo, hi
+
+
+def _run_channel_chart(args) -> int:
+    from ..stability.channel_chart import channel_chart, chart_parameters
+
+    plant = _plant_from_stability_args(args)
+    names = [part.strip() for part in args.chart.split(",")]
+    allowed = chart_parameters(plant)
+    if len(names) != 2 or any(n not in allowed for n in names) or names[0] == names[1]:
+        raise ParameterError(f"--chart {args.chart!r} is not allowed: must be two different names X,Y out of "
+                             f"{', '.join(allowed)}")
+    nx, ny = args.chart_resolution or (21, 21)
+    for value in (nx, ny):
+        if not 2 <= value <= MAX_CHANNEL_CHART_AXIS:
+            raise ParameterError(f"--chart-resolution {value} is not allowed: must be within "
+                                 f"[2, {MAX_CHANNEL_CHART_AXIS}]")
+    if args.chart_grids and not args.json:
+        raise ParameterError("--chart-grids is not allowed without --json: the grids are part of the JSON output")
+    (x0, x1), (y0, y1) = (_chart_range(args.chart_x, "--chart-x", names[0], plant),
+                          _chart_range(args.chart_y, "--chart-y", names[1], plant))
+    chart = channel_chart(plant, x=names[0], y=names[1], x_values=np.linspace(x0, x1, nx),
+                          y_values=np.linspace(y0, y1, ny))
+    out = chart.to_dict(grids=args.chart_grids)
+    point = chart.point
+    text = (f"{plant.name}: stability chart over {names[0]} in [{x0:g}, {x1:g}] and {names[1]} in "
+            f"[{y0:g}, {y1:g}], {nx} x {ny} points, {chart.seconds:.2f} s\n"
+            f"  stable fraction of the chart: {chart.stable_fraction:.3f}\n"
+            f"  the model's values ({point['x']:g}, {point['y']:g}): "
+            f"{'stable' if point['stable'] else 'unstable'}, spectral abscissa {point['spectral_abscissa']:.6g} 1/s")
+    if args.plot:
+        chart.plot(path=args.plot)
+        out["plot"] = args.plot
+        text += f"\nfigure written to {args.plot}"
+    emit(args, out, text)
+    return 0
+
+
+def _run_plant_stability(args) -> int:
+    from ..stability.plant_stability import analyze_plant_stability
+
+    from ..stability.margins import stability_margins
+
+    plant = _plant_from_stability_args(args)
+    result = analyze_plant_stability(plant, tau_max=args.tau_max)
+    margins = stability_margins(plant, stable=result.stable)
+    out = {**result.to_dict(), **margins.to_dict()}
+    text = result.summary() + "\n" + margins.summary()
+    if args.plot:
+        if result.method != "one delay":
+            raise ParameterError(f"--plot {args.plot} is not allowed without --chart for a loop with several "
+                                 "active delayed channels (the delay axis of the figure is one channel's)")
+        from ..plotting import plot_stability_analysis
+        from ..stability import rightmost_roots
+
+        from ..stability.plant_stability import one_channel_delay_system
+
+        exact = result.exact
+        system = one_channel_delay_system(plant)
+        channel = result.deciding_channel
+        top = min(max(exact.tau_max, exact.switch_horizon, channel.delay, 0.1) * 1.2, MAX_DELAY)
+        taus = np.linspace(0.0, top, 121)
+        abscissa = [rightmost_roots(system, tau=t, count=2, bands=exact.gain_above_one).abscissa for t in taus]
+        plot_stability_analysis(exact, path=args.plot, tau=taus, abscissa=abscissa)
         out["plot"] = args.plot
         text += f"\nfigure written to {args.plot}"
     emit(args, out, text)
