@@ -167,3 +167,35 @@ def test_bad_input_is_refused(kwargs, words):
     options = {"road": ROAD, "duration": 0.5, **kwargs}
     with pytest.raises(ParameterError, match=words):
         simulate_plant(half_car(), **options)
+
+
+def test_unstable_loops_of_several_channels_are_reported_not_simulated():
+    """The screen against the time domain: the loop it refuses grows without bound when
+    run unscreened, the one it accepts stays bounded."""
+    gains = [[40000.0, -30000.0], [3e5, 3e5]]
+    delays = [[0.12, 0.0731]] * 2
+    res = simulate_plant(half_car(), ROAD, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
+    assert res.stable.tolist() == [True, False]
+    assert res.simulated.tolist() == [True, False]
+    assert res.stability_method == ("several delays", "several delays")
+    assert np.all(res.states[1] == 0.0) and np.any(res.states[0] != 0.0)
+    assert res.to_dict()["stable"] == [True, False]
+    free = simulate_plant(half_car(), ROAD, duration=4.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
+                          keep_states=False, check_stability=False)
+    assert free.bounded.tolist() == [True, False]
+    assert free.stable is None
+
+
+def test_one_channel_screen_agrees_with_the_paper_models_exact_check():
+    """The plant's exact one-delay verdict (its own n x n determinant) against the paper
+    model's swarm engine, on random designs of both signs of the answer."""
+    rng = np.random.default_rng(3)
+    g = np.concatenate([rng.uniform(-40000.0, 150000.0, 5), [1.5e5]])
+    tau = np.concatenate([rng.uniform(0.01, 1.0, 5), [0.046]])
+    res = simulate_plant(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=g[:, None], delays=tau[:, None])
+    check = Simulator(model=VehicleModel(), road=ROAD, duration=0.1, dt=2e-3).stability(g, tau)
+    np.testing.assert_array_equal(res.stable, check.stable)
+    assert not res.stable.all() and res.stable.any()
+    assert set(res.stability_method) == {"one delay"}
+    passive = simulate_plant(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=[0.0], delays=[0.3])
+    assert passive.stable.tolist() == [True] and passive.stability_method == ("delay-free",)

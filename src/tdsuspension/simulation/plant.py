@@ -17,7 +17,7 @@ from .discretisation import HOLDS
 from .generic import LinearLoop, run_loop
 from .inputs import _numeric_derivative, check_step
 
-__all__ = ["PlantSimulationResult", "simulate_plant"]
+__all__ = ["PlantSimulationResult", "simulate_plant", "loop_verdicts", "SCREEN_METHODS"]
 
 #: The safety net's bound relative to the input (as for the paper's model).
 _DIVERGENCE_FACTOR = 1.0e6
@@ -44,6 +44,12 @@ class PlantSimulationResult:
         Each contact's road delay behind the front of its track, s.
     dt : float
     hold : str
+    stable : ndarray of bool, shape (p,), or None
+        Each particle's loop is asymptotically stable (None: not checked).
+    simulated : ndarray of bool, shape (p,), or None
+        Each particle was simulated (an unstable loop is not: its samples are zero).
+    stability_method : tuple of str
+        Each particle's deciding method (:data:`SCREEN_METHODS`), empty if not checked.
     """
 
     time: np.ndarray
@@ -57,6 +63,9 @@ class PlantSimulationResult:
     contact_delays: np.ndarray
     dt: float
     hold: str
+    stable: np.ndarray | None = None
+    simulated: np.ndarray | None = None
+    stability_method: tuple = ()
 
     @property
     def bounded(self) -> np.ndarray:
@@ -73,7 +82,12 @@ class PlantSimulationResult:
             "gains": self.gains.tolist(), "delays": self.delays.tolist(), "bounded": self.bounded.tolist(),
             "diverged_at": [None if math.isinf(t) else float(t) for t in self.diverged_at],
             "contact_delays_s": self.contact_delays.tolist(),
+            "stability_checked": self.stable is not None,
         }
+        if self.stable is not None:
+            out["stable"] = self.stable.tolist()
+            out["simulated"] = self.simulated.tolist()
+            out["stability_method"] = list(self.stability_method)
         if series:
             out["time"] = self.time.tolist()
             out["outputs"] = {k: v.tolist() for k, v in self.outputs.items()}
@@ -98,6 +112,66 @@ def _track_roads(plant, road) -> dict[str, Road]:
         if t not in tracks:
             raise ParameterError(f"road[{t!r}] is not allowed: {plant.name!r} has no contact on that track")
     return out
+
+
+#: The stability screen's method for a loop, by its active channels (see :func:`loop_verdicts`).
+SCREEN_METHODS = {
+    "delay-free": "eigenvalues of the delay-free loop (Plant.modes)",
+    "one delay": "exact stability-switch analysis of P(s) + Q(s) e^{-s tau} (one active channel)",
+    "several delays": "the stability package's verdict on several channels (spectral roots checked by the "
+                      "argument principle; exact for one common delay)",
+}
+
+
+def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.ndarray, tuple]:
+    """Whether each particle's loop is asymptotically stable, and by which method.
+
+    Parameters
+    ----------
+    plants : sequence of Plant
+        One plant for every particle, or one for all.
+    gains, delays : ndarray, shape (p, K)
+
+    Returns
+    -------
+    stable : ndarray of bool, shape (p,)
+    methods : tuple of str, length p
+        Keys of :data:`SCREEN_METHODS`.
+    """
+    from ..plant import modes
+    from ..stability import analyze_quasi_polynomial
+    from ..stability.characteristic import plant_characteristic
+    from ..stability.plant_stability import analyze_plant_stability
+
+    p = gains.shape[0]
+    stable = np.zeros(p, dtype=bool)
+    methods = []
+    characteristics: dict = {}
+    verdicts: dict = {}
+    for i in range(p):
+        case = plants[0] if len(plants) == 1 else plants[i]
+        key = (id(case), gains[i].tobytes(), delays[i].tobytes())
+        if key not in verdicts:
+            active = np.flatnonzero(gains[i] != 0.0)
+            plant = case
+            for j, name in enumerate(case.channel_names):
+                plant = plant.with_channel(name, gain=float(gains[i, j]), delay=float(delays[i, j]))
+            if active.size == 0 or np.all(delays[i, active] == 0.0):
+                verdicts[key] = ("delay-free", bool(modes(plant, closed_loop=True).stable))
+            elif active.size == 1:
+                j = int(active[0])
+                name = case.channel_names[j]
+                exact = characteristics.get((id(case), name))
+                if exact is None:
+                    exact = characteristics[(id(case), name)] = plant_characteristic(
+                        plant.with_channel(name, gain=1.0), channel=name)
+                analysis = analyze_quasi_polynomial(exact.at_gain(float(gains[i, j])))
+                verdicts[key] = ("one delay", bool(analysis.is_stable(float(delays[i, j]))))
+            else:
+                verdicts[key] = ("several delays", bool(analyze_plant_stability(plant).stable))
+        methods.append(verdicts[key][0])
+        stable[i] = verdicts[key][1]
+    return stable, tuple(methods)
 
 
 def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -146,7 +220,8 @@ def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index):
 def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
                    speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
                    force_limits: Mapping[str, float] | None = None, save_every: int = 1,
-                   keep_states: bool = True, divergence_limit: float | None = None) -> PlantSimulationResult:
+                   keep_states: bool = True, divergence_limit: float | None = None,
+                   check_stability: bool = True) -> PlantSimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
 
     Parameters
@@ -177,6 +252,10 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     keep_states : bool
     divergence_limit : float, optional
         Bound on every state component (default 1e6 times the road's largest value and rate).
+    check_stability : bool
+        Decide every particle's loop first (:func:`loop_verdicts`) and simulate only the
+        asymptotically stable ones (default True); the others keep zero samples and
+        ``simulated`` False. False skips it (a caller that screened the designs).
 
     Returns
     -------
@@ -244,12 +323,19 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
+    if check_stability:
+        stable, methods = loop_verdicts(plants, g, tau)
+    else:
+        stable, methods = np.ones(p_total, dtype=bool), ()
     out = np.zeros((p_total, len(names), n_save))
     states = np.zeros((p_total, n_save, 2 * first.n_dof)) if keep_states else None
     diverged = np.full(p_total, -1, dtype=np.int64)
-    groups = [np.arange(p_total)] if len(plants) == 1 else [np.array([i]) for i in range(p_total)]
+    groups = [np.flatnonzero(stable)] if len(plants) == 1 else [np.array([i]) if stable[i] else
+                                                                np.zeros(0, dtype=np.int64) for i in range(p_total)]
     contact_delays = first.contact_delays(speed)
     for case, rows in zip(plants, groups):
+        if rows.size == 0:      # an unstable loop is reported, never simulated
+            continue
         loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, node_time=node_time,
                                                             speed=speed, output_index=index)
         limit = (divergence_limit if divergence_limit is not None
@@ -265,4 +351,6 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         time=node_time[::save_every][:n_save], gains=g.copy(), delays=tau.copy(), channels=first.channel_names,
         outputs={name: out[:, i, :] for i, name in enumerate(names)}, states=states,
         state_names=first.state_names, diverged_at=np.where(diverged >= 0, diverged * dt, np.inf),
-        contact_delays=np.asarray(contact_delays), dt=dt, hold=hold)
+        contact_delays=np.asarray(contact_delays), dt=dt, hold=hold,
+        stable=stable if check_stability else None, simulated=stable.copy() if check_stability else None,
+        stability_method=methods)
