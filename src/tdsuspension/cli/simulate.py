@@ -58,6 +58,14 @@ def register(subparsers) -> None:
                      help="delay only: measured signal (default wheel_displacement)")
     ctl.add_argument("--actuator", choices=sorted(ACTUATORS), default=None,
                      help="delay only: where the force acts (default body_wheel)")
+    from ..models import PRESETS
+    from ._model import add_channel_option
+
+    ctl.add_argument("--model", default=None, metavar="NAME|FILE.toml",
+                     help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file (default: the "
+                          "paper's model with its options); --g/--tau set its only delayed channel, "
+                          "--channel each one, --set its named parameters; its outputs by name")
+    add_channel_option(ctl)
     road = p.add_argument_group("road")
     road.add_argument("--road", required=True, choices=ROADS, help="road input")
     road.add_argument("--amplitude", type=float, metavar="M",
@@ -218,8 +226,101 @@ def _unstable_output(args, head: dict, stability) -> int:
     return 1
 
 
+#: Options of the paper's model that a --model run refuses, by destination: (option, default).
+_PAPER_ONLY = {"params": ("--params", None), "sensor": ("--sensor", None), "actuator": ("--actuator", None),
+               "z_max": ("--z-max", None)}
+
+
+def _plant_run(args) -> int:
+    """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
+    from ..models import DEFAULT_MODEL
+    from ..scenarios import check_window
+    from ..simulation import check_step, simulate_plant
+    from ._model import plant_from_args
+
+    for dest, (option, default) in _PAPER_ONLY.items():
+        if getattr(args, dest, None) != default:
+            raise ParameterError(f"{option} is not allowed with --model or --channel: it belongs to the paper's "
+                                 "model (a model file gives the whole vehicle, its channels and outputs)")
+    if args.controller not in ("passive", "delay"):
+        raise ParameterError(f"--controller {args.controller} is not allowed with --model or --channel: "
+                             "the comparison controllers are tuned for the paper's model; use passive or delay")
+    given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
+    if args.controller == "passive" and given:
+        raise ParameterError(f"{given[0]} is not allowed with --controller passive: use --controller delay")
+    if args.controller == "passive" and args.force_limit is not None:
+        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
+    if args.plot:
+        raise ParameterError("--plot is not allowed with --model or --channel (the figure shows the paper's "
+                             "four outputs); use --csv")
+    if args.road == "file":
+        raise ParameterError("--road file is not allowed with --model or --channel: a model other than the "
+                             "paper's starts at rest, not in equilibrium on a measured profile's first sample")
+    _check_road_options(args)
+    road, scenario, duration, settle, _ = _road_and_defaults(args)
+    duration = duration if args.duration is None else args.duration
+    settle = settle if args.settle is None else args.settle
+    dt = 1e-3 if args.dt is None else args.dt
+    notes = check_window(road, duration=duration, settle=settle, names=_OPTION_NAMES)
+    check_step(road, dt, duration=duration, name="--dt")
+    if args.model is None:
+        args.model = DEFAULT_MODEL
+    plant = plant_from_args(args)
+    if args.controller == "passive":
+        for name in plant.channel_names:
+            plant = plant.with_channel(name, gain=0.0)
+    for c in plant.channels:
+        if c.gain != 0.0 and c.delay < dt:
+            raise ParameterError(f"channel {c.name!r}: tau = {c.delay!r} s is not allowed with a nonzero gain "
+                                 f"and --dt {dt!r}: must be at least the step")
+    limits = None if args.force_limit is None else {c.name: args.force_limit for c in plant.channels}
+    result = simulate_plant(plant, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
+                            force_limits=limits)
+    head = {"model": plant.name, "controller": args.controller,
+            "channels": [{"name": c.name, "g": c.gain, "tau": c.delay, "gain_unit": c.gain_unit}
+                         for c in plant.channels],
+            "force_limit": args.force_limit, "scenario": scenario, "road": road.to_dict(),
+            "stability_method": result.stability_method[0], "duration": duration, "dt": dt, "hold": args.hold}
+    text = [f"model: {plant.name}; road: {scenario}; controller: {args.controller}"]
+    text += [f"  channel {c.name}: g = {c.gain:g} {c.gain_unit}, tau = {c.delay:g} s" for c in plant.channels]
+    if not result.stable[0]:
+        out = {"stable": False, "simulated": False, "bounded": None, "rms": None, "peak": None, **head,
+               "diverged_at": None}
+        emit(args, out, "\n".join(text) + "\nthe closed loop is UNSTABLE (by the "
+             f"{result.stability_method[0]} analysis); not simulated")
+        return 1
+    window = result.time >= settle - 1e-12
+    bounded = bool(result.bounded[0])
+    rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in result.outputs.items()}
+    peak = {n: float(np.max(np.abs(y[0, window]))) for n, y in result.outputs.items()}
+    out = {"stable": True, "simulated": True, "bounded": bounded, "rms": rms, "peak": peak, **head,
+           "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes}
+    text.append(f"simulated {duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
+                f"[{settle:g}, {duration:g}] s")
+    text += ["note: " + n for n in notes]
+    if not bounded:
+        text.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s (numerical safety net)")
+    else:
+        text.append(f"  {'output':<28}{'RMS':>12}{'peak':>12}")
+        text += [f"  {n:<28}{rms[n]:>12.5g}{peak[n]:>12.5g}" for n in rms]
+    if args.csv:
+        names = list(result.outputs)
+        data = np.column_stack([result.time] + [result.outputs[n][0] for n in names])
+        try:
+            np.savetxt(args.csv, data, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
+        except OSError as exc:
+            raise ParameterError(f"--csv = {args.csv!r} is not allowed: cannot write the file ({exc.strerror})") from None
+        out["csv"] = args.csv
+        text.append(f"time histories written to {args.csv}")
+    emit(args, out, "\n".join(text))
+    return 0 if bounded else 1
+
+
 def run(args) -> int:
     import math
+
+    if args.model is not None or args.channels:
+        return _plant_run(args)
 
     from ..controllers import controller_for
     from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
