@@ -73,15 +73,20 @@ def main():
         bound = peak / flops_per_step(6, 1, len(OUTPUTS) + 1, hold == "cubic")
         for n_threads in sorted({1, threads}):
             numba.set_num_threads(n_threads)
-            line = []
-            for kernel in ("paper", "generic"):
-                sim = Simulator(model=VehicleModel(), road=road, duration=20.0, dt=1e-3, outputs=OUTPUTS,
-                                hold=hold, keep_states=False, check_stability=False, kernel=kernel)
+            sims = {kernel: Simulator(model=VehicleModel(), road=road, duration=20.0, dt=1e-3, outputs=OUTPUTS,
+                                      hold=hold, keep_states=False, check_stability=False, kernel=kernel)
+                    for kernel in ("paper", "generic")}
+            times = {k: np.inf for k in sims}
+            for sim in sims.values():
                 sim.run(g, tau)
-                t = best_of(lambda: sim.run(g, tau))
-                line.append(f"{kernel} {40 * sim.n_steps / t:.3g}")
-            print(f"  {hold:6s} hold, {n_threads} thread(s): particle-steps/s " + ", ".join(line)
-                  + f"  (flop bound, 1 thread: {bound:.3g})")
+            for _ in range(5):      # interleaved, so that both see the same load
+                for k, sim in sims.items():
+                    times[k] = min(times[k], best_of(lambda: sim.run(g, tau), 1))
+            rate = {k: 40 * sims[k].n_steps / t for k, t in times.items()}
+            print(f"  {hold:6s} hold, {n_threads} thread(s): particle-steps/s paper kernel {rate['paper']:.3g}, "
+                  f"generic kernel {rate['generic']:.3g}; RATIO generic/paper = "
+                  f"{rate['generic'] / rate['paper']:.2f} (above 1: the generic one is faster); "
+                  f"flop-count bound (1 thread) {bound:.3g}, paper kernel at {rate['paper'] / bound:.1%} of it")
     numba.set_num_threads(threads)
     iso = RandomRoad.iso8608("C", 20.0, seed=1, n_intervals=100)
     cases = [("half car, 1 channel", half_car(), {"front": (4000.0, 0.1)}),
@@ -89,7 +94,7 @@ def main():
              ("full car, 4 channels", full_car(), {c: (2000.0, 0.05 + 0.01 * i) for i, c in
                                                    enumerate(("front_left", "front_right", "rear_left",
                                                               "rear_right"))})]
-    print("plants, 40 particles x 10000 steps of 1 ms, all outputs, no states:")
+    print("plants, 40 particles x 10000 steps of 1 ms, all outputs, no states, no stability screen:")
     for label, plant, settings in cases:
         for name, (gain, delay) in settings.items():
             plant = plant.with_channel(name, gain=gain, delay=delay)
@@ -98,7 +103,7 @@ def main():
         delays = np.array([[max(c.delay, 0.01) for c in plant.channels]] * 40) * rng.uniform(0.5, 1.5, (40, k))
         for hold in ("linear", "cubic"):
             run = lambda: simulate_plant(plant, iso, duration=10.0, dt=1e-3, gains=gains, delays=delays,  # noqa: E731
-                                         hold=hold, keep_states=False)
+                                         hold=hold, keep_states=False, check_stability=False)
             run()
             t = best_of(run, 3)
             n = 2 * plant.n_dof

@@ -155,7 +155,7 @@ class Simulator:
     kernel : {"auto", "generic", "paper"}
         The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"paper"`` run the
         paper's hand-unrolled 6-state kernel, which is faster on this model than the
-        generic one (``benchmarks/bench_simulation.py``); ``"generic"`` runs the kernel of
+        generic one (``benchmarks/bench_generic.py``); ``"generic"`` runs the kernel of
         :func:`simulate_plant` (the same numbers to 1e-12) and refuses a run it cannot do
         (a limiter with a state feedback, a road feed-forward or a dissipative-only device).
     """
