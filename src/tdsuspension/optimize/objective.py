@@ -1,67 +1,18 @@
 """The paper's fitness, Eq. (15), with the constraints of Eq. (19), for a whole swarm.
 
-For each particle ``(g, tau)`` (gain in N/m for the paper's wheel-displacement sensor,
-delay in s)
+For each particle ``(g, tau)``, ``J = sum_i mu_i sigma_i / sigma_i,passive`` with
+``mu = (0.3, 0.3, 0.2, 0.2)`` over the RMS passenger and body acceleration, suspension
+deflection and tyre dynamic load; a particle is feasible when ``tau > 0``, its loop is
+stable (:func:`tdsuspension.stability.stable_mask`, decided before anything is
+computed), ``sigma_1,2 < passive``, and suspension travel and tyre load stay within
+Eq. (16)-(18). An infeasible particle costs ``+inf``; :meth:`evaluate` returns the full
+:class:`Evaluation`. Two evaluators: :class:`TimeDomainEvaluator` (``"time"``, the
+paper's method: one batched simulation of the stable particles) and
+:class:`SpectralEvaluator` (``"spectral"``: the exact steady state of a sum-of-sinusoids
+road, stationary or sampled at the time-domain evaluator's instants).
 
-``J = sum_i mu_i sigma_i / sigma_i,passive``,  ``mu = (0.3, 0.3, 0.2, 0.2)``,
-
-over sigma_1 passenger acceleration, sigma_2 body acceleration, sigma_3 suspension
-deflection and sigma_4 tyre dynamic load (RMS values; Eq. 15 -- Eq. 19 prints another,
-squared three-term objective, of which only the constraints are used, see
-``docs/errata.md``). A particle is feasible when (Eq. 19)
-
-* ``tau > 0``;
-* the delayed loop is asymptotically stable -- decided by the exact crossing-delay test
-  :func:`tdsuspension.stability.stable_mask` *before* anything is computed, so an
-  unstable particle is never simulated;
-* ``sigma_1 < sigma_1,passive`` and ``sigma_2 < sigma_2,passive``;
-* ``max |x_s - x_u| <= z_max`` (Eq. 16) and ``max |k3 (x_u - x_r)| <= F`` with the
-  static load ``F = (m_p + m_s + m_u) 9.81`` (Eq. 17-18; the paper prints k2, the tyre
-  stiffness k3 is meant).
-
-An evaluator returns ``+inf`` for an infeasible particle (the pyswarms contract of
-:func:`~tdsuspension.optimize.particle_swarm`) and, through :meth:`evaluate`, the full
-:class:`Evaluation` (J of every stable particle, its terms and every constraint).
-
-Two evaluators
---------------
-:class:`TimeDomainEvaluator` (``"time"``, the paper's method)
-    One batched :class:`~tdsuspension.simulation.Simulator`, prepared once, runs the
-    stable particles of a swarm in one call; RMS and peaks over the window
-    ``settle <= t <= duration`` of the sampled histories (the start-up transient before
-    `settle` is excluded, the part of it still alive after `settle` is not).
-:class:`SpectralEvaluator` (``"spectral"``)
-    Exact steady state for a road that is a finite sum of sinusoids
-    ``x_r = sum_i a_i sin(w_i t + phi_i)`` (harmonic, multisine, random roads): every
-    output is ``y = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with the closed
-    loop's transfer function ``H`` (delay factor ``e^{-i w tau}``). Two windows:
-
-    * stationary (default): the long-time RMS ``sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2``
-      (lines of equal frequency are first added as phasors) and, for the constraints,
-      the bound
-      ``max_t |y(t)| <= sum_i a_i |H(w_i)|`` -- *exact* for a single line (the harmonic
-      road), an upper bound for several (attained when the frequencies are rationally
-      independent), so a particle it accepts satisfies Eq. (16)-(17) at every instant of
-      the steady state; it may reject one that a finite window would accept.
-    * sampled (``window=(settle, until, dt)``): the steady-state signal evaluated exactly
-      at the time-domain evaluator's sample times; RMS and peak are then defined exactly
-      as in the time domain, without transient and without discretisation error (the
-      agreement test of the two evaluators; slower, meant for checks and single points).
-
-Vectorised transfer function
-----------------------------
-With ``Z0(s) = M s^2 + C s + K``, road forcing ``r = k3 e_u``, actuator direction ``b``,
-sensor row ``sigma(s) = d + s v`` and ``gamma = g e^{-s tau}``, the closed loop
-``(Z0 - gamma b sigma^T) Q = r`` gives, by Sherman-Morrison, ``Q = u + w f`` with
-``u = Z0^-1 r``, ``w = Z0^-1 b`` and the actuator force per unit road displacement
-
-``f = gamma alpha / (1 - gamma beta)``,  ``alpha = sigma . u``,  ``beta = sigma . w``.
-
-Every output is affine in ``f``: ``H = H_passive + H_force f``. The line quantities are
-computed once; a swarm costs a few complex operations per particle and line. The
-denominator vanishes only when ``s = i w`` is a characteristic root, which the stability
-test excludes. (Tested against :func:`tdsuspension.frequency.transfer_function`, a
-direct 3 x 3 solve per particle.)
+The windows, the spectral bounds and the vectorised transfer function:
+``docs/objective.md`` (the documentation's page "The objective and its two evaluators").
 
 References
 ----------
@@ -78,10 +29,9 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_instance, check_real, refuse
 from ..errors import ParameterError
-from ..frequency import line_statistics
+from ..frequency import line_statistics, line_steady_state
 from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES,
-                       check_objective_weights, objective_constraints, paper_objective, peak,
-                       ride_metrics, rms)
+                       RideObjective, check_objective_weights, peak, ride_metrics, rms, weighted_rms_lines)
 from ..model import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
@@ -95,6 +45,9 @@ __all__ = [
     "SpectralEvaluator",
     "make_evaluator",
     "line_responses",
+    "PlantEvaluation",
+    "PlantSpectralEvaluator",
+    "PlantTimeDomainEvaluator",
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
@@ -277,6 +230,11 @@ class _Evaluator:
         return float(self.model.parameters.static_tire_load)
 
     @property
+    def objective(self) -> RideObjective:
+        """The Eq. (15) objective and the ride constraints of Eq. (19) (the one stack)."""
+        return RideObjective.paper(weights=self.weights, z_max=self.z_max, static_load=self.static_load)
+
+    @property
     def passive_rms(self) -> dict[str, float]:
         """sigma_i,passive of the passive suspension on the same road and window."""
         return dict(self._passive)
@@ -332,13 +290,11 @@ class _Evaluator:
             load[measured] = f
         passive = self._passive
         weights = dict(zip(RIDE_QUANTITIES, self.weights))
-        objective, _ = paper_objective(rms, passive, weights=self.weights)
-        objective = np.where(measured, objective, np.inf)
-        ride = objective_constraints(rms, passive, max_suspension_deflection=deflection,
-                                     max_tire_dynamic_load=load, z_max=self.z_max,
-                                     static_load=self.static_load)
+        ride = self.objective.evaluate(rms, passive, {"suspension_deflection": deflection,
+                                                      "tire_dynamic_load": load})
+        objective = np.where(measured, ride.value, np.inf)
         constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.items()}}
+                       **{k: measured & v for k, v in ride.constraints.items()}}
         feasible = np.logical_and.reduce([constraints[c] for c in CONSTRAINTS])
         return Evaluation(
             evaluator=self.name, g=g, tau=tau, objective=objective,
@@ -580,9 +536,11 @@ class SpectralEvaluator(_Evaluator):
         return self.road.sinusoids()
 
     @cached_property
-    def _line_responses(self):
-        """(passive H, force H, alpha, beta) per line; see the module docstring."""
-        return line_responses(self.model, self.lines.omega)
+    def _channel(self):
+        """The channel's gain- and delay-free parts at the lines (see the module docstring)."""
+        from ..frequency import channel_responses
+
+        return channel_responses(self.model.plant, self.lines.omega, outputs=RIDE_QUANTITIES)
 
     def responses(self, g, tau) -> dict[str, np.ndarray]:
         """Closed-loop transfer functions at the road's lines, shape (p, n_lines) each.
@@ -591,10 +549,7 @@ class SpectralEvaluator(_Evaluator):
         meaningful for stable particles only.
         """
         g, tau = _swarm(g, tau)
-        passive, forced, alpha, beta = self._line_responses
-        gamma = g[:, None] * np.exp(-1j * np.multiply.outer(tau, self.lines.omega))
-        force = gamma * alpha / (1.0 - gamma * beta)
-        return {k: passive[k] + forced[k] * force for k in RIDE_QUANTITIES}
+        return self._channel.closed_loop(g, tau)
 
     def _statistics(self, h: dict[str, np.ndarray]):
         lines = self.lines
@@ -606,12 +561,10 @@ class SpectralEvaluator(_Evaluator):
         t = np.arange(k0, k1 + 1) * dt
         sums = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
         peak = {k: np.zeros(v.shape[:-1]) for k, v in h.items()}
-        coeff = {k: v * (lines.amplitude * np.exp(1j * lines.phase)) for k, v in h.items()}
         chunk = max(1, 1_000_000 // max(len(lines), 1))
         for start in range(0, t.size, chunk):
-            rot = np.exp(1j * np.multiply.outer(lines.omega, t[start:start + chunk]))  # (L, n)
-            for k, c in coeff.items():
-                y = (c @ rot).imag           # y(t) = Im(sum_i a_i H_i e^{i(w_i t + phi_i)})
+            part = line_steady_state(h, lines.amplitude, lines.phase, lines.omega, t[start:start + chunk])
+            for k, y in part.items():
                 sums[k] += np.sum(y * y, axis=-1)
                 peak[k] = np.maximum(peak[k], np.max(np.abs(y), axis=-1))
         rms = {k: np.sqrt(s / t.size) for k, s in sums.items()}
@@ -619,7 +572,7 @@ class SpectralEvaluator(_Evaluator):
 
     @cached_property
     def _passive(self) -> dict[str, float]:
-        passive = self._line_responses[0]
+        passive = self._channel.passive
         rms, _ = self._statistics({k: passive[k][None, :] for k in RIDE_QUANTITIES})
         return {k: float(v[0]) for k, v in rms.items()}
 
@@ -645,6 +598,8 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
     alpha, beta : complex ndarray, shape (n,)
         ``f = gamma alpha / (1 - gamma beta)`` with ``gamma = g e^{-i omega tau}``.
     """
+    from ..frequency import channel_responses
+
     check_instance("model", model, VehicleModel)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
     if omega.ndim != 1:
@@ -652,23 +607,372 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
                              "1-D array of frequencies", parameter="omega", value=omega)
     if np.any(omega <= 0):
         raise ParameterError(f"omega = {float(omega[omega <= 0][0])!r} is not allowed: must be > 0 rad/s")
-    s = 1j * omega
-    z0 = model.passive().characteristic_matrix(s)                      # (n, 3, 3)
-    rhs = np.stack([np.broadcast_to(model.road_vector, (omega.size, 3)),
-                    np.broadcast_to(model.actuator_vector, (omega.size, 3))], axis=-1)
-    sol = np.linalg.solve(z0, rhs.astype(complex))                    # (n, 3, 2)
-    u, w = sol[..., 0], sol[..., 1]
-    d_row, v_row = model.sensor_rows
-    alpha = u @ d_row + s * (u @ v_row)
-    beta = w @ d_row + s * (w @ v_row)
-    k3 = model.parameters.k3
-    s2 = s * s
-    # outputs of q = u (road, no force) and of q = w (unit force), with the direct terms
-    passive = {"passenger_acceleration": s2 * u[:, 0], "body_acceleration": s2 * u[:, 1],
-               "suspension_deflection": u[:, 1] - u[:, 2], "tire_dynamic_load": k3 * (u[:, 2] - 1.0)}
-    forced = {"passenger_acceleration": s2 * w[:, 0], "body_acceleration": s2 * w[:, 1],
-              "suspension_deflection": w[:, 1] - w[:, 2], "tire_dynamic_load": k3 * w[:, 2]}
-    return passive, forced, alpha, beta
+    parts = channel_responses(model.plant, omega, outputs=RIDE_QUANTITIES)
+    return parts.passive, parts.forced, parts.alpha, parts.beta
+
+
+# ---------------------------------------------------------------------------------------
+# any vehicle: the plant's objective on its one delayed channel
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PlantEvaluation:
+    """The plant's objective and constraints for a swarm ``(g, tau)`` on one channel.
+
+    Attributes
+    ----------
+    g, tau : ndarray, shape (p,)
+    objective, cost : ndarray, shape (p,)
+        J (inf where not measured) and J where feasible, else inf.
+    feasible : ndarray of bool, shape (p,)
+    rms, peaks : dict of str -> ndarray, shape (p,)
+        By output name (peaks: the steady state's bound, exact for one line).
+    passive_rms : dict of str -> float
+    ratios : dict of str -> ndarray
+        ``sigma_i / sigma_i,passive`` of the weighted outputs.
+    constraints : dict of str -> ndarray of bool
+        ``tau_positive``, ``stable`` and the plant's ride constraints.
+    objective_definition : RideObjective
+    comfort : dict
+        ISO 2631-1 at the seat or driver point (:func:`~tdsuspension.metrics.comfort_output`):
+        ``output``, ``a_w`` (m/s^2, shape (p,)) and ``passive_a_w``.
+    """
+
+    model: str
+    channel: str
+    g: np.ndarray
+    tau: np.ndarray
+    objective: np.ndarray
+    cost: np.ndarray
+    feasible: np.ndarray
+    rms: dict
+    peaks: dict
+    passive_rms: dict
+    ratios: dict
+    constraints: dict
+    objective_definition: RideObjective
+    comfort: dict = field(default_factory=dict)
+    evaluator: str = "spectral"
+    window: dict = field(default_factory=lambda: {"kind": "stationary"})
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.g.size)
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
+        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
+        for a particle that was not evaluated)."""
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = list(self.constraints) if measured else ["tau_positive", "stable"]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+    def particle(self, i: int) -> "PlantEvaluation":
+        """Particle `i` alone, as a one-particle evaluation."""
+        i = check_real("particle", i, integer=True, low=-self.n_particles, high=self.n_particles - 1)
+        i = i % self.n_particles
+        pick = lambda v: np.asarray(v)[i:i + 1].copy()  # noqa: E731
+        return PlantEvaluation(
+            model=self.model, channel=self.channel, g=pick(self.g), tau=pick(self.tau),
+            objective=pick(self.objective), cost=pick(self.cost), feasible=pick(self.feasible),
+            rms={k: pick(v) for k, v in self.rms.items()}, peaks={k: pick(v) for k, v in self.peaks.items()},
+            passive_rms=dict(self.passive_rms), ratios={k: pick(v) for k, v in self.ratios.items()},
+            constraints={k: pick(v) for k, v in self.constraints.items()},
+            objective_definition=self.objective_definition,
+            comfort={**self.comfort, "a_w": pick(self.comfort["a_w"])} if self.comfort else {},
+            evaluator=self.evaluator, window=dict(self.window))
+
+    def to_dict(self, particle: int | None = None) -> dict[str, object]:
+        """JSON-ready values; one particle gives scalars (default: the only one)."""
+        if particle is None and self.n_particles == 1:
+            particle = 0
+        if particle is None:
+            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
+            violated = self.violated
+        else:
+            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
+            violated = self.violated[particle]
+        return {"evaluator": self.evaluator, "model": self.model, "channel": self.channel,
+                "g": pick(self.g), "tau": pick(self.tau), "objective": pick(self.objective),
+                "feasible": pick(self.feasible), "terms": {k: pick(v) for k, v in self.terms.items()},
+                "ratios": {k: pick(v) for k, v in self.ratios.items()},
+                "rms": {k: pick(v) for k, v in self.rms.items()},
+                "peaks": {k: pick(v) for k, v in self.peaks.items()},
+                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
+                "constraints": {k: pick(v) for k, v in self.constraints.items()},
+                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
+                "violated": violated, "window": dict(self.window),
+                "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
+                             "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
+
+
+class _PlantEvaluator:
+    """The plant's objective for a swarm on one delayed channel: channel checks, the exact
+    one-delay stability screen and the assembly of :class:`PlantEvaluation`.
+
+    Subclasses provide ``road``, ``plant``, ``channel``, ``speed``, ``passive_rms``,
+    ``_passive_a_w`` and ``_measure(g, tau) -> (rms, peaks, a_w)`` for stable particles
+    with ``tau > 0``.
+    """
+
+    def _check_plant(self) -> None:
+        from ..plant import Plant
+
+        check_instance("plant", self.plant, Plant)
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        if self.channel is None:
+            if len(self.plant.channels) != 1:
+                raise ParameterError(
+                    f"model {self.plant.name!r} with {len(self.plant.channels)} delayed channels is not allowed "
+                    "here: the optimiser takes one channel (name it, the others at zero gain)")
+            object.__setattr__(self, "channel", self.plant.channel_names[0])
+        check_choice("channel", self.channel, self.plant.channel_names)
+        others = [c.name for c in self.plant.channels if c.name != self.channel and c.gain != 0]
+        if others:
+            raise ParameterError(f"channel = {self.channel!r} is not allowed while {', '.join(others)} "
+                                 "have nonzero gains: the optimiser takes one delayed channel")
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
+        from ..metrics import comfort_output
+
+        return comfort_output(self.plant)
+
+    @property
+    def _outputs(self) -> list[str]:
+        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+
+    @cached_property
+    def _characteristic(self):
+        from ..stability.characteristic import plant_characteristic
+
+        return plant_characteristic(self.plant, channel=self.channel)
+
+    def stable(self, g, tau) -> np.ndarray:
+        """The exact one-delay stability test of the swarm (False for tau < 0)."""
+        from ..stability.switching import analyze_quasi_polynomial
+
+        g, tau = _swarm(g, tau)
+        out = np.zeros(g.shape, dtype=bool)
+        for value in np.unique(g):
+            at = (g == value) & (tau >= 0)
+            if at.any():
+                analysis = analyze_quasi_polynomial(self._characteristic.at_gain(float(value)))
+                out[at] = analysis.is_stable(tau[at])
+        return out
+
+    def evaluate(self, g, tau) -> PlantEvaluation:
+        """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``;
+        unstable particles and those with ``tau <= 0`` are never evaluated (``inf``)."""
+        g, tau = _swarm(g, tau)
+        p = g.size
+        tau_ok = tau > 0
+        stable = self.stable(g, tau)
+        measured = tau_ok & stable
+        names = self.objective.outputs
+        rms_values = {k: np.full(p, np.inf) for k in names}
+        peaks = {k: np.full(p, np.inf) for k in names}
+        a_w = np.full(p, np.inf)
+        if measured.any():
+            r, b, w = self._measure(g[measured], tau[measured])
+            for k in names:
+                rms_values[k][measured] = r[k]
+                peaks[k][measured] = b[k]
+            a_w[measured] = w
+        comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": self._passive_a_w}
+        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
+        objective = np.where(measured, ride.value, np.inf)
+        constraints = {"tau_positive": tau_ok, "stable": stable,
+                       **{k: measured & v for k, v in ride.constraints.items()}}
+        feasible = np.logical_and.reduce(list(constraints.values()))
+        return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
+                               cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
+                               peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
+                               constraints=constraints, objective_definition=self.objective, comfort=comfort,
+                               evaluator=self.name, window=self._window_info)
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of shape (p, 2) = columns (g, tau); ``+inf`` where infeasible."""
+        x = check_array("swarm", swarm, ndim=2)
+        if x.shape[1] != 2:
+            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, 2) "
+                                 "with columns g and tau (s)")
+        return self.evaluate(x[:, 0], x[:, 1]).cost
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantSpectralEvaluator(_PlantEvaluator):
+    """The plant's declared objective (by output name) from the exact steady state of a
+    sum-of-sinusoids road, for a swarm on the plant's one delayed channel.
+
+    Every particle is screened first by the exact one-delay stability analysis of the
+    plant (:func:`tdsuspension.stability.characteristic.plant_characteristic`), so an
+    unstable particle is never evaluated. The constraints are those of
+    :meth:`~tdsuspension.metrics.RideObjective.for_plant` (travel limits, no wheel
+    lift-off, weighted accelerations below passive) on the stationary peak bound
+    ``sum_i a_i |H(w_i)|`` (exact for one line).
+
+    Parameters
+    ----------
+    road : Road
+        A sum of sinusoids (harmonic, multisine, random).
+    plant : Plant
+    channel : str, optional
+        The delayed channel (default the plant's only one); the others must have zero gain.
+    speed : float, optional
+        m/s, for the wheelbase delays (default :data:`tdsuspension.frequency.DEFAULT_SPEED`).
+    """
+
+    road: Road
+    plant: object
+    channel: str | None = None
+    speed: float | None = None
+
+    name = "spectral"
+
+    _window_info = {"kind": "stationary"}
+
+    def __post_init__(self) -> None:
+        self._check_plant()
+        if not self.road.has_spectrum:
+            raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
+                                 "of sinusoids (harmonic, multisine, random)")
+
+    @cached_property
+    def _parts(self):
+        from ..frequency import channel_responses
+
+        return channel_responses(self.plant, self.road.sinusoids().omega, channel=self.channel,
+                                 outputs=self._outputs, speed=self.speed)
+
+    @cached_property
+    def passive_rms(self) -> dict[str, float]:
+        lines = self.road.sinusoids()
+        rms_values, _ = line_statistics(self._parts.passive, lines.amplitude, lines.phase, lines.omega)
+        return {k: float(v) for k, v in rms_values.items()}
+
+    @cached_property
+    def _passive_a_w(self) -> float:
+        lines = self.road.sinusoids()
+        return float(weighted_rms_lines(self._parts.passive[self.comfort_output], lines.amplitude,
+                                        lines.phase, lines.omega))
+
+    def _measure(self, g, tau):
+        lines = self.road.sinusoids()
+        h = self._parts.closed_loop(g, tau)
+        r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+        return r, b, weighted_rms_lines(h[self.comfort_output], lines.amplitude, lines.phase, lines.omega)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantTimeDomainEvaluator(_PlantEvaluator):
+    """The plant's declared objective from batched time simulations of its one delayed
+    channel (:func:`tdsuspension.simulation.simulate_plant`), RMS and peaks over
+    ``settle <= t <= duration``; stable particles only (the exact one-delay screen first).
+
+    Parameters
+    ----------
+    road : Road
+    plant : Plant
+    duration, settle : float
+        Simulated time and start of the window, s (``0 <= settle < duration``).
+    dt : float
+        Step, s.
+    channel, speed
+        As in :class:`PlantSpectralEvaluator`.
+    hold : {"linear", "cubic"}
+    """
+
+    road: Road
+    plant: object
+    duration: float
+    settle: float
+    dt: float = 1e-3
+    channel: str | None = None
+    speed: float | None = None
+    hold: str = "linear"
+
+    name = "time"
+
+    def __post_init__(self) -> None:
+        self._check_plant()
+        duration = check_real("duration", self.duration, positive=True)
+        settle = check_real("settle", self.settle, nonnegative=True)
+        if settle >= duration:
+            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+        object.__setattr__(self, "duration", float(duration))
+        object.__setattr__(self, "settle", float(settle))
+        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+
+    @classmethod
+    def from_scenario(cls, scenario, *, plant, **options) -> "PlantTimeDomainEvaluator":
+        settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
+        return cls(road=scenario.road, plant=plant, **settings)
+
+    @property
+    def _window_info(self) -> dict:
+        return {"kind": "time", "settle": self.settle, "until": self.duration, "dt": self.dt}
+
+    #: Particles simulated per call (bounds the memory of a large swarm).
+    chunk = 256
+
+    def _run(self, g, tau) -> dict:
+        """(rms, peaks, a_w) of the window for gains `g` and delays `tau` of the channel."""
+        from ..metrics import wk_filter
+        from ..simulation import simulate_plant
+
+        j = self.plant.channel_names.index(self.channel)
+        k = len(self.plant.channels)
+        rms_values = {name: np.empty(g.size) for name in self._outputs}
+        peaks = {name: np.empty(g.size) for name in self._outputs}
+        a_w = np.empty(g.size)
+        for start in range(0, g.size, self.chunk):
+            part = slice(start, start + self.chunk)
+            gains = np.zeros((g[part].size, k))
+            delays = np.zeros((g[part].size, k))
+            gains[:, j], delays[:, j] = g[part], tau[part]
+            result = simulate_plant(self.plant, self.road, duration=self.duration, dt=self.dt, gains=gains,
+                                    delays=delays, speed=self.speed, hold=self.hold, outputs=self._outputs,
+                                    keep_states=False)
+            window = result.time >= self.settle - 1e-9 * self.dt
+            bounded = result.bounded
+            for name in self._outputs:
+                x = result.outputs[name][:, window]
+                rms_values[name][part] = np.where(bounded, rms(x), np.inf)
+                peaks[name][part] = np.where(bounded, peak(x), np.inf)
+            # W_k from t = 0: its own transient has died out by the settle time
+            weighted = wk_filter(result.outputs[self.comfort_output], self.dt)[:, window]
+            a_w[part] = np.where(bounded, rms(weighted), np.inf)
+        return rms_values, peaks, a_w
+
+    @cached_property
+    def _passive(self):
+        return self._run(np.zeros(1), np.zeros(1))
+
+    @cached_property
+    def passive_rms(self) -> dict[str, float]:
+        return {k: float(v[0]) for k, v in self._passive[0].items()}
+
+    @cached_property
+    def _passive_a_w(self) -> float:
+        return float(self._passive[2][0])
+
+    def _measure(self, g, tau):
+        return self._run(g, tau)
 
 
 #: Evaluators by name.
@@ -692,8 +996,10 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     scenario : Scenario
         Road, duration, settle time and step (see :mod:`tdsuspension.scenarios`).
     evaluator : {"time", "spectral"}
-    model : VehicleModel, optional
-        Vehicle and feedback channel (default Table 1, wheel-displacement feedback).
+    model : VehicleModel or Plant, optional
+        Vehicle and feedback channel (default Table 1, wheel-displacement feedback); a
+        :class:`~tdsuspension.plant.Plant` gives :class:`PlantSpectralEvaluator` or
+        :class:`PlantTimeDomainEvaluator` on its one delayed channel, with its declared objective.
     **options
         Keyword options of the evaluator class (``z_max``, ``weights``, ``dt``, ...).
 
@@ -702,10 +1008,19 @@ def make_evaluator(scenario, *, evaluator: str = "time", model: VehicleModel | N
     ParameterError
         For an unknown evaluator or option.
     """
+    from ..plant import Plant
+
     check_choice("evaluator", evaluator, EVALUATORS)
     check_scenario(scenario)
+    if isinstance(model, Plant):
+        try:
+            if evaluator == "time":
+                return PlantTimeDomainEvaluator.from_scenario(scenario, plant=model, **options)
+            return PlantSpectralEvaluator(road=scenario.road, plant=model, **options)
+        except TypeError as exc:
+            raise ParameterError(f"an option of the {evaluator} evaluator is not allowed: {exc}") from None
     if model is not None:
-        check_instance("model", model, VehicleModel, "VehicleModel or None")
+        check_instance("model", model, VehicleModel, "VehicleModel, Plant or None")
     try:
         return EVALUATORS[evaluator].from_scenario(scenario, model=model, **options)
     except TypeError as exc:

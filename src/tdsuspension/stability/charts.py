@@ -19,6 +19,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from typing import ClassVar
 from fractions import Fraction
 
 import numpy as np
@@ -333,7 +334,7 @@ class ClassBoundaries:
 
     Along a row (fixed zeta2) the class of a gain can change only where
 
-    * the number of real roots of F changes: F = |P(iw)|^2 - g^2 |Q(iw)/g|^2 = 0 has
+    * the number of real roots of F changes: ``F = |P(iw)|^2 - g^2 |Q(iw)/g|^2 = 0`` has
       the real roots where the ratio ``R(w) = |P(iw)|^2 / |Q(iw)/g|^2`` takes the value
       g^2, so the count changes only at the values of R at its stationary points (and at
       its limits at w = 0 and w -> oo when these are finite);
@@ -549,6 +550,10 @@ class DampingGainMap:
     actuator: str = "body_wheel"
     seconds: float = 0.0
     boundaries: ClassBoundaries | None = field(default=None, repr=False)
+
+    #: The names of the classes of :attr:`grid_class` (read by the plot, which does not
+    #: import this module).
+    class_names: ClassVar[tuple[str, ...]] = MAP_CLASSES
 
     @property
     def delay_independent_fraction(self) -> float:
