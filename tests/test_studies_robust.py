@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import cmath
 import json
+import math
 
 import numpy as np
 import pytest
@@ -197,3 +198,41 @@ def test_optimize_population_on_the_command_line(tmp_path, capsys, monkeypatch):
         assert code == 2 and out == "", (argv, out)
         lines = err.strip().splitlines()
         assert len(lines) == 1 and fragment in lines[0], (argv, err)
+
+
+def test_margins_as_study_columns_against_the_exact_delay_intervals_and_the_stability_test():
+    """``margins = ["delay", "gain"]``: the delay factor's bounds are the ends of the exact
+    stable-delay interval holding tau (crossing analysis of P + g Q e^{-s tau}) over tau;
+    the gain factor's bounds are where the exact stability test changes its verdict. The
+    resonator is stable for every delay (upper bound inf); a stiff gain of -1.5e5 N/m at
+    0.08 s lies in a bounded delay interval on both sides."""
+    from tdsuspension.stability.characteristic import plant_characteristic
+    from tdsuspension.stability.switching import analyze_quasi_polynomial
+    from tdsuspension.studies import members
+    from tdsuspension.studies.evaluators import loop_stable, member_plant
+
+    text = POPULATION.format(factors='m_p = { values = [120.0] }').replace(
+        'road = "harmonic"', 'road = "harmonic"\nmargins = ["delay", "gain"]') \
+        + '[[controller]]\nname = "delay"\nlabel = "stiff"\ng = -150000.0\ntau = 0.08\n'
+    population = parse_study(text)
+    table = run_study(population, workers=0).set_index("controller")
+    assert np.isnan(table.loc["passive", "delay_margin_upper"]) and np.isnan(table.loc["passive", "gain_margin_lower"])
+    plant = member_plant(population, members(population)[0])
+    characteristic = plant_characteristic(plant, channel="suspension")
+    for label, g, tau in (("delay", 18815.15, 0.868), ("stiff", -150000.0, 0.08)):
+        row = table.loc[label]
+        assert row["status"] == "ok" and bool(row["margins_complete"])
+        analysis = analyze_quasi_polynomial(characteristic.at_gain(g))
+        (lo, hi), = [(a, b) for a, b in analysis.stable_delay_intervals if a <= tau and (b is None or tau < b)]
+        assert row["delay_margin_lower"] == pytest.approx(lo / tau, rel=1e-6, abs=1e-12)
+        assert row["delay_margin_upper"] == (math.inf if hi is None else pytest.approx(hi / tau, rel=1e-6))
+        for bound in (row["gain_margin_lower"], row["gain_margin_upper"]):
+            assert math.isfinite(bound)
+            inside, outside = bound * (1 - 1e-4), bound * (1 + 1e-4)
+            assert loop_stable(plant, np.array([g * inside]), np.array([tau]))
+            assert not loop_stable(plant, np.array([g * outside]), np.array([tau]))
+    stiff = table.loc["stiff"]
+    assert 0.5 < stiff["delay_margin_lower"] < 1 < stiff["delay_margin_upper"] < 2
+    assert "delay_margin_lower" not in run_study(parse_study(POPULATION.format(factors="")), workers=0)
+    with pytest.raises(ParameterError, match=r"margins = \['phase'\] is not allowed"):
+        parse_study(text.replace('margins = ["delay", "gain"]', 'margins = ["phase"]'))

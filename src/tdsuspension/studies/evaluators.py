@@ -26,7 +26,7 @@ from .cases import Member
 from .spec import Study
 
 __all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
-           "member_plant", "margin_outputs"]
+           "member_plant", "margin_outputs", "margin_columns"]
 
 #: Relative change at which the band quadrature stops refining.
 BAND_RTOL = 1e-9
@@ -138,10 +138,35 @@ def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
     return bool(analysis.is_stable(float(delays[j])))
 
 
-def margin_outputs(plant, gains, delays) -> dict[str, float]:
-    """Stability-margin columns of a stable case (the place for the delay and gain margins
-    of :mod:`tdsuspension.stability` once it has them); none yet."""
-    return {}
+def margin_columns(margins) -> list[str]:
+    """The table's columns of the margins `margins` (names of :data:`.spec.MARGINS`)."""
+    out = [f"{m}_margin_{side}" for m in margins for side in ("lower", "upper")]
+    return out + (["margins_complete"] if margins else [])
+
+
+def margin_outputs(plant, gains, delays, *, margins) -> dict[str, float]:
+    """Two-sided delay and gain margins of a stable case with an active channel
+    (:mod:`tdsuspension.stability.margins`): the factor on every active delay (gain) that
+    keeps the loop stable, ``[lower, upper]`` around 1; an unbounded side is ``inf``
+    (``-inf`` for a gain factor's lower side). ``margins_complete`` is False where a search
+    stopped at the delay or gain limit (the bound is then the last factor checked). A
+    passive case has no loop to have a margin: NaN."""
+    if not margins:
+        return {}
+    if not np.any(gains):
+        return {**{k: math.nan for k in margin_columns(margins)}, "margins_complete": True}
+    from ..stability.margins import delay_margin, gain_margin
+
+    loop = _with_loop(plant, gains, delays)
+    out, complete = {}, True
+    for name in margins:
+        margin = delay_margin(loop) if name == "delay" else gain_margin(loop)
+        low_default = 0.0 if name == "delay" else -math.inf
+        out[f"{name}_margin_lower"] = low_default if margin.lower is None else float(margin.lower)
+        out[f"{name}_margin_upper"] = math.inf if margin.upper is None else float(margin.upper)
+        complete = complete and margin.complete
+    out["margins_complete"] = complete
+    return out
 
 
 # ---------------------------------------------------------------------- spectral
@@ -305,7 +330,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         if not stable:
             row["status"] = "unstable"
             continue
-        row.update(margin_outputs(plant, gains, delays))
+        row.update(margin_outputs(plant, gains, delays, margins=study.margins))
         settings.append(gains)
         batch_delays.append(delays)
         valid.append(row)
@@ -347,4 +372,4 @@ def columns(study: Study) -> list[str]:
     head = ["case", "member", "draw", "controller", "kind"] + (["block"] if study.sampling == "saltelli" else [])
     factors = [f.name for f in study.factors]
     return (head + factors + ["g", "tau", "road_seed", "stable", "status", "error"] + outputs
-            + [f"peak_{k}" for k in outputs] + ["objective"])
+            + [f"peak_{k}" for k in outputs] + ["objective"] + margin_columns(study.margins))

@@ -30,12 +30,14 @@ ROADS = ("random", "harmonic")
 DISTRIBUTIONS = ("uniform", "normal", "lognormal", "discrete")
 #: Factors of the road rather than of the vehicle.
 ROAD_FACTORS = ("speed", "road_class")
+#: ``margins = [...]``: stability margins added as columns (``docs/studies.md``).
+MARGINS = ("delay", "gain")
 #: Controller kinds and their parameters.
 CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau")}
 
 _TOP = {"format", "name", "model", "road", "evaluator", "seed", "samples", "sampling", "chunk", "factors",
         "controller", "parameters", "road_class", "speed", "amplitude", "omega", "duration", "settle", "dt",
-        "description"}
+        "description", "margins"}
 _FACTOR_KEYS = {"distribution", "low", "high", "mean", "std", "values", "weights", "relative"}
 _REQUIRED = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("mean", "std"),
              "discrete": ("values",)}
@@ -142,6 +144,7 @@ class Study:
     dt: float | None = None
     chunk: int | None = None
     description: str = ""
+    margins: tuple[str, ...] = ()
     text: str = field(default="", repr=False, compare=False)
     base_dir: str = field(default=".", repr=False, compare=False)
 
@@ -168,7 +171,7 @@ class Study:
                 "evaluator": self.evaluator, "seed": self.seed, "samples": self.samples,
                 "sampling": self.sampling, "factors": [f.to_dict() for f in self.factors],
                 "controllers": [c.to_dict() for c in self.controllers], "parameters": dict(self.parameters),
-                "road_class": self.road_class, "speed": self.speed}
+                "road_class": self.road_class, "speed": self.speed, "margins": list(self.margins)}
 
 
 def read_study(path: str | Path, *, option: str = "STUDY") -> Study:
@@ -255,12 +258,17 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
     parameters = data.get("parameters", {})
     if not isinstance(parameters, dict):
         raise _refuse(label, "parameters", parameters, "must be a table of NAME = VALUE")
+    margins = data.get("margins", [])
+    if not isinstance(margins, list) or len(set(map(str, margins))) != len(margins) or any(
+            m not in MARGINS for m in margins):
+        raise _refuse(label, "margins", margins, f"must be a list of distinct names among {', '.join(MARGINS)}")
     controllers = _controllers(label, data.get("controller", [{"name": "passive"}]))
     factors = _factors(label, data.get("factors", {}))
     study = Study(name=name, model=model, road=road, evaluator=evaluator, seed=seed, samples=samples,
                   sampling=sampling, factors=factors, controllers=controllers,
                   parameters=tuple((str(k), v) for k, v in parameters.items()), road_class=road_class,
-                  chunk=chunk, description=str(data.get("description", "")), text=text, base_dir=base_dir,
+                  chunk=chunk, description=str(data.get("description", "")), margins=tuple(margins), text=text,
+                  base_dir=base_dir,
                   **options)
     _check_against_model(label, study)
     return study

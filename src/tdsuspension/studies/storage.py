@@ -221,4 +221,6 @@ def frame_of(rows: list[dict], columns: list[str]):
     for name in ("status", "error", "controller", "kind"):
         if name in frame:
             frame[name] = frame[name].astype(str)
+    if "margins_complete" in frame:    # missing (NA) for a case that has no margins
+        frame["margins_complete"] = frame["margins_complete"].astype("boolean")
     return frame
