@@ -125,17 +125,17 @@ def test_the_mean_is_minimised_too_and_never_above_the_worst(worn):
 def test_the_exact_swarm_screen_agrees_with_the_stability_analysis_per_loop():
     """Members of the paper's model use the vectorised exact test (stable_mask); every other
     model the analysis of its plant's characteristic: the same verdicts on a random swarm."""
-    from tdsuspension.studies.evaluators import loop_stable
+    from tdsuspension.studies.evaluators import loop_stable, paper_structure, swarm_stable
 
     objective = PopulationObjective(study('c2 = { values = [700.0] }'))
-    member = objective.members[0]
-    assert member.paper is not None
+    plant = objective.members[0].plant
+    assert paper_structure(plant, 0) is not None
     rng = np.random.default_rng(12)
     gains = np.zeros((16, 1))
     gains[:, 0] = rng.uniform(-2e5, 2e5, 16)
     delays = rng.uniform(0.0, 2.0, (16, 1))
-    fast = objective._stable(member, gains, delays)
-    slow = np.array([loop_stable(member.plant, gains[i], delays[i]) for i in range(16)])
+    fast = swarm_stable(plant, 0, gains, delays)
+    slow = np.array([loop_stable(plant, gains[i], delays[i]) for i in range(16)])
     assert fast.any() and (~fast).any()
     np.testing.assert_array_equal(fast, slow)
 
@@ -236,3 +236,34 @@ def test_margins_as_study_columns_against_the_exact_delay_intervals_and_the_stab
     assert "delay_margin_lower" not in run_study(parse_study(POPULATION.format(factors="")), workers=0)
     with pytest.raises(ParameterError, match=r"margins = \['phase'\] is not allowed"):
         parse_study(text.replace('margins = ["delay", "gain"]', 'margins = ["phase"]'))
+
+
+def test_an_optimised_controller_finds_each_case_its_own_design():
+    """``name = "optimised"``: (g, tau) searched per case on that case's J. On worn dampers
+    it beats the nominal resonator (tuned for the new damper) by far; the row records the design it
+    evaluated (the same J as a fixed controller at those values), the same whatever the
+    chunking."""
+    from tdsuspension.studies import members
+    from tdsuspension.studies.evaluators import evaluate_case
+
+    g, tau = PAPER_HARMONIC_OPTIMUM
+    text = POPULATION.format(factors='c2 = { values = [500.0] }\nm_p = { values = [50.0, 120.0] }') \
+        .replace("g = 18815.15", f"g = {g!r}").replace("tau = 0.868", f"tau = {tau!r}") \
+        + '[[controller]]\nname = "optimised"\nparticles = 12\niterations = 12\n'
+    population = parse_study(text)
+    table = run_study(population, workers=0)
+    resonator = table[table["controller"] == "delay"].set_index("member")
+    found = table[table["controller"] == "optimised"].set_index("member")
+    assert (found["status"] == "ok").all() and found["stable"].all()
+    assert (found["objective"] < 0.7 * resonator["objective"]).all()
+    assert found["g"].nunique() == 2                      # one design per case
+    for member, row in found.iterrows():
+        fixed = parse_study(text.replace(f"g = {g!r}", f"g = {row['g']!r}").replace(
+            f"tau = {tau!r}", f"tau = {row['tau']!r}"))
+        again = run_study(fixed, workers=0)
+        check = again[(again["controller"] == "delay") & (again["member"] == member)].iloc[0]
+        assert check["objective"] == pytest.approx(row["objective"], rel=1e-12)
+    alone = evaluate_case(population, members(population)[1], 2)
+    assert (alone["g"], alone["tau"]) == (found.loc[1, "g"], found.loc[1, "tau"])
+    with pytest.raises(ParameterError, match="g_high = -3.0 is not allowed: must be > g_low"):
+        parse_study(text + "g_low = 5.0\ng_high = -3.0\n")

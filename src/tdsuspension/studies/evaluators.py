@@ -26,7 +26,8 @@ from .cases import Member
 from .spec import Study
 
 __all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
-           "member_plant", "margin_outputs", "margin_columns"]
+           "member_plant", "margin_outputs", "margin_columns",
+           "paper_structure", "swarm_stable"]
 
 #: Relative change at which the band quadrature stops refining.
 BAND_RTOL = 1e-9
@@ -100,6 +101,54 @@ def _controller_settings(study: Study, member: Member, spec, plant):
     return gains, delays
 
 
+class _NothingStable(TdsuspensionError):
+    """An ``optimised`` controller found no stable design in its box."""
+
+
+def _optimise_case(study: Study, member: Member, spec, plant, road, speed, screen: dict, *, number: int):
+    """(gains, delays) of the case's own optimum: the paper's adaptive PSO on the case's
+    objective (spectral J against the member's passive RMS, unstable designs excluded),
+    seeded from the study's seed, the member and the controller (the same row whatever the
+    chunking)."""
+    from ..optimize.baselines import adaptive_pso
+
+    box = dict(spec.parameters)
+    j = plant.channel_names.index(spec.channel or plant.channels[0].name)
+    weights = dict(plant.objective.weights)
+    base_delays = np.array([c.delay for c in plant.channels])
+    n = len(plant.channels)
+    reference, _ = _spectral(study, plant, road, speed, np.zeros((1, n)), base_delays[None, :], list(weights),
+                             np.ones(1, dtype=bool))
+    reference = {k: float(v[0]) for k, v in reference.items()}
+
+    def objective(x):
+        gains = np.zeros((len(x), n))
+        gains[:, j] = x[:, 0]
+        delays = np.repeat(base_delays[None, :], len(x), axis=0)
+        delays[:, j] = x[:, 1]
+        stable = swarm_stable(plant, j, gains, delays, cache=screen)
+        out = np.full(len(x), math.inf)
+        if stable.any():
+            rms, _ = _spectral(study, plant, road, speed, gains[stable], delays[stable], list(weights),
+                               np.ones(int(stable.sum()), dtype=bool))
+            out[stable] = case_objective(rms, reference, weights)
+        return out
+
+    seed = int(np.random.SeedSequence([study.seed, member.index, number]).generate_state(1)[0])
+    bounds = np.array([[box["g_low"], box["g_high"]], [box["tau_low"], box["tau_high"]]])
+    result = adaptive_pso(objective, bounds, particles=int(box["particles"]), iterations=int(box["iterations"]),
+                          seed=seed)
+    if not result.success:
+        raise _NothingStable(f"controller {spec.label!r} found no stable (g, tau) in its box "
+                             f"g in [{box['g_low']:g}, {box['g_high']:g}] N/m, tau in [{box['tau_low']:g}, "
+                             f"{box['tau_high']:g}] s")
+    gains = np.zeros(n)
+    gains[j] = float(result.x[0])
+    delays = base_delays.copy()
+    delays[j] = float(result.x[1])
+    return gains, delays
+
+
 def _with_loop(plant, gains, delays):
     import dataclasses
 
@@ -136,6 +185,63 @@ def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
         characteristic = plant_characteristic(plant, channel=plant.channels[j].name)
     analysis = analyze_quasi_polynomial(characteristic.at_gain(float(gains[j])))
     return bool(analysis.is_stable(float(delays[j])))
+
+
+def paper_structure(plant, channel: int):
+    """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
+    channels as channel `channel` (then the swarm's exact stability test applies), else None."""
+    from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
+        seat_quarter_car
+    from ..parameters import VehicleParameters
+
+    ch = plant.channels[channel]
+    names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
+             if paper_channel(sensor=s, actuator=a).sensor == ch.sensor and actuator == ch.actuator]
+    if not names:
+        return None
+    try:
+        p = plant.parameters()
+        values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
+        values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
+        parameters = VehicleParameters(**values)
+        same = seat_quarter_car(parameters, channel=paper_channel(sensor=names[0][0], actuator=names[0][1]))
+    except (KeyError, TdsuspensionError):
+        return None
+    if len(plant.channels) != 1 or any(
+            not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
+            for k in ("M", "C", "K", "B_x", "E", "sensors")):
+        return None
+    return parameters, names[0][0], names[0][1]
+
+
+def swarm_stable(plant, channel: int, gains: np.ndarray, delays: np.ndarray, *, cache: dict | None = None
+                 ) -> np.ndarray:
+    """Stability of a batch of loops of `plant` in which only channel `channel` is active:
+    the paper's vectorised exact test (:func:`tdsuspension.stability.stable_mask`) when the
+    plant is the paper's model (:func:`paper_structure`), else :func:`loop_stable` on the
+    plant's exact characteristic, computed once. `cache` (a dict kept by the caller for
+    this plant) holds both between calls."""
+    cache = {} if cache is None else cache
+    g, tau = gains[:, channel], delays[:, channel]
+    ok = np.isfinite(g) & np.isfinite(tau) & (tau >= 0)
+    out = np.zeros(g.size, dtype=bool)
+    if not ok.any():
+        return out
+    if "paper" not in cache:
+        cache["paper"] = paper_structure(plant, channel)
+    if cache["paper"] is not None:
+        from ..stability import stable_mask
+
+        parameters, sensor, actuator = cache["paper"]
+        out[ok] = stable_mask(parameters, g[ok], tau[ok], sensor=sensor, actuator=actuator)
+        return out
+    if "characteristic" not in cache:
+        from ..stability.characteristic import plant_characteristic
+
+        cache["characteristic"] = plant_characteristic(plant, channel=plant.channels[channel].name)
+    for i in np.flatnonzero(ok):
+        out[i] = loop_stable(plant, gains[i], delays[i], characteristic=cache["characteristic"])
+    return out
 
 
 def margin_columns(margins) -> list[str]:
@@ -307,11 +413,19 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     delays0 = np.array([c.delay for c in plant.channels])
     batch_delays = [delays0]
     characteristic = {}
+    screen: dict = {}
     for row, spec in zip(rows, specs):
         try:
-            gains, delays = _controller_settings(study, member, spec, plant)
+            if spec.kind == "optimised":
+                gains, delays = _optimise_case(study, member, spec, plant, road, speed, screen,
+                                               number=[c.label for c in study.controllers].index(spec.label))
+            else:
+                gains, delays = _controller_settings(study, member, spec, plant)
         except ParameterError as exc:
             row.update(status="invalid", error=str(exc))
+            continue
+        except _NothingStable as exc:
+            row.update(status="unstable", error=str(exc))
             continue
         active = np.flatnonzero(gains)
         if active.size:

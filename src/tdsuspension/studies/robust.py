@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import check_callable, check_choice, check_flag
-from ..errors import ParameterError, TdsuspensionError
+from ..errors import ParameterError
 from .cases import members as study_members
 from .evaluators import case_objective
 from .spec import Study
@@ -105,34 +105,6 @@ class _Prepared:
     road: object
     speed: float
     reference: dict
-    paper: tuple | None          # (VehicleParameters, sensor, actuator) of the paper's model
-
-
-def _paper_structure(plant, channel: int):
-    """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
-    channels as channel `channel` (then the swarm's exact stability test applies), else None."""
-    from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
-        seat_quarter_car
-    from ..parameters import VehicleParameters
-
-    ch = plant.channels[channel]
-    names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
-             if paper_channel(sensor=s, actuator=a).sensor == ch.sensor and actuator == ch.actuator]
-    if not names:
-        return None
-    try:
-        p = plant.parameters()
-        values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-        values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-        parameters = VehicleParameters(**values)
-        same = seat_quarter_car(parameters, channel=paper_channel(sensor=names[0][0], actuator=names[0][1]))
-    except (KeyError, TdsuspensionError):
-        return None
-    if len(plant.channels) != 1 or any(
-            not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
-            for k in ("M", "C", "K", "B_x", "E", "sensors")):
-        return None
-    return parameters, names[0][0], names[0][1]
 
 
 class PopulationObjective:
@@ -191,12 +163,11 @@ class PopulationObjective:
             rms = self._measure(plant, road, speed, np.zeros((1, len(plant.channels))),
                                 np.array([[c.delay for c in plant.channels]]))
             self.members.append(_Prepared(index=member.index, plant=plant, road=road, speed=speed,
-                                          reference={k: float(v[0]) for k, v in rms.items()},
-                                          paper=_paper_structure(plant, self.channel)))
+                                          reference={k: float(v[0]) for k, v in rms.items()}))
         if not self.members:
             raise ParameterError(f"{study.name}: every member of the population is invalid, which is not allowed "
                                  f"for a robust design (first: {self.invalid[0][1]})")
-        self._characteristic: dict[int, object] = {}
+        self._screens: dict[int, dict] = {}
         self.evaluations = 0
 
     def _scales(self, member) -> dict[str, tuple[str, float]]:
@@ -222,42 +193,16 @@ class PopulationObjective:
         return gains, delays
 
     def _measure(self, plant, road, speed, gains, delays) -> dict[str, np.ndarray]:
-        from ..frequency import plant_transfer_function
-        from ..stationary import RoadSpectrum, stationary_rms_batch
-        from .evaluators import BAND_RTOL
+        from .evaluators import _spectral
 
-        if self.study.road == "harmonic":
-            h = plant_transfer_function(plant, [road.omega], outputs=self.outputs, gains=gains, delays=delays,
-                                        speed=speed)
-            return {k: road.amplitude * np.abs(v[..., 0]) / math.sqrt(2.0) for k, v in h.items()}
-        batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays,
-                                     outputs=self.outputs, speed=speed, rtol=BAND_RTOL,
-                                     stable=np.ones(len(gains), dtype=bool))
-        return batch.rms
+        rms, _ = _spectral(self.study, plant, road, speed, gains, delays, self.outputs,
+                           np.ones(len(gains), dtype=bool))
+        return rms
 
     def _stable(self, member: _Prepared, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
-        j = self.channel
-        g, tau = gains[:, j], delays[:, j]
-        ok = np.isfinite(g) & np.isfinite(tau) & (tau >= 0)
-        out = np.zeros(g.size, dtype=bool)
-        if not ok.any():
-            return out
-        if member.paper is not None:
-            from ..stability import stable_mask
+        from .evaluators import swarm_stable
 
-            parameters, sensor, actuator = member.paper
-            out[ok] = stable_mask(parameters, g[ok], tau[ok], sensor=sensor, actuator=actuator)
-            return out
-        from .evaluators import loop_stable
-
-        if member.index not in self._characteristic:
-            from ..stability.characteristic import plant_characteristic
-
-            self._characteristic[member.index] = plant_characteristic(member.plant,
-                                                                      channel=member.plant.channels[j].name)
-        for i in np.flatnonzero(ok):
-            out[i] = loop_stable(member.plant, gains[i], delays[i], characteristic=self._characteristic[member.index])
-        return out
+        return swarm_stable(member.plant, self.channel, gains, delays, cache=self._screens.setdefault(member.index, {}))
 
     def objectives(self, g, tau) -> np.ndarray:
         """J of every member for each ``(g[i], tau[i])``: shape (p, n_members); ``inf`` where

@@ -33,7 +33,12 @@ ROAD_FACTORS = ("speed", "road_class")
 #: ``margins = [...]``: stability margins added as columns (``docs/studies.md``).
 MARGINS = ("delay", "gain")
 #: Controller kinds and their parameters.
-CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau")}
+CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau"),
+                    "optimised": ("g_low", "g_high", "tau_low", "tau_high", "particles", "iterations")}
+#: Defaults of the parameters a controller kind need not be given: the search box (N/m, s)
+#: and budget of ``optimised``, (g, tau) chosen per case by the paper's adaptive PSO.
+CONTROLLER_DEFAULTS = {"optimised": {"g_low": -2.0e5, "g_high": 2.0e5, "tau_low": 0.0, "tau_high": 2.0,
+                                     "particles": 16.0, "iterations": 20.0}}
 
 _TOP = {"format", "name", "model", "road", "evaluator", "seed", "samples", "sampling", "chunk", "factors",
         "controller", "parameters", "road_class", "speed", "amplitude", "omega", "duration", "settle", "dt",
@@ -296,12 +301,22 @@ def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
                                                          "label = \"...\"")
         labels.add(tag)
         values = []
+        defaults = CONTROLLER_DEFAULTS.get(kind, {})
         for key in CONTROLLER_KINDS[kind]:
-            if key not in entry:
+            if key not in entry and key not in defaults:
                 raise ParameterError(f"{label}: {where}.{key} is missing: a {kind!r} controller needs "
                                      f"{', '.join(CONTROLLER_KINDS[kind])}")
-            bounds = {"nonnegative": True} if key == "tau" else {}
-            values.append((key, float(_number(label, f"{where}.{key}", entry[key], **bounds))))
+            bounds = {"nonnegative": True} if key.startswith("tau") else {}
+            if key == "particles":
+                bounds = {"integer": True, "low": 5, "high": 1000}
+            elif key == "iterations":
+                bounds = {"integer": True, "low": 1, "high": 10_000}
+            values.append((key, float(_number(label, f"{where}.{key}", entry.get(key, defaults.get(key)), **bounds))))
+        if kind == "optimised":
+            box = dict(values)
+            for low, high in (("g_low", "g_high"), ("tau_low", "tau_high")):
+                if not box[high] > box[low]:
+                    raise _refuse(label, f"{where}.{high}", box[high], f"must be > {low} = {box[low]!r}")
         channel = entry.get("channel")
         if channel is not None and not isinstance(channel, str):
             raise _refuse(label, f"{where}.channel", channel, "must be a channel's name")
@@ -395,7 +410,7 @@ def _check_against_model(label: str, study: Study) -> None:
     known = {**plant.parameters(), **{a: None for a, _ in plant.aliases}}
     labels = {c.label: c for c in study.controllers}
     for c in study.controllers:
-        if c.kind == "delay":
+        if c.kind in ("delay", "optimised"):
             if not plant.channels:
                 raise ParameterError(f"{label}: controller {c.label!r} is not allowed: model {plant.name!r} has no "
                                      "delayed feedback channel")
