@@ -2,9 +2,12 @@
 this process, on a local Dask cluster of 1 and 2 workers, and on a plain
 ``concurrent.futures.ProcessPoolExecutor`` over the same chunks (the other tool, measured
 in the same run); the overhead of the cluster path against the in-process path for a large
-spectral study; and a flop-count bound per case.
+spectral study; a flop-count bound per case; the random-road stationary RMS of a batch of
+delayed loops by the shared panel rule (``stationary_rms_batch``) against the adaptive
+quadrature loop by loop (``stationary_rms(method="quadrature")``, scipy's ``quad_vec``);
+and the designs per second of the robust-design objective.
 
-Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py [--large 100000]
+Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py [--large 100000] [--panels 32]
 
 Figures, not assertions (the tables are checked equal, which is a correctness check).
 """
@@ -140,12 +143,72 @@ def _all_chunks(study):
     return _chunks(population, _members_per_chunk(study, len(population)))
 
 
+def _panels(k: int) -> None:
+    from tdsuspension.models import seat_quarter_car
+    from tdsuspension.road import RandomRoad
+    from tdsuspension.stationary import RoadSpectrum, stationary_rms, stationary_rms_batch
+
+    plant = seat_quarter_car()
+    spectrum = RoadSpectrum.of_road(RandomRoad.paper())
+    rng = np.random.default_rng(3)
+    gains = rng.uniform(5000.0, 30000.0, (k, 1))
+    delays = rng.uniform(0.5, 1.0, (k, 1))
+    stable = np.ones(k, dtype=bool)
+    stationary_rms_batch(plant, spectrum, gains=gains[:2], delays=delays[:2], stable=stable[:2])   # warm
+    started = time.perf_counter()
+    batch = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, stable=stable)
+    panels = time.perf_counter() - started
+    loops = min(k, 4)
+    started = time.perf_counter()
+    worst = 0.0
+    for i in range(loops):
+        loop = plant.with_channel("suspension", gain=float(gains[i, 0]), delay=float(delays[i, 0]))
+        exact = stationary_rms(loop, spectrum, method="quadrature").rms
+        worst = max(worst, max(abs(batch.rms[n][i] / exact[n] - 1) for n in exact if np.isfinite(exact[n])
+                               and exact[n] > 0))
+    quad = (time.perf_counter() - started) / loops
+    n = 3
+    flops = batch.nodes * k * (8 / 3 * n ** 3 * 4)
+    print(f"\nrandom-road stationary RMS, paper's band, {k} delayed loops of the paper's model (stability given)")
+    print(f"  panel rule, one batch:           {panels:8.3f} s  ({panels / k * 1e3:.1f} ms per loop, "
+          f"{batch.nodes} nodes, change {batch.change:.1e})")
+    print(f"  adaptive quad_vec, per loop:     {quad:8.3f} s  (mean of {loops}; ratio {quad / (panels / k):.0f}x)")
+    print(f"  largest relative difference:     {worst:.1e}")
+    print(f"  flop bound (one complex {n}x{n} solve per node and loop): {flops / 1e6:.1f} Mflop; "
+          f"{flops / panels / 1e9:.3f} Gflop/s achieved")
+
+
+def _robust() -> None:
+    from tdsuspension.studies import parse_study
+    from tdsuspension.studies.robust import PopulationObjective
+
+    text = ('format = 1\nroad = "harmonic"\n[factors]\nm_p = { values = [50.0, 70.0, 90.0, 120.0] }\n'
+            'c2 = { values = [500.0, 1000.0, 1500.0] }\n[[controller]]\nname = "delay"\ng = 1.0\ntau = 0.5\n')
+    objective = PopulationObjective(parse_study(text))
+    rng = np.random.default_rng(4)
+    swarm = np.column_stack([rng.uniform(-2e5, 2e5, 40), rng.uniform(0.0, 2.0, 40)])
+    objective(swarm)                # warm: the exact stability tables of each member
+    swarm = np.column_stack([rng.uniform(-2e5, 2e5, 40), rng.uniform(0.0, 2.0, 40)])
+    started = time.perf_counter()
+    objective(swarm)
+    seconds = time.perf_counter() - started
+    print(f"\nrobust objective, harmonic road, {len(objective.members)} members (grid values), swarm of 40")
+    print(f"  {seconds:.3f} s per swarm: {40 / seconds:.0f} designs/s on the whole population, "
+          f"{40 * len(objective.members) / seconds:.0f} member-designs/s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--spectral", type=int, default=200, help="members of the delayed spectral study")
     parser.add_argument("--time", type=int, default=40, help="members of the time study")
     parser.add_argument("--large", type=int, default=100_000, help="cases of the large passive spectral study")
+    parser.add_argument("--panels", type=int, default=32, help="delayed loops of the stationary-RMS batch")
+    parser.add_argument("--only", choices=("all", "panels", "robust"), default="all",
+                        help="run one part (panels, robust) or all of it")
     args = parser.parse_args()
+    if args.only != "all":
+        {"panels": lambda: _panels(args.panels), "robust": _robust}[args.only]()
+        return
     import dask
     import distributed
 
@@ -165,6 +228,8 @@ def main() -> None:
     _compare(large, parse_study(SPECTRAL.format(samples=4, chunk="", delay="")),
              f"large spectral study: {args.large} passive cases (eigenvalue stability, line response)",
              pool=False, workers=(2,))
+    _panels(args.panels)
+    _robust()
 
 
 if __name__ == "__main__":
