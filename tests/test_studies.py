@@ -249,6 +249,19 @@ def test_time_evaluator_on_the_half_car_against_the_exact_spectral_value():
     assert abs(delay / passive - 1) > 0.05
 
 
+def test_time_evaluator_fails_alone_a_delay_shorter_than_the_step():
+    """The simulator needs at least one step of delay: such a case is failed with the reason,
+    its member's other cases are simulated."""
+    text = ('format = 1\nroad = "harmonic"\nevaluator = "time"\nduration = 2.0\nsettle = 1.0\ndt = 0.002\n'
+            '[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\ng = 1000.0\ntau = 0.001\n'
+            '[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
+    table = run_study(parse_study(text), workers=0).set_index("controller")
+    assert table.loc["delay", "status"] == "failed" and "shorter than the step dt" in table.loc["delay", "error"]
+    assert math.isnan(table.loc["delay", "body_acceleration"])
+    assert table.loc["passive", "status"] == "ok" and table.loc["long", "status"] == "ok"
+    assert table.loc["long", "body_acceleration"] > 0 and math.isfinite(table.loc["long", "objective"])
+
+
 def test_sobol_indices_of_an_additive_function():
     """f = 3 x1 + x2 with x1, x2 uniform on [0, 1] and [0, 2]: S1 = 9/13, S2 = 4/13 (first
     and total order alike), from the study's Saltelli blocks."""

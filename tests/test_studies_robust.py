@@ -267,3 +267,18 @@ def test_an_optimised_controller_finds_each_case_its_own_design():
     assert (alone["g"], alone["tau"]) == (found.loc[1, "g"], found.loc[1, "tau"])
     with pytest.raises(ParameterError, match="g_high = -3.0 is not allowed: must be > g_low"):
         parse_study(text + "g_low = 5.0\ng_high = -3.0\n")
+
+
+def test_random_road_population_objective_is_the_tables():
+    """The paper's random road (continuous spectrum, panel quadrature): the population's J at
+    a design is the study table's objective of the same members with that controller."""
+    g, tau = -33108.8, 0.992
+    text = POPULATION.format(factors='m_p = { values = [50.0, 120.0] }').replace(
+        'road = "harmonic"', 'road = "random"').replace("g = 18815.15", f"g = {g!r}").replace(
+        "tau = 0.868", f"tau = {tau!r}")
+    population = parse_study(text)
+    table = run_study(population, workers=0)
+    delay = table[table["controller"] == "delay"].sort_values("member")
+    values = PopulationObjective(population).objectives([g], [tau])[0]
+    np.testing.assert_allclose(values, delay["objective"].to_numpy(), rtol=1e-12)
+    assert np.all(np.isfinite(values)) and abs(values[0] / values[1] - 1) > 1e-3

@@ -328,8 +328,9 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     simulated = np.zeros(k, dtype=bool)
     if not runnable.any():
         return rms, peak, simulated
+    # the study screened every loop before (unstable cases are never simulated)
     result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable], delays=delays[runnable],
-                            speed=speed, outputs=names, keep_states=False)
+                            speed=speed, outputs=names, keep_states=False, check_stability=False)
     window = result.time >= settle
     for n in names:
         rms[n][runnable] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
