@@ -48,6 +48,7 @@ __all__ = [
     "PlantEvaluation",
     "PlantSpectralEvaluator",
     "PlantTimeDomainEvaluator",
+    "window_statistics",
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
@@ -932,32 +933,14 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def _run(self, g, tau) -> dict:
         """(rms, peaks, a_w) of the window for gains `g` and delays `tau` of the channel."""
-        from ..metrics import wk_filter
-        from ..simulation import simulate_plant
-
         j = self.plant.channel_names.index(self.channel)
         k = len(self.plant.channels)
-        rms_values = {name: np.empty(g.size) for name in self._outputs}
-        peaks = {name: np.empty(g.size) for name in self._outputs}
-        a_w = np.empty(g.size)
-        for start in range(0, g.size, self.chunk):
-            part = slice(start, start + self.chunk)
-            gains = np.zeros((g[part].size, k))
-            delays = np.zeros((g[part].size, k))
-            gains[:, j], delays[:, j] = g[part], tau[part]
-            result = simulate_plant(self.plant, self.road, duration=self.duration, dt=self.dt, gains=gains,
-                                    delays=delays, speed=self.speed, hold=self.hold, outputs=self._outputs,
-                                    keep_states=False)
-            window = result.time >= self.settle - 1e-9 * self.dt
-            bounded = result.bounded
-            for name in self._outputs:
-                x = result.outputs[name][:, window]
-                rms_values[name][part] = np.where(bounded, rms(x), np.inf)
-                peaks[name][part] = np.where(bounded, peak(x), np.inf)
-            # W_k from t = 0: its own transient has died out by the settle time
-            weighted = wk_filter(result.outputs[self.comfort_output], self.dt)[:, window]
-            a_w[part] = np.where(bounded, rms(weighted), np.inf)
-        return rms_values, peaks, a_w
+        gains = np.zeros((g.size, k))
+        delays = np.zeros((g.size, k))
+        gains[:, j], delays[:, j] = g, tau
+        return window_statistics(self.plant, self.road, gains=gains, delays=delays, outputs=self._outputs,
+                                 comfort_output=self.comfort_output, duration=self.duration, settle=self.settle,
+                                 dt=self.dt, speed=self.speed, hold=self.hold, chunk=self.chunk)
 
     @cached_property
     def _passive(self):
@@ -973,6 +956,52 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def _measure(self, g, tau):
         return self._run(g, tau)
+
+
+def window_statistics(plant, road, *, gains, delays, outputs, comfort_output, duration, settle, dt,
+                      speed=None, hold="linear", chunk=256) -> tuple[dict, dict, np.ndarray]:
+    """RMS, peaks and ISO 2631-1 ``a_w`` over ``settle <= t <= duration`` of batched simulations.
+
+    Parameters
+    ----------
+    plant : Plant
+    road : Road
+    gains, delays : ndarray, shape (p, n_channels)
+        Every channel's gain and delay (s) per particle.
+    outputs : list of str
+    comfort_output : str
+        The acceleration output weighted by W_k.
+    duration, settle, dt : float
+        s.
+
+    Returns
+    -------
+    rms, peaks : dict of str -> ndarray, shape (p,)
+        ``inf`` for an unbounded run.
+    a_w : ndarray, shape (p,)
+        m/s^2.
+    """
+    from ..metrics import wk_filter
+    from ..simulation import simulate_plant
+
+    p = gains.shape[0]
+    rms_values = {name: np.empty(p) for name in outputs}
+    peaks = {name: np.empty(p) for name in outputs}
+    a_w = np.empty(p)
+    for start in range(0, p, chunk):
+        part = slice(start, start + chunk)
+        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[part], delays=delays[part],
+                                speed=speed, hold=hold, outputs=outputs, keep_states=False)
+        window = result.time >= settle - 1e-9 * dt
+        bounded = result.bounded
+        for name in outputs:
+            x = result.outputs[name][:, window]
+            rms_values[name][part] = np.where(bounded, rms(x), np.inf)
+            peaks[name][part] = np.where(bounded, peak(x), np.inf)
+        # W_k from t = 0: its own transient has died out by the settle time
+        weighted = wk_filter(result.outputs[comfort_output], dt)[:, window]
+        a_w[part] = np.where(bounded, rms(weighted), np.inf)
+    return rms_values, peaks, a_w
 
 
 #: Evaluators by name.

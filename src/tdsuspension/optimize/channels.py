@@ -1,0 +1,669 @@
+"""Design with several delayed channels: tune any subset of the channels' ``(g_j, tau_j)``.
+
+A :class:`DesignSpace` names the tuned variables (``g_front``, ``tau_rear``, ...) with
+their bounds; the channels' other gains and delays stay at the plant's values. A
+:class:`ChannelEvaluator` screens every particle by the several-delay stability verdict
+(:func:`screen_stability`) and measures the stable ones with a strategy:
+:class:`SpectralMeasurement` (exact steady state of a sum-of-sinusoids road, every channel
+in :func:`~tdsuspension.frequency.plant_transfer_function`) or :class:`TimeMeasurement`
+(batched :func:`~tdsuspension.simulation.simulate_plant`). :func:`optimize_channels` runs
+the optimiser of :data:`~tdsuspension.optimize.baselines.METHODS` on the design space.
+
+The screen and its three paths: ``docs/objective.md``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .._validation import check_array, check_callable, check_choice, check_flag, check_real
+from ..errors import ParameterError
+from ..frequency import line_statistics, plant_transfer_function
+from ..limits import MAX_DELAY, MAX_GAIN
+from ..metrics import RideObjective, comfort_output, weighted_rms_lines
+from ..road import Road
+from .baselines import METHODS
+from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
+from .objective import check_scenario, window_statistics
+from .polish import Archive, PolishResult, polish as polish_search
+from .result import OptimizationResult
+
+__all__ = ["TunedVariable", "DesignSpace", "StabilityScreen", "screen_stability", "SpectralMeasurement",
+           "TimeMeasurement", "ChannelEvaluation", "ChannelEvaluator", "make_channel_evaluator",
+           "ChannelOptimization", "optimize_channels", "tunable_variables"]
+
+#: The kinds of tuned variable, by their prefix in a name such as ``g_front``.
+KINDS = {"g": "gain", "tau": "delay"}
+
+
+def tunable_variables(plant) -> tuple[str, ...]:
+    """``g_NAME`` and ``tau_NAME`` for every channel of `plant`."""
+    return tuple(f"{kind}_{c.name}" for c in plant.channels for kind in KINDS)
+
+
+@dataclass(frozen=True)
+class TunedVariable:
+    """One tuned parameter: the gain (N/m, N s/m for a velocity sensor) or the delay (s)
+    of a channel, within ``[low, high]``."""
+
+    name: str
+    channel: str
+    kind: str
+    low: float
+    high: float
+
+    def to_dict(self) -> dict[str, object]:
+        return {"name": self.name, "channel": self.channel, "kind": self.kind, "bounds": [self.low, self.high]}
+
+
+def _check_bounds(name: str, option: str, kind: str, low: float, high: float) -> tuple[float, float]:
+    low, high = float(low), float(high)
+    if not (np.isfinite(low) and np.isfinite(high)) or not high > low:
+        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: must be LO:HI with finite "
+                             "numbers, HI > LO", parameter=option, value=(low, high))
+    if kind == "delay" and (low < 0 or high > MAX_DELAY):
+        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: delays must be within "
+                             f"[0, {MAX_DELAY:g}] s", parameter=option, value=(low, high))
+    if kind == "gain" and max(abs(low), abs(high)) > MAX_GAIN:
+        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: gains must be within "
+                             f"+-{MAX_GAIN:g} (see tdsuspension.limits)", parameter=option, value=(low, high))
+    return low, high
+
+
+@dataclass(frozen=True, eq=False)
+class DesignSpace:
+    """The tuned variables of a plant's channels; the others keep the plant's values.
+
+    Attributes
+    ----------
+    plant : Plant
+        Gives the fixed gains and delays.
+    variables : tuple of TunedVariable
+    """
+
+    plant: object = field(repr=False)
+    variables: tuple
+
+    @classmethod
+    def from_names(cls, plant, tune, *, bounds=None, g_bounds=DEFAULT_G_BOUNDS, tau_bounds=DEFAULT_TAU_BOUNDS,
+                   option: str = "tune", bounds_option: str = "bounds") -> "DesignSpace":
+        """The space of the variables named in `tune` (e.g. ``("g_front", "tau_front")``).
+
+        Parameters
+        ----------
+        plant : Plant
+        tune : sequence of str
+            ``g_NAME`` / ``tau_NAME`` of the plant's channels, each at most once.
+        bounds : dict of str -> (float, float), optional
+            Bounds by variable name; default `g_bounds` for a gain, `tau_bounds` for a delay.
+        g_bounds, tau_bounds : (float, float)
+            Default ranges, N/m (N s/m) and s.
+        option, bounds_option : str
+            How the caller names `tune` and `bounds` in a refusal (e.g. ``--tune``).
+        """
+        allowed = tunable_variables(plant)
+        names = [tune] if isinstance(tune, str) else list(tune)
+        if not names:
+            raise ParameterError(f"{option} is empty, which is not allowed: name at least one of "
+                                 f"{', '.join(allowed)}", parameter=option, value=tune)
+        bounds = dict(bounds or {})
+        for name in names:
+            if name not in allowed:
+                raise ParameterError(f"{option} {name!r} is not allowed: model {plant.name!r} has the variables "
+                                     f"{', '.join(allowed)}", parameter=option, value=name)
+        if len(set(names)) != len(names):
+            twice = next(n for n in names if names.count(n) > 1)
+            raise ParameterError(f"{option} {twice!r} is not allowed twice", parameter=option, value=twice)
+        for name in bounds:
+            if name not in names:
+                raise ParameterError(f"{bounds_option} {name}=... is not allowed: {name!r} is not tuned (tuned: "
+                                     f"{', '.join(names)})", parameter=bounds_option, value=name)
+        variables = []
+        for name in names:
+            prefix, _, channel = name.partition("_")
+            kind = KINDS[prefix]
+            default = g_bounds if kind == "gain" else tau_bounds
+            low, high = bounds.get(name, default)
+            variables.append(TunedVariable(name, channel, kind, *_check_bounds(name, bounds_option, kind, low, high)))
+        return cls(plant=plant, variables=tuple(variables))
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """shape (d, 2): ``[low, high]`` per variable."""
+        return np.array([[v.low, v.high] for v in self.variables], dtype=float)
+
+    @property
+    def tuned_delays(self) -> np.ndarray:
+        """bool, shape (d,): which variables are delays."""
+        return np.array([v.kind == "delay" for v in self.variables])
+
+    def channel_values(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Every channel's gains and delays, each shape (p, n_channels), for positions `x` (p, d)."""
+        x = check_array("x", x, ndim=2)
+        if x.shape[1] != len(self.variables):
+            raise ParameterError(f"x has shape {x.shape}, which is not allowed: must be (particles, "
+                                 f"{len(self.variables)}) with columns {', '.join(self.names)}")
+        names = self.plant.channel_names
+        gains = np.tile([c.gain for c in self.plant.channels], (x.shape[0], 1)).astype(float)
+        delays = np.tile([c.delay for c in self.plant.channels], (x.shape[0], 1)).astype(float)
+        for i, v in enumerate(self.variables):
+            (gains if v.kind == "gain" else delays)[:, names.index(v.channel)] = x[:, i]
+        return gains, delays
+
+    def to_dict(self) -> dict[str, object]:
+        return {"tuned": list(self.names), "bounds": {v.name: [v.low, v.high] for v in self.variables}}
+
+
+# ---------------------------------------------------------------------------------------
+# the stability screen
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StabilityScreen:
+    """The verdict on one design: ``stable``, the deciding ``method`` (a key of
+    :data:`tdsuspension.stability.plant_stability.METHODS`), whether the cross-checked
+    methods agree and, if not, why the design is refused."""
+
+    stable: bool
+    method: str
+    agree: bool = True
+    note: str = ""
+
+    def to_dict(self) -> dict[str, object]:
+        return {"stable": self.stable, "method": self.method, "methods_agree": self.agree, "note": self.note}
+
+
+def screen_stability(plant, *, one_delay: Callable | None = None) -> StabilityScreen:
+    """The several-delay stability verdict at the plant's gains and delays.
+
+    One active channel (or none): the exact one-delay analysis. Equal delays on the
+    active channels: the exact equal-delay analysis. Distinct delays: the spectral method
+    cross-checked by the argument principle; a design on which the two disagree is not
+    stable (its note says so).
+
+    Parameters
+    ----------
+    plant : Plant
+    one_delay : callable, optional
+        ``one_delay(channel, gain, delay) -> bool``, the exact one-delay verdict (e.g. a
+        cached one); default :func:`~tdsuspension.stability.switching.analyze_quasi_polynomial`
+        of the channel's quasi-polynomial.
+    """
+    from ..stability.plant_stability import _method, active_channels, analyze_plant_stability
+
+    method = _method(plant)
+    if method == "one delay":
+        active = active_channels(plant)
+        channel = active[0] if active else plant.channels[0]
+        if one_delay is None:
+            from ..stability.characteristic import plant_quasi_polynomial
+            from ..stability.switching import analyze_quasi_polynomial
+
+            def one_delay(name, gain, delay):
+                analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=name))
+                return bool(analysis.is_stable(delay))
+        return StabilityScreen(stable=bool(one_delay(channel.name, channel.gain, channel.delay)), method=method)
+    verdict = analyze_plant_stability(plant)
+    note = verdict.note
+    if method == "several delays" and not verdict.agree:
+        note = "infeasible: " + note
+    return StabilityScreen(stable=bool(verdict.stable), method=method, agree=bool(verdict.agree), note=note)
+
+
+# ---------------------------------------------------------------------------------------
+# measurement strategies
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SpectralMeasurement:
+    """The exact steady state of a sum-of-sinusoids road, every channel's gain and delay
+    in the closed loop (:func:`~tdsuspension.frequency.plant_transfer_function`); peaks
+    are the bound ``sum_i a_i |H(w_i)|`` (exact for one line).
+
+    Parameters
+    ----------
+    road : Road
+        A sum of sinusoids.
+    speed : float, optional
+        m/s, for the wheelbase delays.
+    """
+
+    road: Road
+    speed: float | None = None
+
+    name = "spectral"
+    window = {"kind": "stationary"}
+    #: Particles per batched transfer function (bounds the memory).
+    chunk = 64
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        if not self.road.has_spectrum:
+            raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
+                                 "of sinusoids (harmonic, multisine, random)")
+
+    @cached_property
+    def lines(self):
+        return self.road.sinusoids()
+
+    def measure(self, plant, gains, delays, *, outputs, comfort):
+        """(rms, peaks, a_w) for gains and delays of shape (p, n_channels)."""
+        lines = self.lines
+        p = gains.shape[0]
+        rms_values = {k: np.empty(p) for k in outputs}
+        peaks = {k: np.empty(p) for k in outputs}
+        a_w = np.empty(p)
+        for start in range(0, p, self.chunk):
+            part = slice(start, start + self.chunk)
+            h = plant_transfer_function(plant, lines.omega, outputs=outputs, gains=gains[part],
+                                        delays=delays[part], speed=self.speed)
+            r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+            for k in outputs:
+                rms_values[k][part], peaks[k][part] = r[k], b[k]
+            a_w[part] = weighted_rms_lines(h[comfort], lines.amplitude, lines.phase, lines.omega)
+        return rms_values, peaks, a_w
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class TimeMeasurement:
+    """Batched simulations of every channel (:func:`~tdsuspension.simulation.simulate_plant`),
+    RMS and peaks over ``settle <= t <= duration``.
+
+    Parameters
+    ----------
+    road : Road
+    duration, settle, dt : float
+        s (``0 <= settle < duration``).
+    speed : float, optional
+    hold : {"linear", "cubic"}
+    """
+
+    road: Road
+    duration: float
+    settle: float
+    dt: float = 1e-3
+    speed: float | None = None
+    hold: str = "linear"
+
+    name = "time"
+    chunk = 256
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.road, Road):
+            raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
+        duration = check_real("duration", self.duration, positive=True)
+        settle = check_real("settle", self.settle, nonnegative=True)
+        if settle >= duration:
+            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+        object.__setattr__(self, "duration", float(duration))
+        object.__setattr__(self, "settle", float(settle))
+        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+
+    @property
+    def window(self) -> dict:
+        return {"kind": "time", "settle": self.settle, "until": self.duration, "dt": self.dt}
+
+    def measure(self, plant, gains, delays, *, outputs, comfort):
+        return window_statistics(plant, self.road, gains=gains, delays=delays, outputs=outputs,
+                                 comfort_output=comfort, duration=self.duration, settle=self.settle, dt=self.dt,
+                                 speed=self.speed, hold=self.hold, chunk=self.chunk)
+
+
+#: Measurement strategies by evaluator name.
+MEASUREMENTS = {"spectral": SpectralMeasurement, "time": TimeMeasurement}
+
+
+# ---------------------------------------------------------------------------------------
+# the evaluation and the evaluator
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ChannelEvaluation:
+    """The plant's objective and constraints for a swarm of designs of several channels.
+
+    Attributes
+    ----------
+    model : str
+    channels : tuple of str
+    tuned : tuple of str
+    x : ndarray, shape (p, d)
+        The tuned variables.
+    gains, delays : ndarray, shape (p, n_channels)
+        Every channel's gain and delay (s).
+    objective, cost : ndarray, shape (p,)
+    feasible : ndarray of bool, shape (p,)
+    rms, peaks, ratios : dict of str -> ndarray, shape (p,)
+    passive_rms : dict of str -> float
+    constraints : dict of str -> ndarray of bool
+        ``tau_positive`` (every tuned delay > 0), ``stable`` and the plant's ride constraints.
+    stability : list of StabilityScreen
+        Per particle (None where a delay is negative: not analysed).
+    objective_definition : RideObjective
+    comfort : dict
+        ``output``, ``a_w`` (m/s^2, shape (p,)), ``passive_a_w``.
+    evaluator : str
+    window : dict
+    """
+
+    model: str
+    channels: tuple
+    tuned: tuple
+    x: np.ndarray
+    gains: np.ndarray
+    delays: np.ndarray
+    objective: np.ndarray
+    cost: np.ndarray
+    feasible: np.ndarray
+    rms: dict
+    peaks: dict
+    passive_rms: dict
+    ratios: dict
+    constraints: dict
+    stability: list
+    objective_definition: RideObjective
+    comfort: dict
+    evaluator: str
+    window: dict
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.x.shape[0])
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = list(self.constraints) if measured else ["tau_positive", "stable"]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+    def to_dict(self, particle: int = 0) -> dict[str, object]:
+        """JSON-ready values of one particle."""
+        i = check_real("particle", particle, integer=True, low=-self.n_particles, high=self.n_particles - 1)
+        i %= self.n_particles
+        pick = lambda v: np.asarray(v)[i].item()  # noqa: E731
+        screen = self.stability[i]
+        return {"evaluator": self.evaluator, "model": self.model,
+                "channels": {name: {"g": float(self.gains[i, j]), "tau": float(self.delays[i, j])}
+                             for j, name in enumerate(self.channels)},
+                "tuned": {name: float(self.x[i, k]) for k, name in enumerate(self.tuned)},
+                "objective": pick(self.objective), "feasible": pick(self.feasible),
+                "terms": {k: pick(v) for k, v in self.terms.items()},
+                "ratios": {k: pick(v) for k, v in self.ratios.items()},
+                "rms": {k: pick(v) for k, v in self.rms.items()},
+                "peaks": {k: pick(v) for k, v in self.peaks.items()},
+                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
+                "constraints": {k: pick(v) for k, v in self.constraints.items()},
+                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
+                "violated": self.violated[i],
+                "stability": None if screen is None else screen.to_dict(),
+                "window": dict(self.window),
+                "iso2631": {"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
+                            "passive_a_w": self.comfort["passive_a_w"]}}
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ChannelEvaluator:
+    """The plant's declared objective on a :class:`DesignSpace`, for a swarm of shape (p, d).
+
+    Every particle is screened by :func:`screen_stability` first (results cached per
+    design); unstable particles and those with a tuned delay ``<= 0`` are never measured.
+
+    Parameters
+    ----------
+    space : DesignSpace
+    measurement : SpectralMeasurement or TimeMeasurement
+    """
+
+    space: DesignSpace
+    measurement: object
+
+    def __post_init__(self) -> None:
+        from ..plant import Plant
+
+        if not isinstance(self.space, DesignSpace) or not isinstance(self.space.plant, Plant):
+            raise ParameterError("space is not allowed: must be a DesignSpace of a Plant")
+        if not isinstance(self.measurement, tuple(MEASUREMENTS.values())):
+            raise ParameterError(f"measurement = {self.measurement!r} is not allowed: must be a "
+                                 "SpectralMeasurement or a TimeMeasurement")
+        object.__setattr__(self, "_screens", {})
+
+    @property
+    def plant(self):
+        return self.space.plant
+
+    @property
+    def name(self) -> str:
+        return self.measurement.name
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        return comfort_output(self.plant)
+
+    @property
+    def _outputs(self) -> list[str]:
+        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+
+    @cached_property
+    def _passive(self):
+        k = len(self.plant.channels)
+        return self.measurement.measure(self.plant, np.zeros((1, k)), np.zeros((1, k)), outputs=self._outputs,
+                                        comfort=self.comfort_output)
+
+    @property
+    def passive_rms(self) -> dict[str, float]:
+        return {k: float(v[0]) for k, v in self._passive[0].items()}
+
+    @cached_property
+    def _characteristics(self) -> dict:
+        return {}
+
+    def _one_delay(self, channel: str, gain: float, delay: float) -> bool:
+        """The exact one-delay verdict, one analysis per (channel, gain) kept."""
+        from ..stability.characteristic import plant_characteristic
+        from ..stability.switching import analyze_quasi_polynomial
+
+        cache = self._characteristics
+        if channel not in cache:
+            cache[channel] = (plant_characteristic(self.plant, channel=channel), {})
+        characteristic, analyses = cache[channel]
+        if gain not in analyses:
+            analyses[gain] = analyze_quasi_polynomial(characteristic.at_gain(float(gain)))
+        return bool(analyses[gain].is_stable(delay))
+
+    def screen(self, gains: np.ndarray, delays: np.ndarray) -> list:
+        """:class:`StabilityScreen` per particle (None where a delay is negative)."""
+        out = []
+        names = self.plant.channel_names
+        for g_row, t_row in zip(gains, delays):
+            if np.any(t_row < 0):
+                out.append(None)
+                continue
+            key = (tuple(g_row.tolist()), tuple(t_row.tolist()))
+            if key not in self._screens:
+                plant = self.plant
+                for name, g, t in zip(names, g_row, t_row):
+                    plant = plant.with_channel(name, gain=float(g), delay=float(t))
+                self._screens[key] = screen_stability(plant, one_delay=self._one_delay)
+            out.append(self._screens[key])
+        return out
+
+    def evaluate(self, x) -> ChannelEvaluation:
+        """J, RMS values, peaks, the stability verdict and every constraint for positions `x` (p, d)."""
+        x = np.atleast_2d(check_array("x", x, ndim=None)).astype(float)
+        gains, delays = self.space.channel_values(x)
+        p = x.shape[0]
+        tuned_delays = x[:, self.space.tuned_delays]
+        tau_ok = np.all(tuned_delays > 0, axis=1) & np.all(delays >= 0, axis=1)
+        screens = self.screen(gains, delays)
+        stable = np.array([s is not None and s.stable for s in screens], dtype=bool)
+        measured = tau_ok & stable
+        names = self.objective.outputs
+        rms_values = {k: np.full(p, np.inf) for k in names}
+        peaks = {k: np.full(p, np.inf) for k in names}
+        a_w = np.full(p, np.inf)
+        if measured.any():
+            r, b, w = self.measurement.measure(self.plant, gains[measured], delays[measured],
+                                               outputs=self._outputs, comfort=self.comfort_output)
+            for k in names:
+                rms_values[k][measured] = r[k]
+                peaks[k][measured] = b[k]
+            a_w[measured] = w
+        passive = self.passive_rms
+        ride = self.objective.evaluate(rms_values, passive, peaks)
+        objective = np.where(measured, ride.value, np.inf)
+        constraints = {"tau_positive": tau_ok, "stable": stable,
+                       **{k: measured & v for k, v in ride.constraints.items()}}
+        feasible = np.logical_and.reduce(list(constraints.values()))
+        comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": float(self._passive[2][0])}
+        return ChannelEvaluation(model=self.plant.name, channels=self.plant.channel_names, tuned=self.space.names,
+                                 x=x, gains=gains, delays=delays, objective=objective,
+                                 cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
+                                 peaks=peaks, passive_rms=passive, ratios=ride.ratios, constraints=constraints,
+                                 stability=screens, objective_definition=self.objective, comfort=comfort,
+                                 evaluator=self.name, window=dict(self.measurement.window))
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of shape (p, d); ``+inf`` where infeasible."""
+        return self.evaluate(check_array("swarm", swarm, ndim=2)).cost
+
+
+def make_channel_evaluator(scenario, *, plant, tune, bounds=None, evaluator: str = "spectral",
+                           g_bounds=DEFAULT_G_BOUNDS, tau_bounds=DEFAULT_TAU_BOUNDS, speed: float | None = None,
+                           **options) -> ChannelEvaluator:
+    """The evaluator of a scenario on the variables `tune` of `plant` (see :meth:`DesignSpace.from_names`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    plant : Plant
+    tune : sequence of str
+    bounds : dict of str -> (float, float), optional
+    evaluator : {"spectral", "time"}
+    g_bounds, tau_bounds : (float, float)
+        Default ranges of tuned gains and delays.
+    speed : float, optional
+        m/s.
+    **options
+        ``dt``, ``hold`` of the time evaluator.
+    """
+    check_choice("evaluator", evaluator, MEASUREMENTS)
+    check_scenario(scenario)
+    space = DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds)
+    try:
+        if evaluator == "time":
+            settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
+            measurement = TimeMeasurement(road=scenario.road, speed=speed, **settings)
+        else:
+            measurement = SpectralMeasurement(road=scenario.road, speed=speed, **options)
+    except TypeError as exc:
+        raise ParameterError(f"an option of the {evaluator} evaluator is not allowed: {exc}") from None
+    return ChannelEvaluator(space=space, measurement=measurement)
+
+
+# ---------------------------------------------------------------------------------------
+# the optimiser
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ChannelOptimization:
+    """Outcome of :func:`optimize_channels`: the best design, its evaluation and the search."""
+
+    scenario: str
+    space: DesignSpace
+    x: np.ndarray
+    evaluation: ChannelEvaluation
+    search: OptimizationResult
+    seconds: float
+    polish: PolishResult | None = None
+
+    @property
+    def feasible(self) -> bool:
+        return bool(self.evaluation.feasible[0])
+
+    @property
+    def objective(self) -> float:
+        return float(self.evaluation.objective[0])
+
+    @property
+    def evaluator(self) -> str:
+        return self.evaluation.evaluator
+
+    def to_dict(self) -> dict[str, object]:
+        ev = self.evaluation.to_dict(0)
+        s = self.search
+        return {
+            "scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"], "method": s.method,
+            **self.space.to_dict(), "x": {n: float(v) for n, v in zip(self.space.names, self.x)},
+            "channels": ev["channels"], "objective": ev["objective"], "terms": ev["terms"],
+            "feasible": ev["feasible"],
+            "history": {"best": s.history_best.tolist(), "mean": s.history_mean.tolist(),
+                        **{n: s.history_x[:, i].tolist() for i, n in enumerate(self.space.names)}},
+            "evaluations": s.evaluations + (self.polish.evaluations if self.polish else 0),
+            "search_evaluations": s.evaluations,
+            "polish": None if self.polish is None else self.polish.to_dict(),
+            "seconds": self.seconds, "seed": s.seed, "particles": s.particles, "iterations": s.iterations,
+            "success": s.success, "message": s.message, "evaluation": ev, "options": s.options,
+        }
+
+
+def optimize_channels(scenario, *, plant, tune, bounds=None, evaluator: str = "spectral",
+                      method: str = "adaptive-pso", particles: int = 40, iterations: int = 100,
+                      seed: int | None = 0, g_bounds=DEFAULT_G_BOUNDS, tau_bounds=DEFAULT_TAU_BOUNDS,
+                      callback: Callable[[int, float], None] | None = None, polish: bool = True,
+                      **options) -> ChannelOptimization:
+    """Optimise the variables `tune` of the plant's channels on a scenario's road.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    plant : Plant
+        Its channels' gains and delays are the fixed values of the untuned variables.
+    tune : sequence of str
+        ``g_NAME`` / ``tau_NAME`` (see :func:`tunable_variables`).
+    bounds : dict of str -> (float, float), optional
+        Per tuned variable; default `g_bounds` (N/m) or `tau_bounds` (s).
+    evaluator : {"spectral", "time"}
+    method, particles, iterations, seed, callback, polish
+        As in :func:`~tdsuspension.optimize.optimize_feedback`.
+    **options
+        Of the evaluator (``speed``, ``dt``, ``hold``).
+
+    Returns
+    -------
+    ChannelOptimization
+    """
+    started = time.perf_counter()
+    check_choice("method", method, METHODS)
+    check_callable("callback", callback, optional=True)
+    polish = check_flag("polish", polish)
+    ev = make_channel_evaluator(scenario, plant=plant, tune=tune, bounds=bounds, evaluator=evaluator,
+                                g_bounds=g_bounds, tau_bounds=tau_bounds, **options)
+    space = ev.space
+    archive = Archive(ev)
+    search = METHODS[method](archive, space.bounds, particles=particles, iterations=iterations, seed=seed,
+                             callback=callback)
+    refined = None
+    x_best = search.x
+    if polish and search.success:
+        refined = polish_search(ev, space.bounds, archive, best_x=search.x, best_cost=search.cost)
+        x_best = refined.x
+    best = ev.evaluate(np.asarray(x_best, dtype=float)[None, :])
+    return ChannelOptimization(scenario=getattr(scenario, "name", "custom"), space=space,
+                               x=np.asarray(x_best, dtype=float), evaluation=best, search=search,
+                               seconds=time.perf_counter() - started, polish=refined)
