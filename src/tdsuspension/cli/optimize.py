@@ -78,6 +78,7 @@ def register(subparsers) -> None:
     s.add_argument("--tau-bounds", type=float, nargs=2, default=list(DEFAULT_TAU_BOUNDS),
                    metavar=("LO", "HI"),
                    help=f"delay range, s (default {DEFAULT_TAU_BOUNDS[0]:g} {DEFAULT_TAU_BOUNDS[1]:g})")
+    _add_channel_design_options(p, s)
     add_output_options(p)
     p.set_defaults(run=run_optimize)
 
@@ -90,8 +91,11 @@ def register(subparsers) -> None:
                     "exit code 1.")
     _add_problem_options(e)
     pt = e.add_argument_group("point")
-    pt.add_argument("--g", type=float, required=True, metavar="G", help="feedback gain, N/m")
-    pt.add_argument("--tau", type=float, required=True, metavar="T", help="feedback delay, s")
+    pt.add_argument("--g", type=float, default=None, metavar="G",
+                    help="feedback gain, N/m (required for a model with one delayed channel)")
+    pt.add_argument("--tau", type=float, default=None, metavar="T",
+                    help="feedback delay, s (required for a model with one delayed channel)")
+    _add_channel_point_options(e, pt)
     add_output_options(e, plot=False)
     e.set_defaults(run=run_evaluate)
 
@@ -196,6 +200,9 @@ def _point_line(label: str, ev: dict) -> str:
 
 def run_optimize(args) -> int:
     from .._json import to_jsonable
+
+    if _channel_design(args):
+        return _run_optimize_channels(args)
     from ..optimize.feedback import optimize_feedback
 
     scenario, model, options = _problem(args)
@@ -254,6 +261,12 @@ def run_optimize(args) -> int:
 def run_evaluate(args) -> int:
     from ..optimize.feedback import evaluate_feedback
 
+    if _channel_design(args):
+        return _run_evaluate_channels(args)
+    if args.g is None or args.tau is None:
+        raise ParameterError("--g and --tau are required for a model with one delayed channel (the gain, N/m, "
+                             "and the delay, s, of the point)")
+
     scenario, model, options = _problem(args)
     evaluation = evaluate_feedback(scenario, args.g, args.tau, evaluator=args.evaluator,
                                    model=model, **options)
@@ -265,6 +278,13 @@ def run_evaluate(args) -> int:
     out["simulated"] = out["stable"] and evaluation.evaluator == "time"
     from .._json import to_jsonable
 
+    margins = None
+    if not _is_paper(args):
+        from ..stability.margins import stability_margins
+
+        plant = model.with_channel(model.channel_names[0], gain=float(args.g), delay=float(args.tau))
+        margins = stability_margins(plant, stable=out["stable"])
+        out.update(margins.to_dict())
     text = to_jsonable(out)
     lines = [f"road: {scenario.name}; evaluator: {evaluation.evaluator} ({text['window']['kind']} window)",
              _point_line("point", text)]
@@ -279,5 +299,179 @@ def run_evaluate(args) -> int:
         lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
                      f"(z_max {c['z_max']:g}); max tyre load {c['max_tire_dynamic_load']:.4g} N "
                      f"(static {c['static_load']:.1f} N)")
+    if margins is not None:
+        lines.append(margins.summary())
     emit(args, out, "\n".join(lines))
     return 0 if out["stable"] else 1
+
+
+# ---------------------------------------------------------------------------------------
+# several delayed channels: --tune, --bounds, --channel
+# ---------------------------------------------------------------------------------------
+def _add_channel_design_options(parser, group) -> None:
+    from ._model import add_channel_option
+
+    group.add_argument("--tune", default=None, metavar="VAR[,VAR...]",
+                       help="the channel variables to tune, e.g. g_front,tau_front,g_rear (g_NAME, tau_NAME of "
+                            "the model's channels); the others keep the model's or --channel's values; default "
+                            "every channel's g and tau for a model with several channels")
+    group.add_argument("--bounds", action="append", default=[], metavar="VAR=LO:HI",
+                       help="range of one tuned variable (repeatable); default --g-bounds for a gain, "
+                            "--tau-bounds for a delay")
+    add_channel_option(parser.add_argument_group("channels (models with several delayed channels)"))
+
+
+def _add_channel_point_options(parser, group) -> None:
+    from ._model import add_channel_option
+
+    add_channel_option(group)
+
+
+def _channel_design(args) -> bool:
+    """Whether the command works on several channels: a model other than the paper's with
+    several channels, or --tune/--bounds/--channel."""
+    if getattr(args, "tune", None) is not None or getattr(args, "bounds", None) or args.channels:
+        if _is_paper(args):
+            raise ParameterError(f"{'--tune' if getattr(args, 'tune', None) is not None else '--bounds' if getattr(args, 'bounds', None) else '--channel'} "
+                                 f"is not allowed with --model = {args.model!r}: the paper's model has one "
+                                 "channel, set by --g-bounds/--tau-bounds (optimize) or --g/--tau (evaluate)")
+        return True
+    if _is_paper(args):
+        return False
+    from ..models import load_model
+
+    return len(load_model(args.model).channels) > 1
+
+
+def _parse_bounds(items) -> dict:
+    out = {}
+    for text in items:
+        name, eq, rest = (part.strip() for part in text.partition("="))
+        lo_text, colon, hi_text = rest.partition(":")
+        try:
+            lo, hi = float(lo_text), float(hi_text)
+        except ValueError:
+            lo = hi = float("nan")
+        if not eq or not colon or not name or lo != lo or hi != hi:
+            raise ParameterError(f"--bounds {text!r} is not allowed: the form is VAR=LO:HI with numbers "
+                                 "(e.g. g_front=-20000:20000)", parameter="bounds", value=text)
+        if name in out:
+            raise ParameterError(f"--bounds {text!r} is not allowed: {name} is given twice",
+                                 parameter="bounds", value=text)
+        out[name] = (lo, hi)
+    return out
+
+
+def _channel_problem(args):
+    """(scenario, plant) of a several-channel design: --set and --channel applied."""
+    from ._model import plant_from_args
+
+    if args.evaluator is None:
+        args.evaluator = "spectral"
+    for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
+        if value is not None:
+            raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
+                                 "paper's model; a model file declares its travel limits, and --set "
+                                 "NAME=VALUE changes its parameters")
+    if getattr(args, "g", None) is not None or getattr(args, "tau", None) is not None:
+        raise ParameterError(f"--g/--tau are not allowed with --model = {args.model!r} here: set each "
+                             "channel with --channel NAME:g=VALUE,tau=VALUE")
+    return _scenario(args), plant_from_args(args)
+
+
+def _channels_line(ev: dict) -> str:
+    return ", ".join(f"{name}: g = {c['g']:.10g}, tau = {c['tau']:.10g} s" for name, c in ev["channels"].items())
+
+
+def _channel_state(ev: dict) -> str:
+    if not ev["constraints"]["tau_positive"]:
+        return "INFEASIBLE: a tuned delay is not > 0"
+    if not ev["constraints"]["stable"]:
+        note = (ev["stability"] or {}).get("note") or ""
+        return "the closed loop is UNSTABLE: not evaluated" + (f" ({note})" if note else "")
+    return "feasible" if ev["feasible"] else "INFEASIBLE: " + ", ".join(ev["violated"])
+
+
+def _run_optimize_channels(args) -> int:
+    from .._json import to_jsonable
+    from ..optimize.channels import optimize_channels, tunable_variables
+
+    scenario, plant = _channel_problem(args)
+    if args.tune is None:
+        tune = list(tunable_variables(plant))
+    else:
+        tune = [part.strip() for part in args.tune.split(",")]
+    show = not args.json and sys.stderr.isatty()
+    progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
+    try:
+        from ..optimize.channels import DesignSpace
+
+        space = DesignSpace.from_names(plant, tune, bounds=_parse_bounds(args.bounds), g_bounds=args.g_bounds,
+                                       tau_bounds=args.tau_bounds, option="--tune", bounds_option="--bounds")
+        result = optimize_channels(scenario, plant=plant, tune=space, evaluator=args.evaluator, method=args.method, particles=args.particles,
+                                   iterations=args.iterations, seed=args.seed, callback=progress,
+                                   polish=args.polish)
+    finally:
+        progress.close()
+    out = to_jsonable(result.to_dict())
+    ev = out["evaluation"]
+    out["stable"] = bool(ev["constraints"]["stable"])
+    out["simulated"] = out["stable"] and result.evaluator == "time"
+    box = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in out["bounds"].items())
+    j = ev["objective"]
+    lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {result.evaluator} "
+             f"({ev['window']['kind']} window); method: {result.search.method}, {result.search.particles} "
+             f"particles x {result.search.iterations} iterations, seed {result.search.seed}",
+             f"tuned: {box}",
+             f"best: {_channels_line(ev)}; J = {'undefined' if j is None else f'{j:.8g}'} ({_channel_state(ev)})"]
+    lines += _terms_lines(ev)
+    if ev["stability"] is not None:
+        lines.append(f"stability: {ev['stability']['method']}")
+    if not result.feasible:
+        lines.append("no feasible point was found (exit code 1): "
+                     + (result.search.message or "every particle violated a constraint"))
+    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
+    if args.plot:
+        from ..plotting import plot_convergence
+
+        plot_convergence([(scenario.name, result)], path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0 if result.feasible else 1
+
+
+def _run_evaluate_channels(args) -> int:
+    import numpy as np
+
+    from .._json import to_jsonable
+    from ..optimize.channels import DesignSpace, make_channel_evaluator
+    from ..stability.margins import stability_margins
+
+    scenario, plant = _channel_problem(args)
+    ev = make_channel_evaluator(scenario, plant=plant, tune=DesignSpace.fixed(plant), evaluator=args.evaluator)
+    evaluation = ev.evaluate(np.empty((1, 0)))
+    out = evaluation.to_dict(0)
+    del out["tuned"]
+    out["scenario"] = scenario.name
+    out["stable"] = bool(evaluation.constraints["stable"][0])
+    out["simulated"] = out["stable"] and evaluation.evaluator == "time"
+    margins = stability_margins(plant, stable=out["stable"])
+    out.update(margins.to_dict())
+    text = to_jsonable(out)
+    j = text["objective"]
+    lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {evaluation.evaluator} "
+             f"({text['window']['kind']} window)",
+             f"point: {_channels_line(text)}; J = {'undefined' if j is None else f'{j:.8g}'} "
+             f"({_channel_state(text)})"]
+    lines += _terms_lines(text)
+    lines += [f"  {name}: peak {text['peaks'][output]:.4g} (limit {limit:.4g})"
+              if text["peaks"].get(output) is not None else f"  {name}: not evaluated"
+              for name, limit in text["limits"].items()
+              for output in [next(o for o in text["peaks"] if name.startswith(o))]]
+    if text["stability"] is not None:
+        lines.append(f"stability: {text['stability']['method']}")
+    lines.append(margins.summary())
+    emit(args, out, "\n".join(lines))
+    return 0 if out["stable"] else 1
+

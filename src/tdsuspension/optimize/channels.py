@@ -132,6 +132,11 @@ class DesignSpace:
             variables.append(TunedVariable(name, channel, kind, *_check_bounds(name, bounds_option, kind, low, high)))
         return cls(plant=plant, variables=tuple(variables))
 
+    @classmethod
+    def fixed(cls, plant) -> "DesignSpace":
+        """No tuned variable: every channel at the plant's gain and delay (positions of shape (p, 0))."""
+        return cls(plant=plant, variables=())
+
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.variables)
@@ -553,7 +558,8 @@ def make_channel_evaluator(scenario, *, plant, tune, bounds=None, evaluator: str
     ----------
     scenario : Scenario
     plant : Plant
-    tune : sequence of str
+    tune : sequence of str or DesignSpace
+        The tuned variables (a DesignSpace as it is: `bounds` and the defaults are unused).
     bounds : dict of str -> (float, float), optional
     evaluator : {"spectral", "time"}
     g_bounds, tau_bounds : (float, float)
@@ -565,7 +571,12 @@ def make_channel_evaluator(scenario, *, plant, tune, bounds=None, evaluator: str
     """
     check_choice("evaluator", evaluator, MEASUREMENTS)
     check_scenario(scenario)
-    space = DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds)
+    if isinstance(tune, DesignSpace):
+        if tune.plant is not plant:
+            raise ParameterError("tune is not allowed: its DesignSpace belongs to another plant")
+        space = tune
+    else:
+        space = DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds)
     try:
         if evaluator == "time":
             settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
@@ -634,7 +645,7 @@ def optimize_channels(scenario, *, plant, tune, bounds=None, evaluator: str = "s
     scenario : Scenario
     plant : Plant
         Its channels' gains and delays are the fixed values of the untuned variables.
-    tune : sequence of str
+    tune : sequence of str or DesignSpace
         ``g_NAME`` / ``tau_NAME`` (see :func:`tunable_variables`).
     bounds : dict of str -> (float, float), optional
         Per tuned variable; default `g_bounds` (N/m) or `tau_bounds` (s).
