@@ -149,7 +149,7 @@ class DesignSpace:
     @property
     def tuned_delays(self) -> np.ndarray:
         """bool, shape (d,): which variables are delays."""
-        return np.array([v.kind == "delay" for v in self.variables])
+        return np.array([v.kind == "delay" for v in self.variables], dtype=bool)
 
     def channel_values(self, x) -> tuple[np.ndarray, np.ndarray]:
         """Every channel's gains and delays, each shape (p, n_channels), for positions `x` (p, d)."""
