@@ -96,6 +96,9 @@ def register(subparsers) -> None:
     m.add_argument("--plane", required=True, choices=("g1-zeta2", "g-tau"),
                    help="which parameter plane")
     add_vehicle_options(m)
+    m.add_argument("--model", default=None, metavar="NAME",
+                   help="only the paper's model (seat-quarter-car): the map's axes are its parameters; for "
+                        "another vehicle use 'stability --model NAME --chart X,Y'")
     fb = m.add_argument_group("feedback channel")
     fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS))
     fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS))
@@ -344,6 +347,7 @@ def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, i
 def run_map(args) -> int:
     from ..stability.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
+    _refuse_other_model(args)
     if args.grid and not args.json:
         raise ParameterError("--grid is not allowed without --json: the grids are part of the JSON output")
     ranges = _plane_ranges(args)
@@ -407,6 +411,16 @@ def run_map(args) -> int:
         lines.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(lines))
     return 0
+
+
+def _refuse_other_model(args) -> None:
+    """stability-map draws the paper's planes: any other model is refused."""
+    from ..models import DEFAULT_MODEL
+
+    if args.model is not None and args.model != DEFAULT_MODEL:
+        raise ParameterError(f"--model {args.model!r} is not allowed with stability-map: its planes are the "
+                             f"paper's model's ({DEFAULT_MODEL}); for another vehicle use 'tdsuspension stability "
+                             f"--model {args.model} --chart X,Y'", parameter="model", value=args.model)
 
 
 def _ranges(ranges) -> str:
