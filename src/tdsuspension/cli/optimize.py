@@ -374,8 +374,15 @@ def _channel_problem(args):
                                  "paper's model; a model file declares its travel limits, and --set "
                                  "NAME=VALUE changes its parameters")
     if getattr(args, "g", None) is not None or getattr(args, "tau", None) is not None:
-        raise ParameterError(f"--g/--tau are not allowed with --model = {args.model!r} here: set each "
-                             "channel with --channel NAME:g=VALUE,tau=VALUE")
+        from ..models import load_model
+
+        names = load_model(args.model).channel_names
+        if len(names) > 1:
+            raise ParameterError(f"--model = {args.model!r} is not allowed here: it has {len(names)} delayed "
+                                 f"channels ({', '.join(names)}) and --g/--tau set a model's only one; set each "
+                                 "with --channel NAME:g=VALUE,tau=VALUE")
+        raise ParameterError("--g/--tau are not allowed with --channel: --g and --tau are the shorthand for a "
+                             "model's only channel; give its gain and delay in --channel")
     return _scenario(args), plant_from_args(args)
 
 
