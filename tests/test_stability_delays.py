@@ -186,6 +186,17 @@ def test_spectral_counts_match_the_argument_principle_on_random_half_cars(g, tau
     assert np.all(r.residuals < 1e-12)
 
 
+def test_a_gain_below_rounding_of_the_plant_leaves_the_delay_free_roots_converged():
+    # The delayed term 5e-196 b c^T cannot move a root; its history block alone would add
+    # collocation eigenvalues that never settle (found by the random-designs test).
+    base = load_model("half-car").with_channel("front", gain=0.0, delay=0.0)
+    tiny = base.with_channel("rear", gain=5.139220003952326e-196, delay=0.25)
+    r = channel_roots(tiny)
+    free = channel_roots(base.with_channel("rear", gain=0.0, delay=0.25))
+    assert r.converged and r.unstable_count == argument_principle_count(tiny).count == 0
+    np.testing.assert_allclose(r.roots[:6], free.roots[:6], rtol=1e-12)
+
+
 def test_full_car_with_four_delays_agrees_between_the_methods():
     fc = load_model("full-car")
     for name, g, t in zip(fc.channel_names, (3e4, -2e4, 1e5, -1.5e5), (0.01, 0.02, 0.03, 0.05)):

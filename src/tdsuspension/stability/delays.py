@@ -364,7 +364,7 @@ def channel_roots(system, *, count: int = 6, n_initial: int | None = None, n_max
         ``converged`` is True when two successive N gave the same refined rightmost roots
         (those right of the line through the `count`-th) and the same unstable count.
     """
-    system = _as_system(system)
+    system = _without_negligible_channels(_as_system(system))
     count = int(count)
     active = system.gains != 0
     a, _, _ = system.state_matrices
@@ -400,6 +400,21 @@ def channel_roots(system, *, count: int = 6, n_initial: int | None = None, n_max
         roots = lam[lam.imag >= 0][:count]
         res, converged = sp_.backward_error(system, roots), False
     return _result(roots, res, n, converged, lam, system, static, count)
+
+
+def _without_negligible_channels(system):
+    """`system` with the gains of channels whose delayed term is below rounding of ``A``
+    (``|g_j| |b_j| |c_j| <= eps |A|``) set to zero: such a term moves no root beyond
+    rounding, while its history block would add collocation eigenvalues that never settle."""
+    if not isinstance(system, ChannelSystem) or not np.any(system.gains != 0):
+        return system
+    a, _, _ = system.state_matrices
+    scale = np.linalg.norm(a, 2)
+    negligible = np.array([np.linalg.norm(m, 2) <= 4 * np.finfo(float).eps * scale
+                           for m in system.delayed_matrices()])
+    if not np.any(negligible & (system.gains != 0)):
+        return system
+    return system.with_values(gains=np.where(negligible, 0.0, system.gains))
 
 
 def _result(roots, res, n, converged, lam, system, static, count):
