@@ -216,7 +216,9 @@ def _population_conflicts(args) -> None:
                                       ("--road", args.road), ("--road-seed", args.road_seed),
                                       ("--evaluator", args.evaluator), ("--z-max", args.z_max),
                                       ("--force-limit", args.force_limit), ("--params", args.params),
-                                      ("--set", args.assignments or None), ("--plot", args.plot))
+                                      ("--set", args.assignments or None), ("--plot", args.plot),
+                                      ("--tune", args.tune), ("--bounds", args.bounds or None),
+                                      ("--channel", args.channels or None))
              if value is not None]
     if given:
         raise ParameterError(f"{given[0]} is not allowed with --population: the study file names the model, its "
@@ -270,12 +272,12 @@ def run_population(args) -> int:
 def run_optimize(args) -> int:
     from .._json import to_jsonable
 
+    if args.population is not None:
+        return run_population(args)
     if _channel_design(args):
         return _run_optimize_channels(args)
     from ..optimize.feedback import optimize_feedback
 
-    if args.population is not None:
-        return run_population(args)
     if args.robust is not None:
         raise ParameterError(f"--robust {args.robust} is not allowed without --population STUDY.toml: it "
                              "aggregates the objective over a study's population")
