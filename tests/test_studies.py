@@ -250,16 +250,19 @@ def test_time_evaluator_on_the_half_car_against_the_exact_spectral_value():
 
 
 def test_time_evaluator_fails_alone_a_delay_shorter_than_the_step():
-    """The simulator needs at least one step of delay: such a case is failed with the reason,
-    its member's other cases are simulated."""
-    text = ('format = 1\nroad = "harmonic"\nevaluator = "time"\nduration = 2.0\nsettle = 1.0\ndt = 0.002\n'
-            '[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\ng = 1000.0\ntau = 0.001\n'
-            '[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
+    """The plant simulator needs at least one step of delay: on the quarter car such a case
+    is failed with the reason and its member's other cases are simulated; the paper's model
+    runs on its own kernel, whose implicit step takes it."""
+    text = ('format = 1\nmodel = "quarter-car"\nroad = "harmonic"\nevaluator = "time"\nduration = 2.0\n'
+            'settle = 1.0\ndt = 0.002\n[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\n'
+            'g = 1000.0\ntau = 0.001\n[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
     table = run_study(parse_study(text), workers=0).set_index("controller")
     assert table.loc["delay", "status"] == "failed" and "shorter than the step dt" in table.loc["delay", "error"]
     assert math.isnan(table.loc["delay", "body_acceleration"])
     assert table.loc["passive", "status"] == "ok" and table.loc["long", "status"] == "ok"
     assert table.loc["long", "body_acceleration"] > 0 and math.isfinite(table.loc["long", "objective"])
+    paper = run_study(parse_study(text.replace('model = "quarter-car"\n', "")), workers=0).set_index("controller")
+    assert (paper["status"] == "ok").all()
 
 
 def test_sobol_indices_of_an_additive_function():

@@ -297,8 +297,13 @@ def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
 # ---------------------------------------------------------------------- time
 def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs,
                    speed: float) -> tuple[dict, dict, np.ndarray]:
-    """RMS and peak of each output after `settle` for a batch of loops of one plant, by
-    :func:`tdsuspension.simulation.simulate_plant` (the one place a study calls it).
+    """RMS and peak of each output after `settle` for a batch of loops of one plant (the one
+    place a study calls the simulator).
+
+    The paper's model (:func:`paper_structure`) runs on its own kernel
+    (:func:`tdsuspension.simulation.simulate`: faster on that model, and with the implicit
+    step for a delay shorter than `dt`); every other model on
+    :func:`tdsuspension.simulation.simulate_plant`.
 
     Parameters
     ----------
@@ -315,27 +320,44 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     Returns
     -------
     (rms, peak, simulated) : dicts of str -> ndarray (k,), and ndarray of bool (k,)
-        ``simulated`` is False for a loop that diverged or whose active delay is shorter
-        than `dt` (the simulator needs at least one step of delay); its values are NaN.
+        ``simulated`` is False for a loop that diverged or that the plant simulator cannot
+        take (an active delay shorter than `dt`); its values are NaN.
     """
-    from ..simulation import simulate_plant
-
     names = list(outputs)
     k = len(gains)
-    runnable = ~np.any((gains != 0) & (delays < dt), axis=1)
     rms = {n: np.full(k, math.nan) for n in names}
     peak = {n: np.full(k, math.nan) for n in names}
     simulated = np.zeros(k, dtype=bool)
-    if not runnable.any():
-        return rms, peak, simulated
-    # the study screened every loop before (unstable cases are never simulated)
-    result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable], delays=delays[runnable],
-                            speed=speed, outputs=names, keep_states=False, check_stability=False)
+    paper = paper_structure(plant, 0) if len(plant.channels) == 1 else None
+    if paper is not None:
+        from ..model import DelayedFeedback, VehicleModel
+        from ..simulation import simulate
+
+        parameters, sensor, actuator = paper
+        model = VehicleModel(parameters=parameters, feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
+        # the study screened every loop before (unstable cases are never simulated)
+        result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
+                          keep_states=False, check_stability=False)
+        runnable = np.ones(k, dtype=bool)
+        done = np.asarray(result.simulated & ~result.diverged)
+    else:
+        from ..simulation import simulate_plant
+
+        runnable = ~np.any((gains != 0) & (delays < dt), axis=1)
+        if not runnable.any():
+            return rms, peak, simulated
+        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable],
+                                delays=delays[runnable], speed=speed, outputs=names, keep_states=False,
+                                check_stability=False)
+        done = result.bounded
     window = result.time >= settle
     for n in names:
         rms[n][runnable] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
         peak[n][runnable] = np.max(np.abs(result.outputs[n][:, window]), axis=-1)
-    simulated[runnable] = result.bounded
+    simulated[runnable] = done
+    for n in names:
+        rms[n][~simulated] = math.nan
+        peak[n][~simulated] = math.nan
     return rms, peak, simulated
 
 
