@@ -56,6 +56,12 @@ def test_criteria_parse_and_aggregate():
     assert q.level == 0.9 and q.name == "quantile:0.9"
     assert q.aggregate(values)[0] == pytest.approx(np.quantile([1.0, 4.0, 2.0, 3.0], 0.9))
     assert q.aggregate(values)[1] == np.inf         # an unstable member: infeasible whatever the level
+    # a stated share of unstable members: the criterion over the stable ones
+    lenient = RobustCriterion.parse("worst", max_violation=0.25)
+    assert lenient.aggregate(values).tolist() == [4.0, 3.0]
+    assert RobustCriterion.parse("mean", max_violation=0.2).aggregate(values).tolist() == [2.5, np.inf]
+    with pytest.raises(ParameterError, match="max_violation = 1.0 is not allowed"):
+        RobustCriterion("worst", max_violation=1.0)
     for bad in ("median", "quantile", "quantile:1", "quantile:0", "quantile:x", "worst:0.5", ""):
         with pytest.raises(ParameterError, match=f"--robust = {bad!r} is not allowed"):
             RobustCriterion.parse(bad, option="--robust")
@@ -193,6 +199,7 @@ def test_optimize_population_on_the_command_line(tmp_path, capsys, monkeypatch):
             (["--population", "s.toml", "--set", "k2=1"], "--set is not allowed with --population"),
             (["--population", "s.toml", "--tune", "g_suspension"], "--tune is not allowed with --population"),
             (["--road", "harmonic", "--robust", "mean"], "--robust mean is not allowed without --population"),
+            (["--population", "s.toml", "--max-violation", "1.5"], "--max-violation = 1.5 is not allowed"),
             (["--population", "missing.toml"], "--population = 'missing.toml' is not allowed"),
             (["--evaluator", "spectral"], "--road is required")):
         code, out, err = run(["optimize", *argv], capsys)

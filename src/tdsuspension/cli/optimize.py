@@ -68,6 +68,9 @@ def register(subparsers) -> None:
     rob.add_argument("--robust", default=None, metavar="CRITERION",
                      help="with --population: minimise the mean, quantile:Q (e.g. quantile:0.9) or "
                           "worst of the members' objective (default worst)")
+    rob.add_argument("--max-violation", type=float, default=None, metavar="P",
+                     help="with --population: the largest share of members allowed to be unstable, "
+                          "0 <= P < 1 (default 0: every member stable); the criterion runs over the stable ones")
     s = p.add_argument_group("search")
     s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
                    help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
@@ -241,7 +244,12 @@ def run_population(args) -> int:
     from ..studies.robust import RobustCriterion, optimize_population
 
     _population_conflicts(args)
-    criterion = RobustCriterion.parse("worst" if args.robust is None else args.robust, option="--robust")
+    violation = 0.0 if args.max_violation is None else args.max_violation
+    if not 0 <= violation < 1:
+        raise ParameterError(f"--max-violation = {args.max_violation!r} is not allowed: must be a share of the "
+                             "members, 0 <= P < 1")
+    criterion = RobustCriterion.parse("worst" if args.robust is None else args.robust, option="--robust",
+                                      max_violation=violation)
     study = read_study(args.population, option="--population")
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
@@ -278,8 +286,10 @@ def run_optimize(args) -> int:
         return _run_optimize_channels(args)
     from ..optimize.feedback import optimize_feedback
 
-    if args.robust is not None:
-        raise ParameterError(f"--robust {args.robust} is not allowed without --population STUDY.toml: it "
+    if args.robust is not None or args.max_violation is not None:
+        option = "--robust" if args.robust is not None else "--max-violation"
+        value = args.robust if args.robust is not None else args.max_violation
+        raise ParameterError(f"{option} {value} is not allowed without --population STUDY.toml: it "
                              "aggregates the objective over a study's population")
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()

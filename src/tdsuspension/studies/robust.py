@@ -39,13 +39,21 @@ class RobustCriterion:
     kind : {"mean", "quantile", "worst"}
     level : float
         The quantile's level, 0 < level < 1 (``quantile`` only).
+    max_violation : float
+        The largest share of members allowed to be unstable, 0 <= share < 1 (default 0:
+        every member stable); the criterion then runs over the stable members.
     """
 
     kind: str
     level: float | None = None
+    max_violation: float = 0.0
 
     def __post_init__(self) -> None:
         check_choice("robust", self.kind, CRITERIA)
+        v = self.max_violation
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < 1:
+            raise ParameterError(f"max_violation = {v!r} is not allowed: must be a share of the members, "
+                                 "0 <= share < 1")
         if self.kind == "quantile":
             if not (isinstance(self.level, (int, float)) and 0 < self.level < 1):
                 raise ParameterError(f"robust = 'quantile:{self.level}' is not allowed: the level must lie "
@@ -54,7 +62,7 @@ class RobustCriterion:
             raise ParameterError(f"robust = '{self.kind}:{self.level}' is not allowed: only quantile takes a level")
 
     @classmethod
-    def parse(cls, text, *, option: str = "robust") -> "RobustCriterion":
+    def parse(cls, text, *, option: str = "robust", max_violation: float = 0.0) -> "RobustCriterion":
         """``"mean"``, ``"worst"`` or ``"quantile:0.9"``; refusals name `option`."""
         if isinstance(text, RobustCriterion):
             return text
@@ -65,35 +73,39 @@ class RobustCriterion:
         if kind not in CRITERIA or (kind == "quantile") != bool(sep):
             raise ParameterError(f"{option} = {text!r} is not allowed: must be {allowed}")
         if kind != "quantile":
-            return cls(kind)
+            return cls(kind, max_violation=max_violation)
         try:
             q = float(level)
         except ValueError:
             q = math.nan
         if not 0 < q < 1:
             raise ParameterError(f"{option} = {text!r} is not allowed: must be {allowed}")
-        return cls(kind, q)
+        return cls(kind, q, max_violation=max_violation)
 
     @property
     def name(self) -> str:
         return f"quantile:{self.level:g}" if self.kind == "quantile" else self.kind
 
     def aggregate(self, values) -> np.ndarray:
-        """One cost per row of `values` (shape (p, n)); ``inf`` where a member is not finite
-        (unstable: every member must be stable)."""
+        """One cost per row of `values` (shape (p, n)) over its finite entries; ``inf`` where
+        the share of members that are not finite (unstable) exceeds :attr:`max_violation`."""
         values = np.atleast_2d(np.asarray(values, dtype=float))
-        bad = ~np.all(np.isfinite(values), axis=1)
-        safe = np.where(np.isfinite(values), values, 0.0)
-        if self.kind == "mean":
-            out = safe.mean(axis=1)
-        elif self.kind == "worst":
-            out = safe.max(axis=1)
-        else:
-            out = np.quantile(safe, self.level, axis=1)
-        return np.where(bad, math.inf, out)
+        finite = np.isfinite(values)
+        bad = (1.0 - finite.mean(axis=1)) > self.max_violation
+        masked = np.where(finite, values, np.nan)
+        out = np.full(values.shape[0], math.inf)
+        rows = ~bad & finite.any(axis=1)
+        if rows.any():
+            if self.kind == "mean":
+                out[rows] = np.nanmean(masked[rows], axis=1)
+            elif self.kind == "worst":
+                out[rows] = np.nanmax(masked[rows], axis=1)
+            else:
+                out[rows] = np.nanquantile(masked[rows], self.level, axis=1)
+        return out
 
     def to_dict(self) -> dict[str, object]:
-        return {"kind": self.kind, "level": self.level, "name": self.name}
+        return {"kind": self.kind, "level": self.level, "name": self.name, "max_violation": self.max_violation}
 
 
 @dataclass(frozen=True)
