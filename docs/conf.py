@@ -152,17 +152,3 @@ html_theme_options = {
 }
 html_show_sourcelink = False
 html_copy_source = False
-
-# Explanation pages that other parts of the project write: listed where the line
-# ``optional-pages`` stands in the index's toctree, once the page exists.
-OPTIONAL_PAGES = ("simulation", "studies")
-
-
-def _list_optional_pages(app, docname, source):
-    if docname == "index":
-        present = "".join(f"{name}\n" for name in OPTIONAL_PAGES if (HERE / f"{name}.md").exists())
-        source[0] = source[0].replace("optional-pages\n", present)
-
-
-def setup(app):
-    app.connect("source-read", _list_optional_pages)

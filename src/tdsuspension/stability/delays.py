@@ -31,7 +31,7 @@ __all__ = ["StateDelaySystem", "ChannelSystem", "channel_system", "channel_gener
 
 @dataclass(frozen=True, eq=False)
 class StateDelaySystem:
-    """``X' = A X + sum_j g_j B[:, j] (Cs[j] . X(t - tau_j))`` (any first-order system).
+    """``X' = A X + sum_j g_j B[:, j] (Cs[j] @ X(t - tau_j))`` (any first-order system).
 
     Attributes
     ----------
@@ -194,7 +194,7 @@ class ChannelSystem:
     # ------------------------------------------------------------------ state space
     @property
     def state_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A, B, Cs)``: ``X' = A X + sum_j g_j B[:, j] Cs[j] . X(t - tau_j)``, ``X = [q'; q]``."""
+        """``(A, B, Cs)``: ``X' = A X + sum_j g_j B[:, j] Cs[j] @ X(t - tau_j)``, ``X = [q'; q]``."""
         if "ss" not in self._cache:
             n = self.n_dof
             minv = np.linalg.inv(self.M)
