@@ -6,8 +6,8 @@ The generic simulator (:doc:`/simulation`) runs any vehicle's delayed loop,
 ``f_j = g_j y_j(t - tau_j)`` for each channel, with every contact seeing the road at its
 own time: on a half car the rear wheel meets the profile ``wheelbase / speed`` after the
 front one. Here a half car drives over a bump, passive and with delayed feedback at both
-axles in one batch, and the simulator is checked against the transfer function on a
-harmonic road.
+axles in one batch (an unstable design among them is reported, not simulated), and the
+simulator is checked against the transfer function on a harmonic road.
 """
 
 # %%
@@ -26,36 +26,36 @@ print("channels:", car.channel_names, " degrees of freedom:", car.dof_names)
 print("contact delays at 10 m/s (s):", car.contact_delays(speed))
 
 # %%
-# Over a bump, a batch of three designs
-# -------------------------------------
+# Over a bump, a batch of designs
+# -------------------------------
 # :func:`~tdsuspension.simulation.simulate_plant` takes one row of channel gains and delays
-# per particle: the passive car, and the same feedback at both axles with equal and with
-# unequal delays. The loops are screened first (the simulator's divergence check is only a
-# safety net): :func:`~tdsuspension.stability.analyze_plant_stability` on each.
+# per particle: the passive car, the same feedback at both axles with equal and with
+# unequal delays, and a fourth design whose rear delay is too short for its gain. Every
+# particle's loop is decided before it is run (here, with two delays, by
+# :func:`~tdsuspension.stability.analyze_plant_stability`): an unstable one is reported
+# and never simulated, its samples left at zero.
 from tdsuspension.road import BumpRoad
 from tdsuspension.simulation import simulate_plant
-from tdsuspension.stability import analyze_plant_stability
 
-gains = np.array([[0.0, 0.0], [-2e4, -2e4], [-2e4, -2e4]])        # N/m, (front, rear)
-delays = np.array([[0.02, 0.02], [0.02, 0.02], [0.02, 0.04]])      # s
-labels = ["passive", "g = -2e4 N/m, tau = 20/20 ms", "g = -2e4 N/m, tau = 20/40 ms"]
-for label, g, tau in zip(labels, gains, delays):
-    design = car.with_channel("front", gain=g[0], delay=tau[0]).with_channel("rear", gain=g[1], delay=tau[1])
-    print(f"{label:30s} stable: {analyze_plant_stability(design).stable}")
-
+gains = np.array([[0.0, 0.0], [-2e4, -2e4], [-2e4, -2e4], [-2e4, -82967.4]])   # N/m, (front, rear)
+delays = np.array([[0.02, 0.02], [0.02, 0.02], [0.02, 0.04], [0.03, 0.03]])     # s
+labels = ["passive", "g = -2e4 N/m, tau = 20/20 ms", "g = -2e4 N/m, tau = 20/40 ms",
+          "rear g = -83e3 N/m, tau = 30 ms"]
 bump = BumpRoad(height=0.05, length=2.0, speed=speed, start=0.2)
 outputs = ["front_tire_dynamic_load", "rear_tire_dynamic_load", "body_acceleration",
            "body_pitch_acceleration"]
 run = simulate_plant(car, bump, duration=3.0, dt=1e-3, gains=gains, delays=delays,
                      outputs=outputs, keep_states=False)
-print("bounded:", run.bounded.tolist())
+for label, stable, simulated, method in zip(labels, run.stable, run.simulated, run.stability_method):
+    print(f"{label:32s} stable {stable!s:5s} simulated {simulated!s:5s} ({method})")
 
 # %%
 # The rear tyre load peaks about ``0.28`` s after the front one: the wheelbase delay.
 import matplotlib.pyplot as plt
 
 fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.4), sharex=True)
-for i, label in enumerate(labels):
+for i in np.flatnonzero(run.simulated):
+    label = labels[i]
     axes[0].plot(run.time, run.outputs["front_tire_dynamic_load"][i], label=label)
     axes[1].plot(run.time, run.outputs["rear_tire_dynamic_load"][i])
     axes[2].plot(run.time, run.outputs["body_pitch_acceleration"][i])
@@ -83,6 +83,7 @@ from tdsuspension.frequency import plant_transfer_function
 from tdsuspension.road import HarmonicRoad
 
 road = HarmonicRoad(amplitude=0.01, omega=8.0)                    # m, rad/s
+gains, delays, labels = gains[:3], delays[:3], labels[:3]                # the stable designs
 steady = simulate_plant(car, road, duration=20.0, dt=2e-3, gains=gains, delays=delays,
                         speed=speed, outputs=["rear_tire_dynamic_load"], keep_states=False)
 late = steady.time >= 15.0
