@@ -6,7 +6,7 @@ from ..errors import ParameterError
 from ..frequency import PAPER_RESPONSES, default_omega, plant_frequency_response
 from ._common import add_feedback_options, add_output_options, add_vehicle_options, emit, model_from_args
 
-#: The paper's |H1| and |H2| are the passenger's and the body's acceleration per road velocity.
+#: The paper's ``|H1|`` and ``|H2|`` are the passenger's and the body's acceleration per road velocity.
 PAPER_ALIASES = {"H1": "passenger", "H2": "body"}
 
 

@@ -242,7 +242,7 @@ def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> C
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, kw_only=True)
 class Controller:
-    """Base class: a control law ``f = limit(g y_m(t - tau) + k . X + k_r x_r)``.
+    """Base class: a control law ``f = limit(g y_m(t - tau) + k @ X + k_r x_r)``.
 
     Subclasses provide :meth:`state_gain` (and :attr:`feedback`, :meth:`road_gain`,
     :attr:`force_limit`, :attr:`semi_active` where they differ from the defaults).
@@ -272,7 +272,7 @@ class Controller:
         return False
 
     def state_gain(self, model=None) -> np.ndarray:
-        """``k`` of ``f = k . X``, shape (6,), in the order of :data:`STATE_NAMES`."""
+        """``k`` of ``f = k @ X``, shape (6,), in the order of :data:`STATE_NAMES`."""
         return np.zeros(6)
 
     def road_gain(self, model=None) -> float:
@@ -933,7 +933,7 @@ class LQR(_Active):
 
 @dataclass(frozen=True, kw_only=True)
 class StateFeedback(_Active):
-    """A given linear state feedback ``f = k . X + k_r x_r`` (e.g. from another design tool).
+    """A given linear state feedback ``f = k @ X + k_r x_r`` (e.g. from another design tool).
 
     Parameters
     ----------
