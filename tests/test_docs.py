@@ -131,3 +131,39 @@ def test_the_readme_names_the_docs_command():
     assert "docs/_build/html" in readme
     script = (ROOT / "scripts" / "docs.sh").read_text()
     assert '".[docs]"' in script and "-W" in script and "docs/_build/html" in script
+
+
+def _summary(doc: str) -> str:
+    # what autosummary shows in a table: the first paragraph up to its first ". "
+    first = " ".join(inspect.cleandoc(doc).split("\n\n")[0].split())
+    return re.split(r"\.\s", first, maxsplit=1)[0]
+
+
+def _outside_literals(text: str) -> str:
+    return re.sub(r"``.*?``", "", text)
+
+
+def test_docstring_summaries_are_valid_restructuredtext():
+    # the two mistakes the -W build reports most, found here in a second instead of minutes:
+    # a summary cut inside an inline literal, and |x| read as a substitution
+    from sphinx.pycode import ModuleAnalyzer
+
+    problems = []
+    for module_name in ["tdsuspension", *_public_modules()]:
+        module = importlib.import_module(module_name)
+        docs = {module_name: module.__doc__ or ""}
+        for name in getattr(module, "__all__", ()):
+            obj = getattr(module, name)
+            if (inspect.isclass(obj) or inspect.isfunction(obj)) and obj.__module__ == module_name:
+                docs[f"{module_name}.{name}"] = obj.__doc__ or ""
+        for name, doc in docs.items():
+            summary = _summary(doc)
+            if summary.count("``") % 2:
+                problems.append(f"{name}: the summary {summary!r} ends inside a literal (a '. ' in ``...``)")
+            if re.search(r"\|\w[^|\n]*\|", _outside_literals(summary)):
+                problems.append(f"{name}: {summary!r} has |...| outside a literal (a substitution)")
+        for (_, attr), lines in ModuleAnalyzer.for_module(module_name).find_attr_docs().items():
+            text = _outside_literals(" ".join(lines))
+            if re.search(r"\|\w[^|\n]*\|", text):
+                problems.append(f"{module_name}.{attr}: {text.strip()!r} has |...| outside a literal")
+    assert not problems, "\n".join(problems)
