@@ -295,3 +295,21 @@ def test_a_signal_while_the_command_is_loaded_ends_with_one_line(monkeypatch, ca
     monkeypatch.setattr(cli, "build_parser", interrupted)
     assert cli.main(["params"]) == code
     assert capsys.readouterr().err.strip().splitlines() == [line]
+
+
+def test_frf_takes_each_channel_of_a_model_and_judges_the_loop_with_several_delays():
+    from tdsuspension.models import load_model
+    from tdsuspension.stability import argument_principle_count
+
+    for front, expected in (("front:g=1000,tau=0.01", True), ("front:g=-3e5,tau=0.2", False)):
+        out = run_json("frf", "--model", "half-car", "--channel", front, "--channel", "rear:g=1000,tau=0.02",
+                       "--points", "50")
+        assert out["stable"] is expected and out["stability_method"] == "several delays"
+        g, tau = (float(v.split("=")[1]) for v in front.split(":")[1].split(","))
+        plant = load_model("half-car").with_channel("front", gain=g, delay=tau) \
+            .with_channel("rear", gain=1000.0, delay=0.02)
+        assert (argument_principle_count(plant).count == 0) is expected
+    # a --channel on the paper's model is its channel, never ignored
+    on = run_json("frf", "--channel", "suspension:g=18815.15,tau=0.868", "--points", "50")
+    off = run_json("frf", "--points", "50")
+    assert on["peaks"] != off["peaks"] and on["stable"] is True

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..errors import ParameterError
 from ..frequency import PAPER_RESPONSES, default_omega, plant_frequency_response
 from ._common import add_feedback_options, add_output_options, add_vehicle_options, emit, model_from_args
+from ._model import add_channel_option
 
 #: The paper's |H1| and |H2| are the passenger's and the body's acceleration per road velocity.
 PAPER_ALIASES = {"H1": "passenger", "H2": "body"}
@@ -24,6 +25,7 @@ def register(subparsers) -> None:
     group.add_argument("--model", default=DEFAULT_MODEL, metavar="NAME|FILE.toml",
                        help=f"a preset ({', '.join(PRESETS)}) or a model file; default {DEFAULT_MODEL} "
                             "(the paper's; --params, --sensor and --actuator apply to it only)")
+    add_channel_option(group)
     add_vehicle_options(p)
     add_feedback_options(p)
     p.set_defaults(g=None, tau=None)
@@ -60,7 +62,7 @@ def _stability_line(tau: float, stable: bool) -> str:
 def _is_paper(args) -> bool:
     from ..models import DEFAULT_MODEL
 
-    return args.model == DEFAULT_MODEL
+    return args.model == DEFAULT_MODEL and not args.channels
 
 
 def _refuse_paper_options(args) -> None:
@@ -135,13 +137,24 @@ def _vehicle(args, omega):
         curves.insert(0, ("passive", passive))
         result["passive_peaks"] = passive.to_dict()["peaks"]
         lines += _peak_lines("passive:", passive, {})
-        channel = active[0] if len(active) == 1 else None
-        if channel is None:
-            raise ParameterError(f"--model = {args.model!r} with {len(active)} active delayed channels is "
-                                 "not allowed here: the stability check takes one channel")
-        analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=channel.name))
-        result["stable"] = bool(analysis.is_stable(channel.delay))
-        lines.append(_stability_line(channel.delay, result["stable"]))
+        if len(active) == 1:
+            channel = active[0]
+            analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=channel.name))
+            result["stable"] = bool(analysis.is_stable(channel.delay))
+            lines.append(_stability_line(channel.delay, result["stable"]))
+        else:
+            from ..stability import analyze_plant_stability
+
+            verdict = analyze_plant_stability(plant)
+            result["stable"] = bool(verdict.stable)
+            result["stability_method"] = verdict.method
+            if verdict.note:
+                result["stability_note"] = verdict.note
+            lines.append(f"closed loop with {len(active)} delayed channels: "
+                         f"{'stable' if verdict.stable else 'UNSTABLE'} ({verdict.method}; see `tdsuspension "
+                         "stability`)" + (f"; {verdict.note}" if verdict.note else "")
+                         + "\nnote: the curves are steady-state responses only where the delayed loop is "
+                         "stable.")
     return result, curves, lines, tuple(fr.accelerations)
 
 
