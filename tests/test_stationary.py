@@ -176,3 +176,16 @@ def test_a_batch_with_an_unstable_loop_is_refused_naming_it():
         stationary_rms_batch(plant, spectrum, gains=np.zeros((2, 2)), delays=np.zeros((2, 2)))
     with pytest.raises(ParameterError, match="stable of shape"):
         stationary_rms_batch(plant, spectrum, gains=[[0.0]], delays=[[0.0]], stable=[True, True])
+
+
+def test_the_panel_batch_says_which_loops_settled():
+    plant = seat_quarter_car()
+    spectrum = RoadSpectrum.of_road(RandomRoad.paper())
+    gains, delays = [[0.0], [18815.1535]], [[0.0], [0.868044]]
+    loose = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays)
+    assert loose.converged and loose.settled.tolist() == [True, True]
+    strict = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, rtol=1e-17)
+    assert not strict.converged and not strict.settled.all() and strict.change >= 1e-17
+    with pytest.raises(ParameterError, match="method = 'panels' is not allowed here: it did not settle"):
+        stationary_rms(plant.with_channel("suspension", gain=18815.1535, delay=0.868044), spectrum,
+                       method="panels", rtol=1e-17)

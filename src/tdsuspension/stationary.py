@@ -203,6 +203,9 @@ class StationaryBatch:
         Largest relative change of an RMS between the last two refinements.
     converged : bool
         Whether `change` is below the requested tolerance.
+    settled : ndarray of bool, shape (k,)
+        Per loop: whether its own change is below the tolerance (a loop close to the
+        stability boundary has a sharp resonance that may not settle).
     spectrum : RoadSpectrum
     """
 
@@ -213,11 +216,13 @@ class StationaryBatch:
     change: float
     converged: bool
     spectrum: RoadSpectrum
+    settled: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, object]:
         return {"method": "panels", "spectrum": self.spectrum.to_dict(), "gains": self.gains.tolist(),
                 "delays": self.delays.tolist(), "nodes": self.nodes, "change": self.change,
                 "converged": self.converged,
+                "settled": None if self.settled is None else self.settled.tolist(),
                 "rms": {k: [None if math.isinf(x) else float(x) for x in v] for k, v in self.rms.items()}}
 
 
@@ -412,7 +417,7 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
     edges = [lo] + sorted(f for f in natural if lo < f < hi) + [hi]
     if math.isinf(hi) and len(edges) == 2:
         edges = [lo, max(lo, 0.0) + 1.0, hi]
-    previous, change, n_nodes = None, math.inf, 0
+    previous, change, n_nodes, per_loop = None, math.inf, 0, np.full(k, math.inf)
     for pieces in PANEL_REFINEMENTS:
         nodes, weights = _panel_nodes(edges, pieces)
         n_nodes = nodes.size
@@ -421,8 +426,9 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
         g = spectrum.psd(nodes) * weights
         current = {name: np.sqrt(np.abs(h[name]).reshape(k, -1) ** 2 @ g) for name in names}
         if previous is not None:
-            change = max(float(np.max(np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)))
-                         for n in names)
+            per_loop = np.max([np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)
+                               for n in names], axis=0)
+            change = float(np.max(per_loop))
             if change < rtol:
                 break
         previous = current
@@ -432,7 +438,8 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
             value = np.where(np.isinf(rms[name]), math.inf, value)
         rms[name] = value
     return StationaryBatch(rms={n: rms[n] for n in names}, gains=gains, delays=delays, nodes=int(n_nodes),
-                           change=float(change), converged=bool(change < rtol), spectrum=spectrum)
+                           change=float(change), converged=bool(change < rtol), spectrum=spectrum,
+                           settled=np.asarray(per_loop < rtol))
 
 
 def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,

@@ -277,6 +277,8 @@ def margin_outputs(plant, gains, delays, *, margins) -> dict[str, float]:
 
 # ---------------------------------------------------------------------- spectral
 def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
+    """(rms, peak) of each output for a batch of stable loops; NaN for a loop whose band
+    quadrature did not settle (a sharp resonance near the stability boundary)."""
     from ..frequency import plant_transfer_function
     from ..stationary import RoadSpectrum, stationary_rms_batch
 
@@ -286,10 +288,7 @@ def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
         return {k: v / math.sqrt(2.0) for k, v in amplitude.items()}, amplitude
     batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
                                  speed=speed, rtol=BAND_RTOL, stable=stable)
-    if not batch.converged:
-        raise TdsuspensionError(f"the band quadrature did not settle to {BAND_RTOL:g} (last relative change "
-                             f"{batch.change:.3g})")
-    rms = batch.rms
+    rms = {k: np.where(batch.settled, v, math.nan) for k, v in batch.rms.items()}
     # a Gaussian stationary response has no bounded peak
     return rms, {k: np.full(len(gains), math.nan) for k in outputs}
 
@@ -479,7 +478,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     try:
         if study.evaluator == "spectral":
             rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs, stable)
-            done = np.ones(len(gains), dtype=bool)
+            done = np.all([np.isfinite(v) | np.isinf(v) for v in rms.values()], axis=0)
         else:
             duration, dt, settle = _time_settings(study)
             rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
@@ -492,8 +491,10 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     reference = {k: float(rms[k][0]) for k in weights}
     for i, row in enumerate(valid, start=1):
         if not done[i]:
-            row.update(status="failed", error="the simulation did not complete (it diverged, or the active "
-                                              "delay is shorter than the step dt)")
+            row.update(status="failed", error=(
+                "the band quadrature did not settle to the tolerance (a sharp resonance near the stability "
+                "boundary)" if study.evaluator == "spectral" else
+                "the simulation did not complete (it diverged, or the active delay is shorter than the step dt)"))
             continue
         for k in outputs:
             row[k] = float(rms[k][i])
