@@ -13,7 +13,7 @@ from cli_helpers import assert_one_line_error, run_cli
 from studies_helpers import HARMONIC, Interrupt, failing_evaluate
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import case_count, execute, members, parse_study, read_table, run_study
-from tdsuspension.studies.evaluators import band_rms, evaluate_members
+from tdsuspension.studies.evaluators import evaluate_members
 from tdsuspension.studies.report import sobol_indices, summarise
 from tdsuspension.studies.storage import StudyDirectory
 
@@ -113,11 +113,6 @@ def test_bad_top_level_entries_are_refused(old, new, fragment):
     assert fragment in str(info.value)
 
 
-def test_the_time_evaluator_refuses_a_model_it_cannot_simulate():
-    with pytest.raises(ParameterError, match="evaluator = 'time'.*seat-quarter-car"):
-        parse_study('format = 1\nmodel = "half-car"\nevaluator = "time"\n[[controller]]\nname = "passive"\n')
-
-
 def test_bad_study_files_on_the_command_line(tmp_path):
     cases = {
         "unknown.toml": ('wheel_size = { values = [1.0] }', "factors.wheel_size is not allowed"),
@@ -194,14 +189,14 @@ def test_harmonic_spectral_against_the_three_dof_steady_state():
 def test_band_quadrature_against_the_adaptive_stationary_rms():
     from tdsuspension.models import seat_quarter_car
     from tdsuspension.road import RandomRoad
-    from tdsuspension.stationary import RoadSpectrum, stationary_rms
+    from tdsuspension.stationary import RoadSpectrum, stationary_rms, stationary_rms_batch
 
     plant = seat_quarter_car()
     spectrum = RoadSpectrum.of_road(RandomRoad.paper())
     names = ["passenger_acceleration", "tire_dynamic_load", "suspension_deflection"]
     gains = np.array([[0.0], [-33108.8]])
     delays = np.array([[0.0], [0.992]])
-    batch = band_rms(plant, spectrum, gains, delays, speed=20.0, outputs=names)
+    batch = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, speed=20.0, outputs=names).rms
     for k in range(2):
         loop = plant.with_channel("suspension", gain=float(gains[k, 0]), delay=float(delays[k, 0]))
         exact = stationary_rms(loop, spectrum, outputs=names, method="quadrature", rtol=1e-10).rms
@@ -225,6 +220,49 @@ def test_monte_carlo_passive_rms_against_the_exact_spectral_value():
         assert estimate == pytest.approx(float(exact[name].iloc[0]), rel=0.01), name
         # the runs differ (independent phases), the spectral value does not
         assert timed[name].std() > 0 and exact[name].nunique() == 1
+
+
+@pytest.mark.slow
+def test_time_evaluator_on_the_half_car_against_the_exact_spectral_value():
+    """The half car through the plant simulator (wheelbase delay at 15 m/s, a delayed
+    channel on the front wheel): the mean square of 8 independently seeded 28 s runs against
+    the exact stationary RMS of the road's continuous spectrum, passive and delayed."""
+    text = ('format = 1\nmodel = "half-car"\nroad = "random"\nevaluator = "time"\nseed = 4\nsamples = 8\n'
+            'duration = 30.0\nsettle = 2.0\ndt = 0.002\n[factors]\nspeed = { values = [15.0] }\n'
+            '[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\nchannel = "front"\n'
+            'g = -3000.0\ntau = 0.05\n')
+    timed = run_study(parse_study(text), workers=0)
+    exact = run_study(parse_study(text.replace('"time"', '"spectral"').replace(
+        "duration = 30.0\nsettle = 2.0\ndt = 0.002\n", "")), workers=0)
+    assert (timed["status"] == "ok").all() and (exact["status"] == "ok").all()
+    assert timed["road_seed"].nunique() == 8
+    names = ("body_acceleration", "body_pitch_acceleration", "front_suspension_deflection",
+             "rear_tire_dynamic_load")
+    for controller in ("passive", "delay"):
+        t, e = timed[timed["controller"] == controller], exact[exact["controller"] == controller]
+        for name in names + (("front_force",) if controller == "delay" else ()):
+            estimate = math.sqrt(float(np.mean(t[name].to_numpy() ** 2)))
+            assert estimate == pytest.approx(float(e[name].iloc[0]), rel=0.01), (controller, name)
+    # the delayed channel changes the response, so the two comparisons are not one
+    passive, delay = (exact[exact["controller"] == c]["front_suspension_deflection"].iloc[0]
+                      for c in ("passive", "delay"))
+    assert abs(delay / passive - 1) > 0.05
+
+
+def test_time_evaluator_fails_alone_a_delay_shorter_than_the_step():
+    """The plant simulator needs at least one step of delay: on the quarter car such a case
+    is failed with the reason and its member's other cases are simulated; the paper's model
+    runs on its own kernel, whose implicit step takes it."""
+    text = ('format = 1\nmodel = "quarter-car"\nroad = "harmonic"\nevaluator = "time"\nduration = 2.0\n'
+            'settle = 1.0\ndt = 0.002\n[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\n'
+            'g = 1000.0\ntau = 0.001\n[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
+    table = run_study(parse_study(text), workers=0).set_index("controller")
+    assert table.loc["delay", "status"] == "failed" and "shorter than the step dt" in table.loc["delay", "error"]
+    assert math.isnan(table.loc["delay", "body_acceleration"])
+    assert table.loc["passive", "status"] == "ok" and table.loc["long", "status"] == "ok"
+    assert table.loc["long", "body_acceleration"] > 0 and math.isfinite(table.loc["long", "objective"])
+    paper = run_study(parse_study(text.replace('model = "quarter-car"\n', "")), workers=0).set_index("controller")
+    assert (paper["status"] == "ok").all()
 
 
 def test_sobol_indices_of_an_additive_function():

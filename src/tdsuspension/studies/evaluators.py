@@ -7,11 +7,11 @@ loops are evaluated together: the controllers of one member share its plant, so 
 gains and delays form one batch of the transfer function or of the simulator.
 
 - ``spectral``: exact steady state. A harmonic road from the transfer function at its
-  line; a random road (the paper's or ISO 8608) from its continuous spectrum,
-  ``sigma^2 = int |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre panels between the loop's
-  natural frequencies, the number of nodes doubled until the result settles (the batched
-  counterpart of :func:`tdsuspension.stationary.stationary_rms`, checked against it).
-- ``time``: the batched simulator (:func:`simulate_batch`, the one adapter to it).
+  line; a random road (the paper's or ISO 8608) from its continuous spectrum by
+  :func:`tdsuspension.stationary.stationary_rms_batch` (one panel quadrature for the
+  member's loops).
+- ``time``: the plant simulator on any model (:func:`simulate_batch`, the one adapter to
+  :func:`tdsuspension.simulation.simulate_plant`).
 """
 
 from __future__ import annotations
@@ -21,14 +21,15 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import ParameterError, StabilityError, TdsuspensionError
+from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
 from .spec import Study
 
-__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "time_model_supported",
-           "band_rms", "member_plant", "margin_outputs"]
+__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
+           "member_plant", "margin_outputs", "margin_columns",
+           "paper_structure", "swarm_stable"]
 
-#: Relative accuracy at which the band quadrature stops doubling its nodes.
+#: Relative change at which the band quadrature stops refining.
 BAND_RTOL = 1e-9
 
 
@@ -100,6 +101,54 @@ def _controller_settings(study: Study, member: Member, spec, plant):
     return gains, delays
 
 
+class _NothingStable(TdsuspensionError):
+    """An ``optimised`` controller found no stable design in its box."""
+
+
+def _optimise_case(study: Study, member: Member, spec, plant, road, speed, screen: dict, *, number: int):
+    """(gains, delays) of the case's own optimum: the paper's adaptive PSO on the case's
+    objective (spectral J against the member's passive RMS, unstable designs excluded),
+    seeded from the study's seed, the member and the controller (the same row whatever the
+    chunking)."""
+    from ..optimize.baselines import adaptive_pso
+
+    box = dict(spec.parameters)
+    j = plant.channel_names.index(spec.channel or plant.channels[0].name)
+    weights = dict(plant.objective.weights)
+    base_delays = np.array([c.delay for c in plant.channels])
+    n = len(plant.channels)
+    reference, _ = _spectral(study, plant, road, speed, np.zeros((1, n)), base_delays[None, :], list(weights),
+                             np.ones(1, dtype=bool))
+    reference = {k: float(v[0]) for k, v in reference.items()}
+
+    def objective(x):
+        gains = np.zeros((len(x), n))
+        gains[:, j] = x[:, 0]
+        delays = np.repeat(base_delays[None, :], len(x), axis=0)
+        delays[:, j] = x[:, 1]
+        stable = swarm_stable(plant, j, gains, delays, cache=screen)
+        out = np.full(len(x), math.inf)
+        if stable.any():
+            rms, _ = _spectral(study, plant, road, speed, gains[stable], delays[stable], list(weights),
+                               np.ones(int(stable.sum()), dtype=bool))
+            out[stable] = case_objective(rms, reference, weights)
+        return out
+
+    seed = int(np.random.SeedSequence([study.seed, member.index, number]).generate_state(1)[0])
+    bounds = np.array([[box["g_low"], box["g_high"]], [box["tau_low"], box["tau_high"]]])
+    result = adaptive_pso(objective, bounds, particles=int(box["particles"]), iterations=int(box["iterations"]),
+                          seed=seed)
+    if not result.success:
+        raise _NothingStable(f"controller {spec.label!r} found no stable (g, tau) in its box "
+                             f"g in [{box['g_low']:g}, {box['g_high']:g}] N/m, tau in [{box['tau_low']:g}, "
+                             f"{box['tau_high']:g}] s")
+    gains = np.zeros(n)
+    gains[j] = float(result.x[0])
+    delays = base_delays.copy()
+    delays[j] = float(result.x[1])
+    return gains, delays
+
+
 def _with_loop(plant, gains, delays):
     import dataclasses
 
@@ -138,126 +187,177 @@ def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
     return bool(analysis.is_stable(float(delays[j])))
 
 
-def margin_outputs(plant, gains, delays) -> dict[str, float]:
-    """Stability-margin columns of a stable case (the place for the delay and gain margins
-    of :mod:`tdsuspension.stability` once it has them); none yet."""
-    return {}
+def paper_structure(plant, channel: int):
+    """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
+    channels as channel `channel` (then the swarm's exact stability test applies), else None."""
+    from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
+        seat_quarter_car
+    from ..parameters import VehicleParameters
+
+    ch = plant.channels[channel]
+    names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
+             if paper_channel(sensor=s, actuator=a).sensor == ch.sensor and actuator == ch.actuator]
+    if not names:
+        return None
+    try:
+        p = plant.parameters()
+        values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
+        values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
+        parameters = VehicleParameters(**values)
+        same = seat_quarter_car(parameters, channel=paper_channel(sensor=names[0][0], actuator=names[0][1]))
+    except (KeyError, TdsuspensionError):
+        return None
+    if len(plant.channels) != 1 or any(
+            not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
+            for k in ("M", "C", "K", "B_x", "E", "sensors")):
+        return None
+    return parameters, names[0][0], names[0][1]
+
+
+def swarm_stable(plant, channel: int, gains: np.ndarray, delays: np.ndarray, *, cache: dict | None = None
+                 ) -> np.ndarray:
+    """Stability of a batch of loops of `plant` in which only channel `channel` is active:
+    the paper's vectorised exact test (:func:`tdsuspension.stability.stable_mask`) when the
+    plant is the paper's model (:func:`paper_structure`), else :func:`loop_stable` on the
+    plant's exact characteristic, computed once. `cache` (a dict kept by the caller for
+    this plant) holds both between calls."""
+    cache = {} if cache is None else cache
+    g, tau = gains[:, channel], delays[:, channel]
+    ok = np.isfinite(g) & np.isfinite(tau) & (tau >= 0)
+    out = np.zeros(g.size, dtype=bool)
+    if not ok.any():
+        return out
+    if "paper" not in cache:
+        cache["paper"] = paper_structure(plant, channel)
+    if cache["paper"] is not None:
+        from ..stability import stable_mask
+
+        parameters, sensor, actuator = cache["paper"]
+        out[ok] = stable_mask(parameters, g[ok], tau[ok], sensor=sensor, actuator=actuator)
+        return out
+    if "characteristic" not in cache:
+        from ..stability.characteristic import plant_characteristic
+
+        cache["characteristic"] = plant_characteristic(plant, channel=plant.channels[channel].name)
+    for i in np.flatnonzero(ok):
+        out[i] = loop_stable(plant, gains[i], delays[i], characteristic=cache["characteristic"])
+    return out
+
+
+def margin_columns(margins) -> list[str]:
+    """The table's columns of the margins `margins` (names of :data:`.spec.MARGINS`)."""
+    out = [f"{m}_margin_{side}" for m in margins for side in ("lower", "upper")]
+    return out + (["margins_complete"] if margins else [])
+
+
+def margin_outputs(plant, gains, delays, *, margins) -> dict[str, float]:
+    """Two-sided delay and gain margins of a stable case with an active channel
+    (:mod:`tdsuspension.stability.margins`): the factor on every active delay (gain) that
+    keeps the loop stable, ``[lower, upper]`` around 1; an unbounded side is ``inf``
+    (``-inf`` for a gain factor's lower side). ``margins_complete`` is False where a search
+    stopped at the delay or gain limit (the bound is then the last factor checked). A
+    passive case has no loop to have a margin: NaN."""
+    if not margins:
+        return {}
+    if not np.any(gains):
+        return {**{k: math.nan for k in margin_columns(margins)}, "margins_complete": True}
+    from ..stability.margins import delay_margin, gain_margin
+
+    loop = _with_loop(plant, gains, delays)
+    out, complete = {}, True
+    for name in margins:
+        margin = delay_margin(loop) if name == "delay" else gain_margin(loop)
+        low_default = 0.0 if name == "delay" else -math.inf
+        out[f"{name}_margin_lower"] = low_default if margin.lower is None else float(margin.lower)
+        out[f"{name}_margin_upper"] = math.inf if margin.upper is None else float(margin.upper)
+        complete = complete and margin.complete
+    out["margins_complete"] = complete
+    return out
 
 
 # ---------------------------------------------------------------------- spectral
-def _panels(plant, lo: float, hi: float) -> np.ndarray:
-    from ..plant import modes
-
-    freqs = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
-    edges = sorted({lo, hi, *(f for f in freqs if lo < f < hi)})
-    return np.array(edges)
-
-
-def _gauss_nodes(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(n)
-    a, b = edges[:-1, None], edges[1:, None]
-    nodes = (a + b) / 2 + (b - a) / 2 * x
-    weights = (b - a) / 2 * w
-    return nodes.ravel(), np.broadcast_to(weights, nodes.shape).ravel()
-
-
-def band_rms(plant, spectrum, gains, delays, *, speed: float, outputs) -> dict[str, np.ndarray]:
-    """Stationary RMS on a band-limited spectrum for a batch of loops of one plant.
-
-    ``sigma^2 = int_{f_min}^{f_max} |H(2 pi f)|^2 G(f) df`` by Gauss-Legendre on panels
-    split at the natural frequencies, each panel subdivided and the nodes doubled until
-    the largest relative change is below :data:`BAND_RTOL`.
-
-    Parameters
-    ----------
-    plant : Plant
-    spectrum : RoadSpectrum
-        With a finite band.
-    gains, delays : ndarray, shape (k, n_channels)
-    speed : float
-        m/s (wheelbase delays).
-    outputs : sequence of str
-
-    Returns
-    -------
-    dict of str -> ndarray, shape (k,)
-    """
+def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
+    """(rms, peak) of each output for a batch of stable loops; NaN for a loop whose band
+    quadrature did not settle (a sharp resonance near the stability boundary)."""
     from ..frequency import plant_transfer_function
-
-    edges = _panels(plant, spectrum.f_min, spectrum.f_max)
-    previous = None
-    for pieces in (4, 8, 16, 32, 64):
-        fine = np.unique(np.concatenate([np.linspace(a, b, pieces + 1) for a, b in zip(edges[:-1], edges[1:])]))
-        nodes, weights = _gauss_nodes(fine, 8)
-        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=outputs, gains=gains, delays=delays,
-                                    speed=speed)
-        g = spectrum.psd(nodes) * weights
-        current = {k: np.sqrt(np.abs(v) ** 2 @ g) for k, v in h.items()}
-        if previous is not None:
-            change = max(float(np.max(np.abs(current[k] - previous[k]) / np.maximum(np.abs(current[k]), 1e-300)))
-                         for k in outputs)
-            if change < BAND_RTOL:
-                break
-        previous = current
-    return current
-
-
-def _spectral(study, plant, road, speed, gains, delays, outputs):
-    from ..frequency import plant_transfer_function
-    from ..stationary import RoadSpectrum
+    from ..stationary import RoadSpectrum, stationary_rms_batch
 
     if study.road == "harmonic":
         h = plant_transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
         amplitude = {k: road.amplitude * np.abs(v[..., 0]) for k, v in h.items()}
         return {k: v / math.sqrt(2.0) for k, v in amplitude.items()}, amplitude
-    rms = band_rms(plant, RoadSpectrum.of_road(road), gains, delays, speed=speed, outputs=outputs)
+    batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
+                                 speed=speed, rtol=BAND_RTOL, stable=stable)
+    rms = {k: np.where(batch.settled, v, math.nan) for k, v in batch.rms.items()}
     # a Gaussian stationary response has no bounded peak
     return rms, {k: np.full(len(gains), math.nan) for k in outputs}
 
 
 # ---------------------------------------------------------------------- time
-def time_model_supported(plant) -> str | None:
-    """Why the time evaluator cannot take `plant` (None when it can)."""
-    from ..models.paper import PAPER_PARAMETER_NAMES, seat_quarter_car
-    from ..parameters import VehicleParameters
+def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs,
+                   speed: float) -> tuple[dict, dict, np.ndarray]:
+    """RMS and peak of each output after `settle` for a batch of loops of one plant (the one
+    place a study calls the simulator).
 
-    try:
-        values = {k: plant.parameters()[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-        values.update({k: plant.parameters()[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-        same = seat_quarter_car(VehicleParameters(**values), channel=plant.channels[0])
-    except (KeyError, IndexError, TdsuspensionError):
-        same = None
-    if same is None or any(not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
-                           for k in ("A", "B_x", "E", "C_y", "sensors")):
-        return (f"the time simulator takes the paper's model (seat-quarter-car) so far, not {plant.name!r}; "
-                "use evaluator = 'spectral'")
-    return None
+    The paper's model (:func:`paper_structure`) runs on its own kernel
+    (:func:`tdsuspension.simulation.simulate`: faster on that model, and with the implicit
+    step for a delay shorter than `dt`); every other model on
+    :func:`tdsuspension.simulation.simulate_plant`.
 
-
-def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, settle: float, outputs):
-    """RMS and peak of each output after `settle` for a batch of loops of one plant, by the
-    time simulator (the one place a study calls it).
+    Parameters
+    ----------
+    plant : Plant
+    road : Road
+        The profile of every track.
+    gains, delays : ndarray, shape (k, n_channels)
+    duration, dt, settle : float
+        s.
+    outputs : sequence of str
+    speed : float
+        m/s (wheelbase delays).
 
     Returns
     -------
     (rms, peak, simulated) : dicts of str -> ndarray (k,), and ndarray of bool (k,)
+        ``simulated`` is False for a loop that diverged or that the plant simulator cannot
+        take (an active delay shorter than `dt`); its values are NaN.
     """
-    from ..model import DelayedFeedback, VehicleModel
-    from ..models.paper import PAPER_PARAMETER_NAMES
-    from ..parameters import VehicleParameters
-    from ..simulation import simulate
+    names = list(outputs)
+    k = len(gains)
+    rms = {n: np.full(k, math.nan) for n in names}
+    peak = {n: np.full(k, math.nan) for n in names}
+    simulated = np.zeros(k, dtype=bool)
+    paper = paper_structure(plant, 0) if len(plant.channels) == 1 else None
+    if paper is not None:
+        from ..model import DelayedFeedback, VehicleModel
+        from ..simulation import simulate
 
-    p = plant.parameters()
-    values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-    values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-    model = VehicleModel(parameters=VehicleParameters(**values), feedback=DelayedFeedback())
-    names = [k for k in outputs]
-    result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
-                      keep_states=False)
+        parameters, sensor, actuator = paper
+        model = VehicleModel(parameters=parameters, feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
+        # the study screened every loop before (unstable cases are never simulated)
+        result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
+                          keep_states=False, check_stability=False)
+        runnable = np.ones(k, dtype=bool)
+        done = np.asarray(result.simulated & ~result.diverged)
+    else:
+        from ..simulation import simulate_plant
+
+        runnable = ~np.any((gains != 0) & (delays < dt), axis=1)
+        if not runnable.any():
+            return rms, peak, simulated
+        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable],
+                                delays=delays[runnable], speed=speed, outputs=names, keep_states=False,
+                                check_stability=False)
+        done = result.bounded
     window = result.time >= settle
-    rms = {k: np.sqrt(np.mean(result.outputs[k][:, window] ** 2, axis=-1)) for k in names}
-    peak = {k: np.max(np.abs(result.outputs[k][:, window]), axis=-1) for k in names}
-    return rms, peak, np.asarray(result.simulated & ~result.diverged)
+    for n in names:
+        rms[n][runnable] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
+        peak[n][runnable] = np.max(np.abs(result.outputs[n][:, window]), axis=-1)
+    simulated[runnable] = done
+    for n in names:
+        rms[n][~simulated] = math.nan
+        peak[n][~simulated] = math.nan
+    return rms, peak, simulated
 
 
 def _time_settings(study: Study) -> tuple[float, float, float]:
@@ -311,6 +411,12 @@ def evaluate_case(study: Study, member: Member, controller: int) -> dict:
     return _evaluate_member(study, _base(study), member, start, only=controller)[0]
 
 
+def case_objective(rms: dict, reference: dict, weights: dict):
+    """The Eq. (15)-like J of a case: ``sum_i mu_i sigma_i / sigma_i,passive`` over the
+    model's objective outputs, against the same member's passive RMS."""
+    return sum(w * np.asarray(rms[k]) / reference[k] for k, w in weights.items())
+
+
 def _evaluate_member(study: Study, base, member: Member, start: int, *, only: int | None = None) -> list[dict]:
     specs = study.controllers
     rows = [_base_row(study, member, spec, start + i) for i, spec in enumerate(specs)]
@@ -329,11 +435,19 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     delays0 = np.array([c.delay for c in plant.channels])
     batch_delays = [delays0]
     characteristic = {}
+    screen: dict = {}
     for row, spec in zip(rows, specs):
         try:
-            gains, delays = _controller_settings(study, member, spec, plant)
+            if spec.kind == "optimised":
+                gains, delays = _optimise_case(study, member, spec, plant, road, speed, screen,
+                                               number=[c.label for c in study.controllers].index(spec.label))
+            else:
+                gains, delays = _controller_settings(study, member, spec, plant)
         except ParameterError as exc:
             row.update(status="invalid", error=str(exc))
+            continue
+        except _NothingStable as exc:
+            row.update(status="unstable", error=str(exc))
             continue
         active = np.flatnonzero(gains)
         if active.size:
@@ -352,21 +466,24 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         if not stable:
             row["status"] = "unstable"
             continue
-        row.update(margin_outputs(plant, gains, delays))
+        row.update(margin_outputs(plant, gains, delays, margins=study.margins))
         settings.append(gains)
         batch_delays.append(delays)
         valid.append(row)
     gains = np.array(settings)
     delays = np.array(batch_delays)
+    # the loops after the passive reference passed the screen above
+    stable = np.ones(len(gains), dtype=bool)
+    stable[0] = loop_stable(plant, gains[0], delays[0])
     try:
         if study.evaluator == "spectral":
-            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs)
-            done = np.ones(len(gains), dtype=bool)
+            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs, stable)
+            done = np.all([np.isfinite(v) | np.isinf(v) for v in rms.values()], axis=0)
         else:
             duration, dt, settle = _time_settings(study)
             rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
-                                             outputs=outputs)
-    except (StabilityError, ParameterError) as exc:
+                                             outputs=outputs, speed=speed)
+    except TdsuspensionError as exc:
         for row in [rows[i] for i in range(len(rows)) if rows[i]["status"] == "ok"]:
             row.update(status="failed", error=str(exc))
         return rows
@@ -374,13 +491,15 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     reference = {k: float(rms[k][0]) for k in weights}
     for i, row in enumerate(valid, start=1):
         if not done[i]:
-            row.update(status="failed", error="the simulation did not complete (diverged or refused by its "
-                                              "stability check)")
+            row.update(status="failed", error=(
+                "the band quadrature did not settle to the tolerance (a sharp resonance near the stability "
+                "boundary)" if study.evaluator == "spectral" else
+                "the simulation did not complete (it diverged, or the active delay is shorter than the step dt)"))
             continue
         for k in outputs:
             row[k] = float(rms[k][i])
             row[f"peak_{k}"] = float(peak[k][i])
-        row["objective"] = (sum(w * float(rms[k][i]) / reference[k] for k, w in weights.items())
+        row["objective"] = (float(case_objective({k: rms[k][i] for k in weights}, reference, weights))
                             if done[0] else math.nan)
     return rows
 
@@ -391,4 +510,4 @@ def columns(study: Study) -> list[str]:
     head = ["case", "member", "draw", "controller", "kind"] + (["block"] if study.sampling == "saltelli" else [])
     factors = [f.name for f in study.factors]
     return (head + factors + ["g", "tau", "road_seed", "stable", "status", "error"] + outputs
-            + [f"peak_{k}" for k in outputs] + ["objective"])
+            + [f"peak_{k}" for k in outputs] + ["objective"] + margin_columns(study.margins))

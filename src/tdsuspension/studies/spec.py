@@ -30,12 +30,19 @@ ROADS = ("random", "harmonic")
 DISTRIBUTIONS = ("uniform", "normal", "lognormal", "discrete")
 #: Factors of the road rather than of the vehicle.
 ROAD_FACTORS = ("speed", "road_class")
+#: ``margins = [...]``: stability margins added as columns (``docs/studies.md``).
+MARGINS = ("delay", "gain")
 #: Controller kinds and their parameters.
-CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau")}
+CONTROLLER_KINDS = {"passive": (), "delay": ("g", "tau"),
+                    "optimised": ("g_low", "g_high", "tau_low", "tau_high", "particles", "iterations")}
+#: Defaults of the parameters a controller kind need not be given: the search box (N/m, s)
+#: and budget of ``optimised``, (g, tau) chosen per case by the paper's adaptive PSO.
+CONTROLLER_DEFAULTS = {"optimised": {"g_low": -2.0e5, "g_high": 2.0e5, "tau_low": 0.0, "tau_high": 2.0,
+                                     "particles": 16.0, "iterations": 20.0}}
 
 _TOP = {"format", "name", "model", "road", "evaluator", "seed", "samples", "sampling", "chunk", "factors",
         "controller", "parameters", "road_class", "speed", "amplitude", "omega", "duration", "settle", "dt",
-        "description"}
+        "description", "margins"}
 _FACTOR_KEYS = {"distribution", "low", "high", "mean", "std", "values", "weights", "relative"}
 _REQUIRED = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("mean", "std"),
              "discrete": ("values",)}
@@ -142,6 +149,7 @@ class Study:
     dt: float | None = None
     chunk: int | None = None
     description: str = ""
+    margins: tuple[str, ...] = ()
     text: str = field(default="", repr=False, compare=False)
     base_dir: str = field(default=".", repr=False, compare=False)
 
@@ -168,11 +176,11 @@ class Study:
                 "evaluator": self.evaluator, "seed": self.seed, "samples": self.samples,
                 "sampling": self.sampling, "factors": [f.to_dict() for f in self.factors],
                 "controllers": [c.to_dict() for c in self.controllers], "parameters": dict(self.parameters),
-                "road_class": self.road_class, "speed": self.speed}
+                "road_class": self.road_class, "speed": self.speed, "margins": list(self.margins)}
 
 
-def read_study(path: str | Path) -> Study:
-    """Read and validate a study file.
+def read_study(path: str | Path, *, option: str = "STUDY") -> Study:
+    """Read and validate a study file (`option`: how refusals to read it name it).
 
     Raises
     ------
@@ -180,7 +188,7 @@ def read_study(path: str | Path) -> Study:
         One line naming the entry, its value and what is allowed.
     """
     path = Path(path)
-    text = read_text("STUDY", path)
+    text = read_text(option, path)
     return parse_study(text, label=path.name, base_dir=str(path.parent))
 
 
@@ -255,12 +263,17 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
     parameters = data.get("parameters", {})
     if not isinstance(parameters, dict):
         raise _refuse(label, "parameters", parameters, "must be a table of NAME = VALUE")
+    margins = data.get("margins", [])
+    if not isinstance(margins, list) or len(set(map(str, margins))) != len(margins) or any(
+            m not in MARGINS for m in margins):
+        raise _refuse(label, "margins", margins, f"must be a list of distinct names among {', '.join(MARGINS)}")
     controllers = _controllers(label, data.get("controller", [{"name": "passive"}]))
     factors = _factors(label, data.get("factors", {}))
     study = Study(name=name, model=model, road=road, evaluator=evaluator, seed=seed, samples=samples,
                   sampling=sampling, factors=factors, controllers=controllers,
                   parameters=tuple((str(k), v) for k, v in parameters.items()), road_class=road_class,
-                  chunk=chunk, description=str(data.get("description", "")), text=text, base_dir=base_dir,
+                  chunk=chunk, description=str(data.get("description", "")), margins=tuple(margins), text=text,
+                  base_dir=base_dir,
                   **options)
     _check_against_model(label, study)
     return study
@@ -288,12 +301,22 @@ def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
                                                          "label = \"...\"")
         labels.add(tag)
         values = []
+        defaults = CONTROLLER_DEFAULTS.get(kind, {})
         for key in CONTROLLER_KINDS[kind]:
-            if key not in entry:
+            if key not in entry and key not in defaults:
                 raise ParameterError(f"{label}: {where}.{key} is missing: a {kind!r} controller needs "
                                      f"{', '.join(CONTROLLER_KINDS[kind])}")
-            bounds = {"nonnegative": True} if key == "tau" else {}
-            values.append((key, float(_number(label, f"{where}.{key}", entry[key], **bounds))))
+            bounds = {"nonnegative": True} if key.startswith("tau") else {}
+            if key == "particles":
+                bounds = {"integer": True, "low": 5, "high": 1000}
+            elif key == "iterations":
+                bounds = {"integer": True, "low": 1, "high": 10_000}
+            values.append((key, float(_number(label, f"{where}.{key}", entry.get(key, defaults.get(key)), **bounds))))
+        if kind == "optimised":
+            box = dict(values)
+            for low, high in (("g_low", "g_high"), ("tau_low", "tau_high")):
+                if not box[high] > box[low]:
+                    raise _refuse(label, f"{where}.{high}", box[high], f"must be > {low} = {box[low]!r}")
         channel = entry.get("channel")
         if channel is not None and not isinstance(channel, str):
             raise _refuse(label, f"{where}.channel", channel, "must be a channel's name")
@@ -387,7 +410,7 @@ def _check_against_model(label: str, study: Study) -> None:
     known = {**plant.parameters(), **{a: None for a, _ in plant.aliases}}
     labels = {c.label: c for c in study.controllers}
     for c in study.controllers:
-        if c.kind == "delay":
+        if c.kind in ("delay", "optimised"):
             if not plant.channels:
                 raise ParameterError(f"{label}: controller {c.label!r} is not allowed: model {plant.name!r} has no "
                                      "delayed feedback channel")
@@ -420,12 +443,6 @@ def _check_against_model(label: str, study: Study) -> None:
                                  f"that name; factors are its parameters ({', '.join(known)}), "
                                  f"{', '.join(ROAD_FACTORS)}"
                                  f"{', ' + ', '.join(controllers) if controllers else ''}")
-    if study.evaluator == "time":
-        from .evaluators import time_model_supported
-
-        reason = time_model_supported(plant)
-        if reason is not None:
-            raise _refuse(label, "evaluator", "time", reason)
     cases = study.samples * math.prod(len(f.values) for f in study.grid_factors) * len(study.controllers)
     if study.sampling == "saltelli":
         cases *= len(study.distributed_factors) + 2
