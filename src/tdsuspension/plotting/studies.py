@@ -9,7 +9,7 @@ import numpy as np
 
 from ._base import COLORS, new_figure, save_figure
 
-__all__ = ["study_figures", "plot_conflict", "plot_response_surface", "plot_exceedance",
+__all__ = ["exceedance", "study_figures", "plot_conflict", "plot_response_surface", "plot_exceedance",
            "plot_instability", "plot_sobol"]
 
 
@@ -76,10 +76,15 @@ def plot_response_surface(frame, factors, *, value: str = "objective", path=None
     return fig, axes
 
 
+def exceedance(values) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted values and the probability that a member exceeds each, ``P(X > x)``."""
+    x = np.sort(np.asarray(values, dtype=float))
+    x = x[np.isfinite(x)]
+    return x, 1.0 - np.arange(1, x.size + 1) / max(x.size, 1)
+
+
 def plot_exceedance(frame, *, value: str = "objective", path=None):
     """Histogram and exceedance probability ``P(X > x)`` of `value` per controller."""
-    from ..studies.report import exceedance
-
     ok = frame[frame["status"] == "ok"]
     fig = new_figure(8.0, 3.5)
     hist, exceed = fig.subplots(1, 2)
@@ -138,10 +143,9 @@ def plot_sobol(report, *, value: str = "objective", path=None):
     return fig, axes
 
 
-def study_figures(frame, out: Path, *, objective_outputs) -> list[Path]:
-    """Every figure the table supports, written as PNG files in `out`."""
-    from ..studies.report import summarise
-
+def study_figures(frame, out: Path, *, report, objective_outputs) -> list[Path]:
+    """Every figure the table supports, written as PNG files in `out`; `report` is the table's
+    :class:`~tdsuspension.studies.report.StudyReport` (its instability and Sobol' statistics)."""
     out = Path(out)
     written = []
     ok = frame[frame["status"] == "ok"]
@@ -155,7 +159,6 @@ def study_figures(frame, out: Path, *, objective_outputs) -> list[Path]:
     if len(numeric) >= 2:
         plot_response_surface(frame, numeric[:2], path=out / "response_surface.png")
         written.append(out / "response_surface.png")
-    report = summarise(frame)
     plot_instability(report, path=out / "instability.png")
     written.append(out / "instability.png")
     if any(v.get("objective") for v in report.sobol.values()):

@@ -12,18 +12,11 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["StudyReport", "summarise", "sobol_indices", "exceedance", "write_report", "REPORT_DIR"]
+__all__ = ["StudyReport", "summarise", "sobol_indices", "write_report", "REPORT_DIR"]
 
 REPORT_DIR = "report"
 #: Quantiles reported for every statistic.
 QUANTILES = (0.05, 0.5, 0.95)
-
-
-def exceedance(values) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted values and the probability that a member exceeds each, ``P(X > x)``."""
-    x = np.sort(np.asarray(values, dtype=float))
-    x = x[np.isfinite(x)]
-    return x, 1.0 - np.arange(1, x.size + 1) / max(x.size, 1)
 
 
 def _factors(frame) -> list[str]:
@@ -130,7 +123,7 @@ def write_report(directory, *, option: str = "DIR") -> StudyReport:
         report = summarise(frame)
         out = path / REPORT_DIR
         out.mkdir(exist_ok=True)
-        figures = study_figures(frame, out, objective_outputs=_objective_outputs(frame))
+        figures = study_figures(frame, out, report=report, objective_outputs=_objective_outputs(frame))
     import json
 
     from .._json import to_jsonable
