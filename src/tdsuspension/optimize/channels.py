@@ -25,11 +25,11 @@ from .._validation import check_array, check_callable, check_choice, check_flag,
 from ..errors import ParameterError
 from ..frequency import line_statistics, plant_transfer_function
 from ..limits import MAX_DELAY, MAX_GAIN
-from ..metrics import RideObjective, comfort_output, weighted_rms_lines
+from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from .objective import check_scenario, window_statistics
+from .objective import _PlantOutputs, _PlantTerms, check_scenario, window_statistics
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -330,7 +330,7 @@ MEASUREMENTS = {"spectral": SpectralMeasurement, "time": TimeMeasurement}
 # the evaluation and the evaluator
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
-class ChannelEvaluation:
+class ChannelEvaluation(_PlantTerms):
     """The plant's objective and constraints for a swarm of designs of several channels.
 
     Attributes
@@ -381,19 +381,6 @@ class ChannelEvaluation:
     def n_particles(self) -> int:
         return int(self.x.shape[0])
 
-    @property
-    def terms(self) -> dict[str, np.ndarray]:
-        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
-
-    @property
-    def violated(self) -> list[list[str]]:
-        out = []
-        for i in range(self.n_particles):
-            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
-            names = list(self.constraints) if measured else ["tau_positive", "stable"]
-            out.append([c for c in names if not self.constraints[c][i]])
-        return out
-
     def to_dict(self, particle: int = 0) -> dict[str, object]:
         """JSON-ready values of one particle."""
         i = check_real("particle", particle, integer=True, low=-self.n_particles, high=self.n_particles - 1)
@@ -420,7 +407,7 @@ class ChannelEvaluation:
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class ChannelEvaluator:
+class ChannelEvaluator(_PlantOutputs):
     """The plant's declared objective on a :class:`DesignSpace`, for a swarm of shape (p, d).
 
     Every particle is screened by :func:`screen_stability` first (results cached per
@@ -452,18 +439,6 @@ class ChannelEvaluator:
     @property
     def name(self) -> str:
         return self.measurement.name
-
-    @cached_property
-    def objective(self) -> RideObjective:
-        return RideObjective.for_plant(self.plant)
-
-    @cached_property
-    def comfort_output(self) -> str:
-        return comfort_output(self.plant)
-
-    @property
-    def _outputs(self) -> list[str]:
-        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
 
     @cached_property
     def _passive(self):

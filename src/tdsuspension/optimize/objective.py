@@ -615,8 +615,30 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
 # ---------------------------------------------------------------------------------------
 # any vehicle: the plant's objective on its one delayed channel
 # ---------------------------------------------------------------------------------------
+class _PlantTerms:
+    """``terms`` and ``violated`` of an evaluation of the plant's objective (one channel or
+    several); subclasses provide ``n_particles``, ``ratios``, ``constraints`` and
+    ``objective_definition``."""
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
+        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
+        for a particle that was not evaluated)."""
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = list(self.constraints) if measured else ["tau_positive", "stable"]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+
 @dataclass(frozen=True, eq=False)
-class PlantEvaluation:
+class PlantEvaluation(_PlantTerms):
     """The plant's objective and constraints for a swarm ``(g, tau)`` on one channel.
 
     Attributes
@@ -659,22 +681,6 @@ class PlantEvaluation:
     def n_particles(self) -> int:
         return int(self.g.size)
 
-    @property
-    def terms(self) -> dict[str, np.ndarray]:
-        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
-        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
-
-    @property
-    def violated(self) -> list[list[str]]:
-        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
-        for a particle that was not evaluated)."""
-        out = []
-        for i in range(self.n_particles):
-            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
-            names = list(self.constraints) if measured else ["tau_positive", "stable"]
-            out.append([c for c in names if not self.constraints[c][i]])
-        return out
-
     def particle(self, i: int) -> "PlantEvaluation":
         """Particle `i` alone, as a one-particle evaluation."""
         i = check_real("particle", i, integer=True, low=-self.n_particles, high=self.n_particles - 1)
@@ -714,7 +720,28 @@ class PlantEvaluation:
                              "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
-class _PlantEvaluator:
+class _PlantOutputs:
+    """The plant's declared objective, its comfort output and the outputs both need (one
+    channel or several); subclasses provide ``plant``."""
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
+        from ..metrics import comfort_output
+
+        return comfort_output(self.plant)
+
+    @property
+    def _outputs(self) -> list[str]:
+        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+
+
+class _PlantEvaluator(_PlantOutputs):
     """The plant's objective for a swarm on one delayed channel: channel checks, the exact
     one-delay stability screen and the assembly of :class:`PlantEvaluation`.
 
@@ -740,22 +767,6 @@ class _PlantEvaluator:
         if others:
             raise ParameterError(f"channel = {self.channel!r} is not allowed while {', '.join(others)} "
                                  "have nonzero gains: the optimiser takes one delayed channel")
-
-    @cached_property
-    def objective(self) -> RideObjective:
-        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
-        return RideObjective.for_plant(self.plant)
-
-    @cached_property
-    def comfort_output(self) -> str:
-        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
-        from ..metrics import comfort_output
-
-        return comfort_output(self.plant)
-
-    @property
-    def _outputs(self) -> list[str]:
-        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
 
     @cached_property
     def _characteristic(self):
