@@ -29,7 +29,8 @@ from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from .objective import _PlantOutputs, _PlantTerms, check_scenario, window_statistics
+from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, measure_outputs,
+                        ride_constraints, window_statistics)
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -304,13 +305,7 @@ class TimeMeasurement:
     def __post_init__(self) -> None:
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
-        duration = check_real("duration", self.duration, positive=True)
-        settle = check_real("settle", self.settle, nonnegative=True)
-        if settle >= duration:
-            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
-        object.__setattr__(self, "duration", float(duration))
-        object.__setattr__(self, "settle", float(settle))
-        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+        check_time_window(self)
 
     @property
     def window(self) -> dict:
@@ -488,29 +483,18 @@ class ChannelEvaluator(_PlantOutputs):
         """J, RMS values, peaks, the stability verdict and every constraint for positions `x` (p, d)."""
         x = np.atleast_2d(check_array("x", x, ndim=None)).astype(float)
         gains, delays = self.space.channel_values(x)
-        p = x.shape[0]
         tuned_delays = x[:, self.space.tuned_delays]
         tau_ok = np.all(tuned_delays > 0, axis=1) & np.all(delays >= 0, axis=1)
         screens = self.screen(gains, delays)
         stable = np.array([s is not None and s.stable for s in screens], dtype=bool)
         measured = tau_ok & stable
-        names = self.objective.outputs
-        rms_values = {k: np.full(p, np.inf) for k in names}
-        peaks = {k: np.full(p, np.inf) for k in names}
-        a_w = np.full(p, np.inf)
-        if measured.any():
-            r, b, w = self.measurement.measure(self.plant, gains[measured], delays[measured],
-                                               outputs=self._outputs, comfort=self.comfort_output)
-            for k in names:
-                rms_values[k][measured] = r[k]
-                peaks[k][measured] = b[k]
-            a_w[measured] = w
+        rms_values, peaks, a_w = measure_outputs(
+            self.objective.outputs, measured,
+            measure=lambda: self.measurement.measure(self.plant, gains[measured], delays[measured],
+                                                     outputs=self._outputs, comfort=self.comfort_output))
         passive = self.passive_rms
-        ride = self.objective.evaluate(rms_values, passive, peaks)
-        objective = np.where(measured, ride.value, np.inf)
-        constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.constraints.items()}}
-        feasible = np.logical_and.reduce(list(constraints.values()))
+        ride, objective, constraints, feasible = ride_constraints(self.objective, rms_values, passive, peaks,
+                                                                  measured=measured, tau_ok=tau_ok, stable=stable)
         comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": float(self._passive[2][0])}
         return ChannelEvaluation(model=self.plant.name, channels=self.plant.channel_names, tuned=self.space.names,
                                  x=x, gains=gains, delays=delays, objective=objective,

@@ -383,13 +383,7 @@ class TimeDomainEvaluator(_Evaluator):
         from ..controllers import _check_limit
 
         object.__setattr__(self, "force_limit", _check_limit(self.force_limit))
-        duration = check_real("duration", self.duration, positive=True)
-        settle = check_real("settle", self.settle, nonnegative=True)
-        if settle >= duration:
-            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
-        object.__setattr__(self, "duration", float(duration))
-        object.__setattr__(self, "settle", float(settle))
-        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+        check_time_window(self)
         if self.divergence_limit is not None:
             object.__setattr__(self, "divergence_limit",
                                float(check_real("divergence_limit", self.divergence_limit, positive=True)))
@@ -720,6 +714,32 @@ class PlantEvaluation(_PlantTerms):
                              "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
+def measure_outputs(names, measured, *, measure) -> tuple[dict, dict, np.ndarray]:
+    """RMS values and peaks by output name and ``a_w`` of a swarm: ``measure() -> (rms, peaks,
+    a_w)`` of the particles where `measured`, ``inf`` elsewhere."""
+    p = measured.size
+    rms_values = {k: np.full(p, np.inf) for k in names}
+    peaks = {k: np.full(p, np.inf) for k in names}
+    a_w = np.full(p, np.inf)
+    if measured.any():
+        r, b, w = measure()
+        for k in names:
+            rms_values[k][measured] = r[k]
+            peaks[k][measured] = b[k]
+        a_w[measured] = w
+    return rms_values, peaks, a_w
+
+
+def ride_constraints(objective, rms_values, passive_rms, peaks, *, measured, tau_ok, stable):
+    """``(ride, J, constraints, feasible)`` of the plant's objective: J is ``inf`` where not
+    `measured`; the constraints are ``tau_positive``, ``stable`` and the ride ones."""
+    ride = objective.evaluate(rms_values, passive_rms, peaks)
+    value = np.where(measured, ride.value, np.inf)
+    constraints = {"tau_positive": tau_ok, "stable": stable,
+                   **{k: measured & v for k, v in ride.constraints.items()}}
+    return ride, value, constraints, np.logical_and.reduce(list(constraints.values()))
+
+
 class _PlantOutputs:
     """The plant's declared objective, its comfort output and the outputs both need (one
     channel or several); subclasses provide ``plant``."""
@@ -791,26 +811,15 @@ class _PlantEvaluator(_PlantOutputs):
         """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``;
         unstable particles and those with ``tau <= 0`` are never evaluated (``inf``)."""
         g, tau = _swarm(g, tau)
-        p = g.size
         tau_ok = tau > 0
         stable = self.stable(g, tau)
         measured = tau_ok & stable
-        names = self.objective.outputs
-        rms_values = {k: np.full(p, np.inf) for k in names}
-        peaks = {k: np.full(p, np.inf) for k in names}
-        a_w = np.full(p, np.inf)
-        if measured.any():
-            r, b, w = self._measure(g[measured], tau[measured])
-            for k in names:
-                rms_values[k][measured] = r[k]
-                peaks[k][measured] = b[k]
-            a_w[measured] = w
+        rms_values, peaks, a_w = measure_outputs(self.objective.outputs, measured,
+                                                 measure=lambda: self._measure(g[measured], tau[measured]))
         comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": self._passive_a_w}
-        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
-        objective = np.where(measured, ride.value, np.inf)
-        constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.constraints.items()}}
-        feasible = np.logical_and.reduce(list(constraints.values()))
+        ride, objective, constraints, feasible = ride_constraints(self.objective, rms_values, self.passive_rms,
+                                                                  peaks, measured=measured, tau_ok=tau_ok,
+                                                                  stable=stable)
         return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
                                cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
                                peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
@@ -922,13 +931,7 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def __post_init__(self) -> None:
         self._check_plant()
-        duration = check_real("duration", self.duration, positive=True)
-        settle = check_real("settle", self.settle, nonnegative=True)
-        if settle >= duration:
-            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
-        object.__setattr__(self, "duration", float(duration))
-        object.__setattr__(self, "settle", float(settle))
-        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+        check_time_window(self)
 
     @classmethod
     def from_scenario(cls, scenario, *, plant, **options) -> "PlantTimeDomainEvaluator":
@@ -967,6 +970,18 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def _measure(self, g, tau):
         return self._run(g, tau)
+
+
+def check_time_window(evaluator) -> None:
+    """Check `evaluator`'s ``duration``, ``settle`` (``0 <= settle < duration``) and ``dt``
+    and set them as floats (on a frozen dataclass)."""
+    duration = check_real("duration", evaluator.duration, positive=True)
+    settle = check_real("settle", evaluator.settle, nonnegative=True)
+    if settle >= duration:
+        raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+    object.__setattr__(evaluator, "duration", float(duration))
+    object.__setattr__(evaluator, "settle", float(settle))
+    object.__setattr__(evaluator, "dt", float(check_real("dt", evaluator.dt, positive=True)))
 
 
 def window_statistics(plant, road, *, gains, delays, outputs, comfort_output, duration, settle, dt,
