@@ -64,6 +64,16 @@ CONSTRAINTS = ("tau_positive", "stable") + OBJECTIVE_CONSTRAINTS
 # ---------------------------------------------------------------------------------------
 # the result
 # ---------------------------------------------------------------------------------------
+def _picker(evaluation, particle):
+    """``(pick, violated)`` of ``to_dict``: lists of every particle, or scalars of `particle`
+    (default: the only one, if there is one)."""
+    if particle is None and evaluation.n_particles == 1:
+        particle = 0
+    if particle is None:
+        return (lambda v: np.asarray(v).tolist()), evaluation.violated
+    return (lambda v: np.asarray(v)[particle].item()), evaluation.violated[particle]
+
+
 @dataclass(frozen=True, eq=False)
 class Evaluation:
     """Objective, terms and constraints of Eq. (15)-(19) for a swarm of ``(g, tau)``.
@@ -160,14 +170,7 @@ class Evaluation:
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
-        if particle is None and self.n_particles == 1:
-            particle = 0
-        if particle is None:
-            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
-            violated = self.violated
-        else:
-            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
-            violated = self.violated[particle]
+        pick, violated = _picker(self, particle)
         return {
             "evaluator": self.evaluator,
             "g": pick(self.g), "tau": pick(self.tau),
@@ -692,14 +695,7 @@ class PlantEvaluation(_PlantTerms):
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
-        if particle is None and self.n_particles == 1:
-            particle = 0
-        if particle is None:
-            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
-            violated = self.violated
-        else:
-            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
-            violated = self.violated[particle]
+        pick, violated = _picker(self, particle)
         return {"evaluator": self.evaluator, "model": self.model, "channel": self.channel,
                 "g": pick(self.g), "tau": pick(self.tau), "objective": pick(self.objective),
                 "feasible": pick(self.feasible), "terms": {k: pick(v) for k, v in self.terms.items()},
