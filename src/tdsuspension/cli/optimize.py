@@ -212,6 +212,20 @@ def _point_line(label: str, ev: dict) -> str:
     return f"{label}: g = {ev['g']:.10g} N/m, tau = {ev['tau']:.10g} s, J = {j_text} ({state})"
 
 
+def _finish_search(args, out: dict, lines: list[str], *, scenario, result) -> int:
+    """The evaluation count, the convergence figure (``--plot``) and the report of a search;
+    the exit code (1 where no feasible point was found)."""
+    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
+    if args.plot:
+        from ..plotting import plot_convergence
+
+        plot_convergence([(scenario.name, result)], path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0 if result.feasible else 1
+
+
 def _population_conflicts(args) -> None:
     from ..models import DEFAULT_MODEL
 
@@ -333,15 +347,7 @@ def run_optimize(args) -> int:
                      f"J = {result.search.cost:.8g}; local polish: {result.polish.evaluations} more "
                      f"evaluations from {len(result.polish.starts)} basin(s)"
                      + ("" if result.polish.improved else " (no improvement)"))
-    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
-    if args.plot:
-        from ..plotting import plot_convergence
-
-        plot_convergence([(scenario.name, result)], path=args.plot)
-        out["plot"] = args.plot
-        lines.append(f"figure written to {args.plot}")
-    emit(args, out, "\n".join(lines))
-    return 0 if result.feasible else 1
+    return _finish_search(args, out, lines, scenario=scenario, result=result)
 
 
 def run_evaluate(args) -> int:
@@ -523,15 +529,7 @@ def _run_optimize_channels(args) -> int:
     if not result.feasible:
         lines.append("no feasible point was found (exit code 1): "
                      + (result.search.message or "every particle violated a constraint"))
-    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
-    if args.plot:
-        from ..plotting import plot_convergence
-
-        plot_convergence([(scenario.name, result)], path=args.plot)
-        out["plot"] = args.plot
-        lines.append(f"figure written to {args.plot}")
-    emit(args, out, "\n".join(lines))
-    return 0 if result.feasible else 1
+    return _finish_search(args, out, lines, scenario=scenario, result=result)
 
 
 def _run_evaluate_channels(args) -> int:
