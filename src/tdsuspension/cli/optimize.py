@@ -131,10 +131,8 @@ def _is_paper(args) -> bool:
     return args.model == DEFAULT_MODEL
 
 
-def _plant_problem(args) -> tuple:
-    """(scenario, plant, no options) for a model other than the paper's."""
-    from ..models import load_model
-
+def _plant_defaults(args) -> None:
+    """The spectral evaluator by default, and no option of the paper's model, for a model file."""
     if args.evaluator is None:
         args.evaluator = "spectral"
     for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
@@ -142,6 +140,13 @@ def _plant_problem(args) -> tuple:
             raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
                                  "paper's model; a model file declares its travel limits, and --set "
                                  "NAME=VALUE changes its parameters")
+
+
+def _plant_problem(args) -> tuple:
+    """(scenario, plant, no options) for a model other than the paper's."""
+    from ..models import load_model
+
+    _plant_defaults(args)
     plant = load_model(args.model).with_values(args.assignments)
     if len(plant.channels) != 1:
         raise ParameterError(f"--model = {args.model!r} is not allowed here: it has {len(plant.channels)} delayed "
@@ -458,13 +463,7 @@ def _channel_problem(args):
     """(scenario, plant) of a several-channel design: --set and --channel applied."""
     from ._model import plant_from_args
 
-    if args.evaluator is None:
-        args.evaluator = "spectral"
-    for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
-        if value is not None:
-            raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
-                                 "paper's model; a model file declares its travel limits, and --set "
-                                 "NAME=VALUE changes its parameters")
+    _plant_defaults(args)
     if getattr(args, "g", None) is not None or getattr(args, "tau", None) is not None:
         from ..models import load_model
 
