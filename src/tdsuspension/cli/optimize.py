@@ -131,10 +131,8 @@ def _is_paper(args) -> bool:
     return args.model == DEFAULT_MODEL
 
 
-def _plant_problem(args) -> tuple:
-    """(scenario, plant, no options) for a model other than the paper's."""
-    from ..models import load_model
-
+def _plant_defaults(args) -> None:
+    """The spectral evaluator by default, and no option of the paper's model, for a model file."""
     if args.evaluator is None:
         args.evaluator = "spectral"
     for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
@@ -142,6 +140,13 @@ def _plant_problem(args) -> tuple:
             raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
                                  "paper's model; a model file declares its travel limits, and --set "
                                  "NAME=VALUE changes its parameters")
+
+
+def _plant_problem(args) -> tuple:
+    """(scenario, plant, no options) for a model other than the paper's."""
+    from ..models import load_model
+
+    _plant_defaults(args)
     plant = load_model(args.model).with_values(args.assignments)
     if len(plant.channels) != 1:
         raise ParameterError(f"--model = {args.model!r} is not allowed here: it has {len(plant.channels)} delayed "
@@ -210,6 +215,20 @@ def _point_line(label: str, ev: dict) -> str:
         state = "feasible" if ev["feasible"] else "INFEASIBLE: " + ", ".join(ev["violated"])
     j_text = "undefined" if j is None else f"{j:.8g}"
     return f"{label}: g = {ev['g']:.10g} N/m, tau = {ev['tau']:.10g} s, J = {j_text} ({state})"
+
+
+def _finish_search(args, out: dict, lines: list[str], *, scenario, result) -> int:
+    """The evaluation count, the convergence figure (``--plot``) and the report of a search;
+    the exit code (1 where no feasible point was found)."""
+    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
+    if args.plot:
+        from ..plotting import plot_convergence
+
+        plot_convergence([(scenario.name, result)], path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
+    emit(args, out, "\n".join(lines))
+    return 0 if result.feasible else 1
 
 
 def _population_conflicts(args) -> None:
@@ -333,15 +352,7 @@ def run_optimize(args) -> int:
                      f"J = {result.search.cost:.8g}; local polish: {result.polish.evaluations} more "
                      f"evaluations from {len(result.polish.starts)} basin(s)"
                      + ("" if result.polish.improved else " (no improvement)"))
-    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
-    if args.plot:
-        from ..plotting import plot_convergence
-
-        plot_convergence([(scenario.name, result)], path=args.plot)
-        out["plot"] = args.plot
-        lines.append(f"figure written to {args.plot}")
-    emit(args, out, "\n".join(lines))
-    return 0 if result.feasible else 1
+    return _finish_search(args, out, lines, scenario=scenario, result=result)
 
 
 def run_evaluate(args) -> int:
@@ -452,13 +463,7 @@ def _channel_problem(args):
     """(scenario, plant) of a several-channel design: --set and --channel applied."""
     from ._model import plant_from_args
 
-    if args.evaluator is None:
-        args.evaluator = "spectral"
-    for option, value in (("--params", args.params), ("--z-max", args.z_max), ("--force-limit", args.force_limit)):
-        if value is not None:
-            raise ParameterError(f"{option} is not allowed with --model = {args.model!r}: it belongs to the "
-                                 "paper's model; a model file declares its travel limits, and --set "
-                                 "NAME=VALUE changes its parameters")
+    _plant_defaults(args)
     if getattr(args, "g", None) is not None or getattr(args, "tau", None) is not None:
         from ..models import load_model
 
@@ -523,15 +528,7 @@ def _run_optimize_channels(args) -> int:
     if not result.feasible:
         lines.append("no feasible point was found (exit code 1): "
                      + (result.search.message or "every particle violated a constraint"))
-    lines.append(f"{out['evaluations']} evaluations in {result.seconds:.2f} s")
-    if args.plot:
-        from ..plotting import plot_convergence
-
-        plot_convergence([(scenario.name, result)], path=args.plot)
-        out["plot"] = args.plot
-        lines.append(f"figure written to {args.plot}")
-    emit(args, out, "\n".join(lines))
-    return 0 if result.feasible else 1
+    return _finish_search(args, out, lines, scenario=scenario, result=result)
 
 
 def _run_evaluate_channels(args) -> int:

@@ -64,6 +64,16 @@ CONSTRAINTS = ("tau_positive", "stable") + OBJECTIVE_CONSTRAINTS
 # ---------------------------------------------------------------------------------------
 # the result
 # ---------------------------------------------------------------------------------------
+def _picker(evaluation, particle):
+    """``(pick, violated)`` of ``to_dict``: lists of every particle, or scalars of `particle`
+    (default: the only one, if there is one)."""
+    if particle is None and evaluation.n_particles == 1:
+        particle = 0
+    if particle is None:
+        return (lambda v: np.asarray(v).tolist()), evaluation.violated
+    return (lambda v: np.asarray(v)[particle].item()), evaluation.violated[particle]
+
+
 @dataclass(frozen=True, eq=False)
 class Evaluation:
     """Objective, terms and constraints of Eq. (15)-(19) for a swarm of ``(g, tau)``.
@@ -160,14 +170,7 @@ class Evaluation:
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
-        if particle is None and self.n_particles == 1:
-            particle = 0
-        if particle is None:
-            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
-            violated = self.violated
-        else:
-            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
-            violated = self.violated[particle]
+        pick, violated = _picker(self, particle)
         return {
             "evaluator": self.evaluator,
             "g": pick(self.g), "tau": pick(self.tau),
@@ -383,13 +386,7 @@ class TimeDomainEvaluator(_Evaluator):
         from ..controllers import _check_limit
 
         object.__setattr__(self, "force_limit", _check_limit(self.force_limit))
-        duration = check_real("duration", self.duration, positive=True)
-        settle = check_real("settle", self.settle, nonnegative=True)
-        if settle >= duration:
-            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
-        object.__setattr__(self, "duration", float(duration))
-        object.__setattr__(self, "settle", float(settle))
-        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+        check_time_window(self)
         if self.divergence_limit is not None:
             object.__setattr__(self, "divergence_limit",
                                float(check_real("divergence_limit", self.divergence_limit, positive=True)))
@@ -615,8 +612,30 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
 # ---------------------------------------------------------------------------------------
 # any vehicle: the plant's objective on its one delayed channel
 # ---------------------------------------------------------------------------------------
+class _PlantTerms:
+    """``terms`` and ``violated`` of an evaluation of the plant's objective (one channel or
+    several); subclasses provide ``n_particles``, ``ratios``, ``constraints`` and
+    ``objective_definition``."""
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
+        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
+
+    @property
+    def violated(self) -> list[list[str]]:
+        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
+        for a particle that was not evaluated)."""
+        out = []
+        for i in range(self.n_particles):
+            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
+            names = list(self.constraints) if measured else ["tau_positive", "stable"]
+            out.append([c for c in names if not self.constraints[c][i]])
+        return out
+
+
 @dataclass(frozen=True, eq=False)
-class PlantEvaluation:
+class PlantEvaluation(_PlantTerms):
     """The plant's objective and constraints for a swarm ``(g, tau)`` on one channel.
 
     Attributes
@@ -659,22 +678,6 @@ class PlantEvaluation:
     def n_particles(self) -> int:
         return int(self.g.size)
 
-    @property
-    def terms(self) -> dict[str, np.ndarray]:
-        """The weighted terms ``w_i sigma_i / sigma_i,passive``; they sum to :attr:`objective`."""
-        return {k: w * np.asarray(self.ratios[k]) for k, w in self.objective_definition.weights}
-
-    @property
-    def violated(self) -> list[list[str]]:
-        """Names of the violated conditions per particle (only ``tau_positive`` and ``stable``
-        for a particle that was not evaluated)."""
-        out = []
-        for i in range(self.n_particles):
-            measured = self.constraints["tau_positive"][i] and self.constraints["stable"][i]
-            names = list(self.constraints) if measured else ["tau_positive", "stable"]
-            out.append([c for c in names if not self.constraints[c][i]])
-        return out
-
     def particle(self, i: int) -> "PlantEvaluation":
         """Particle `i` alone, as a one-particle evaluation."""
         i = check_real("particle", i, integer=True, low=-self.n_particles, high=self.n_particles - 1)
@@ -692,14 +695,7 @@ class PlantEvaluation:
 
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one)."""
-        if particle is None and self.n_particles == 1:
-            particle = 0
-        if particle is None:
-            pick = lambda v: np.asarray(v).tolist()  # noqa: E731
-            violated = self.violated
-        else:
-            pick = lambda v: np.asarray(v)[particle].item()  # noqa: E731
-            violated = self.violated[particle]
+        pick, violated = _picker(self, particle)
         return {"evaluator": self.evaluator, "model": self.model, "channel": self.channel,
                 "g": pick(self.g), "tau": pick(self.tau), "objective": pick(self.objective),
                 "feasible": pick(self.feasible), "terms": {k: pick(v) for k, v in self.terms.items()},
@@ -714,7 +710,54 @@ class PlantEvaluation:
                              "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
-class _PlantEvaluator:
+def measure_outputs(names, measured, *, measure) -> tuple[dict, dict, np.ndarray]:
+    """RMS values and peaks by output name and ``a_w`` of a swarm: ``measure() -> (rms, peaks,
+    a_w)`` of the particles where `measured`, ``inf`` elsewhere."""
+    p = measured.size
+    rms_values = {k: np.full(p, np.inf) for k in names}
+    peaks = {k: np.full(p, np.inf) for k in names}
+    a_w = np.full(p, np.inf)
+    if measured.any():
+        r, b, w = measure()
+        for k in names:
+            rms_values[k][measured] = r[k]
+            peaks[k][measured] = b[k]
+        a_w[measured] = w
+    return rms_values, peaks, a_w
+
+
+def ride_constraints(objective, rms_values, passive_rms, peaks, *, measured, tau_ok, stable):
+    """``(ride, J, constraints, feasible)`` of the plant's objective: J is ``inf`` where not
+    `measured`; the constraints are ``tau_positive``, ``stable`` and the ride ones."""
+    ride = objective.evaluate(rms_values, passive_rms, peaks)
+    value = np.where(measured, ride.value, np.inf)
+    constraints = {"tau_positive": tau_ok, "stable": stable,
+                   **{k: measured & v for k, v in ride.constraints.items()}}
+    return ride, value, constraints, np.logical_and.reduce(list(constraints.values()))
+
+
+class _PlantOutputs:
+    """The plant's declared objective, its comfort output and the outputs both need (one
+    channel or several); subclasses provide ``plant``."""
+
+    @cached_property
+    def objective(self) -> RideObjective:
+        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
+        return RideObjective.for_plant(self.plant)
+
+    @cached_property
+    def comfort_output(self) -> str:
+        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
+        from ..metrics import comfort_output
+
+        return comfort_output(self.plant)
+
+    @property
+    def _outputs(self) -> list[str]:
+        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
+
+
+class _PlantEvaluator(_PlantOutputs):
     """The plant's objective for a swarm on one delayed channel: channel checks, the exact
     one-delay stability screen and the assembly of :class:`PlantEvaluation`.
 
@@ -742,22 +785,6 @@ class _PlantEvaluator:
                                  "have nonzero gains: the optimiser takes one delayed channel")
 
     @cached_property
-    def objective(self) -> RideObjective:
-        """The plant's declared objective and constraints (:meth:`RideObjective.for_plant`)."""
-        return RideObjective.for_plant(self.plant)
-
-    @cached_property
-    def comfort_output(self) -> str:
-        """The acceleration output of the ISO 2631-1 comfort (the seat or driver point)."""
-        from ..metrics import comfort_output
-
-        return comfort_output(self.plant)
-
-    @property
-    def _outputs(self) -> list[str]:
-        return list(dict.fromkeys([*self.objective.outputs, self.comfort_output]))
-
-    @cached_property
     def _characteristic(self):
         from ..stability.characteristic import plant_characteristic
 
@@ -780,26 +807,15 @@ class _PlantEvaluator:
         """J, RMS values, peaks and every constraint for the swarm ``(g[i], tau[i])``;
         unstable particles and those with ``tau <= 0`` are never evaluated (``inf``)."""
         g, tau = _swarm(g, tau)
-        p = g.size
         tau_ok = tau > 0
         stable = self.stable(g, tau)
         measured = tau_ok & stable
-        names = self.objective.outputs
-        rms_values = {k: np.full(p, np.inf) for k in names}
-        peaks = {k: np.full(p, np.inf) for k in names}
-        a_w = np.full(p, np.inf)
-        if measured.any():
-            r, b, w = self._measure(g[measured], tau[measured])
-            for k in names:
-                rms_values[k][measured] = r[k]
-                peaks[k][measured] = b[k]
-            a_w[measured] = w
+        rms_values, peaks, a_w = measure_outputs(self.objective.outputs, measured,
+                                                 measure=lambda: self._measure(g[measured], tau[measured]))
         comfort = {"output": self.comfort_output, "a_w": a_w, "passive_a_w": self._passive_a_w}
-        ride = self.objective.evaluate(rms_values, self.passive_rms, peaks)
-        objective = np.where(measured, ride.value, np.inf)
-        constraints = {"tau_positive": tau_ok, "stable": stable,
-                       **{k: measured & v for k, v in ride.constraints.items()}}
-        feasible = np.logical_and.reduce(list(constraints.values()))
+        ride, objective, constraints, feasible = ride_constraints(self.objective, rms_values, self.passive_rms,
+                                                                  peaks, measured=measured, tau_ok=tau_ok,
+                                                                  stable=stable)
         return PlantEvaluation(model=self.plant.name, channel=self.channel, g=g, tau=tau, objective=objective,
                                cost=np.where(feasible, objective, np.inf), feasible=feasible, rms=rms_values,
                                peaks=peaks, passive_rms=self.passive_rms, ratios=ride.ratios,
@@ -911,13 +927,7 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def __post_init__(self) -> None:
         self._check_plant()
-        duration = check_real("duration", self.duration, positive=True)
-        settle = check_real("settle", self.settle, nonnegative=True)
-        if settle >= duration:
-            raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
-        object.__setattr__(self, "duration", float(duration))
-        object.__setattr__(self, "settle", float(settle))
-        object.__setattr__(self, "dt", float(check_real("dt", self.dt, positive=True)))
+        check_time_window(self)
 
     @classmethod
     def from_scenario(cls, scenario, *, plant, **options) -> "PlantTimeDomainEvaluator":
@@ -956,6 +966,18 @@ class PlantTimeDomainEvaluator(_PlantEvaluator):
 
     def _measure(self, g, tau):
         return self._run(g, tau)
+
+
+def check_time_window(evaluator) -> None:
+    """Check `evaluator`'s ``duration``, ``settle`` (``0 <= settle < duration``) and ``dt``
+    and set them as floats (on a frozen dataclass)."""
+    duration = check_real("duration", evaluator.duration, positive=True)
+    settle = check_real("settle", evaluator.settle, nonnegative=True)
+    if settle >= duration:
+        raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
+    object.__setattr__(evaluator, "duration", float(duration))
+    object.__setattr__(evaluator, "settle", float(settle))
+    object.__setattr__(evaluator, "dt", float(check_real("dt", evaluator.dt, positive=True)))
 
 
 def window_statistics(plant, road, *, gains, delays, outputs, comfort_output, duration, settle, dt,
