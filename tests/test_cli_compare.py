@@ -131,3 +131,17 @@ def test_compare_notes_controllers_still_in_their_start_up_transient():
     assert "start-up transient excluded (but not yet over for passive, backstepping: see the notes)" in text
     short = run_json("compare", "--road", "harmonic", "--controllers", "passive", "--duration", "10.5")
     assert any("shorter than one period" in n for n in short["window_notes"])
+
+
+def test_compare_takes_the_paper_channel_as_channel_option_like_g_and_tau():
+    args = ("compare", "--road", "harmonic", "--controllers", "passive,delay", "--duration", "12")
+    by_channel = run_json(*args, "--channel", "suspension:g=18815.15,tau=0.868")
+    by_shorthand = run_json(*args, "--g", "18815.15", "--tau", "0.868")
+    assert by_channel["controllers"] == by_shorthand["controllers"]
+    assert by_channel["controllers"]["delay"]["rms"] != by_channel["controllers"]["passive"]["rms"]
+    for channel, fragment in (("front:g=1,tau=1", "has no channel 'front'"),
+                              ("suspension:g=1", "give both g and tau"),
+                              ("suspension:g=1,tau=-1", "must be >= 0")):
+        assert_one_line_error(run_cli(*args, "--channel", channel), f"--channel {channel!r}", fragment)
+    assert_one_line_error(run_cli(*args, "--channel", "suspension:g=1,tau=1", "--g", "1", "--tau", "1"),
+                          "--g/--tau are not allowed with --channel")

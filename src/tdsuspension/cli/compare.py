@@ -6,6 +6,7 @@ import math
 
 from ..errors import ParameterError
 from ._common import add_output_options, emit
+from ._model import add_channel_option
 
 ROADS = {"harmonic": "paper-harmonic", "random": "paper-random"}
 
@@ -40,6 +41,7 @@ def register(subparsers) -> None:
     p.add_argument("--tau", type=float, metavar="T",
                    help="delayed feedback delay, s; give --g and --tau together (default: the "
                         "paper's optimum for the road)")
+    add_channel_option(p)
     p.add_argument("--duration", type=float, metavar="S", help="simulated time, s (default 20)")
     p.add_argument("--settle", type=float, metavar="S",
                    help="start of the steady-state window, s (default: harmonic 10, random 2)")
@@ -63,10 +65,32 @@ def _controller_list(text: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
+def _paper_channel(args) -> tuple[float, float]:
+    """(g, tau) of the paper's one channel from ``--channel suspension:g=VALUE,tau=VALUE``."""
+    from ..models import DEFAULT_MODEL, load_model
+    from ._model import apply_channels, parse_channel
+
+    if args.g is not None or args.tau is not None:
+        raise ParameterError("--g/--tau are not allowed with --channel: --g and --tau are the shorthand "
+                             "for the model's only channel; give its gain and delay in --channel")
+    if len(args.channels) > 1:
+        raise ParameterError(f"--channel {args.channels[1]!r} is not allowed: the paper's model has one "
+                             "delayed channel, 'suspension'", parameter="channel", value=args.channels[1])
+    text = args.channels[0]
+    _, values = parse_channel(text)
+    if set(values) != {"gain", "delay"}:
+        raise ParameterError(f"--channel {text!r} is not allowed: give both g and tau (or neither option, "
+                             "for the paper's optimum)", parameter="channel", value=text)
+    channel = apply_channels(load_model(DEFAULT_MODEL), [text]).channels[0]
+    return channel.gain, channel.delay
+
+
 def run(args) -> int:
     from ..comparison import compare_scenario
 
     names = _controller_list(args.controllers)
+    if args.channels:
+        args.g, args.tau = _paper_channel(args)
     if "delay" not in names:
         for opt in ("g", "tau"):
             if getattr(args, opt) is not None:
