@@ -30,7 +30,7 @@ from ..errors import ParameterError
 from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
 from . import _exact as ex
 from .characteristic import _exact_det, _interpolate
-from .switching import Crossing, _critical_delay_count, _intervals_from_events
+from .switching import Crossing, _DelayAxisCounts, _critical_delay_count, _intervals_from_events
 
 __all__ = ["EqualDelayAnalysis", "equal_delay_polynomials", "analyze_equal_delays"]
 
@@ -104,7 +104,7 @@ def _crossing_polynomial(qs: tuple):
 
 
 @dataclass(frozen=True)
-class EqualDelayAnalysis:
+class EqualDelayAnalysis(_DelayAxisCounts):
     """Exact stability switches of ``sum_k Q_k(s) e^{-k s tau}`` (channels with one delay).
 
     Attributes
@@ -148,23 +148,6 @@ class EqualDelayAnalysis:
     @property
     def delay_independent(self) -> bool:
         return self.classification == "delay-independent stable"
-
-    def unstable_root_count(self, tau) -> np.ndarray:
-        """Roots with Re s > 0 at delays `tau` (s; not at a critical delay)."""
-        tau = np.asarray(tau, dtype=float)
-        n = np.full(tau.shape, self._base_count, dtype=np.int64)
-        for c in self.crossings:
-            if c.direction:
-                n = n + 2 * c.direction * c.count_before(tau).astype(np.int64)
-        return np.where(tau == 0, self.unstable_roots_at_zero_delay, n)
-
-    def is_stable(self, tau) -> np.ndarray:
-        tau = np.asarray(tau, dtype=float)
-        out = np.zeros(tau.shape, dtype=bool)
-        for lo, hi in self.stable_delay_intervals:
-            inside = tau >= lo if (lo == 0 and self.stable_at_zero_delay) else tau > lo
-            out |= inside & (tau < (np.inf if hi is None else hi))
-        return out
 
     def to_dict(self, tau_max: float | None = None) -> dict[str, object]:
         top = min(self.switch_horizon, MAX_DELAY) if tau_max is None else tau_max

@@ -387,8 +387,31 @@ class Crossing:
         return out
 
 
+class _DelayAxisCounts:
+    """Root counts and stability along the delay axis, from the crossings and the stable
+    intervals (shared by the one-delay and the common-delay analyses)."""
+
+    def unstable_root_count(self, tau) -> np.ndarray:
+        """Number of roots with Re s > 0 at delays `tau` (s; not at a critical delay)."""
+        tau = np.asarray(tau, dtype=float)
+        n = np.full(tau.shape, self._base_count, dtype=np.int64)
+        for c in self.crossings:
+            if c.direction:
+                n = n + 2 * c.direction * c.count_before(tau).astype(np.int64)
+        return np.where(tau == 0, self.unstable_roots_at_zero_delay, n)
+
+    def is_stable(self, tau) -> np.ndarray:
+        """True where the loop is asymptotically stable at delay `tau` (vectorised)."""
+        tau = np.asarray(tau, dtype=float)
+        out = np.zeros(tau.shape, dtype=bool)
+        for lo, hi in self.stable_delay_intervals:
+            inside = tau >= lo if (lo == 0 and self.stable_at_zero_delay) else tau > lo
+            out |= inside & (tau < (np.inf if hi is None else hi))
+        return out
+
+
 @dataclass(frozen=True)
-class StabilityAnalysis:
+class StabilityAnalysis(_DelayAxisCounts):
     """Delay-dependent stability of ``P(s) + Q(s) e^{-s tau}`` (the paper's Section 3).
 
     Attributes
@@ -536,24 +559,6 @@ class StabilityAnalysis:
         if notes:
             notes.append("the exact analysis decides the verdict")
         return "; ".join(notes)
-
-    def unstable_root_count(self, tau) -> np.ndarray:
-        """Number of roots with Re s > 0 at delays `tau` (s; not at a critical delay)."""
-        tau = np.asarray(tau, dtype=float)
-        n = np.full(tau.shape, self._base_count, dtype=np.int64)
-        for c in self.crossings:
-            if c.direction:
-                n = n + 2 * c.direction * c.count_before(tau).astype(np.int64)
-        return np.where(tau == 0, self.unstable_roots_at_zero_delay, n)
-
-    def is_stable(self, tau) -> np.ndarray:
-        """True where the loop is asymptotically stable at delay `tau` (vectorised)."""
-        tau = np.asarray(tau, dtype=float)
-        out = np.zeros(tau.shape, dtype=bool)
-        for lo, hi in self.stable_delay_intervals:
-            inside = tau >= lo if (lo == 0 and self.stable_at_zero_delay) else tau > lo
-            out |= inside & (tau < (np.inf if hi is None else hi))
-        return out
 
     def to_dict(self) -> dict[str, object]:
         out: dict[str, object] = {
