@@ -384,13 +384,9 @@ def channel_roots(system, *, count: int = 6, n_initial: int | None = None, n_max
         k = min(len(lam) - 1, 3 * count + 4)
         window = min(lam[k].real, 0.0)
         roots, res = sp_._refined_set(system, lam, window, tol, want=count)
-        if previous is not None and min(roots.size, previous.size) >= count:
-            same = np.allclose(roots[:count], previous[:count], rtol=tol, atol=tol)
-            unstable = sp_._unstable(roots)
-            parity = static == 0 or (unstable % 2 == 1) == (static < 0)
-            if same and unstable == sp_._unstable(previous) and parity:
-                converged = True
-                break
+        if sp_._settled(roots, previous, count=count, tol=tol, static=static):
+            converged = True
+            break
         if n >= n_max:
             converged = False
             break

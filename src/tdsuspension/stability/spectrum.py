@@ -481,6 +481,18 @@ def _real_if_close(s: np.ndarray) -> np.ndarray:
     return np.where(np.abs(s.imag) <= 1e-12 * np.maximum(1.0, np.abs(s)), s.real + 0j, s)
 
 
+def _settled(roots: np.ndarray, previous, *, count: int, tol: float, static: int) -> bool:
+    """Two successive discretisations agree: the same `count` rightmost refined roots (to
+    `tol`), the same unstable count, and that count has the parity the sign of the
+    characteristic function at s = 0 requires (`static`, 0 if unknown)."""
+    if previous is None or min(roots.size, previous.size) < count:
+        return False
+    same = np.allclose(roots[:count], previous[:count], rtol=tol, atol=tol)
+    unstable = _unstable(roots)
+    parity = static == 0 or (unstable % 2 == 1) == (static < 0)
+    return bool(same and unstable == _unstable(previous) and parity)
+
+
 def _unstable(roots: np.ndarray) -> int:
     return int(sum(1 if r.imag == 0 else 2 for r in roots if r.real > 0))
 
@@ -598,13 +610,9 @@ def _collocation(system, *, count, n_initial, n_max, tol, reduced, static):
         # converged: both discretisations resolve at least `count` roots (a retarded loop
         # has infinitely many), agree on them and on the unstable count, and that count
         # has the parity the sign of det(-(A + A_tau)) requires
-        if previous is not None and min(roots.size, previous.size) >= count:
-            same = np.allclose(roots[:count], previous[:count], rtol=tol, atol=tol)
-            unstable = _unstable(roots)
-            parity = static == 0 or (unstable % 2 == 1) == (static < 0)
-            if same and unstable == _unstable(previous) and parity:
-                converged = True
-                break
+        if _settled(roots, previous, count=count, tol=tol, static=static):
+            converged = True
+            break
         if n >= n_max:
             converged = False
             break
