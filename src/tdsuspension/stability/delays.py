@@ -376,25 +376,9 @@ def channel_roots(system, *, count: int = 6, n_initial: int | None = None, n_max
         if not roots.size:
             roots, res = lam[lam.imag >= 0][:count], sp_.backward_error(system, lam[lam.imag >= 0][:count])
         return _result(roots, res, 0, True, lam, system, static, count)
-    n = n_initial or _initial_n(system)
-    previous = None
-    while True:
-        lam = np.linalg.eigvals(channel_generator(system, n))
-        lam = lam[np.argsort(-lam.real, kind="stable")]
-        k = min(len(lam) - 1, 3 * count + 4)
-        window = min(lam[k].real, 0.0)
-        roots, res = sp_._refined_set(system, lam, window, tol, want=count)
-        if sp_._settled(roots, previous, count=count, tol=tol, static=static):
-            converged = True
-            break
-        if n >= n_max:
-            converged = False
-            break
-        previous = roots
-        n = min(n_max, int(math.ceil(1.5 * n)))
-    if roots.size == 0:
-        roots = lam[lam.imag >= 0][:count]
-        res, converged = sp_.backward_error(system, roots), False
+    roots, res, _, n, converged, lam = sp_._collocation(
+        system, lambda n: channel_generator(system, n), count=count, n_start=n_initial or _initial_n(system),
+        n_max=n_max, tol=tol, static=static)
     return _result(roots, res, n, converged, lam, system, static, count)
 
 

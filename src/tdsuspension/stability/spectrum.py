@@ -573,8 +573,8 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
             unstable = _unstable(roots)
             result = (roots, res, unstable, 0, True, lam)
     if result is None:
-        result = _collocation(system, count=count, n_initial=n_initial, n_max=n_max, tol=tol,
-                              reduced=reduced, static=static)
+        result = _collocation(system, lambda n: generator_matrix(system, n, reduced=reduced), count=count,
+                              n_start=n_initial or _initial_n(system), n_max=n_max, tol=tol, static=static)
     roots, res, unstable, n, converged, lam = result
     seeds = np.zeros(0, dtype=complex)
     if bands and system.tau > 0 and np.any(system.delayed_matrix):
@@ -596,12 +596,13 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
                           tau=system.tau, static_sign=static, axis_seeds=int(seeds.size))
 
 
-def _collocation(system, *, count, n_initial, n_max, tol, reduced, static):
-    """Grow N until two refined root sets agree (or `n_max`)."""
-    n = n_initial or _initial_n(system)
+def _collocation(system, generator, *, count, n_start, n_max, tol, static):
+    """Grow N from `n_start` until two refined root sets agree (or `n_max`); `generator(N)`
+    is the discretised infinitesimal generator."""
+    n = n_start
     previous = None
     while True:
-        lam = np.linalg.eigvals(generator_matrix(system, n, reduced=reduced))
+        lam = np.linalg.eigvals(generator(n))
         lam = lam[np.argsort(-lam.real, kind="stable")]
         # refine a window somewhat wider than the `count` rightmost eigenvalues
         k = min(len(lam) - 1, 3 * count + 4)
