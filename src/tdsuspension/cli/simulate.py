@@ -169,6 +169,23 @@ def _road_and_defaults(args):
     return road, "file", road.duration, 0.0, None
 
 
+def _run_window(args):
+    """(road, scenario, duration, settle, paper optimum, dt, window notes) from the road and
+    window options; a run whose numbers would mean nothing is refused before anything is
+    computed."""
+    from ..scenarios import check_window
+    from ..simulation import check_step
+
+    _check_road_options(args)
+    road, scenario, duration, settle, optimum = _road_and_defaults(args)
+    duration = duration if args.duration is None else args.duration
+    settle = settle if args.settle is None else args.settle
+    dt = 1e-3 if args.dt is None else args.dt
+    notes = check_window(road, duration=duration, settle=settle, names=_OPTION_NAMES)
+    check_step(road, dt, duration=duration, name="--dt")
+    return road, scenario, duration, settle, optimum, dt, notes
+
+
 def _write_csv(path: str, result) -> None:
     names = list(result.outputs)
     data = np.column_stack([result.time, result.road] + [result.outputs[n][0] for n in names])
@@ -234,8 +251,7 @@ _PAPER_ONLY = {"params": ("--params", None), "sensor": ("--sensor", None), "actu
 def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
     from ..models import DEFAULT_MODEL
-    from ..scenarios import check_window
-    from ..simulation import check_step, simulate_plant
+    from ..simulation import simulate_plant
     from ._model import plant_from_args
 
     for dest, (option, default) in _PAPER_ONLY.items():
@@ -256,13 +272,7 @@ def _plant_run(args) -> int:
     if args.road == "file":
         raise ParameterError("--road file is not allowed with --model or --channel: a model other than the "
                              "paper's starts at rest, not in equilibrium on a measured profile's first sample")
-    _check_road_options(args)
-    road, scenario, duration, settle, _ = _road_and_defaults(args)
-    duration = duration if args.duration is None else args.duration
-    settle = settle if args.settle is None else args.settle
-    dt = 1e-3 if args.dt is None else args.dt
-    notes = check_window(road, duration=duration, settle=settle, names=_OPTION_NAMES)
-    check_step(road, dt, duration=duration, name="--dt")
+    road, scenario, duration, settle, _, dt, notes = _run_window(args)
     if args.model is None:
         args.model = DEFAULT_MODEL
     plant = plant_from_args(args)
@@ -325,17 +335,9 @@ def run(args) -> int:
     from ..controllers import controller_for
     from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
     from ..model import VehicleModel
-    from ..scenarios import check_window, transient_note
-    from ..simulation import check_step
+    from ..scenarios import transient_note
 
-    _check_road_options(args)
-    road, scenario, duration, settle, optimum = _road_and_defaults(args)
-    duration = duration if args.duration is None else args.duration
-    settle = settle if args.settle is None else args.settle
-    dt = 1e-3 if args.dt is None else args.dt
-    # a run whose numbers would mean nothing is refused before anything is computed
-    notes = check_window(road, duration=duration, settle=settle, names=_OPTION_NAMES)
-    check_step(road, dt, duration=duration, name="--dt")
+    road, scenario, duration, settle, optimum, dt, notes = _run_window(args)
     z_max = DEFAULT_Z_MAX if args.z_max is None else args.z_max
     g, tau = _controller_options(args, optimum)
     model = VehicleModel(parameters=vehicle_from_args(args))
