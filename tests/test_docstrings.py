@@ -13,7 +13,7 @@ MODULES = sorted(info.name for info in pkgutil.walk_packages(tdsuspension.__path
 
 
 def test_modules_are_found():
-    assert "tdsuspension.stability.charts" in MODULES and len(MODULES) > 30
+    assert "tdsuspension.paper.charts" in MODULES and len(MODULES) > 30
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -1,10 +1,13 @@
-"""The package's import graph: no circles (lazy imports inside functions included), and
-every module imports on its own in a fresh interpreter, in any order."""
+"""The package's import graph: no circles (lazy imports inside functions included), the
+paper's package read by the generic layer never (only by the command line and the
+compatibility names), and every module imports on its own in a fresh interpreter, in any
+order."""
 
 from __future__ import annotations
 
 import ast
 import functools
+import importlib
 import pathlib
 import subprocess
 import sys
@@ -55,6 +58,36 @@ def _with_packages(module: str, targets: list[str], modules) -> set[str]:
             if name in modules and name not in own and name != module:
                 out.add(name)
     return out
+
+
+#: What is specific to the paper; it reads the generic layer, never the other way round.
+PAPER = "tdsuspension.paper"
+
+#: The modules that keep names which moved into the paper's package under their earlier
+#: import paths, and the paper modules they look them up in (only inside functions: at
+#: first use, after both packages are initialised, so these lookups close no circle).
+COMPATIBILITY = {
+    "tdsuspension.stability": {"tdsuspension.paper.charts"},
+    "tdsuspension.controllers": {"tdsuspension.paper.backstepping"},
+    "tdsuspension.controllers.registry": {"tdsuspension.paper.backstepping"},
+    "tdsuspension.report": {"tdsuspension.paper.report.reproduce"},
+}
+
+
+def _in_paper(module: str) -> bool:
+    return module == PAPER or module.startswith(PAPER + ".")
+
+
+def _reads_paper_freely(module: str) -> bool:
+    """The paper's own modules and the command line (the top of the data flow)."""
+    return _in_paper(module) or module == "tdsuspension.cli" or module.startswith("tdsuspension.cli.")
+
+
+def _compatibility_edges() -> dict[str, set[str]]:
+    """The edges :data:`COMPATIBILITY` declares, with the packages such a lookup initialises."""
+    modules = _modules()
+    return {m: {t for t in _with_packages(m, sorted(allowed), modules) if _in_paper(t)}
+            for m, allowed in COMPATIBILITY.items()}
 
 
 @functools.lru_cache(maxsize=1)
@@ -114,7 +147,63 @@ def test_the_graph_sees_lazy_imports():
 
 
 def test_no_module_imports_itself_through_others():
-    assert cycles(import_graph()) == []
+    graph = import_graph()
+    deferred = _compatibility_edges()
+    assert cycles({m: targets - deferred.get(m, set()) for m, targets in graph.items()}) == []
+
+
+def test_the_paper_package_is_read_by_no_generic_module():
+    graph = import_graph()
+    readers = {m: sorted(t for t in targets if _in_paper(t)) for m, targets in graph.items()
+               if not _reads_paper_freely(m) and m not in COMPATIBILITY}
+    assert {m: t for m, t in readers.items() if t} == {}
+    assert {m: sorted(t for t in graph[m] if t.startswith("tdsuspension.cli"))
+            for m in graph if _in_paper(m) and any(t.startswith("tdsuspension.cli") for t in graph[m])} == {}
+
+
+def test_the_compatibility_names_look_up_only_their_paper_module_and_only_when_used():
+    graph = import_graph()
+    modules = _modules()
+    for module, expected in _compatibility_edges().items():
+        assert {t for t in graph[module] if _in_paper(t)} == expected, module
+        tree = ast.parse(modules[module].read_text(encoding="utf-8"))
+        for node in tree.body:      # module level: what runs when the module initialises
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                targets = _imported(module, modules[module], node, modules)
+                assert not any(_in_paper(t) for t in targets), (module, ast.unparse(node))
+
+
+def test_the_cycle_check_sees_a_compatibility_lookup_that_is_not_declared():
+    # the rule above is what removes those edges; without it they are a circle
+    graph = import_graph()
+    assert any(any(m in COMPATIBILITY for m in c) for c in cycles(graph))
+
+
+def test_the_earlier_import_paths_give_the_paper_package_objects():
+    import tdsuspension.controllers as controllers
+    import tdsuspension.paper.backstepping as backstepping
+    import tdsuspension.paper.charts as charts
+    import tdsuspension.report as report
+    import tdsuspension.stability as stability
+
+    # the package's attribute `reproduce` is the function, so the module comes by name
+    reproduce = importlib.import_module("tdsuspension.paper.report.reproduce")
+    for name in ("GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
+                 "class_boundaries", "gain_delay_chart", "damping_gain_map", "PAPER_OPTIMA"):
+        assert name in stability.__all__ and getattr(stability, name) is getattr(charts, name), name
+    assert tdsuspension.damping_gain_map is charts.damping_gain_map
+    assert tdsuspension.gain_delay_chart is charts.gain_delay_chart
+    assert "Backstepping" in controllers.__all__ and controllers.Backstepping is backstepping.Backstepping
+    assert type(controllers.controller_for("backstepping", scenario="paper-harmonic")) is backstepping.Backstepping
+    assert report.reproduce is reproduce.reproduce
+    assert report.ReproductionResult is reproduce.ReproductionResult
+    for module in (stability, controllers, report):
+        try:
+            getattr(module, "no_such_name")
+        except AttributeError as exc:
+            assert "no_such_name" in str(exc)
+        else:
+            raise AssertionError(f"{module.__name__}.no_such_name did not raise AttributeError")
 
 
 def test_every_module_imports_in_a_fresh_interpreter_in_random_order():

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli
-from tdsuspension.report.document import Equation, Figure, Section, Table, write_html, write_markdown
-from tdsuspension.report.errata import as_markdown
+from tdsuspension.paper.report.document import Equation, Figure, Section, Table, write_html, write_markdown
+from tdsuspension.paper.report.errata import as_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -49,7 +49,7 @@ def test_every_file_present(quick_report):
 def test_results_json_has_documented_keys(quick_report):
     import importlib
 
-    module = importlib.import_module("tdsuspension.report.reproduce")
+    module = importlib.import_module("tdsuspension.paper.report.reproduce")
 
     out, _ = quick_report
     data = json.loads((out / "results.json").read_text())
@@ -193,7 +193,7 @@ def test_docs_errata_is_generated_from_the_package():
 
 
 def _tiny_stage(key, ran=None):
-    from tdsuspension.report.document import Section
+    from tdsuspension.paper.report.document import Section
 
     def run(ctx):
         if ran is not None:
@@ -206,7 +206,7 @@ def _tiny_stage(key, ran=None):
 
 def test_compute_order_respects_needs_and_report_order():
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import STAGES, Stage, compute_order
+    from tdsuspension.paper.report.reproduce import STAGES, Stage, compute_order
 
     keys = [s.key for s in compute_order(STAGES)]
     assert keys.index("optimization") < keys.index("stability") < keys.index("comparison")
@@ -222,7 +222,7 @@ def test_compute_order_respects_needs_and_report_order():
 
 
 def test_stages_run_in_need_order_and_sections_keep_report_order(tmp_path):
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     ran = []
     stages = [Stage("first", "first", _tiny_stage("first", ran), after=("second",)),
@@ -235,7 +235,7 @@ def test_stages_run_in_need_order_and_sections_keep_report_order(tmp_path):
 
 
 def test_a_failing_stage_leaves_no_half_report_and_keeps_the_earlier_one(tmp_path):
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
     reproduce(target, quick=True, seed=1, stages=[Stage("model", "model", _tiny_stage("model"))])
@@ -260,7 +260,7 @@ def _interrupt(ctx):
 
 
 def test_rerunning_replaces_an_earlier_report(tmp_path):
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
 
@@ -281,7 +281,7 @@ def test_rerunning_replaces_an_earlier_report(tmp_path):
 def test_window_crossing_is_linear_interpolation():
     import numpy as np
 
-    from tdsuspension.report.comparisons import _crossing
+    from tdsuspension.paper.report.comparisons import _crossing
 
     t = np.linspace(0.0, 10.0, 11)
     assert _crossing(t, 0.5 + 0.1 * t) == pytest.approx(5.0)       # 0.5 + 0.1 T = 1 at T = 5
@@ -295,7 +295,7 @@ def test_swapped_labels_of_the_papers_peaks_make_peak_over_rms_uniform():
     is the same within 4 % for the four quantities of passive and of backstepping; as printed
     the two accelerations differ by more than 40 %."""
     from tdsuspension.comparison import PAPER_TABLES
-    from tdsuspension.report.comparisons import PAPER_PEAKS
+    from tdsuspension.paper.report.comparisons import PAPER_PEAKS
 
     for ctrl in ("passive", "backstepping"):
         peaks, rms = PAPER_PEAKS["paper-harmonic"][ctrl], PAPER_TABLES["paper-harmonic"][ctrl]
@@ -355,7 +355,7 @@ def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
 
 
 def _stub(key="model"):
-    from tdsuspension.report.reproduce import Stage
+    from tdsuspension.paper.report.reproduce import Stage
 
     return Stage(key, key, _tiny_stage(key))
 
@@ -366,7 +366,7 @@ def _siblings(directory):
 
 def test_a_directory_created_at_the_target_during_the_run_is_left_alone(tmp_path):
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
 
@@ -384,7 +384,7 @@ def test_a_directory_created_at_the_target_during_the_run_is_left_alone(tmp_path
 
 def test_an_earlier_report_changed_during_the_run_is_left_alone(tmp_path):
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
     reproduce(target, quick=True, seed=1, stages=[_stub()])
@@ -408,7 +408,7 @@ def test_an_earlier_report_replaced_by_a_user_directory_during_the_run_is_left_a
     import shutil
 
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
     reproduce(target, quick=True, seed=1, stages=[_stub()])
@@ -437,7 +437,7 @@ def _with_figure(ctx):
 ])
 def test_files_the_report_did_not_write_are_named_and_kept(tmp_path, extra, shown):
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
     reproduce(target, quick=True, seed=1, stages=[Stage("model", "model", _with_figure)])
@@ -454,7 +454,7 @@ def test_files_the_report_did_not_write_are_named_and_kept(tmp_path, extra, show
 
 
 def test_results_json_lists_the_files_the_report_wrote(tmp_path):
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     result = reproduce(tmp_path / "r", quick=True, stages=[Stage("model", "model", _with_figure)])
     files = json.loads((tmp_path / "r" / "results.json").read_text())["metadata"]["files"]
@@ -464,7 +464,7 @@ def test_results_json_lists_the_files_the_report_wrote(tmp_path):
 
 def test_an_earlier_report_without_a_file_list_is_replaced_only_if_it_holds_known_names(tmp_path):
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import MARKER, reproduce
+    from tdsuspension.paper.report.reproduce import MARKER, reproduce
 
     target = tmp_path / "results"
     (target / "figures").mkdir(parents=True)
@@ -500,7 +500,7 @@ def test_a_results_json_that_is_not_a_reports_is_one_line(tmp_path, content):
 
 def test_a_second_run_into_the_same_directory_is_refused(tmp_path):
     from tdsuspension.errors import ParameterError
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     target = tmp_path / "results"
     refused = []
@@ -531,7 +531,7 @@ def test_a_run_holding_the_lock_refuses_the_cli_run(tmp_path):
 
 
 def test_parents_created_for_a_failed_run_are_removed(tmp_path):
-    from tdsuspension.report.reproduce import Stage, reproduce
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
 
     (tmp_path / "kept").mkdir()
 

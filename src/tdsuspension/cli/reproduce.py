@@ -29,7 +29,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..errors import ParameterError
-    from ..report import reproduce
+    from ..paper.report import reproduce
 
     if args.model != PAPER_MODEL:
         raise ParameterError(f"--model = {args.model!r} is not allowed for reproduce: it reproduces the paper, "

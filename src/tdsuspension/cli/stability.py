@@ -345,7 +345,7 @@ def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, i
 
 
 def run_map(args) -> int:
-    from ..stability.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
+    from ..paper.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
     _refuse_other_model(args)
     if args.grid and not args.json:

@@ -9,14 +9,14 @@ comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same ob
 :meth:`Controller.stability` checks the closed loop *before* anything is simulated, and an
 unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
 :data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``laws`` (the
-control laws), ``design`` (LQR and Riccati), ``backstepping`` (the paper's derivation),
-``tuned`` (the baselines tuned per road), ``registry``.
+control laws), ``design`` (LQR and Riccati), ``tuned`` (the baselines tuned per road),
+``registry``. The paper's backstepping, derived for its model only, is :class:`tdsuspension.paper.backstepping.Backstepping` (also under its old
+name here and by its registry name).
 
 The force law, the registry and how the baselines were made fair: ``docs/controllers.md``
 (the documentation's page "Controllers and how the baselines were made fair").
 """
 
-from .backstepping import Backstepping
 from .design import LQR_OUTPUTS, LQRDesign, PlantLQRDesign, plant_lqr_design
 from .laws import (LQR, RELATIVE_DISPLACEMENTS, ClosedLoopStability, Controller, DelayedFeedbackController,
                    PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function)
@@ -44,3 +44,16 @@ __all__ = [
     "RELATIVE_DISPLACEMENTS",
     "LQR_OUTPUTS",
 ]
+
+
+def __getattr__(name: str):
+    # the paper's controller reads this package, so it is looked up on first use
+    if name == "Backstepping":
+        from ..paper.backstepping import Backstepping
+
+        return Backstepping
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

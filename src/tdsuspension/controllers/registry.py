@@ -6,7 +6,6 @@ import math
 
 from .._validation import check_choice
 from ..errors import ParameterError
-from .backstepping import Backstepping
 from .laws import LQR, Controller, DelayedFeedbackController, Passive, Skyhook
 
 __all__ = ["CONTROLLERS", "controller_for", "controller_names"]
@@ -18,7 +17,8 @@ __all__ = ["CONTROLLERS", "controller_for", "controller_names"]
 CONTROLLERS: dict[str, str] = {
     "passive": "passive suspension (no actuator force)",
     "delay": "the paper's delayed wheel-displacement feedback f = g x_u(t - tau)",
-    "backstepping": "backstepping active suspension (the paper's baseline), gains tuned on Eq. (15)",
+    "backstepping": "backstepping active suspension (the paper's baseline, derived for its model only), "
+                    "gains tuned on Eq. (15)",
     "skyhook": "ideal skyhook damper f = c_sky xdot_s, c_sky tuned on Eq. (15)",
     "skyhook-semiactive": "Karnopp's clipped (semi-active) skyhook, c_sky tuned on Eq. (15)",
     "lqr": "full-state LQR on the four Eq. (15) terms and the force (road-relative coordinates)",
@@ -90,6 +90,9 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
             g, tau = optimum.g, optimum.tau
         return DelayedFeedbackController(g=g, tau=tau, sensor=sensor, actuator=actuator, **active)
     if name == "backstepping":
+        # derived for the paper's model in tdsuspension.paper, which reads this package
+        from ..paper.backstepping import Backstepping
+
         return Backstepping.tuned(tuned_for, **active)
     if name in ("skyhook", "skyhook-semiactive"):
         return Skyhook.tuned(tuned_for, semi_active=name == "skyhook-semiactive", **active)

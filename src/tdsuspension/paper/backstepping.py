@@ -9,8 +9,8 @@ import numpy as np
 
 from .._validation import check_real
 from ..errors import ParameterError
-from .laws import _Active, _vehicle
-from .tuned import TUNED_PARAMETERS, _tuned
+from ..controllers.laws import _Active, _vehicle
+from ..controllers.tuned import TUNED_PARAMETERS, _tuned
 
 __all__ = ["Backstepping"]
 
@@ -119,7 +119,7 @@ class Backstepping(_Active):
         """The law on the paper's preset (its channel's actuator); refused on any other
         model, for which it is not derived."""
         from ..parameters import VehicleParameters
-        from .laws import _check_plant, _zero_gains
+        from ..controllers.laws import _check_plant, _zero_gains
 
         _check_plant(plant)
         if plant.name != "seat-quarter-car":

@@ -30,9 +30,9 @@ from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHAR
                       MAX_CRITICAL_DELAYS, MAX_DELAY, MAX_GAIN, MAX_REGION_MAP_POINTS)
 from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
 from ..parameters import VehicleParameters, c2_from_zeta2
-from . import _exact as ex
-from .characteristic import feedback_characteristic
-from .switching import _counts, _engine, sign_list, sign_list_root_counts
+from ..stability import _exact as ex
+from ..stability.characteristic import feedback_characteristic
+from ..stability.switching import _counts, _engine, sign_list, sign_list_root_counts
 
 __all__ = ["GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
            "gain_delay_chart", "damping_gain_map", "class_boundaries", "PAPER_OPTIMA"]
@@ -279,7 +279,7 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
 
     ag = at = ab = None
     if abscissa_resolution is not None:
-        from .spectrum import spectral_abscissa_grid
+        from ..stability.spectrum import spectral_abscissa_grid
 
         ng, nt = (check_real("abscissa_resolution", n, integer=True, low=2, high=MAX_ABSCISSA_AXIS)
                   for n in abscissa_resolution)

@@ -8,13 +8,15 @@
   the infinitesimal generator, refined by Newton;
 - :mod:`.closed_loop`: which test decides a linear loop (exact for the delayed channel,
   eigenvalues for undelayed state feedback), per particle (:func:`loop_stability`);
-- :mod:`.charts`: parameter-plane maps (the paper's Figure 3, and a (g, tau) chart);
 - :mod:`.delays`: several delayed channels -- collocation with Newton, and the
   argument-principle count;
 - :mod:`.equal_delays`: the exact crossing analysis when the channels share one delay;
 - :mod:`.plant_stability`: the verdict on any plant's loop (:func:`analyze_plant_stability`);
 - :mod:`.margins`: two-sided delay and gain margins;
 - :mod:`.channel_chart`: charts over any two channel parameters.
+
+The paper's parameter-plane maps (its Figure 3 and the (g, tau) chart of its model) live in
+:mod:`tdsuspension.paper.charts`; their names here are kept for code written before.
 """
 
 from .characteristic import (
@@ -25,17 +27,6 @@ from .characteristic import (
     symbolic_characteristic,
 )
 from .closed_loop import LoopStability, eigenvalue_stability, loop_stability
-from .charts import (
-    MAP_CLASSES,
-    PAPER_OPTIMA,
-    ClassBoundaries,
-    DampingGainMap,
-    GainDelayChart,
-    class_boundaries,
-    damping_gain_map,
-    gain_delay_chart,
-    map_class,
-)
 from .channel_chart import ChannelChart, channel_chart
 from .delays import (
     ArgumentCount,
@@ -118,3 +109,20 @@ __all__ = [
     "ChannelChart",
     "channel_chart",
 ]
+
+#: Names defined in :mod:`tdsuspension.paper.charts`, looked up there on first use (the
+#: paper's charts read this package, so it cannot import them while it initialises).
+_PAPER_CHARTS = ("GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
+                 "class_boundaries", "gain_delay_chart", "damping_gain_map", "PAPER_OPTIMA")
+
+
+def __getattr__(name: str):
+    if name in _PAPER_CHARTS:
+        from ..paper import charts
+
+        return getattr(charts, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -16,7 +16,7 @@ import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..errors import ParameterError
+from ...errors import ParameterError
 
 try:
     import fcntl

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from ..metrics import COMFORT_BANDS, CREST_FACTOR_LIMIT, iso2631, paper_weighting, wk_response
+from ...metrics import COMFORT_BANDS, CREST_FACTOR_LIMIT, iso2631, paper_weighting, wk_response
 from .comparisons import LABELS
 from .document import Section, Table
 from .optimization import ROADS
@@ -36,7 +36,7 @@ def _summary(results: dict) -> str:
 
 def stage_comfort(ctx) -> Section:
     """Section 6: a_w (W_k), the paper's Eq. (23), VDV, crest factor and comfort band."""
-    from ..plotting import plot_comfort
+    from ...plotting import plot_comfort
 
     comparisons = ctx.shared["comparisons"]
     section = Section("Ride comfort by ISO 2631-1 (Section 5.1, Eq. 22-23)")

@@ -15,10 +15,11 @@ import math
 
 import numpy as np
 
-from ..comparison import PAPER_TABLES, UNITS, compare_controllers
-from ..controllers import LQR, Backstepping, DelayedFeedbackController, Passive, Skyhook
-from ..metrics import RIDE_QUANTITIES
-from ..model import VehicleModel
+from ...comparison import PAPER_TABLES, UNITS, compare_controllers
+from ...controllers import LQR, DelayedFeedbackController, Passive, Skyhook
+from ...metrics import RIDE_QUANTITIES
+from ...model import VehicleModel
+from ..backstepping import Backstepping
 from .document import Section, Table
 from .optimization import ROADS
 
@@ -127,7 +128,7 @@ def _crossing(t, ratio) -> float | None:
 
 def stage_comparison(ctx) -> Section:
     """Section 5: Tables 3 and 4 ours beside the paper's, Figure 6, skyhook and LQR."""
-    from ..plotting import plot_controller_histories, plot_improvement_bars, plot_window_rms
+    from ...plotting import plot_controller_histories, plot_improvement_bars, plot_window_rms
 
     model = ctx.model
     section = Section("Harmonic and random comparisons (Section 5, Tables 3 and 4, Figure 6)")
@@ -313,7 +314,7 @@ def _peak_table(label, peaks, ss, wt) -> Table:
                  "values stand under the corrected labels. For the delayed feedback it prints the body as "
                  "'completely eliminated' and no passenger range.")
     else:
-        from ..comparison import PAPER_TABLES
+        from ...comparison import PAPER_TABLES
 
         peak = PAPER_PEAKS["paper-random"]["backstepping"]["suspension_deflection"]
         rms = PAPER_TABLES["paper-random"]["backstepping"]["suspension_deflection"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..model import VehicleModel
-from ..parameters import VehicleParameters
+from ...model import VehicleModel
+from ...parameters import VehicleParameters
 from .document import Figure
 
 __all__ = ["ReportContext", "RunSettings"]
@@ -92,7 +92,7 @@ class ReportContext:
     def scenario(self, name: str):
         """The named scenario with this run's seed (random roads draw their phases from it);
         every scenario used is recorded for the run metadata."""
-        from ..scenarios import get_scenario
+        from ...scenarios import get_scenario
 
         used = self.shared.setdefault("scenarios", {})
         if name not in used:
@@ -102,7 +102,7 @@ class ReportContext:
     def figure(self, fig, name: str, caption: str) -> Figure:
         """Save a matplotlib figure as ``figures/<name>.png`` (150 dpi; 72 in a quick run) and
         return its block."""
-        from ..plotting import save_figure
+        from ...plotting import save_figure
 
         save_figure(fig, self.figures_dir / f"{name}.png", dpi=72 if self.quick else 150)
         return Figure(path=f"figures/{name}.png", caption=caption)

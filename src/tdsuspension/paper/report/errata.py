@@ -106,7 +106,7 @@ ERRATA: list[tuple[str, str, str]] = [
 def as_markdown() -> str:
     """The errata as the Markdown of docs/errata.md."""
     lines = ["# Errata applied to the paper", "",
-             "Generated from `src/tdsuspension/report/errata.py` (the report shows the same table).",
+             "Generated from `src/tdsuspension/paper/report/errata.py` (the report shows the same table).",
              "Where the paper and these notes disagree, tdsuspension follows these notes; each item "
              "is tested.", "",
              "| topic | the paper prints | tdsuspension uses |", "|---|---|---|"]

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from ..model import VehicleModel
-from ..optimize import delayed_resonator, make_evaluator, optimize_feedback
+from ...model import VehicleModel
+from ...optimize import delayed_resonator, make_evaluator, optimize_feedback
 from .document import Section, Table
 from .stages import _fmt
 
@@ -38,7 +38,7 @@ TIE_TOLERANCE = 1e-5
 
 
 def _decay_rate(model: VehicleModel, g: float, tau: float) -> float:
-    from ..stability import rightmost_roots
+    from ...stability import rightmost_roots
 
     return -float(rightmost_roots(model.with_feedback(g=g, tau=tau)).rightmost.real)
 
@@ -59,8 +59,8 @@ def _choose(candidates: list[tuple], model: VehicleModel) -> tuple[tuple, list[d
 def _step_error(scenario, model: VehicleModel, g: float, tau: float) -> list[dict]:
     """Body-acceleration RMS over the scenario's window at (g, tau) for three steps: at an
     exact resonator it is pure step error and scales as dt^2."""
-    from ..metrics import ride_metrics
-    from ..simulation import simulate
+    from ...metrics import ride_metrics
+    from ...simulation import simulate
 
     model = model.with_feedback(g=g, tau=tau)
     out = []
@@ -130,7 +130,7 @@ def _resonators(scenario, model: VehicleModel, bounds) -> dict:
     points = [(f"resonator {j + 1} (g {'+' if g > 0 else '-'}R, branch {int(k)})", float(g), float(t))
               for j, (g, t, k) in enumerate(zip(fam.g, fam.tau, fam.branch))]
     evaluated, _, _ = _evaluate_points(scenario, model, points) if points else ([], None, None)
-    from ..stability import analyze_stability
+    from ...stability import analyze_stability
 
     for e in evaluated:
         a = analyze_stability(model.with_feedback(g=e["g"], tau=e["tau"]))
@@ -142,7 +142,7 @@ def _resonators(scenario, model: VehicleModel, bounds) -> dict:
 
 def stage_optimization(ctx) -> Section:
     """Section 4: convergence (Figure 5), optima beside the paper's, J at the paper's points."""
-    from ..plotting import plot_search_convergence
+    from ...plotting import plot_search_convergence
 
     s = ctx.settings
     model = ctx.model
@@ -308,7 +308,7 @@ def _road_text(name: str, road: dict, time_run, spectral_run, k2: float) -> str:
             "by the start-up transient still alive after the settle time (slower-decaying resonators, "
             "e.g. tau = 1.82 s, score up to 1e-3 worse) and by the step error, so which one a search "
             "returns depends on the seed.")
-    from ..comparison import PAPER_TABLES
+    from ...comparison import PAPER_TABLES
 
     paper_imp = PAPER_TABLES["paper-random"]["delay_vs_passive_percent"]
     flipped = road["paper_optimum_opposite_sign"]["spectral"]["objective"]

@@ -77,9 +77,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .._io import check_output_dir
-from .._json import dumps
-from ..errors import ParameterError
+from ..._io import check_output_dir
+from ..._json import dumps
+from ...errors import ParameterError
 from ._target import (MARKER, TargetLock, earlier_report, make_parents, move_into_place, reason,
                       remove_created, sibling, written_files)
 from .comfort import stage_comfort
@@ -189,7 +189,7 @@ def _versions() -> dict[str, str]:
     import scipy
     import sympy
 
-    from .. import __version__
+    from ... import __version__
 
     out = {"tdsuspension": __version__, "python": platform.python_version(),
            "numpy": numpy.__version__, "scipy": scipy.__version__, "sympy": sympy.__version__,
@@ -278,7 +278,7 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         directories this run created are removed, and an earlier report in `out_dir` is
         left as it was.
     """
-    from ..parameters import VehicleParameters
+    from ...parameters import VehicleParameters
 
     if parameters is None:
         parameters = VehicleParameters()
@@ -324,8 +324,8 @@ def _build(tmp: Path, out_dir, *, quick: bool, seed: int, say: Callable[[str], N
            parameters, started: float) -> tuple[list[str], dict[str, float]]:
     """Run the stages and write the whole report into `tmp`; return the files written and
     the wall time per stage, s."""
-    from ..metrics import DEFAULT_Z_MAX
-    from ..parameters import VehicleParameters
+    from ...metrics import DEFAULT_Z_MAX
+    from ...parameters import VehicleParameters
 
     umask = os.umask(0)
     os.umask(umask)
@@ -346,7 +346,7 @@ def _build(tmp: Path, out_dir, *, quick: bool, seed: int, say: Callable[[str], N
         "versions": _versions(), "seed": seed, "quick": quick,
         "platform": platform.platform(), "cpu_count": os.cpu_count(),
         "command": command if command is not None else (
-            f"tdsuspension.report.reproduce({str(out_dir)!r}, quick={quick}, seed={seed})"),
+            f"tdsuspension.paper.report.reproduce({str(out_dir)!r}, quick={quick}, seed={seed})"),
         "stage_seconds": timings, "total_seconds": None,
         "compute_order": [s.key for s in order],
         "parameters": parameters.to_dict(),

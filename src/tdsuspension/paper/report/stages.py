@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import math
 
-from ..frequency import default_omega, frequency_response
-from ..model import VehicleModel
+from ...frequency import default_omega, frequency_response
+from ...model import VehicleModel
 from .document import Equation, Section, Table
 from .errata import ERRATA
 
@@ -81,7 +81,7 @@ def stage_model(ctx) -> Section:
 
 def stage_frequency(ctx) -> Section:
     """Section 2: frequency response (Figure 2) and its peaks beside the paper's."""
-    from ..plotting import plot_frequency_response
+    from ...plotting import plot_frequency_response
 
     omega = default_omega(0.1, 200.0, 1500 if ctx.quick else 6000)
     passive = frequency_response(ctx.model, omega)
@@ -140,8 +140,8 @@ def stage_stability(ctx) -> Section:
     """Section 3: P, Q, F, sign lists, Figure 3, the (g, tau) chart and Theorem 1."""
     import numpy as np
 
-    from ..stability import (analyze_stability, characteristic_quasi_polynomial,
-                             class_boundaries, damping_gain_map, gain_delay_chart)
+    from ...stability import analyze_stability, characteristic_quasi_polynomial
+    from ..charts import class_boundaries, damping_gain_map, gain_delay_chart
 
     params = ctx.parameters
     optima = [("harmonic (paper)", PAPER["harmonic_optimum"]), ("random (paper)", PAPER["random_optimum"])]
