@@ -145,3 +145,128 @@ def test_compare_takes_the_paper_channel_as_channel_option_like_g_and_tau():
         assert_one_line_error(run_cli(*args, "--channel", channel), f"--channel {channel!r}", fragment)
     assert_one_line_error(run_cli(*args, "--channel", "suspension:g=1,tau=1", "--g", "1", "--tau", "1"),
                           "--g/--tau are not allowed with --channel")
+
+
+# ------------------------------------------------------------------ compare --model
+def _numbers(out: dict) -> dict:
+    """Every number of a comparison's controllers and improvements, by a path of keys."""
+    found = {}
+
+    def walk(path, value):
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(path + (k,), v)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            found[path] = float(value)
+
+    for name, entry in out["controllers"].items():
+        for key in ("rms", "peak", "with_transient", "actuator_force", "exact_steady_state_rms"):
+            walk((name, key), entry[key])
+    for key in ("improvement_vs_passive_percent", "improvement_vs_backstepping_percent", "with_transient"):
+        walk((key,), out[key])
+    return found
+
+
+@pytest.mark.parametrize("road", ["harmonic", "random"])
+def test_compare_model_seat_quarter_car_gives_the_paper_path_numbers(road):
+    """The paper's preset on the plant simulator (generic kernel, plant gains, the plant's
+    stability verdicts) against the paper's own simulator, every controller."""
+    args = ("compare", "--road", road, "--duration", "4", "--settle", "2")
+    paper = run_json(*args)
+    plant = run_json(*args, "--model", "seat-quarter-car")
+    assert set(plant["controllers"]) == set(paper["controllers"]) == DEFAULT
+    assert plant["model"] == "seat-quarter-car" and "model" not in paper
+    assert plant["paper_table"] == paper["paper_table"]
+    expected, got = _numbers(paper), _numbers(plant)
+    assert set(got) == set(expected) and len(expected) > 150
+    for path, value in expected.items():
+        assert got[path] == pytest.approx(value, rel=1e-12, abs=1e-300), path
+    for name, entry in paper["controllers"].items():
+        assert plant["controllers"][name]["stable"] is entry["stable"] is True
+        assert plant["controllers"][name]["stability"]["spectral_abscissa"] == pytest.approx(
+            entry["stability"]["spectral_abscissa"], rel=1e-6), name
+
+
+def test_compare_model_matches_the_exact_steady_state_on_another_model():
+    """Quarter car on the harmonic road, the window exactly ten periods long after the
+    transients: the simulated RMS of every controller (skyhook and LQR through the
+    simulator's instantaneous state feedback, the delayed channel through its delay)
+    against the frequency-domain steady state of the same loop."""
+    import math
+
+    settle = 20.0 - 10 * 2 * math.pi / 6.6
+    out = run_json("compare", "--road", "harmonic", "--model", "quarter-car", "--g", "2000", "--tau", "0.05",
+                   "--settle", repr(settle))
+    assert set(out["controllers"]) == {"passive", "delay", "skyhook", "lqr"} and out["model"] == "quarter-car"
+    assert "paper_table" not in out and out["stable"] is True and out["simulated"] is True
+    quantities = {"body_acceleration", "suspension_deflection", "tire_dynamic_load"}
+    for name, entry in out["controllers"].items():
+        assert set(entry["rms"]) == quantities, name
+        for q in quantities:
+            assert entry["rms"][q] == pytest.approx(entry["exact_steady_state_rms"][q], rel=1e-3), (name, q)
+    delay = out["controllers"]["delay"]
+    assert delay["channels"] == [{"name": "suspension", "sensor": "wheel.displacement", "actuator": "suspension",
+                                  "g": 2000.0, "tau": 0.05, "gain_unit": "N/m"}]
+    assert "one delay" in delay["stability"]["method"]
+    assert out["controllers"]["skyhook"]["rms"]["body_acceleration"] < out["controllers"]["passive"]["rms"][
+        "body_acceleration"] / 10
+
+
+def test_compare_model_half_car_drives_each_actuator_and_keeps_the_table_layout():
+    proc = run_cli("compare", "--road", "random", "--model", "half-car", "--duration", "4", "--settle", "2")
+    assert proc.returncode == 0, proc.stderr
+    text = proc.stdout
+    assert text.startswith("model: half-car; road: paper-random")
+    assert "body_pitch_acceleration (rad/s^2)" in text and "rear_force (N)" in text
+    assert text.count("improvement vs passive (%)") == 2 and "improvement vs backstepping" not in text
+    out = run_json("compare", "--road", "random", "--model", "half-car", "--controllers", "passive,lqr",
+                   "--duration", "4", "--settle", "2")
+    lqr = out["controllers"]["lqr"]
+    assert set(lqr["actuator_force"]) == {"front_force", "rear_force"}
+    assert all(lqr["actuator_force"][f]["rms"] > 0 for f in ("front_force", "rear_force"))
+    assert out["improvement_vs_backstepping_percent"] is None
+
+
+def test_compare_model_reports_an_unstable_loop_without_simulating_it():
+    proc = run_cli("compare", "--road", "harmonic", "--model", "quarter-car", "--controllers", "passive,delay",
+                   "--g", "5e5", "--tau", "0.05", "--duration", "4", "--settle", "2", "--json")
+    assert proc.returncode == 1, proc.stderr
+    out = json.loads(proc.stdout)
+    bad = out["controllers"]["delay"]
+    assert out["stable"] is False and out["simulated"] is False
+    assert bad["stable"] is False and bad["simulated"] is False and bad["rms"] is None
+    assert bad["stability"]["spectral_abscissa"] > 0
+    assert out["controllers"]["passive"]["simulated"] is True
+
+
+def test_compare_model_set_changes_the_vehicle():
+    args = ("compare", "--road", "harmonic", "--model", "quarter-car", "--controllers", "passive",
+            "--duration", "4", "--settle", "2")
+    soft = run_json(*args, "--set", "c2=800")
+    firm = run_json(*args)
+    assert soft["controllers"]["passive"]["rms"]["body_acceleration"] != firm["controllers"]["passive"]["rms"][
+        "body_acceleration"]
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["--model", "quarter-car", "--controllers", "passive,backstepping"],
+     ["--controllers entry 'backstepping' is not allowed with --model quarter-car", "paper's model only"]),
+    (["--model", "seat-quarter-car", "--controllers", "passive,skyhook-semiactive"],
+     ["--controllers entry 'skyhook-semiactive'", "not linear"]),
+    (["--model", "half-car", "--controllers", "passive,delay", "--channel", "front:g=1000,tau=0.02"],
+     ["--controllers entry 'delay' is not allowed with --model half-car", "2 delayed channels"]),
+    (["--model", "quarter-car", "--controllers", "passive,delay"],
+     ["--controllers entry 'delay' with --model quarter-car needs", "--g and --tau"]),
+    (["--model", "quarter-car", "--force-limit", "300", "--g", "2000", "--tau", "0.05"],
+     ["--force-limit = 300 is not allowed", "'skyhook'"]),
+    (["--model", "quarter-car", "--controllers", "passive,lqr", "--g", "2000", "--tau", "0.05"],
+     ["--g is not allowed without 'delay'"]),
+    (["--model", "quarter-car", "--controllers", "passive", "--channel", "suspension:g=1,tau=1"],
+     ["--channel 'suspension:g=1,tau=1' is not allowed without 'delay'"]),
+    (["--model", "quarter-car", "--plot", "x.png"], ["--plot is not allowed with --model"]),
+    (["--model", "no-such-car"], ["--model = 'no-such-car' is not allowed"]),
+    (["--model", "quarter-car", "--set", "c9=1"], ["c9"]),
+])
+def test_bad_compare_model_input_is_one_line_exit_2(args, fragments, tmp_path):
+    assert_one_line_error(run_cli("compare", "--road", "harmonic", "--duration", "4", "--settle", "2", *args,
+                                  cwd=tmp_path), *fragments)

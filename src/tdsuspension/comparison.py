@@ -16,6 +16,12 @@ For linear controllers on sinusoidal roads the exact steady-state RMS from the
 frequency domain (:func:`tdsuspension.tuning.steady_state_rms`) is given too: it is what
 the steady-state window converges to.
 
+:func:`compare_plant_controllers` does the same on any :class:`~tdsuspension.plant.Plant`
+with the plant simulator (:func:`tdsuspension.simulation.simulate_plant`): the quantities
+are the outputs of the plant's objective and its actuator forces, and the controllers
+those that apply on any plant (:data:`PLANT_CONTROLLERS`; backstepping is derived for the
+paper's model only).
+
 :data:`PAPER_TABLES` holds the paper's printed Tables 3 and 4 for side-by-side reports.
 """
 
@@ -24,6 +30,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from ._validation import check_choice, check_real
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle, controller_for
@@ -37,7 +45,9 @@ __all__ = [
     "PAPER_TABLES",
     "ControllerRun",
     "Comparison",
+    "PLANT_CONTROLLERS",
     "compare_controllers",
+    "compare_plant_controllers",
     "compare_scenario",
     "improvement_percent",
 ]
@@ -45,12 +55,21 @@ __all__ = [
 #: The controllers compared by default (the paper's three, then the classics).
 DEFAULT_CONTROLLERS = ("passive", "backstepping", "delay", "skyhook", "lqr")
 
+#: The registry names of the controllers that apply on any plant (skyhook and LQR on the
+#: actuators its delayed channels drive; the others are derived for the paper's model, or
+#: nonlinear, which the plant simulator does not run).
+PLANT_CONTROLLERS = ("passive", "delay", "skyhook", "lqr")
+
 #: The two metric windows.
 WINDOWS = ("steady_state", "with_transient")
 
 #: Units of the ride quantities, for tables.
 UNITS = {"passenger_acceleration": "m/s^2", "body_acceleration": "m/s^2",
          "suspension_deflection": "m", "tire_dynamic_load": "N", "actuator_force": "N"}
+
+#: Units of a plant's outputs by their quantity (a pitch or roll acceleration: rad/s^2).
+QUANTITY_UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m", "deflection": "m",
+                  "force": "N", "dynamic_load": "N", "actuator_force": "N"}
 
 #: The paper's Table 3 (harmonic) and Table 4 (random): RMS per controller and the printed
 #: improvements of the delayed feedback, percent. Its Table 3 includes the start-up
@@ -107,6 +126,14 @@ class ControllerRun:
         Per window (:data:`WINDOWS`); empty if unstable. The actuator force is included.
     exact_steady_state_rms : dict of str -> float or None
         Frequency-domain steady-state RMS (linear controllers, sinusoidal roads).
+    quantities : tuple of str
+        The compared outputs (default the paper's four of Eq. 15).
+    forces : tuple of str
+        The actuator-force outputs (one: ``actuator_force`` is ``{"rms", "peak"}`` in
+        :meth:`to_dict`; several: keyed by output name).
+    channels : tuple of dict
+        On a plant, the delayed channels the controller drives (name, sensor, actuator, g,
+        tau): the delayed feedback measures the plant's own sensor.
     """
 
     name: str
@@ -115,31 +142,48 @@ class ControllerRun:
     result: object | None
     metrics: dict
     exact_steady_state_rms: dict | None
+    quantities: tuple = RIDE_QUANTITIES
+    forces: tuple = ("actuator_force",)
+    channels: tuple = ()
+
+    @property
+    def simulated(self) -> bool:
+        """The run was simulated (an unstable loop never is)."""
+        flags = None if self.result is None else self.result.simulated
+        return self.result is not None and (flags is None or bool(flags[0]))
+
+    @property
+    def bounded(self) -> bool | None:
+        """The run stayed within the simulator's safety bound (None: not simulated)."""
+        return None if self.result is None else bool(self.result.bounded[0])
 
     @property
     def stable(self) -> bool:
-        return self.stability.stable and self.result is not None and bool(self.result.stable[0])
+        if not self.stability.stable or self.result is None:
+            return False
+        verdict = self.result.stable     # the paper's simulator: its verdict and bounded
+        return bool(self.result.bounded[0]) and (verdict is None or bool(verdict[0]))
 
     def rms(self, window: str = "steady_state") -> dict[str, float]:
-        """RMS of the four ride quantities over a window (inf when unstable)."""
+        """RMS of the compared quantities over a window (inf when unstable)."""
         check_choice("window", window, WINDOWS)
         if not self.metrics:
-            return {q: math.inf for q in RIDE_QUANTITIES}
-        return {q: float(self.metrics[window].rms[q][0]) for q in RIDE_QUANTITIES}
+            return {q: math.inf for q in self.quantities}
+        return {q: float(self.metrics[window].rms[q][0]) for q in self.quantities}
 
     def peak(self, window: str = "steady_state") -> dict[str, float]:
         check_choice("window", window, WINDOWS)
         if not self.metrics:
-            return {q: math.inf for q in RIDE_QUANTITIES}
-        return {q: float(self.metrics[window].peak[q][0]) for q in RIDE_QUANTITIES}
+            return {q: math.inf for q in self.quantities}
+        return {q: float(self.metrics[window].peak[q][0]) for q in self.quantities}
 
     def _window_dict(self, window: str) -> dict[str, object]:
         if not self.metrics:
             return {"rms": None, "peak": None, "actuator_force": None}
         m = self.metrics[window]
+        forces = {f: {"rms": float(m.rms[f][0]), "peak": float(m.peak[f][0])} for f in self.forces}
         return {"rms": self.rms(window), "peak": self.peak(window),
-                "actuator_force": {"rms": float(m.rms["actuator_force"][0]),
-                                   "peak": float(m.peak["actuator_force"][0])}}
+                "actuator_force": next(iter(forces.values())) if len(forces) == 1 else forces}
 
     def to_dict(self) -> dict[str, object]:
         steady = self._window_dict("steady_state")
@@ -147,7 +191,9 @@ class ControllerRun:
                "with_transient": self._window_dict("with_transient"),
                "exact_steady_state_rms": self.exact_steady_state_rms,
                "controller": self.controller.to_dict(), "stability": self.stability.to_dict()}
-        if self.result is not None and not bool(self.result.stable[0]):
+        if self.channels:
+            out["channels"] = [dict(c) for c in self.channels]
+        if self.result is not None and not self.stable:
             out["diverged_at"] = float(self.result.diverged_at[0])
         return out
 
@@ -173,10 +219,14 @@ class Comparison:
     unsettled : tuple of str
         Controllers whose start-up transient is not over at `settle` (their
         ``steady_state`` window still holds it).
+    quantities, forces : tuple of str
+        The compared outputs and the actuator-force outputs (see :class:`ControllerRun`).
+    units : mapping of str -> str
+        The unit of every compared output.
     """
 
     runs: dict
-    model: VehicleModel
+    model: object
     road: object
     scenario: str | None
     duration: float
@@ -185,6 +235,9 @@ class Comparison:
     notes: Mapping = field(default_factory=dict)
     window_notes: tuple = ()
     unsettled: tuple = ()
+    quantities: tuple = RIDE_QUANTITIES
+    forces: tuple = ("actuator_force",)
+    units: Mapping = field(default_factory=lambda: dict(UNITS))
 
     @property
     def stable(self) -> bool:
@@ -210,7 +263,7 @@ class Comparison:
                 out[name] = None
                 continue
             rms = run.rms(window)
-            out[name] = {q: improvement_percent(rms[q], ref_rms[q]) for q in RIDE_QUANTITIES}
+            out[name] = {q: improvement_percent(rms[q], ref_rms[q]) for q in self.quantities}
         return out
 
     def to_dict(self) -> dict[str, object]:
@@ -231,8 +284,10 @@ class Comparison:
                                                                         window="with_transient"),
             },
         }
-        if self.scenario in PAPER_TABLES:
+        if self.scenario in PAPER_TABLES and _is_paper_model(self.model):
             out["paper_table"] = PAPER_TABLES[self.scenario]
+        if not isinstance(self.model, VehicleModel):
+            out["model"] = self.model.name
         return out
 
     def table(self, window: str = "steady_state") -> str:
@@ -246,9 +301,10 @@ class Comparison:
             if self.unsettled:
                 span += f" (but not yet over for {', '.join(self.unsettled)}: see the notes)"
         width = max(12, *(len(n) + 2 for n in names))
-        head = f"{'RMS':<32}" + "".join(f"{n:>{width}}" for n in names)
+        label = max(32, *(len(q) + len(self.units[q]) + 5 for q in self.quantities + self.forces))
+        head = f"{'RMS':<{label}}" + "".join(f"{n:>{width}}" for n in names)
         lines = [f"RMS over {span}", head]
-        for q in RIDE_QUANTITIES + ("actuator_force",):
+        for q in self.quantities + self.forces:
             cells = []
             for n in names:
                 run = self.runs[n]
@@ -257,20 +313,20 @@ class Comparison:
                 else:
                     v = float(run.metrics[window].rms[q][0])
                     cells.append(f"{v:>{width}.5g}")
-            lines.append(f"{q + ' (' + UNITS[q] + ')':<32}" + "".join(cells))
+            lines.append(f"{q + ' (' + self.units[q] + ')':<{label}}" + "".join(cells))
         for ref in ("passive", "backstepping"):
             imp = self.improvement(ref, window=window)
             if imp is None or not imp:
                 continue
             lines.append(f"improvement vs {ref} (%)")
             cols = [n for n in names if n != ref]
-            lines.append(f"{'':<32}" + "".join(f"{n:>{width}}" for n in cols))
-            for q in RIDE_QUANTITIES:
+            lines.append(f"{'':<{label}}" + "".join(f"{n:>{width}}" for n in cols))
+            for q in self.quantities:
                 cells = []
                 for n in cols:
                     v = None if imp[n] is None else imp[n][q]
                     cells.append(f"{'-':>{width}}" if v is None else f"{v:>{width}.2f}")
-                lines.append(f"{q:<32}" + "".join(cells))
+                lines.append(f"{q:<{label}}" + "".join(cells))
         return "\n".join(lines)
 
     def plot(self, path=None, **kwargs):
@@ -278,6 +334,9 @@ class Comparison:
         :func:`tdsuspension.plotting.plot_comparison`."""
         from .plotting import plot_comparison
 
+        if not isinstance(self.model, VehicleModel):
+            raise ParameterError(f"a plot of the comparison on model {self.model.name!r} is not allowed: the "
+                                 "figure shows the paper's model's time histories")
         return plot_comparison(self, path=path, **kwargs)
 
 
@@ -376,6 +435,151 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
     return Comparison(runs=runs, model=model, road=road, scenario=scenario, duration=float(duration),
                       settle=float(settle), dt=float(dt), notes=notes, window_notes=window_notes,
                       unsettled=tuple(unsettled))
+
+
+def _is_paper_model(model) -> bool:
+    return isinstance(model, VehicleModel) or getattr(model, "name", None) == "seat-quarter-car"
+
+
+def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:
+    """The closed loop on `plant` before it is simulated: the controller's own test, and for
+    a delayed loop the stability package's verdict
+    (:func:`tdsuspension.stability.analyze_plant_stability`, exact for one delay) with its
+    spectral rightmost roots, which the notes on the window and the step read."""
+    from .controllers.laws import _upper_half
+    from .stability.plant_stability import METHODS, analyze_plant_stability
+
+    loop = controller.closed_loop_plant(plant)
+    if controller.semi_active or not any(c.gain != 0 and c.delay > 0 for c in loop.channels):
+        return controller.plant_stability(plant)
+    verdict = analyze_plant_stability(loop)
+    return ClosedLoopStability(
+        controller=controller.name, stable=bool(verdict.stable),
+        method=f"{verdict.method}: {METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
+        spectral_abscissa=float(verdict.spectrum.abscissa), rightmost_roots=_upper_half(verdict.spectrum.roots),
+        classification=getattr(verdict.exact, "classification", None), note=verdict.note)
+
+
+def _plant_metrics(result, quantities, *, settle: float):
+    """:class:`~tdsuspension.metrics.RideMetrics` of a one-particle plant run over
+    ``settle <= t <= duration`` (the window of :func:`~tdsuspension.metrics.ride_metrics`)."""
+    from .metrics import RideMetrics
+
+    mask = result.time >= settle - 1e-9 * result.dt
+    bounded = result.bounded
+    rms, peak = {}, {}
+    for name in quantities:
+        x = result.outputs[name][:, mask]
+        rms[name] = np.where(bounded, np.sqrt(np.mean(x * x, axis=-1)), np.inf)
+        peak[name] = np.where(bounded, np.max(np.abs(x), axis=-1), np.inf)
+    return RideMetrics(rms=rms, peak=peak, stable=bounded.copy(), settle=float(settle),
+                       until=float(result.time[-1]), samples=int(mask.sum()))
+
+
+def compare_plant_controllers(plant, controllers, *, road, duration: float, settle: float, dt: float = 1e-3,
+                              scenario: str | None = None,
+                              option_names: Mapping[str, str] | None = None) -> Comparison:
+    """:func:`compare_controllers` on any plant, with the plant simulator.
+
+    Each controller acts through :meth:`~tdsuspension.controllers.Controller.plant_gains`
+    and :meth:`~tdsuspension.controllers.Controller.closed_loop_plant` (skyhook and LQR on
+    the actuators the plant's delayed channels drive, the delayed feedback on its one
+    channel); the loop is checked first (eigenvalues; the exact one-delay analysis with
+    spectral roots for a delayed loop) and simulated by
+    :func:`~tdsuspension.simulation.simulate_plant` only if stable.
+
+    Parameters
+    ----------
+    plant : Plant
+    controllers : sequence of Controller or mapping of str -> Controller
+        Linear controllers (the plant simulator has no semi-active law); a force limit
+        only on a delayed channel. Passive is added as the reference if missing.
+    road : Road
+        One profile for every track; each contact sees it with its wheelbase delay.
+    duration, settle, dt : float
+        As in :func:`compare_controllers`, s.
+    scenario : str, optional
+        Name recorded in the result (the paper's preset on a paper scenario gets
+        :data:`PAPER_TABLES` in ``to_dict``).
+    option_names : mapping of str to str, optional
+        How the arguments are called in messages and notes.
+
+    Returns
+    -------
+    Comparison
+        Over the plant's objective outputs and its actuator forces.
+
+    Raises
+    ------
+    ParameterError
+        As :func:`compare_controllers`; for a semi-active controller, a force limit on an
+        instantaneous state feedback, or a controller not defined on `plant`.
+    """
+    from .controllers.laws import _check_plant
+    from .scenarios import check_window, transient_note
+    from .simulation import check_step, simulate_plant
+
+    _check_plant(plant)
+    option_names = dict(option_names or {})
+    window_notes = tuple(check_window(road, duration=duration, settle=settle, names=option_names))
+    check_step(road, dt, duration=duration, name=option_names.get("dt", "dt"))
+    named = _unique_names(controllers)
+    if "passive" not in named:
+        named = {"passive": Passive(), **named}
+    quantities = tuple(plant.objective.to_dict())
+    forces = tuple(o.name for o in plant.outputs if o.quantity == "actuator_force")
+    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
+    units = {o.name: ("rad/s^2" if o.quantity == "acceleration" and o.of in rotations else QUANTITY_UNITS[o.quantity])
+             for o in plant.outputs}
+    speed = getattr(road, "speed", None)
+    gains = {}
+    for name, ctrl in named.items():
+        if ctrl.semi_active:
+            raise ParameterError(f"controller {name!r} is not allowed on model {plant.name!r}: the plant simulator "
+                                 "runs linear loops, and the semi-active law is not linear")
+        gains[name] = ctrl.plant_gains(plant)
+        if ctrl.force_limit != math.inf and any(bool(np.any(k)) for k in gains[name]):
+            raise ParameterError(f"force_limit = {ctrl.force_limit!r} is not allowed for controller {name!r} on "
+                                 f"model {plant.name!r}: the plant simulator saturates the delayed channels' forces "
+                                 "only, not an instantaneous state feedback")
+    runs, notes, unsettled = {}, {}, []
+    for name, ctrl in named.items():
+        stability = _plant_stability(ctrl, plant)
+        result, metrics, exact = None, {}, None
+        loop = ctrl.closed_loop_plant(plant)
+        channels = tuple({"name": c.name, "sensor": str(c.sensor), "actuator": c.actuator, "g": c.gain,
+                          "tau": c.delay, "gain_unit": c.gain_unit} for c in loop.channels if c.gain != 0)
+        if stability.stable:
+            delay = max((c.delay for c in loop.channels if c.gain != 0), default=0.0)
+            transient = transient_note(road, duration=duration, settle=settle,
+                                       decay_rate=-stability.spectral_abscissa, delay=delay, names=option_names)
+            unsettled += [name] if transient else []
+            found = [stability.resolution_note(dt), transient]
+            if any(found):
+                notes[name] = tuple(n for n in found if n)
+            k_x, k_r = gains[name]
+            limits = ({c.name: ctrl.force_limit for c in loop.channels if c.gain != 0}
+                      if ctrl.force_limit != math.inf else None)
+            result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
+                                    force_limits=limits, state_gain=k_x, road_gain=k_r, keep_states=False,
+                                    check_stability=False)
+            metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
+                       "with_transient": _plant_metrics(result, quantities + forces, settle=0.0)}
+            if not bool(result.bounded[0]):
+                metrics = {}
+            if ctrl.is_linear and getattr(road, "has_spectrum", False):
+                from .frequency import line_statistics
+
+                lines = road.sinusoids()
+                h = ctrl.plant_transfer_function(plant, lines.omega, outputs=quantities, speed=speed)
+                exact = {q: float(v) for q, v in
+                         line_statistics(h, lines.amplitude, lines.phase, lines.omega)[0].items()}
+        runs[name] = ControllerRun(name=name, controller=ctrl, stability=stability, result=result,
+                                   metrics=metrics, exact_steady_state_rms=exact, quantities=quantities,
+                                   forces=forces, channels=channels)
+    return Comparison(runs=runs, model=plant, road=road, scenario=scenario, duration=float(duration),
+                      settle=float(settle), dt=float(dt), notes=notes, window_notes=window_notes,
+                      unsettled=tuple(unsettled), quantities=quantities, forces=forces, units=units)
 
 
 def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[str] = DEFAULT_CONTROLLERS,

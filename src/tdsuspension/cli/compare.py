@@ -1,4 +1,5 @@
-"""``tdsuspension compare``: controllers side by side (the paper's Tables 3 and 4, Figure 6)."""
+"""``tdsuspension compare``: controllers side by side on a vehicle (the paper's Tables 3 and 4,
+Figure 6, for its model; any model with ``--model``)."""
 
 from __future__ import annotations
 
@@ -15,26 +16,39 @@ _OPTION_NAMES = {"duration": "--duration", "settle": "--settle", "dt": "--dt", "
 
 
 def register(subparsers) -> None:
-    from ..comparison import DEFAULT_CONTROLLERS
+    from ..comparison import DEFAULT_CONTROLLERS, PLANT_CONTROLLERS
     from ..controllers import CONTROLLERS
+    from ..models import DEFAULT_MODEL, PRESETS
 
     p = subparsers.add_parser(
-        "compare", help="compare controllers on the paper's roads (Tables 3 and 4, Figure 6)",
+        "compare", help="compare controllers on a vehicle on the paper's roads (Tables 3 and 4, Figure 6)",
         description="Simulate several controllers on the paper's harmonic road "
                     "(x_r = 0.05 sin(6.6 t) m) or random road and print, in the layout of the "
-                    "paper's Tables 3 and 4, the RMS of passenger and body acceleration, "
-                    "suspension deflection and tyre dynamic load per controller and the "
-                    "improvement in percent against the passive suspension and against "
-                    "backstepping, for the steady-state window (after --settle) and the window "
-                    "with the start-up transient (the paper's Table 3 includes it). Every "
+                    "paper's Tables 3 and 4, the RMS of the ride quantities per controller (for the "
+                    "paper's model: passenger and body acceleration, suspension deflection and tyre "
+                    "dynamic load; for another --model: the outputs of its objective and its "
+                    "actuator forces) and the improvement in percent against the passive suspension "
+                    "and against backstepping, for the steady-state window (after --settle) and the "
+                    "window with the start-up transient (the paper's Table 3 includes it). Every "
                     "closed loop is checked for stability first; an unstable one is reported, "
                     "not simulated (exit code 1). Controllers: "
-                    + "; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()) + ".")
+                    + "; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items())
+                    + f". With --model, the plant simulator runs {', '.join(PLANT_CONTROLLERS)} on any "
+                      "model (skyhook and lqr on the actuators of its delayed channels) and backstepping "
+                      f"on {DEFAULT_MODEL} only.")
     p.add_argument("--road", required=True, choices=tuple(ROADS),
                    help="harmonic (Table 3) or random (Table 4)")
-    p.add_argument("--controllers", default=",".join(DEFAULT_CONTROLLERS), metavar="LIST",
-                   help=f"comma-separated controllers (default {','.join(DEFAULT_CONTROLLERS)}; "
+    p.add_argument("--controllers", default=None, metavar="LIST",
+                   help=f"comma-separated controllers (default {','.join(DEFAULT_CONTROLLERS)}; with "
+                        f"--model other than {DEFAULT_MODEL}: {','.join(PLANT_CONTROLLERS)}; "
                         f"available: {', '.join(CONTROLLERS)})")
+    p.add_argument("--model", default=None, metavar="NAME|FILE.toml",
+                   help=f"the vehicle: a preset ({', '.join(PRESETS)}) or a model file; compared on the "
+                        f"plant simulator (default: the paper's model, {DEFAULT_MODEL}, on its own simulator); "
+                        "--g/--tau set its only delayed channel, --channel each one, --set its parameters")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="assignments",
+                   help="change a named parameter of the --model (repeatable; see 'tdsuspension models "
+                        "--model NAME')")
     p.add_argument("--g", type=float, metavar="G",
                    help="delayed feedback gain, N/m; give --g and --tau together (default: the "
                         "paper's optimum for the road)")
@@ -52,9 +66,12 @@ def register(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def _controller_list(text: str) -> list[str]:
+def _controller_list(text: str | None) -> list[str]:
+    from ..comparison import DEFAULT_CONTROLLERS
     from ..controllers import CONTROLLERS
 
+    if text is None:
+        return list(DEFAULT_CONTROLLERS)
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
         raise ParameterError(f"--controllers = {text!r} is not allowed: give at least one name")
@@ -85,39 +102,141 @@ def _paper_channel(args) -> tuple[float, float]:
     return channel.gain, channel.delay
 
 
-def run(args) -> int:
-    from ..comparison import compare_scenario
-
-    names = _controller_list(args.controllers)
-    if args.channels:
-        args.g, args.tau = _paper_channel(args)
+def _check_gain_options(args, names) -> None:
+    """--g/--tau only with the delayed feedback, together, and --force-limit only with an actuator."""
     if "delay" not in names:
         for opt in ("g", "tau"):
             if getattr(args, opt) is not None:
                 raise ParameterError(f"--{opt} is not allowed without 'delay' in --controllers")
-    if (args.g is None) != (args.tau is None):
+        if args.channels:
+            raise ParameterError(f"--channel {args.channels[0]!r} is not allowed without 'delay' in --controllers",
+                                 parameter="channel", value=args.channels[0])
+    if (args.g is None) != (args.tau is None) and not args.channels:
         given, missing = ("g", "tau") if args.tau is None else ("tau", "g")
         raise ParameterError(f"--{given} without --{missing} is not allowed: give both (or neither, "
                              "for the paper's optimum)")
     if args.force_limit is not None and set(names) <= {"passive"}:
         raise ParameterError("--force-limit is not allowed with --controllers passive: it has no actuator")
+
+
+def _plant_controllers(args, plant, names, scenario) -> dict:
+    """The controllers of a ``--model`` comparison by name, each one applicable to `plant`."""
+    from ..comparison import PLANT_CONTROLLERS
+    from ..controllers import controller_for
+    from ..models import DEFAULT_MODEL
+    from ..scenarios import get_scenario
+
+    paper = plant.name == DEFAULT_MODEL
+    given = args.g is not None or args.tau is not None or bool(args.channels)
+    applicable = PLANT_CONTROLLERS + (("backstepping",) if paper else ())
+    if args.controllers is None:
+        # by default the delayed feedback where its gain and delay are known: given, the
+        # model's own, or the paper's optimum for the paper's model
+        known = len(plant.channels) == 1 and (given or paper or (plant.channels[0].gain != 0.0
+                                                                  and plant.channels[0].delay != 0.0))
+        names = [n for n in names if n in applicable and (n != "delay" or known)]
+    for n in names:
+        if n not in applicable:
+            why = ("it is derived for the paper's model only" if n == "backstepping"
+                   else "the plant simulator runs linear loops, and its law is not linear")
+            raise ParameterError(f"--controllers entry {n!r} is not allowed with --model {args.model}: {why}; "
+                                 f"use {', '.join(applicable)}", parameter="controllers", value=args.controllers)
+    state_feedback = [n for n in names if n not in ("passive", "delay")]
+    if args.force_limit is not None and state_feedback:
+        raise ParameterError(
+            f"--force-limit = {args.force_limit!r} is not allowed with --model and {state_feedback[0]!r} in "
+            "--controllers: the plant simulator saturates the delayed channel's force only, not a state "
+            "feedback; use --controllers passive,delay", parameter="force-limit", value=args.force_limit)
+    if "delay" in names and len(plant.channels) != 1:
+        raise ParameterError(
+            f"--controllers entry 'delay' is not allowed with --model {args.model}: it has {len(plant.channels)} "
+            f"delayed channels ({', '.join(plant.channel_names) or 'none'}); compare takes a model with one",
+            parameter="controllers", value=args.controllers)
+    g = tau = None
+    if "delay" in names and (given or not paper):
+        channel = plant.channels[0]
+        if channel.gain == 0.0 or channel.delay == 0.0:
+            raise ParameterError(
+                f"--controllers entry 'delay' with --model {args.model} needs the gain and delay of its channel "
+                f"{channel.name!r} (the model gives g = {channel.gain!r}, tau = {channel.delay!r} s): give --g and "
+                "--tau, or --channel NAME:g=VALUE,tau=VALUE", parameter="controllers", value=args.controllers)
+        g, tau = channel.gain, channel.delay
+    sc = get_scenario(scenario)
+    model = _paper_vehicle(plant) if paper else None
+    force_limit = math.inf if args.force_limit is None else args.force_limit
+    return {n: controller_for(n, scenario=sc.name, model=model, road=sc.road, g=g if n == "delay" else None,
+                              tau=tau if n == "delay" else None, force_limit=force_limit) for n in names}
+
+
+def _paper_vehicle(plant):
+    """The paper's model with the parameters of the preset `plant` (its LQR weights' vehicle)."""
+    import dataclasses
+
+    from ..model import VehicleModel
+    from ..models.paper import PAPER_PARAMETER_NAMES
+    from ..parameters import VehicleParameters
+
+    values = plant.parameters()
+    return VehicleModel(parameters=VehicleParameters(**{
+        f.name: values[PAPER_PARAMETER_NAMES.get(f.name, f.name)] for f in dataclasses.fields(VehicleParameters)}))
+
+
+def _run_model(args, names):
+    """``compare --model``: the plant simulator on any vehicle."""
+    from ..comparison import compare_plant_controllers
+    from ..models import DEFAULT_MODEL
+    from ..scenarios import get_scenario
+    from ._model import plant_from_args
+
+    if args.plot:
+        raise ParameterError("--plot is not allowed with --model or --set (the figure shows the paper's model's "
+                             "time histories); use --json")
+    if args.model is None:
+        args.model = DEFAULT_MODEL
+    plant = plant_from_args(args)
+    sc = get_scenario(ROADS[args.road])
+    controllers = _plant_controllers(args, plant, names, sc.name)
+    return compare_plant_controllers(plant, controllers, road=sc.road,
+                                     duration=sc.duration if args.duration is None else args.duration,
+                                     settle=sc.settle if args.settle is None else args.settle,
+                                     dt=sc.dt if args.dt is None else args.dt, scenario=sc.name,
+                                     option_names=_OPTION_NAMES)
+
+
+def run(args) -> int:
+    from ..comparison import compare_scenario
+
+    names = _controller_list(args.controllers)
+    if args.model is not None or args.assignments:
+        _check_gain_options(args, names)
+        comparison = _run_model(args, names)
+        return _report(args, comparison)
+    if args.channels:
+        args.g, args.tau = _paper_channel(args)
+    _check_gain_options(args, names)
     force_limit = math.inf if args.force_limit is None else args.force_limit
     comparison = compare_scenario(ROADS[args.road], controllers=names, g=args.g, tau=args.tau,
                                   duration=args.duration, settle=args.settle, dt=args.dt,
                                   force_limit=force_limit, option_names=_OPTION_NAMES)
+    return _report(args, comparison)
+
+
+def _report(args, comparison) -> int:
     out = comparison.to_dict()
     # the keys simulate reports for one loop, per controller and for the whole comparison
     for name, r in comparison.runs.items():
         entry = out["controllers"][name]
-        entry["simulated"] = r.result is not None and bool(r.result.simulated[0])
-        entry["bounded"] = None if r.result is None else bool(r.result.bounded[0])
+        entry["simulated"] = r.simulated
+        entry["bounded"] = r.bounded
         entry.setdefault("diverged_at", None)
         entry["closed_loop_stability"] = entry["stability"]
     out["simulated"] = all(entry["simulated"] for entry in out["controllers"].values())
-    lines = [f"road: {comparison.scenario} ({comparison.road.to_dict()['kind']}); simulated "
+    model = "" if "model" not in out else f"model: {out['model']}; "
+    lines = [f"{model}road: {comparison.scenario} ({comparison.road.to_dict()['kind']}); simulated "
              f"{comparison.duration:g} s from rest with dt = {comparison.dt:g} s"]
     for name, r in comparison.runs.items():
-        desc = r.controller.describe()
+        desc = "; ".join(f"channel {c['name']}: g = {c['g']:g} {c['gain_unit']}, tau = {c['tau']:g} s "
+                         f"({c['sensor']} -> actuator {c['actuator']})" for c in r.channels) or r.controller.describe()
         status = "" if r.stable else "  -- UNSTABLE, not simulated: " + (
             r.stability.root_text(4) if r.stability.rightmost_roots.size else "")
         lines.append(f"  {name}: {desc or 'no parameters'}{status}")

@@ -174,6 +174,43 @@ def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.nda
     return stable, tuple(methods)
 
 
+def _state_feedback(plant, state_gain, road_gain) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(K_x, K_r)`` checked against `plant`, or None when both are absent or zero."""
+    from .._validation import check_array
+
+    if state_gain is None and road_gain is None:
+        return None
+    shapes = {"state_gain": (len(plant.actuators), 2 * plant.n_dof),
+              "road_gain": (len(plant.actuators), len(plant.contacts))}
+    gains = {}
+    for name, value in (("state_gain", state_gain), ("road_gain", road_gain)):
+        arr = np.zeros(shapes[name]) if value is None else np.asarray(check_array(name, value, ndim=2), dtype=float)
+        if arr.shape != shapes[name]:
+            raise ParameterError(f"{name} of shape {arr.shape} is not allowed: must be {shapes[name]} (one row "
+                                 f"per actuator of {plant.name!r})")
+        gains[name] = arr
+    if not (np.any(gains["state_gain"]) or np.any(gains["road_gain"])):
+        return None
+    return gains["state_gain"], gains["road_gain"]
+
+
+def _state_feedback_verdicts(plants, gains, delays, k_x) -> tuple[np.ndarray, tuple]:
+    """Eigenvalues of ``A + B_x K_x + sum_j A_j`` per particle (no channel may be delayed)."""
+    stable = np.zeros(gains.shape[0], dtype=bool)
+    for i in range(gains.shape[0]):
+        case = plants[0] if len(plants) == 1 else plants[i]
+        if np.any((gains[i] != 0.0) & (delays[i] > 0.0)):
+            raise ParameterError("state_gain is not allowed with a delayed channel (nonzero gain and delay) when "
+                                 "check_stability is True: the stability screen is for delay-free state feedback")
+        for j, name in enumerate(case.channel_names):
+            case = case.with_channel(name, gain=float(gains[i, j]), delay=float(delays[i, j]))
+        m = case.matrices
+        a = np.asarray(m.A, dtype=float) + np.asarray(m.B_x, dtype=float) @ k_x
+        a = a + sum((np.asarray(a_j, dtype=float) for a_j in case.delayed_matrices()), np.zeros_like(a))
+        stable[i] = bool(np.max(np.linalg.eigvals(a).real) < 0.0)
+    return stable, ("delay-free",) * gains.shape[0]
+
+
 def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Displacement and its first two rates at times `t` (exact for sums of sinusoids and
     roads with a ``velocity``; central differences otherwise)."""
@@ -191,8 +228,9 @@ def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return r, rd, rdd
 
 
-def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index):
-    """The plant as a :class:`LinearLoop` and the road's parts of the run."""
+def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index, state_feedback=None):
+    """The plant as a :class:`LinearLoop` and the road's parts of the run (with an
+    instantaneous ``f = K_x X + K_r r`` folded into its matrices)."""
     m = plant.matrices
     delays = plant.contact_delays(speed)
     contacts = plant.contacts
@@ -207,8 +245,18 @@ def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index):
     b = m.B_x[:, actuators]
     e = np.hstack([m.E, m.E_dot]) if has_rate else np.asarray(m.E)
     out_e = np.hstack([m.F_y, m.G_y]) if has_rate else np.asarray(m.F_y)
-    loop = LinearLoop(A=m.A, B=b, E=e, sensors=m.sensors, out_c=m.C_y[output_index],
-                      out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold)
+    a_matrix, out_c, out_e = np.asarray(m.A, dtype=float), np.asarray(m.C_y, dtype=float)[output_index], \
+        np.array(out_e, dtype=float)[output_index]
+    if state_feedback is not None:
+        k_x, k_r = state_feedback
+        b_x, d_y = np.asarray(m.B_x, dtype=float), np.asarray(m.D_y, dtype=float)[output_index]
+        a_matrix = a_matrix + b_x @ k_x
+        e = np.array(e, dtype=float)
+        e[:, :n_con] += b_x @ k_r
+        out_c = out_c + d_y @ k_x
+        out_e[:, :n_con] += d_y @ k_r
+    loop = LinearLoop(A=a_matrix, B=b, E=e, sensors=m.sensors, out_c=out_c,
+                      out_d=m.D_y[output_index][:, actuators], out_e=out_e, dt=dt, hold=hold)
     values = np.hstack([u, ud]) if has_rate else u
     rates = np.hstack([ud, udd]) if has_rate else ud
     road = (loop.road_term(values, rates), loop.signal_road_parts(values, rates, None),
@@ -221,7 +269,7 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
                    speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
                    force_limits: Mapping[str, float] | None = None, save_every: int = 1,
                    keep_states: bool = True, divergence_limit: float | None = None,
-                   check_stability: bool = True) -> PlantSimulationResult:
+                   check_stability: bool = True, state_gain=None, road_gain=None) -> PlantSimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
 
     Parameters
@@ -256,6 +304,12 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         Decide every particle's loop first (:func:`loop_verdicts`) and simulate only the
         asymptotically stable ones (default True); the others keep zero samples and
         ``simulated`` False. False skips it (a caller that screened the designs).
+    state_gain, road_gain : array_like, shape (n_actuators, n_states), (n_actuators, n_contacts), optional
+        An instantaneous feedback ``f = K_x X + K_r r`` on the plant's actuators (N per
+        unit of state, N/m), added to the channels' forces, for every particle (e.g. from
+        :meth:`tdsuspension.controllers.Controller.plant_gains`). Not with `force_limits`
+        (the saturation acts on the channels' forces), nor with a delayed channel when
+        `check_stability` (the screen is for delay-free state feedback).
 
     Returns
     -------
@@ -320,10 +374,16 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     for name, value in dict(force_limits or {}).items():
         check_choice("force_limits", name, first.channel_names)
         limits[first.channel_names.index(name)] = check_real(f"force_limits[{name!r}]", value, positive=True)
+    state_feedback = _state_feedback(first, state_gain, road_gain)
+    if state_feedback is not None and force_limits:
+        raise ParameterError("force_limits are not allowed with state_gain or road_gain: the saturation acts on "
+                             "the delayed channels' forces only")
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
-    if check_stability:
+    if check_stability and state_feedback is not None:
+        stable, methods = _state_feedback_verdicts(plants, g, tau, state_feedback[0])
+    elif check_stability:
         stable, methods = loop_verdicts(plants, g, tau)
     else:
         stable, methods = np.ones(p_total, dtype=bool), ()
@@ -337,7 +397,8 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         if rows.size == 0:      # an unstable loop is reported, never simulated
             continue
         loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, node_time=node_time,
-                                                            speed=speed, output_index=index)
+                                                            speed=speed, output_index=index,
+                                                            state_feedback=state_feedback)
         limit = (divergence_limit if divergence_limit is not None
                  else _DIVERGENCE_FACTOR * max(scale, 1e-12))
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
