@@ -270,3 +270,25 @@ def test_compare_model_set_changes_the_vehicle():
 def test_bad_compare_model_input_is_one_line_exit_2(args, fragments, tmp_path):
     assert_one_line_error(run_cli("compare", "--road", "harmonic", "--duration", "4", "--settle", "2", *args,
                                   cwd=tmp_path), *fragments)
+
+
+def test_compare_model_reads_a_model_file(tmp_path):
+    exported = run_cli("models", "--export", "quarter-car")
+    assert exported.returncode == 0, exported.stderr
+    path = tmp_path / "my_car.toml"
+    path.write_text(exported.stdout, encoding="utf-8")
+    args = ("compare", "--road", "harmonic", "--controllers", "passive,skyhook,lqr", "--duration", "4",
+            "--settle", "2")
+    from_file = run_json(*args, "--model", str(path))
+    preset = run_json(*args, "--model", "quarter-car")
+    assert _numbers(from_file) == _numbers(preset)
+
+
+def test_compare_model_force_limit_saturates_the_delayed_channel():
+    args = ("compare", "--road", "harmonic", "--model", "quarter-car", "--controllers", "passive,delay",
+            "--g", "20000", "--tau", "0.05", "--duration", "4", "--settle", "2")
+    free = run_json(*args)["controllers"]["delay"]
+    limited = run_json(*args, "--force-limit", "300")["controllers"]["delay"]
+    assert free["with_transient"]["actuator_force"]["peak"] > 300.0
+    assert limited["with_transient"]["actuator_force"]["peak"] <= 300.0 * (1 + 1e-12)
+    assert limited["controller"]["force_limit"] == 300.0

@@ -197,7 +197,12 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     assert type(controllers.controller_for("backstepping", scenario="paper-harmonic")) is backstepping.Backstepping
     assert report.reproduce is reproduce.reproduce
     assert report.ReproductionResult is reproduce.ReproductionResult
-    for module in (stability, controllers, report):
+    import tdsuspension.paper as paper
+
+    assert paper.Backstepping is backstepping.Backstepping and paper.PAPER_OPTIMA is charts.PAPER_OPTIMA
+    assert paper.reproduce is reproduce.reproduce and paper.charts is charts
+    assert [region for region, _, _ in paper.PAPER_TABLE2] == ["I", "II", "III, IV"]
+    for module in (stability, controllers, report, paper):
         try:
             getattr(module, "no_such_name")
         except AttributeError as exc:

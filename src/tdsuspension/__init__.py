@@ -1,9 +1,13 @@
 """tdsuspension: design and analysis of time-delay active vehicle suspensions.
 
-Implements the 3-DOF seat-body-wheel model of "Time-Delay Vibration Reduction Control of
-3-DOF Vehicle Model with Vehicle Seat" (MDPI, 2021) with the delayed feedback
-``f = g * x_u(t - tau)``, and goes beyond it. Computation never imports matplotlib;
-plots live in :mod:`tdsuspension.plotting`.
+Any linear vehicle as a plant description (:mod:`tdsuspension.plant`; the presets of
+:mod:`tdsuspension.models` and model files) with delayed feedback channels
+``f_j = g_j y_j(t - tau_j)``: frequency responses, exact stability, simulation, metrics,
+controllers and the choice of the gains and delays. The paper "Time-Delay Vibration
+Reduction Control of 3-DOF Vehicle Model with Vehicle Seat" (MDPI, 2021) is reproduced
+on its seat-body-wheel model, the default preset; what is specific to it lives in
+:mod:`tdsuspension.paper`. Computation never imports matplotlib; plots live in
+:mod:`tdsuspension.plotting`.
 """
 
 from .errors import ParameterError, SimulationError, StabilityError, TdsuspensionError

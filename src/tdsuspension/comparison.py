@@ -206,7 +206,8 @@ class Comparison:
     ----------
     runs : dict of str -> ControllerRun
         In the order given; ``passive`` is always present (the reference).
-    model : VehicleModel
+    model : VehicleModel or Plant
+        The paper's model (:func:`compare_controllers`) or a plant (:func:`compare_plant_controllers`).
     road : Road
     scenario : str or None
     duration, settle, dt : float

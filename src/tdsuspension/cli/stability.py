@@ -87,7 +87,7 @@ def register(subparsers) -> None:
     p.set_defaults(run=run_stability)
 
     m = subparsers.add_parser(
-        "stability-map", help="stability charts: (g1, zeta2) regions (Figure 3) or (g, tau)",
+        "stability-map", help="stability charts of the paper's model: (g1, zeta2) regions (Figure 3) or (g, tau)",
         description="Parameter-plane stability charts. g1-zeta2: the paper's Figure 3, regions "
                     "by the sign list of F and its number of real roots (Table 2), "
                     "delay-independent region marked. g-tau: unstable-root count, "

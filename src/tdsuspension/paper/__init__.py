@@ -20,7 +20,7 @@ from __future__ import annotations
 import importlib
 
 __all__ = ["charts", "backstepping", "report", "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2",
-           "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce"]
+           "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce", "ReproductionResult"]
 
 #: Names of this package and the module each is defined in, imported on first use (the
 #: report pulls in the optimiser and the comparison, which the charts do not need).
@@ -29,7 +29,7 @@ _NAMES = {
     "PAPER_OPTIMA": "charts", "damping_gain_map": "charts", "gain_delay_chart": "charts",
     "class_boundaries": "charts",
     "PAPER_TABLE2": "report.stages",
-    "reproduce": "report.reproduce",
+    "reproduce": "report.reproduce", "ReproductionResult": "report.reproduce",
 }
 
 
