@@ -87,7 +87,7 @@ def register(subparsers) -> None:
     p.set_defaults(run=run_stability)
 
     m = subparsers.add_parser(
-        "stability-map", help="stability charts: (g1, zeta2) regions (Figure 3) or (g, tau)",
+        "stability-map", help="stability charts of the paper's model: (g1, zeta2) regions (Figure 3) or (g, tau)",
         description="Parameter-plane stability charts. g1-zeta2: the paper's Figure 3, regions "
                     "by the sign list of F and its number of real roots (Table 2), "
                     "delay-independent region marked. g-tau: unstable-root count, "
@@ -345,7 +345,7 @@ def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, i
 
 
 def run_map(args) -> int:
-    from ..stability.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
+    from ..paper.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
     _refuse_other_model(args)
     if args.grid and not args.json:
