@@ -348,7 +348,8 @@ def test_discriminant_sequence_small_closed_forms():
 def test_breakpoint_tables_give_the_exact_counts_also_next_to_the_breakpoints(rng):
     from tdsuspension.stability.switching import _GainEngine
 
-    eng = _GainEngine(VehicleParameters(c2=1400.0), "wheel_displacement", "body_wheel")
+    fc = feedback_characteristic(VehicleParameters(c2=1400.0))
+    eng = _GainEngine(fc.p, fc.q_per_gain)
     eng._build_tables()
     assert eng._tables and eng._gamma_table.lo.size >= 2 and eng._gain_table.lo.size >= 1
     edges = np.concatenate([np.sqrt(eng._gamma_table.lo), -np.sqrt(eng._gamma_table.hi),

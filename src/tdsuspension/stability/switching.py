@@ -887,13 +887,16 @@ class _Breakpoints:
 
 
 class _GainEngine:
-    """Exact per-gain counts and floating crossing data for one vehicle and channel."""
+    """Exact per-gain counts and floating crossing data of ``P(s) + g Q1(s) e^{-s tau}``.
 
-    def __init__(self, parameters: VehicleParameters, sensor: str, actuator: str):
-        fc = feedback_characteristic(parameters, sensor=sensor, actuator=actuator)
-        den = math.lcm(*(Fraction(c).denominator for c in fc.p + fc.q_per_gain))
-        self.p = tuple(int(Fraction(c) * den) for c in fc.p)
-        self.q1 = tuple(int(Fraction(c) * den) for c in fc.q_per_gain)
+    Built from the exact coefficients (ascending powers of s) of one channel of any
+    vehicle: the paper's (:func:`_engine`) or a plant's (:func:`characteristic_engine`).
+    """
+
+    def __init__(self, p: tuple, q_per_gain: tuple):
+        den = math.lcm(*(Fraction(c).denominator for c in tuple(p) + tuple(q_per_gain)))
+        self.p = tuple(int(Fraction(c) * den) for c in p)
+        self.q1 = tuple(int(Fraction(c) * den) for c in q_per_gain)
         common = ex.gcd(self.p, self.q1) if self.q1 else self.p
         if ex.degree(common) >= 1:
             pr, qr = ex.divmod_exact(self.p, common)[0], ex.divmod_exact(self.q1, common)[0]
@@ -1081,18 +1084,27 @@ class _GainEngine:
 _ENGINES: OrderedDict = OrderedDict()
 
 
+def characteristic_engine(p: tuple, q_per_gain: tuple) -> _GainEngine:
+    """The (cached) swarm engine of ``P(s) + g Q1(s) e^{-s tau}``, exact coefficients in
+    ascending powers of s; one engine for every vehicle with these polynomials."""
+    key = (tuple(p), tuple(q_per_gain))
+    eng = _ENGINES.get(key)
+    if eng is None:
+        eng = _ENGINES[key] = _GainEngine(*key)
+        if len(_ENGINES) > 64:
+            _ENGINES.popitem(last=False)
+    else:
+        _ENGINES.move_to_end(key)
+    return eng
+
+
 def _engine(parameters: VehicleParameters, sensor: str, actuator: str) -> _GainEngine:
     if not isinstance(parameters, VehicleParameters):
         raise ParameterError("parameters is not allowed: must be a VehicleParameters")
     check_choice("sensor", sensor, SENSORS)
     check_choice("actuator", actuator, ACTUATORS)
-    key = (parameters, sensor, actuator)
-    eng = _ENGINES.get(key)
-    if eng is None:
-        eng = _ENGINES[key] = _GainEngine(parameters, sensor, actuator)
-        if len(_ENGINES) > 64:
-            _ENGINES.popitem(last=False)
-    return eng
+    fc = feedback_characteristic(parameters, sensor=sensor, actuator=actuator)
+    return characteristic_engine(fc.p, fc.q_per_gain)
 
 
 def _counts(parameters, g, tau, sensor, actuator):
@@ -1106,7 +1118,12 @@ def _counts(parameters, g, tau, sensor, actuator):
         raise ParameterError(f"g has shape {g.shape} and tau {tau.shape}, which is not allowed: they "
                              "must have the same shape (or broadcast, e.g. one of them a scalar)",
                              parameter="g", value=g) from None
-    eng = _engine(parameters, sensor, actuator)
+    return engine_counts(_engine(parameters, sensor, actuator), g, tau)
+
+
+def engine_counts(eng: _GainEngine, g: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(roots with Re s > 0, not asymptotically stable although none is) for finite gains
+    `g` and delays `tau` >= 0 (s) of one shape, by the crossing-delay theory."""
     unique, inverse = np.unique(g.ravel(), return_inverse=True)
     base, axis0, omega, theta, direction, first = eng.crossing_arrays(unique)
     t = tau.ravel()
