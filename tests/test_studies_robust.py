@@ -129,9 +129,11 @@ def test_the_mean_is_minimised_too_and_never_above_the_worst(worn):
 
 
 def test_the_exact_swarm_screen_agrees_with_the_stability_analysis_per_loop():
-    """Members of the paper's model use the vectorised exact test (stable_mask); every other
-    model the analysis of its plant's characteristic: the same verdicts on a random swarm."""
-    from tdsuspension.studies.evaluators import loop_stable, paper_structure, swarm_stable
+    """The swarm's vectorised exact screen against one exact stability-switch analysis of
+    the member plant's characteristic per loop: the same verdicts on a random swarm."""
+    from tdsuspension.stability.characteristic import plant_characteristic
+    from tdsuspension.stability.switching import analyze_quasi_polynomial
+    from tdsuspension.studies.evaluators import paper_structure, swarm_stable
 
     objective = PopulationObjective(study('c2 = { values = [700.0] }'))
     plant = objective.members[0].plant
@@ -141,7 +143,9 @@ def test_the_exact_swarm_screen_agrees_with_the_stability_analysis_per_loop():
     gains[:, 0] = rng.uniform(-2e5, 2e5, 16)
     delays = rng.uniform(0.0, 2.0, (16, 1))
     fast = swarm_stable(plant, 0, gains, delays)
-    slow = np.array([loop_stable(plant, gains[i], delays[i]) for i in range(16)])
+    characteristic = plant_characteristic(plant, channel=plant.channels[0].name)
+    slow = np.array([analyze_quasi_polynomial(characteristic.at_gain(gains[i, 0])).is_stable(delays[i, 0])
+                     for i in range(16)])
     assert fast.any() and (~fast).any()
     np.testing.assert_array_equal(fast, slow)
 

@@ -34,7 +34,7 @@ from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_w
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
-__all__ = ["TunedVariable", "DesignSpace", "StabilityScreen", "screen_stability", "SpectralMeasurement",
+__all__ = ["TunedVariable", "DesignSpace", "SpectralMeasurement",
            "TimeMeasurement", "ChannelEvaluation", "ChannelEvaluator", "make_channel_evaluator",
            "ChannelOptimization", "optimize_channels", "tunable_variables"]
 
@@ -170,61 +170,6 @@ class DesignSpace:
 
 
 # ---------------------------------------------------------------------------------------
-# the stability screen
-# ---------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class StabilityScreen:
-    """The verdict on one design: ``stable``, the deciding ``method`` (a key of
-    :data:`tdsuspension.stability.plant_stability.METHODS`), whether the cross-checked
-    methods agree and, if not, why the design is refused."""
-
-    stable: bool
-    method: str
-    agree: bool = True
-    note: str = ""
-
-    def to_dict(self) -> dict[str, object]:
-        return {"stable": self.stable, "method": self.method, "methods_agree": self.agree, "note": self.note}
-
-
-def screen_stability(plant, *, one_delay: Callable | None = None) -> StabilityScreen:
-    """The several-delay stability verdict at the plant's gains and delays.
-
-    One active channel (or none): the exact one-delay analysis. Equal delays on the
-    active channels: the exact equal-delay analysis. Distinct delays: the spectral method
-    cross-checked by the argument principle; a design on which the two disagree is not
-    stable (its note says so).
-
-    Parameters
-    ----------
-    plant : Plant
-    one_delay : callable, optional
-        ``one_delay(channel, gain, delay) -> bool``, the exact one-delay verdict (e.g. a
-        cached one); default :func:`~tdsuspension.stability.switching.analyze_quasi_polynomial`
-        of the channel's quasi-polynomial.
-    """
-    from ..stability.plant_stability import _method, active_channels, analyze_plant_stability
-
-    method = _method(plant)
-    if method == "one delay":
-        active = active_channels(plant)
-        channel = active[0] if active else plant.channels[0]
-        if one_delay is None:
-            from ..stability.characteristic import plant_quasi_polynomial
-            from ..stability.switching import analyze_quasi_polynomial
-
-            def one_delay(name, gain, delay):
-                analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=name))
-                return bool(analysis.is_stable(delay))
-        return StabilityScreen(stable=bool(one_delay(channel.name, channel.gain, channel.delay)), method=method)
-    verdict = analyze_plant_stability(plant)
-    note = verdict.note
-    if method == "several delays" and not verdict.agree:
-        note = "infeasible: " + note
-    return StabilityScreen(stable=bool(verdict.stable), method=method, agree=bool(verdict.agree), note=note)
-
-
-# ---------------------------------------------------------------------------------------
 # measurement strategies
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -343,8 +288,9 @@ class ChannelEvaluation(_PlantTerms):
     passive_rms : dict of str -> float
     constraints : dict of str -> ndarray of bool
         ``tau_positive`` (every tuned delay > 0), ``stable`` and the plant's ride constraints.
-    stability : list of StabilityScreen
-        Per particle (None where a delay is negative: not analysed).
+    stability : list of LoopVerdict
+        Per particle (:class:`~tdsuspension.stability.screen.LoopVerdict`; None where a delay
+        is negative: not analysed).
     objective_definition : RideObjective
     comfort : dict
         ``output``, ``a_w`` (m/s^2, shape (p,)), ``passive_a_w``.
@@ -405,8 +351,9 @@ class ChannelEvaluation(_PlantTerms):
 class ChannelEvaluator(_PlantOutputs):
     """The plant's declared objective on a :class:`DesignSpace`, for a swarm of shape (p, d).
 
-    Every particle is screened by :func:`screen_stability` first (results cached per
-    design); unstable particles and those with a tuned delay ``<= 0`` are never measured.
+    Every particle is screened by :func:`~tdsuspension.stability.screen_loops` first (what
+    it reuses cached per evaluator); unstable particles and those with a tuned delay ``<= 0``
+    are never measured.
 
     Parameters
     ----------
@@ -425,7 +372,9 @@ class ChannelEvaluator(_PlantOutputs):
         if not isinstance(self.measurement, tuple(MEASUREMENTS.values())):
             raise ParameterError(f"measurement = {self.measurement!r} is not allowed: must be a "
                                  "SpectralMeasurement or a TimeMeasurement")
-        object.__setattr__(self, "_screens", {})
+        from ..stability.screen import ScreenCache
+
+        object.__setattr__(self, "_screen_cache", ScreenCache())
 
     @property
     def plant(self):
@@ -445,39 +394,13 @@ class ChannelEvaluator(_PlantOutputs):
     def passive_rms(self) -> dict[str, float]:
         return {k: float(v[0]) for k, v in self._passive[0].items()}
 
-    @cached_property
-    def _characteristics(self) -> dict:
-        return {}
-
-    def _one_delay(self, channel: str, gain: float, delay: float) -> bool:
-        """The exact one-delay verdict, one analysis per (channel, gain) kept."""
-        from ..stability.characteristic import plant_characteristic
-        from ..stability.switching import analyze_quasi_polynomial
-
-        cache = self._characteristics
-        if channel not in cache:
-            cache[channel] = (plant_characteristic(self.plant, channel=channel), {})
-        characteristic, analyses = cache[channel]
-        if gain not in analyses:
-            analyses[gain] = analyze_quasi_polynomial(characteristic.at_gain(float(gain)))
-        return bool(analyses[gain].is_stable(delay))
-
     def screen(self, gains: np.ndarray, delays: np.ndarray) -> list:
-        """:class:`StabilityScreen` per particle (None where a delay is negative)."""
-        out = []
-        names = self.plant.channel_names
-        for g_row, t_row in zip(gains, delays):
-            if np.any(t_row < 0):
-                out.append(None)
-                continue
-            key = (tuple(g_row.tolist()), tuple(t_row.tolist()))
-            if key not in self._screens:
-                plant = self.plant
-                for name, g, t in zip(names, g_row, t_row):
-                    plant = plant.with_channel(name, gain=float(g), delay=float(t))
-                self._screens[key] = screen_stability(plant, one_delay=self._one_delay)
-            out.append(self._screens[key])
-        return out
+        """:class:`~tdsuspension.stability.screen.LoopVerdict` per particle (None where a
+        delay is negative)."""
+        from ..stability.screen import screen_loops
+
+        verdicts = screen_loops(self.plant, gains, delays, cache=self._screen_cache)
+        return [None if np.any(t_row < 0) else verdicts.verdict(i) for i, t_row in enumerate(delays)]
 
     def evaluate(self, x) -> ChannelEvaluation:
         """J, RMS values, peaks, the stability verdict and every constraint for positions `x` (p, d)."""

@@ -495,8 +495,34 @@ class Plant:
             raise ParameterError(f"channel = {name!r} is not allowed: must be one of "
                                  f"{', '.join(self.channel_names) or '(the model has no channel)'}")
         changes = {k: v for k, v in (("gain", gain), ("delay", delay)) if v is not None}
-        return dataclasses.replace(self, channels=tuple(
+        return self._with_channel_values(tuple(
             dataclasses.replace(c, **changes) if c.name == name else c for c in self.channels))
+
+    def with_channels(self, *, gains=None, delays=None) -> "Plant":
+        """A copy with every channel's gain and/or delay changed (sequences in the order of
+        :attr:`channels`; gains in N/m or N s/m, delays in s)."""
+        k = len(self.channels)
+        values = {}
+        for key, given in (("gain", gains), ("delay", delays)):
+            if given is None:
+                continue
+            given = np.asarray(given, dtype=float).ravel()
+            if given.size != k:
+                raise ParameterError(f"{key}s of length {given.size} are not allowed: model {self.name!r} has "
+                                     f"{k} channel(s) ({', '.join(self.channel_names)})")
+            values[key] = given
+        return self._with_channel_values(tuple(
+            dataclasses.replace(c, **{key: float(v[j]) for key, v in values.items()})
+            for j, c in enumerate(self.channels)))
+
+    def _with_channel_values(self, channels: tuple) -> "Plant":
+        # A channel's gain and delay enter no check of the description and no matrix: the
+        # copy keeps the validated parts and the assembled matrices (each Channel checks
+        # its own values).
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        object.__setattr__(new, "channels", channels)
+        return new
 
     # ------------------------------------------------------------------ matrices
     def _node_row(self, node: str | None, convert: Callable) -> list:

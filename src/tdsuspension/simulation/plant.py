@@ -13,6 +13,7 @@ from .._validation import check_choice, check_real
 from ..errors import ParameterError
 from ..limits import MAX_SIMULATION_STEPS
 from ..road import Road
+from ..stability.screen import SCREEN_METHODS, screen_loops
 from .discretisation import HOLDS
 from .generic import LinearLoop, run_loop
 from .inputs import _numeric_derivative, check_step
@@ -114,17 +115,9 @@ def _track_roads(plant, road) -> dict[str, Road]:
     return out
 
 
-#: The stability screen's method for a loop, by its active channels (see :func:`loop_verdicts`).
-SCREEN_METHODS = {
-    "delay-free": "eigenvalues of the delay-free loop (Plant.modes)",
-    "one delay": "exact stability-switch analysis of P(s) + Q(s) e^{-s tau} (one active channel)",
-    "several delays": "the stability package's verdict on several channels (spectral roots checked by the "
-                      "argument principle; exact for one common delay)",
-}
-
-
 def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.ndarray, tuple]:
-    """Whether each particle's loop is asymptotically stable, and by which method.
+    """Whether each particle's loop is asymptotically stable, and by which method
+    (:func:`tdsuspension.stability.screen_loops`).
 
     Parameters
     ----------
@@ -138,40 +131,8 @@ def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.nda
     methods : tuple of str, length p
         Keys of :data:`SCREEN_METHODS`.
     """
-    from ..plant import modes
-    from ..stability import analyze_quasi_polynomial
-    from ..stability.characteristic import plant_characteristic
-    from ..stability.plant_stability import analyze_plant_stability
-
-    p = gains.shape[0]
-    stable = np.zeros(p, dtype=bool)
-    methods = []
-    characteristics: dict = {}
-    verdicts: dict = {}
-    for i in range(p):
-        case = plants[0] if len(plants) == 1 else plants[i]
-        key = (id(case), gains[i].tobytes(), delays[i].tobytes())
-        if key not in verdicts:
-            active = np.flatnonzero(gains[i] != 0.0)
-            plant = case
-            for j, name in enumerate(case.channel_names):
-                plant = plant.with_channel(name, gain=float(gains[i, j]), delay=float(delays[i, j]))
-            if active.size == 0 or np.all(delays[i, active] == 0.0):
-                verdicts[key] = ("delay-free", bool(modes(plant, closed_loop=True).stable))
-            elif active.size == 1:
-                j = int(active[0])
-                name = case.channel_names[j]
-                exact = characteristics.get((id(case), name))
-                if exact is None:
-                    exact = characteristics[(id(case), name)] = plant_characteristic(
-                        plant.with_channel(name, gain=1.0), channel=name)
-                analysis = analyze_quasi_polynomial(exact.at_gain(float(gains[i, j])))
-                verdicts[key] = ("one delay", bool(analysis.is_stable(float(delays[i, j]))))
-            else:
-                verdicts[key] = ("several delays", bool(analyze_plant_stability(plant).stable))
-        methods.append(verdicts[key][0])
-        stable[i] = verdicts[key][1]
-    return stable, tuple(methods)
+    screen = screen_loops(plants, gains, delays)
+    return screen.stable, screen.method
 
 
 def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

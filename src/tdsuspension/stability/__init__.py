@@ -13,6 +13,9 @@
   argument-principle count;
 - :mod:`.equal_delays`: the exact crossing analysis when the channels share one delay;
 - :mod:`.plant_stability`: the verdict on any plant's loop (:func:`analyze_plant_stability`);
+- :mod:`.screen`: one stability screen for batches of loops of any plants
+  (:func:`screen_loops`: eigenvalues, the vectorised exact one-delay test, the exact
+  common-delay analysis, the spectral and argument-principle check);
 - :mod:`.margins`: two-sided delay and gain margins;
 - :mod:`.channel_chart`: charts over any two channel parameters.
 """
@@ -48,6 +51,7 @@ from .delays import (
 from .equal_delays import EqualDelayAnalysis, analyze_equal_delays
 from .margins import Margin, StabilityMargins, delay_margin, gain_margin, stability_margins
 from .plant_stability import PlantStability, analyze_plant_stability
+from .screen import SCREEN_METHODS, LoopScreen, LoopVerdict, ScreenCache, screen_loops
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
 from .switching import (
     CLASSIFICATIONS,
@@ -117,4 +121,9 @@ __all__ = [
     "stability_margins",
     "ChannelChart",
     "channel_chart",
+    "SCREEN_METHODS",
+    "LoopVerdict",
+    "LoopScreen",
+    "ScreenCache",
+    "screen_loops",
 ]

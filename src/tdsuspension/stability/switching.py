@@ -886,6 +886,12 @@ class _Breakpoints:
         return counts, ~inside & (counts >= 0)
 
 
+#: The breakpoint tables' symbolic discriminant takes 0.4 s at degree 8 in z = w^2 (a
+#: half car), minutes at degree 14 (a full car): above this degree every gain is counted
+#: exactly on its own (Sturm), which stays exact.
+_TABLE_MAX_DEGREE = 8
+
+
 class _GainEngine:
     """Exact per-gain counts and floating crossing data of ``P(s) + g Q1(s) e^{-s tau}``.
 
@@ -960,7 +966,7 @@ class _GainEngine:
         import sympy as sp
 
         self._tables = False
-        if not self.q1 or ex.degree(self.b_poly) < 0:
+        if not self.q1 or ex.degree(self.b_poly) < 0 or ex.degree(self.a_poly) > _TABLE_MAX_DEGREE:
             return
         z, gam, w, g = sp.symbols("z gamma w g")
         a = sum(sp.Integer(c) * z**k for k, c in enumerate(self.a_poly))

@@ -156,40 +156,23 @@ def _with_loop(plant, gains, delays):
         dataclasses.replace(c, gain=float(g), delay=float(t)) for c, g, t in zip(plant.channels, gains, delays)))
 
 
-def loop_stable(plant, gains, delays, *, characteristic=None) -> bool:
+def loop_stable(plant, gains, delays, *, cache=None) -> bool:
     """Whether the loop of `plant` with these channel gains and delays is asymptotically
-    stable: eigenvalues for a delay-free loop (:func:`tdsuspension.plant.modes`), the exact
-    delay analysis for one delayed channel.
+    stable (:func:`tdsuspension.stability.screen_loops`, any number of delayed channels).
 
-    Raises
-    ------
-    ParameterError
-        For several active delayed channels (not analysed here yet).
-    """
-    from ..plant import modes
+    `cache` is a :class:`~tdsuspension.stability.screen.ScreenCache` or a dict kept by the
+    caller for this plant."""
+    from ..stability.screen import ScreenCache, screen_loops
 
-    active = [j for j, g in enumerate(gains) if g != 0]
-    if not active and all(c.gain == 0 for c in plant.channels):
-        return bool(modes(plant).stable)
-    loop = _with_loop(plant, gains, delays)
-    if not active or all(delays[j] == 0 for j in active):
-        return bool(modes(loop, closed_loop=True).stable)
-    if len(active) > 1:
-        raise ParameterError(f"{len(active)} active delayed channels are not allowed here yet: the study's "
-                             "stability check takes one delayed channel")
-    from ..stability.characteristic import plant_characteristic
-    from ..stability.switching import analyze_quasi_polynomial
-
-    j = active[0]
-    if characteristic is None:
-        characteristic = plant_characteristic(plant, channel=plant.channels[j].name)
-    analysis = analyze_quasi_polynomial(characteristic.at_gain(float(gains[j])))
-    return bool(analysis.is_stable(float(delays[j])))
+    if isinstance(cache, dict):
+        cache = cache.setdefault("screen", ScreenCache())
+    return bool(screen_loops(plant, np.asarray(gains, dtype=float)[None, :], np.asarray(delays, dtype=float)[None, :],
+                             cache=cache).stable[0])
 
 
 def paper_structure(plant, channel: int):
     """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
-    channels as channel `channel` (then the swarm's exact stability test applies), else None."""
+    channels as channel `channel` (then the paper's own simulator kernel applies), else None."""
     from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
         seat_quarter_car
     from ..parameters import VehicleParameters
@@ -216,32 +199,14 @@ def paper_structure(plant, channel: int):
 
 def swarm_stable(plant, channel: int, gains: np.ndarray, delays: np.ndarray, *, cache: dict | None = None
                  ) -> np.ndarray:
-    """Stability of a batch of loops of `plant` in which only channel `channel` is active:
-    the paper's vectorised exact test (:func:`tdsuspension.stability.stable_mask`) when the
-    plant is the paper's model (:func:`paper_structure`), else :func:`loop_stable` on the
-    plant's exact characteristic, computed once. `cache` (a dict kept by the caller for
-    this plant) holds both between calls."""
+    """Stability of a batch of loops of `plant` (gains and delays of shape (k, n_channels);
+    `channel` names the tuned one) by :func:`tdsuspension.stability.screen_loops`; a row
+    with a non-finite value or a negative delay is not stable. `cache` (a dict kept by the
+    caller for this plant) holds what the screen reuses between calls."""
+    from ..stability.screen import ScreenCache, screen_loops
+
     cache = {} if cache is None else cache
-    g, tau = gains[:, channel], delays[:, channel]
-    ok = np.isfinite(g) & np.isfinite(tau) & (tau >= 0)
-    out = np.zeros(g.size, dtype=bool)
-    if not ok.any():
-        return out
-    if "paper" not in cache:
-        cache["paper"] = paper_structure(plant, channel)
-    if cache["paper"] is not None:
-        from ..stability import stable_mask
-
-        parameters, sensor, actuator = cache["paper"]
-        out[ok] = stable_mask(parameters, g[ok], tau[ok], sensor=sensor, actuator=actuator)
-        return out
-    if "characteristic" not in cache:
-        from ..stability.characteristic import plant_characteristic
-
-        cache["characteristic"] = plant_characteristic(plant, channel=plant.channels[channel].name)
-    for i in np.flatnonzero(ok):
-        out[i] = loop_stable(plant, gains[i], delays[i], characteristic=cache["characteristic"])
-    return out
+    return screen_loops(plant, gains, delays, cache=cache.setdefault("screen", ScreenCache())).stable
 
 
 def margin_columns(margins) -> list[str]:
@@ -434,7 +399,6 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     settings, valid = [np.zeros(len(plant.channels))], []
     delays0 = np.array([c.delay for c in plant.channels])
     batch_delays = [delays0]
-    characteristic = {}
     screen: dict = {}
     for row, spec in zip(rows, specs):
         try:
@@ -453,12 +417,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         if active.size:
             row["g"], row["tau"] = float(gains[active[0]]), float(delays[active[0]])
         try:
-            key = int(active[0]) if active.size == 1 and delays[active[0]] > 0 else None
-            if key is not None and key not in characteristic:
-                from ..stability.characteristic import plant_characteristic
-
-                characteristic[key] = plant_characteristic(plant, channel=plant.channels[key].name)
-            stable = loop_stable(plant, gains, delays, characteristic=characteristic.get(key))
+            stable = loop_stable(plant, gains, delays, cache=screen)
         except ParameterError as exc:
             row.update(status="failed", error=str(exc))
             continue
@@ -474,7 +433,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     delays = np.array(batch_delays)
     # the loops after the passive reference passed the screen above
     stable = np.ones(len(gains), dtype=bool)
-    stable[0] = loop_stable(plant, gains[0], delays[0])
+    stable[0] = loop_stable(plant, gains[0], delays[0], cache=screen)
     try:
         if study.evaluator == "spectral":
             rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs, stable)

@@ -1,0 +1,303 @@
+"""One stability screen for batches of delayed loops of any plant.
+
+Each particle (a row of channel gains and delays, on its own plant or on a shared one) is
+decided by the cheapest exact method its loop allows: eigenvalues of the delay-free loop
+(batched), the vectorised exact one-delay test of :func:`.switching.engine_counts` (the
+paper's swarm engine on the channel's own ``P + g Q1 e^{-s tau}``), the exact common-delay
+analysis, or the spectral method cross-checked by the argument principle (distinct
+delays). What is reused between calls lives in a :class:`ScreenCache`. The methods and
+their guarantees: ``docs/stability.md``.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["SCREEN_METHODS", "LoopVerdict", "LoopScreen", "ScreenCache", "screen_loops"]
+
+#: The method that decides a particle's verdict, by its active (nonzero-gain) channels.
+SCREEN_METHODS = {
+    "delay-free": "eigenvalues of the delay-free loop (no active channel, or every active delay zero)",
+    "one delay": "exact stability-switch analysis of P(s) + g Q1(s) e^{-s tau} (one active delayed channel)",
+    "equal delays": "exact crossing analysis with one common delay (resultant in z = e^{-s tau})",
+    "several delays": "spectral collocation with Newton refinement, checked by the argument principle",
+    "invalid": "a gain or delay that is not finite, or a negative delay: not analysed",
+}
+
+
+@dataclass(frozen=True)
+class LoopVerdict:
+    """The verdict on one loop.
+
+    Attributes
+    ----------
+    stable : bool
+        Asymptotically stable (every characteristic root with Re s < 0).
+    method : str
+        A key of :data:`SCREEN_METHODS`.
+    agree : bool or None
+        Distinct delays: whether the spectral and the argument-principle counts agree (a
+        loop on which they disagree is not stable); None where an exact method decides
+        alone.
+    note : str
+        Why the methods disagree, or why the row was not analysed.
+    """
+
+    stable: bool
+    method: str
+    agree: bool | None = None
+    note: str = ""
+
+    def to_dict(self) -> dict[str, object]:
+        return {"stable": self.stable, "method": self.method, "methods_agree": self.agree, "note": self.note}
+
+
+@dataclass(frozen=True, eq=False)
+class LoopScreen:
+    """Verdicts on a batch of P loops.
+
+    Attributes
+    ----------
+    stable : ndarray of bool, shape (P,)
+    method : tuple of str, length P
+        Keys of :data:`SCREEN_METHODS`.
+    agree : ndarray of int8, shape (P,)
+        1 or 0 where the spectral and argument-principle methods were compared (distinct
+        delays) and agree or not; -1 where an exact method decided alone.
+    notes : tuple of str, length P
+    """
+
+    stable: np.ndarray
+    method: tuple
+    agree: np.ndarray
+    notes: tuple
+
+    def __len__(self) -> int:
+        return int(self.stable.size)
+
+    @property
+    def valid(self) -> np.ndarray:
+        """bool, shape (P,): the row was analysed (finite gains and delays, delays >= 0)."""
+        return np.array([m != "invalid" for m in self.method], dtype=bool)
+
+    def verdict(self, i: int) -> LoopVerdict:
+        """The :class:`LoopVerdict` of particle `i`."""
+        a = int(self.agree[i])
+        return LoopVerdict(stable=bool(self.stable[i]), method=self.method[i], agree=None if a < 0 else bool(a),
+                           note=self.notes[i])
+
+    def to_dict(self) -> dict[str, object]:
+        return {"stable": self.stable.tolist(), "method": list(self.method),
+                "methods_agree": [None if a < 0 else bool(a) for a in self.agree.tolist()],
+                "notes": list(self.notes)}
+
+
+class _PlantEntry:
+    """What the screen reuses for one plant: its delay-free matrices, the engine of each
+    channel, the common-delay analyses by gains and the several-delay verdicts by row."""
+
+    def __init__(self, plant):
+        m = plant.matrices
+        self.plant = plant
+        self.a = np.asarray(m.A, dtype=float)
+        columns = [plant.actuator_names.index(c.actuator) for c in plant.channels]
+        self.b = np.asarray(m.B_x, dtype=float)[:, columns]          # (2n, K)
+        self.c = np.asarray(m.sensors, dtype=float).reshape(len(columns), -1)   # (K, 2n)
+        self.engines: dict = {}
+        self.equal: OrderedDict = OrderedDict()
+        self.rows: OrderedDict = OrderedDict()
+
+    def engine(self, j: int):
+        """The exact one-delay engine of channel `j` (None if the channel's Q is zero)."""
+        if j not in self.engines:
+            from .characteristic import plant_characteristic
+            from .switching import characteristic_engine
+
+            passive = self.plant.with_channels(gains=np.zeros(len(self.plant.channels)))
+            exact = plant_characteristic(passive, channel=self.plant.channels[j].name)
+            self.engines[j] = (characteristic_engine(exact.p, exact.q_per_gain)
+                               if any(exact.q_per_gain) else None)
+        return self.engines[j]
+
+
+def _remember(table: OrderedDict, key, value, limit: int):
+    table[key] = value
+    if len(table) > limit:
+        table.popitem(last=False)
+    return value
+
+
+class ScreenCache:
+    """What :func:`screen_loops` keeps between calls, per plant (kept alive while cached).
+
+    Parameters
+    ----------
+    plants : int
+        Plants remembered (least recently used dropped first).
+    rows : int
+        Analyses of several channels remembered per plant.
+    """
+
+    def __init__(self, *, plants: int = 64, rows: int = 100_000):
+        self._plants: OrderedDict = OrderedDict()
+        self.max_plants = int(plants)
+        self.max_rows = int(rows)
+
+    def entry(self, plant) -> _PlantEntry:
+        key = id(plant)
+        hit = self._plants.get(key)
+        if hit is not None and hit.plant is plant:
+            self._plants.move_to_end(key)
+            return hit
+        return _remember(self._plants, key, _PlantEntry(plant), self.max_plants)
+
+
+def _check_batch(plants, gains, delays):
+    from ..plant import Plant
+
+    plants = (plants,) if isinstance(plants, Plant) else tuple(plants)
+    if not plants or not all(isinstance(p, Plant) for p in plants):
+        raise ParameterError(f"plants = {plants!r} is not allowed: must be a Plant or a sequence of Plants")
+    k = len(plants[0].channels)
+    if k == 0 or any(len(p.channels) != k for p in plants):
+        raise ParameterError("plants are not allowed: every plant needs the same number (>= 1) of delayed "
+                             "channels")
+    g = np.atleast_2d(np.asarray(gains, dtype=float))
+    tau = np.atleast_2d(np.asarray(delays, dtype=float))
+    if g.ndim != 2 or g.shape != tau.shape or g.shape[1] != k:
+        raise ParameterError(f"gains of shape {g.shape} and delays of shape {tau.shape} are not allowed: both "
+                             f"must be (P, {k}), one column per channel")
+    if len(plants) not in (1, g.shape[0]):
+        raise ParameterError(f"{len(plants)} plants are not allowed for {g.shape[0]} particles: give one plant, "
+                             "or one per particle")
+    return plants, g, tau
+
+
+def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> LoopScreen:
+    """Whether each particle's delayed loop is asymptotically stable, and by which method.
+
+    Parameters
+    ----------
+    plants : Plant or sequence of Plant
+        One plant for every particle, or one per particle (plants of different vehicles
+        share nothing, but are screened in one call).
+    gains, delays : array_like, shape (P, K)
+        Each particle's channel gains (N/m, N s/m for a velocity sensor) and delays (s),
+        in the order of the plant's channels; the plants' own gains and delays are unused.
+    cache : ScreenCache, optional
+        Kept by a caller that screens the same plants again (an optimiser's swarm).
+
+    Returns
+    -------
+    LoopScreen
+        A row with a non-finite value or a negative delay is ``invalid`` (not stable),
+        never an error.
+
+    Raises
+    ------
+    ParameterError
+        If the plants are not Plants or the shapes do not match.
+
+    Examples
+    --------
+    >>> from tdsuspension.models import load_model
+    >>> screen = screen_loops(load_model("quarter-car"), [[0.0], [5000.0], [-1e6]], [[0.1], [0.05], [0.2]])
+    >>> screen.stable.tolist(), screen.method
+    ([True, True, False], ('delay-free', 'one delay', 'one delay'))
+    """
+    plants, g, tau = _check_batch(plants, gains, delays)
+    cache = ScreenCache() if cache is None else cache
+    p = g.shape[0]
+    valid = np.all(np.isfinite(g), axis=1) & np.all(np.isfinite(tau), axis=1) & np.all(tau >= 0, axis=1)
+    active = (g != 0) & valid[:, None]
+    delayed = active & (tau > 0)
+    n_delayed = delayed.sum(axis=1)
+    free = valid & (n_delayed == 0)
+    one = valid & (n_delayed == 1) & (active.sum(axis=1) == 1)
+    several = valid & ~free & ~one
+    stable = np.zeros(p, dtype=bool)
+    method = np.full(p, "invalid", dtype=object)
+    agree = np.full(p, -1, dtype=np.int8)
+    notes = np.full(p, "", dtype=object)
+    notes[~valid] = "a gain or delay is not finite, or a delay is negative"
+    rows_of = _rows_by_plant(plants, p)
+    entries = {key: cache.entry(plants[rows[0]]) for key, rows in rows_of.items()}
+    which = np.empty(p, dtype=object)
+    for key, rows in rows_of.items():
+        which[rows] = key
+
+    # delay-free loops: one batched eigenvalue call per state dimension
+    by_size: dict = {}
+    for key, rows in rows_of.items():
+        sel = rows[free[rows]]
+        if sel.size:
+            e = entries[key]
+            closed = e.a[None] + np.einsum("ik,pk,kj->pij", e.b, g[sel], e.c)
+            by_size.setdefault(e.a.shape[0], []).append((sel, closed))
+    for parts in by_size.values():
+        sel = np.concatenate([s for s, _ in parts])
+        eig = np.linalg.eigvals(np.concatenate([c for _, c in parts]))
+        stable[sel] = eig.real.max(axis=1) < 0
+        method[sel] = "delay-free"
+
+    # one active delayed channel: the vectorised exact test, per (plant, channel)
+    from .switching import engine_counts
+
+    channel = np.argmax(delayed, axis=1)
+    for key, rows in rows_of.items():
+        for j in np.unique(channel[rows[one[rows]]]):
+            sel = rows[one[rows] & (channel[rows] == j)]
+            eng = entries[key].engine(int(j))
+            method[sel] = "one delay"
+            if eng is None:      # the channel's force never reaches its sensor: the passive loop
+                closed = entries[key].a
+                stable[sel] = np.linalg.eigvals(closed).real.max() < 0
+                continue
+            n, marginal = engine_counts(eng, g[sel, j], tau[sel, j])
+            stable[sel] = (n == 0) & ~marginal
+
+    # several active channels: the exact common-delay analysis, else spectral + argument
+    for i in np.flatnonzero(several):
+        v = _several(entries[which[i]], g[i], tau[i], active[i], cache.max_rows)
+        stable[i], method[i], agree[i], notes[i] = v.stable, v.method, -1 if v.agree is None else int(v.agree), \
+            v.note
+    return LoopScreen(stable=stable, method=tuple(method.tolist()), agree=agree, notes=tuple(notes.tolist()))
+
+
+def _rows_by_plant(plants, p: int) -> dict:
+    if len(plants) == 1:
+        return {id(plants[0]): np.arange(p)}
+    groups: dict = {}
+    for i, plant in enumerate(plants):
+        groups.setdefault(id(plant), []).append(i)
+    return {key: np.asarray(rows) for key, rows in groups.items()}
+
+
+def _several(entry: _PlantEntry, g: np.ndarray, tau: np.ndarray, active: np.ndarray, limit: int) -> LoopVerdict:
+    """The verdict on one row with several active channels (cached by the row)."""
+    key = (g.tobytes(), tau.tobytes())
+    hit = entry.rows.get(key)
+    if hit is not None:
+        return hit
+    plant = entry.plant.with_channels(gains=g, delays=tau)
+    common = set(tau[active].tolist())
+    if len(common) == 1:
+        analysis = entry.equal.get(g.tobytes())
+        if analysis is None:
+            from .equal_delays import analyze_equal_delays
+
+            analysis = _remember(entry.equal, g.tobytes(), analyze_equal_delays(plant), limit)
+        if not analysis.degenerate:
+            verdict = LoopVerdict(stable=bool(analysis.is_stable(common.pop())), method="equal delays")
+            return _remember(entry.rows, key, verdict, limit)
+    from .plant_stability import analyze_plant_stability
+
+    result = analyze_plant_stability(plant)
+    method = "equal delays" if len(common) == 1 else "several delays"
+    verdict = LoopVerdict(stable=bool(result.stable), method=method, agree=bool(result.agree), note=result.note)
+    return _remember(entry.rows, key, verdict, limit)
