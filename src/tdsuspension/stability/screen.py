@@ -160,9 +160,14 @@ class ScreenCache:
 def _check_batch(plants, gains, delays):
     from ..plant import Plant
 
-    plants = (plants,) if isinstance(plants, Plant) else tuple(plants)
+    given = plants
+    try:
+        plants = (plants,) if isinstance(plants, Plant) else tuple(plants)
+    except TypeError:
+        plants = ()
     if not plants or not all(isinstance(p, Plant) for p in plants):
-        raise ParameterError(f"plants = {plants!r} is not allowed: must be a Plant or a sequence of Plants")
+        raise ParameterError(f"plants = {given!r} is not allowed: must be a Plant or a sequence of Plants",
+                             parameter="plants", value=given)
     k = len(plants[0].channels)
     if k == 0 or any(len(p.channels) != k for p in plants):
         raise ParameterError("plants are not allowed: every plant needs the same number (>= 1) of delayed "
