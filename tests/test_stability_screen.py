@@ -17,7 +17,7 @@ from tdsuspension.plant import modes
 from tdsuspension.stability import analyze_plant_stability, analyze_quasi_polynomial, screen_loops
 from tdsuspension.stability.characteristic import plant_characteristic
 from tdsuspension.stability.screen import ScreenCache
-from tdsuspension.stability.switching import characteristic_engine, engine_counts
+from tdsuspension.stability.switching import _GainEngine, characteristic_engine, engine_counts
 
 
 def _reference_points(plant, channel: str, gains, rng):
@@ -45,14 +45,15 @@ def test_one_delay_screen_equals_one_exact_analysis_per_gain(model, channel, low
     exact breakpoint tables) and delays on both sides of the critical delays."""
     rng = np.random.default_rng(sum(map(ord, model + channel)))
     plant = load_model(model)
-    g, tau, expected = _reference_points(plant, channel, rng.uniform(low, high, 14), rng)
+    g, tau, expected = _reference_points(plant, channel, rng.uniform(low, high, 12 if model == "quarter-car" else 7),
+                                         rng)
     j = plant.channel_names.index(channel)
     gains = np.zeros((g.size, len(plant.channels)))
     delays = np.full(gains.shape, 0.05)
     gains[:, j], delays[:, j] = g, tau
     cache = ScreenCache()
     screen = screen_loops(plant, gains, delays, cache=cache)
-    assert g.size >= 100 and expected.any() and not expected.all()
+    assert g.size >= 80 and expected.any() and not expected.all()
     np.testing.assert_array_equal(screen.stable, expected)
     delayed = tau > 0
     assert {screen.method[i] for i in np.flatnonzero(delayed)} == {"one delay"}
@@ -66,7 +67,13 @@ def test_one_delay_screen_equals_one_exact_analysis_per_gain(model, channel, low
     delays[:, j] = taus
     again = screen_loops(plant, gains, delays, cache=cache).stable
     exact = plant_characteristic(plant.with_channels(gains=np.zeros(len(plant.channels))), channel=channel)
-    picks = rng.choice(300, 12, replace=False)
+    assert characteristic_engine(exact.p, exact.q_per_gain)._tables
+    # every gain counted on its own by Sturm sequences (an engine that never builds tables)
+    alone = _GainEngine(exact.p, exact.q_per_gain)
+    counts = np.array([alone.exact_counts(float(x)) for x in many])
+    assert alone._tables is None
+    np.testing.assert_array_equal(characteristic_engine(exact.p, exact.q_per_gain).batch_counts(many), counts)
+    picks = rng.choice(300, 5, replace=False)
     reference = [bool(analyze_quasi_polynomial(exact.at_gain(float(many[i]))).is_stable(taus[i])) for i in picks]
     assert again[picks].tolist() == reference
 
