@@ -175,3 +175,48 @@ def test_a_variant_plant_keeps_the_description_and_checks_the_channel():
         plant.with_channels(delays=[0.01, -1.0])
     with pytest.raises(ParameterError, match="gains of length 1"):
         plant.with_channels(gains=[1.0])
+
+
+HALF_CAR_STUDY = """
+format = 1
+name = "half-car-load"
+model = "half-car"
+road = "random"
+evaluator = "spectral"
+seed = 4
+samples = 2
+sampling = "random"
+
+[factors]
+body = { distribution = "uniform", low = 600.0, high = 900.0 }
+
+[[controller]]
+name = "delay"
+channel = "front"
+g = 3000.0
+tau = 0.02
+"""
+
+
+def test_a_study_screens_loops_of_several_channels_on_its_member_vehicles():
+    """Both channels active on each member's half car (a study's vehicles differ): equal
+    and distinct delays decided as the plant analysis decides them, where the study's
+    check refused them before."""
+    from tdsuspension.studies import members, parse_study
+    from tdsuspension.studies.evaluators import loop_stable, member_plant, swarm_stable
+
+    study = parse_study(HALF_CAR_STUDY)
+    gains = np.array([[3000.0, 2000.0], [3000.0, 2000.0], [-2e5, -2e5], [-2e5, -2e5]])
+    delays = np.array([[0.02, 0.03], [0.03, 0.03], [0.05, 0.08], [0.05, 0.05]])
+    seen = []
+    for member in members(study):
+        plant = member_plant(study, member)
+        cache: dict = {}
+        batch = swarm_stable(plant, 0, gains, delays, cache=cache)
+        one_by_one = [loop_stable(plant, g, t, cache=cache) for g, t in zip(gains, delays)]
+        expected = [analyze_plant_stability(plant.with_channels(gains=g, delays=t)).stable
+                    for g, t in zip(gains, delays)]
+        assert batch.tolist() == one_by_one == expected
+        seen.extend(expected)
+    assert any(seen) and not all(seen)
+    assert len({member_plant(study, m).parameters()["body"] for m in members(study)}) == 2
