@@ -5,9 +5,11 @@ in the same run); the overhead of the cluster path against the in-process path f
 spectral study; a flop-count bound per case; the random-road stationary RMS of a batch of
 delayed loops by the shared panel rule (``stationary_rms_batch``) against the adaptive
 quadrature loop by loop (``stationary_rms(method="quadrature")``, scipy's ``quad_vec``);
-and the designs per second of the robust-design objective.
+the designs per second of the robust-design objective; and the cases per second of a 2000-case
+spectral study of the quarter and the half car.
 
 Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py [--large 100000] [--panels 32]
+      OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py --only models [--models 1000]
 
 Figures, not assertions (the tables are checked equal, which is a correctness check).
 """
@@ -63,6 +65,50 @@ name = "delay"
 g = 3000.0
 tau = 0.5
 """
+
+
+#: 1000 members x (passive, delayed) = 2000 cases of a plant preset, random road, spectral.
+MODEL_STUDY = """
+format = 1
+name = "bench-{model}"
+model = "{model}"
+road = "{road}"
+evaluator = "spectral"
+seed = 1
+samples = {samples}
+sampling = "sobol"
+[factors]
+body = {{ distribution = "uniform", low = {low}, high = {high} }}
+c{c} = {{ distribution = "uniform", low = 1000.0, high = 2000.0 }}
+
+[[controller]]
+name = "passive"
+[[controller]]
+name = "delay"
+{channel}g = {g}
+tau = {tau}
+"""
+
+MODELS = {
+    "quarter-car": {"low": 300.0, "high": 400.0, "c": "2", "channel": "", "g": 2000.0, "tau": 0.05},
+    "half-car": {"low": 600.0, "high": 900.0, "c": "_front", "channel": 'channel = "front"\n', "g": 3000.0,
+                 "tau": 0.02},
+}
+
+
+def _models(samples: int, road: str) -> None:
+    """Cases per second of a 2000-case spectral study of the quarter and the half car, in
+    this process (one delayed channel: every delayed case screened exactly)."""
+    from tdsuspension.studies import parse_study
+
+    print(f"\nspectral study of a plant preset, {road} road, passive + delayed, in-process")
+    print(f"  {'model':<14}{'cases':>8}{'s':>10}{'cases/s':>12}")
+    for model, values in MODELS.items():
+        text = MODEL_STUDY.format(model=model, road=road, samples=samples, **values)
+        _run(parse_study(MODEL_STUDY.format(model=model, road=road, samples=4, **values)), workers=0)   # warm
+        seconds, result = _run(parse_study(text), workers=0)
+        ok = int((result.frame["status"] == "ok").sum())
+        print(f"  {model:<14}{result.cases:>8}{seconds:>10.2f}{result.cases / seconds:>12.1f}   ({ok} ok)")
 
 
 def _pool_chunk(args):
@@ -203,11 +249,15 @@ def main() -> None:
     parser.add_argument("--time", type=int, default=40, help="members of the time study")
     parser.add_argument("--large", type=int, default=100_000, help="cases of the large passive spectral study")
     parser.add_argument("--panels", type=int, default=32, help="delayed loops of the stationary-RMS batch")
-    parser.add_argument("--only", choices=("all", "panels", "robust"), default="all",
-                        help="run one part (panels, robust) or all of it")
+    parser.add_argument("--models", type=int, default=1000, help="members of each plant preset's study")
+    parser.add_argument("--road", choices=("harmonic", "random"), default="random",
+                        help="the road of the plant presets' studies")
+    parser.add_argument("--only", choices=("all", "panels", "robust", "models"), default="all",
+                        help="run one part (panels, robust, models) or all of it")
     args = parser.parse_args()
     if args.only != "all":
-        {"panels": lambda: _panels(args.panels), "robust": _robust}[args.only]()
+        {"panels": lambda: _panels(args.panels), "robust": _robust,
+         "models": lambda: _models(args.models, args.road)}[args.only]()
         return
     import dask
     import distributed
@@ -230,6 +280,7 @@ def main() -> None:
              pool=False, workers=(2,))
     _panels(args.panels)
     _robust()
+    _models(args.models, args.road)
 
 
 if __name__ == "__main__":
