@@ -543,7 +543,7 @@ class Plant:
             row[index[f"{body.name}_roll"]] = convert(point.y) - convert(body.y)
         return row
 
-    def _assemble(self, convert: Callable) -> PlantMatrices:
+    def _assemble(self, convert: Callable, *, outputs: bool = True) -> PlantMatrices:
         n = self.n_dof
         zero = convert(0)
         contacts = [c.node for c in self.contacts]
@@ -594,7 +594,8 @@ class Plant:
         e = scaled(k_road) + zeros(n, len(contacts))
         e_dot = scaled(c_road) + zeros(n, len(contacts))
         sensors = [self._sensor_row(ch.sensor, convert) for ch in self.channels]
-        rows = [self._output_row(o, convert, a_matrix, b_x, e, e_dot, contacts) for o in self.outputs]
+        rows = [self._output_row(o, convert, a_matrix, b_x, e, e_dot, contacts) for o in self.outputs] \
+            if outputs else []
         return PlantMatrices(
             M=mass, C=damping, K=stiffness, B=actuators, K_road=k_road, C_road=c_road,
             A=a_matrix, B_x=b_x, E=e, E_dot=e_dot,
@@ -676,10 +677,12 @@ class Plant:
             a.setflags(write=False)
         return PlantMatrices(**arrays)
 
-    def exact_matrices(self) -> PlantMatrices:
+    def exact_matrices(self, *, outputs: bool = True) -> PlantMatrices:
         """The same matrices in exact rational arithmetic (lists of rows of int/Fraction);
-        a float is read as the shortest decimal that rounds to it."""
-        return self._assemble(lambda v: Fraction(exact(v)))
+        a float is read as the shortest decimal that rounds to it. ``outputs=False`` leaves
+        the output rows (``C_y``, ``D_y``, ``F_y``, ``G_y``) empty, for the analyses of the
+        loop alone."""
+        return self._assemble(lambda v: Fraction(exact(v)), outputs=outputs)
 
     def delayed_matrices(self) -> tuple[np.ndarray, ...]:
         """``A_j = g_j B_x[:, a_j] c_j^T`` for each channel: ``X' = A X + sum_j A_j X(t - tau_j)``."""

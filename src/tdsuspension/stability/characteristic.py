@@ -16,6 +16,7 @@ The derivation, the normalised variables and the paper's Appendix: ``docs/root-c
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
@@ -397,6 +398,55 @@ def _exact_det(matrix) -> Fraction:
     return det
 
 
+def _integer_det(matrix) -> int:
+    """Determinant of a square integer matrix by Bareiss' fraction-free elimination."""
+    a = [list(row) for row in matrix]
+    n = len(a)
+    sign, previous = 1, 1
+    for k in range(n - 1):
+        if a[k][k] == 0:
+            swap = next((r for r in range(k + 1, n) if a[r][k] != 0), None)
+            if swap is None:
+                return 0
+            a[k], a[swap] = a[swap], a[k]
+            sign = -sign
+        pivot, row_k = a[k][k], a[k]
+        for i in range(k + 1, n):
+            row_i = a[i]
+            lead = row_i[k]
+            for j in range(k + 1, n):
+                row_i[j] = (row_i[j] * pivot - lead * row_k[j]) // previous
+        previous = pivot
+    return sign * a[n - 1][n - 1] if n else 1
+
+
+def _integer_interpolate(ys) -> tuple:
+    """The integer-coefficient polynomial (ascending) with values `ys` at x = 0, 1, ..., N,
+    exactly (Newton's forward differences, scaled by N! to stay in integers)."""
+    n = len(ys) - 1
+    differences, row = [], list(ys)
+    for _ in range(n + 1):
+        differences.append(row[0])
+        row = [b - a for a, b in zip(row, row[1:])]
+    total = math.factorial(n)
+    poly = [0] * (n + 1)
+    basis = [1]                                   # x (x - 1) ... (x - j + 1)
+    for j, delta in enumerate(differences):
+        weight = delta * (total // math.factorial(j))
+        for k, c in enumerate(basis):
+            poly[k] += weight * c
+        basis = [0] + basis
+        for k in range(len(basis) - 1):
+            basis[k] -= j * basis[k + 1]
+    out = []
+    for c in poly:
+        value, rest = divmod(c, total)
+        if rest:
+            raise ArithmeticError("the interpolated polynomial has non-integer coefficients")
+        out.append(value)
+    return ex.trim(out)
+
+
 def _interpolate(xs, ys) -> tuple:
     """The polynomial (ascending coefficients) through the points, exactly (Newton form)."""
     n = len(xs)
@@ -476,22 +526,31 @@ def plant_characteristic(plant, *, channel: str | None = None) -> PlantCharacter
     PlantCharacteristic
     """
     chosen = _active_channel(plant, channel)
-    m = plant.exact_matrices()
+    m = plant.exact_matrices(outputs=False)
     n = plant.n_dof
     b = [row[plant.actuator_names.index(chosen.actuator)] for row in m.B]
     sensor = m.sensors[plant.channel_names.index(chosen.name)]
     d, v = sensor[n:], sensor[:n]
-    xs = list(range(2 * n + 1))
+    # one integer scale for every entry of Z(x) and Z(x) - b (d + x v)^T: fraction-free
+    # determinants of integers, det Z = det(L Z) / L^n
+    entries = [x for mat in (m.M, m.C, m.K) for row in mat for x in row]
+    entries += [bi * dj for bi in b for dj in (*d, *v)]
+    scale = math.lcm(*(Fraction(x).denominator for x in entries))
+    integer = lambda mat: [[int(Fraction(x) * scale) for x in row] for row in mat]  # noqa: E731
+    mi, ci, ki = integer(m.M), integer(m.C), integer(m.K)
+    bd = integer([[bi * dj for dj in d] for bi in b])
+    bv = integer([[bi * vj for vj in v] for bi in b])
     det_z, det_zb = [], []
-    for x in xs:
-        z = [[m.M[i][j] * x * x + m.C[i][j] * x + m.K[i][j] for j in range(n)] for i in range(n)]
-        det_z.append(_exact_det(z))
-        zb = [[z[i][j] - b[i] * (d[j] + x * v[j]) for j in range(n)] for i in range(n)]
-        det_zb.append(_exact_det(zb))
-    det_m = _exact_det(m.M)
-    p = ex.scale(_interpolate(xs, det_z), 1 / det_m)
+    for x in range(2 * n + 1):
+        z = [[mi[i][j] * x * x + ci[i][j] * x + ki[i][j] for j in range(n)] for i in range(n)]
+        det_z.append(_integer_det(z))
+        zb = [[z[i][j] - bd[i][j] - x * bv[i][j] for j in range(n)] for i in range(n)]
+        det_zb.append(_integer_det(zb))
+    # det(L Z(x)) has integer coefficients; P = det Z / det M
+    denominator = scale ** n * _exact_det(m.M)
+    p = tuple(Fraction(c) / denominator for c in _integer_interpolate(det_z))
     # D = det(Z0 - g e b c^T)/det M = P + g e (det(Z0 - b c^T) - det Z0)/det M
-    q = ex.scale(ex.sub(_interpolate(xs, det_zb), _interpolate(xs, det_z)), 1 / det_m)
+    q = tuple(Fraction(c) / denominator for c in ex.sub(_integer_interpolate(det_zb), _integer_interpolate(det_z)))
     norm = lambda poly: tuple(  # noqa: E731 - ints where exact, for readable output
         int(x) if Fraction(x).denominator == 1 else Fraction(x) for x in poly)
     return PlantCharacteristic(channel=chosen.name, p=norm(p), q_per_gain=norm(q))
