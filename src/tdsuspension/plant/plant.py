@@ -482,12 +482,22 @@ class Plant:
                 if restated is None:
                     raise
                 raise restated from None
-        return dataclasses.replace(
-            self,
+        return self._with_part_values(
             masses=tuple(replaced[m.name] for m in self.masses),
             bodies=tuple(replaced[b.name] for b in self.bodies),
             springs=tuple(replaced[s.name] for s in self.springs),
             dampers=tuple(replaced[d.name] for d in self.dampers))
+
+    def _with_part_values(self, **parts) -> "Plant":
+        # Each part checks its own value; the description's checks (names, ends, the spring
+        # graph to the road, outputs, objective, aliases) depend on its structure only -- a
+        # sum of positive stiffnesses is singular only where the structure is -- so the copy
+        # keeps them and drops what was assembled from the old values.
+        new = self._with_channel_values(self.channels)
+        for name, value in parts.items():
+            object.__setattr__(new, name, value)
+        new.__dict__.pop("matrices", None)
+        return new
 
     def with_channel(self, name: str, *, gain: float | None = None, delay: float | None = None) -> "Plant":
         """A copy with one channel's gain and/or delay changed."""
@@ -682,7 +692,16 @@ class Plant:
         a float is read as the shortest decimal that rounds to it. ``outputs=False`` leaves
         the output rows (``C_y``, ``D_y``, ``F_y``, ``G_y``) empty, for the analyses of the
         loop alone."""
-        return self._assemble(lambda v: Fraction(exact(v)), outputs=outputs)
+        known: dict = {}
+
+        def convert(value):
+            # the same few values (0, 1, each parameter) are converted again and again
+            hit = known.get(value)
+            if hit is None:
+                hit = known[value] = Fraction(exact(value))
+            return hit
+
+        return self._assemble(convert, outputs=outputs)
 
     def delayed_matrices(self) -> tuple[np.ndarray, ...]:
         """``A_j = g_j B_x[:, a_j] c_j^T`` for each channel: ``X' = A X + sum_j A_j X(t - tau_j)``."""

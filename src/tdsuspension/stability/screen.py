@@ -157,6 +157,9 @@ class ScreenCache:
         return _remember(self._plants, key, _PlantEntry(plant), self.max_plants)
 
 
+_SHARED = ScreenCache()
+
+
 def _check_batch(plants, gains, delays):
     from ..plant import Plant
 
@@ -195,7 +198,8 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
         Each particle's channel gains (N/m, N s/m for a velocity sensor) and delays (s),
         in the order of the plant's channels; the plants' own gains and delays are unused.
     cache : ScreenCache, optional
-        Kept by a caller that screens the same plants again (an optimiser's swarm).
+        Kept by a caller that screens the same plants again (an optimiser's swarm);
+        default one shared by the callers that give none.
 
     Returns
     -------
@@ -216,7 +220,7 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     ([True, True, False], ('delay-free', 'one delay', 'one delay'))
     """
     plants, g, tau = _check_batch(plants, gains, delays)
-    cache = ScreenCache() if cache is None else cache
+    cache = _SHARED if cache is None else cache
     p = g.shape[0]
     valid = np.all(np.isfinite(g), axis=1) & np.all(np.isfinite(tau), axis=1) & np.all(tau >= 0, axis=1)
     active = (g != 0) & valid[:, None]

@@ -40,15 +40,15 @@ def _base(study: Study):
 
 def _passive(plant):
     """The plant with every channel's gain at zero."""
-    import dataclasses
-
     if all(c.gain == 0 for c in plant.channels):
         return plant
-    return dataclasses.replace(plant, channels=tuple(dataclasses.replace(c, gain=0.0) for c in plant.channels))
+    return plant.with_channels(gains=np.zeros(len(plant.channels)))
 
 
 def member_plant(study: Study, member: Member, base=None):
-    """The member's vehicle (passive): the base plant with its model factors applied."""
+    """The member's vehicle (passive): the base plant with its model factors applied (one
+    plant per distinct set of values, so members that share it share its matrices and
+    its stability data)."""
     base = _base(study) if base is None else base
     known = base.parameters()
     aliases = dict(base.aliases)
@@ -60,8 +60,14 @@ def member_plant(study: Study, member: Member, base=None):
             continue
         target = aliases.get(name, name)
         changes[name] = known[target] * value if name in relative else value
-    plant = base.with_values(changes, source="factors") if changes else base
-    return _passive(plant)
+    if not changes:
+        return _passive(base)
+    return _variant(base, tuple(sorted(changes.items())))
+
+
+@lru_cache(maxsize=512)
+def _variant(base, changes: tuple):
+    return _passive(base.with_values(dict(changes), source="factors"))
 
 
 def _road(study: Study, member: Member):
