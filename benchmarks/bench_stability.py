@@ -1,9 +1,10 @@
 """Timing of the stability analysis, with ratios against alternatives measured in the same run.
 
-Run:  .venv/bin/python benchmarks/bench_stability.py
+Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_stability.py [--only screen]
 
 Goals (issue 3): a 400 x 400 (g, tau) chart in at most 2 s; the spectral check at one point
-in at most 10 ms. Figures, not assertions.
+in at most 10 ms. The batched screen of any plant's channel against one exact analysis per
+particle (``--only screen`` runs that part alone). Figures, not assertions.
 """
 
 from __future__ import annotations
@@ -26,6 +27,11 @@ def _time(fn, repeat=5):
 
 
 def main() -> None:
+    import sys
+
+    if sys.argv[1:] == ["--only", "screen"]:
+        _plant_screen(np.random.default_rng(1))
+        return
     import sympy as sp
 
     from tdsuspension import VehicleModel, VehicleParameters
@@ -121,6 +127,9 @@ def main() -> None:
     print(f"  stable_mask total {total:.3f} s ({total / 100 * 1e3:.2f} ms per call); spectral "
           f"per particle (est.) {spectral_total:.1f} s; ratio {spectral_total / total:.0f}x")
 
+    # ------------------------------------------------------------------ any plant's screen
+    _plant_screen(rng)
+
     # ------------------------------------------------------------------ sign lists
     f = f_polynomial(fc.at_gain(18815.1535))
     bez, _ = _time(lambda: sign_list(f, method="bezout"), repeat=7)
@@ -130,6 +139,41 @@ def main() -> None:
           f"ratio {yang / bez:4.1f}x")
     rhp, _ = _time(lambda: ex.rhp_root_count(ex.add(fc.p, ex.scale(fc.q_per_gain, 1234))), repeat=50)
     print(f"  exact Routh-Hurwitz count of P + Q (degree 6): {rhp * 1e6:.0f} us")
+
+
+def _plant_screen(rng) -> None:
+    """Particles per second of the batched screen (one delayed channel of the half car)
+    against one exact stability-switch analysis per particle, in the same run."""
+    from tdsuspension.models import load_model
+    from tdsuspension.stability import analyze_quasi_polynomial, screen_loops
+    from tdsuspension.stability.characteristic import plant_characteristic
+    from tdsuspension.stability.screen import ScreenCache
+
+    plant = load_model("half-car")
+    exact = plant_characteristic(plant, channel="front")
+    print("\nhalf car, front channel: the batched screen against one analyze_quasi_polynomial per particle")
+    print(f"  {'swarm':>14} {'screen':>12} {'particles/s':>12} {'per-particle exact':>19} {'particles/s':>12} "
+          f"{'ratio':>7}")
+    for label, particles, calls in (("40 x 100 PSO", 40, 100), ("one batch", 4000, 1)):
+        swarms = []
+        for _ in range(calls):
+            gains = np.zeros((particles, 2))
+            gains[:, 0] = rng.uniform(-1.5e5, 1.5e5, particles)
+            delays = np.zeros((particles, 2))
+            delays[:, 0] = rng.uniform(0.0, 0.5, particles)
+            swarms.append((gains, delays))
+        cache = ScreenCache()
+        t0 = time.perf_counter()
+        verdicts = [screen_loops(plant, g, t, cache=cache).stable for g, t in swarms]
+        screen = time.perf_counter() - t0
+        sample = [(g[i, 0], t[i, 0], v[i]) for (g, t), v in zip(swarms[:4], verdicts[:4]) for i in range(10)]
+        t0 = time.perf_counter()
+        agree = all(bool(analyze_quasi_polynomial(exact.at_gain(float(gi))).is_stable(ti)) == vi
+                    for gi, ti, vi in sample)
+        per = (time.perf_counter() - t0) / len(sample)
+        n = particles * calls
+        print(f"  {label:>14} {screen:10.3f} s {n / screen:12.0f} {per * 1e3:16.1f} ms {1 / per:12.1f} "
+              f"{per * n / screen:6.0f}x" + ("" if agree else "   VERDICTS DIFFER"))
 
 
 if __name__ == "__main__":
