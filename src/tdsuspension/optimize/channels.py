@@ -9,7 +9,7 @@ in :func:`~tdsuspension.frequency.plant_transfer_function`) or :class:`TimeMeasu
 (batched :func:`~tdsuspension.simulation.simulate_plant`). :func:`optimize_channels` runs
 the optimiser of :data:`~tdsuspension.optimize.baselines.METHODS` on the design space.
 
-The screen and its three paths: ``docs/objective.md``.
+The screen and its methods: ``docs/stability.md``; the evaluators: ``docs/objective.md``.
 """
 
 from __future__ import annotations
