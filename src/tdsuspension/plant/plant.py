@@ -482,12 +482,22 @@ class Plant:
                 if restated is None:
                     raise
                 raise restated from None
-        return dataclasses.replace(
-            self,
+        return self._with_part_values(
             masses=tuple(replaced[m.name] for m in self.masses),
             bodies=tuple(replaced[b.name] for b in self.bodies),
             springs=tuple(replaced[s.name] for s in self.springs),
             dampers=tuple(replaced[d.name] for d in self.dampers))
+
+    def _with_part_values(self, **parts) -> "Plant":
+        # Each part checks its own value; the description's checks (names, ends, the spring
+        # graph to the road, outputs, objective, aliases) depend on its structure only -- a
+        # sum of positive stiffnesses is singular only where the structure is -- so the copy
+        # keeps them and drops what was assembled from the old values.
+        new = self._with_channel_values(self.channels)
+        for name, value in parts.items():
+            object.__setattr__(new, name, value)
+        new.__dict__.pop("matrices", None)
+        return new
 
     def with_channel(self, name: str, *, gain: float | None = None, delay: float | None = None) -> "Plant":
         """A copy with one channel's gain and/or delay changed."""
@@ -495,8 +505,34 @@ class Plant:
             raise ParameterError(f"channel = {name!r} is not allowed: must be one of "
                                  f"{', '.join(self.channel_names) or '(the model has no channel)'}")
         changes = {k: v for k, v in (("gain", gain), ("delay", delay)) if v is not None}
-        return dataclasses.replace(self, channels=tuple(
+        return self._with_channel_values(tuple(
             dataclasses.replace(c, **changes) if c.name == name else c for c in self.channels))
+
+    def with_channels(self, *, gains=None, delays=None) -> "Plant":
+        """A copy with every channel's gain and/or delay changed (sequences in the order of
+        :attr:`channels`; gains in N/m or N s/m, delays in s)."""
+        k = len(self.channels)
+        values = {}
+        for key, given in (("gain", gains), ("delay", delays)):
+            if given is None:
+                continue
+            given = np.asarray(given, dtype=float).ravel()
+            if given.size != k:
+                raise ParameterError(f"{key}s of length {given.size} are not allowed: model {self.name!r} has "
+                                     f"{k} channel(s) ({', '.join(self.channel_names)})")
+            values[key] = given
+        return self._with_channel_values(tuple(
+            dataclasses.replace(c, **{key: float(v[j]) for key, v in values.items()})
+            for j, c in enumerate(self.channels)))
+
+    def _with_channel_values(self, channels: tuple) -> "Plant":
+        # A channel's gain and delay enter no check of the description and no matrix: the
+        # copy keeps the validated parts and the assembled matrices (each Channel checks
+        # its own values).
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        object.__setattr__(new, "channels", channels)
+        return new
 
     # ------------------------------------------------------------------ matrices
     def _node_row(self, node: str | None, convert: Callable) -> list:
@@ -517,7 +553,7 @@ class Plant:
             row[index[f"{body.name}_roll"]] = convert(point.y) - convert(body.y)
         return row
 
-    def _assemble(self, convert: Callable) -> PlantMatrices:
+    def _assemble(self, convert: Callable, *, outputs: bool = True) -> PlantMatrices:
         n = self.n_dof
         zero = convert(0)
         contacts = [c.node for c in self.contacts]
@@ -568,7 +604,8 @@ class Plant:
         e = scaled(k_road) + zeros(n, len(contacts))
         e_dot = scaled(c_road) + zeros(n, len(contacts))
         sensors = [self._sensor_row(ch.sensor, convert) for ch in self.channels]
-        rows = [self._output_row(o, convert, a_matrix, b_x, e, e_dot, contacts) for o in self.outputs]
+        rows = [self._output_row(o, convert, a_matrix, b_x, e, e_dot, contacts) for o in self.outputs] \
+            if outputs else []
         return PlantMatrices(
             M=mass, C=damping, K=stiffness, B=actuators, K_road=k_road, C_road=c_road,
             A=a_matrix, B_x=b_x, E=e, E_dot=e_dot,
@@ -650,10 +687,21 @@ class Plant:
             a.setflags(write=False)
         return PlantMatrices(**arrays)
 
-    def exact_matrices(self) -> PlantMatrices:
+    def exact_matrices(self, *, outputs: bool = True) -> PlantMatrices:
         """The same matrices in exact rational arithmetic (lists of rows of int/Fraction);
-        a float is read as the shortest decimal that rounds to it."""
-        return self._assemble(lambda v: Fraction(exact(v)))
+        a float is read as the shortest decimal that rounds to it. ``outputs=False`` leaves
+        the output rows (``C_y``, ``D_y``, ``F_y``, ``G_y``) empty, for the analyses of the
+        loop alone."""
+        known: dict = {}
+
+        def convert(value):
+            # the same few values (0, 1, each parameter) are converted again and again
+            hit = known.get(value)
+            if hit is None:
+                hit = known[value] = Fraction(exact(value))
+            return hit
+
+        return self._assemble(convert, outputs=outputs)
 
     def delayed_matrices(self) -> tuple[np.ndarray, ...]:
         """``A_j = g_j B_x[:, a_j] c_j^T`` for each channel: ``X' = A X + sum_j A_j X(t - tau_j)``."""
