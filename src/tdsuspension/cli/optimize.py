@@ -333,6 +333,7 @@ def run_optimize(args) -> int:
              f"tau in [{args.tau_bounds[0]:g}, {args.tau_bounds[1]:g}] s"
              + (f"; z_max = {options['z_max']:g} m" if "z_max" in options else f"; model {args.model}")
              + (f"; actuator force limit {args.force_limit:g} N" if args.force_limit is not None else ""),
+             f"window: {ev['window_definition']}",
              _point_line("best", ev)]
     lines += _terms_lines(ev)
     if out["paper"] is not None:
@@ -384,6 +385,7 @@ def run_evaluate(args) -> int:
         out.update(margins.to_dict())
     text = to_jsonable(out)
     lines = [f"road: {scenario.name}; evaluator: {evaluation.evaluator} ({text['window']['kind']} window)",
+             f"window: {text['window_definition']}",
              _point_line("point", text)]
     lines += _terms_lines(text)
     c = text
@@ -520,6 +522,7 @@ def _run_optimize_channels(args) -> int:
     lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {result.evaluator} "
              f"({ev['window']['kind']} window); method: {result.search.method}, {result.search.particles} "
              f"particles x {result.search.iterations} iterations, seed {result.search.seed}",
+             f"window: {ev['window_definition']}",
              f"tuned: {box}",
              f"best: {_channels_line(ev)}; J = {'undefined' if j is None else f'{j:.8g}'} ({_channel_state(ev)})"]
     lines += _terms_lines(ev)
@@ -552,6 +555,7 @@ def _run_evaluate_channels(args) -> int:
     j = text["objective"]
     lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {evaluation.evaluator} "
              f"({text['window']['kind']} window)",
+             f"window: {text['window_definition']}",
              f"point: {_channels_line(text)}; J = {'undefined' if j is None else f'{j:.8g}'} "
              f"({_channel_state(text)})"]
     lines += _terms_lines(text)

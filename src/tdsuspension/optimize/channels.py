@@ -29,8 +29,8 @@ from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, measure_outputs,
-                        ride_constraints, window_statistics)
+from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, describe_window,
+                        measure_outputs, ride_constraints, window_statistics)
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -396,7 +396,7 @@ class ChannelEvaluation(_PlantTerms):
                 "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
                 "violated": self.violated[i],
                 "stability": None if screen is None else screen.to_dict(),
-                "window": dict(self.window),
+                "window": dict(self.window), "window_definition": describe_window(self.window),
                 "iso2631": {"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
                             "passive_a_w": self.comfort["passive_a_w"]}}
 

@@ -49,6 +49,7 @@ __all__ = [
     "PlantSpectralEvaluator",
     "PlantTimeDomainEvaluator",
     "window_statistics",
+    "describe_window",
 ]
 
 #: The weights mu_1..mu_4 of Eq. (15), in the order of
@@ -64,6 +65,31 @@ CONSTRAINTS = ("tau_positive", "stable") + OBJECTIVE_CONSTRAINTS
 # ---------------------------------------------------------------------------------------
 # the result
 # ---------------------------------------------------------------------------------------
+def describe_window(window: dict) -> str:
+    """What the RMS values and peaks of an evaluation are, for its ``window`` record.
+
+    The two evaluators answer different questions on a road of several lines (see
+    ``docs/objective.md``): ``"time"`` a finite window of a simulation from rest (the
+    lines do not average out over it, and the part of the start-up transient still alive
+    after ``settle`` is in it), ``"stationary"`` the long-time limit of the exact steady
+    state, ``"sampled"`` the exact steady state on a finite window's samples.
+    """
+    kind = window.get("kind")
+    if kind == "time":
+        return (f"RMS and peaks of the simulated response from rest over {window['settle']:g} <= t <= "
+                f"{window['until']:g} s (a finite window: the road's sinusoids do not average out over it, "
+                f"and the start-up transient still alive after {window['settle']:g} s is included)")
+    if kind == "stationary":
+        return ("long-time RMS of the exact steady state, sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2 (no transient; "
+                "the limit of an ever longer time window); peaks: the bound sum_i a_i |H(w_i)| (exact for one "
+                "sinusoid, above the largest value of a finite window for several)")
+    if kind == "sampled":
+        return (f"RMS and peaks of the exact steady state (no transient) at the samples k dt, dt = "
+                f"{window['dt']:g} s, in {window['settle']:g} <= t <= {window['until']:g} s (the time "
+                "window's samples)")
+    raise ParameterError(f"window = {window!r} is not allowed: its kind must be time, stationary or sampled")
+
+
 def _picker(evaluation, particle):
     """``(pick, violated)`` of ``to_dict``: lists of every particle, or scalars of `particle`
     (default: the only one, if there is one)."""
@@ -186,6 +212,7 @@ class Evaluation:
             "constraints": {k: pick(v) for k, v in self.constraints.items()},
             "violated": violated,
             "window": dict(self.window),
+            "window_definition": describe_window(self.window),
         }
 
 
@@ -706,6 +733,7 @@ class PlantEvaluation(_PlantTerms):
                 "constraints": {k: pick(v) for k, v in self.constraints.items()},
                 "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
                 "violated": violated, "window": dict(self.window),
+                "window_definition": describe_window(self.window),
                 "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
                              "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
