@@ -17,7 +17,9 @@ rad/s, although labelled Hz; with Table 1 the passive peaks are ``|H1| = 15.92``
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -60,15 +62,15 @@ PAPER_RESPONSES = {
 DEFAULT_SPEED = 20.0
 
 
-def _road_input(plant, omega: np.ndarray, *, speed: float | None, track: str | None) -> np.ndarray:
-    """Road displacement at each contact per unit road at the front contact, (n, n_contacts)."""
+def _road_input(plant, omega: np.ndarray, *, speed: float | None, track: str | None) -> tuple[np.ndarray, np.ndarray]:
+    """The road under each contact per unit road at the front contact, ``u = mask + du``:
+    the 0/1 mask of the excited contacts, (n_contacts,), and ``du = mask (e^{-i omega delta_c} - 1)``,
+    (n, n_contacts), what the wheelbase delays add (``expm1``: accurate where it is small)."""
     if track is not None:
         check_choice("track", track, sorted({c.track for c in plant.contacts}))
     delays = plant.contact_delays(DEFAULT_SPEED if speed is None else speed)
-    u = np.exp(-1j * np.multiply.outer(omega, delays))
-    if track is not None:
-        u = u * np.array([c.track == track for c in plant.contacts])
-    return u
+    mask = np.array([track is None or c.track == track for c in plant.contacts], dtype=float)
+    return mask, np.expm1(-1j * np.multiply.outer(omega, delays)) * mask
 
 
 def _check_plant_omega(plant, omega, *, positive: bool = False) -> np.ndarray:
@@ -108,36 +110,358 @@ def _state_gain(plant, state_gain, road_gain) -> tuple[np.ndarray, np.ndarray]:
     return k, r
 
 
-def _dynamic_stiffness(plant, s: np.ndarray, state_gain: np.ndarray) -> np.ndarray:
-    """``M s^2 + C s + K - B (K_v s + K_d)`` for the instantaneous feedback, (w, n, n)."""
+# ---------------------------------------------------------------------------------------
+# the quasi-static split Q = (S_0 + s S_1) u + (W_0 + s W_1) f + P, exact (docs/frequency.md)
+# ---------------------------------------------------------------------------------------
+#: Powers of s in the exact quasi-static terms of Q (0 and 1) and of a reading of Q (0 to 2).
+_ORDERS = 2
+
+
+@dataclass(frozen=True)
+class _Exact:
+    """An exact linear map of the road under the contacts (`road`) and of the actuator
+    forces (`force`), as coefficients of powers of s: ``sum_k s^k (R_k u + F_k f)``.
+
+    ``road[k]`` is ``(matrix, at_mask)``: ``R_k u = at_mask + du @ matrix.T`` for
+    ``u = mask + du``, the product with the mask of the excited contacts summed exactly.
+    Shapes (rows, c) and (rows,); ``force[k]`` (rows, a).
+    """
+
+    road: tuple
+    force: tuple
+
+    def value(self, s, du, f) -> tuple[np.ndarray, np.ndarray]:
+        """The map's value and the size of its terms, (..., w, rows)."""
+        value, size = 0.0, 0.0
+        for k, ((matrix, at_mask), forces) in enumerate(zip(self.road, self.force)):
+            sk = (s**k)[:, None]
+            part, bound = 0.0, 0.0
+            if du is not None:
+                part = at_mask + du @ matrix.T
+                bound = np.abs(at_mask) + np.abs(du) @ np.abs(matrix).T
+            if f is not None:
+                part = part + f @ forces.T
+                bound = bound + np.abs(f) @ np.abs(forces).T
+            value = value + sk * part
+            size = size + np.abs(sk) * bound
+        return value, size
+
+
+def _exact_solve(a: list, b: list) -> list:
+    """``a^-1 b`` in rational arithmetic (Gauss-Jordan), lists of rows."""
+    n = len(a)
+    rows = [list(a[r]) + list(b[r]) for r in range(n)]
+    for col in range(n):
+        pivot = next(r for r in range(col, n) if rows[r][col] != 0)
+        rows[col], rows[pivot] = rows[pivot], rows[col]
+        inverse = Fraction(1) / rows[col][col]
+        rows[col] = [v * inverse for v in rows[col]]
+        for r in range(n):
+            factor = rows[r][col]
+            if r != col and factor != 0:
+                rows[r] = [v - factor * h for v, h in zip(rows[r], rows[col])]
+    return [row[n:] for row in rows]
+
+
+def _exact_product(a: list, b: list) -> list:
+    width = len(b[0]) if b else 0
+    return [[sum((row[k] * b[k][c] for k in range(len(row))), Fraction(0)) for c in range(width)] for row in a]
+
+
+def _exact_add(a: list, b: list) -> list:
+    return [[x + y for x, y in zip(ra, rb)] for ra, rb in zip(a, b)]
+
+
+@dataclass(frozen=True)
+class _QuasiStatic:
+    """The quasi-static response of the open plant in exact arithmetic, and readers of it.
+
+    ``S_0 = K^-1 K_road``, ``S_1 = K^-1 (C_road - C S_0)``, ``W_0 = K^-1 B``,
+    ``W_1 = -K^-1 C W_0`` make ``Z_0 (S_0 + s S_1) u = (K_road + s C_road) u + O(s^2)`` and
+    ``Z_0 (W_0 + s W_1) f = B f + O(s^2)``, so the rest ``P`` of the closed loop is
+    ``O(s^2)``; every reading (an output, a sensor, a node) of the quasi-static terms is
+    an exact :class:`_Exact`, so that a reading whose large parts cancel (a deflection, a
+    tyre load at a low frequency) is formed without the cancellation.
+    """
+
+    q: _Exact                 # the quasi-static Q itself, (n, ...)
+    outputs: _Exact           # the plant's outputs (an acceleration: T Q, without its s^2)
+    sensors: _Exact           # each channel's (d_j + s v_j) . Q, (J, ...)
+    nodes: _Exact             # T Q of each of response_points(plant)
+
+
+_QUASI_STATIC: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _quasi_static(plant, track: str | None) -> _QuasiStatic:
+    """:class:`_QuasiStatic` of a plant for the excited `track` (None: every track), cached."""
+    cached = _QUASI_STATIC.setdefault(plant, {})
+    if track in cached:
+        return cached[track]
+    from ._rational import exact
+
+    def convert(v):
+        return Fraction(exact(v))
+
+    e = plant.exact_matrices()
+    n, n_c, n_a = plant.n_dof, len(plant.contacts), len(plant.actuators)
+    mask = [int(track is None or c.track == track) for c in plant.contacts]
+    zero_c, zero_a = [[0] * n_c for _ in range(n)], [[0] * n_a for _ in range(n)]
+    sol = _exact_solve(e.K, [list(r) + list(b) for r, b in zip(e.K_road, e.B)])
+    s0, w0 = [r[:n_c] for r in sol], [r[n_c:] for r in sol]
+    damping = _exact_add(e.C_road, [[-v for v in row] for row in _exact_product(e.C, s0)])
+    sol = _exact_solve(e.K, [list(r) + [-v for v in b] for r, b in zip(damping, _exact_product(e.C, w0))])
+    s1, w1 = [r[:n_c] for r in sol], [r[n_c:] for r in sol]
+    q_road, q_force = [s0, s1, zero_c], [w0, w1, zero_a]      # powers 0, 1, 2 of s
+
+    def make(road_terms, force_terms, rows):
+        road = []
+        for term in road_terms:
+            matrix = np.array([[float(v) for v in row] for row in term], dtype=float).reshape(rows, n_c)
+            at_mask = np.array([float(sum((v for v, m in zip(row, mask) if m), Fraction(0))) for row in term])
+            road.append((matrix, at_mask))
+        force = tuple(np.array([[float(v) for v in row] for row in term], dtype=float).reshape(rows, n_a)
+                      for term in force_terms)
+        return _Exact(road=tuple(road), force=force)
+
+    def reader(position, velocity, road=None, road_rate=None):
+        """Exact coefficients of ``position . Q + s velocity . Q (+ road u + s road_rate u)``."""
+        rows = len(position)
+        road_terms, force_terms = [], []
+        for k in range(_ORDERS + 1):
+            r = _exact_product(position, q_road[k])
+            f = _exact_product(position, q_force[k])
+            if k >= 1:
+                r = _exact_add(r, _exact_product(velocity, q_road[k - 1]))
+                f = _exact_add(f, _exact_product(velocity, q_force[k - 1]))
+            if k == 0 and road is not None:
+                r = _exact_add(r, road)
+            if k == 1 and road_rate is not None:
+                r = _exact_add(r, road_rate)
+            road_terms.append(r)
+            force_terms.append(f)
+        return make(road_terms, force_terms, rows)
+
+    zero_n = [[0] * n for _ in range(n)]
+    identity = [[int(r == c) for c in range(n)] for r in range(n)]
+    position, velocity, road, road_rate = [], [], [], []
+    for i, output in enumerate(plant.outputs):
+        if output.quantity == "acceleration":
+            position.append(plant._node_row(output.of, convert))
+            velocity.append([0] * n)
+            road.append([0] * n_c)
+            road_rate.append([0] * n_c)
+        else:
+            position.append(e.C_y[i][n:])
+            velocity.append(e.C_y[i][:n])
+            road.append(e.F_y[i])
+            road_rate.append(e.G_y[i])
+    record = _QuasiStatic(
+        q=reader(identity, zero_n),
+        outputs=reader(position, velocity, road, road_rate),
+        sensors=reader([r[n:] for r in e.sensors], [r[:n] for r in e.sensors]),
+        nodes=reader([plant._node_row(node, convert) for node in response_points(plant)],
+                     [[0] * n for _ in response_points(plant)]))
+    cached[track] = record
+    return record
+
+
+#: A reading whose terms are this many times larger than its value is taken from the split
+#: form (the direct one would lose more than log2 of it in bits; the split costs a second
+#: solve, at those frequencies only).
+_CANCELLATION = 64.0
+
+
+@dataclass(frozen=True)
+class _Readings:
+    """Linear readings of the loop, one per row: ``position . Q + s velocity . Q + force . f
+    (+ road . u + s road_rate . u)``, and their exact quasi-static map (:class:`_Exact`)."""
+
+    position: np.ndarray        # (R, n)
+    velocity: np.ndarray        # (R, n)
+    force: np.ndarray           # (R, n_actuators)
+    exact: _Exact
+    road: np.ndarray | None = None        # (R, c)
+    road_rate: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class _Loop:
+    """The closed loop at ``s = i omega``, direct: ``Q`` and the actuator forces ``f``; and,
+    on demand at some frequencies, split: ``Q = quasi-static + P`` (:class:`_QuasiStatic`).
+
+    :meth:`read` takes each reading from the direct form, and from the split form at the
+    frequencies where the direct form's terms are :data:`_CANCELLATION` times larger than
+    the reading and the split form's are smaller (low frequencies, where ``Q`` is nearly
+    quasi-static; at high ones the quasi-static terms and ``P`` nearly cancel). A linear
+    solve's error is normwise, so the terms on ``Q`` and ``P`` are sized by their largest
+    entry.
+    """
+
+    s: np.ndarray               # (w,)
+    q: np.ndarray               # (..., w, n)
+    force: np.ndarray           # (..., w, n_actuators)
+    du: np.ndarray | None       # (w, c); None: no road (the response to a unit force)
+    u: np.ndarray | None        # mask + du
+    split: object = field(repr=False)     # frequency indices -> (P, f), (..., k, n), (..., k, n_a)
+    quasi_static: _QuasiStatic = field(repr=False)
+
+    def quasi_static_share(self) -> np.ndarray:
+        """``1 - |Q - Q_qs| / |Q|`` (largest entries) with the quasi-static part ``Q_qs`` of the
+        direct solution's forces, (..., w): near 1 where the split form's rest is small."""
+        value, _ = self.quasi_static.q.value(self.s, self.du, self.force)
+        big = np.max(np.abs(self.q), axis=-1)
+        rest = np.max(np.abs(self.q - value), axis=-1)
+        return 1.0 - rest / np.maximum(big, np.finfo(float).tiny)
+
+    @staticmethod
+    def _terms(s, q, f, u, du, r: _Readings, exact: bool):
+        """Values and the size of their terms, (..., w, R)."""
+        sv = s[:, None]
+        big = np.max(np.abs(q), axis=-1, keepdims=True)
+        weight = np.sum(np.abs(r.position), axis=1) + np.abs(sv) * np.sum(np.abs(r.velocity), axis=1)
+        value = q @ r.position.T + sv * (q @ r.velocity.T) + f @ r.force.T
+        size = weight * big + np.abs(f) @ np.abs(r.force).T
+        if exact:
+            part, bound = r.exact.value(s, du, f)
+            value, size = value + part, size + bound
+        elif u is not None and r.road is not None:
+            value = value + u @ r.road.T + sv * (u @ r.road_rate.T)
+            size = size + np.abs(u) @ np.abs(r.road).T + np.abs(sv) * (np.abs(u) @ np.abs(r.road_rate).T)
+        return value, size
+
+    def read(self, readings: _Readings) -> np.ndarray:
+        """The values of `readings`, shape (..., w, R)."""
+        value, size = self._terms(self.s, self.q, self.force, self.u, self.du, readings, False)
+        worse = np.any(size > _CANCELLATION * np.maximum(np.abs(value), np.finfo(float).tiny), axis=-1)
+        if worse.any():       # the split form can only help where Q is nearly its quasi-static part
+            worse &= self.quasi_static_share() > 0.75
+        need = worse.reshape(-1, self.s.size).any(axis=0)
+        if not need.any():
+            return value
+        idx = np.flatnonzero(need)
+        p, f = self.split(idx)
+        du = None if self.du is None else self.du[idx]
+        split, split_size = self._terms(self.s[idx], p, f, None, du, readings, True)
+        value[..., idx, :] = np.where(split_size < size[..., idx, :], split, value[..., idx, :])
+        return value
+
+
+def _rows(exact: _Exact, rows) -> _Exact:
+    """Some rows of an exact map."""
+    return _Exact(road=tuple((m[rows], a[rows]) for m, a in exact.road), force=tuple(f[rows] for f in exact.force))
+
+
+def _plant_outputs(plant, names, loop: _Loop, qs: _QuasiStatic) -> dict[str, np.ndarray]:
+    """The named outputs of the plant from a solved loop (complex amplitudes at ``s = i omega``)."""
     m = plant.matrices
     n = plant.n_dof
-    ss = s[:, None, None]
-    z = m.M * ss**2 + m.C * ss + m.K
-    if np.any(state_gain):
-        z = z - m.B @ (state_gain[:, :n] * ss + state_gain[:, n:])
-    return z
+    rows = [plant.output_names.index(name) for name in names]
+    acceleration = np.array([plant.outputs[i].quantity == "acceleration" for i in rows])
+    # s^2 T Q for an acceleration: no cancellation of nearly equal spring and damper forces
+    position = np.array([plant._node_row(plant.outputs[i].of, float) if a else m.C_y[i][n:]
+                         for i, a in zip(rows, acceleration)]).reshape(len(rows), n)
+    velocity = np.where(acceleration[:, None], 0.0, m.C_y[rows][:, :n])
+    readings = _Readings(position=position, velocity=velocity,
+                         force=np.where(acceleration[:, None], 0.0, m.D_y[rows]), exact=_rows(qs.outputs, rows),
+                         road=np.where(acceleration[:, None], 0.0, m.F_y[rows]),
+                         road_rate=np.where(acceleration[:, None], 0.0, m.G_y[rows]))
+    values = loop.read(readings)
+    return {name: values[..., k] * (loop.s**2 if acceleration[k] else 1.0) for k, name in enumerate(names)}
 
 
-def _plant_outputs(plant, names, s: np.ndarray, q: np.ndarray, force: np.ndarray,
-                   road: np.ndarray | None) -> dict[str, np.ndarray]:
-    """Outputs of the plant for generalised coordinates `q` (..., w, n), actuator forces
-    `force` (..., w, n_actuators) and the road under each contact `road` (w, n_contacts;
-    None for no road), all complex amplitudes at ``s = i omega``."""
+def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_gain) -> tuple[_Loop, _QuasiStatic]:
+    """The closed loop per unit road displacement (:class:`_Loop`; see
+    :func:`plant_transfer_function`) and the plant's :class:`_QuasiStatic`."""
+    k_x, k_r = _state_gain(plant, state_gain, road_gain)
+    n_ch = len(plant.channels)
+    gains = np.array([c.gain for c in plant.channels]) if gains is None else check_array("gains", gains)
+    delays = np.array([c.delay for c in plant.channels]) if delays is None else check_array("delays", delays)
+    if gains.shape[-1:] != (n_ch,) or delays.shape[-1:] != (n_ch,):
+        raise ParameterError(f"gains and delays are not allowed with shapes {gains.shape} and {delays.shape}: "
+                             f"the last axis must be the {n_ch} channel(s)")
+    batch = np.broadcast_shapes(gains.shape[:-1], delays.shape[:-1])
     m = plant.matrices
-    state = np.concatenate([s[:, None] * q, np.broadcast_to(q, q.shape)], axis=-1)
-    direct = 0.0 if road is None else road @ m.F_y.T + s[:, None] * (road @ m.G_y.T)   # (w, outputs)
-    result = {}
-    for name in names:
-        i = plant.output_names.index(name)
-        output = plant.outputs[i]
-        if output.quantity == "acceleration":
-            # s^2 T q: no cancellation of nearly equal spring and damper forces at low frequency
-            t = np.array(plant._node_row(output.of, float))
-            result[name] = s**2 * (q @ t)
-        else:
-            result[name] = state @ m.C_y[i] + force @ m.D_y[i] + (0.0 if road is None else direct[:, i])
-    return result
+    n, n_a = plant.n_dof, len(plant.actuators)
+    s = 1j * omega
+    ss = s[:, None, None]
+    sensors = [(row[n:], row[:n]) for row in m.sensors]               # (d_j, v_j)
+    where = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
+    gamma = (gains[..., None, :] * np.exp(-np.multiply.outer(s, np.ones(n_ch))
+                                            * delays[..., None, :]))  # (..., w, J)
+    mask, du = _road_input(plant, omega, speed=speed, track=track)
+    u = mask + du                                                     # (w, c)
+    qs = _quasi_static(plant, track)
+
+    # the force law f = F(s) Q + K_r u, F = sum_j gamma_j e_{a_j} (d_j + s v_j)^T + K_d + s K_v
+    law = np.broadcast_to(k_x[:, n:] + ss * k_x[:, :n], (*batch, omega.size, n_a, n)).astype(complex)
+    for j, a in enumerate(where):
+        d, v = sensors[j]
+        law[..., a, :] += gamma[..., j][..., None] * (d + s[:, None] * v)
+
+    # direct: (M s^2 + C s + K - B F) Q = (K_road + s C_road + B K_r) u
+    z0 = m.M * ss**2 + m.C * ss + m.K                                  # (w, n, n)
+    rhs = u @ m.K_road.T + s[:, None] * (u @ m.C_road.T) + u @ (m.B @ k_r).T
+    q = np.linalg.solve(z0 - m.B @ law, np.broadcast_to(rhs, (*batch, *rhs.shape))[..., None])[..., 0]
+    force = (law @ q[..., None])[..., 0] + u @ k_r.T
+
+    def split(idx):
+        """Q = (S_0 + s S_1) u + (W_0 + s W_1) f + P with the quasi-static terms taken out
+        exactly: Z_0 P = -s^2 (C S_1 + M S_0) u - s^3 M S_1 u - (s^2 (C W_1 + M W_0) + s^3 M W_1) f."""
+        s_k, du_k, u_k = s[idx], du[idx], u[idx]
+        sv, sk = s_k[:, None], s_k[:, None, None]
+        law_k, gamma_k = law[..., idx, :, :], gamma[..., idx, :]
+        active = sorted(set(where) | {a for a in range(n_a) if np.any(k_x[a]) or np.any(k_r[a])})
+        (s0, s0m), (s1, s1m) = qs.q.road[0], qs.q.road[1]
+        static0, static1 = s0m + du_k @ s0.T, s1m + du_k @ s1.T        # S_0 u, S_1 u, (k, n)
+        w0, w1 = qs.q.force[0][:, active], qs.q.force[1][:, active]    # (n, a)
+        top = -(sv**2) * (static1 @ m.C.T + static0 @ m.M.T) - sv**3 * (static1 @ m.M.T)
+        k_a = k_x[active]
+        law_w = np.broadcast_to((k_a[:, n:] + sk * k_a[:, :n]) @ (w0 + sk * w1),
+                                (*batch, idx.size, len(active), len(active))).astype(complex)
+        quasi_u = static0 + sv * static1
+        law_u = np.broadcast_to(quasi_u @ k_a[:, n:].T + sv * (quasi_u @ k_a[:, :n].T) + u_k @ k_r[active].T,
+                                (*batch, idx.size, len(active))).astype(complex)
+        sensed_u, _ = qs.sensors.value(s_k, du_k, None)                # (d_j + s v_j) . (S_0 + s S_1) u
+        sensed_w = sum(sk**k * f[:, active] for k, f in enumerate(qs.sensors.force))   # (k, J, a)
+        for j, a in enumerate(where):
+            r = active.index(a)
+            law_w[..., r, :] += gamma_k[..., j][..., None] * sensed_w[:, j]
+            law_u[..., r] += gamma_k[..., j] * sensed_u[:, j]
+        size = n + len(active)
+        system = np.zeros((*batch, idx.size, size, size), dtype=complex)
+        system[..., :n, :n] = z0[idx]
+        system[..., :n, n:] = sk**2 * (m.C @ w1 + m.M @ w0) + sk**3 * (m.M @ w1)
+        system[..., n:, :n] = -law_k[..., active, :]
+        system[..., n:, n:] = np.eye(len(active)) - law_w
+        right = np.zeros((*batch, idx.size, size), dtype=complex)
+        right[..., :n] = top
+        right[..., n:] = law_u
+        solution = np.linalg.solve(system, right[..., None])[..., 0]
+        f = np.zeros((*solution.shape[:-1], n_a), dtype=complex)
+        f[..., active] = solution[..., n:]
+        return solution[..., :n], f
+
+    return _Loop(s=s, q=q, force=force, du=du, u=u, split=split, quasi_static=qs), qs
+
+
+def _unit_force(plant, s: np.ndarray, actuator: int, qs: _QuasiStatic) -> _Loop:
+    """The open plant's response to a unit force of one actuator and no road
+    (split: ``Q = (W_0 + s W_1) e_a + P``, ``Z_0 P = -(s^2 (C W_1 + M W_0) + s^3 M W_1) e_a``)."""
+    m = plant.matrices
+    ss = s[:, None, None]
+    z0 = m.M * ss**2 + m.C * ss + m.K
+    unit = np.zeros((s.size, len(plant.actuators)), dtype=complex)
+    unit[:, actuator] = 1.0
+    q = np.linalg.solve(z0, np.broadcast_to(m.B[:, actuator], (s.size, plant.n_dof))[..., None])[..., 0]
+
+    def split(idx):
+        w0, w1 = qs.q.force[0][:, actuator], qs.q.force[1][:, actuator]
+        sv = s[idx][:, None]
+        rest = -(sv**2 * (m.C @ w1 + m.M @ w0) + sv**3 * (m.M @ w1))
+        return np.linalg.solve(z0[idx], rest[..., None])[..., 0], unit[idx]
+
+    return _Loop(s=s, q=q, force=unit, du=None, u=None, split=split, quasi_static=qs)
 
 
 def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=None, speed: float | None = None,
@@ -150,8 +474,10 @@ def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=No
     ``Z(s) = M s^2 + C s + K - B (K_v s + K_d) - sum_j g_j e^{-s tau_j} B_{a_j} (d_j + s v_j)^T``,
     where ``u_c = e^{-s delta_c}`` is the road under contact c with its wheelbase delay
     ``delta_c`` and ``K_x = [K_v, K_d]`` in the state order ``X = [q'; q]``. Accelerations
-    are ``s^2 T Q`` (no cancellation of nearly equal spring and damper forces at low
-    frequency); the other outputs follow from the output matrices.
+    are ``s^2 T Q``, the other outputs follow from the output matrices; an output whose
+    terms nearly cancel at a low frequency (a deflection, a tyre load: a small difference
+    of two displacements of the road's size) is read from the exact static response
+    instead (``docs/frequency.md``), to about 1e-13 relative from 1e-3 to 1e3 rad/s.
 
     Parameters
     ----------
@@ -180,50 +506,9 @@ def plant_transfer_function(plant, omega, *, outputs=None, gains=None, delays=No
     """
     omega = _check_plant_omega(plant, omega)
     names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)
-    s, q, force, u = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
-                                  state_gain=state_gain, road_gain=road_gain)
-    return _plant_outputs(plant, names, s, q, force, u)
-
-
-def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_gain):
-    """(s, q, force, u): the generalised coordinates, actuator forces and road under each
-    contact per unit road displacement (see :func:`plant_transfer_function`)."""
-    k_x, k_r = _state_gain(plant, state_gain, road_gain)
-    n_ch = len(plant.channels)
-    gains = np.array([c.gain for c in plant.channels]) if gains is None else check_array("gains", gains)
-    delays = np.array([c.delay for c in plant.channels]) if delays is None else check_array("delays", delays)
-    if gains.shape[-1:] != (n_ch,) or delays.shape[-1:] != (n_ch,):
-        raise ParameterError(f"gains and delays are not allowed with shapes {gains.shape} and {delays.shape}: "
-                             f"the last axis must be the {n_ch} channel(s)")
-    batch = np.broadcast_shapes(gains.shape[:-1], delays.shape[:-1])
-    m = plant.matrices
-    n = plant.n_dof
-    s = 1j * omega
-    ss = s[:, None, None]
-    z = _dynamic_stiffness(plant, s, k_x)                             # (w, n, n)
-    z = np.broadcast_to(z, (*batch, *z.shape))         # each channel's term makes a new array
-    sensors = [(row[n:], row[:n]) for row in m.sensors]               # (d_j, v_j)
-    gamma = (gains[..., None, :] * np.exp(-np.multiply.outer(s, np.ones(n_ch))
-                                            * delays[..., None, :]))  # (..., w, J)
-    for j, ch in enumerate(plant.channels):
-        b = m.B[:, plant.actuator_names.index(ch.actuator)]
-        d, v = sensors[j]
-        sensor = d + ss * v                                           # (w, 1, n)
-        z = z - gamma[..., j][..., None, None] * b[:, None] * sensor
-    u = _road_input(plant, omega, speed=speed, track=track)           # (w, c)
-    rhs = (u @ m.K_road.T) + s[:, None] * (u @ m.C_road.T)            # (w, n)
-    if np.any(k_r):
-        rhs = rhs + u @ (m.B @ k_r).T
-    rhs = np.broadcast_to(rhs, (*batch, *rhs.shape))
-    q = np.linalg.solve(z, rhs[..., None])[..., 0]                    # (..., w, n)
-    force = np.zeros((*q.shape[:-1], len(plant.actuators)), dtype=complex)
-    if np.any(k_x) or np.any(k_r):
-        force = force + (s[:, None] * q) @ k_x[:, :n].T + q @ k_x[:, n:].T + u @ k_r.T
-    for j, ch in enumerate(plant.channels):
-        d, v = sensors[j]
-        a = plant.actuator_names.index(ch.actuator)
-        force[..., a] += gamma[..., j] * (q @ d + s * (q @ v))
-    return s, q, force, u
+    loop, qs = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
+                            state_gain=state_gain, road_gain=road_gain)
+    return _plant_outputs(plant, names, loop, qs)
 
 
 @dataclass(frozen=True)
@@ -298,19 +583,15 @@ def channel_responses(plant, omega, *, channel: str | None = None, outputs=None,
     n = plant.n_dof
     s = 1j * omega
     a = plant.actuator_names.index(ch.actuator)
-    z0 = _dynamic_stiffness(plant, s, np.zeros((len(plant.actuators), 2 * n)))
-    u = _road_input(plant, omega, speed=speed, track=track)
-    road = (u @ m.K_road.T) + s[:, None] * (u @ m.C_road.T)
-    rhs = np.stack([road, np.broadcast_to(m.B[:, a], road.shape)], axis=-1).astype(complex)
-    sol = np.linalg.solve(z0, rhs)                                     # (w, n, 2)
-    q_road, q_force = sol[..., 0], sol[..., 1]
-    d, v = m.sensors[j][n:], m.sensors[j][:n]
-    alpha = q_road @ d + s * (q_road @ v)
-    beta = q_force @ d + s * (q_force @ v)
-    unit = np.zeros((omega.size, len(plant.actuators)), dtype=complex)
-    unit[:, a] = 1.0
-    passive = _plant_outputs(plant, names, s, q_road, np.zeros_like(unit), u)
-    forced = _plant_outputs(plant, names, s, q_force, unit, None)
+    passive_loop, qs = _closed_loop(plant, omega, gains=np.zeros(len(plant.channels)),
+                                    delays=np.zeros(len(plant.channels)), speed=speed, track=track,
+                                    state_gain=None, road_gain=None)
+    forced_loop = _unit_force(plant, s, a, qs)
+    sensor = _Readings(position=m.sensors[j:j + 1, n:], velocity=m.sensors[j:j + 1, :n],
+                       force=np.zeros((1, len(plant.actuators))), exact=_rows(qs.sensors, [j]))
+    alpha, beta = passive_loop.read(sensor)[..., 0], forced_loop.read(sensor)[..., 0]
+    passive = _plant_outputs(plant, names, passive_loop, qs)
+    forced = _plant_outputs(plant, names, forced_loop, qs)
     return ChannelResponses(omega=omega, passive=passive, forced=forced, alpha=alpha, beta=beta)
 
 
@@ -345,9 +626,13 @@ def point_accelerations(plant, omega, *, points=None, gains=None, delays=None, s
     omega = _check_plant_omega(plant, omega)
     allowed = response_points(plant)
     names = allowed if points is None else check_names("points", points, allowed)
-    s, q, _, _ = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
-                              state_gain=None, road_gain=None)
-    return {name: s**2 * (q @ np.array(plant._node_row(name, float))) for name in names}
+    loop, qs = _closed_loop(plant, omega, gains=gains, delays=delays, speed=speed, track=track,
+                            state_gain=None, road_gain=None)
+    rows = np.array([plant._node_row(name, float) for name in names]).reshape(-1, plant.n_dof)
+    readings = _Readings(position=rows, velocity=np.zeros_like(rows),
+                         force=np.zeros((len(names), len(plant.actuators))), exact=_rows(qs.nodes, [allowed.index(name) for name in names]))
+    values = loop.read(readings)
+    return {name: loop.s**2 * values[..., k] for k, name in enumerate(names)}
 
 
 @dataclass(frozen=True)
