@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -9,9 +10,10 @@ from matplotlib.figure import Figure
 from .._io import FIGURE_FORMATS, check_output_path
 from ..errors import ParameterError
 
-__all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure"]
+__all__ = ["PAPER_STYLE", "COLORS", "new_figure", "save_figure", "styled"]
 
-#: rcParams applied to every figure.
+#: rcParams of every figure, applied while it is drawn (:func:`styled`); the user's own
+#: matplotlib settings are never changed.
 PAPER_STYLE = {
     "font.size": 9,
     "axes.grid": True,
@@ -25,11 +27,30 @@ PAPER_STYLE = {
 COLORS = ["#1f2937", "#c2410c", "#2563eb", "#15803d", "#7c3aed", "#b91c1c"]
 
 
-def new_figure(width: float, height: float) -> Figure:
-    """A constrained-layout figure that needs no display (no pyplot state)."""
-    import matplotlib
+def styled(function):
+    """Run a plotting function with :data:`PAPER_STYLE` in a :func:`matplotlib.rc_context`.
 
-    matplotlib.rcParams.update(PAPER_STYLE)
+    matplotlib reads these settings when an artist is made (axes, ticks, legends, text), so
+    a figure built inside keeps the style; the global ``rcParams`` are restored on return,
+    and a user's own style is left as it was.
+    """
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context(PAPER_STYLE):
+            return function(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(width: float, height: float) -> Figure:
+    """A constrained-layout figure that needs no display (no pyplot state), in inches.
+
+    The style comes from the plotting function's :func:`styled`; this function changes no
+    global setting.
+    """
     return Figure(figsize=(width, height), layout="constrained")
 
 

@@ -6,12 +6,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 from .simulation import _PANELS, plot_time_histories
 
 __all__ = ["plot_comparison", "plot_improvements"]
 
 
+@styled
 def plot_comparison(comparison, *, path=None, quantities: Sequence[str] = tuple(_PANELS), t_range=None):
     """Time histories of every stable controller of a comparison (the paper's Figure 6).
 
@@ -47,6 +48,7 @@ def plot_comparison(comparison, *, path=None, quantities: Sequence[str] = tuple(
     return fig, axes
 
 
+@styled
 def plot_improvements(comparison, *, reference: str = "passive", window: str = "steady_state", path=None):
     """Bar chart of the RMS improvements against `reference`, percent (Tables 3 and 4).
 

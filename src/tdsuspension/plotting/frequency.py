@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 
 __all__ = ["plot_frequency_response"]
 
 
+@styled
 def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
                             names: Sequence[str] = ("H1", "H2"), mark_peaks=True):
     """The paper's Figure 2: ``|H1|`` and ``|H2|`` against angular frequency.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 
 __all__ = ["plot_convergence"]
 
@@ -22,6 +22,7 @@ def _runs(results) -> list[tuple[str, object]]:
     return runs
 
 
+@styled
 def plot_convergence(results, *, path=None, gain_scale: float = 1e3, mean: bool = True,
                      paper: bool = True):
     """Fitness, gain and delay of the global best against the iteration (Figure 5).

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 from .simulation import _PANELS, plot_time_histories
 
 __all__ = ["plot_controller_histories", "plot_window_rms", "plot_comfort", "plot_search_convergence",
@@ -33,6 +33,7 @@ def _plain_log_labels(ax) -> None:
 _STYLES = [("-", 1.6), ("--", 1.3), ("-", 1.1), (":", 1.8), ("-.", 1.2), ("--", 1.0), (":", 1.2)]
 
 
+@styled
 def plot_controller_histories(curves: Sequence[tuple], *, path=None, t_range=None, title: str = "",
                               quantities: Sequence[str] = tuple(_PANELS)):
     """Time histories of several controllers, one panel per quantity (the paper's Figure 6).
@@ -59,6 +60,7 @@ def plot_controller_histories(curves: Sequence[tuple], *, path=None, t_range=Non
                                title=title, styles=_STYLES, legend_columns=2)
 
 
+@styled
 def plot_window_rms(windows: dict, reference: dict, *, path=None, title: str = ""):
     """RMS over ``[0, T]`` from rest divided by a reference value, against T.
 
@@ -106,6 +108,7 @@ def plot_window_rms(windows: dict, reference: dict, *, path=None, title: str = "
     return fig, axes
 
 
+@styled
 def plot_comfort(values: dict, *, bands: Sequence[tuple], path=None, title: str = ""):
     """ISO 2631-1 weighted RMS acceleration per controller and road, with the comfort bands.
 
@@ -168,6 +171,7 @@ def plot_comfort(values: dict, *, bands: Sequence[tuple], path=None, title: str 
     return fig, ax
 
 
+@styled
 def plot_search_convergence(runs: Sequence[tuple], *, paper=None, path=None, title: str = "",
                             gain_scale: float = 1e3):
     """Best fitness, gain and delay against the iteration for several searches (Figure 5).
@@ -234,6 +238,7 @@ def plot_search_convergence(runs: Sequence[tuple], *, paper=None, path=None, tit
     return fig, axes
 
 
+@styled
 def plot_improvement_bars(improvements: dict, *, path=None, title: str = ""):
     """Grouped bars of RMS improvements (percent) per quantity and controller.
 

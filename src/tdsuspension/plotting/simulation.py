@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 
 __all__ = ["plot_time_histories"]
 
@@ -16,6 +16,7 @@ _PANELS = {
 }
 
 
+@styled
 def plot_time_histories(curves: Sequence[tuple], *, path=None,
                         quantities: Sequence[str] = tuple(_PANELS), t_range=None, title: str = "",
                         styles: Sequence[tuple] | None = None, legend_columns: int = 3):

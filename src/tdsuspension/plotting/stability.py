@@ -6,7 +6,7 @@ import numpy as np
 
 from ..limits import MAX_DELAY
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 
 __all__ = ["plot_gain_delay_chart", "plot_damping_gain_map", "plot_stability_analysis", "plot_channel_chart"]
 
@@ -14,6 +14,7 @@ _DESTABILISING = "#b91c1c"
 _STABILISING = "#2563eb"
 
 
+@styled
 def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bool = True,
                           gain_scale: float = 1e3):
     """The (g, tau) chart: stable region, critical-delay curves, spectral abscissa.
@@ -88,6 +89,7 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
     return fig, ax
 
 
+@styled
 def plot_damping_gain_map(result, *, path=None):
     """The paper's Figure 3: the (g1, zeta2) plane by class and by sign list of F.
 
@@ -210,6 +212,7 @@ def _sign_list_lines(ax, result) -> None:
                     ha="center", va="center", fontsize=7, color="#374151")
 
 
+@styled
 def plot_stability_analysis(analysis, *, path=None, tau=None, abscissa=None):
     """Unstable-root count N(tau) of one loop, with the spectral abscissa beneath.
 
@@ -257,6 +260,7 @@ def plot_stability_analysis(analysis, *, path=None, tau=None, abscissa=None):
     return fig, axes
 
 
+@styled
 def plot_channel_chart(chart, *, path=None):
     """Spectral abscissa over two channel parameters, the stability boundary traced.
 

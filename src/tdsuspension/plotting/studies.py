@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._base import COLORS, new_figure, save_figure
+from ._base import COLORS, new_figure, save_figure, styled
 
 __all__ = ["exceedance", "study_figures", "plot_conflict", "plot_response_surface", "plot_exceedance",
            "plot_instability", "plot_sobol"]
@@ -17,6 +17,7 @@ def _pick(frame, *candidates):
     return next((c for c in candidates if c in frame), None)
 
 
+@styled
 def plot_conflict(frame, *, path=None):
     """Comfort vs road holding (colour: suspension travel): every ok case, the passive
     (k2, c2) carpet drawn as lines of constant k2 and of constant c2 when both are factors,
@@ -51,6 +52,7 @@ def plot_conflict(frame, *, path=None):
     return fig, ax
 
 
+@styled
 def plot_response_surface(frame, factors, *, value: str = "objective", path=None):
     """Mean of `value` over two numeric factors, for each controller (one panel each)."""
     ok = frame[frame["status"] == "ok"]
@@ -83,6 +85,7 @@ def exceedance(values) -> tuple[np.ndarray, np.ndarray]:
     return x, 1.0 - np.arange(1, x.size + 1) / max(x.size, 1)
 
 
+@styled
 def plot_exceedance(frame, *, value: str = "objective", path=None):
     """Histogram and exceedance probability ``P(X > x)`` of `value` per controller."""
     ok = frame[frame["status"] == "ok"]
@@ -111,6 +114,7 @@ def plot_exceedance(frame, *, value: str = "objective", path=None):
     return fig, (hist, exceed)
 
 
+@styled
 def plot_instability(report, *, path=None):
     """Probability of instability per controller."""
     fig = new_figure(4.5, 3.0)
@@ -125,6 +129,7 @@ def plot_instability(report, *, path=None):
     return fig, ax
 
 
+@styled
 def plot_sobol(report, *, value: str = "objective", path=None):
     """First- and total-order Sobol' indices of `value` per controller."""
     entries = {k: v.get(value) for k, v in report.sobol.items() if v.get(value)}
