@@ -110,3 +110,31 @@ def test_a_given_plant_state_feedback_equals_the_transfer_function_with_that_gai
     direct = plant_transfer_function(plant, OMEGA, state_gain=gain)
     for name in h:
         np.testing.assert_array_equal(h[name], direct[name])
+
+
+def test_one_lqr_record_for_the_paper_and_any_plant():
+    from tdsuspension.controllers import LQR, LQRDesign, PlantLQRDesign
+
+    assert PlantLQRDesign is LQRDesign
+    paper = LQR().design()
+    plant = LQR().plant_design(load_model("half-car"))[0]
+    assert isinstance(paper, LQRDesign) and isinstance(plant, LQRDesign)
+    # the paper's one scalar force (1-D K and B) and a plant's actuators (2-D) both give the
+    # Riccati residual, and both describe themselves
+    for design in (paper, plant):
+        assert design.relative_residual() < 1e-10
+        d = design.to_dict()
+        assert np.asarray(d["K"]).shape == design.K.shape and d["outputs"] == list(design.outputs)
+    assert paper.outputs == ("passenger_acceleration", "body_acceleration", "suspension_deflection",
+                             "tire_dynamic_load")
+
+
+def test_the_stability_method_is_public_and_names_the_analysis():
+    from tdsuspension.stability.plant_stability import METHODS, stability_method
+
+    assert stability_method(load_model("seat-quarter-car")) == "one delay"
+    half = load_model("half-car").with_channel("front", gain=-2e4, delay=0.02).with_channel(
+        "rear", gain=-2e4, delay=0.04)
+    assert stability_method(half) == "several delays"
+    assert stability_method(half.with_channel("rear", delay=0.02)) == "equal delays"
+    assert set(METHODS) == {"one delay", "equal delays", "several delays"}

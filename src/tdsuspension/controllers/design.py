@@ -39,24 +39,32 @@ def riccati_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, n: np.ndarray, r: 
     return np.linalg.solve(r, b.T @ p + n.T), p
 
 
+#: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
+LQR_OUTPUTS = RIDE_QUANTITIES
+
+
 @dataclass(frozen=True, eq=False)
 class LQRDesign:
-    """The Riccati solution behind an :class:`LQR` controller.
+    """The Riccati solution of an LQR: ``f = -K X``.
 
-    Cost ``J = int (z^T W z + r f^2) dt`` with the regulated outputs ``z = C_z X + D_z f``
-    (passenger and body acceleration, suspension deflection, tyre dynamic load); with
-    ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + r`` the gain is
+    Cost ``J = int (z^T W z + f^T R_f f) dt`` with the regulated outputs ``z = C_z X + D_z f``;
+    with ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + R_f`` the gain is
     ``K = R^-1 (B^T P + N^T)`` where P solves
     ``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q = 0``.
 
     Attributes
     ----------
-    K : ndarray, shape (6,)
-        ``f = -K X_rel`` (N per state unit).
-    P : ndarray, shape (6, 6)
+    K : ndarray, shape (n_actuators, n_states), or (n_states,) for one scalar force
+        N per state unit (the paper's design, :class:`~tdsuspension.controllers.LQR`: one
+        force on the relative state ``X_rel`` of its 6 states).
+    P : ndarray, shape (n_states, n_states)
     Q, N, R : ndarray
-    A, B : ndarray
+        The cost's matrices (N has one column per actuator, R is square).
+    A : ndarray, shape (n_states, n_states)
+    B : ndarray, shape (n_states, n_actuators), or (n_states,) with a 1-D K
     closed_loop_eigenvalues : ndarray of complex
+    outputs : tuple of str
+        The weighted outputs (default the paper's four, :data:`LQR_OUTPUTS`).
     """
 
     K: np.ndarray
@@ -67,25 +75,32 @@ class LQRDesign:
     A: np.ndarray
     B: np.ndarray
     closed_loop_eigenvalues: np.ndarray
+    outputs: tuple = LQR_OUTPUTS
+
+    def _pbn(self) -> np.ndarray:
+        b = self.B if self.B.ndim == 2 else self.B[:, None]
+        return self.P @ b + self.N
 
     def riccati_residual(self) -> np.ndarray:
         """``A^T P + P A - (P B + N) R^-1 (B^T P + N^T) + Q`` (zero for the exact solution)."""
-        b = self.B[:, None]
-        pbn = self.P @ b + self.N
+        pbn = self._pbn()
         return self.A.T @ self.P + self.P @ self.A - pbn @ np.linalg.solve(self.R, pbn.T) + self.Q
 
     def relative_residual(self) -> float:
         """``||residual|| / (||A^T P|| + ||P A|| + ||Q|| + ||(PB + N) R^-1 (PB + N)^T||)``."""
-        b = self.B[:, None]
-        pbn = self.P @ b + self.N
+        pbn = self._pbn()
         scale = (np.linalg.norm(self.A.T @ self.P) + np.linalg.norm(self.P @ self.A)
                  + np.linalg.norm(self.Q) + np.linalg.norm(pbn @ np.linalg.solve(self.R, pbn.T)))
         return float(np.linalg.norm(self.riccati_residual()) / max(scale, np.finfo(float).tiny))
 
+    def to_dict(self) -> dict[str, object]:
+        return {"K": self.K.tolist(), "outputs": list(self.outputs),
+                "closed_loop_eigenvalues": [complex(v) for v in self.closed_loop_eigenvalues],
+                "relative_residual": self.relative_residual()}
 
-#: The paper's four objective terms (Eq. 15), the outputs an LQR weights.
-LQR_OUTPUTS = RIDE_QUANTITIES
 
+#: The LQR of any plant is the same record (the name is kept for existing code).
+PlantLQRDesign = LQRDesign
 
 
 @functools.lru_cache(maxsize=128)
@@ -116,50 +131,9 @@ def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weig
     return design
 
 
-@dataclass(frozen=True, eq=False)
-class PlantLQRDesign:
-    """The LQR of any plant: ``f = -K X`` on every actuator (state ``X = [q'; q]``).
-
-    Cost ``int (z^T W z + f^T R_f f) dt`` over named outputs ``z = C_z X + D_z f``;
-    ``Q = C_z^T W C_z``, ``N = C_z^T W D_z``, ``R = D_z^T W D_z + R_f``.
-
-    Attributes
-    ----------
-    K : ndarray, shape (n_actuators, 2 n_dof)
-    P, Q, N, R, A, B : ndarray
-    outputs : tuple of str
-        The weighted outputs.
-    closed_loop_eigenvalues : ndarray of complex
-    """
-
-    K: np.ndarray
-    P: np.ndarray
-    Q: np.ndarray
-    N: np.ndarray
-    R: np.ndarray
-    A: np.ndarray
-    B: np.ndarray
-    outputs: tuple
-    closed_loop_eigenvalues: np.ndarray
-
-    def riccati_residual(self) -> np.ndarray:
-        pbn = self.P @ self.B + self.N
-        return self.A.T @ self.P + self.P @ self.A - pbn @ np.linalg.solve(self.R, pbn.T) + self.Q
-
-    def relative_residual(self) -> float:
-        pbn = self.P @ self.B + self.N
-        scale = (np.linalg.norm(self.A.T @ self.P) + np.linalg.norm(self.P @ self.A)
-                 + np.linalg.norm(self.Q) + np.linalg.norm(pbn @ np.linalg.solve(self.R, pbn.T)))
-        return float(np.linalg.norm(self.riccati_residual()) / max(scale, np.finfo(float).tiny))
-
-    def to_dict(self) -> dict[str, object]:
-        return {"K": self.K.tolist(), "outputs": list(self.outputs),
-                "closed_loop_eigenvalues": [complex(v) for v in self.closed_loop_eigenvalues],
-                "relative_residual": self.relative_residual()}
-
-
-def plant_lqr_design(plant, *, output_weights, force_weight) -> PlantLQRDesign:
-    """The LQR of a plant from its matrices (:class:`PlantLQRDesign`).
+def plant_lqr_design(plant, *, output_weights, force_weight) -> LQRDesign:
+    """The LQR of a plant from its matrices (:class:`LQRDesign`, ``K`` of shape
+    (n_actuators, 2 n_dof) on the state ``X = [q'; q]``).
 
     Parameters
     ----------
@@ -197,8 +171,8 @@ def plant_lqr_design(plant, *, output_weights, force_weight) -> PlantLQRDesign:
                              "every actuator's force must be penalised (R > 0)")
     k, p = riccati_gain(m.A, m.B_x, q, n, r)
     lam = np.linalg.eigvals(m.A - m.B_x @ k)
-    return PlantLQRDesign(K=k, P=p, Q=q, N=n, R=r, A=np.array(m.A), B=np.array(m.B_x), outputs=tuple(names),
-                          closed_loop_eigenvalues=lam)
+    return LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=np.array(m.A), B=np.array(m.B_x), outputs=tuple(names),
+                     closed_loop_eigenvalues=lam)
 
 
 def objective_output_weights(plant, road, *, speed: float | None = None) -> dict[str, float]:

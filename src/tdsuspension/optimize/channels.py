@@ -203,9 +203,9 @@ def screen_stability(plant, *, one_delay: Callable | None = None) -> StabilitySc
         cached one); default :func:`~tdsuspension.stability.switching.analyze_quasi_polynomial`
         of the channel's quasi-polynomial.
     """
-    from ..stability.plant_stability import _method, active_channels, analyze_plant_stability
+    from ..stability.plant_stability import active_channels, analyze_plant_stability, stability_method
 
-    method = _method(plant)
+    method = stability_method(plant)
     if method == "one delay":
         active = active_channels(plant)
         channel = active[0] if active else plant.channels[0]

@@ -16,7 +16,8 @@ import numpy as np
 from ..errors import ParameterError
 from .delays import ArgumentCount, argument_principle_count, channel_roots, channel_system
 
-__all__ = ["PlantStability", "analyze_plant_stability", "active_channels", "one_channel_delay_system", "METHODS"]
+__all__ = ["PlantStability", "analyze_plant_stability", "active_channels", "one_channel_delay_system", "METHODS",
+           "stability_method"]
 
 #: The exact or numerical path that decides the verdict, by the loop's delays.
 METHODS = {
@@ -31,7 +32,10 @@ def active_channels(plant) -> tuple:
     return tuple(c for c in plant.channels if c.gain != 0)
 
 
-def _method(plant) -> str:
+def stability_method(plant) -> str:
+    """The analysis that decides a plant's loop at its channels' delays, a key of :data:`METHODS`:
+    ``"one delay"`` (at most one active channel), ``"equal delays"`` (every active channel
+    with one delay) or ``"several delays"``."""
     active = active_channels(plant)
     if len(active) <= 1:
         return "one delay"
@@ -217,7 +221,7 @@ def analyze_plant_stability(plant, *, tau_max: float | None = None) -> PlantStab
         raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
     if not plant.channels:
         raise ParameterError(f"model {plant.name!r} is not allowed: it has no delayed feedback channel")
-    method = _method(plant)
+    method = stability_method(plant)
     argument = argument_principle_count(plant)
     if method == "one delay":
         from .spectrum import rightmost_roots
