@@ -441,15 +441,44 @@ def _axis_seeds(system: DelaySystem, bands, *, max_seeds: int, iterations: int =
 
 
 def _merge(roots, resid, extra, extra_resid, tol):
-    """Add the roots of `extra` not already in `roots` (relative distance `tol`)."""
-    roots, resid = list(roots), list(resid)
-    for q, r in zip(extra, extra_resid):
-        if not any(abs(q - p) <= tol * max(1.0, abs(p)) for p in roots):
-            roots.append(q)
-            resid.append(r)
-    roots = np.array(roots, dtype=complex)
+    """Add the roots of `extra` not already in `roots` nor earlier in `extra` (a root q is
+    already there when ``|q - p| <= tol max(1, |p|)``), sorted by decreasing real part.
+
+    The candidates near each root come from a k-d tree (a long delay has tens of thousands
+    of roots: comparing every pair is quadratic); the test itself is the one above.
+    """
+    from scipy.spatial import cKDTree
+
+    roots, extra = np.asarray(roots, dtype=complex), np.asarray(extra, dtype=complex)
+    resid, extra_resid = np.asarray(resid, dtype=float), np.asarray(extra_resid, dtype=float)
+
+    def points(z):
+        return np.column_stack([z.real, z.imag])
+
+    def present(q, p) -> bool:
+        return bool(np.any(np.abs(q - p) <= tol * np.maximum(1.0, np.abs(p))))
+
+    keep = np.ones(extra.size, dtype=bool)
+    # p within the radius of q whenever |q - p| <= tol max(1, |p|), since tol < 1
+    radius = tol * np.maximum(1.0, np.abs(extra)) / (1.0 - tol)
+    if extra.size and roots.size:
+        near = cKDTree(points(roots)).query_ball_point(points(extra), radius)
+        for i, found in enumerate(near):
+            if found and present(extra[i], roots[found]):
+                keep[i] = False
+    index = np.flatnonzero(keep)
+    if index.size > 1:
+        candidates = extra[index]
+        near = cKDTree(points(candidates)).query_ball_point(points(candidates), radius[index])
+        accepted = np.zeros(index.size, dtype=bool)
+        for k, found in enumerate(near):
+            earlier = [m for m in found if m < k and accepted[m]]
+            accepted[k] = not (earlier and present(candidates[k], candidates[earlier]))
+        keep[index[~accepted]] = False
+    roots = np.concatenate([roots, extra[keep]])
+    resid = np.concatenate([resid, extra_resid[keep]])
     order = np.argsort(-roots.real, kind="stable")
-    return roots[order], np.array(resid, dtype=float)[order]
+    return roots[order], resid[order]
 
 
 def _refined_set(system, eigenvalues, window, tol, *, want: int = 0):
