@@ -71,6 +71,52 @@ TOML_FILES = {
     "名前 スペース.toml": "[vehicle]\nm_p = 70\n",
 }
 
+_QUARTER_CAR = """format = 1
+name = "my-quarter-car"
+[[mass]]
+name = "body"
+mass = 345.0
+[[mass]]
+name = "wheel"
+mass = 40.5
+[[spring]]
+name = "k2"
+between = ["body", "wheel"]
+stiffness = 16000.0
+[[damper]]
+name = "c2"
+between = ["body", "wheel"]
+damping = 1500.0
+[[spring]]
+name = "k3"
+between = ["wheel", "road"]
+stiffness = 190000.0
+[[actuator]]
+name = "suspension"
+on = "wheel"
+reaction = "body"
+[[feedback]]
+actuator = "suspension"
+sensor = "wheel.displacement"
+gain = 1000.0
+delay = 0.05
+"""
+
+#: Model files (name -> text): a valid one and the faults docs/model-files.md lists.
+MODEL_FILES = {
+    "qc.toml": _QUARTER_CAR,
+    "qc_nofeedback.toml": _QUARTER_CAR.split("[[feedback]]")[0],
+    "qc_unknown_mass.toml": _QUARTER_CAR.replace('between = ["wheel", "road"]', 'between = ["hub", "road"]'),
+    "qc_free.toml": _QUARTER_CAR.replace('between = ["wheel", "road"]\nstiffness', 'between = ["wheel", "body"]\nstiffness'),
+    "qc_duplicate.toml": _QUARTER_CAR.replace('name = "c2"', 'name = "k2"'),
+    "qc_bad_sensor.toml": _QUARTER_CAR.replace("wheel.displacement", "wheel.jerk"),
+    "qc_bad_actuator.toml": _QUARTER_CAR.replace('actuator = "suspension"\nsensor', 'actuator = "seat"\nsensor'),
+    "qc_zero_mass.toml": _QUARTER_CAR.replace("mass = 40.5", "mass = 0.0"),
+    "qc_format.toml": _QUARTER_CAR.replace("format = 1", "format = 99"),
+    "qc_unknown_key.toml": _QUARTER_CAR.replace("mass = 345.0", "mass = 345.0\ncolour = 'red'"),
+    "qc_string.toml": _QUARTER_CAR.replace("stiffness = 16000.0", 'stiffness = "16000"'),
+}
+
 #: Road profiles (name -> text).
 CSV_FILES = {
     "road.csv": "time,displacement\n" + _sine_rows(_T),
@@ -101,7 +147,7 @@ CSV_FILES = {
 #: Files that are not UTF-8.
 BINARY_FILES = {"latin1.toml": b"m_s = 3\xe9\n", "latin1.csv": b"time,displacement\n0,0\xe9\n"}
 
-INPUT_FILES = {**TOML_FILES, **CSV_FILES}
+INPUT_FILES = {**TOML_FILES, **MODEL_FILES, **CSV_FILES}
 
 LONG_NAME = "x" * 300
 
@@ -223,6 +269,44 @@ def vehicle_options(draw, hostility: int) -> list[str]:
     return argv
 
 
+#: --model: presets and model files (valid), and names that are not (edges).
+MODELS = (["seat-quarter-car", "quarter-car", "half-car", "qc.toml"],
+          ["full-car", "half-car-seat", "Half-Car", "", "nope", "missing.toml", "car.toml", "adir", "road.csv",
+           "loop.toml", LONG_NAME + ".toml", "latin1.toml", "empty.toml", "bad.toml"] + list(MODEL_FILES)[1:])
+
+#: --set NAME=VALUE of the presets' and the model file's own parameters.
+MODEL_SETTINGS = (["k2=17000", "c2=1400", "m_s=330", "body=700", "k_front=20000", "c_rear=1100",
+                   "body.pitch_inertia=1300", "wheel=45"],
+                  ["bogus=1", "k_front=-1", "k2=nan", "body.roll_inertia=10", "front_wheel=1e9", "k2", "=1",
+                   "k2=1e99", "body.pitch_inertia=-5", "K2=17000", "c2=-0.0", "wheel=0"])
+
+#: --channel NAME:g=VALUE,tau=VALUE.
+CHANNELS = (["front:g=-20000,tau=0.02", "rear:g=-20000,tau=0.04", "suspension:g=1000,tau=0.1",
+             "front:g=-21657.8,tau=0.03", "rear:tau=0.05", "suspension:g=-12700"],
+            ["front", "front:", "front:g=1", ":g=1,tau=1", "bogus:g=1,tau=1", "front:g=nan,tau=0.1",
+             "front:g=1,tau=-1", "front:g=1,tau=1,x=2", "front:g=1e9,tau=0.1", "front:g=1,tau=200",
+             "front:g=1;tau=1", "front:g=1,g=2", "front:g=inf,tau=0", "front:g=,tau=1", "front:G=1,tau=1",
+             "suspension:g=1,tau=1e-320"])
+
+#: stability --chart X,Y and its options.
+CHARTS = (["tau_front,tau_rear", "g_front,g_rear", "g_front,tau_rear"],
+          ["tau_front", "tau_front,tau_front", "x,y", "tau_bogus,tau_rear", "", ",", "tau_front,tau_rear,g_front",
+           "TAU_FRONT,tau_rear", "g_suspension,tau_suspension"])
+CHART_RANGES = (["0:0.05", "0.01:0.1", "-30000:-1000"], ["1:0", "a:b", "0:1e9", "0", ":", "nan:1", "0:0", "-1:0.1"])
+
+
+def model_options(draw, hostility: int, *, channel: bool = True) -> list[str]:
+    """``--model`` (a preset or a model file), ``--set`` of its parameters and ``--channel``."""
+    argv = []
+    if chance(draw, 35 + hostility // 2):
+        argv += option(draw, "--model", draw(value(hostility, *MODELS, kind="file")))
+    for _ in range(draw(st.integers(1, 2)) if chance(draw, 20 + hostility // 2) else 0):
+        argv += option(draw, "--set", draw(value(hostility, *MODEL_SETTINGS, kind="set")))
+    for _ in range(draw(st.integers(1, 2)) if channel and chance(draw, 25 + hostility // 2) else 0):
+        argv += option(draw, "--channel", draw(value(hostility, *CHANNELS, kind="channel")))
+    return argv
+
+
 # (valid, edges, slow edges: accepted values that take tens of seconds)
 GAINS = (["0", "1000", "-1000", "18815.15", "-33108.8", "1.5e5", "-1.1e5", "5e4", "-12700"],
          ["1e8", "-1e8", "100000001", "1.0000001e8"], ["1e-300", "-1e-300", "1e-12"])
@@ -271,6 +355,7 @@ def params_lines(draw, hostility):
 @st.composite
 def frf_lines(draw, hostility):
     argv = ["frf"] + vehicle_options(draw, hostility) + feedback_options(draw, hostility)
+    argv += model_options(draw, hostility, channel=False)
     if chance(draw, 30):
         argv += option(draw, "--omega-min", draw(value(hostility, ["0.1", "1", "0.5"], ["1e-6", "9e-7", "1e7"])))
     if chance(draw, 30):
@@ -284,6 +369,15 @@ def frf_lines(draw, hostility):
 @st.composite
 def stability_lines(draw, hostility):
     argv = ["stability"] + vehicle_options(draw, hostility) + feedback_options(draw, hostility)
+    argv += model_options(draw, hostility)
+    if chance(draw, 20 + hostility // 2):
+        argv += option(draw, "--chart", draw(value(hostility, *CHARTS, kind="chart")))
+        # one eigenvalue problem per point: a small chart keeps an example fast
+        argv += pair(draw, hostility, "--chart-resolution", ["3 3", "4 3"], ["1 3", "0 0", "61 3", "3", "a b",
+                                                                           "3 3 3", "-3 3"])
+        for name in ("--chart-x", "--chart-y"):
+            if chance(draw, 30):
+                argv += option(draw, name, draw(value(hostility, *CHART_RANGES, kind="range")))
     if chance(draw, 30):
         argv += option(draw, "--tau-max", draw(value(hostility, ["1", "2", "5"], ["0", "1e-9", "100.5"],
                                                      slow=["100"])))
@@ -399,7 +493,7 @@ def simulate_lines(draw, hostility):
         argv += option(draw, "--hold", draw(value(hostility, ["linear", "cubic"], ["Cubic", "zero"], kind="choice")))
     if chance(draw, 15):
         argv += option(draw, "--z-max", draw(value(hostility, *Z_MAX)))
-    argv += vehicle_options(draw, hostility)
+    argv += vehicle_options(draw, hostility) + model_options(draw, hostility)
     if chance(draw, 10 + hostility // 4):
         argv += option(draw, "--csv", draw(value(hostility, *CSV_OUTPUTS, kind="file")))
     return argv + output_options(draw, hostility) + noise(draw, hostility)
@@ -428,7 +522,7 @@ def compare_lines(draw, hostility):
 
 def problem_options(draw, hostility: int) -> list[str]:
     road = draw(value(hostility, ["harmonic", "random"], ["bump", ""], kind="choice"))
-    argv = option(draw, "--road", road) + vehicle_options(draw, hostility)
+    argv = option(draw, "--road", road) + vehicle_options(draw, hostility) + model_options(draw, hostility)
     if chance(draw, 20 if road == "random" else hostility // 4):
         argv += option(draw, "--road-seed", draw(value(hostility, ["0", "7", "2021"], ["-1", "2**32"], kind="int")))
     evaluator = draw(value(hostility, ["time", "spectral"], ["Time", ""], kind="choice"))
@@ -677,6 +771,11 @@ def changed_inputs(argv, before: dict, after: dict) -> list[str]:
                 named.add(token.split("=", 1)[1])
     if named & {"road.csv", "link.csv", "hard.csv"}:
         named |= {"road.csv", "link.csv", "hard.csv"}
+    for i, token in enumerate(argv):
+        if isinstance(token, str) and token == "--model" and i + 1 < len(argv):
+            named.add(argv[i + 1])
+        elif isinstance(token, str) and token.startswith("--model="):
+            named.add(token.split("=", 1)[1])
     if named & {"car.toml", "link.toml"}:
         named |= {"car.toml", "link.toml"}
     return sorted(f"the input file {n!r} was changed" for n in named if n in before and before[n] != after.get(n))

@@ -143,6 +143,12 @@ def check(sandbox: Path, argv: list, runner, *, bytecode: bool, test: str, key=(
 # a file name that is not UTF-8 reaches the program as surrogate escapes, and is printed back
 @example(argv=["simulate", "--road", "harmonic", "--duration", "0.5", "--settle", "0", "--csv", "\udcff.csv"])
 @example(argv=[])
+# the vehicle options: a model file with a fault, a channel, a chart, a model parameter
+@example(argv=["frf", "--model", "qc_bad_sensor.toml", "--points", "50"])
+@example(argv=["stability", "--model", "half-car", "--channel", "front:g=1,tau=-1"])
+@example(argv=["stability", "--model", "half-car", "--chart", "tau_front,tau_front", "--chart-resolution", "3", "3"])
+@example(argv=["simulate", "--model", "half-car", "--road", "bump", "--set", "body.roll_inertia=10", "--duration", "1"])
+@example(argv=["evaluate", "--model", "qc.toml", "--road", "harmonic", "--channel", "suspension:g=1e9,tau=0.1"])
 def test_every_command_line_gets_an_answer(sandbox, argv):
     check(sandbox, argv, lambda workdir: run_in_process(argv, limit=LIMIT), bytecode=False,
           test="in-process")
@@ -166,3 +172,20 @@ def test_the_console_script_answers_too(sandbox, argv, stdout_to):
         return run_script(argv, cwd=workdir, env=env, stdout_to=stdout_to, limit=LIMIT)
 
     check(sandbox, argv, runner, bytecode=True, test="script", key=stdout_to)
+
+
+@pytest.mark.parametrize("argv, fragments", [
+    (["frf", "--model", "MODEL/qc_bad_sensor.toml"], ["--model MODEL/qc_bad_sensor.toml: [[feedback]] 1", "'wheel.jerk'"]),
+    (["stability", "--model", "MODEL/qc_unknown_mass.toml"], ["--model MODEL/qc_unknown_mass.toml: ", "'hub'"]),
+    (["stability", "--model", "half-car", "--channel", "front:g=1,tau=-1"], ["--channel 'front:g=1,tau=-1'"]),
+    (["stability", "--model", "half-car", "--chart", "tau_front,tau_front", "--chart-resolution", "3", "3"],
+     ["--chart", "tau_front,tau_front"]),
+])
+def test_a_bad_vehicle_option_is_named_as_typed(tmp_path, argv, fragments):
+    from cli_fuzz import MODEL_FILES
+    from cli_helpers import assert_one_line_error, run_cli
+
+    (tmp_path / "MODEL").mkdir()
+    for name, text in MODEL_FILES.items():
+        (tmp_path / "MODEL" / name).write_text(text, encoding="utf-8")
+    assert_one_line_error(run_cli(*argv, cwd=tmp_path), *fragments)

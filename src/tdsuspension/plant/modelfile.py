@@ -42,38 +42,40 @@ def read_model(path: str | Path, *, option: str = "--model") -> Plant:
     ParameterError
         Naming the file, the entry and what is wrong.
     """
-    path = Path(path)
+    typed, path = str(path), Path(path)
     text = read_text(option, path)
-    return parse_model(text, label=path.name, option=f"{option} = {str(path)!r}")
+    return parse_model(text, label=path.name, option=f"{option} = {typed!r}", context=f"{option} {typed}")
 
 
-def parse_model(text: str, *, label: str = "model", option: str = "model") -> Plant:
-    """A plant from the text of a model file (see :func:`read_model`)."""
+def parse_model(text: str, *, label: str = "model", option: str = "model", context: str | None = None) -> Plant:
+    """A plant from the text of a model file (see :func:`read_model`); `label` names it (and
+    the plant, by default), `context` begins each refusal (default `label`)."""
+    context = label if context is None else context
     try:
         data = tomllib.loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{option} is not allowed: not valid TOML ({exc})") from None
     unknown = sorted(set(data) - _TOP)
     if unknown:
-        raise ParameterError(f"{label}: key {unknown[0]!r} is not allowed: must be one of "
+        raise ParameterError(f"{context}: key {unknown[0]!r} is not allowed: must be one of "
                              f"{', '.join(sorted(_TOP))}")
     version = data.get("format", FORMAT)
     if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-        raise ParameterError(f"{label}: format = {version!r} is not allowed: must be 1")
+        raise ParameterError(f"{context}: format = {version!r} is not allowed: must be 1")
     if version > FORMAT:
-        raise ParameterError(f"{label}: format = {version!r} is not allowed: this version of tdsuspension "
+        raise ParameterError(f"{context}: format = {version!r} is not allowed: this version of tdsuspension "
                              f"reads format {FORMAT}; upgrade it")
     for key in ("name", "description", "source"):
         if key in data and not isinstance(data[key], str):
-            raise ParameterError(f"{label}: {key} = {data[key]!r} is not allowed: must be a string")
+            raise ParameterError(f"{context}: {key} = {data[key]!r} is not allowed: must be a string")
     parts: dict[str, list] = {}
     for key, (kind, allowed, required) in _ENTRIES.items():
         entries = data.get(key, [])
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
-            raise ParameterError(f"{label}: {key} is not allowed as given: write each one as a [[{key}]] table")
+            raise ParameterError(f"{context}: {key} is not allowed as given: write each one as a [[{key}]] table")
         built = []
         for i, entry in enumerate(entries, start=1):
-            where = f"{label}: [[{key}]] {i}" + (f" ({entry['name']})" if isinstance(entry.get("name"), str) else "")
+            where = f"{context}: [[{key}]] {i}" + (f" ({entry['name']})" if isinstance(entry.get("name"), str) else "")
             extra = sorted(set(entry) - allowed)
             if extra:
                 raise ParameterError(f"{where}: key {extra[0]!r} is not allowed: must be one of "
@@ -97,13 +99,13 @@ def parse_model(text: str, *, label: str = "model", option: str = "model") -> Pl
         parts[key] = built
     objective = data.get("objective")
     if objective is not None and not isinstance(objective, dict):
-        raise ParameterError(f"{label}: objective is not allowed as given: must be a table OUTPUT = weight")
+        raise ParameterError(f"{context}: objective is not allowed as given: must be a table OUTPUT = weight")
     travel = data.get("travel", {})
     if not isinstance(travel, dict):
-        raise ParameterError(f"{label}: travel is not allowed as given: must be a table ELEMENT = limit (m)")
+        raise ParameterError(f"{context}: travel is not allowed as given: must be a table ELEMENT = limit (m)")
     aliases = data.get("aliases", {})
     if not isinstance(aliases, dict) or not all(isinstance(v, str) for v in aliases.values()):
-        raise ParameterError(f"{label}: aliases is not allowed as given: must be a table ALIAS = \"NAME\"")
+        raise ParameterError(f"{context}: aliases is not allowed as given: must be a table ALIAS = \"NAME\"")
     try:
         return Plant(
             name=data.get("name", label.rsplit(".", 1)[0]),
@@ -114,7 +116,7 @@ def parse_model(text: str, *, label: str = "model", option: str = "model") -> Pl
             channels=parts["feedback"], outputs=parts["output"] or None,
             objective=objective, travel_limits=travel, aliases=aliases)
     except ParameterError as exc:
-        raise ParameterError(f"{label}: {exc}") from None
+        raise ParameterError(f"{context}: {exc}") from None
 
 
 def _value(v) -> str:
