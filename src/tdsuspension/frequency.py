@@ -306,12 +306,15 @@ class _Loop:
     split: object = field(repr=False)     # frequency indices -> (P, f), (..., k, n), (..., k, n_a)
     quasi_static: _QuasiStatic = field(repr=False)
 
-    def quasi_static_share(self) -> np.ndarray:
-        """``1 - |Q - Q_qs| / |Q|`` (largest entries) with the quasi-static part ``Q_qs`` of the
-        direct solution's forces, (..., w): near 1 where the split form's rest is small."""
-        value, _ = self.quasi_static.q.value(self.s, self.du, self.force)
-        big = np.max(np.abs(self.q), axis=-1)
-        rest = np.max(np.abs(self.q - value), axis=-1)
+    def quasi_static_share(self, idx: np.ndarray) -> np.ndarray:
+        """``1 - |Q - Q_qs| / |Q|`` (largest entries) at the frequencies `idx`, with the
+        quasi-static part ``Q_qs`` of the direct solution's forces, (..., k): near 1 where the
+        split form's rest is small."""
+        q = self.q[..., idx, :]
+        value, _ = self.quasi_static.q.value(self.s[idx], None if self.du is None else self.du[idx],
+                                             self.force[..., idx, :])
+        big = np.max(np.abs(q), axis=-1)
+        rest = np.max(np.abs(q - value), axis=-1)
         return 1.0 - rest / np.maximum(big, np.finfo(float).tiny)
 
     @staticmethod
@@ -334,12 +337,12 @@ class _Loop:
         """The values of `readings`, shape (..., w, R)."""
         value, size = self._terms(self.s, self.q, self.force, self.u, self.du, readings, False)
         worse = np.any(size > _CANCELLATION * np.maximum(np.abs(value), np.finfo(float).tiny), axis=-1)
-        if worse.any():       # the split form can only help where Q is nearly its quasi-static part
-            worse &= self.quasi_static_share() > 0.75
-        need = worse.reshape(-1, self.s.size).any(axis=0)
-        if not need.any():
+        idx = np.flatnonzero(worse.reshape(-1, self.s.size).any(axis=0))
+        if idx.size:          # the split form can only help where Q is nearly its quasi-static part
+            worse = worse[..., idx] & (self.quasi_static_share(idx) > 0.75)
+            idx = idx[worse.reshape(-1, idx.size).any(axis=0)]
+        if not idx.size:
             return value
-        idx = np.flatnonzero(need)
         p, f = self.split(idx)
         du = None if self.du is None else self.du[idx]
         split, split_size = self._terms(self.s[idx], p, f, None, du, readings, True)
