@@ -16,11 +16,15 @@ from ..road import Road
 from .discretisation import HOLDS
 from .generic import LinearLoop, run_loop
 from .inputs import _numeric_derivative, check_step
+from .kernels import _kernel
 
 __all__ = ["PlantSimulationResult", "simulate_plant", "loop_verdicts", "SCREEN_METHODS"]
 
 #: The safety net's bound relative to the input (as for the paper's model).
 _DIVERGENCE_FACTOR = 1.0e6
+
+#: Samples per block of the rotation that samples a sum of sinusoids (as the paper's run).
+_ROTATION_BLOCK = 256
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,35 +178,58 @@ def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.nda
     return stable, tuple(methods)
 
 
-def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Displacement and its first two rates at times `t` (exact for sums of sinusoids and
-    roads with a ``velocity``; central differences otherwise)."""
+def _road_samples(road: Road, delay: float, n: int, dt: float, *,
+                  second: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Displacement and its first (and, with `second`, second) rate at ``t_k = k dt - delay``,
+    ``k = 0 .. n-1``.
+
+    A sum of sinusoids is sampled by rotation (:func:`~.kernels._sinusoid_loop`; the delay is
+    a phase shift ``-omega delay`` of every line, and the rates are the sum of amplitude
+    ``a omega`` shifted by a quarter period); a road with a ``velocity`` exactly, its second
+    rate by central differences; other roads by central differences of the displacement.
+    """
     if road.has_spectrum:
         lines = road.sinusoids()
-        return tuple(lines.evaluate(t, derivative=k) for k in range(3))
+        sample = _kernel("sinusoids")
+        phase = np.ascontiguousarray(lines.phase - lines.omega * delay)
+        r, rd = np.empty(n), np.empty(n)
+        sample(lines.omega, lines.amplitude, phase, dt, _ROTATION_BLOCK, r, rd)
+        rdd = None
+        if second:
+            rdd, spare = np.empty(n), np.empty(n)
+            sample(lines.omega, np.ascontiguousarray(lines.amplitude * lines.omega), phase + 0.5 * math.pi, dt,
+                   _ROTATION_BLOCK, spare, rdd)
+        return r, rd, rdd
+    t = np.arange(n) * dt - delay
     r = np.asarray(road.displacement(t), dtype=float)
     velocity = getattr(road, "velocity", None)
     if callable(velocity):
         rd = np.asarray(velocity(t), dtype=float)
-        rdd = _numeric_derivative(velocity, t)
+        rdd = _numeric_derivative(velocity, t) if second else None
     else:
         rd = _numeric_derivative(road.displacement, t)
-        rdd = _numeric_derivative(lambda s: _numeric_derivative(road.displacement, s), t)
+        rdd = _numeric_derivative(lambda s: _numeric_derivative(road.displacement, s), t) if second else None
+    for name, a in (("displacement", r), ("velocity", rd), ("acceleration", rdd)):
+        if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
+            raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
     return r, rd, rdd
 
 
-def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index):
+def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index):
     """The plant as a :class:`LinearLoop` and the road's parts of the run."""
     m = plant.matrices
     delays = plant.contact_delays(speed)
     contacts = plant.contacts
     n_con = len(contacts)
     has_rate = bool(np.any(m.E_dot))
-    u = np.empty((node_time.size, n_con))
+    u = np.empty((n_nodes, n_con))
     ud = np.empty_like(u)
-    udd = np.empty_like(u)
+    udd = np.empty_like(u) if has_rate else None
     for c, (contact, d) in enumerate(zip(contacts, delays)):
-        u[:, c], ud[:, c], udd[:, c] = _road_samples(roads[contact.track], node_time - d)
+        r, rd, rdd = _road_samples(roads[contact.track], float(d), n_nodes, dt, second=has_rate and hold == "cubic")
+        u[:, c], ud[:, c] = r, rd
+        if has_rate:
+            udd[:, c] = 0.0 if rdd is None else rdd     # only the cubic hold reads the second rate
     actuators = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
     b = m.B_x[:, actuators]
     e = np.hstack([m.E, m.E_dot]) if has_rate else np.asarray(m.E)
@@ -336,13 +363,16 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     for case, rows in zip(plants, groups):
         if rows.size == 0:      # an unstable loop is reported, never simulated
             continue
-        loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, node_time=node_time,
+        loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, n_nodes=node_time.size,
                                                             speed=speed, output_index=index)
         limit = (divergence_limit if divergence_limit is not None
                  else _DIVERGENCE_FACTOR * max(scale, 1e-12))
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
                        out_road=parts[2], limit=limit, force_limits=limits, save_every=save_every,
                        keep_states=keep_states)
+        if rows.size == p_total:    # the whole batch in one run: its arrays are the result's
+            out, diverged, states = res.outputs, res.diverged, res.states
+            continue
         out[rows] = res.outputs
         diverged[rows] = res.diverged
         if keep_states:
