@@ -7,7 +7,7 @@ from dde_reference import method_of_steps
 from tdsuspension import ParameterError, VehicleModel
 from tdsuspension.models import full_car, half_car, seat_quarter_car
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
-from tdsuspension.simulation import Simulator, simulate_plant
+from tdsuspension.simulation import PlantForceLaw, PlantHistory, Simulator, simulate_plant
 
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
 SPEED = 15.0
@@ -38,10 +38,10 @@ def _reference(plant, road, speed, t_end):
     return _REFERENCES[key]
 
 
-def _state_error(result, reference, particle=0, grid=0.05):
+def _state_error(result, reference, particle=0, grid=0.05, start=0):
     every = int(round(grid / result.dt))
-    t = result.time[::every]
-    x = result.states[particle, ::every]
+    t = result.time[::every][start:]
+    x = result.states[particle, ::every][start:]
     ref = np.array([reference(tt) for tt in t])
     return float(np.max(np.max(np.abs(x - ref), axis=0) / np.max(np.abs(ref), axis=0)))
 
@@ -199,3 +199,201 @@ def test_one_channel_screen_agrees_with_the_paper_models_exact_check():
     assert set(res.stability_method) == {"one delay"}
     passive = simulate_plant(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=[0.0], delays=[0.3])
     assert passive.stable.tolist() == [True] and passive.stability_method == ("delay-free",)
+
+
+# ----------------------------------------------------------------- plant histories and force laws
+def _past(t):
+    """A smooth past of the half car (the body heaving and pitching, the front wheel
+    displaced), in the order of half_car().state_names."""
+    t = np.asarray(t, dtype=float)
+    w = 5.0
+    x = np.zeros(t.shape + (8,))
+    x[..., 6] = 0.02 * np.cos(w * t)            # body_displacement
+    x[..., 2] = -0.02 * w * np.sin(w * t)       # body_velocity
+    x[..., 7] = 0.01 * np.sin(w * t + 0.4)      # body_pitch_angle
+    x[..., 3] = 0.01 * w * np.cos(w * t + 0.4)  # body_pitch_rate
+    x[..., 4] = 0.015                           # front_wheel_displacement
+    return x
+
+
+def test_plant_history_names_the_plants_states():
+    names = half_car().state_names
+    assert names[2] == "body_velocity" and names[3] == "body_pitch_rate" and names[4] == "front_wheel_displacement"
+    assert names[6] == "body_displacement" and names[7] == "body_pitch_angle"
+
+
+@pytest.mark.parametrize("hold, dt, tolerance", [("cubic", 2e-3, 2e-5), ("linear", 1e-3, 3e-3)])
+def test_function_history_against_method_of_steps(hold, dt, tolerance):
+    """A non-rest past with a jump at t = 0, one delayed channel and the wheelbase delay."""
+    plant = _channels(half_car(), HALF_ONE)
+    assert np.max(plant.contact_delays(SPEED)) > 0.1
+    jump = {"rear_wheel_displacement": -0.01}
+    history = PlantHistory.from_function(lambda t: _past(t), initial=jump)
+    x0 = _past(0.0).copy()
+    x0[5] = -0.01
+    m = plant.matrices
+    lines = ROAD.sinusoids()
+    delays = plant.contact_delays(SPEED)
+    reference = method_of_steps(m.A, plant.delayed_matrices(), m.E, [c.delay for c in plant.channels],
+                                lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
+                                @ lines.amplitude, DURATION, history=_past, x0=x0, rtol=1e-10, atol=1e-13)
+    res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold, history=history)
+    np.testing.assert_array_equal(res.states[0, 0], x0)
+    err = _state_error(res, reference, start=1)     # the reference gives the history's side at t = 0
+    assert err < tolerance, err
+    rest = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold)
+    assert _state_error(rest, reference, start=1) > 100 * tolerance       # the history is in play
+    no_jump = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold,
+                             history=PlantHistory.from_function(_past))
+    assert _state_error(no_jump, reference, start=1) > 100 * tolerance    # and so is the jump
+
+
+def test_constant_history_is_the_function_history_of_a_constant():
+    plant = _channels(half_car(), HALF_TWO)
+    state = {"body_displacement": 0.02, "front_wheel_velocity": -0.1}
+    a = simulate_plant(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
+                       history=PlantHistory.constant(state))
+    x = np.zeros(8)
+    x[6], x[0] = 0.02, -0.1
+    b = simulate_plant(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
+                       history=PlantHistory.from_function(lambda t: np.tile(x, (np.size(t), 1)),
+                                                          derivative=lambda t: np.zeros((np.size(t), 8))))
+    np.testing.assert_array_equal(a.states, b.states)
+    np.testing.assert_array_equal(a.states[0, 0], x)
+
+
+@pytest.mark.parametrize("gain, limit", [(0.0, None), (12000.0, None), (12000.0, 50.0)])
+def test_equilibrium_history_is_the_paper_models_equilibrium_and_stays_put(gain, limit):
+    """On a level road at the history's height the vehicle stays at rest; its state is the
+    paper model's static equilibrium (the stiffness matrix with the feedback), saturated
+    at the force limit."""
+    from tdsuspension.road import ProfileRoad
+    from tdsuspension.simulation import ForceLaw, History
+
+    height = 0.03
+    road = ProfileRoad(time=np.linspace(-1.0, 3.0, 401), displacement_samples=np.full(401, height))
+    plant = seat_quarter_car().with_channel("suspension", gain=gain, delay=0.05)
+    law = PlantForceLaw(force_limits={} if limit is None else {"suspension": limit})
+    res = simulate_plant(plant, road, duration=1.0, dt=1e-3, history=PlantHistory.equilibrium(height),
+                         force_law=law, check_stability=False)
+    paper = History.equilibrium(VehicleModel().with_feedback(g=gain, tau=0.05), height,
+                                force_law=ForceLaw() if limit is None else ForceLaw(force_limit=limit))
+    expected = paper.initial_state()
+    np.testing.assert_allclose(res.states[0, 0], expected, rtol=1e-10, atol=1e-14)
+    assert np.max(np.abs(res.states[0] - expected)) < 1e-9 * height
+    if gain == 0.0:
+        np.testing.assert_allclose(expected[3:], height, rtol=1e-12)     # every mass on the road
+    else:
+        assert abs(expected[4] - height) > 1e-3 * height                # the actuator holds the body
+
+
+def test_equilibrium_history_of_several_gains_runs_each_from_its_own():
+    from tdsuspension.road import ProfileRoad
+
+    height = -0.02
+    road = ProfileRoad(time=np.linspace(0.0, 2.0, 201), displacement_samples=np.full(201, height))
+    plant = _channels(half_car(), HALF_TWO)
+    gains = [[4000.0, -3000.0], [1000.0, 2000.0], [4000.0, -3000.0]]
+    delays = [[0.12, 0.0731], [0.05, 0.09], [0.12, 0.0731]]
+    res = simulate_plant(plant, road, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
+                         history=PlantHistory.equilibrium(height))
+    assert np.max(np.abs(res.states[0, 0] - res.states[1, 0])) > 1e-4 * abs(height)
+    for i in range(3):
+        assert np.max(np.abs(res.states[i] - res.states[i, 0])) < 1e-9 * abs(height)
+    np.testing.assert_array_equal(res.states[0], res.states[2])
+
+
+def test_state_feedback_against_method_of_steps():
+    """An instantaneous state and road feedback on the rear actuator beside the delayed
+    front channel: the DDE with A + B_x K_x and E + B_x K_r."""
+    plant = _channels(half_car(), HALF_ONE)
+    law = PlantForceLaw(state_feedback={"rear": {"body_velocity": -1500.0, "rear_wheel_velocity": 300.0,
+                                                 "rear_wheel_displacement": 2000.0}},
+                        road_feedback={"rear": {"rear_wheel": -2000.0}})
+    k_x, k_r, _ = law.gains(plant)
+    m = plant.matrices
+    b_x = np.asarray(m.B_x)
+    lines = ROAD.sinusoids()
+    delays = plant.contact_delays(SPEED)
+    reference = method_of_steps(np.asarray(m.A) + b_x @ k_x, plant.delayed_matrices(), np.asarray(m.E) + b_x @ k_r,
+                                [c.delay for c in plant.channels],
+                                lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
+                                @ lines.amplitude, DURATION, rtol=1e-10, atol=1e-13)
+    res = simulate_plant(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic", force_law=law,
+                         check_stability=False)
+    assert _state_error(res, reference) < 2e-5
+    plain = simulate_plant(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic")
+    assert _state_error(plain, reference) > 2e-3
+    # the rear force output is the feedback's force
+    x = res.states[0]
+    u = np.column_stack([lines.evaluate(res.time - d) for d in delays])
+    expected = x @ k_x[1] + u @ k_r[1]
+    np.testing.assert_allclose(res.outputs["rear_force"][0], expected, rtol=0, atol=1e-9 * np.max(np.abs(expected)))
+
+
+def test_delay_free_state_feedback_is_screened_by_the_closed_loop_eigenvalues():
+    plant = half_car()
+    # +f acts up on the wheel and down on the body: f = c v_body damps the body (skyhook)
+    good = PlantForceLaw(state_feedback={"front": {"body_velocity": 2000.0}})
+    bad = PlantForceLaw(state_feedback={"front": {"front_wheel_displacement": 5e5, "body_displacement": -5e5}})
+    zero = np.zeros((1, 2))
+    ok = simulate_plant(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=good)
+    no = simulate_plant(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad)
+    assert ok.stable.tolist() == [True] and no.stable.tolist() == [False]
+    assert np.all(no.states == 0.0)
+    free = simulate_plant(plant, ROAD, duration=2.0, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad,
+                          check_stability=False, keep_states=False)
+    assert not free.bounded[0]
+
+
+def test_force_law_from_controller_gains_is_the_named_law():
+    plant = half_car()
+    k_x = np.zeros((2, 8))
+    k_x[0, 2] = -1500.0
+    k_r = np.zeros((2, 2))
+    k_r[1, 1] = 700.0
+    law = PlantForceLaw.from_gains(plant, state_gain=k_x, road_gain=k_r)
+    assert law.to_dict()["state_feedback"] == {"front": {"body_velocity": -1500.0}}
+    assert law.to_dict()["road_feedback"] == {"rear": {"rear_wheel": 700.0}}
+    back = law.gains(plant)
+    np.testing.assert_array_equal(back[0], k_x)
+    np.testing.assert_array_equal(back[1], k_r)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"history": PlantHistory.constant({"body_heave": 0.1})}, r"history.state\['body_heave'\].*body_velocity"),
+    ({"history": PlantHistory.from_function(lambda t: np.zeros((np.size(t), 6)))}, r"history.function returned shape"),
+    ({"history": "rest"}, "history = 'rest' is not allowed: must be a PlantHistory"),
+    ({"force_law": PlantForceLaw(state_feedback={"middle": {"body_velocity": 1.0}})},
+     r"state_feedback\['middle'\].*actuators of 'half-car' are front, rear"),
+    ({"force_law": PlantForceLaw(road_feedback={"front": {"front": 1.0}})}, r"road_feedback\['front'\]\['front'\]"),
+    ({"force_law": PlantForceLaw(force_limits={"front": 10.0}, state_feedback={"front": {"body_velocity": 1.0}})},
+     r"force_limits\['front'\] = 10.0 is not allowed together with an instantaneous feedback on actuator 'front'"),
+    ({"force_law": PlantForceLaw(force_limits={"rear": 10.0}), "force_limits": {"rear": 5.0}},
+     "force_limits = .* must not be given with force_law"),
+    ({"force_limits": {"middle": 5.0}}, r"force_limits\['middle'\] = 5.0 is not allowed: the channels are front, rear"),
+    ({"gains": [4000.0, 0.0], "delays": [0.1, 0.0],
+      "force_law": PlantForceLaw(state_feedback={"rear": {"body_velocity": 1.0}})},
+     "check_stability=True beside the delayed channel 'front'"),
+])
+def test_bad_history_or_force_law_is_refused_in_one_line(kwargs, words):
+    options = {"road": ROAD, "duration": 0.2, "speed": SPEED, **kwargs}
+    with pytest.raises(ParameterError, match=words) as info:
+        simulate_plant(half_car(), **options)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda: PlantHistory(kind="constant"), "history.state is not allowed missing for kind = 'constant'"),
+    (lambda: PlantHistory(kind="rest", road_height=0.1), "history.road_height is not allowed with kind = 'rest'"),
+    (lambda: PlantHistory(kind="past"), "history.kind = 'past' is not allowed"),
+    (lambda: PlantHistory.constant({"body_velocity": "fast"}), r"history.state\['body_velocity'\]"),
+    (lambda: PlantHistory.from_function(3.0), "history.function = 3.0 is not allowed: must be callable"),
+    (lambda: PlantForceLaw(force_limits={"front": -1.0}), r"force_limits\['front'\] = -1.0 is not allowed"),
+    (lambda: PlantForceLaw(state_feedback=[1.0, 2.0]), "state_feedback = .* must be a mapping"),
+    (lambda: PlantHistory.equilibrium(float("nan")), "history.road_height"),
+])
+def test_bad_records_are_refused_when_built(make, words):
+    with pytest.raises(ParameterError, match=words) as info:
+        make()
+    assert "\n" not in str(info.value)

@@ -8,7 +8,7 @@ object), :mod:`.simulator` (the paper's model). The method is described in
 
 from .discretisation import HOLDS, Discretisation, _interpolation_weights, _jump_correction, _lags, discretise
 from .discretisation import _DISCRETISATIONS  # noqa: F401  (cleared by the benchmark)
-from .inputs import RESOLUTION, ForceLaw, History, check_step
+from .inputs import RESOLUTION, ForceLaw, History, PlantForceLaw, PlantHistory, check_step
 from .kernels import PARALLEL_PARTICLES, _kernel
 from .plant import PlantSimulationResult, simulate_plant
 from .result import SimulationResult
@@ -17,6 +17,8 @@ from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, KERNELS, Simulator, simu
 __all__ = [
     "ForceLaw",
     "History",
+    "PlantForceLaw",
+    "PlantHistory",
     "Discretisation",
     "Simulator",
     "SimulationResult",

@@ -4,17 +4,18 @@ resolves the road (see ``docs/simulation.md``)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
-from .._validation import check_array, check_real
+from .._validation import check_array, check_choice, check_real, refuse
 from ..errors import ParameterError
 from ..model import STATE_NAMES, VehicleModel
 from ..road import Road
 
-__all__ = ["ForceLaw", "History", "RESOLUTION", "check_step"]
+__all__ = ["ForceLaw", "History", "PlantForceLaw", "PlantHistory", "RESOLUTION", "check_step"]
 
 _N = 6  # state dimension of the paper's model
 
@@ -85,6 +86,16 @@ class ForceLaw:
 def _numeric_derivative(function: Callable, t: np.ndarray) -> np.ndarray:
     step = 1e-6 * max(1.0, float(np.max(np.abs(t)))) if t.size else 1e-6
     return (np.asarray(function(t + step), float) - np.asarray(function(t - step), float)) / (2 * step)
+
+
+def _second_derivative(function: Callable, derivative: Callable | None, t: np.ndarray) -> np.ndarray:
+    """Central differences of `derivative` (step ``1e-6`` s) if it is given, else second
+    differences of `function` (step ``1e-4`` s)."""
+    if derivative is not None:
+        return np.asarray(_numeric_derivative(derivative, t), dtype=float)
+    step = 1e-4 * max(1.0, float(np.max(np.abs(t)))) if t.size else 1e-4
+    return np.asarray((np.asarray(function(t + step), float) - 2.0 * np.asarray(function(t), float)
+                       + np.asarray(function(t - step), float)) / step**2, dtype=float)
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,14 +220,7 @@ class History:
         t = np.asarray(t, dtype=float)
         if self.function is None:
             return np.zeros((t.size, _N))
-        if self.derivative is not None:
-            ddx = _numeric_derivative(self.derivative, t)
-        else:
-            step = 1e-4 * max(1.0, float(np.max(np.abs(t)))) if t.size else 1e-4
-            f = self.function
-            ddx = (np.asarray(f(t + step), float) - 2.0 * np.asarray(f(t), float)
-                   + np.asarray(f(t - step), float)) / step**2
-        ddx = np.asarray(ddx, dtype=float)
+        ddx = _second_derivative(self.function, self.derivative, t)
         if ddx.shape != (t.size, _N) or not np.all(np.isfinite(ddx)):
             raise ParameterError("history second derivative is not allowed: must be finite, "
                                  f"of shape ({t.size}, {_N})")
@@ -230,6 +234,280 @@ class History:
     def to_dict(self) -> dict[str, object]:
         return {"rest": self.is_rest,
                 "initial": None if self.initial is None else self.initial.tolist()}
+
+
+def _named_values(label: str, values, names: tuple, what: str) -> dict[str, float]:
+    """A mapping of names (from `names`) to finite floats, checked entry by entry."""
+    if values is None:
+        return {}
+    if not isinstance(values, Mapping):
+        raise refuse(label, values, f"must be a mapping of {what} name -> number")
+    out = {}
+    for key, value in values.items():
+        if not isinstance(key, str) or (names and key not in names):
+            raise refuse(f"{label}[{key!r}]", value, f"the {what}s are {', '.join(names)}" if names
+                         else f"keys must be {what} names")
+        out[key] = float(check_real(f"{label}[{key!r}]", value))
+    return out
+
+
+def _frozen_mapping(label: str, values, what: str) -> MappingProxyType:
+    return MappingProxyType(_named_values(label, values, (), what))
+
+
+#: How a plant's history is given (:class:`PlantHistory`).
+HISTORY_KINDS = ("rest", "constant", "function", "equilibrium")
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantHistory:
+    """A plant's state ``X(t)`` for ``t <= 0``, by the plant's state names.
+
+    Build it with :meth:`rest` (the default), :meth:`constant`, :meth:`from_function` or
+    :meth:`equilibrium`; :func:`~tdsuspension.simulation.simulate_plant` checks the names
+    against the plant's ``state_names`` (velocities m/s or rad/s, displacements m or rad).
+
+    Parameters
+    ----------
+    kind : {"rest", "constant", "function", "equilibrium"}
+    state : mapping of str -> float, optional
+        ``"constant"``: the state before t = 0 (states not named are zero).
+    function, derivative : callable, optional
+        ``"function"``: ``function(t) -> X`` for an array of times ``t <= 0`` (shape (n,)),
+        an array of shape (n, n_states) in the order of ``Plant.state_names``;
+        `derivative` the same for ``Xdot`` (default central differences, step 1e-6 s).
+    initial : mapping of str -> float, optional
+        ``X(0)`` where it differs from the history's value at ``t = 0`` (a jump at the
+        start); states not named keep the history's value.
+    road_height : float, optional
+        ``"equilibrium"``: at rest in the loop's static equilibrium on a level road at this
+        height, m (every particle its own, from its gains; a saturated channel at its limit).
+
+    Examples
+    --------
+    >>> PlantHistory.constant({"front_wheel_displacement": 0.01}).kind
+    'constant'
+    """
+
+    kind: str = "rest"
+    state: Mapping | None = None
+    function: Callable | None = None
+    derivative: Callable | None = None
+    initial: Mapping | None = None
+    road_height: float | None = None
+
+    def __post_init__(self) -> None:
+        check_choice("history.kind", self.kind, HISTORY_KINDS)
+        given = {"state": self.state is not None, "function": self.function is not None,
+                 "road_height": self.road_height is not None}
+        needs = {"rest": (), "constant": ("state",), "function": ("function",), "equilibrium": ("road_height",)}
+        for name, present in given.items():
+            if present != (name in needs[self.kind]):
+                raise ParameterError(f"history.{name} is not allowed {'with' if present else 'missing for'} "
+                                     f"kind = {self.kind!r}: {self.kind!r} takes "
+                                     f"{', '.join(needs[self.kind]) or 'no state'}")
+        if self.derivative is not None and self.kind != "function":
+            raise ParameterError(f"history.derivative is not allowed with kind = {self.kind!r}: only with "
+                                 "kind = 'function'")
+        for name in ("function", "derivative"):
+            value = getattr(self, name)
+            if value is not None and not callable(value):
+                raise refuse(f"history.{name}", value, "must be callable")
+        if self.state is not None:
+            object.__setattr__(self, "state", _frozen_mapping("history.state", self.state, "state"))
+        if self.initial is not None:
+            object.__setattr__(self, "initial", _frozen_mapping("history.initial", self.initial, "state"))
+        if self.road_height is not None:
+            object.__setattr__(self, "road_height", float(check_real("history.road_height", self.road_height)))
+
+    @classmethod
+    def rest(cls) -> "PlantHistory":
+        """Every state zero before t = 0 (the default)."""
+        return cls()
+
+    @classmethod
+    def constant(cls, state: Mapping, *, initial: Mapping | None = None) -> "PlantHistory":
+        """A constant state before t = 0 (a displaced vehicle released at t = 0)."""
+        return cls(kind="constant", state=state, initial=initial)
+
+    @classmethod
+    def from_function(cls, function: Callable, *, derivative: Callable | None = None,
+                      initial: Mapping | None = None) -> "PlantHistory":
+        """A given past ``X(t)``, ``t <= 0`` (see the class's parameters)."""
+        return cls(kind="function", function=function, derivative=derivative, initial=initial)
+
+    @classmethod
+    def equilibrium(cls, road_height: float, *, initial: Mapping | None = None) -> "PlantHistory":
+        """At rest in the loop's static equilibrium on a level road at `road_height`, m."""
+        return cls(kind="equilibrium", road_height=road_height, initial=initial)
+
+    @property
+    def is_rest(self) -> bool:
+        return self.kind == "rest" and not self.initial
+
+    def check(self, state_names: tuple) -> None:
+        """Refuse a state name the plant does not have (one line naming the entry)."""
+        for label, values in (("history.state", self.state), ("history.initial", self.initial)):
+            _named_values(label, values, state_names, "state")
+
+    def vector(self, state_names: tuple, values: Mapping | None) -> np.ndarray:
+        x = np.zeros(len(state_names))
+        for name, value in (values or {}).items():
+            x[state_names.index(name)] = value
+        return x
+
+    def sample(self, state_names: tuple, t: np.ndarray, *, second: bool) -> tuple:
+        """``(X, Xdot, Xddot or None)`` at times ``t <= 0``, each (len(t), n_states), for
+        every kind but ``"equilibrium"`` (whose state depends on the particle's gains)."""
+        t = np.asarray(t, dtype=float)
+        n = len(state_names)
+        if self.kind in ("rest", "constant"):
+            x = np.broadcast_to(self.vector(state_names, self.state), (t.size, n)).copy()
+            return x, np.zeros((t.size, n)), np.zeros((t.size, n)) if second else None
+        if self.kind != "function":
+            raise ParameterError(f"history.kind = {self.kind!r} is not allowed here: it needs the particle's gains")
+        x = np.asarray(self.function(t), dtype=float)
+        dx = np.asarray(self.derivative(t) if self.derivative is not None
+                        else _numeric_derivative(self.function, t), dtype=float)
+        ddx = _second_derivative(self.function, self.derivative, t) if second else None
+        for name, a in (("history.function", x), ("history.derivative", dx), ("history second derivative", ddx)):
+            if a is None:
+                continue
+            if a.shape != (t.size, n):
+                raise ParameterError(f"{name} returned shape {a.shape}, which is not allowed: must be "
+                                     f"({t.size}, {n}), one column per state ({', '.join(state_names)})")
+            if not np.all(np.isfinite(a)):
+                raise ParameterError(f"{name} returned a non-finite value, which is not allowed")
+        return x, dx, ddx
+
+    def initial_state(self, state_names: tuple, left: np.ndarray) -> np.ndarray:
+        """``X(0)``: the history's value at ``t = 0`` (`left`) with :attr:`initial`'s entries."""
+        x0 = np.array(left, dtype=float)
+        for name, value in (self.initial or {}).items():
+            x0[state_names.index(name)] = value
+        return x0
+
+    def to_dict(self) -> dict[str, object]:
+        return {"kind": self.kind, "state": None if self.state is None else dict(self.state),
+                "initial": None if self.initial is None else dict(self.initial),
+                "road_height_m": self.road_height}
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlantForceLaw:
+    """How a plant's actuator forces are formed, by the plant's names:
+    ``f_a(t) = sum_(j on a) limit_j(g_j y_j(t - tau_j)) + sum_i K_a,i X_i(t) + sum_c K_a,c r_c(t)``.
+
+    Parameters
+    ----------
+    force_limits : mapping of channel name -> float, optional
+        Saturation of a delayed channel's force, ``|g_j y_j(t - tau_j)| <= limit``, N (> 0).
+    state_feedback : mapping of actuator name -> (mapping of state name -> float), optional
+        Instantaneous linear state feedback ``K_a,i`` (N per m/s, N/m, N per rad/s, N/rad);
+        folded into the system matrix, so the step stays exact.
+    road_feedback : mapping of actuator name -> (mapping of contact node -> float), optional
+        Feed-forward of the road under each contact, N/m (a law designed in road-relative
+        coordinates needs it).
+
+    A limited channel and an instantaneous feedback on the same actuator are refused (the
+    limiter would bound the delayed part only).
+
+    Examples
+    --------
+    >>> PlantForceLaw(force_limits={"front": 2000.0}).is_linear
+    False
+    """
+
+    force_limits: Mapping = field(default_factory=dict)
+    state_feedback: Mapping = field(default_factory=dict)
+    road_feedback: Mapping = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        limits = _named_values("force_limits", self.force_limits, (), "channel")
+        for name, value in limits.items():
+            if not value > 0:
+                raise refuse(f"force_limits[{name!r}]", value, "must be > 0 (N)")
+        object.__setattr__(self, "force_limits", MappingProxyType(limits))
+        for label, what in (("state_feedback", "state"), ("road_feedback", "contact")):
+            rows = getattr(self, label)
+            if not isinstance(rows, Mapping):
+                raise refuse(label, rows, f"must be a mapping of actuator name -> (mapping of {what} name -> gain)")
+            checked = {}
+            for actuator, row in rows.items():
+                if not isinstance(actuator, str):
+                    raise refuse(f"{label}[{actuator!r}]", row, "keys must be actuator names")
+                checked[actuator] = _frozen_mapping(f"{label}[{actuator!r}]", row, what)
+            object.__setattr__(self, label, MappingProxyType(checked))
+
+    @classmethod
+    def from_gains(cls, plant, *, state_gain=None, road_gain=None,
+                   force_limits: Mapping | None = None) -> "PlantForceLaw":
+        """From the matrices ``K_x`` (n_actuators, n_states) and ``K_r`` (n_actuators,
+        n_contacts) of :meth:`Controller.plant_gains <tdsuspension.controllers.Controller.plant_gains>`."""
+        rows = {}
+        for label, gain, names in (("state_gain", state_gain, plant.state_names),
+                                   ("road_gain", road_gain, tuple(c.node for c in plant.contacts))):
+            if gain is None:
+                rows[label] = {}
+                continue
+            k = check_array(label, gain, ndim=2)
+            if k.shape != (len(plant.actuator_names), len(names)):
+                raise ParameterError(f"{label} of shape {k.shape} is not allowed: must be "
+                                     f"({len(plant.actuator_names)}, {len(names)}), one row per actuator")
+            rows[label] = {a: {n: float(v) for n, v in zip(names, k[i]) if v != 0.0}
+                           for i, a in enumerate(plant.actuator_names) if np.any(k[i])}
+        return cls(force_limits=dict(force_limits or {}), state_feedback=rows["state_gain"],
+                   road_feedback=rows["road_gain"])
+
+    @property
+    def is_linear(self) -> bool:
+        """True without a limiter."""
+        return not self.force_limits
+
+    @property
+    def has_feedback(self) -> bool:
+        """True with an instantaneous state or road feedback."""
+        return bool(self.state_feedback or self.road_feedback)
+
+    def gains(self, plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(K_x, K_r, limits)`` of `plant`: shapes (n_actuators, n_states),
+        (n_actuators, n_contacts), (n_channels,) (``inf``: no limit).
+
+        Raises
+        ------
+        ParameterError
+            For a name the plant does not have, or a limited channel on an actuator with an
+            instantaneous feedback.
+        """
+        actuators = plant.actuator_names
+        contacts = tuple(c.node for c in plant.contacts)
+        _named_values("force_limits", self.force_limits, plant.channel_names, "channel")
+        k_x = np.zeros((len(actuators), len(plant.state_names)))
+        k_r = np.zeros((len(actuators), len(contacts)))
+        for label, rows, names, k in (("state_feedback", self.state_feedback, plant.state_names, k_x),
+                                      ("road_feedback", self.road_feedback, contacts, k_r)):
+            for actuator, row in rows.items():
+                if actuator not in actuators:
+                    raise refuse(f"{label}[{actuator!r}]", dict(row),
+                                 f"the actuators of {plant.name!r} are {', '.join(actuators)}")
+                _named_values(f"{label}[{actuator!r}]", row, names, "state" if k is k_x else "contact")
+                for name, value in row.items():
+                    k[actuators.index(actuator), names.index(name)] = value
+        limits = np.full(len(plant.channel_names), math.inf)
+        for name, value in self.force_limits.items():
+            j = plant.channel_names.index(name)
+            actuator = plant.channels[j].actuator
+            if np.any(k_x[actuators.index(actuator)]) or np.any(k_r[actuators.index(actuator)]):
+                raise ParameterError(
+                    f"force_limits[{name!r}] = {value!r} is not allowed together with an instantaneous feedback "
+                    f"on actuator {actuator!r}: the limiter would bound the delayed part of its force only")
+            limits[j] = value
+        return k_x, k_r, limits
+
+    def to_dict(self) -> dict[str, object]:
+        return {"force_limits": dict(self.force_limits),
+                "state_feedback": {a: dict(r) for a, r in self.state_feedback.items()},
+                "road_feedback": {a: dict(r) for a, r in self.road_feedback.items()}}
 
 
 #: The step must resolve the road: ``omega_max * dt <= RESOLUTION`` for its fastest

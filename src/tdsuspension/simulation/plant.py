@@ -9,13 +9,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_choice, check_real
+from .._validation import check_choice, check_real, refuse
 from ..errors import ParameterError
 from ..limits import MAX_SIMULATION_STEPS
 from ..road import Road
-from .discretisation import HOLDS
+from .discretisation import HOLDS, _lags
 from .generic import LinearLoop, run_loop
-from .inputs import _numeric_derivative, check_step
+from .inputs import PlantForceLaw, PlantHistory, _numeric_derivative, check_step
 from .kernels import _kernel
 
 __all__ = ["PlantSimulationResult", "simulate_plant", "loop_verdicts", "SCREEN_METHODS"]
@@ -215,9 +215,19 @@ def _road_samples(road: Road, delay: float, n: int, dt: float, *,
     return r, rd, rdd
 
 
-def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index):
+def _closed_matrices(plant, k_x, k_r):
+    """``A``, ``E`` and the output rows with the instantaneous feedback ``f = K_x X + K_r r``
+    folded in (``A + B_x K_x``, ``E + B_x K_r``, ``C_y + D_y K_x``, ``F_y + D_y K_r``)."""
+    m = plant.matrices
+    b_x, d_y = np.asarray(m.B_x), np.asarray(m.D_y)
+    return (np.asarray(m.A) + b_x @ k_x, np.asarray(m.E) + b_x @ k_r, np.asarray(m.C_y) + d_y @ k_x,
+            np.asarray(m.F_y) + d_y @ k_r)
+
+
+def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index, k_x, k_r):
     """The plant as a :class:`LinearLoop` and the road's parts of the run."""
     m = plant.matrices
+    a, e_road, c_y, f_y = _closed_matrices(plant, k_x, k_r)
     delays = plant.contact_delays(speed)
     contacts = plant.contacts
     n_con = len(contacts)
@@ -232,9 +242,9 @@ def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index):
             udd[:, c] = 0.0 if rdd is None else rdd     # only the cubic hold reads the second rate
     actuators = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
     b = m.B_x[:, actuators]
-    e = np.hstack([m.E, m.E_dot]) if has_rate else np.asarray(m.E)
-    out_e = np.hstack([m.F_y, m.G_y]) if has_rate else np.asarray(m.F_y)
-    loop = LinearLoop(A=m.A, B=b, E=e, sensors=m.sensors, out_c=m.C_y[output_index],
+    e = np.hstack([e_road, m.E_dot]) if has_rate else e_road
+    out_e = np.hstack([f_y, m.G_y]) if has_rate else f_y
+    loop = LinearLoop(A=a, B=b, E=e, sensors=m.sensors, out_c=c_y[output_index],
                       out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold)
     values = np.hstack([u, ud]) if has_rate else u
     rates = np.hstack([ud, udd]) if has_rate else ud
@@ -244,9 +254,99 @@ def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index):
     return loop, road, delays, scale
 
 
+def _force_law(force_law, force_limits) -> PlantForceLaw:
+    if force_law is None:
+        return PlantForceLaw(force_limits={} if force_limits is None else force_limits)
+    if not isinstance(force_law, PlantForceLaw):
+        raise refuse("force_law", force_law, "must be a PlantForceLaw")
+    if force_limits:
+        raise refuse("force_limits", force_limits, "must not be given with force_law: put the limits in "
+                     "PlantForceLaw(force_limits=...)")
+    return force_law
+
+
+def _feedback_verdicts(plants, feedback, gains, delays) -> tuple[np.ndarray, tuple]:
+    """The stability screen of loops with an instantaneous feedback: the eigenvalues of
+    ``A + B_x K_x + sum_j g_j b_j c_j^T`` where every active channel is delay-free; a
+    delayed channel beside the feedback is refused (no analysis covers that loop here)."""
+    stable = np.zeros(gains.shape[0], dtype=bool)
+    for i in range(gains.shape[0]):
+        c = 0 if len(plants) == 1 else i
+        case, (k_x, _, _) = plants[c], feedback[c]
+        active = gains[i] != 0.0
+        if np.any(delays[i, active] > 0.0):
+            j = int(np.flatnonzero(active & (delays[i] > 0.0))[0])
+            raise ParameterError(
+                f"force_law.state_feedback is not allowed with check_stability=True beside the delayed channel "
+                f"{case.channel_names[j]!r} (gain {gains[i, j]!r}, delay {delays[i, j]!r} s): the stability screen "
+                "does not cover that loop; screen it and pass check_stability=False")
+        m = case.matrices
+        a = np.asarray(m.A) + np.asarray(m.B_x) @ k_x
+        for j, ch in enumerate(case.channels):
+            a += gains[i, j] * np.outer(np.asarray(m.B_x)[:, case.actuator_names.index(ch.actuator)],
+                                        np.asarray(m.sensors)[j])
+        stable[i] = bool(np.max(np.linalg.eigvals(a).real) < 0.0)
+    return stable, ("delay-free",) * gains.shape[0]
+
+
+def _equilibrium(loop: LinearLoop, gains: np.ndarray, limits: np.ndarray, height: float,
+                 n_contacts: int) -> np.ndarray:
+    """The loop's state at rest on a level road at `height` (m): ``A_cl X + E u = 0`` with
+    ``A_cl = A + sum_j g_j b_j c_j^T`` over the channels that do not saturate, the others
+    at their limit (an active set, grown until no free channel exceeds its limit)."""
+    u = loop.E[:, :n_contacts] @ np.full(n_contacts, height)
+    fixed: dict[int, float] = {}
+    for _ in range(gains.size + 1):
+        a = loop.A.copy()
+        rhs = -u
+        for j, gain in enumerate(gains):
+            if j in fixed:
+                rhs = rhs - loop.B[:, j] * fixed[j]
+            else:
+                a += gain * np.outer(loop.B[:, j], loop.sensors[j])
+        if not np.linalg.cond(a) < 1e14:
+            raise ParameterError(f"history = equilibrium(road_height={height!r}) is not allowed with gains "
+                                 f"{gains.tolist()}: the loop's static stiffness is singular (no equilibrium)")
+        x = np.linalg.solve(a, rhs)
+        force = gains * (loop.sensors @ x)
+        over = {j: math.copysign(limits[j], force[j]) for j in range(gains.size)
+                if j not in fixed and abs(force[j]) > limits[j]}
+        if not over:
+            return x
+        fixed.update(over)
+    raise ParameterError(f"history = equilibrium(road_height={height!r}) is not allowed with gains "
+                         f"{gains.tolist()}: no static state satisfies the force limits")
+
+
+def _history_nodes(history: PlantHistory, plant, loop: LinearLoop, gains, delays, limits):
+    """``run_loop``'s history (K, 3, offset + 1) of the measured signals and ``X(0)`` for
+    particles that share them, and the history's largest state (for the safety net)."""
+    if history.is_rest:
+        return None, None, 0.0
+    lags, _ = _lags(delays, loop.dt)
+    offset = int(lags.max()) + 1
+    t = -loop.dt * np.arange(offset, -1, -1, dtype=float)
+    n = loop.n_states
+    cubic = loop.hold == "cubic"
+    if history.kind == "equilibrium":
+        x_eq = _equilibrium(loop, gains[0], limits, history.road_height, len(plant.contacts))
+        x, xd, xdd = np.broadcast_to(x_eq, (t.size, n)), np.zeros((t.size, n)), np.zeros((t.size, n))
+    else:
+        x, xd, xdd = history.sample(plant.state_names, t, second=cubic)
+    past = np.zeros((loop.n_channels, 3, t.size))
+    past[:, 0] = loop.sensors @ x.T
+    past[:, 1] = loop.sensors @ xd.T
+    if cubic:
+        past[:, 2] = loop.sensors @ xdd.T
+    x0 = history.initial_state(plant.state_names, x[-1])
+    scale = float(max(np.max(np.abs(x)), np.max(np.abs(xd)), np.max(np.abs(x0))))
+    return past, x0, scale
+
+
 def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
                    speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
-                   force_limits: Mapping[str, float] | None = None, save_every: int = 1,
+                   force_limits: Mapping[str, float] | None = None, force_law: PlantForceLaw | None = None,
+                   history: PlantHistory | None = None, save_every: int = 1,
                    keep_states: bool = True, divergence_limit: float | None = None,
                    check_stability: bool = True) -> PlantSimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
@@ -274,7 +374,12 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     outputs : sequence of str, optional
         Output names of the plant (default all).
     force_limits : mapping of channel name -> float, optional
-        Saturation ``|f_j| <= limit``, N.
+        Saturation ``|f_j| <= limit``, N (short for ``PlantForceLaw(force_limits=...)``).
+    force_law : PlantForceLaw, optional
+        Force limits per channel and an instantaneous state and road feedback per actuator,
+        by the plant's names (default: the delayed channels alone).
+    history : PlantHistory, optional
+        The state before t = 0 (default rest; see ``docs/simulation.md``).
     save_every : int
     keep_states : bool
     divergence_limit : float, optional
@@ -292,7 +397,9 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     ------
     ParameterError
         For a road without a profile for a track, an unknown output, a delay shorter than
-        `dt` with a nonzero gain, plants of different structure.
+        `dt` with a nonzero gain, plants of different structure, a name of `force_law` or
+        `history` the plant does not have, an instantaneous feedback beside a delayed
+        channel with `check_stability`, an equilibrium history without equilibrium.
     """
     from ..frequency import DEFAULT_SPEED
     from ..plant import Plant
@@ -343,33 +450,46 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0")
     if len(plants) > 1 and g.shape[0] != len(plants):
         raise ParameterError(f"{g.shape[0]} particles are not allowed with {len(plants)} plants: one each")
-    limits = np.full(k, math.inf)
-    for name, value in dict(force_limits or {}).items():
-        check_choice("force_limits", name, first.channel_names)
-        limits[first.channel_names.index(name)] = check_real(f"force_limits[{name!r}]", value, positive=True)
+    law = _force_law(force_law, force_limits)
+    history = PlantHistory() if history is None else history
+    if not isinstance(history, PlantHistory):
+        raise refuse("history", history, "must be a PlantHistory")
+    history.check(first.state_names)
+    feedback = [law.gains(case) for case in plants]
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
-    if check_stability:
+    if check_stability and law.has_feedback:
+        stable, methods = _feedback_verdicts(plants, feedback, g, tau)
+    elif check_stability:
         stable, methods = loop_verdicts(plants, g, tau)
     else:
         stable, methods = np.ones(p_total, dtype=bool), ()
     out = np.zeros((p_total, len(names), n_save))
     states = np.zeros((p_total, n_save, 2 * first.n_dof)) if keep_states else None
     diverged = np.full(p_total, -1, dtype=np.int64)
-    groups = [np.flatnonzero(stable)] if len(plants) == 1 else [np.array([i]) if stable[i] else
-                                                                np.zeros(0, dtype=np.int64) for i in range(p_total)]
+    if len(plants) == 1:
+        runs = [(0, np.flatnonzero(stable))]
+    else:
+        runs = [(i, np.array([i])) for i in range(p_total) if stable[i]]   # an unstable loop is never run
+    if history.kind == "equilibrium":     # every distinct gain setting its own equilibrium
+        runs = [(c, rows[same == u]) for c, rows in runs if rows.size
+                for same in [np.unique(g[rows], axis=0, return_inverse=True)[1].ravel()]
+                for u in range(int(same.max()) + 1)]
     contact_delays = first.contact_delays(speed)
-    for case, rows in zip(plants, groups):
-        if rows.size == 0:      # an unstable loop is reported, never simulated
+    for c, rows in runs:
+        if rows.size == 0:
             continue
+        case = plants[c]
+        k_x, k_r, limits = feedback[c]
         loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, n_nodes=node_time.size,
-                                                            speed=speed, output_index=index)
+                                                            speed=speed, output_index=index, k_x=k_x, k_r=k_r)
+        past, x0, history_scale = _history_nodes(history, case, loop, g[rows], tau[rows], limits)
         limit = (divergence_limit if divergence_limit is not None
-                 else _DIVERGENCE_FACTOR * max(scale, 1e-12))
+                 else _DIVERGENCE_FACTOR * max(scale, history_scale, 1e-12))
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
-                       out_road=parts[2], limit=limit, force_limits=limits, save_every=save_every,
-                       keep_states=keep_states)
+                       out_road=parts[2], limit=limit, force_limits=limits, history=past, x_init=x0,
+                       save_every=save_every, keep_states=keep_states)
         if rows.size == p_total:    # the whole batch in one run: its arrays are the result's
             out, diverged, states = res.outputs, res.diverged, res.states
             continue
