@@ -1,9 +1,11 @@
-"""The half car against jitcdde at equal accuracy: one delayed channel, then two, both
-with the wheelbase delay (the rear wheel sees the front wheel's road later).
+"""The half and full car against jitcdde at equal accuracy: one delayed channel, two,
+then four, all with the wheelbase delay (the rear wheels see the front wheels' road later).
 
 Problem: the half-car preset at 15 m/s on an ISO 8608 class C road (100 sines), 10 s,
 rest history; channel ``front`` (g = 4000 N/m, tau = 0.12 s) alone, then with ``rear``
-(g = -3000 N/m, tau = 0.0731 s). The rear contact's delay is 0.187 s.
+(g = -3000 N/m, tau = 0.0731 s); the rear contact's delay is 0.187 s. Then the full-car
+preset (14 states) with its four corners' channels (gains 3000, -2000, 2500, 1500 N/m,
+delays 0.1, 0.0457, 0.0833, 0.151 s) on the same road for both tracks.
 
 * Reference: the method of steps of the tests (``tests/dde_reference.py``: scipy's DOP853
   at rtol = 1e-11, atol = 1e-14 between the propagated start discontinuities; jitcdde's
@@ -21,6 +23,10 @@ rest history; channel ``front`` (g = 4000 N/m, tau = 0.12 s) alone, then with ``
   call against 40 jitcdde runs of the same module (the gains are its control parameters;
   its delays must be numbers for it to step on the start discontinuities), each at its
   setting for the looser target.
+* jitcdde's ``step_on_discontinuities`` adds each distinct delay to the time it has
+  reached (with delays 0.0731 and 0.12 s it stops at 0.0731 and 0.1931 s, not on 0.12 s),
+  then forgets the past older than its largest delay; its ``max_delay`` is raised to the
+  sum of the distinct delays so the grid samples before that time can still be read.
 
 Run: ``OPENBLAS_NUM_THREADS=1 python -W ignore benchmarks/bench_plant_dde.py`` (needs
 ``pip install -e ".[bench]"``). It prints ratios, it asserts nothing.
@@ -34,7 +40,7 @@ import time
 
 import numpy as np
 
-from tdsuspension.models import half_car
+from tdsuspension.models import full_car, half_car
 from tdsuspension.road import RandomRoad
 from tdsuspension.simulation import simulate_plant
 
@@ -42,8 +48,10 @@ DURATION = 10.0
 SPEED = 15.0
 GRID = np.round(np.arange(0, DURATION + 1e-9, 0.01), 10)
 ROAD = RandomRoad.iso8608("C", SPEED, seed=1, n_intervals=100)
-CASES = {"one channel": {"front": (4000.0, 0.12)},
-         "two channels": {"front": (4000.0, 0.12), "rear": (-3000.0, 0.0731)}}
+CASES = {"half car, one channel": (half_car, {"front": (4000.0, 0.12)}),
+         "half car, two channels": (half_car, {"front": (4000.0, 0.12), "rear": (-3000.0, 0.0731)}),
+         "full car, four channels": (full_car, {"front_left": (3000.0, 0.1), "front_right": (-2000.0, 0.0457),
+                                                "rear_left": (2500.0, 0.0833), "rear_right": (1500.0, 0.151)})}
 TARGETS = (1e-4, 1e-6)
 STEPS = {"linear": (2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5),
          "cubic": (5e-3, 2.5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)}
@@ -65,8 +73,8 @@ def error(x, ref):
     return float(np.max(np.sqrt(np.mean((x - ref) ** 2, axis=0)) / np.sqrt(np.mean(ref ** 2, axis=0))))
 
 
-def plant_of(settings):
-    plant = half_car()
+def plant_of(make, settings):
+    plant = make()
     for name, (gain, delay) in settings.items():
         plant = plant.with_channel(name, gain=gain, delay=delay)
     return plant
@@ -77,6 +85,23 @@ def ours(plant, dt, hold, gains=None, delays=None):
     res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold, gains=gains,
                          delays=delays, outputs=[], save_every=every, check_stability=False)
     return res.states
+
+
+def _keeping_past(base):
+    """jitcdde with ``max_delay`` at least ``keep`` s (its own value is the largest delay)."""
+
+    class KeepingPast(base):
+        keep = 0.0
+
+        @property
+        def max_delay(self):
+            return max(self.keep, base.max_delay.fget(self))
+
+        @max_delay.setter
+        def max_delay(self, value):
+            base.max_delay.fset(self, value)
+
+    return KeepingPast
 
 
 class Jitcdde:
@@ -110,7 +135,12 @@ class Jitcdde:
                                                            for k in range(n) if sensors[j, k] != 0)
             rhs.append(expr)
         self.n = n
-        self.dde = jitcdde(rhs, verbose=False, control_pars=self.gains)
+        # step_on_discontinuities ends at the sum of the distinct delays and then forgets
+        # the past older than max_delay, which it recomputes from the delays (a max_delay
+        # given to the constructor is dropped): a floor keeps what the early samples need
+        delays = sorted({float(ch.delay) for ch in plant.channels if ch.delay > 0})
+        self.dde = _keeping_past(jitcdde)(rhs, verbose=False, control_pars=self.gains)
+        self.dde.keep = sum(delays)
         t0 = time.perf_counter()
         # jitcdde builds its C module with setuptools in the working directory, which would
         # read this project's pyproject.toml
@@ -159,10 +189,11 @@ def cheapest(rows, target):
 
 
 def main():
-    print(f"half car, {SPEED:g} m/s, ISO 8608 class C ({len(ROAD.sinusoids())} sines), {DURATION:g} s, "
-          f"rest history; rear contact delay {half_car().contact_delays(SPEED)[1]:.4g} s")
-    for label, settings in CASES.items():
-        plant = plant_of(settings)
+    print(f"{SPEED:g} m/s, ISO 8608 class C ({len(ROAD.sinusoids())} sines), {DURATION:g} s, "
+          f"rest history; rear contact delay {half_car().contact_delays(SPEED)[1]:.4g} s (half car), "
+          f"{full_car().contact_delays(SPEED)[2]:.4g} s (full car)")
+    for label, (make, settings) in CASES.items():
+        plant = plant_of(make, settings)
         g0 = np.array([c.gain for c in plant.channels])
         tau0 = np.array([c.delay for c in plant.channels])
         print(f"\n== {label}: " + ", ".join(f"{n} g = {g:g}, tau = {d:g} s" for n, (g, d) in settings.items()))
