@@ -12,12 +12,23 @@ from tdsuspension.simulation import PlantForceLaw, PlantHistory, Simulator, simu
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
 SPEED = 15.0
 DURATION = 2.0
+# The reference's own error (largest state's max |X - X_ref| over max |X_ref| on the 0.05 s
+# grid, against DOP853 at rtol = 1e-12, atol = 1e-15): at TIGHT it is 1.7e-9 (half car, one
+# channel), 2.7e-9 (two) and 1.3e-9 (full car, four) over DURATION, 700 times below the
+# tightest assertion (2e-6), and 2.0e-9 for the function history over HISTORY_DURATION
+# (its check: 2e-5); at LOOSE it is 3.7e-8 for the state feedback, 500 times below its 2e-5
+# (the function history's 2.6e-7 there would be too close).
+TIGHT = {"rtol": 1e-9, "atol": 1e-12}
+LOOSE = {"rtol": 1e-8, "atol": 1e-11}
+# the history's effect is at the start: 0.6 s holds five front-channel delays and three
+# wheelbase delays
+HISTORY_DURATION = 0.6
 _REFERENCES = {}
 
 
 def _reference(plant, road, speed, t_end):
     """The plant's DDE by the method of steps: every channel its own delay, every contact
-    its track's road delayed by the wheelbase."""
+    its track's road delayed by the wheelbase (cached: several tests share a case)."""
     m = plant.matrices
     delays = plant.contact_delays(speed)
     lines = road.sinusoids()
@@ -34,7 +45,7 @@ def _reference(plant, road, speed, t_end):
     key = (plant.name, tuple((c.gain, c.delay) for c in plant.channels), speed, t_end)
     if key not in _REFERENCES:
         _REFERENCES[key] = method_of_steps(m.A, plant.delayed_matrices(), e, [c.delay for c in plant.channels],
-                                           inputs, t_end, rtol=1e-10, atol=1e-13)
+                                           inputs, t_end, **TIGHT)
     return _REFERENCES[key]
 
 
@@ -222,29 +233,42 @@ def test_plant_history_names_the_plants_states():
     assert names[6] == "body_displacement" and names[7] == "body_pitch_angle"
 
 
+def _history_x0():
+    x0 = _past(0.0).copy()
+    x0[5] = -0.01                                  # the jump of rear_wheel_displacement
+    return x0
+
+
+@pytest.fixture(scope="module")
+def history_reference():
+    """The half car with the front channel from the past `_past` and the jump, by the
+    method of steps (one run for both holds)."""
+    plant = _channels(half_car(), HALF_ONE)
+    m = plant.matrices
+    lines = ROAD.sinusoids()
+    delays = plant.contact_delays(SPEED)
+    return method_of_steps(m.A, plant.delayed_matrices(), m.E, [c.delay for c in plant.channels],
+                           lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
+                           @ lines.amplitude, HISTORY_DURATION, history=_past, x0=_history_x0(), **TIGHT)
+
+
 @pytest.mark.parametrize("hold, dt, tolerance", [("cubic", 2e-3, 2e-5), ("linear", 1e-3, 3e-3)])
-def test_function_history_against_method_of_steps(hold, dt, tolerance):
+def test_function_history_against_method_of_steps(hold, dt, tolerance, history_reference):
     """A non-rest past with a jump at t = 0, one delayed channel and the wheelbase delay."""
     plant = _channels(half_car(), HALF_ONE)
     assert np.max(plant.contact_delays(SPEED)) > 0.1
     jump = {"rear_wheel_displacement": -0.01}
     history = PlantHistory.from_function(lambda t: _past(t), initial=jump)
-    x0 = _past(0.0).copy()
-    x0[5] = -0.01
-    m = plant.matrices
-    lines = ROAD.sinusoids()
-    delays = plant.contact_delays(SPEED)
-    reference = method_of_steps(m.A, plant.delayed_matrices(), m.E, [c.delay for c in plant.channels],
-                                lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
-                                @ lines.amplitude, DURATION, history=_past, x0=x0, rtol=1e-10, atol=1e-13)
-    res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold, history=history)
+    x0 = _history_x0()
+    reference = history_reference
+    run = {"duration": HISTORY_DURATION, "dt": dt, "speed": SPEED, "hold": hold}
+    res = simulate_plant(plant, ROAD, history=history, **run)
     np.testing.assert_array_equal(res.states[0, 0], x0)
     err = _state_error(res, reference, start=1)     # the reference gives the history's side at t = 0
     assert err < tolerance, err
-    rest = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold)
+    rest = simulate_plant(plant, ROAD, **run)
     assert _state_error(rest, reference, start=1) > 100 * tolerance       # the history is in play
-    no_jump = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold,
-                             history=PlantHistory.from_function(_past))
+    no_jump = simulate_plant(plant, ROAD, history=PlantHistory.from_function(_past), **run)
     assert _state_error(no_jump, reference, start=1) > 100 * tolerance    # and so is the jump
 
 
@@ -318,7 +342,7 @@ def test_state_feedback_against_method_of_steps():
     reference = method_of_steps(np.asarray(m.A) + b_x @ k_x, plant.delayed_matrices(), np.asarray(m.E) + b_x @ k_r,
                                 [c.delay for c in plant.channels],
                                 lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
-                                @ lines.amplitude, DURATION, rtol=1e-10, atol=1e-13)
+                                @ lines.amplitude, DURATION, **LOOSE)
     res = simulate_plant(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic", force_law=law,
                          check_stability=False)
     assert _state_error(res, reference) < 2e-5
