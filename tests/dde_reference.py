@@ -34,7 +34,7 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
     x0 = history(0.0) if x0 is None else np.asarray(x0, float)
     E = np.asarray(E, float)
     forcing = (lambda t: E * road(t)) if E.ndim == 1 else (lambda t: E @ np.asarray(road(t), float))
-    pieces = []  # (t0, t1, dense)
+    pieces = []  # (t1, step ends, steps' (t_old, h, y_old, reversed F))
     starts = []
 
     def state(t):
@@ -43,8 +43,8 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         i = bisect.bisect_right(starts, t + 1e-15) - 1
         if i < 0:
             raise ValueError(t)
-        t0, t1, sol = pieces[i]
-        return sol(min(t, t1))
+        t1, ends, steps = pieces[i]
+        return _dop853_at(ends, steps, min(t, t1))
 
     marks = {0.0, t_end}
     if active:
@@ -72,7 +72,22 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         if t1 - t0 < 1e-12:
             continue
         sol = solve_ivp(rhs, (t0, t1), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
-        pieces.append((t0, t1, sol.sol))
+        pieces.append((t1, list(sol.sol.ts), [(float(d.t_old), float(d.h), d.y_old, d.F[::-1])
+                                               for d in sol.sol.interpolants]))
         starts.append(t0)
         x = sol.y[:, -1]
     return state
+
+
+def _dop853_at(ends, steps, t):
+    """scipy's DOP853 dense output at one time, the same operations as its OdeSolution
+    (the step found as its searchsorted on the left, Horner in x and 1 - x) without the
+    per-call array checks: the delayed states are most of the reference's work."""
+    segment = min(max(bisect.bisect_left(ends, t) - 1, 0), len(steps) - 1)
+    t_old, h, y_old, coefficients = steps[segment]
+    x = (t - t_old) / h
+    y = coefficients[0] * x
+    for i, f in enumerate(coefficients[1:], start=1):
+        y += f
+        y *= x if i % 2 == 0 else 1 - x
+    return y + y_old
