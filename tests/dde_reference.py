@@ -80,14 +80,16 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
 
 
 def _dop853_at(ends, steps, t):
-    """scipy's DOP853 dense output at one time, the same operations as its OdeSolution
-    (the step found as its searchsorted on the left, Horner in x and 1 - x) without the
-    per-call array checks: the delayed states are most of the reference's work."""
+    """scipy's DOP853 dense output at one time (the step found as OdeSolution does, its
+    nested form ``(((F6 x + F5)(1 - x) + F4) x + ...) x + y_old`` expanded into one weighted
+    sum of the rows: the same polynomial to rounding, one matrix product instead of
+    thirteen array operations; the delayed states are most of the reference's work)."""
     segment = min(max(bisect.bisect_left(ends, t) - 1, 0), len(steps) - 1)
     t_old, h, y_old, coefficients = steps[segment]
     x = (t - t_old) / h
-    y = coefficients[0] * x
-    for i, f in enumerate(coefficients[1:], start=1):
-        y += f
-        y *= x if i % 2 == 0 else 1 - x
-    return y + y_old
+    weights = [0.0] * len(coefficients)
+    w = 1.0
+    for i in range(len(coefficients) - 1, -1, -1):
+        w *= x if i % 2 == 0 else 1.0 - x
+        weights[i] = w
+    return y_old + np.dot(weights, coefficients)
