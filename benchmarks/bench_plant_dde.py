@@ -136,8 +136,8 @@ class Jitcdde:
             rhs.append(expr)
         self.n = n
         # step_on_discontinuities ends at the sum of the distinct delays and then forgets
-        # the past older than max_delay, which it recomputes from the delays (a max_delay
-        # given to the constructor is dropped): a floor keeps what the early samples need
+        # the past older than max_delay, which it first recomputes from the delays (so a
+        # max_delay given to the constructor is lost): a floor keeps what the early samples need
         delays = sorted({float(ch.delay) for ch in plant.channels if ch.delay > 0})
         self.dde = _keeping_past(jitcdde)(rhs, verbose=False, control_pars=self.gains)
         self.dde.keep = sum(delays)
