@@ -11,7 +11,7 @@ from tdsuspension import ParameterError
 from tdsuspension.frequency import plant_transfer_function
 from tdsuspension.models import quarter_car
 from tdsuspension.road import HarmonicRoad
-from tdsuspension.simulation import simulate_plant
+from tdsuspension.simulation import PlantForceLaw, simulate_plant
 
 ROAD = HarmonicRoad(amplitude=0.05, omega=6.6)
 
@@ -31,7 +31,8 @@ def _gain(plant, *, damping=0.0, stiffness=0.0):
 def test_a_state_feedback_equal_to_a_damper_and_a_spring_gives_the_stiffer_vehicle(hold):
     plant = quarter_car()
     k_x = _gain(plant, damping=700.0, stiffness=3000.0)
-    with_feedback = simulate_plant(plant, ROAD, duration=3.0, dt=2e-3, hold=hold, state_gain=k_x)
+    with_feedback = simulate_plant(plant, ROAD, duration=3.0, dt=2e-3, hold=hold,
+                                   force_law=PlantForceLaw.from_gains(plant, state_gain=k_x))
     values = plant.parameters()
     built = plant.with_values({"c2": values["c2"] + 700.0, "k2": values["k2"] + 3000.0})
     reference = simulate_plant(built, ROAD, duration=3.0, dt=2e-3, hold=hold)
@@ -51,7 +52,8 @@ def test_a_road_feed_forward_reaches_the_frequency_domain_steady_state():
     k_x = _gain(plant, damping=2000.0)
     k_r = np.array([[-5000.0]] + [[0.0]] * (len(plant.actuators) - 1))
     period = 2 * math.pi / ROAD.omega
-    result = simulate_plant(plant, ROAD, duration=12.0, dt=1e-3, state_gain=k_x, road_gain=k_r)
+    result = simulate_plant(plant, ROAD, duration=12.0, dt=1e-3,
+                            force_law=PlantForceLaw.from_gains(plant, state_gain=k_x, road_gain=k_r))
     settle = 12.0 - 8 * period
     window = result.time >= settle
     h = plant_transfer_function(plant, [ROAD.omega], outputs=["body_acceleration", "actuator_force"],
@@ -65,7 +67,8 @@ def test_a_road_feed_forward_reaches_the_frequency_domain_steady_state():
 def test_an_unstable_state_feedback_is_reported_and_not_simulated():
     plant = quarter_car()
     k_x = _gain(plant, damping=-5000.0)      # a negative damper: the body-wheel mode grows
-    result = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, state_gain=k_x)
+    result = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3,
+                            force_law=PlantForceLaw.from_gains(plant, state_gain=k_x))
     assert not bool(result.stable[0]) and not bool(result.simulated[0])
     assert result.stability_method == ("delay-free",)
     assert np.all(result.outputs["body_acceleration"] == 0.0)
@@ -75,22 +78,26 @@ def test_an_unstable_state_feedback_is_reported_and_not_simulated():
     ({"state_gain": np.zeros((1, 3))}, "state_gain of shape (1, 3) is not allowed"),
     ({"road_gain": np.zeros((1, 2))}, "road_gain of shape (1, 2) is not allowed"),
     ({"state_gain": "x"}, "state_gain"),
-    ({"state_gain": "K", "force_limits": {"suspension": 100.0}}, "force_limits are not allowed with state_gain"),
-    ({"state_gain": "K", "gains": [1000.0], "delays": [0.05]}, "not allowed with a delayed channel"),
+    ({"state_gain": "K", "force_limits": {"suspension": 100.0}}, "is not allowed together with an instantaneous "
+                                                                "feedback on actuator 'suspension'"),
+    ({"state_gain": "K", "gains": [1000.0], "delays": [0.05]}, "not allowed with check_stability=True beside the "
+                                                               "delayed channel 'suspension'"),
 ])
 def test_bad_state_feedback_is_refused(options, fragment):
     plant = quarter_car()
     if isinstance(options.get("state_gain"), str) and options["state_gain"] == "K":
         options = {**options, "state_gain": _gain(plant, damping=100.0)}
+    run = {k: options.pop(k) for k in ("gains", "delays") if k in options}
     with pytest.raises(ParameterError) as err:
-        simulate_plant(plant, ROAD, duration=0.5, dt=1e-3, **options)
+        law = PlantForceLaw.from_gains(plant, **options)
+        simulate_plant(plant, ROAD, duration=0.5, dt=1e-3, force_law=law, **run)
     assert fragment in str(err.value)
 
 
 def test_zero_feedback_is_the_plain_run():
     plant = quarter_car()
     plain = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3)
-    zero = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, state_gain=np.zeros((1, 4)),
-                          road_gain=np.zeros((1, 1)), force_limits={"suspension": 50.0})
+    zero = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, force_law=PlantForceLaw.from_gains(
+        plant, state_gain=np.zeros((1, 4)), road_gain=np.zeros((1, 1)), force_limits={"suspension": 50.0}))
     for name, y in plain.outputs.items():
         np.testing.assert_array_equal(zero.outputs[name], y)

@@ -518,7 +518,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     """
     from .controllers.laws import _check_plant
     from .scenarios import check_window, transient_note
-    from .simulation import check_step, simulate_plant
+    from .simulation import PlantForceLaw, check_step, simulate_plant
 
     _check_plant(plant)
     option_names = dict(option_names or {})
@@ -561,9 +561,9 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
             k_x, k_r = gains[name]
             limits = ({c.name: ctrl.force_limit for c in loop.channels if c.gain != 0}
                       if ctrl.force_limit != math.inf else None)
+            law = PlantForceLaw.from_gains(loop, state_gain=k_x, road_gain=k_r, force_limits=limits)
             result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
-                                    force_limits=limits, state_gain=k_x, road_gain=k_r, keep_states=False,
-                                    check_stability=False)
+                                    force_law=law, keep_states=False, check_stability=False)
             metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
                        "with_transient": _plant_metrics(result, quantities + forces, settle=0.0)}
             if not bool(result.bounded[0]):

@@ -9,19 +9,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_choice, check_real
+from .._validation import check_choice, check_real, refuse
 from ..errors import ParameterError
 from ..limits import MAX_SIMULATION_STEPS
 from ..road import Road
 from ..stability.screen import SCREEN_METHODS, screen_loops
-from .discretisation import HOLDS
+from .discretisation import HOLDS, _lags
 from .generic import LinearLoop, run_loop
-from .inputs import _numeric_derivative, check_step
+from .inputs import PlantForceLaw, PlantHistory, _numeric_derivative, check_step
+from .kernels import _kernel
 
 __all__ = ["PlantSimulationResult", "simulate_plant", "loop_verdicts", "SCREEN_METHODS"]
 
 #: The safety net's bound relative to the input (as for the paper's model).
 _DIVERGENCE_FACTOR = 1.0e6
+
+#: Samples per block of the rotation that samples a sum of sinusoids (as the paper's run).
+_ROTATION_BLOCK = 256
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,89 +139,74 @@ def loop_verdicts(plants, gains: np.ndarray, delays: np.ndarray) -> tuple[np.nda
     return screen.stable, screen.method
 
 
-def _state_feedback(plant, state_gain, road_gain) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(K_x, K_r)`` checked against `plant`, or None when both are absent or zero."""
-    from .._validation import check_array
+def _road_samples(road: Road, delay: float, n: int, dt: float, *,
+                  second: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Displacement and its first (and, with `second`, second) rate at ``t_k = k dt - delay``,
+    ``k = 0 .. n-1``.
 
-    if state_gain is None and road_gain is None:
-        return None
-    shapes = {"state_gain": (len(plant.actuators), 2 * plant.n_dof),
-              "road_gain": (len(plant.actuators), len(plant.contacts))}
-    gains = {}
-    for name, value in (("state_gain", state_gain), ("road_gain", road_gain)):
-        arr = np.zeros(shapes[name]) if value is None else np.asarray(check_array(name, value, ndim=2), dtype=float)
-        if arr.shape != shapes[name]:
-            raise ParameterError(f"{name} of shape {arr.shape} is not allowed: must be {shapes[name]} (one row "
-                                 f"per actuator of {plant.name!r})")
-        gains[name] = arr
-    if not (np.any(gains["state_gain"]) or np.any(gains["road_gain"])):
-        return None
-    return gains["state_gain"], gains["road_gain"]
-
-
-def _state_feedback_verdicts(plants, gains, delays, k_x) -> tuple[np.ndarray, tuple]:
-    """Eigenvalues of ``A + B_x K_x + sum_j A_j`` per particle (no channel may be delayed)."""
-    stable = np.zeros(gains.shape[0], dtype=bool)
-    for i in range(gains.shape[0]):
-        case = plants[0] if len(plants) == 1 else plants[i]
-        if np.any((gains[i] != 0.0) & (delays[i] > 0.0)):
-            raise ParameterError("state_gain is not allowed with a delayed channel (nonzero gain and delay) when "
-                                 "check_stability is True: the stability screen is for delay-free state feedback")
-        for j, name in enumerate(case.channel_names):
-            case = case.with_channel(name, gain=float(gains[i, j]), delay=float(delays[i, j]))
-        m = case.matrices
-        a = np.asarray(m.A, dtype=float) + np.asarray(m.B_x, dtype=float) @ k_x
-        a = a + sum((np.asarray(a_j, dtype=float) for a_j in case.delayed_matrices()), np.zeros_like(a))
-        stable[i] = bool(np.max(np.linalg.eigvals(a).real) < 0.0)
-    return stable, ("delay-free",) * gains.shape[0]
-
-
-def _road_samples(road: Road, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Displacement and its first two rates at times `t` (exact for sums of sinusoids and
-    roads with a ``velocity``; central differences otherwise)."""
+    A sum of sinusoids is sampled by rotation (:func:`~.kernels._sinusoid_loop`; the delay is
+    a phase shift ``-omega delay`` of every line, and the rates are the sum of amplitude
+    ``a omega`` shifted by a quarter period); a road with a ``velocity`` exactly, its second
+    rate by central differences; other roads by central differences of the displacement.
+    """
     if road.has_spectrum:
         lines = road.sinusoids()
-        return tuple(lines.evaluate(t, derivative=k) for k in range(3))
+        sample = _kernel("sinusoids")
+        phase = np.ascontiguousarray(lines.phase - lines.omega * delay)
+        r, rd = np.empty(n), np.empty(n)
+        sample(lines.omega, lines.amplitude, phase, dt, _ROTATION_BLOCK, r, rd)
+        rdd = None
+        if second:
+            rdd, spare = np.empty(n), np.empty(n)
+            sample(lines.omega, np.ascontiguousarray(lines.amplitude * lines.omega), phase + 0.5 * math.pi, dt,
+                   _ROTATION_BLOCK, spare, rdd)
+        return r, rd, rdd
+    t = np.arange(n) * dt - delay
     r = np.asarray(road.displacement(t), dtype=float)
     velocity = getattr(road, "velocity", None)
     if callable(velocity):
         rd = np.asarray(velocity(t), dtype=float)
-        rdd = _numeric_derivative(velocity, t)
+        rdd = _numeric_derivative(velocity, t) if second else None
     else:
         rd = _numeric_derivative(road.displacement, t)
-        rdd = _numeric_derivative(lambda s: _numeric_derivative(road.displacement, s), t)
+        rdd = _numeric_derivative(lambda s: _numeric_derivative(road.displacement, s), t) if second else None
+    for name, a in (("displacement", r), ("velocity", rd), ("acceleration", rdd)):
+        if a is not None and (a.shape != (n,) or not np.all(np.isfinite(a))):
+            raise ParameterError(f"road is not allowed: its {name} must be finite at every node")
     return r, rd, rdd
 
 
-def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index, state_feedback=None):
-    """The plant as a :class:`LinearLoop` and the road's parts of the run (with an
-    instantaneous ``f = K_x X + K_r r`` folded into its matrices)."""
+def _closed_matrices(plant, k_x, k_r):
+    """``A``, ``E`` and the output rows with the instantaneous feedback ``f = K_x X + K_r r``
+    folded in (``A + B_x K_x``, ``E + B_x K_r``, ``C_y + D_y K_x``, ``F_y + D_y K_r``)."""
     m = plant.matrices
+    b_x, d_y = np.asarray(m.B_x), np.asarray(m.D_y)
+    return (np.asarray(m.A) + b_x @ k_x, np.asarray(m.E) + b_x @ k_r, np.asarray(m.C_y) + d_y @ k_x,
+            np.asarray(m.F_y) + d_y @ k_r)
+
+
+def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index, k_x, k_r):
+    """The plant as a :class:`LinearLoop` and the road's parts of the run."""
+    m = plant.matrices
+    a, e_road, c_y, f_y = _closed_matrices(plant, k_x, k_r)
     delays = plant.contact_delays(speed)
     contacts = plant.contacts
     n_con = len(contacts)
     has_rate = bool(np.any(m.E_dot))
-    u = np.empty((node_time.size, n_con))
+    u = np.empty((n_nodes, n_con))
     ud = np.empty_like(u)
-    udd = np.empty_like(u)
+    udd = np.empty_like(u) if has_rate else None
     for c, (contact, d) in enumerate(zip(contacts, delays)):
-        u[:, c], ud[:, c], udd[:, c] = _road_samples(roads[contact.track], node_time - d)
+        r, rd, rdd = _road_samples(roads[contact.track], float(d), n_nodes, dt, second=has_rate and hold == "cubic")
+        u[:, c], ud[:, c] = r, rd
+        if has_rate:
+            udd[:, c] = 0.0 if rdd is None else rdd     # only the cubic hold reads the second rate
     actuators = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
     b = m.B_x[:, actuators]
-    e = np.hstack([m.E, m.E_dot]) if has_rate else np.asarray(m.E)
-    out_e = np.hstack([m.F_y, m.G_y]) if has_rate else np.asarray(m.F_y)
-    a_matrix, out_c, out_e = np.asarray(m.A, dtype=float), np.asarray(m.C_y, dtype=float)[output_index], \
-        np.array(out_e, dtype=float)[output_index]
-    if state_feedback is not None:
-        k_x, k_r = state_feedback
-        b_x, d_y = np.asarray(m.B_x, dtype=float), np.asarray(m.D_y, dtype=float)[output_index]
-        a_matrix = a_matrix + b_x @ k_x
-        e = np.array(e, dtype=float)
-        e[:, :n_con] += b_x @ k_r
-        out_c = out_c + d_y @ k_x
-        out_e[:, :n_con] += d_y @ k_r
-    loop = LinearLoop(A=a_matrix, B=b, E=e, sensors=m.sensors, out_c=out_c,
-                      out_d=m.D_y[output_index][:, actuators], out_e=out_e, dt=dt, hold=hold)
+    e = np.hstack([e_road, m.E_dot]) if has_rate else e_road
+    out_e = np.hstack([f_y, m.G_y]) if has_rate else f_y
+    loop = LinearLoop(A=a, B=b, E=e, sensors=m.sensors, out_c=c_y[output_index],
+                      out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold)
     values = np.hstack([u, ud]) if has_rate else u
     rates = np.hstack([ud, udd]) if has_rate else ud
     road = (loop.road_term(values, rates), loop.signal_road_parts(values, rates, None),
@@ -226,11 +215,101 @@ def _loop_and_road(plant, roads, *, dt, hold, node_time, speed, output_index, st
     return loop, road, delays, scale
 
 
+def _force_law(force_law, force_limits) -> PlantForceLaw:
+    if force_law is None:
+        return PlantForceLaw(force_limits={} if force_limits is None else force_limits)
+    if not isinstance(force_law, PlantForceLaw):
+        raise refuse("force_law", force_law, "must be a PlantForceLaw")
+    if force_limits:
+        raise refuse("force_limits", force_limits, "must not be given with force_law: put the limits in "
+                     "PlantForceLaw(force_limits=...)")
+    return force_law
+
+
+def _feedback_verdicts(plants, feedback, gains, delays) -> tuple[np.ndarray, tuple]:
+    """The stability screen of loops with an instantaneous feedback: the eigenvalues of
+    ``A + B_x K_x + sum_j g_j b_j c_j^T`` where every active channel is delay-free; a
+    delayed channel beside the feedback is refused (no analysis covers that loop here)."""
+    stable = np.zeros(gains.shape[0], dtype=bool)
+    for i in range(gains.shape[0]):
+        c = 0 if len(plants) == 1 else i
+        case, (k_x, _, _) = plants[c], feedback[c]
+        active = gains[i] != 0.0
+        if np.any(delays[i, active] > 0.0):
+            j = int(np.flatnonzero(active & (delays[i] > 0.0))[0])
+            raise ParameterError(
+                f"force_law.state_feedback is not allowed with check_stability=True beside the delayed channel "
+                f"{case.channel_names[j]!r} (gain {gains[i, j]!r}, delay {delays[i, j]!r} s): the stability screen "
+                "does not cover that loop; screen it and pass check_stability=False")
+        m = case.matrices
+        a = np.asarray(m.A) + np.asarray(m.B_x) @ k_x
+        for j, ch in enumerate(case.channels):
+            a += gains[i, j] * np.outer(np.asarray(m.B_x)[:, case.actuator_names.index(ch.actuator)],
+                                        np.asarray(m.sensors)[j])
+        stable[i] = bool(np.max(np.linalg.eigvals(a).real) < 0.0)
+    return stable, ("delay-free",) * gains.shape[0]
+
+
+def _equilibrium(loop: LinearLoop, gains: np.ndarray, limits: np.ndarray, height: float,
+                 n_contacts: int) -> np.ndarray:
+    """The loop's state at rest on a level road at `height` (m): ``A_cl X + E u = 0`` with
+    ``A_cl = A + sum_j g_j b_j c_j^T`` over the channels that do not saturate, the others
+    at their limit (an active set, grown until no free channel exceeds its limit)."""
+    u = loop.E[:, :n_contacts] @ np.full(n_contacts, height)
+    fixed: dict[int, float] = {}
+    for _ in range(gains.size + 1):
+        a = loop.A.copy()
+        rhs = -u
+        for j, gain in enumerate(gains):
+            if j in fixed:
+                rhs = rhs - loop.B[:, j] * fixed[j]
+            else:
+                a += gain * np.outer(loop.B[:, j], loop.sensors[j])
+        if not np.linalg.cond(a) < 1e14:
+            raise ParameterError(f"history = equilibrium(road_height={height!r}) is not allowed with gains "
+                                 f"{gains.tolist()}: the loop's static stiffness is singular (no equilibrium)")
+        x = np.linalg.solve(a, rhs)
+        force = gains * (loop.sensors @ x)
+        over = {j: math.copysign(limits[j], force[j]) for j in range(gains.size)
+                if j not in fixed and abs(force[j]) > limits[j]}
+        if not over:
+            return x
+        fixed.update(over)
+    raise ParameterError(f"history = equilibrium(road_height={height!r}) is not allowed with gains "
+                         f"{gains.tolist()}: no static state satisfies the force limits")
+
+
+def _history_nodes(history: PlantHistory, plant, loop: LinearLoop, gains, delays, limits):
+    """``run_loop``'s history (K, 3, offset + 1) of the measured signals and ``X(0)`` for
+    particles that share them, and the history's largest state (for the safety net)."""
+    if history.is_rest:
+        return None, None, 0.0
+    lags, _ = _lags(delays, loop.dt)
+    offset = int(lags.max()) + 1
+    t = -loop.dt * np.arange(offset, -1, -1, dtype=float)
+    n = loop.n_states
+    cubic = loop.hold == "cubic"
+    if history.kind == "equilibrium":
+        x_eq = _equilibrium(loop, gains[0], limits, history.road_height, len(plant.contacts))
+        x, xd, xdd = np.broadcast_to(x_eq, (t.size, n)), np.zeros((t.size, n)), np.zeros((t.size, n))
+    else:
+        x, xd, xdd = history.sample(plant.state_names, t, second=cubic)
+    past = np.zeros((loop.n_channels, 3, t.size))
+    past[:, 0] = loop.sensors @ x.T
+    past[:, 1] = loop.sensors @ xd.T
+    if cubic:
+        past[:, 2] = loop.sensors @ xdd.T
+    x0 = history.initial_state(plant.state_names, x[-1])
+    scale = float(max(np.max(np.abs(x)), np.max(np.abs(xd)), np.max(np.abs(x0))))
+    return past, x0, scale
+
+
 def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
                    speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
-                   force_limits: Mapping[str, float] | None = None, save_every: int = 1,
+                   force_limits: Mapping[str, float] | None = None, force_law: PlantForceLaw | None = None,
+                   history: PlantHistory | None = None, save_every: int = 1,
                    keep_states: bool = True, divergence_limit: float | None = None,
-                   check_stability: bool = True, state_gain=None, road_gain=None) -> PlantSimulationResult:
+                   check_stability: bool = True) -> PlantSimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
 
     Parameters
@@ -256,7 +335,12 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     outputs : sequence of str, optional
         Output names of the plant (default all).
     force_limits : mapping of channel name -> float, optional
-        Saturation ``|f_j| <= limit``, N.
+        Saturation ``|f_j| <= limit``, N (short for ``PlantForceLaw(force_limits=...)``).
+    force_law : PlantForceLaw, optional
+        Force limits per channel and an instantaneous state and road feedback per actuator,
+        by the plant's names (default: the delayed channels alone).
+    history : PlantHistory, optional
+        The state before t = 0 (default rest; see ``docs/simulation.md``).
     save_every : int
     keep_states : bool
     divergence_limit : float, optional
@@ -265,12 +349,6 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         Decide every particle's loop first (:func:`loop_verdicts`) and simulate only the
         asymptotically stable ones (default True); the others keep zero samples and
         ``simulated`` False. False skips it (a caller that screened the designs).
-    state_gain, road_gain : array_like, shape (n_actuators, n_states), (n_actuators, n_contacts), optional
-        An instantaneous feedback ``f = K_x X + K_r r`` on the plant's actuators (N per
-        unit of state, N/m), added to the channels' forces, for every particle (e.g. from
-        :meth:`tdsuspension.controllers.Controller.plant_gains`). Not with `force_limits`
-        (the saturation acts on the channels' forces), nor with a delayed channel when
-        `check_stability` (the screen is for delay-free state feedback).
 
     Returns
     -------
@@ -280,7 +358,9 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     ------
     ParameterError
         For a road without a profile for a track, an unknown output, a delay shorter than
-        `dt` with a nonzero gain, plants of different structure.
+        `dt` with a nonzero gain, plants of different structure, a name of `force_law` or
+        `history` the plant does not have, an instantaneous feedback beside a delayed
+        channel with `check_stability`, an equilibrium history without equilibrium.
     """
     from ..frequency import DEFAULT_SPEED
     from ..plant import Plant
@@ -331,19 +411,17 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0")
     if len(plants) > 1 and g.shape[0] != len(plants):
         raise ParameterError(f"{g.shape[0]} particles are not allowed with {len(plants)} plants: one each")
-    limits = np.full(k, math.inf)
-    for name, value in dict(force_limits or {}).items():
-        check_choice("force_limits", name, first.channel_names)
-        limits[first.channel_names.index(name)] = check_real(f"force_limits[{name!r}]", value, positive=True)
-    state_feedback = _state_feedback(first, state_gain, road_gain)
-    if state_feedback is not None and force_limits:
-        raise ParameterError("force_limits are not allowed with state_gain or road_gain: the saturation acts on "
-                             "the delayed channels' forces only")
+    law = _force_law(force_law, force_limits)
+    history = PlantHistory() if history is None else history
+    if not isinstance(history, PlantHistory):
+        raise refuse("history", history, "must be a PlantHistory")
+    history.check(first.state_names)
+    feedback = [law.gains(case) for case in plants]
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
-    if check_stability and state_feedback is not None:
-        stable, methods = _state_feedback_verdicts(plants, g, tau, state_feedback[0])
+    if check_stability and law.has_feedback:
+        stable, methods = _feedback_verdicts(plants, feedback, g, tau)
     elif check_stability:
         stable, methods = loop_verdicts(plants, g, tau)
     else:
@@ -351,20 +429,31 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     out = np.zeros((p_total, len(names), n_save))
     states = np.zeros((p_total, n_save, 2 * first.n_dof)) if keep_states else None
     diverged = np.full(p_total, -1, dtype=np.int64)
-    groups = [np.flatnonzero(stable)] if len(plants) == 1 else [np.array([i]) if stable[i] else
-                                                                np.zeros(0, dtype=np.int64) for i in range(p_total)]
+    if len(plants) == 1:
+        runs = [(0, np.flatnonzero(stable))]
+    else:
+        runs = [(i, np.array([i])) for i in range(p_total) if stable[i]]   # an unstable loop is never run
+    if history.kind == "equilibrium":     # every distinct gain setting its own equilibrium
+        runs = [(c, rows[same == u]) for c, rows in runs if rows.size
+                for same in [np.unique(g[rows], axis=0, return_inverse=True)[1].ravel()]
+                for u in range(int(same.max()) + 1)]
     contact_delays = first.contact_delays(speed)
-    for case, rows in zip(plants, groups):
-        if rows.size == 0:      # an unstable loop is reported, never simulated
+    for c, rows in runs:
+        if rows.size == 0:
             continue
-        loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, node_time=node_time,
-                                                            speed=speed, output_index=index,
-                                                            state_feedback=state_feedback)
+        case = plants[c]
+        k_x, k_r, limits = feedback[c]
+        loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, n_nodes=node_time.size,
+                                                            speed=speed, output_index=index, k_x=k_x, k_r=k_r)
+        past, x0, history_scale = _history_nodes(history, case, loop, g[rows], tau[rows], limits)
         limit = (divergence_limit if divergence_limit is not None
-                 else _DIVERGENCE_FACTOR * max(scale, 1e-12))
+                 else _DIVERGENCE_FACTOR * max(scale, history_scale, 1e-12))
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
-                       out_road=parts[2], limit=limit, force_limits=limits, save_every=save_every,
-                       keep_states=keep_states)
+                       out_road=parts[2], limit=limit, force_limits=limits, history=past, x_init=x0,
+                       save_every=save_every, keep_states=keep_states)
+        if rows.size == p_total:    # the whole batch in one run: its arrays are the result's
+            out, diverged, states = res.outputs, res.diverged, res.states
+            continue
         out[rows] = res.outputs
         diverged[rows] = res.diverged
         if keep_states:
