@@ -20,10 +20,6 @@ from .kernels import PARALLEL_PARTICLES, _kernel
 
 __all__ = ["LinearLoop", "GenericRun", "run_loop"]
 
-#: Particles per SIMD chunk of the generic kernel when the batch is shared among threads.
-CHUNK = 32
-
-
 @dataclass(frozen=True, eq=False)
 class LinearLoop:
     """A linear system with delayed channels, discretised for one step and hold.
@@ -201,17 +197,12 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
     if p:
         parallel = p >= PARALLEL_PARTICLES
         kernel = _kernel("parallel_generic" if parallel else "generic")
-        chunk = CHUNK if parallel else max(p, 1)
-        if parallel:
-            import numba
-
-            chunk = max(4, min(CHUNK, -(-p // numba.get_num_threads())))
         kernel(np.ascontiguousarray(loop.discretisation.Phi), g0, g1, d0, d1, np.ascontiguousarray(road_term),
                sens, sens_a, sens_aa, cb, cab, np.ascontiguousarray(y_road), np.ascontiguousarray(yd_road),
                np.ascontiguousarray(ydd_road), loop.out_c, np.ascontiguousarray(loop.out_d),
                np.ascontiguousarray(out_road), gains, lags, w, v, jumps, -limits, limits,
                np.ascontiguousarray(history, dtype=float), x_init, float(limit), loop.hold == "cubic",
-               int(save_every), ring_length, int(chunk), states, outputs, diverged)
+               int(save_every), ring_length, states, outputs, diverged)
     for i in np.flatnonzero(diverged >= 0):     # samples from the divergence on are zero
         first = -(-int(diverged[i]) // save_every)
         outputs[i, :, first:] = 0.0

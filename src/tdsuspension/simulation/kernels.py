@@ -465,7 +465,9 @@ def _kernel(name: str = "batch") -> Callable:
         _prange = numba.prange
         _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "generic":
-        _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"})(_generic_chunk)
+        # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
+        _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
+                                     boundscheck=False)(_generic_chunk)
         _KERNELS[name] = numba.njit(cache=True)(_generic_batch)
     elif name == "parallel_generic":
         _kernel("generic")
@@ -543,12 +545,20 @@ def _prepare_loop(tau, gains, dt, basis, a, b, g1, g1d, correct, lags, w, v, jum
 #: lanes and then written particle by particle (a transpose that stays in the cache).
 GENERIC_BLOCK = 64
 
+#: Particles per chunk of the generic kernel (its lanes). A compile-time constant: every
+#: loop over the lanes has a known trip count, so LLVM unrolls it into straight code
+#: without a remainder loop or runtime alias checks (numba turns LLVM's SLP vectoriser
+#: off, so the lanes are independent scalar chains that fill the FMA pipelines). A short
+#: chunk is padded with inert lanes (gain zero, outputs never written).
+LANES = 8
+
 
 def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
                    y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps,
                    f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
                    states, outputs, diverged):
-    """Particles ``p0 .. p1 - 1`` over the whole run; see :func:`_generic_batch`."""
+    """Particles ``p0 .. p1 - 1`` (at most :data:`LANES`) over the whole run; see
+    :func:`_generic_batch`."""
     n = phi.shape[0]
     n_ch = g0.shape[1]
     n_out = out_c.shape[0]
@@ -557,39 +567,46 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
     offset = y_hist.shape[2] - 1
     mask = ring_length - 1
     keep_states = states.shape[1] > 0
-    x = np.empty((n, pc))
-    q = np.empty((n, pc))
-    f = np.zeros((n_ch, pc))
-    fd = np.zeros((n_ch, pc))
-    g = np.empty((n_ch, pc))
-    jmp = np.empty((n_ch, 3, n, pc))
-    jump0 = np.zeros((n_ch, 3, pc))
-    passed = np.ones((n_ch, pc), dtype=np.bool_)
-    lag = np.empty((n_ch, pc), dtype=np.int64)
-    ring = np.zeros((n_ch, 3, ring_length, pc))
-    amax = np.empty(pc)
-    block_y = np.empty((n_out, GENERIC_BLOCK, pc))
-    block_x = np.empty((n if keep_states else 0, GENERIC_BLOCK, pc))
+    x = np.empty((n, LANES))
+    q = np.empty((n, LANES))
+    f = np.zeros((n_ch, LANES))
+    fd = np.zeros((n_ch, LANES))
+    g = np.zeros((n_ch, LANES))
+    wl = np.zeros((n_ch, 6, LANES))
+    vl = np.zeros((n_ch, 6, LANES))
+    jmp = np.zeros((n_ch, 3, n, LANES))
+    jump0 = np.zeros((n_ch, 3, LANES))
+    passed = np.ones((n_ch, LANES), dtype=np.bool_)
+    lag = np.empty((n_ch, LANES), dtype=np.int64)
+    ring = np.zeros((n_ch, 3, ring_length, LANES))
+    amax = np.empty(LANES)
+    div = np.full(LANES, -1, dtype=np.int64)
+    block_y = np.empty((n_out, GENERIC_BLOCK, LANES))
+    block_x = np.empty((n if keep_states else 0, GENERIC_BLOCK, LANES))
     first_lag = 1 << 62
     last_lag = -1
-    for p in range(pc):
+    for p in range(LANES):
+        src = p0 + min(p, pc - 1)        # an inert lane copies the chunk's last lag
         for i in range(n):
             x[i, p] = x_init[i]
         for j in range(n_ch):
-            g[j, p] = gains[j, p0 + p]
-            lag[j, p] = lags[j, p0 + p]
+            lag[j, p] = lags[j, src]
             first_lag = min(first_lag, lag[j, p])
             last_lag = max(last_lag, lag[j, p])
-            for k in range(3):
-                for i in range(n):
-                    jmp[j, k, i, p] = jumps[j, k, i, p0 + p]
-        diverged[p0 + p] = -1
+            if p < pc:
+                g[j, p] = gains[j, src]
+                for k in range(6):
+                    wl[j, k, p] = w[j, k, src]
+                    vl[j, k, p] = v[j, k, src]
+                for k in range(3):
+                    for i in range(n):
+                        jmp[j, k, i, p] = jumps[j, k, i, src]
     for j in range(n_ch):                     # history nodes -offset .. -1
         for s in range(offset):
             slot = (s - offset) & mask
             for k in range(3):
                 value = y_hist[j, k, s]
-                for p in range(pc):
+                for p in range(LANES):
                     ring[j, k, slot, p] = value
     saved = 0
     block_fill = 0
@@ -599,24 +616,24 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
             # q = Phi X + Gamma0 f_old (+ Gamma0_dot fdot_old) + road: X_new without f_new
             for i in range(n):
                 r = road_term[node - 1, i]
-                for p in range(pc):
+                for p in range(LANES):
                     q[i, p] = r
                 for j in range(n_ch):
                     c0 = g0[i, j]
-                    for p in range(pc):
+                    for p in range(LANES):
                         q[i, p] += c0 * f[j, p]
                     if cubic:
                         c1 = d0[i, j]
-                        for p in range(pc):
+                        for p in range(LANES):
                             q[i, p] += c1 * fd[j, p]
                 for k in range(n):
                     c2 = phi[i, k]
-                    for p in range(pc):
+                    for p in range(LANES):
                         q[i, p] += c2 * x[k, p]
             if first_lag + 1 <= node <= last_lag + 1:
                 # the step over t = tau_j: the force follows the break at t = 0
                 for j in range(n_ch):
-                    for p in range(pc):
+                    for p in range(LANES):
                         if lag[j, p] + 1 == node and passed[j, p]:
                             for i in range(n):
                                 q[i, p] += (jump0[j, 0, p] * jmp[j, 0, i, p] + jump0[j, 1, p] * jmp[j, 1, i, p]
@@ -625,7 +642,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         for j in range(n_ch):
             lo = f_lo[j]
             hi = f_hi[j]
-            for p in range(pc):
+            for p in range(LANES):
                 jj = node - lag[j, p] - 1
                 a = jj & mask
                 ya = ring[j, 0, a, p]
@@ -641,11 +658,11 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                     ydb = ring[j, 1, b, p]
                     yddb = ring[j, 2, b, p]
                 gj = g[j, p]
-                fv = gj * (((w[j, 0, p0 + p] * ya + w[j, 1, p0 + p] * yda) + w[j, 2, p0 + p] * ydda)
-                           + ((w[j, 3, p0 + p] * yb + w[j, 4, p0 + p] * ydb) + w[j, 5, p0 + p] * yddb))
+                fv = gj * (((wl[j, 0, p] * ya + wl[j, 1, p] * yda) + wl[j, 2, p] * ydda)
+                           + ((wl[j, 3, p] * yb + wl[j, 4, p] * ydb) + wl[j, 5, p] * yddb))
                 if cubic:
-                    fdv = gj * (((v[j, 0, p0 + p] * ya + v[j, 1, p0 + p] * yda) + v[j, 2, p0 + p] * ydda)
-                                + ((v[j, 3, p0 + p] * yb + v[j, 4, p0 + p] * ydb) + v[j, 5, p0 + p] * yddb))
+                    fdv = gj * (((vl[j, 0, p] * ya + vl[j, 1, p] * yda) + vl[j, 2, p] * ydda)
+                                + ((vl[j, 3, p] * yb + vl[j, 4, p] * ydb) + vl[j, 5, p] * yddb))
                 else:
                     fdv = 0.0
                 ok = True
@@ -662,26 +679,26 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                 passed[j, p] = ok
         if node > 0:
             for i in range(n):
-                for p in range(pc):
+                for p in range(LANES):
                     x[i, p] = q[i, p]
                 for j in range(n_ch):
                     c0 = g1[i, j]
-                    for p in range(pc):
+                    for p in range(LANES):
                         x[i, p] += c0 * f[j, p]
                     if cubic:
                         c1 = d1[i, j]
-                        for p in range(pc):
+                        for p in range(LANES):
                             x[i, p] += c1 * fd[j, p]
         # the safety net: a particle that leaves the bound is stopped (state and gains zeroed)
-        for p in range(pc):
+        for p in range(LANES):
             amax[p] = 0.0
         for i in range(n):
-            for p in range(pc):
+            for p in range(LANES):
                 amax[p] = max(amax[p], abs(x[i, p]))
-        for p in range(pc):
+        for p in range(LANES):
             if not amax[p] <= limit:
-                if diverged[p0 + p] < 0:
-                    diverged[p0 + p] = node
+                if div[p] < 0:
+                    div[p] = node
                 for i in range(n):
                     x[i, p] = 0.0
                 for j in range(n_ch):
@@ -697,7 +714,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
             yr = y_road[node, j]
             ydr = yd_road[node, j]
             yddr = ydd_road[node, j]
-            for p in range(pc):
+            for p in range(LANES):
                 ring[j, 0, slot, p] = yr
                 ring[j, 1, slot, p] = ydr
                 ring[j, 2, slot, p] = yddr
@@ -705,44 +722,44 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                 c0 = sens[j, i]
                 c1 = sens_a[j, i]
                 c2 = sens_aa[j, i]
-                for p in range(pc):
+                for p in range(LANES):
                     ring[j, 0, slot, p] += c0 * x[i, p]
                     ring[j, 1, slot, p] += c1 * x[i, p]
                 if cubic:
-                    for p in range(pc):
+                    for p in range(LANES):
                         ring[j, 2, slot, p] += c2 * x[i, p]
             for l in range(n_ch):
                 c0 = cb[j, l]
                 c1 = cab[j, l]
-                for p in range(pc):
+                for p in range(LANES):
                     ring[j, 1, slot, p] += c0 * f[l, p]
                 if cubic:
-                    for p in range(pc):
+                    for p in range(LANES):
                         ring[j, 2, slot, p] += c1 * f[l, p] + c0 * fd[l, p]
         if node == 0:
             for j in range(n_ch):
                 for k in range(3):
-                    for p in range(pc):
+                    for p in range(LANES):
                         jump0[j, k, p] = ring[j, k, 0, p] - y_hist[j, k, offset]
                 if not cubic:
-                    for p in range(pc):
+                    for p in range(LANES):
                         jump0[j, 2, p] = 0.0
         if save_count == 0:
             for o in range(n_out):
                 r = out_road[node, o]
-                for p in range(pc):
+                for p in range(LANES):
                     block_y[o, block_fill, p] = r
                 for i in range(n):
                     c0 = out_c[o, i]
-                    for p in range(pc):
+                    for p in range(LANES):
                         block_y[o, block_fill, p] += c0 * x[i, p]
                 for j in range(n_ch):
                     c0 = out_d[o, j]
-                    for p in range(pc):
+                    for p in range(LANES):
                         block_y[o, block_fill, p] += c0 * f[j, p]
             if keep_states:
                 for i in range(n):
-                    for p in range(pc):
+                    for p in range(LANES):
                         block_x[i, block_fill, p] = x[i, p]
             block_fill += 1
             if block_fill == GENERIC_BLOCK or node + save_every > n_steps:
@@ -759,12 +776,14 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         save_count += 1
         if save_count == save_every:
             save_count = 0
+    for p in range(pc):
+        diverged[p0 + p] = div[p]
 
 
 def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road,
                    ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist,
-                   x_init, limit, cubic, save_every, ring_length, chunk, states, outputs, diverged):
-    """Every particle, `chunk` at a time (the particles of a chunk share SIMD lanes).
+                   x_init, limit, cubic, save_every, ring_length, states, outputs, diverged):
+    """Every particle, :data:`LANES` at a time (a chunk's particles run side by side).
 
     Shapes (n states, K channels, P particles, N steps, O outputs): ``phi`` (n, n);
     ``g0, g1, d0, d1`` (n, K): the channels' force columns of Gamma0, Gamma1, Gamma0_dot,
@@ -777,8 +796,8 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
     (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1.
     """
     p_total = gains.shape[1]
-    for start in range(0, p_total, chunk):
-        _generic_chunk_(start, min(start + chunk, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
+    for start in range(0, p_total, LANES):
+        _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
                         sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
                         w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
                         states, outputs, diverged)
@@ -787,15 +806,15 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
 
 def _parallel_generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road,
                             yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, chunk, states,
+                            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states,
                             outputs, diverged):
     """:func:`_generic_batch` with the chunks shared among numba's threads (each lane's
     arithmetic is its own, so the numbers do not depend on the chunking)."""
     p_total = gains.shape[1]
-    n_chunks = (p_total + chunk - 1) // chunk
+    n_chunks = (p_total + LANES - 1) // LANES
     for c in _prange(n_chunks):
-        start = c * chunk
-        _generic_chunk_(start, min(start + chunk, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
+        start = c * LANES
+        _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
                         sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
                         w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
                         states, outputs, diverged)
