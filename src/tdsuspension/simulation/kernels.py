@@ -450,6 +450,7 @@ def _kernel(name: str = "batch") -> Callable:
     more than the whole product on a loaded 2-core machine).
     """
     global _particle, _outputs, _expm, _one_particle, _generic_chunk_, _prange
+    global _lanes_fill, _lanes_axpy, _lanes_copy
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -465,6 +466,7 @@ def _kernel(name: str = "batch") -> Callable:
         _prange = numba.prange
         _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "generic":
+        _lanes_fill, _lanes_axpy, _lanes_copy = _lane_intrinsics()
         # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
         _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
                                      boundscheck=False)(_generic_chunk)
@@ -553,6 +555,88 @@ GENERIC_BLOCK = 64
 LANES = 8
 
 
+def _lane_vector(context, builder, array_type, array, index):
+    """A pointer to the :data:`LANES` doubles from flat element `index` of a C array."""
+    from llvmlite import ir
+
+    data = context.make_array(array_type)(context, builder, array).data
+    vector = ir.VectorType(ir.DoubleType(), LANES)
+    return builder.bitcast(builder.gep(data, [index]), ir.PointerType(vector)), vector
+
+
+def _splat(context, builder, value):
+    from llvmlite import ir
+
+    vector = ir.VectorType(ir.DoubleType(), LANES)
+    splat = builder.insert_element(ir.Constant(vector, ir.Undefined), value, ir.Constant(ir.IntType(32), 0))
+    return builder.shuffle_vector(splat, ir.Constant(vector, ir.Undefined),
+                                  ir.Constant(ir.VectorType(ir.IntType(32), LANES), [0] * LANES))
+
+
+def _lanes_copy_impl(context, builder, sig, args):
+    dst, di, src, si = args
+    ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
+    src_ptr, _ = _lane_vector(context, builder, sig.args[2], src, si)
+    builder.store(builder.load(src_ptr, align=8), ptr, align=8)
+    return context.get_dummy_value()
+
+
+def _lane_intrinsics():
+    """The three whole-lane operations of the generic kernel as numba intrinsics.
+
+    numba runs LLVM without its SLP vectoriser, and the lane loops (a constant trip count)
+    are unrolled before the loop vectoriser sees them, so they would stay scalar; these
+    write one ``<LANES x double>`` operation each. ``fill(dst, i, c)``: ``dst.flat[i:i +
+    LANES] = c``; ``axpy(dst, i, c, src, k)``: ``dst.flat[i:i + LANES] += c *
+    src.flat[k:k + LANES]`` (one fused multiply-add per lane, as the scalar code with
+    ``fastmath={"contract"}``); ``copy(dst, i, src, k)``. C-contiguous float64 arrays only,
+    no bounds checks: the kernel passes row starts of arrays whose last axis is the lanes.
+    """
+    from numba import types
+    from numba.extending import intrinsic
+
+    def fill_impl(context, builder, sig, args):
+        dst, di, value = args
+        ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
+        builder.store(_splat(context, builder, value), ptr, align=8)
+        return context.get_dummy_value()
+
+    def axpy_impl(context, builder, sig, args):
+        dst, di, c, src, si = args
+        ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
+        src_ptr, _ = _lane_vector(context, builder, sig.args[3], src, si)
+        product = builder.fmul(_splat(context, builder, c), builder.load(src_ptr, align=8), flags=("contract",))
+        builder.store(builder.fadd(builder.load(ptr, align=8), product, flags=("contract",)), ptr, align=8)
+        return context.get_dummy_value()
+
+    def fill(typingctx, dst, di, value):
+        return types.none(dst, types.intp, types.float64), fill_impl
+
+    def axpy(typingctx, dst, di, c, src, si):
+        return types.none(dst, types.intp, types.float64, src, types.intp), axpy_impl
+
+    def copy(typingctx, dst, di, src, si):
+        return types.none(dst, types.intp, src, types.intp), _lanes_copy_impl
+
+    return intrinsic(fill), intrinsic(axpy), intrinsic(copy)
+
+
+def _lanes_fill_py(dst, di, value):
+    dst.reshape(-1)[di:di + LANES] = value
+
+
+def _lanes_axpy_py(dst, di, c, src, si):
+    dst.reshape(-1)[di:di + LANES] += c * src.reshape(-1)[si:si + LANES]
+
+
+def _lanes_copy_py(dst, di, src, si):
+    dst.reshape(-1)[di:di + LANES] = src.reshape(-1)[si:si + LANES]
+
+
+#: the interpreted forms; :func:`_kernel` puts the intrinsics in their place before compiling
+_lanes_fill, _lanes_axpy, _lanes_copy = _lanes_fill_py, _lanes_axpy_py, _lanes_copy_py
+
+
 def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
                    y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps,
                    f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
@@ -615,21 +699,14 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         if node > 0:
             # q = Phi X + Gamma0 f_old (+ Gamma0_dot fdot_old) + road: X_new without f_new
             for i in range(n):
-                r = road_term[node - 1, i]
-                for p in range(LANES):
-                    q[i, p] = r
+                row = i * LANES
+                _lanes_fill(q, row, road_term[node - 1, i])
                 for j in range(n_ch):
-                    c0 = g0[i, j]
-                    for p in range(LANES):
-                        q[i, p] += c0 * f[j, p]
+                    _lanes_axpy(q, row, g0[i, j], f, j * LANES)
                     if cubic:
-                        c1 = d0[i, j]
-                        for p in range(LANES):
-                            q[i, p] += c1 * fd[j, p]
+                        _lanes_axpy(q, row, d0[i, j], fd, j * LANES)
                 for k in range(n):
-                    c2 = phi[i, k]
-                    for p in range(LANES):
-                        q[i, p] += c2 * x[k, p]
+                    _lanes_axpy(q, row, phi[i, k], x, k * LANES)
             if first_lag + 1 <= node <= last_lag + 1:
                 # the step over t = tau_j: the force follows the break at t = 0
                 for j in range(n_ch):
@@ -679,16 +756,12 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                 passed[j, p] = ok
         if node > 0:
             for i in range(n):
-                for p in range(LANES):
-                    x[i, p] = q[i, p]
+                row = i * LANES
+                _lanes_copy(x, row, q, row)
                 for j in range(n_ch):
-                    c0 = g1[i, j]
-                    for p in range(LANES):
-                        x[i, p] += c0 * f[j, p]
+                    _lanes_axpy(x, row, g1[i, j], f, j * LANES)
                     if cubic:
-                        c1 = d1[i, j]
-                        for p in range(LANES):
-                            x[i, p] += c1 * fd[j, p]
+                        _lanes_axpy(x, row, d1[i, j], fd, j * LANES)
         # the safety net: a particle that leaves the bound is stopped (state and gains zeroed)
         for p in range(LANES):
             amax[p] = 0.0
@@ -711,31 +784,22 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         # the measured signals and their rates at the new node, into the ring
         slot = node & mask
         for j in range(n_ch):
-            yr = y_road[node, j]
-            ydr = yd_road[node, j]
-            yddr = ydd_road[node, j]
-            for p in range(LANES):
-                ring[j, 0, slot, p] = yr
-                ring[j, 1, slot, p] = ydr
-                ring[j, 2, slot, p] = yddr
+            r0 = ((j * 3 + 0) * ring_length + slot) * LANES     # ring[j, k, slot, :]
+            r1 = ((j * 3 + 1) * ring_length + slot) * LANES
+            r2 = ((j * 3 + 2) * ring_length + slot) * LANES
+            _lanes_fill(ring, r0, y_road[node, j])
+            _lanes_fill(ring, r1, yd_road[node, j])
+            _lanes_fill(ring, r2, ydd_road[node, j])
             for i in range(n):
-                c0 = sens[j, i]
-                c1 = sens_a[j, i]
-                c2 = sens_aa[j, i]
-                for p in range(LANES):
-                    ring[j, 0, slot, p] += c0 * x[i, p]
-                    ring[j, 1, slot, p] += c1 * x[i, p]
+                _lanes_axpy(ring, r0, sens[j, i], x, i * LANES)
+                _lanes_axpy(ring, r1, sens_a[j, i], x, i * LANES)
                 if cubic:
-                    for p in range(LANES):
-                        ring[j, 2, slot, p] += c2 * x[i, p]
+                    _lanes_axpy(ring, r2, sens_aa[j, i], x, i * LANES)
             for l in range(n_ch):
-                c0 = cb[j, l]
-                c1 = cab[j, l]
-                for p in range(LANES):
-                    ring[j, 1, slot, p] += c0 * f[l, p]
+                _lanes_axpy(ring, r1, cb[j, l], f, l * LANES)
                 if cubic:
-                    for p in range(LANES):
-                        ring[j, 2, slot, p] += c1 * f[l, p] + c0 * fd[l, p]
+                    _lanes_axpy(ring, r2, cab[j, l], f, l * LANES)
+                    _lanes_axpy(ring, r2, cb[j, l], fd, l * LANES)
         if node == 0:
             for j in range(n_ch):
                 for k in range(3):
@@ -746,21 +810,15 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                         jump0[j, 2, p] = 0.0
         if save_count == 0:
             for o in range(n_out):
-                r = out_road[node, o]
-                for p in range(LANES):
-                    block_y[o, block_fill, p] = r
+                row = (o * GENERIC_BLOCK + block_fill) * LANES      # block_y[o, block_fill, :]
+                _lanes_fill(block_y, row, out_road[node, o])
                 for i in range(n):
-                    c0 = out_c[o, i]
-                    for p in range(LANES):
-                        block_y[o, block_fill, p] += c0 * x[i, p]
+                    _lanes_axpy(block_y, row, out_c[o, i], x, i * LANES)
                 for j in range(n_ch):
-                    c0 = out_d[o, j]
-                    for p in range(LANES):
-                        block_y[o, block_fill, p] += c0 * f[j, p]
+                    _lanes_axpy(block_y, row, out_d[o, j], f, j * LANES)
             if keep_states:
                 for i in range(n):
-                    for p in range(LANES):
-                        block_x[i, block_fill, p] = x[i, p]
+                    _lanes_copy(block_x, (i * GENERIC_BLOCK + block_fill) * LANES, x, i * LANES)
             block_fill += 1
             if block_fill == GENERIC_BLOCK or node + save_every > n_steps:
                 for p in range(pc):
