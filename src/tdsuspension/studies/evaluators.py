@@ -26,7 +26,7 @@ from .cases import Member
 from .spec import Study
 
 __all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
-           "member_plant", "margin_outputs", "margin_columns",
+           "member_plant", "margin_outputs", "margin_batch", "margin_columns",
            "paper_structure", "swarm_stable"]
 
 #: Relative change at which the band quadrature stops refining.
@@ -250,28 +250,67 @@ def margin_columns(margins) -> list[str]:
     return out + (["margins_complete"] if margins else [])
 
 
+def _margin_values(found: dict, margins) -> dict[str, float]:
+    out, complete = {}, True
+    for name in margins:
+        margin = found[name]
+        low_default = 0.0 if name == "delay" else -math.inf
+        out[f"{name}_margin_lower"] = low_default if margin.lower is None else float(margin.lower)
+        out[f"{name}_margin_upper"] = math.inf if margin.upper is None else float(margin.upper)
+        complete = complete and margin.complete
+    out["margins_complete"] = complete
+    return out
+
+
 def margin_outputs(plant, gains, delays, *, margins) -> dict[str, float]:
     """Two-sided delay and gain margins of a stable case with an active channel
     (:mod:`tdsuspension.stability.margins`): the factor on every active delay (gain) that
     keeps the loop stable, ``[lower, upper]`` around 1; an unbounded side is ``inf``
     (``-inf`` for a gain factor's lower side). ``margins_complete`` is False where a search
     stopped at the delay or gain limit (the bound is then the last factor checked). A
-    passive case has no loop to have a margin: NaN."""
-    if not margins:
-        return {}
-    if not np.any(gains):
-        return {**{k: math.nan for k in margin_columns(margins)}, "margins_complete": True}
-    from ..stability.margins import delay_margin, gain_margin
+    passive case has no loop to have a margin: NaN. (:func:`margin_batch` does one plant's
+    cases at once.)"""
+    return margin_batch(plant, np.atleast_2d(gains), np.atleast_2d(delays), margins=margins)[0]
 
-    loop = _with_loop(plant, gains, delays)
-    out, complete = {}, True
-    for name in margins:
-        margin = delay_margin(loop) if name == "delay" else gain_margin(loop)
-        low_default = 0.0 if name == "delay" else -math.inf
-        out[f"{name}_margin_lower"] = low_default if margin.lower is None else float(margin.lower)
-        out[f"{name}_margin_upper"] = math.inf if margin.upper is None else float(margin.upper)
-        complete = complete and margin.complete
-    out["margins_complete"] = complete
+
+def margin_batch(plant, gains: np.ndarray, delays: np.ndarray, *, margins, characteristics: dict | None = None
+                 ) -> list[dict[str, float]]:
+    """:func:`margin_outputs` of a batch of stable loops of one plant, shape (k, channels).
+
+    Loops with one active channel take the exact one-channel margins
+    (:func:`tdsuspension.stability.channel_margins.one_channel_margins`: the crossing delays
+    of one exact analysis per gain, and one frequency sweep of the channel's characteristic
+    per delay, shared by the batch); loops with several active channels the general
+    margins of :mod:`tdsuspension.stability.margins`. `characteristics` (channel index ->
+    exact characteristic, kept by the caller for this plant) saves recomputing them.
+    """
+    if not margins:
+        return [{} for _ in range(len(gains))]
+    from ..stability.channel_margins import one_channel_margins
+
+    characteristics = {} if characteristics is None else characteristics
+    out: list[dict[str, float] | None] = [None] * len(gains)
+    single: dict[int, list[int]] = {}
+    for i, g in enumerate(gains):
+        active = np.flatnonzero(g)
+        if not active.size:
+            out[i] = {**{k: math.nan for k in margin_columns(margins)}, "margins_complete": True}
+        elif active.size == 1:
+            single.setdefault(int(active[0]), []).append(i)
+        else:
+            from ..stability.margins import delay_margin, gain_margin
+
+            loop = _with_loop(plant, g, delays[i])
+            out[i] = _margin_values({name: delay_margin(loop) if name == "delay" else gain_margin(loop)
+                                     for name in margins}, margins)
+    for j, rows in single.items():
+        if j not in characteristics:
+            from ..stability.characteristic import plant_characteristic
+
+            characteristics[j] = plant_characteristic(_passive(plant), channel=plant.channels[j].name)
+        found = one_channel_margins(characteristics[j], gains[rows, j], delays[rows, j], margins=margins)
+        for i, f in zip(rows, found):
+            out[i] = _margin_values(f, margins)
     return out
 
 
@@ -466,12 +505,20 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         if not stable:
             row["status"] = "unstable"
             continue
-        row.update(margin_outputs(plant, gains, delays, margins=study.margins))
         settings.append(gains)
         batch_delays.append(delays)
         valid.append(row)
     gains = np.array(settings)
     delays = np.array(batch_delays)
+    if study.margins and valid:
+        try:
+            found = margin_batch(plant, gains[1:], delays[1:], margins=study.margins, characteristics=characteristic)
+        except TdsuspensionError as exc:
+            for row in valid:
+                row.update(status="failed", error=f"margins: {exc}")
+            return rows
+        for row, values in zip(valid, found):
+            row.update(values)
     # the loops after the passive reference passed the screen above
     stable = np.ones(len(gains), dtype=bool)
     stable[0] = loop_stable(plant, gains[0], delays[0])
