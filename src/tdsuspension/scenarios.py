@@ -29,7 +29,8 @@ from .road import ISO8608_CLASSES, BumpRoad, HarmonicRoad, ProfileRoad, RandomRo
 
 __all__ = ["Scenario", "SCENARIOS", "get_scenario", "iso8608_scenario", "scenario_names",
            "PAPER_HARMONIC_OPTIMUM", "PAPER_RANDOM_OPTIMUM", "check_window", "transient_note",
-           "TRANSIENT_TIME_CONSTANTS"]
+           "TRANSIENT_TIME_CONSTANTS", "ROAD_KINDS", "STATIONARY_ROADS", "ROAD_OPTIONS", "RoadChoice",
+           "road_from_options"]
 
 #: The paper's reported optimum for the harmonic case (Section 4.2), (g in N/m, tau in s).
 PAPER_HARMONIC_OPTIMUM = (18815.1534673518, 0.868044394480619)
@@ -309,3 +310,121 @@ def get_scenario(name: str, *, seed: int | None = None) -> Scenario:
             )
         scenario = iso8608_scenario(match.group(1), float(match.group(2)), seed=2021)
     return scenario if seed is None else scenario.with_seed(seed)
+
+
+# ---------------------------------------------------------------------- roads by name
+#: Road kinds by name, as ``simulate --road`` and a study's ``road`` take them.
+ROAD_KINDS = ("harmonic", "random", "bump", "file")
+#: Road kinds with a steady state (an exact spectral evaluation): the others are transients.
+STATIONARY_ROADS = ("harmonic", "random")
+#: The road options and the road kinds they belong to (an option given for another kind is refused).
+ROAD_OPTIONS = {
+    "amplitude": ("harmonic",), "omega": ("harmonic",),
+    "road_class": ("random",), "band": ("random",), "intervals": ("random",), "seed": ("random",),
+    "height": ("bump",), "length": ("bump",), "start": ("bump",),
+    "file": ("file",), "speed": ("random", "bump", "file"),
+}
+
+
+@dataclass(frozen=True)
+class RoadChoice:
+    """A road built from its name and options, with its run's defaults.
+
+    Attributes
+    ----------
+    road : Road
+    name : str
+        The scenario's name (``paper-harmonic``, ``iso8608-C-20mps``, ``bump``, ...).
+    duration, settle : float
+        Default run length and start of the metrics window, s.
+    paper_optimum : tuple of float or None
+        The paper's reported ``(g, tau)`` when the road is one of the paper's.
+    """
+
+    road: Road
+    name: str
+    duration: float
+    settle: float
+    paper_optimum: tuple[float, float] | None = None
+
+
+def road_from_options(kind: str, *, names=None, amplitude=None, omega=None, road_class=None, speed=None,
+                      band=None, intervals=None, seed=None, height=None, length=None, start=None,
+                      file=None) -> RoadChoice:
+    """The road `kind` (one of :data:`ROAD_KINDS`) with its options; None takes the default.
+
+    Parameters
+    ----------
+    kind : str
+    names : callable, optional
+        How the caller spells an option in messages (``"road_class"`` -> ``"--road-class"``
+        on the command line); default the option's own name.
+    amplitude, omega : float
+        harmonic: m, rad/s (default 0.05, 6.6, the paper's Table 3).
+    road_class : str
+        random: an ISO 8608 class A-H, or ``"paper"`` / None for the paper's Table 4 road.
+    speed : float
+        m/s: random with an ISO class (default 20), bump (default 10), file (a distance profile).
+    band : (float, float)
+        random: Hz (default 1-8 for the paper's, 0.5-30 for ISO).
+    intervals : int
+        random: number of sines (default 200 for the paper's, 300 for ISO).
+    seed : int
+        random: seed of the phases (default 2021).
+    height, length, start : float
+        bump: m (negative for a pothole), m, s (default 0.05, 2, 0.5).
+    file : str or Path
+        file: a CSV profile (:meth:`tdsuspension.road.ProfileRoad.from_csv`); the run starts
+        on its first sample.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown kind, an option of another kind, or a value the road refuses.
+    """
+    name = names or (lambda key: key)
+    values = {"amplitude": amplitude, "omega": omega, "road_class": road_class, "speed": speed, "band": band,
+              "intervals": intervals, "seed": seed, "height": height, "length": length, "start": start,
+              "file": file}
+    if kind not in ROAD_KINDS:
+        raise ParameterError(f"{name('road')} = {kind!r} is not allowed: must be one of {', '.join(ROAD_KINDS)}")
+    for key, kinds in ROAD_OPTIONS.items():
+        if values[key] is not None and kind not in kinds:
+            raise ParameterError(f"{name(key)} is not allowed with {name('road')} {kind}: it belongs to "
+                                 f"{name('road')} {'|'.join(kinds)}")
+    if kind == "harmonic":
+        road = HarmonicRoad(amplitude=0.05 if amplitude is None else amplitude, omega=6.6 if omega is None else omega)
+        sc = SCENARIOS["paper-harmonic"]
+        paper = road == sc.road
+        return RoadChoice(road, sc.name if paper else "harmonic", sc.duration, sc.settle,
+                          sc.paper_optimum if paper else None)
+    if kind == "random":
+        seed = 2021 if seed is None else seed
+        if road_class in (None, "paper"):
+            if speed is not None:
+                raise ParameterError(f"{name('speed')} is not allowed with {name('road_class')} paper: the paper's "
+                                     "road is given by its PSD level; choose an ISO class A-H")
+            f1, f2 = (1.0, 8.0) if band is None else band
+            road = RandomRoad(level=7.3e-6, f_min=f1, f_max=f2, n_intervals=200 if intervals is None else intervals,
+                              seed=seed)
+            sc = SCENARIOS["paper-random"]
+            paper = band is None and intervals is None
+            label = "paper-random" if paper else f"paper-level-{f1:g}-{f2:g}Hz-{road.n_intervals}-lines"
+            return RoadChoice(road, label, sc.duration, sc.settle, sc.paper_optimum if paper else None)
+        f1, f2 = (0.5, 30.0) if band is None else band
+        road = RandomRoad.iso8608(road_class, 20.0 if speed is None else speed, f_min=f1, f_max=f2, seed=seed,
+                                  n_intervals=300 if intervals is None else intervals)
+        return RoadChoice(road, f"iso8608-{road.road_class}-{road.speed:g}mps", 20.0, 2.0)
+    if kind == "bump":
+        road = BumpRoad(height=0.05 if height is None else height, length=2.0 if length is None else length,
+                        speed=10.0 if speed is None else speed, start=0.5 if start is None else start)
+        return RoadChoice(road, "bump", max(5.0, road.end + 4.0), 0.0)
+    if file is None:
+        raise ParameterError(f"{name('file')} = None is not allowed with {name('road')} file: give the CSV profile")
+    road = ProfileRoad.from_csv(file, speed=speed)
+    if road.time[0] != 0.0:
+        # the run starts on the first sample, whatever the logger's clock (no samples lost
+        # before t = 0, no dead time before the first one)
+        road = ProfileRoad(time=road.time - road.time[0], displacement_samples=road.displacement_samples,
+                           source=road.source)
+    return RoadChoice(road, "file", road.duration, 0.0)

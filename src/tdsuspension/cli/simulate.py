@@ -7,18 +7,10 @@ import numpy as np
 from ..controllers import CONTROLLERS
 from ..model import ACTUATORS, SENSORS
 from ..errors import ParameterError
-from ..road import ISO8608_CLASSES, BumpRoad, HarmonicRoad, ProfileRoad, RandomRoad
+from ..road import ISO8608_CLASSES
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
 
-ROADS = ("harmonic", "random", "bump", "file")
-
-#: Road options and the roads they belong to (an option given for another road is an error).
-_ROAD_OPTIONS = {
-    "amplitude": ("harmonic",), "omega": ("harmonic",),
-    "road_class": ("random",), "band": ("random",), "intervals": ("random",), "seed": ("random",),
-    "height": ("bump",), "length": ("bump",), "start": ("bump",),
-    "file": ("file",), "speed": ("random", "bump", "file"),
-}
+from ..scenarios import ROAD_KINDS as ROADS
 
 
 #: How the run's arguments are called in messages and notes.
@@ -115,58 +107,16 @@ def register(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def _check_road_options(args) -> None:
-    for name, roads in _ROAD_OPTIONS.items():
-        if getattr(args, name) is not None and args.road not in roads:
-            option = "--" + name.replace("_", "-")
-            raise ParameterError(
-                f"{option} is not allowed with --road {args.road}: it belongs to --road {'|'.join(roads)}"
-            )
-
-
 def _road_and_defaults(args):
     """(road, scenario name, default duration, default settle, paper optimum)."""
-    from ..scenarios import SCENARIOS
+    from ..scenarios import ROAD_OPTIONS, road_from_options
 
-    if args.road == "harmonic":
-        road = HarmonicRoad(amplitude=0.05 if args.amplitude is None else args.amplitude,
-                            omega=6.6 if args.omega is None else args.omega)
-        sc = SCENARIOS["paper-harmonic"]
-        paper = road == sc.road
-        return road, sc.name if paper else "harmonic", sc.duration, sc.settle, sc.paper_optimum if paper else None
-    if args.road == "random":
-        seed = 2021 if args.seed is None else args.seed
-        if args.road_class in (None, "paper"):
-            if args.speed is not None:
-                raise ParameterError("--speed is not allowed with --road-class paper: the paper's "
-                                     "road is given by its PSD level; choose an ISO class A-H")
-            f1, f2 = (1.0, 8.0) if args.band is None else args.band
-            road = RandomRoad(level=7.3e-6, f_min=f1, f_max=f2,
-                              n_intervals=200 if args.intervals is None else args.intervals, seed=seed)
-            sc = SCENARIOS["paper-random"]
-            paper = args.band is None and args.intervals is None
-            name = "paper-random" if paper else f"paper-level-{f1:g}-{f2:g}Hz-{road.n_intervals}-lines"
-            return road, name, sc.duration, sc.settle, sc.paper_optimum if paper else None
-        f1, f2 = (0.5, 30.0) if args.band is None else args.band
-        road = RandomRoad.iso8608(args.road_class, 20.0 if args.speed is None else args.speed,
-                                  f_min=f1, f_max=f2, seed=seed,
-                                  n_intervals=300 if args.intervals is None else args.intervals)
-        return road, f"iso8608-{road.road_class}-{road.speed:g}mps", 20.0, 2.0, None
-    if args.road == "bump":
-        road = BumpRoad(height=0.05 if args.height is None else args.height,
-                        length=2.0 if args.length is None else args.length,
-                        speed=10.0 if args.speed is None else args.speed,
-                        start=0.5 if args.start is None else args.start)
-        return road, "bump", max(5.0, road.end + 4.0), 0.0, None
-    if args.file is None:
-        raise ParameterError("--file = None is not allowed with --road file: give the CSV profile")
-    road = ProfileRoad.from_csv(args.file, speed=args.speed)
-    if road.time[0] != 0.0:
-        # the run starts on the first sample, whatever the logger's clock (no samples lost
-        # before t = 0, no dead time before the first one)
-        road = ProfileRoad(time=road.time - road.time[0], displacement_samples=road.displacement_samples,
-                           source=road.source)
-    return road, "file", road.duration, 0.0, None
+    choice = road_from_options(args.road, names=_option_name, **{k: getattr(args, k) for k in ROAD_OPTIONS})
+    return choice.road, choice.name, choice.duration, choice.settle, choice.paper_optimum
+
+
+def _option_name(key: str) -> str:
+    return "--" + key.replace("_", "-")
 
 
 def _run_window(args):
@@ -176,7 +126,6 @@ def _run_window(args):
     from ..scenarios import check_window
     from ..simulation import check_step
 
-    _check_road_options(args)
     road, scenario, duration, settle, optimum = _road_and_defaults(args)
     duration = duration if args.duration is None else args.duration
     settle = settle if args.settle is None else args.settle
