@@ -722,7 +722,7 @@ class ProfileRoad(Road):
         path = Path(path)
         _check_profile_file(path)
         # spreadsheet programs start their UTF-8 exports with a byte-order mark
-        text = read_text("--file", path).removeprefix("\ufeff")
+        text = read_text("--file", path, max_bytes=MAX_PROFILE_BYTES).removeprefix("\ufeff")
         # (line number in the file, row): comment and blank lines are skipped but counted
         numbered = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
                     if line.strip() and not line.lstrip().startswith("#")]

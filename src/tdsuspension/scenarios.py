@@ -421,7 +421,15 @@ def road_from_options(kind: str, *, names=None, amplitude=None, omega=None, road
         return RoadChoice(road, "bump", max(5.0, road.end + 4.0), 0.0)
     if file is None:
         raise ParameterError(f"{name('file')} = None is not allowed with {name('road')} file: give the CSV profile")
-    road = ProfileRoad.from_csv(file, speed=speed)
+    try:
+        road = ProfileRoad.from_csv(file, speed=speed)
+    except ParameterError as exc:
+        # the reader names the command line's options; say them as the caller does
+        text = str(exc)
+        for key in ("file", "speed"):
+            if text.startswith(f"--{key} = "):
+                text = name(key) + text[len(key) + 2:]
+        raise ParameterError(text) from None
     if road.time[0] != 0.0:
         # the run starts on the first sample, whatever the logger's clock (no samples lost
         # before t = 0, no dead time before the first one)

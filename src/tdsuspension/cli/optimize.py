@@ -64,7 +64,9 @@ def register(subparsers) -> None:
     rob.add_argument("--population", metavar="STUDY.toml", default=None,
                      help="a study file (docs/studies.md): optimise the (g, tau) of its delayed "
                           "controller over its sampled vehicles, roads and speeds with the spectral "
-                          "evaluator, every member stable; replaces --road and the vehicle options")
+                          "evaluator, every member stable; replaces --road and the vehicle options; "
+                          "with --tune (default for a model with several channels: every g and tau) the "
+                          "tuned channel variables, every member stable and within the model's constraints")
     rob.add_argument("--robust", default=None, metavar="CRITERION",
                      help="with --population: minimise the mean, quantile:Q (e.g. quantile:0.9) or "
                           "worst of the members' objective (default worst)")
@@ -239,7 +241,6 @@ def _population_conflicts(args) -> None:
                                       ("--evaluator", args.evaluator), ("--z-max", args.z_max),
                                       ("--force-limit", args.force_limit), ("--params", args.params),
                                       ("--set", args.assignments or None), ("--plot", args.plot),
-                                      ("--tune", args.tune), ("--bounds", args.bounds or None),
                                       ("--channel", args.channels or None))
              if value is not None]
     if given:
@@ -251,9 +252,15 @@ def _summary_line(label: str, s: dict) -> str:
     def num(x):
         return "unstable" if x is None else f"{x:.6g}"
 
-    state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE" if s["unstable"]
-             else f"all {len(s['members'])} members stable")
-    return (f"{label}: g = {s['g']:.10g} N/m, tau = {s['tau']:.10g} s; J over the population: mean "
+    if "design" in s:
+        state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE or outside a constraint"
+                 if s["unstable"] else f"all {len(s['members'])} members stable and within the constraints")
+        design = ", ".join(f"{k} = {v:.10g}" for k, v in s["design"].items())
+    else:
+        state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE" if s["unstable"]
+                 else f"all {len(s['members'])} members stable")
+        design = f"g = {s['g']:.10g} N/m, tau = {s['tau']:.10g} s"
+    return (f"{label}: {design}; J over the population: mean "
             f"{num(s['mean'])}, median {num(s['q50'])}, 90 % {num(s['q90'])}, worst {num(s['worst'])} ({state})")
 
 
@@ -273,24 +280,44 @@ def run_population(args) -> int:
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
+        tune = None if args.tune is None else [part.strip() for part in args.tune.split(",")]
+        if tune is None and args.bounds:
+            raise ParameterError(f"--bounds {args.bounds[0]} is not allowed with --population without --tune: "
+                                 "--g-bounds and --tau-bounds give the box of the one channel's (g, tau)")
+        if tune is None and len(study.plant().channels) > 1:
+            # a model with several channels: every channel's g and tau, as optimize --model does
+            from ..optimize.channels import tunable_variables
+
+            tune = list(tunable_variables(study.plant()))
+        box = None
+        if tune is not None:
+            from ..optimize.channels import DesignSpace
+
+            box = _parse_bounds(args.bounds)
+            # refusals name the options as typed
+            DesignSpace.from_names(study.plant(), tune, bounds=box, g_bounds=args.g_bounds,
+                                   tau_bounds=args.tau_bounds, option="--tune", bounds_option="--bounds")
         result = optimize_population(study, robust=criterion, method=args.method, particles=args.particles,
                                      iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
-                                     tau_bounds=args.tau_bounds, polish=args.polish, callback=progress)
+                                     tau_bounds=args.tau_bounds, polish=args.polish, callback=progress,
+                                     tune=tune, bounds=box)
     finally:
         progress.close()
     out = to_jsonable(result.to_dict())
+    reference = {"paper": "paper's optimum", "nominal": "nominal optimum"}.get(result.reference, "study's design")
     lines = [f"study {study.name!r}: {out['members']} members (model {study.model}, road {study.road}), "
              f"spectral evaluator; criterion: {criterion.name} of J; method: {out['method']}, {out['particles']} "
              f"particles x {out['iterations']} iterations, seed {out['seed']}",
              _summary_line("robust optimum", out["robust"]),
-             _summary_line("paper's optimum", out["paper"])]
+             _summary_line(reference, out["paper"])]
     if out.get("note"):
         lines.append("note: " + out["note"])
     if result.invalid:
         lines.append(f"{len(result.invalid)} member(s) left out (values the model refuses), first: "
                      f"{result.invalid[0][1]}")
     if not result.feasible:
-        lines.append("no design keeps every member stable (exit code 1): " + (result.search.message or ""))
+        lines.append("no design keeps every member stable" + (" and within the constraints" if tune else "")
+                     + " (exit code 1): " + (result.search.message or ""))
     lines.append(f"{out['evaluations']} designs on the whole population in {result.seconds:.2f} s")
     emit(args, out, "\n".join(lines))
     return 0 if result.feasible else 1

@@ -23,12 +23,14 @@ import numpy as np
 
 from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
-from .spec import Study
+from .spec import ROAD_FACTORS, Study
 
 __all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
            "member_plant", "margin_outputs", "margin_batch", "margin_columns",
            "paper_structure", "swarm_stable"]
 
+#: Speed of the wheelbase delays where the study gives none, m/s.
+DEFAULT_SPEED = 20.0
 #: Relative change at which the band quadrature stops refining.
 BAND_RTOL = 1e-9
 
@@ -56,7 +58,7 @@ def member_plant(study: Study, member: Member, base=None):
     relative = {f.name for f in study.factors if f.relative}
     controller_labels = {c.label for c in study.controllers}
     for name, value in member.values:
-        if name in ("speed", "road_class") or name.partition(".")[0] in controller_labels:
+        if name in ROAD_FACTORS or name.partition(".")[0] in controller_labels:
             continue
         target = aliases.get(name, name)
         changes[name] = known[target] * value if name in relative else value
@@ -65,18 +67,15 @@ def member_plant(study: Study, member: Member, base=None):
 
 
 def _road(study: Study, member: Member):
-    """(road object, speed) of the member."""
-    from ..road import HarmonicRoad, RandomRoad
-
-    speed = float(member.value("speed", study.speed))
-    if not speed > 0:
+    """(road object, speed) of the member: its road (:meth:`Study.road_choice`) and the speed
+    of its wheelbase delays (the road's own for a bump, else the study's, default 20 m/s)."""
+    speed = member.value("speed", study.speed)
+    if speed is not None and not float(speed) > 0:
         raise ParameterError(f"factors.speed = {speed!r} is not allowed: must be > 0 m/s")
-    if study.road == "harmonic":
-        return HarmonicRoad(amplitude=study.amplitude, omega=study.omega), speed
-    road_class = member.value("road_class", study.road_class)
-    if road_class is None:
-        return RandomRoad.paper(seed=member.road_seed), speed
-    return RandomRoad.iso8608(road_class, speed, seed=member.road_seed), speed
+    road = study.road_choice(values=member.values, seed=member.road_seed).road
+    if speed is None:
+        speed = getattr(road, "speed", None) if study.road == "bump" else None
+    return road, float(DEFAULT_SPEED if speed is None else speed)
 
 
 def _controller_settings(study: Study, member: Member, spec, plant):
@@ -400,15 +399,22 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
 
 
 def _time_settings(study: Study) -> tuple[float, float, float]:
+    """(duration, dt, settle) of the time evaluator: the study's, else its road's defaults
+    (the paper's scenarios, ISO 8608 at a 0.5 ms step, a bump's or a profile's length)."""
     from ..scenarios import get_scenario
 
-    base = get_scenario("paper-harmonic" if study.road == "harmonic" else "paper-random")
-    if study.road == "random" and (study.road_class is not None
-                                   or any(f.name == "road_class" for f in study.factors)):
-        base = get_scenario("iso8608-C-20mps")
-    duration = study.duration or base.duration
-    settle = base.settle if study.settle is None else study.settle
-    dt = study.dt or base.dt
+    if study.road in ("harmonic", "random"):
+        base = get_scenario("paper-harmonic" if study.road == "harmonic" else "paper-random")
+        if study.road == "random" and (study.road_class is not None
+                                       or any(f.name == "road_class" for f in study.factors)):
+            base = get_scenario("iso8608-C-20mps")
+        duration, settle, dt = base.duration, base.settle, base.dt
+    else:
+        choice = study.road_choice()
+        duration, settle, dt = choice.duration, choice.settle, get_scenario("bump").dt
+    duration = study.duration or duration
+    settle = settle if study.settle is None else study.settle
+    dt = study.dt or dt
     if settle >= duration:
         raise ParameterError(f"settle = {settle!r} is not allowed: must be < duration = {duration!r}")
     return duration, dt, settle

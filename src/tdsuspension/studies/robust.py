@@ -23,7 +23,7 @@ from .cases import members as study_members
 from .evaluators import case_objective
 from .spec import Study
 
-__all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "PopulationSummary", "RobustOptimization",
+__all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "ChannelPopulationObjective", "PopulationSummary", "RobustOptimization",
            "optimize_population", "case_objective"]
 
 #: The robust criteria: ``mean``, ``quantile:Q`` (0 < Q < 1) and ``worst``.
@@ -247,6 +247,145 @@ class PopulationObjective:
                                     members=[m.index for m in self.members])
 
 
+class ChannelPopulationObjective:
+    """The objective of every member of a study's population for a swarm of designs of
+    several delayed channels (positions ``(p, d)`` over the tuned variables ``g_NAME``,
+    ``tau_NAME``; the other channels keep the model's values).
+
+    Each member is one :class:`tdsuspension.optimize.channels.ChannelEvaluator` on its own
+    vehicle and road (the study's evaluator is ``spectral``: the exact steady state of the
+    road's lines): its stability screen (one delay, equal delays or several) and the model's
+    constraints (weighted accelerations below the member's passive ones, travel limits, no
+    tyre lift-off) decide, per member, whether the design is feasible there; an infeasible
+    member's J is ``inf``. A controller factor of the study's first ``delay`` controller
+    (``delay.tau`` relative: a drifting actuator) acts on its channel's tuned variables.
+
+    Parameters
+    ----------
+    study : Study
+    tune : sequence of str
+        The tuned variables (``g_front``, ``tau_front``, ...).
+    bounds : dict of str -> (float, float), optional
+        Per variable; default `g_bounds` / `tau_bounds`.
+    criterion : RobustCriterion or str
+    option, bounds_option : str
+        How refusals name `tune` and `bounds` (``--tune``).
+    """
+
+    def __init__(self, study: Study, *, tune, bounds=None, g_bounds=None, tau_bounds=None, criterion="worst",
+                 option: str = "tune", bounds_option: str = "bounds") -> None:
+        from ..optimize.channels import ChannelEvaluator, DesignSpace, SpectralMeasurement
+        from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
+        from .evaluators import _base, _road, _with_loop, member_plant
+
+        if not isinstance(study, Study):
+            raise ParameterError(f"study = {study!r} is not allowed: must be a Study")
+        if study.evaluator != "spectral":
+            raise ParameterError(f"{study.name}: evaluator = {study.evaluator!r} is not allowed for a robust design: "
+                                 "it needs evaluator = 'spectral' (thousands of loops per iteration)")
+        self.study = study
+        self.criterion = RobustCriterion.parse(criterion)
+        base = _base(study)
+        if not base.channels:
+            raise ParameterError(f"{study.name}: model {base.name!r} has no delayed channel, which is not allowed "
+                                 "for a robust design")
+        self.space = DesignSpace.from_names(base, list(tune), bounds=bounds,
+                                            g_bounds=DEFAULT_G_BOUNDS if g_bounds is None else g_bounds,
+                                            tau_bounds=DEFAULT_TAU_BOUNDS if tau_bounds is None else tau_bounds,
+                                            option=option, bounds_option=bounds_option)
+        self.names = self.space.names
+        delays = [c for c in study.controllers if c.kind == "delay"]
+        self.spec = delays[0] if delays else None
+        gains0 = np.array([c.gain for c in base.channels], dtype=float)
+        delays0 = np.array([c.delay for c in base.channels], dtype=float)
+        if self.spec is not None:
+            j = base.channel_names.index(self.spec.channel or base.channels[0].name)
+            gains0[j], delays0[j] = self.spec.value("g"), self.spec.value("tau")
+            channel = base.channel_names[j]
+            self._drift_columns = {key: self.names.index(f"{key}_{channel}") for key in ("g", "tau")
+                                   if f"{key}_{channel}" in self.names}
+        else:
+            self._drift_columns = {}
+        names = base.channel_names
+        #: The study's own design on the tuned variables: the model's channel values, with its
+        #: delay controller's g and tau on that controller's channel.
+        self.start = np.array([(gains0 if v.kind == "gain" else delays0)[names.index(v.channel)]
+                               for v in self.space.variables])
+        fixed = (np.array([c.gain for c in base.channels], dtype=float),
+                 np.array([c.delay for c in base.channels], dtype=float))
+        self.evaluators: list = []
+        self.member_indices: list[int] = []
+        self.invalid: list[tuple[int, str]] = []
+        self._member_values = {}
+        for member in study_members(study):
+            try:
+                plant = _with_loop(member_plant(study, member, base), *fixed)
+                road, speed = _road(study, member)
+                measurement = SpectralMeasurement(road=road, speed=speed)
+            except ParameterError as exc:
+                self.invalid.append((member.index, str(exc)))
+                continue
+            self.evaluators.append(ChannelEvaluator(space=DesignSpace(plant=plant, variables=self.space.variables),
+                                                    measurement=measurement))
+            self.member_indices.append(member.index)
+            self._member_values[member.index] = member
+        if not self.evaluators:
+            raise ParameterError(f"{study.name}: every member of the population is invalid, which is not allowed "
+                                 f"for a robust design (first: {self.invalid[0][1]})")
+        self.evaluations = 0
+
+    @property
+    def bounds(self) -> np.ndarray:
+        return self.space.bounds
+
+    def _positions(self, member_index: int, x: np.ndarray) -> np.ndarray:
+        """The member's positions: its controller factors applied to the drifting channel."""
+        if self.spec is None or not self._drift_columns:
+            return x
+        member = self._member_values[member_index]
+        relative = {f.name for f in self.study.factors if f.relative}
+        x = x.copy()
+        for key, column in self._drift_columns.items():
+            name = f"{self.spec.label}.{key}"
+            given = member.value(name)
+            if given is not None:
+                x[:, column] = x[:, column] * float(given) if name in relative else float(given)
+        return x
+
+    def evaluate(self, x) -> tuple[np.ndarray, list[list[list[str]]]]:
+        """(J of every member for each position, shape (p, n_members), ``inf`` where the
+        design is unstable or outside a constraint there; per position and member the
+        violated constraints)."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.ndim != 2 or x.shape[1] != len(self.names):
+            raise ParameterError(f"swarm has shape {x.shape}, which is not allowed: must be (particles, "
+                                 f"{len(self.names)}) with columns {', '.join(self.names)}")
+        out = np.full((x.shape[0], len(self.evaluators)), math.inf)
+        violated = [[[] for _ in self.evaluators] for _ in range(x.shape[0])]
+        for column, (index, ev) in enumerate(zip(self.member_indices, self.evaluators)):
+            evaluation = ev.evaluate(self._positions(index, x))
+            out[:, column] = np.where(evaluation.feasible, evaluation.objective, math.inf)
+            for i in range(x.shape[0]):
+                violated[i][column] = list(evaluation.violated[i])
+        self.evaluations += x.shape[0]
+        return out, violated
+
+    def objectives(self, x) -> np.ndarray:
+        return self.evaluate(x)[0]
+
+    def __call__(self, swarm) -> np.ndarray:
+        """Costs of a swarm of positions (p, d): the criterion over the members."""
+        return self.criterion.aggregate(self.objectives(swarm))
+
+    def summary(self, x) -> "PopulationSummary":
+        """The population's objectives at one design `x` (d,)."""
+        x = np.asarray(x, dtype=float).reshape(1, -1)
+        values, violated = self.evaluate(x)
+        return PopulationSummary.of(math.nan, math.nan, values[0], criterion=self.criterion,
+                                    members=self.member_indices, design=dict(zip(self.names, x[0].tolist())),
+                                    violated=violated[0])
+
+
 @dataclass(frozen=True, eq=False)
 class PopulationSummary:
     """One design on the population: each member's J and their mean, quantiles and worst.
@@ -261,6 +400,12 @@ class PopulationSummary:
         The members' indices in the study.
     cost : float
         The criterion's value (``inf`` when a member is unstable).
+    design : dict or None
+        Several channels: the tuned variables (``g_front``, ``tau_front``, ...); g and tau
+        are then NaN.
+    violated : list of list of str or None
+        Several channels: per member, the constraints its loop violates (``stable``,
+        ``front_suspension_deflection_travel``, ...; empty where feasible).
     """
 
     g: float
@@ -269,12 +414,16 @@ class PopulationSummary:
     members: list
     cost: float
     criterion: RobustCriterion
+    design: dict | None = None
+    violated: list | None = None
 
     @classmethod
-    def of(cls, g, tau, values, *, criterion: RobustCriterion, members) -> "PopulationSummary":
+    def of(cls, g, tau, values, *, criterion: RobustCriterion, members, design=None,
+           violated=None) -> "PopulationSummary":
         values = np.asarray(values, dtype=float)
         return cls(g=float(g), tau=float(tau), objectives=values, members=list(members),
-                   cost=float(criterion.aggregate(values[None, :])[0]), criterion=criterion)
+                   cost=float(criterion.aggregate(values[None, :])[0]), criterion=criterion,
+                   design=None if design is None else dict(design), violated=violated)
 
     @property
     def unstable(self) -> int:
@@ -295,8 +444,9 @@ class PopulationSummary:
         def num(x):
             return None if not math.isfinite(x) else float(x)
 
-        return {"g": self.g, "tau": self.tau, "criterion": self.criterion.name, "cost": num(self.cost),
-                "unstable": self.unstable, "mean": num(self.mean), "q50": num(self.quantile(0.5)),
+        extra = {} if self.design is None else {"design": self.design, "violated": self.violated}
+        return {"g": num(self.g), "tau": num(self.tau), **extra, "criterion": self.criterion.name,
+                "cost": num(self.cost), "unstable": self.unstable, "mean": num(self.mean), "q50": num(self.quantile(0.5)),
                 "q90": num(self.quantile(0.9)), "worst": num(self.worst),
                 "objectives": [num(x) for x in self.objectives], "members": self.members}
 
@@ -314,7 +464,10 @@ class RobustOptimization:
     robust : PopulationSummary
         The population at the robust optimum.
     paper : PopulationSummary
-        The population at the paper's optimum for the study's road (harmonic or random).
+        The population at the paper's optimum for the study's road (harmonic or random);
+        over several channels at the nominal optimum (`reference` ``"nominal"``: the same
+        search on the study's base vehicle and road alone), or at the study's own design
+        where that search found nothing feasible (``"study"``).
     search : OptimizationResult
     polish : PolishResult or None
     invalid : list of (int, str)
@@ -322,6 +475,11 @@ class RobustOptimization:
     evaluations : int
         Designs evaluated on the whole population.
     seconds : float
+    bounds : ndarray, shape (d, 2)
+    tuned : tuple of str
+        The tuned variables (``("g", "tau")`` for one channel).
+    reference : {"paper", "nominal", "study"}
+        What :attr:`paper` is.
     """
 
     study: str
@@ -336,6 +494,8 @@ class RobustOptimization:
     evaluations: int
     seconds: float
     bounds: np.ndarray
+    tuned: tuple = ("g", "tau")
+    reference: str = "paper"
 
     @property
     def feasible(self) -> bool:
@@ -345,27 +505,33 @@ class RobustOptimization:
     def note(self) -> str | None:
         """Said when the paper's optimum scores better than the search's result."""
         if self.paper.cost < self.robust.cost:
-            return (f"the paper's optimum scores better on this criterion ({self.paper.cost:.6g} against "
+            who = {"paper": "the paper's optimum", "nominal": "the nominal optimum"}.get(self.reference,
+                                                                                        "the study's own design")
+            return (f"{who} scores better on this criterion ({self.paper.cost:.6g} against "
                     f"{self.robust.cost:.6g}): the search budget is too small for this population (more "
                     "--particles / --iterations, or keep the polish)")
         return None
 
     def to_dict(self) -> dict[str, object]:
         s = self.search
-        return {"note": self.note, "study": self.study, "criterion": self.criterion.to_dict(), "g": self.g, "tau": self.tau,
+        design = ({} if self.robust.design is None else
+                  {"design": self.robust.design, "tuned": list(self.tuned), "reference": self.reference})
+        return {"note": self.note, "study": self.study, "criterion": self.criterion.to_dict(),
+                "g": None if math.isnan(self.g) else self.g, "tau": None if math.isnan(self.tau) else self.tau,
+                **design,
                 "feasible": self.feasible, "robust": self.robust.to_dict(), "paper": self.paper.to_dict(),
                 "members": len(self.robust.members), "invalid": [{"member": i, "error": e} for i, e in self.invalid],
                 "method": s.method, "particles": s.particles, "iterations": s.iterations, "seed": s.seed,
                 "search": {"x": s.x.tolist(), "cost": s.cost if math.isfinite(s.cost) else None,
                            "success": s.success, "message": s.message, "history_best": s.history_best.tolist()},
                 "polish": None if self.polish is None else self.polish.to_dict(),
-                "bounds": {"g": self.bounds[0].tolist(), "tau": self.bounds[1].tolist()},
+                "bounds": dict(zip(self.tuned, self.bounds.tolist())),
                 "evaluations": self.evaluations, "seconds": self.seconds}
 
 
 def optimize_population(study: Study, *, robust="worst", method: str = "adaptive-pso", particles: int = 40,
                         iterations: int = 100, seed: int | None = 0, g_bounds=None, tau_bounds=None,
-                        controller: str | None = None, polish: bool = True,
+                        controller: str | None = None, polish: bool = True, tune=None, bounds=None,
                         callback: Callable[[int, float], None] | None = None) -> RobustOptimization:
     """Robust ``(g, tau)`` over a study's population (spectral evaluator).
 
@@ -380,6 +546,11 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         ``[-2e5, 2e5] N/m x [0, 2] s``).
     controller : str, optional
         Label of the study's delayed controller to optimise (default its first).
+    tune : sequence of str, optional
+        Several channels: the variables tuned (``g_front``, ``tau_front``, ...; see
+        :class:`ChannelPopulationObjective`), each within `bounds` (a dict by name; default
+        `g_bounds` / `tau_bounds`). The design is then compared with the nominal optimum
+        (the same search on the study's base vehicle) instead of the paper's.
 
     Returns
     -------
@@ -399,6 +570,15 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
     check_choice("method", method, METHODS)
     check_callable("callback", callback, optional=True)
     polish = check_flag("polish", polish)
+    if tune is not None:
+        if controller is not None:
+            raise ParameterError(f"controller = {controller!r} is not allowed with tune: the tuned variables name "
+                                 "the channels")
+        return _optimize_channels(study, robust=robust, method=method, particles=particles, iterations=iterations,
+                                  seed=seed, g_bounds=g_bounds, tau_bounds=tau_bounds, polish=polish, tune=tune,
+                                  bounds=bounds, callback=callback, started=started)
+    if bounds is not None:
+        raise ParameterError("bounds is not allowed without tune: g_bounds and tau_bounds give the box of (g, tau)")
     bounds = np.array([_bounds("g_bounds", DEFAULT_G_BOUNDS if g_bounds is None else g_bounds),
                        _bounds("tau_bounds", DEFAULT_TAU_BOUNDS if tau_bounds is None else tau_bounds, delay=True)])
     objective = PopulationObjective(study, controller=controller, criterion=robust)
@@ -415,3 +595,33 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         robust=objective.summary(float(x[0]), float(x[1])), paper=objective.summary(paper_g, paper_tau),
         search=search, polish=refined, invalid=list(objective.invalid), evaluations=objective.evaluations,
         seconds=time.perf_counter() - started, bounds=bounds)
+
+
+def _optimize_channels(study: Study, *, robust, method, particles, iterations, seed, g_bounds, tau_bounds, polish,
+                       tune, bounds, callback, started) -> RobustOptimization:
+    """:func:`optimize_population` over several channels (:class:`ChannelPopulationObjective`)."""
+    from ..optimize.baselines import METHODS
+    from ..optimize.polish import Archive, polish as polish_search
+
+    objective = ChannelPopulationObjective(study, tune=tune, bounds=bounds, g_bounds=g_bounds,
+                                           tau_bounds=tau_bounds, criterion=robust)
+    archive = Archive(objective)
+    box = objective.bounds
+    search = METHODS[method](archive, box, particles=particles, iterations=iterations, seed=seed, callback=callback)
+    refined, x = None, search.x
+    if polish and search.success:
+        refined = polish_search(objective, box, archive, best_x=search.x, best_cost=search.cost)
+        x = refined.x
+    # the nominal optimum: the same search on the study's base vehicle and road alone
+    import dataclasses
+
+    nominal = ChannelPopulationObjective(dataclasses.replace(study, factors=(), samples=1, sampling="random"),
+                                         tune=tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds,
+                                         criterion=robust)
+    found = METHODS[method](Archive(nominal), box, particles=particles, iterations=iterations, seed=seed)
+    reference = found.x if found.success else objective.start
+    return RobustOptimization(
+        study=study.name, criterion=objective.criterion, g=math.nan, tau=math.nan, robust=objective.summary(x),
+        paper=objective.summary(reference), search=search, polish=refined, invalid=list(objective.invalid),
+        evaluations=objective.evaluations, seconds=time.perf_counter() - started, bounds=box,
+        tuned=objective.names, reference="nominal" if found.success else "study")

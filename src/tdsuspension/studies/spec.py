@@ -9,14 +9,16 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from .._io import read_text
 from .._validation import check_real
 from ..errors import ParameterError
+from ..scenarios import STATIONARY_ROADS
 
 __all__ = ["FORMAT", "Study", "Factor", "ControllerSpec", "read_study", "parse_study", "EVALUATORS",
-           "SAMPLINGS", "ROADS", "DISTRIBUTIONS", "ROAD_FACTORS", "CONTROLLER_KINDS"]
+           "SAMPLINGS", "ROADS", "ROAD_KEYS", "DISTRIBUTIONS", "ROAD_FACTORS", "CONTROLLER_KINDS"]
 
 #: The study-file format this version reads.
 FORMAT = 1
@@ -24,12 +26,15 @@ FORMAT = 1
 EVALUATORS = ("spectral", "time")
 #: ``sampling = ...``: how the distributed factors are drawn (``scipy.stats.qmc``).
 SAMPLINGS = ("sobol", "lhs", "random", "saltelli")
-#: ``road = ...``, as the command line's ``--road``.
-ROADS = ("random", "harmonic")
+#: ``road = ...``, as the command line's ``simulate --road`` (:func:`tdsuspension.scenarios.road_from_options`).
+ROADS = ("random", "harmonic", "bump", "file")
+#: Road options of the study file (top-level keys), as ``simulate``'s road options; ``speed``
+#: is also the wheelbase-delay speed of every road.
+ROAD_KEYS = ("amplitude", "omega", "road_class", "band", "intervals", "height", "length", "start", "file")
 #: Factor distributions.
 DISTRIBUTIONS = ("uniform", "normal", "lognormal", "discrete")
 #: Factors of the road rather than of the vehicle.
-ROAD_FACTORS = ("speed", "road_class")
+ROAD_FACTORS = ("speed", "road_class", "amplitude", "omega", "height", "length", "start")
 #: ``margins = [...]``: stability margins added as columns (``docs/studies.md``).
 MARGINS = ("delay", "gain")
 #: Controller kinds and their parameters.
@@ -41,8 +46,7 @@ CONTROLLER_DEFAULTS = {"optimised": {"g_low": -2.0e5, "g_high": 2.0e5, "tau_low"
                                      "particles": 16.0, "iterations": 20.0}}
 
 _TOP = {"format", "name", "model", "road", "evaluator", "seed", "samples", "sampling", "chunk", "factors",
-        "controller", "parameters", "road_class", "speed", "amplitude", "omega", "duration", "settle", "dt",
-        "description", "margins"}
+        "controller", "parameters", "speed", "duration", "settle", "dt", "description", "margins", *ROAD_KEYS}
 _FACTOR_KEYS = {"distribution", "low", "high", "mean", "std", "values", "weights", "relative"}
 _REQUIRED = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("mean", "std"),
              "discrete": ("values",)}
@@ -141,9 +145,8 @@ class Study:
     controllers: tuple[ControllerSpec, ...]
     parameters: tuple[tuple[str, float], ...] = ()
     road_class: str | None = None
-    speed: float = 20.0
-    amplitude: float = 0.05
-    omega: float = 6.6
+    speed: float | None = None
+    road_options: tuple[tuple[str, object], ...] = ()
     duration: float | None = None
     settle: float | None = None
     dt: float | None = None
@@ -171,12 +174,39 @@ class Study:
         plant = load_model(spec, option="model")
         return plant.with_values(dict(self.parameters), source="parameters") if self.parameters else plant
 
+    def road_choice(self, *, values=(), seed: int = 0):
+        """The road of a member (:func:`tdsuspension.scenarios.road_from_options`): the study's
+        road options, with the member's road factors `values` ((name, value) pairs) and the
+        random road's `seed`. Raises ParameterError naming the entry for a value the road refuses."""
+        options = dict(self.road_options)
+        given = dict(values)
+        options.update({k: v for k, v in given.items() if k in ROAD_FACTORS and k != "speed"})
+        road_class = options.pop("road_class", self.road_class)
+        speed = given.get("speed", self.speed)
+        if "file" in options and not Path(options["file"]).is_absolute():
+            options["file"] = str(Path(self.base_dir) / options["file"])
+        if self.road == "random":
+            options.update(road_class=road_class, seed=seed)
+            if road_class is None:
+                speed = None    # the paper's road: speed is the wheelbase's alone
+        elif self.road == "harmonic":
+            speed = None
+        return _road_choice(self.road, tuple(sorted(options.items())), speed)
+
     def to_dict(self) -> dict[str, object]:
         return {"format": FORMAT, "name": self.name, "model": self.model, "road": self.road,
                 "evaluator": self.evaluator, "seed": self.seed, "samples": self.samples,
                 "sampling": self.sampling, "factors": [f.to_dict() for f in self.factors],
                 "controllers": [c.to_dict() for c in self.controllers], "parameters": dict(self.parameters),
-                "road_class": self.road_class, "speed": self.speed, "margins": list(self.margins)}
+                "road_class": self.road_class, "speed": self.speed, "road_options": dict(self.road_options),
+                "margins": list(self.margins)}
+
+
+@lru_cache(maxsize=64)
+def _road_choice(road: str, options: tuple, speed):
+    from ..scenarios import road_from_options
+
+    return road_from_options(road, speed=speed, **dict(options))
 
 
 def read_study(path: str | Path, *, option: str = "STUDY") -> Study:
@@ -240,21 +270,15 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
     if chunk is not None:
         chunk = _number(label, "chunk", chunk, integer=True, low=1, high=1_000_000)
     options = {}
-    for key, bounds in (("speed", {"positive": True}), ("amplitude", {"nonnegative": True}),
-                        ("omega", {"positive": True}), ("duration", {"positive": True}),
+    for key, bounds in (("speed", {"positive": True}), ("duration", {"positive": True}),
                         ("settle", {"nonnegative": True}), ("dt", {"positive": True})):
         if key in data:
             options[key] = float(_number(label, key, data[key], **bounds))
-    from ..road import ISO8608_CLASSES
-
-    road_class = data.get("road_class")
-    if road_class is not None:
-        if road != "random":
-            raise _refuse(label, "road_class", road_class, "belongs to road = 'random' (ISO 8608 classes)")
-        _choice(label, "road_class", road_class, tuple(ISO8608_CLASSES))
-    for key in ("amplitude", "omega"):
-        if key in options and road != "harmonic":
-            raise _refuse(label, key, data[key], "belongs to road = 'harmonic'")
+    road_options = _road_options(label, road, data, base_dir)
+    road_class = dict(road_options).get("road_class")
+    if evaluator == "spectral" and road not in STATIONARY_ROADS:
+        raise _refuse(label, "road", road, "has no steady state for evaluator = 'spectral' (a transient): use "
+                                           "evaluator = 'time'")
     if evaluator != "time":
         for key in ("duration", "settle", "dt"):
             if key in options:
@@ -272,11 +296,45 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
     study = Study(name=name, model=model, road=road, evaluator=evaluator, seed=seed, samples=samples,
                   sampling=sampling, factors=factors, controllers=controllers,
                   parameters=tuple((str(k), v) for k, v in parameters.items()), road_class=road_class,
+                  road_options=tuple((k, v) for k, v in road_options if k != "road_class"),
                   chunk=chunk, description=str(data.get("description", "")), margins=tuple(margins), text=text,
                   base_dir=base_dir,
                   **options)
     _check_against_model(label, study)
     return study
+
+
+def _road_options(label: str, road: str, data: dict, base_dir: str) -> tuple[tuple[str, object], ...]:
+    """The road's options as written, checked against the road they belong to and its values
+    (:func:`tdsuspension.scenarios.road_from_options`, the parser of ``simulate --road``)."""
+    from ..road import ISO8608_CLASSES
+    from ..scenarios import ROAD_OPTIONS
+
+    out = []
+    for key in ROAD_KEYS:
+        if key not in data:
+            continue
+        value = data[key]
+        if road not in ROAD_OPTIONS[key]:
+            raise _refuse(label, key, value, f"belongs to road = {' or '.join(map(repr, ROAD_OPTIONS[key]))}")
+        if key == "road_class":
+            value = _choice(label, key, value, ("paper", *ISO8608_CLASSES))
+            value = None if value == "paper" else value
+        elif key == "file":
+            if not isinstance(value, str) or not value:
+                raise _refuse(label, key, value, "must be the path of a CSV profile (relative to the study file)")
+        elif key == "band":
+            if not isinstance(value, list) or len(value) != 2:
+                raise _refuse(label, key, value, "must be [F1, F2] in Hz")
+            value = tuple(float(_number(label, key, v, positive=True)) for v in value)
+        elif key == "intervals":
+            value = int(_number(label, key, value, integer=True, low=1, high=1_000_000))
+        else:
+            bounds = {"positive": True} if key in ("omega", "length") else \
+                {"nonnegative": True} if key in ("amplitude", "start") else {}
+            value = float(_number(label, key, value, **bounds))
+        out.append((key, value))
+    return tuple(out)
 
 
 def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
@@ -403,6 +461,8 @@ def _values(label: str, entry: str, values, *, categorical: bool) -> tuple:
 
 def _check_against_model(label: str, study: Study) -> None:
     """Every factor and controller must exist in the study's model and road."""
+    from ..models import DEFAULT_MODEL
+
     try:
         plant = study.plant()
     except ParameterError as exc:
@@ -423,9 +483,12 @@ def _check_against_model(label: str, study: Study) -> None:
     for f in study.factors:
         where = f"factors.{f.name}"
         if f.name in ROAD_FACTORS:
-            if study.road == "harmonic" and f.name == "road_class":
-                raise ParameterError(f"{label}: {where} is not allowed with road = 'harmonic': road_class "
-                                     "belongs to road = 'random'")
+            from ..scenarios import ROAD_OPTIONS
+
+            owners = ROAD_OPTIONS[f.name]
+            if f.name != "speed" and study.road not in owners:
+                raise ParameterError(f"{label}: {where} is not allowed with road = {study.road!r}: {f.name} "
+                                     f"belongs to road = {' or '.join(map(repr, owners))}")
             if f.relative:
                 raise _refuse(label, f"{where}.relative", True, f"{f.name} takes absolute values")
             continue
@@ -443,6 +506,14 @@ def _check_against_model(label: str, study: Study) -> None:
                                  f"that name; factors are its parameters ({', '.join(known)}), "
                                  f"{', '.join(ROAD_FACTORS)}"
                                  f"{', ' + ', '.join(controllers) if controllers else ''}")
+    if study.road == "file" and study.evaluator == "time" and plant.name != DEFAULT_MODEL:
+        raise ParameterError(f"{label}: road = 'file' is not allowed with model {plant.name!r}: a model other "
+                             "than the paper's starts at rest, not in equilibrium on a measured profile's first "
+                             "sample", parameter="road", value="file")
+    try:
+        study.road_choice()
+    except ParameterError as exc:
+        raise ParameterError(f"{label}: {exc}") from None
     cases = study.samples * math.prod(len(f.values) for f in study.grid_factors) * len(study.controllers)
     if study.sampling == "saltelli":
         cases *= len(study.distributed_factors) + 2

@@ -1,0 +1,104 @@
+"""Robust design over several delayed channels: ``optimize --population`` with ``--tune``
+of the half car's (g_j, tau_j), every member stable and within the model's constraints."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from cli_helpers import assert_one_line_error, run_cli, run_json
+
+from tdsuspension.errors import ParameterError
+from tdsuspension.studies import parse_study
+from tdsuspension.studies.robust import ChannelPopulationObjective, optimize_population
+
+BODIES = (600.0, 800.0)
+STUDY = f'''format = 1
+name = "half-car-load"
+model = "half-car"
+road = "random"
+[factors]
+body = {{ values = [{BODIES[0]}, {BODIES[1]}] }}
+[[controller]]
+name = "passive"
+'''
+TUNE = ["g_front", "tau_front", "g_rear", "tau_rear"]
+BOUNDS = {"g_front": (-20000.0, 20000.0), "g_rear": (-20000.0, 20000.0), "tau_front": (0.01, 0.5),
+          "tau_rear": (0.01, 0.5)}
+#: A small budget: the claims checked below hold for any design found.
+BUDGET = {"particles": 5, "iterations": 2, "seed": 1, "polish": False}
+
+
+def evaluated(body: float, design: dict) -> dict:
+    """``evaluate`` of one vehicle of the population at the design (the paper's random road:
+    the line steady state does not depend on the lines' phases)."""
+    return run_json("evaluate", "--model", "half-car", "--set", f"body={body!r}", "--road", "random",
+                    "--evaluator", "spectral",
+                    "--channel", f"front:g={design['g_front']!r},tau={design['tau_front']!r}",
+                    "--channel", f"rear:g={design['g_rear']!r},tau={design['tau_rear']!r}", "--json")
+
+
+def test_the_robust_design_of_two_channels_is_feasible_on_every_member_as_evaluate_says():
+    result = optimize_population(parse_study(STUDY), tune=TUNE, bounds=BOUNDS, **BUDGET)
+    out = result.to_dict()
+    assert result.feasible and out["tuned"] == TUNE and out["reference"] == "nominal"
+    design = out["design"]
+    assert set(design) == set(TUNE) and all(BOUNDS[k][0] <= v <= BOUNDS[k][1] for k, v in design.items())
+    robust = out["robust"]
+    assert robust["violated"] == [[], []] and robust["unstable"] == 0
+    assert robust["cost"] == max(robust["objectives"])          # the default criterion: the worst member
+    for body, j in zip(BODIES, robust["objectives"]):
+        ev = evaluated(body, design)
+        assert ev["stable"] and ev["feasible"] and ev["violated"] == []
+        assert j == pytest.approx(ev["objective"], rel=1e-12)
+    # the nominal optimum, searched on the base vehicle alone, on the same population
+    nominal = out["paper"]
+    for body, j in zip(BODIES, nominal["objectives"]):
+        ev = evaluated(body, nominal["design"])
+        assert (j is None) == (not ev["feasible"])
+        assert j is None or j == pytest.approx(ev["objective"], rel=1e-12)
+
+
+def test_a_member_outside_a_constraint_makes_the_design_infeasible_unless_allowed():
+    """The model's constraints per member: a design that violates one on one member (the
+    heavier body's travel or an acceleration above its passive) costs inf, unless
+    ``max_violation`` allows that share; the criterion then runs over the others."""
+    from tdsuspension.studies.robust import RobustCriterion
+
+    objective = ChannelPopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS)
+    allowed = ChannelPopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS,
+                                         criterion=RobustCriterion("worst", max_violation=0.5))
+    # a large front gain with a long delay: unstable or outside a constraint on some member
+    designs = [[-20000.0, 0.5, -20000.0, 0.45], [-2605.6, 0.19, -6684.7, 0.32]]
+    values, violated = objective.evaluate(designs)
+    assert any(math.isinf(v) for v in values.ravel()) and any(math.isfinite(v) for v in values.ravel())
+    for i, design in enumerate(designs):
+        for column, body in enumerate(BODIES):
+            ev = evaluated(body, dict(zip(TUNE, design)))
+            assert math.isinf(values[i, column]) == (not ev["feasible"])
+            assert violated[i][column] == ev["violated"]
+            if ev["feasible"]:
+                assert values[i, column] == pytest.approx(ev["objective"], rel=1e-12)
+    costs, shares = objective(designs), allowed(designs)
+    for i in range(len(designs)):
+        finite = [v for v in values[i] if math.isfinite(v)]
+        assert costs[i] == (max(values[i]) if len(finite) == 2 else math.inf)
+        assert shares[i] == (max(finite) if finite else math.inf)
+
+
+def test_optimize_population_with_tune_on_the_command_line(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(STUDY)
+    args = ["optimize", "--population", str(path), "--tune", ",".join(TUNE), "--particles", "5",
+            "--iterations", "1", "--no-polish", "--seed", "1"]
+    args += [f"--bounds={k}={lo!r}:{hi!r}" for k, (lo, hi) in BOUNDS.items()]
+    proc = run_cli(*args)
+    assert proc.returncode == 0, proc.stderr
+    assert "robust optimum: g_front = " in proc.stdout and "nominal optimum: " in proc.stdout
+    assert "within the constraints" in proc.stdout
+    assert_one_line_error(run_cli("optimize", "--population", str(path), "--tune", "g_middle"),
+                          "'g_middle' is not allowed: model 'half-car' has the variables g_front")
+    assert_one_line_error(run_cli("optimize", "--population", str(path), "--tune", "g_front",
+                                  "--bounds", "g_rear=0:1"), "g_rear=... is not allowed: 'g_rear' is not tuned")
+    with pytest.raises(ParameterError, match="bounds is not allowed without tune"):
+        optimize_population(parse_study(STUDY), bounds=BOUNDS)
