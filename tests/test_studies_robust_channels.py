@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from cli_helpers import assert_one_line_error, run_cli, run_json
+from cli_helpers import assert_one_line_error, run_cli
 
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import parse_study
@@ -30,12 +30,21 @@ BUDGET = {"particles": 5, "iterations": 2, "seed": 1, "polish": False}
 
 
 def evaluated(body: float, design: dict) -> dict:
-    """``evaluate`` of one vehicle of the population at the design (the paper's random road:
-    the line steady state does not depend on the lines' phases)."""
-    return run_json("evaluate", "--model", "half-car", "--set", f"body={body!r}", "--road", "random",
-                    "--evaluator", "spectral",
-                    "--channel", f"front:g={design['g_front']!r},tau={design['tau_front']!r}",
-                    "--channel", f"rear:g={design['g_rear']!r},tau={design['tau_rear']!r}", "--json")
+    """What ``evaluate --model half-car --set body=BODY --road random --evaluator spectral
+    --channel ...`` reports of one vehicle at the design (the paper's random road: the line
+    steady state does not depend on the lines' phases)."""
+    import numpy as np
+
+    from tdsuspension.models import load_model
+    from tdsuspension.optimize.channels import DesignSpace, make_channel_evaluator
+    from tdsuspension.scenarios import get_scenario
+
+    plant = load_model("half-car").with_values({"body": body})
+    for name in ("front", "rear"):
+        plant = plant.with_channel(name, gain=design[f"g_{name}"], delay=design[f"tau_{name}"])
+    ev = make_channel_evaluator(get_scenario("paper-random"), plant=plant, tune=DesignSpace.fixed(plant),
+                                evaluator="spectral")
+    return ev.evaluate(np.empty((1, 0))).to_dict(0)
 
 
 def test_the_robust_design_of_two_channels_is_feasible_on_every_member_as_evaluate_says():
@@ -49,7 +58,7 @@ def test_the_robust_design_of_two_channels_is_feasible_on_every_member_as_evalua
     assert robust["cost"] == max(robust["objectives"])          # the default criterion: the worst member
     for body, j in zip(BODIES, robust["objectives"]):
         ev = evaluated(body, design)
-        assert ev["stable"] and ev["feasible"] and ev["violated"] == []
+        assert ev["constraints"]["stable"] and ev["feasible"] and ev["violated"] == []
         assert j == pytest.approx(ev["objective"], rel=1e-12)
     # the nominal optimum, searched on the base vehicle alone, on the same population
     nominal = out["paper"]
@@ -69,7 +78,7 @@ def test_a_member_outside_a_constraint_makes_the_design_infeasible_unless_allowe
     allowed = ChannelPopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS,
                                          criterion=RobustCriterion("worst", max_violation=0.5))
     # a large front gain with a long delay: unstable or outside a constraint on some member
-    designs = [[-20000.0, 0.5, -20000.0, 0.45], [-2605.6, 0.19, -6684.7, 0.32]]
+    designs = [[-20000.0, 0.5, -20000.0, 0.45], [-2605.6, 0.19, -6684.7, 0.32], [15000.0, 0.02, -3000.0, 0.05]]
     values, violated = objective.evaluate(designs)
     assert any(math.isinf(v) for v in values.ravel()) and any(math.isfinite(v) for v in values.ravel())
     for i, design in enumerate(designs):
