@@ -281,6 +281,9 @@ def run_population(args) -> int:
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
         tune = None if args.tune is None else [part.strip() for part in args.tune.split(",")]
+        if tune is not None and len(study.plant().channels) < 2:
+            raise ParameterError(f"--tune is not allowed with --population for model {study.plant().name!r}: it "
+                                 "has one delayed channel, whose box --g-bounds and --tau-bounds give")
         if tune is None and args.bounds:
             raise ParameterError(f"--bounds {args.bounds[0]} is not allowed with --population without --tune: "
                                  "--g-bounds and --tau-bounds give the box of the one channel's (g, tau)")
