@@ -290,3 +290,40 @@ def test_random_road_population_objective_is_the_tables():
     values = PopulationObjective(population).objectives([g], [tau])[0]
     np.testing.assert_allclose(values, delay["objective"].to_numpy(), rtol=1e-12)
     assert np.all(np.isfinite(values)) and abs(values[0] / values[1] - 1) > 1e-3
+
+
+def test_the_report_beside_the_paper_optimum_shows_the_resonator_holds_for_every_passenger_only(tmp_path):
+    """The per-member table of ``optimize --population`` (and its figure): at the paper's
+    harmonic optimum the body's response is ~0 against passive for every passenger mass
+    (the resonator condition g e^{-i w tau} = k2 + i c2 w holds whatever the masses, closed
+    form), not with a worn damper or on another road frequency; the ratios are the study
+    table's own (delay row over passive row of each member)."""
+    g, tau = PAPER_HARMONIC_OPTIMUM
+    text = POPULATION.format(factors='m_p = { values = [50.0, 120.0] }\nc2 = { values = [750.0, 1500.0] }\n'
+                                     'omega = { values = [6.6, 9.0] }') \
+        .replace("g = 18815.15", f"g = {g!r}").replace("tau = 0.868", f"tau = {tau!r}")
+    population = parse_study(text)
+    result = optimize_population(population, particles=5, iterations=1, seed=0, polish=False)
+    table = result.to_dict()["table"]
+    assert len(table) == 8 and [row["member"] for row in table] == list(range(8))
+    frame = run_study(population, workers=0)
+    for row in table:
+        f = row["factors"]
+        p = VehicleParameters(m_p=f["m_p"], c2=f["c2"])
+        mismatch = abs(g * cmath.exp(-1j * f["omega"] * tau) - complex(p.k2, p.c2 * f["omega"])) / abs(
+            complex(p.k2, p.c2 * f["omega"]))
+        body = row["ratio_reference"]["body_acceleration"]
+        cancels = f["c2"] == 1500.0 and f["omega"] == 6.6
+        assert (mismatch < 1e-9) == cancels
+        if cancels:
+            assert body < 1e-9 and row["ratio_reference"]["passenger_acceleration"] < 1e-9
+        else:
+            assert body > 1e-2
+        cases = frame[frame["member"] == row["member"]].set_index("controller")
+        assert row["J_reference"] == pytest.approx(cases.loc["delay", "objective"], rel=1e-9)
+        for name, ratio in row["ratio_reference"].items():
+            assert ratio == pytest.approx(cases.loc["delay", name] / cases.loc["passive", name], rel=1e-9, abs=1e-12)
+    from tdsuspension.plotting.studies import plot_population
+
+    fig, axes = plot_population(table, path=tmp_path / "population.png")
+    assert (tmp_path / "population.png").stat().st_size > 0 and len(axes) == 2

@@ -240,7 +240,7 @@ def _population_conflicts(args) -> None:
                                       ("--road", args.road), ("--road-seed", args.road_seed),
                                       ("--evaluator", args.evaluator), ("--z-max", args.z_max),
                                       ("--force-limit", args.force_limit), ("--params", args.params),
-                                      ("--set", args.assignments or None), ("--plot", args.plot),
+                                      ("--set", args.assignments or None),
                                       ("--channel", args.channels or None))
              if value is not None]
     if given:
@@ -262,6 +262,28 @@ def _summary_line(label: str, s: dict) -> str:
         design = f"g = {s['g']:.10g} N/m, tau = {s['tau']:.10g} s"
     return (f"{label}: {design}; J over the population: mean "
             f"{num(s['mean'])}, median {num(s['q50'])}, 90 % {num(s['q90'])}, worst {num(s['worst'])} ({state})")
+
+
+#: Members listed one per line in the text output of --population (the JSON has them all).
+_TABLE_MEMBERS = 24
+
+
+def _population_table(table: list, reference: str) -> list[str]:
+    """Member by member: factors, J at both designs, each output's ratio to passive at the reference."""
+    if not table or len(table) > _TABLE_MEMBERS:
+        return []
+
+    def num(x, fmt="{:.4g}"):
+        return "-" if x is None else fmt.format(x)
+
+    outputs = list(table[0]["ratio_reference"])
+    lines = [f"  per member (J; RMS / passive RMS at the {reference}: {', '.join(outputs)}):"]
+    for row in table:
+        factors = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in row["factors"].items())
+        ratios = " ".join(num(row["ratio_reference"][k], "{:.3g}") for k in outputs)
+        lines.append(f"    {row['member']:>4} {factors or '(base)'}: J robust {num(row['J_robust'])}, "
+                     f"{reference} {num(row['J_reference'])}; ratios {ratios}")
+    return lines
 
 
 def run_population(args) -> int:
@@ -315,6 +337,13 @@ def run_population(args) -> int:
              _summary_line(reference, out["paper"])]
     if out.get("note"):
         lines.append("note: " + out["note"])
+    lines += _population_table(out["table"], reference)
+    if args.plot:
+        from ..plotting.studies import plot_population
+
+        plot_population(out["table"], reference=reference, path=args.plot)
+        out["plot"] = args.plot
+        lines.append(f"figure written to {args.plot}")
     if result.invalid:
         lines.append(f"{len(result.invalid)} member(s) left out (values the model refuses), first: "
                      f"{result.invalid[0][1]}")

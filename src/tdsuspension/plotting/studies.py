@@ -10,7 +10,7 @@ import numpy as np
 from ._base import COLORS, new_figure, save_figure
 
 __all__ = ["exceedance", "study_figures", "plot_conflict", "plot_response_surface", "plot_exceedance",
-           "plot_instability", "plot_sobol"]
+           "plot_instability", "plot_sobol", "plot_population"]
 
 
 def _pick(frame, *candidates):
@@ -141,6 +141,39 @@ def plot_sobol(report, *, value: str = "objective", path=None):
     if path is not None:
         save_figure(fig, path)
     return fig, axes
+
+
+def plot_population(table, *, reference: str = "paper's optimum", path=None):
+    """A robust optimum beside a reference design over a population, member by member: J at
+    both (left; a missing point is an infeasible member), and each objective output's RMS over
+    the member's passive RMS at the reference design (right, logarithmic: the harmonic delayed
+    resonator's cancellation shows as a ratio near 0)."""
+    fig = new_figure(9.0, 3.8)
+    left, right = fig.subplots(1, 2)
+    members = np.arange(len(table))
+    labels = [", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in row["factors"].items())
+              or str(row["member"]) for row in table]
+
+    def values(key, sub=None):
+        got = [row[key] if sub is None else row[key][sub] for row in table]
+        return np.array([np.nan if v is None else v for v in got], dtype=float)
+
+    left.plot(members, values("J_robust"), "o-", color=COLORS[0], label="robust optimum")
+    left.plot(members, values("J_reference"), "s--", color=COLORS[1], label=reference)
+    left.set_ylabel("J (against the member's passive)")
+    left.legend(fontsize=8)
+    outputs = list(table[0]["ratio_reference"]) if table else []
+    for i, name in enumerate(outputs):
+        right.semilogy(members, np.maximum(values("ratio_reference", name), 1e-16), "o-",
+                       color=COLORS[i % len(COLORS)], label=name)
+    right.set_ylabel(f"RMS / passive RMS at the {reference}")
+    right.legend(fontsize=7)
+    for ax in (left, right):
+        ax.set_xticks(members, labels, rotation=45, ha="right", fontsize=7)
+        ax.set_xlabel("member")
+    if path is not None:
+        save_figure(fig, path)
+    return fig, (left, right)
 
 
 def study_figures(frame, out: Path, *, report, objective_outputs) -> list[Path]:

@@ -232,6 +232,23 @@ class PopulationObjective:
         self.evaluations += g.size
         return out
 
+    def ratios(self, g: float, tau: float) -> dict[str, np.ndarray]:
+        """Each objective output's RMS over the member's passive RMS at one design, shape
+        (n_members,) per output; ``inf`` where the member's loop is unstable."""
+        out = {k: np.full(len(self.members), math.inf) for k in self.outputs}
+        for column, member in enumerate(self.members):
+            gains, delays = self._settings(member.index, np.array([float(g)]), np.array([float(tau)]),
+                                           len(member.plant.channels))
+            if self._stable(member, gains, delays)[0]:
+                rms = self._measure(member.plant, member.road, member.speed, gains, delays)
+                for k in self.outputs:
+                    out[k][column] = float(rms[k][0]) / member.reference[k]
+        return out
+
+    def factor_values(self) -> list[dict]:
+        """The factor values of each member, in the members' order."""
+        return [dict(self._member_values[m.index].values) for m in self.members]
+
     def __call__(self, swarm) -> np.ndarray:
         """Costs of a swarm of positions (p, 2) = columns (g, tau): the criterion over the members."""
         x = np.atleast_2d(np.asarray(swarm, dtype=float))
@@ -373,6 +390,20 @@ class ChannelPopulationObjective:
     def objectives(self, x) -> np.ndarray:
         return self.evaluate(x)[0]
 
+    def ratios(self, x) -> dict[str, np.ndarray]:
+        """Each objective output's RMS over the member's passive RMS at one design `x` (d,),
+        shape (n_members,) per output; ``inf`` where unstable."""
+        x = np.asarray(x, dtype=float).reshape(1, -1)
+        out: dict[str, np.ndarray] = {}
+        for column, (index, ev) in enumerate(zip(self.member_indices, self.evaluators)):
+            evaluation = ev.evaluate(self._positions(index, x))
+            for k, v in evaluation.ratios.items():
+                out.setdefault(k, np.full(len(self.evaluators), math.inf))[column] = float(np.asarray(v)[0])
+        return out
+
+    def factor_values(self) -> list[dict]:
+        return [dict(self._member_values[i].values) for i in self.member_indices]
+
     def __call__(self, swarm) -> np.ndarray:
         """Costs of a swarm of positions (p, d): the criterion over the members."""
         return self.criterion.aggregate(self.objectives(swarm))
@@ -480,6 +511,10 @@ class RobustOptimization:
         The tuned variables (``("g", "tau")`` for one channel).
     reference : {"paper", "nominal", "study"}
         What :attr:`paper` is.
+    table : tuple of dict
+        Per member: its index and factor values, J at both designs (``J_robust``,
+        ``J_reference``; None where infeasible) and each objective output's RMS over the
+        member's passive RMS (``ratio_robust``, ``ratio_reference``; None where unstable).
     """
 
     study: str
@@ -496,6 +531,7 @@ class RobustOptimization:
     bounds: np.ndarray
     tuned: tuple = ("g", "tau")
     reference: str = "paper"
+    table: tuple = ()
 
     @property
     def feasible(self) -> bool:
@@ -526,7 +562,7 @@ class RobustOptimization:
                            "success": s.success, "message": s.message, "history_best": s.history_best.tolist()},
                 "polish": None if self.polish is None else self.polish.to_dict(),
                 "bounds": dict(zip(self.tuned, self.bounds.tolist())),
-                "evaluations": self.evaluations, "seconds": self.seconds}
+                "evaluations": self.evaluations, "seconds": self.seconds, "table": list(self.table)}
 
 
 def optimize_population(study: Study, *, robust="worst", method: str = "adaptive-pso", particles: int = 40,
@@ -590,11 +626,14 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         refined = polish_search(objective, bounds, archive, best_x=search.x, best_cost=search.cost)
         x = refined.x
     paper_g, paper_tau = PAPER_HARMONIC_OPTIMUM if study.road == "harmonic" else PAPER_RANDOM_OPTIMUM
+    robust_summary = objective.summary(float(x[0]), float(x[1]))
+    paper = objective.summary(paper_g, paper_tau)
+    table = _table(objective, robust_summary, paper, objective.ratios(float(x[0]), float(x[1])),
+                   objective.ratios(paper_g, paper_tau))
     return RobustOptimization(
         study=study.name, criterion=objective.criterion, g=float(x[0]), tau=float(x[1]),
-        robust=objective.summary(float(x[0]), float(x[1])), paper=objective.summary(paper_g, paper_tau),
-        search=search, polish=refined, invalid=list(objective.invalid), evaluations=objective.evaluations,
-        seconds=time.perf_counter() - started, bounds=bounds)
+        robust=robust_summary, paper=paper, search=search, polish=refined, invalid=list(objective.invalid),
+        evaluations=objective.evaluations, seconds=time.perf_counter() - started, bounds=bounds, table=table)
 
 
 def _optimize_channels(study: Study, *, robust, method, particles, iterations, seed, g_bounds, tau_bounds, polish,
@@ -620,8 +659,25 @@ def _optimize_channels(study: Study, *, robust, method, particles, iterations, s
                                          criterion=robust)
     found = METHODS[method](Archive(nominal), box, particles=particles, iterations=iterations, seed=seed)
     reference = found.x if found.success else objective.start
+    robust_summary, paper = objective.summary(x), objective.summary(reference)
+    table = _table(objective, robust_summary, paper, objective.ratios(x), objective.ratios(reference))
     return RobustOptimization(
-        study=study.name, criterion=objective.criterion, g=math.nan, tau=math.nan, robust=objective.summary(x),
-        paper=objective.summary(reference), search=search, polish=refined, invalid=list(objective.invalid),
+        study=study.name, criterion=objective.criterion, g=math.nan, tau=math.nan, robust=robust_summary,
+        paper=paper, search=search, polish=refined, invalid=list(objective.invalid),
         evaluations=objective.evaluations, seconds=time.perf_counter() - started, bounds=box,
-        tuned=objective.names, reference="nominal" if found.success else "study")
+        tuned=objective.names, reference="nominal" if found.success else "study", table=table)
+
+
+def _table(objective, robust: "PopulationSummary", reference: "PopulationSummary", robust_ratios: dict,
+           reference_ratios: dict) -> tuple[dict, ...]:
+    """Per member: factors, J and the output ratios at the robust and the reference design."""
+    def num(x):
+        return float(x) if math.isfinite(x) else None
+
+    rows = []
+    for column, (index, values) in enumerate(zip(robust.members, objective.factor_values())):
+        rows.append({"member": index, "factors": values,
+                     "J_robust": num(robust.objectives[column]), "J_reference": num(reference.objectives[column]),
+                     "ratio_robust": {k: num(v[column]) for k, v in robust_ratios.items()},
+                     "ratio_reference": {k: num(v[column]) for k, v in reference_ratios.items()}})
+    return tuple(rows)
