@@ -5,7 +5,8 @@ in the same run); the overhead of the cluster path against the in-process path f
 spectral study; a flop-count bound per case; the random-road stationary RMS of a batch of
 delayed loops by the shared panel rule (``stationary_rms_batch``) against the adaptive
 quadrature loop by loop (``stationary_rms(method="quadrature")``, scipy's ``quad_vec``);
-and the designs per second of the robust-design objective.
+the designs per second of the robust-design objective; and the study's stability margins
+against the general margins case by case.
 
 Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py [--large 100000] [--panels 32]
 
@@ -197,17 +198,55 @@ def _robust() -> None:
           f"{40 * len(objective.members) / seconds:.0f} member-designs/s")
 
 
+def _margins() -> None:
+    """Margins of a member's delayed cases: the study's one-channel path (one exact analysis
+    per gain, one sweep of -P/Q1 per delay for the batch) against the general margins
+    (matrix frequency sweeps) case by case, the same cases in the same run."""
+    import dataclasses
+
+    from tdsuspension.models import load_model
+    from tdsuspension.stability.characteristic import plant_characteristic
+    from tdsuspension.stability.channel_margins import one_channel_margins
+    from tdsuspension.stability.margins import stability_margins
+
+    print("\nstability margins (delay and gain), stable delayed cases of one plant")
+    print(f"  {'model':<18}{'cases':>6}{'study path s/case':>20}{'general s/case':>17}{'ratio':>8}{'max |diff|':>12}")
+    for name, gains, delays in (("seat-quarter-car", [18815.15, 9000.0, -30000.0, 18815.15],
+                                 [0.868, 0.868, 0.3, 0.95]),
+                                ("half-car", [3000.0, 30000.0, -150000.0, 3000.0], [0.05, 0.03, 0.074, 0.06])):
+        plant = load_model(name)
+        ch = plant.channels[0]
+        characteristic = plant_characteristic(plant, channel=ch.name)
+        one_channel_margins(characteristic, gains[:1], delays[:1])          # warm
+        started = time.perf_counter()
+        fast = one_channel_margins(plant_characteristic(plant, channel=ch.name), gains, delays)
+        study = (time.perf_counter() - started) / len(gains)
+        started = time.perf_counter()
+        worst = 0.0
+        for (g, tau), f in zip(zip(gains, delays), fast):
+            loop = dataclasses.replace(plant, channels=(dataclasses.replace(ch, gain=g, delay=tau),)
+                                       + plant.channels[1:])
+            ref = stability_margins(loop)
+            for m in ("delay", "gain"):
+                for side in ("lower", "upper"):
+                    a, b = getattr(f[m], side), getattr(getattr(ref, m), side)
+                    if a is not None and b is not None:
+                        worst = max(worst, abs(a - b) / max(abs(b), 1e-300))
+        general = (time.perf_counter() - started) / len(gains)
+        print(f"  {name:<18}{len(gains):>6}{study:>20.3f}{general:>17.3f}{general / study:>8.1f}{worst:>12.1e}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--spectral", type=int, default=200, help="members of the delayed spectral study")
     parser.add_argument("--time", type=int, default=40, help="members of the time study")
     parser.add_argument("--large", type=int, default=100_000, help="cases of the large passive spectral study")
     parser.add_argument("--panels", type=int, default=32, help="delayed loops of the stationary-RMS batch")
-    parser.add_argument("--only", choices=("all", "panels", "robust"), default="all",
-                        help="run one part (panels, robust) or all of it")
+    parser.add_argument("--only", choices=("all", "panels", "robust", "margins"), default="all",
+                        help="run one part (panels, robust, margins) or all of it")
     args = parser.parse_args()
     if args.only != "all":
-        {"panels": lambda: _panels(args.panels), "robust": _robust}[args.only]()
+        {"panels": lambda: _panels(args.panels), "robust": _robust, "margins": _margins}[args.only]()
         return
     import dask
     import distributed
@@ -230,6 +269,7 @@ def main() -> None:
              pool=False, workers=(2,))
     _panels(args.panels)
     _robust()
+    _margins()
 
 
 if __name__ == "__main__":
