@@ -44,6 +44,26 @@ name = "passive"
 
 DELAY = '[[controller]]\nname = "delay"\ng = 18815.15\ntau = 0.868\n'
 
+#: The large study: one vehicle (the quarter car) on harmonic roads of sampled frequencies, so
+#: that every member shares the plant and a case costs its line response and its row: what is
+#: measured is the execution path (chunks, tasks, Parquet parts), not the physics.
+LARGE = """
+format = 1
+name = "bench-large"
+model = "quarter-car"
+road = "harmonic"
+evaluator = "spectral"
+seed = 1
+samples = {samples}
+sampling = "random"
+chunk = {chunk}
+[factors]
+omega = {{ distribution = "uniform", low = 2.0, high = 60.0 }}
+
+[[controller]]
+name = "passive"
+"""
+
 TIME = """
 format = 1
 name = "bench-time"
@@ -263,10 +283,10 @@ def main() -> None:
              "spectral evaluator, harmonic road, passive + delayed (exact stability of every delayed case)")
     _compare(parse_study(TIME.format(samples=args.time)), parse_study(TIME.format(samples=2)),
              "time evaluator, paper's random road, 10 s at dt = 1 ms, passive + delayed")
-    large = parse_study(SPECTRAL.format(samples=args.large, chunk="chunk = 1000", delay=""))
-    _compare(large, parse_study(SPECTRAL.format(samples=4, chunk="", delay="")),
-             f"large spectral study: {args.large} passive cases (eigenvalue stability, line response)",
-             pool=False, workers=(2,))
+    large = parse_study(LARGE.format(samples=args.large, chunk=2000))
+    _compare(large, parse_study(LARGE.format(samples=4, chunk=2)),
+             f"large spectral study: {args.large} passive cases of one quarter car on harmonic roads of sampled "
+             "frequencies (eigenvalue stability, line response)", pool=False, workers=(2,))
     _panels(args.panels)
     _robust()
     _margins()
