@@ -14,7 +14,6 @@ margins for one active channel), at a fraction of the cost, for studies of many 
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

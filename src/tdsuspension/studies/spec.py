@@ -274,7 +274,7 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
                         ("settle", {"nonnegative": True}), ("dt", {"positive": True})):
         if key in data:
             options[key] = float(_number(label, key, data[key], **bounds))
-    road_options = _road_options(label, road, data, base_dir)
+    road_options = _road_options(label, road, data)
     road_class = dict(road_options).get("road_class")
     if evaluator == "spectral" and road not in STATIONARY_ROADS:
         raise _refuse(label, "road", road, "has no steady state for evaluator = 'spectral' (a transient): use "
@@ -304,7 +304,7 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
     return study
 
 
-def _road_options(label: str, road: str, data: dict, base_dir: str) -> tuple[tuple[str, object], ...]:
+def _road_options(label: str, road: str, data: dict) -> tuple[tuple[str, object], ...]:
     """The road's options as written, checked against the road they belong to and its values
     (:func:`tdsuspension.scenarios.road_from_options`, the parser of ``simulate --road``)."""
     from ..road import ISO8608_CLASSES
