@@ -483,7 +483,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
     delays = np.array(batch_delays)
     if study.margins and valid:
         try:
-            found = margin_batch(plant, gains[1:], delays[1:], margins=study.margins, characteristics=characteristic)
+            found = margin_batch(plant, gains[1:], delays[1:], margins=study.margins)
         except TdsuspensionError as exc:
             for row in valid:
                 row.update(status="failed", error=f"margins: {exc}")
