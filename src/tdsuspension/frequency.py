@@ -373,9 +373,69 @@ def _plant_outputs(plant, names, loop: _Loop, qs: _QuasiStatic) -> dict[str, np.
     return {name: values[..., k] * (loop.s**2 if acceleration[k] else 1.0) for k, name in enumerate(names)}
 
 
+#: A batch point whose low-rank solution is formed from terms this many times larger than
+#: the solution itself is solved again directly (the update would lose log2 of it in bits).
+_UPDATE_CANCELLATION = 4.0
+
+
+def _low_rank_solve(base, rhs, columns, rows, offset, gamma) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``(base - U diag(gamma) V) x = rhs + U diag(gamma) t`` for a batch of `gamma`.
+
+    The batch shares ``base`` (w, N, N), ``rhs`` (w, N), the columns ``U`` (N, J), the rows
+    ``V`` (w, J, N) and ``t`` (w, J) or None; only ``gamma`` (..., w, J) varies. With
+    ``c = diag(gamma) (V x + t)`` (the channels' forces), ``x = x_0 + Y c`` for
+    ``base [x_0, Y] = [rhs, U]``, solved once per frequency, and ``(I - diag(gamma) V Y) c
+    = diag(gamma) (V x_0 + t)``, J x J per batch point (Woodbury). Where ``x_0`` and ``Y c``
+    are :data:`_UPDATE_CANCELLATION` times larger than ``x`` the update has cancelled and
+    that point is solved directly. Returns ``x`` (..., w, N) and ``c`` (..., w, J).
+    """
+    w, size = rhs.shape
+    j = gamma.shape[-1]
+    batch = gamma.shape[:-2]
+    if j == 0:
+        x = np.linalg.solve(base, rhs[..., None])[..., 0]
+        return np.broadcast_to(x, (*batch, w, size)).copy(), np.zeros((*batch, w, 0), dtype=complex)
+    right = np.concatenate([rhs[..., None], np.broadcast_to(columns, (w, size, j))], axis=-1)
+    solution = np.linalg.solve(base, right)
+    x0, y = solution[..., 0], solution[..., 1:]                           # (w, N), (w, N, J)
+    alpha = np.einsum("wjn,wn->wj", rows, x0)
+    if offset is not None:
+        alpha = alpha + offset
+    beta = rows @ y                                                        # (w, J, J)
+    if j == 1:
+        c = gamma * alpha / (1.0 - gamma * beta[:, 0])
+        yc = y[..., 0] * c
+    else:
+        system = np.eye(j) - gamma[..., :, None] * beta
+        c = np.linalg.solve(system, (gamma * alpha)[..., None])[..., 0]
+        yc = (y @ c[..., None])[..., 0]
+    x = x0 + yc
+    terms = np.max(np.abs(x0), axis=-1) + np.max(np.abs(y) @ np.abs(c)[..., None], axis=(-2, -1)) \
+        if j > 1 else np.max(np.abs(x0), axis=-1) + np.max(np.abs(y[..., 0]), axis=-1) * np.abs(c[..., 0])
+    bad = terms > _UPDATE_CANCELLATION * np.max(np.abs(x), axis=-1)
+    if np.any(bad):
+        where = np.nonzero(bad)
+        freq = where[-1]
+        g = np.broadcast_to(gamma, (*bad.shape, j))[where]                 # (k, J)
+        u = np.broadcast_to(columns, (w, size, j))[freq]
+        matrix = base[freq] - (u * g[:, None, :]) @ rows[freq]
+        vector = rhs[freq] + ((u * g[:, None, :]) @ offset[freq][..., None])[..., 0] if offset is not None \
+            else rhs[freq]
+        fixed = np.linalg.solve(matrix, vector[..., None])[..., 0]
+        x = np.broadcast_to(x, (*bad.shape, size)).copy()
+        c = np.broadcast_to(c, (*bad.shape, j)).copy()
+        x[where] = fixed
+        c[where] = g * (np.einsum("kjn,kn->kj", rows[freq], fixed) + (0.0 if offset is None else offset[freq]))
+    return x, c
+
+
 def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_gain) -> tuple[_Loop, _QuasiStatic]:
     """The closed loop per unit road displacement (:class:`_Loop`; see
-    :func:`plant_transfer_function`) and the plant's :class:`_QuasiStatic`."""
+    :func:`plant_transfer_function`) and the plant's :class:`_QuasiStatic`.
+
+    Only the delayed channels' factors ``gamma_j = g_j e^{-s tau_j}`` differ across a batch:
+    each form is solved once per frequency and updated per batch point by
+    :func:`_low_rank_solve`."""
     k_x, k_r = _state_gain(plant, state_gain, road_gain)
     n_ch = len(plant.channels)
     gains = np.array([c.gain for c in plant.channels]) if gains is None else check_array("gains", gains)
@@ -387,60 +447,55 @@ def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_
     m = plant.matrices
     n, n_a = plant.n_dof, len(plant.actuators)
     s = 1j * omega
-    ss = s[:, None, None]
-    sensors = [(row[n:], row[:n]) for row in m.sensors]               # (d_j, v_j)
+    sv, ss = s[:, None], s[:, None, None]
     where = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
     gamma = (gains[..., None, :] * np.exp(-np.multiply.outer(s, np.ones(n_ch))
                                             * delays[..., None, :]))  # (..., w, J)
+    gamma = np.broadcast_to(gamma, (*batch, omega.size, n_ch))
     mask, du = _road_input(plant, omega, speed=speed, track=track)
     u = mask + du                                                     # (w, c)
     qs = _quasi_static(plant, track)
+    # each channel's sensor row d_j + s v_j, (w, J, n)
+    sigma = m.sensors[:, n:][None] + ss * m.sensors[:, :n][None] if n_ch else np.zeros((omega.size, 0, n))
+    to_actuator = np.zeros((n_ch, n_a))
+    to_actuator[np.arange(n_ch), where] = 1.0
 
-    # the force law f = F(s) Q + K_r u, F = sum_j gamma_j e_{a_j} (d_j + s v_j)^T + K_d + s K_v
-    law = np.broadcast_to(k_x[:, n:] + ss * k_x[:, :n], (*batch, omega.size, n_a, n)).astype(complex)
-    for j, a in enumerate(where):
-        d, v = sensors[j]
-        law[..., a, :] += gamma[..., j][..., None] * (d + s[:, None] * v)
-
-    # direct: (M s^2 + C s + K - B F) Q = (K_road + s C_road + B K_r) u
+    # direct: (M s^2 + C s + K - B (K_d + s K_v) - sum_j gamma_j B_{a_j} sigma_j^T) Q = (K_road + s C_road + B K_r) u
     z0 = m.M * ss**2 + m.C * ss + m.K                                  # (w, n, n)
-    rhs = u @ m.K_road.T + s[:, None] * (u @ m.C_road.T) + u @ (m.B @ k_r).T
-    q = np.linalg.solve(z0 - m.B @ law, np.broadcast_to(rhs, (*batch, *rhs.shape))[..., None])[..., 0]
-    force = (law @ q[..., None])[..., 0] + u @ k_r.T
+    kx_s = k_x[:, n:] + ss * k_x[:, :n]                                # (w, a, n)
+    rhs = u @ m.K_road.T + sv * (u @ m.C_road.T) + u @ (m.B @ k_r).T
+    q, channel_force = _low_rank_solve(z0 - m.B @ kx_s, rhs, m.B[:, where], sigma, None, gamma)
+    force = q @ k_x[:, n:].T + sv * (q @ k_x[:, :n].T) + u @ k_r.T + channel_force @ to_actuator
 
     def split(idx):
         """Q = (S_0 + s S_1) u + (W_0 + s W_1) f + P with the quasi-static terms taken out
         exactly: Z_0 P = -s^2 (C S_1 + M S_0) u - s^3 M S_1 u - (s^2 (C W_1 + M W_0) + s^3 M W_1) f."""
         s_k, du_k, u_k = s[idx], du[idx], u[idx]
         sv, sk = s_k[:, None], s_k[:, None, None]
-        law_k, gamma_k = law[..., idx, :, :], gamma[..., idx, :]
         active = sorted(set(where) | {a for a in range(n_a) if np.any(k_x[a]) or np.any(k_r[a])})
         (s0, s0m), (s1, s1m) = qs.q.road[0], qs.q.road[1]
         static0, static1 = s0m + du_k @ s0.T, s1m + du_k @ s1.T        # S_0 u, S_1 u, (k, n)
         w0, w1 = qs.q.force[0][:, active], qs.q.force[1][:, active]    # (n, a)
         top = -(sv**2) * (static1 @ m.C.T + static0 @ m.M.T) - sv**3 * (static1 @ m.M.T)
         k_a = k_x[active]
-        law_w = np.broadcast_to((k_a[:, n:] + sk * k_a[:, :n]) @ (w0 + sk * w1),
-                                (*batch, idx.size, len(active), len(active))).astype(complex)
+        kx_a = kx_s[idx][:, active]                                     # (k, a, n)
         quasi_u = static0 + sv * static1
-        law_u = np.broadcast_to(quasi_u @ k_a[:, n:].T + sv * (quasi_u @ k_a[:, :n].T) + u_k @ k_r[active].T,
-                                (*batch, idx.size, len(active))).astype(complex)
         sensed_u, _ = qs.sensors.value(s_k, du_k, None)                # (d_j + s v_j) . (S_0 + s S_1) u
         sensed_w = sum(sk**k * f[:, active] for k, f in enumerate(qs.sensors.force))   # (k, J, a)
-        for j, a in enumerate(where):
-            r = active.index(a)
-            law_w[..., r, :] += gamma_k[..., j][..., None] * sensed_w[:, j]
-            law_u[..., r] += gamma_k[..., j] * sensed_u[:, j]
         size = n + len(active)
-        system = np.zeros((*batch, idx.size, size, size), dtype=complex)
-        system[..., :n, :n] = z0[idx]
-        system[..., :n, n:] = sk**2 * (m.C @ w1 + m.M @ w0) + sk**3 * (m.M @ w1)
-        system[..., n:, :n] = -law_k[..., active, :]
-        system[..., n:, n:] = np.eye(len(active)) - law_w
-        right = np.zeros((*batch, idx.size, size), dtype=complex)
-        right[..., :n] = top
-        right[..., n:] = law_u
-        solution = np.linalg.solve(system, right[..., None])[..., 0]
+        # the part without the delayed channels; channel j adds to the row of its actuator
+        system = np.zeros((idx.size, size, size), dtype=complex)
+        system[:, :n, :n] = z0[idx]
+        system[:, :n, n:] = sk**2 * (m.C @ w1 + m.M @ w0) + sk**3 * (m.M @ w1)
+        system[:, n:, :n] = -kx_a
+        system[:, n:, n:] = np.eye(len(active)) - kx_a @ (w0 + sk * w1)
+        right = np.zeros((idx.size, size), dtype=complex)
+        right[:, :n] = top
+        right[:, n:] = quasi_u @ k_a[:, n:].T + sv * (quasi_u @ k_a[:, :n].T) + u_k @ k_r[active].T
+        columns = np.zeros((size, n_ch))
+        columns[[n + active.index(a) for a in where], np.arange(n_ch)] = 1.0
+        rows = np.concatenate([sigma[idx], sensed_w], axis=-1)         # (k, J, size)
+        solution, _ = _low_rank_solve(system, right, columns, rows, sensed_u, gamma[..., idx, :])
         f = np.zeros((*solution.shape[:-1], n_a), dtype=complex)
         f[..., active] = solution[..., n:]
         return solution[..., :n], f
