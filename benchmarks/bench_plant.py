@@ -5,8 +5,10 @@ Run:  .venv/bin/python benchmarks/bench_plant.py
 
 Figures, not assertions: the closed-loop frequency response of every preset on 2000
 frequencies against ``control.frequency_response`` of the exported (delay-free) system,
-the exact characteristic of one channel, and the stationary RMS by the Lyapunov equation
-and by quadrature.
+the closed-loop transfer function of a batch of 256 delayed designs on 200 road lines
+against a plain ``np.linalg.solve`` of the same closed loops (one stacked solve, and one
+solve per line; no outputs formed, no low-frequency precision), the exact characteristic of
+one channel, and the stationary RMS by the Lyapunov equation and by quadrature.
 """
 
 from __future__ import annotations
@@ -26,6 +28,37 @@ def _time(fn, repeat=5):
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def _batch(presets, designs: int = 256, lines: int = 200) -> None:
+    """Transfer-function batch rate: ours (every output, full precision) against the plain
+    closed-loop solve ``Z Q = r`` of every design and line (``Z`` formed outside the timing)."""
+    from tdsuspension.frequency import plant_transfer_function
+
+    rng = np.random.default_rng(1)
+    omega = np.geomspace(0.5, 300.0, lines)
+    print(f"\nclosed loop of {designs} delayed designs x {lines} lines, all outputs (designs x lines per s)")
+    print(f"{'model':<18}{'n':>3}{'J':>3}{'ours s':>9}{'stacked s':>11}{'per line s':>12}{'ours/s':>11}"
+          f"{'ratio':>7}")
+    for name in ("seat-quarter-car", "half-car", "full-car"):
+        plant = presets[name]()
+        n, j = plant.n_dof, len(plant.channels)
+        gains = rng.uniform(500.0, 3000.0, (designs, j))
+        delays = rng.uniform(0.01, 0.05, (designs, j))
+        ours = _time(lambda: plant_transfer_function(plant, omega, gains=gains, delays=delays), repeat=3)
+        m = plant.matrices
+        s = 1j * omega[:, None, None]
+        gamma = gains[:, None, :] * np.exp(-1j * omega[None, :, None] * delays[:, None, :])   # (P, w, J)
+        where = [plant.actuator_names.index(c.actuator) for c in plant.channels]
+        sigma = m.sensors[:, n:][None] + s * m.sensors[:, :n][None]                           # (w, J, n)
+        z = (m.M * s**2 + m.C * s + m.K)[None] - np.einsum("ij,pwj,wjk->pwik", m.B[:, where], gamma, sigma)
+        rhs = np.broadcast_to(((m.K_road + s * m.C_road) @ np.ones(len(plant.contacts)))[None, ..., None],
+                              (designs, lines, n, 1))
+        stacked = _time(lambda: np.linalg.solve(z, rhs), repeat=3)
+        per_line = _time(lambda: [np.linalg.solve(z[:, i], rhs[:, i]) for i in range(lines)], repeat=3)
+        rate = designs * lines / ours
+        print(f"{name:<18}{n:>3}{j:>3}{ours:>9.3f}{stacked:>11.3f}{per_line:>12.3f}{rate:>11.3g}"
+              f"{stacked / ours:>7.2f}")
 
 
 def main() -> None:
@@ -52,6 +85,7 @@ def main() -> None:
         # complex LU + solve of n x n per frequency (~8/3 n^3 real flops x 4) at ~1 Gflop/s
         bound = len(omega) * 4 * (8 / 3) * n**3 / 1e9 * 1e3
         print(f"{name:<18}{n:>3}{ours * 1e3:>10.2f}{theirs * 1e3:>12.2f}{theirs / ours:>8.1f}{bound:>15.3f}")
+    _batch(PRESETS)
     print("\nexact P and Q of one channel (determinants at 2n+1 points, interpolated)")
     for name in ("seat-quarter-car", "half-car", "full-car-seat"):
         plant = PRESETS[name]()
