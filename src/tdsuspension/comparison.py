@@ -341,6 +341,22 @@ class Comparison:
         return plot_comparison(self, path=path, **kwargs)
 
 
+def _prepare_run(road, controllers, *, duration, settle, dt, option_names):
+    """The checks every comparison makes first: the window's notes (refusing a window whose
+    numbers would mean nothing), the step against the road, and the controllers by unique
+    name with the passive reference first."""
+    from .scenarios import check_window
+    from .simulation import check_step
+
+    option_names = dict(option_names or {})
+    window_notes = tuple(check_window(road, duration=duration, settle=settle, names=option_names))
+    check_step(road, dt, duration=duration, name=option_names.get("dt", "dt"))
+    named = _unique_names(controllers)
+    if "passive" not in named:
+        named = {"passive": Passive(), **named}
+    return option_names, window_notes, named
+
+
 def _unique_names(controllers) -> dict[str, Controller]:
     if isinstance(controllers, Mapping):
         items = list(controllers.items())
@@ -399,17 +415,12 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
         road (:func:`tdsuspension.simulation.check_step`), or a delay not shorter than
         `duration`.
     """
-    from .scenarios import check_window, transient_note
-    from .simulation import check_step
+    from .scenarios import transient_note
     from .tuning import steady_state_rms
 
     model = _vehicle(model)
-    option_names = dict(option_names or {})
-    window_notes = tuple(check_window(road, duration=duration, settle=settle, names=option_names))
-    check_step(road, dt, duration=duration, name=option_names.get("dt", "dt"))
-    named = _unique_names(controllers)
-    if "passive" not in named:
-        named = {"passive": Passive(), **named}
+    option_names, window_notes, named = _prepare_run(road, controllers, duration=duration, settle=settle, dt=dt,
+                                                     option_names=option_names)
     quantities = RIDE_QUANTITIES + ("actuator_force",)
     runs, notes, unsettled = {}, {}, []
     for name, ctrl in named.items():
@@ -517,16 +528,12 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
         instantaneous state feedback, or a controller not defined on `plant`.
     """
     from .controllers.laws import _check_plant
-    from .scenarios import check_window, transient_note
-    from .simulation import PlantForceLaw, check_step, simulate_plant
+    from .scenarios import transient_note
+    from .simulation import PlantForceLaw, simulate_plant
 
     _check_plant(plant)
-    option_names = dict(option_names or {})
-    window_notes = tuple(check_window(road, duration=duration, settle=settle, names=option_names))
-    check_step(road, dt, duration=duration, name=option_names.get("dt", "dt"))
-    named = _unique_names(controllers)
-    if "passive" not in named:
-        named = {"passive": Passive(), **named}
+    option_names, window_notes, named = _prepare_run(road, controllers, duration=duration, settle=settle, dt=dt,
+                                                     option_names=option_names)
     quantities = tuple(plant.objective.to_dict())
     forces = tuple(o.name for o in plant.outputs if o.quantity == "actuator_force")
     rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
