@@ -450,7 +450,7 @@ def _kernel(name: str = "batch") -> Callable:
     more than the whole product on a loaded 2-core machine).
     """
     global _particle, _outputs, _expm, _one_particle, _generic_chunk_, _prange
-    global _lanes_fill, _lanes_axpy, _lanes_copy
+    global _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -466,7 +466,7 @@ def _kernel(name: str = "batch") -> Callable:
         _prange = numba.prange
         _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "generic":
-        _lanes_fill, _lanes_axpy, _lanes_copy = _lane_intrinsics()
+        _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = _lane_intrinsics()
         # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
         _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
                                      boundscheck=False)(_generic_chunk)
@@ -581,6 +581,22 @@ def _lanes_copy_impl(context, builder, sig, args):
     return context.get_dummy_value()
 
 
+def _lanes_spread_impl(context, builder, sig, args):
+    from llvmlite import ir
+
+    dst, di, stride, src, si, count = args
+    src_ptr, _ = _lane_vector(context, builder, sig.args[3], src, si)
+    values = builder.load(src_ptr, align=8)
+    data = context.make_array(sig.args[0])(context, builder, dst).data
+    for p in range(LANES):
+        live = builder.icmp_signed(">", count, ir.Constant(count.type, p))
+        with builder.if_then(live, likely=True):
+            index = builder.add(di, builder.mul(stride, ir.Constant(stride.type, p)))
+            builder.store(builder.extract_element(values, ir.Constant(ir.IntType(32), p)),
+                          builder.gep(data, [index]), align=8)
+    return context.get_dummy_value()
+
+
 def _lane_intrinsics():
     """The three whole-lane operations of the generic kernel as numba intrinsics.
 
@@ -618,7 +634,10 @@ def _lane_intrinsics():
     def copy(typingctx, dst, di, src, si):
         return types.none(dst, types.intp, src, types.intp), _lanes_copy_impl
 
-    return intrinsic(fill), intrinsic(axpy), intrinsic(copy)
+    def spread(typingctx, dst, di, stride, src, si, count):
+        return types.none(dst, types.intp, types.intp, src, types.intp, types.intp), _lanes_spread_impl
+
+    return intrinsic(fill), intrinsic(axpy), intrinsic(copy), intrinsic(spread)
 
 
 def _lanes_fill_py(dst, di, value):
@@ -633,8 +652,13 @@ def _lanes_copy_py(dst, di, src, si):
     dst.reshape(-1)[di:di + LANES] = src.reshape(-1)[si:si + LANES]
 
 
+def _lanes_spread_py(dst, di, stride, src, si, count):
+    dst.reshape(-1)[di:di + count * stride:stride] = src.reshape(-1)[si:si + count]
+
+
 #: the interpreted forms; :func:`_kernel` puts the intrinsics in their place before compiling
-_lanes_fill, _lanes_axpy, _lanes_copy = _lanes_fill_py, _lanes_axpy_py, _lanes_copy_py
+_lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = (_lanes_fill_py, _lanes_axpy_py, _lanes_copy_py,
+                                                        _lanes_spread_py)
 
 
 def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
@@ -721,7 +745,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
             hi = f_hi[j]
             for p in range(LANES):
                 jj = node - lag[j, p] - 1
-                a = jj & mask
+                a = np.uintp(jj & mask)       # unsigned: no negative-index wraparound code
                 ya = ring[j, 0, a, p]
                 yda = ring[j, 1, a, p]
                 ydda = ring[j, 2, a, p]
@@ -730,7 +754,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                     ydb = y_hist[j, 1, offset]
                     yddb = y_hist[j, 2, offset]
                 else:
-                    b = (jj + 1) & mask
+                    b = np.uintp((jj + 1) & mask)
                     yb = ring[j, 0, b, p]
                     ydb = ring[j, 1, b, p]
                     yddb = ring[j, 2, b, p]
@@ -821,14 +845,21 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                     _lanes_copy(block_x, (i * GENERIC_BLOCK + block_fill) * LANES, x, i * LANES)
             block_fill += 1
             if block_fill == GENERIC_BLOCK or node + save_every > n_steps:
-                for p in range(pc):
-                    for o in range(n_out):
-                        for s in range(block_fill):
-                            outputs[p0 + p, o, saved + s] = block_y[o, s, p]
-                    if keep_states:
-                        for s in range(block_fill):
-                            for i in range(n):
-                                states[p0 + p, saved + s, i] = block_x[i, s, p]
+                # one lane vector in, one scalar store per particle: left to itself, LLVM
+                # vectorises this transpose into gathers (and scatters), which cost more than
+                # all the stepping where the gather-data-sampling mitigation is active
+                n_save = outputs.shape[2]
+                for o in range(n_out):
+                    base = (p0 * n_out + o) * n_save + saved
+                    for s in range(block_fill):
+                        _lanes_spread(outputs, base + s, n_out * n_save, block_y,
+                                      (o * GENERIC_BLOCK + s) * LANES, pc)
+                if keep_states:
+                    n_kept = states.shape[1]
+                    for s in range(block_fill):
+                        for i in range(n):
+                            _lanes_spread(states, (p0 * n_kept + saved + s) * n + i, n_kept * n, block_x,
+                                          (i * GENERIC_BLOCK + s) * LANES, pc)
                 saved += block_fill
                 block_fill = 0
         save_count += 1
