@@ -598,14 +598,16 @@ def _lanes_spread_impl(context, builder, sig, args):
 
 
 def _lane_intrinsics():
-    """The three whole-lane operations of the generic kernel as numba intrinsics.
+    """The whole-lane operations of the generic kernel as numba intrinsics.
 
     numba runs LLVM without its SLP vectoriser, and the lane loops (a constant trip count)
     are unrolled before the loop vectoriser sees them, so they would stay scalar; these
     write one ``<LANES x double>`` operation each. ``fill(dst, i, c)``: ``dst.flat[i:i +
     LANES] = c``; ``axpy(dst, i, c, src, k)``: ``dst.flat[i:i + LANES] += c *
     src.flat[k:k + LANES]`` (one fused multiply-add per lane, as the scalar code with
-    ``fastmath={"contract"}``); ``copy(dst, i, src, k)``. C-contiguous float64 arrays only,
+    ``fastmath={"contract"}``); ``copy(dst, i, src, k)``; ``spread(dst, i, stride, src, k,
+    count)``: ``dst.flat[i + p * stride] = src.flat[k + p]`` for the first `count` lanes
+    (one vector load, scalar stores: the transpose into per-particle rows). C-contiguous float64 arrays only,
     no bounds checks: the kernel passes row starts of arrays whose last axis is the lanes.
     """
     from numba import types
