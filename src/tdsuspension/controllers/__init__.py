@@ -33,7 +33,6 @@ __all__ = [
     "LQRDesign",
     "StateFeedback",
     "PlantStateFeedback",
-    "PlantLQRDesign",
     "plant_lqr_design",
     "ClosedLoopStability",
     "CONTROLLERS",

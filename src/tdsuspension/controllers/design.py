@@ -13,7 +13,7 @@ from ..metrics import RIDE_QUANTITIES
 from ..model import VehicleModel
 from ..parameters import VehicleParameters
 
-__all__ = ["LQRDesign", "LQR_OUTPUTS", "PlantLQRDesign", "plant_lqr_design", "objective_output_weights",
+__all__ = ["LQRDesign", "LQR_OUTPUTS", "plant_lqr_design", "objective_output_weights",
            "riccati_gain"]
 
 
@@ -99,7 +99,8 @@ class LQRDesign:
                 "relative_residual": self.relative_residual()}
 
 
-#: The LQR of any plant is the same record (the name is kept for existing code).
+# The LQR of any plant is the same record; the other name still imports for existing code, and is
+# left out of __all__ so that the API reference documents the record once.
 PlantLQRDesign = LQRDesign
 
 
