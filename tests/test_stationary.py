@@ -189,3 +189,29 @@ def test_the_panel_batch_says_which_loops_settled():
     with pytest.raises(ParameterError, match="method = 'panels' is not allowed here: it did not settle"):
         stationary_rms(plant.with_channel("suspension", gain=18815.1535, delay=0.868044), spectrum,
                        method="panels", rtol=1e-17)
+
+
+def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several_delay_verdict():
+    # both axles' actuators active with distinct delays: the verdict is the several-delay
+    # analysis (spectral roots checked by the argument principle), the RMS the same
+    # quadrature as for one channel, checked against the midpoint line sum of 6000 lines
+    from tdsuspension.frequency import plant_transfer_function
+    from tdsuspension.stability import analyze_plant_stability
+
+    plant = half_car().with_channel("front", gain=4000.0, delay=0.1).with_channel("rear", gain=-3000.0, delay=0.07)
+    assert analyze_plant_stability(plant).stable
+    road = RandomRoad.paper(n_intervals=6000)
+    names = ["front_corner_acceleration", "rear_corner_acceleration"]
+    ours = stationary_rms(plant, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
+    lines = road.sinusoids()
+    h = plant_transfer_function(plant, lines.omega, outputs=names, speed=15.0)
+    rms, _ = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+    for name in names:
+        assert ours.rms[name] == pytest.approx(float(rms[name]), rel=2e-5), name
+    unstable = plant.with_channel("rear", gain=-2e5, delay=0.3)
+    assert not analyze_plant_stability(unstable).stable
+    with pytest.raises(StabilityError):
+        stationary_rms(unstable, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
+    with pytest.raises(StabilityError, match="loop 1 "):
+        stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=[[4000.0, -3000.0], [4000.0, -2e5]],
+                             delays=[[0.1, 0.07], [0.1, 0.3]], outputs=names, speed=15.0)

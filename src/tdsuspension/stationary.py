@@ -227,20 +227,13 @@ class StationaryBatch:
 
 
 def _check_stable(plant) -> None:
-    """The quadrature needs a stable loop (else |H| is no steady state)."""
-    active = [c for c in plant.channels if c.gain != 0]
-    if not active:
-        eigenvalues = np.linalg.eigvals(plant.matrices.A)
-        stable = np.max(eigenvalues.real) < 0
-    elif len(active) == 1:
-        from .stability.characteristic import plant_quasi_polynomial
-        from .stability.switching import analyze_quasi_polynomial
+    """The quadrature needs a stable loop (else |H| is no steady state): the plant's own
+    gains and delays through :func:`tdsuspension.stability.screen_loops`."""
+    from .stability.screen import screen_loops
 
-        analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=active[0].name))
-        stable = bool(analysis.is_stable(active[0].delay))
-    else:
-        raise ParameterError(f"a loop with {len(active)} active delayed channels is not allowed here yet: "
-                             "its stability cannot be checked")
+    gains = [[c.gain for c in plant.channels]]
+    delays = [[c.delay for c in plant.channels]]
+    stable = bool(screen_loops(plant, gains, delays).stable[0])
     if not stable:
         raise StabilityError("the loop is not allowed: it is unstable; no stationary response")
 
@@ -307,32 +300,12 @@ def _panel_nodes(edges: list[float], pieces: int) -> tuple[np.ndarray, np.ndarra
 
 
 def _batch_stable(plant, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
-    """Each loop's verdict: eigenvalues without an active delay, else the exact analysis of
-    its one delayed channel (the channel's characteristic computed once for the batch)."""
-    import dataclasses
+    """Each loop's verdict (:func:`tdsuspension.stability.screen_loops`: eigenvalues without
+    an active delay, the vectorised exact test for one delayed channel, the several-delay
+    analyses otherwise)."""
+    from .stability.screen import screen_loops
 
-    from .plant import modes
-    from .stability.characteristic import plant_characteristic
-    from .stability.switching import analyze_quasi_polynomial
-
-    verdicts = np.empty(len(gains), dtype=bool)
-    characteristic = {}
-    for i, (g, t) in enumerate(zip(gains, delays)):
-        active = np.flatnonzero(g)
-        if len(active) > 1:
-            raise ParameterError(f"a loop with {len(active)} active delayed channels is not allowed here yet: "
-                                 "its stability cannot be checked")
-        if active.size == 0 or t[active[0]] == 0:
-            loop = dataclasses.replace(plant, channels=tuple(
-                dataclasses.replace(c, gain=float(gi), delay=float(ti)) for c, gi, ti in zip(plant.channels, g, t)))
-            verdicts[i] = bool(modes(loop, closed_loop=True).stable)
-            continue
-        j = int(active[0])
-        if j not in characteristic:
-            characteristic[j] = plant_characteristic(plant, channel=plant.channels[j].name)
-        analysis = analyze_quasi_polynomial(characteristic[j].at_gain(float(g[j])))
-        verdicts[i] = bool(analysis.is_stable(float(t[j])))
-    return verdicts
+    return np.asarray(screen_loops(plant, gains, delays).stable, dtype=bool)
 
 
 def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
