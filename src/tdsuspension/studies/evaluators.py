@@ -25,8 +25,8 @@ from ..errors import ParameterError, TdsuspensionError
 from .cases import Member
 from .spec import ROAD_FACTORS, Study
 
-__all__ = ["evaluate_members", "evaluate_case", "columns", "loop_stable", "simulate_batch", "case_objective",
-           "member_plant", "margin_outputs", "margin_batch", "margin_columns",
+__all__ = ["evaluate_members", "evaluate_case", "columns", "channel_columns", "loop_stable", "simulate_batch",
+           "case_objective", "member_plant", "margin_outputs", "margin_batch", "margin_columns",
            "paper_structure", "swarm_stable"]
 
 #: Speed of the wheelbase delays where the study gives none, m/s.
@@ -99,11 +99,24 @@ def _controller_settings(study: Study, member: Member, spec, plant):
         given = member.value(name)
         if given is not None:
             values[key] = values[key] * given if name in relative else given
+    if spec.channels:
+        for name in spec.channels:
+            j = plant.channel_names.index(name)
+            gains[j] = check_gain(f"{spec.label}.g_{name}", values[f"g_{name}"])
+            delays[j] = check_delay(f"{spec.label}.tau_{name}", values[f"tau_{name}"])
+        return gains, delays
     channel = spec.channel or plant.channels[0].name
     j = plant.channel_names.index(channel)
     gains[j] = check_gain(f"{spec.label}.g", values["g"])
     delays[j] = check_delay(f"{spec.label}.tau", values["tau"])
     return gains, delays
+
+
+def channel_columns(study: Study) -> list[str]:
+    """``g_NAME``, ``tau_NAME`` columns of the channels the study's several-channel ``delay``
+    controllers set, in the model's channel order (none when every controller sets one)."""
+    named = {n for c in study.controllers for n in c.channels}
+    return [f"{key}_{n}" for n in _base(study).channel_names if n in named for key in ("g", "tau")]
 
 
 class _NothingStable(TdsuspensionError):
@@ -398,8 +411,8 @@ def _base_row(study: Study, member: Member, spec, case: int) -> dict:
     if study.sampling == "saltelli":
         row["block"] = member.block
     row.update(dict(member.values))
-    row.update({"g": math.nan, "tau": math.nan, "road_seed": member.road_seed, "stable": False,
-                "status": "ok", "error": ""})
+    row.update({"g": math.nan, "tau": math.nan, **dict.fromkeys(channel_columns(study), math.nan),
+                "road_seed": member.road_seed, "stable": False, "status": "ok", "error": ""})
     return row
 
 
@@ -464,9 +477,14 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         except _NothingStable as exc:
             row.update(status="unstable", error=str(exc))
             continue
-        active = np.flatnonzero(gains)
-        if active.size:
-            row["g"], row["tau"] = float(gains[active[0]]), float(delays[active[0]])
+        if spec.channels:
+            for name in spec.channels:
+                j = plant.channel_names.index(name)
+                row[f"g_{name}"], row[f"tau_{name}"] = float(gains[j]), float(delays[j])
+        else:
+            active = np.flatnonzero(gains)
+            if active.size:
+                row["g"], row["tau"] = float(gains[active[0]]), float(delays[active[0]])
         try:
             stable = loop_stable(plant, gains, delays, cache=screen)
         except ParameterError as exc:
@@ -527,5 +545,5 @@ def columns(study: Study) -> list[str]:
     outputs = list(_base(study).output_names)
     head = ["case", "member", "draw", "controller", "kind"] + (["block"] if study.sampling == "saltelli" else [])
     factors = [f.name for f in study.factors]
-    return (head + factors + ["g", "tau", "road_seed", "stable", "status", "error"] + outputs
+    return (head + factors + ["g", "tau", *channel_columns(study), "road_seed", "stable", "status", "error"] + outputs
             + [f"peak_{k}" for k in outputs] + ["objective"] + margin_columns(study.margins))

@@ -112,15 +112,27 @@ class Factor:
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A controller of the study: its kind, label and base parameters."""
+    """A controller of the study: its kind, label and base parameters.
+
+    A ``delay`` controller sets one channel (``g``, ``tau`` and ``channel``) or, with
+    ``channels``, each named channel's ``g_NAME`` (N/m or N s/m) and ``tau_NAME`` (s); the
+    channels it does not name keep gain 0.
+    """
 
     kind: str
     label: str
     parameters: tuple[tuple[str, float], ...] = ()
     channel: str | None = None
+    #: The channels of a several-channel ``delay`` controller (``g_NAME`` / ``tau_NAME``).
+    channels: tuple[str, ...] = ()
 
     def value(self, name: str) -> float:
         return dict(self.parameters)[name]
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """The parameters a factor ``LABEL.PARAM`` may address."""
+        return tuple(k for k, _ in self.parameters) if self.channels else CONTROLLER_KINDS[self.kind]
 
     def to_dict(self) -> dict[str, object]:
         return {"name": self.kind, "label": self.label, **dict(self.parameters),
@@ -347,10 +359,13 @@ def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
             raise _refuse(label, where, entry, "must be a table")
         kind = _choice(label, f"{where}.name", entry.get("name"), tuple(CONTROLLER_KINDS))
         allowed = {"name", "label", "channel", *CONTROLLER_KINDS[kind]}
-        extra = sorted(set(entry) - allowed)
+        per_channel = sorted(k for k in entry if kind == "delay" and k not in allowed
+                             and (k.startswith("g_") or k.startswith("tau_")))
+        extra = sorted(set(entry) - allowed - set(per_channel))
         if extra:
             raise ParameterError(f"{label}: {where}.{extra[0]} is not allowed: a {kind!r} controller takes "
-                                 f"{', '.join(sorted(allowed))}")
+                                 f"{', '.join(sorted(allowed))}"
+                                 + (", or g_NAME and tau_NAME for each channel NAME" if kind == "delay" else ""))
         tag = entry.get("label", kind)
         if not isinstance(tag, str) or not tag or "." in tag:
             raise _refuse(label, f"{where}.label", tag, "must be a non-empty string without '.'")
@@ -358,6 +373,9 @@ def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
             raise _refuse(label, f"{where}.label", tag, "is another controller's label: give each its own "
                                                          "label = \"...\"")
         labels.add(tag)
+        if per_channel:
+            out.append(_channel_controller(label, tag, entry, per_channel))
+            continue
         values = []
         defaults = CONTROLLER_DEFAULTS.get(kind, {})
         for key in CONTROLLER_KINDS[kind]:
@@ -380,6 +398,35 @@ def _controllers(label: str, entries) -> tuple[ControllerSpec, ...]:
             raise _refuse(label, f"{where}.channel", channel, "must be a channel's name")
         out.append(ControllerSpec(kind=kind, label=tag, parameters=tuple(values), channel=channel))
     return tuple(out)
+
+
+def _channel_controller(label: str, tag: str, entry: dict, keys: list[str]) -> ControllerSpec:
+    """A ``delay`` controller given as ``g_NAME`` / ``tau_NAME`` per channel (the channel
+    names are checked against the model in :func:`_check_against_model`)."""
+    where = f"{label}: controller {tag!r}"
+    mixed = sorted({"g", "tau", "channel"} & set(entry))
+    if mixed:
+        raise ParameterError(f"{where}: {mixed[0]} is not allowed with {keys[0]}: give either g, tau (and "
+                             "channel) for one channel or g_NAME and tau_NAME for each channel NAME",
+                             parameter=mixed[0], value=entry[mixed[0]])
+    channels: list[str] = []
+    for key in keys:
+        name = key.partition("_")[2]
+        if not name:
+            raise ParameterError(f"{where}: {key} is not allowed: write g_NAME or tau_NAME with NAME a channel "
+                                 "of the model", parameter=key, value=entry[key])
+        if name not in channels:
+            channels.append(name)
+    values = []
+    for name in channels:
+        for key, other, bounds in ((f"g_{name}", f"tau_{name}", {}), (f"tau_{name}", f"g_{name}",
+                                                                        {"nonnegative": True})):
+            if key not in entry:
+                raise ParameterError(f"{where}: {other} is not allowed without {key}: each channel it sets "
+                                     "needs both its gain g_NAME and its delay tau_NAME", parameter=other,
+                                     value=entry[other])
+            values.append((key, float(_number(label, f"controller {tag!r} {key}", entry[key], **bounds))))
+    return ControllerSpec(kind="delay", label=tag, parameters=tuple(values), channels=tuple(channels))
 
 
 def _factors(label: str, table) -> tuple[Factor, ...]:
@@ -474,6 +521,14 @@ def _check_against_model(label: str, study: Study) -> None:
             if not plant.channels:
                 raise ParameterError(f"{label}: controller {c.label!r} is not allowed: model {plant.name!r} has no "
                                      "delayed feedback channel")
+            unknown = [n for n in c.channels if n not in plant.channel_names]
+            if unknown:
+                key = next(k for k, _ in c.parameters if k.partition("_")[2] == unknown[0])
+                raise ParameterError(f"{label}: controller {c.label!r}: {key} is not allowed: model {plant.name!r} "
+                                     f"has no channel {unknown[0]!r}; its channels are "
+                                     f"{', '.join(plant.channel_names)}", parameter=key, value=c.value(key))
+            if c.channels:
+                continue
             if c.channel is None and len(plant.channels) > 1:
                 raise ParameterError(f"{label}: controller {c.label!r} needs channel = one of "
                                      f"{', '.join(plant.channel_names)} (the model has several)")
@@ -495,13 +550,13 @@ def _check_against_model(label: str, study: Study) -> None:
         owner, dot, parameter = f.name.partition(".")
         if dot and owner in labels:
             kind = labels[owner].kind
-            if parameter not in CONTROLLER_KINDS[kind]:
-                has = CONTROLLER_KINDS[kind]
+            if parameter not in labels[owner].parameter_names:
+                has = labels[owner].parameter_names
                 raise ParameterError(f"{label}: {where} is not allowed: controller {owner!r} ({kind}) has "
                                      + (f"parameters {', '.join(has)}" if has else "no parameters"))
             continue
         if f.name not in known:
-            controllers = [f"{c.label}.{p}" for c in study.controllers for p in CONTROLLER_KINDS[c.kind]]
+            controllers = [f"{c.label}.{p}" for c in study.controllers for p in c.parameter_names]
             raise ParameterError(f"{label}: {where} is not allowed: model {plant.name!r} has no parameter of "
                                  f"that name; factors are its parameters ({', '.join(known)}), "
                                  f"{', '.join(ROAD_FACTORS)}"

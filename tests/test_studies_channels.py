@@ -1,0 +1,160 @@
+"""A study's ``delay`` controller that sets several channels (``g_NAME`` / ``tau_NAME``):
+each row against the stationary response and the exact stability analysis of the same
+plant with those channels set one by one through ``Plant.with_channel``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tdsuspension.errors import ParameterError
+from tdsuspension.models import load_model
+from tdsuspension.road import RandomRoad
+from tdsuspension.stability.plant_stability import analyze_plant_stability
+from tdsuspension.stationary import RoadSpectrum, stationary_rms
+from tdsuspension.studies import parse_study, run_study
+from tdsuspension.studies.evaluators import BAND_RTOL, columns
+
+G_FRONT, TAU_FRONT, G_REAR, TAU_REAR = 20000.0, 0.05, -100000.0, 0.05
+#: Multipliers of the rear delay (``both.tau_rear``, relative): the loop is stable at the
+#: first ones and unstable at the last.
+TAU_REAR_FACTORS = (1.0, 1.48, 3.0)
+SPEED = 15.0
+
+STUDY = f'''format = 1
+name = "axles"
+model = "half-car"
+road = "random"
+road_class = "C"
+speed = {SPEED!r}
+[factors]
+"both.tau_rear" = {{ values = {list(TAU_REAR_FACTORS)!r}, relative = true }}
+[[controller]]
+name = "passive"
+[[controller]]
+name = "delay"
+label = "front-only"
+g = {G_FRONT!r}
+tau = {TAU_FRONT!r}
+channel = "front"
+[[controller]]
+name = "delay"
+label = "both"
+g_front = {G_FRONT!r}
+tau_front = {TAU_FRONT!r}
+g_rear = {G_REAR!r}
+tau_rear = {TAU_REAR!r}
+'''
+
+
+@pytest.fixture(scope="module")
+def table():
+    return run_study(parse_study(STUDY), workers=0)
+
+
+def reference_plant(tau_rear: float):
+    return (load_model("half-car").with_channel("front", gain=G_FRONT, delay=TAU_FRONT)
+            .with_channel("rear", gain=G_REAR, delay=tau_rear))
+
+
+def test_every_row_is_the_stationary_rms_of_the_plant_with_both_channels_set(table):
+    """Each ``both`` row: the RMS of the half car with its front and rear channels set by
+    ``with_channel`` (the rear delay times the member's factor), from the same panel
+    quadrature to 1e-12 and from the adaptive quadrature to 1e-7; its ``stable`` is the
+    exact analysis's; the factor moves the rear delay alone."""
+    road = RandomRoad.iso8608("C", SPEED)
+    spectrum = RoadSpectrum.of_road(road)
+    outputs = list(load_model("half-car").output_names)
+    rows = table[table["controller"] == "both"]
+    assert sorted(rows["both.tau_rear"]) == sorted(TAU_REAR_FACTORS)
+    seen = set()
+    for _, row in rows.iterrows():
+        tau_rear = TAU_REAR * row["both.tau_rear"]
+        assert (row["g_front"], row["tau_front"], row["g_rear"]) == (G_FRONT, TAU_FRONT, G_REAR)
+        assert row["tau_rear"] == pytest.approx(tau_rear, rel=1e-15)
+        assert math.isnan(row["g"]) and math.isnan(row["tau"])
+        plant = reference_plant(tau_rear)
+        stable = analyze_plant_stability(plant).stable
+        assert bool(row["stable"]) == stable
+        seen.add(stable)
+        if not stable:
+            assert row["status"] == "unstable" and math.isnan(row["body_acceleration"])
+            continue
+        assert row["status"] == "ok"
+        same = stationary_rms(plant, spectrum, speed=SPEED, method="panels", rtol=BAND_RTOL)
+        independent = stationary_rms(plant, spectrum, speed=SPEED)
+        for name in outputs:
+            assert row[name] == pytest.approx(same.rms[name], rel=1e-12), name
+            assert row[name] == pytest.approx(independent.rms[name], rel=1e-7), name
+    assert seen == {True, False}
+
+
+def test_one_channel_rows_keep_g_and_tau_and_the_factor_leaves_them(table):
+    """The one-channel controller's row: ``g``, ``tau`` as before, NaN in the channel
+    columns; the ``both`` factor does not reach it (one RMS over the members)."""
+    assert columns(parse_study(STUDY))[columns(parse_study(STUDY)).index("tau") + 1:][:4] == [
+        "g_front", "tau_front", "g_rear", "tau_rear"]
+    rows = table[table["controller"] == "front-only"]
+    assert (rows["g"] == G_FRONT).all() and (rows["tau"] == TAU_FRONT).all()
+    assert rows[["g_front", "tau_front", "g_rear", "tau_rear"]].isna().all().all()
+    assert rows["body_acceleration"].nunique() == 1
+    plant = load_model("half-car").with_channel("front", gain=G_FRONT, delay=TAU_FRONT)
+    reference = stationary_rms(plant, RoadSpectrum.of_road(RandomRoad.iso8608("C", SPEED)), speed=SPEED,
+                               method="panels", rtol=BAND_RTOL)
+    assert rows["body_acceleration"].iloc[0] == pytest.approx(reference.rms["body_acceleration"], rel=1e-12)
+
+
+def test_a_study_with_one_channel_controllers_only_has_no_channel_columns():
+    study = parse_study(STUDY.split('[[controller]]\nname = "delay"\nlabel = "both"')[0])
+    assert not any(c.startswith(("g_", "tau_")) for c in columns(study))
+
+
+BASE = '''format = 1
+name = "axles"
+model = "{model}"
+road = "random"
+[[controller]]
+name = "delay"
+label = "both"
+'''
+
+
+@pytest.mark.parametrize("body, fragment", [
+    ('g = 1000.0\ntau = 0.1\ng_front = 1000.0\ntau_front = 0.1',
+     "controller 'both': g is not allowed with g_front"),
+    ('channel = "front"\ng_front = 1000.0\ntau_front = 0.1',
+     "controller 'both': channel is not allowed with g_front"),
+    ('g_front = 1000.0\ntau_front = 0.1\ng_middle = 5.0\ntau_middle = 0.1',
+     "controller 'both': g_middle is not allowed: model 'half-car' has no channel 'middle'; its channels are "
+     "front, rear"),
+    ('g_front = 1000.0\ntau_front = 0.1\ng_rear = 5.0',
+     "controller 'both': g_rear is not allowed without tau_rear"),
+    ('g_front = 1000.0\ntau_front = 0.1\ntau_rear = 0.2',
+     "controller 'both': tau_rear is not allowed without g_rear"),
+    ('g_front = 1000.0\ntau_front = -0.1', "controller 'both' tau_front = -0.1"),
+    ('g_front = 1000.0\ntau_front = 0.1\n[factors]\n"both.g" = { values = [1.0] }',
+     "factors.both.g is not allowed: controller 'both' (delay) has parameters g_front, tau_front"),
+])
+def test_bad_channel_controllers_are_refused_in_one_line_naming_the_entry(body, fragment):
+    # a [factors] table must come before the [[controller]] array's table it would join
+    head, _, factors = body.partition("[factors]")
+    text = BASE.format(model="half-car").replace("[[controller]]", (f"[factors]{factors}\n" if factors else "")
+                                                 + "[[controller]]") + head
+    with pytest.raises(ParameterError) as info:
+        parse_study(text)
+    message = str(info.value)
+    assert message.startswith("study: ") and fragment in message and "\n" not in message, message
+
+
+def test_the_cli_refuses_an_unknown_channel_with_exit_2(tmp_path):
+    from cli_helpers import run_cli
+
+    path = tmp_path / "axles.toml"
+    path.write_text(BASE.format(model="half-car") + "g_middle = 5.0\ntau_middle = 0.1\n")
+    result = run_cli("study", "run", str(path), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert "controller 'both': g_middle is not allowed" in result.stderr
+    assert not (tmp_path / "out").exists()
