@@ -13,15 +13,17 @@ from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
 from tdsuspension.road import RandomRoad
 from tdsuspension.stability.plant_stability import analyze_plant_stability
-from tdsuspension.stationary import RoadSpectrum, stationary_rms
+from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.stationary import RoadSpectrum, stationary_rms_batch
 from tdsuspension.studies import parse_study, run_study
 from tdsuspension.studies.evaluators import BAND_RTOL, columns
 
-G_FRONT, TAU_FRONT, G_REAR, TAU_REAR = 20000.0, 0.05, -100000.0, 0.05
+G_FRONT, TAU_FRONT, G_REAR, TAU_REAR = 20000.0, 0.05, -100000.0, 0.074
 #: Multipliers of the rear delay (``both.tau_rear``, relative): the loop is stable at the
 #: first ones and unstable at the last.
-TAU_REAR_FACTORS = (1.0, 1.48, 3.0)
+TAU_REAR_FACTORS = (0.85, 1.0, 1.15, 2.0)
 SPEED = 15.0
+OBJECTIVE = list(dict(load_model("half-car").objective.weights))
 
 STUDY = f'''format = 1
 name = "axles"
@@ -54,6 +56,21 @@ def table():
     return run_study(parse_study(STUDY), workers=0)
 
 
+def adaptive_rms(plant, spectrum, names) -> dict[str, float]:
+    """``sqrt(int |H(2 pi f)|^2 G(f) df)`` by adaptive quadrature of the plant's own transfer
+    function (its channels as set), split at each decade inside the band."""
+    from scipy.integrate import quad_vec
+
+    def integrand(f):
+        h = plant_transfer_function(plant, [2 * math.pi * f], outputs=names, speed=SPEED)
+        return np.array([abs(h[k][0]) ** 2 for k in names]) * float(spectrum.psd(f))
+
+    lo, hi = spectrum.f_min, spectrum.f_max
+    edges = [lo, *(f for f in (0.1, 1.0, 10.0, 100.0) if lo < f < hi), hi]
+    total = sum(quad_vec(integrand, a, b, epsrel=1e-10, epsabs=0.0, limit=5000)[0] for a, b in zip(edges, edges[1:]))
+    return {k: math.sqrt(v) for k, v in zip(names, total)}
+
+
 def reference_plant(tau_rear: float):
     return (load_model("half-car").with_channel("front", gain=G_FRONT, delay=TAU_FRONT)
             .with_channel("rear", gain=G_REAR, delay=tau_rear))
@@ -83,11 +100,11 @@ def test_every_row_is_the_stationary_rms_of_the_plant_with_both_channels_set(tab
             assert row["status"] == "unstable" and math.isnan(row["body_acceleration"])
             continue
         assert row["status"] == "ok"
-        same = stationary_rms(plant, spectrum, speed=SPEED, method="panels", rtol=BAND_RTOL)
-        independent = stationary_rms(plant, spectrum, speed=SPEED)
+        same = stationary_rms_batch(plant, spectrum, speed=SPEED, rtol=BAND_RTOL, stable=[True])
         for name in outputs:
-            assert row[name] == pytest.approx(same.rms[name], rel=1e-12), name
-            assert row[name] == pytest.approx(independent.rms[name], rel=1e-7), name
+            assert row[name] == pytest.approx(same.rms[name][0], rel=1e-12), name
+        for name, value in adaptive_rms(plant, spectrum, OBJECTIVE).items():
+            assert row[name] == pytest.approx(value, rel=1e-6), name
     assert seen == {True, False}
 
 
@@ -99,15 +116,16 @@ def test_one_channel_rows_keep_g_and_tau_and_the_factor_leaves_them(table):
     rows = table[table["controller"] == "front-only"]
     assert (rows["g"] == G_FRONT).all() and (rows["tau"] == TAU_FRONT).all()
     assert rows[["g_front", "tau_front", "g_rear", "tau_rear"]].isna().all().all()
-    assert rows["body_acceleration"].nunique() == 1
     plant = load_model("half-car").with_channel("front", gain=G_FRONT, delay=TAU_FRONT)
-    reference = stationary_rms(plant, RoadSpectrum.of_road(RandomRoad.iso8608("C", SPEED)), speed=SPEED,
-                               method="panels", rtol=BAND_RTOL)
-    assert rows["body_acceleration"].iloc[0] == pytest.approx(reference.rms["body_acceleration"], rel=1e-12)
+    reference = stationary_rms_batch(plant, RoadSpectrum.of_road(RandomRoad.iso8608("C", SPEED)), speed=SPEED,
+                                     rtol=BAND_RTOL)
+    for value in rows["body_acceleration"]:
+        assert value == pytest.approx(reference.rms["body_acceleration"][0], rel=1e-12)
 
 
 def test_a_study_with_one_channel_controllers_only_has_no_channel_columns():
-    study = parse_study(STUDY.split('[[controller]]\nname = "delay"\nlabel = "both"')[0])
+    text = STUDY.split('[[controller]]\nname = "delay"\nlabel = "both"')[0]
+    study = parse_study(text.replace('"both.tau_rear"', '"front-only.tau"'))
     assert not any(c.startswith(("g_", "tau_")) for c in columns(study))
 
 
