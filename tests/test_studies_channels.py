@@ -110,23 +110,22 @@ def test_every_row_is_the_stationary_rms_of_the_plant_with_both_channels_set(tab
 
 def test_one_channel_rows_keep_g_and_tau_and_the_factor_leaves_them(table):
     """The one-channel controller's row: ``g``, ``tau`` as before, NaN in the channel
-    columns; the ``both`` factor does not reach it (one RMS over the members)."""
+    columns (a study without a several-channel controller has none); the ``both`` factor
+    does not reach it (the same RMS in every member)."""
     assert columns(parse_study(STUDY))[columns(parse_study(STUDY)).index("tau") + 1:][:4] == [
         "g_front", "tau_front", "g_rear", "tau_rear"]
     rows = table[table["controller"] == "front-only"]
     assert (rows["g"] == G_FRONT).all() and (rows["tau"] == TAU_FRONT).all()
     assert rows[["g_front", "tau_front", "g_rear", "tau_rear"]].isna().all().all()
+    assert list(table.columns) == columns(parse_study(STUDY))
+    text = STUDY.split('[[controller]]\nname = "delay"\nlabel = "both"')[0]
+    one_channel = parse_study(text.replace('"both.tau_rear"', '"front-only.tau"'))
+    assert not any(c.startswith(("g_", "tau_")) for c in columns(one_channel))
     plant = load_model("half-car").with_channel("front", gain=G_FRONT, delay=TAU_FRONT)
     reference = stationary_rms_batch(plant, RoadSpectrum.of_road(RandomRoad.iso8608("C", SPEED)), speed=SPEED,
                                      rtol=BAND_RTOL)
     for value in rows["body_acceleration"]:
         assert value == pytest.approx(reference.rms["body_acceleration"][0], rel=1e-12)
-
-
-def test_a_study_with_one_channel_controllers_only_has_no_channel_columns():
-    text = STUDY.split('[[controller]]\nname = "delay"\nlabel = "both"')[0]
-    study = parse_study(text.replace('"both.tau_rear"', '"front-only.tau"'))
-    assert not any(c.startswith(("g_", "tau_")) for c in columns(study))
 
 
 BASE = '''format = 1
@@ -176,3 +175,14 @@ def test_the_cli_refuses_an_unknown_channel_with_exit_2(tmp_path):
     assert result.stderr.strip().count("\n") == 0
     assert "controller 'both': g_middle is not allowed" in result.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("tune", [None, ("g_front", "tau_front")])
+def test_a_robust_design_refuses_a_several_channel_starting_design(tune):
+    from tdsuspension.studies.robust import optimize_population
+
+    head, _, rest = STUDY.partition('[[controller]]\nname = "delay"\nlabel = "front-only"')
+    study = parse_study(head + "[[controller]]" + rest.partition("[[controller]]")[2])
+    with pytest.raises(ParameterError) as info:
+        optimize_population(study, **({} if tune is None else {"tune": list(tune)}))
+    assert "controller 'both' sets several channels (front, rear)" in str(info.value)

@@ -153,6 +153,10 @@ class PopulationObjective:
             raise ParameterError(f"{study.name}: the study has no controller of kind 'delay', which is not allowed "
                                  "for a robust design: add [[controller]] name = \"delay\" (its g and tau are the "
                                  "starting design; the population's factors on it apply to the swarm)")
+        if delays[0].channels:
+            raise ParameterError(f"{study.name}: controller {delays[0].label!r} sets several channels "
+                                 f"({', '.join(delays[0].channels)}), which is not allowed for a one-channel robust "
+                                 "design: tune them with --tune g_NAME,tau_NAME,...")
         self.study = study
         self.spec = delays[0]
         self.criterion = RobustCriterion.parse(criterion)
@@ -313,6 +317,10 @@ class ChannelPopulationObjective:
         self.names = self.space.names
         delays = [c for c in study.controllers if c.kind == "delay"]
         self.spec = delays[0] if delays else None
+        if self.spec is not None and self.spec.channels:
+            raise ParameterError(f"{study.name}: controller {self.spec.label!r} sets several channels "
+                                 f"({', '.join(self.spec.channels)}), which is not allowed as the starting design of "
+                                 "a robust design yet: give the study's first delay controller g, tau and channel")
         gains0 = np.array([c.gain for c in base.channels], dtype=float)
         delays0 = np.array([c.delay for c in base.channels], dtype=float)
         if self.spec is not None:
