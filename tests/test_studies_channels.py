@@ -100,7 +100,7 @@ def test_every_row_is_the_stationary_rms_of_the_plant_with_both_channels_set(tab
             assert row["status"] == "unstable" and math.isnan(row["body_acceleration"])
             continue
         assert row["status"] == "ok"
-        same = stationary_rms_batch(plant, spectrum, speed=SPEED, rtol=BAND_RTOL, stable=[True])
+        same = stationary_rms_batch(plant, spectrum, speed=SPEED, rtol=BAND_RTOL)   # screens the loop itself
         for name in outputs:
             assert row[name] == pytest.approx(same.rms[name][0], rel=1e-12), name
         for name, value in adaptive_rms(plant, spectrum, OBJECTIVE).items():
