@@ -148,6 +148,7 @@ def plot_sobol(report, *, value: str = "objective", path=None):
     return fig, axes
 
 
+@styled
 def plot_population(table, *, reference: str = "paper's optimum", path=None):
     """A robust optimum beside a reference design over a population, member by member: J at
     both (left; a missing point is an infeasible member), and each objective output's RMS over
