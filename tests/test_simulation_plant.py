@@ -13,12 +13,13 @@ ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 
 SPEED = 15.0
 DURATION = 2.0
 # The reference's own error (largest state's max |X - X_ref| over max |X_ref| on the 0.05 s
-# grid, against DOP853 at rtol = 1e-12, atol = 1e-15): at TIGHT it is 1.7e-9 (half car, one
-# channel), 2.7e-9 (two) and 1.3e-9 (full car, four) over DURATION, 700 times below the
-# tightest assertion (2e-6), and 2.0e-9 for the function history over HISTORY_DURATION
-# (its check: 2e-5); at LOOSE it is 3.7e-8 for the state feedback, 500 times below its 2e-5
-# (the function history's 2.6e-7 there would be too close).
-TIGHT = {"rtol": 1e-9, "atol": 1e-12}
+# grid, against DOP853 at rtol = 1e-12, atol = 1e-15): already at rtol = 1e-9 it was 1.7e-9
+# (half car, one channel), 2.7e-9 (two) and 1.3e-9 (full car, four) over DURATION, 700 times
+# below the tightest assertion (2e-6), and 2.0e-9 for the function history over
+# HISTORY_DURATION (its check: 2e-5); TIGHT is ten times tighter still. At LOOSE it is 3.7e-8
+# for the state feedback, 500 times below its 2e-5 (the function history's 2.6e-7 there would
+# be too close).
+TIGHT = {"rtol": 1e-10, "atol": 1e-13}
 LOOSE = {"rtol": 1e-8, "atol": 1e-11}
 # the history's effect is at the start: 0.6 s holds five front-channel delays and three
 # wheelbase delays
