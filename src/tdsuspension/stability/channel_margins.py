@@ -14,19 +14,13 @@ margins for one active channel), at a fraction of the cost, for studies of many 
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..errors import ParameterError
 from ..limits import MAX_DELAY, MAX_GAIN
-from .margins import Margin
+from .margins import Margin, _bracket_bounds, _frequency_grid
 
 __all__ = ["one_channel_margins"]
-
-#: Points of the geometric part of the frequency grid, and the largest grid.
-_GEOMETRIC_POINTS = 6000
-_MAX_POINTS = 200_000
-
 
 def _poly(coefficients) -> np.ndarray:
     """Descending float coefficients of an ascending exact polynomial."""
@@ -35,20 +29,16 @@ def _poly(coefficients) -> np.ndarray:
 
 def _grid(p: np.ndarray, characteristic, tau_max: float) -> np.ndarray:
     """Frequencies (rad/s) up to the largest w at which ``|P(i w)| <= MAX_GAIN |Q1(i w)|``
-    (no axis root of an admitted gain lies beyond), geometric from the plant's natural
-    scale and linear in steps of at most 0.2 rad of the largest delay's phase."""
+    (no axis root of an admitted gain lies beyond), the margins' grid
+    (``margins._frequency_grid``) from the plant's natural scale."""
     from .switching import f_polynomial
 
     roots_p = np.roots(p)
-    scale = max(float(np.max(np.abs(roots_p))) if roots_p.size else 1.0, 1e-2)
+    scale = float(np.max(np.abs(roots_p))) if roots_p.size else 1.0
     f = _poly(f_polynomial(characteristic.at_gain(MAX_GAIN)))
     roots_f = np.roots(np.trim_zeros(f, "f"))
-    top = 1.05 * (float(np.max(np.abs(roots_f))) if roots_f.size else scale) + 1.0
-    parts = [np.array([0.0]), np.geomspace(scale * 1e-4, top, _GEOMETRIC_POINTS)]
-    if tau_max > 0:
-        step = max(0.2 / tau_max, top / _MAX_POINTS)
-        parts.append(np.arange(step, top, step))
-    return np.unique(np.concatenate(parts))
+    top = 1.05 * (float(np.max(np.abs(roots_f))) if roots_f.size else max(scale, 1e-2)) + 1.0
+    return _frequency_grid(scale, top, tau_max)
 
 
 def _gain_margins(characteristic, gains: np.ndarray, delays: np.ndarray) -> list[Margin]:
@@ -83,9 +73,7 @@ def _gain_margins(characteristic, gains: np.ndarray, delays: np.ndarray) -> list
         k = found[tau] / g
         k = k[np.isfinite(k)]
         k_max = MAX_GAIN / abs(g)
-        below, above = k[k < 1.0], k[k > 1.0]
-        lower = float(below.max()) if below.size else None
-        upper = float(above.min()) if above.size else None
+        lower, upper = _bracket_bounds(k)
         complete = True
         if upper is None or upper > k_max:
             upper, complete = k_max, False

@@ -105,9 +105,15 @@ class StabilityMargins:
 def _omega_grid(system: ChannelSystem, top: float, points: int = 6000, max_points: int = 200_000) -> np.ndarray:
     """0, a geometric grid up to `top` (rad/s), and a linear one fine enough for the
     delays' phases ``w tau`` (steps of at most 0.2 rad, up to `max_points`)."""
-    base = max(system.natural_scale(), 1e-2)
-    low = np.geomspace(base * 1e-4, top, points)
-    tau = system.tau_max
+    return _frequency_grid(system.natural_scale(), top, system.tau_max, points=points, max_points=max_points)
+
+
+def _frequency_grid(scale: float, top: float, tau: float, *, points: int = 6000,
+                    max_points: int = 200_000) -> np.ndarray:
+    """0, a geometric grid from ``1e-4 scale`` (scale: the plant's natural frequency scale,
+    rad/s, at least 1e-2) up to `top`, and a linear one in steps of at most 0.2 rad of the
+    delay `tau`'s phase (s), up to `max_points`."""
+    low = np.geomspace(max(scale, 1e-2) * 1e-4, top, points)
     parts = [[0.0], low]
     if tau > 0:
         step = max(0.2 / tau, top / max_points)
