@@ -31,7 +31,8 @@ from .errors import ParameterError, StabilityError
 from .frequency import plant_transfer_function
 
 __all__ = ["RoadSpectrum", "StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch",
-           "METHODS"]
+           "METHODS", "SpectralMoments", "spectral_moments", "spectral_moments_batch", "line_spectral_moments",
+           "upcrossing_rate", "exceedance_probability", "exceedance_level", "expected_peak"]
 
 #: The methods of :func:`stationary_rms`.
 METHODS = ("auto", "lyapunov", "quadrature", "panels")
@@ -151,7 +152,20 @@ def _heave_vector(plant) -> np.ndarray:
     return one
 
 
-def _lyapunov(plant, spectrum: RoadSpectrum, names) -> dict[str, float]:
+@dataclass(frozen=True, eq=False)
+class _RelativeLoop:
+    """The delay-free loop in road-relative coordinates ``X = [q'; q - 1 r]`` driven by the
+    white road velocity: ``X' = a X + b_w r'``, outputs ``rows X``, covariance ``p``."""
+
+    a: np.ndarray
+    rows: np.ndarray
+    b_w: np.ndarray
+    p: np.ndarray
+    unbounded: np.ndarray
+    feedthrough: np.ndarray
+
+
+def _relative_loop(plant, spectrum: RoadSpectrum) -> _RelativeLoop:
     import scipy.linalg
 
     m = plant.matrices
@@ -176,14 +190,20 @@ def _lyapunov(plant, spectrum: RoadSpectrum, names) -> dict[str, float]:
     feedthrough = m.G_y @ np.ones(len(plant.contacts))                   # white noise straight through
     q = 2.0 * math.pi**2 * spectrum.level      # two-sided intensity of r' (one-sided G_v / 2)
     p = scipy.linalg.solve_continuous_lyapunov(a, -q * np.outer(b_w, b_w))
-    out = {}
     scale = np.abs(rows).max(axis=1) + np.abs(m.F_y).max(axis=1, initial=0.0) + 1e-300
+    unbounded = (np.abs(offset) > 1e-9 * scale) | (feedthrough != 0)
+    return _RelativeLoop(a=a, rows=rows, b_w=b_w, p=p, unbounded=unbounded, feedthrough=feedthrough)
+
+
+def _lyapunov(plant, spectrum: RoadSpectrum, names) -> dict[str, float]:
+    loop = _relative_loop(plant, spectrum)
+    out = {}
     for name in names:
         i = plant.output_names.index(name)
-        if abs(offset[i]) > 1e-9 * scale[i] or feedthrough[i] != 0:
+        if loop.unbounded[i]:
             out[name] = math.inf
         else:
-            out[name] = float(math.sqrt(max(rows[i] @ p @ rows[i], 0.0)))
+            out[name] = float(math.sqrt(max(loop.rows[i] @ loop.p @ loop.rows[i], 0.0)))
     return out
 
 
@@ -308,6 +328,130 @@ def _batch_stable(plant, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
     return np.asarray(screen_loops(plant, gains, delays).stable, dtype=bool)
 
 
+def _check_spectrum_arguments(plant, spectrum) -> None:
+    from .plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
+    if not isinstance(spectrum, RoadSpectrum):
+        raise ParameterError(f"spectrum = {spectrum!r} is not allowed: must be a RoadSpectrum")
+
+
+def _batch_arguments(plant, spectrum, *, gains, delays, outputs, speed, stable):
+    """Checked (names, gains, delays) of a batch; every loop stable (refused otherwise)."""
+    names = list(plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names))
+    if speed is not None:
+        plant.contact_delays(speed)
+    n_ch = len(plant.channels)
+    gains = np.atleast_2d(np.asarray([c.gain for c in plant.channels] if gains is None else gains, dtype=float))
+    delays = np.atleast_2d(np.asarray([c.delay for c in plant.channels] if delays is None else delays, dtype=float))
+    for label, value in (("gains", gains), ("delays", delays)):
+        if value.ndim != 2 or value.shape[1] != n_ch:
+            raise ParameterError(f"{label} of shape {value.shape} is not allowed: must be (k, {n_ch}) "
+                                 f"(one column per channel of {plant.name!r})")
+    if gains.shape != delays.shape:
+        raise ParameterError(f"gains of shape {gains.shape} and delays of shape {delays.shape} are not allowed: "
+                             "must have the same shape")
+    if not np.all(np.isfinite(gains)) or not np.all(np.isfinite(delays)) or np.any(delays < 0):
+        raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0 s")
+    verdicts = _batch_stable(plant, gains, delays) if stable is None else np.asarray(stable, dtype=bool)
+    if verdicts.shape != (len(gains),):
+        raise ParameterError(f"stable of shape {verdicts.shape} is not allowed: must be ({len(gains)},)")
+    if not verdicts.all():
+        bad = int(np.flatnonzero(~verdicts)[0])
+        raise StabilityError(f"loop {bad} (gains {gains[bad].tolist()}, delays {delays[bad].tolist()} s) is not "
+                             "allowed: it is unstable; no stationary response")
+    return names, gains, delays
+
+
+@dataclass(frozen=True, eq=False)
+class _Integrals:
+    """Panel sums of ``|H|^2 G`` (and of ``omega^2 |H|^2 G``) per output and loop."""
+
+    variance: dict
+    rate_variance: dict | None
+    nodes: int
+    change: float
+    per_loop: np.ndarray
+
+    def settled(self, rtol: float) -> np.ndarray:
+        return np.asarray(self.per_loop < rtol)
+
+
+#: The decay exponent p of ``omega^2 |H|^2 G ~ f^-p`` at which the rate's variance on a band
+#: reaching infinity is taken as unbounded (integrable needs p > 1; rational responses to a
+#: spectrum ``f^-w`` with integer w give integer p).
+RATE_TAIL_EXPONENT = 1.25
+
+
+def _panel_integrals(plant, spectrum: RoadSpectrum, names, gains, delays, *, speed, rtol: float,
+                     rate: bool) -> _Integrals:
+    """The panel rule of :func:`stationary_rms_batch`: the variance of each output, and with
+    `rate` the variance of its rate (``lambda_2``); refined until every square root settles."""
+    k = len(gains)
+    unbounded: dict[str, np.ndarray] = {}
+    if spectrum.f_min == 0.0 and spectrum.waviness >= 1.0:
+        # a response to a static offset (H(0) != 0) makes the integral diverge at 0
+        h0 = plant_transfer_function(plant, [0.0, 1.0], outputs=names, gains=gains, delays=delays, speed=speed)
+        for name in names:
+            at0, probe = np.abs(h0[name][..., 0]), np.abs(h0[name][..., 1])
+            if np.any(at0 > 1e-9 * np.maximum(probe, 1e-300)):
+                unbounded[name] = at0 > 1e-9 * np.maximum(probe, 1e-300)
+    from .plant import modes
+
+    natural = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
+    lo, hi = spectrum.f_min, spectrum.f_max
+    edges = [lo] + sorted(f for f in natural if lo < f < hi) + [hi]
+    if math.isinf(hi) and len(edges) == 2:
+        edges = [lo, max(lo, 0.0) + 1.0, hi]
+    rough_rate: dict[str, np.ndarray] = {}
+    if rate and math.isinf(hi):
+        # the rate's variance diverges where omega^2 |H|^2 G decays no faster than 1 / f
+        top = edges[-2]
+        probe = np.array([1e3 * top, 1e4 * top])
+        h = plant_transfer_function(plant, 2 * math.pi * probe, outputs=names, gains=gains, delays=delays,
+                                    speed=speed)
+        tail = spectrum.psd(probe) * probe**2
+        for name in names:
+            power = np.abs(h[name]).reshape(k, -1) ** 2 * tail
+            with np.errstate(divide="ignore", invalid="ignore"):
+                exponent = -np.log10(power[:, 1] / power[:, 0])
+            rough_rate[name] = ~(exponent > RATE_TAIL_EXPONENT) & (power[:, 0] > 0)
+    previous, change, n_nodes, per_loop = None, math.inf, 0, np.full(k, math.inf)
+    for pieces in PANEL_REFINEMENTS:
+        nodes, weights = _panel_nodes(edges, pieces)
+        n_nodes = nodes.size
+        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=names, gains=gains, delays=delays,
+                                    speed=speed)
+        g = spectrum.psd(nodes) * weights
+        powers = {name: np.abs(h[name]).reshape(k, -1) ** 2 for name in names}
+        variance = {name: powers[name] @ g for name in names}
+        current = {name: np.sqrt(variance[name]) for name in names}
+        if rate:
+            g_rate = g * (2 * math.pi * nodes) ** 2
+            rate_variance = {name: powers[name] @ g_rate for name in names}
+            current.update({("rate", name): np.sqrt(np.where(rough_rate.get(name, False), 0.0, v))
+                            for name, v in rate_variance.items()})
+        if previous is not None:
+            per_loop = np.max([np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)
+                               for n in current], axis=0)
+            change = float(np.max(per_loop))
+            if change < rtol:
+                break
+        previous = current
+    out = {}
+    for name in names:
+        value = variance[name]
+        if name in unbounded:
+            value = np.where(unbounded[name], math.inf, value)
+        out[name] = value
+    rates = None
+    if rate:
+        rates = {name: np.where(rough_rate.get(name, False), math.inf, rate_variance[name]) for name in names}
+    return _Integrals(variance=out, rate_variance=rates, nodes=int(n_nodes), change=float(change),
+                      per_loop=per_loop)
+
+
 def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
                          speed: float | None = None, rtol: float = 1e-9, stable=None) -> StationaryBatch:
     """Stationary RMS of a plant's outputs for a batch of channel gains and delays, by one
@@ -345,74 +489,14 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
     ParameterError
         For bad arguments.
     """
-    from .plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
-    if not isinstance(spectrum, RoadSpectrum):
-        raise ParameterError(f"spectrum = {spectrum!r} is not allowed: must be a RoadSpectrum")
+    _check_spectrum_arguments(plant, spectrum)
     rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
-    names = list(plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names))
-    if speed is not None:
-        plant.contact_delays(speed)
-    n_ch = len(plant.channels)
-    gains = np.atleast_2d(np.asarray([c.gain for c in plant.channels] if gains is None else gains, dtype=float))
-    delays = np.atleast_2d(np.asarray([c.delay for c in plant.channels] if delays is None else delays, dtype=float))
-    for label, value in (("gains", gains), ("delays", delays)):
-        if value.ndim != 2 or value.shape[1] != n_ch:
-            raise ParameterError(f"{label} of shape {value.shape} is not allowed: must be (k, {n_ch}) "
-                                 f"(one column per channel of {plant.name!r})")
-    if gains.shape != delays.shape:
-        raise ParameterError(f"gains of shape {gains.shape} and delays of shape {delays.shape} are not allowed: "
-                             "must have the same shape")
-    if not np.all(np.isfinite(gains)) or not np.all(np.isfinite(delays)) or np.any(delays < 0):
-        raise ParameterError("gains and delays are not allowed: must be finite, delays >= 0 s")
-    verdicts = _batch_stable(plant, gains, delays) if stable is None else np.asarray(stable, dtype=bool)
-    if verdicts.shape != (len(gains),):
-        raise ParameterError(f"stable of shape {verdicts.shape} is not allowed: must be ({len(gains)},)")
-    if not verdicts.all():
-        bad = int(np.flatnonzero(~verdicts)[0])
-        raise StabilityError(f"loop {bad} (gains {gains[bad].tolist()}, delays {delays[bad].tolist()} s) is not "
-                             "allowed: it is unstable; no stationary response")
-    k = len(gains)
-    rms: dict[str, np.ndarray] = {}
-    if spectrum.f_min == 0.0 and spectrum.waviness >= 1.0:
-        # a response to a static offset (H(0) != 0) makes the integral diverge at 0
-        h0 = plant_transfer_function(plant, [0.0, 1.0], outputs=names, gains=gains, delays=delays, speed=speed)
-        for name in names:
-            at0, probe = np.abs(h0[name][..., 0]), np.abs(h0[name][..., 1])
-            if np.any(at0 > 1e-9 * np.maximum(probe, 1e-300)):
-                rms[name] = np.where(at0 > 1e-9 * np.maximum(probe, 1e-300), math.inf, math.nan)
-    from .plant import modes
-
-    natural = {m.frequency_hz for m in modes(plant).undamped} | {m.frequency_hz for m in modes(plant).damped}
-    lo, hi = spectrum.f_min, spectrum.f_max
-    edges = [lo] + sorted(f for f in natural if lo < f < hi) + [hi]
-    if math.isinf(hi) and len(edges) == 2:
-        edges = [lo, max(lo, 0.0) + 1.0, hi]
-    previous, change, n_nodes, per_loop = None, math.inf, 0, np.full(k, math.inf)
-    for pieces in PANEL_REFINEMENTS:
-        nodes, weights = _panel_nodes(edges, pieces)
-        n_nodes = nodes.size
-        h = plant_transfer_function(plant, 2 * math.pi * nodes, outputs=names, gains=gains, delays=delays,
-                                    speed=speed)
-        g = spectrum.psd(nodes) * weights
-        current = {name: np.sqrt(np.abs(h[name]).reshape(k, -1) ** 2 @ g) for name in names}
-        if previous is not None:
-            per_loop = np.max([np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)
-                               for n in names], axis=0)
-            change = float(np.max(per_loop))
-            if change < rtol:
-                break
-        previous = current
-    for name in names:
-        value = current[name]
-        if name in rms:
-            value = np.where(np.isinf(rms[name]), math.inf, value)
-        rms[name] = value
-    return StationaryBatch(rms={n: rms[n] for n in names}, gains=gains, delays=delays, nodes=int(n_nodes),
-                           change=float(change), converged=bool(change < rtol), spectrum=spectrum,
-                           settled=np.asarray(per_loop < rtol))
+    names, gains, delays = _batch_arguments(plant, spectrum, gains=gains, delays=delays, outputs=outputs,
+                                            speed=speed, stable=stable)
+    integrals = _panel_integrals(plant, spectrum, names, gains, delays, speed=speed, rtol=rtol, rate=False)
+    return StationaryBatch(rms={n: np.sqrt(integrals.variance[n]) for n in names}, gains=gains, delays=delays,
+                           nodes=integrals.nodes, change=integrals.change, converged=bool(integrals.change < rtol),
+                           spectrum=spectrum, settled=integrals.settled(rtol))
 
 
 def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,
@@ -475,3 +559,329 @@ def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float 
     else:
         rms = _quadrature(plant, spectrum, names, speed=speed, rtol=rtol)
     return StationaryResponse(rms={k: rms[k] for k in names}, method=method, spectrum=spectrum)
+
+
+# ---------------------------------------------------------------------------------------
+# spectral moments and the peaks of a stationary Gaussian response (docs/stationary.md)
+# ---------------------------------------------------------------------------------------
+def _moment_arrays(lambda_0, lambda_2):
+    lambda_0 = np.asarray(lambda_0, dtype=float)
+    lambda_2 = np.asarray(lambda_2, dtype=float)
+    if np.any(lambda_0 < 0) or np.any(lambda_2 < 0) or np.any(np.isnan(lambda_0)) or np.any(np.isnan(lambda_2)):
+        raise ParameterError("lambda_0 and lambda_2 are not allowed: must be variances, >= 0 (inf: unbounded)")
+    return lambda_0, lambda_2
+
+
+def upcrossing_rate(lambda_0, lambda_2, level):
+    """Rice's mean rate of up-crossings of `level` by a zero-mean stationary Gaussian process.
+
+    ``nu(b) = (1 / 2 pi) sqrt(lambda_2 / lambda_0) exp(-b^2 / (2 lambda_0))``, 1/s.
+
+    Parameters
+    ----------
+    lambda_0, lambda_2 : float or ndarray
+        Variance of the process and of its rate (units^2, units^2/s^2); ``inf`` where
+        unbounded (the rate is then ``inf``: no finite crossing rate).
+    level : float or ndarray
+        b, in the units of the process.
+
+    Returns
+    -------
+    float or ndarray, 1/s
+
+    References
+    ----------
+    S. O. Rice, Mathematical analysis of random noise, Bell Syst. Tech. J. 23 (1944),
+    24 (1945); L. D. Lutes, S. Sarkani, Random Vibrations (2004), ch. 7.
+    """
+    lambda_0, lambda_2 = _moment_arrays(lambda_0, lambda_2)
+    level = np.asarray(level, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        zero_rate = np.sqrt(lambda_2 / lambda_0) / (2.0 * math.pi)
+        out = zero_rate * np.exp(-level**2 / (2.0 * lambda_0))
+    # an output that does not move never crosses a level above zero; an unbounded one always does
+    out = np.where(lambda_0 == 0.0, 0.0, out)
+    out = np.where(np.isinf(lambda_0) | (np.isinf(lambda_2) & (lambda_0 > 0)), math.inf, out)
+    return out[()] if out.ndim == 0 else out
+
+
+def exceedance_probability(lambda_0, lambda_2, level, duration):
+    """Probability that ``|x|`` exceeds `level` at least once in `duration` (Poisson crossings).
+
+    ``P = 1 - exp(-2 nu(b) T)``: up-crossings of ``b`` and down-crossings of ``-b`` as
+    independent Poisson events (two-sided; :func:`upcrossing_rate`). Good for high levels
+    (``b > 2 sigma``) and wideband responses; conservative for narrowband ones, whose
+    crossings come in clumps (``docs/stationary.md``). 1 where the variance or its rate is
+    unbounded.
+
+    Parameters
+    ----------
+    lambda_0, lambda_2 : float or ndarray
+        Variances of the process and of its rate.
+    level : float or ndarray
+        b >= 0.
+    duration : float
+        T, s (> 0).
+
+    Returns
+    -------
+    float or ndarray in [0, 1]
+    """
+    duration = float(check_real("duration", duration, positive=True))
+    nu = np.asarray(upcrossing_rate(lambda_0, lambda_2, level))
+    with np.errstate(invalid="ignore"):
+        out = -np.expm1(-2.0 * nu * duration)
+    out = np.where(np.isinf(nu), 1.0, out)
+    return out[()] if out.ndim == 0 else out
+
+
+def exceedance_level(lambda_0, lambda_2, probability, duration):
+    """The level that ``|x|`` exceeds in `duration` with `probability` (the inverse of
+    :func:`exceedance_probability` in the level).
+
+    ``b^2 = 2 lambda_0 ln(T sqrt(lambda_2 / lambda_0) / (pi (-ln(1 - P))))``, and 0 where
+    even the zero crossings are rarer than that (``2 nu(0) T <= -ln(1 - P)``); ``inf``
+    where unbounded. ``P(|x| > b within T) <= P`` if and only if ``b >= exceedance_level``.
+
+    Parameters
+    ----------
+    lambda_0, lambda_2 : float or ndarray
+    probability : float
+        0 < P < 1.
+    duration : float
+        T, s (> 0).
+    """
+    lambda_0, lambda_2 = _moment_arrays(lambda_0, lambda_2)
+    probability = float(check_real("probability", probability, positive=True, high=1.0))
+    if probability >= 1.0:
+        raise ParameterError(f"probability = {probability!r} is not allowed: must be 0 < P < 1")
+    duration = float(check_real("duration", duration, positive=True))
+    rate = -math.log1p(-probability) / (2.0 * duration)      # the crossing rate nu(b) that gives P
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        zero_rate = np.sqrt(lambda_2 / lambda_0) / (2.0 * math.pi)
+        ratio = zero_rate / rate
+        out = np.sqrt(2.0 * lambda_0 * np.log(np.maximum(ratio, 1.0)))
+    out = np.where(lambda_0 == 0.0, 0.0, out)
+    out = np.where(np.isinf(lambda_0) | (np.isinf(lambda_2) & (lambda_0 > 0)), math.inf, out)
+    return out[()] if out.ndim == 0 else out
+
+
+#: Euler-Mascheroni constant (Davenport's peak factor).
+EULER_GAMMA = 0.5772156649015329
+
+
+def expected_peak(lambda_0, lambda_2, duration):
+    """Davenport's expected largest ``|x|`` in `duration`: ``sigma (sqrt(2 ln n) + gamma /
+    sqrt(2 ln n))`` with ``n = 2 nu(0) T`` the expected number of zero crossings of either
+    sign (gamma: Euler's constant). An asymptotic form for ``n >> 1``; NaN where ``n <= e``.
+
+    References
+    ----------
+    A. G. Davenport, Note on the distribution of the largest value of a random function with
+    application to gust loading, Proc. ICE 28 (1964) 187-196.
+    """
+    lambda_0, lambda_2 = _moment_arrays(lambda_0, lambda_2)
+    duration = float(check_real("duration", duration, positive=True))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        n = duration * np.sqrt(lambda_2 / lambda_0) / math.pi
+        root = np.sqrt(2.0 * np.log(n))
+        out = np.sqrt(lambda_0) * (root + EULER_GAMMA / root)
+    out = np.where(n > math.e, out, math.nan)
+    out = np.where(lambda_0 == 0.0, 0.0, out)
+    out = np.where(np.isinf(lambda_0) | (np.isinf(lambda_2) & (lambda_0 > 0)), math.inf, out)
+    return out[()] if out.ndim == 0 else out
+
+
+@dataclass(frozen=True, eq=False)
+class SpectralMoments:
+    """Spectral moments of each output for a batch of loops of one plant.
+
+    ``lambda_0 = int S(f) df`` (the variance) and ``lambda_2 = int (2 pi f)^2 S(f) df`` (the
+    variance of the rate), with ``S = |H|^2 G`` the output's one-sided PSD.
+
+    Attributes
+    ----------
+    lambda_0, lambda_2 : dict of str -> ndarray, shape (k,)
+        units^2 and units^2/s^2 of each output; ``inf`` where unbounded.
+    gains, delays : ndarray, shape (k, n_channels)
+    method : {"panels", "lyapunov", "lines"}
+    nodes : int
+        Frequency nodes of the last refinement (panels) or lines.
+    change : float
+        Largest relative change of a square root between the last two refinements (panels).
+    converged : bool
+    settled : ndarray of bool, shape (k,)
+    spectrum : RoadSpectrum or None
+        None for a line road.
+    """
+
+    lambda_0: dict
+    lambda_2: dict
+    gains: np.ndarray
+    delays: np.ndarray
+    method: str
+    nodes: int = 0
+    change: float = 0.0
+    converged: bool = True
+    settled: np.ndarray | None = None
+    spectrum: RoadSpectrum | None = None
+
+    @property
+    def rms(self) -> dict:
+        """sqrt(lambda_0) per output."""
+        return {k: np.sqrt(v) for k, v in self.lambda_0.items()}
+
+    def zero_crossing_rate(self, name: str) -> np.ndarray:
+        """nu(0), 1/s: the mean rate of up-crossings of zero."""
+        return upcrossing_rate(self.lambda_0[name], self.lambda_2[name], 0.0)
+
+    def upcrossing_rate(self, name: str, level) -> np.ndarray:
+        """nu(level), 1/s (:func:`upcrossing_rate`)."""
+        return upcrossing_rate(self.lambda_0[name], self.lambda_2[name], level)
+
+    def exceedance_probability(self, name: str, level, duration: float) -> np.ndarray:
+        """P(|x| > level at least once in duration) (:func:`exceedance_probability`)."""
+        return exceedance_probability(self.lambda_0[name], self.lambda_2[name], level, duration)
+
+    def exceedance_level(self, name: str, probability: float, duration: float) -> np.ndarray:
+        """The level exceeded with `probability` in `duration` (:func:`exceedance_level`)."""
+        return exceedance_level(self.lambda_0[name], self.lambda_2[name], probability, duration)
+
+    def expected_peak(self, name: str, duration: float) -> np.ndarray:
+        """Davenport's expected largest |x| in `duration` (:func:`expected_peak`)."""
+        return expected_peak(self.lambda_0[name], self.lambda_2[name], duration)
+
+    def to_dict(self) -> dict[str, object]:
+        def listed(v):
+            return [None if not math.isfinite(x) else float(x) for x in np.asarray(v, dtype=float)]
+
+        return {"method": self.method, "spectrum": None if self.spectrum is None else self.spectrum.to_dict(),
+                "gains": self.gains.tolist(), "delays": self.delays.tolist(), "nodes": self.nodes,
+                "change": self.change, "converged": self.converged,
+                "settled": None if self.settled is None else self.settled.tolist(),
+                "lambda_0": {k: listed(v) for k, v in self.lambda_0.items()},
+                "lambda_2": {k: listed(v) for k, v in self.lambda_2.items()}}
+
+
+def spectral_moments_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
+                           speed: float | None = None, rtol: float = 1e-9, stable=None) -> SpectralMoments:
+    """lambda_0 and lambda_2 of a plant's outputs for a batch of channel gains and delays.
+
+    The panel rule of :func:`stationary_rms_batch` applied to ``|H|^2 G`` and to ``omega^2
+    |H|^2 G``, refined until the square roots of both settle to `rtol`. On a band reaching
+    infinity, a rate whose PSD ``omega^2 |H|^2 G`` decays no faster than ``1 / f`` (a tyre
+    load under white road velocity: the spring passes the road's velocity straight through)
+    has ``lambda_2 = inf``.
+
+    Parameters
+    ----------
+    plant, spectrum, gains, delays, outputs, speed, rtol, stable
+        As for :func:`stationary_rms_batch`.
+
+    Returns
+    -------
+    SpectralMoments
+
+    Raises
+    ------
+    StabilityError
+        If a loop is unstable.
+    ParameterError
+        For bad arguments.
+    """
+    _check_spectrum_arguments(plant, spectrum)
+    rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
+    names, gains, delays = _batch_arguments(plant, spectrum, gains=gains, delays=delays, outputs=outputs,
+                                            speed=speed, stable=stable)
+    integrals = _panel_integrals(plant, spectrum, names, gains, delays, speed=speed, rtol=rtol, rate=True)
+    return SpectralMoments(lambda_0=integrals.variance, lambda_2=integrals.rate_variance, gains=gains,
+                           delays=delays, method="panels", nodes=integrals.nodes, change=integrals.change,
+                           converged=bool(integrals.change < rtol), settled=integrals.settled(rtol),
+                           spectrum=spectrum)
+
+
+def spectral_moments(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,
+                     method: str = "auto", rtol: float = 1e-9) -> SpectralMoments:
+    """lambda_0 and lambda_2 of a plant's outputs for its own loop (batch of one).
+
+    Parameters
+    ----------
+    plant, spectrum, outputs, speed
+        As for :func:`stationary_rms`.
+    method : {"auto", "lyapunov", "panels"}
+        ``"lyapunov"``: the covariance ``P`` of the loop in road-relative coordinates
+        (:func:`stationary_rms`) gives ``lambda_0 = c P c^T`` and, for ``y' = c A X + c B_w
+        r'``, ``lambda_2 = c A P A^T c^T`` (``inf`` where ``c B_w != 0``: white noise in the
+        rate); ``"auto"`` takes it where it applies, else the panels.
+    rtol : float
+        Of the panels.
+
+    Returns
+    -------
+    SpectralMoments
+    """
+    _check_spectrum_arguments(plant, spectrum)
+    check_choice("method", method, ("auto", "lyapunov", "panels"))
+    names = list(plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names))
+    if speed is not None:
+        plant.contact_delays(speed)
+    reason = _lyapunov_applies(plant, spectrum)
+    if method == "lyapunov" and reason is not None:
+        raise ParameterError(f"method = 'lyapunov' is not allowed: {reason}; use 'panels'")
+    if method == "panels" or (method == "auto" and reason is not None):
+        moments = spectral_moments_batch(plant, spectrum, outputs=names, speed=speed, rtol=rtol)
+        if not moments.converged:
+            raise ParameterError(f"method = 'panels' did not settle to rtol = {rtol!r} (last relative change "
+                                 f"{moments.change:.3g}), which is not allowed: loosen rtol")
+        return moments
+    loop = _relative_loop(plant, spectrum)
+    lambda_0, lambda_2 = {}, {}
+    for name in names:
+        i = plant.output_names.index(name)
+        if loop.unbounded[i]:
+            lambda_0[name] = math.inf
+        else:
+            lambda_0[name] = max(float(loop.rows[i] @ loop.p @ loop.rows[i]), 0.0)
+        rate_row = loop.rows[i] @ loop.a
+        noise = float(loop.rows[i] @ loop.b_w)
+        scale = float(np.abs(loop.rows[i]).max() * np.abs(loop.b_w).max()) + 1e-300
+        if abs(noise) > 1e-9 * scale or loop.feedthrough[i] != 0:
+            lambda_2[name] = math.inf
+        else:
+            lambda_2[name] = max(float(rate_row @ loop.p @ rate_row), 0.0)
+    gains = np.array([[c.gain for c in plant.channels]], dtype=float)
+    delays = np.array([[c.delay for c in plant.channels]], dtype=float)
+    return SpectralMoments(lambda_0={k: np.array([v]) for k, v in lambda_0.items()},
+                           lambda_2={k: np.array([v]) for k, v in lambda_2.items()}, gains=gains, delays=delays,
+                           method="lyapunov", settled=np.array([True]), spectrum=spectrum)
+
+
+def line_spectral_moments(responses: dict, amplitude, omega) -> tuple[dict, dict]:
+    """lambda_0 and lambda_2 of the steady state to a sum of sinusoids of distinct frequencies.
+
+    For ``y = sum_i a_i |H_i| sin(omega_i t + ...)``: ``lambda_0 = sum_i a_i^2 |H_i|^2 / 2`` and
+    ``lambda_2 = sum_i omega_i^2 a_i^2 |H_i|^2 / 2`` (the long-time mean squares of ``y`` and
+    ``y'``). With many lines and independent uniform phases (a random road by harmonic
+    superposition) ``y`` is asymptotically Gaussian, and these are its spectral moments.
+
+    Parameters
+    ----------
+    responses : dict of str -> complex ndarray, shape (..., n_lines)
+    amplitude, omega : array_like, shape (n_lines,)
+        m and rad/s; the frequencies distinct.
+
+    Returns
+    -------
+    (lambda_0, lambda_2) : dicts of str -> ndarray, shape (...)
+    """
+    amplitude = np.asarray(amplitude, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    if np.unique(omega).size != omega.size:
+        raise ParameterError("omega is not allowed with repeated frequencies: lines of one frequency add as "
+                             "phasors (use tdsuspension.frequency.line_statistics for their RMS)")
+    lambda_0, lambda_2 = {}, {}
+    for name, h in responses.items():
+        power = (np.abs(h) * amplitude) ** 2 / 2.0
+        lambda_0[name] = np.sum(power, axis=-1)
+        lambda_2[name] = np.sum(power * omega**2, axis=-1)
+    return lambda_0, lambda_2
