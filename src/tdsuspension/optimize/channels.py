@@ -34,7 +34,7 @@ from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_w
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
-__all__ = ["TunedVariable", "DesignSpace", "SpectralMeasurement",
+__all__ = ["TunedVariable", "DesignSpace", "LineBound", "ExceedanceBound", "PEAK_RULES", "SpectralMeasurement",
            "TimeMeasurement", "ChannelEvaluation", "ChannelEvaluator", "make_channel_evaluator",
            "ChannelOptimization", "optimize_channels", "tunable_variables"]
 
@@ -170,13 +170,105 @@ class DesignSpace:
 
 
 # ---------------------------------------------------------------------------------------
+# peak rules of the spectral measurement
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LineBound:
+    """The deterministic peak of a steady state to a sum of sinusoids: ``sum_i a_i |H(w_i)|``
+    (exact for one line, attained for rationally independent frequencies; far above what a
+    finite window of a random road of many lines reaches)."""
+
+    name = "line-bound"
+
+    def check(self, road) -> None:
+        """Any sum of sinusoids."""
+
+    def levels(self, h: dict, lines) -> dict:
+        return line_statistics(h, lines.amplitude, lines.phase, lines.omega)[1]
+
+    def to_dict(self) -> dict[str, object]:
+        return {"rule": self.name}
+
+
+#: Fewest lines of a random road taken as Gaussian: a sum of N random-phase sinusoids of
+#: equal amplitude has the excess kurtosis -1.5 / N.
+MIN_GAUSSIAN_LINES = 20
+
+
+@dataclass(frozen=True)
+class ExceedanceBound:
+    """A peak constraint with a stated probability of violation on a random road.
+
+    The steady state to many lines with independent random phases is (asymptotically) a
+    stationary Gaussian process; its level exceeded by ``|x|`` with `probability` in
+    `duration` (Rice's crossing rate, Poisson crossings:
+    :func:`tdsuspension.stationary.exceedance_level`) is the peak a limit is compared with,
+    so ``peak <= limit`` if and only if ``P(|x| > limit within duration) <= probability``.
+
+    Parameters
+    ----------
+    probability : float
+        0 < P < 1.
+    duration : float
+        The exposure window T, s.
+    """
+
+    probability: float
+    duration: float
+
+    name = "exceedance"
+
+    def __post_init__(self) -> None:
+        p = self.probability
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0 < p < 1:
+            raise ParameterError(f"probability = {p!r} is not allowed: must be a probability, 0 < P < 1",
+                                 parameter="probability", value=p)
+        object.__setattr__(self, "probability", float(p))
+        object.__setattr__(self, "duration", float(check_real("duration", self.duration, positive=True)))
+
+    def check(self, road) -> None:
+        """A random road of at least :data:`MIN_GAUSSIAN_LINES` lines."""
+        if getattr(road, "kind", None) != "random" or road.sinusoids().omega.size < MIN_GAUSSIAN_LINES:
+            raise ParameterError(f"peak rule {self.name!r} is not allowed on road {getattr(road, 'kind', road)!r}: "
+                                 f"only a random road of at least {MIN_GAUSSIAN_LINES} lines is Gaussian; a "
+                                 "harmonic road or a few lines keep the line bound")
+
+    def moments(self, h: dict, lines) -> tuple[dict, dict]:
+        from ..stationary import line_spectral_moments
+
+        return line_spectral_moments(h, lines.amplitude, lines.omega)
+
+    def levels(self, h: dict, lines) -> dict:
+        from ..stationary import exceedance_level
+
+        lambda_0, lambda_2 = self.moments(h, lines)
+        return {k: exceedance_level(lambda_0[k], lambda_2[k], self.probability, self.duration) for k in h}
+
+    def probabilities(self, h: dict, lines, limits: dict) -> dict:
+        """``P(|x| > limit within duration)`` per output of `limits` (name -> level)."""
+        from ..stationary import exceedance_probability
+
+        lambda_0, lambda_2 = self.moments({k: h[k] for k in limits}, lines)
+        return {k: exceedance_probability(lambda_0[k], lambda_2[k], b, self.duration) for k, b in limits.items()}
+
+    def to_dict(self) -> dict[str, object]:
+        return {"rule": self.name, "probability": self.probability, "duration": self.duration}
+
+
+#: The peak rules of :class:`SpectralMeasurement`, by name.
+PEAK_RULES = {"line-bound": LineBound, "exceedance": ExceedanceBound}
+
+
+# ---------------------------------------------------------------------------------------
 # measurement strategies
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False, kw_only=True)
 class SpectralMeasurement:
     """The exact steady state of a sum-of-sinusoids road, every channel's gain and delay
-    in the closed loop (:func:`~tdsuspension.frequency.plant_transfer_function`); peaks
-    are the bound ``sum_i a_i |H(w_i)|`` (exact for one line).
+    in the closed loop (:func:`~tdsuspension.frequency.plant_transfer_function`); peaks by
+    the `peak` rule: the bound ``sum_i a_i |H(w_i)|`` (:class:`LineBound`, exact for one
+    line), or on a random road the level exceeded with a stated probability in a window
+    (:class:`ExceedanceBound`).
 
     Parameters
     ----------
@@ -184,13 +276,14 @@ class SpectralMeasurement:
         A sum of sinusoids.
     speed : float, optional
         m/s, for the wheelbase delays.
+    peak : LineBound or ExceedanceBound
     """
 
     road: Road
     speed: float | None = None
+    peak: object = field(default_factory=LineBound)
 
     name = "spectral"
-    window = {"kind": "stationary"}
     #: Particles per batched transfer function (bounds the memory).
     chunk = 64
 
@@ -200,10 +293,29 @@ class SpectralMeasurement:
         if not self.road.has_spectrum:
             raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
                                  "of sinusoids (harmonic, multisine, random)")
+        if not isinstance(self.peak, tuple(PEAK_RULES.values())):
+            raise ParameterError(f"peak = {self.peak!r} is not allowed: must be a LineBound or an ExceedanceBound")
+        self.peak.check(self.road)
+
+    @property
+    def window(self) -> dict:
+        if isinstance(self.peak, LineBound):
+            return {"kind": "stationary"}
+        return {"kind": "stationary", "peaks": self.peak.to_dict()}
 
     @cached_property
     def lines(self):
         return self.road.sinusoids()
+
+    def exceedance(self, plant, gains, delays, *, limits: dict) -> dict | None:
+        """``P(|x| > limit within the window)`` per output of `limits` for gains and delays of
+        shape (p, n_channels), stable loops; None under the line bound (no probability)."""
+        if not isinstance(self.peak, ExceedanceBound):
+            return None
+        lines = self.lines
+        h = plant_transfer_function(plant, lines.omega, outputs=list(limits), gains=gains, delays=delays,
+                                    speed=self.speed)
+        return self.peak.probabilities(h, lines, limits)
 
     def measure(self, plant, gains, delays, *, outputs, comfort):
         """(rms, peaks, a_w) for gains and delays of shape (p, n_channels)."""
@@ -216,7 +328,8 @@ class SpectralMeasurement:
             part = slice(start, start + self.chunk)
             h = plant_transfer_function(plant, lines.omega, outputs=outputs, gains=gains[part],
                                         delays=delays[part], speed=self.speed)
-            r, b = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+            r, _ = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+            b = self.peak.levels(h, lines)
             for k in outputs:
                 rms_values[k][part], peaks[k][part] = r[k], b[k]
             a_w[part] = weighted_rms_lines(h[comfort], lines.amplitude, lines.phase, lines.omega)

@@ -80,9 +80,14 @@ def describe_window(window: dict) -> str:
                 f"{window['until']:g} s (a finite window: the road's sinusoids do not average out over it, "
                 f"and the start-up transient still alive after {window['settle']:g} s is included)")
     if kind == "stationary":
-        return ("long-time RMS of the exact steady state, sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2 (no transient; "
-                "the limit of an ever longer time window); peaks: the bound sum_i a_i |H(w_i)| (exact for one "
-                "sinusoid, above the largest value of a finite window for several)")
+        rms = ("long-time RMS of the exact steady state, sigma^2 = sum_i a_i^2 |H(w_i)|^2 / 2 (no transient; "
+               "the limit of an ever longer time window); ")
+        peaks = window.get("peaks")
+        if peaks is not None and peaks.get("rule") == "exceedance":
+            return rms + (f"peaks: the level |y| exceeds with probability {peaks['probability']:g} in "
+                          f"{peaks['duration']:g} s (Gaussian response, Rice's crossing rate, Poisson crossings)")
+        return rms + ("peaks: the bound sum_i a_i |H(w_i)| (exact for one sinusoid, above the largest value of "
+                      "a finite window for several)")
     if kind == "sampled":
         return (f"RMS and peaks of the exact steady state (no transient) at the samples k dt, dt = "
                 f"{window['dt']:g} s, in {window['settle']:g} <= t <= {window['until']:g} s (the time "

@@ -1,6 +1,7 @@
 """Robust design: the ``(g, tau)`` of a study's delayed controller that minimises the mean,
 a quantile or the worst case of the case objective over the study's population (vehicles,
-roads, speeds, controller drifts), every member's loop stable (``docs/studies.md``).
+roads, speeds, controller drifts), every member's loop stable and, with a stated
+probability of violation, within its travel and lift-off limits (``docs/studies.md``).
 
 :class:`PopulationObjective` is the swarm objective (positions ``(p, 2)`` in, costs ``(p,)``
 out) built from the study's members with the spectral evaluator; :func:`optimize_population`
@@ -24,7 +25,7 @@ from .evaluators import case_objective
 from .spec import Study
 
 __all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "ChannelPopulationObjective", "PopulationSummary", "RobustOptimization",
-           "optimize_population", "case_objective"]
+           "optimize_population", "case_objective", "exposure_window", "check_violation_probability"]
 
 #: The robust criteria: ``mean``, ``quantile:Q`` (0 < Q < 1) and ``worst``.
 CRITERIA = ("mean", "quantile", "worst")
@@ -117,6 +118,34 @@ class _Prepared:
     road: object
     speed: float
     reference: dict
+    limits: tuple = ()
+
+
+def _peak_limits(plant) -> tuple:
+    """(constraint name, output, limit) of the model's travel limits and no lift-off."""
+    from ..metrics import RideObjective
+
+    return tuple((c.name, c.output, c.limit) for c in RideObjective.for_plant(plant).constraints if c.kind == "peak")
+
+
+def check_violation_probability(value, *, option: str = "violation_probability") -> float | None:
+    """None, or a probability 0 < P < 1 (refusals name `option`)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1:
+        raise ParameterError(f"{option} = {value!r} is not allowed: must be a probability of violation of the "
+                             "travel and lift-off limits in the road's window, 0 < P < 1 (e.g. 1e-3)",
+                             parameter=option, value=value)
+    return float(value)
+
+
+def exposure_window(study: Study) -> float:
+    """T, s: the window of the study's road in which a stated probability of violation
+    holds, its time window ``duration - settle`` (the paper's random road: 18 s)."""
+    from .evaluators import _time_settings
+
+    duration, _, settle = _time_settings(study)
+    return float(duration - settle)
 
 
 class PopulationObjective:
@@ -135,9 +164,16 @@ class PopulationObjective:
         The label of the delayed controller optimised (default the study's first ``delay``).
     criterion : RobustCriterion or str
         How :meth:`__call__` aggregates the members' objectives.
+    violation_probability : float, optional
+        With it, each member's travel limits and no lift-off (the model's peak constraints)
+        hold where ``P(|x| > limit within T) <= violation_probability``: on a random road the
+        stationary Gaussian response's Rice exceedance probability over the study's window T
+        (:func:`exposure_window`), on the harmonic road the exact amplitude (P is 0 or 1). A
+        member outside them is infeasible (J = ``inf``). Default: stability alone.
     """
 
-    def __init__(self, study: Study, *, controller: str | None = None, criterion="worst") -> None:
+    def __init__(self, study: Study, *, controller: str | None = None, criterion="worst",
+                 violation_probability: float | None = None) -> None:
         from .evaluators import _base, _passive, _road, member_plant
 
         if not isinstance(study, Study):
@@ -160,6 +196,8 @@ class PopulationObjective:
         self.study = study
         self.spec = delays[0]
         self.criterion = RobustCriterion.parse(criterion)
+        self.violation_probability = check_violation_probability(violation_probability)
+        self.window = exposure_window(study)
         base = _base(study)
         self.weights = dict(base.objective.weights)
         self.outputs = list(self.weights)
@@ -179,7 +217,8 @@ class PopulationObjective:
             rms = self._measure(plant, road, speed, np.zeros((1, len(plant.channels))),
                                 np.array([[c.delay for c in plant.channels]]))
             self.members.append(_Prepared(index=member.index, plant=plant, road=road, speed=speed,
-                                          reference={k: float(v[0]) for k, v in rms.items()}))
+                                          reference={k: float(v[0]) for k, v in rms.items()},
+                                          limits=_peak_limits(plant)))
         if not self.members:
             raise ParameterError(f"{study.name}: every member of the population is invalid, which is not allowed "
                                  f"for a robust design (first: {self.invalid[0][1]})")
@@ -220,21 +259,57 @@ class PopulationObjective:
 
         return swarm_stable(member.plant, self.channel, gains, delays, cache=self._screens.setdefault(member.index, {}))
 
-    def objectives(self, g, tau) -> np.ndarray:
-        """J of every member for each ``(g[i], tau[i])``: shape (p, n_members); ``inf`` where
-        that member's loop is unstable (never evaluated)."""
+    def _exceedance(self, member: _Prepared, gains: np.ndarray, delays: np.ndarray) -> dict[str, np.ndarray]:
+        """P(|x| > limit within the window) of each peak constraint for stable loops (NaN
+        where the band quadrature did not settle)."""
+        from ..frequency import plant_transfer_function
+        from ..stationary import RoadSpectrum, exceedance_probability, spectral_moments_batch
+        from .evaluators import BAND_RTOL
+
+        outputs = list(dict.fromkeys(o for _, o, _ in member.limits))
+        if self.study.road == "harmonic":
+            h = plant_transfer_function(member.plant, [member.road.omega], outputs=outputs, gains=gains,
+                                        delays=delays, speed=member.speed)
+            # one sine: |x| reaches its amplitude in every period, and only it
+            return {name: (member.road.amplitude * np.abs(h[o][..., 0]) > limit).astype(float)
+                    for name, o, limit in member.limits}
+        moments = spectral_moments_batch(member.plant, RoadSpectrum.of_road(member.road), gains=gains, delays=delays,
+                                         outputs=outputs, speed=member.speed, rtol=BAND_RTOL,
+                                         stable=np.ones(len(gains), dtype=bool))
+        return {name: np.where(moments.settled, moments.exceedance_probability(o, limit, self.window), math.nan)
+                for name, o, limit in member.limits}
+
+    def evaluate(self, g, tau) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """(J of every member for each ``(g[i], tau[i])``, shape (p, n_members), ``inf`` where
+        that member's loop is unstable (never evaluated) or, with a violation probability,
+        outside a travel or lift-off limit; per peak constraint the probability of violation,
+        shape (p, n_members), NaN where not evaluated (empty without a violation probability))."""
         g = np.atleast_1d(np.asarray(g, dtype=float))
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         g, tau = np.broadcast_arrays(g, tau)
         out = np.full((g.size, len(self.members)), math.inf)
+        probabilities: dict[str, np.ndarray] = {}
         for column, member in enumerate(self.members):
             gains, delays = self._settings(member.index, g, tau, len(member.plant.channels))
             stable = self._stable(member, gains, delays)
-            if stable.any():
-                rms = self._measure(member.plant, member.road, member.speed, gains[stable], delays[stable])
-                out[stable, column] = case_objective(rms, member.reference, self.weights)
+            if not stable.any():
+                continue
+            rms = self._measure(member.plant, member.road, member.speed, gains[stable], delays[stable])
+            values = case_objective(rms, member.reference, self.weights)
+            if self.violation_probability is not None and member.limits:
+                found = self._exceedance(member, gains[stable], delays[stable])
+                within = np.ones(int(stable.sum()), dtype=bool)
+                for name, p in found.items():
+                    probabilities.setdefault(name, np.full(out.shape, math.nan))[stable, column] = p
+                    within &= p <= self.violation_probability      # NaN (not settled) is outside
+                values = np.where(within, values, math.inf)
+            out[stable, column] = values
         self.evaluations += g.size
-        return out
+        return out, probabilities
+
+    def objectives(self, g, tau) -> np.ndarray:
+        """J of every member for each ``(g[i], tau[i])`` (:meth:`evaluate`)."""
+        return self.evaluate(g, tau)[0]
 
     def ratios(self, g: float, tau: float) -> dict[str, np.ndarray]:
         """Each objective output's RMS over the member's passive RMS at one design, shape
@@ -262,10 +337,23 @@ class PopulationObjective:
         return self.criterion.aggregate(self.objectives(x[:, 0], x[:, 1]))
 
     def summary(self, g: float, tau: float) -> "PopulationSummary":
-        """The population's objectives at one design."""
-        values = self.objectives([g], [tau])[0]
-        return PopulationSummary.of(g, tau, values, criterion=self.criterion,
-                                    members=[m.index for m in self.members])
+        """The population's objectives at one design (and the probabilities of violation)."""
+        values, found = self.evaluate([g], [tau])
+        if self.violation_probability is None:
+            return PopulationSummary.of(g, tau, values[0], criterion=self.criterion,
+                                        members=[m.index for m in self.members])
+        gains = [self._settings(m.index, np.array([float(g)]), np.array([float(tau)]), len(m.plant.channels))
+                 for m in self.members]
+        stable = [bool(self._stable(m, *gd)[0]) for m, gd in zip(self.members, gains)]
+        probabilities = [({k: float(v[0, column]) for k, v in found.items()} if stable[column] else None)
+                         for column in range(len(self.members))]
+        violated = [(["stable"] if not stable[column] else
+                     [k for k, v in probabilities[column].items() if not v <= self.violation_probability])
+                    for column in range(len(self.members))]
+        return PopulationSummary.of(g, tau, values[0], criterion=self.criterion,
+                                    members=[m.index for m in self.members], violated=violated,
+                                    probabilities=probabilities, violation_probability=self.violation_probability,
+                                    window=self.window)
 
 
 class ChannelPopulationObjective:
@@ -289,13 +377,20 @@ class ChannelPopulationObjective:
     bounds : dict of str -> (float, float), optional
         Per variable; default `g_bounds` / `tau_bounds`.
     criterion : RobustCriterion or str
+    violation_probability : float, optional
+        On a random road, the travel and lift-off constraints hold where ``P(|x| > limit
+        within T) <= violation_probability`` (the stationary Gaussian response of the road's
+        random-phase lines: :class:`~tdsuspension.optimize.channels.ExceedanceBound` over the
+        study's window T, :func:`exposure_window`) instead of the line bound ``sum_i a_i
+        |H_i|``; the harmonic road keeps its exact line peak.
     option, bounds_option : str
         How refusals name `tune` and `bounds` (``--tune``).
     """
 
     def __init__(self, study: Study, *, tune, bounds=None, g_bounds=None, tau_bounds=None, criterion="worst",
-                 option: str = "tune", bounds_option: str = "bounds") -> None:
-        from ..optimize.channels import ChannelEvaluator, DesignSpace, SpectralMeasurement
+                 violation_probability: float | None = None, option: str = "tune",
+                 bounds_option: str = "bounds") -> None:
+        from ..optimize.channels import ChannelEvaluator, DesignSpace, ExceedanceBound, SpectralMeasurement
         from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
         from .evaluators import _base, _road, _with_loop, member_plant
 
@@ -306,6 +401,8 @@ class ChannelPopulationObjective:
                                  "it needs evaluator = 'spectral' (thousands of loops per iteration)")
         self.study = study
         self.criterion = RobustCriterion.parse(criterion)
+        self.violation_probability = check_violation_probability(violation_probability)
+        self.window = exposure_window(study)
         base = _base(study)
         if not base.channels:
             raise ParameterError(f"{study.name}: model {base.name!r} has no delayed channel, which is not allowed "
@@ -350,6 +447,10 @@ class ChannelPopulationObjective:
             except ParameterError as exc:
                 self.invalid.append((member.index, str(exc)))
                 continue
+            if self.violation_probability is not None and getattr(road, "kind", None) == "random":
+                # a road the rule refuses (too few lines to be Gaussian) is refused, not left out
+                measurement = SpectralMeasurement(road=road, speed=speed,
+                                                  peak=ExceedanceBound(self.violation_probability, self.window))
             self.evaluators.append(ChannelEvaluator(space=DesignSpace(plant=plant, variables=self.space.variables),
                                                     measurement=measurement))
             self.member_indices.append(member.index)
@@ -416,13 +517,34 @@ class ChannelPopulationObjective:
         """Costs of a swarm of positions (p, d): the criterion over the members."""
         return self.criterion.aggregate(self.objectives(swarm))
 
+    def probabilities(self, x) -> list:
+        """Per member at one design `x` (d,): each peak constraint's probability of violation
+        in the window (None where the loop is unstable or the member's road keeps the line
+        bound)."""
+        x = np.asarray(x, dtype=float).reshape(1, -1)
+        out = []
+        for index, ev in zip(self.member_indices, self.evaluators):
+            positions = self._positions(index, x)
+            gains, delays = ev.space.channel_values(positions)
+            screen = ev.screen(gains, delays)[0]
+            limits = {c.output: c.limit for c in ev.objective.constraints if c.kind == "peak"}
+            found = (ev.measurement.exceedance(ev.plant, gains, delays, limits=limits)
+                     if screen is not None and screen.stable else None)
+            out.append(None if found is None else
+                       {c.name: float(found[c.output][0]) for c in ev.objective.constraints if c.kind == "peak"})
+        return out
+
     def summary(self, x) -> "PopulationSummary":
         """The population's objectives at one design `x` (d,)."""
         x = np.asarray(x, dtype=float).reshape(1, -1)
         values, violated = self.evaluate(x)
+        extra = {}
+        if self.violation_probability is not None:
+            extra = {"probabilities": self.probabilities(x[0]), "violation_probability": self.violation_probability,
+                     "window": self.window}
         return PopulationSummary.of(math.nan, math.nan, values[0], criterion=self.criterion,
                                     members=self.member_indices, design=dict(zip(self.names, x[0].tolist())),
-                                    violated=violated[0])
+                                    violated=violated[0], **extra)
 
 
 @dataclass(frozen=True, eq=False)
@@ -443,8 +565,16 @@ class PopulationSummary:
         Several channels: the tuned variables (``g_front``, ``tau_front``, ...); g and tau
         are then NaN.
     violated : list of list of str or None
-        Several channels: per member, the constraints its loop violates (``stable``,
-        ``front_suspension_deflection_travel``, ...; empty where feasible).
+        Several channels, or one with a violation probability: per member, the constraints
+        its loop violates (``stable``, ``front_suspension_deflection_travel``, ...; empty
+        where feasible).
+    probabilities : list of (dict or None) or None
+        With a violation probability: per member, each travel and lift-off constraint's
+        probability of violation in the window (None where the loop is unstable).
+    violation_probability : float or None
+        The stated probability the constraints are held to.
+    window : float or None
+        The window T of the probabilities, s.
     """
 
     g: float
@@ -455,14 +585,26 @@ class PopulationSummary:
     criterion: RobustCriterion
     design: dict | None = None
     violated: list | None = None
+    probabilities: list | None = None
+    violation_probability: float | None = None
+    window: float | None = None
 
     @classmethod
-    def of(cls, g, tau, values, *, criterion: RobustCriterion, members, design=None,
-           violated=None) -> "PopulationSummary":
+    def of(cls, g, tau, values, *, criterion: RobustCriterion, members, design=None, violated=None,
+           probabilities=None, violation_probability=None, window=None) -> "PopulationSummary":
         values = np.asarray(values, dtype=float)
         return cls(g=float(g), tau=float(tau), objectives=values, members=list(members),
                    cost=float(criterion.aggregate(values[None, :])[0]), criterion=criterion,
-                   design=None if design is None else dict(design), violated=violated)
+                   design=None if design is None else dict(design), violated=violated,
+                   probabilities=probabilities, violation_probability=violation_probability, window=window)
+
+    @property
+    def largest_probability(self) -> float | None:
+        """The largest probability of violation over the members whose loop is stable."""
+        if self.probabilities is None:
+            return None
+        values = [v for row in self.probabilities if row for v in row.values()]
+        return float(max(values)) if values else None
 
     @property
     def unstable(self) -> int:
@@ -483,7 +625,14 @@ class PopulationSummary:
         def num(x):
             return None if not math.isfinite(x) else float(x)
 
-        extra = {} if self.design is None else {"design": self.design, "violated": self.violated}
+        extra = {} if self.design is None else {"design": self.design}
+        if self.violated is not None:
+            extra["violated"] = self.violated
+        if self.violation_probability is not None:
+            extra.update(violation_probability=self.violation_probability, window_s=self.window,
+                         largest_probability=self.largest_probability,
+                         probabilities=[None if row is None else {k: num(v) for k, v in row.items()}
+                                        for row in self.probabilities])
         return {"g": num(self.g), "tau": num(self.tau), **extra, "criterion": self.criterion.name,
                 "cost": num(self.cost), "unstable": self.unstable, "mean": num(self.mean), "q50": num(self.quantile(0.5)),
                 "q90": num(self.quantile(0.9)), "worst": num(self.worst),
@@ -576,6 +725,7 @@ class RobustOptimization:
 def optimize_population(study: Study, *, robust="worst", method: str = "adaptive-pso", particles: int = 40,
                         iterations: int = 100, seed: int | None = 0, g_bounds=None, tau_bounds=None,
                         controller: str | None = None, polish: bool = True, tune=None, bounds=None,
+                        violation_probability: float | None = None,
                         callback: Callable[[int, float], None] | None = None) -> RobustOptimization:
     """Robust ``(g, tau)`` over a study's population (spectral evaluator).
 
@@ -595,6 +745,11 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         :class:`ChannelPopulationObjective`), each within `bounds` (a dict by name; default
         `g_bounds` / `tau_bounds`). The design is then compared with the nominal optimum
         (the same search on the study's base vehicle) instead of the paper's.
+    violation_probability : float, optional
+        The travel and lift-off limits hold on a member where their probability of
+        violation in the study's window is at most this (0 < P < 1): Rice's exceedance
+        probability of the stationary Gaussian response on a random road, the exact peak on
+        the harmonic one (:class:`PopulationObjective`, :class:`ChannelPopulationObjective`).
 
     Returns
     -------
@@ -620,12 +775,14 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
                                  "the channels")
         return _optimize_channels(study, robust=robust, method=method, particles=particles, iterations=iterations,
                                   seed=seed, g_bounds=g_bounds, tau_bounds=tau_bounds, polish=polish, tune=tune,
-                                  bounds=bounds, callback=callback, started=started)
+                                  bounds=bounds, callback=callback, started=started,
+                                  violation_probability=violation_probability)
     if bounds is not None:
         raise ParameterError("bounds is not allowed without tune: g_bounds and tau_bounds give the box of (g, tau)")
     bounds = np.array([_bounds("g_bounds", DEFAULT_G_BOUNDS if g_bounds is None else g_bounds),
                        _bounds("tau_bounds", DEFAULT_TAU_BOUNDS if tau_bounds is None else tau_bounds, delay=True)])
-    objective = PopulationObjective(study, controller=controller, criterion=robust)
+    objective = PopulationObjective(study, controller=controller, criterion=robust,
+                                    violation_probability=violation_probability)
     archive = Archive(objective)
     search = METHODS[method](archive, bounds, particles=particles, iterations=iterations, seed=seed,
                              callback=callback)
@@ -645,13 +802,14 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
 
 
 def _optimize_channels(study: Study, *, robust, method, particles, iterations, seed, g_bounds, tau_bounds, polish,
-                       tune, bounds, callback, started) -> RobustOptimization:
+                       tune, bounds, callback, started, violation_probability) -> RobustOptimization:
     """:func:`optimize_population` over several channels (:class:`ChannelPopulationObjective`)."""
     from ..optimize.baselines import METHODS
     from ..optimize.polish import Archive, polish as polish_search
 
     objective = ChannelPopulationObjective(study, tune=tune, bounds=bounds, g_bounds=g_bounds,
-                                           tau_bounds=tau_bounds, criterion=robust)
+                                           tau_bounds=tau_bounds, criterion=robust,
+                                           violation_probability=violation_probability)
     archive = Archive(objective)
     box = objective.bounds
     search = METHODS[method](archive, box, particles=particles, iterations=iterations, seed=seed, callback=callback)
@@ -664,7 +822,7 @@ def _optimize_channels(study: Study, *, robust, method, particles, iterations, s
 
     nominal = ChannelPopulationObjective(dataclasses.replace(study, factors=(), samples=1, sampling="random"),
                                          tune=tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds,
-                                         criterion=robust)
+                                         criterion=robust, violation_probability=violation_probability)
     found = METHODS[method](Archive(nominal), box, particles=particles, iterations=iterations, seed=seed)
     reference = found.x if found.success else objective.start
     robust_summary, paper = objective.summary(x), objective.summary(reference)
@@ -682,10 +840,18 @@ def _table(objective, robust: "PopulationSummary", reference: "PopulationSummary
     def num(x):
         return float(x) if math.isfinite(x) else None
 
+    def probabilities(summary, column):
+        row = summary.probabilities[column]
+        return None if row is None else {k: num(v) for k, v in row.items()}
+
     rows = []
     for column, (index, values) in enumerate(zip(robust.members, objective.factor_values())):
-        rows.append({"member": index, "factors": values,
-                     "J_robust": num(robust.objectives[column]), "J_reference": num(reference.objectives[column]),
-                     "ratio_robust": {k: num(v[column]) for k, v in robust_ratios.items()},
-                     "ratio_reference": {k: num(v[column]) for k, v in reference_ratios.items()}})
+        row = {"member": index, "factors": values,
+               "J_robust": num(robust.objectives[column]), "J_reference": num(reference.objectives[column]),
+               "ratio_robust": {k: num(v[column]) for k, v in robust_ratios.items()},
+               "ratio_reference": {k: num(v[column]) for k, v in reference_ratios.items()}}
+        if robust.probabilities is not None:
+            row["P_robust"] = probabilities(robust, column)
+            row["P_reference"] = probabilities(reference, column)
+        rows.append(row)
     return tuple(rows)
