@@ -71,8 +71,16 @@ def register(subparsers) -> None:
                      help="with --population: minimise the mean, quantile:Q (e.g. quantile:0.9) or "
                           "worst of the members' objective (default worst)")
     rob.add_argument("--max-violation", type=float, default=None, metavar="P",
-                     help="with --population: the largest share of members allowed to be unstable, "
-                          "0 <= P < 1 (default 0: every member stable); the criterion runs over the stable ones")
+                     help="with --population: the largest share of members allowed to be unstable (or outside "
+                          "a constraint), 0 <= P < 1 (default 0: every member feasible); the criterion runs over "
+                          "the feasible ones")
+    rob.add_argument("--violation-probability", type=float, default=None, metavar="P",
+                     help="with --population: each member's travel limits and no lift-off hold where the "
+                          "probability that they are exceeded in the window of the study's road (duration - "
+                          "settle) is at most P, 0 < P < 1 (e.g. 1e-3): the stationary Gaussian response's "
+                          "Rice crossing rate on a random road (instead of the sum of the line amplitudes with "
+                          "several channels), the exact peak on the harmonic road; the per-member "
+                          "probabilities are reported")
     s = p.add_argument_group("search")
     s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
                    help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
@@ -252,14 +260,20 @@ def _summary_line(label: str, s: dict) -> str:
     def num(x):
         return "unstable" if x is None else f"{x:.6g}"
 
-    if "design" in s:
+    if "design" in s or "violated" in s:
         state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE or outside a constraint"
                  if s["unstable"] else f"all {len(s['members'])} members stable and within the constraints")
+    if "design" in s:
         design = ", ".join(f"{k} = {v:.10g}" for k, v in s["design"].items())
     else:
-        state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE" if s["unstable"]
-                 else f"all {len(s['members'])} members stable")
+        if "violated" not in s:
+            state = (f"{s['unstable']} of {len(s['members'])} members UNSTABLE" if s["unstable"]
+                     else f"all {len(s['members'])} members stable")
         design = f"g = {s['g']:.10g} N/m, tau = {s['tau']:.10g} s"
+    if s.get("violation_probability") is not None:
+        largest = s["largest_probability"]
+        state += (f"; largest probability of exceeding a travel or lift-off limit in {s['window_s']:g} s: "
+                  f"{'-' if largest is None else format(largest, '.3g')} (allowed {s['violation_probability']:g})")
     return (f"{label}: {design}; J over the population: mean "
             f"{num(s['mean'])}, median {num(s['q50'])}, 90 % {num(s['q90'])}, worst {num(s['worst'])} ({state})")
 
@@ -281,15 +295,21 @@ def _population_table(table: list, reference: str) -> list[str]:
     for row in table:
         factors = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in row["factors"].items())
         ratios = " ".join(num(row["ratio_reference"][k], "{:.3g}") for k in outputs)
+        exceed = ""
+        if "P_robust" in row:
+            largest = [None if p is None else max(v for v in p.values() if v is not None)
+                       if any(v is not None for v in p.values()) else None
+                       for p in (row["P_robust"], row["P_reference"])]
+            exceed = f"; largest P(exceed) robust {num(largest[0], '{:.3g}')}, {reference} {num(largest[1], '{:.3g}')}"
         lines.append(f"    {row['member']:>4} {factors or '(base)'}: J robust {num(row['J_robust'])}, "
-                     f"{reference} {num(row['J_reference'])}; ratios {ratios}")
+                     f"{reference} {num(row['J_reference'])}; ratios {ratios}{exceed}")
     return lines
 
 
 def run_population(args) -> int:
     from .._json import to_jsonable
     from ..studies import read_study
-    from ..studies.robust import RobustCriterion, optimize_population
+    from ..studies.robust import RobustCriterion, check_violation_probability, optimize_population
 
     _population_conflicts(args)
     violation = 0.0 if args.max_violation is None else args.max_violation
@@ -298,6 +318,7 @@ def run_population(args) -> int:
                              "members, 0 <= P < 1")
     criterion = RobustCriterion.parse("worst" if args.robust is None else args.robust, option="--robust",
                                       max_violation=violation)
+    probability = check_violation_probability(args.violation_probability, option="--violation-probability")
     study = read_study(args.population, option="--population")
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
@@ -325,7 +346,7 @@ def run_population(args) -> int:
         result = optimize_population(study, robust=criterion, method=args.method, particles=args.particles,
                                      iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
                                      tau_bounds=args.tau_bounds, polish=args.polish, callback=progress,
-                                     tune=tune, bounds=box)
+                                     tune=tune, bounds=box, violation_probability=probability)
     finally:
         progress.close()
     out = to_jsonable(result.to_dict())
@@ -348,7 +369,7 @@ def run_population(args) -> int:
         lines.append(f"{len(result.invalid)} member(s) left out (values the model refuses), first: "
                      f"{result.invalid[0][1]}")
     if not result.feasible:
-        lines.append("no design keeps every member stable" + (" and within the constraints" if tune else "")
+        lines.append("no design keeps every member stable" + (" and within the constraints" if tune or probability is not None else "")
                      + " (exit code 1): " + (result.search.message or ""))
     lines.append(f"{out['evaluations']} designs on the whole population in {result.seconds:.2f} s")
     emit(args, out, "\n".join(lines))
@@ -364,11 +385,12 @@ def run_optimize(args) -> int:
         return _run_optimize_channels(args)
     from ..optimize.feedback import optimize_feedback
 
-    if args.robust is not None or args.max_violation is not None:
-        option = "--robust" if args.robust is not None else "--max-violation"
-        value = args.robust if args.robust is not None else args.max_violation
+    given = [(o, v) for o, v in (("--robust", args.robust), ("--max-violation", args.max_violation),
+                                 ("--violation-probability", args.violation_probability)) if v is not None]
+    if given:
+        option, value = given[0]
         raise ParameterError(f"{option} {value} is not allowed without --population STUDY.toml: it "
-                             "aggregates the objective over a study's population")
+                             "belongs to the robust design over a study's population")
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
