@@ -48,6 +48,23 @@ def test_quarter_car_moments_against_the_integral_table(method):
     assert moments.exceedance_probability("tire_dynamic_load", 1e9, 1.0)[0] == 1.0
 
 
+def test_an_absolute_displacement_is_unbounded_but_its_rate_is_the_velocity():
+    import dataclasses
+
+    from tdsuspension.plant import Output
+
+    qc = quarter_car()
+    plant = dataclasses.replace(qc, outputs=qc.outputs + (
+        Output(name="body_z", quantity="displacement", of="body"),
+        Output(name="body_v", quantity="velocity", of="body")))
+    spectrum = RoadSpectrum.iso8608("B", 15.0)
+    for method in ("lyapunov", "panels"):
+        moments = spectral_moments(plant, spectrum, method=method, outputs=["body_z", "body_v"])
+        assert math.isinf(moments.lambda_0["body_z"][0])
+        assert moments.lambda_2["body_z"][0] == pytest.approx(moments.lambda_0["body_v"][0], rel=1e-9), method
+        assert moments.exceedance_probability("body_z", 1.0, 1.0)[0] == 1.0
+
+
 def test_panels_against_lyapunov_with_a_delay_free_channel_and_a_fine_line_sum_with_a_delay():
     spectrum = RoadSpectrum(level=7.3e-6)
     plant = seat_quarter_car(channel=paper_channel(gain=-800.0, delay=0.0, sensor="suspension_velocity"))

@@ -163,6 +163,7 @@ class _RelativeLoop:
     p: np.ndarray
     unbounded: np.ndarray
     feedthrough: np.ndarray
+    offset: np.ndarray
 
 
 def _relative_loop(plant, spectrum: RoadSpectrum) -> _RelativeLoop:
@@ -192,7 +193,8 @@ def _relative_loop(plant, spectrum: RoadSpectrum) -> _RelativeLoop:
     p = scipy.linalg.solve_continuous_lyapunov(a, -q * np.outer(b_w, b_w))
     scale = np.abs(rows).max(axis=1) + np.abs(m.F_y).max(axis=1, initial=0.0) + 1e-300
     unbounded = (np.abs(offset) > 1e-9 * scale) | (feedthrough != 0)
-    return _RelativeLoop(a=a, rows=rows, b_w=b_w, p=p, unbounded=unbounded, feedthrough=feedthrough)
+    return _RelativeLoop(a=a, rows=rows, b_w=b_w, p=p, unbounded=unbounded, feedthrough=feedthrough,
+                         offset=offset)
 
 
 def _lyapunov(plant, spectrum: RoadSpectrum, names) -> dict[str, float]:
@@ -433,7 +435,9 @@ def _panel_integrals(plant, spectrum: RoadSpectrum, names, gains, delays, *, spe
             current.update({("rate", name): np.sqrt(np.where(rough_rate.get(name, False), 0.0, v))
                             for name, v in rate_variance.items()})
         if previous is not None:
-            per_loop = np.max([np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300)
+            # an unbounded variance (H(0) != 0 under white velocity) never settles: it is inf
+            per_loop = np.max([np.where(unbounded.get(n, False), 0.0,
+                                        np.abs(current[n] - previous[n]) / np.maximum(np.abs(current[n]), 1e-300))
                                for n in current], axis=0)
             change = float(np.max(per_loop))
             if change < rtol:
@@ -810,9 +814,10 @@ def spectral_moments(plant, spectrum: RoadSpectrum, *, outputs=None, speed: floa
         As for :func:`stationary_rms`.
     method : {"auto", "lyapunov", "panels"}
         ``"lyapunov"``: the covariance ``P`` of the loop in road-relative coordinates
-        (:func:`stationary_rms`) gives ``lambda_0 = c P c^T`` and, for ``y' = c A X + c B_w
-        r'``, ``lambda_2 = c A P A^T c^T`` (``inf`` where ``c B_w != 0``: white noise in the
-        rate); ``"auto"`` takes it where it applies, else the panels.
+        (:func:`stationary_rms`) gives ``lambda_0 = c P c^T`` and, for ``y' = c A X + (c B_w
+        + d) r'`` (``d`` the response to a static road offset), ``lambda_2 = c A P A^T c^T``
+        (``inf`` where ``c B_w + d != 0``: white noise in the rate); ``"auto"`` takes it
+        where it applies, else the panels.
     rtol : float
         Of the panels.
 
@@ -842,9 +847,10 @@ def spectral_moments(plant, spectrum: RoadSpectrum, *, outputs=None, speed: floa
             lambda_0[name] = math.inf
         else:
             lambda_0[name] = max(float(loop.rows[i] @ loop.p @ loop.rows[i]), 0.0)
+        # y = rows X + offset r, so y' = rows A X + (rows b_w + offset) r'
         rate_row = loop.rows[i] @ loop.a
-        noise = float(loop.rows[i] @ loop.b_w)
-        scale = float(np.abs(loop.rows[i]).max() * np.abs(loop.b_w).max()) + 1e-300
+        noise = float(loop.rows[i] @ loop.b_w + loop.offset[i])
+        scale = float(np.abs(loop.rows[i]).max() * np.abs(loop.b_w).max() + abs(loop.offset[i])) + 1e-300
         if abs(noise) > 1e-9 * scale or loop.feedthrough[i] != 0:
             lambda_2[name] = math.inf
         else:
