@@ -263,7 +263,7 @@ class PopulationObjective:
         """P(|x| > limit within the window) of each peak constraint for stable loops (NaN
         where the band quadrature did not settle)."""
         from ..frequency import plant_transfer_function
-        from ..stationary import RoadSpectrum, exceedance_probability, spectral_moments_batch
+        from ..stationary import RoadSpectrum, spectral_moments_batch
         from .evaluators import BAND_RTOL
 
         outputs = list(dict.fromkeys(o for _, o, _ in member.limits))
@@ -603,7 +603,8 @@ class PopulationSummary:
         """The largest probability of violation over the members whose loop is stable."""
         if self.probabilities is None:
             return None
-        values = [v for row in self.probabilities if row for v in row.values()]
+        # NaN: a quadrature that did not settle (listed in `violated`)
+        values = [v for row in self.probabilities if row for v in row.values() if not math.isnan(v)]
         return float(max(values)) if values else None
 
     @property
