@@ -27,6 +27,7 @@ from ..frequency import line_statistics, plant_transfer_function
 from ..limits import MAX_DELAY, MAX_GAIN
 from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
+from ..stationary import exceedance_level, exceedance_probability, line_spectral_moments
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
 from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, describe_window,
@@ -234,20 +235,14 @@ class ExceedanceBound:
                                  "harmonic road or a few lines keep the line bound")
 
     def moments(self, h: dict, lines) -> tuple[dict, dict]:
-        from ..stationary import line_spectral_moments
-
         return line_spectral_moments(h, lines.amplitude, lines.omega)
 
     def levels(self, h: dict, lines) -> dict:
-        from ..stationary import exceedance_level
-
         lambda_0, lambda_2 = self.moments(h, lines)
         return {k: exceedance_level(lambda_0[k], lambda_2[k], self.probability, self.duration) for k in h}
 
     def probabilities(self, h: dict, lines, limits: dict) -> dict:
         """``P(|x| > limit within duration)`` per output of `limits` (name -> level)."""
-        from ..stationary import exceedance_probability
-
         lambda_0, lambda_2 = self.moments({k: h[k] for k in limits}, lines)
         return {k: exceedance_probability(lambda_0[k], lambda_2[k], b, self.duration) for k, b in limits.items()}
 
