@@ -102,6 +102,31 @@ def test_sections_in_report_order_and_optima_classified(quick_report):
     assert {p["label"] for p in data["stability"]["gain_delay_chart"]["points"]} >= set(labels)
 
 
+#: The optima as printed in the paper's Section 4 (g in N/m, tau in s).
+PRINTED_OPTIMA = {"paper-harmonic": (18815.1534673518, 0.868044394480619),
+                  "paper-random": (-33108.79988701554, 0.992053286298810)}
+
+
+def test_the_paper_optima_are_the_printed_ones_in_every_stage(quick_report):
+    from tdsuspension.paper import PAPER_OPTIMA
+
+    out, _ = quick_report
+    data = json.loads((out / "results.json").read_text())
+    assert PAPER_OPTIMA == {"harmonic optimum": PRINTED_OPTIMA["paper-harmonic"],
+                            "random optimum": PRINTED_OPTIMA["paper-random"]}
+    for name, (g, tau) in PRINTED_OPTIMA.items():
+        road = data["optimization"]["roads"][name]["paper_optimum"]
+        assert (road["g"], road["tau"]) == (g, tau)
+        delay = data["comparison"][name]["controllers"]["delay-paper"]["controller"]["parameters"]
+        assert (delay["g"], delay["tau"]) == (g, tau)
+        groups = data["model"]["nondimensional_at_paper_optima"][name.removeprefix("paper-")]
+        assert groups["g1"] == g / 8000.0
+    labels = {o["label"]: o for o in data["stability"]["optima"]}
+    for road in ("harmonic", "random"):
+        assert (labels[f"{road} (paper)"]["g"], labels[f"{road} (paper)"]["tau"]) == \
+            PRINTED_OPTIMA[f"paper-{road}"]
+
+
 def _json_numbers(value, out):
     if isinstance(value, bool):
         return out

@@ -30,6 +30,7 @@ from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHAR
                       MAX_CRITICAL_DELAYS, MAX_DELAY, MAX_GAIN, MAX_REGION_MAP_POINTS)
 from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
 from ..parameters import VehicleParameters, c2_from_zeta2
+from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from ..stability import _exact as ex
 from ..stability.characteristic import feedback_characteristic
 from ..stability.switching import _counts, _engine, sign_list, sign_list_root_counts
@@ -37,11 +38,12 @@ from ..stability.switching import _counts, _engine, sign_list, sign_list_root_co
 __all__ = ["GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
            "gain_delay_chart", "damping_gain_map", "class_boundaries", "PAPER_OPTIMA"]
 
-#: The paper's reported optima (Section 4): label -> (g in N/m, tau in s). The random
+#: The paper's reported optima (Section 4): label -> (g in N/m, tau in s), the numbers of
+#: :mod:`tdsuspension.scenarios` (the simulator's defaults on the paper's roads). The random
 #: optimum is printed as "g1 = -33,108.8"; it is g in N/m (see PAPER-NOTES / errata).
 PAPER_OPTIMA = {
-    "harmonic optimum": (18815.1534673518, 0.868044394480619),
-    "random optimum": (-33108.79988701554, 0.992053286298810),
+    "harmonic optimum": PAPER_HARMONIC_OPTIMUM,
+    "random optimum": PAPER_RANDOM_OPTIMUM,
 }
 
 

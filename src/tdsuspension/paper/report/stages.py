@@ -10,6 +10,7 @@ import math
 
 from ...frequency import default_omega, frequency_response
 from ...model import VehicleModel
+from ...scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from .document import Equation, Section, Table
 from .errata import ERRATA
 
@@ -22,8 +23,8 @@ PAPER = {
         "H1": [{"omega_rad_s": 6.0, "magnitude": 15.9}],
         "H2": [{"omega_rad_s": 5.9, "magnitude": 12.46}, {"omega_rad_s": 64.9, "magnitude": 8.17}],
     },
-    "harmonic_optimum": {"g": 18815.1534673518, "tau": 0.868044394480619},
-    "random_optimum": {"g": -33108.79988701554, "tau": 0.992053286298810},
+    "harmonic_optimum": dict(zip(("g", "tau"), PAPER_HARMONIC_OPTIMUM)),
+    "random_optimum": dict(zip(("g", "tau"), PAPER_RANDOM_OPTIMUM)),
 }
 
 
