@@ -64,13 +64,15 @@ def _with_packages(module: str, targets: list[str], modules) -> set[str]:
 PAPER = "tdsuspension.paper"
 
 #: The modules that keep names which moved into the paper's package under their earlier
-#: import paths, and the paper modules they look them up in (only inside functions: at
-#: first use, after both packages are initialised, so these lookups close no circle).
+#: import paths (and the comparison its ``paper_table`` key), and the paper modules they look
+#: them up in (only inside functions: at first use, after both packages are initialised, so
+#: these lookups close no circle).
 COMPATIBILITY = {
     "tdsuspension.stability": {"tdsuspension.paper.charts"},
     "tdsuspension.controllers": {"tdsuspension.paper.backstepping"},
     "tdsuspension.controllers.registry": {"tdsuspension.paper.backstepping"},
     "tdsuspension.report": {"tdsuspension.paper.report.reproduce"},
+    "tdsuspension.comparison": {"tdsuspension.paper.tables"},
 }
 
 
@@ -197,12 +199,17 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     assert type(controllers.controller_for("backstepping", scenario="paper-harmonic")) is backstepping.Backstepping
     assert report.reproduce is reproduce.reproduce
     assert report.ReproductionResult is reproduce.ReproductionResult
+    import tdsuspension.comparison as comparison
+    import tdsuspension.paper.tables as tables
+
+    assert "PAPER_TABLES" in comparison.__all__ and comparison.PAPER_TABLES is tables.PAPER_TABLES
     import tdsuspension.paper as paper
 
     assert paper.Backstepping is backstepping.Backstepping and paper.PAPER_OPTIMA is charts.PAPER_OPTIMA
     assert paper.reproduce is reproduce.reproduce and paper.charts is charts
     assert [region for region, _, _ in paper.PAPER_TABLE2] == ["I", "II", "III, IV"]
-    for module in (stability, controllers, report, paper):
+    assert paper.PAPER_TABLES is tables.PAPER_TABLES and paper.tables is tables
+    for module in (stability, controllers, report, paper, comparison):
         try:
             getattr(module, "no_such_name")
         except AttributeError as exc:

@@ -22,7 +22,8 @@ are the outputs of the plant's objective and its actuator forces, and the contro
 those that apply on any plant (:data:`PLANT_CONTROLLERS`; backstepping is derived for the
 paper's model only).
 
-:data:`PAPER_TABLES` holds the paper's printed Tables 3 and 4 for side-by-side reports.
+:data:`PAPER_TABLES` is the paper's printed Tables 3 and 4 of
+:mod:`tdsuspension.paper.tables`, shown beside a comparison of the paper's model on its roads.
 """
 
 from __future__ import annotations
@@ -70,37 +71,6 @@ UNITS = {"passenger_acceleration": "m/s^2", "body_acceleration": "m/s^2",
 #: Units of a plant's outputs by their quantity (a pitch or roll acceleration: rad/s^2).
 QUANTITY_UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m", "deflection": "m",
                   "force": "N", "dynamic_load": "N", "actuator_force": "N"}
-
-#: The paper's Table 3 (harmonic) and Table 4 (random): RMS per controller and the printed
-#: improvements of the delayed feedback, percent. Its Table 3 includes the start-up
-#: transient; neither window is stated.
-PAPER_TABLES: dict[str, dict[str, dict[str, float]]] = {
-    "paper-harmonic": {
-        "passive": {"passenger_acceleration": 3.1906, "body_acceleration": 2.4710,
-                    "suspension_deflection": 0.0561, "tire_dynamic_load": 1093.1},
-        "backstepping": {"passenger_acceleration": 1.7677, "body_acceleration": 2.3319,
-                         "suspension_deflection": 0.0437, "tire_dynamic_load": 792.6011},
-        "delay": {"passenger_acceleration": 0.3057, "body_acceleration": 0.3935,
-                  "suspension_deflection": 0.0378, "tire_dynamic_load": 156.1892},
-        "delay_vs_passive_percent": {"passenger_acceleration": 90.42, "body_acceleration": 84.08,
-                                     "suspension_deflection": 32.62, "tire_dynamic_load": 85.57},
-        "delay_vs_backstepping_percent": {"passenger_acceleration": 82.71, "body_acceleration": 83.13,
-                                          "suspension_deflection": 13.50, "tire_dynamic_load": 80.29},
-    },
-    "paper-random": {
-        "passive": {"passenger_acceleration": 0.2181, "body_acceleration": 0.2812,
-                    "suspension_deflection": 0.00325, "tire_dynamic_load": 112.50},
-        "backstepping": {"passenger_acceleration": 0.1768, "body_acceleration": 0.2072,
-                         "suspension_deflection": 0.00360, "tire_dynamic_load": 68.18},
-        "delay": {"passenger_acceleration": 0.1527, "body_acceleration": 0.1484,
-                  "suspension_deflection": 0.00687, "tire_dynamic_load": 67.21},
-        "delay_vs_passive_percent": {"passenger_acceleration": 29.99, "body_acceleration": 47.23,
-                                     "suspension_deflection": -111.38, "tire_dynamic_load": 40.26},
-        "delay_vs_backstepping_percent": {"passenger_acceleration": 13.63, "body_acceleration": 28.38,
-                                          "suspension_deflection": -90.83, "tire_dynamic_load": 1.42},
-    },
-}
-
 
 def improvement_percent(value: float, reference: float) -> float | None:
     """``100 (reference - value) / reference``; None if either is not finite or ref is 0."""
@@ -285,8 +255,9 @@ class Comparison:
                                                                         window="with_transient"),
             },
         }
-        if self.scenario in PAPER_TABLES and _is_paper_model(self.model):
-            out["paper_table"] = PAPER_TABLES[self.scenario]
+        table = _paper_table(self.scenario, self.model)
+        if table is not None:
+            out["paper_table"] = table
         if not isinstance(self.model, VehicleModel):
             out["model"] = self.model.name
         return out
@@ -451,6 +422,28 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
 
 def _is_paper_model(model) -> bool:
     return isinstance(model, VehicleModel) or getattr(model, "name", None) == "seat-quarter-car"
+
+
+def _paper_table(scenario: str | None, model) -> dict | None:
+    """The paper's printed table for a comparison of its model on one of its roads, else None."""
+    # looked up at first use: the paper's package reads this module
+    from .paper.tables import PAPER_TABLES
+
+    if scenario in PAPER_TABLES and _is_paper_model(model):
+        return PAPER_TABLES[scenario]
+    return None
+
+
+def __getattr__(name: str):
+    if name == "PAPER_TABLES":
+        from .paper.tables import PAPER_TABLES
+
+        return PAPER_TABLES
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
 
 
 def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:

@@ -5,22 +5,25 @@ Model with Vehicle Seat" (MDPI, 2021), on top of the generic layer.
   with exact class boundaries -- and the (g, tau) chart of its model, with its optima
   :data:`~tdsuspension.paper.charts.PAPER_OPTIMA`;
 - :mod:`.backstepping`: its baseline controller, derived for its seat-body-wheel model;
+- :mod:`.tables`: the RMS values of its Tables 3 and 4;
 - :mod:`.report`: the reproduction report (``tdsuspension reproduce``), which also holds
   the numbers the paper prints (Table 1, its Figure 2 peaks, the Table 2 sign lists).
 
 The paper's model itself is the preset ``seat-quarter-car`` of :mod:`tdsuspension.models`,
 the default of every command. This package reads the generic layer (plant, analyses,
 controllers, design); nothing there imports it, except the command line and the
-compatibility names :mod:`tdsuspension.stability`, :mod:`tdsuspension.controllers` and
-:mod:`tdsuspension.report` keep for code written before it existed.
+compatibility names :mod:`tdsuspension.stability`, :mod:`tdsuspension.controllers`,
+:mod:`tdsuspension.comparison` and :mod:`tdsuspension.report` keep for code written before
+it existed.
 """
 
 from __future__ import annotations
 
 import importlib
 
-__all__ = ["charts", "backstepping", "report", "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2",
-           "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce", "ReproductionResult"]
+__all__ = ["charts", "backstepping", "report", "tables", "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2",
+           "PAPER_TABLES", "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce",
+           "ReproductionResult"]
 
 #: Names of this package and the module each is defined in, imported on first use (the
 #: report pulls in the optimiser and the comparison, which the charts do not need).
@@ -29,12 +32,13 @@ _NAMES = {
     "PAPER_OPTIMA": "charts", "damping_gain_map": "charts", "gain_delay_chart": "charts",
     "class_boundaries": "charts",
     "PAPER_TABLE2": "report.stages",
+    "PAPER_TABLES": "tables",
     "reproduce": "report.reproduce", "ReproductionResult": "report.reproduce",
 }
 
 
 def __getattr__(name: str):
-    if name in ("charts", "backstepping", "report"):
+    if name in ("charts", "backstepping", "report", "tables"):
         return importlib.import_module(f"{__name__}.{name}")
     if name in _NAMES:
         return getattr(importlib.import_module(f"{__name__}.{_NAMES[name]}"), name)

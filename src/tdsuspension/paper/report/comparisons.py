@@ -15,11 +15,12 @@ import math
 
 import numpy as np
 
-from ...comparison import PAPER_TABLES, UNITS, compare_controllers
+from ...comparison import UNITS, compare_controllers
 from ...controllers import LQR, DelayedFeedbackController, Passive, Skyhook
 from ...metrics import RIDE_QUANTITIES
 from ...model import VehicleModel
 from ..backstepping import Backstepping
+from ..tables import PAPER_TABLES
 from .document import Section, Table
 from .optimization import ROADS
 
@@ -314,8 +315,6 @@ def _peak_table(label, peaks, ss, wt) -> Table:
                  "values stand under the corrected labels. For the delayed feedback it prints the body as "
                  "'completely eliminated' and no passenger range.")
     else:
-        from ...comparison import PAPER_TABLES
-
         peak = PAPER_PEAKS["paper-random"]["backstepping"]["suspension_deflection"]
         rms = PAPER_TABLES["paper-random"]["backstepping"]["suspension_deflection"]
         note += ("Random-road peaks depend on the realisation of the random phases (and the paper's "

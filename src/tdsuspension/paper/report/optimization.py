@@ -308,7 +308,7 @@ def _road_text(name: str, road: dict, time_run, spectral_run, k2: float) -> str:
             "by the start-up transient still alive after the settle time (slower-decaying resonators, "
             "e.g. tau = 1.82 s, score up to 1e-3 worse) and by the step error, so which one a search "
             "returns depends on the seed.")
-    from ...comparison import PAPER_TABLES
+    from ..tables import PAPER_TABLES
 
     paper_imp = PAPER_TABLES["paper-random"]["delay_vs_passive_percent"]
     flipped = road["paper_optimum_opposite_sign"]["spectral"]["objective"]
