@@ -28,6 +28,8 @@ from pathlib import Path
 
 from hypothesis import strategies as st
 
+from plant_helpers import quarter_car_model_file
+
 REPO = Path(__file__).resolve().parents[1]
 #: The user's home directory as it was before any test changed HOME.
 REAL_HOME = Path(os.path.expanduser("~"))
@@ -71,36 +73,7 @@ TOML_FILES = {
     "名前 スペース.toml": "[vehicle]\nm_p = 70\n",
 }
 
-_QUARTER_CAR = """format = 1
-name = "my-quarter-car"
-[[mass]]
-name = "body"
-mass = 345.0
-[[mass]]
-name = "wheel"
-mass = 40.5
-[[spring]]
-name = "k2"
-between = ["body", "wheel"]
-stiffness = 16000.0
-[[damper]]
-name = "c2"
-between = ["body", "wheel"]
-damping = 1500.0
-[[spring]]
-name = "k3"
-between = ["wheel", "road"]
-stiffness = 190000.0
-[[actuator]]
-name = "suspension"
-on = "wheel"
-reaction = "body"
-[[feedback]]
-actuator = "suspension"
-sensor = "wheel.displacement"
-gain = 1000.0
-delay = 0.05
-"""
+_QUARTER_CAR = quarter_car_model_file(gain=1000.0, delay=0.05)
 
 #: Model files (name -> text): a valid one and the faults docs/model-files.md lists.
 MODEL_FILES = {

@@ -31,3 +31,40 @@ def axle_quarter_car(hc: Plant, axle: str) -> Plant:
                  springs=(Spring(name="k", between=("body", "wheel"), stiffness=v[f"k_{axle}"]),
                           Spring(name="kt", between=("wheel", "road"), stiffness=v[f"kt_{axle}"])),
                  dampers=(Damper(name="c", between=("body", "wheel"), damping=v[f"c_{axle}"]),))
+
+
+def quarter_car_model_file(*, gain: float = 18815.15, delay: float = 0.868) -> str:
+    """The issue's quarter-car example as a model file (chain form), its delayed channel
+    ``suspension`` at `gain` (N/m) and `delay` (s)."""
+    return f"""\
+format = 1
+name = "my-quarter-car"
+[[mass]]
+name = "body"
+mass = 345.0                     # kg
+[[mass]]
+name = "wheel"
+mass = 40.5
+[[spring]]
+name = "k2"
+between = ["body", "wheel"]
+stiffness = 16000.0              # N/m
+[[damper]]
+name = "c2"
+between = ["body", "wheel"]
+damping = 1500.0
+[[spring]]
+name = "k3"
+between = ["wheel", "road"]
+stiffness = 190000.0
+[[actuator]]
+name = "suspension"
+on = "wheel"
+reaction = "body"
+[[feedback]]
+name = "suspension"
+actuator = "suspension"
+sensor = "wheel.displacement"
+gain = {gain!r}
+delay = {delay!r}
+"""

@@ -8,6 +8,17 @@ from pathlib import Path
 
 from tdsuspension.studies.execution import default_evaluate
 
+#: The study's controllers: the passive suspension and the delayed feedback at the paper's
+#: harmonic optimum (rounded).
+CONTROLLERS = """\
+[[controller]]
+name = "passive"
+[[controller]]
+name = "delay"
+g = 18815.15
+tau = 0.868
+"""
+
 #: A small, fast study: the paper's model on the harmonic road, exact line response.
 HARMONIC = """
 format = 1
@@ -23,13 +34,7 @@ chunk = 4
 m_p = { distribution = "uniform", low = 50.0, high = 120.0 }
 c2 = { values = [1000.0, 2000.0] }
 
-[[controller]]
-name = "passive"
-[[controller]]
-name = "delay"
-g = 18815.15
-tau = 0.868
-"""
+""" + CONTROLLERS
 
 
 def killing_evaluate(study, chunk, *, controller=None, marker: str, member: int):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli, run_json
+from plant_helpers import quarter_car_model_file
 from tdsuspension import VehicleModel
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import PRESETS, load_model, seat_quarter_car
@@ -58,38 +59,7 @@ delay = 0.868
 """
 
 #: The issue's quarter-car example.
-QUARTER_CAR_FILE = """\
-format = 1
-name = "my-quarter-car"
-[[mass]]
-name = "body"
-mass = 345.0                     # kg
-[[mass]]
-name = "wheel"
-mass = 40.5
-[[spring]]
-name = "k2"
-between = ["body", "wheel"]
-stiffness = 16000.0              # N/m
-[[damper]]
-name = "c2"
-between = ["body", "wheel"]
-damping = 1500.0
-[[spring]]
-name = "k3"
-between = ["wheel", "road"]
-stiffness = 190000.0
-[[actuator]]
-name = "suspension"
-on = "wheel"
-reaction = "body"
-[[feedback]]
-name = "suspension"
-actuator = "suspension"
-sensor = "wheel.displacement"
-gain = 18815.15
-delay = 0.868
-"""
+QUARTER_CAR_FILE = quarter_car_model_file()
 
 
 def test_the_paper_written_as_a_model_file_gives_the_preset():

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from cli_helpers import run_json
+from studies_helpers import CONTROLLERS
 
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import parse_study, read_study, run_study
@@ -18,13 +19,7 @@ OUTPUTS = ("passenger_acceleration", "body_acceleration", "suspension_deflection
 HEAD = '''format = 1
 name = "roads"
 {body}
-[[controller]]
-name = "passive"
-[[controller]]
-name = "delay"
-g = 18815.15
-tau = 0.868
-'''
+''' + CONTROLLERS
 
 
 def study(body: str, **kwargs):

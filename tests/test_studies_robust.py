@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from studies_helpers import CONTROLLERS
 
 from tdsuspension.cli import main
 from tdsuspension.errors import ParameterError
@@ -25,13 +26,7 @@ name = "population"
 road = "harmonic"
 [factors]
 {factors}
-[[controller]]
-name = "passive"
-[[controller]]
-name = "delay"
-g = 18815.15
-tau = 0.868
-'''
+''' + CONTROLLERS
 
 #: A small search budget (the searches' results are checked against closed forms).
 BUDGET = {"particles": 10, "iterations": 10, "seed": 1}
