@@ -2,6 +2,7 @@
 typed; every command that checks a closed loop reports it with the same JSON keys."""
 
 import json
+import re
 
 import pytest
 
@@ -17,6 +18,7 @@ def _error_line(capsys, argv) -> str:
 
 
 HARMONIC = ["--road", "harmonic"]
+HALF_CAR = [*HARMONIC, "--model", "half-car"]
 
 # (command line, fragment the message must contain, internal name it must not show)
 BAD_LINES = [
@@ -64,7 +66,62 @@ BAD_LINES = [
      None),
     (["evaluate", *HARMONIC, "--g", "1", "--tau", "0.1", "--force-limit", "-5"],
      "--force-limit = -5 is not allowed: must be > 0", "force_limit"),
+    # text options: the value once, as typed, and the offending part of it in the reason
+    (["optimize", *HALF_CAR, "--tune", "g_middle"],
+     "--tune = 'g_middle' is not allowed: model 'half-car' has no variable 'g_middle' (its variables: g_front",
+     None),
+    (["optimize", *HALF_CAR, "--tune", "g_front, g_middle"],
+     "--tune = 'g_front, g_middle' is not allowed: model 'half-car' has no variable 'g_middle'", None),
+    (["optimize", *HALF_CAR, "--tune", "g_front,g_front"],
+     "--tune = 'g_front,g_front' is not allowed: g_front is given twice", None),
+    (["optimize", *HALF_CAR, "--tune", ""], "--tune = '' is not allowed: name at least one of g_front", None),
+    (["optimize", *HALF_CAR, "--tune", "g_front", "--bounds", "g_rear=0:1"],
+     "--bounds 'g_rear=0:1' is not allowed: g_rear is not tuned (tuned: g_front)", None),
+    (["optimize", *HALF_CAR, "--bounds", "tau_front=0:1e9"],
+     "--bounds 'tau_front=0:1e9' is not allowed: delays must be within [0, 100] s", "1e+09"),
+    (["optimize", *HALF_CAR, "--bounds", "g_front=5:1"],
+     "--bounds 'g_front=5:1' is not allowed: must have finite ends, low < high", None),
+    (["optimize", *HALF_CAR, "--g-bounds", "5", "1"],
+     "--g-bounds 5 1 is not allowed: must have finite ends, low < high", "--bounds"),
+    (["optimize", *HARMONIC, "--robust", "mean"], "--robust = 'mean' is not allowed without --population", None),
+    (["stability", "--model", "half-car", "--chart", "tau_front,tau_front"],
+     "--chart = 'tau_front,tau_front' is not allowed: must be two different names", None),
+    (["stability", "--model", "half-car", "--chart", "tau_front,g_front", "--chart-x", "0:1e9"],
+     "--chart-x = '0:1e9' is not allowed: delays must be within [0, 100] s", None),
+    (["stability-map", "--plane", "g-tau", "--model", "half-car"],
+     "--model = 'half-car' is not allowed with stability-map", None),
 ]
+
+
+def shows_the_value_once(line: str, argv: list[str]) -> bool:
+    """Whether a refusal ``OPTION [LABEL] [=] VALUE is not allowed...`` (or ``contains``) of an option typed in
+    `argv` shows, before "is not allowed", that option's value once and as typed (one of its
+    values, for an option with several): ``--tune g_middle 'g_middle'`` or ``--bounds
+    'g_x=1:2' g_x=...`` show it twice, ``--bounds tau_front=0:1e+09`` not as typed."""
+    subject = re.split(r" (?:(?:is|are) not allowed|contains |has )", line.removeprefix("tdsuspension: error: "))[0]
+    option, _, shown = subject.partition(" ")
+    if option not in argv:
+        return True                    # a default or a derived quantity, not the typed option
+    start = argv.index(option) + 1
+    end = next((i for i in range(start, len(argv)) if argv[i].startswith("--")), len(argv))
+    typed = argv[start:end]
+    shown = re.sub(r"^[A-Z][A-Z0-9]* (?==)", "", shown).removeprefix("= ")     # "--band F1 = 0"
+    forms = {" ".join(typed), repr(" ".join(typed)), *typed, *map(repr, typed)}
+    return shown in forms or re.sub(r" = ", "=", shown) in forms                # "--set c2 = 1e999"
+
+
+@pytest.mark.parametrize("line, argv, once", [
+    ("tdsuspension: error: --tune g_middle 'g_middle' is not allowed: x", ["--tune", "g_middle"], False),
+    ("tdsuspension: error: --tune 'g_front,g_front' 'g_front' is not allowed twice",
+     ["--tune", "g_front,g_front"], False),
+    ("tdsuspension: error: --bounds 'g_x=1:2' g_x=... is not allowed: x", ["--bounds", "g_x=1:2"], False),
+    ("tdsuspension: error: --bounds tau_front=0:1e+09 is not allowed: x", ["--bounds", "tau_front=0:1e9"], False),
+    ("tdsuspension: error: --tune = 'g_middle' is not allowed: x", ["--tune", "g_middle"], True),
+    ("tdsuspension: error: --band F2 = 2 is not allowed: x", ["--band", "3", "2"], True),
+    ("tdsuspension: error: --set c2 = 1e999 is not allowed: x", ["--set", "c2=1e999"], True),
+])
+def test_the_value_check_tells_a_repeated_value(line, argv, once):
+    assert shows_the_value_once(line, argv) is once
 
 
 @pytest.mark.parametrize("argv, fragment, internal", BAD_LINES, ids=[" ".join(a) for a, _, _ in BAD_LINES])
@@ -73,6 +130,7 @@ def test_messages_name_the_option_and_the_value_as_typed(capsys, argv, fragment,
     assert fragment in line
     if internal is not None:
         assert internal not in line
+    assert shows_the_value_once(line, argv), line
 
 
 def test_the_console_script_prints_the_typed_option_too():

@@ -48,7 +48,7 @@ def test_chart_on_the_command_line(tmp_path):
     assert np.array(out["spectral_abscissa"]).shape == (4, 3)
     assert target.read_bytes()[:4] == b"\x89PNG"
     assert_one_line_error(run_cli("stability", "--model", "half-car", "--chart", "tau_front,tau_front"),
-                          "--chart 'tau_front,tau_front'", "tau_rear")
+                          "--chart = 'tau_front,tau_front'", "tau_rear")
     assert_one_line_error(run_cli("stability", "--model", "half-car", "--chart", "tau_front,tau_rear",
-                                  "--chart-x", "0.1:0"), "--chart-x '0.1:0'", "HI > LO")
+                                  "--chart-x", "0.1:0"), "--chart-x = '0.1:0'", "HI > LO")
     assert_one_line_error(run_cli("stability", "--chart-y", "0:1"), "--chart-y", "without --chart")

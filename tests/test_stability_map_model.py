@@ -12,7 +12,7 @@ def test_other_models_are_refused_in_one_line():
         r = subprocess.run([CLI, "stability-map", "--plane", plane, "--model", "half-car"], capture_output=True,
                            text=True, timeout=120)
         assert r.returncode == 2 and r.stdout == ""
-        assert len(r.stderr.strip().splitlines()) == 1 and "--model 'half-car'" in r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1 and "--model = 'half-car'" in r.stderr
         assert "Traceback" not in r.stderr
 
 

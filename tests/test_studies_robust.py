@@ -197,7 +197,7 @@ def test_optimize_population_on_the_command_line(tmp_path, capsys, monkeypatch):
             (["--population", "s.toml", "--road", "harmonic"], "--road is not allowed with --population"),
             (["--population", "s.toml", "--set", "k2=1"], "--set is not allowed with --population"),
             (["--population", "s.toml", "--tune", "g_suspension"], "--tune is not allowed with --population"),
-            (["--road", "harmonic", "--robust", "mean"], "--robust mean is not allowed without --population"),
+            (["--road", "harmonic", "--robust", "mean"], "--robust = 'mean' is not allowed without --population"),
             (["--population", "s.toml", "--max-violation", "1.5"], "--max-violation = 1.5 is not allowed"),
             (["--population", "missing.toml"], "--population = 'missing.toml' is not allowed"),
             (["--evaluator", "spectral"], "--road is required")):

@@ -106,8 +106,9 @@ def test_optimize_population_with_tune_on_the_command_line(tmp_path):
     assert "robust optimum: g_front = " in proc.stdout and "nominal optimum: " in proc.stdout
     assert "within the constraints" in proc.stdout
     assert_one_line_error(run_cli("optimize", "--population", str(path), "--tune", "g_middle"),
-                          "'g_middle' is not allowed: model 'half-car' has the variables g_front")
+                          "--tune = 'g_middle' is not allowed: model 'half-car' has no variable 'g_middle' "
+                          "(its variables: g_front")
     assert_one_line_error(run_cli("optimize", "--population", str(path), "--tune", "g_front",
-                                  "--bounds", "g_rear=0:1"), "g_rear=... is not allowed: 'g_rear' is not tuned")
+                                  "--bounds", "g_rear=0:1"), "--bounds 'g_rear=0:1' is not allowed: g_rear is not tuned (tuned: g_front)")
     with pytest.raises(ParameterError, match="bounds is not allowed without tune"):
         optimize_population(parse_study(STUDY), bounds=BOUNDS)

@@ -178,8 +178,9 @@ def option_message(exc: ParameterError, parser: CliParser, args) -> str:
     names = sorted(options, key=len, reverse=True)
     pattern = _ASSIGNMENT.format(names="|".join(re.escape(n) for n in names))
     message = re.sub(pattern, assignment, message)
-    # a message about the argument as a whole ("g_bounds contains inf", "omega is not allowed")
-    leading = re.match(r"(\S+) (?!= )", message)
+    # a message about the argument as a whole ("g_bounds contains inf", "omega is not allowed"),
+    # which does not show the value itself (one that does keeps its own: no value twice)
+    leading = re.match(r"(\S+) (?=(?:is|are|contains|has|must) )", message)
     if leading and leading.group(1) in options and (
             leading.group(1) == exc.parameter or message.startswith(("contains ", "has "), leading.end())):
         label, typed, _ = display(leading.group(1))

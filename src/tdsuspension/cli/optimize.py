@@ -316,12 +316,8 @@ def run_population(args) -> int:
             tune = list(tunable_variables(study.plant()))
         box = None
         if tune is not None:
-            from ..optimize.channels import DesignSpace
-
-            box = _parse_bounds(args.bounds)
-            # refusals name the options as typed
-            DesignSpace.from_names(study.plant(), tune, bounds=box, g_bounds=args.g_bounds,
-                                   tau_bounds=args.tau_bounds, option="--tune", bounds_option="--bounds")
+            box, _ = _parse_bounds(args.bounds)
+            _design_space(study.plant(), tune, args)     # refusals name the options as typed
         result = optimize_population(study, robust=criterion, method=args.method, particles=args.particles,
                                      iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
                                      tau_bounds=args.tau_bounds, polish=args.polish, callback=progress,
@@ -365,9 +361,9 @@ def run_optimize(args) -> int:
     from ..optimize.feedback import optimize_feedback
 
     if args.robust is not None or args.max_violation is not None:
-        option = "--robust" if args.robust is not None else "--max-violation"
-        value = args.robust if args.robust is not None else args.max_violation
-        raise ParameterError(f"{option} {value} is not allowed without --population STUDY.toml: it "
+        typed = (f"--robust = {args.robust!r}" if args.robust is not None
+                 else f"--max-violation = {args.max_violation!r}")
+        raise ParameterError(f"{typed} is not allowed without --population STUDY.toml: it "
                              "aggregates the objective over a study's population")
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
@@ -501,8 +497,28 @@ def _channel_design(args) -> bool:
     return len(load_model(args.model).channels) > 1
 
 
-def _parse_bounds(items) -> dict:
-    out = {}
+def _design_space(plant, tune, args):
+    """The design space of ``--tune`` and ``--bounds`` on `plant`; a refusal shows the
+    option's text as typed (``--tune = 'g_front,g_middle'``, ``--bounds 'g_x=1:2'``)."""
+    from ..optimize.channels import DesignSpace
+
+    bounds, texts = _parse_bounds(args.bounds)
+    try:
+        return DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=args.g_bounds,
+                                      tau_bounds=args.tau_bounds, option="--tune", bounds_option="--bounds")
+    except ParameterError as exc:
+        if exc.parameter == "--tune" and args.tune is not None:
+            subject = f"--tune = {args.tune!r}"
+        elif exc.parameter == "--bounds" and isinstance(exc.value, dict):
+            subject = f"--bounds {texts[next(iter(exc.value))]!r}"
+        else:
+            raise
+        raise exc.restated(subject, parameter=exc.parameter, value=exc.value) from None
+
+
+def _parse_bounds(items) -> tuple[dict, dict]:
+    """``({VAR: (LO, HI)}, {VAR: the entry as typed})`` of the ``--bounds`` entries."""
+    out, typed = {}, {}
     for text in items:
         name, eq, rest = (part.strip() for part in text.partition("="))
         lo_text, colon, hi_text = rest.partition(":")
@@ -517,7 +533,8 @@ def _parse_bounds(items) -> dict:
             raise ParameterError(f"--bounds {text!r} is not allowed: {name} is given twice",
                                  parameter="bounds", value=text)
         out[name] = (lo, hi)
-    return out
+        typed[name] = text
+    return out, typed
 
 
 def _channel_problem(args):
@@ -563,10 +580,7 @@ def _run_optimize_channels(args) -> int:
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
-        from ..optimize.channels import DesignSpace
-
-        space = DesignSpace.from_names(plant, tune, bounds=_parse_bounds(args.bounds), g_bounds=args.g_bounds,
-                                       tau_bounds=args.tau_bounds, option="--tune", bounds_option="--bounds")
+        space = _design_space(plant, tune, args)
         result = optimize_channels(scenario, plant=plant, tune=space, evaluator=args.evaluator, method=args.method, particles=args.particles,
                                    iterations=args.iterations, seed=args.seed, callback=progress,
                                    polish=args.polish)

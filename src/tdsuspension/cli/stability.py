@@ -205,11 +205,11 @@ def _chart_range(text: str | None, option: str, name: str, plant) -> tuple[float
     except ValueError:
         lo = hi = math.nan
     if not sep or not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
-        raise ParameterError(f"{option} {text!r} is not allowed: must be LO:HI with finite numbers, HI > LO")
+        raise ParameterError(f"{option} = {text!r} is not allowed: must be LO:HI with finite numbers, HI > LO")
     if kind == "tau" and (lo < 0 or hi > MAX_DELAY):
-        raise ParameterError(f"{option} {text!r} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
+        raise ParameterError(f"{option} = {text!r} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
     if kind == "g" and max(abs(lo), abs(hi)) > MAX_GAIN:
-        raise ParameterError(f"{option} {text!r} is not allowed: gains must be within +-{MAX_GAIN:g} "
+        raise ParameterError(f"{option} = {text!r} is not allowed: gains must be within +-{MAX_GAIN:g} "
                              "(see tdsuspension.limits)")
     return lo, hi
 
@@ -221,7 +221,7 @@ def _run_channel_chart(args) -> int:
     names = [part.strip() for part in args.chart.split(",")]
     allowed = chart_parameters(plant)
     if len(names) != 2 or any(n not in allowed for n in names) or names[0] == names[1]:
-        raise ParameterError(f"--chart {args.chart!r} is not allowed: must be two different names X,Y out of "
+        raise ParameterError(f"--chart = {args.chart!r} is not allowed: must be two different names X,Y out of "
                              f"{', '.join(allowed)}")
     nx, ny = args.chart_resolution or (21, 21)
     for value in (nx, ny):
@@ -261,7 +261,7 @@ def _run_plant_stability(args) -> int:
     text = result.summary() + "\n" + margins.summary()
     if args.plot:
         if result.method != "one delay":
-            raise ParameterError(f"--plot {args.plot} is not allowed without --chart for a loop with several "
+            raise ParameterError(f"--plot = {args.plot!r} is not allowed without --chart for a loop with several "
                                  "active delayed channels (the delay axis of the figure is one channel's)")
         from ..plotting import plot_stability_analysis
         from ..stability import rightmost_roots
@@ -418,7 +418,7 @@ def _refuse_other_model(args) -> None:
     from ..models import DEFAULT_MODEL
 
     if args.model is not None and args.model != DEFAULT_MODEL:
-        raise ParameterError(f"--model {args.model!r} is not allowed with stability-map: its planes are the "
+        raise ParameterError(f"--model = {args.model!r} is not allowed with stability-map: its planes are the "
                              f"paper's model's ({DEFAULT_MODEL}); for another vehicle use 'tdsuspension stability "
                              f"--model {args.model} --chart X,Y'", parameter="model", value=args.model)
 

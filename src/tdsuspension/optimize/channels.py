@@ -62,17 +62,21 @@ class TunedVariable:
         return {"name": self.name, "channel": self.channel, "kind": self.kind, "bounds": [self.low, self.high]}
 
 
-def _check_bounds(name: str, option: str, kind: str, low: float, high: float) -> tuple[float, float]:
+def _check_bounds(name: str, option: str, kind: str, low: float, high: float, *,
+                  shown: str | None = None) -> tuple[float, float]:
+    """``(low, high)`` of the variable `name`, refused under `shown` (default
+    ``option[name] = (low, high)``) with ``parameter=option`` and ``value={name: (low, high)}``."""
     low, high = float(low), float(high)
+    subject = shown if shown is not None else f"{option}[{name!r}] = {(low, high)!r}"
+    problem = None
     if not (np.isfinite(low) and np.isfinite(high)) or not high > low:
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: must be LO:HI with finite "
-                             "numbers, HI > LO", parameter=option, value=(low, high))
-    if kind == "delay" and (low < 0 or high > MAX_DELAY):
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: delays must be within "
-                             f"[0, {MAX_DELAY:g}] s", parameter=option, value=(low, high))
-    if kind == "gain" and max(abs(low), abs(high)) > MAX_GAIN:
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: gains must be within "
-                             f"+-{MAX_GAIN:g} (see tdsuspension.limits)", parameter=option, value=(low, high))
+        problem = "must have finite ends, low < high"
+    elif kind == "delay" and (low < 0 or high > MAX_DELAY):
+        problem = f"delays must be within [0, {MAX_DELAY:g}] s"
+    elif kind == "gain" and max(abs(low), abs(high)) > MAX_GAIN:
+        problem = f"gains must be within +-{MAX_GAIN:g} (see tdsuspension.limits)"
+    if problem is not None:
+        raise ParameterError(f"{subject} is not allowed: {problem}", parameter=option, value={name: (low, high)})
     return low, high
 
 
@@ -109,28 +113,37 @@ class DesignSpace:
         """
         allowed = tunable_variables(plant)
         names = [tune] if isinstance(tune, str) else list(tune)
-        if not names:
-            raise ParameterError(f"{option} is empty, which is not allowed: name at least one of "
+        if not any(names):
+            raise ParameterError(f"{option} = {names!r} is not allowed: name at least one of "
                                  f"{', '.join(allowed)}", parameter=option, value=tune)
         bounds = dict(bounds or {})
         for name in names:
             if name not in allowed:
-                raise ParameterError(f"{option} {name!r} is not allowed: model {plant.name!r} has the variables "
-                                     f"{', '.join(allowed)}", parameter=option, value=name)
+                raise ParameterError(f"{option} = {names!r} is not allowed: model {plant.name!r} has no variable "
+                                     f"{name!r} (its variables: {', '.join(allowed)})", parameter=option,
+                                     value=tune)
         if len(set(names)) != len(names):
             twice = next(n for n in names if names.count(n) > 1)
-            raise ParameterError(f"{option} {twice!r} is not allowed twice", parameter=option, value=twice)
-        for name in bounds:
+            raise ParameterError(f"{option} = {names!r} is not allowed: {twice} is given twice",
+                                 parameter=option, value=tune)
+        for name, (low, high) in bounds.items():
             if name not in names:
-                raise ParameterError(f"{bounds_option} {name}=... is not allowed: {name!r} is not tuned (tuned: "
-                                     f"{', '.join(names)})", parameter=bounds_option, value=name)
+                raise ParameterError(f"{bounds_option}[{name!r}] = {(low, high)!r} is not allowed: {name} is not "
+                                     f"tuned (tuned: {', '.join(names)})", parameter=bounds_option,
+                                     value={name: (low, high)})
         variables = []
         for name in names:
             prefix, _, channel = name.partition("_")
             kind = KINDS[prefix]
-            default = g_bounds if kind == "gain" else tau_bounds
-            low, high = bounds.get(name, default)
-            variables.append(TunedVariable(name, channel, kind, *_check_bounds(name, bounds_option, kind, low, high)))
+            if name in bounds:
+                low, high = _check_bounds(name, bounds_option, kind, *bounds[name])
+            else:
+                # the default box of every gain or every delay, refused under its own name
+                default = "g_bounds" if kind == "gain" else "tau_bounds"
+                low, high = g_bounds if kind == "gain" else tau_bounds
+                low, high = _check_bounds(name, default, kind, low, high,
+                                          shown=f"{default} = {[float(low), float(high)]!r}")
+            variables.append(TunedVariable(name, channel, kind, low, high))
         return cls(plant=plant, variables=tuple(variables))
 
     @classmethod
