@@ -208,7 +208,7 @@ def _plant_run(args) -> int:
             raise ParameterError(f"{option} is not allowed with --model or --channel: it belongs to the paper's "
                                  "model (a model file gives the whole vehicle, its channels and outputs)")
     if args.controller not in ("passive", "delay"):
-        raise ParameterError(f"--controller = {args.controller!r} is not allowed with --model or --channel: "
+        raise ParameterError(f"--controller {args.controller} is not allowed with --model or --channel: "
                              "the comparison controllers are tuned for the paper's model; use passive or delay")
     given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
     if args.controller == "passive" and given:
