@@ -41,6 +41,13 @@ def test_optimum_is_stable_by_the_argument_principle_and_beats_a_grid(problem):
     out = result.to_dict()
     assert set(out["channels"]) == {"front", "rear"}
     assert out["channels"]["rear"]["tau"] == 0.03          # the untuned delay stays fixed
+    # the search's record as the one-channel design gives it: a history per tuned variable
+    # (and the swarm's inertia), the polish's evaluations counted in
+    assert set(out["history"]) == {"best", "mean", "weight", *TUNE}
+    for i, name in enumerate(TUNE):
+        assert len(out["history"][name]) == 6 and out["history"][name][-1] == result.search.x[i]
+    assert out["evaluations"] == out["search_evaluations"] + result.polish.evaluations
+    assert out["search_evaluations"] == 8 * 6 and result.polish.evaluations > 0
     at = _at(plant, out["channels"])
     assert argument_principle_count(at).count == 0
     ev = make_channel_evaluator(scenario, plant=plant, tune=TUNE, bounds=BOUNDS)

@@ -29,8 +29,8 @@ from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, describe_window,
-                        measure_outputs, ride_constraints, window_statistics)
+from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, measure_outputs,
+                        ride_constraints, window_statistics)
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -345,19 +345,8 @@ class ChannelEvaluation(_PlantTerms):
                 "channels": {name: {"g": float(self.gains[i, j]), "tau": float(self.delays[i, j])}
                              for j, name in enumerate(self.channels)},
                 "tuned": {name: float(self.x[i, k]) for k, name in enumerate(self.tuned)},
-                "objective": pick(self.objective), "feasible": pick(self.feasible),
-                "terms": {k: pick(v) for k, v in self.terms.items()},
-                "ratios": {k: pick(v) for k, v in self.ratios.items()},
-                "rms": {k: pick(v) for k, v in self.rms.items()},
-                "peaks": {k: pick(v) for k, v in self.peaks.items()},
-                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
-                "constraints": {k: pick(v) for k, v in self.constraints.items()},
-                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
-                "violated": self.violated[i],
-                "stability": None if screen is None else screen.to_dict(),
-                "window": dict(self.window), "window_definition": describe_window(self.window),
-                "iso2631": {"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
-                            "passive_a_w": self.comfort["passive_a_w"]}}
+                **self._measured_dict(pick, self.violated[i]),
+                "stability": None if screen is None else screen.to_dict()}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -512,19 +501,14 @@ class ChannelOptimization:
 
     def to_dict(self) -> dict[str, object]:
         ev = self.evaluation.to_dict(0)
-        s = self.search
         return {
-            "scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"], "method": s.method,
+            "scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"],
+            "method": self.search.method,
             **self.space.to_dict(), "x": {n: float(v) for n, v in zip(self.space.names, self.x)},
             "channels": ev["channels"], "objective": ev["objective"], "terms": ev["terms"],
             "feasible": ev["feasible"],
-            "history": {"best": s.history_best.tolist(), "mean": s.history_mean.tolist(),
-                        **{n: s.history_x[:, i].tolist() for i, n in enumerate(self.space.names)}},
-            "evaluations": s.evaluations + (self.polish.evaluations if self.polish else 0),
-            "search_evaluations": s.evaluations,
-            "polish": None if self.polish is None else self.polish.to_dict(),
-            "seconds": self.seconds, "seed": s.seed, "particles": s.particles, "iterations": s.iterations,
-            "success": s.success, "message": s.message, "evaluation": ev, "options": s.options,
+            **self.search.design_record(self.space.names, polish=self.polish, seconds=self.seconds),
+            "evaluation": ev,
         }
 
 

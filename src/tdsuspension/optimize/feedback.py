@@ -96,26 +96,16 @@ class FeedbackOptimization:
 
     def to_dict(self) -> dict[str, object]:
         ev = self.evaluation.to_dict(0)
-        s = self.search
         return {
-            "scenario": self.scenario, "evaluator": self.evaluator, "method": s.method,
+            "scenario": self.scenario, "evaluator": self.evaluator, "method": self.search.method,
             "g": self.g, "tau": self.tau, "objective": ev["objective"], "terms": ev["terms"],
             "feasible": ev["feasible"],
-            "history": {"best": s.history_best.tolist(), "mean": s.history_mean.tolist(),
-                        "g": s.history_x[:, 0].tolist(), "tau": s.history_x[:, 1].tolist(),
-                        **({"weight": s.history_weight.tolist()} if s.history_weight is not None else {})},
-            "evaluations": s.evaluations + (self.polish.evaluations if self.polish else 0),
-            "search_evaluations": s.evaluations,
-            "polish": None if self.polish is None else self.polish.to_dict(),
-            "seconds": self.seconds, "seed": s.seed,
-            "particles": s.particles, "iterations": s.iterations,
-            "success": s.success, "message": s.message,
+            **self.search.design_record(("g", "tau"), polish=self.polish, seconds=self.seconds),
             "bounds": {"g": self.bounds[0].tolist(), "tau": self.bounds[1].tolist()},
             "evaluation": ev,
             "paper": None if self.paper is None else {
                 "g": self.paper_optimum[0], "tau": self.paper_optimum[1],
                 **{k: v for k, v in self.paper.to_dict(0).items() if k not in ("g", "tau")}},
-            "options": s.options,
         }
 
 

@@ -640,9 +640,9 @@ def line_responses(model: VehicleModel, omega) -> tuple[dict, dict, np.ndarray, 
 # any vehicle: the plant's objective on its one delayed channel
 # ---------------------------------------------------------------------------------------
 class _PlantTerms:
-    """``terms`` and ``violated`` of an evaluation of the plant's objective (one channel or
-    several); subclasses provide ``n_particles``, ``ratios``, ``constraints`` and
-    ``objective_definition``."""
+    """``terms``, ``violated`` and the common keys of ``to_dict`` of an evaluation of the
+    plant's objective (one channel or several); subclasses provide ``n_particles``, the
+    measured arrays and dicts, ``objective_definition``, ``comfort`` and ``window``."""
 
     @property
     def terms(self) -> dict[str, np.ndarray]:
@@ -659,6 +659,21 @@ class _PlantTerms:
             names = list(self.constraints) if measured else ["tau_positive", "stable"]
             out.append([c for c in names if not self.constraints[c][i]])
         return out
+
+    def _measured_dict(self, pick, violated) -> dict[str, object]:
+        """The keys of ``to_dict`` every plant evaluation has, values taken by `pick`."""
+        return {"objective": pick(self.objective), "feasible": pick(self.feasible),
+                "terms": {k: pick(v) for k, v in self.terms.items()},
+                "ratios": {k: pick(v) for k, v in self.ratios.items()},
+                "rms": {k: pick(v) for k, v in self.rms.items()},
+                "peaks": {k: pick(v) for k, v in self.peaks.items()},
+                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
+                "constraints": {k: pick(v) for k, v in self.constraints.items()},
+                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
+                "violated": violated, "window": dict(self.window),
+                "window_definition": describe_window(self.window),
+                "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
+                             "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -724,18 +739,7 @@ class PlantEvaluation(_PlantTerms):
         """JSON-ready values; one particle gives scalars (default: the only one)."""
         pick, violated = _picker(self, particle)
         return {"evaluator": self.evaluator, "model": self.model, "channel": self.channel,
-                "g": pick(self.g), "tau": pick(self.tau), "objective": pick(self.objective),
-                "feasible": pick(self.feasible), "terms": {k: pick(v) for k, v in self.terms.items()},
-                "ratios": {k: pick(v) for k, v in self.ratios.items()},
-                "rms": {k: pick(v) for k, v in self.rms.items()},
-                "peaks": {k: pick(v) for k, v in self.peaks.items()},
-                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
-                "constraints": {k: pick(v) for k, v in self.constraints.items()},
-                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
-                "violated": violated, "window": dict(self.window),
-                "window_definition": describe_window(self.window),
-                "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
-                             "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None)}
+                "g": pick(self.g), "tau": pick(self.tau), **self._measured_dict(pick, violated)}
 
 
 def measure_outputs(names, measured, *, measure) -> tuple[dict, dict, np.ndarray]:

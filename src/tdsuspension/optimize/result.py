@@ -67,6 +67,23 @@ class OptimizationResult:
         """The inertia strategy of a particle swarm (empty for other methods)."""
         return dict(self.options.get("inertia", {}))
 
+    def design_record(self, names, *, polish=None, seconds: float) -> dict[str, object]:
+        """The search's part of a design's ``to_dict`` (:class:`FeedbackOptimization`,
+        :class:`ChannelOptimization`): the history with one list per tuned variable of
+        `names`, the evaluations with those of `polish` (a PolishResult or None), the
+        call's `seconds` and the search's seed, size, outcome and options."""
+        history = {"best": self.history_best.tolist(), "mean": self.history_mean.tolist(),
+                   **{name: self.history_x[:, i].tolist() for i, name in enumerate(names)}}
+        if self.history_weight is not None:
+            history["weight"] = self.history_weight.tolist()
+        return {"history": history,
+                "evaluations": self.evaluations + (polish.evaluations if polish else 0),
+                "search_evaluations": self.evaluations,
+                "polish": None if polish is None else polish.to_dict(),
+                "seconds": seconds, "seed": self.seed, "particles": self.particles,
+                "iterations": self.iterations, "success": self.success, "message": self.message,
+                "options": self.options}
+
     def to_dict(self) -> dict[str, object]:
         history = {"best": self.history_best.tolist(), "mean": self.history_mean.tolist(),
                    "x": self.history_x.tolist()}
