@@ -126,11 +126,11 @@ class DesignSpace:
             twice = next(n for n in names if names.count(n) > 1)
             raise ParameterError(f"{option} = {names!r} is not allowed: {twice} is given twice",
                                  parameter=option, value=tune)
-        for name, (low, high) in bounds.items():
+        for name, value in bounds.items():
             if name not in names:
-                raise ParameterError(f"{bounds_option}[{name!r}] = {(low, high)!r} is not allowed: {name} is not "
+                raise ParameterError(f"{bounds_option}[{name!r}] = {value!r} is not allowed: {name} is not "
                                      f"tuned (tuned: {', '.join(names)})", parameter=bounds_option,
-                                     value={name: (low, high)})
+                                     value={name: value})
         variables = []
         for name in names:
             prefix, _, channel = name.partition("_")
