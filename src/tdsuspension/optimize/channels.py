@@ -30,8 +30,8 @@ from ..road import Road
 from ..stationary import exceedance_level, exceedance_probability, line_spectral_moments
 from .baselines import METHODS
 from .feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, describe_window,
-                        measure_outputs, ride_constraints, window_statistics)
+from .objective import (_PlantOutputs, _PlantTerms, check_scenario, check_time_window, measure_outputs,
+                        ride_constraints, window_statistics)
 from .polish import Archive, PolishResult, polish as polish_search
 from .result import OptimizationResult
 
@@ -63,17 +63,21 @@ class TunedVariable:
         return {"name": self.name, "channel": self.channel, "kind": self.kind, "bounds": [self.low, self.high]}
 
 
-def _check_bounds(name: str, option: str, kind: str, low: float, high: float) -> tuple[float, float]:
+def _check_bounds(name: str, option: str, kind: str, low: float, high: float, *,
+                  shown: str | None = None) -> tuple[float, float]:
+    """``(low, high)`` of the variable `name`, refused under `shown` (default
+    ``option[name] = (low, high)``) with ``parameter=option`` and ``value={name: (low, high)}``."""
     low, high = float(low), float(high)
+    subject = shown if shown is not None else f"{option}[{name!r}] = {(low, high)!r}"
+    problem = None
     if not (np.isfinite(low) and np.isfinite(high)) or not high > low:
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: must be LO:HI with finite "
-                             "numbers, HI > LO", parameter=option, value=(low, high))
-    if kind == "delay" and (low < 0 or high > MAX_DELAY):
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: delays must be within "
-                             f"[0, {MAX_DELAY:g}] s", parameter=option, value=(low, high))
-    if kind == "gain" and max(abs(low), abs(high)) > MAX_GAIN:
-        raise ParameterError(f"{option} {name}={low:g}:{high:g} is not allowed: gains must be within "
-                             f"+-{MAX_GAIN:g} (see tdsuspension.limits)", parameter=option, value=(low, high))
+        problem = "must have finite ends, low < high"
+    elif kind == "delay" and (low < 0 or high > MAX_DELAY):
+        problem = f"delays must be within [0, {MAX_DELAY:g}] s"
+    elif kind == "gain" and max(abs(low), abs(high)) > MAX_GAIN:
+        problem = f"gains must be within +-{MAX_GAIN:g} (see tdsuspension.limits)"
+    if problem is not None:
+        raise ParameterError(f"{subject} is not allowed: {problem}", parameter=option, value={name: (low, high)})
     return low, high
 
 
@@ -110,28 +114,37 @@ class DesignSpace:
         """
         allowed = tunable_variables(plant)
         names = [tune] if isinstance(tune, str) else list(tune)
-        if not names:
-            raise ParameterError(f"{option} is empty, which is not allowed: name at least one of "
+        if not any(names):
+            raise ParameterError(f"{option} = {names!r} is not allowed: name at least one of "
                                  f"{', '.join(allowed)}", parameter=option, value=tune)
         bounds = dict(bounds or {})
         for name in names:
             if name not in allowed:
-                raise ParameterError(f"{option} {name!r} is not allowed: model {plant.name!r} has the variables "
-                                     f"{', '.join(allowed)}", parameter=option, value=name)
+                raise ParameterError(f"{option} = {names!r} is not allowed: model {plant.name!r} has no variable "
+                                     f"{name!r} (its variables: {', '.join(allowed)})", parameter=option,
+                                     value=tune)
         if len(set(names)) != len(names):
             twice = next(n for n in names if names.count(n) > 1)
-            raise ParameterError(f"{option} {twice!r} is not allowed twice", parameter=option, value=twice)
-        for name in bounds:
+            raise ParameterError(f"{option} = {names!r} is not allowed: {twice} is given twice",
+                                 parameter=option, value=tune)
+        for name, value in bounds.items():
             if name not in names:
-                raise ParameterError(f"{bounds_option} {name}=... is not allowed: {name!r} is not tuned (tuned: "
-                                     f"{', '.join(names)})", parameter=bounds_option, value=name)
+                raise ParameterError(f"{bounds_option}[{name!r}] = {value!r} is not allowed: {name} is not "
+                                     f"tuned (tuned: {', '.join(names)})", parameter=bounds_option,
+                                     value={name: value})
         variables = []
         for name in names:
             prefix, _, channel = name.partition("_")
             kind = KINDS[prefix]
-            default = g_bounds if kind == "gain" else tau_bounds
-            low, high = bounds.get(name, default)
-            variables.append(TunedVariable(name, channel, kind, *_check_bounds(name, bounds_option, kind, low, high)))
+            if name in bounds:
+                low, high = _check_bounds(name, bounds_option, kind, *bounds[name])
+            else:
+                # the default box of every gain or every delay, refused under its own name
+                default = "g_bounds" if kind == "gain" else "tau_bounds"
+                low, high = g_bounds if kind == "gain" else tau_bounds
+                low, high = _check_bounds(name, default, kind, low, high,
+                                          shown=f"{default} = {[float(low), float(high)]!r}")
+            variables.append(TunedVariable(name, channel, kind, low, high))
         return cls(plant=plant, variables=tuple(variables))
 
     @classmethod
@@ -440,19 +453,8 @@ class ChannelEvaluation(_PlantTerms):
                 "channels": {name: {"g": float(self.gains[i, j]), "tau": float(self.delays[i, j])}
                              for j, name in enumerate(self.channels)},
                 "tuned": {name: float(self.x[i, k]) for k, name in enumerate(self.tuned)},
-                "objective": pick(self.objective), "feasible": pick(self.feasible),
-                "terms": {k: pick(v) for k, v in self.terms.items()},
-                "ratios": {k: pick(v) for k, v in self.ratios.items()},
-                "rms": {k: pick(v) for k, v in self.rms.items()},
-                "peaks": {k: pick(v) for k, v in self.peaks.items()},
-                "passive_rms": dict(self.passive_rms), "weights": dict(self.objective_definition.weights),
-                "constraints": {k: pick(v) for k, v in self.constraints.items()},
-                "limits": {c.name: c.limit for c in self.objective_definition.constraints if c.kind == "peak"},
-                "violated": self.violated[i],
-                "stability": None if screen is None else screen.to_dict(),
-                "window": dict(self.window), "window_definition": describe_window(self.window),
-                "iso2631": {"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
-                            "passive_a_w": self.comfort["passive_a_w"]}}
+                **self._measured_dict(pick, self.violated[i]),
+                "stability": None if screen is None else screen.to_dict()}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -607,19 +609,14 @@ class ChannelOptimization:
 
     def to_dict(self) -> dict[str, object]:
         ev = self.evaluation.to_dict(0)
-        s = self.search
         return {
-            "scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"], "method": s.method,
+            "scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"],
+            "method": self.search.method,
             **self.space.to_dict(), "x": {n: float(v) for n, v in zip(self.space.names, self.x)},
             "channels": ev["channels"], "objective": ev["objective"], "terms": ev["terms"],
             "feasible": ev["feasible"],
-            "history": {"best": s.history_best.tolist(), "mean": s.history_mean.tolist(),
-                        **{n: s.history_x[:, i].tolist() for i, n in enumerate(self.space.names)}},
-            "evaluations": s.evaluations + (self.polish.evaluations if self.polish else 0),
-            "search_evaluations": s.evaluations,
-            "polish": None if self.polish is None else self.polish.to_dict(),
-            "seconds": self.seconds, "seed": s.seed, "particles": s.particles, "iterations": s.iterations,
-            "success": s.success, "message": s.message, "evaluation": ev, "options": s.options,
+            **self.search.design_record(self.space.names, polish=self.polish, seconds=self.seconds),
+            "evaluation": ev,
         }
 
 
