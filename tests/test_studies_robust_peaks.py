@@ -152,4 +152,4 @@ def test_violation_probability_options_and_the_per_member_table(tmp_path):
     assert_one_line_error(run_cli("optimize", "--population", str(path), "--violation-probability", "1.5"),
                           "--violation-probability = 1.5 is not allowed", "0 < P < 1")
     assert_one_line_error(run_cli("optimize", "--road", "random", "--violation-probability", "1e-3"),
-                          "--violation-probability = 0.001 is not allowed without --population")
+                          "--violation-probability = 1e-3 is not allowed without --population")
