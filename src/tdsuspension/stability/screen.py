@@ -104,6 +104,7 @@ class _PlantEntry:
     def __init__(self, plant):
         m = plant.matrices
         self.plant = plant
+        self.source = plant
         self.a = np.asarray(m.A, dtype=float)
         columns = [plant.actuator_names.index(c.actuator) for c in plant.channels]
         self.b = np.asarray(m.B_x, dtype=float)[:, columns]          # (2n, K)
@@ -148,13 +149,23 @@ class ScreenCache:
         self.max_plants = int(plants)
         self.max_rows = int(rows)
 
-    def entry(self, plant) -> _PlantEntry:
-        key = id(plant)
+    def entry(self, plant, state_gain: np.ndarray | None = None) -> _PlantEntry:
+        """The entry of `plant`, with `state_gain` folded into its loop (None or zero: none)."""
+        if state_gain is not None and not np.any(state_gain):
+            state_gain = None
+        key = (id(plant), None if state_gain is None else state_gain.tobytes())
         hit = self._plants.get(key)
-        if hit is not None and hit.plant is plant:
+        if hit is not None and hit.source is plant:
             self._plants.move_to_end(key)
             return hit
-        return _remember(self._plants, key, _PlantEntry(plant), self.max_plants)
+        if state_gain is None:
+            entry = _PlantEntry(plant)
+        else:
+            from .state_feedback import fold_state_feedback
+
+            entry = _PlantEntry(fold_state_feedback(plant, state_gain))
+        entry.source = plant
+        return _remember(self._plants, key, entry, self.max_plants)
 
 
 _SHARED = ScreenCache()
@@ -172,11 +183,12 @@ def _check_batch(plants, gains, delays):
         raise ParameterError(f"plants = {given!r} is not allowed: must be a Plant or a sequence of Plants",
                              parameter="plants", value=given)
     k = len(plants[0].channels)
-    if k == 0 or any(len(p.channels) != k for p in plants):
-        raise ParameterError("plants are not allowed: every plant needs the same number (>= 1) of delayed "
-                             "channels")
-    g = np.atleast_2d(np.asarray(gains, dtype=float))
-    tau = np.atleast_2d(np.asarray(delays, dtype=float))
+    if any(len(p.channels) != k for p in plants):
+        raise ParameterError("plants are not allowed: every plant needs the same number of delayed channels")
+    g = np.asarray(gains, dtype=float)
+    tau = np.asarray(delays, dtype=float)
+    g = g.reshape(1, -1) if g.ndim < 2 else g
+    tau = tau.reshape(1, -1) if tau.ndim < 2 else tau
     if g.ndim != 2 or g.shape != tau.shape or g.shape[1] != k:
         raise ParameterError(f"gains of shape {g.shape} and delays of shape {tau.shape} are not allowed: both "
                              f"must be (P, {k}), one column per channel")
@@ -186,7 +198,60 @@ def _check_batch(plants, gains, delays):
     return plants, g, tau
 
 
-def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> LoopScreen:
+def _check_state_gains(plants, state_gain, p: int):
+    """(distinct gains, index of each row's gain) from `state_gain`: None (index -1), one
+    array for every particle, or one per particle."""
+    if state_gain is None:
+        return [], np.full(p, -1)
+    shapes = {(len(x.actuators), 2 * x.n_dof) for x in plants}
+    want = " or ".join(f"(actuators, states) = {s}" for s in sorted(shapes))
+    if isinstance(state_gain, np.ndarray) or not isinstance(state_gain, (list, tuple)) \
+            or not all(isinstance(x, np.ndarray) for x in state_gain):
+        try:
+            k = np.asarray(state_gain, dtype=float)
+        except (TypeError, ValueError):
+            k = None
+        if k is None or k.ndim not in (2, 3):
+            raise ParameterError(f"state_gain = {state_gain!r} is not allowed: must be one array {want} for "
+                                 "every particle, or one per particle", parameter="state_gain", value=state_gain)
+        rows = [k] * p if k.ndim == 2 else list(k)
+    else:
+        rows = [np.asarray(x, dtype=float) for x in state_gain]
+    if len(rows) != p:
+        raise ParameterError(f"state_gain with {len(rows)} gains is not allowed for {p} particles: give one, or "
+                             "one per particle", parameter="state_gain", value=state_gain)
+    distinct: dict = {}
+    index = np.empty(p, dtype=int)
+    for i, k in enumerate(rows):
+        plant = plants[0 if len(plants) == 1 else i]
+        shape = (len(plant.actuators), 2 * plant.n_dof)
+        if k.shape != shape:
+            raise ParameterError(f"state_gain of shape {k.shape} is not allowed for particle {i} on model "
+                                 f"{plant.name!r}: must be (actuators, states) = {shape}", parameter="state_gain",
+                                 value=state_gain)
+        key = (k.shape, k.tobytes())
+        index[i] = distinct.setdefault(key, len(distinct))
+    gains = [None] * len(distinct)
+    for (shape, raw), j in distinct.items():
+        gains[j] = np.frombuffer(raw, dtype=float).reshape(shape)
+    return gains, index
+
+
+def _delay_free_stable(closed: np.ndarray) -> np.ndarray:
+    """The test of :func:`.closed_loop.eigenvalue_stability` on a stack of matrices: every
+    eigenvalue left of ``-tol eps |A_balanced|_1`` (a root on the axis up to rounding is
+    not asymptotically stable)."""
+    from scipy.linalg import matrix_balance
+
+    from .closed_loop import EIGENVALUE_TOLERANCE
+
+    balanced = np.stack([matrix_balance(a, permute=False)[0] for a in closed])
+    lam = np.linalg.eigvals(balanced)
+    norm = np.maximum(np.abs(balanced).sum(axis=1).max(axis=1), 1.0)
+    return lam.real.max(axis=1) < -EIGENVALUE_TOLERANCE * np.finfo(float).eps * norm
+
+
+def screen_loops(plants, gains, delays, *, state_gain=None, cache: ScreenCache | None = None) -> LoopScreen:
     """Whether each particle's delayed loop is asymptotically stable, and by which method.
 
     Parameters
@@ -197,6 +262,13 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     gains, delays : array_like, shape (P, K)
         Each particle's channel gains (N/m, N s/m for a velocity sensor) and delays (s),
         in the order of the plant's channels; the plants' own gains and delays are unused.
+    state_gain : array_like, optional
+        An instantaneous state feedback ``f = K_x X`` on the actuators beside the delayed
+        channels: one ``K_x`` of shape ``(n_actuators, 2 n_dof)`` for every particle, or one
+        per particle (shape ``(P, n_actuators, 2 n_dof)``, or a sequence of P arrays for
+        plants of different sizes); N s/m on velocities and N/m on displacements, state
+        ``X = [q'; q]``. It is folded exactly into the loop
+        (:func:`~.state_feedback.fold_state_feedback`), so every method below covers it.
     cache : ScreenCache, optional
         Kept by a caller that screens the same plants again (an optimiser's swarm);
         default one shared by the callers that give none.
@@ -204,8 +276,8 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     Returns
     -------
     LoopScreen
-        A row with a non-finite value or a negative delay is ``invalid`` (not stable),
-        never an error.
+        A row with a non-finite value (gain, delay or state gain) or a negative delay is
+        ``invalid`` (not stable), never an error.
 
     Raises
     ------
@@ -218,11 +290,22 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     >>> screen = screen_loops(load_model("quarter-car"), [[0.0], [5000.0], [-1e6]], [[0.1], [0.05], [0.2]])
     >>> screen.stable.tolist(), screen.method
     ([True, True, False], ('delay-free', 'one delay', 'one delay'))
+
+    A skyhook damper of 2000 N s/m on the body (``f = 2000 zdot_body``, pushing the body
+    down with ``-f``) beside the delayed channel:
+
+    >>> import numpy as np
+    >>> k = np.zeros((1, 4)); k[0, 0] = 2000.0
+    >>> screen_loops(load_model("quarter-car"), [[5000.0]], [[0.05]], state_gain=k).method
+    ('one delay',)
     """
     plants, g, tau = _check_batch(plants, gains, delays)
     cache = _SHARED if cache is None else cache
     p = g.shape[0]
+    feedbacks, feedback_of = _check_state_gains(plants, state_gain, p)
+    finite_feedback = np.array([bool(np.all(np.isfinite(k))) for k in feedbacks] + [True])[feedback_of]
     valid = np.all(np.isfinite(g), axis=1) & np.all(np.isfinite(tau), axis=1) & np.all(tau >= 0, axis=1)
+    valid &= finite_feedback
     active = (g != 0) & valid[:, None]
     delayed = active & (tau > 0)
     n_delayed = delayed.sum(axis=1)
@@ -234,11 +317,18 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     agree = np.full(p, -1, dtype=np.int8)
     notes = np.full(p, "", dtype=object)
     notes[~valid] = "a gain or delay is not finite, or a delay is negative"
-    rows_of = _rows_by_plant(plants, p)
-    entries = {key: cache.entry(plants[rows[0]]) for key, rows in rows_of.items()}
-    which = np.empty(p, dtype=object)
+    notes[~finite_feedback] = "a state gain is not finite"
+    rows_of = _rows_by_plant(plants, p, feedback_of)
+    entries = {}
     for key, rows in rows_of.items():
-        which[rows] = key
+        first = rows[0]
+        k = feedbacks[feedback_of[first]] if feedback_of[first] >= 0 else None
+        entries[key] = cache.entry(plants[0 if len(plants) == 1 else first],
+                                   k if k is None or np.all(np.isfinite(k)) else None)
+    which = [None] * p
+    for key, rows in rows_of.items():
+        for i in rows.tolist():
+            which[i] = key
 
     # delay-free loops: one batched eigenvalue call per state dimension
     by_size: dict = {}
@@ -250,11 +340,10 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
             by_size.setdefault(e.a.shape[0], []).append((sel, closed))
     for parts in by_size.values():
         sel = np.concatenate([s for s, _ in parts])
-        eig = np.linalg.eigvals(np.concatenate([c for _, c in parts]))
-        stable[sel] = eig.real.max(axis=1) < 0
+        stable[sel] = _delay_free_stable(np.concatenate([c for _, c in parts]))
         method[sel] = "delay-free"
 
-    # one active delayed channel: the vectorised exact test, per (plant, channel)
+    # one active delayed channel: the vectorised exact test, per (plant, feedback, channel)
     from .switching import engine_counts
 
     channel = np.argmax(delayed, axis=1)
@@ -263,9 +352,8 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
             sel = rows[one[rows] & (channel[rows] == j)]
             eng = entries[key].engine(int(j))
             method[sel] = "one delay"
-            if eng is None:      # the channel's force never reaches its sensor: the passive loop
-                closed = entries[key].a
-                stable[sel] = np.linalg.eigvals(closed).real.max() < 0
+            if eng is None:      # the channel's force never reaches its sensor: the loop without it
+                stable[sel] = _delay_free_stable(entries[key].a[None])[0]
                 continue
             n, marginal = engine_counts(eng, g[sel, j], tau[sel, j])
             stable[sel] = (n == 0) & ~marginal
@@ -278,12 +366,14 @@ def screen_loops(plants, gains, delays, *, cache: ScreenCache | None = None) -> 
     return LoopScreen(stable=stable, method=tuple(method.tolist()), agree=agree, notes=tuple(notes.tolist()))
 
 
-def _rows_by_plant(plants, p: int) -> dict:
+def _rows_by_plant(plants, p: int, feedback_of: np.ndarray) -> dict:
+    """The rows of each (plant, state gain) pair."""
     if len(plants) == 1:
-        return {id(plants[0]): np.arange(p)}
+        return {(id(plants[0]), int(f)): np.flatnonzero(feedback_of == f) for f in np.unique(feedback_of)}
     groups: dict = {}
-    for i, plant in enumerate(plants):
-        groups.setdefault(id(plant), []).append(i)
+    for i in range(p):
+        plant = plants[0 if len(plants) == 1 else i]
+        groups.setdefault((id(plant), int(feedback_of[i])), []).append(i)
     return {key: np.asarray(rows) for key, rows in groups.items()}
 
 
