@@ -80,8 +80,6 @@ def test_an_unstable_state_feedback_is_reported_and_not_simulated():
     ({"state_gain": "x"}, "state_gain"),
     ({"state_gain": "K", "force_limits": {"suspension": 100.0}}, "is not allowed together with an instantaneous "
                                                                 "feedback on actuator 'suspension'"),
-    ({"state_gain": "K", "gains": [1000.0], "delays": [0.05]}, "not allowed with check_stability=True beside the "
-                                                               "delayed channel 'suspension'"),
 ])
 def test_bad_state_feedback_is_refused(options, fragment):
     plant = quarter_car()
@@ -101,3 +99,21 @@ def test_zero_feedback_is_the_plain_run():
         plant, state_gain=np.zeros((1, 4)), road_gain=np.zeros((1, 1)), force_limits={"suspension": 50.0}))
     for name, y in plain.outputs.items():
         np.testing.assert_array_equal(zero.outputs[name], y)
+
+
+def test_a_delayed_channel_beside_a_state_feedback_is_screened_and_run_as_the_stiffer_vehicle():
+    """The screen decides the loop with both (the exact one-delay analysis of the loop with
+    the feedback folded in): the stiffer vehicle's verdict and run, stable and unstable."""
+    plant = quarter_car()
+    k_x = _gain(plant, damping=700.0, stiffness=3000.0)
+    values = plant.parameters()
+    built = plant.with_values({"c2": values["c2"] + 700.0, "k2": values["k2"] + 3000.0})
+    gains, delays = [[-2e5], [-2e5], [3000.0]], [[0.005], [0.05], [0.4]]
+    law = PlantForceLaw.from_gains(plant, state_gain=k_x)
+    with_feedback = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays, force_law=law)
+    reference = simulate_plant(built, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays)
+    assert with_feedback.stable.tolist() == reference.stable.tolist() == [True, False, True]
+    assert with_feedback.stability_method == reference.stability_method == ("one delay",) * 3
+    for name in ("body_acceleration", "suspension_deflection"):
+        scale = np.max(np.abs(reference.outputs[name]))
+        np.testing.assert_allclose(with_feedback.outputs[name], reference.outputs[name], rtol=0, atol=1e-10 * scale)

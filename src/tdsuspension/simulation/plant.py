@@ -227,27 +227,11 @@ def _force_law(force_law, force_limits) -> PlantForceLaw:
 
 
 def _feedback_verdicts(plants, feedback, gains, delays) -> tuple[np.ndarray, tuple]:
-    """The stability screen of loops with an instantaneous feedback: the eigenvalues of
-    ``A + B_x K_x + sum_j g_j b_j c_j^T`` where every active channel is delay-free; a
-    delayed channel beside the feedback is refused (no analysis covers that loop here)."""
-    stable = np.zeros(gains.shape[0], dtype=bool)
-    for i in range(gains.shape[0]):
-        c = 0 if len(plants) == 1 else i
-        case, (k_x, _, _) = plants[c], feedback[c]
-        active = gains[i] != 0.0
-        if np.any(delays[i, active] > 0.0):
-            j = int(np.flatnonzero(active & (delays[i] > 0.0))[0])
-            raise ParameterError(
-                f"force_law.state_feedback is not allowed with check_stability=True beside the delayed channel "
-                f"{case.channel_names[j]!r} (gain {gains[i, j]!r}, delay {delays[i, j]!r} s): the stability screen "
-                "does not cover that loop; screen it and pass check_stability=False")
-        m = case.matrices
-        a = np.asarray(m.A) + np.asarray(m.B_x) @ k_x
-        for j, ch in enumerate(case.channels):
-            a += gains[i, j] * np.outer(np.asarray(m.B_x)[:, case.actuator_names.index(ch.actuator)],
-                                        np.asarray(m.sensors)[j])
-        stable[i] = bool(np.max(np.linalg.eigvals(a).real) < 0.0)
-    return stable, ("delay-free",) * gains.shape[0]
+    """The stability screen of loops with an instantaneous feedback ``f = K_x X`` beside the
+    delayed channels (:func:`tdsuspension.stability.screen_loops` with its ``state_gain``)."""
+    state_gain = feedback[0][0] if len(plants) == 1 else [k_x for k_x, _, _ in feedback]
+    screen = screen_loops(plants, gains, delays, state_gain=state_gain)
+    return screen.stable, screen.method
 
 
 def _equilibrium(loop: LinearLoop, gains: np.ndarray, limits: np.ndarray, height: float,

@@ -108,7 +108,7 @@ class _PlantEntry:
         self.a = np.asarray(m.A, dtype=float)
         columns = [plant.actuator_names.index(c.actuator) for c in plant.channels]
         self.b = np.asarray(m.B_x, dtype=float)[:, columns]          # (2n, K)
-        self.c = np.asarray(m.sensors, dtype=float).reshape(len(columns), -1)   # (K, 2n)
+        self.c = np.asarray(m.sensors, dtype=float).reshape(len(columns), self.a.shape[0])   # (K, 2n)
         self.engines: dict = {}
         self.equal: OrderedDict = OrderedDict()
         self.rows: OrderedDict = OrderedDict()
@@ -346,7 +346,7 @@ def screen_loops(plants, gains, delays, *, state_gain=None, cache: ScreenCache |
     # one active delayed channel: the vectorised exact test, per (plant, feedback, channel)
     from .switching import engine_counts
 
-    channel = np.argmax(delayed, axis=1)
+    channel = np.argmax(delayed, axis=1) if g.shape[1] else np.zeros(p, dtype=int)
     for key, rows in rows_of.items():
         for j in np.unique(channel[rows[one[rows]]]):
             sel = rows[one[rows] & (channel[rows] == j)]
