@@ -138,3 +138,40 @@ def test_the_stability_method_is_public_and_names_the_analysis():
     assert stability_method(half) == "several delays"
     assert stability_method(half.with_channel("rear", delay=0.02)) == "equal delays"
     assert set(METHODS) == {"one delay", "equal delays", "several delays"}
+
+
+def test_plant_stability_decides_a_state_feedback_beside_every_delayed_channel():
+    """A law with a skyhook per actuator and both delayed channels of the half car (equal
+    and distinct delays, and a row where only the second channel is delayed): the verdict
+    against the argument principle on the loop written out here."""
+    import dataclasses
+
+    from tdsuspension.controllers import PlantStateFeedback
+    from tdsuspension.stability import ChannelSystem, argument_principle_count
+
+    @dataclasses.dataclass(frozen=True, kw_only=True)
+    class SkyhookBesideChannels(PlantStateFeedback):
+        channel_gains: tuple = ()
+        channel_delays: tuple = ()
+
+        def closed_loop_plant(self, plant):
+            return plant.with_channels(gains=self.channel_gains, delays=self.channel_delays)
+
+    plant = load_model("half-car")
+    k_x, _ = Skyhook(c_sky=2500.0).plant_gains(plant)
+    m = plant.matrices
+    n = plant.n_dof
+    sensors = np.asarray(m.sensors)
+    verdicts = []
+    for gains, delays in (([3e4, -2e4], [0.05, 0.05]), ([-1e5, -1e5], [0.06, 0.06]), ([2e4, 1e4], [0.03, 0.07]),
+                          ([-1.5e5, 4e4], [0.1, 0.02]), ([0.0, -2e5], [0.0, 0.02]), ([0.0, 1e5], [0.0, 0.12])):
+        law = SkyhookBesideChannels(gain=k_x, channel_gains=tuple(gains), channel_delays=tuple(delays))
+        verdict = law.plant_stability(plant)
+        system = ChannelSystem(M=np.asarray(m.M), C=m.C - m.B @ k_x[:, :n], K=m.K - m.B @ k_x[:, n:],
+                               b=m.B.T.copy(), d=sensors[:, n:], v=sensors[:, :n], gains=np.array(gains),
+                               delays=np.array(delays), names=plant.channel_names)
+        count = argument_principle_count(system).count
+        assert count is not None and verdict.stable == (count == 0), (gains, delays, count, verdict.method)
+        assert "delays" in verdict.method or "one delay" in verdict.method
+        verdicts.append(verdict.stable)
+    assert any(verdicts) and not all(verdicts)

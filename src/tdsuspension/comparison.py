@@ -460,11 +460,12 @@ def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:
     spectral rightmost roots, which the notes on the window and the step read."""
     from .controllers.laws import _upper_half
     from .stability.plant_stability import METHODS, analyze_plant_stability
+    from .stability.state_feedback import fold_state_feedback
 
     loop = controller.closed_loop_plant(plant)
     if controller.semi_active or not any(c.gain != 0 and c.delay > 0 for c in loop.channels):
         return controller.plant_stability(plant)
-    verdict = analyze_plant_stability(loop)
+    verdict = analyze_plant_stability(fold_state_feedback(loop, controller.plant_gains(plant)[0]))
     return ClosedLoopStability(
         controller=controller.name, stable=bool(verdict.stable),
         method=f"{verdict.method}: {METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",

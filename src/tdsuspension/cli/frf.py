@@ -128,8 +128,7 @@ def _vehicle(args, omega):
             result["peaks_by_track"][track] = alone.to_dict()["peaks"]
             lines += _peak_lines(f"{track} track alone:", alone, {})
     if active:
-        from ..stability.characteristic import plant_quasi_polynomial
-        from ..stability.switching import analyze_quasi_polynomial
+        from ..stability import screen_loops
 
         passive_plant = dataclasses.replace(plant, channels=tuple(
             dataclasses.replace(c, gain=0.0) for c in plant.channels))
@@ -137,16 +136,12 @@ def _vehicle(args, omega):
         curves.insert(0, ("passive", passive))
         result["passive_peaks"] = passive.to_dict()["peaks"]
         lines += _peak_lines("passive:", passive, {})
+        verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]]
+                               ).verdict(0)
+        result["stable"] = verdict.stable
         if len(active) == 1:
-            channel = active[0]
-            analysis = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=channel.name))
-            result["stable"] = bool(analysis.is_stable(channel.delay))
-            lines.append(_stability_line(channel.delay, result["stable"]))
+            lines.append(_stability_line(active[0].delay, result["stable"]))
         else:
-            from ..stability import analyze_plant_stability
-
-            verdict = analyze_plant_stability(plant)
-            result["stable"] = bool(verdict.stable)
             result["stability_method"] = verdict.method
             if verdict.note:
                 result["stability_note"] = verdict.note

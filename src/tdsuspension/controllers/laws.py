@@ -457,33 +457,31 @@ class Controller:
                                        track=track, state_gain=k_x, road_gain=k_r)
 
     def plant_stability(self, plant) -> ClosedLoopStability:
-        """The closed loop on any plant: eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j c_j^T``
-        without delay, the exact one-delay analysis with one (semi-active: passivity)."""
+        """The closed loop on any plant, decided by the stability screen
+        (:func:`tdsuspension.stability.screen_loops`, with ``K_x`` folded into the loop):
+        eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j c_j^T`` without delay, the exact
+        one-delay or common-delay analysis, or the spectral method checked by the argument
+        principle over every delayed channel; the semi-active device by passivity."""
+        from ..stability.screen import SCREEN_METHODS, screen_loops
+        from ..stability.state_feedback import fold_state_feedback
+
         k_x, _ = self.plant_gains(plant)
         loop = self.closed_loop_plant(plant)
-        m = loop.matrices
-        delayed = [c for c in loop.channels if c.gain != 0 and c.delay > 0]
         if self.semi_active:
-            passive = _eigen_stability(self.name, np.array(m.A), "passivity")
+            passive = _eigen_stability(self.name, np.array(loop.matrices.A), "passivity")
             return dataclasses.replace(passive, method="passivity (dissipative device; the passive "
                                                        "eigenvalues are shown)")
-        if delayed:
-            if np.any(k_x):
-                raise ParameterError(f"controller {self.name!r} is not allowed: a delayed channel together "
-                                     "with an instantaneous state feedback is not supported by the "
-                                     "stability analysis")
-            from ..stability.characteristic import plant_quasi_polynomial
-            from ..stability.switching import analyze_quasi_polynomial
-
-            channel = delayed[0]
-            analysis = analyze_quasi_polynomial(plant_quasi_polynomial(loop, channel=channel.name))
-            return ClosedLoopStability(
-                controller=self.name, stable=bool(analysis.is_stable(channel.delay)),
-                method="delay stability switches (exact; tdsuspension.stability)",
-                spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex),
-                classification=analysis.classification)
-        a = np.array(m.A) + np.array(m.B_x) @ k_x + sum(np.array(a_j) for a_j in loop.delayed_matrices())
-        return _eigen_stability(self.name, a, "eigenvalues of A + B_x K_x")
+        verdict = screen_loops(loop, [[c.gain for c in loop.channels]], [[c.delay for c in loop.channels]],
+                               state_gain=k_x).verdict(0)
+        if verdict.method == "delay-free":
+            folded = fold_state_feedback(loop, k_x)
+            a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
+            shown = _eigen_stability(self.name, a, "eigenvalues of A + B_x K_x")
+            return dataclasses.replace(shown, stable=verdict.stable)
+        return ClosedLoopStability(
+            controller=self.name, stable=verdict.stable,
+            method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability)",
+            spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex), note=verdict.note)
 
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
