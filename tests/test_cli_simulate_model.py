@@ -1,5 +1,9 @@
-"""simulate --model: any vehicle through simulate_plant, outputs by the model's names."""
+"""simulate --model: any vehicle through simulate_plant, outputs by the model's names; the
+paper's preset with every controller against the paper's own simulator (the default path)."""
 
+import re
+
+import numpy as np
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli, run_json
@@ -39,7 +43,10 @@ def test_several_channels_by_name_and_an_unstable_loop_refused(tmp_path):
 
 @pytest.mark.parametrize("args, words", [
     (("--sensor", "wheel_velocity"), ("--sensor", "paper's model")),
-    (("--controller", "lqr"), ("--controller lqr", "passive or delay")),
+    (("--controller", "skyhook-semiactive"), ("--controller skyhook-semiactive", "dissipative-only")),
+    (("--controller", "backstepping"), ("--controller backstepping", "derived for the paper's")),
+    (("--controller", "lqr", "--force-limit", "500"), ("--force-limit", "--controller lqr", "state feedback")),
+    (("--controller", "skyhook", "--channel", "front:g=1,tau=0.1"), ("--channel", "--controller skyhook")),
     (("--controller", "delay", "--g", "1"), ("--g/--tau", "2 delayed channels")),
     (("--channel", "front:g=1,tau=0.1"), ("--channel", "--controller passive")),
     (("--controller", "delay", "--channel", "front:g=1,tau=0.0001"), ("tau = 0.0001", "at least the step")),
@@ -47,3 +54,90 @@ def test_several_channels_by_name_and_an_unstable_loop_refused(tmp_path):
 def test_refusals_name_the_option(args, words):
     proc = run_cli("simulate", "--model", "half-car", "--road", "random", "--duration", "3", *args)
     assert_one_line_error(proc, *words)
+
+
+def _table(text: str) -> dict[str, tuple[float, ...]]:
+    """The rows ``name  RMS  peak [passive RMS]`` of a simulate text table."""
+    rows = {}
+    for line in text.splitlines():
+        m = re.fullmatch(r"\s+([a-z_]+)((?:\s+[-+0-9.e]+){2,3})", line)
+        if m:
+            rows[m.group(1)] = tuple(float(x) for x in m.group(2).split())
+    return rows
+
+
+@pytest.mark.parametrize("road", ["harmonic", "random"])
+@pytest.mark.parametrize("controller", ["passive", "delay", "skyhook", "lqr", "backstepping"])
+def test_each_controller_on_the_papers_preset_equals_the_papers_simulator(controller, road):
+    """The same gains (the paper's optimum for the delayed feedback, the tuned skyhook and
+    backstepping, the LQR from the road's objective) on the generic kernel: the RMS and
+    peaks of the four ride quantities and the passive reference, in the JSON and the table."""
+    options = ("simulate", "--road", road, "--controller", controller, "--duration", "4", "--settle", "1")
+    paper = run_json(*options)
+    plant = run_json(*options, "--model", "seat-quarter-car")
+    assert plant["stable"] is True and plant["bounded"] is True
+    assert plant["stability_method"] == ("one delay" if controller == "delay" else "delay-free")
+    for name in PAPER:
+        for key in ("rms", "peak"):
+            assert plant[key][name] == pytest.approx(paper[key][name], rel=1e-10, abs=0), (key, name)
+        if controller != "passive":
+            assert plant["passive"]["rms"][name] == pytest.approx(paper["passive"]["rms"][name], rel=1e-10, abs=0)
+    if controller != "passive":       # an active law: the actuator works, unlike the passive run
+        assert plant["rms"]["actuator_force"] > 0 and plant["passive"]["rms"]["actuator_force"] == 0
+    text_paper, text_plant = _table(run_cli(*options).stdout), _table(run_cli(*options, "--model",
+                                                                              "seat-quarter-car").stdout)
+    assert all(text_plant[name] == text_paper[name] for name in PAPER), (text_plant, text_paper)
+    assert len(text_paper[PAPER[0]]) == (2 if controller == "passive" else 3)
+
+
+def _profile(tmp_path, start: float):
+    t = np.arange(0.0, 6.0 + 1e-9, 0.005)
+    r = start + 0.02 * np.sin(2 * np.pi * 1.3 * t) + 0.01 * np.sin(2 * np.pi * 3.1 * t + 0.4)
+    path = tmp_path / "profile.csv"
+    np.savetxt(path, np.column_stack([t, r]), delimiter=",", header="time,displacement", comments="")
+    return path
+
+
+@pytest.mark.parametrize("controller", ["passive", "delay", "lqr"])
+def test_a_measured_profile_starts_in_static_equilibrium_on_its_first_sample(controller, tmp_path):
+    """A profile starting 3 cm up: the paper's simulator starts at rest in equilibrium there;
+    the plant's run from the same equilibrium gives its RMS, and its history equals the run
+    on the profile lowered to start at 0 (the vehicle's state shifts by its static response)."""
+    gains = ("--g", "18815", "--tau", "0.868") if controller == "delay" else ()
+    options = ("simulate", "--road", "file", "--controller", controller, "--duration", "5", *gains)
+    raised, level = _profile(tmp_path, 0.03), None
+    paper = run_json(*options, "--file", str(raised))
+    plant = run_json(*options, "--file", str(raised), "--model", "seat-quarter-car")
+    for name in PAPER:
+        assert plant["rms"][name] == pytest.approx(paper["rms"][name], rel=1e-10, abs=0), name
+    # on the half car: the raised profile's accelerations and deflections are the lowered one's
+    level = tmp_path / "level"
+    level.mkdir()
+    lowered = _profile(level, 0.0)
+    half = ("simulate", "--model", "half-car", "--road", "file", "--controller",
+            "passive" if controller == "delay" else controller, "--duration", "5")
+    up = run_json(*half, "--file", str(raised))
+    down = run_json(*half, "--file", str(lowered))
+    for name in ("body_acceleration", "body_pitch_acceleration", "front_suspension_deflection",
+                 "rear_tire_dynamic_load"):
+        assert up["rms"][name] == pytest.approx(down["rms"][name], rel=1e-9), name
+
+
+def test_the_figure_shows_the_models_outputs_and_no_input_is_overwritten(tmp_path):
+    model = tmp_path / "half.toml"
+    model.write_text(run_cli("models", "--export", "half-car").stdout)
+    before = model.read_text()
+    figure = tmp_path / "half.png"
+    out = run_json("simulate", "--model", str(model), "--road", "random", "--duration", "3", "--controller",
+                   "skyhook", "--plot", str(figure))
+    assert out["plot"] == str(figure) and figure.stat().st_size > 10_000
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    proc = run_cli("simulate", "--model", str(model), "--road", "random", "--duration", "3", "--controller",
+                   "lqr", "--plot", str(tmp_path / "half.toml"))
+    assert proc.returncode == 2 and model.read_text() == before
+    profile = _profile(tmp_path, 0.0)
+    written = profile.read_bytes()
+    proc = run_cli("simulate", "--model", "half-car", "--road", "file", "--file", str(profile), "--duration", "2",
+                   "--csv", str(profile))
+    assert_one_line_error(proc, "--csv", "overwrite the input")
+    assert profile.read_bytes() == written

@@ -473,6 +473,14 @@ def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:
         classification=getattr(verdict.exact, "classification", None), note=verdict.note)
 
 
+def output_units(plant) -> dict[str, str]:
+    """The unit of each named output of `plant` (rad/s^2 for a body's pitch or roll
+    acceleration)."""
+    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
+    return {o.name: ("rad/s^2" if o.quantity == "acceleration" and o.of in rotations else QUANTITY_UNITS[o.quantity])
+            for o in plant.outputs}
+
+
 def _plant_metrics(result, quantities, *, settle: float):
     """:class:`~tdsuspension.metrics.RideMetrics` of a one-particle plant run over
     ``settle <= t <= duration`` (the window of :func:`~tdsuspension.metrics.ride_metrics`)."""
@@ -537,9 +545,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
                                                      option_names=option_names)
     quantities = tuple(plant.objective.to_dict())
     forces = tuple(o.name for o in plant.outputs if o.quantity == "actuator_force")
-    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
-    units = {o.name: ("rad/s^2" if o.quantity == "acceleration" and o.of in rotations else QUANTITY_UNITS[o.quantity])
-             for o in plant.outputs}
+    units = output_units(plant)
     speed = getattr(road, "speed", None)
     gains = {}
     for name, ctrl in named.items():

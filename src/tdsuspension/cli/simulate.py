@@ -197,51 +197,109 @@ _PAPER_ONLY = {"params": ("--params", None), "sensor": ("--sensor", None), "actu
                "z_max": ("--z-max", None)}
 
 
+def _plant_controller(args, plant, scenario: str, road, optimum):
+    """(controller, plant with its channels set) of a ``--model`` run: the delayed feedback on
+    the model's channels (the paper's optimum on its preset and roads when no gain is given),
+    or a state-feedback law with the gains ``compare --model`` uses."""
+    import math
+
+    from ..controllers import controller_for
+    from ..models import DEFAULT_MODEL
+    from .compare import _paper_vehicle
+
+    name = args.controller
+    paper = plant.name == DEFAULT_MODEL
+    given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
+    if name == "backstepping" and not paper:
+        raise ParameterError(f"--controller backstepping is not allowed with --model {args.model}: it is derived "
+                             f"for the paper's {DEFAULT_MODEL} model only")
+    if name == "passive":
+        for channel in plant.channel_names:
+            plant = plant.with_channel(channel, gain=0.0)
+        return controller_for("passive"), plant
+    if name == "delay":
+        if paper and not given and optimum is not None:
+            plant = plant.with_channel(plant.channel_names[0], gain=optimum[0], delay=optimum[1])
+        return None, plant
+    limit = math.inf if args.force_limit is None else args.force_limit
+    controller = controller_for(name, scenario=scenario, model=_paper_vehicle(plant) if paper else None, road=road,
+                                force_limit=limit)
+    return controller, controller.closed_loop_plant(plant)
+
+
+def _check_plant_controller_options(args) -> None:
+    """The ``--model`` refusals that need no model: options of another controller."""
+    name = args.controller
+    given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
+    if name == "skyhook-semiactive":
+        raise ParameterError("--controller skyhook-semiactive is not allowed with --model or --channel: the plant "
+                             "simulator has no dissipative-only device; use skyhook")
+    if name == "passive" and given:
+        raise ParameterError(f"{given[0]} is not allowed with --controller passive: use --controller delay")
+    if name == "passive" and args.force_limit is not None:
+        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
+    if name not in ("passive", "delay"):
+        if given:
+            raise ParameterError(f"{given[0]} is not allowed with --controller {name}: it belongs to --controller "
+                                 "delay")
+        if args.force_limit is not None:
+            raise ParameterError(f"--force-limit is not allowed with --controller {name} and --model: the plant "
+                                 "simulator saturates the delayed channels' forces only, not a state feedback")
+
+
+def _plant_history(args, plant, road):
+    """At rest, or on a measured profile in static equilibrium on its first sample (the
+    profile holds its first value before its start, so every contact, each at its own
+    wheelbase delay, starts on that height)."""
+    from ..simulation import PlantHistory
+
+    if args.road != "file":
+        return None
+    height = float(road.displacement(0.0))
+    return None if height == 0.0 else PlantHistory.equilibrium(road_height=height)
+
+
 def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
+    from ..comparison import output_units
     from ..models import DEFAULT_MODEL
-    from ..simulation import simulate_plant
+    from ..simulation import PlantForceLaw, simulate_plant
     from ._model import plant_from_args
 
     for dest, (option, default) in _PAPER_ONLY.items():
         if getattr(args, dest, None) != default:
             raise ParameterError(f"{option} is not allowed with --model or --channel: it belongs to the paper's "
                                  "model (a model file gives the whole vehicle, its channels and outputs)")
-    if args.controller not in ("passive", "delay"):
-        raise ParameterError(f"--controller {args.controller} is not allowed with --model or --channel: "
-                             "the comparison controllers are tuned for the paper's model; use passive or delay")
-    given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
-    if args.controller == "passive" and given:
-        raise ParameterError(f"{given[0]} is not allowed with --controller passive: use --controller delay")
-    if args.controller == "passive" and args.force_limit is not None:
-        raise ParameterError("--force-limit is not allowed with --controller passive: it has no actuator")
-    if args.plot:
-        raise ParameterError("--plot is not allowed with --model or --channel (the figure shows the paper's "
-                             "four outputs); use --csv")
-    if args.road == "file":
-        raise ParameterError("--road file is not allowed with --model or --channel: a model other than the "
-                             "paper's starts at rest, not in equilibrium on a measured profile's first sample")
-    road, scenario, duration, settle, _, dt, notes = _run_window(args)
+    _check_plant_controller_options(args)
+    road, scenario, duration, settle, optimum, dt, notes = _run_window(args)
     if args.model is None:
         args.model = DEFAULT_MODEL
-    plant = plant_from_args(args)
-    if args.controller == "passive":
-        for name in plant.channel_names:
-            plant = plant.with_channel(name, gain=0.0)
+    controller, plant = _plant_controller(args, plant_from_args(args), scenario, road, optimum)
     for c in plant.channels:
         if c.gain != 0.0 and c.delay < dt:
             raise ParameterError(f"channel {c.name!r}: tau = {c.delay!r} s is not allowed with a nonzero gain "
                                  f"and --dt {dt!r}: must be at least the step")
     limits = None if args.force_limit is None else {c.name: args.force_limit for c in plant.channels}
+    law = None
+    if controller is not None and args.controller != "passive":
+        k_x, k_r = controller.plant_gains(plant)
+        law = PlantForceLaw.from_gains(plant, state_gain=k_x, road_gain=k_r)
+    history = _plant_history(args, plant, road)
     result = simulate_plant(plant, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
-                            force_limits=limits)
+                            force_limits=None if law is not None else limits, force_law=law, history=history)
     head = {"model": plant.name, "controller": args.controller,
             "channels": [{"name": c.name, "g": c.gain, "tau": c.delay, "gain_unit": c.gain_unit}
                          for c in plant.channels],
             "force_limit": args.force_limit, "scenario": scenario, "road": road.to_dict(),
             "stability_method": result.stability_method[0], "duration": duration, "dt": dt, "hold": args.hold}
-    text = [f"model: {plant.name}; road: {scenario}; controller: {args.controller}"]
-    text += [f"  channel {c.name}: g = {c.gain:g} {c.gain_unit}, tau = {c.delay:g} s" for c in plant.channels]
+    if controller is not None and args.controller != "passive":
+        head["controller_parameters"] = controller.parameters()
+    title = f"model: {plant.name}; road: {scenario}; controller: {args.controller}"
+    if controller is not None and controller.describe():
+        title += f" ({controller.describe()})"
+    text = [title]
+    text += [f"  channel {c.name}: g = {c.gain:g} {c.gain_unit}, tau = {c.delay:g} s" for c in plant.channels
+             if c.gain != 0.0 or args.controller == "delay"]
     if not result.stable[0]:
         out = {"stable": False, "simulated": False, "bounded": None, "rms": None, "peak": None, **head,
                "diverged_at": None}
@@ -254,14 +312,25 @@ def _plant_run(args) -> int:
     peak = {n: float(np.max(np.abs(y[0, window]))) for n, y in result.outputs.items()}
     out = {"stable": True, "simulated": True, "bounded": bounded, "rms": rms, "peak": peak, **head,
            "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes}
+    curves = [(args.controller, result)]
+    passive_rms = None
+    if args.controller != "passive":
+        open_loop = plant.with_channels(gains=np.zeros(len(plant.channels)))
+        passive = simulate_plant(open_loop, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
+                                 history=_plant_history(args, open_loop, road))
+        passive_rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in passive.outputs.items()}
+        out["passive"] = {"rms": passive_rms,
+                          "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()}}
+        curves.insert(0, ("passive", passive))
     text.append(f"simulated {duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
                 f"[{settle:g}, {duration:g}] s")
     text += ["note: " + n for n in notes]
     if not bounded:
         text.append(f"the closed loop DIVERGED at t = {result.diverged_at[0]:.4g} s (numerical safety net)")
     else:
-        text.append(f"  {'output':<28}{'RMS':>12}{'peak':>12}")
-        text += [f"  {n:<28}{rms[n]:>12.5g}{peak[n]:>12.5g}" for n in rms]
+        text.append(f"  {'output':<28}{'RMS':>12}{'peak':>12}" + ("   passive RMS" if passive_rms else ""))
+        text += [f"  {n:<28}{rms[n]:>12.5g}{peak[n]:>12.5g}" + (f"{passive_rms[n]:>14.5g}" if passive_rms else "")
+                 for n in rms]
     if args.csv:
         names = list(result.outputs)
         data = np.column_stack([result.time] + [result.outputs[n][0] for n in names])
@@ -271,6 +340,14 @@ def _plant_run(args) -> int:
             raise ParameterError(f"--csv = {args.csv!r} is not allowed: cannot write the file ({exc.strerror})") from None
         out["csv"] = args.csv
         text.append(f"time histories written to {args.csv}")
+    if args.plot:
+        from ..plotting import plot_plant_time_histories
+
+        shown = tuple(plant.objective.to_dict()) + tuple(o.name for o in plant.outputs
+                                                         if o.quantity == "actuator_force")
+        plot_plant_time_histories(curves, outputs=shown, units=output_units(plant), path=args.plot, title=title)
+        out["plot"] = args.plot
+        text.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(text))
     return 0 if bounded else 1
 

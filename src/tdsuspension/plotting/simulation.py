@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+
+import numpy as np
 
 from ._base import COLORS, new_figure, save_figure, styled
 
-__all__ = ["plot_time_histories"]
+__all__ = ["plot_time_histories", "plot_plant_time_histories"]
 
 _PANELS = {
     "passenger_acceleration": ("(a) passenger vertical acceleration", "m/s$^2$"),
@@ -78,6 +80,60 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
     if labels:
         fig.legend(handles, labels, loc="outside lower center",
                    ncols=min(len(labels), legend_columns), fontsize=8)
+    if path is not None:
+        save_figure(fig, path)
+    return fig, axes[:n]
+
+
+@styled
+def plot_plant_time_histories(curves: Sequence[tuple], *, outputs: Sequence[str], path=None,
+                              units: Mapping[str, str] | None = None, title: str = "", legend_columns: int = 3):
+    """Time histories of a plant's named outputs, one panel each (two columns).
+
+    Parameters
+    ----------
+    curves : sequence of (label, PlantSimulationResult) or (label, result, particle)
+        One line per entry (e.g. passive and the controller); a diverged run is drawn up
+        to its divergence.
+    outputs : sequence of str
+        Output names of the plant (each present in every result).
+    path : str or Path, optional
+        Where to save the figure.
+    units : mapping of str to str, optional
+        Unit of each output for its axis label.
+    title : str
+        Figure title.
+    legend_columns : int
+        Columns of the legend below the panels.
+
+    Returns
+    -------
+    (Figure, ndarray of Axes)
+    """
+    units = dict(units or {})
+    n = len(outputs)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig = new_figure(7.4, 1.9 * rows + (0.9 if title else 0.5))
+    axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
+    for ax, name in zip(axes, outputs):
+        for k, entry in enumerate(curves):
+            label, result = entry[0], entry[1]
+            particle = entry[2] if len(entry) > 2 else 0
+            keep = result.time <= result.diverged_at[particle]
+            ax.plot(result.time[keep], np.asarray(result.outputs[name][particle])[keep], color=COLORS[k % len(COLORS)],
+                    lw=1.0, label=label)
+        ax.set_title(name.replace("_", " "), fontsize=9, loc="left")
+        ax.set_ylabel(units.get(name, "").replace("^2", "$^2$"))
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[max(0, n - cols):n]:
+        ax.set_xlabel("time t (s)")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if labels:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), legend_columns), fontsize=8)
     if path is not None:
         save_figure(fig, path)
     return fig, axes[:n]
