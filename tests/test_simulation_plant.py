@@ -397,15 +397,26 @@ def test_force_law_from_controller_gains_is_the_named_law():
     ({"force_law": PlantForceLaw(force_limits={"rear": 10.0}), "force_limits": {"rear": 5.0}},
      "force_limits = .* must not be given with force_law"),
     ({"force_limits": {"middle": 5.0}}, r"force_limits\['middle'\] = 5.0 is not allowed: the channels are front, rear"),
-    ({"gains": [4000.0, 0.0], "delays": [0.1, 0.0],
-      "force_law": PlantForceLaw(state_feedback={"rear": {"body_velocity": 1.0}})},
-     "check_stability=True beside the delayed channel 'front'"),
 ])
 def test_bad_history_or_force_law_is_refused_in_one_line(kwargs, words):
     options = {"road": ROAD, "duration": 0.2, "speed": SPEED, **kwargs}
     with pytest.raises(ParameterError, match=words) as info:
         simulate_plant(half_car(), **options)
     assert "\n" not in str(info.value)
+
+
+def test_a_delayed_channel_beside_a_state_feedback_is_decided_by_the_exact_one_delay_screen():
+    """The loop the simulator refused before it could be screened: its verdict is the
+    screen's with the feedback folded in, stable and unstable."""
+    from tdsuspension.stability import screen_loops
+
+    plant = half_car()
+    law = PlantForceLaw(state_feedback={"rear": {"body_velocity": 1500.0}})
+    gains, delays = [[4000.0, 0.0], [-1e5, 0.0]], [[0.1, 0.0], [0.3, 0.0]]
+    result = simulate_plant(plant, ROAD, duration=0.2, speed=SPEED, gains=gains, delays=delays, force_law=law)
+    expected = screen_loops(plant, gains, delays, state_gain=law.gains(plant)[0])
+    assert result.stability_method == expected.method == ("one delay", "one delay")
+    assert result.stable.tolist() == expected.stable.tolist() == [True, False]
 
 
 @pytest.mark.parametrize("make, words", [
