@@ -56,7 +56,10 @@ def register(subparsers) -> None:
     ctl.add_argument("--model", default=None, metavar="NAME|FILE.toml",
                      help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file (default: the "
                           "paper's model with its options); --g/--tau set its only delayed channel, "
-                          "--channel each one, --set its named parameters; its outputs by name")
+                          "--channel each one, --set its named parameters; its outputs by name; "
+                          "controllers passive, delay, skyhook and lqr (skyhook and lqr per actuator of "
+                          "its delayed channels, the gains of 'compare --model'), backstepping on the "
+                          "paper's preset only")
     add_channel_option(ctl)
     road = p.add_argument_group("road")
     road.add_argument("--road", required=True, choices=ROADS, help="road input")
