@@ -170,3 +170,17 @@ def test_a_row_whose_state_gain_is_not_finite_is_invalid_not_raised():
     screen = screen_loops(plant, [[1000.0], [1000.0]], [[0.1], [0.1]], state_gain=k)
     assert screen.method == ("one delay", "invalid") and not screen.stable[1]
     assert "state gain" in screen.verdict(1).note
+
+
+def test_a_delay_free_root_on_the_axis_up_to_rounding_is_not_stable():
+    """A quarter car damped by 1e-9 N s/m: its roots' real parts (about -1e-11 1/s) are
+    rounding beside |A| ~ 5e3 1/s. The screen gives eigenvalue_stability's verdict (the
+    controllers' test before a run), not the sign of a rounded real part."""
+    plant = load_model("quarter-car").with_values({"c2": 1e-9})
+    a = np.asarray(plant.matrices.A)
+    assert -1e-9 < np.linalg.eigvals(a).real.max() < 0
+    screen = screen_loops(plant, [[0.0], [0.0]], [[0.0], [0.1]])
+    assert screen.stable.tolist() == [False, False] == [eigenvalue_stability(a).stable] * 2
+    assert screen.method == ("delay-free", "delay-free")
+    damped = load_model("quarter-car")
+    assert screen_loops(damped, [[0.0]], [[0.0]]).stable.tolist() == [eigenvalue_stability(damped.matrices.A).stable]

@@ -20,7 +20,8 @@ _OPTION_NAMES = {"duration": "--duration", "settle": "--settle", "start": "--sta
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate", help="time simulation on a road with ride metrics (Figure 6)",
-        description="Simulate the seat-body-wheel model on a road with the paper's linear "
+        description="Simulate a vehicle (the paper's seat-body-wheel model, or any --model) on a road "
+                    "with the paper's linear "
                     "function equivalent excitation (first-order hold, exact matrix "
                     "exponential, delayed signal interpolated from the stored history; "
                     "--hold cubic for a fourth-order cubic Hermite hold). "

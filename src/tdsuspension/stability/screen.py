@@ -240,15 +240,19 @@ def _check_state_gains(plants, state_gain, p: int):
 def _delay_free_stable(closed: np.ndarray) -> np.ndarray:
     """The test of :func:`.closed_loop.eigenvalue_stability` on a stack of matrices: every
     eigenvalue left of ``-tol eps |A_balanced|_1`` (a root on the axis up to rounding is
-    not asymptotically stable)."""
-    from scipy.linalg import matrix_balance
+    not asymptotically stable).
 
-    from .closed_loop import EIGENVALUE_TOLERANCE
+    The eigenvalues of the whole stack come from one call; the balanced norm, which costs a
+    call per matrix, is formed only for the matrices whose rightmost eigenvalue lies within
+    a thousand times the tolerance of the axis (for the others the sign decides)."""
+    from .closed_loop import EIGENVALUE_TOLERANCE, eigenvalue_stability
 
-    balanced = np.stack([matrix_balance(a, permute=False)[0] for a in closed])
-    lam = np.linalg.eigvals(balanced)
-    norm = np.maximum(np.abs(balanced).sum(axis=1).max(axis=1), 1.0)
-    return lam.real.max(axis=1) < -EIGENVALUE_TOLERANCE * np.finfo(float).eps * norm
+    rightmost = np.linalg.eigvals(closed).real.max(axis=1)
+    margin = 1e3 * EIGENVALUE_TOLERANCE * np.finfo(float).eps * np.maximum(np.abs(closed).sum(axis=1).max(axis=1), 1.0)
+    stable = rightmost < 0
+    for i in np.flatnonzero(np.abs(rightmost) <= margin):
+        stable[i] = eigenvalue_stability(closed[i]).stable
+    return stable
 
 
 def screen_loops(plants, gains, delays, *, state_gain=None, cache: ScreenCache | None = None) -> LoopScreen:
