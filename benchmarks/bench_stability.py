@@ -174,6 +174,38 @@ def _plant_screen(rng) -> None:
         n = particles * calls
         print(f"  {label:>14} {screen:10.3f} s {n / screen:12.0f} {per * 1e3:16.1f} ms {1 / per:12.1f} "
               f"{per * n / screen:6.0f}x" + ("" if agree else "   VERDICTS DIFFER"))
+    _feedback_screen(plant, swarms, rng)
+
+
+def _feedback_screen(plant, swarms, rng) -> None:
+    """The same batch beside a skyhook per actuator (folded into the loop: one exact engine
+    of the loop with the feedback, built once) against one exact analysis of the folded
+    loop per particle."""
+    from tdsuspension.controllers import Skyhook
+    from tdsuspension.stability import analyze_quasi_polynomial, screen_loops
+    from tdsuspension.stability.characteristic import plant_characteristic
+    from tdsuspension.stability.screen import ScreenCache
+    from tdsuspension.stability.state_feedback import fold_state_feedback
+
+    k_x, _ = Skyhook(c_sky=2500.0).plant_gains(plant)
+    (gains, delays), = swarms
+    cache = ScreenCache()
+    t0 = time.perf_counter()
+    first = screen_loops(plant, gains, delays, state_gain=k_x, cache=cache).stable
+    cold = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    again = screen_loops(plant, gains, delays, state_gain=k_x, cache=cache).stable
+    warm = time.perf_counter() - t0
+    exact = plant_characteristic(fold_state_feedback(plant, k_x), channel="front")
+    picks = rng.choice(gains.shape[0], 40, replace=False)
+    t0 = time.perf_counter()
+    agree = all(bool(analyze_quasi_polynomial(exact.at_gain(float(gains[i, 0]))).is_stable(delays[i, 0])) == first[i]
+                for i in picks)
+    per = (time.perf_counter() - t0) / picks.size
+    n = gains.shape[0]
+    print(f"  beside a skyhook (state gain folded in), {n} particles: first call {cold:.3f} s (the folded loop's "
+          f"engine built), again {warm:.3f} s ({n / warm:.0f} particles/s); one exact analysis {per * 1e3:.1f} ms "
+          f"per particle: {per * n / warm:.0f}x" + ("" if agree and (first == again).all() else "   VERDICTS DIFFER"))
 
 
 if __name__ == "__main__":
