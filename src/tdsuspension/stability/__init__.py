@@ -14,7 +14,8 @@
 - :mod:`.plant_stability`: the verdict on any plant's loop (:func:`analyze_plant_stability`);
 - :mod:`.screen`: one stability screen for batches of loops of any plants
   (:func:`screen_loops`: eigenvalues, the vectorised exact one-delay test, the exact
-  common-delay analysis, the spectral and argument-principle check);
+  common-delay analysis, the spectral and argument-principle check), with an
+  instantaneous state feedback folded into the loop by :mod:`.state_feedback`;
 - :mod:`.margins`: two-sided delay and gain margins;
 - :mod:`.channel_chart`: charts over any two channel parameters.
 
