@@ -453,16 +453,25 @@ def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:
     spectral rightmost roots, which the notes on the window and the step read."""
     from .controllers.laws import _upper_half
     from .stability.plant_stability import METHODS, analyze_plant_stability
+    from .stability.state_feedback import fold_state_feedback
 
     loop = controller.closed_loop_plant(plant)
     if controller.semi_active or not any(c.gain != 0 and c.delay > 0 for c in loop.channels):
         return controller.plant_stability(plant)
-    verdict = analyze_plant_stability(loop)
+    verdict = analyze_plant_stability(fold_state_feedback(loop, controller.plant_gains(plant)[0]))
     return ClosedLoopStability(
         controller=controller.name, stable=bool(verdict.stable),
         method=f"{verdict.method}: {METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
         spectral_abscissa=float(verdict.spectrum.abscissa), rightmost_roots=_upper_half(verdict.spectrum.roots),
         classification=getattr(verdict.exact, "classification", None), note=verdict.note)
+
+
+def output_units(plant) -> dict[str, str]:
+    """The unit of each named output of `plant` (rad/s^2 for a body's pitch or roll
+    acceleration)."""
+    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
+    return {o.name: ("rad/s^2" if o.quantity == "acceleration" and o.of in rotations else QUANTITY_UNITS[o.quantity])
+            for o in plant.outputs}
 
 
 def _plant_metrics(result, quantities, *, settle: float):
@@ -529,9 +538,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
                                                      option_names=option_names)
     quantities = tuple(plant.objective.to_dict())
     forces = tuple(o.name for o in plant.outputs if o.quantity == "actuator_force")
-    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
-    units = {o.name: ("rad/s^2" if o.quantity == "acceleration" and o.of in rotations else QUANTITY_UNITS[o.quantity])
-             for o in plant.outputs}
+    units = output_units(plant)
     speed = getattr(road, "speed", None)
     gains = {}
     for name, ctrl in named.items():
