@@ -1,7 +1,8 @@
 """The generic batched kernel's driver: any linear system with several delayed channels.
 
-``X' = A X + sum_j b_j f_j + E_in u(t)``, ``f_j = limit_j(g_j y_j(t - tau_j))``,
-``y_j = c_j . X``; outputs ``Y = C X + D f + F_in u``. The road input ``u`` (its value and
+``X' = A X + sum_j b_j f_j + E_in u(t)``,
+``f_j = device_j(limit_j(g_j y_j(t - tau_j) + k_j . X + kr_j . u))``, ``y_j = c_j . X``;
+outputs ``Y = C X + D f + F_in u``. The road input ``u`` (its value and
 rates at the nodes) is known in advance, so its contribution to every step and to the
 measured signals' rates is formed once, outside the compiled loop (see
 ``docs/simulation.md``).
@@ -41,6 +42,14 @@ class LinearLoop:
     dt : float
         Step, s.
     hold : {"linear", "cubic"}
+    feedback : ndarray, shape (K, n), optional
+        Instantaneous state feedback ``k_j`` inside channel j's limiter (default none; a
+        feedback outside any limiter belongs folded into `A`).
+    road_feedback : ndarray, shape (K, m), optional
+        Instantaneous road feedback ``kr_j`` inside channel j's limiter.
+    device_velocity : ndarray, shape (K, n), optional
+        Rows ``u_j``: the power channel j's force puts into the system is ``f_j (u_j . X)``
+        (read only for a dissipative-only channel, see :func:`run_loop`).
     """
 
     A: np.ndarray
@@ -52,10 +61,18 @@ class LinearLoop:
     out_e: np.ndarray
     dt: float
     hold: str = "linear"
+    feedback: np.ndarray | None = None
+    road_feedback: np.ndarray | None = None
+    device_velocity: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("A", "B", "E", "sensors", "out_c", "out_d", "out_e"):
             object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype=float))
+        k, n, m = self.B.shape[1], self.A.shape[0], self.E.shape[1]
+        for name, shape in (("feedback", (k, n)), ("road_feedback", (k, m)), ("device_velocity", (k, n))):
+            value = getattr(self, name)
+            object.__setattr__(self, name, np.zeros(shape) if value is None
+                               else np.ascontiguousarray(np.broadcast_to(value, shape), dtype=float))
         d = discretise(self.A, self.B, self.E, self.dt, hold=self.hold)
         k = self.B.shape[1]
         object.__setattr__(self, "discretisation", d)
@@ -70,6 +87,39 @@ class LinearLoop:
         object.__setattr__(self, "_sens", (np.ascontiguousarray(c), np.ascontiguousarray(ca),
                                            np.ascontiguousarray(ca @ self.A)))
         object.__setattr__(self, "_cb", (np.ascontiguousarray(c @ self.B), np.ascontiguousarray(ca @ self.B)))
+        object.__setattr__(self, "_coupling", self._coupling_rows())
+
+    def _coupling_rows(self):
+        """``rows`` (K, 6, n) and ``dep`` (2, 6, K, K, 2) of :func:`~.kernels._coupled_forces`.
+
+        A row ``r`` of channel j takes the value ``rows[j, r] . X_new`` plus a direct term in
+        the new forces (``ydot = c A X + c B f + ...``, ``yddot = c A^2 X + c A B f + c B fdot
+        + ...``, ``kdot = k A X + k B f + ...``); with ``X_new = q + Gamma1 f + Gamma1_dot
+        fdot`` its derivatives by ``f_l`` (last index 0) and ``fdot_l`` (1) are ``dep[1]``,
+        and at node 0 (``X(0)`` given) the direct terms alone, ``dep[0]``.
+        """
+        k, n = self.B.shape[1], self.A.shape[0]
+        c, ca, caa = self._sens
+        kx = self.feedback
+        rows = np.ascontiguousarray(np.stack([c, ca, caa, kx, kx @ self.A, self.device_velocity], axis=1))
+        direct = np.zeros((6, k, k, 2))
+        cb, cab = self._cb
+        direct[1, :, :, 0] = cb
+        direct[2, :, :, 0] = cab
+        direct[2, :, :, 1] = cb
+        direct[4, :, :, 0] = kx @ self.B
+        _, g1, _, d1 = self._force
+        dep = np.empty((2, 6, k, k, 2))
+        dep[0] = direct
+        dep[1] = direct
+        dep[1, :, :, :, 0] += np.einsum("jri,il->rjl", rows, g1)
+        dep[1, :, :, :, 1] += np.einsum("jri,il->rjl", rows, d1)
+        return rows, np.ascontiguousarray(dep)
+
+    @property
+    def has_channel_feedback(self) -> bool:
+        """True if some channel has an instantaneous feedback inside its limiter."""
+        return bool(np.any(self.feedback) or np.any(self.road_feedback))
 
     @property
     def n_states(self) -> int:
@@ -99,6 +149,16 @@ class LinearLoop:
         if self.hold == "cubic":
             ydd = np.ascontiguousarray(u @ cae.T + u_rate @ ce.T)
         return y, yd, ydd
+
+    def feedback_road_parts(self, u, u_rate):
+        """The road's part of each channel's instantaneous feedback and of its rate at the
+        nodes, shape (N + 1, 2, K): ``kr_j . u`` and ``k_j . E u + kr_j . udot`` (the rate
+        only with `u_rate`, which the cubic hold needs)."""
+        out = np.zeros((u.shape[0], 2, self.n_channels))
+        out[:, 0] = u @ self.road_feedback.T
+        if u_rate is not None:
+            out[:, 1] = u @ (self.feedback @ self.E).T + u_rate @ self.road_feedback.T
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,16 +194,16 @@ def _prepare_channels(loop: LinearLoop, gains: np.ndarray, delays: np.ndarray):
 
 
 def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_road, limit: float,
-             force_limits=None, history=None, x_init=None, save_every: int = 1,
-             keep_states: bool = True) -> GenericRun:
+             force_limits=None, dissipative=None, feedback_road=None, history=None, x_init=None,
+             save_every: int = 1, keep_states: bool = True) -> GenericRun:
     """Run the generic kernel for a batch of particles.
 
     Parameters
     ----------
     loop : LinearLoop
     gains, delays : ndarray, shape (K, P)
-        Each channel's gain and delay (s) per particle. A nonzero gain needs a delay of at
-        least one step (``tau >= dt``).
+        Each channel's gain and delay (s) per particle, any ``tau >= 0`` (a delay shorter
+        than the step makes the step implicit, solved exactly: see ``docs/simulation.md``).
     road_term : ndarray, shape (N, n)
         :meth:`LinearLoop.road_term`.
     signal_road : tuple of three ndarray, shape (N + 1, K)
@@ -153,7 +213,13 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
     limit : float
         The safety net's bound on every state component.
     force_limits : ndarray, shape (K,), optional
-        Saturation ``|f_j| <= force_limits[j]`` (default none).
+        Saturation ``|f_j| <= force_limits[j]`` of the delayed force and the channel's
+        instantaneous feedback together (default none).
+    dissipative : ndarray of bool, shape (K,), optional
+        Channels whose device may only dissipate: its force is zero at a node where it
+        would put power in, ``f_j (u_j . X) > 0`` (``LinearLoop.device_velocity``).
+    feedback_road : ndarray, shape (N + 1, 2, K), optional
+        :meth:`LinearLoop.feedback_road_parts`; needed with a channel feedback.
     history : ndarray, shape (K, 3, offset + 1), optional
         Each channel's ``(y, ydot, yddot)`` at the history nodes ``-offset .. 0`` (the last
         column: the left limits at t = 0); default rest.
@@ -171,11 +237,6 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
     k, p = gains.shape
     n = loop.n_states
     lags, w, v, jumps = _prepare_channels(loop, gains, delays)
-    implicit = (lags == 0) & (gains != 0.0)
-    if implicit.any():
-        j = int(np.argwhere(implicit)[0, 0])
-        raise ParameterError(f"channel {j}: delay = {float(delays[implicit][0])!r} s is not allowed with a nonzero "
-                             f"gain in the generic simulator: must be at least the step dt = {loop.dt!r} s")
     offset = int(lags.max()) + 1 if p else 1
     if history is None:
         history = np.zeros((k, 3, offset + 1))
@@ -183,6 +244,14 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
         raise ParameterError(f"history has {history.shape[2]} nodes, which is not allowed: must have {offset + 1}")
     x_init = np.zeros(n) if x_init is None else np.ascontiguousarray(x_init, dtype=float)
     limits = np.full(k, math.inf) if force_limits is None else np.asarray(force_limits, dtype=float)
+    device = np.zeros(k, dtype=bool) if dissipative is None else np.asarray(dissipative, dtype=bool)
+    inst = np.any(loop.feedback != 0.0, axis=1) | np.any(loop.road_feedback != 0.0, axis=1)
+    if inst.any() and feedback_road is None:
+        raise ParameterError("feedback_road is not allowed to be missing: the loop has a channel feedback "
+                             "(pass LinearLoop.feedback_road_parts)")
+    rows, dep = loop._coupling
+    coupling = (bool(inst.any() or device.any() or np.any((lags == 0) & (gains != 0.0))), inst, device, rows, dep,
+                np.ascontiguousarray(feedback_road if inst.any() else np.zeros((1, 2, k)), dtype=float))
     n_steps = road_term.shape[0]
     n_save = n_steps // save_every + 1
     n_out = loop.out_c.shape[0]
@@ -202,7 +271,7 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
                np.ascontiguousarray(ydd_road), loop.out_c, np.ascontiguousarray(loop.out_d),
                np.ascontiguousarray(out_road), gains, lags, w, v, jumps, -limits, limits,
                np.ascontiguousarray(history, dtype=float), x_init, float(limit), loop.hold == "cubic",
-               int(save_every), ring_length, states, outputs, diverged)
+               int(save_every), ring_length, states, outputs, diverged, coupling)
     for i in np.flatnonzero(diverged >= 0):     # samples from the divergence on are zero
         first = -(-int(diverged[i]) // save_every)
         outputs[i, :, first:] = 0.0

@@ -450,7 +450,7 @@ def _kernel(name: str = "batch") -> Callable:
     more than the whole product on a loaded 2-core machine).
     """
     global _particle, _outputs, _expm, _one_particle, _generic_chunk_, _prange
-    global _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread
+    global _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread, _coupled_forces_, _coupling_work_
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -467,6 +467,9 @@ def _kernel(name: str = "batch") -> Callable:
         _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "generic":
         _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = _lane_intrinsics()
+        _coupling_work_ = numba.njit(cache=True)(_coupling_work)
+        _coupled_forces_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
+                                      boundscheck=False)(_coupled_forces)
         # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
         _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
                                      boundscheck=False)(_generic_chunk)
@@ -663,10 +666,214 @@ _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = (_lanes_fill_py, _lanes_a
                                                         _lanes_spread_py)
 
 
+# ---------------------------------------------------------------------------------------
+# the generic kernel's forces where they depend on the new state
+# ---------------------------------------------------------------------------------------
+#: Rows of the coupled force computation (``LinearLoop`` builds them per channel): the
+#: sensor ``c``, ``A^T c``, ``(A^T)^2 c``, the instantaneous feedback ``k``, ``A^T k`` and the
+#: device's velocity row (its power is ``f * (row . X)``).
+_CO_Y, _CO_YD, _CO_YDD, _CO_K, _CO_KD, _CO_POWER = 0, 1, 2, 3, 4, 5
+
+
+def _coupling_work(n_ch):
+    """A chunk's scratch for :func:`_coupled_forces` (allocated once per chunk)."""
+    return (np.zeros(n_ch), np.zeros(n_ch), np.zeros(n_ch, dtype=np.bool_), np.zeros(n_ch, dtype=np.bool_),
+            np.zeros(n_ch, dtype=np.bool_), np.zeros(n_ch), np.zeros(n_ch), np.zeros((4, n_ch, n_ch)),
+            np.zeros((6, n_ch)), np.zeros((2 * n_ch, 2 * n_ch + 1)), np.zeros(n_ch, dtype=np.int64))
+
+
+def _coupled_forces(node, pc, x, q, ring, lag, g, wl, vl, y_hist, y_road, yd_road, ydd_road, f_lo, f_hi,
+                    cubic, coupling, work, f, fd, passed):
+    """Every channel's force and rate at `node` for the lanes ``0 .. pc - 1``, where a force
+    depends on the new state: a delay shorter than the step (lag 0: the delayed point lies
+    on the current step, whose right end is the new node), an instantaneous feedback
+    ``k_j . X + kr_j . u`` inside the channel's limiter, or a dissipative-only device.
+
+    The new state is ``q + sum_l (Gamma1_l f_l + Gamma1_dot_l fdot_l)`` (``X(0)`` itself at
+    node 0), so every channel's unlimited force and rate are affine in the new forces and
+    rates: the channels with a lag-0 point or a feedback solve one linear system
+    (Gaussian elimination, partial pivoting; its determinant must be positive, else the
+    lane is stopped as diverged, as the paper's kernel does), the others are explicit.
+    Then an active set: channels beyond their limit are fixed there (rate zero), a
+    dissipative channel whose force would put power in (``f * (u . X_new) > 0``, with the
+    other channels' current forces) is fixed at zero, and the free ones are solved again
+    until no channel changes (a set that only grows, at most K + 1 solves).
+    """
+    _, inst, dissipative, rows, dep, inst_road = coupling
+    vals, rates, known, ok, zeroed, alpha, beta, d, vq, mat, unknown = work
+    n = q.shape[0]
+    n_ch = f.shape[0]
+    offset = y_hist.shape[2] - 1
+    mask = ring.shape[2] - 1
+    s = 1 if node > 0 else 0                    # at node 0 the state is given: only rates depend on f(0)
+    for p in range(pc):
+        implicit = False
+        for j in range(n_ch):
+            gj = g[j, p]
+            lag0 = node > 0 and lag[j, p] == 0 and gj != 0.0
+            for r in range(6):
+                vq[r, j] = 0.0
+            for r in range(6):
+                wanted = ((r <= _CO_YDD and lag0 and (r < _CO_YDD or cubic))
+                          or ((r == _CO_K or (r == _CO_KD and cubic)) and inst[j])
+                          or (r == _CO_POWER and dissipative[j]))
+                if wanted:
+                    acc = 0.0
+                    for i in range(n):
+                        acc += rows[j, r, i] * (q[i, p] if node > 0 else x[i, p])
+                    vq[r, j] = acc
+            vq[_CO_Y, j] += y_road[node, j]
+            vq[_CO_YD, j] += yd_road[node, j]
+            if cubic:
+                vq[_CO_YDD, j] += ydd_road[node, j]
+            if inst[j]:
+                vq[_CO_K, j] += inst_road[node, 0, j]
+                vq[_CO_KD, j] += inst_road[node, 1, j]
+            # the delayed value and rate (Hermite on the step of the delayed point)
+            jj = node - lag[j, p] - 1
+            a = jj & mask
+            ya, yda, ydda = ring[j, 0, a, p], ring[j, 1, a, p], ring[j, 2, a, p]
+            if lag0:
+                yb, ydb, yddb = vq[_CO_Y, j], vq[_CO_YD, j], vq[_CO_YDD, j]
+            elif jj == -1:
+                yb, ydb, yddb = y_hist[j, 0, offset], y_hist[j, 1, offset], y_hist[j, 2, offset]
+            else:
+                b = (jj + 1) & mask
+                yb, ydb, yddb = ring[j, 0, b, p], ring[j, 1, b, p], ring[j, 2, b, p]
+            if not cubic:
+                ydda = 0.0
+                yddb = 0.0
+            al = gj * (((wl[j, 0, p] * ya + wl[j, 1, p] * yda) + wl[j, 2, p] * ydda)
+                       + ((wl[j, 3, p] * yb + wl[j, 4, p] * ydb) + wl[j, 5, p] * yddb))
+            bt = 0.0
+            if cubic:
+                bt = gj * (((vl[j, 0, p] * ya + vl[j, 1, p] * yda) + vl[j, 2, p] * ydda)
+                           + ((vl[j, 3, p] * yb + vl[j, 4, p] * ydb) + vl[j, 5, p] * yddb))
+            # d[0..3, j, l]: derivatives of the force and its rate by f_l and fdot_l
+            for l in range(n_ch):
+                for c in range(4):
+                    d[c, j, l] = 0.0
+                if lag0:
+                    for c in range(2):
+                        d[c, j, l] = gj * ((wl[j, 3, p] * dep[1, _CO_Y, j, l, c] + wl[j, 4, p] * dep[1, _CO_YD, j, l, c])
+                                           + wl[j, 5, p] * dep[1, _CO_YDD, j, l, c])
+                        if cubic:
+                            d[2 + c, j, l] = gj * ((vl[j, 3, p] * dep[1, _CO_Y, j, l, c]
+                                                    + vl[j, 4, p] * dep[1, _CO_YD, j, l, c])
+                                                   + vl[j, 5, p] * dep[1, _CO_YDD, j, l, c])
+                if inst[j]:
+                    for c in range(2):
+                        d[c, j, l] += dep[s, _CO_K, j, l, c]
+                        d[2 + c, j, l] += dep[s, _CO_KD, j, l, c]
+            if inst[j]:
+                al += vq[_CO_K, j]
+                bt += vq[_CO_KD, j]
+            alpha[j] = al
+            beta[j] = bt if cubic else 0.0
+            zeroed[j] = False
+            ok[j] = True
+            if lag0 or inst[j]:
+                known[j] = False
+                implicit = True
+            else:
+                known[j] = True
+                vals[j] = al
+                rates[j] = beta[j]
+                if al > f_hi[j]:
+                    vals[j], rates[j], ok[j] = f_hi[j], 0.0, False
+                elif al < f_lo[j]:
+                    vals[j], rates[j], ok[j] = f_lo[j], 0.0, False
+        failed = False
+        for _ in range(n_ch + 1):
+            if implicit:
+                m = 0
+                for j in range(n_ch):
+                    if not known[j]:
+                        unknown[m] = j
+                        m += 1
+                size = 2 * m if cubic else m
+                for ia in range(m):
+                    j = unknown[ia]
+                    for half in range(2 if cubic else 1):
+                        row = ia + half * m
+                        rhs = alpha[j] if half == 0 else beta[j]
+                        for l in range(n_ch):
+                            if known[l]:
+                                rhs += d[2 * half, j, l] * vals[l] + d[2 * half + 1, j, l] * rates[l]
+                        mat[row, size] = rhs
+                        for ib in range(m):
+                            l = unknown[ib]
+                            mat[row, ib] = (1.0 if (half == 0 and ib == ia) else 0.0) - d[2 * half, j, l]
+                            if cubic:
+                                mat[row, m + ib] = (1.0 if (half == 1 and ib == ia) else 0.0) - d[2 * half + 1, j, l]
+                det = 1.0
+                for c in range(size):          # forward elimination, partial pivoting
+                    pivot = c
+                    for r in range(c + 1, size):
+                        if abs(mat[r, c]) > abs(mat[pivot, c]):
+                            pivot = r
+                    if pivot != c:
+                        det = -det
+                        for k in range(c, size + 1):
+                            mat[c, k], mat[pivot, k] = mat[pivot, k], mat[c, k]
+                    det *= mat[c, c]
+                    if mat[c, c] == 0.0:
+                        break
+                    for r in range(c + 1, size):
+                        factor = mat[r, c] / mat[c, c]
+                        for k in range(c, size + 1):
+                            mat[r, k] -= factor * mat[c, k]
+                if not det > 0.0:
+                    failed = True
+                    break
+                for c in range(size - 1, -1, -1):     # back substitution
+                    acc = mat[c, size]
+                    for k in range(c + 1, size):
+                        acc -= mat[c, k] * mat[k, size]
+                    mat[c, size] = acc / mat[c, c]
+                for ia in range(m):
+                    j = unknown[ia]
+                    vals[j] = mat[ia, size]
+                    rates[j] = mat[m + ia, size] if cubic else 0.0
+            changed = False
+            for j in range(n_ch):                  # saturation (a saturated force is constant)
+                if not known[j]:
+                    if vals[j] > f_hi[j]:
+                        vals[j], rates[j], ok[j], known[j], changed = f_hi[j], 0.0, False, True, True
+                    elif vals[j] < f_lo[j]:
+                        vals[j], rates[j], ok[j], known[j], changed = f_lo[j], 0.0, False, True, True
+            for j in range(n_ch):                  # a dissipative device never puts power in
+                if dissipative[j] and not zeroed[j]:
+                    rate = vq[_CO_POWER, j]
+                    for l in range(n_ch):
+                        rate += dep[s, _CO_POWER, j, l, 0] * vals[l] + dep[s, _CO_POWER, j, l, 1] * rates[l]
+                    if vals[j] * rate > 0.0:
+                        vals[j], rates[j], ok[j], known[j], zeroed[j], changed = 0.0, 0.0, False, True, True, True
+            if not changed:
+                break
+            implicit = False
+            for j in range(n_ch):
+                implicit = implicit or not known[j]
+        if failed:           # no solution of the implicit step: stopped by the safety net
+            for i in range(n):
+                if node > 0:
+                    q[i, p] = math.inf
+                else:
+                    x[i, p] = math.inf
+            for j in range(n_ch):
+                f[j, p] = 0.0
+                fd[j, p] = 0.0
+            continue
+        for j in range(n_ch):
+            f[j, p] = vals[j]
+            fd[j, p] = rates[j] if cubic else 0.0
+            passed[j, p] = ok[j]
+
+
 def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
                    y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps,
                    f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                   states, outputs, diverged):
+                   states, outputs, diverged, coupling):
     """Particles ``p0 .. p1 - 1`` (at most :data:`LANES`) over the whole run; see
     :func:`_generic_batch`."""
     n = phi.shape[0]
@@ -693,6 +900,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
     div = np.full(LANES, -1, dtype=np.int64)
     block_y = np.empty((n_out, GENERIC_BLOCK, LANES))
     block_x = np.empty((n if keep_states else 0, GENERIC_BLOCK, LANES))
+    work = _coupling_work_(n_ch)
     first_lag = 1 << 62
     last_lag = -1
     for p in range(LANES):
@@ -780,6 +988,9 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                 f[j, p] = fv
                 fd[j, p] = fdv
                 passed[j, p] = ok
+        if coupling[0]:
+            _coupled_forces_(node, pc, x, q, ring, lag, g, wl, vl, y_hist, y_road, yd_road, ydd_road, f_lo, f_hi,
+                             cubic, coupling, work, f, fd, passed)
         if node > 0:
             for i in range(n):
                 row = i * LANES
@@ -873,7 +1084,7 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
 
 def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road,
                    ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist,
-                   x_init, limit, cubic, save_every, ring_length, states, outputs, diverged):
+                   x_init, limit, cubic, save_every, ring_length, states, outputs, diverged, coupling):
     """Every particle, :data:`LANES` at a time (a chunk's particles run side by side).
 
     Shapes (n states, K channels, P particles, N steps, O outputs): ``phi`` (n, n);
@@ -891,14 +1102,14 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
         _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
                         sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
                         w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                        states, outputs, diverged)
+                        states, outputs, diverged, coupling)
     return 0
 
 
 def _parallel_generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road,
                             yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
                             f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states,
-                            outputs, diverged):
+                            outputs, diverged, coupling):
     """:func:`_generic_batch` with the chunks shared among numba's threads (each lane's
     arithmetic is its own, so the numbers do not depend on the chunking)."""
     p_total = gains.shape[1]
@@ -908,8 +1119,10 @@ def _parallel_generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_a
         _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
                         sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
                         w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                        states, outputs, diverged)
+                        states, outputs, diverged, coupling)
     return 0
 
 
 _generic_chunk_ = _generic_chunk
+_coupled_forces_ = _coupled_forces
+_coupling_work_ = _coupling_work

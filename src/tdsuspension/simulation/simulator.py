@@ -156,8 +156,8 @@ class Simulator:
         The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"paper"`` run the
         paper's hand-unrolled 6-state kernel, which is faster on this model than the
         generic one (``benchmarks/bench_generic.py``); ``"generic"`` runs the kernel of
-        :func:`simulate_plant` (the same numbers to 1e-12) and refuses a run it cannot do
-        (a limiter with a state feedback, a road feed-forward or a dissipative-only device).
+        :func:`simulate_plant` (the same numbers to 1e-12) on every run: any delay, a
+        limiter with a state feedback or road feed-forward, a dissipative-only device.
     """
 
     model: VehicleModel
@@ -317,38 +317,32 @@ class Simulator:
         _kernel("road_term")(r, rate if cubic else r, *data.road_columns, cubic, term)
         return term
 
-    @property
-    def _generic_possible(self) -> bool:
-        """The generic kernel applies: a linear law (its state feedback folded into A), or a
-        saturation of the pure delayed force; never a dissipative-only device."""
-        law = self.force_law
-        return law.is_linear or (not law.dissipative_only and not np.any(law.state_gain)
-                                 and law.road_gain == 0.0)
-
     def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
         """Which particles the generic kernel runs (:data:`KERNELS`): all of them with
-        ``"generic"``, none otherwise (the paper's kernel is the faster one on its model)."""
-        applies = self._generic_possible & ~((lags == 0) & (gains != 0.0))
-        if self.kernel == "generic" and not applies.all():
-            raise ParameterError(
-                "kernel = 'generic' is not allowed for this run: it needs every delay with a nonzero "
-                f"gain to be at least dt = {self.dt!r} s and no limiter together with a state feedback, "
-                "a road feed-forward or a dissipative-only device; use kernel = 'auto'")
-        return applies if self.kernel == "generic" else np.zeros_like(applies)
+        ``"generic"`` (it runs every law and delay), none otherwise."""
+        return np.full(gains.shape, self.kernel == "generic")
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
-        """The paper's loop for the generic kernel: the state feedback and the road
-        feed-forward of a linear law folded into the matrices, the outputs and, last, the
-        total actuator force."""
+        """The paper's loop for the generic kernel, the outputs and, last, the total
+        actuator force. A linear law's state feedback and road feed-forward are folded into
+        the matrices; with a limiter or a dissipative-only device they stay in the channel's
+        force, which they pass through with the delayed part."""
         ss, a, folded = self._system
         law = self.force_law
-        k = law.state_gain if folded else np.zeros(_N)
-        k_r = law.road_gain if folded else 0.0
         idx = [ss.output_index(name) for name in self.outputs]
         d = ss.D[idx]
-        out_c = np.vstack([ss.C[idx].reshape(len(idx), _N) + np.outer(d, k), k[None, :]])
         out_d = np.concatenate([d, [1.0]])[:, None]
+        if not folded:
+            out_c = np.vstack([ss.C[idx].reshape(len(idx), _N), np.zeros((1, _N))])
+            out_e = np.concatenate([ss.F[idx], [0.0]])[:, None]
+            velocity = np.concatenate([self.model.actuator_vector, np.zeros(3)])
+            return LinearLoop(A=a, B=ss.B[:, None], E=ss.E[:, None], sensors=ss.sensor[None, :], out_c=out_c,
+                              out_d=out_d, out_e=out_e, dt=self.dt, hold=self.hold,
+                              feedback=law.state_gain[None, :], road_feedback=[[law.road_gain]],
+                              device_velocity=velocity[None, :])
+        k, k_r = law.state_gain, law.road_gain
+        out_c = np.vstack([ss.C[idx].reshape(len(idx), _N) + np.outer(d, k), k[None, :]])
         out_e = np.concatenate([ss.F[idx] + d * k_r, [k_r]])[:, None]
         return LinearLoop(A=a, B=ss.B[:, None], E=(ss.E + ss.B * k_r)[:, None], sensors=ss.sensor[None, :],
                           out_c=out_c, out_d=out_d, out_e=out_e, dt=self.dt, hold=self.hold)
@@ -361,7 +355,7 @@ class Simulator:
         u = r[:, None]
         u_rate = None if rate is None else rate[:, None]
         return (loop.road_term(u, u_rate), loop.signal_road_parts(u, u_rate, None),
-                np.ascontiguousarray(u @ loop.out_e.T))
+                np.ascontiguousarray(u @ loop.out_e.T), loop.feedback_road_parts(u, u_rate))
 
     @cached_property
     def _kernel_data(self) -> "_KernelData":
@@ -523,6 +517,7 @@ class Simulator:
                            road_term=self._generic_road[0], signal_road=self._generic_road[1],
                            out_road=self._generic_road[2], limit=limit,
                            force_limits=[self.force_law.force_limit],
+                           dissipative=[self.force_law.dissipative_only], feedback_road=self._generic_road[3],
                            history=y_hist[None, :, -(int(lags[pick].max()) + 2):],
                            x_init=x0, save_every=self.save_every, keep_states=self.keep_states)
             out[pick] = res.outputs[:, :n_out]
