@@ -16,12 +16,14 @@ from scipy.integrate import solve_ivp
 
 
 def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
-                    breakpoints=(), rtol=1e-11, atol=1e-14):
+                    breakpoints=(), rtol=1e-11, atol=1e-14, force=None):
     """Return a function t -> X(t) solving ``Xdot = A X + sum_j A_delay[j] X(t - tau[j]) + E r(t)``.
 
     `A_delay` and `tau` are one matrix and one delay, or sequences of them (several
     delayed channels); `E r(t)` is ``E @ road(t)`` (a matrix and a vector of contact
-    inputs) or ``E * road(t)`` (a column and a scalar road).
+    inputs) or ``E * road(t)`` (a column and a scalar road). `force(t, X, delayed)`, if
+    given, is added to the right-hand side, ``delayed[j] = X(t - tau[j])`` (a nonlinear law
+    such as a saturated force; every delay then counts for the marks).
     """
     A = np.asarray(A, float)
     n = A.shape[0]
@@ -30,6 +32,7 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
     else:
         delayed, taus = [np.asarray(a, float) for a in A_delay], [float(t) for t in tau]
     active = [(a, t) for a, t in zip(delayed, taus) if np.any(a)]
+    marked = taus if force is not None else [t for _, t in active]
     history = history or (lambda t: np.zeros(n))
     x0 = history(0.0) if x0 is None else np.asarray(x0, float)
     E = np.asarray(E, float)
@@ -47,15 +50,15 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         return _dop853_at(ends, steps, min(t, t1))
 
     marks = {0.0, t_end}
-    if active:
-        shortest = min(t for _, t in active)
+    if marked:
+        shortest = min(marked)
         k = 1
         while k * shortest < t_end:
             marks.add(k * shortest)
             k += 1
         # the start discontinuity propagates to sums of the delays (smoother each time)
         for order in (1, 2, 3):
-            for combo in itertools.combinations_with_replacement([t for _, t in active], order):
+            for combo in itertools.combinations_with_replacement(marked, order):
                 if sum(combo) < t_end:
                     marks.add(sum(combo))
     marks.update(b for b in breakpoints if 0 < b < t_end)
@@ -66,6 +69,8 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         out = A @ xx + forcing(t)
         for a, d in active:
             out = out + a @ state(t - d)
+        if force is not None:
+            out = out + force(t, xx, [state(t - d) for d in taus])
         return out
 
     for t0, t1 in zip(marks[:-1], marks[1:]):

@@ -170,7 +170,6 @@ def test_saturation_per_channel_bounds_the_force():
 
 
 @pytest.mark.parametrize("kwargs, words", [
-    ({"delays": [0.0005, 0.1], "gains": [1000.0, 0.0]}, "at least the step"),
     ({"outputs": ["nope"]}, "output"),
     ({"road": {"left": ROAD}}, "track 'centre'"),
     ({"gains": [[1.0, 2.0, 3.0]]}, "one column per channel"),
@@ -392,8 +391,6 @@ def test_force_law_from_controller_gains_is_the_named_law():
     ({"force_law": PlantForceLaw(state_feedback={"middle": {"body_velocity": 1.0}})},
      r"state_feedback\['middle'\].*actuators of 'half-car' are front, rear"),
     ({"force_law": PlantForceLaw(road_feedback={"front": {"front": 1.0}})}, r"road_feedback\['front'\]\['front'\]"),
-    ({"force_law": PlantForceLaw(force_limits={"front": 10.0}, state_feedback={"front": {"body_velocity": 1.0}})},
-     r"force_limits\['front'\] = 10.0 is not allowed together with an instantaneous feedback on actuator 'front'"),
     ({"force_law": PlantForceLaw(force_limits={"rear": 10.0}), "force_limits": {"rear": 5.0}},
      "force_limits = .* must not be given with force_law"),
     ({"force_limits": {"middle": 5.0}}, r"force_limits\['middle'\] = 5.0 is not allowed: the channels are front, rear"),

@@ -78,8 +78,6 @@ def test_an_unstable_state_feedback_is_reported_and_not_simulated():
     ({"state_gain": np.zeros((1, 3))}, "state_gain of shape (1, 3) is not allowed"),
     ({"road_gain": np.zeros((1, 2))}, "road_gain of shape (1, 2) is not allowed"),
     ({"state_gain": "x"}, "state_gain"),
-    ({"state_gain": "K", "force_limits": {"suspension": 100.0}}, "is not allowed together with an instantaneous "
-                                                                "feedback on actuator 'suspension'"),
     ({"state_gain": "K", "gains": [1000.0], "delays": [0.05]}, "not allowed with check_stability=True beside the "
                                                                "delayed channel 'suspension'"),
 ])

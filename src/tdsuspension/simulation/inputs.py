@@ -393,34 +393,70 @@ class PlantHistory:
                 "road_height_m": self.road_height}
 
 
+@dataclass(frozen=True, eq=False)
+class ForceTerms:
+    """A :class:`PlantForceLaw` resolved on one plant (:meth:`PlantForceLaw.terms`).
+
+    Attributes
+    ----------
+    folded_state, folded_road : ndarray, shapes (n_actuators, n_states), (n_actuators, n_contacts)
+        The instantaneous feedback folded into the system matrices (actuators without a
+        limited or dissipative-only channel).
+    channel_state, channel_road : ndarray, shapes (K, n_states), (K, n_contacts)
+        The feedback inside a channel's limiter or device (its actuator's, moved there).
+    limits : ndarray, shape (K,)
+        Each channel's force limit, N (``inf``: none).
+    dissipative : ndarray of bool, shape (K,)
+        The channels whose device may only dissipate.
+    """
+
+    folded_state: np.ndarray
+    folded_road: np.ndarray
+    channel_state: np.ndarray
+    channel_road: np.ndarray
+    limits: np.ndarray
+    dissipative: np.ndarray
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class PlantForceLaw:
     """How a plant's actuator forces are formed, by the plant's names:
-    ``f_a(t) = sum_(j on a) limit_j(g_j y_j(t - tau_j)) + sum_i K_a,i X_i(t) + sum_c K_a,c r_c(t)``.
+    ``f_a(t) = sum_(j on a) device_j(limit_j(g_j y_j(t - tau_j) + [K_a X + K_r,a r])) + [K_a X + K_r,a r]``,
+    the actuator's instantaneous feedback (in brackets) inside the limiter and device of
+    the channel on it if that channel has one, outside otherwise.
 
     Parameters
     ----------
     force_limits : mapping of channel name -> float, optional
-        Saturation of a delayed channel's force, ``|g_j y_j(t - tau_j)| <= limit``, N (> 0).
+        Saturation of a channel's force, ``|g_j y_j(t - tau_j) (+ K_a X + K_r,a r)| <= limit``,
+        N (> 0).
     state_feedback : mapping of actuator name -> (mapping of state name -> float), optional
-        Instantaneous linear state feedback ``K_a,i`` (N per m/s, N/m, N per rad/s, N/rad);
-        folded into the system matrix, so the step stays exact.
+        Instantaneous linear state feedback ``K_a,i`` (N per m/s, N/m, N per rad/s, N/rad).
+        Outside a limiter it is folded into the system matrix, so the step stays exact.
     road_feedback : mapping of actuator name -> (mapping of contact node -> float), optional
         Feed-forward of the road under each contact, N/m (a law designed in road-relative
         coordinates needs it).
+    dissipative_only : collection of channel names, optional
+        Semi-active devices: the channel's force is zero at every node where it would put
+        power into the vehicle (``f * v > 0``, ``v`` the actuator's relative velocity, its
+        ``on`` end's minus its reaction's), as a clipped skyhook damper.
 
-    A limited channel and an instantaneous feedback on the same actuator are refused (the
-    limiter would bound the delayed part only).
+    A limit or a dissipative-only device on a channel whose actuator has an instantaneous
+    feedback bounds the whole force (delayed part and feedback); the actuator must then
+    carry that channel alone.
 
     Examples
     --------
     >>> PlantForceLaw(force_limits={"front": 2000.0}).is_linear
     False
+    >>> PlantForceLaw(dissipative_only=["front"]).to_dict()["dissipative_only"]
+    ['front']
     """
 
     force_limits: Mapping = field(default_factory=dict)
     state_feedback: Mapping = field(default_factory=dict)
     road_feedback: Mapping = field(default_factory=dict)
+    dissipative_only: tuple = ()
 
     def __post_init__(self) -> None:
         limits = _named_values("force_limits", self.force_limits, (), "channel")
@@ -438,10 +474,14 @@ class PlantForceLaw:
                     raise refuse(f"{label}[{actuator!r}]", row, "keys must be actuator names")
                 checked[actuator] = _frozen_mapping(f"{label}[{actuator!r}]", row, what)
             object.__setattr__(self, label, MappingProxyType(checked))
+        names = self.dissipative_only
+        if isinstance(names, str) or not all(isinstance(n, str) for n in _iterable(names)):
+            raise refuse("dissipative_only", names, "must be a collection of channel names")
+        object.__setattr__(self, "dissipative_only", tuple(dict.fromkeys(names)))
 
     @classmethod
     def from_gains(cls, plant, *, state_gain=None, road_gain=None,
-                   force_limits: Mapping | None = None) -> "PlantForceLaw":
+                   force_limits: Mapping | None = None, dissipative_only=()) -> "PlantForceLaw":
         """From the matrices ``K_x`` (n_actuators, n_states) and ``K_r`` (n_actuators,
         n_contacts) of :meth:`Controller.plant_gains <tdsuspension.controllers.Controller.plant_gains>`."""
         rows = {}
@@ -457,12 +497,12 @@ class PlantForceLaw:
             rows[label] = {a: {n: float(v) for n, v in zip(names, k[i]) if v != 0.0}
                            for i, a in enumerate(plant.actuator_names) if np.any(k[i])}
         return cls(force_limits=dict(force_limits or {}), state_feedback=rows["state_gain"],
-                   road_feedback=rows["road_gain"])
+                   road_feedback=rows["road_gain"], dissipative_only=tuple(dissipative_only))
 
     @property
     def is_linear(self) -> bool:
-        """True without a limiter."""
-        return not self.force_limits
+        """True without a limiter or a dissipative-only device."""
+        return not self.force_limits and not self.dissipative_only
 
     @property
     def has_feedback(self) -> bool:
@@ -476,8 +516,7 @@ class PlantForceLaw:
         Raises
         ------
         ParameterError
-            For a name the plant does not have, or a limited channel on an actuator with an
-            instantaneous feedback.
+            For a name the plant does not have.
         """
         actuators = plant.actuator_names
         contacts = tuple(c.node for c in plant.contacts)
@@ -495,19 +534,60 @@ class PlantForceLaw:
                     k[actuators.index(actuator), names.index(name)] = value
         limits = np.full(len(plant.channel_names), math.inf)
         for name, value in self.force_limits.items():
-            j = plant.channel_names.index(name)
-            actuator = plant.channels[j].actuator
-            if np.any(k_x[actuators.index(actuator)]) or np.any(k_r[actuators.index(actuator)]):
-                raise ParameterError(
-                    f"force_limits[{name!r}] = {value!r} is not allowed together with an instantaneous feedback "
-                    f"on actuator {actuator!r}: the limiter would bound the delayed part of its force only")
-            limits[j] = value
+            limits[plant.channel_names.index(name)] = value
         return k_x, k_r, limits
+
+    def terms(self, plant) -> ForceTerms:
+        """The law on `plant`: which feedback is folded into the matrices and which stays
+        inside a channel's limiter or device.
+
+        Raises
+        ------
+        ParameterError
+            For a name the plant does not have, or a limited or dissipative-only channel
+            whose actuator has an instantaneous feedback and carries another channel too
+            (the limit would not say which force it bounds).
+        """
+        k_x, k_r, limits = self.gains(plant)
+        for name in self.dissipative_only:
+            if name not in plant.channel_names:
+                raise refuse("dissipative_only", list(self.dissipative_only),
+                             f"{name!r} is not a channel of {plant.name!r} (its channels: "
+                             f"{', '.join(plant.channel_names)})")
+        dissipative = np.array([c.name in self.dissipative_only for c in plant.channels], dtype=bool)
+        channel_x = np.zeros((len(plant.channels), k_x.shape[1]))
+        channel_r = np.zeros((len(plant.channels), k_r.shape[1]))
+        folded_x, folded_r = k_x.copy(), k_r.copy()
+        actuators = [c.actuator for c in plant.channels]
+        for j, ch in enumerate(plant.channels):
+            a = plant.actuator_names.index(ch.actuator)
+            if not (np.isfinite(limits[j]) or dissipative[j]) or not (np.any(k_x[a]) or np.any(k_r[a])):
+                continue
+            if actuators.count(ch.actuator) > 1:
+                option = (f"force_limits[{ch.name!r}] = {float(limits[j])!r}" if np.isfinite(limits[j])
+                          else f"dissipative_only = {list(self.dissipative_only)!r}")
+                others = ", ".join(c.name for c in plant.channels if c.actuator == ch.actuator and c is not ch)
+                raise ParameterError(
+                    f"{option} is not allowed together with the instantaneous feedback on actuator {ch.actuator!r}, "
+                    f"which also carries channel(s) {others}: the limiter bounds one channel's force and its "
+                    "actuator's feedback, so that actuator must carry that channel alone")
+            channel_x[j], channel_r[j] = k_x[a], k_r[a]
+            folded_x[a], folded_r[a] = 0.0, 0.0
+        return ForceTerms(folded_state=folded_x, folded_road=folded_r, channel_state=channel_x,
+                          channel_road=channel_r, limits=limits, dissipative=dissipative)
 
     def to_dict(self) -> dict[str, object]:
         return {"force_limits": dict(self.force_limits),
                 "state_feedback": {a: dict(r) for a, r in self.state_feedback.items()},
-                "road_feedback": {a: dict(r) for a, r in self.road_feedback.items()}}
+                "road_feedback": {a: dict(r) for a, r in self.road_feedback.items()},
+                "dissipative_only": list(self.dissipative_only)}
+
+
+def _iterable(value) -> tuple:
+    try:
+        return tuple(value)
+    except TypeError:
+        return (None,)
 
 
 #: The step must resolve the road: ``omega_max * dt <= RESOLUTION`` for its fastest

@@ -1095,7 +1095,10 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
     nodes; ``out_c`` (O, n), ``out_d`` (O, K), ``out_road`` (N + 1, O); ``gains``, ``lags``
     (K, P); ``w, v`` (K, 6, P): interpolation weights; ``jumps`` (K, 3, n, P); ``f_lo, f_hi``
     (K,); ``y_hist`` (K, 3, offset + 1); ``states`` (P, n_save, n) or (P, 0, n); ``outputs``
-    (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1.
+    (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1;
+    ``coupling``: ``(active, inst (K,), dissipative (K,), rows (K, 6, n), dep (2, 6, K, K, 2),
+    inst_road (N + 1, 2, K))`` of :func:`_coupled_forces` (``active`` False: every force is
+    explicit and the tuple is not read further).
     """
     p_total = gains.shape[1]
     for start in range(0, p_total, LANES):

@@ -185,10 +185,11 @@ def _closed_matrices(plant, k_x, k_r):
             np.asarray(m.F_y) + d_y @ k_r)
 
 
-def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index, k_x, k_r):
-    """The plant as a :class:`LinearLoop` and the road's parts of the run."""
+def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index, terms):
+    """The plant as a :class:`LinearLoop` and the road's parts of the run: the feedback
+    outside any limiter folded into the matrices, the rest in its channel."""
     m = plant.matrices
-    a, e_road, c_y, f_y = _closed_matrices(plant, k_x, k_r)
+    a, e_road, c_y, f_y = _closed_matrices(plant, terms.folded_state, terms.folded_road)
     delays = plant.contact_delays(speed)
     contacts = plant.contacts
     n_con = len(contacts)
@@ -205,12 +206,16 @@ def _loop_and_road(plant, roads, *, dt, hold, n_nodes, speed, output_index, k_x,
     b = m.B_x[:, actuators]
     e = np.hstack([e_road, m.E_dot]) if has_rate else e_road
     out_e = np.hstack([f_y, m.G_y]) if has_rate else f_y
+    road_feedback = np.hstack([terms.channel_road, np.zeros_like(terms.channel_road)]) if has_rate \
+        else terms.channel_road
+    velocity = np.hstack([np.asarray(m.B)[:, actuators].T, np.zeros((len(actuators), plant.n_dof))])
     loop = LinearLoop(A=a, B=b, E=e, sensors=m.sensors, out_c=c_y[output_index],
-                      out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold)
+                      out_d=m.D_y[output_index][:, actuators], out_e=out_e[output_index], dt=dt, hold=hold,
+                      feedback=terms.channel_state, road_feedback=road_feedback, device_velocity=velocity)
     values = np.hstack([u, ud]) if has_rate else u
     rates = np.hstack([ud, udd]) if has_rate else ud
     road = (loop.road_term(values, rates), loop.signal_road_parts(values, rates, None),
-            np.ascontiguousarray(values @ loop.out_e.T))
+            np.ascontiguousarray(values @ loop.out_e.T), loop.feedback_road_parts(values, rates))
     scale = float(max(np.max(np.abs(u)), np.max(np.abs(ud))))
     return loop, road, delays, scale
 
@@ -253,23 +258,29 @@ def _feedback_verdicts(plants, feedback, gains, delays) -> tuple[np.ndarray, tup
 def _equilibrium(loop: LinearLoop, gains: np.ndarray, limits: np.ndarray, height: float,
                  n_contacts: int) -> np.ndarray:
     """The loop's state at rest on a level road at `height` (m): ``A_cl X + E u = 0`` with
-    ``A_cl = A + sum_j g_j b_j c_j^T`` over the channels that do not saturate, the others
-    at their limit (an active set, grown until no free channel exceeds its limit)."""
-    u = loop.E[:, :n_contacts] @ np.full(n_contacts, height)
+    ``A_cl = A + sum_j b_j (g_j c_j + k_j)^T`` (and ``b_j kr_j . u`` on the right) over the
+    channels that do not saturate, the others at their limit (an active set, grown until no
+    free channel exceeds its limit). At rest no device moves: a dissipative one passes."""
+    level = np.zeros(loop.E.shape[1])
+    level[:n_contacts] = height
+    u = loop.E @ level
+    rows = gains[:, None] * loop.sensors + loop.feedback
+    road_force = loop.road_feedback @ level
     fixed: dict[int, float] = {}
     for _ in range(gains.size + 1):
         a = loop.A.copy()
         rhs = -u
-        for j, gain in enumerate(gains):
+        for j in range(gains.size):
             if j in fixed:
                 rhs = rhs - loop.B[:, j] * fixed[j]
             else:
-                a += gain * np.outer(loop.B[:, j], loop.sensors[j])
+                a += np.outer(loop.B[:, j], rows[j])
+                rhs = rhs - loop.B[:, j] * road_force[j]
         if not np.linalg.cond(a) < 1e14:
             raise ParameterError(f"history = equilibrium(road_height={height!r}) is not allowed with gains "
                                  f"{gains.tolist()}: the loop's static stiffness is singular (no equilibrium)")
         x = np.linalg.solve(a, rhs)
-        force = gains * (loop.sensors @ x)
+        force = rows @ x + road_force
         over = {j: math.copysign(limits[j], force[j]) for j in range(gains.size)
                 if j not in fixed and abs(force[j]) > limits[j]}
         if not over:
@@ -327,7 +338,8 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         Step, s (it must resolve the road, see :func:`check_step`).
     gains, delays : array_like, shape (p, K) or (K,), optional
         Each particle's channel gains and delays (s), in the order of ``plant.channels``;
-        default the plant's own. A nonzero gain needs a delay of at least `dt`.
+        default the plant's own. Any delay >= 0 (one shorter than `dt` makes the step
+        implicit, solved exactly).
     speed : float, optional
         Vehicle speed for the wheelbase delays, m/s (default the road's speed if it has
         one, else :data:`tdsuspension.frequency.DEFAULT_SPEED`).
@@ -337,8 +349,9 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     force_limits : mapping of channel name -> float, optional
         Saturation ``|f_j| <= limit``, N (short for ``PlantForceLaw(force_limits=...)``).
     force_law : PlantForceLaw, optional
-        Force limits per channel and an instantaneous state and road feedback per actuator,
-        by the plant's names (default: the delayed channels alone).
+        Force limits and dissipative-only devices per channel and an instantaneous state
+        and road feedback per actuator, by the plant's names (default: the delayed
+        channels alone).
     history : PlantHistory, optional
         The state before t = 0 (default rest; see ``docs/simulation.md``).
     save_every : int
@@ -357,10 +370,11 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     Raises
     ------
     ParameterError
-        For a road without a profile for a track, an unknown output, a delay shorter than
-        `dt` with a nonzero gain, plants of different structure, a name of `force_law` or
-        `history` the plant does not have, an instantaneous feedback beside a delayed
-        channel with `check_stability`, an equilibrium history without equilibrium.
+        For a road without a profile for a track, an unknown output, plants of different
+        structure, a name of `force_law` or `history` the plant does not have, a limited or
+        dissipative-only channel sharing an actuator with feedback with another channel, an
+        instantaneous feedback beside a delayed channel with `check_stability`, an
+        equilibrium history without equilibrium.
     """
     from ..frequency import DEFAULT_SPEED
     from ..plant import Plant
@@ -417,6 +431,7 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         raise refuse("history", history, "must be a PlantHistory")
     history.check(first.state_names)
     feedback = [law.gains(case) for case in plants]
+    terms = [law.terms(case) for case in plants]
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
@@ -442,15 +457,16 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         if rows.size == 0:
             continue
         case = plants[c]
-        k_x, k_r, limits = feedback[c]
+        limits = terms[c].limits
         loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, n_nodes=node_time.size,
-                                                            speed=speed, output_index=index, k_x=k_x, k_r=k_r)
+                                                            speed=speed, output_index=index, terms=terms[c])
         past, x0, history_scale = _history_nodes(history, case, loop, g[rows], tau[rows], limits)
         limit = (divergence_limit if divergence_limit is not None
                  else _DIVERGENCE_FACTOR * max(scale, history_scale, 1e-12))
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
-                       out_road=parts[2], limit=limit, force_limits=limits, history=past, x_init=x0,
-                       save_every=save_every, keep_states=keep_states)
+                       out_road=parts[2], limit=limit, force_limits=limits, dissipative=terms[c].dissipative,
+                       feedback_road=parts[3], history=past, x_init=x0, save_every=save_every,
+                       keep_states=keep_states)
         if rows.size == p_total:    # the whole batch in one run: its arrays are the result's
             out, diverged, states = res.outputs, res.diverged, res.states
             continue
