@@ -233,3 +233,31 @@ def test_a_limited_channel_beside_feedback_on_another_actuator_is_allowed():
     b = simulate_plant(plant, ROAD, duration=0.3, dt=DT, speed=SPEED, check_stability=False,
                        force_law=PlantForceLaw(state_feedback=law.state_feedback))
     np.testing.assert_array_equal(a.states, b.states)
+
+
+@pytest.mark.parametrize("limit", [None, 50.0])
+def test_equilibrium_history_with_the_feedback_inside_the_limiter(limit):
+    """The plant's static equilibrium with the actuator's feedback inside its channel's
+    limiter is the paper model's (``History.equilibrium`` with the same ``ForceLaw``), and
+    the vehicle stays there on a level road."""
+    from tdsuspension.models import seat_quarter_car
+    from tdsuspension.road import ProfileRoad
+    from tdsuspension.simulation import History, PlantHistory
+
+    height, gain, delay = 0.03, 12000.0, 0.05
+    state_gain = [0.0, 1000.0, 0.0, 0.0, 3000.0, -3000.0]     # skyhook damping and a spring
+    road = ProfileRoad(time=np.linspace(-1.0, 3.0, 401), displacement_samples=np.full(401, height))
+    plant = seat_quarter_car().with_channel("suspension", gain=gain, delay=delay)
+    names = plant.state_names
+    law = PlantForceLaw(force_limits={} if limit is None else {"suspension": limit},
+                        state_feedback={"suspension": {n: k for n, k in zip(names, state_gain) if k}},
+                        road_feedback={"suspension": {"wheel": 2000.0}})
+    res = simulate_plant(plant, road, duration=0.5, dt=1e-3, history=PlantHistory.equilibrium(height),
+                         force_law=law, check_stability=False)
+    paper = History.equilibrium(VehicleModel().with_feedback(g=gain, tau=delay), height,
+                                force_law=ForceLaw(state_gain=state_gain, road_gain=2000.0,
+                                                   force_limit=np.inf if limit is None else limit))
+    expected = paper.initial_state()
+    np.testing.assert_allclose(res.states[0, 0], expected, rtol=1e-10, atol=1e-14)
+    assert np.max(np.abs(res.states[0] - expected)) < 1e-9 * height
+    assert abs(expected[4] - expected[5]) > 1e-3 * height        # the actuator holds the body

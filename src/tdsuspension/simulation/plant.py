@@ -260,7 +260,8 @@ def _equilibrium(loop: LinearLoop, gains: np.ndarray, limits: np.ndarray, height
     """The loop's state at rest on a level road at `height` (m): ``A_cl X + E u = 0`` with
     ``A_cl = A + sum_j b_j (g_j c_j + k_j)^T`` (and ``b_j kr_j . u`` on the right) over the
     channels that do not saturate, the others at their limit (an active set, grown until no
-    free channel exceeds its limit). At rest no device moves: a dissipative one passes."""
+    free channel exceeds its limit). A dissipative-only device passes at exact rest (no
+    velocity, no power), but rounding soon switches it off: it cannot hold a static force."""
     level = np.zeros(loop.E.shape[1])
     level[:n_contacts] = height
     u = loop.E @ level
