@@ -44,6 +44,8 @@ def method_of_steps(A, A_delay, E, tau, road, t_end, *, history=None, x0=None,
         if t <= 0.0:
             return history(t)
         i = bisect.bisect_right(starts, t + 1e-15) - 1
+        if i < 0 and t < 1e-12:     # a stage rounded past the first mark: the right limit at 0
+            return x0
         if i < 0:
             raise ValueError(t)
         t1, ends, steps = pieces[i]

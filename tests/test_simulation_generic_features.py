@@ -88,8 +88,9 @@ HALF_FEEDBACK = {"state_feedback": {"front": {"body_velocity": 1500.0},
                  "road_feedback": {"rear": {"rear_wheel": -2000.0}}}
 # the front delay below the step: its step is implicit, coupled through the new state to
 # the rear channel's feedback
-HALF_CHANNELS = {"front": (4000.0, 0.0013), "rear": (-3000.0, 0.0731)}
-# half the peaks of the unlimited run (240.7 N, 295.3 N): saturated 56 % and 11 % of the time
+HALF_CHANNELS = {"front": (4000.0, 0.0007), "rear": (-3000.0, 0.0731)}
+# about half the peaks of the unlimited run (about 240 N and 295 N): saturated about 56 % and 11 %
+# of the time
 HALF_LIMITS = {"front": 120.0, "rear": 150.0}
 
 
@@ -140,15 +141,16 @@ def _state_error(result, reference, grid=0.01):
     return float(np.max(np.max(np.abs(x - ref), axis=0) / np.max(np.abs(ref), axis=0)))
 
 
-# measured: 2.1e-4 (linear) and 8.9e-5 (cubic; the kinks of the saturated force cost the
-# cubic hold its fourth order: 1.1e-5 at dt = 1e-3); the unlimited run is 0.145 away
-@pytest.mark.parametrize("hold, tolerance", [("linear", 6e-4), ("cubic", 3e-4)])
-def test_limiter_with_feedback_and_a_delay_below_the_step_against_method_of_steps(hold, tolerance,
+# measured: 5.2e-5 (linear) and 8.9e-5 (cubic; the kinks of the saturated force cost the
+# cubic hold its fourth order); without the coupling of the two channels through the new
+# state 2.7e-4 and 5.2e-4; the unlimited run is 0.145 away
+@pytest.mark.parametrize("hold, dt, tolerance", [("linear", 1e-3, 1.2e-4), ("cubic", 2e-3, 2e-4)])
+def test_limiter_with_feedback_and_a_delay_below_the_step_against_method_of_steps(hold, dt, tolerance,
                                                                                  saturated_reference):
     plant = _half_car()
-    assert plant.channels[0].delay < DT and np.max(plant.contact_delays(SPEED)) > 0.1
+    assert plant.channels[0].delay < dt and np.max(plant.contact_delays(SPEED)) > 0.1
     law = PlantForceLaw(force_limits=HALF_LIMITS, **HALF_FEEDBACK)
-    run = {"duration": DURATION, "dt": DT, "speed": SPEED, "hold": hold, "check_stability": False}
+    run = {"duration": DURATION, "dt": dt, "speed": SPEED, "hold": hold, "check_stability": False}
     res = simulate_plant(plant, ROAD, force_law=law, **run)
     assert res.bounded.all()
     err = _state_error(res, saturated_reference)
