@@ -251,14 +251,10 @@ def test_compare_model_set_changes_the_vehicle():
 @pytest.mark.parametrize("args, fragments", [
     (["--model", "quarter-car", "--controllers", "passive,backstepping"],
      ["--controllers entry 'backstepping' is not allowed with --model quarter-car", "paper's model only"]),
-    (["--model", "seat-quarter-car", "--controllers", "passive,skyhook-semiactive"],
-     ["--controllers entry 'skyhook-semiactive'", "not linear"]),
     (["--model", "half-car", "--controllers", "passive,delay", "--channel", "front:g=1000,tau=0.02"],
      ["--controllers entry 'delay' is not allowed with --model half-car", "2 delayed channels"]),
     (["--model", "quarter-car", "--controllers", "passive,delay"],
      ["--controllers entry 'delay' with --model quarter-car needs", "--g and --tau"]),
-    (["--model", "quarter-car", "--force-limit", "300", "--g", "2000", "--tau", "0.05"],
-     ["--force-limit = 300 is not allowed", "'skyhook'"]),
     (["--model", "quarter-car", "--controllers", "passive,lqr", "--g", "2000", "--tau", "0.05"],
      ["--g is not allowed without 'delay'"]),
     (["--model", "quarter-car", "--controllers", "passive", "--channel", "suspension:g=1,tau=1"],
@@ -282,6 +278,36 @@ def test_compare_model_reads_a_model_file(tmp_path):
     from_file = run_json(*args, "--model", str(path))
     preset = run_json(*args, "--model", "quarter-car")
     assert _numbers(from_file) == _numbers(preset)
+
+
+@pytest.mark.parametrize("road, limit", [("harmonic", 300.0), ("random", 30.0)])
+def test_compare_model_limited_and_semi_active_laws_give_the_paper_path_numbers(road, limit):
+    """A limiter around the skyhook and LQR forces and the clipped (dissipative-only)
+    skyhook on the plant simulator against the paper's own simulator and its kernel."""
+    args = ("compare", "--road", road, "--duration", "4", "--settle", "2", "--controllers",
+            "passive,skyhook,skyhook-semiactive,lqr")
+    paper = run_json(*args, "--force-limit", str(limit))
+    plant = run_json(*args, "--force-limit", str(limit), "--model", "seat-quarter-car")
+    expected, got = _numbers(paper), _numbers(plant)
+    assert set(got) == set(expected) and len(expected) > 60
+    for path, value in expected.items():
+        assert got[path] == pytest.approx(value, rel=1e-10, abs=1e-300), path
+    free = run_json(*args, "--model", "seat-quarter-car")["controllers"]
+    for name in ("skyhook", "skyhook-semiactive", "lqr"):
+        force = plant["controllers"][name]["with_transient"]["actuator_force"]["peak"]
+        assert 0.0 < force <= limit * (1 + 1e-12) < free[name]["with_transient"]["actuator_force"]["peak"], name
+
+
+def test_compare_model_semi_active_skyhook_on_the_half_car_is_clipped():
+    """The clipped skyhook at each axle runs on the half car, and the clipping acts: its
+    force is smaller than the ideal skyhook's, and not zero."""
+    args = ("compare", "--road", "random", "--model", "half-car", "--duration", "4", "--settle", "1",
+            "--controllers", "passive,skyhook,skyhook-semiactive")
+    out = run_json(*args)["controllers"]
+    for axle in ("front_force", "rear_force"):
+        active = out["skyhook"]["actuator_force"][axle]["rms"]
+        clipped = out["skyhook-semiactive"]["actuator_force"][axle]["rms"]
+        assert 0.0 < clipped < active, axle
 
 
 def test_compare_model_force_limit_saturates_the_delayed_channel():

@@ -43,13 +43,10 @@ def test_several_channels_by_name_and_an_unstable_loop_refused(tmp_path):
 
 @pytest.mark.parametrize("args, words", [
     (("--sensor", "wheel_velocity"), ("--sensor", "paper's model")),
-    (("--controller", "skyhook-semiactive"), ("--controller skyhook-semiactive", "dissipative-only")),
     (("--controller", "backstepping"), ("--controller backstepping", "derived for the paper's")),
-    (("--controller", "lqr", "--force-limit", "500"), ("--force-limit", "--controller lqr", "state feedback")),
     (("--controller", "skyhook", "--channel", "front:g=1,tau=0.1"), ("--channel", "--controller skyhook")),
     (("--controller", "delay", "--g", "1"), ("--g/--tau", "2 delayed channels")),
     (("--channel", "front:g=1,tau=0.1"), ("--channel", "--controller passive")),
-    (("--controller", "delay", "--channel", "front:g=1,tau=0.0001"), ("tau = 0.0001", "at least the step")),
 ])
 def test_refusals_name_the_option(args, words):
     proc = run_cli("simulate", "--model", "half-car", "--road", "random", "--duration", "3", *args)
@@ -67,7 +64,7 @@ def _table(text: str) -> dict[str, tuple[float, ...]]:
 
 
 @pytest.mark.parametrize("road", ["harmonic", "random"])
-@pytest.mark.parametrize("controller", ["passive", "delay", "skyhook", "lqr", "backstepping"])
+@pytest.mark.parametrize("controller", ["passive", "delay", "skyhook", "skyhook-semiactive", "lqr", "backstepping"])
 def test_each_controller_on_the_papers_preset_equals_the_papers_simulator(controller, road):
     """The same gains (the paper's optimum for the delayed feedback, the tuned skyhook and
     backstepping, the LQR from the road's objective) on the generic kernel: the RMS and
@@ -88,6 +85,39 @@ def test_each_controller_on_the_papers_preset_equals_the_papers_simulator(contro
                                                                               "seat-quarter-car").stdout)
     assert all(text_plant[name] == text_paper[name] for name in PAPER), (text_plant, text_paper)
     assert len(text_paper[PAPER[0]]) == (2 if controller == "passive" else 3)
+
+
+@pytest.mark.parametrize("options", [
+    ("--controller", "lqr", "--force-limit", "300"),
+    ("--controller", "skyhook-semiactive", "--force-limit", "200"),
+    ("--controller", "delay", "--g", "15000", "--tau", "0.0004", "--dt", "0.001"),
+    ("--controller", "delay", "--g", "15000", "--tau", "0.0004", "--dt", "0.001", "--hold", "cubic"),
+])
+def test_limiters_devices_and_delays_below_the_step_equal_the_papers_simulator(options):
+    """A limiter around a state feedback, the clipped skyhook and a delay shorter than the
+    step on the generic kernel, against the paper's simulator and its kernel."""
+    args = ("simulate", "--road", "random", "--duration", "3", "--settle", "1", *options)
+    paper = run_json(*args)
+    plant = run_json(*args, "--model", "seat-quarter-car")
+    assert plant["stable"] is True and plant["bounded"] is True
+    for name in PAPER:
+        for key in ("rms", "peak"):
+            assert plant[key][name] == pytest.approx(paper[key][name], rel=1e-10, abs=0), (options, key, name)
+    if "--force-limit" in options:
+        limit = float(options[options.index("--force-limit") + 1])
+        assert 0.0 < plant["peak"]["actuator_force"] <= limit * (1 + 1e-12)
+
+
+def test_a_limited_state_feedback_and_a_short_delay_on_the_half_car():
+    """Each axle's LQR force inside its limiter; two delayed channels, one shorter than the step."""
+    lqr = run_json("simulate", "--model", "half-car", "--road", "random", "--duration", "3", "--controller",
+                   "lqr", "--force-limit", "250")
+    assert lqr["stable"] is True and lqr["bounded"] is True
+    assert 0.0 < lqr["peak"]["front_force"] <= 250.0 * (1 + 1e-12)
+    assert 0.0 < lqr["peak"]["rear_force"] <= 250.0 * (1 + 1e-12)
+    short = run_json("simulate", "--model", "half-car", "--road", "random", "--duration", "3", "--controller",
+                     "delay", "--channel", "front:g=2000,tau=0.0005", "--channel", "rear:g=1500,tau=0.02")
+    assert short["stable"] is True and short["bounded"] is True and short["rms"]["front_force"] > 0.0
 
 
 def _profile(tmp_path, start: float):

@@ -175,3 +175,33 @@ def test_plant_stability_decides_a_state_feedback_beside_every_delayed_channel()
         assert "delays" in verdict.method or "one delay" in verdict.method
         verdicts.append(verdict.stable)
     assert any(verdicts) and not all(verdicts)
+
+
+def test_the_plant_force_law_puts_the_limit_and_the_device_around_each_actuators_whole_force():
+    half = load_model("half-car")
+    semi = Skyhook(c_sky=2000.0, semi_active=True, force_limit=150.0).plant_force_law(half)
+    assert set(semi.dissipative_only) == {"front", "rear"}
+    assert semi.force_limits == {"front": 150.0, "rear": 150.0}
+    k_x, _ = Skyhook(c_sky=2000.0).plant_gains(half)
+    for i, actuator in enumerate(half.actuator_names):
+        row = {n: v for n, v in zip(half.state_names, k_x[i]) if v != 0.0}
+        assert dict(semi.state_feedback[actuator]) == row and row
+    assert LQR().plant_force_law(half).is_linear
+    delay = DelayedFeedbackController(g=1000.0, tau=0.05, force_limit=80.0).plant_force_law(load_model("quarter-car"))
+    assert delay.force_limits == {"suspension": 80.0} and not delay.has_feedback
+
+
+def test_the_plant_force_law_refuses_a_limited_feedback_on_an_actuator_without_a_channel():
+    import dataclasses
+
+    half = load_model("half-car")
+    front_only = dataclasses.replace(half, channels=tuple(c for c in half.channels if c.name == "front"))
+
+    class BothAxles(Skyhook):
+        def plant_gains(self, plant):
+            k_x, k_r = Skyhook(c_sky=self.c_sky).plant_gains(half)
+            return k_x, k_r
+
+    with pytest.raises(ParameterError, match="actuator 'rear' drives no delayed channel"):
+        BothAxles(c_sky=2000.0, force_limit=100.0).plant_force_law(front_only)
+    assert BothAxles(c_sky=2000.0).plant_force_law(front_only).has_feedback

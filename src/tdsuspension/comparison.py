@@ -59,7 +59,7 @@ DEFAULT_CONTROLLERS = ("passive", "backstepping", "delay", "skyhook", "lqr")
 #: The registry names of the controllers that apply on any plant (skyhook and LQR on the
 #: actuators its delayed channels drive; the others are derived for the paper's model, or
 #: nonlinear, which the plant simulator does not run).
-PLANT_CONTROLLERS = ("passive", "delay", "skyhook", "lqr")
+PLANT_CONTROLLERS = ("passive", "delay", "skyhook", "skyhook-semiactive", "lqr")
 
 #: The two metric windows.
 WINDOWS = ("steady_state", "with_transient")
@@ -506,8 +506,9 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     ----------
     plant : Plant
     controllers : sequence of Controller or mapping of str -> Controller
-        Linear controllers (the plant simulator has no semi-active law); a force limit
-        only on a delayed channel. Passive is added as the reference if missing.
+        Passive is added as the reference if missing. A force limit bounds each active
+        channel's whole force, and a semi-active controller's channels are dissipative-only
+        devices (:meth:`Controller.plant_force_law`).
     road : Road
         One profile for every track; each contact sees it with its wheelbase delay.
     duration, settle, dt : float
@@ -526,12 +527,11 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     Raises
     ------
     ParameterError
-        As :func:`compare_controllers`; for a semi-active controller, a force limit on an
-        instantaneous state feedback, or a controller not defined on `plant`.
+        As :func:`compare_controllers`; for a controller not defined on `plant`.
     """
     from .controllers.laws import _check_plant
     from .scenarios import transient_note
-    from .simulation import PlantForceLaw, simulate_plant
+    from .simulation import simulate_plant
 
     _check_plant(plant)
     option_names, window_notes, named = _prepare_run(road, controllers, duration=duration, settle=settle, dt=dt,
@@ -540,16 +540,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     forces = tuple(o.name for o in plant.outputs if o.quantity == "actuator_force")
     units = output_units(plant)
     speed = getattr(road, "speed", None)
-    gains = {}
-    for name, ctrl in named.items():
-        if ctrl.semi_active:
-            raise ParameterError(f"controller {name!r} is not allowed on model {plant.name!r}: the plant simulator "
-                                 "runs linear loops, and the semi-active law is not linear")
-        gains[name] = ctrl.plant_gains(plant)
-        if ctrl.force_limit != math.inf and any(bool(np.any(k)) for k in gains[name]):
-            raise ParameterError(f"force_limit = {ctrl.force_limit!r} is not allowed for controller {name!r} on "
-                                 f"model {plant.name!r}: the plant simulator saturates the delayed channels' forces "
-                                 "only, not an instantaneous state feedback")
+    laws = {name: ctrl.plant_force_law(plant) for name, ctrl in named.items()}
     runs, notes, unsettled = {}, {}, []
     for name, ctrl in named.items():
         stability = _plant_stability(ctrl, plant)
@@ -565,12 +556,8 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
             found = [stability.resolution_note(dt), transient]
             if any(found):
                 notes[name] = tuple(n for n in found if n)
-            k_x, k_r = gains[name]
-            limits = ({c.name: ctrl.force_limit for c in loop.channels if c.gain != 0}
-                      if ctrl.force_limit != math.inf else None)
-            law = PlantForceLaw.from_gains(loop, state_gain=k_x, road_gain=k_r, force_limits=limits)
             result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
-                                    force_law=law, keep_states=False, check_stability=False)
+                                    force_law=laws[name], keep_states=False, check_stability=False)
             metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
                        "with_transient": _plant_metrics(result, quantities + forces, settle=0.0)}
             if not bool(result.bounded[0]):

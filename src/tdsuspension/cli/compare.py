@@ -141,12 +141,6 @@ def _plant_controllers(args, plant, names, scenario) -> dict:
                    else "the plant simulator runs linear loops, and its law is not linear")
             raise ParameterError(f"--controllers entry {n!r} is not allowed with --model {args.model}: {why}; "
                                  f"use {', '.join(applicable)}", parameter="controllers", value=args.controllers)
-    state_feedback = [n for n in names if n not in ("passive", "delay")]
-    if args.force_limit is not None and state_feedback:
-        raise ParameterError(
-            f"--force-limit = {args.force_limit!r} is not allowed with --model and {state_feedback[0]!r} in "
-            "--controllers: the plant simulator saturates the delayed channel's force only, not a state "
-            "feedback; use --controllers passive,delay", parameter="force-limit", value=args.force_limit)
     if "delay" in names and len(plant.channels) != 1:
         raise ParameterError(
             f"--controllers entry 'delay' is not allowed with --model {args.model}: it has {len(plant.channels)} "

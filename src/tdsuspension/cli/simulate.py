@@ -235,9 +235,6 @@ def _check_plant_controller_options(args) -> None:
     """The ``--model`` refusals that need no model: options of another controller."""
     name = args.controller
     given = [f"--{k}" for k in ("g", "tau") if getattr(args, k) is not None] + (["--channel"] if args.channels else [])
-    if name == "skyhook-semiactive":
-        raise ParameterError("--controller skyhook-semiactive is not allowed with --model or --channel: the plant "
-                             "simulator has no dissipative-only device; use skyhook")
     if name == "passive" and given:
         raise ParameterError(f"{given[0]} is not allowed with --controller passive: use --controller delay")
     if name == "passive" and args.force_limit is not None:
@@ -246,9 +243,6 @@ def _check_plant_controller_options(args) -> None:
         if given:
             raise ParameterError(f"{given[0]} is not allowed with --controller {name}: it belongs to --controller "
                                  "delay")
-        if args.force_limit is not None:
-            raise ParameterError(f"--force-limit is not allowed with --controller {name} and --model: the plant "
-                                 "simulator saturates the delayed channels' forces only, not a state feedback")
 
 
 def _plant_history(args, plant, road):
@@ -267,7 +261,7 @@ def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
     from ..comparison import output_units
     from ..models import DEFAULT_MODEL
-    from ..simulation import PlantForceLaw, simulate_plant
+    from ..simulation import simulate_plant
     from ._model import plant_from_args
 
     for dest, (option, default) in _PAPER_ONLY.items():
@@ -279,15 +273,10 @@ def _plant_run(args) -> int:
     if args.model is None:
         args.model = DEFAULT_MODEL
     controller, plant = _plant_controller(args, plant_from_args(args), scenario, road, optimum)
-    for c in plant.channels:
-        if c.gain != 0.0 and c.delay < dt:
-            raise ParameterError(f"channel {c.name!r}: tau = {c.delay!r} s is not allowed with a nonzero gain "
-                                 f"and --dt {dt!r}: must be at least the step")
     limits = None if args.force_limit is None else {c.name: args.force_limit for c in plant.channels}
     law = None
     if controller is not None and args.controller != "passive":
-        k_x, k_r = controller.plant_gains(plant)
-        law = PlantForceLaw.from_gains(plant, state_gain=k_x, road_gain=k_r)
+        law = controller.plant_force_law(plant)
     history = _plant_history(args, plant, road)
     result = simulate_plant(plant, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
                             force_limits=None if law is not None else limits, force_law=law, history=history)

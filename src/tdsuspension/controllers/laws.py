@@ -483,6 +483,44 @@ class Controller:
             method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability)",
             spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex), note=verdict.note)
 
+    def plant_force_law(self, plant):
+        """This controller's force law on `plant` for
+        :func:`~tdsuspension.simulation.simulate_plant` (run on :meth:`closed_loop_plant`).
+
+        The instantaneous feedback ``K_x X + K_r r`` of :meth:`plant_gains` per actuator; a
+        finite :attr:`force_limit` bounds every active channel's whole force (its delayed
+        part and the feedback of its actuator); :attr:`semi_active` makes the channels of
+        the fed-back actuators dissipative-only devices.
+
+        Returns
+        -------
+        PlantForceLaw
+
+        Raises
+        ------
+        ParameterError
+            If a limited or semi-active feedback acts on an actuator that drives no
+            delayed channel (the plant gives its limiter no channel to carry it).
+        """
+        from ..simulation import PlantForceLaw
+
+        k_x, k_r = self.plant_gains(plant)
+        loop = self.closed_loop_plant(plant)
+        fed = [a for i, a in enumerate(loop.actuator_names) if np.any(k_x[i]) or np.any(k_r[i])]
+        nonlinear = self.force_limit != math.inf or self.semi_active
+        carried = {c.actuator for c in loop.channels}
+        missing = [a for a in fed if a not in carried]
+        if nonlinear and missing:
+            raise ParameterError(
+                f"controller {self.name!r} with force_limit = {self.force_limit!r}, semi_active = "
+                f"{self.semi_active!r} is not allowed on model {plant.name!r}: actuator {missing[0]!r} drives "
+                "no delayed channel to carry its limiter or device")
+        bounded = [c.name for c in loop.channels if c.gain != 0.0 or c.actuator in fed]
+        limits = {n: self.force_limit for n in bounded} if self.force_limit != math.inf else None
+        devices = tuple(c.name for c in loop.channels if c.actuator in fed) if self.semi_active else ()
+        return PlantForceLaw.from_gains(loop, state_gain=k_x, road_gain=k_r, force_limits=limits,
+                                        dissipative_only=devices)
+
     # ----------------------------------------------------------------- simulation
     def simulator(self, model=None, road=None, *, duration: float, dt: float = 1e-3, history=None,
                   save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
