@@ -123,13 +123,16 @@ def _models(samples: int, road: str) -> None:
     from tdsuspension.studies import parse_study
 
     print(f"\nspectral study of a plant preset, {road} road, passive + delayed, in-process")
-    print(f"  {'model':<14}{'cases':>8}{'s':>10}{'cases/s':>12}")
+    print(f"  {'model':<14}{'cases':>8}{'s':>10}{'cases/s':>12}{'CPU s':>10}{'cases/CPU s':>13}")
     for model, values in MODELS.items():
         text = MODEL_STUDY.format(model=model, road=road, samples=samples, **values)
         _run(parse_study(MODEL_STUDY.format(model=model, road=road, samples=4, **values)), workers=0)   # warm
+        cpu = time.process_time()
         seconds, result = _run(parse_study(text), workers=0)
+        cpu = time.process_time() - cpu
         ok = int((result.frame["status"] == "ok").sum())
-        print(f"  {model:<14}{result.cases:>8}{seconds:>10.2f}{result.cases / seconds:>12.1f}   ({ok} ok)")
+        print(f"  {model:<14}{result.cases:>8}{seconds:>10.2f}{result.cases / seconds:>12.1f}{cpu:>10.2f}"
+              f"{result.cases / cpu:>13.1f}   ({ok} ok)")
 
 
 def _pool_chunk(args):

@@ -17,6 +17,8 @@ gains and delays form one batch of the transfer function or of the simulator.
 from __future__ import annotations
 
 import math
+import weakref
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -419,6 +421,10 @@ def _base_row(study: Study, member: Member, spec, case: int) -> dict:
 def evaluate_members(study: Study, members: list[Member], *, first_case: dict[int, int] | None = None) -> list[dict]:
     """The rows of every case of `members` (every controller of each), in case order.
 
+    Members that share a plant share what depends on it alone (its stability data, the
+    passive verdict, the margins' characteristics); on a harmonic road their loops form one
+    batch of the transfer function.
+
     Parameters
     ----------
     study : Study
@@ -427,17 +433,22 @@ def evaluate_members(study: Study, members: list[Member], *, first_case: dict[in
         Case number of each member's first controller (default ``index * controllers``).
     """
     base = _base(study)
-    rows = []
+    prepared = []
     for member in members:
         start = member.index * len(study.controllers) if first_case is None else first_case[member.index]
-        rows.extend(_evaluate_member(study, base, member, start))
-    return rows
+        prepared.append(_prepare_member(study, base, member, start))
+    _evaluate_prepared(study, base, [p for p in prepared if p.valid])
+    return [row for p in prepared for row in p.rows]
 
 
 def evaluate_case(study: Study, member: Member, controller: int) -> dict:
     """The row of one case: `member` with the study's controller number `controller`."""
     start = member.index * len(study.controllers)
-    return _evaluate_member(study, _base(study), member, start, only=controller)[0]
+    base = _base(study)
+    prepared = _prepare_member(study, base, member, start, only=controller)
+    if prepared.valid:
+        _evaluate_prepared(study, base, [prepared])
+    return prepared.rows[0]
 
 
 def case_objective(rms: dict, reference: dict, weights: dict):
@@ -446,29 +457,70 @@ def case_objective(rms: dict, reference: dict, weights: dict):
     return sum(w * np.asarray(rms[k]) / reference[k] for k, w in weights.items())
 
 
-def _evaluate_member(study: Study, base, member: Member, start: int, *, only: int | None = None) -> list[dict]:
+class _PlantData:
+    """What the evaluator reuses for one member plant: the stability screen's data, the
+    passive loop's verdict and the margins' exact characteristics."""
+
+    def __init__(self) -> None:
+        from ..stability.screen import ScreenCache
+
+        self.screen = {"screen": ScreenCache(plants=2)}
+        self.passive: bool | None = None
+        self.characteristics: dict = {}
+
+
+_PLANT_DATA: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _plant_data(plant) -> _PlantData:
+    data = _PLANT_DATA.get(plant)
+    if data is None:
+        data = _PLANT_DATA[plant] = _PlantData()
+    return data
+
+
+@dataclass
+class _Prepared:
+    """A member ready to evaluate: its rows, plant, road and speed, and its distinct loops
+    (``gains``, ``delays``, shape (L, channels); loop 0 is the passive reference), the
+    rows to fill (`valid`) with the loop of each (`loop_of`)."""
+
+    rows: list
+    plant: object = None
+    road: object = None
+    speed: float = math.nan
+    gains: np.ndarray | None = None
+    delays: np.ndarray | None = None
+    passive_stable: bool = False
+    valid: list = field(default_factory=list)
+    loop_of: list = field(default_factory=list)
+
+
+def _prepare_member(study: Study, base, member: Member, start: int, *, only: int | None = None) -> _Prepared:
+    """The member's rows with every controller resolved, screened and its margins found."""
     specs = study.controllers
     rows = [_base_row(study, member, spec, start + i) for i, spec in enumerate(specs)]
+    numbers = list(range(len(specs)))
     if only is not None:
-        specs, rows = specs[only:only + 1], rows[only:only + 1]
-    outputs = list(base.output_names)
+        numbers, rows = numbers[only:only + 1], rows[only:only + 1]
     try:
         plant = member_plant(study, member, base)
         road, speed = _road(study, member)
     except ParameterError as exc:
         for row in rows:
             row.update(status="invalid", error=str(exc))
-        return rows
-    # every member has its passive reference, evaluated with its controllers in one batch
-    settings, valid = [np.zeros(len(plant.channels))], []
+        return _Prepared(rows=rows)
+    data = _plant_data(plant)
     delays0 = np.array([c.delay for c in plant.channels])
-    batch_delays = [delays0]
-    screen: dict = {}
-    for row, spec in zip(rows, specs):
+    loops = {(np.zeros(len(plant.channels)).tobytes(), delays0.tobytes()): 0}
+    settings, batch_delays = [np.zeros(len(plant.channels))], [delays0]
+    prepared = _Prepared(rows=rows, plant=plant, road=road, speed=speed)
+    valid, valid_settings = [], []
+    for row, number in zip(rows, numbers):
+        spec = specs[number]
         try:
             if spec.kind == "optimised":
-                gains, delays = _optimise_case(study, member, spec, plant, road, speed, screen,
-                                               number=[c.label for c in study.controllers].index(spec.label))
+                gains, delays = _optimise_case(study, member, spec, plant, road, speed, data.screen, number=number)
             else:
                 gains, delays = _controller_settings(study, member, spec, plant)
         except ParameterError as exc:
@@ -486,7 +538,7 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
             if active.size:
                 row["g"], row["tau"] = float(gains[active[0]]), float(delays[active[0]])
         try:
-            stable = loop_stable(plant, gains, delays, cache=screen)
+            stable = _stable(plant, data, gains, delays)
         except ParameterError as exc:
             row.update(status="failed", error=str(exc))
             continue
@@ -494,38 +546,135 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
         if not stable:
             row["status"] = "unstable"
             continue
-        settings.append(gains)
-        batch_delays.append(delays)
+        # a loop met before (the passive reference, or two controllers alike) is evaluated once
+        key = (gains.tobytes(), delays.tobytes())
+        if key not in loops:
+            loops[key] = len(settings)
+            settings.append(gains)
+            batch_delays.append(delays)
         valid.append(row)
-    gains = np.array(settings)
-    delays = np.array(batch_delays)
+        valid_settings.append((gains, delays))
+        prepared.loop_of.append(loops[key])
     if study.margins and valid:
         try:
-            found = margin_batch(plant, gains[1:], delays[1:], margins=study.margins)
+            found = margin_batch(plant, np.array([g for g, _ in valid_settings]),
+                                 np.array([t for _, t in valid_settings]), margins=study.margins,
+                                 characteristics=data.characteristics)
         except TdsuspensionError as exc:
             for row in valid:
                 row.update(status="failed", error=f"margins: {exc}")
-            return rows
+            prepared.loop_of = []
+            return prepared
         for row, values in zip(valid, found):
             row.update(values)
-    # the loops after the passive reference passed the screen above
-    stable = np.ones(len(gains), dtype=bool)
-    stable[0] = loop_stable(plant, gains[0], delays[0], cache=screen)
+    prepared.valid = valid
+    prepared.gains, prepared.delays = np.array(settings), np.array(batch_delays)
+    if valid:
+        prepared.passive_stable = _stable(plant, data, settings[0], batch_delays[0])
+    return prepared
+
+
+def _stable(plant, data: _PlantData, gains, delays) -> bool:
+    """:func:`loop_stable`, the passive loop (every gain zero) decided once per plant."""
+    if np.any(gains):
+        return loop_stable(plant, gains, delays, cache=data.screen)
+    if data.passive is None:
+        data.passive = loop_stable(plant, gains, delays, cache=data.screen)
+    return data.passive
+
+
+def _evaluate_prepared(study: Study, base, prepared: list[_Prepared]) -> None:
+    """Fill the rows of prepared members: on a harmonic road the members of one plant and
+    speed in one batch (:func:`_harmonic_batch`), else member by member."""
+    outputs = list(base.output_names)
+    if study.evaluator == "spectral" and study.road == "harmonic":
+        groups: dict = {}
+        for p in prepared:
+            groups.setdefault((id(p.plant), p.speed), []).append(p)
+        for group in groups.values():
+            try:
+                found = _harmonic_batch(group, outputs)
+            except TdsuspensionError:
+                found = None           # evaluated member by member below: the error stays the member's
+            for i, p in enumerate(group):
+                _fill(study, base, p, outputs, *(found[i] if found is not None else _measure(study, p, outputs)))
+        return
+    for p in prepared:
+        _fill(study, base, p, outputs, *_measure(study, p, outputs))
+
+
+def _measure(study: Study, p: _Prepared, outputs):
+    """(rms, peak, done, error) of the member's loops."""
     try:
         if study.evaluator == "spectral":
-            rms, peak = _spectral(study, plant, road, speed, gains, delays, outputs, stable)
+            stable = np.ones(len(p.gains), dtype=bool)
+            stable[0] = p.passive_stable
+            rms, peak = _spectral(study, p.plant, p.road, p.speed, p.gains, p.delays, outputs, stable)
             done = np.all([np.isfinite(v) | np.isinf(v) for v in rms.values()], axis=0)
         else:
             duration, dt, settle = _time_settings(study)
-            rms, peak, done = simulate_batch(plant, road, gains, delays, duration=duration, dt=dt, settle=settle,
-                                             outputs=outputs, speed=speed)
+            rms, peak, done = simulate_batch(p.plant, p.road, p.gains, p.delays, duration=duration, dt=dt,
+                                             settle=settle, outputs=outputs, speed=p.speed)
     except TdsuspensionError as exc:
-        for row in [rows[i] for i in range(len(rows)) if rows[i]["status"] == "ok"]:
-            row.update(status="failed", error=str(exc))
-        return rows
+        return None, None, None, str(exc)
+    return rms, peak, done, None
+
+
+#: Largest number of (loop, frequency) pairs of a harmonic batch per pair the members need,
+#: above which the batch is split by frequency.
+_HARMONIC_SPREAD = 4
+
+
+def _harmonic_batch(group: list[_Prepared], outputs) -> list[tuple]:
+    """(rms, peak, done, None) of each member of one plant and speed on its harmonic road:
+    the transfer function of the members' distinct loops at their distinct frequencies in
+    one call (or one call per frequency when that grid would be much larger than the
+    pairs the members need)."""
+    from ..frequency import plant_transfer_function
+
+    plant, speed = group[0].plant, group[0].speed
+    loops: dict = {}
+    for p in group:
+        for g, t in zip(p.gains, p.delays):
+            loops.setdefault((g.tobytes(), t.tobytes()), (g, t))
+    keys = list(loops)
+    index = {k: i for i, k in enumerate(keys)}
+    gains = np.array([loops[k][0] for k in keys])
+    delays = np.array([loops[k][1] for k in keys])
+    omegas = sorted({float(p.road.omega) for p in group})
+    pairs = sum(len(p.gains) for p in group)
+    if len(keys) * len(omegas) <= _HARMONIC_SPREAD * pairs:
+        h = plant_transfer_function(plant, omegas, outputs=outputs, gains=gains, delays=delays, speed=speed)
+        at = {w: (h, i) for i, w in enumerate(omegas)}
+    else:
+        at = {}
+        for w in omegas:
+            rows = sorted({index[(g.tobytes(), t.tobytes())] for p in group if float(p.road.omega) == w
+                           for g, t in zip(p.gains, p.delays)})
+            h = plant_transfer_function(plant, [w], outputs=outputs, gains=gains[rows], delays=delays[rows],
+                                        speed=speed)
+            at[w] = ({k: np.zeros((len(keys), 1), dtype=complex) for k in outputs}, 0)
+            for k in outputs:
+                at[w][0][k][rows] = h[k]
+    found = []
+    for p in group:
+        h, column = at[float(p.road.omega)]
+        rows = [index[(g.tobytes(), t.tobytes())] for g, t in zip(p.gains, p.delays)]
+        amplitude = {k: p.road.amplitude * np.abs(h[k][rows, column]) for k in outputs}
+        rms = {k: v / math.sqrt(2.0) for k, v in amplitude.items()}
+        found.append((rms, amplitude, np.all([np.isfinite(v) | np.isinf(v) for v in rms.values()], axis=0), None))
+    return found
+
+
+def _fill(study: Study, base, p: _Prepared, outputs, rms, peak, done, error) -> None:
+    """Write the measured values (or the error) into the member's valid rows."""
+    if error is not None:
+        for row in [r for r in p.rows if r["status"] == "ok"]:
+            row.update(status="failed", error=error)
+        return
     weights = dict(base.objective.weights)
     reference = {k: float(rms[k][0]) for k in weights}
-    for i, row in enumerate(valid, start=1):
+    for row, i in zip(p.valid, p.loop_of):
         if not done[i]:
             row.update(status="failed", error=(
                 "the band quadrature did not settle to the tolerance (a sharp resonance near the stability "
@@ -537,7 +686,6 @@ def _evaluate_member(study: Study, base, member: Member, start: int, *, only: in
             row[f"peak_{k}"] = float(peak[k][i])
         row["objective"] = (float(case_objective({k: rms[k][i] for k in weights}, reference, weights))
                             if done[0] else math.nan)
-    return rows
 
 
 def columns(study: Study) -> list[str]:
