@@ -266,6 +266,29 @@ def _quasi_static(plant, track: str | None) -> _QuasiStatic:
     return record
 
 
+class _DeferredQuasiStatic:
+    """The plant's :class:`_QuasiStatic`, formed on the first reading of it: the exact solve
+    costs more than most loops, whose readings never need the split form."""
+
+    def __init__(self, plant, track: str | None) -> None:
+        self._plant, self._track = plant, track
+
+    def __getattr__(self, name: str):
+        return getattr(_quasi_static(self._plant, self._track), name)
+
+
+class _DeferredRows:
+    """Some rows of a map of the deferred quasi-static response, formed on first use."""
+
+    def __init__(self, quasi_static, part: str, rows) -> None:
+        self._source, self._part, self._rows, self._map = quasi_static, part, rows, None
+
+    def value(self, s, du, f) -> tuple[np.ndarray, np.ndarray]:
+        if self._map is None:
+            self._map = _rows(getattr(self._source, self._part), self._rows)
+        return self._map.value(s, du, f)
+
+
 #: A reading whose terms are this many times larger than its value is taken from the split
 #: form (the direct one would lose more than log2 of it in bits; the split costs a second
 #: solve, at those frequencies only).
@@ -366,7 +389,8 @@ def _plant_outputs(plant, names, loop: _Loop, qs: _QuasiStatic) -> dict[str, np.
                          for i, a in zip(rows, acceleration)]).reshape(len(rows), n)
     velocity = np.where(acceleration[:, None], 0.0, m.C_y[rows][:, :n])
     readings = _Readings(position=position, velocity=velocity,
-                         force=np.where(acceleration[:, None], 0.0, m.D_y[rows]), exact=_rows(qs.outputs, rows),
+                         force=np.where(acceleration[:, None], 0.0, m.D_y[rows]),
+                         exact=_DeferredRows(qs, "outputs", rows),
                          road=np.where(acceleration[:, None], 0.0, m.F_y[rows]),
                          road_rate=np.where(acceleration[:, None], 0.0, m.G_y[rows]))
     values = loop.read(readings)
@@ -444,28 +468,39 @@ def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_
         raise ParameterError(f"gains and delays are not allowed with shapes {gains.shape} and {delays.shape}: "
                              f"the last axis must be the {n_ch} channel(s)")
     batch = np.broadcast_shapes(gains.shape[:-1], delays.shape[:-1])
+    # a channel whose gain is zero across the batch adds nothing: the update is over the others
+    on = np.flatnonzero(np.any(np.reshape(gains != 0, (-1, n_ch)), axis=0)) if gains.size else np.arange(0)
+    gains, delays, n_ch = gains[..., on], delays[..., on], on.size
     m = plant.matrices
     n, n_a = plant.n_dof, len(plant.actuators)
     s = 1j * omega
     sv, ss = s[:, None], s[:, None, None]
-    where = [plant.actuator_names.index(ch.actuator) for ch in plant.channels]
+    where = [plant.actuator_names.index(plant.channels[j].actuator) for j in on]
     gamma = (gains[..., None, :] * np.exp(-np.multiply.outer(s, np.ones(n_ch))
                                             * delays[..., None, :]))  # (..., w, J)
     gamma = np.broadcast_to(gamma, (*batch, omega.size, n_ch))
     mask, du = _road_input(plant, omega, speed=speed, track=track)
     u = mask + du                                                     # (w, c)
-    qs = _quasi_static(plant, track)
+    qs = _DeferredQuasiStatic(plant, track)
     # each channel's sensor row d_j + s v_j, (w, J, n)
-    sigma = m.sensors[:, n:][None] + ss * m.sensors[:, :n][None] if n_ch else np.zeros((omega.size, 0, n))
+    sensors = m.sensors[on]
+    sigma = sensors[:, n:][None] + ss * sensors[:, :n][None] if n_ch else np.zeros((omega.size, 0, n))
     to_actuator = np.zeros((n_ch, n_a))
     to_actuator[np.arange(n_ch), where] = 1.0
 
     # direct: (M s^2 + C s + K - B (K_d + s K_v) - sum_j gamma_j B_{a_j} sigma_j^T) Q = (K_road + s C_road + B K_r) u
     z0 = m.M * ss**2 + m.C * ss + m.K                                  # (w, n, n)
     kx_s = k_x[:, n:] + ss * k_x[:, :n]                                # (w, a, n)
-    rhs = u @ m.K_road.T + sv * (u @ m.C_road.T) + u @ (m.B @ k_r).T
-    q, channel_force = _low_rank_solve(z0 - m.B @ kx_s, rhs, m.B[:, where], sigma, None, gamma)
-    force = q @ k_x[:, n:].T + sv * (q @ k_x[:, :n].T) + u @ k_r.T + channel_force @ to_actuator
+    rhs = u @ m.K_road.T + sv * (u @ m.C_road.T)
+    base = z0
+    instantaneous = bool(np.any(k_x) or np.any(k_r))     # its terms are zero otherwise
+    if instantaneous:
+        rhs = rhs + u @ (m.B @ k_r).T
+        base = z0 - m.B @ kx_s
+    q, channel_force = _low_rank_solve(base, rhs, m.B[:, where], sigma, None, gamma)
+    force = channel_force @ to_actuator
+    if instantaneous:
+        force = q @ k_x[:, n:].T + sv * (q @ k_x[:, :n].T) + u @ k_r.T + force
 
     def split(idx):
         """Q = (S_0 + s S_1) u + (W_0 + s W_1) f + P with the quasi-static terms taken out
@@ -481,7 +516,8 @@ def _closed_loop(plant, omega, *, gains, delays, speed, track, state_gain, road_
         kx_a = kx_s[idx][:, active]                                     # (k, a, n)
         quasi_u = static0 + sv * static1
         sensed_u, _ = qs.sensors.value(s_k, du_k, None)                # (d_j + s v_j) . (S_0 + s S_1) u
-        sensed_w = sum(sk**k * f[:, active] for k, f in enumerate(qs.sensors.force))   # (k, J, a)
+        sensed_u = sensed_u[:, on]
+        sensed_w = sum(sk**k * f[on][:, active] for k, f in enumerate(qs.sensors.force))   # (k, J, a)
         size = n + len(active)
         # the part without the delayed channels; channel j adds to the row of its actuator
         system = np.zeros((idx.size, size, size), dtype=complex)
