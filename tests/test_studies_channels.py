@@ -177,12 +177,14 @@ def test_the_cli_refuses_an_unknown_channel_with_exit_2(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("tune", [None, ("g_front", "tau_front")])
-def test_a_robust_design_refuses_a_several_channel_starting_design(tune):
+def test_a_one_channel_robust_design_refuses_a_several_channel_starting_design():
+    """Without tune the robust design is over one channel's (g, tau): a controller that sets
+    several channels is refused (with tune it is the starting design:
+    tests/test_studies_robust_channels.py)."""
     from tdsuspension.studies.robust import optimize_population
 
     head, _, rest = STUDY.partition('[[controller]]\nname = "delay"\nlabel = "front-only"')
     study = parse_study(head + "[[controller]]" + rest.partition("[[controller]]")[2])
     with pytest.raises(ParameterError) as info:
-        optimize_population(study, **({} if tune is None else {"tune": list(tune)}))
+        optimize_population(study)
     assert "controller 'both' sets several channels (front, rear)" in str(info.value)

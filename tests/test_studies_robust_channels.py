@@ -111,3 +111,61 @@ def test_optimize_population_with_tune_on_the_command_line(tmp_path):
                                   "--bounds", "g_rear=0:1"), "g_rear=... is not allowed: 'g_rear' is not tuned")
     with pytest.raises(ParameterError, match="bounds is not allowed without tune"):
         optimize_population(parse_study(STUDY), bounds=BOUNDS)
+
+
+#: A study whose delay controller sets both channels, its rear delay drifting per member.
+DESIGN = {"g_front": -2605.6, "tau_front": 0.19, "g_rear": -6684.7, "tau_rear": 0.32}
+DRIFT = (0.95, 1.05)
+SEVERAL = STUDY.replace("[factors]\n", f'[factors]\n"both.tau_rear" = {{ values = {list(DRIFT)!r}, relative = true }}\n') \
+    + '[[controller]]\nname = "delay"\nlabel = "both"\n' + "".join(f"{k} = {v!r}\n" for k, v in DESIGN.items())
+
+
+def member_design(values: dict, design: dict) -> dict:
+    """The loop of a member at `design` (the tuned variables, the rest the controller's):
+    the member's relative factor on the rear delay."""
+    return {**DESIGN, **design, "tau_rear": {**DESIGN, **design}["tau_rear"] * values["both.tau_rear"]}
+
+
+@pytest.mark.parametrize("tune", [TUNE, ["g_front", "tau_front"]])
+def test_a_several_channel_controller_is_the_starting_design_and_gives_the_untuned_channels(tune):
+    """The study's controller sets both channels: it is the starting design; a channel it sets
+    but the search does not tune keeps its values (its delay drifting per member as in the
+    table); each member's J at the start is what evaluate says of that vehicle and loop."""
+    objective = ChannelPopulationObjective(parse_study(SEVERAL), tune=tune, bounds={k: BOUNDS[k] for k in tune})
+    assert objective.start.tolist() == [DESIGN[k] for k in tune]
+    summary = objective.summary(objective.start)
+    values = objective.factor_values()
+    assert sorted(v["both.tau_rear"] for v in values) == sorted(DRIFT * 2)
+    for j, violated, member in zip(summary.objectives, summary.violated, values):
+        ev = evaluated(member["body"], member_design(member, {}))
+        assert ev["feasible"] and violated == []
+        assert j == pytest.approx(ev["objective"], rel=1e-12)
+    # a design off the start: the tuned variables move, the untuned rear channel stays the controller's
+    moved = {"g_front": -2000.0, "tau_front": 0.2, "g_rear": -6000.0, "tau_rear": 0.3}
+    x = [moved[k] for k in tune]
+    for j, member in zip(objective.objectives([x])[0], values):
+        ev = evaluated(member["body"], member_design(member, dict(zip(tune, x))))
+        assert (math.isinf(j) and not ev["feasible"]) or j == pytest.approx(ev["objective"], rel=1e-12)
+
+
+def test_the_robust_design_from_a_several_channel_controller_and_its_nominal_reference(tmp_path):
+    """optimize --population --tune on a study whose controller sets both channels: the
+    search runs (no refusal), and the nominal optimum beside it is searched with the
+    controller's untuned rear channel (each member's J as evaluate says)."""
+    result = optimize_population(parse_study(SEVERAL), tune=["g_front", "tau_front"],
+                                 bounds={"g_front": BOUNDS["g_front"], "tau_front": BOUNDS["tau_front"]}, **BUDGET)
+    out = result.to_dict()
+    assert out["tuned"] == ["g_front", "tau_front"] and out["reference"] == "nominal"
+    population = ChannelPopulationObjective(parse_study(SEVERAL), tune=["g_front", "tau_front"])
+    for label in ("robust", "paper"):
+        design = out["design"] if label == "robust" else out["paper"]["design"]
+        for j, member in zip(out[label]["objectives"], population.factor_values()):
+            ev = evaluated(member["body"], member_design(member, design))
+            assert (j is None) == (not ev["feasible"])
+            assert j is None or j == pytest.approx(ev["objective"], rel=1e-12)
+    path = tmp_path / "study.toml"
+    path.write_text(SEVERAL)
+    proc = run_cli("optimize", "--population", str(path), "--tune", "g_front,tau_front", "--particles", "5", "--seed", "1",
+                   "--iterations", "2", "--no-polish", "--bounds=g_front=-20000:20000", "--bounds=tau_front=0.01:0.5")
+    assert proc.returncode == 0, proc.stderr
+    assert "robust optimum: g_front = " in proc.stdout

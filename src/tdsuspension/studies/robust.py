@@ -279,7 +279,11 @@ class ChannelPopulationObjective:
     constraints (weighted accelerations below the member's passive ones, travel limits, no
     tyre lift-off) decide, per member, whether the design is feasible there; an infeasible
     member's J is ``inf``. A controller factor of the study's first ``delay`` controller
-    (``delay.tau`` relative: a drifting actuator) acts on its channel's tuned variables.
+    (``delay.tau`` relative: a drifting actuator) acts on its channel's tuned variables. When
+    that controller sets several channels (``g_NAME``, ``tau_NAME``) it is the starting design
+    (:attr:`start`) and gives the untuned channels their values (the channels it does not name
+    at gain 0, as in the study's table); its factors (``LABEL.tau_NAME``) act on the channel's
+    tuned variable or, untuned, on the member's fixed value.
 
     Parameters
     ----------
@@ -297,7 +301,7 @@ class ChannelPopulationObjective:
                  option: str = "tune", bounds_option: str = "bounds") -> None:
         from ..optimize.channels import ChannelEvaluator, DesignSpace, SpectralMeasurement
         from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-        from .evaluators import _base, _road, _with_loop, member_plant
+        from .evaluators import _base, _controller_settings, _road, _with_loop, member_plant
 
         if not isinstance(study, Study):
             raise ParameterError(f"study = {study!r} is not allowed: must be a Study")
@@ -317,25 +321,32 @@ class ChannelPopulationObjective:
         self.names = self.space.names
         delays = [c for c in study.controllers if c.kind == "delay"]
         self.spec = delays[0] if delays else None
-        if self.spec is not None and self.spec.channels:
-            raise ParameterError(f"{study.name}: controller {self.spec.label!r} sets several channels "
-                                 f"({', '.join(self.spec.channels)}), which is not allowed as the starting design of "
-                                 "a robust design yet: give the study's first delay controller g, tau and channel")
+        names = base.channel_names
         gains0 = np.array([c.gain for c in base.channels], dtype=float)
         delays0 = np.array([c.delay for c in base.channels], dtype=float)
-        if self.spec is not None:
-            j = base.channel_names.index(self.spec.channel or base.channels[0].name)
+        #: A controller factor on one of the controller's parameters -> the tuned column it drifts.
+        self._drift_columns: dict[str, int] = {}
+        several = self.spec is not None and bool(self.spec.channels)
+        if several:
+            # the controller's own design: the channels it names, the others inactive (as in the table)
+            gains0 = np.zeros(len(base.channels))
+            for channel in self.spec.channels:
+                j = names.index(channel)
+                gains0[j], delays0[j] = self.spec.value(f"g_{channel}"), self.spec.value(f"tau_{channel}")
+                self._drift_columns.update({f"{key}_{channel}": self.names.index(f"{key}_{channel}")
+                                            for key in ("g", "tau") if f"{key}_{channel}" in self.names})
+        elif self.spec is not None:
+            j = names.index(self.spec.channel or base.channels[0].name)
             gains0[j], delays0[j] = self.spec.value("g"), self.spec.value("tau")
-            channel = base.channel_names[j]
-            self._drift_columns = {key: self.names.index(f"{key}_{channel}") for key in ("g", "tau")
-                                   if f"{key}_{channel}" in self.names}
-        else:
-            self._drift_columns = {}
-        names = base.channel_names
+            self._drift_columns = {key: self.names.index(f"{key}_{names[j]}") for key in ("g", "tau")
+                                   if f"{key}_{names[j]}" in self.names}
         #: The study's own design on the tuned variables: the model's channel values, with its
-        #: delay controller's g and tau on that controller's channel.
+        #: delay controller's g and tau on that controller's channel (a controller that sets
+        #: several channels: its channels' values, the others at gain 0).
         self.start = np.array([(gains0 if v.kind == "gain" else delays0)[names.index(v.channel)]
                                for v in self.space.variables])
+        # the untuned channels: the model's values, or those of a controller that sets several
+        # channels (with the member's factors on them, as in the study's table)
         fixed = (np.array([c.gain for c in base.channels], dtype=float),
                  np.array([c.delay for c in base.channels], dtype=float))
         self.evaluators: list = []
@@ -344,7 +355,9 @@ class ChannelPopulationObjective:
         self._member_values = {}
         for member in study_members(study):
             try:
-                plant = _with_loop(member_plant(study, member, base), *fixed)
+                plant = member_plant(study, member, base)
+                plant = _with_loop(plant, *(_controller_settings(study, member, self.spec, plant) if several
+                                            else fixed))
                 road, speed = _road(study, member)
                 measurement = SpectralMeasurement(road=road, speed=speed)
             except ParameterError as exc:
