@@ -188,3 +188,64 @@ def test_a_one_channel_robust_design_refuses_a_several_channel_starting_design()
     with pytest.raises(ParameterError) as info:
         optimize_population(study)
     assert "controller 'both' sets several channels (front, rear)" in str(info.value)
+
+
+#: The time evaluator on a harmonic road of period 1 s: 4 whole periods after the transient.
+TIMED = '''format = 1
+name = "axles-timed"
+model = "half-car"
+road = "harmonic"
+omega = 6.283185307179586
+evaluator = "{evaluator}"
+{run}[factors]
+body = {{ values = [600.0, 800.0] }}
+speed = {{ values = [15.0] }}
+[[controller]]
+name = "passive"
+[[controller]]
+name = "delay"
+label = "both"
+g_front = 4000.0
+tau_front = 0.05
+g_rear = -3000.0
+tau_rear = 0.07
+'''
+RUN = "duration = 10.0\nsettle = 6.0\ndt = 0.002\n"
+TIMED_OUTPUTS = ("body_acceleration", "body_pitch_acceleration", "front_suspension_deflection",
+                 "rear_tire_dynamic_load", "front_force", "rear_force")
+
+
+def test_time_evaluator_rows_of_a_several_channel_controller_against_simulate_plant_and_the_steady_state():
+    """Each row of the time evaluator (controllers in one batch of the plant simulator) against
+    ``simulate_plant`` of that case alone (the member's vehicle, both channels set through
+    ``Plant.with_channel``, the wheelbase delay at the member's speed), and against the
+    spectral evaluator's exact line response once the start-up transient has decayed."""
+    from tdsuspension.road import HarmonicRoad
+    from tdsuspension.simulation import simulate_plant
+
+    timed = run_study(parse_study(TIMED.format(evaluator="time", run=RUN)), workers=0)
+    exact = run_study(parse_study(TIMED.format(evaluator="spectral", run="")), workers=0)
+    assert (timed["status"] == "ok").all() and (exact["status"] == "ok").all() and len(timed) == 4
+    road = HarmonicRoad(amplitude=0.05, omega=2 * math.pi)
+    for (_, row), (_, steady) in zip(timed.iterrows(), exact.iterrows()):
+        plant = load_model("half-car").with_values({"body": row["body"]})
+        if row["controller"] == "both":
+            assert (row["g_front"], row["tau_rear"]) == (4000.0, 0.07)
+            plant = plant.with_channel("front", gain=4000.0, delay=0.05).with_channel("rear", gain=-3000.0,
+                                                                                       delay=0.07)
+        alone = simulate_plant(plant, road, duration=10.0, dt=0.002, speed=15.0, outputs=list(TIMED_OUTPUTS),
+                               keep_states=False)
+        window = alone.time >= 6.0
+        for name in TIMED_OUTPUTS:
+            if name.endswith("_force") and row["controller"] == "passive":
+                continue
+            x = alone.outputs[name][0, window]
+            assert row[name] == pytest.approx(math.sqrt(np.mean(x**2)), rel=1e-12), (row["controller"], name)
+            assert row[f"peak_{name}"] == pytest.approx(np.max(np.abs(x)), rel=1e-12), (row["controller"], name)
+            # the steady state: the RMS of a sine over whole periods, its amplitude
+            assert row[name] == pytest.approx(steady[name], rel=2e-3), (row["controller"], name)
+            assert row[f"peak_{name}"] == pytest.approx(steady[f"peak_{name}"], rel=2e-3), (row["controller"], name)
+        assert row["objective"] == pytest.approx(steady["objective"], rel=2e-3)
+    # the two channels change the response, so the comparisons are not of the passive loop twice
+    both, passive = (exact[exact["controller"] == c]["body_pitch_acceleration"].iloc[0] for c in ("both", "passive"))
+    assert abs(both / passive - 1) > 0.05

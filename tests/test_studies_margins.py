@@ -101,3 +101,52 @@ def test_one_channel_margins_of_the_paper_model_against_the_matrix_sweeps():
                 x, y = getattr(a, side), getattr(b, side)
                 assert (x is None) == (y is None) and (x is None or x == pytest.approx(y, rel=1e-9, abs=1e-12))
             assert a.complete == b.complete
+
+
+#: Two active channels of the half car: distinct delays (the argument-principle scan) and one
+#: common delay (the exact common-delay analysis).
+SEVERAL = {"distinct": {"g_front": 20000.0, "tau_front": 0.05, "g_rear": -100000.0, "tau_rear": 0.074},
+           "equal": {"g_front": 20000.0, "tau_front": 0.05, "g_rear": -60000.0, "tau_rear": 0.05}}
+#: Relative step inside and outside a bound at which the loop's verdict is checked.
+STEP = 1e-3
+
+
+def test_study_margins_of_two_active_channels_bracket_the_exact_verdicts():
+    """Each several-channel row's margins against the loop's own verdict
+    (``analyze_plant_stability``: exact common-delay analysis, or spectral roots checked by
+    the argument principle) just inside and just outside every finite bound, with every
+    delay (gain) times the factor; an unbounded side is stable far out."""
+    from tdsuspension.stability.plant_stability import analyze_plant_stability
+
+    controllers = "".join(f'[[controller]]\nname = "delay"\nlabel = "{label}"\n'
+                          + "".join(f"{k} = {v!r}\n" for k, v in design.items()) for label, design in SEVERAL.items())
+    table = run_study(parse_study(STUDY.format(model="half-car", factors="", controllers=controllers)),
+                      workers=0).set_index("controller")
+    assert np.isnan(table.loc["passive", "delay_margin_lower"])
+    plant = load_model("half-car")
+
+    def stable(design, *, delay=1.0, gain=1.0) -> bool:
+        loop = plant
+        for name in ("front", "rear"):
+            loop = loop.with_channel(name, gain=design[f"g_{name}"] * gain, delay=design[f"tau_{name}"] * delay)
+        return bool(analyze_plant_stability(loop).stable)
+
+    for label, design in SEVERAL.items():
+        row = table.loc[label]
+        assert row["status"] == "ok" and row["stable"] and bool(row["margins_complete"]), label
+        assert row["delay_margin_lower"] < 1 < row["delay_margin_upper"] and row["gain_margin_lower"] < 1 < \
+            row["gain_margin_upper"]
+        for kind in ("delay", "gain"):
+            lower, upper = row[f"{kind}_margin_lower"], row[f"{kind}_margin_upper"]
+            for bound, outward in ((lower, -1.0), (upper, 1.0)):
+                if math.isinf(bound):
+                    assert stable(design, **{kind: 4.0 * outward if kind == "gain" else 4.0})
+                    continue
+                if kind == "delay" and bound == 0:       # stable down to no delay at all
+                    assert stable(design, delay=0.1)
+                    continue
+                step = STEP * abs(bound)
+                assert stable(design, **{kind: bound - outward * step}), (label, kind, bound)
+                assert not stable(design, **{kind: bound + outward * step}), (label, kind, bound)
+    assert table.loc["distinct", "delay_margin_upper"] < math.inf and table.loc["equal", "delay_margin_upper"] == \
+        math.inf
