@@ -115,3 +115,56 @@ def test_bad_roads_are_refused_in_one_line_naming_the_entry(body, fragment):
     with pytest.raises(ParameterError) as info:
         study(body)
     assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+#: Members of one half car on harmonic roads of three frequencies, the front delay drifting:
+#: they share the plant and speed, so their loops (one chunk) are one batch of the transfer function.
+SHARED = '''format = 1
+name = "shared-plant"
+model = "half-car"
+road = "harmonic"
+speed = 15.0
+chunk = 27
+[factors]
+omega = { values = [4.0, 7.0, 11.0] }
+"d.tau" = { values = [0.9, 1.0, 1.1], relative = true }
+[[controller]]
+name = "passive"
+[[controller]]
+name = "delay"
+label = "d"
+channel = "front"
+g = -3000.0
+tau = 0.05
+[[controller]]
+name = "passive"
+label = "again"
+'''
+
+
+@pytest.mark.parametrize("spread", [None, 0])
+def test_members_of_one_plant_on_harmonic_roads_against_the_plants_own_line_response(monkeypatch, spread):
+    """Each row against ``plant_transfer_function`` of that case alone (the channel set on the
+    plant, its own gain and delay) at the member's frequency, batched in one call and (spread
+    0) one call per frequency; the second passive controller is the reference's loop."""
+    from tdsuspension.frequency import plant_transfer_function
+    from tdsuspension.models import load_model
+    from tdsuspension.studies import evaluators
+
+    if spread is not None:
+        monkeypatch.setattr(evaluators, "_HARMONIC_SPREAD", spread)
+    table = run_study(parse_study(SHARED), workers=0)
+    assert (table["status"] == "ok").all() and len(table) == 27
+    names = list(load_model("half-car").output_names)
+    for _, row in table.iterrows():
+        plant = load_model("half-car")
+        if row["controller"] == "d":
+            plant = plant.with_channel("front", gain=-3000.0, delay=0.05 * row["d.tau"])
+        h = plant_transfer_function(plant, [row["omega"]], outputs=names, speed=15.0)
+        for name in names:
+            amplitude = 0.05 * abs(h[name][0])
+            assert row[f"peak_{name}"] == pytest.approx(amplitude, rel=1e-12, abs=1e-300), (row["case"], name)
+            assert row[name] == pytest.approx(amplitude / math.sqrt(2.0), rel=1e-12, abs=1e-300)
+    again = table[table["controller"] == "again"].set_index("member")
+    passive = table[table["controller"] == "passive"].set_index("member")
+    assert np.allclose(again["objective"], 1.0, rtol=1e-14, atol=0) and (again[names] == passive[names]).all().all()

@@ -276,6 +276,34 @@ class _DeferredQuasiStatic:
     def __getattr__(self, name: str):
         return getattr(_quasi_static(self._plant, self._track), name)
 
+    @property
+    def q_estimate(self) -> _Exact:
+        """The map of the quasi-static Q in floating point (the exact one where already
+        formed): enough to tell where Q is nearly quasi-static."""
+        cached = _QUASI_STATIC.get(self._plant, {})
+        if self._track in cached:
+            return cached[self._track].q
+        return _float_quasi_static(self._plant, self._track)
+
+
+_FLOAT_QUASI_STATIC: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _float_quasi_static(plant, track: str | None) -> _Exact:
+    """The map ``(S_0 + s S_1) u + (W_0 + s W_1) f`` of :class:`_QuasiStatic` by floating-point
+    solves, cached."""
+    cached = _FLOAT_QUASI_STATIC.setdefault(plant, {})
+    if track not in cached:
+        m = plant.matrices
+        mask = np.array([float(track is None or c.track == track) for c in plant.contacts])
+        s0 = np.linalg.solve(m.K, m.K_road)
+        w0 = np.linalg.solve(m.K, m.B)
+        s1 = np.linalg.solve(m.K, m.C_road - m.C @ s0)
+        w1 = -np.linalg.solve(m.K, m.C @ w0)
+        road = tuple((r, r @ mask) for r in (s0, s1, np.zeros_like(s0)))
+        cached[track] = _Exact(road=road, force=(w0, w1, np.zeros_like(w0)))
+    return cached[track]
+
 
 class _DeferredRows:
     """Some rows of a map of the deferred quasi-static response, formed on first use."""
@@ -334,8 +362,8 @@ class _Loop:
         quasi-static part ``Q_qs`` of the direct solution's forces, (..., k): near 1 where the
         split form's rest is small."""
         q = self.q[..., idx, :]
-        value, _ = self.quasi_static.q.value(self.s[idx], None if self.du is None else self.du[idx],
-                                             self.force[..., idx, :])
+        value, _ = self.quasi_static.q_estimate.value(self.s[idx], None if self.du is None else self.du[idx],
+                                                      self.force[..., idx, :])
         big = np.max(np.abs(q), axis=-1)
         rest = np.max(np.abs(q - value), axis=-1)
         return 1.0 - rest / np.maximum(big, np.finfo(float).tiny)

@@ -4,7 +4,11 @@ For each member the vehicle and road are built from its factor values (a value t
 refuses makes every row of the member ``invalid``, never clipped), every controller's
 loop is checked for stability (``unstable`` rows are never evaluated), and the stable
 loops are evaluated together: the controllers of one member share its plant, so their
-gains and delays form one batch of the transfer function or of the simulator.
+gains and delays form one batch of the transfer function or of the simulator (a loop met
+twice, such as the passive reference and a passive controller, once). What depends on a
+plant alone (its stability data, the passive verdict, the margins' characteristics) is
+kept once per plant, and on a harmonic road the members of one plant and speed form one
+batch.
 
 - ``spectral``: exact steady state. A harmonic road from the transfer function at its
   line; a random road (the paper's or ISO 8608) from its continuous spectrum by
