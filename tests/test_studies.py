@@ -249,18 +249,24 @@ def test_time_evaluator_on_the_half_car_against_the_exact_spectral_value():
     assert abs(delay / passive - 1) > 0.05
 
 
-def test_time_evaluator_fails_alone_a_delay_shorter_than_the_step():
-    """The plant simulator needs at least one step of delay: on the quarter car such a case
-    is failed with the reason and its member's other cases are simulated; the paper's model
-    runs on its own kernel, whose implicit step takes it."""
-    text = ('format = 1\nmodel = "quarter-car"\nroad = "harmonic"\nevaluator = "time"\nduration = 2.0\n'
-            'settle = 1.0\ndt = 0.002\n[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\n'
-            'g = 1000.0\ntau = 0.001\n[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
-    table = run_study(parse_study(text), workers=0).set_index("controller")
-    assert table.loc["delay", "status"] == "failed" and "shorter than the step dt" in table.loc["delay", "error"]
-    assert math.isnan(table.loc["delay", "body_acceleration"])
-    assert table.loc["passive", "status"] == "ok" and table.loc["long", "status"] == "ok"
-    assert table.loc["long", "body_acceleration"] > 0 and math.isfinite(table.loc["long", "objective"])
+def test_time_evaluator_runs_a_delay_shorter_than_the_step():
+    """The plant simulator's implicit step takes a delay below dt (here half a step): the
+    case is simulated, and its RMS relative to the passive case's agrees with the exact
+    spectral steady state (the window's bias over a non-integer number of periods, about
+    1 %, is common to both cases and cancels in the ratio)."""
+    text = ('format = 1\nmodel = "quarter-car"\nroad = "harmonic"\nevaluator = "time"\nduration = 12.0\n'
+            'settle = 6.0\ndt = 0.002\n[[controller]]\nname = "passive"\n[[controller]]\nname = "delay"\n'
+            'g = 3000.0\ntau = 0.001\n[[controller]]\nname = "delay"\nlabel = "long"\ng = 1000.0\ntau = 0.5\n')
+    timed = run_study(parse_study(text), workers=0).set_index("controller")
+    exact = run_study(parse_study(text.replace('"time"', '"spectral"').replace(
+        "duration = 12.0\nsettle = 6.0\ndt = 0.002\n", "")), workers=0).set_index("controller")
+    assert (timed["status"] == "ok").all() and (exact["status"] == "ok").all()
+    for name in ("body_acceleration", "suspension_deflection"):
+        for case in ("delay", "long"):
+            ratio_t = timed.loc[case, name] / timed.loc["passive", name]
+            ratio_e = exact.loc[case, name] / exact.loc["passive", name]
+            assert ratio_t == pytest.approx(ratio_e, rel=5e-3), (case, name)
+        assert abs(exact.loc["delay", name] / exact.loc["passive", name] - 1) > 0.1
     paper = run_study(parse_study(text.replace('model = "quarter-car"\n', "")), workers=0).set_index("controller")
     assert (paper["status"] == "ok").all()
 

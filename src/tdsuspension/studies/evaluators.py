@@ -347,8 +347,8 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     Returns
     -------
     (rms, peak, simulated) : dicts of str -> ndarray (k,), and ndarray of bool (k,)
-        ``simulated`` is False for a loop that diverged or that the plant simulator cannot
-        take (an active delay shorter than `dt`); its values are NaN.
+        ``simulated`` is False for a loop that left the numerical safety bound; its values
+        are NaN.
     """
     names = list(outputs)
     k = len(gains)
@@ -370,18 +370,14 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     else:
         from ..simulation import simulate_plant
 
-        runnable = ~np.any((gains != 0) & (delays < dt), axis=1)
-        if not runnable.any():
-            return rms, peak, simulated
-        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[runnable],
-                                delays=delays[runnable], speed=speed, outputs=names, keep_states=False,
-                                check_stability=False)
+        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains, delays=delays, speed=speed,
+                                outputs=names, keep_states=False, check_stability=False)
         done = result.bounded
     window = result.time >= settle
     for n in names:
-        rms[n][runnable] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
-        peak[n][runnable] = np.max(np.abs(result.outputs[n][:, window]), axis=-1)
-    simulated[runnable] = done
+        rms[n][:] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
+        peak[n][:] = np.max(np.abs(result.outputs[n][:, window]), axis=-1)
+    simulated[:] = done
     for n in names:
         rms[n][~simulated] = math.nan
         peak[n][~simulated] = math.nan
@@ -683,7 +679,7 @@ def _fill(study: Study, base, p: _Prepared, outputs, rms, peak, done, error) -> 
             row.update(status="failed", error=(
                 "the band quadrature did not settle to the tolerance (a sharp resonance near the stability "
                 "boundary)" if study.evaluator == "spectral" else
-                "the simulation did not complete (it diverged, or the active delay is shorter than the step dt)"))
+                "the simulation did not complete (it left the numerical safety bound)"))
             continue
         for k in outputs:
             row[k] = float(rms[k][i])
