@@ -70,19 +70,7 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
         ax.set_ylabel(unit)
         if t_range is not None:
             ax.set_xlim(*t_range)
-    for ax in axes[n:]:
-        ax.set_visible(False)
-    for ax in axes[max(0, n - cols):n]:
-        ax.set_xlabel("time t (s)")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    handles, labels = axes[0].get_legend_handles_labels()
-    if labels:
-        fig.legend(handles, labels, loc="outside lower center",
-                   ncols=min(len(labels), legend_columns), fontsize=8)
-    if path is not None:
-        save_figure(fig, path)
-    return fig, axes[:n]
+    return _finish_panels(fig, axes, n, cols, title=title, legend_columns=legend_columns, path=path)
 
 
 @styled
@@ -125,6 +113,12 @@ def plot_plant_time_histories(curves: Sequence[tuple], *, outputs: Sequence[str]
                     lw=1.0, label=label)
         ax.set_title(name.replace("_", " "), fontsize=9, loc="left")
         ax.set_ylabel(units.get(name, "").replace("^2", "$^2$"))
+    return _finish_panels(fig, axes, n, cols, title=title, legend_columns=legend_columns, path=path)
+
+
+def _finish_panels(fig, axes, n: int, cols: int, *, title: str, legend_columns: int, path):
+    """Hide the unused panels, label the bottom row's time axis, add the title and one
+    legend below the panels, save; returns ``(fig, axes[:n])``."""
     for ax in axes[n:]:
         ax.set_visible(False)
     for ax in axes[max(0, n - cols):n]:
