@@ -446,26 +446,6 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))
 
 
-def _plant_stability(controller: Controller, plant) -> ClosedLoopStability:
-    """The closed loop on `plant` before it is simulated: the controller's own test, and for
-    a delayed loop the stability package's verdict
-    (:func:`tdsuspension.stability.analyze_plant_stability`, exact for one delay) with its
-    spectral rightmost roots, which the notes on the window and the step read."""
-    from .controllers.laws import _upper_half
-    from .stability.plant_stability import METHODS, analyze_plant_stability
-    from .stability.state_feedback import fold_state_feedback
-
-    loop = controller.closed_loop_plant(plant)
-    if controller.semi_active or not any(c.gain != 0 and c.delay > 0 for c in loop.channels):
-        return controller.plant_stability(plant)
-    verdict = analyze_plant_stability(fold_state_feedback(loop, controller.plant_gains(plant)[0]))
-    return ClosedLoopStability(
-        controller=controller.name, stable=bool(verdict.stable),
-        method=f"{verdict.method}: {METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
-        spectral_abscissa=float(verdict.spectrum.abscissa), rightmost_roots=_upper_half(verdict.spectrum.roots),
-        classification=getattr(verdict.exact, "classification", None), note=verdict.note)
-
-
 def output_units(plant) -> dict[str, str]:
     """The unit of each named output of `plant` (rad/s^2 for a body's pitch or roll
     acceleration)."""
@@ -543,7 +523,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     laws = {name: ctrl.plant_force_law(plant) for name, ctrl in named.items()}
     runs, notes, unsettled = {}, {}, []
     for name, ctrl in named.items():
-        stability = _plant_stability(ctrl, plant)
+        stability = ctrl.plant_stability(plant)
         result, metrics, exact = None, {}, None
         loop = ctrl.closed_loop_plant(plant)
         channels = tuple({"name": c.name, "sensor": str(c.sensor), "actuator": c.actuator, "g": c.gain,

@@ -182,10 +182,9 @@ def _relative_loop(plant, spectrum: RoadSpectrum) -> _RelativeLoop:
         column = m.B_x[:, plant.actuator_names.index(ch.actuator)]
         a = a + ch.gain * np.outer(column, m.sensors[j])
         rows = rows + ch.gain * np.outer(m.D_y[:, plant.actuator_names.index(ch.actuator)], m.sensors[j])
-    eigenvalues = np.linalg.eigvals(a)
-    if np.max(eigenvalues.real) >= 0:
-        raise StabilityError(f"the loop is not allowed: it is unstable (rightmost root "
-                             f"{eigenvalues[np.argmax(eigenvalues.real)]:.4g}); no stationary response")
+    # the one verdict of the stability package (a root on the axis up to rounding is not
+    # stable), on this matrix: the delay-free loop in other coordinates
+    _check_stable(plant)
     b_w = np.concatenate([np.linalg.solve(m.M, m.C_road @ np.ones(len(plant.contacts))), -one])
     offset = rows[:, n:] @ one + m.F_y @ np.ones(len(plant.contacts))   # response to a static offset
     feedthrough = m.G_y @ np.ones(len(plant.contacts))                   # white noise straight through
@@ -255,9 +254,10 @@ def _check_stable(plant) -> None:
 
     gains = [[c.gain for c in plant.channels]]
     delays = [[c.delay for c in plant.channels]]
-    stable = bool(screen_loops(plant, gains, delays).stable[0])
-    if not stable:
-        raise StabilityError("the loop is not allowed: it is unstable; no stationary response")
+    verdict = screen_loops(plant, gains, delays).verdict(0)
+    if not verdict.stable:
+        raise StabilityError(f"the loop is not allowed: it is not asymptotically stable (by the {verdict.method} "
+                             "analysis); no stationary response")
 
 
 def _breakpoints(plant) -> list[float]:

@@ -19,7 +19,8 @@ The force law, the registry and how the baselines were made fair: ``docs/control
 
 from .design import LQR_OUTPUTS, LQRDesign, PlantLQRDesign, plant_lqr_design
 from .laws import (LQR, RELATIVE_DISPLACEMENTS, ClosedLoopStability, Controller, DelayedFeedbackController,
-                   PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function)
+                   PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
+                   plant_loop_stability)
 from .registry import CONTROLLERS, controller_for, controller_names
 from .tuned import TUNED_PARAMETERS
 
@@ -35,6 +36,7 @@ __all__ = [
     "PlantStateFeedback",
     "plant_lqr_design",
     "ClosedLoopStability",
+    "plant_loop_stability",
     "CONTROLLERS",
     "TUNED_PARAMETERS",
     "controller_for",

@@ -30,6 +30,7 @@ __all__ = [
     "StateFeedback",
     "PlantStateFeedback",
     "ClosedLoopStability",
+    "plant_loop_stability",
     "closed_loop_transfer_function",
     "RELATIVE_DISPLACEMENTS",
 ]
@@ -155,9 +156,11 @@ class ClosedLoopStability:
     rightmost_roots : ndarray of complex
         The rightmost roots (Im >= 0), 1/s.
     classification : str or None
-        Theorem 1 class of the delayed loop (None for undelayed loops).
+        Theorem 1 class of a loop with one delay (or one common delay); None otherwise.
     note : str
         What the check does not cover (e.g. saturation).
+    delayed : bool
+        The loop has a delay (its roots come from the spectral method).
     """
 
     controller: str
@@ -167,6 +170,7 @@ class ClosedLoopStability:
     rightmost_roots: np.ndarray
     classification: str | None = None
     note: str = ""
+    delayed: bool = False
 
     def root_text(self, digits: int = 6) -> str:
         """``"rightmost root a+bi 1/s"``, or for an unstable loop whose computed roots are
@@ -202,7 +206,7 @@ class ClosedLoopStability:
         """
         from ..simulation import RESOLUTION
 
-        if self.classification is None or not self.stable:
+        if not (self.delayed or self.classification is not None) or not self.stable:
             return ""
         roots = np.asarray(self.rightmost_roots, dtype=complex)
         slow = roots[(roots.real > -10.0) & (np.abs(roots) * dt > RESOLUTION)]
@@ -235,6 +239,58 @@ def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> C
     return ClosedLoopStability(controller=name, stable=test.stable, method=method,
                                spectral_abscissa=test.abscissa, rightmost_roots=_upper_half(test.eigenvalues),
                                note=note)
+
+
+def plant_loop_stability(plant, *, state_gain=None, controller: str = "loop") -> ClosedLoopStability:
+    """The verdict on a plant's linear loop at its channels' gains and delays, with its roots.
+
+    The verdict is the stability screen's (:func:`tdsuspension.stability.screen_loops`,
+    `state_gain` folded into the loop): eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j
+    c_j^T`` without delay, else the exact one-delay or common-delay analysis, or the
+    spectral method checked by the argument principle. The rightmost roots are the
+    eigenvalues, or for a delayed loop the spectral roots of
+    :func:`tdsuspension.stability.analyze_plant_stability` (with the Theorem 1 class where
+    one delay decides).
+
+    Parameters
+    ----------
+    plant : Plant
+        With its channels' gains (N/m, N s/m for a velocity sensor) and delays (s).
+    state_gain : array_like, shape (n_actuators, 2 n_dof), optional
+        ``K_x`` of an instantaneous feedback ``f = K_x X`` (N s/m, N/m; default none).
+    controller : str
+        The name the result carries.
+
+    Returns
+    -------
+    ClosedLoopStability
+    """
+    from ..stability.plant_stability import analyze_plant_stability
+    from ..stability.screen import SCREEN_METHODS, screen_loops
+    from ..stability.state_feedback import fold_state_feedback
+
+    _check_plant(plant)
+    k_x = None if state_gain is None or not np.any(state_gain) else np.asarray(state_gain, dtype=float)
+    verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]],
+                           state_gain=k_x).verdict(0)
+    folded = plant if k_x is None else fold_state_feedback(plant, k_x)
+    if verdict.method in ("delay-free", "invalid"):
+        a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
+        method = ("eigenvalues of A + B_x K_x" if verdict.method == "delay-free"
+                  else f"{verdict.method}: {SCREEN_METHODS[verdict.method]}")
+        shown = _eigen_stability(controller, a, method, verdict.note)
+        return dataclasses.replace(shown, stable=verdict.stable)
+    analysis = analyze_plant_stability(folded)
+    notes = [verdict.note, analysis.note]
+    if bool(analysis.stable) != verdict.stable:
+        notes.append(f"the {analysis.method} analysis alone says {'stable' if analysis.stable else 'not stable'}; "
+                     "the screen's verdict is kept")
+    return ClosedLoopStability(
+        controller=controller, stable=verdict.stable,
+        method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
+        spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=_upper_half(analysis.spectrum.roots),
+        classification=getattr(analysis.exact, "classification", None), delayed=True,
+        note="; ".join(dict.fromkeys(n for n in notes if n)))
 
 
 # ---------------------------------------------------------------------------------------
@@ -379,7 +435,7 @@ class Controller:
                 controller=self.name, stable=stable,
                 method="delay stability switches (exact; tdsuspension.stability) with spectral roots",
                 spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=roots,
-                classification=analysis.classification,
+                classification=analysis.classification, delayed=True,
                 note="; ".join(n for n in (note, analysis.spectral_note) if n))
         a = ss.A + np.outer(ss.B, k) + fb.g * np.outer(ss.B, ss.sensor)
         if not np.any(k):
@@ -457,31 +513,17 @@ class Controller:
                                        track=track, state_gain=k_x, road_gain=k_r)
 
     def plant_stability(self, plant) -> ClosedLoopStability:
-        """The closed loop on any plant, decided by the stability screen
-        (:func:`tdsuspension.stability.screen_loops`, with ``K_x`` folded into the loop):
-        eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j c_j^T`` without delay, the exact
-        one-delay or common-delay analysis, or the spectral method checked by the argument
-        principle over every delayed channel; the semi-active device by passivity."""
-        from ..stability.screen import SCREEN_METHODS, screen_loops
-        from ..stability.state_feedback import fold_state_feedback
-
+        """The closed loop on any plant (:func:`plant_loop_stability` on
+        :meth:`closed_loop_plant` with ``K_x`` of :meth:`plant_gains`): the stability
+        screen's verdict with the eigenvalues, or for a delayed loop the spectral rightmost
+        roots; the semi-active device by passivity."""
         k_x, _ = self.plant_gains(plant)
         loop = self.closed_loop_plant(plant)
         if self.semi_active:
             passive = _eigen_stability(self.name, np.array(loop.matrices.A), "passivity")
             return dataclasses.replace(passive, method="passivity (dissipative device; the passive "
                                                        "eigenvalues are shown)")
-        verdict = screen_loops(loop, [[c.gain for c in loop.channels]], [[c.delay for c in loop.channels]],
-                               state_gain=k_x).verdict(0)
-        if verdict.method == "delay-free":
-            folded = fold_state_feedback(loop, k_x)
-            a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
-            shown = _eigen_stability(self.name, a, "eigenvalues of A + B_x K_x")
-            return dataclasses.replace(shown, stable=verdict.stable)
-        return ClosedLoopStability(
-            controller=self.name, stable=verdict.stable,
-            method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability)",
-            spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex), note=verdict.note)
+        return plant_loop_stability(loop, state_gain=k_x, controller=self.name)
 
     def plant_force_law(self, plant):
         """This controller's force law on `plant` for

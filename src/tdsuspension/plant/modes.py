@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .._eigenvalues import balanced_eigenvalues
 from .plant import Plant
 
 __all__ = ["Mode", "ModalAnalysis", "modes"]
@@ -45,21 +46,26 @@ class Mode:
 @dataclass(frozen=True)
 class ModalAnalysis:
     """Undamped modes (``K v = omega^2 M v``) and damped modes (eigenvalues of the state
-    matrix; with ``closed_loop`` the delay-free loop ``A + sum_j A_j``), slowest first."""
+    matrix; with ``closed_loop`` the delay-free loop ``A + sum_j A_j``), slowest first.
+
+    Attributes
+    ----------
+    stable : bool
+        Asymptotically stable: every eigenvalue left of the rounding tolerance of the
+        balanced state matrix (the test of
+        :func:`tdsuspension.stability.eigenvalue_stability` and of the stability screen's
+        delay-free loops; a root on the axis up to rounding is not stable).
+    """
 
     undamped: tuple[Mode, ...]
     damped: tuple[Mode, ...]
     closed_loop: bool
+    stable: bool
 
     @property
     def rightmost(self) -> complex:
         """The eigenvalue with the largest real part, 1/s."""
         return max((m.eigenvalue for m in self.damped), key=lambda lam: lam.real)
-
-    @property
-    def stable(self) -> bool:
-        """True if every eigenvalue has a negative real part."""
-        return self.rightmost.real < 0
 
     def to_dict(self) -> dict[str, object]:
         lam = self.rightmost
@@ -114,4 +120,6 @@ def modes(plant: Plant, *, closed_loop: bool = False) -> ModalAnalysis:
         ratio = -lam.real / magnitude if magnitude > 0 else 1.0
         damped.append(Mode(omega_rad_s=magnitude, damping_ratio=float(ratio), eigenvalue=lam,
                            shape=_normalised(eigenvectors[n:, i], names)))
-    return ModalAnalysis(undamped=undamped, damped=tuple(damped), closed_loop=closed_loop)
+    balanced, threshold = balanced_eigenvalues(a)
+    return ModalAnalysis(undamped=undamped, damped=tuple(damped), closed_loop=closed_loop,
+                         stable=bool(np.all(balanced.real < threshold)))

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._eigenvalues import EIGENVALUE_TOLERANCE, balanced_eigenvalues
 from .._validation import check_array, check_instance
 from ..errors import ParameterError
 from ..model import DelayedFeedback, VehicleModel
@@ -35,13 +36,6 @@ from ..parameters import VehicleParameters
 
 __all__ = ["LoopStability", "EigenvalueStability", "loop_stability", "eigenvalue_stability",
            "EIGENVALUE_TOLERANCE", "LOOP_METHODS"]
-
-#: An eigenvalue counts as in the open left half-plane if
-#: ``Re < -EIGENVALUE_TOLERANCE * eps * max(1, ||a||_1)``: a multiple of the rounding error
-#: of the computed eigenvalues (a root on the imaginary axis comes out within about
-#: ``eps ||a||`` of it), so that stiff vehicles (a 1 g seat on a 1e10 N/m spring) are
-#: judged by their slow modes correctly.
-EIGENVALUE_TOLERANCE = 100.0
 
 #: The tests, by name (the ``method`` of :class:`LoopStability`).
 LOOP_METHODS = {
@@ -83,11 +77,7 @@ def eigenvalue_stability(a) -> EigenvalueStability:
     a = check_array("a", a, ndim=2)
     if a.shape[0] != a.shape[1]:
         raise ParameterError(f"a has shape {a.shape}, which is not allowed: must be square")
-    from scipy.linalg import matrix_balance
-
-    balanced, _ = matrix_balance(a, permute=False)
-    lam = np.linalg.eigvals(balanced)
-    threshold = -EIGENVALUE_TOLERANCE * np.finfo(float).eps * max(float(np.linalg.norm(balanced, 1)), 1.0)
+    lam, threshold = balanced_eigenvalues(a)
     bad = int(np.count_nonzero(lam.real >= threshold))
     return EigenvalueStability(stable=bad == 0, abscissa=float(np.max(lam.real)),
                                unstable_roots=bad, eigenvalues=lam)
