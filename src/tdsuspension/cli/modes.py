@@ -38,6 +38,7 @@ def run(args) -> int:
     if not analysis.stable:
         lam = analysis.rightmost
         what = "the delay-free closed loop" if args.closed_loop else "the vehicle"
-        lines.append(f"{what} is UNSTABLE: rightmost eigenvalue {lam.real:.5g}{lam.imag:+.5g}i 1/s")
+        word = "UNSTABLE" if lam.real > 0 else "NOT asymptotically stable (a root on the axis up to rounding)"
+        lines.append(f"{what} is {word}: rightmost eigenvalue {lam.real:.5g}{lam.imag:+.5g}i 1/s")
     emit(args, result, "\n".join(lines))
     return 0 if analysis.stable else 1
