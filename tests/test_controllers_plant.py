@@ -205,3 +205,39 @@ def test_the_plant_force_law_refuses_a_limited_feedback_on_an_actuator_without_a
     with pytest.raises(ParameterError, match="actuator 'rear' drives no delayed channel"):
         BothAxles(c_sky=2000.0, force_limit=100.0).plant_force_law(front_only)
     assert BothAxles(c_sky=2000.0).plant_force_law(front_only).has_feedback
+
+
+def test_lqr_on_a_plant_is_made_for_the_road_it_is_given():
+    """The road an LQR is made for decides its weights on any plant, as on the paper's
+    model: the half car's gains on the harmonic and on the random road differ, each is the
+    design on that road, and without a road it is the paper-random one."""
+    from tdsuspension.controllers import controller_for
+    from tdsuspension.road import HarmonicRoad
+    from tdsuspension.scenarios import get_scenario
+
+    half = load_model("half-car")
+    random_road, harmonic = get_scenario("paper-random").road, HarmonicRoad()
+    on_random = controller_for("lqr", scenario="paper-random", road=random_road)
+    on_harmonic = controller_for("lqr", scenario="paper-harmonic", road=harmonic)
+    k_random, k_harmonic = on_random.plant_gains(half)[0], on_harmonic.plant_gains(half)[0]
+    assert np.max(np.abs(k_harmonic - k_random)) > 0.1 * np.max(np.abs(k_random))
+    for road, k in ((harmonic, k_harmonic), (random_road, k_random)):
+        design, actuated = LQR().plant_design(half, road=road)
+        np.testing.assert_array_equal(k[actuated], -design.K)
+    np.testing.assert_array_equal(LQR().plant_gains(half)[0], k_random)
+    assert on_harmonic.parameters()["design_road"] == harmonic.to_dict()
+
+
+@pytest.mark.parametrize("scenario", ["paper-harmonic", "paper-random"])
+def test_lqr_on_the_paper_preset_is_the_paper_path_for_each_road(scenario):
+    from tdsuspension.controllers import controller_for
+    from tdsuspension.scenarios import get_scenario
+
+    plant, model = load_model("seat-quarter-car"), VehicleModel()
+    lqr = controller_for("lqr", scenario=scenario, model=model, road=get_scenario(scenario).road)
+    k_x, k_r = lqr.plant_gains(plant)
+    a = plant.actuator_names.index(plant.channels[0].actuator)
+    paper = lqr.state_gain(model)
+    np.testing.assert_allclose(k_x[a], paper, rtol=1e-12, atol=1e-12 * np.max(np.abs(paper)))
+    assert k_r[a, 0] == pytest.approx(lqr.road_gain(model), rel=1e-12)
+    assert not np.any(np.delete(k_x, a, axis=0))

@@ -633,7 +633,9 @@ class Controller:
         for key, value in self.parameters().items():
             if value is None or value is False:
                 continue
-            if isinstance(value, list):
+            if isinstance(value, dict):       # a road: by its kind
+                value = value.get("kind", "...")
+            elif isinstance(value, list):
                 value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
             elif isinstance(value, float):
                 value = f"{value:.6g}"
@@ -877,6 +879,10 @@ class LQR(_Active):
         ``r``, 1/N^2 (>= 0; R must be > 0 overall).
     road_relative : bool
         Coordinates of the design (see above).
+    design_road : Road, optional
+        The road the weights are made for (a sum of sinusoids): on a plant other than the
+        paper's, :meth:`plant_design` weighs the plant's objective on it (default None:
+        the paper-random road). :meth:`from_objective` sets it to its road.
     force_limit : float
         Saturation, N (default none).
 
@@ -895,9 +901,14 @@ class LQR(_Active):
                              1.5118363622355553e-05)
     force_weight: float = 5.008241038837299e-08
     road_relative: bool = True
+    design_road: object = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.design_road is not None and not getattr(self.design_road, "has_spectrum", False):
+            raise ParameterError(f"design_road = {self.design_road!r} is not allowed: must be None or a sum of "
+                                 "sinusoids (harmonic, multisine or random road), whose exact steady state "
+                                 "gives the weights", parameter="design_road", value=self.design_road)
         w = np.array(check_array("output_weights", self.output_weights, ndim=1), dtype=float)
         if w.shape != (4,):
             raise ParameterError(
@@ -942,7 +953,7 @@ class LQR(_Active):
         w = mu / np.array([float(sigma[q]) for q in LQR_OUTPUTS]) ** 2
         if force_weight is None:
             force_weight = 1.0 / model.parameters.static_tire_load**2
-        return cls(output_weights=tuple(w), force_weight=force_weight, **options)
+        return cls(output_weights=tuple(w), force_weight=force_weight, **{"design_road": road, **options})
 
     def design(self, model=None) -> LQRDesign:
         """Solve the Riccati equation (see :class:`LQRDesign`; cached per vehicle and weights).
@@ -957,6 +968,11 @@ class LQR(_Active):
     def state_gain(self, model=None) -> np.ndarray:
         return -self.design(model).K
 
+    def parameters(self) -> dict[str, object]:
+        out = super().parameters()
+        out["design_road"] = None if self.design_road is None else self.design_road.to_dict()
+        return out
+
     def road_gain(self, model=None) -> float:
         if not self.road_relative:
             return 0.0
@@ -966,8 +982,9 @@ class LQR(_Active):
         """The LQR of any plant (:func:`~tdsuspension.controllers.design.plant_lqr_design`).
 
         On the paper's preset the four weights of this controller; on another plant the
-        plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default the
-        paper-random road), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
+        plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default
+        :attr:`design_road`, else the paper-random road; at the road's speed for the
+        wheelbase delays), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
         vehicle's weight: each actuator's share costs as much as the passive ride).
         """
         from .design import objective_output_weights, plant_lqr_design
@@ -980,11 +997,12 @@ class LQR(_Active):
             # the paper's design drives one actuator: the others are held at zero force
             actuated = [plant.actuator_names.index(plant.channels[0].actuator)]
         else:
+            road = self.design_road if road is None else road
             if road is None:
                 from ..scenarios import get_scenario
 
                 road = get_scenario("paper-random").road
-            weights = objective_output_weights(plant, road)
+            weights = objective_output_weights(plant, road, speed=getattr(road, "speed", None))
             actuated = _channel_actuators(plant)
             share = plant.static_equilibrium().total_weight / len(actuated)
             force = np.full(len(plant.actuators), 1.0 / share**2)
