@@ -171,3 +171,40 @@ def test_the_figure_shows_the_models_outputs_and_no_input_is_overwritten(tmp_pat
                    "--csv", str(profile))
     assert_one_line_error(proc, "--csv", "overwrite the input")
     assert profile.read_bytes() == written
+
+
+def test_the_papers_preset_through_the_plant_gives_the_papers_notes():
+    """The start-up transient and the under-resolved delayed loop, in the JSON and the text,
+    as the paper's own path words them."""
+    options = ("simulate", "--road", "harmonic", "--controller", "delay", "--duration", "4", "--settle", "1",
+               "--dt", "0.02", "--hold", "cubic")
+    paper = run_json(*options)
+    plant = run_json(*options, "--model", "seat-quarter-car")
+    assert len(paper["notes"]) == 2 and plant["notes"] == paper["notes"] and plant["note"] == paper["note"]
+    assert "under-resolves the delayed loop" in plant["note"] and "start-up transient" in plant["notes"][1]
+    text = run_cli(*options, "--model", "seat-quarter-car").stdout
+    assert all(f"note: {n}" in text for n in paper["notes"])
+
+
+def test_a_loop_with_two_delays_gets_the_notes_from_its_own_roots():
+    """Half car, distinct delays: the transient note's decay rate and the step's root are the
+    loop's rightmost roots by the plant analysis (not the paper's)."""
+    from tdsuspension.models import load_model
+    from tdsuspension.stability import analyze_plant_stability
+
+    options = ("simulate", "--model", "half-car", "--road", "harmonic", "--duration", "3", "--settle", "0.5",
+               "--controller", "delay", "--channel", "front:g=-20000,tau=0.02", "--channel", "rear:g=-20000,tau=0.04")
+    loop = load_model("half-car").with_channel("front", gain=-2e4, delay=0.02).with_channel("rear", gain=-2e4,
+                                                                                             delay=0.04)
+    roots = analyze_plant_stability(loop).spectrum.roots
+    fine = run_json(*options, "--dt", "0.01")
+    assert fine["closed_loop_stability"]["spectral_abscissa"] == pytest.approx(roots[0].real, rel=1e-9)
+    assert len(fine["notes"]) == 1 and f"decays at {-roots[0].real:.3g} 1/s" in fine["notes"][0]
+    assert "note" not in fine
+    # a step that leaves |s| dt > 1 for a slowly decaying root (Re s > -10 1/s)
+    slow = roots[(roots.real > -10.0) & (np.abs(roots) * 0.02 > 1.0)]
+    assert slow.size
+    coarse = run_json(*options, "--dt", "0.02")
+    worst = slow[np.argmax(np.abs(slow))]
+    assert coarse["notes"][0] == coarse["note"] and f"{worst.real:.4g}{worst.imag:+.4g}i 1/s" in coarse["note"]
+    assert "--settle" in coarse["notes"][1]

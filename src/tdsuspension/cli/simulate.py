@@ -261,6 +261,8 @@ def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
     from ..comparison import output_units
     from ..models import DEFAULT_MODEL
+    from ..controllers import plant_loop_stability
+    from ..scenarios import transient_note
     from ..simulation import simulate_plant
     from ._model import plant_from_args
 
@@ -273,6 +275,9 @@ def _plant_run(args) -> int:
     if args.model is None:
         args.model = DEFAULT_MODEL
     controller, plant = _plant_controller(args, plant_from_args(args), scenario, road, optimum)
+    # the closed loop's verdict and rightmost roots, for the notes on the window and the step
+    stability = (plant_loop_stability(plant, controller="delay") if controller is None
+                 else controller.plant_stability(plant))
     limits = None if args.force_limit is None else {c.name: args.force_limit for c in plant.channels}
     law = None
     if controller is not None and args.controller != "passive":
@@ -284,7 +289,8 @@ def _plant_run(args) -> int:
             "channels": [{"name": c.name, "g": c.gain, "tau": c.delay, "gain_unit": c.gain_unit}
                          for c in plant.channels],
             "force_limit": args.force_limit, "scenario": scenario, "road": road.to_dict(),
-            "stability_method": result.stability_method[0], "duration": duration, "dt": dt, "hold": args.hold}
+            "stability_method": result.stability_method[0], "closed_loop_stability": stability.to_dict(),
+            "duration": duration, "dt": dt, "hold": args.hold}
     if controller is not None and args.controller != "passive":
         head["controller_parameters"] = controller.parameters()
     title = f"model: {plant.name}; road: {scenario}; controller: {args.controller}"
@@ -296,15 +302,24 @@ def _plant_run(args) -> int:
     if not result.stable[0]:
         out = {"stable": False, "simulated": False, "bounded": None, "rms": None, "peak": None, **head,
                "diverged_at": None}
-        emit(args, out, "\n".join(text) + "\nthe closed loop is UNSTABLE (by the "
+        emit(args, out, "\n".join(text) + f"\nthe closed loop is UNSTABLE ({stability.root_text(4)}, by the "
              f"{result.stability_method[0]} analysis); not simulated")
         return 1
+    delay = max((c.delay for c in plant.channels if c.gain != 0.0), default=0.0)
+    transient = transient_note(road, duration=duration, settle=settle, decay_rate=-stability.spectral_abscissa,
+                               delay=delay, names=_OPTION_NAMES)
+    notes += [transient] if transient else []
+    resolution = stability.resolution_note(dt, args.hold)
+    if resolution:
+        notes.insert(0, resolution)
     window = result.time >= settle - 1e-12
     bounded = bool(result.bounded[0])
     rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in result.outputs.items()}
     peak = {n: float(np.max(np.abs(y[0, window]))) for n, y in result.outputs.items()}
     out = {"stable": True, "simulated": True, "bounded": bounded, "rms": rms, "peak": peak, **head,
            "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes}
+    if resolution:
+        out["note"] = resolution
     curves = [(args.controller, result)]
     passive_rms = None
     if args.controller != "passive":
