@@ -86,7 +86,7 @@ def register(subparsers) -> None:
     road.add_argument("--file", metavar="CSV",
                       help="file: profile with columns time (s) or distance (m, with --speed), "
                            "displacement (m); the vehicle starts at rest in static equilibrium on "
-                           "its first sample (t = 0 there)")
+                           "its first sample (t = 0 there); with --model one profile drives every track")
     run_group = p.add_argument_group("simulation")
     run_group.add_argument("--duration", type=float, metavar="S",
                            help="simulated time, s (default: harmonic 20, random 20, bump: 4 s past its end, "
