@@ -136,3 +136,13 @@ def test_a_delayed_loop_with_a_state_feedback_gets_its_roots_from_the_plant_anal
     assert np.isfinite(verdict.spectral_abscissa) and verdict.rightmost_roots.size >= 2
     for s in verdict.rightmost_roots[:4]:
         assert _characteristic_residual(loop, k_x, complex(s)) < 1e-9, s
+
+
+def test_a_channel_chart_gives_the_plants_own_loop_the_screens_verdict():
+    from tdsuspension.stability import channel_chart
+
+    for net, stable in ((1e-9, False), (300.0, True), (-300.0, False)):
+        plant = _quarter_car_with_net_damping(net)
+        chart = channel_chart(plant, x="g_suspension", y="tau_suspension", x_values=[-C2, 0.0],
+                              y_values=[0.0, 0.01])
+        assert chart.point["stable"] is stable, net

@@ -131,9 +131,14 @@ def channel_chart(plant, *, x: str, y: str, x_values, y_values) -> ChannelChart:
             system = base.with_values(gains=gains, delays=delays)
             r = channel_roots(system, count=2, n_initial=n, n_max=n) if n else channel_roots(system, count=2)
             out[a, b] = r.abscissa
+    from .screen import screen_loops
+
     own = channel_roots(base)
+    # the plant's own loop gets the one verdict of the stability screen; the grid is a map
+    # of the spectral abscissa
+    verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]])
     point = {"x": float((gains0 if kx == "g" else delays0)[jx]), "y": float((gains0 if ky == "g" else delays0)[jy]),
-             "spectral_abscissa": own.abscissa, "stable": bool(own.unstable_count == 0 and own.abscissa < 0)}
+             "spectral_abscissa": own.abscissa, "stable": bool(verdict.stable[0])}
     return ChannelChart(x_name=x, y_name=y, x=xs, y=ys, abscissa=out, point=point,
                         seconds=time.perf_counter() - start, model=plant.name)
 
