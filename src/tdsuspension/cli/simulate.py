@@ -260,8 +260,8 @@ def _plant_history(args, plant, road):
 def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
     from ..comparison import output_units
-    from ..models import DEFAULT_MODEL
     from ..controllers import plant_loop_stability
+    from ..models import DEFAULT_MODEL
     from ..scenarios import transient_note
     from ..simulation import simulate_plant
     from ._model import plant_from_args

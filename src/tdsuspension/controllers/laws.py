@@ -206,7 +206,7 @@ class ClosedLoopStability:
         """
         from ..simulation import RESOLUTION
 
-        if not (self.delayed or self.classification is not None) or not self.stable:
+        if not self.delayed or not self.stable:
             return ""
         roots = np.asarray(self.rightmost_roots, dtype=complex)
         slow = roots[(roots.real > -10.0) & (np.abs(roots) * dt > RESOLUTION)]
