@@ -30,6 +30,7 @@ __all__ = [
     "StateFeedback",
     "PlantStateFeedback",
     "ClosedLoopStability",
+    "plant_loop_stability",
     "closed_loop_transfer_function",
     "RELATIVE_DISPLACEMENTS",
 ]
@@ -155,9 +156,11 @@ class ClosedLoopStability:
     rightmost_roots : ndarray of complex
         The rightmost roots (Im >= 0), 1/s.
     classification : str or None
-        Theorem 1 class of the delayed loop (None for undelayed loops).
+        Theorem 1 class of a loop with one delay (or one common delay); None otherwise.
     note : str
         What the check does not cover (e.g. saturation).
+    delayed : bool
+        The loop has a delay (its roots come from the spectral method).
     """
 
     controller: str
@@ -167,6 +170,7 @@ class ClosedLoopStability:
     rightmost_roots: np.ndarray
     classification: str | None = None
     note: str = ""
+    delayed: bool = False
 
     def root_text(self, digits: int = 6) -> str:
         """``"rightmost root a+bi 1/s"``, or for an unstable loop whose computed roots are
@@ -202,7 +206,7 @@ class ClosedLoopStability:
         """
         from ..simulation import RESOLUTION
 
-        if self.classification is None or not self.stable:
+        if not self.delayed or not self.stable:
             return ""
         roots = np.asarray(self.rightmost_roots, dtype=complex)
         slow = roots[(roots.real > -10.0) & (np.abs(roots) * dt > RESOLUTION)]
@@ -235,6 +239,58 @@ def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> C
     return ClosedLoopStability(controller=name, stable=test.stable, method=method,
                                spectral_abscissa=test.abscissa, rightmost_roots=_upper_half(test.eigenvalues),
                                note=note)
+
+
+def plant_loop_stability(plant, *, state_gain=None, controller: str = "loop") -> ClosedLoopStability:
+    """The verdict on a plant's linear loop at its channels' gains and delays, with its roots.
+
+    The verdict is the stability screen's (:func:`tdsuspension.stability.screen_loops`,
+    `state_gain` folded into the loop): eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j
+    c_j^T`` without delay, else the exact one-delay or common-delay analysis, or the
+    spectral method checked by the argument principle. The rightmost roots are the
+    eigenvalues, or for a delayed loop the spectral roots of
+    :func:`tdsuspension.stability.analyze_plant_stability` (with the Theorem 1 class where
+    one delay decides).
+
+    Parameters
+    ----------
+    plant : Plant
+        With its channels' gains (N/m, N s/m for a velocity sensor) and delays (s).
+    state_gain : array_like, shape (n_actuators, 2 n_dof), optional
+        ``K_x`` of an instantaneous feedback ``f = K_x X`` (N s/m, N/m; default none).
+    controller : str
+        The name the result carries.
+
+    Returns
+    -------
+    ClosedLoopStability
+    """
+    from ..stability.plant_stability import analyze_plant_stability
+    from ..stability.screen import SCREEN_METHODS, screen_loops
+    from ..stability.state_feedback import fold_state_feedback
+
+    _check_plant(plant)
+    k_x = None if state_gain is None or not np.any(state_gain) else np.asarray(state_gain, dtype=float)
+    verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]],
+                           state_gain=k_x).verdict(0)
+    folded = plant if k_x is None else fold_state_feedback(plant, k_x)
+    if verdict.method in ("delay-free", "invalid"):
+        a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
+        method = ("eigenvalues of A + B_x K_x" if verdict.method == "delay-free"
+                  else f"{verdict.method}: {SCREEN_METHODS[verdict.method]}")
+        shown = _eigen_stability(controller, a, method, verdict.note)
+        return dataclasses.replace(shown, stable=verdict.stable)
+    analysis = analyze_plant_stability(folded)
+    notes = [verdict.note, analysis.note]
+    if bool(analysis.stable) != verdict.stable:
+        notes.append(f"the {analysis.method} analysis alone says {'stable' if analysis.stable else 'not stable'}; "
+                     "the screen's verdict is kept")
+    return ClosedLoopStability(
+        controller=controller, stable=verdict.stable,
+        method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
+        spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=_upper_half(analysis.spectrum.roots),
+        classification=getattr(analysis.exact, "classification", None), delayed=True,
+        note="; ".join(dict.fromkeys(n for n in notes if n)))
 
 
 # ---------------------------------------------------------------------------------------
@@ -379,7 +435,7 @@ class Controller:
                 controller=self.name, stable=stable,
                 method="delay stability switches (exact; tdsuspension.stability) with spectral roots",
                 spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=roots,
-                classification=analysis.classification,
+                classification=analysis.classification, delayed=True,
                 note="; ".join(n for n in (note, analysis.spectral_note) if n))
         a = ss.A + np.outer(ss.B, k) + fb.g * np.outer(ss.B, ss.sensor)
         if not np.any(k):
@@ -457,31 +513,17 @@ class Controller:
                                        track=track, state_gain=k_x, road_gain=k_r)
 
     def plant_stability(self, plant) -> ClosedLoopStability:
-        """The closed loop on any plant, decided by the stability screen
-        (:func:`tdsuspension.stability.screen_loops`, with ``K_x`` folded into the loop):
-        eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j c_j^T`` without delay, the exact
-        one-delay or common-delay analysis, or the spectral method checked by the argument
-        principle over every delayed channel; the semi-active device by passivity."""
-        from ..stability.screen import SCREEN_METHODS, screen_loops
-        from ..stability.state_feedback import fold_state_feedback
-
+        """The closed loop on any plant (:func:`plant_loop_stability` on
+        :meth:`closed_loop_plant` with ``K_x`` of :meth:`plant_gains`): the stability
+        screen's verdict with the eigenvalues, or for a delayed loop the spectral rightmost
+        roots; the semi-active device by passivity."""
         k_x, _ = self.plant_gains(plant)
         loop = self.closed_loop_plant(plant)
         if self.semi_active:
             passive = _eigen_stability(self.name, np.array(loop.matrices.A), "passivity")
             return dataclasses.replace(passive, method="passivity (dissipative device; the passive "
                                                        "eigenvalues are shown)")
-        verdict = screen_loops(loop, [[c.gain for c in loop.channels]], [[c.delay for c in loop.channels]],
-                               state_gain=k_x).verdict(0)
-        if verdict.method == "delay-free":
-            folded = fold_state_feedback(loop, k_x)
-            a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
-            shown = _eigen_stability(self.name, a, "eigenvalues of A + B_x K_x")
-            return dataclasses.replace(shown, stable=verdict.stable)
-        return ClosedLoopStability(
-            controller=self.name, stable=verdict.stable,
-            method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability)",
-            spectral_abscissa=math.nan, rightmost_roots=np.empty(0, dtype=complex), note=verdict.note)
+        return plant_loop_stability(loop, state_gain=k_x, controller=self.name)
 
     def plant_force_law(self, plant):
         """This controller's force law on `plant` for
@@ -591,7 +633,9 @@ class Controller:
         for key, value in self.parameters().items():
             if value is None or value is False:
                 continue
-            if isinstance(value, list):
+            if isinstance(value, dict):       # a road: by its kind
+                value = value.get("kind", "...")
+            elif isinstance(value, list):
                 value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
             elif isinstance(value, float):
                 value = f"{value:.6g}"
@@ -835,6 +879,10 @@ class LQR(_Active):
         ``r``, 1/N^2 (>= 0; R must be > 0 overall).
     road_relative : bool
         Coordinates of the design (see above).
+    design_road : Road, optional
+        The road the weights are made for (a sum of sinusoids): on a plant other than the
+        paper's, :meth:`plant_design` weighs the plant's objective on it (default None:
+        the paper-random road). :meth:`from_objective` sets it to its road.
     force_limit : float
         Saturation, N (default none).
 
@@ -853,9 +901,14 @@ class LQR(_Active):
                              1.5118363622355553e-05)
     force_weight: float = 5.008241038837299e-08
     road_relative: bool = True
+    design_road: object = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.design_road is not None and not getattr(self.design_road, "has_spectrum", False):
+            raise ParameterError(f"design_road = {self.design_road!r} is not allowed: must be None or a sum of "
+                                 "sinusoids (harmonic, multisine or random road), whose exact steady state "
+                                 "gives the weights", parameter="design_road", value=self.design_road)
         w = np.array(check_array("output_weights", self.output_weights, ndim=1), dtype=float)
         if w.shape != (4,):
             raise ParameterError(
@@ -900,7 +953,7 @@ class LQR(_Active):
         w = mu / np.array([float(sigma[q]) for q in LQR_OUTPUTS]) ** 2
         if force_weight is None:
             force_weight = 1.0 / model.parameters.static_tire_load**2
-        return cls(output_weights=tuple(w), force_weight=force_weight, **options)
+        return cls(output_weights=tuple(w), force_weight=force_weight, **{"design_road": road, **options})
 
     def design(self, model=None) -> LQRDesign:
         """Solve the Riccati equation (see :class:`LQRDesign`; cached per vehicle and weights).
@@ -915,6 +968,11 @@ class LQR(_Active):
     def state_gain(self, model=None) -> np.ndarray:
         return -self.design(model).K
 
+    def parameters(self) -> dict[str, object]:
+        out = super().parameters()
+        out["design_road"] = None if self.design_road is None else self.design_road.to_dict()
+        return out
+
     def road_gain(self, model=None) -> float:
         if not self.road_relative:
             return 0.0
@@ -924,8 +982,9 @@ class LQR(_Active):
         """The LQR of any plant (:func:`~tdsuspension.controllers.design.plant_lqr_design`).
 
         On the paper's preset the four weights of this controller; on another plant the
-        plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default the
-        paper-random road), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
+        plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default
+        :attr:`design_road`, else the paper-random road; at the road's speed for the
+        wheelbase delays), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
         vehicle's weight: each actuator's share costs as much as the passive ride).
         """
         from .design import objective_output_weights, plant_lqr_design
@@ -938,11 +997,12 @@ class LQR(_Active):
             # the paper's design drives one actuator: the others are held at zero force
             actuated = [plant.actuator_names.index(plant.channels[0].actuator)]
         else:
+            road = self.design_road if road is None else road
             if road is None:
                 from ..scenarios import get_scenario
 
                 road = get_scenario("paper-random").road
-            weights = objective_output_weights(plant, road)
+            weights = objective_output_weights(plant, road, speed=getattr(road, "speed", None))
             actuated = _channel_actuators(plant)
             share = plant.static_equilibrium().total_weight / len(actuated)
             force = np.full(len(plant.actuators), 1.0 / share**2)
