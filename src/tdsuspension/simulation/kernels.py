@@ -449,8 +449,8 @@ def _kernel(name: str = "batch") -> Callable:
     of a sum of sinusoids (no BLAS: the thread hand-off of a multi-threaded BLAS costs
     more than the whole product on a loaded 2-core machine).
     """
-    global _particle, _outputs, _expm, _one_particle, _generic_chunk_, _prange
-    global _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread
+    global _particle, _outputs, _expm, _one_particle, _prange
+    global _generic_chunk_, _generic_chunk_small_, _generic_span_
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -466,15 +466,15 @@ def _kernel(name: str = "batch") -> Callable:
         _prange = numba.prange
         _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_batch_loop)
     elif name == "generic":
-        _lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = _lane_intrinsics()
-        # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
-        _generic_chunk_ = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
-                                     boundscheck=False)(_generic_chunk)
+        _generic_chunk_ = _chunk_build(LANES, numba)
+        _generic_chunk_small_ = _chunk_build(SMALL_LANES, numba)
+        _generic_span_ = numba.njit(cache=True)(_generic_span)
         _KERNELS[name] = numba.njit(cache=True)(_generic_batch)
     elif name == "parallel_generic":
         _kernel("generic")
         _prange = numba.prange
-        _KERNELS[name] = numba.njit(cache=True, parallel=True)(_parallel_generic_batch)
+        compiled = numba.njit(cache=True, parallel=True)(_parallel_generic_batch)
+        _KERNELS[name] = lambda *args: compiled(numba.get_num_threads(), *args)
     elif name == "road_term":
         _KERNELS[name] = numba.njit(cache=True)(_road_term_loop)
     elif name == "expm":
@@ -554,113 +554,235 @@ GENERIC_BLOCK = 64
 #: chunk is padded with inert lanes (gain zero, outputs never written).
 LANES = 8
 
-
-def _lane_vector(context, builder, array_type, array, index):
-    """A pointer to the :data:`LANES` doubles from flat element `index` of a C array."""
-    from llvmlite import ir
-
-    data = context.make_array(array_type)(context, builder, array).data
-    vector = ir.VectorType(ir.DoubleType(), LANES)
-    return builder.bitcast(builder.gep(data, [index]), ir.PointerType(vector)), vector
+#: Lanes of the second build of the chunk, run only for a batch's (or a thread's share's)
+#: last few particles: 4 lanes where 8 would leave half of them inert.
+SMALL_LANES = 4
 
 
-def _splat(context, builder, value):
-    from llvmlite import ir
-
-    vector = ir.VectorType(ir.DoubleType(), LANES)
-    splat = builder.insert_element(ir.Constant(vector, ir.Undefined), value, ir.Constant(ir.IntType(32), 0))
-    return builder.shuffle_vector(splat, ir.Constant(vector, ir.Undefined),
-                                  ir.Constant(ir.VectorType(ir.IntType(32), LANES), [0] * LANES))
-
-
-def _lanes_copy_impl(context, builder, sig, args):
-    dst, di, src, si = args
-    ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
-    src_ptr, _ = _lane_vector(context, builder, sig.args[2], src, si)
-    builder.store(builder.load(src_ptr, align=8), ptr, align=8)
-    return context.get_dummy_value()
-
-
-def _lanes_spread_impl(context, builder, sig, args):
-    from llvmlite import ir
-
-    dst, di, stride, src, si, count = args
-    src_ptr, _ = _lane_vector(context, builder, sig.args[3], src, si)
-    values = builder.load(src_ptr, align=8)
-    data = context.make_array(sig.args[0])(context, builder, dst).data
-    for p in range(LANES):
-        live = builder.icmp_signed(">", count, ir.Constant(count.type, p))
-        with builder.if_then(live, likely=True):
-            index = builder.add(di, builder.mul(stride, ir.Constant(stride.type, p)))
-            builder.store(builder.extract_element(values, ir.Constant(ir.IntType(32), p)),
-                          builder.gep(data, [index]), align=8)
-    return context.get_dummy_value()
-
-
-def _lane_intrinsics():
-    """The whole-lane operations of the generic kernel as numba intrinsics.
+def _lane_intrinsics(lanes: int = LANES) -> dict:
+    """The whole-lane operations of the generic kernel as numba intrinsics, `lanes` wide.
 
     numba runs LLVM without its SLP vectoriser, and the lane loops (a constant trip count)
-    are unrolled before the loop vectoriser sees them, so they would stay scalar; these
-    write one ``<LANES x double>`` operation each. ``fill(dst, i, c)``: ``dst.flat[i:i +
-    LANES] = c``; ``axpy(dst, i, c, src, k)``: ``dst.flat[i:i + LANES] += c *
-    src.flat[k:k + LANES]`` (one fused multiply-add per lane, as the scalar code with
-    ``fastmath={"contract"}``); ``copy(dst, i, src, k)``; ``spread(dst, i, stride, src, k,
-    count)``: ``dst.flat[i + p * stride] = src.flat[k + p]`` for the first `count` lanes
-    (one vector load, scalar stores: the transpose into per-particle rows). C-contiguous float64 arrays only,
-    no bounds checks: the kernel passes row starts of arrays whose last axis is the lanes.
+    are unrolled before the loop vectoriser sees them, so they would stay scalar; each of
+    these writes ``<lanes x double>`` operations. Flat indices into C-contiguous float64
+    arrays, no bounds checks: the kernel passes row starts of arrays whose last axis is
+    the lanes. A lane vector ``V[i]`` is ``a.flat[i:i + lanes]``.
+
+    ``fill(dst, i, c)``: ``V[i] = c``; ``copy(dst, i, src, k)``: ``V[i] = src V[k]``;
+    ``dot(dst, i, c, coef, ci, src, k, count)``: ``V[i] = c + sum_m coef.flat[ci + m] *
+    src V[k + m lanes]``, and ``dot_onto(dst, i, start, si, coef, ci, src, k, count)`` the
+    same from the lane vector ``start V[si]`` (the sum in order, in a register, one fused
+    multiply-add per term: the scalar code's rounding with ``fastmath={"contract"}``);
+    ``gather(dst, i, src, index, ii, shift)``: lane ``p`` of ``V[i]`` is ``src.flat[index.flat[ii
+    + p] + shift]`` (scalar loads: the AVX-512 gather instructions LLVM would emit are slow
+    where the gather-data-sampling mitigation is active); ``hermite(dst, i, gain, gi, wts, wi,
+    ys, yi)``: ``V[i] = gain V[gi] * (((w0 y0 + w1 y1) + w2 y2) + ((w3 y3 + w4 y4) + w5
+    y5))`` with ``wk = wts V[wi + k lanes]``, ``yk = ys V[yi + k lanes]``; ``outside(flags,
+    x, count, limit)``: per lane, whether any of the `count` lane vectors of `x` has ``not
+    |x| <= limit`` (NaN included), into ``flags`` (1.0 or 0.0), and whether any lane has;
+    ``spread(dst, i, stride, src, k, count)``: ``dst.flat[i + p * stride] = src.flat[k + p]``
+    for the first `count` lanes (one vector load, scalar stores: the transpose into
+    per-particle rows).
     """
+    from llvmlite import ir
     from numba import types
+    from numba.core import cgutils
     from numba.extending import intrinsic
+
+    double = ir.DoubleType()
+    vector = ir.VectorType(double, lanes)
+
+    def data(context, builder, array_type, array):
+        return context.make_array(array_type)(context, builder, array).data
+
+    def at(context, builder, array_type, array, index):
+        return builder.bitcast(builder.gep(data(context, builder, array_type, array), [index]),
+                               vector.as_pointer())
+
+    def splat(builder, value):
+        one = builder.insert_element(ir.Constant(vector, ir.Undefined), value, ir.Constant(ir.IntType(32), 0))
+        return builder.shuffle_vector(one, ir.Constant(vector, ir.Undefined),
+                                      ir.Constant(ir.VectorType(ir.IntType(32), lanes), [0] * lanes))
+
+    def madd(builder, acc, c, x):     # acc + c x, fused
+        return builder.fadd(acc, builder.fmul(c, x, flags=("contract",)), flags=("contract",))
+
+    def mul(builder, a, b):
+        return builder.fmul(a, b, flags=("contract",))
+
+    def add(builder, a, b):
+        return builder.fadd(a, b, flags=("contract",))
+
+    def dot_loop(context, builder, sig, start, dst, di, coef, ci, src, si, count):
+        acc = cgutils.alloca_once_value(builder, start)     # promoted to a register
+        coef_data = data(context, builder, sig.args[3 if len(sig.args) == 8 else 4], coef)
+        src_type = sig.args[5 if len(sig.args) == 8 else 6]
+        with cgutils.for_range(builder, count) as loop:
+            m = loop.index
+            c = builder.load(builder.gep(coef_data, [builder.add(ci, m)]))
+            x = builder.load(at(context, builder, src_type, src,
+                                builder.add(si, builder.mul(m, ir.Constant(m.type, lanes)))), align=8)
+            builder.store(madd(builder, builder.load(acc), splat(builder, c), x), acc)
+        builder.store(builder.load(acc), at(context, builder, sig.args[0], dst, di), align=8)
 
     def fill_impl(context, builder, sig, args):
         dst, di, value = args
-        ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
-        builder.store(_splat(context, builder, value), ptr, align=8)
+        builder.store(splat(builder, value), at(context, builder, sig.args[0], dst, di), align=8)
         return context.get_dummy_value()
 
-    def axpy_impl(context, builder, sig, args):
-        dst, di, c, src, si = args
-        ptr, _ = _lane_vector(context, builder, sig.args[0], dst, di)
-        src_ptr, _ = _lane_vector(context, builder, sig.args[3], src, si)
-        product = builder.fmul(_splat(context, builder, c), builder.load(src_ptr, align=8), flags=("contract",))
-        builder.store(builder.fadd(builder.load(ptr, align=8), product, flags=("contract",)), ptr, align=8)
+    def copy_impl(context, builder, sig, args):
+        dst, di, src, si = args
+        value = builder.load(at(context, builder, sig.args[2], src, si), align=8)
+        builder.store(value, at(context, builder, sig.args[0], dst, di), align=8)
         return context.get_dummy_value()
+
+    def dot_impl(context, builder, sig, args):
+        dst, di, c0, coef, ci, src, si, count = args
+        dot_loop(context, builder, sig, splat(builder, c0), dst, di, coef, ci, src, si, count)
+        return context.get_dummy_value()
+
+    def dot_onto_impl(context, builder, sig, args):
+        dst, di, start, sti, coef, ci, src, si, count = args
+        first = builder.load(at(context, builder, sig.args[2], start, sti), align=8)
+        dot_loop(context, builder, sig, first, dst, di, coef, ci, src, si, count)
+        return context.get_dummy_value()
+
+    def gather_impl(context, builder, sig, args):
+        dst, di, src, index, ii, shift = args
+        src_data = data(context, builder, sig.args[2], src)
+        index_data = data(context, builder, sig.args[3], index)
+        value = ir.Constant(vector, ir.Undefined)
+        for p in range(lanes):
+            k = builder.load(builder.gep(index_data, [builder.add(ii, ir.Constant(ii.type, p))]))
+            element = builder.load(builder.gep(src_data, [builder.add(k, shift)]))
+            value = builder.insert_element(value, element, ir.Constant(ir.IntType(32), p))
+        builder.store(value, at(context, builder, sig.args[0], dst, di), align=8)
+        return context.get_dummy_value()
+
+    def hermite_impl(context, builder, sig, args):
+        dst, di, gain, gi, wts, wi, ys, yi = args
+
+        def term(k):
+            step = ir.Constant(wi.type, k * lanes)
+            w = builder.load(at(context, builder, sig.args[4], wts, builder.add(wi, step)), align=8)
+            y = builder.load(at(context, builder, sig.args[6], ys, builder.add(yi, step)), align=8)
+            return w, y
+
+        (w0, y0), (w1, y1), (w2, y2), (w3, y3), (w4, y4), (w5, y5) = (term(k) for k in range(6))
+        left = add(builder, add(builder, mul(builder, w0, y0), mul(builder, w1, y1)), mul(builder, w2, y2))
+        right = add(builder, add(builder, mul(builder, w3, y3), mul(builder, w4, y4)), mul(builder, w5, y5))
+        g = builder.load(at(context, builder, sig.args[2], gain, gi), align=8)
+        builder.store(mul(builder, g, add(builder, left, right)), at(context, builder, sig.args[0], dst, di),
+                      align=8)
+        return context.get_dummy_value()
+
+    def outside_impl(context, builder, sig, args):
+        flags, x, count, limit = args
+        mask_type = ir.VectorType(ir.IntType(1), lanes)
+        bad = cgutils.alloca_once_value(builder, ir.Constant(mask_type, [0] * lanes))
+        upper = splat(builder, limit)
+        lower = splat(builder, builder.fneg(limit))
+        with cgutils.for_range(builder, count) as loop:
+            row = builder.mul(loop.index, ir.Constant(loop.index.type, lanes))
+            value = builder.load(at(context, builder, sig.args[1], x, row), align=8)
+            # unordered comparisons: a NaN lane is outside
+            out = builder.or_(builder.fcmp_unordered(">", value, upper), builder.fcmp_unordered("<", value, lower))
+            builder.store(builder.or_(builder.load(bad), out), bad)
+        mask = builder.load(bad)
+        builder.store(builder.uitofp(mask, vector), at(context, builder, sig.args[0], flags, ir.Constant(
+            ir.IntType(64), 0)), align=8)
+        any_bad = builder.extract_element(mask, ir.Constant(ir.IntType(32), 0))
+        for p in range(1, lanes):
+            any_bad = builder.or_(any_bad, builder.extract_element(mask, ir.Constant(ir.IntType(32), p)))
+        return any_bad
+
+    def spread_impl(context, builder, sig, args):
+        dst, di, stride, src, si, count = args
+        values = builder.load(at(context, builder, sig.args[3], src, si), align=8)
+        dst_data = data(context, builder, sig.args[0], dst)
+        for p in range(lanes):
+            live = builder.icmp_signed(">", count, ir.Constant(count.type, p))
+            with builder.if_then(live, likely=True):
+                index = builder.add(di, builder.mul(stride, ir.Constant(stride.type, p)))
+                builder.store(builder.extract_element(values, ir.Constant(ir.IntType(32), p)),
+                              builder.gep(dst_data, [index]), align=8)
+        return context.get_dummy_value()
+
+    i, f = types.intp, types.float64
 
     def fill(typingctx, dst, di, value):
-        return types.none(dst, types.intp, types.float64), fill_impl
-
-    def axpy(typingctx, dst, di, c, src, si):
-        return types.none(dst, types.intp, types.float64, src, types.intp), axpy_impl
+        return types.none(dst, i, f), fill_impl
 
     def copy(typingctx, dst, di, src, si):
-        return types.none(dst, types.intp, src, types.intp), _lanes_copy_impl
+        return types.none(dst, i, src, i), copy_impl
+
+    def dot(typingctx, dst, di, c0, coef, ci, src, si, count):
+        return types.none(dst, i, f, coef, i, src, i, i), dot_impl
+
+    def dot_onto(typingctx, dst, di, start, sti, coef, ci, src, si, count):
+        return types.none(dst, i, start, i, coef, i, src, i, i), dot_onto_impl
+
+    def gather(typingctx, dst, di, src, index, ii, shift):
+        return types.none(dst, i, src, index, i, i), gather_impl
+
+    def hermite(typingctx, dst, di, gain, gi, wts, wi, ys, yi):
+        return types.none(dst, i, gain, i, wts, i, ys, i), hermite_impl
+
+    def outside(typingctx, flags, x, count, limit):
+        return types.boolean(flags, x, i, f), outside_impl
 
     def spread(typingctx, dst, di, stride, src, si, count):
-        return types.none(dst, types.intp, types.intp, src, types.intp, types.intp), _lanes_spread_impl
+        return types.none(dst, i, i, src, i, i), spread_impl
 
-    return intrinsic(fill), intrinsic(axpy), intrinsic(copy), intrinsic(spread)
+    ops = dict(fill=fill, copy=copy, dot=dot, dot_onto=dot_onto, gather=gather, hermite=hermite,
+               outside=outside, spread=spread)
+    return {f"_lanes_{name}": intrinsic(op) for name, op in ops.items()}
 
 
-def _lanes_fill_py(dst, di, value):
+# the interpreted forms (the same operations on numpy views); :func:`_kernel` compiles the
+# chunk with the intrinsics in their place
+def _lanes_fill(dst, di, value):
     dst.reshape(-1)[di:di + LANES] = value
 
 
-def _lanes_axpy_py(dst, di, c, src, si):
-    dst.reshape(-1)[di:di + LANES] += c * src.reshape(-1)[si:si + LANES]
-
-
-def _lanes_copy_py(dst, di, src, si):
+def _lanes_copy(dst, di, src, si):
     dst.reshape(-1)[di:di + LANES] = src.reshape(-1)[si:si + LANES]
 
 
-def _lanes_spread_py(dst, di, stride, src, si, count):
+def _lanes_dot(dst, di, c0, coef, ci, src, si, count):
+    acc = np.full(LANES, c0)
+    for m in range(count):
+        acc += coef.reshape(-1)[ci + m] * src.reshape(-1)[si + m * LANES:si + (m + 1) * LANES]
+    dst.reshape(-1)[di:di + LANES] = acc
+
+
+def _lanes_dot_onto(dst, di, start, sti, coef, ci, src, si, count):
+    acc = start.reshape(-1)[sti:sti + LANES].copy()
+    for m in range(count):
+        acc += coef.reshape(-1)[ci + m] * src.reshape(-1)[si + m * LANES:si + (m + 1) * LANES]
+    dst.reshape(-1)[di:di + LANES] = acc
+
+
+def _lanes_gather(dst, di, src, index, ii, shift):
+    dst.reshape(-1)[di:di + LANES] = src.reshape(-1)[index.reshape(-1)[ii:ii + LANES] + shift]
+
+
+def _lanes_hermite(dst, di, gain, gi, wts, wi, ys, yi):
+    w = [wts.reshape(-1)[wi + k * LANES:wi + (k + 1) * LANES] for k in range(6)]
+    y = [ys.reshape(-1)[yi + k * LANES:yi + (k + 1) * LANES] for k in range(6)]
+    dst.reshape(-1)[di:di + LANES] = gain.reshape(-1)[gi:gi + LANES] * (
+        ((w[0] * y[0] + w[1] * y[1]) + w[2] * y[2]) + ((w[3] * y[3] + w[4] * y[4]) + w[5] * y[5]))
+
+
+def _lanes_outside(flags, x, count, limit):
+    rows = x.reshape(-1)[:count * LANES].reshape(count, LANES)
+    bad = ~(np.abs(rows) <= limit).all(axis=0)
+    flags.reshape(-1)[:LANES] = bad
+    return bool(bad.any())
+
+
+def _lanes_spread(dst, di, stride, src, si, count):
     dst.reshape(-1)[di:di + count * stride:stride] = src.reshape(-1)[si:si + count]
-
-
-#: the interpreted forms; :func:`_kernel` puts the intrinsics in their place before compiling
-_lanes_fill, _lanes_axpy, _lanes_copy, _lanes_spread = (_lanes_fill_py, _lanes_axpy_py, _lanes_copy_py,
-                                                        _lanes_spread_py)
 
 
 def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
@@ -689,8 +811,14 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
     passed = np.ones((n_ch, LANES), dtype=np.bool_)
     lag = np.empty((n_ch, LANES), dtype=np.int64)
     ring = np.zeros((n_ch, 3, ring_length, LANES))
-    amax = np.empty(LANES)
+    bad = np.empty(LANES)
     div = np.full(LANES, -1, dtype=np.int64)
+    at_a = np.empty(LANES, dtype=np.intp)     # flat ring index of each lane's delayed step ends
+    at_b = np.empty(LANES, dtype=np.intp)
+    ends = np.empty((6, LANES))               # (y, ydot, yddot) at both ends, lanes last
+    f_delayed = np.zeros((n_ch, LANES))       # g_j y_j(t - tau_j) and its rate, before the limiter
+    fd_delayed = np.zeros((n_ch, LANES))
+    rate_stride = ring_length * LANES
     block_y = np.empty((n_out, GENERIC_BLOCK, LANES))
     block_x = np.empty((n if keep_states else 0, GENERIC_BLOCK, LANES))
     first_lag = 1 << 62
@@ -726,13 +854,10 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
             # q = Phi X + Gamma0 f_old (+ Gamma0_dot fdot_old) + road: X_new without f_new
             for i in range(n):
                 row = i * LANES
-                _lanes_fill(q, row, road_term[node - 1, i])
-                for j in range(n_ch):
-                    _lanes_axpy(q, row, g0[i, j], f, j * LANES)
-                    if cubic:
-                        _lanes_axpy(q, row, d0[i, j], fd, j * LANES)
-                for k in range(n):
-                    _lanes_axpy(q, row, phi[i, k], x, k * LANES)
+                _lanes_dot(q, row, road_term[node - 1, i], g0, i * n_ch, f, 0, n_ch)
+                if cubic:
+                    _lanes_dot_onto(q, row, q, row, d0, i * n_ch, fd, 0, n_ch)
+                _lanes_dot_onto(q, row, q, row, phi, i * n, x, 0, n)
             if first_lag + 1 <= node <= last_lag + 1:
                 # the step over t = tau_j: the force follows the break at t = 0
                 for j in range(n_ch):
@@ -742,32 +867,30 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
                                 q[i, p] += (jump0[j, 0, p] * jmp[j, 0, i, p] + jump0[j, 1, p] * jmp[j, 1, i, p]
                                             + jump0[j, 2, p] * jmp[j, 2, i, p])
         # the delayed measurements at t_node - tau_j (Hermite on the stored history)
+        # (a gather of each lane's step ends into lanes-last rows, then the sums in lanes)
+        for j in range(n_ch):
+            for p in range(LANES):
+                jj = node - lag[j, p] - 1
+                base = j * 3 * rate_stride + p
+                at_a[p] = base + (jj & mask) * LANES
+                at_b[p] = base + ((jj + 1) & mask) * LANES
+            for k in range(3):
+                _lanes_gather(ends, k * LANES, ring, at_a, 0, k * rate_stride)
+                _lanes_gather(ends, (k + 3) * LANES, ring, at_b, 0, k * rate_stride)
+            if first_lag <= node <= last_lag:
+                for p in range(LANES):
+                    if node == lag[j, p]:    # t_node - tau <= 0: the history side of a break at t = 0
+                        for k in range(3):
+                            ends[k + 3, p] = y_hist[j, k, offset]
+            _lanes_hermite(f_delayed, j * LANES, g, j * LANES, wl, j * 6 * LANES, ends, 0)
+            if cubic:
+                _lanes_hermite(fd_delayed, j * LANES, g, j * LANES, vl, j * 6 * LANES, ends, 0)
         for j in range(n_ch):
             lo = f_lo[j]
             hi = f_hi[j]
             for p in range(LANES):
-                jj = node - lag[j, p] - 1
-                a = np.uintp(jj & mask)       # unsigned: no negative-index wraparound code
-                ya = ring[j, 0, a, p]
-                yda = ring[j, 1, a, p]
-                ydda = ring[j, 2, a, p]
-                if jj == -1:          # t_node - tau <= 0: the history side of a break at t = 0
-                    yb = y_hist[j, 0, offset]
-                    ydb = y_hist[j, 1, offset]
-                    yddb = y_hist[j, 2, offset]
-                else:
-                    b = np.uintp((jj + 1) & mask)
-                    yb = ring[j, 0, b, p]
-                    ydb = ring[j, 1, b, p]
-                    yddb = ring[j, 2, b, p]
-                gj = g[j, p]
-                fv = gj * (((wl[j, 0, p] * ya + wl[j, 1, p] * yda) + wl[j, 2, p] * ydda)
-                           + ((wl[j, 3, p] * yb + wl[j, 4, p] * ydb) + wl[j, 5, p] * yddb))
-                if cubic:
-                    fdv = gj * (((vl[j, 0, p] * ya + vl[j, 1, p] * yda) + vl[j, 2, p] * ydda)
-                                + ((vl[j, 3, p] * yb + vl[j, 4, p] * ydb) + vl[j, 5, p] * yddb))
-                else:
-                    fdv = 0.0
+                fv = f_delayed[j, p]
+                fdv = fd_delayed[j, p]
                 ok = True
                 if fv > hi:           # a saturated force is constant: its rate is zero
                     fv = hi
@@ -783,19 +906,14 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         if node > 0:
             for i in range(n):
                 row = i * LANES
-                _lanes_copy(x, row, q, row)
-                for j in range(n_ch):
-                    _lanes_axpy(x, row, g1[i, j], f, j * LANES)
-                    if cubic:
-                        _lanes_axpy(x, row, d1[i, j], fd, j * LANES)
+                _lanes_dot_onto(x, row, q, row, g1, i * n_ch, f, 0, n_ch)
+                if cubic:
+                    _lanes_dot_onto(x, row, x, row, d1, i * n_ch, fd, 0, n_ch)
         # the safety net: a particle that leaves the bound is stopped (state and gains zeroed)
-        for p in range(LANES):
-            amax[p] = 0.0
-        for i in range(n):
+        if _lanes_outside(bad, x, n, limit):
             for p in range(LANES):
-                amax[p] = max(amax[p], abs(x[i, p]))
-        for p in range(LANES):
-            if not amax[p] <= limit:
+                if bad[p] == 0.0:
+                    continue
                 if div[p] < 0:
                     div[p] = node
                 for i in range(n):
@@ -813,19 +931,15 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
             r0 = ((j * 3 + 0) * ring_length + slot) * LANES     # ring[j, k, slot, :]
             r1 = ((j * 3 + 1) * ring_length + slot) * LANES
             r2 = ((j * 3 + 2) * ring_length + slot) * LANES
-            _lanes_fill(ring, r0, y_road[node, j])
-            _lanes_fill(ring, r1, yd_road[node, j])
-            _lanes_fill(ring, r2, ydd_road[node, j])
-            for i in range(n):
-                _lanes_axpy(ring, r0, sens[j, i], x, i * LANES)
-                _lanes_axpy(ring, r1, sens_a[j, i], x, i * LANES)
-                if cubic:
-                    _lanes_axpy(ring, r2, sens_aa[j, i], x, i * LANES)
-            for l in range(n_ch):
-                _lanes_axpy(ring, r1, cb[j, l], f, l * LANES)
-                if cubic:
-                    _lanes_axpy(ring, r2, cab[j, l], f, l * LANES)
-                    _lanes_axpy(ring, r2, cb[j, l], fd, l * LANES)
+            _lanes_dot(ring, r0, y_road[node, j], sens, j * n, x, 0, n)
+            _lanes_dot(ring, r1, yd_road[node, j], sens_a, j * n, x, 0, n)
+            _lanes_dot_onto(ring, r1, ring, r1, cb, j * n_ch, f, 0, n_ch)
+            if cubic:
+                _lanes_dot(ring, r2, ydd_road[node, j], sens_aa, j * n, x, 0, n)
+                _lanes_dot_onto(ring, r2, ring, r2, cab, j * n_ch, f, 0, n_ch)
+                _lanes_dot_onto(ring, r2, ring, r2, cb, j * n_ch, fd, 0, n_ch)
+            else:
+                _lanes_fill(ring, r2, ydd_road[node, j])
         if node == 0:
             for j in range(n_ch):
                 for k in range(3):
@@ -837,11 +951,8 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         if save_count == 0:
             for o in range(n_out):
                 row = (o * GENERIC_BLOCK + block_fill) * LANES      # block_y[o, block_fill, :]
-                _lanes_fill(block_y, row, out_road[node, o])
-                for i in range(n):
-                    _lanes_axpy(block_y, row, out_c[o, i], x, i * LANES)
-                for j in range(n_ch):
-                    _lanes_axpy(block_y, row, out_d[o, j], f, j * LANES)
+                _lanes_dot(block_y, row, out_road[node, o], out_c, o * n, x, 0, n)
+                _lanes_dot_onto(block_y, row, block_y, row, out_d, o * n_ch, f, 0, n_ch)
             if keep_states:
                 for i in range(n):
                     _lanes_copy(block_x, (i * GENERIC_BLOCK + block_fill) * LANES, x, i * LANES)
@@ -871,9 +982,28 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         diverged[p0 + p] = div[p]
 
 
-def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road,
-                   ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist,
-                   x_init, limit, cubic, save_every, ring_length, states, outputs, diverged):
+def _generic_span(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
+                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
+                   save_every, ring_length, states, outputs, diverged):
+    """Particles ``start .. stop - 1``: chunks of :data:`LANES` while more than
+    :data:`SMALL_LANES` are left, then one chunk of the small build for the rest."""
+    while stop - start > SMALL_LANES:
+        end = min(start + LANES, stop)
+        _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                   diverged)
+        start = end
+    if start < stop:
+        _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                   diverged)
+
+
+def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
+                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
+                   save_every, ring_length, states, outputs, diverged):
     """Every particle, :data:`LANES` at a time (a chunk's particles run side by side).
 
     Shapes (n states, K channels, P particles, N steps, O outputs): ``phi`` (n, n);
@@ -886,30 +1016,57 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
     (K,); ``y_hist`` (K, 3, offset + 1); ``states`` (P, n_save, n) or (P, 0, n); ``outputs``
     (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1.
     """
-    p_total = gains.shape[1]
-    for start in range(0, p_total, LANES):
-        _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
-                        sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
-                        w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                        states, outputs, diverged)
+    _generic_span_(0, gains.shape[1], phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                   diverged)
     return 0
 
 
-def _parallel_generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road,
-                            yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states,
-                            outputs, diverged):
-    """:func:`_generic_batch` with the chunks shared among numba's threads (each lane's
-    arithmetic is its own, so the numbers do not depend on the chunking)."""
+def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
+                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
+                   save_every, ring_length, states, outputs, diverged):
+    """:func:`_generic_batch` with the particles shared among numba's threads.
+
+    One share per thread, in units of :data:`SMALL_LANES` particles as equal as they go (40
+    particles on 2 threads: 8 + 8 + 4 lanes each, not 3 and 2 chunks of 8). Each lane's
+    arithmetic is its own, so the numbers do not depend on the shares or the chunk widths.
+    `threads`: numba's thread count (an argument: a compiled ``numba.get_num_threads`` would
+    keep the function out of the on-disk cache).
+    """
     p_total = gains.shape[1]
-    n_chunks = (p_total + LANES - 1) // LANES
-    for c in _prange(n_chunks):
-        start = c * LANES
-        _generic_chunk_(start, min(start + LANES, p_total), phi, g0, g1, d0, d1, road_term, sens, sens_a,
-                        sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags,
-                        w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                        states, outputs, diverged)
+    units = (p_total + SMALL_LANES - 1) // SMALL_LANES
+    shares = max(1, min(threads, units))
+    for t in _prange(shares):
+        start = min(t * units // shares * SMALL_LANES, p_total)
+        stop = min((t + 1) * units // shares * SMALL_LANES, p_total)
+        _generic_span_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                   diverged)
     return 0
 
 
-_generic_chunk_ = _generic_chunk
+#: the interpreted forms; :func:`_kernel` puts the compiled ones in their place before
+#: compiling the drivers
+_generic_chunk_ = _generic_chunk_small_ = _generic_chunk
+_generic_span_ = _generic_span
+
+
+def _chunk_build(lanes: int, numba):
+    """:func:`_generic_chunk` compiled for `lanes` lanes, with its own on-disk cache entry.
+
+    A copy of the function with its own globals (the lane count and the intrinsics of that
+    width) and its own qualified name: numba names a cache file after the qualified name
+    and the line, so two builds of one function under one name would load each other's code.
+    """
+    import types
+
+    space = dict(_generic_chunk.__globals__)
+    space.update(_lane_intrinsics(lanes), LANES=lanes)
+    build = types.FunctionType(_generic_chunk.__code__, space, f"_generic_chunk_{lanes}",
+                               _generic_chunk.__defaults__, _generic_chunk.__closure__)
+    build.__qualname__ = build.__name__
+    build.__doc__ = _generic_chunk.__doc__
+    # no bounds checks, no ZeroDivisionError branches: the lane loops stay straight code
+    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy", boundscheck=False)(build)

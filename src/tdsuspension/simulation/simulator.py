@@ -153,11 +153,13 @@ class Simulator:
         module docstring): a loop the analysis finds unstable is not simulated. False
         skips the check (a caller that has screened the swarm with the same test).
     kernel : {"auto", "generic", "paper"}
-        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"paper"`` run the
-        paper's hand-unrolled 6-state kernel, which is faster on this model than the
-        generic one (``benchmarks/bench_generic.py``); ``"generic"`` runs the kernel of
-        :func:`simulate_plant` (the same numbers to 1e-12) and refuses a run it cannot do
-        (a limiter with a state feedback, a road feed-forward or a dissipative-only device).
+        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) runs the kernel of
+        :func:`simulate_plant` (particles in SIMD lanes; at least as fast on this model,
+        ``benchmarks/bench_generic.py``) on every particle it can run, the paper's
+        hand-unrolled 6-state kernel on the others (a delay shorter than ``dt``, a limiter
+        with a state feedback, a road feed-forward or a dissipative-only device);
+        ``"generic"`` runs the generic kernel and refuses a run it cannot do; ``"paper"``
+        the paper's kernel alone. Both give the same numbers to 1e-12.
     """
 
     model: VehicleModel
@@ -326,15 +328,16 @@ class Simulator:
                                  and law.road_gain == 0.0)
 
     def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
-        """Which particles the generic kernel runs (:data:`KERNELS`): all of them with
-        ``"generic"``, none otherwise (the paper's kernel is the faster one on its model)."""
+        """Which particles the generic kernel runs (:data:`KERNELS`): every one it can run
+        with ``"auto"`` (it is the faster kernel), all of them with ``"generic"``, none with
+        ``"paper"``."""
         applies = self._generic_possible & ~((lags == 0) & (gains != 0.0))
         if self.kernel == "generic" and not applies.all():
             raise ParameterError(
                 "kernel = 'generic' is not allowed for this run: it needs every delay with a nonzero "
                 f"gain to be at least dt = {self.dt!r} s and no limiter together with a state feedback, "
                 "a road feed-forward or a dissipative-only device; use kernel = 'auto'")
-        return applies if self.kernel == "generic" else np.zeros_like(applies)
+        return np.zeros_like(applies) if self.kernel == "paper" else applies
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
