@@ -2,10 +2,12 @@
 
 The paper's model (40 random (g, tau), paper random road, 20 s at 1 ms, the four
 objective outputs, no state histories, no stability check: the kernels alone), each
-kernel on 1 and 2 threads; the half car (one and two channels) and the full car (four
-channels) through :func:`simulate_plant`; and a flop-count bound: flops per
-particle-step from n, K and the hold, against the measured rate of a simple fused
-multiply-add loop on this machine.
+kernel on 1 and 2 threads, interleaved so that both see the same load; the ratio
+generic / paper backs ``Simulator(kernel="auto")``, which runs the generic kernel: it
+should be at least 1.0 on every line (the generic kernel no slower on one thread or two). Then
+the half car (one and two channels) and the full car (four channels) through
+:func:`simulate_plant`; and a flop-count bound: flops per particle-step from n, K and the
+hold, against the measured rate of a simple fused multiply-add loop on this machine.
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_generic.py``.
 """
@@ -85,8 +87,10 @@ def main():
             rate = {k: 40 * sims[k].n_steps / t for k, t in times.items()}
             print(f"  {hold:6s} hold, {n_threads} thread(s): particle-steps/s paper kernel {rate['paper']:.3g}, "
                   f"generic kernel {rate['generic']:.3g}; RATIO generic/paper = "
-                  f"{rate['generic'] / rate['paper']:.2f} (above 1: the generic one is faster); "
-                  f"flop-count bound (1 thread) {bound:.3g}, paper kernel at {rate['paper'] / bound:.1%} of it")
+                  f"{rate['generic'] / rate['paper']:.2f} (at least 1: the generic kernel, which kernel='auto' runs, "
+                  "is no slower); "
+                  f"flop-count bound (1 thread) {bound:.3g}, paper kernel at {rate['paper'] / bound:.1%} of it, "
+                  f"generic at {rate['generic'] / bound:.1%}")
     numba.set_num_threads(threads)
     iso = RandomRoad.iso8608("C", 20.0, seed=1, n_intervals=100)
     cases = [("half car, 1 channel", half_car(), {"front": (4000.0, 0.1)}),

@@ -60,9 +60,9 @@ def test_safety_net_stops_a_diverging_lane_only():
     """An unstable particle beside stable ones in one chunk: it is stopped at the first node
     where a state component leaves the bound, its neighbours run on as they run without it."""
     road = RandomRoad.paper(seed=3, n_intervals=40)
-    g = np.array([8000.0, -60000.0, 12000.0, 3000.0, 5000.0])
-    tau = np.array([0.2, 0.9, 0.05, 0.4, 0.3])
-    make = lambda limit: Simulator(model=VehicleModel(), road=road, duration=6.0, dt=2e-3,  # noqa: E731
+    g = np.array([8000.0, 200000.0, 12000.0, 3000.0, 5000.0])
+    tau = np.array([0.2, 0.1, 0.05, 0.4, 0.3])     # particle 1: an unstable loop
+    make = lambda limit: Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3,  # noqa: E731
                                    check_stability=False, kernel="generic", divergence_limit=limit)
     free = make(None).run(g, tau)
     assert not free.diverged.any()
