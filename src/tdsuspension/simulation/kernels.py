@@ -450,7 +450,7 @@ def _kernel(name: str = "batch") -> Callable:
     more than the whole product on a loaded 2-core machine).
     """
     global _particle, _outputs, _expm, _one_particle, _prange
-    global _generic_chunk_, _generic_chunk_small_, _generic_span_
+    global _generic_chunk_, _generic_chunk_small_
     if name in _KERNELS:
         return _KERNELS[name]
     import numba
@@ -468,7 +468,6 @@ def _kernel(name: str = "batch") -> Callable:
     elif name == "generic":
         _generic_chunk_ = _chunk_build(LANES, numba)
         _generic_chunk_small_ = _chunk_build(SMALL_LANES, numba)
-        _generic_span_ = numba.njit(cache=True)(_generic_span)
         _KERNELS[name] = numba.njit(cache=True)(_generic_batch)
     elif name == "parallel_generic":
         _kernel("generic")
@@ -982,29 +981,11 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         diverged[p0 + p] = div[p]
 
 
-def _generic_span(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
-                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
+def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road,
+                   ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
                    save_every, ring_length, states, outputs, diverged):
-    """Particles ``start .. stop - 1``: chunks of :data:`LANES` while more than
-    :data:`SMALL_LANES` are left, then one chunk of the small build for the rest."""
-    while stop - start > SMALL_LANES:
-        end = min(start + LANES, stop)
-        _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                   diverged)
-        start = end
-    if start < stop:
-        _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                   diverged)
-
-
-def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
-                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
-                   save_every, ring_length, states, outputs, diverged):
-    """Every particle, :data:`LANES` at a time (a chunk's particles run side by side).
+    """Every particle, :data:`LANES` at a time (a chunk's particles run side by side), and
+    the last :data:`SMALL_LANES` or fewer in one chunk of the small build.
 
     Shapes (n states, K channels, P particles, N steps, O outputs): ``phi`` (n, n);
     ``g0, g1, d0, d1`` (n, K): the channels' force columns of Gamma0, Gamma1, Gamma0_dot,
@@ -1016,10 +997,19 @@ def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, ca
     (K,); ``y_hist`` (K, 3, offset + 1); ``states`` (P, n_save, n) or (P, 0, n); ``outputs``
     (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1.
     """
-    _generic_span_(0, gains.shape[1], phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                   diverged)
+    start, stop = 0, gains.shape[1]
+    while stop - start > SMALL_LANES:
+        end = min(start + LANES, stop)
+        _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+            y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+            diverged)
+        start = end
+    if start < stop:
+        _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+            y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+            diverged)
     return 0
 
 
@@ -1040,17 +1030,24 @@ def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_
     for t in _prange(shares):
         start = min(t * units // shares * SMALL_LANES, p_total)
         stop = min((t + 1) * units // shares * SMALL_LANES, p_total)
-        _generic_span_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                   f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                   diverged)
+        while stop - start > SMALL_LANES:
+            end = min(start + LANES, stop)
+            _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                diverged)
+            start = end
+        if start < stop:
+            _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
+                y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
+                f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
+                diverged)
     return 0
 
 
 #: the interpreted forms; :func:`_kernel` puts the compiled ones in their place before
 #: compiling the drivers
 _generic_chunk_ = _generic_chunk_small_ = _generic_chunk
-_generic_span_ = _generic_span
 
 
 def _chunk_build(lanes: int, numba):
