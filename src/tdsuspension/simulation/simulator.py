@@ -153,11 +153,11 @@ class Simulator:
         module docstring): a loop the analysis finds unstable is not simulated. False
         skips the check (a caller that has screened the swarm with the same test).
     kernel : {"auto", "generic", "paper"}
-        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"paper"`` run the
-        paper's hand-unrolled 6-state kernel, which is faster on this model than the
-        generic one (``benchmarks/bench_generic.py``); ``"generic"`` runs the kernel of
-        :func:`simulate_plant` (the same numbers to 1e-12) on every run: any delay, a
-        limiter with a state feedback or road feed-forward, a dissipative-only device.
+        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"generic"`` run the
+        kernel of :func:`simulate_plant` (particles in SIMD lanes; at least as fast on this
+        model, ``benchmarks/bench_generic.py``) on every run: any delay, a limiter with a
+        state feedback or road feed-forward, a dissipative-only device; ``"paper"`` the
+        paper's hand-unrolled 6-state kernel. Both give the same numbers to 1e-12.
     """
 
     model: VehicleModel
@@ -319,8 +319,9 @@ class Simulator:
 
     def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
         """Which particles the generic kernel runs (:data:`KERNELS`): all of them with
-        ``"generic"`` (it runs every law and delay), none otherwise."""
-        return np.full(gains.shape, self.kernel == "generic")
+        ``"auto"`` and ``"generic"`` (it runs every law and delay, and is the faster kernel),
+        none with ``"paper"``."""
+        return np.full(gains.shape, self.kernel != "paper")
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
