@@ -4,7 +4,7 @@ import numba
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel
+from tdsuspension import VehicleModel
 from tdsuspension.models import full_car
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
 from tdsuspension.simulation import Simulator, simulate_plant
@@ -79,23 +79,22 @@ def test_safety_net_stops_a_diverging_lane_only():
 
 
 @pytest.mark.parametrize("hold", ["linear", "cubic"])
-def test_auto_runs_the_generic_kernel_where_it_applies(hold):
-    """``kernel="auto"``: the generic kernel's numbers where it applies (bit for bit), the
-    paper kernel's for a delay shorter than the step; the two agree to 1e-12."""
+def test_auto_runs_the_generic_kernel_on_every_particle(hold):
+    """``kernel="auto"``: the generic kernel's numbers (bit for bit) on every particle, a
+    delay shorter than the step (the implicit step) included; the paper kernel's agree to
+    1e-12."""
     rng = np.random.default_rng(3)
     g = rng.uniform(-30000.0, 30000.0, 6)
     tau = np.concatenate([rng.uniform(0.01, 0.8, 5), [0.0005]])
     road = RandomRoad.paper(seed=3, n_intervals=40)
     runs = {k: Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel=k,
-                         check_stability=False).run(g, tau) for k in ("auto", "paper")}
-    generic = Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel="generic",
-                        check_stability=False).run(g[:5], tau[:5])
-    auto, paper = runs["auto"], runs["paper"]
-    np.testing.assert_array_equal(auto.states[:5], generic.states)
-    np.testing.assert_array_equal(auto.states[5], paper.states[5])
-    assert not np.array_equal(auto.states[:5], paper.states[:5])     # not the paper kernel's rounding
+                         check_stability=False).run(g, tau) for k in ("auto", "generic", "paper")}
+    auto, generic, paper = runs["auto"], runs["generic"], runs["paper"]
+    np.testing.assert_array_equal(auto.states, generic.states)
+    alone = Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel="generic",
+                      check_stability=False).run(g[5:], tau[5:])
+    np.testing.assert_array_equal(auto.states[5], alone.states[0])
+    for i in range(6):            # not the paper kernel's rounding, the lag-0 particle included
+        assert not np.array_equal(auto.states[i], paper.states[i])
     scale = np.max(np.abs(paper.states))
     assert np.max(np.abs(auto.states - paper.states)) <= 1e-12 * scale
-    with pytest.raises(ParameterError, match="kernel = 'generic'"):
-        Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel="generic",
-                  check_stability=False).run(g, tau)
