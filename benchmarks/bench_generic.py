@@ -4,7 +4,10 @@ The paper's model (40 random (g, tau), paper random road, 20 s at 1 ms, the four
 objective outputs, no state histories, no stability check: the kernels alone), each
 kernel on 1 and 2 threads, interleaved so that both see the same load; the ratio
 generic / paper backs ``Simulator(kernel="auto")``, which runs the generic kernel: it
-should be at least 1.0 on every line (the generic kernel no slower on one thread or two). Then
+should be at least 1.0 on every line (the generic kernel no slower on one thread or two).
+Then the same on one thread for laws whose force depends on the new state (a limiter
+around a state feedback, a dissipative-only device; a quarter of the delays shorter than
+the step): the generic kernel's coupled force step beside the paper kernel's. Then
 the half car (one and two channels) and the full car (four channels) through
 :func:`simulate_plant`; and a flop-count bound: flops per particle-step from n, K and the
 hold, against the measured rate of a simple fused multiply-add loop on this machine.
@@ -22,7 +25,15 @@ import numpy as np
 from tdsuspension import VehicleModel
 from tdsuspension.models import full_car, half_car
 from tdsuspension.road import RandomRoad
-from tdsuspension.simulation import Simulator, simulate_plant
+from tdsuspension.simulation import ForceLaw, Simulator, simulate_plant
+
+#: laws whose force depends on the new state: the generic kernel's coupled force step
+#: (per lane) beside the paper kernel's implicit step (skyhook-like feedback, f = c v_body)
+FEATURE_LAWS = {
+    "limiter + state feedback": ForceLaw(state_gain=[0.0, -1500.0, 300.0, 0.0, 2000.0, -2000.0], road_gain=500.0,
+                                         force_limit=60.0),
+    "dissipative-only": ForceLaw(state_gain=[0.0, -2500.0, 2500.0, 0.0, 0.0, 0.0], dissipative_only=True),
+}
 
 OUTPUTS = ("passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load")
 
@@ -62,6 +73,22 @@ def flops_per_step(n, k, outputs, cubic):
     return 2 * (step + delayed + signals + out)
 
 
+def kernel_rates(road, g, tau, *, hold, force_law):
+    """Particle-steps per second of the paper and the generic kernel on the paper's model,
+    interleaved so that both see the same load."""
+    sims = {kernel: Simulator(model=VehicleModel(), road=road, duration=20.0, dt=1e-3, outputs=OUTPUTS,
+                              hold=hold, force_law=force_law, keep_states=False, check_stability=False,
+                              kernel=kernel)
+            for kernel in ("paper", "generic")}
+    times = {k: np.inf for k in sims}
+    for sim in sims.values():
+        sim.run(g, tau)
+    for _ in range(5):
+        for k, sim in sims.items():
+            times[k] = min(times[k], best_of(lambda: sim.run(g, tau), 1))
+    return {k: g.size * sims[k].n_steps / t for k, t in times.items()}
+
+
 def main():
     peak = fma_peak()
     print(f"FMA loop peak on this machine (1 thread): {peak:.3g} flop/s")
@@ -75,22 +102,22 @@ def main():
         bound = peak / flops_per_step(6, 1, len(OUTPUTS) + 1, hold == "cubic")
         for n_threads in sorted({1, threads}):
             numba.set_num_threads(n_threads)
-            sims = {kernel: Simulator(model=VehicleModel(), road=road, duration=20.0, dt=1e-3, outputs=OUTPUTS,
-                                      hold=hold, keep_states=False, check_stability=False, kernel=kernel)
-                    for kernel in ("paper", "generic")}
-            times = {k: np.inf for k in sims}
-            for sim in sims.values():
-                sim.run(g, tau)
-            for _ in range(5):      # interleaved, so that both see the same load
-                for k, sim in sims.items():
-                    times[k] = min(times[k], best_of(lambda: sim.run(g, tau), 1))
-            rate = {k: 40 * sims[k].n_steps / t for k, t in times.items()}
+            rate = kernel_rates(road, g, tau, hold=hold, force_law=ForceLaw())
             print(f"  {hold:6s} hold, {n_threads} thread(s): particle-steps/s paper kernel {rate['paper']:.3g}, "
                   f"generic kernel {rate['generic']:.3g}; RATIO generic/paper = "
                   f"{rate['generic'] / rate['paper']:.2f} (at least 1: the generic kernel, which kernel='auto' runs, "
                   "is no slower); "
                   f"flop-count bound (1 thread) {bound:.3g}, paper kernel at {rate['paper'] / bound:.1%} of it, "
                   f"generic at {rate['generic'] / bound:.1%}")
+    numba.set_num_threads(1)
+    tau_short = np.concatenate([tau[:30], np.random.default_rng(3).uniform(0.0, 1e-3, 10)])   # a quarter below dt
+    print("paper's model, laws whose force depends on the new state (1 thread, a quarter of the delays "
+          "shorter than the step):")
+    for label, law in FEATURE_LAWS.items():
+        for hold in ("linear", "cubic"):
+            rate = kernel_rates(road, g, tau_short, hold=hold, force_law=law)
+            print(f"  {label}, {hold:6s} hold: particle-steps/s paper kernel {rate['paper']:.3g}, generic kernel "
+                  f"{rate['generic']:.3g}; RATIO generic/paper = {rate['generic'] / rate['paper']:.2f}")
     numba.set_num_threads(threads)
     iso = RandomRoad.iso8608("C", 20.0, seed=1, n_intervals=100)
     cases = [("half car, 1 channel", half_car(), {"front": (4000.0, 0.1)}),
