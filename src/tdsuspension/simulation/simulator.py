@@ -155,9 +155,10 @@ class Simulator:
     kernel : {"auto", "generic", "paper"}
         The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"generic"`` run the
         kernel of :func:`simulate_plant` (particles in SIMD lanes; at least as fast on this
-        model, ``benchmarks/bench_generic.py``) on every run: any delay, a limiter with a
-        state feedback or road feed-forward, a dissipative-only device; ``"paper"`` the
-        paper's hand-unrolled 6-state kernel. Both give the same numbers to 1e-12.
+        model with a linear law, slower with a force that depends on the new state,
+        ``benchmarks/bench_generic.py``) on every run: any delay, a limiter with a state
+        feedback or road feed-forward, a dissipative-only device; ``"paper"`` the paper's
+        hand-unrolled 6-state kernel. Both give the same numbers to 1e-12.
     """
 
     model: VehicleModel
