@@ -7,7 +7,7 @@ import pytest
 from tdsuspension import VehicleModel
 from tdsuspension.models import full_car
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
-from tdsuspension.simulation import Simulator, simulate_plant
+from tdsuspension.simulation import ForceLaw, Simulator, simulate_plant
 from tdsuspension.simulation import kernels
 
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
@@ -79,10 +79,10 @@ def test_safety_net_stops_a_diverging_lane_only():
 
 
 @pytest.mark.parametrize("hold", ["linear", "cubic"])
-def test_auto_runs_the_generic_kernel_on_every_particle(hold):
-    """``kernel="auto"``: the generic kernel's numbers (bit for bit) on every particle, a
-    delay shorter than the step (the implicit step) included; the paper kernel's agree to
-    1e-12."""
+def test_auto_runs_the_faster_kernel_for_each_particle(hold):
+    """``kernel="auto"``: the generic kernel's numbers (bit for bit) where the force is
+    explicit, the paper kernel's for a delay shorter than the step (its scalar implicit
+    step is the faster one); the two agree to 1e-12."""
     rng = np.random.default_rng(3)
     g = rng.uniform(-30000.0, 30000.0, 6)
     tau = np.concatenate([rng.uniform(0.01, 0.8, 5), [0.0005]])
@@ -90,11 +90,32 @@ def test_auto_runs_the_generic_kernel_on_every_particle(hold):
     runs = {k: Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel=k,
                          check_stability=False).run(g, tau) for k in ("auto", "generic", "paper")}
     auto, generic, paper = runs["auto"], runs["generic"], runs["paper"]
-    np.testing.assert_array_equal(auto.states, generic.states)
+    np.testing.assert_array_equal(auto.states[:5], generic.states[:5])
+    np.testing.assert_array_equal(auto.states[5], paper.states[5])
     alone = Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, hold=hold, kernel="generic",
                       check_stability=False).run(g[5:], tau[5:])
-    np.testing.assert_array_equal(auto.states[5], alone.states[0])
-    for i in range(6):            # not the paper kernel's rounding, the lag-0 particle included
+    np.testing.assert_array_equal(generic.states[5], alone.states[0])
+    for i in range(5):            # not the paper kernel's rounding
         assert not np.array_equal(auto.states[i], paper.states[i])
+    assert not np.array_equal(generic.states[5], paper.states[5])
     scale = np.max(np.abs(paper.states))
-    assert np.max(np.abs(auto.states - paper.states)) <= 1e-12 * scale
+    assert np.max(np.abs(generic.states - paper.states)) <= 1e-12 * scale
+
+
+@pytest.mark.parametrize("law", [ForceLaw(force_limit=300.0, state_gain=np.array([0, 0, 0, 0, 0, 0.0])),
+                                 ForceLaw(force_limit=300.0, state_gain=np.array([0, 2000.0, 0, 0, 0, 0])),
+                                 ForceLaw(state_gain=np.array([0, 2000.0, 0, 0, 0, 0]), dissipative_only=True)],
+                         ids=["limiter", "limited-feedback", "dissipative"])
+def test_auto_sends_a_force_that_depends_on_the_new_state_to_the_paper_kernel(law):
+    """A limiter alone keeps the force explicit (generic kernel); a feedback inside the
+    limiter or a dissipative device needs the implicit step (paper kernel); the kernels
+    agree to 1e-12 either way."""
+    road = RandomRoad.paper(seed=4, n_intervals=40)
+    g, tau = np.array([15000.0, -8000.0]), np.array([0.3, 0.05])
+    runs = {k: Simulator(model=VehicleModel(), road=road, duration=2.0, dt=2e-3, force_law=law, kernel=k,
+                         check_stability=False).run(g, tau) for k in ("auto", "generic", "paper")}
+    explicit = not np.any(law.state_gain) and not law.dissipative_only
+    np.testing.assert_array_equal(runs["auto"].states, runs["generic" if explicit else "paper"].states)
+    assert not np.array_equal(runs["generic"].states, runs["paper"].states)
+    scale = np.max(np.abs(runs["paper"].states))
+    assert np.max(np.abs(runs["generic"].states - runs["paper"].states)) <= 1e-12 * scale

@@ -153,12 +153,14 @@ class Simulator:
         module docstring): a loop the analysis finds unstable is not simulated. False
         skips the check (a caller that has screened the swarm with the same test).
     kernel : {"auto", "generic", "paper"}
-        The compiled loop (:data:`KERNELS`): ``"auto"`` (default) and ``"generic"`` run the
-        kernel of :func:`simulate_plant` (particles in SIMD lanes; at least as fast on this
-        model with a linear law, slower with a force that depends on the new state,
-        ``benchmarks/bench_generic.py``) on every run: any delay, a limiter with a state
-        feedback or road feed-forward, a dissipative-only device; ``"paper"`` the paper's
-        hand-unrolled 6-state kernel. Both give the same numbers to 1e-12.
+        The compiled loop (:data:`KERNELS`): ``"generic"`` runs the kernel of
+        :func:`simulate_plant` (particles in SIMD lanes) on every run: any delay, a limiter
+        with a state feedback or road feed-forward, a dissipative-only device; ``"paper"``
+        the paper's hand-unrolled 6-state kernel; ``"auto"`` (default) the faster of the two
+        for each particle (``benchmarks/bench_generic.py``): the generic kernel where the
+        force is explicit, the paper's where it depends on the new state (a delay shorter
+        than ``dt``, a feedback inside the limiter, a dissipative-only device). Both give the
+        same numbers to 1e-12.
     """
 
     model: VehicleModel
@@ -320,9 +322,19 @@ class Simulator:
 
     def _generic_particles(self, gains: np.ndarray, lags: np.ndarray) -> np.ndarray:
         """Which particles the generic kernel runs (:data:`KERNELS`): all of them with
-        ``"auto"`` and ``"generic"`` (it runs every law and delay, and is the faster kernel),
-        none with ``"paper"``."""
-        return np.full(gains.shape, self.kernel != "paper")
+        ``"generic"`` (it runs every law and delay), none with ``"paper"``; with ``"auto"``
+        those whose force is explicit (the generic kernel is the faster one there), the
+        paper's kernel the others: a delay shorter than ``dt``, a feedback inside the
+        limiter, a dissipative-only device (a per-lane implicit solve, about four times
+        slower than the paper kernel's scalar step; ``benchmarks/bench_generic.py``)."""
+        if self.kernel != "auto":
+            return np.full(gains.shape, self.kernel == "generic")
+        law = self.force_law
+        coupled = law.dissipative_only or (not law.is_linear and (bool(np.any(law.state_gain))
+                                                                  or law.road_gain != 0.0))
+        if coupled:
+            return np.zeros(gains.shape, dtype=bool)
+        return ~((lags == 0) & (gains != 0.0))
 
     @cached_property
     def _generic_loop(self) -> LinearLoop:
