@@ -432,3 +432,29 @@ def test_sigterm_keeps_what_was_written_and_resume_finishes(tmp_path):
     assert summary["resumed"] == 2 * len(written) and summary["cases"] == 24     # chunks of one member
     for name, data in written.items():          # the parts written before the signal are kept as they were
         assert (parts / name).read_bytes() == data
+
+
+def test_a_model_file_rewritten_in_the_same_process_gives_the_new_plant(tmp_path):
+    from tdsuspension.models import load_model
+    from tdsuspension.plant.modelfile import model_to_toml
+
+    car = load_model("quarter-car")
+    softer = car.with_values({"k2": 0.5 * car.parameters()["k2"]}, source="test")
+    text = 'format = 1\nmodel = "car.toml"\nroad = "harmonic"\n[[controller]]\nname = "passive"\n'
+    (tmp_path / "s.toml").write_text(text)
+    (tmp_path / "car.toml").write_text(model_to_toml(car))
+    first = run_study(tmp_path / "s.toml", workers=0)
+    (tmp_path / "car.toml").write_text(model_to_toml(softer))
+    second = run_study(tmp_path / "s.toml", workers=0)
+    # the same study text beside another file: equal studies, another plant
+    (tmp_path / "fresh").mkdir()
+    (tmp_path / "fresh" / "s.toml").write_text(text)
+    (tmp_path / "fresh" / "car.toml").write_text(model_to_toml(softer))
+    fresh = run_study(tmp_path / "fresh" / "s.toml", workers=0)
+    (tmp_path / "fresh" / "car.toml").write_text(model_to_toml(car))
+    back = run_study(tmp_path / "fresh" / "s.toml", workers=0)
+    assert first["status"].tolist() == second["status"].tolist() == ["ok"]
+    # the softer spring moves the body's line response at 6.6 rad/s by far more than rounding
+    assert abs(second["body_acceleration"][0] / first["body_acceleration"][0] - 1) > 0.05
+    pd.testing.assert_frame_equal(second, fresh)
+    pd.testing.assert_frame_equal(back, first)

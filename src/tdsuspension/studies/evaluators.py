@@ -20,6 +20,7 @@ batch.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import weakref
 from dataclasses import dataclass, field
@@ -41,8 +42,27 @@ DEFAULT_SPEED = 20.0
 BAND_RTOL = 1e-9
 
 
-@lru_cache(maxsize=8)
 def _base(study: Study):
+    """The study's base plant, built once per study and model-file content: a model file
+    rewritten in the same process gives the new plant."""
+    return _base_of(study, _model_source(study))
+
+
+def _model_source(study: Study):
+    """(resolved path, SHA-256 of its bytes) of the study's model file; None for a preset.
+    An unreadable file keys on its path alone (building the plant then says why)."""
+    file = study.model_file
+    if file is None:
+        return None
+    try:
+        data = file.read_bytes()
+    except OSError:
+        return (str(file), None)
+    return (str(file.resolve()), hashlib.sha256(data).hexdigest())
+
+
+@lru_cache(maxsize=8)
+def _base_of(study: Study, source):
     return study.plant()
 
 

@@ -176,14 +176,20 @@ class Study:
     def distributed_factors(self) -> tuple[Factor, ...]:
         return tuple(f for f in self.factors if not f.is_grid)
 
+    @property
+    def model_file(self) -> Path | None:
+        """The model file the study names (relative to the study file), or None for a preset."""
+        if not self.model.lower().endswith(".toml"):
+            return None
+        path = Path(self.model)
+        return path if path.is_absolute() else Path(self.base_dir) / path
+
     def plant(self):
         """The study's base plant (its model with ``[parameters]`` applied)."""
         from ..models import load_model
 
-        spec = self.model
-        if spec.lower().endswith(".toml") and not Path(spec).is_absolute():
-            spec = str(Path(self.base_dir) / spec)
-        plant = load_model(spec, option="model")
+        file = self.model_file
+        plant = load_model(self.model if file is None else str(file), option="model")
         return plant.with_values(dict(self.parameters), source="parameters") if self.parameters else plant
 
     def road_choice(self, *, values=(), seed: int = 0):
