@@ -5,6 +5,7 @@ exceedance on a random road, checked by simulation, and the per-member probabili
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -153,3 +154,48 @@ def test_violation_probability_options_and_the_per_member_table(tmp_path):
                           "--violation-probability = 1.5 is not allowed", "0 < P < 1")
     assert_one_line_error(run_cli("optimize", "--road", "random", "--violation-probability", "1e-3"),
                           "--violation-probability = 1e-3 is not allowed without --population")
+
+
+def _near(design, width: float = 1e-4) -> list[str]:
+    """--bounds of a box of relative width `width` around `design` (TUNE's order)."""
+    out = []
+    for name, value in zip(TUNE, design):
+        lo, hi = sorted((float(value) * (1 - width), float(value) * (1 + width)))
+        out += ["--bounds", f"{name}={lo!r}:{hi!r}"]
+    return out
+
+
+def test_optimize_tune_takes_the_violation_probability_the_line_bound_rejects_the_design(tmp_path):
+    model = model_file(tmp_path, "half-car", TRAVEL)
+    command = ["optimize", "--model", model, "--road", "random", "--tune", ",".join(TUNE), *_near(DESIGN),
+               "--particles", "4", "--iterations", "2", "--no-polish"]
+    line = run_cli(*command, "--json")
+    assert line.returncode == 1, line.stderr              # every design of the box crosses the line bound
+    line = json.loads(line.stdout)
+    assert not line["feasible"] and "front_suspension_deflection_travel" in line["evaluation"]["violated"]
+    rice = run_json(*command, "--violation-probability", "1e-3")
+    assert rice["feasible"] and rice["evaluation"]["violated"] == []
+    assert rice["violation_probability"] == 1e-3
+    assert "probability 0.001 in 18 s" in rice["evaluation"]["window_definition"]
+    # the reported probabilities are Rice's from the moments of the best design's line response
+    plant = load_model(model)
+    x = [rice["x"][name] for name in TUNE]
+    for name, value in zip(("front", "rear"), (x[:2], x[2:])):
+        plant = plant.with_channel(name, gain=value[0], delay=value[1])
+    lines = RandomRoad.paper().sinusoids()
+    names = ["front_suspension_deflection", "rear_suspension_deflection"]
+    h = plant_transfer_function(plant, lines.omega, outputs=names)
+    lambda_0, lambda_2 = line_spectral_moments(h, lines.amplitude, lines.omega)
+    for output in names:
+        expected = exceedance_probability(lambda_0[output], lambda_2[output], TRAVEL, WINDOW[1] - WINDOW[0])
+        assert rice["probabilities"][f"{output}_travel"] == pytest.approx(float(np.ravel(expected)[0]), rel=1e-9)
+        assert 0 < rice["probabilities"][f"{output}_travel"] < 1e-3
+    text = run_cli(*command, "--violation-probability", "1e-3")
+    assert text.returncode == 0 and "P(limit exceeded within 18 s)" in text.stdout
+    for value, fragment in (("1.5", "--violation-probability = 1.5 is not allowed"),
+                            ("0", "--violation-probability = 0 is not allowed")):
+        assert_one_line_error(run_cli(*command, "--violation-probability", value), fragment, "0 < P < 1")
+    assert_one_line_error(run_cli(*command, "--violation-probability", "1e-3", "--evaluator", "time"),
+                          "--violation-probability = 1e-3 is not allowed with --evaluator time")
+    assert_one_line_error(run_cli(*command, "--max-violation", "0.1"),
+                          "--max-violation = 0.1 is not allowed without --population")

@@ -75,12 +75,12 @@ def register(subparsers) -> None:
                           "a constraint), 0 <= P < 1 (default 0: every member feasible); the criterion runs over "
                           "the feasible ones")
     rob.add_argument("--violation-probability", type=float, default=None, metavar="P",
-                     help="with --population: each member's travel limits and no lift-off hold where the "
-                          "probability that they are exceeded in the window of the study's road (duration - "
-                          "settle) is at most P, 0 < P < 1 (e.g. 1e-3): the stationary Gaussian response's "
-                          "Rice crossing rate on a random road (instead of the sum of the line amplitudes with "
-                          "several channels), the exact peak on the harmonic road; the per-member "
-                          "probabilities are reported")
+                     help="with --population, or --tune / a model with several channels: the travel limits "
+                          "and no lift-off hold where the probability that they are exceeded in the road's "
+                          "window (duration - settle: the study's, or the scenario's 18 s) is at most P, "
+                          "0 < P < 1 (e.g. 1e-3): the stationary Gaussian response's Rice crossing rate on a "
+                          "random road (instead of the sum of the line amplitudes), the exact peak on the "
+                          "harmonic road; the probabilities are reported (spectral evaluator)")
     s = p.add_argument_group("search")
     s.add_argument("--method", choices=tuple(METHODS), default="adaptive-pso",
                    help="adaptive-pso: the paper's (default); pso: constant inertia 0.7298; "
@@ -381,12 +381,7 @@ def run_optimize(args) -> int:
         return _run_optimize_channels(args)
     from ..optimize.feedback import optimize_feedback
 
-    given = [(o, v) for o, v in (("--robust", args.robust), ("--max-violation", args.max_violation),
-                                 ("--violation-probability", args.violation_probability)) if v is not None]
-    if given:
-        option, value = given[0]
-        raise ParameterError(f"{option} = {value!r} is not allowed without --population STUDY.toml: it "
-                             "belongs to the robust design over a study's population")
+    _refuse_population_options(args, ("--robust", "--max-violation", "--violation-probability"))
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
@@ -431,6 +426,17 @@ def run_optimize(args) -> int:
                      f"evaluations from {len(result.polish.starts)} basin(s)"
                      + ("" if result.polish.improved else " (no improvement)"))
     return _finish_search(args, out, lines, scenario=scenario, result=result)
+
+
+def _refuse_population_options(args, options) -> None:
+    """Refuse the robust-design options among `options` given without --population."""
+    values = {"--robust": args.robust, "--max-violation": args.max_violation,
+              "--violation-probability": args.violation_probability}
+    given = [(o, values[o]) for o in options if values[o] is not None]
+    if given:
+        option, value = given[0]
+        raise ParameterError(f"{option} = {value!r} is not allowed without --population STUDY.toml: it "
+                             "belongs to the robust design over a study's population")
 
 
 def run_evaluate(args) -> int:
@@ -595,6 +601,8 @@ def _run_optimize_channels(args) -> int:
     from ..optimize.channels import optimize_channels, tunable_variables
 
     scenario, plant = _channel_problem(args)
+    _refuse_population_options(args, ("--robust", "--max-violation"))
+    peak = _peak_rule(args, scenario)
     if args.tune is None:
         tune = list(tunable_variables(plant))
     else:
@@ -603,15 +611,16 @@ def _run_optimize_channels(args) -> int:
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
         space = _design_space(plant, tune, args)
-        result = optimize_channels(scenario, plant=plant, tune=space, evaluator=args.evaluator, method=args.method, particles=args.particles,
-                                   iterations=args.iterations, seed=args.seed, callback=progress,
-                                   polish=args.polish)
+        result = optimize_channels(scenario, plant=plant, tune=space, evaluator=args.evaluator, method=args.method,
+                                   particles=args.particles, iterations=args.iterations, seed=args.seed,
+                                   callback=progress, polish=args.polish, **({} if peak is None else {"peak": peak}))
     finally:
         progress.close()
     out = to_jsonable(result.to_dict())
     ev = out["evaluation"]
     out["stable"] = bool(ev["constraints"]["stable"])
     out["simulated"] = out["stable"] and result.evaluator == "time"
+    probabilities = _violation_lines(args, out, result, scenario, peak)
     box = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in out["bounds"].items())
     j = ev["objective"]
     lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {result.evaluator} "
@@ -621,12 +630,62 @@ def _run_optimize_channels(args) -> int:
              f"tuned: {box}",
              f"best: {_channels_line(ev)}; J = {'undefined' if j is None else f'{j:.8g}'} ({_channel_state(ev)})"]
     lines += _terms_lines(ev)
+    lines += probabilities
     if ev["stability"] is not None:
         lines.append(f"stability: {ev['stability']['method']}")
     if not result.feasible:
         lines.append("no feasible point was found (exit code 1): "
                      + (result.search.message or "every particle violated a constraint"))
     return _finish_search(args, out, lines, scenario=scenario, result=result)
+
+
+def _peak_rule(args, scenario):
+    """The travel and lift-off rule of ``--violation-probability P``: on a random road the
+    level exceeded with probability P in the scenario's window (Rice), None otherwise (the
+    line bound; on the harmonic road the exact peak, exceeded with probability 0 or 1)."""
+    from ..optimize.channels import ExceedanceBound
+    from ..studies.robust import check_violation_probability
+
+    probability = check_violation_probability(args.violation_probability, option="--violation-probability")
+    if probability is None:
+        return None
+    if args.evaluator != "spectral":
+        raise ParameterError(f"--violation-probability = {args.violation_probability!r} is not allowed with "
+                             f"--evaluator {args.evaluator}: the time evaluator measures the peaks of its own run; "
+                             "the probability rule belongs to the spectral evaluator (--evaluator spectral)")
+    if getattr(scenario.road, "kind", None) != "random":
+        return None
+    return ExceedanceBound(probability, scenario.duration - scenario.settle)
+
+
+def _violation_lines(args, out: dict, result, scenario, peak) -> list[str]:
+    """``violation_probability`` and, on a random road, each travel or lift-off limit's
+    probability of being exceeded at the best design (into `out`); the text's lines."""
+    if args.violation_probability is None:
+        return []
+    out["violation_probability"] = float(args.violation_probability)
+    if peak is None:
+        out["probabilities"] = None
+        return [f"travel and lift-off: the exact peak of the {scenario.road.kind} road (exceeded with probability "
+                f"0 or 1, allowed {args.violation_probability:g})"]
+    import numpy as np
+
+    from ..metrics import RideObjective
+    from ..optimize.channels import SpectralMeasurement
+
+    plant = result.space.plant
+    constraints = [c for c in RideObjective.for_plant(plant).constraints if c.kind == "peak"]
+    gains, delays = result.space.channel_values(np.asarray(result.x, dtype=float)[None, :])
+    found = None
+    if out["stable"] and constraints:
+        found = SpectralMeasurement(road=scenario.road, peak=peak).exceedance(
+            plant, gains, delays, limits={c.output: c.limit for c in constraints})
+    out["probabilities"] = None if found is None else {c.name: float(found[c.output][0]) for c in constraints}
+    if found is None:
+        return []
+    text = ", ".join(f"{name} {p:.3g}" for name, p in out["probabilities"].items())
+    return [f"P(limit exceeded within {peak.duration:g} s) at the best design: {text} "
+            f"(allowed {peak.probability:g})"]
 
 
 def _run_evaluate_channels(args) -> int:
