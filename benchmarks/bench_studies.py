@@ -1,8 +1,11 @@
 """Throughput of design studies: cases per second of the spectral and the time evaluator in
 this process, on a local Dask cluster of 1 and 2 workers, and on a plain
-``concurrent.futures.ProcessPoolExecutor`` over the same chunks (the other tool, measured
-in the same run); the overhead of the cluster path against the in-process path for a large
-spectral study; a flop-count bound per case; the random-road stationary RMS of a batch of
+``concurrent.futures.ProcessPoolExecutor`` of 2 fresh (spawned) processes over the same
+chunks (the other tool, measured in the same run; spawned, not forked, so that its
+processes start as cold as Dask's workers instead of inheriting the plant caches the
+in-process run of the same study warmed); the overhead of the cluster path against the
+in-process path for a large spectral study (the parent's CPU seconds beside the wall
+time: what the client, scheduler and writing cost); a flop-count bound per case; the random-road stationary RMS of a batch of
 delayed loops by the shared panel rule (``stationary_rms_batch``) against the adaptive
 quadrature loop by loop (``stationary_rms(method="quadrature")``, scipy's ``quad_vec``);
 the designs per second of the robust-design objective; the study's stability margins
@@ -10,6 +13,7 @@ against the general margins case by case; and the cases per second of a 2000-cas
 spectral study of the quarter and the half car.
 
 Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py [--large 100000] [--panels 32]
+      OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py --only large --large 20000
       OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_studies.py --only models [--models 1000]
 
 Figures, not assertions (the tables are checked equal, which is a correctness check).
@@ -58,7 +62,6 @@ evaluator = "spectral"
 seed = 1
 samples = {samples}
 sampling = "random"
-chunk = {chunk}
 [factors]
 omega = {{ distribution = "uniform", low = 2.0, high = 60.0 }}
 
@@ -128,7 +131,7 @@ def _models(samples: int, road: str) -> None:
         text = MODEL_STUDY.format(model=model, road=road, samples=samples, **values)
         _run(parse_study(MODEL_STUDY.format(model=model, road=road, samples=4, **values)), workers=0)   # warm
         cpu = time.process_time()
-        seconds, result = _run(parse_study(text), workers=0)
+        seconds, _, result = _run(parse_study(text), workers=0)
         cpu = time.process_time() - cpu
         ok = int((result.frame["status"] == "ok").sum())
         print(f"  {model:<14}{result.cases:>8}{seconds:>10.2f}{result.cases / seconds:>12.1f}{cpu:>10.2f}"
@@ -136,81 +139,106 @@ def _models(samples: int, road: str) -> None:
 
 
 def _pool_chunk(args):
+    from tdsuspension.studies.evaluators import columns
     from tdsuspension.studies.execution import default_evaluate
+    from tdsuspension.studies.storage import frame_of
 
     study, chunk = args
-    return default_evaluate(study, chunk)
+    return frame_of(default_evaluate(study, chunk), columns(study))
 
 
-def _pool(study, executor) -> float:
+def _pool(study, executor):
+    import pandas as pd
+
     chunks = _all_chunks(study)
-    start = time.perf_counter()
-    rows = [r for part in executor.map(_pool_chunk, [(study, c) for c in chunks]) for r in part]
-    assert len(rows) == sum(len(c) for c in chunks) * len(study.controllers)
-    return time.perf_counter() - start
+    start, cpu = time.perf_counter(), time.process_time()
+    frame = pd.concat(list(executor.map(_pool_chunk, [(study, c) for c in chunks])), ignore_index=True)
+    frame = frame.sort_values("case", kind="stable").reset_index(drop=True)
+    return time.perf_counter() - start, time.process_time() - cpu, frame
 
 
 def _run(study, **kwargs):
     from tdsuspension.studies import execute
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = execute(study, progress=False, **kwargs)
-    return time.perf_counter() - start, result
+    return time.perf_counter() - start, time.process_time() - cpu, result
 
 
-def _row(label: str, cases: int, seconds: float, reference: float | None = None) -> None:
-    ratio = "" if reference is None else f"{seconds / reference:>9.2f}"
-    print(f"  {label:<38}{cases:>8}{seconds:>10.2f}{cases / seconds:>12.1f}{ratio}")
+def _row(label: str, cases: int, seconds: float, cpu: float, reference: float | None = None) -> None:
+    ratio = "" if reference is None else f"{seconds / reference:>10.2f}"
+    print(f"  {label:<38}{cases:>8}{seconds:>10.2f}{cases / seconds:>12.1f}{cpu:>12.2f}{ratio}")
 
 
 def _cluster(n: int):
-    import logging
-
-    from dask.distributed import LocalCluster
+    from tdsuspension.studies.execution import local_cluster
 
     start = time.perf_counter()
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, silence_logs=logging.ERROR,
-                           scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+    cluster = local_cluster(n)             # as `study run` starts it
     return cluster, time.perf_counter() - start
 
 
 def _compare(study, warm, label: str, *, pool: bool = True, workers=(1, 2)) -> None:
     """Each path warmed first on `warm` (imports, numba compilation), then timed on `study`."""
-    import pandas as pd
+    import multiprocessing
 
+    import pandas as pd
+    from dask.distributed import Client
+
+    from tdsuspension.studies.cases import members
+    from tdsuspension.studies.execution import _members_per_chunk
+
+    population = members(study)
+    size = _members_per_chunk(study, len(population))
     print(f"\n{label}")
-    print(f"  {'path (warm)':<38}{'cases':>8}{'s':>10}{'cases/s':>12}{'/ in-proc':>9}")
+    print(f"  ({len(population)} members, {size} per chunk, {len(_all_chunks(study))} chunks)")
+    print(f"  {'path (warm)':<38}{'cases':>8}{'s':>10}{'cases/s':>12}{'parent CPU':>12}{'/ in-proc':>10}")
     _run(warm, workers=0)
-    t0, base = _run(study, workers=0)
-    _row("in-process", base.cases, t0)
+    t0, cpu0, base = _run(study, workers=0)
+    _row("in-process", base.cases, t0, cpu0)
     for n in workers:
         cluster, startup = _cluster(n)
         try:
-            first, _ = _run(warm, scheduler=cluster.scheduler_address)
-            t, result = _run(study, scheduler=cluster.scheduler_address)
+            first, _, _ = _run(warm, scheduler=cluster.scheduler_address)
+            with Client(cluster) as client:
+                before = client.run(time.process_time)
+                t, cpu, result = _run(study, scheduler=cluster.scheduler_address)
+                after = client.run(time.process_time)
         finally:
             cluster.close()
         pd.testing.assert_frame_equal(result.frame, base.frame)
-        _row(f"Dask LocalCluster, {n} worker(s)", base.cases, t, t0)
-        print(f"    (cluster start {startup:.1f} s; first study on fresh workers {first:.1f} s)")
+        _row(f"Dask LocalCluster, {n} worker(s)", base.cases, t, cpu, t0)
+        workers_cpu = sum(after[w] - before[w] for w in after)
+        print(f"    (cluster start {startup:.1f} s; first study on fresh workers {first:.1f} s; workers' CPU "
+              f"{workers_cpu:.2f} s, with the parent's {workers_cpu + cpu:.2f} s against {cpu0:.2f} s in-process)")
     if pool:
-        import multiprocessing
+        # spawned: a forked process would inherit the plant caches the in-process run warmed
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(2, mp_context=context, initializer=_pool_init) as executor:
+            _pool(warm, executor)
+            t, cpu, frame = _pool(study, executor)
+        pd.testing.assert_frame_equal(frame, base.frame)
+        _row("ProcessPoolExecutor (spawn), 2 procs", base.cases, t, cpu, t0)
 
-        context = multiprocessing.get_context("fork")
-        start = time.perf_counter()
-        with ProcessPoolExecutor(2, mp_context=context) as executor:
-            list(executor.map(_pool_chunk, [(warm, c) for c in _all_chunks(warm)]))
-            t = _pool(study, executor)
-        _row("ProcessPoolExecutor (fork), 2 procs", base.cases, t, t0)
+
+def _pool_init() -> None:
+    os.environ["NUMBA_NUM_THREADS"] = "1"        # one core per process, as the Dask workers
 
 
 def _all_chunks(study):
     from tdsuspension.studies.cases import members
-    from tdsuspension.studies.execution import _chunks, _members_per_chunk
+    from tdsuspension.studies.execution import _members_per_chunk, chunk_plan
 
     population = members(study)
-    return _chunks(population, _members_per_chunk(study, len(population)))
+    return chunk_plan(study, population, _members_per_chunk(study, len(population)))
+
+
+def _large(cases: int) -> None:
+    from tdsuspension.studies import parse_study
+
+    _compare(parse_study(LARGE.format(samples=cases)), parse_study(LARGE.format(samples=4)),
+             f"large spectral study: {cases} passive cases of one quarter car on harmonic roads of sampled "
+             "frequencies (eigenvalue stability, line response; the default chunking)")
 
 
 def _panels(k: int) -> None:
@@ -314,12 +342,13 @@ def main() -> None:
     parser.add_argument("--models", type=int, default=1000, help="members of each plant preset's study")
     parser.add_argument("--road", choices=("harmonic", "random"), default="random",
                         help="the road of the plant presets' studies")
-    parser.add_argument("--only", choices=("all", "panels", "robust", "margins", "models"), default="all",
-                        help="run one part (panels, robust, margins, models) or all of it")
+    parser.add_argument("--only", choices=("all", "large", "panels", "robust", "margins", "models"), default="all",
+                        help="run one part (large: the cluster overhead on --large cases; panels, robust, margins, "
+                             "models) or all of it")
     args = parser.parse_args()
     if args.only != "all":
-        {"panels": lambda: _panels(args.panels), "robust": _robust, "margins": _margins,
-         "models": lambda: _models(args.models, args.road)}[args.only]()
+        {"large": lambda: _large(args.large), "panels": lambda: _panels(args.panels), "robust": _robust,
+         "margins": _margins, "models": lambda: _models(args.models, args.road)}[args.only]()
         return
     import dask
     import distributed
@@ -336,10 +365,7 @@ def main() -> None:
              "spectral evaluator, harmonic road, passive + delayed (exact stability of every delayed case)")
     _compare(parse_study(TIME.format(samples=args.time)), parse_study(TIME.format(samples=2)),
              "time evaluator, paper's random road, 10 s at dt = 1 ms, passive + delayed")
-    large = parse_study(LARGE.format(samples=args.large, chunk=2000))
-    _compare(large, parse_study(LARGE.format(samples=4, chunk=2)),
-             f"large spectral study: {args.large} passive cases of one quarter car on harmonic roads of sampled "
-             "frequencies (eigenvalue stability, line response)", pool=False, workers=(2,))
+    _large(args.large)
     _panels(args.panels)
     _robust()
     _margins()

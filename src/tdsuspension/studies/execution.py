@@ -1,16 +1,20 @@
 """Running a study: chunks of members on Dask (or in this process), each written when done.
 
 The population is cut into chunks of whole members (every controller of a member in the
-same chunk, so that its passive reference is computed once). On Dask each chunk is one
-task; the scheduler moves the task of a lost worker to another, and a chunk that raises is
-retried, then computed member by member and case by case, so that a failing case is
-recorded (``status = "failed"`` with its error) and the others are kept. Finished chunks
-are written to the study directory at once: an interrupted run keeps them and
-``resume=True`` computes only the missing ones.
+same chunk, so that its passive reference is computed once), the members that share a
+plant and speed together where they fit, each chunk about :data:`CHUNK_SECONDS` of work
+by an estimate from the study alone (so that the chunking, and the table, do not depend
+on the workers). On Dask each chunk is one task whose table is built on the worker; the
+scheduler moves the task of a lost worker to another, and a chunk that raises is retried,
+then computed case by case, so that a failing case is recorded (``status = "failed"``
+with its error) and the others are kept. Finished chunks are written to the study
+directory at once: an interrupted run keeps them and ``resume=True`` computes only the
+missing ones.
 """
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
 import os
@@ -22,18 +26,24 @@ from pathlib import Path
 from .._validation import check_real
 from ..errors import ParameterError
 from .cases import Member, members
-from .evaluators import _base_row, columns, evaluate_case, evaluate_members
-from .spec import Study, read_study
+from .evaluators import _base, _base_row, _time_settings, columns, evaluate_case, evaluate_members
+from .spec import ROAD_FACTORS, Study, read_study
 from .storage import StudyDirectory, frame_of, versions
 
-__all__ = ["StudyRun", "execute", "run_study", "default_evaluate", "MAX_WORKERS"]
+__all__ = ["StudyRun", "execute", "run_study", "default_evaluate", "chunk_plan", "member_seconds",
+           "local_cluster", "MAX_WORKERS"]
 
 #: Largest number of local worker processes.
 MAX_WORKERS = 1024
-#: Chunks per study when the study file does not say (cases per chunk = members / this).
-CHUNKS = 64
+#: Seconds of work a chunk is cut for by default: handing a task out costs milliseconds.
+CHUNK_SECONDS = 1.0
+#: Fewest chunks a study is cut into by default while its members allow (spread over the
+#: workers, progress, what an interruption loses).
+MIN_CHUNKS = 16
 #: Most members in one chunk by default.
-MAX_MEMBERS_PER_CHUNK = 256
+MAX_MEMBERS_PER_CHUNK = 5000
+#: The chunking rule recorded in a manifest: members of one plant and speed packed together.
+CHUNKING = "plant-groups"
 
 
 def default_evaluate(study: Study, chunk: list[Member], *, controller: int | None = None) -> list[dict]:
@@ -72,14 +82,118 @@ class StudyRun:
                 "results": self.results, "workers": self.workers, "statuses": dict(self.statuses)}
 
 
-def _chunks(items: list[Member], size: int) -> list[list[Member]]:
-    return [items[i:i + size] for i in range(0, len(items), size)]
+# ---------------------------------------------------------------------- chunking
+#: Rough costs on one core (s), from ``benchmarks/bench_studies.py``: a member's row, road
+#: and plant look-up; a loop's harmonic line response, random-road panel quadrature, time
+#: step; the exact stability screen of a delayed loop on a plant of its own (on a shared
+#: plant its tables are reused); a case's margins. Only their ratios matter much: a chunk
+#: of 0.3 or 3 s is as good as one of 1 s.
+_COST = {"member": 5e-4, "harmonic": 2e-4, "random": 5e-3, "step": 2e-6, "screen": 1e-2, "margins": 5e-2}
+
+
+def member_seconds(study: Study, n_members: int) -> float:
+    """Estimated seconds of one member's cases on one core (from the study alone)."""
+    base = _base(study)
+    size = (2 * base.n_dof / 6) ** 2          # the paper's model (3 DOF) as the unit
+    if study.evaluator == "time":
+        duration, dt, _ = _time_settings(study)
+        loop = _COST["step"] * duration / dt * size
+    else:
+        loop = _COST["harmonic" if study.road == "harmonic" else "random"] * size
+    known = set(base.parameters()) | set(base.aliases)
+    model = [f for f in study.factors if f.name in known]
+    if any(not f.is_grid for f in model):
+        plants = n_members
+    else:
+        plants = math.prod(len(f.values) for f in model) if model else 1
+    share = min(1.0, plants / max(n_members, 1))
+    seconds = _COST["member"] + loop                      # the passive reference
+    for spec in study.controllers:
+        if spec.kind == "passive":
+            continue
+        screen = _COST["screen"] * size * share
+        case = loop + screen + (_COST["margins"] * size if study.margins else 0.0)
+        if spec.kind == "optimised":
+            parameters = dict(spec.parameters)
+            case += parameters["particles"] * parameters["iterations"] * (loop + screen)
+        seconds += case
+    return seconds
 
 
 def _members_per_chunk(study: Study, n_members: int) -> int:
+    """The study's ``chunk`` (cases) in members, else about :data:`CHUNK_SECONDS` of work,
+    at least :data:`MIN_CHUNKS` chunks while the members allow."""
     if study.chunk is not None:
         return max(1, study.chunk // len(study.controllers))
-    return max(1, min(MAX_MEMBERS_PER_CHUNK, math.ceil(n_members / CHUNKS)))
+    by_time = math.ceil(CHUNK_SECONDS / member_seconds(study, n_members))
+    return max(1, min(MAX_MEMBERS_PER_CHUNK, by_time, math.ceil(n_members / MIN_CHUNKS)))
+
+
+def _plant_key(study: Study, member: Member) -> tuple:
+    """What decides a member's plant and speed: its model factors' values and its speed."""
+    labels = {c.label for c in study.controllers}
+    return tuple((n, v) for n, v in member.values
+                 if n == "speed" or (n not in ROAD_FACTORS and n.partition(".")[0] not in labels))
+
+
+def chunk_plan(study: Study, population: list[Member], size: int, *, rule: str = CHUNKING) -> list[list[Member]]:
+    """The chunks of `population`, at most `size` members each.
+
+    ``rule = "plant-groups"``: the members of one plant and speed (the same model factors
+    and speed) in one chunk where they fit, groups kept whole and packed in order of
+    first appearance (they share the plant's stability data and, on a harmonic road, one
+    transfer-function batch); a group larger than a chunk fills whole chunks.
+    ``"contiguous"``: consecutive members.
+    """
+    if rule == "contiguous":
+        return [population[i:i + size] for i in range(0, len(population), size)]
+    if rule != CHUNKING:
+        raise ParameterError(f"chunking = {rule!r} is not allowed: must be 'plant-groups' or 'contiguous'")
+    groups: dict[tuple, list[Member]] = {}
+    for member in population:
+        groups.setdefault(_plant_key(study, member), []).append(member)
+    chunks: list[list[Member]] = []
+    current: list[Member] = []
+    for group in groups.values():
+        if current and len(current) + len(group) > size and len(group) <= size:
+            chunks.append(current)
+            current = []
+        while len(current) + len(group) > size:
+            take = size - len(current)
+            chunks.append(current + group[:take])
+            current, group = [], group[take:]
+        current += group
+    if current:
+        chunks.append(current)
+    return chunks
+
+
+def _plan_digest(chunks: list[list[Member]]) -> str:
+    """A fingerprint of which members each chunk holds (a resumed run must cut the same)."""
+    digest = hashlib.sha256()
+    for chunk in chunks:
+        digest.update(b",".join(str(m.index).encode() for m in chunk) + b";")
+    return digest.hexdigest()
+
+
+class _Chunk:
+    """The members of one task, opaque to Dask (which would walk a bare list item by item)."""
+
+    __slots__ = ("members",)
+
+    def __init__(self, members: list[Member]) -> None:
+        self.members = members
+
+    def __getstate__(self):
+        return self.members
+
+    def __setstate__(self, state) -> None:
+        self.members = state
+
+
+def _chunk_task(study: Study, chunk: _Chunk, evaluate, names: list[str]):
+    """A chunk's table, built where it was computed."""
+    return frame_of(evaluate(study, chunk.members), names)
 
 
 # ---------------------------------------------------------------------- backends
@@ -87,12 +201,13 @@ class _InProcess:
     name = "in-process"
 
     def run(self, study, tasks, evaluate, on_done):
+        names = columns(study)
         for key, chunk in tasks:
             try:
-                rows = evaluate(study, chunk)
+                frame = _chunk_task(study, _Chunk(chunk), evaluate, names)
             except Exception:          # noqa: BLE001 - isolate it, case by case below
-                rows = self._by_case(study, chunk, evaluate)
-            on_done(key, rows)
+                frame = frame_of(self._by_case(study, chunk, evaluate), names)
+            on_done(key, frame)
 
     def _by_case(self, study, chunk, evaluate):
         rows = []
@@ -114,7 +229,7 @@ def _case_task(study, member, controller, evaluate):
 
 class _Dask:
     def __init__(self, *, workers: int | None, scheduler: str | None) -> None:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
 
         self.cluster = None
         if scheduler is not None:
@@ -126,12 +241,7 @@ class _Dask:
             self.name = f"scheduler {scheduler}"
         else:
             n = workers or os.cpu_count() or 1
-            # the scheduler's HTTP server (health, metrics) on a free loopback port, no dashboard;
-            # one core per worker process, numba's threads included
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                        scheduler_port=0, dashboard_address=None, silence_logs=logging.ERROR,
-                                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                                        env={"NUMBA_NUM_THREADS": "1"})
+            self.cluster = local_cluster(n)
             self.client = Client(self.cluster)
             self.name = f"local cluster, {n} worker process{'es' if n != 1 else ''}"
 
@@ -140,17 +250,18 @@ class _Dask:
 
         client = self.client
         remote_study = client.scatter(study, broadcast=True)
+        names = columns(study)
         futures = {}
         for key, chunk in tasks:
-            future = client.submit(evaluate, remote_study, chunk, retries=1, pure=False, key=f"study-chunk-{key}-"
-                                   f"{os.getpid()}-{time.monotonic_ns()}")
+            future = client.submit(_chunk_task, remote_study, _Chunk(chunk), evaluate, names, retries=1, pure=False,
+                                   key=f"study-chunk-{key}-{os.getpid()}-{time.monotonic_ns()}")
             futures[future] = (key, chunk)
         for future in as_completed(futures):
             key, chunk = futures.pop(future)
             if future.status == "finished":
                 on_done(key, future.result())
-                continue
-            on_done(key, self._by_case(remote_study, study, chunk, evaluate))
+            else:
+                on_done(key, frame_of(self._by_case(remote_study, study, chunk, evaluate), names))
             future.release()
 
     def _by_case(self, remote_study, study, chunk, evaluate):
@@ -174,6 +285,18 @@ class _Dask:
         finally:
             if self.cluster is not None:
                 self.cluster.close()
+
+
+def local_cluster(n: int):
+    """A ``dask.distributed.LocalCluster`` of `n` worker processes on 127.0.0.1: one core per
+    worker (numba's threads included), the scheduler's HTTP server (health, metrics) on a
+    free loopback port, no dashboard."""
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", scheduler_port=0,
+                        dashboard_address=None, silence_logs=logging.ERROR,
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                        env={"NUMBA_NUM_THREADS": "1"})
 
 
 # ---------------------------------------------------------------------- run
@@ -234,6 +357,7 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
     directory = None if out is None else StudyDirectory(out).open(create=True)
     try:
         size = _members_per_chunk(study, len(population))
+        rule = CHUNKING
         done: set[int] = set()
         if directory is not None:
             manifest = directory.manifest()
@@ -245,11 +369,20 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
                     raise ParameterError(f"--resume is not allowed with --out = {str(out)!r}: it holds another "
                                          "study (its study file differs from this one)")
                 size = int(manifest["members_per_chunk"])
+                rule = manifest.get("chunking", "contiguous")
+                chunks = chunk_plan(study, population, size, rule=rule)
+                if manifest.get("plan", _plan_digest(chunks)) != _plan_digest(chunks):
+                    raise ParameterError(f"--resume is not allowed with --out = {str(out)!r}: its chunks were cut "
+                                         "by another version of the chunking rule; run the study into a new "
+                                         "directory")
                 done = directory.done_chunks()
             else:
+                chunks = chunk_plan(study, population, size, rule=rule)
                 directory.write_manifest({"format": 1, "study": study.text, "cases": n_cases,
-                                          "members_per_chunk": size, "versions": versions()})
-        chunks = _chunks(population, size)
+                                          "members_per_chunk": size, "chunking": rule, "plan": _plan_digest(chunks),
+                                          "versions": versions()})
+        if directory is None:
+            chunks = chunk_plan(study, population, size, rule=rule)
         tasks = [(k, chunk) for k, chunk in enumerate(chunks) if k not in done]
         resumed = sum(len(chunks[k]) for k in done if k < len(chunks)) * len(study.controllers)
         names = columns(study)
@@ -257,8 +390,7 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
         bar = _progress(n_cases, resumed) if progress is None else (
             _progress(n_cases, resumed) if progress else None)
 
-        def on_done(key, rows):
-            frame = frame_of(rows, names)
+        def on_done(key, frame):
             if directory is not None:
                 directory.write_part(key, frame)
             else:
@@ -280,7 +412,8 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
         else:
             import pandas as pd
 
-            frame = pd.concat([kept[k] for k in sorted(kept)], ignore_index=True) if kept else frame_of([], names)
+            frame = (pd.concat([kept[k] for k in sorted(kept)], ignore_index=True).sort_values(
+                "case", kind="stable").reset_index(drop=True) if kept else frame_of([], names))
         cases = frame["case"].to_numpy() if len(frame) else []
         if len(frame) != n_cases or len(set(cases)) != n_cases:
             raise RuntimeError(f"the study table has {len(frame)} rows for {n_cases} cases")
