@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +12,7 @@ import pandas as pd
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli
-from studies_helpers import HARMONIC, Interrupt, failing_evaluate
+from studies_helpers import CONTROLLERS, HARMONIC, Interrupt, failing_evaluate
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import case_count, execute, members, parse_study, read_table, run_study
 from tdsuspension.studies.evaluators import evaluate_members
@@ -323,6 +325,39 @@ def test_interrupted_study_resumes_computing_only_what_is_missing(tmp_path):
         execute(other, out=out, workers=0, resume=True)
 
 
+def test_resume_refuses_a_directory_whose_chunks_were_cut_otherwise(tmp_path):
+    import json
+
+    study = parse_study(HARMONIC)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        execute(study, out=out, workers=0, evaluate=Interrupt(after=1))
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["chunking"] == "plant-groups" and len(manifest["plan"]) == 64
+    manifest["plan"] = "0" * 64          # as if another version of the rule had cut them
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(ParameterError, match="--resume is not allowed .* chunks were cut by another version"):
+        execute(study, out=out, workers=0, resume=True)
+
+
+def test_default_chunks_follow_the_study_s_cost():
+    from tdsuspension.studies.execution import MIN_CHUNKS, _members_per_chunk, member_seconds
+
+    def study(evaluator: str, road: str, samples: int, extra: str = "") -> object:
+        return parse_study(f'format = 1\nroad = "{road}"\nevaluator = "{evaluator}"\nsamples = {samples}\n'
+                           f'sampling = "random"\n{extra}[factors]\nm_p = {{ distribution = "uniform", low = 50.0, '
+                           f'high = 120.0 }}\n' + CONTROLLERS)
+
+    cheap, dear = study("spectral", "harmonic", 20000), study("time", "random", 20000)
+    margins = study("spectral", "harmonic", 20000, 'margins = ["delay"]\n')
+    assert member_seconds(cheap, 20000) < member_seconds(margins, 20000) < member_seconds(dear, 20000)
+    sizes = [_members_per_chunk(s, 20000) for s in (cheap, margins, dear)]
+    assert sizes[0] > sizes[1] > sizes[2] >= 1
+    assert 20000 / sizes[0] >= MIN_CHUNKS                 # spread over the workers however cheap
+    assert _members_per_chunk(study("spectral", "harmonic", 8), 8) == 1
+    assert _members_per_chunk(parse_study(HARMONIC), 16) == 2                 # the study's own chunk = 4 cases
+
+
 def test_the_table_carries_the_study_file_and_versions(tmp_path):
     import pyarrow.parquet as pq
 
@@ -443,8 +478,11 @@ def test_a_model_file_rewritten_in_the_same_process_gives_the_new_plant(tmp_path
     text = 'format = 1\nmodel = "car.toml"\nroad = "harmonic"\n[[controller]]\nname = "passive"\n'
     (tmp_path / "s.toml").write_text(text)
     (tmp_path / "car.toml").write_text(model_to_toml(car))
+    hour_ago = time.time_ns() - 3600 * 10**9
+    os.utime(tmp_path / "car.toml", ns=(hour_ago, hour_ago))     # an old file: its stat decides
     first = run_study(tmp_path / "s.toml", workers=0)
     (tmp_path / "car.toml").write_text(model_to_toml(softer))
+    os.utime(tmp_path / "car.toml", ns=(hour_ago, hour_ago))     # the same times, another content
     second = run_study(tmp_path / "s.toml", workers=0)
     # the same study text beside another file: equal studies, another plant
     (tmp_path / "fresh").mkdir()

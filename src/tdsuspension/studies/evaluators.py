@@ -22,9 +22,12 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import time
 import weakref
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -48,17 +51,34 @@ def _base(study: Study):
     return _base_of(study, _model_source(study))
 
 
+#: Model files hashed so far: absolute path -> (stat signature, SHA-256).
+_SOURCES: dict[str, tuple] = {}
+#: A file modified less than this long ago (ns) is hashed again on every look-up: a rewrite
+#: within the clock's granularity may leave its size and times unchanged.
+_RECENT_NS = 2_000_000_000
+
+
 def _model_source(study: Study):
-    """(resolved path, SHA-256 of its bytes) of the study's model file; None for a preset.
-    An unreadable file keys on its path alone (building the plant then says why)."""
+    """(absolute path, SHA-256 of its bytes) of the study's model file; None for a preset.
+    The file is hashed again when its size, times or inode change (or it changed just
+    now); an unreadable file keys on its path alone (building the plant then says why)."""
     file = study.model_file
     if file is None:
         return None
+    path = os.path.abspath(file)
     try:
-        data = file.read_bytes()
+        st = os.stat(path)
     except OSError:
-        return (str(file), None)
-    return (str(file.resolve()), hashlib.sha256(data).hexdigest())
+        return (path, None)
+    signature = (st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+    known = _SOURCES.get(path)
+    if known is None or known[0] != signature or time.time_ns() - st.st_mtime_ns < _RECENT_NS:
+        try:
+            digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        except OSError:
+            return (path, None)
+        known = _SOURCES[path] = (signature, digest)
+    return (path, known[1])
 
 
 @lru_cache(maxsize=8)

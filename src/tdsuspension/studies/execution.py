@@ -92,7 +92,19 @@ _COST = {"member": 5e-4, "harmonic": 2e-4, "random": 5e-3, "step": 2e-6, "screen
 
 
 def member_seconds(study: Study, n_members: int) -> float:
-    """Estimated seconds of one member's cases on one core (from the study alone)."""
+    """Estimated seconds of one member's cases on one core, from the study alone.
+
+    Parameters
+    ----------
+    study : Study
+    n_members : int
+        Members of its population (how many plants they share).
+
+    Returns
+    -------
+    float
+        Seconds; an order of magnitude, for cutting chunks (:func:`chunk_plan`).
+    """
     base = _base(study)
     size = (2 * base.n_dof / 6) ** 2          # the paper's model (3 DOF) as the unit
     if study.evaluator == "time":
@@ -139,11 +151,23 @@ def _plant_key(study: Study, member: Member) -> tuple:
 def chunk_plan(study: Study, population: list[Member], size: int, *, rule: str = CHUNKING) -> list[list[Member]]:
     """The chunks of `population`, at most `size` members each.
 
-    ``rule = "plant-groups"``: the members of one plant and speed (the same model factors
-    and speed) in one chunk where they fit, groups kept whole and packed in order of
-    first appearance (they share the plant's stability data and, on a harmonic road, one
-    transfer-function batch); a group larger than a chunk fills whole chunks.
-    ``"contiguous"``: consecutive members.
+    Parameters
+    ----------
+    study : Study
+    population : list of Member
+        :func:`~tdsuspension.studies.cases.members` of the study.
+    size : int
+        Most members per chunk.
+    rule : {"plant-groups", "contiguous"}
+        ``"plant-groups"``: the members of one plant and speed (the same model factors
+        and speed) in one chunk where they fit, groups kept whole and packed in order of
+        first appearance (they share the plant's stability data and, on a harmonic road, one
+        transfer-function batch); a group larger than a chunk fills chunks of its own.
+        ``"contiguous"``: consecutive members.
+
+    Returns
+    -------
+    list of list of Member
     """
     if rule == "contiguous":
         return [population[i:i + size] for i in range(0, len(population), size)]
@@ -155,13 +179,12 @@ def chunk_plan(study: Study, population: list[Member], size: int, *, rule: str =
     chunks: list[list[Member]] = []
     current: list[Member] = []
     for group in groups.values():
-        if current and len(current) + len(group) > size and len(group) <= size:
+        if current and len(current) + len(group) > size:
             chunks.append(current)
             current = []
-        while len(current) + len(group) > size:
-            take = size - len(current)
-            chunks.append(current + group[:take])
-            current, group = [], group[take:]
+        while len(group) > size:
+            chunks.append(group[:size])
+            group = group[size:]
         current += group
     if current:
         chunks.append(current)
@@ -177,7 +200,8 @@ def _plan_digest(chunks: list[list[Member]]) -> str:
 
 
 class _Chunk:
-    """The members of one task, opaque to Dask (which would walk a bare list item by item)."""
+    """The members of one task, opaque to Dask (which would walk a bare list item by item)
+    and sent as plain columns (a member's factor names are the study's, sent once)."""
 
     __slots__ = ("members",)
 
@@ -185,10 +209,20 @@ class _Chunk:
         self.members = members
 
     def __getstate__(self):
-        return self.members
+        ms = self.members
+        names = tuple(n for n, _ in ms[0].values) if ms else ()
+        if any(tuple(n for n, _ in m.values) != names for m in ms):
+            return ("members", ms)
+        return ("columns", names, [m.index for m in ms], [m.draw for m in ms], [m.block for m in ms],
+                [tuple(v for _, v in m.values) for m in ms], [m.road_seed for m in ms])
 
     def __setstate__(self, state) -> None:
-        self.members = state
+        if state[0] == "members":
+            self.members = state[1]
+            return
+        _, names, index, draw, block, values, seed = state
+        self.members = [Member(index=i, draw=d, block=b, values=tuple(zip(names, v)), road_seed=r)
+                        for i, d, b, v, r in zip(index, draw, block, values, seed)]
 
 
 def _chunk_task(study: Study, chunk: _Chunk, evaluate, names: list[str]):
@@ -290,13 +324,17 @@ class _Dask:
 def local_cluster(n: int):
     """A ``dask.distributed.LocalCluster`` of `n` worker processes on 127.0.0.1: one core per
     worker (numba's threads included), the scheduler's HTTP server (health, metrics) on a
-    free loopback port, no dashboard."""
+    free loopback port, no dashboard, and no statistical profiler in the workers (it samples
+    the running task's stack every 10 ms, 15-25 % of a worker's CPU on a study's small
+    Python steps, for a dashboard that is off)."""
+    import dask
     from dask.distributed import LocalCluster
 
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", scheduler_port=0,
-                        dashboard_address=None, silence_logs=logging.ERROR,
-                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                        env={"NUMBA_NUM_THREADS": "1"})
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", scheduler_port=0,
+                            dashboard_address=None, silence_logs=logging.ERROR,
+                            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                            env={"NUMBA_NUM_THREADS": "1"})
 
 
 # ---------------------------------------------------------------------- run
