@@ -150,8 +150,8 @@ def _pool_chunk(args):
 def _pool(study, executor):
     import pandas as pd
 
-    chunks = _all_chunks(study)
     start, cpu = time.perf_counter(), time.process_time()
+    chunks = _all_chunks(study)            # the population and its chunks, as `execute` builds them
     frame = pd.concat(list(executor.map(_pool_chunk, [(study, c) for c in chunks])), ignore_index=True)
     frame = frame.sort_values("case", kind="stable").reset_index(drop=True)
     return time.perf_counter() - start, time.process_time() - cpu, frame

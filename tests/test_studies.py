@@ -496,3 +496,12 @@ def test_a_model_file_rewritten_in_the_same_process_gives_the_new_plant(tmp_path
     assert abs(second["body_acceleration"][0] / first["body_acceleration"][0] - 1) > 0.05
     pd.testing.assert_frame_equal(second, fresh)
     pd.testing.assert_frame_equal(back, first)
+    # a study resumed after its model file changed would mix two vehicles: refused
+    many = tmp_path / "many.toml"
+    many.write_text('format = 1\nmodel = "car.toml"\nroad = "harmonic"\nchunk = 1\n[factors]\n'
+                    'omega = { values = [5.0, 6.0, 7.0] }\n[[controller]]\nname = "passive"\n')
+    with pytest.raises(KeyboardInterrupt):
+        execute(many, out=tmp_path / "out", workers=0, evaluate=Interrupt(after=1))
+    (tmp_path / "car.toml").write_text(model_to_toml(car))          # it held the softer car
+    with pytest.raises(ParameterError, match="--resume is not allowed .* the model file 'car.toml' changed"):
+        execute(many, out=tmp_path / "out", workers=0, resume=True)

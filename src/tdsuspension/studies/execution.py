@@ -26,7 +26,7 @@ from pathlib import Path
 from .._validation import check_real
 from ..errors import ParameterError
 from .cases import Member, members
-from .evaluators import _base, _base_row, _time_settings, columns, evaluate_case, evaluate_members
+from .evaluators import _base, _base_row, _model_source, _time_settings, columns, evaluate_case, evaluate_members
 from .spec import ROAD_FACTORS, Study, read_study
 from .storage import StudyDirectory, frame_of, versions
 
@@ -406,6 +406,12 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
                 if manifest.get("study") != study.text:
                     raise ParameterError(f"--resume is not allowed with --out = {str(out)!r}: it holds another "
                                          "study (its study file differs from this one)")
+                source = _model_source(study)
+                if manifest.get("model_file", None if source is None else source[1]) != (
+                        None if source is None else source[1]):
+                    raise ParameterError(f"--resume is not allowed with --out = {str(out)!r}: the model file "
+                                         f"{study.model!r} changed since the study started (its parts hold the "
+                                         "old vehicle); run the study into a new directory")
                 size = int(manifest["members_per_chunk"])
                 rule = manifest.get("chunking", "contiguous")
                 chunks = chunk_plan(study, population, size, rule=rule)
@@ -416,7 +422,9 @@ def execute(study: Study | str | Path, *, out: str | Path | None = None, resume:
                 done = directory.done_chunks()
             else:
                 chunks = chunk_plan(study, population, size, rule=rule)
+                source = _model_source(study)
                 directory.write_manifest({"format": 1, "study": study.text, "cases": n_cases,
+                                          "model_file": None if source is None else source[1],
                                           "members_per_chunk": size, "chunking": rule, "plan": _plan_digest(chunks),
                                           "versions": versions()})
         if directory is None:
