@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validation import check_choice, check_real
+from ._validation import check_choice
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle, controller_for
 from .errors import ParameterError
 from .metrics import RIDE_QUANTITIES, ride_metrics
@@ -56,9 +56,9 @@ __all__ = [
 #: The controllers compared by default (the paper's three, then the classics).
 DEFAULT_CONTROLLERS = ("passive", "backstepping", "delay", "skyhook", "lqr")
 
-#: The registry names of the controllers that apply on any plant (skyhook and LQR on the
-#: actuators its delayed channels drive; the others are derived for the paper's model, or
-#: nonlinear, which the plant simulator does not run).
+#: The registry names of the controllers that apply on any plant (skyhook, ideal or clipped,
+#: and LQR on the actuators its delayed channels drive; backstepping is derived for the
+#: paper's model).
 PLANT_CONTROLLERS = ("passive", "delay", "skyhook", "skyhook-semiactive", "lqr")
 
 #: The two metric windows.

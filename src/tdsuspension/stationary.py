@@ -535,12 +535,7 @@ def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float 
     StabilityError
         If the delay-free loop is unstable (the Lyapunov method).
     """
-    from .plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
-    if not isinstance(spectrum, RoadSpectrum):
-        raise ParameterError(f"spectrum = {spectrum!r} is not allowed: must be a RoadSpectrum")
+    _check_spectrum_arguments(plant, spectrum)
     check_choice("method", method, METHODS)
     rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
     names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)

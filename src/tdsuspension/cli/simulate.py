@@ -58,9 +58,9 @@ def register(subparsers) -> None:
                      help=f"any vehicle: a preset ({', '.join(PRESETS)}) or a model file (default: the "
                           "paper's model with its options); --g/--tau set its only delayed channel, "
                           "--channel each one, --set its named parameters; its outputs by name; "
-                          "controllers passive, delay, skyhook and lqr (skyhook and lqr per actuator of "
-                          "its delayed channels, the gains of 'compare --model'), backstepping on the "
-                          "paper's preset only")
+                          "controllers passive, delay, skyhook, skyhook-semiactive and lqr (per actuator "
+                          "of its delayed channels, the gains of 'compare --model'; --force-limit bounds "
+                          "each actuator's whole force), backstepping on the paper's preset only")
     add_channel_option(ctl)
     road = p.add_argument_group("road")
     road.add_argument("--road", required=True, choices=ROADS, help="road input")

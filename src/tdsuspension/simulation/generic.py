@@ -98,7 +98,7 @@ class LinearLoop:
         fdot`` its derivatives by ``f_l`` (last index 0) and ``fdot_l`` (1) are ``dep[1]``,
         and at node 0 (``X(0)`` given) the direct terms alone, ``dep[0]``.
         """
-        k, n = self.B.shape[1], self.A.shape[0]
+        k = self.B.shape[1]
         c, ca, caa = self._sens
         kx = self.feedback
         rows = np.ascontiguousarray(np.stack([c, ca, caa, kx, kx @ self.A, self.device_velocity], axis=1))

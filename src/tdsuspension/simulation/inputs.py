@@ -408,6 +408,9 @@ class ForceTerms:
         Each channel's force limit, N (``inf``: none).
     dissipative : ndarray of bool, shape (K,)
         The channels whose device may only dissipate.
+    state_gain : ndarray, shape (n_actuators, n_states)
+        The whole instantaneous state feedback ``K_x``, folded or not (the linear loop the
+        stability screen decides).
     """
 
     folded_state: np.ndarray
@@ -416,6 +419,7 @@ class ForceTerms:
     channel_road: np.ndarray
     limits: np.ndarray
     dissipative: np.ndarray
+    state_gain: np.ndarray
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -574,7 +578,7 @@ class PlantForceLaw:
             channel_x[j], channel_r[j] = k_x[a], k_r[a]
             folded_x[a], folded_r[a] = 0.0, 0.0
         return ForceTerms(folded_state=folded_x, folded_road=folded_r, channel_state=channel_x,
-                          channel_road=channel_r, limits=limits, dissipative=dissipative)
+                          channel_road=channel_r, limits=limits, dissipative=dissipative, state_gain=k_x)
 
     def to_dict(self) -> dict[str, object]:
         return {"force_limits": dict(self.force_limits),

@@ -1237,7 +1237,9 @@ def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_
     particles on 2 threads: 8 + 8 + 4 lanes each, not 3 and 2 chunks of 8). Each lane's
     arithmetic is its own, so the numbers do not depend on the shares or the chunk widths.
     `threads`: numba's thread count (an argument: a compiled ``numba.get_num_threads`` would
-    keep the function out of the on-disk cache).
+    keep the function out of the on-disk cache). The chunk loop is written out here as in
+    :func:`_generic_batch`, not shared through a compiled helper: numba optimises a linked
+    callee again inside each caller, and the helper doubled the cold compile time.
     """
     p_total = gains.shape[1]
     units = (p_total + SMALL_LANES - 1) // SMALL_LANES

@@ -231,10 +231,10 @@ def _force_law(force_law, force_limits) -> PlantForceLaw:
     return force_law
 
 
-def _feedback_verdicts(plants, feedback, gains, delays) -> tuple[np.ndarray, tuple]:
+def _feedback_verdicts(plants, terms, gains, delays) -> tuple[np.ndarray, tuple]:
     """The stability screen of loops with an instantaneous feedback ``f = K_x X`` beside the
     delayed channels (:func:`tdsuspension.stability.screen_loops` with its ``state_gain``)."""
-    state_gain = feedback[0][0] if len(plants) == 1 else [k_x for k_x, _, _ in feedback]
+    state_gain = terms[0].state_gain if len(plants) == 1 else [t.state_gain for t in terms]
     screen = screen_loops(plants, gains, delays, state_gain=state_gain)
     return screen.stable, screen.method
 
@@ -358,7 +358,6 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         For a road without a profile for a track, an unknown output, plants of different
         structure, a name of `force_law` or `history` the plant does not have, a limited or
         dissipative-only channel sharing an actuator with feedback with another channel, an
-        instantaneous feedback beside a delayed channel with `check_stability`, an
         equilibrium history without equilibrium.
     """
     from ..frequency import DEFAULT_SPEED
@@ -415,13 +414,12 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
     if not isinstance(history, PlantHistory):
         raise refuse("history", history, "must be a PlantHistory")
     history.check(first.state_names)
-    feedback = [law.gains(case) for case in plants]
     terms = [law.terms(case) for case in plants]
     node_time = np.arange(n_steps + 1) * dt
     n_save = n_steps // save_every + 1
     p_total = g.shape[0]
     if check_stability and law.has_feedback:
-        stable, methods = _feedback_verdicts(plants, feedback, g, tau)
+        stable, methods = _feedback_verdicts(plants, terms, g, tau)
     elif check_stability:
         stable, methods = loop_verdicts(plants, g, tau)
     else:

@@ -405,7 +405,6 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
         # the study screened every loop before (unstable cases are never simulated)
         result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
                           keep_states=False, check_stability=False)
-        runnable = np.ones(k, dtype=bool)
         done = np.asarray(result.simulated & ~result.diverged)
     else:
         from ..simulation import simulate_plant
