@@ -22,10 +22,11 @@ from .elements import (
 from .modelfile import FORMAT, model_to_toml, parse_model, read_model
 from .modes import ModalAnalysis, Mode, modes
 from .plant import GRAVITY, Contact, Objective, Plant, PlantMatrices, StaticEquilibrium, TravelLimit
+from .coerce import as_plant
 
 __all__ = [
     "ROAD", "OUTPUT_QUANTITIES", "GRAVITY", "FORMAT",
     "Mass", "RigidBody", "Point", "Spring", "Damper", "Actuator", "Sensor", "SensorTerm", "Output",
     "Channel", "Plant", "PlantMatrices", "Contact", "Objective", "TravelLimit", "StaticEquilibrium",
-    "read_model", "parse_model", "model_to_toml", "modes", "ModalAnalysis", "Mode",
+    "read_model", "parse_model", "model_to_toml", "modes", "ModalAnalysis", "Mode", "as_plant",
 ]

@@ -1,0 +1,29 @@
+"""Old import paths kept for one release: each warns once per use and names the new path."""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+
+
+def moved(old: str, new: str, *, stacklevel: int = 3) -> None:
+    """Warn that ``old`` is deprecated and ``new`` is where the thing lives now."""
+    warnings.warn(f"{old} is deprecated and will be removed in the next release: use {new}",
+                  DeprecationWarning, stacklevel=stacklevel)
+
+
+def module_getattr(module: str, names: dict[str, str]):
+    """A module ``__getattr__`` serving deprecated names.
+
+    ``names`` maps an old name to ``"package.module:attribute"``; a use warns with
+    :func:`moved` and returns the attribute from its new home.
+    """
+
+    def __getattr__(name: str):
+        if name in names:
+            target, _, attribute = names[name].partition(":")
+            moved(f"{module}.{name}", f"{target}.{attribute or name}")
+            return getattr(importlib.import_module(target), attribute or name)
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__
