@@ -235,7 +235,7 @@ _CALLS = [(label, obj, target, required, spoiled, bad) for label, obj, required 
 
 def test_the_sweep_covers_the_main_entry_points():
     labels = {label for label, *_ in _CALLS}
-    for name in ("tdsuspension.simulation.simulate_plant", "tdsuspension.plant.parse_model",
+    for name in ("tdsuspension.simulation.simulate", "tdsuspension.plant.parse_model",
                  "tdsuspension.comparison.compare_plant_controllers", "tdsuspension.frequency.plant_transfer_function",
                  "tdsuspension.metrics.ride_metrics", "tdsuspension.tuning.tune"):
         assert name in labels

@@ -15,7 +15,7 @@ from tdsuspension import ParameterError, VehicleModel
 from tdsuspension.models import half_car
 from tdsuspension.plant import Channel
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
-from tdsuspension.simulation import ForceLaw, PlantForceLaw, Simulator, simulate_plant
+from tdsuspension.simulation import ForceLaw, PlantForceLaw, Simulator, simulate
 
 PAPER_ROAD = RandomRoad.paper(seed=3, n_intervals=40)
 DT = 2e-3
@@ -151,7 +151,7 @@ def test_limiter_with_feedback_and_a_delay_below_the_step_against_method_of_step
     assert plant.channels[0].delay < dt and np.max(plant.contact_delays(SPEED)) > 0.1
     law = PlantForceLaw(force_limits=HALF_LIMITS, **HALF_FEEDBACK)
     run = {"duration": DURATION, "dt": dt, "speed": SPEED, "hold": hold, "check_stability": False}
-    res = simulate_plant(plant, ROAD, force_law=law, **run)
+    res = simulate(plant, ROAD, force_law=law, **run)
     assert res.bounded.all()
     err = _state_error(res, saturated_reference)
     assert err < tolerance, err
@@ -159,7 +159,7 @@ def test_limiter_with_feedback_and_a_delay_below_the_step_against_method_of_step
         force = np.abs(res[f"{name}_force"][0])
         assert np.max(force) <= limit * (1 + 1e-12)
         assert np.mean(force >= limit * (1 - 1e-12)) > 0.05, name
-    free = simulate_plant(plant, ROAD, force_law=PlantForceLaw(**HALF_FEEDBACK), **run)
+    free = simulate(plant, ROAD, force_law=PlantForceLaw(**HALF_FEEDBACK), **run)
     assert _state_error(free, saturated_reference) > 100 * tolerance
 
 
@@ -176,7 +176,7 @@ def test_dissipative_devices_never_supply_power_and_follow_the_law_elsewhere():
     law = PlantForceLaw(state_feedback=feedback, road_feedback={"rear": {"rear_wheel": -1500.0}},
                         dissipative_only=["front", "rear"])
     k_x, k_r, _ = law.gains(plant)
-    res = simulate_plant(plant, ROAD, duration=2.0, dt=DT, speed=SPEED, hold="cubic", force_law=law,
+    res = simulate(plant, ROAD, duration=2.0, dt=DT, speed=SPEED, hold="cubic", force_law=law,
                          check_stability=False)
     x = res.states[0]
     m = plant.matrices
@@ -205,16 +205,16 @@ def _two_channels_on_front():
 @pytest.mark.parametrize("make, words", [
     (lambda: PlantForceLaw(dissipative_only="front"),
      "dissipative_only = 'front' is not allowed: must be a collection of channel names"),
-    (lambda: simulate_plant(half_car(), ROAD, duration=0.1, speed=SPEED,
+    (lambda: simulate(half_car(), ROAD, duration=0.1, speed=SPEED,
                             force_law=PlantForceLaw(dissipative_only=["middle"])),
      r"dissipative_only = \['middle'\] is not allowed: 'middle' is not a channel of 'half-car' "
      r"\(its channels: front, rear\)"),
-    (lambda: simulate_plant(_two_channels_on_front(), ROAD, duration=0.1, speed=SPEED, check_stability=False,
+    (lambda: simulate(_two_channels_on_front(), ROAD, duration=0.1, speed=SPEED, check_stability=False,
                             force_law=PlantForceLaw(force_limits={"front": 10.0},
                                                     state_feedback={"front": {"body_velocity": 1.0}})),
      r"force_limits\['front'\] = 10.0 is not allowed together with the instantaneous feedback on actuator "
      r"'front', which also carries channel\(s\) front_rate"),
-    (lambda: simulate_plant(_two_channels_on_front(), ROAD, duration=0.1, speed=SPEED, check_stability=False,
+    (lambda: simulate(_two_channels_on_front(), ROAD, duration=0.1, speed=SPEED, check_stability=False,
                             force_law=PlantForceLaw(dissipative_only=["front_rate"],
                                                     road_feedback={"front": {"front_wheel": 1.0}})),
      r"dissipative_only = \['front_rate'\] is not allowed together with the instantaneous feedback on "
@@ -231,8 +231,8 @@ def test_a_limited_channel_beside_feedback_on_another_actuator_is_allowed():
     (the same numbers as without the limit where the limit is not reached)."""
     plant = _two_channels_on_front()
     law = PlantForceLaw(force_limits={"rear": 1e9}, state_feedback={"front": {"body_velocity": 500.0}})
-    a = simulate_plant(plant, ROAD, duration=0.3, dt=DT, speed=SPEED, force_law=law, check_stability=False)
-    b = simulate_plant(plant, ROAD, duration=0.3, dt=DT, speed=SPEED, check_stability=False,
+    a = simulate(plant, ROAD, duration=0.3, dt=DT, speed=SPEED, force_law=law, check_stability=False)
+    b = simulate(plant, ROAD, duration=0.3, dt=DT, speed=SPEED, check_stability=False,
                        force_law=PlantForceLaw(state_feedback=law.state_feedback))
     np.testing.assert_array_equal(a.states, b.states)
 
@@ -254,7 +254,7 @@ def test_equilibrium_history_with_the_feedback_inside_the_limiter(limit):
     law = PlantForceLaw(force_limits={} if limit is None else {"suspension": limit},
                         state_feedback={"suspension": {n: k for n, k in zip(names, state_gain) if k}},
                         road_feedback={"suspension": {"wheel": 2000.0}})
-    res = simulate_plant(plant, road, duration=0.5, dt=1e-3, history=PlantHistory.equilibrium(height),
+    res = simulate(plant, road, duration=0.5, dt=1e-3, history=PlantHistory.equilibrium(height),
                          force_law=law, check_stability=False)
     paper = History.equilibrium(VehicleModel().with_feedback(g=gain, tau=delay), height,
                                 force_law=ForceLaw(state_gain=state_gain, road_gain=2000.0,

@@ -7,8 +7,8 @@ import pytest
 from tdsuspension import VehicleModel
 from tdsuspension.models import full_car
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
-from tdsuspension.simulation import ForceLaw, Simulator, simulate_plant
-from tdsuspension.simulation import kernels
+from tdsuspension.simulation import ForceLaw, Simulator, simulate
+from tdsuspension.simulation import kernel_generic, kernels
 
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
 
@@ -17,7 +17,7 @@ def _full_car_run(gains, delays, hold):
     plant = full_car()
     for name in ("front_left", "front_right", "rear_left", "rear_right"):
         plant = plant.with_channel(name, gain=1000.0, delay=0.05)
-    return simulate_plant(plant, ROAD, duration=0.6, dt=2e-3, speed=15.0, gains=gains, delays=delays, hold=hold,
+    return simulate(plant, ROAD, duration=0.6, dt=2e-3, speed=15.0, gains=gains, delays=delays, hold=hold,
                           check_stability=False)
 
 
@@ -50,7 +50,7 @@ def test_the_two_lane_builds_have_their_own_cache_entries():
     """numba names a cache file after the qualified name: the 8- and the 4-lane build of the
     chunk must not share one (the second would load the first's code)."""
     kernels._kernel("generic")
-    wide, small = kernels._generic_chunk_, kernels._generic_chunk_small_
+    wide, small = kernel_generic._generic_chunk_, kernel_generic._generic_chunk_small_
     assert wide.py_func.__globals__["LANES"] == kernels.LANES
     assert small.py_func.__globals__["LANES"] == kernels.SMALL_LANES < kernels.LANES
     assert wide.py_func.__qualname__ != small.py_func.__qualname__

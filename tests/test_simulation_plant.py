@@ -7,7 +7,7 @@ from dde_reference import method_of_steps
 from tdsuspension import ParameterError, VehicleModel
 from tdsuspension.models import full_car, half_car, seat_quarter_car
 from tdsuspension.road import MultisineRoad, RandomRoad, Sinusoids
-from tdsuspension.simulation import PlantForceLaw, PlantHistory, Simulator, simulate_plant
+from tdsuspension.simulation import PlantForceLaw, PlantHistory, Simulator, simulate
 
 ROAD = MultisineRoad(Sinusoids(omega=[7.0, 19.0, 41.0], amplitude=[0.02, 0.006, 0.002], phase=[0.3, 1.1, 2.0]))
 SPEED = 15.0
@@ -78,19 +78,19 @@ def test_against_method_of_steps(make, settings, hold, dt, tolerance):
     plant = _channels(make(), settings)
     assert np.max(plant.contact_delays(SPEED)) > 0.1       # the wheelbase delay is in play
     reference = _reference(plant, ROAD, SPEED, DURATION)
-    res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold)
+    res = simulate(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold)
     assert res.bounded.all()
     err = _state_error(res, reference)
     assert err < tolerance, err
     # without the wheelbase delay the run is a different one: the check can fail
-    wrong = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=1e9, hold=hold)
+    wrong = simulate(plant, ROAD, duration=DURATION, dt=dt, speed=1e9, hold=hold)
     assert _state_error(wrong, reference) > 100 * tolerance
 
 
 def test_outputs_by_name_are_the_plant_rows():
     """Output samples equal C X + D f + F u formed from the states and the delayed forces."""
     plant = _channels(half_car(), HALF_TWO)
-    res = simulate_plant(plant, ROAD, duration=DURATION, dt=1e-3, speed=SPEED, hold="cubic", save_every=50)
+    res = simulate(plant, ROAD, duration=DURATION, dt=1e-3, speed=SPEED, hold="cubic", save_every=50)
     m = plant.matrices
     t = res.time
     x = res.states[0]
@@ -126,11 +126,11 @@ def test_paper_model_generic_kernel_equals_the_paper_kernel():
 
 
 def test_paper_preset_through_the_plant_equals_the_paper_model():
-    """simulate_plant on the seat-quarter-car preset gives the paper model's run."""
+    """simulate on the seat-quarter-car preset gives the paper model's run."""
     g, tau = 18815.15, 0.868
     plant = seat_quarter_car().with_channel("suspension", gain=g, delay=tau)
     road = RandomRoad.paper(seed=3, n_intervals=40)
-    a = simulate_plant(plant, road, duration=4.0, dt=2e-3, hold="cubic")
+    a = simulate(plant, road, duration=4.0, dt=2e-3, hold="cubic")
     b = Simulator(model=VehicleModel(), road=road, duration=4.0, dt=2e-3, hold="cubic").run(g, tau)
     for name in ("passenger_acceleration", "body_acceleration", "suspension_deflection", "tire_dynamic_load"):
         scale = np.max(np.abs(b.outputs[name]))
@@ -140,9 +140,9 @@ def test_paper_preset_through_the_plant_equals_the_paper_model():
 def test_a_batch_of_plants_equals_single_runs():
     base = _channels(half_car(), HALF_ONE)
     plants = [base.with_values({"k_front": k}) for k in (16000.0, 18000.0, 21000.0)]
-    batch = simulate_plant(plants, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
+    batch = simulate(plants, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
     for i, p in enumerate(plants):
-        one = simulate_plant(p, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
+        one = simulate(p, ROAD, duration=1.0, dt=2e-3, speed=SPEED)
         np.testing.assert_array_equal(batch.states[i], one.states[0])
     assert np.max(np.abs(batch.states[0] - batch.states[2])) > 0
 
@@ -153,17 +153,17 @@ def test_particles_are_independent_of_the_batch():
     rng = np.random.default_rng(11)
     gains = rng.uniform(-4000.0, 4000.0, (9, 2))
     delays = rng.uniform(0.01, 0.2, (9, 2))
-    batch = simulate_plant(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
+    batch = simulate(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
     for i in (0, 5, 8):
-        one = simulate_plant(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains[i], delays=delays[i])
+        one = simulate(plant, ROAD, duration=1.0, dt=2e-3, speed=SPEED, gains=gains[i], delays=delays[i])
         np.testing.assert_array_equal(batch.states[i], one.states[0])
 
 
 def test_saturation_per_channel_bounds_the_force():
     plant = _channels(half_car(), HALF_TWO)
-    free = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED)
+    free = simulate(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED)
     peak = np.max(np.abs(free.outputs["front_force"]))
-    limited = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED,
+    limited = simulate(plant, ROAD, duration=2.0, dt=1e-3, speed=SPEED,
                              force_limits={"front": 0.5 * peak})
     assert np.max(np.abs(limited.outputs["front_force"])) <= 0.5 * peak * (1 + 1e-12)
     np.testing.assert_array_equal(limited.outputs["rear_force"][0, :100], free.outputs["rear_force"][0, :100])
@@ -177,7 +177,7 @@ def test_saturation_per_channel_bounds_the_force():
 def test_bad_input_is_refused(kwargs, words):
     options = {"road": ROAD, "duration": 0.5, **kwargs}
     with pytest.raises(ParameterError, match=words):
-        simulate_plant(half_car(), **options)
+        simulate(half_car(), **options)
 
 
 def test_unstable_loops_of_several_channels_are_reported_not_simulated():
@@ -185,16 +185,17 @@ def test_unstable_loops_of_several_channels_are_reported_not_simulated():
     run unscreened, the one it accepts stays bounded."""
     gains = [[40000.0, -30000.0], [3e5, 3e5]]
     delays = [[0.12, 0.0731]] * 2
-    res = simulate_plant(half_car(), ROAD, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
+    res = simulate(half_car(), ROAD, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays)
     assert res.stable.tolist() == [True, False]
     assert res.simulated.tolist() == [True, False]
     assert res.stability_method == ("several delays", "several delays")
     assert np.all(res.states[1] == 0.0) and np.any(res.states[0] != 0.0)
     assert res.to_dict()["stable"] == [True, False]
-    free = simulate_plant(half_car(), ROAD, duration=4.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
+    free = simulate(half_car(), ROAD, duration=4.0, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
                           keep_states=False, check_stability=False)
     assert free.bounded.tolist() == [True, False]
-    assert free.stable is None
+    assert not free.stability_checked.any() and free.stability_method == ()
+    assert free.stable.tolist() == free.bounded.tolist() == [True, False]
 
 
 def test_one_channel_screen_agrees_with_the_paper_models_exact_check():
@@ -203,12 +204,12 @@ def test_one_channel_screen_agrees_with_the_paper_models_exact_check():
     rng = np.random.default_rng(3)
     g = np.concatenate([rng.uniform(-40000.0, 150000.0, 5), [1.5e5]])
     tau = np.concatenate([rng.uniform(0.01, 1.0, 5), [0.046]])
-    res = simulate_plant(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=g[:, None], delays=tau[:, None])
+    res = simulate(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=g[:, None], delays=tau[:, None])
     check = Simulator(model=VehicleModel(), road=ROAD, duration=0.1, dt=2e-3).stability(g, tau)
     np.testing.assert_array_equal(res.stable, check.stable)
     assert not res.stable.all() and res.stable.any()
     assert set(res.stability_method) == {"one delay"}
-    passive = simulate_plant(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=[0.0], delays=[0.3])
+    passive = simulate(seat_quarter_car(), ROAD, duration=0.1, dt=2e-3, gains=[0.0], delays=[0.3])
     assert passive.stable.tolist() == [True] and passive.stability_method == ("delay-free",)
 
 
@@ -262,24 +263,24 @@ def test_function_history_against_method_of_steps(hold, dt, tolerance, history_r
     x0 = _history_x0()
     reference = history_reference
     run = {"duration": HISTORY_DURATION, "dt": dt, "speed": SPEED, "hold": hold}
-    res = simulate_plant(plant, ROAD, history=history, **run)
+    res = simulate(plant, ROAD, history=history, **run)
     np.testing.assert_array_equal(res.states[0, 0], x0)
     err = _state_error(res, reference, start=1)     # the reference gives the history's side at t = 0
     assert err < tolerance, err
-    rest = simulate_plant(plant, ROAD, **run)
+    rest = simulate(plant, ROAD, **run)
     assert _state_error(rest, reference, start=1) > 100 * tolerance       # the history is in play
-    no_jump = simulate_plant(plant, ROAD, history=PlantHistory.from_function(_past), **run)
+    no_jump = simulate(plant, ROAD, history=PlantHistory.from_function(_past), **run)
     assert _state_error(no_jump, reference, start=1) > 100 * tolerance    # and so is the jump
 
 
 def test_constant_history_is_the_function_history_of_a_constant():
     plant = _channels(half_car(), HALF_TWO)
     state = {"body_displacement": 0.02, "front_wheel_velocity": -0.1}
-    a = simulate_plant(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
+    a = simulate(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
                        history=PlantHistory.constant(state))
     x = np.zeros(8)
     x[6], x[0] = 0.02, -0.1
-    b = simulate_plant(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
+    b = simulate(plant, ROAD, duration=0.5, dt=2e-3, speed=SPEED, hold="cubic",
                        history=PlantHistory.from_function(lambda t: np.tile(x, (np.size(t), 1)),
                                                           derivative=lambda t: np.zeros((np.size(t), 8))))
     np.testing.assert_array_equal(a.states, b.states)
@@ -298,7 +299,7 @@ def test_equilibrium_history_is_the_paper_models_equilibrium_and_stays_put(gain,
     road = ProfileRoad(time=np.linspace(-1.0, 3.0, 401), displacement_samples=np.full(401, height))
     plant = seat_quarter_car().with_channel("suspension", gain=gain, delay=0.05)
     law = PlantForceLaw(force_limits={} if limit is None else {"suspension": limit})
-    res = simulate_plant(plant, road, duration=1.0, dt=1e-3, history=PlantHistory.equilibrium(height),
+    res = simulate(plant, road, duration=1.0, dt=1e-3, history=PlantHistory.equilibrium(height),
                          force_law=law, check_stability=False)
     paper = History.equilibrium(VehicleModel().with_feedback(g=gain, tau=0.05), height,
                                 force_law=ForceLaw() if limit is None else ForceLaw(force_limit=limit))
@@ -319,7 +320,7 @@ def test_equilibrium_history_of_several_gains_runs_each_from_its_own():
     plant = _channels(half_car(), HALF_TWO)
     gains = [[4000.0, -3000.0], [1000.0, 2000.0], [4000.0, -3000.0]]
     delays = [[0.12, 0.0731], [0.05, 0.09], [0.12, 0.0731]]
-    res = simulate_plant(plant, road, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
+    res = simulate(plant, road, duration=0.5, dt=2e-3, speed=SPEED, gains=gains, delays=delays,
                          history=PlantHistory.equilibrium(height))
     assert np.max(np.abs(res.states[0, 0] - res.states[1, 0])) > 1e-4 * abs(height)
     for i in range(3):
@@ -343,10 +344,10 @@ def test_state_feedback_against_method_of_steps():
                                 [c.delay for c in plant.channels],
                                 lambda t: np.sin(np.multiply.outer(t - delays, lines.omega) + lines.phase)
                                 @ lines.amplitude, DURATION, **LOOSE)
-    res = simulate_plant(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic", force_law=law,
+    res = simulate(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic", force_law=law,
                          check_stability=False)
     assert _state_error(res, reference) < 2e-5
-    plain = simulate_plant(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic")
+    plain = simulate(plant, ROAD, duration=DURATION, dt=2e-3, speed=SPEED, hold="cubic")
     assert _state_error(plain, reference) > 2e-3
     # the rear force output is the feedback's force
     x = res.states[0]
@@ -361,11 +362,11 @@ def test_delay_free_state_feedback_is_screened_by_the_closed_loop_eigenvalues():
     good = PlantForceLaw(state_feedback={"front": {"body_velocity": 2000.0}})
     bad = PlantForceLaw(state_feedback={"front": {"front_wheel_displacement": 5e5, "body_displacement": -5e5}})
     zero = np.zeros((1, 2))
-    ok = simulate_plant(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=good)
-    no = simulate_plant(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad)
+    ok = simulate(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=good)
+    no = simulate(plant, ROAD, duration=0.2, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad)
     assert ok.stable.tolist() == [True] and no.stable.tolist() == [False]
     assert np.all(no.states == 0.0)
-    free = simulate_plant(plant, ROAD, duration=2.0, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad,
+    free = simulate(plant, ROAD, duration=2.0, dt=2e-3, speed=SPEED, gains=zero, delays=zero, force_law=bad,
                           check_stability=False, keep_states=False)
     assert not free.bounded[0]
 
@@ -398,7 +399,7 @@ def test_force_law_from_controller_gains_is_the_named_law():
 def test_bad_history_or_force_law_is_refused_in_one_line(kwargs, words):
     options = {"road": ROAD, "duration": 0.2, "speed": SPEED, **kwargs}
     with pytest.raises(ParameterError, match=words) as info:
-        simulate_plant(half_car(), **options)
+        simulate(half_car(), **options)
     assert "\n" not in str(info.value)
 
 
@@ -410,7 +411,7 @@ def test_a_delayed_channel_beside_a_state_feedback_is_decided_by_the_exact_one_d
     plant = half_car()
     law = PlantForceLaw(state_feedback={"rear": {"body_velocity": 1500.0}})
     gains, delays = [[4000.0, 0.0], [-1e5, 0.0]], [[0.1, 0.0], [0.3, 0.0]]
-    result = simulate_plant(plant, ROAD, duration=0.2, speed=SPEED, gains=gains, delays=delays, force_law=law)
+    result = simulate(plant, ROAD, duration=0.2, speed=SPEED, gains=gains, delays=delays, force_law=law)
     expected = screen_loops(plant, gains, delays, state_gain=law.gains(plant)[0])
     assert result.stability_method == expected.method == ("one delay", "one delay")
     assert result.stable.tolist() == expected.stable.tolist() == [True, False]

@@ -11,7 +11,7 @@ from tdsuspension import ParameterError
 from tdsuspension.frequency import plant_transfer_function
 from tdsuspension.models import quarter_car
 from tdsuspension.road import HarmonicRoad
-from tdsuspension.simulation import PlantForceLaw, simulate_plant
+from tdsuspension.simulation import PlantForceLaw, simulate
 
 ROAD = HarmonicRoad(amplitude=0.05, omega=6.6)
 
@@ -31,11 +31,11 @@ def _gain(plant, *, damping=0.0, stiffness=0.0):
 def test_a_state_feedback_equal_to_a_damper_and_a_spring_gives_the_stiffer_vehicle(hold):
     plant = quarter_car()
     k_x = _gain(plant, damping=700.0, stiffness=3000.0)
-    with_feedback = simulate_plant(plant, ROAD, duration=3.0, dt=2e-3, hold=hold,
+    with_feedback = simulate(plant, ROAD, duration=3.0, dt=2e-3, hold=hold,
                                    force_law=PlantForceLaw.from_gains(plant, state_gain=k_x))
     values = plant.parameters()
     built = plant.with_values({"c2": values["c2"] + 700.0, "k2": values["k2"] + 3000.0})
-    reference = simulate_plant(built, ROAD, duration=3.0, dt=2e-3, hold=hold)
+    reference = simulate(built, ROAD, duration=3.0, dt=2e-3, hold=hold)
     assert bool(with_feedback.stable[0]) and bool(with_feedback.simulated[0])
     for name in ("body_acceleration", "suspension_deflection", "tire_dynamic_load"):
         scale = np.max(np.abs(reference.outputs[name]))
@@ -52,7 +52,7 @@ def test_a_road_feed_forward_reaches_the_frequency_domain_steady_state():
     k_x = _gain(plant, damping=2000.0)
     k_r = np.array([[-5000.0]] + [[0.0]] * (len(plant.actuators) - 1))
     period = 2 * math.pi / ROAD.omega
-    result = simulate_plant(plant, ROAD, duration=12.0, dt=1e-3,
+    result = simulate(plant, ROAD, duration=12.0, dt=1e-3,
                             force_law=PlantForceLaw.from_gains(plant, state_gain=k_x, road_gain=k_r))
     settle = 12.0 - 8 * period
     window = result.time >= settle
@@ -67,7 +67,7 @@ def test_a_road_feed_forward_reaches_the_frequency_domain_steady_state():
 def test_an_unstable_state_feedback_is_reported_and_not_simulated():
     plant = quarter_car()
     k_x = _gain(plant, damping=-5000.0)      # a negative damper: the body-wheel mode grows
-    result = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3,
+    result = simulate(plant, ROAD, duration=1.0, dt=1e-3,
                             force_law=PlantForceLaw.from_gains(plant, state_gain=k_x))
     assert not bool(result.stable[0]) and not bool(result.simulated[0])
     assert result.stability_method == ("delay-free",)
@@ -86,14 +86,14 @@ def test_bad_state_feedback_is_refused(options, fragment):
     run = {k: options.pop(k) for k in ("gains", "delays") if k in options}
     with pytest.raises(ParameterError) as err:
         law = PlantForceLaw.from_gains(plant, **options)
-        simulate_plant(plant, ROAD, duration=0.5, dt=1e-3, force_law=law, **run)
+        simulate(plant, ROAD, duration=0.5, dt=1e-3, force_law=law, **run)
     assert fragment in str(err.value)
 
 
 def test_zero_feedback_is_the_plain_run():
     plant = quarter_car()
-    plain = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3)
-    zero = simulate_plant(plant, ROAD, duration=1.0, dt=1e-3, force_law=PlantForceLaw.from_gains(
+    plain = simulate(plant, ROAD, duration=1.0, dt=1e-3)
+    zero = simulate(plant, ROAD, duration=1.0, dt=1e-3, force_law=PlantForceLaw.from_gains(
         plant, state_gain=np.zeros((1, 4)), road_gain=np.zeros((1, 1)), force_limits={"suspension": 50.0}))
     for name, y in plain.outputs.items():
         np.testing.assert_array_equal(zero.outputs[name], y)
@@ -108,8 +108,8 @@ def test_a_delayed_channel_beside_a_state_feedback_is_screened_and_run_as_the_st
     built = plant.with_values({"c2": values["c2"] + 700.0, "k2": values["k2"] + 3000.0})
     gains, delays = [[-2e5], [-2e5], [3000.0]], [[0.005], [0.05], [0.4]]
     law = PlantForceLaw.from_gains(plant, state_gain=k_x)
-    with_feedback = simulate_plant(plant, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays, force_law=law)
-    reference = simulate_plant(built, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays)
+    with_feedback = simulate(plant, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays, force_law=law)
+    reference = simulate(built, ROAD, duration=2.0, dt=1e-3, gains=gains, delays=delays)
     assert with_feedback.stable.tolist() == reference.stable.tolist() == [True, False, True]
     assert with_feedback.stability_method == reference.stability_method == ("one delay",) * 3
     for name in ("body_acceleration", "suspension_deflection"):

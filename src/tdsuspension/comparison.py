@@ -17,7 +17,7 @@ frequency domain (:func:`tdsuspension.tuning.steady_state_rms`) is given too: it
 the steady-state window converges to.
 
 :func:`compare_plant_controllers` does the same on any :class:`~tdsuspension.plant.Plant`
-with the plant simulator (:func:`tdsuspension.simulation.simulate_plant`): the quantities
+with the plant simulator (:func:`tdsuspension.simulation.simulate`): the quantities
 are the outputs of the plant's objective and its actuator forces, and the controllers
 those that apply on any plant (:data:`PLANT_CONTROLLERS`; backstepping is derived for the
 paper's model only).
@@ -500,7 +500,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     the actuators the plant's delayed channels drive, the delayed feedback on its one
     channel); the loop is checked first (eigenvalues; the exact one-delay analysis with
     spectral roots for a delayed loop) and simulated by
-    :func:`~tdsuspension.simulation.simulate_plant` only if stable.
+    :func:`~tdsuspension.simulation.simulate` only if stable.
 
     Parameters
     ----------
@@ -531,7 +531,7 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
     """
     from .controllers.laws import _check_plant
     from .scenarios import transient_note
-    from .simulation import simulate_plant
+    from .simulation import simulate
 
     _check_plant(plant)
     option_names, window_notes, named = _prepare_run(road, controllers, duration=duration, settle=settle, dt=dt,
@@ -556,8 +556,8 @@ def compare_plant_controllers(plant, controllers, *, road, duration: float, sett
             found = [stability.resolution_note(dt), transient, *_design_notes(ctrl, plant, road)]
             if any(found):
                 notes[name] = tuple(n for n in found if n)
-            result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
-                                    force_law=laws[name], keep_states=False, check_stability=False)
+            result = simulate(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
+                              force_law=laws[name], keep_states=False, check_stability=False)
             metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
                        "with_transient": _plant_metrics(result, quantities + forces, settle=0.0)}
             if not bool(result.bounded[0]):

@@ -152,7 +152,7 @@ def _samples(name: str, x) -> np.ndarray:
 def _check_result(result) -> None:
     if not (hasattr(result, "outputs") and hasattr(result, "time")):
         raise ParameterError(f"result = {result!r:.60} is not allowed: must be a simulation result "
-                             "(SimulationResult or PlantSimulationResult)", parameter="result", value=result)
+                             "(SimulationResult)", parameter="result", value=result)
 
 
 def _window(result, settle: float, until: float | None) -> np.ndarray:

@@ -587,15 +587,15 @@ def _plant_time_objective(controller, plant, scenario, passive=None) -> SteadySt
     `scenario` over ``[settle, duration]`` (RMS and peaks simulated); `passive` the passive
     RMS of the same window."""
     from .controllers import Passive
-    from .simulation import simulate_plant
+    from .simulation import simulate
 
     stack = RideObjective.for_plant(plant)
     outputs = stack.outputs
 
     def run(ctrl):
-        result = simulate_plant(ctrl.closed_loop_plant(plant), scenario.road, duration=scenario.duration,
-                                dt=scenario.dt, outputs=outputs, force_law=ctrl.plant_force_law(plant),
-                                keep_states=False, check_stability=False)
+        result = simulate(ctrl.closed_loop_plant(plant), scenario.road, duration=scenario.duration,
+                          dt=scenario.dt, outputs=outputs, force_law=ctrl.plant_force_law(plant),
+                          keep_states=False, check_stability=False)
         if not bool(result.bounded[0]):
             return {q: math.inf for q in outputs}, {q: math.inf for q in outputs}
         window = result.time >= scenario.settle - 1e-9 * result.dt

@@ -288,12 +288,12 @@ def _plant_history(args, plant, road):
 
 
 def _plant_run(args) -> int:
-    """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
+    """``simulate --model``: any plant through :func:`simulate`, outputs by name."""
     from ..comparison import output_units
     from ..controllers import plant_loop_stability
     from ..models import DEFAULT_MODEL
     from ..scenarios import transient_note
-    from ..simulation import simulate_plant
+    from ..simulation import simulate
     from ._model import plant_from_args
 
     for dest, (option, default) in _PAPER_ONLY.items():
@@ -325,8 +325,8 @@ def _plant_run(args) -> int:
     if controller is not None and args.controller != "passive":
         law = controller.plant_force_law(plant)
     history = _plant_history(args, plant, road)
-    result = simulate_plant(plant, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
-                            force_limits=None if law is not None else limits, force_law=law, history=history)
+    result = simulate(plant, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
+                      force_limits=None if law is not None else limits, force_law=law, history=history)
     head = {"model": plant.name, "controller": args.controller,
             "channels": [{"name": c.name, "g": c.gain, "tau": c.delay, "gain_unit": c.gain_unit}
                          for c in plant.channels],
@@ -344,7 +344,7 @@ def _plant_run(args) -> int:
     text = [title]
     text += [f"  channel {c.name}: g = {c.gain:g} {c.gain_unit}, tau = {c.delay:g} s" for c in plant.channels
              if c.gain != 0.0 or args.controller == "delay"]
-    if not result.stable[0]:
+    if not result.simulated[0]:
         out = {"stable": False, "simulated": False, "bounded": None, "rms": None, "peak": None, **head,
                "diverged_at": None}
         emit(args, out, "\n".join(text) + f"\nthe closed loop is UNSTABLE ({stability.root_text(4)}, by the "
@@ -369,8 +369,8 @@ def _plant_run(args) -> int:
     passive_rms = None
     if args.controller != "passive":
         open_loop = plant.with_channels(gains=np.zeros(len(plant.channels)))
-        passive = simulate_plant(open_loop, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
-                                 history=_plant_history(args, open_loop, road))
+        passive = simulate(open_loop, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
+                           history=_plant_history(args, open_loop, road))
         passive_rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in passive.outputs.items()}
         out["passive"] = {"rms": passive_rms,
                           "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()}}

@@ -531,7 +531,7 @@ class Controller:
 
     def plant_force_law(self, plant):
         """This controller's force law on `plant` for
-        :func:`~tdsuspension.simulation.simulate_plant` (run on :meth:`closed_loop_plant`).
+        :func:`~tdsuspension.simulation.simulate` (run on :meth:`closed_loop_plant`).
 
         The instantaneous feedback ``K_x X + K_r r`` of :meth:`plant_gains` per actuator; a
         finite :attr:`force_limit` bounds every active channel's whole force (its delayed

@@ -6,7 +6,7 @@ their bounds; the channels' other gains and delays stay at the plant's values. A
 (:func:`screen_stability`) and measures the stable ones with a strategy:
 :class:`SpectralMeasurement` (exact steady state of a sum-of-sinusoids road, every channel
 in :func:`~tdsuspension.frequency.plant_transfer_function`) or :class:`TimeMeasurement`
-(batched :func:`~tdsuspension.simulation.simulate_plant`). :func:`optimize_channels` runs
+(batched :func:`~tdsuspension.simulation.simulate`). :func:`optimize_channels` runs
 the optimiser of :data:`~tdsuspension.optimize.baselines.METHODS` on the design space.
 
 The screen and its methods: ``docs/stability.md``; the evaluators: ``docs/objective.md``.
@@ -371,7 +371,7 @@ class SpectralMeasurement:
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class TimeMeasurement:
-    """Batched simulations of every channel (:func:`~tdsuspension.simulation.simulate_plant`),
+    """Batched simulations of every channel (:func:`~tdsuspension.simulation.simulate`),
     RMS and peaks over ``settle <= t <= duration``.
 
     Parameters

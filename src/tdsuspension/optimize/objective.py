@@ -1105,7 +1105,7 @@ class PlantSpectralEvaluator(_PlantEvaluator):
 @dataclass(frozen=True, eq=False, kw_only=True)
 class PlantTimeDomainEvaluator(_PlantEvaluator):
     """The plant's declared objective from batched time simulations of its one delayed
-    channel (:func:`tdsuspension.simulation.simulate_plant`), RMS and peaks over
+    channel (:func:`tdsuspension.simulation.simulate`), RMS and peaks over
     ``settle <= t <= duration``; stable particles only (the exact one-delay screen first).
 
     Parameters
@@ -1211,7 +1211,7 @@ def window_statistics(plant, road, *, gains, delays, outputs, comfort_output, du
         m/s^2.
     """
     from ..metrics import wk_filter
-    from ..simulation import simulate_plant
+    from ..simulation import simulate
 
     p = gains.shape[0]
     rms_values = {name: np.empty(p) for name in outputs}
@@ -1219,8 +1219,8 @@ def window_statistics(plant, road, *, gains, delays, outputs, comfort_output, du
     a_w = np.empty(p)
     for start in range(0, p, chunk):
         part = slice(start, start + chunk)
-        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains[part], delays=delays[part],
-                                speed=speed, hold=hold, outputs=outputs, keep_states=False)
+        result = simulate(plant, road, duration=duration, dt=dt, gains=gains[part], delays=delays[part],
+                          speed=speed, hold=hold, outputs=outputs, keep_states=False)
         window = result.time >= settle - 1e-9 * dt
         bounded = result.bounded
         for name in outputs:

@@ -1,18 +1,22 @@
 """Time simulation of delayed loops: batched, exact discretisation with held inputs.
 
-:mod:`.inputs` (force law, history, step check), :mod:`.discretisation` (hold matrices,
-interpolation weights), :mod:`.kernels` (the compiled loops), :mod:`.result` (the result
-object), :mod:`.simulator` (the paper's model). The method is described in
-``docs/simulation.md``.
+:func:`simulate` is the one entry point (any :class:`~tdsuspension.plant.Plant`, or an
+adapter carrying one); it runs the engine of :data:`ENGINES` that serves the loop's
+structure. :mod:`.inputs` (force law, history, step check), :mod:`.discretisation` (hold
+matrices, interpolation weights), :mod:`.kernels` (the compiled loops), :mod:`.result` (the
+one result), :mod:`.simulator` (the prepared one-channel engine), :mod:`.plant` (the
+generic engine). The method is described in ``docs/simulation.md``.
 """
 
+from .._deprecation import module_getattr
 from .discretisation import HOLDS, Discretisation, _interpolation_weights, _jump_correction, _lags, discretise
 from .discretisation import _DISCRETISATIONS  # noqa: F401  (cleared by the benchmark)
+from .engine import ENGINES, Engine, LoopStructure, engine_for, simulate, simulate_plant
 from .inputs import RESOLUTION, ForceLaw, History, PlantForceLaw, PlantHistory, check_step
 from .kernels import PARALLEL_PARTICLES, _kernel
-from .plant import PlantSimulationResult, simulate_plant
-from .result import SimulationResult
-from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, KERNELS, Simulator, simulate, steady_state_response  # noqa: F401
+from .result import STATUS, SimulationResult
+from .simulator import _KERNEL_DATA, DIVERGENCE_FACTOR, KERNELS, Simulator  # noqa: F401
+from .steady import steady_state_response
 
 __all__ = [
     "ForceLaw",
@@ -22,9 +26,12 @@ __all__ = [
     "Discretisation",
     "Simulator",
     "SimulationResult",
+    "STATUS",
     "simulate",
-    "simulate_plant",
-    "PlantSimulationResult",
+    "ENGINES",
+    "Engine",
+    "LoopStructure",
+    "engine_for",
     "discretise",
     "steady_state_response",
     "DIVERGENCE_FACTOR",
@@ -34,3 +41,7 @@ __all__ = [
     "KERNELS",
     "PARALLEL_PARTICLES",
 ]
+
+__getattr__ = module_getattr(__name__, {
+    "PlantSimulationResult": "tdsuspension.simulation.result:SimulationResult",
+})

@@ -11,93 +11,19 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real, refuse
 from ..errors import ParameterError
-from ..limits import MAX_SIMULATION_STEPS
 from ..road import Road
 from ..stability.screen import SCREEN_METHODS, screen_loops
 from .discretisation import HOLDS, _lags
 from .generic import LinearLoop, run_loop
 from .inputs import PlantForceLaw, PlantHistory, _numeric_derivative, check_step
 from .kernels import _kernel
-from .simulator import check_run_memory
+from .result import SimulationResult
+from .guards import check_grid, check_run_memory, divergence_bound
 
-__all__ = ["PlantSimulationResult", "simulate_plant", "loop_verdicts", "SCREEN_METHODS"]
-
-#: The safety net's bound relative to the input (as for the paper's model).
-_DIVERGENCE_FACTOR = 1.0e6
+__all__ = ["simulate_generic", "loop_verdicts", "SCREEN_METHODS"]
 
 #: Samples per block of the rotation that samples a sum of sinusoids (as the paper's run).
 _ROTATION_BLOCK = 256
-
-
-@dataclass(frozen=True, eq=False)
-class PlantSimulationResult:
-    """Time histories of a batch of runs of one plant (or a stack of plants).
-
-    Attributes
-    ----------
-    time : ndarray, shape (n,)
-        Sample times, s.
-    gains, delays : ndarray, shape (p, K)
-        Each particle's channel gains and delays (s), in the order of `channels`.
-    channels : tuple of str
-    outputs : dict of str -> ndarray, shape (p, n)
-        The plant's outputs by name.
-    states : ndarray, shape (p, n, n_states), or None
-    state_names : tuple of str
-    diverged_at : ndarray, shape (p,)
-        Time the safety net stopped a particle, s (``inf``: never).
-    contact_delays : ndarray, shape (n_contacts,)
-        Each contact's road delay behind the front of its track, s.
-    dt : float
-    hold : str
-    stable : ndarray of bool, shape (p,), or None
-        Each particle's loop is asymptotically stable (None: not checked).
-    simulated : ndarray of bool, shape (p,), or None
-        Each particle was simulated (an unstable loop is not: its samples are zero).
-    stability_method : tuple of str
-        Each particle's deciding method (:data:`SCREEN_METHODS`), empty if not checked.
-    """
-
-    time: np.ndarray
-    gains: np.ndarray
-    delays: np.ndarray
-    channels: tuple
-    outputs: dict
-    states: np.ndarray | None
-    state_names: tuple
-    diverged_at: np.ndarray
-    contact_delays: np.ndarray
-    dt: float
-    hold: str
-    stable: np.ndarray | None = None
-    simulated: np.ndarray | None = None
-    stability_method: tuple = ()
-
-    @property
-    def bounded(self) -> np.ndarray:
-        return ~np.isfinite(self.diverged_at)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        check_choice("output", name, self.outputs)
-        return self.outputs[name]
-
-    def to_dict(self, *, series: bool = False) -> dict[str, object]:
-        out: dict[str, object] = {
-            "n_particles": int(self.gains.shape[0]), "dt": self.dt, "hold": self.hold,
-            "duration": float(self.time[-1]), "samples": int(self.time.size), "channels": list(self.channels),
-            "gains": self.gains.tolist(), "delays": self.delays.tolist(), "bounded": self.bounded.tolist(),
-            "diverged_at": [None if math.isinf(t) else float(t) for t in self.diverged_at],
-            "contact_delays_s": self.contact_delays.tolist(),
-            "stability_checked": self.stable is not None,
-        }
-        if self.stable is not None:
-            out["stable"] = self.stable.tolist()
-            out["simulated"] = self.simulated.tolist()
-            out["stability_method"] = list(self.stability_method)
-        if series:
-            out["time"] = self.time.tolist()
-            out["outputs"] = {k: v.tolist() for k, v in self.outputs.items()}
-        return out
 
 
 def _track_roads(plant, road) -> dict[str, Road]:
@@ -301,12 +227,12 @@ def _history_nodes(history: PlantHistory, plant, loop: LinearLoop, gains, delays
     return past, x0, scale
 
 
-def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
-                   speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
-                   force_limits: Mapping[str, float] | None = None, force_law: PlantForceLaw | None = None,
-                   history: PlantHistory | None = None, save_every: int = 1,
-                   keep_states: bool = True, divergence_limit: float | None = None,
-                   check_stability: bool = True) -> PlantSimulationResult:
+def simulate_generic(plant, road, *, duration: float, dt: float = 1e-3, gains=None, delays=None,
+                     speed: float | None = None, hold: str = "linear", outputs: Sequence[str] | None = None,
+                     force_limits: Mapping[str, float] | None = None, force_law: PlantForceLaw | None = None,
+                     history: PlantHistory | None = None, save_every: int = 1,
+                     keep_states: bool = True, divergence_limit: float | None = None,
+                     check_stability: bool = True) -> SimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
 
     Parameters
@@ -377,18 +303,9 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
             raise ParameterError(f"plant {p.name!r} is not allowed in this batch: its channels, outputs or "
                                  f"states differ from those of {first.name!r}")
     check_choice("hold", hold, HOLDS)
-    dt = float(check_real("dt", dt, positive=True))
-    duration = float(check_real("duration", duration, positive=True))
-    if duration < dt:
-        raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
-    save_every = int(check_real("save_every", save_every, integer=True, low=1))
     roads = _track_roads(first, road)
-    for r in roads.values():
-        check_step(r, dt, duration=duration)
-    n_steps = math.ceil(duration / dt - 1e-9)
-    if n_steps > MAX_SIMULATION_STEPS:
-        raise ParameterError(f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {n_steps:.3g} steps, "
-                             f"more than the limit of {MAX_SIMULATION_STEPS:.3g}")
+    dt, duration, n_steps = check_grid(roads.values(), dt, duration)
+    save_every = int(check_real("save_every", save_every, integer=True, low=1))
     if speed is None:
         speeds = {getattr(r, "speed", None) for r in roads.values()} - {None}
         speed = speeds.pop() if len(speeds) == 1 else DEFAULT_SPEED
@@ -447,6 +364,7 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
                 for same in [np.unique(g[rows], axis=0, return_inverse=True)[1].ravel()]
                 for u in range(int(same.max()) + 1)]
     contact_delays = first.contact_delays(speed)
+    limit = divergence_limit
     for c, rows in runs:
         if rows.size == 0:
             continue
@@ -455,8 +373,7 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         loop, parts, contact_delays, scale = _loop_and_road(case, roads, dt=dt, hold=hold, n_nodes=node_time.size,
                                                             speed=speed, output_index=index, terms=terms[c])
         past, x0, history_scale = _history_nodes(history, case, loop, g[rows], tau[rows], limits)
-        limit = (divergence_limit if divergence_limit is not None
-                 else _DIVERGENCE_FACTOR * max(scale, history_scale, 1e-12))
+        limit = divergence_bound(divergence_limit, scale, history_scale)
         res = run_loop(loop, gains=g[rows].T, delays=tau[rows].T, road_term=parts[0], signal_road=parts[1],
                        out_road=parts[2], limit=limit, force_limits=limits, dissipative=terms[c].dissipative,
                        feedback_road=parts[3], history=past, x_init=x0, save_every=save_every,
@@ -468,10 +385,14 @@ def simulate_plant(plant, road, *, duration: float, dt: float = 1e-3, gains=None
         diverged[rows] = res.diverged
         if keep_states:
             states[rows] = res.states
-    return PlantSimulationResult(
+    n_particles = g.shape[0]
+    return SimulationResult(
         time=node_time[::save_every][:n_save], gains=g.copy(), delays=tau.copy(), channels=first.channel_names,
         outputs={name: out[:, i, :] for i, name in enumerate(names)}, states=states,
         state_names=first.state_names, diverged_at=np.where(diverged >= 0, diverged * dt, np.inf),
-        contact_delays=np.asarray(contact_delays), dt=dt, hold=hold,
-        stable=stable if check_stability else None, simulated=stable.copy() if check_stability else None,
-        stability_method=methods)
+        contact_delays=np.asarray(contact_delays), dt=dt, hold=hold, save_every=save_every,
+        simulated=stable.copy() if check_stability else None,
+        stability_checked=np.full(n_particles, bool(check_stability)),
+        asymptotically_stable=stable.copy() if check_stability else None,
+        stability_method=methods, divergence_limit=math.inf if limit is None else float(limit),
+        road_input=road if isinstance(road, Road) else None, force_law=law)

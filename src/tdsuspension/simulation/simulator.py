@@ -11,22 +11,18 @@ import numpy as np
 
 from .._validation import check_choice, check_real
 from ..errors import ParameterError
-from ..limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
 from ..model import OUTPUTS, VehicleModel, check_delay, check_gain
 from ..road import Road
 from .generic import LinearLoop, run_loop
+from .guards import DIVERGENCE_FACTOR, check_grid, check_run_memory, divergence_bound
 from .discretisation import _HERMITE_BASES, HOLDS, Discretisation, discretise
 from .inputs import _NO_LAW, _REST, ForceLaw, History, _numeric_derivative, check_step
+from .kernel_unrolled import LoopScalars, RunFlags
 from .kernels import (_N_ROWS, _ROW_C, _ROW_CA, _ROW_CAA, _ROW_D0, _ROW_D1, _ROW_FOLD, _ROW_G0, _ROW_G1, _ROW_K,
                       _ROW_KA, _ROW_V, PARALLEL_PARTICLES, _kernel)
 from .result import SimulationResult
 
-__all__ = ["Simulator", "simulate", "steady_state_response", "DIVERGENCE_FACTOR", "KERNELS"]
-
-#: The safety net's default bound on every state component, relative to the input: a
-#: particle is stopped as diverged when ``|X_i|`` exceeds this factor times the largest
-#: of ``|x_r|``, ``|xdot_r|`` (at the nodes) and the history's states (m, m/s).
-DIVERGENCE_FACTOR = 1.0e6
+__all__ = ["Simulator", "simulate_one_channel", "DIVERGENCE_FACTOR", "KERNELS"]
 
 _N = 6  # state dimension of the paper's model
 
@@ -38,8 +34,8 @@ class _KernelData:
     """The packed matrices of one (model, force law, step, hold): see :func:`_particle_loop`."""
 
     rows: np.ndarray          # (_N_ROWS, 6)
-    scalars: np.ndarray       # c.B, c.E, k.B, k.E, -limit, +limit, divergence limit (set per run), (A^T c).B, (A^T c).E, road gain
-    flags: tuple              # has_k, limited, dissipative, cubic
+    scalars: LoopScalars      # the divergence limit is set per run
+    flags: tuple              # has_k, limited, dissipative, cubic (the first fields of RunFlags)
     out_c: np.ndarray
     out_d: np.ndarray
     out_f: np.ndarray
@@ -68,14 +64,14 @@ class _KernelData:
         rows[_ROW_FOLD] = law.state_gain if folded else 0.0
         rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
         limit = law.force_limit
-        scalars = np.array([ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E, -limit, limit,
-                            math.inf, ca @ ss.B, ca @ ss.E, law.road_gain])
+        scalars = LoopScalars(*(float(v) for v in (ss.sensor @ ss.B, ss.sensor @ ss.E, k @ ss.B, k @ ss.E,
+                                                   -limit, limit, math.inf, ca @ ss.B, ca @ ss.E, law.road_gain)))
         out_rows = [ss.output_index(name) for name in sim.outputs]
         column = [np.ascontiguousarray(m[:, j]) for j in (0, 1)
                   for m in (d.Gamma0, d.Gamma1, d.Gamma0_dot, d.Gamma1_dot)]
         return cls(
             rows=rows, scalars=scalars,
-            flags=(bool(np.any(k != 0)), limit != math.inf, law.dissipative_only, sim.hold == "cubic"),
+            flags=(bool(np.any(k != 0)), bool(limit != math.inf), bool(law.dissipative_only), sim.hold == "cubic"),
             out_c=np.ascontiguousarray(ss.C[out_rows].reshape(len(out_rows), _N)),
             out_d=np.ascontiguousarray(ss.D[out_rows]), out_f=np.ascontiguousarray(ss.F[out_rows]),
             a=np.ascontiguousarray(d.A),
@@ -205,19 +201,9 @@ class Simulator:
             raise ParameterError("history is not allowed: must be a History")
         check_choice("hold", self.hold, HOLDS)
         check_choice("kernel", self.kernel, KERNELS)
-        dt = check_real("dt", self.dt, positive=True)
-        duration = check_real("duration", self.duration, positive=True)
-        if duration < dt:
-            raise ParameterError(f"duration = {duration!r} is not allowed: must be >= dt = {dt!r}")
-        check_step(self.road, dt, duration=duration)
-        steps = math.ceil(duration / dt - 1e-9)
-        if steps > MAX_SIMULATION_STEPS:
-            raise ParameterError(
-                f"duration = {duration!r} s with dt = {dt!r} s is not allowed: {steps:.3g} steps, "
-                f"more than the limit of {MAX_SIMULATION_STEPS:.3g} (shorten the run or lengthen "
-                "the step; see tdsuspension.limits)")
-        object.__setattr__(self, "dt", float(dt))
-        object.__setattr__(self, "duration", float(duration))
+        dt, duration, _ = check_grid((self.road,), self.dt, self.duration)
+        object.__setattr__(self, "dt", dt)
+        object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "save_every", check_real("save_every", self.save_every, integer=True, low=1))
         if self.divergence_limit is not None:
             object.__setattr__(self, "divergence_limit",
@@ -421,7 +407,7 @@ class Simulator:
         return loop_stability(self.model.parameters, g, tau, sensor=fb.sensor, actuator=fb.actuator,
                               state_gain=self.force_law.state_gain)
 
-    def run(self, g=None, tau=None) -> SimulationResult:
+    def run(self, g=None, tau=None, *, names: tuple[str, str] = ("g", "tau")) -> SimulationResult:
         """Simulate every particle ``(g[i], tau[i])`` whose closed loop is not found unstable.
 
         Parameters
@@ -430,6 +416,8 @@ class Simulator:
             Feedback gains (default: the model's), broadcast against `tau`.
         tau : float or array_like, shape (p,), optional
             Delays, s, >= 0 (default: the model's).
+        names : (str, str)
+            How the caller spelled the gains and delays (for the messages).
 
         Returns
         -------
@@ -444,14 +432,15 @@ class Simulator:
             For non-finite gains, negative delays or shapes that do not broadcast.
         """
         fb = self.model.feedback
-        g = np.atleast_1d(check_gain("g", np.atleast_1d(fb.g if g is None else g))).astype(float)
-        tau = np.atleast_1d(check_delay("tau", np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
+        g_name, tau_name = names
+        g = np.atleast_1d(check_gain(g_name, np.atleast_1d(fb.g if g is None else g))).astype(float)
+        tau = np.atleast_1d(check_delay(tau_name, np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
         if g.ndim != 1 or tau.ndim != 1:
-            raise ParameterError("g and tau are not allowed as multi-dimensional arrays: must be 1-D")
+            raise ParameterError(f"{g_name} and {tau_name} are not allowed as multi-dimensional arrays: must be 1-D")
         if g.size != tau.size:
             if g.size != 1 and tau.size != 1:
                 raise ParameterError(
-                    f"g has {g.size} and tau {tau.size} values, which is not allowed: "
+                    f"{g_name} has {g.size} and {tau_name} {tau.size} values, which is not allowed: "
                     "they must have the same length (or one of them length 1)"
                 )
             g, tau = np.broadcast_arrays(g, tau)
@@ -487,10 +476,8 @@ class Simulator:
             x0 = self.history.initial_state()
             scale = max(scale, float(np.max(np.abs(x_hist))), float(np.max(np.abs(xd_hist))),
                         float(np.max(np.abs(x0))))
-        limit = (self.divergence_limit if self.divergence_limit is not None
-                 else DIVERGENCE_FACTOR * max(scale, _SMALLEST_SCALE))
-        scalars = data.scalars.copy()
-        scalars[6] = limit
+        limit = divergence_bound(self.divergence_limit, scale)
+        scalars = data.scalars._replace(limit=float(limit))
         ring = np.zeros((3, 1 << int(offset + 1).bit_length()))   # length 2^k >= offset + 2
 
         n_save = self.n_steps // self.save_every + 1
@@ -501,8 +488,7 @@ class Simulator:
         n_out = data.out_c.shape[0]
         out = np.zeros((n_run, n_out, n_save))
         scratch = np.empty((_N, n_save if n_out else 0))
-        int_flags = np.array([*data.flags, offset, self.save_every, self.keep_states, n_out > 0],
-                             dtype=np.int64)
+        flags = RunFlags(*data.flags, int(offset), int(self.save_every), bool(self.keep_states), n_out > 0)
         r, rate = self._road_nodes
         generic = self._generic_particles(g_run, lags) if n_run else np.zeros(0, dtype=bool)
         paper = ~generic
@@ -511,7 +497,7 @@ class Simulator:
             sub = (lambda a: a) if paper.all() else (lambda a: np.ascontiguousarray(a[pick]))  # noqa: E731
             st, fo, dv, ou = (sub(states), sub(forces), sub(diverged), sub(out))
             kernel = _kernel("parallel_batch" if pick.size >= PARALLEL_PARTICLES else "batch")
-            kernel(data.rows, scalars, int_flags, self._road_term, r, r if rate is None else rate,
+            kernel(data.rows, scalars, flags, self._road_term, r, r if rate is None else rate,
                    sub(g_run), sub(lags), sub(weights), sub(rates), sub(jumps), y_hist, ring, x0, st, scratch,
                    fo, dv, data.out_c, data.out_d, data.out_f, ou)
             states[pick], forces[pick], diverged[pick], out[pick] = st, fo, dv, ou
@@ -553,82 +539,32 @@ class Simulator:
         # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
         # stay exactly zero)
         outputs = {name: out[:, k, :] for k, name in enumerate(self.outputs)}
+        plant = self.model.plant
         return SimulationResult(
-            time=time, g=g, tau=tau, states=states if self.keep_states else None,
-            actuator_force=forces, road=road, outputs=outputs, diverged=is_div,
+            time=time, gains=g[:, None], delays=tau[:, None], channels=plant.channel_names,
+            states=states if self.keep_states else None, state_names=plant.state_names,
+            actuator_force=forces, road=road, outputs=outputs,
             diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
             force_law=self.force_law, hold=self.hold, simulated=run,
             stability_checked=np.zeros(n_particles, dtype=bool) if check is None else check.checked,
             asymptotically_stable=np.zeros(n_particles, dtype=bool) if check is None else check.stable,
             unstable_roots=np.full(n_particles, -1, dtype=np.int64) if check is None else check.unstable_roots,
-            divergence_limit=float(limit),
+            divergence_limit=float(limit), contact_delays=np.zeros(1),
         )
 
 
-#: Floor of the input scale of the safety net (a zero road from rest stays exactly zero).
-_SMALLEST_SCALE = 1e-12
 
 
 
 
-def check_run_memory(*, particles: int, n_save: int, values_per_sample: int, n_nodes: int,
-                     values_per_node: int, signals: int, tau_max: float, duration: float, dt: float) -> int:
-    """Refuse a simulation whose arrays would exceed :data:`~tdsuspension.limits.MAX_SIMULATION_BYTES`.
-
-    The one memory guard of both simulators (:class:`Simulator` and
-    :func:`~tdsuspension.simulation.simulate_plant`).
-
-    Parameters
-    ----------
-    particles : int
-        Particles of the batch.
-    n_save : int
-        Saved samples per particle.
-    values_per_sample : int
-        Values saved per particle and sample (states, outputs, the force).
-    n_nodes : int
-        Time nodes of the run (steps + 1).
-    values_per_node : int
-        Values shared by the particles per node (road samples and their rates).
-    signals : int
-        Delayed signals whose history each particle keeps (the channels).
-    tau_max : float
-        Longest delay, s.
-    duration, dt : float
-        Simulated time and step, s (for the message).
-
-    Returns
-    -------
-    int
-        The estimate, bytes.
-
-    Raises
-    ------
-    ParameterError
-        Naming the particles and samples (or the delay) and the estimate in GiB.
-    """
-    per_particle = n_save * values_per_sample
-    shared = n_nodes * values_per_node + 6 * n_save           # road samples and steps, the outputs' scratch
-    ring = 3 * 2 * max(signals, 1) * (int(tau_max / dt) + 2)  # the delayed signals' history (a power of 2)
-    total = 8 * (particles * per_particle + shared + ring)
-    if total > MAX_SIMULATION_BYTES:
-        what = (f"tau = {tau_max!r} s with dt = {dt!r} s" if ring > particles * per_particle
-                else f"{particles} particle(s) x {n_save} samples (duration = {duration!r} s, dt = {dt!r} s)")
-        raise ParameterError(
-            f"{what} is not allowed: the run would need {total / 2**30:.3g} GiB, more than the "
-            f"limit of {MAX_SIMULATION_BYTES / 2**30:g} GiB (fewer particles or samples: "
-            "save_every, keep_states=False, a longer step; see tdsuspension.limits)")
-    return total
-
-
-def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
-             tau=None, history: History | None = None, force_law: ForceLaw | None = None,
-             save_every: int = 1, divergence_limit: float | None = None,
-             outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
-             keep_states: bool = True, check_stability: bool = True,
-             kernel: str = "auto") -> SimulationResult:
-    """Simulate the delayed loop for one or many ``(g, tau)`` pairs.
+def simulate_one_channel(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
+                         tau=None, history: History | None = None, force_law: ForceLaw | None = None,
+                         save_every: int = 1, divergence_limit: float | None = None,
+                         outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
+                         keep_states: bool = True, check_stability: bool = True,
+                         kernel: str = "auto", names: tuple[str, str] = ("g", "tau")) -> SimulationResult:
+    """The one-channel engine of :func:`~tdsuspension.simulation.simulate`: one or many ``(g, tau)`` pairs.
 
     Parameters
     ----------
@@ -668,21 +604,6 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
     Returns
     -------
     SimulationResult
-
-    Examples
-    --------
-    >>> from tdsuspension import VehicleModel
-    >>> from tdsuspension.road import HarmonicRoad
-    >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
-    >>> res.states.shape, res.stable.tolist()
-    ((2, 2001, 6), [True, True])
-    >>> late = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=1.5e5, tau=0.046)
-    >>> late.stable.tolist(), late.simulated.tolist(), late.unstable_roots.tolist()
-    ([False], [False], [2])
-    >>> fast = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, dt=0.01, hold="cubic",
-    ...                 g=3000.0, tau=0.5)
-    >>> bool(abs(fast.states[0, -1] - res.states[1, ::10][-1]).max() < 1e-5)
-    True
     """
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
                     history=history,
@@ -690,40 +611,4 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
                     save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
                     hold=hold, keep_states=keep_states, check_stability=check_stability,
                     kernel=kernel)
-    return sim.run(g, tau)
-
-
-def steady_state_response(model: VehicleModel, road: Road, t, *,
-                          outputs: Sequence[str] = OUTPUTS) -> dict[str, np.ndarray]:
-    """Exact steady-state outputs for a road that is a sum of sinusoids.
-
-    ``y(t) = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with ``H`` the transfer
-    function of :func:`tdsuspension.frequency.transfer_function` (delay factor
-    ``e^{-i w tau}``). Meaningful only for a stable closed loop.
-
-    Parameters
-    ----------
-    model : VehicleModel
-    road : Road
-        A road with ``has_spectrum`` (harmonic, multisine, random).
-    t : array_like, shape (n,)
-        Times, s.
-    outputs : sequence of str
-
-    Returns
-    -------
-    dict of str -> ndarray, shape (n,)
-    """
-    from ..frequency import transfer_function
-
-    lines = road.sinusoids()
-    t = np.asarray(t, dtype=float)
-    h = transfer_function(model, lines.omega, outputs=outputs)
-    arg = np.multiply.outer(t, lines.omega) + lines.phase
-    result = {}
-    for name in outputs:
-        hz = h[name] * lines.amplitude
-        # a |H| sin(wt + phi + arg H) = Im(a H e^{i(wt+phi)})
-        result[name] = np.sin(arg) @ hz.real + np.cos(arg) @ hz.imag
-    return result
-
+    return sim.run(g, tau, names=names)

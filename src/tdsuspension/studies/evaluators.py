@@ -16,7 +16,7 @@ batch.
   member's loops), or with ``spectrum = "lines"`` from the realisation's sinusoids
   (:func:`tdsuspension.frequency.line_statistics`, as ``evaluate --spectrum lines``).
 - ``time``: the plant simulator on any model (:func:`simulate_batch`, the one adapter to
-  :func:`tdsuspension.simulation.simulate_plant`).
+  :func:`tdsuspension.simulation.simulate`).
 """
 
 from __future__ import annotations
@@ -378,7 +378,7 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     The paper's model (:func:`paper_structure`) runs on its own kernel
     (:func:`tdsuspension.simulation.simulate`: faster on that model, and with the implicit
     step for a delay shorter than `dt`); every other model on
-    :func:`tdsuspension.simulation.simulate_plant`.
+    :func:`tdsuspension.simulation.simulate`.
 
     Parameters
     ----------
@@ -411,14 +411,14 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
         parameters, sensor, actuator = paper
         model = VehicleModel(parameters=parameters, feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
         # the study screened every loop before (unstable cases are never simulated)
-        result = simulate(model, road, duration=duration, dt=dt, g=gains[:, 0], tau=delays[:, 0], outputs=names,
-                          keep_states=False, check_stability=False)
+        result = simulate(model, road, duration=duration, dt=dt, gains=gains[:, 0], delays=delays[:, 0],
+                          outputs=names, keep_states=False, check_stability=False)
         done = np.asarray(result.simulated & ~result.diverged)
     else:
-        from ..simulation import simulate_plant
+        from ..simulation import simulate
 
-        result = simulate_plant(plant, road, duration=duration, dt=dt, gains=gains, delays=delays, speed=speed,
-                                outputs=names, keep_states=False, check_stability=False)
+        result = simulate(plant, road, duration=duration, dt=dt, gains=gains, delays=delays, speed=speed,
+                          outputs=names, keep_states=False, check_stability=False)
         done = result.bounded
     window = result.time >= settle
     for n in names:
