@@ -9,7 +9,7 @@ Then the same on one thread for laws whose force depends on the new state (a lim
 around a state feedback, a dissipative-only device; a quarter of the delays shorter than
 the step): the generic kernel's coupled force step beside the paper kernel's. Then
 the half car (one and two channels) and the full car (four channels) through
-:func:`simulate_plant`; and a flop-count bound: flops per particle-step from n, K and the
+:func:`simulate`; and a flop-count bound: flops per particle-step from n, K and the
 hold, against the measured rate of a simple fused multiply-add loop on this machine.
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_generic.py``.
@@ -25,7 +25,7 @@ import numpy as np
 from tdsuspension import VehicleModel
 from tdsuspension.models import full_car, half_car
 from tdsuspension.road import RandomRoad
-from tdsuspension.simulation import ForceLaw, Simulator, simulate_plant
+from tdsuspension.simulation import ForceLaw, Simulator, simulate
 
 #: laws whose force depends on the new state: the generic kernel's coupled force step
 #: (per lane) beside the paper kernel's implicit step (skyhook-like feedback, f = c v_body)
@@ -133,14 +133,14 @@ def main():
         gains = np.array([[c.gain for c in plant.channels]] * 40) * rng.uniform(0.5, 1.5, (40, k))
         delays = np.array([[max(c.delay, 0.01) for c in plant.channels]] * 40) * rng.uniform(0.5, 1.5, (40, k))
         for hold in ("linear", "cubic"):
-            run = lambda: simulate_plant(plant, iso, duration=10.0, dt=1e-3, gains=gains, delays=delays,  # noqa: E731
-                                         hold=hold, keep_states=False, check_stability=False)
+            run = lambda: simulate(plant, iso, duration=10.0, dt=1e-3, gains=gains, delays=delays,  # noqa: E731
+                                   hold=hold, keep_states=False, check_stability=False)
             run()
             t = best_of(run, 3)
             n = 2 * plant.n_dof
             bound = peak / flops_per_step(n, k, len(plant.outputs), hold == "cubic")
             print(f"  {label} (n = {n}), {hold:6s} hold: {40 * 10000 / t:.3g} particle-steps/s "
-                  f"(whole simulate_plant call; flop bound, 1 thread: {bound:.3g})")
+                  f"(whole simulate call; flop bound, 1 thread: {bound:.3g})")
 
 
 if __name__ == "__main__":

@@ -16,10 +16,10 @@ delays 0.1, 0.0457, 0.0833, 0.151 s) on the same road for both tracks.
   samples).
 * Each method at several settings (tdsuspension: the step of each hold; jitcdde: its
   tolerance); at a TARGET error each one's cheapest setting that reaches it is taken and
-  the time ratio printed. Our time is a whole ``simulate_plant`` call (road sampling,
+  the time ratio printed. Our time is a whole ``simulate`` call (road sampling,
   hold matrices, run, result; no stability screen: jitcdde does not screen either);
   jitcdde's is the integration (its C compilation is printed apart).
-* Batch: 40 particles (gains within +-50 %, the case's delays) in one ``simulate_plant``
+* Batch: 40 particles (gains within +-50 %, the case's delays) in one ``simulate``
   call against 40 jitcdde runs of the same module (the gains are its control parameters;
   its delays must be numbers for it to step on the start discontinuities), each at its
   setting for the looser target.
@@ -42,7 +42,7 @@ import numpy as np
 
 from tdsuspension.models import full_car, half_car
 from tdsuspension.road import RandomRoad
-from tdsuspension.simulation import simulate_plant
+from tdsuspension.simulation import simulate
 
 DURATION = 10.0
 SPEED = 15.0
@@ -82,8 +82,8 @@ def plant_of(make, settings):
 
 def ours(plant, dt, hold, gains=None, delays=None):
     every = int(round(0.01 / dt))
-    res = simulate_plant(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold, gains=gains,
-                         delays=delays, outputs=[], save_every=every, check_stability=False)
+    res = simulate(plant, ROAD, duration=DURATION, dt=dt, speed=SPEED, hold=hold, gains=gains,
+                   delays=delays, outputs=[], save_every=every, check_stability=False)
     return res.states
 
 
@@ -243,7 +243,7 @@ def main():
         runs = [jit.run(gains[i], j[1]) for i in range(PARTICLES)]
         t_40 = time.perf_counter() - t0
         worst = max(error(batch[i], runs[i]) for i in range(PARTICLES))
-        print(f"  BATCH of {PARTICLES}: one simulate_plant call (cubic hold, dt {o[1]:.1e} s) {t_b * 1e3:.1f} ms, "
+        print(f"  BATCH of {PARTICLES}: one simulate call (cubic hold, dt {o[1]:.1e} s) {t_b * 1e3:.1f} ms, "
               f"{PARTICLES} jitcdde runs (tol {j[1]:.0e}) {t_40:.2f} s: RATIO {t_40 / t_b:.0f}x "
               f"(largest difference between the two, relative RMS: {worst:.1e})")
 

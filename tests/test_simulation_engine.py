@@ -112,3 +112,25 @@ def test_a_run_too_large_is_refused_before_it_allocates(make):
         tracemalloc.stop()
     assert "GiB" in str(info.value) and "save_every" in str(info.value)
     assert peak < 64 * 2**20
+
+
+def test_the_plant_figure_is_the_one_time_history_figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tdsuspension.plotting import plot_plant_time_histories, plot_time_histories
+
+    res = simulate(half_car(), ROAD, duration=0.3, dt=2e-3, speed=SPEED)
+    shown = ["body_acceleration", "front_force"]
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.plotting.plot_time_histories"):
+        old, old_axes = plot_plant_time_histories([("passive", res)], outputs=shown)
+    new, axes = plot_time_histories([("passive", res)], quantities=shown, titles={}, panel_height=1.9)
+    assert [a.get_title(loc="left") for a in old_axes] == [a.get_title(loc="left") for a in axes] \
+        == ["body acceleration", "front force"]
+    np.testing.assert_array_equal(axes[0].lines[0].get_ydata(), res.outputs["body_acceleration"][0])
+    paper, paper_axes = plot_time_histories([("passive", simulate(VehicleModel(), HarmonicRoad(), duration=0.3))])
+    assert paper_axes[0].get_title(loc="left") == "(a) passenger vertical acceleration"
+    for fig in (old, new, paper):
+        plt.close(fig)

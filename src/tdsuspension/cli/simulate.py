@@ -394,11 +394,12 @@ def _plant_run(args) -> int:
         out["csv"] = args.csv
         text.append(f"time histories written to {args.csv}")
     if args.plot:
-        from ..plotting import plot_plant_time_histories
+        from ..plotting import plot_time_histories
 
         shown = tuple(plant.objective.to_dict()) + tuple(o.name for o in plant.outputs
                                                          if o.quantity == "actuator_force")
-        plot_plant_time_histories(curves, outputs=shown, units=output_units(plant), path=args.plot, title=title)
+        plot_time_histories(curves, quantities=shown, units=output_units(plant), titles={}, path=args.plot,
+                            title=title, panel_height=1.9)
         out["plot"] = args.plot
         text.append(f"figure written to {args.plot}")
     emit(args, out, "\n".join(text))

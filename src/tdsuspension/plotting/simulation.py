@@ -8,7 +8,7 @@ import numpy as np
 
 from ._base import COLORS, new_figure, save_figure, styled
 
-__all__ = ["plot_time_histories", "plot_plant_time_histories"]
+__all__ = ["plot_time_histories"]
 
 _PANELS = {
     "passenger_acceleration": ("(a) passenger vertical acceleration", "m/s$^2$"),
@@ -21,18 +21,20 @@ _PANELS = {
 @styled
 def plot_time_histories(curves: Sequence[tuple], *, path=None,
                         quantities: Sequence[str] = tuple(_PANELS), t_range=None, title: str = "",
-                        styles: Sequence[tuple] | None = None, legend_columns: int = 3):
-    """The paper's Figure 6: time histories of the four ride quantities, one panel each.
+                        styles: Sequence[tuple] | None = None, legend_columns: int = 3,
+                        units: Mapping[str, str] | None = None, titles: Mapping[str, str] | None = None,
+                        panel_height: float = 2.4):
+    """Time histories of named outputs, one panel each (the paper's Figure 6 by default).
 
     Parameters
     ----------
     curves : sequence of (label, SimulationResult) or (label, SimulationResult, particle)
         One line per entry (e.g. passive and delayed feedback); `particle` selects a
-        member of a batch (default 0).
+        member of a batch (default 0). A run stopped by the safety net is drawn up to it.
     path : str or Path, optional
         Where to save the figure.
     quantities : sequence of str
-        Outputs to plot (default the paper's four, laid out 2 x 2).
+        Outputs to plot (default the paper's four ride quantities, laid out 2 x 2).
     t_range : (float, float), optional
         Time axis limits, s (the data are cropped to them).
     title : str
@@ -42,25 +44,37 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
         overlapping curves stay distinguishable in print.
     legend_columns : int
         Columns of the legend below the panels.
+    units : mapping of str to str, optional
+        Unit of each output for its axis label (default the paper's units of its four).
+    titles : mapping of str to str, optional
+        Panel titles; default the paper's for its four quantities. Given (even empty), an
+        output without a title is titled by its name.
+    panel_height : float
+        Height of one row of panels, inches.
 
     Returns
     -------
     (Figure, ndarray of Axes)
     """
     styles = list(styles) if styles else [("-", 1.0)]
+    units = dict(units or {})
+    paper = titles is None
+    titles = dict(titles or {})
     n = len(quantities)
     cols = 2 if n > 1 else 1
     rows = (n + cols - 1) // cols
-    fig = new_figure(7.4, 2.4 * rows + (0.9 if title else 0.5))
+    fig = new_figure(7.4, panel_height * rows + (0.9 if title else 0.5))
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
     for ax, name in zip(axes, quantities):
-        panel, unit = _PANELS.get(name, (name.replace("_", " "), ""))
+        plain = (titles.get(name, name.replace("_", " ")), "")
+        panel, unit = _PANELS.get(name, plain) if paper else plain
+        unit = units[name].replace("^2", "$^2$") if name in units else unit
         for k, entry in enumerate(curves):
             label, result = entry[0], entry[1]
             particle = entry[2] if len(entry) > 2 else 0
             valid = int(result.valid_samples[particle])
             t = result.time[:valid]
-            y = result.outputs[name][particle, :valid]
+            y = np.asarray(result.outputs[name][particle])[:valid]
             if t_range is not None:
                 keep = (t >= t_range[0]) & (t <= t_range[1])
                 t, y = t[keep], y[keep]
@@ -73,47 +87,14 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
     return _finish_panels(fig, axes, n, cols, title=title, legend_columns=legend_columns, path=path)
 
 
-@styled
 def plot_plant_time_histories(curves: Sequence[tuple], *, outputs: Sequence[str], path=None,
                               units: Mapping[str, str] | None = None, title: str = "", legend_columns: int = 3):
-    """Time histories of a plant's named outputs, one panel each (two columns).
+    """Deprecated: :func:`plot_time_histories` with ``quantities=outputs``."""
+    from .._deprecation import moved
 
-    Parameters
-    ----------
-    curves : sequence of (label, PlantSimulationResult) or (label, result, particle)
-        One line per entry (e.g. passive and the controller); a diverged run is drawn up
-        to its divergence.
-    outputs : sequence of str
-        Output names of the plant (each present in every result).
-    path : str or Path, optional
-        Where to save the figure.
-    units : mapping of str to str, optional
-        Unit of each output for its axis label.
-    title : str
-        Figure title.
-    legend_columns : int
-        Columns of the legend below the panels.
-
-    Returns
-    -------
-    (Figure, ndarray of Axes)
-    """
-    units = dict(units or {})
-    n = len(outputs)
-    cols = 2 if n > 1 else 1
-    rows = (n + cols - 1) // cols
-    fig = new_figure(7.4, 1.9 * rows + (0.9 if title else 0.5))
-    axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
-    for ax, name in zip(axes, outputs):
-        for k, entry in enumerate(curves):
-            label, result = entry[0], entry[1]
-            particle = entry[2] if len(entry) > 2 else 0
-            keep = result.time <= result.diverged_at[particle]
-            ax.plot(result.time[keep], np.asarray(result.outputs[name][particle])[keep], color=COLORS[k % len(COLORS)],
-                    lw=1.0, label=label)
-        ax.set_title(name.replace("_", " "), fontsize=9, loc="left")
-        ax.set_ylabel(units.get(name, "").replace("^2", "$^2$"))
-    return _finish_panels(fig, axes, n, cols, title=title, legend_columns=legend_columns, path=path)
+    moved("tdsuspension.plotting.plot_plant_time_histories", "tdsuspension.plotting.plot_time_histories")
+    return plot_time_histories(curves, quantities=outputs, path=path, units=units, titles={}, title=title,
+                               legend_columns=legend_columns, panel_height=1.9)
 
 
 def _finish_panels(fig, axes, n: int, cols: int, *, title: str, legend_columns: int, path):
