@@ -2,10 +2,12 @@
 
 :func:`simulate` is the one entry point (any :class:`~tdsuspension.plant.Plant`, or an
 adapter carrying one); it runs the engine of :data:`ENGINES` that serves the loop's
-structure. :mod:`.inputs` (force law, history, step check), :mod:`.discretisation` (hold
-matrices, interpolation weights), :mod:`.kernels` (the compiled loops), :mod:`.result` (the
-one result), :mod:`.simulator` (the prepared one-channel engine), :mod:`.plant` (the
-generic engine). The method is described in ``docs/simulation.md``.
+structure. :mod:`.inputs` (force law, history, step check), :mod:`.guards` (grid, memory and
+divergence checks of every engine), :mod:`.discretisation` (hold matrices, interpolation
+weights), :mod:`.kernels` (the registry of compiled loops: :mod:`.kernel_unrolled`,
+:mod:`.kernel_lanes`, :mod:`.kernel_generic`), :mod:`.result` (the one result),
+:mod:`.simulator` (the prepared one-channel engine), :mod:`.plant` (the generic engine),
+:mod:`.steady` (the exact steady state on a road of sinusoids). The method is described in ``docs/simulation.md``.
 """
 
 from .._deprecation import module_getattr

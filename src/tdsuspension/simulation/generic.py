@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .discretisation import _HERMITE_BASES, discretise
+from .kernel_generic import LoopArrays, Particles, RoadParts, RunSetting
 from .kernels import PARALLEL_PARTICLES, _kernel
 
 __all__ = ["LinearLoop", "GenericRun", "run_loop"]
@@ -266,12 +267,14 @@ def run_loop(loop: LinearLoop, *, gains, delays, road_term, signal_road, out_roa
     if p:
         parallel = p >= PARALLEL_PARTICLES
         kernel = _kernel("parallel_generic" if parallel else "generic")
-        kernel(np.ascontiguousarray(loop.discretisation.Phi), g0, g1, d0, d1, np.ascontiguousarray(road_term),
-               sens, sens_a, sens_aa, cb, cab, np.ascontiguousarray(y_road), np.ascontiguousarray(yd_road),
-               np.ascontiguousarray(ydd_road), loop.out_c, np.ascontiguousarray(loop.out_d),
-               np.ascontiguousarray(out_road), gains, lags, w, v, jumps, -limits, limits,
-               np.ascontiguousarray(history, dtype=float), x_init, float(limit), loop.hold == "cubic",
-               int(save_every), ring_length, states, outputs, diverged, coupling)
+        arrays = LoopArrays(np.ascontiguousarray(loop.discretisation.Phi), g0, g1, d0, d1, sens, sens_a, sens_aa,
+                            cb, cab, loop.out_c, np.ascontiguousarray(loop.out_d))
+        road = RoadParts(np.ascontiguousarray(road_term), np.ascontiguousarray(y_road),
+                         np.ascontiguousarray(yd_road), np.ascontiguousarray(ydd_road),
+                         np.ascontiguousarray(out_road))
+        setting = RunSetting(-limits, limits, np.ascontiguousarray(history, dtype=float), x_init, float(limit),
+                             loop.hold == "cubic", int(save_every), int(ring_length))
+        kernel(arrays, road, Particles(gains, lags, w, v, jumps), setting, states, outputs, diverged, coupling)
     for i in np.flatnonzero(diverged >= 0):     # samples from the divergence on are zero
         first = -(-int(diverged[i]) // save_every)
         outputs[i, :, first:] = 0.0

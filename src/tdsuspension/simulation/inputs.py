@@ -264,7 +264,7 @@ class PlantHistory:
     """A plant's state ``X(t)`` for ``t <= 0``, by the plant's state names.
 
     Build it with :meth:`rest` (the default), :meth:`constant`, :meth:`from_function` or
-    :meth:`equilibrium`; :func:`~tdsuspension.simulation.simulate_plant` checks the names
+    :meth:`equilibrium`; :func:`~tdsuspension.simulation.simulate` checks the names
     against the plant's ``state_names`` (velocities m/s or rad/s, displacements m or rad).
 
     Parameters

@@ -3,22 +3,82 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .kernel_lanes import (GENERIC_BLOCK, LANES, SMALL_LANES, _coupled_forces, _coupling_work,  # noqa: F401
                            _lane_intrinsics, _lanes_copy, _lanes_dot, _lanes_dot_onto, _lanes_fill, _lanes_gather,
                            _lanes_hermite, _lanes_outside, _lanes_spread)
 
+class LoopArrays(NamedTuple):
+    """The loop's matrices (n states, K channels, O outputs): ``phi`` (n, n); ``g0, g1, d0,
+    d1`` (n, K): the channels' force columns of Gamma0, Gamma1, Gamma0_dot, Gamma1_dot;
+    ``sens, sens_a, sens_aa`` (K, n): ``c_j``, ``A^T c_j``, ``(A^T)^2 c_j``; ``cb, cab`` (K, K):
+    ``c_j . b_l``, ``(A^T c_j) . b_l``; ``out_c`` (O, n), ``out_d`` (O, K)."""
+
+    phi: np.ndarray
+    g0: np.ndarray
+    g1: np.ndarray
+    d0: np.ndarray
+    d1: np.ndarray
+    sens: np.ndarray
+    sens_a: np.ndarray
+    sens_aa: np.ndarray
+    cb: np.ndarray
+    cab: np.ndarray
+    out_c: np.ndarray
+    out_d: np.ndarray
+
+
+class RoadParts(NamedTuple):
+    """The road's part of the run (N steps): ``road_term`` (N, n) of every step; ``y_road,
+    yd_road, ydd_road`` (N + 1, K) of ``y_j`` and its rates at the nodes; ``out_road``
+    (N + 1, O) of the outputs."""
+
+    road_term: np.ndarray
+    y_road: np.ndarray
+    yd_road: np.ndarray
+    ydd_road: np.ndarray
+    out_road: np.ndarray
+
+
+class Particles(NamedTuple):
+    """The particles (P): ``gains``, ``lags`` (K, P); ``w, v`` (K, 6, P): interpolation
+    weights; ``jumps`` (K, 3, n, P)."""
+
+    gains: np.ndarray
+    lags: np.ndarray
+    w: np.ndarray
+    v: np.ndarray
+    jumps: np.ndarray
+
+
+class RunSetting(NamedTuple):
+    """The rest of a run: force limits ``f_lo, f_hi`` (K,), N; ``y_hist`` (K, 3, offset + 1);
+    ``x_init`` (n,); the safety net's ``limit``; the hold; ``save_every``; the ring length."""
+
+    f_lo: np.ndarray
+    f_hi: np.ndarray
+    y_hist: np.ndarray
+    x_init: np.ndarray
+    limit: float
+    cubic: bool
+    save_every: int
+    ring_length: int
+
+
 #: ``range`` when interpreted; :func:`~.kernels._kernel` sets it to ``numba.prange``.
 _prange = range
 
 
-def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                   y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps,
-                   f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length,
-                   states, outputs, diverged, coupling):
+def _generic_chunk(p0, p1, loop, road, particles, setting, states, outputs, diverged, coupling):
     """Particles ``p0 .. p1 - 1`` (at most :data:`LANES`) over the whole run; see
     :func:`_generic_batch`."""
+    phi, g0, g1, d0, d1, sens, sens_a, sens_aa, cb, cab, out_c, out_d = loop
+    road_term, y_road, yd_road, ydd_road, out_road = road
+    gains, lags, w, v, jumps = particles
+    f_lo, f_hi, y_hist, x_init, limit, cubic, save_every, ring_length = setting
     n = phi.shape[0]
     n_ch = g0.shape[1]
     n_out = out_c.shape[0]
@@ -214,44 +274,30 @@ def _generic_chunk(p0, p1, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa
         diverged[p0 + p] = div[p]
 
 
-def _generic_batch(phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road,
-                   ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
-                   save_every, ring_length, states, outputs, diverged, coupling):
+def _generic_batch(loop, road, particles, setting, states, outputs, diverged, coupling):
     """Every particle, :data:`LANES` at a time (a chunk's particles run side by side), and
     the last :data:`SMALL_LANES` or fewer in one chunk of the small build.
 
-    Shapes (n states, K channels, P particles, N steps, O outputs): ``phi`` (n, n);
-    ``g0, g1, d0, d1`` (n, K): the channels' force columns of Gamma0, Gamma1, Gamma0_dot,
-    Gamma1_dot; ``road_term`` (N, n); ``sens, sens_a, sens_aa`` (K, n): ``c_j``,
-    ``A^T c_j``, ``(A^T)^2 c_j``; ``cb, cab`` (K, K): ``c_j . b_l``, ``(A^T c_j) . b_l``;
-    ``y_road, yd_road, ydd_road`` (N + 1, K): the road's part of ``y_j`` and its rates at the
-    nodes; ``out_c`` (O, n), ``out_d`` (O, K), ``out_road`` (N + 1, O); ``gains``, ``lags``
-    (K, P); ``w, v`` (K, 6, P): interpolation weights; ``jumps`` (K, 3, n, P); ``f_lo, f_hi``
-    (K,); ``y_hist`` (K, 3, offset + 1); ``states`` (P, n_save, n) or (P, 0, n); ``outputs``
-    (P, O, n_save); ``diverged`` (P,): the node where a particle left ``limit``, or -1;
+    The typed records :class:`LoopArrays` (`loop`), :class:`RoadParts` (`road`),
+    :class:`Particles` (`particles`) and :class:`RunSetting` (`setting`) give the run's data
+    (n states, K channels, P particles, N steps, O outputs); ``states`` (P, n_save, n) or
+    (P, 0, n); ``outputs`` (P, O, n_save); ``diverged`` (P,): the node where a particle left
+    ``limit``, or -1;
     ``coupling``: ``(active, inst (K,), dissipative (K,), rows (K, 6, n), dep (2, 6, K, K, 2),
     inst_road (N + 1, 2, K))`` of :func:`_coupled_forces` (``active`` False: every force is
     explicit and the tuple is not read further).
     """
-    start, stop = 0, gains.shape[1]
+    start, stop = 0, particles.gains.shape[1]
     while stop - start > SMALL_LANES:
         end = min(start + LANES, stop)
-        _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-            y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-            diverged, coupling)
+        _generic_chunk_(start, end, loop, road, particles, setting, states, outputs, diverged, coupling)
         start = end
     if start < stop:
-        _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-            y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-            f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-            diverged, coupling)
+        _generic_chunk_small_(start, stop, loop, road, particles, setting, states, outputs, diverged, coupling)
     return 0
 
 
-def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab, y_road, yd_road, ydd_road, out_c,
-                   out_d, out_road, gains, lags, w, v, jumps, f_lo, f_hi, y_hist, x_init, limit, cubic,
-                   save_every, ring_length, states, outputs, diverged, coupling):
+def _parallel_generic_batch(threads, loop, road, particles, setting, states, outputs, diverged, coupling):
     """:func:`_generic_batch` with the particles shared among numba's threads.
 
     One share per thread, in units of :data:`SMALL_LANES` particles as equal as they go (40
@@ -262,7 +308,7 @@ def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_
     :func:`_generic_batch`, not shared through a compiled helper: numba optimises a linked
     callee again inside each caller, and the helper doubled the cold compile time.
     """
-    p_total = gains.shape[1]
+    p_total = particles.gains.shape[1]
     units = (p_total + SMALL_LANES - 1) // SMALL_LANES
     shares = max(1, min(threads, units))
     for t in _prange(shares):
@@ -270,16 +316,10 @@ def _parallel_generic_batch(threads, phi, g0, g1, d0, d1, road_term, sens, sens_
         stop = min((t + 1) * units // shares * SMALL_LANES, p_total)
         while stop - start > SMALL_LANES:
             end = min(start + LANES, stop)
-            _generic_chunk_(start, end, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                diverged, coupling)
+            _generic_chunk_(start, end, loop, road, particles, setting, states, outputs, diverged, coupling)
             start = end
         if start < stop:
-            _generic_chunk_small_(start, stop, phi, g0, g1, d0, d1, road_term, sens, sens_a, sens_aa, cb, cab,
-                y_road, yd_road, ydd_road, out_c, out_d, out_road, gains, lags, w, v, jumps, f_lo,
-                f_hi, y_hist, x_init, limit, cubic, save_every, ring_length, states, outputs,
-                diverged, coupling)
+            _generic_chunk_small_(start, stop, loop, road, particles, setting, states, outputs, diverged, coupling)
     return 0
 
 

@@ -233,7 +233,8 @@ def simulate_generic(plant, road, *, duration: float, dt: float = 1e-3, gains=No
                      history: PlantHistory | None = None, save_every: int = 1,
                      keep_states: bool = True, divergence_limit: float | None = None,
                      check_stability: bool = True) -> SimulationResult:
-    """Simulate a plant's delayed loop for a batch of channel settings.
+    """The generic engine of :func:`~tdsuspension.simulation.simulate`: a plant's delayed loop for a
+    batch of channel settings.
 
     Parameters
     ----------
@@ -277,7 +278,7 @@ def simulate_generic(plant, road, *, duration: float, dt: float = 1e-3, gains=No
 
     Returns
     -------
-    PlantSimulationResult
+    SimulationResult
 
     Raises
     ------

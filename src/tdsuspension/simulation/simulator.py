@@ -1,4 +1,5 @@
-"""The simulator of the paper's model: :class:`Simulator` and :func:`simulate`."""
+"""The one-channel engine: the prepared, batched :class:`Simulator` of a loop of one channel on
+six states and one contact (the paper's adapter), with the hand-unrolled kernel as its fast path."""
 
 from __future__ import annotations
 
@@ -150,7 +151,7 @@ class Simulator:
         skips the check (a caller that has screened the swarm with the same test).
     kernel : {"auto", "generic", "paper"}
         The compiled loop (:data:`KERNELS`): ``"generic"`` runs the kernel of
-        :func:`simulate_plant` (particles in SIMD lanes) on every run: any delay, a limiter
+        the generic engine (particles in SIMD lanes) on every run: any delay, a limiter
         with a state feedback or road feed-forward, a dissipative-only device; ``"paper"``
         the paper's hand-unrolled 6-state kernel; ``"auto"`` (default) the faster of the two
         for each particle (``benchmarks/bench_generic.py``): the generic kernel where the
