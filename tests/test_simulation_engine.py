@@ -95,10 +95,12 @@ def test_options_of_the_other_form_are_refused_in_one_line():
         simulate("half-car", ROAD, duration=0.1)
 
 
+@pytest.mark.parametrize("check", [False, True], ids=["unscreened", "screened"])
 @pytest.mark.parametrize("make", [half_car, seat_quarter_car, VehicleModel], ids=["plant", "seat", "adapter"])
-def test_a_run_too_large_is_refused_before_it_allocates(make):
+def test_a_run_too_large_is_refused_before_it_allocates(make, check):
     """500 particles for 100 s at 1 ms would need several GiB: every engine refuses it, naming
-    the particles and the samples, before any large array exists."""
+    the particles and the samples, before any large array exists (and before the stability
+    analysis of its particles)."""
     plant = make()
     k = 1 if isinstance(plant, VehicleModel) else len(plant.channels)
     gains = np.zeros((500, k))
@@ -106,7 +108,7 @@ def test_a_run_too_large_is_refused_before_it_allocates(make):
     try:
         with pytest.raises(ParameterError, match=r"500 particle\(s\) x 100001 samples \(duration = 100.0 s") as info:
             simulate(plant, HarmonicRoad(), duration=100.0, dt=1e-3, gains=gains, delays=gains,
-                     check_stability=False)
+                     check_stability=check)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()

@@ -87,6 +87,7 @@ def plot_time_histories(curves: Sequence[tuple], *, path=None,
     return _finish_panels(fig, axes, n, cols, title=title, legend_columns=legend_columns, path=path)
 
 
+@styled
 def plot_plant_time_histories(curves: Sequence[tuple], *, outputs: Sequence[str], path=None,
                               units: Mapping[str, str] | None = None, title: str = "", legend_columns: int = 3):
     """Deprecated: :func:`plot_time_histories` with ``quantities=outputs``."""

@@ -448,6 +448,7 @@ class Simulator:
         g = np.ascontiguousarray(g, dtype=float)
         tau = np.ascontiguousarray(tau, dtype=float)
         n_particles = g.size
+        self._check_memory(n_particles, 0.0)     # before the stability analysis (the delays' part below)
         check = self.stability(g, tau)
         run = np.ones(n_particles, dtype=bool) if check is None else ~check.refused
         chosen = np.flatnonzero(run)
