@@ -11,6 +11,7 @@ import numpy as np
 from .._deprecation import moved
 from .._validation import check_choice, refuse
 from ..errors import ParameterError
+from ..plant import Plant, as_plant
 from .inputs import ForceLaw, History, PlantForceLaw, PlantHistory
 from .plant import simulate_generic
 from .result import SimulationResult
@@ -108,12 +109,11 @@ def _run_generic(*, plant, road, gains, delays, options, names) -> SimulationRes
 
 
 def _structure(plant, force_law, history, force_limits) -> tuple[object, LoopStructure]:
-    from ..plant import Plant, as_plant
-
     if not isinstance(plant, (str, bytes, Plant)) and isinstance(plant, Sequence) and plant \
             and all(isinstance(p, Plant) for p in plant):
         first = plant[0]
-        return plant, LoopStructure(len(first.state_names), len(first.channels), len(first.contacts), False, batch_of_plants=True)
+        return plant, LoopStructure(len(first.state_names), len(first.channels), len(first.contacts), False,
+                                    batch_of_plants=True)
     inner = as_plant(plant)
     named = isinstance(force_law, PlantForceLaw) or isinstance(history, PlantHistory) or bool(force_limits)
     scalar = isinstance(force_law, ForceLaw) or isinstance(history, History)

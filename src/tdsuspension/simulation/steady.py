@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import ParameterError
+from ..plant import as_plant
 
 __all__ = ["steady_state_response"]
 
@@ -38,7 +39,6 @@ def steady_state_response(plant, road, t, *, outputs: Sequence[str] | None = Non
     dict of str -> ndarray, shape (n,)
     """
     from ..frequency import line_steady_state, plant_transfer_function
-    from ..plant import as_plant
 
     plant = as_plant(plant)
     if not getattr(road, "has_spectrum", False):
