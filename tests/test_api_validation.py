@@ -286,7 +286,7 @@ def test_simulate_plant_has_the_simulators_memory_guard():
 def test_a_paper_state_feedback_on_another_plant_is_refused_by_name():
     from tdsuspension.controllers import StateFeedback
 
-    with pytest.raises(ParameterError, match="PlantStateFeedback"):
+    with pytest.raises(ParameterError, match="gain has 6 entries"):
         StateFeedback(gain=(1.0, 0, 0, 0, 0, 0)).plant_gains(_models.quarter_car())
 
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tdsuspension.controllers import (LQR, Backstepping, DelayedFeedbackController, Passive, PlantStateFeedback,
-                                      Skyhook, StateFeedback, plant_lqr_design)
+from tdsuspension.controllers import (LQR, Backstepping, DelayedFeedbackController, Passive, Skyhook, StateFeedback,
+                                      lqr_design)
 from tdsuspension.errors import ParameterError
 from tdsuspension.model import VehicleModel
 from tdsuspension.models import load_model
@@ -54,7 +54,7 @@ def test_lqr_of_any_plant_has_the_riccati_matrix_as_its_closed_loop_cost(model):
 
     plant = load_model(model)
     weights = {name: 1.0 / (i + 1) for i, name in enumerate(plant.output_names) if "force" not in name}
-    design = plant_lqr_design(plant, output_weights=weights, force_weight=1e-6)
+    design = lqr_design(plant, output_weights=weights, force_weight=1e-6)
     a, b, q, n, r = design.A, design.B, design.Q, design.N, design.R
 
     def cost(k):
@@ -92,8 +92,11 @@ def test_skyhook_acts_on_each_active_actuator_of_the_half_car():
     (Backstepping(), "half-car", "controller 'backstepping' is not allowed on model 'half-car': it is derived "
                                  "for the paper's seat-quarter-car model only"),
     (DelayedFeedbackController(g=1.0, tau=0.1), "half-car", "it has 2 delayed channels"),
-    (StateFeedback(), "quarter-car", "use PlantStateFeedback with a gain of shape (actuators, states) = (1, 4)"),
-    (PlantStateFeedback(gain=[[1.0, 2.0]]), "quarter-car", "gain has shape (1, 2)"),
+    (StateFeedback(gain=(0.0,) * 6), "quarter-car",
+     "gain has 6 entries, which is not allowed on model 'quarter-car': must have 4"),
+    (StateFeedback(gain=[[1.0, 2.0]]), "quarter-car", "gain has shape (1, 2)"),
+    (StateFeedback(gain={"passenger_velocity": 1.0}), "quarter-car", "gain state 'passenger_velocity' is not allowed"),
+    (StateFeedback(gain=(1.0,) * 8), "half-car", "its channels drive 2 actuators"),
 ])
 def test_laws_not_defined_on_a_model_are_refused_in_one_line(controller, model, fragment):
     with pytest.raises(ParameterError) as info:
@@ -106,16 +109,14 @@ def test_a_given_plant_state_feedback_equals_the_transfer_function_with_that_gai
 
     plant = load_model("quarter-car")
     gain = [[50.0, -20.0, 3000.0, -1000.0]]
-    h = PlantStateFeedback(gain=gain).plant_transfer_function(plant, OMEGA)
+    h = StateFeedback(gain=gain).plant_transfer_function(plant, OMEGA)
     direct = plant_transfer_function(plant, OMEGA, state_gain=gain)
     for name in h:
         np.testing.assert_array_equal(h[name], direct[name])
 
 
 def test_one_lqr_record_for_the_paper_and_any_plant():
-    from tdsuspension.controllers import LQR, LQRDesign, PlantLQRDesign
-
-    assert PlantLQRDesign is LQRDesign
+    from tdsuspension.controllers import LQR, LQRDesign
     paper = LQR().design()
     plant = LQR().plant_design(load_model("half-car"))[0]
     assert isinstance(paper, LQRDesign) and isinstance(plant, LQRDesign)
@@ -150,7 +151,7 @@ def test_plant_stability_decides_a_state_feedback_beside_every_delayed_channel()
     from tdsuspension.stability import ChannelSystem, argument_principle_count
 
     @dataclasses.dataclass(frozen=True, kw_only=True)
-    class SkyhookBesideChannels(PlantStateFeedback):
+    class SkyhookBesideChannels(StateFeedback):
         channel_gains: tuple = ()
         channel_delays: tuple = ()
 
@@ -283,3 +284,47 @@ def test_every_controller_describes_itself_on_a_plant():
                        DelayedFeedbackController(g=900.0, tau=0.05)):
         assert controller.describe(half) == controller.describe(half).strip()
     assert "front_suspension_deflection: " in LQR().describe(half)
+
+
+def test_the_old_names_of_the_one_state_feedback_and_lqr_design_warn_and_still_work():
+    import tdsuspension.controllers as controllers
+    from tdsuspension.controllers import LQRDesign
+
+    with pytest.warns(DeprecationWarning, match="tdsuspension.controllers.PlantStateFeedback is deprecated.*StateFeedback"):
+        old = controllers.PlantStateFeedback
+    assert old is StateFeedback
+    with pytest.warns(DeprecationWarning, match="PlantLQRDesign is deprecated"):
+        assert controllers.PlantLQRDesign is LQRDesign
+    plant = load_model("quarter-car")
+    weights = {"body_acceleration": 1.0, "suspension_deflection": 1e4}
+    with pytest.warns(DeprecationWarning, match="plant_lqr_design is deprecated.*lqr_design"):
+        design = controllers.plant_lqr_design(plant, output_weights=weights, force_weight=1e-6)
+    np.testing.assert_array_equal(design.K, lqr_design(plant, output_weights=weights, force_weight=1e-6).K)
+
+
+def test_one_state_feedback_record_by_row_by_matrix_and_by_state_name_is_the_same_law():
+    """The paper's 6-entry row, the same row as a (2, 6) matrix on the preset's actuators and
+    the same gains by state name give one transfer function, that of the plant with the gain
+    written into it (tdsuspension.frequency), and the paper's VehicleModel path agrees."""
+    from tdsuspension.frequency import plant_transfer_function
+
+    plant = load_model("seat-quarter-car")
+    row = (10.0, -300.0, 20.0, 400.0, 500.0, -600.0)
+    a = plant.actuator_names.index(plant.channels[0].actuator)
+    matrix = np.zeros((len(plant.actuators), 6))
+    matrix[a] = row
+    r = np.zeros((len(plant.actuators), len(plant.contacts)))
+    r[a] = 30.0
+    laws = (StateFeedback(gain=row, road_feedforward=30.0), StateFeedback(gain=matrix, road_feedforward=r),
+            StateFeedback(gain=dict(zip(plant.state_names, row)), road_feedforward=30.0))
+    direct = plant_transfer_function(plant, OMEGA, state_gain=matrix, road_gain=r)
+    for law in laws:
+        h = law.plant_transfer_function(plant, OMEGA)
+        for name in direct:
+            np.testing.assert_allclose(h[name], direct[name], rtol=1e-12, atol=1e-14 * np.max(np.abs(direct[name])))
+        assert law.state_gain().tolist() == list(row) and law.road_gain() == 30.0
+        assert law.plant_stability(plant).stable == StateFeedback(gain=row, road_feedforward=30.0).stability().stable
+    on_seat = StateFeedback(gain=np.ones((2, 6)))
+    with pytest.raises(ParameterError, match="other than 'suspension'"):
+        on_seat.state_gain()
+    assert "gain = [[1, 1, 1, 1, 1, 1], [1, 1, 1, 1, 1, 1]]" in on_seat.describe()

@@ -17,9 +17,10 @@ The force law, the registry and how the baselines were made fair: ``docs/control
 (the documentation's page "Controllers and how the baselines were made fair").
 """
 
-from .design import LQR_OUTPUTS, LQRDesign, PlantLQRDesign, plant_lqr_design
+from .._deprecation import module_getattr
+from .design import LQR_OUTPUTS, LQRDesign, lqr_design
 from .laws import (LQR, RELATIVE_DISPLACEMENTS, ChannelFeedback, ClosedLoopStability, Controller, DelayedFeedbackController,
-                   PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
+                   Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
                    plant_loop_stability)
 from .registry import CONTROLLERS, controller_for, controller_names
 from .tuned import TUNED_PARAMETERS
@@ -34,8 +35,7 @@ __all__ = [
     "LQR",
     "LQRDesign",
     "StateFeedback",
-    "PlantStateFeedback",
-    "plant_lqr_design",
+    "lqr_design",
     "ClosedLoopStability",
     "plant_loop_stability",
     "CONTROLLERS",
@@ -48,13 +48,20 @@ __all__ = [
 ]
 
 
+_deprecated = module_getattr(__name__, {
+    "PlantStateFeedback": "tdsuspension.controllers.laws:StateFeedback",
+    "plant_lqr_design": "tdsuspension.controllers.design:lqr_design",
+    "PlantLQRDesign": "tdsuspension.controllers.design:LQRDesign",
+})
+
+
 def __getattr__(name: str):
     # the paper's controller reads this package, so it is looked up on first use
     if name == "Backstepping":
         from ..paper.backstepping import Backstepping
 
         return Backstepping
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return _deprecated(name)
 
 
 def __dir__() -> list[str]:

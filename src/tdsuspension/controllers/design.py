@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import module_getattr, moved
 from ..errors import ParameterError
 from ..metrics import RIDE_QUANTITIES
-from ..model import VehicleModel
-from ..parameters import VehicleParameters
+from ..plant import as_plant
 
-__all__ = ["LQRDesign", "LQR_OUTPUTS", "plant_lqr_design", "objective_output_weights",
-           "riccati_gain"]
+__all__ = ["LQRDesign", "LQR_OUTPUTS", "lqr_design", "objective_output_weights", "riccati_gain"]
 
 
 def riccati_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, n: np.ndarray, r: np.ndarray):
@@ -99,81 +98,63 @@ class LQRDesign:
                 "relative_residual": self.relative_residual()}
 
 
-# The LQR of any plant is the same record; the other name still imports for existing code, and is
-# left out of __all__ so that the API reference documents the record once.
-PlantLQRDesign = LQRDesign
-
-
-@functools.lru_cache(maxsize=128)
-def _lqr_design(parameters: VehicleParameters, output_weights: tuple, force_weight: float) -> LQRDesign:
-    ss = VehicleModel(parameters=parameters).state_space
-    rows = [ss.output_index(q) for q in LQR_OUTPUTS]
-    cz, dz = ss.C[rows], ss.D[rows]
-    w = np.diag(output_weights)
-    q = cz.T @ w @ cz
-    n = cz.T @ w @ dz[:, None]
-    r = np.array([[float(dz @ w @ dz) + force_weight]])
-    if not r[0, 0] > 0:
-        raise ParameterError(
-            f"force_weight = {force_weight!r} with output_weights = {list(output_weights)!r} "
-            "is not allowed: the force must be penalised (R > 0)")
-    b = ss.B[:, None]
-    try:
-        k_matrix, p = riccati_gain(ss.A, b, q, n, r)
-    except ParameterError:
-        raise ParameterError(
-            f"the LQR design is not possible for these vehicle parameters ({parameters.to_dict()}): "
-            "the Riccati equation is too ill-conditioned") from None
-    k = k_matrix[0]
-    lam = np.linalg.eigvals(ss.A - np.outer(ss.B, k))
-    design = LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=ss.A.copy(), B=ss.B.copy(), closed_loop_eigenvalues=lam)
-    for value in (k, p, q, n, r, design.A, design.B, lam):
-        value.setflags(write=False)      # shared by the cache
-    return design
-
-
-def plant_lqr_design(plant, *, output_weights, force_weight) -> LQRDesign:
-    """The LQR of a plant from its matrices (:class:`LQRDesign`, ``K`` of shape
-    (n_actuators, 2 n_dof) on the state ``X = [q'; q]``).
+def lqr_design(plant, *, output_weights, force_weight, actuators: Sequence[str] | None = None) -> LQRDesign:
+    """The LQR of a plant from its matrices: :class:`LQRDesign`, ``f = -K X`` with ``K`` of
+    shape (n_actuators, 2 n_dof) on the state ``X = [q'; q]``.
 
     Parameters
     ----------
-    plant : Plant
+    plant : Plant or adapter
+        The vehicle (:func:`tdsuspension.plant.as_plant`; the paper's ``VehicleModel`` is its
+        preset ``seat-quarter-car``).
     output_weights : mapping of output name -> weight
         ``W``, 1/(output unit)^2 (>= 0).
-    force_weight : float or array_like, shape (n_actuators,)
-        ``R_f`` per actuator, 1/N^2 (>= 0; R must be positive definite overall).
+    force_weight : float or array_like, shape (n_driven,)
+        ``R_f`` per driven actuator, 1/N^2 (>= 0; R must be positive definite overall).
+    actuators : sequence of str, optional
+        The actuators the design drives (default all; the others are held at zero force).
+        ``K`` has one row per driven actuator, in this order.
 
     Raises
     ------
     ParameterError
-        For an unknown output, a negative weight, R not positive definite, or no
+        For an unknown output or actuator, a negative weight, R not positive definite, or no
         stabilising solution.
     """
     from .._validation import check_array, check_names
 
+    plant = as_plant(plant)
     weights = dict(output_weights)
     names = check_names("output_weights", list(weights), plant.output_names)
     w = np.array([float(weights[k]) for k in names])
     if np.any(~np.isfinite(w)) or np.any(w < 0):
         raise ParameterError(f"output_weights = {weights!r} is not allowed: every weight must be finite and >= 0")
-    n_a = len(plant.actuators)
-    r_f = np.broadcast_to(check_array("force_weight", force_weight, ndim=None), (n_a,)).astype(float)
+    driven = list(plant.actuator_names) if actuators is None else check_names("actuators", list(actuators),
+                                                                              plant.actuator_names)
+    columns = [plant.actuator_names.index(a) for a in driven]
+    r_f = np.broadcast_to(check_array("force_weight", force_weight, ndim=None), (len(driven),)).astype(float)
     if np.any(r_f < 0):
         raise ParameterError(f"force_weight = {r_f.tolist()!r} is not allowed: must be >= 0")
     m = plant.matrices
     rows = [plant.output_names.index(k) for k in names]
-    cz, dz = m.C_y[rows], m.D_y[rows]
+    b = np.array(m.B_x)[:, columns]
+    cz, dz = np.array(m.C_y)[rows], np.array(m.D_y)[rows][:, columns]
     q = cz.T @ (w[:, None] * cz)
     n = cz.T @ (w[:, None] * dz)
     r = dz.T @ (w[:, None] * dz) + np.diag(r_f)
     if np.any(np.linalg.eigvalsh(0.5 * (r + r.T)) <= 0):
-        raise ParameterError(f"force_weight = {r_f.tolist()!r} is not allowed with these output weights: "
-                             "every actuator's force must be penalised (R > 0)")
-    k, p = riccati_gain(m.A, m.B_x, q, n, r)
-    lam = np.linalg.eigvals(m.A - m.B_x @ k)
-    return LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=np.array(m.A), B=np.array(m.B_x), outputs=tuple(names),
-                     closed_loop_eigenvalues=lam)
+        raise ParameterError(f"force_weight = {r_f.tolist()!r} with output_weights = {w.tolist()!r} is not "
+                             "allowed: every actuator's force must be penalised (R > 0)")
+    a = np.array(m.A)
+    k, p = riccati_gain(a, b, q, n, r)
+    lam = np.linalg.eigvals(a - b @ k)
+    return LQRDesign(K=k, P=p, Q=q, N=n, R=r, A=a, B=b, outputs=tuple(names), closed_loop_eigenvalues=lam)
+
+
+def plant_lqr_design(plant, *, output_weights, force_weight) -> LQRDesign:
+    """Deprecated: :func:`lqr_design`."""
+    moved("tdsuspension.controllers.plant_lqr_design", "tdsuspension.controllers.lqr_design")
+    return lqr_design(plant, output_weights=output_weights, force_weight=force_weight)
 
 
 def objective_output_weights(plant, road, *, speed: float | None = None) -> dict[str, float]:
@@ -182,6 +163,7 @@ def objective_output_weights(plant, road, *, speed: float | None = None) -> dict
     a sum of sinusoids; 0 for an output the road leaves at rest)."""
     from ..frequency import line_statistics, plant_transfer_function
 
+    plant = as_plant(plant)
     if not getattr(road, "has_spectrum", False):
         raise ParameterError(f"road = {road!r} is not allowed here: the exact steady state needs a sum of "
                              "sinusoids (harmonic, multisine or random road)")
@@ -201,3 +183,6 @@ def objective_output_weights(plant, road, *, speed: float | None = None) -> dict
             scale[k] += float(part[k]) ** 2
     return {k: (mu / float(sigma[k]) ** 2 if float(sigma[k]) > 1e-9 * math.sqrt(scale[k]) else 0.0)
             for k, mu in plant.objective.weights}
+
+
+__getattr__ = module_getattr(__name__, {"PlantLQRDesign": "tdsuspension.controllers.design:LQRDesign"})

@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -15,10 +15,11 @@ import numpy as np
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError, StabilityError
 from ..metrics import OBJECTIVE_WEIGHTS
+from ..plant import as_plant
 from ..model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
                      check_gain)
 from ..parameters import VehicleParameters
-from .design import LQR_OUTPUTS, LQRDesign, _lqr_design
+from .design import LQR_OUTPUTS, LQRDesign, lqr_design
 from .tuned import TUNED_PARAMETERS, _tuned
 
 __all__ = [
@@ -29,7 +30,6 @@ __all__ = [
     "Skyhook",
     "LQR",
     "StateFeedback",
-    "PlantStateFeedback",
     "ClosedLoopStability",
     "plant_loop_stability",
     "closed_loop_transfer_function",
@@ -51,11 +51,9 @@ def _vehicle(model) -> VehicleModel:
     raise ParameterError(f"model = {model!r} is not allowed: must be a VehicleModel or VehicleParameters")
 
 
-def _check_plant(plant) -> None:
-    from ..plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant (tdsuspension.models.load_model)")
+def _check_plant(plant):
+    """The plant behind `plant` (:func:`tdsuspension.plant.as_plant`)."""
+    return as_plant(plant)
 
 
 def _zero_gains(plant) -> tuple[np.ndarray, np.ndarray]:
@@ -492,13 +490,13 @@ class Controller:
         ParameterError
             If this law is not defined on `plant`.
         """
-        _check_plant(plant)
+        plant = as_plant(plant)
         raise ParameterError(f"controller {self.name!r} is not allowed on model {plant.name!r}: it is "
                              "defined for the paper's seat-quarter-car model only")
 
     def closed_loop_plant(self, plant):
         """`plant` with this controller's delayed channel (its gains otherwise zero)."""
-        _check_plant(plant)
+        plant = as_plant(plant)
         return dataclasses.replace(plant, channels=tuple(dataclasses.replace(c, gain=0.0, delay=0.0)
                                                          for c in plant.channels))
 
@@ -506,6 +504,7 @@ class Controller:
                                 track: str | None = None) -> dict[str, np.ndarray]:
         """Closed-loop transfer functions of a linear controller on any plant
         (:func:`tdsuspension.frequency.plant_transfer_function`)."""
+        plant = as_plant(plant)
         from ..frequency import plant_transfer_function
 
         if not self.is_linear:
@@ -521,6 +520,7 @@ class Controller:
         :meth:`closed_loop_plant` with ``K_x`` of :meth:`plant_gains`): the stability
         screen's verdict with the eigenvalues, or for a delayed loop the spectral rightmost
         roots; the semi-active device by passivity."""
+        plant = as_plant(plant)
         k_x, _ = self.plant_gains(plant)
         loop = self.closed_loop_plant(plant)
         if self.semi_active:
@@ -548,6 +548,7 @@ class Controller:
             If a limited or semi-active feedback acts on an actuator that drives no
             delayed channel (the plant gives its limiter no channel to carry it).
         """
+        plant = as_plant(plant)
         from ..simulation import PlantForceLaw
 
         k_x, k_r = self.plant_gains(plant)
@@ -649,7 +650,7 @@ class Controller:
             elif isinstance(value, dict):       # values by name
                 value = "{" + ", ".join(f"{k}: {v:.4g}" for k, v in value.items()) + "}"
             elif isinstance(value, list):
-                value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
+                value = _list_text(value)
             elif isinstance(value, float):
                 value = f"{value:.6g}"
             parts.append(f"{key} = {value}")
@@ -658,6 +659,7 @@ class Controller:
     def plant_to_dict(self, plant) -> dict[str, object]:
         """:meth:`to_dict` on any plant: the gains ``K_x`` and ``K_r`` of :meth:`plant_gains`
         (per actuator) and the delayed channels of :meth:`closed_loop_plant`."""
+        plant = as_plant(plant)
         k_x, k_r = self.plant_gains(plant)
         loop = self.closed_loop_plant(plant)
         return {"name": self.name, "parameters": self.plant_parameters(plant),
@@ -676,6 +678,11 @@ class Controller:
                 "delayed_feedback": self.feedback.to_dict(),
                 "force_limit": None if self.force_limit == math.inf else self.force_limit,
                 "semi_active": self.semi_active, "linear": self.is_linear}
+
+
+def _list_text(values: list) -> str:
+    return "[" + ", ".join(_list_text(list(v)) if isinstance(v, (list, tuple)) else f"{v:.4g}"
+                           for v in values) + "]"
 
 
 @functools.lru_cache(maxsize=256)
@@ -711,7 +718,7 @@ class Passive(Controller):
     _name: ClassVar[str] = "passive"
 
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        _check_plant(plant)
+        plant = as_plant(plant)
         return _zero_gains(plant)
 
 
@@ -760,7 +767,7 @@ class DelayedFeedbackController(_Active):
         return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor, actuator=self.actuator)
 
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        _check_plant(plant)
+        plant = as_plant(plant)
         return _zero_gains(plant)
 
     def closed_loop_plant(self, plant):
@@ -873,7 +880,7 @@ class ChannelFeedback(_Active):
                              "on a plant's channels (use DelayedFeedbackController on the paper's model)")
 
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        _check_plant(plant)
+        plant = as_plant(plant)
         return _zero_gains(plant)
 
     def closed_loop_plant(self, plant):
@@ -958,7 +965,7 @@ class Skyhook(_Active):
         """Per actuator of the plant's active suspension (the actuators its channels drive),
         ``f_a = c_sky zdot_reaction``: the sprung point the actuator pushes down with ``-f``
         feels a damper to the sky."""
-        _check_plant(plant)
+        plant = as_plant(plant)
         k_x, k_r = _zero_gains(plant)
         for a in _channel_actuators(plant):
             reaction = plant.actuators[a].reaction
@@ -1073,14 +1080,16 @@ class LQR(_Active):
         return cls(output_weights=tuple(w), force_weight=force_weight, **{"design_road": road, **options})
 
     def design(self, model=None) -> LQRDesign:
-        """Solve the Riccati equation (see :class:`LQRDesign`; cached per vehicle and weights).
+        """Solve the Riccati equation on the paper's model (see :class:`LQRDesign`; cached
+        per vehicle and weights): :meth:`plant_design` on its preset, with the one force of
+        its delayed channel's actuator (``K`` and ``B`` 1-D).
 
         Raises
         ------
         ParameterError
             If ``R = D_z^T W D_z + r`` is not positive.
         """
-        return _lqr_design(_vehicle(model).parameters, self.output_weights, self.force_weight)
+        return _paper_lqr(_vehicle(model).parameters, self.output_weights, self.force_weight)
 
     def state_gain(self, model=None) -> np.ndarray:
         return -self.design(model).K
@@ -1104,15 +1113,12 @@ class LQR(_Active):
         wheelbase delays), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
         vehicle's weight: each actuator's share costs as much as the passive ride).
         """
-        from .design import plant_lqr_design
-
+        plant = as_plant(plant)
         weights, force, actuated = self._plant_weights(plant, road)
-        sub = dataclasses.replace(plant, actuators=tuple(plant.actuators[a] for a in actuated),
-                                  channels=(), outputs=tuple(o for o in plant.outputs
-                                                             if o.quantity != "actuator_force"
-                                                             or o.of in {plant.actuators[a].name for a in actuated}),
-                                  objective=None)
-        return plant_lqr_design(sub, output_weights=weights, force_weight=force[actuated]), actuated
+        design = lqr_design(plant, output_weights={k: v for k, v in weights.items()
+                                                   if _drives(plant, k, actuated)},
+                            force_weight=force[actuated], actuators=[plant.actuator_names[a] for a in actuated])
+        return design, actuated
 
     def _plant_weights(self, plant, road=None):
         """The output weights (by name), the force weight of every actuator and the actuated
@@ -1120,7 +1126,7 @@ class LQR(_Active):
         from ..models.paper import paper_parameters
         from .design import objective_output_weights
 
-        _check_plant(plant)
+        plant = as_plant(plant)
         if paper_parameters(plant) is not None:
             weights = dict(zip(LQR_OUTPUTS, self.output_weights))
             force = np.zeros(len(plant.actuators))
@@ -1145,7 +1151,7 @@ class LQR(_Active):
         weight of each actuator it drives, in place of the paper's four."""
         from ..models.paper import paper_parameters
 
-        _check_plant(plant)
+        plant = as_plant(plant)
         out = self.parameters()
         if paper_parameters(plant) is None:
             weights, force, actuated = self._plant_weights(plant)
@@ -1167,99 +1173,182 @@ class LQR(_Active):
         return k_x, k_r
 
 
+def _drives(plant, output: str, actuated) -> bool:
+    """False for the force output of an actuator the design does not drive (held at zero)."""
+    o = plant.outputs[plant.output_names.index(output)]
+    return o.quantity != "actuator_force" or o.of in {plant.actuators[a].name for a in actuated}
+
+
+@functools.lru_cache(maxsize=128)
+def _paper_lqr(parameters, output_weights: tuple, force_weight: float) -> LQRDesign:
+    plant = VehicleModel(parameters=parameters).plant
+    actuator = plant.channels[0].actuator
+    design = lqr_design(plant, output_weights=dict(zip(LQR_OUTPUTS, output_weights)), force_weight=force_weight,
+                        actuators=[actuator])
+    design = dataclasses.replace(design, K=design.K[0], B=design.B[:, 0])
+    for value in (design.K, design.P, design.Q, design.N, design.R, design.A, design.B,
+                  design.closed_loop_eigenvalues):
+        value.setflags(write=False)      # shared by the cache
+    return design
+
+
 @dataclass(frozen=True, kw_only=True)
 class StateFeedback(_Active):
-    """A given linear state feedback ``f = k @ X + k_r x_r`` (e.g. from another design tool).
+    """A given linear state feedback on any plant, ``f = K_x X + K_r r`` (e.g. from another
+    design tool).
 
     Parameters
     ----------
-    gain : array_like, shape (6,)
-        ``k`` in the order of :data:`~tdsuspension.model.STATE_NAMES` (N s/m, N/m).
-    road_feedforward : float
-        ``k_r``, N/m.
+    gain : array_like or mapping
+        ``K_x`` (N s/m, N/m) in the plant's state order ``X = [q'; q]``
+        (:attr:`~tdsuspension.plant.Plant.state_names`; the paper's model:
+        ``[xdot_p, xdot_s, xdot_u, x_p, x_s, x_u]``): shape (n_actuators, n_states), or one
+        row, shape (n_states,), or a mapping of state name -> gain, for the one actuator of
+        the plant's delayed channels (or its only actuator). Default none (zero).
+    road_feedforward : float or array_like
+        ``K_r``, N/m: shape (n_actuators, n_contacts) with a 2-D gain; with one row a number
+        (on the road under every contact) or one value per contact. Default 0.
     semi_active : bool
         Zero the force whenever it would add energy.
     force_limit : float
         Saturation, N.
+
+    Examples
+    --------
+    >>> from tdsuspension.models import load_model
+    >>> k_x, k_r = StateFeedback(gain={"body_velocity": 2000.0}).plant_gains(load_model("quarter-car"))
+    >>> k_x.tolist(), k_r.tolist()
+    ([[2000.0, 0.0, 0.0, 0.0]], [[0.0]])
     """
 
     _name: ClassVar[str] = "state-feedback"
-    gain: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    road_feedforward: float = 0.0
+    gain: object = ()
+    road_feedforward: object = 0.0
     semi_active: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        k = np.array(check_array("gain", self.gain, ndim=1), dtype=float)
-        if k.shape != (6,):
-            raise ParameterError(f"gain has {k.size} entries, which is not allowed: must have 6 "
-                                 f"({', '.join(STATE_NAMES)})")
-        object.__setattr__(self, "gain", tuple(float(v) for v in k))
-        object.__setattr__(self, "road_feedforward",
-                           float(check_real("road_feedforward", self.road_feedforward)))
+        if isinstance(self.gain, Mapping):
+            items = []
+            for name, value in self.gain.items():
+                if not isinstance(name, str):
+                    raise ParameterError(f"gain = {self.gain!r:.80} is not allowed: a mapping's keys must be "
+                                         "state names", parameter="gain", value=self.gain)
+                items.append((name, float(check_real(f"gain[{name!r}]", value))))
+            object.__setattr__(self, "gain", tuple(items))
+        elif not self._named:
+            k = np.array(check_array("gain", self.gain, ndim=None), dtype=float)
+            if k.ndim not in (1, 2) or (k.ndim == 2 and 0 in k.shape):
+                raise ParameterError(f"gain has shape {k.shape}, which is not allowed: must be (n_states,) or "
+                                     "(n_actuators, n_states)", parameter="gain", value=self.gain)
+            object.__setattr__(self, "gain", tuple(map(tuple, k.tolist())) if k.ndim == 2 else tuple(k.tolist()))
+        r = np.array(check_array("road_feedforward", self.road_feedforward, ndim=None), dtype=float)
+        if r.ndim == 0:
+            object.__setattr__(self, "road_feedforward", float(r))
+        elif r.ndim == 1:
+            object.__setattr__(self, "road_feedforward", tuple(r.tolist()))
+        elif r.ndim == 2:
+            object.__setattr__(self, "road_feedforward", tuple(map(tuple, r.tolist())))
+        else:
+            raise ParameterError(f"road_feedforward has shape {r.shape}, which is not allowed: must be a number, "
+                                 "(n_contacts,) or (n_actuators, n_contacts)", parameter="road_feedforward",
+                                 value=self.road_feedforward)
         if not isinstance(self.semi_active, bool):
             raise ParameterError(f"semi_active = {self.semi_active!r} is not allowed: must be True or False")
 
-    def state_gain(self, model=None) -> np.ndarray:
-        return np.array(self.gain)
+    @property
+    def _named(self) -> bool:
+        return isinstance(self.gain, tuple) and len(self.gain) > 0 and all(
+            isinstance(g, tuple) and len(g) == 2 and isinstance(g[0], str) for g in self.gain)
 
-    def road_gain(self, model=None) -> float:
-        return self.road_feedforward
-
-    def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        """The paper's 6-entry gain on its preset's channel actuator; on another plant the
-        gain of :class:`PlantStateFeedback`."""
-        from ..models.paper import paper_parameters
-
-        _check_plant(plant)
-        if paper_parameters(plant) is None:
-            raise ParameterError(f"controller 'state-feedback' with a {len(self.gain)}-entry gain is not "
-                                 f"allowed on model {plant.name!r}: use PlantStateFeedback with a gain of "
-                                 f"shape (actuators, states) = ({len(plant.actuators)}, {2 * plant.n_dof})")
-        k_x, k_r = _zero_gains(plant)
-        a = plant.actuator_names.index(plant.channels[0].actuator)
-        k_x[a] = self.gain
-        k_r[a] = self.road_feedforward
-        return k_x, k_r
-
-
-@dataclass(frozen=True, kw_only=True)
-class PlantStateFeedback(_Active):
-    """A given state feedback on any plant, ``f = K_x X + K_r r``.
-
-    Parameters
-    ----------
-    gain : array_like, shape (n_actuators, 2 n_dof)
-        ``K_x`` in the plant's state order ``X = [q'; q]`` (N s/m, N/m).
-    road_feedforward : array_like, shape (n_actuators, n_contacts), optional
-        ``K_r``, N/m (default zero).
-    force_limit : float
-        Saturation, N.
-    """
-
-    _name: ClassVar[str] = "state-feedback"
-    gain: tuple = ()
-    road_feedforward: tuple = ()
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        k = np.array(check_array("gain", self.gain, ndim=2), dtype=float)
-        object.__setattr__(self, "gain", tuple(map(tuple, k)))
-        if len(self.road_feedforward):
-            r = np.array(check_array("road_feedforward", self.road_feedforward, ndim=2), dtype=float)
-            object.__setattr__(self, "road_feedforward", tuple(map(tuple, r)))
+    def _row_actuator(self, plant) -> int:
+        """The actuator a one-row gain acts on: that of the plant's delayed channels, or its only one."""
+        driven = _channel_actuators(plant)
+        if len(driven) == 1:
+            return driven[0]
+        if len(plant.actuators) == 1:
+            return 0
+        raise ParameterError(f"controller 'state-feedback' with a one-row gain is not allowed on model "
+                             f"{plant.name!r}: its channels drive {len(driven)} actuators "
+                             f"({', '.join(plant.actuator_names)}); give gain of shape (actuators, states) = "
+                             f"({len(plant.actuators)}, {2 * plant.n_dof})", parameter="gain")
 
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        _check_plant(plant)
+        """``K_x`` and ``K_r`` on `plant` (see the class docstring)."""
+        plant = as_plant(plant)
         k_x, k_r = _zero_gains(plant)
-        k = np.array(self.gain)
-        if k.shape != k_x.shape:
-            raise ParameterError(f"gain has shape {k.shape}, which is not allowed on model {plant.name!r}: "
-                                 f"must be (actuators, states) = {k_x.shape}")
-        if len(self.road_feedforward):
-            r = np.array(self.road_feedforward)
+        shape = f"(n_states,) = ({2 * plant.n_dof},) or (actuators, states) = {k_x.shape}"
+        if self._named:
+            row = np.zeros(2 * plant.n_dof)
+            for name, value in self.gain:
+                if name not in plant.state_names:
+                    raise ParameterError(f"gain state {name!r} is not allowed on model {plant.name!r}: its states "
+                                         f"are {', '.join(plant.state_names)}", parameter="gain", value=name)
+                row[plant.state_names.index(name)] = value
+            k = row
+        else:
+            k = np.array(self.gain, dtype=float) if len(self.gain) else np.zeros(0)
+        r = np.array(self.road_feedforward, dtype=float)
+        if k.ndim == 2:
+            if k.shape != k_x.shape:
+                raise ParameterError(f"gain has shape {k.shape}, which is not allowed on model {plant.name!r}: "
+                                     f"must be {shape}", parameter="gain")
+            if r.ndim == 0 and r == 0.0:
+                return k, k_r
             if r.shape != k_r.shape:
                 raise ParameterError(f"road_feedforward has shape {r.shape}, which is not allowed on model "
-                                     f"{plant.name!r}: must be (actuators, contacts) = {k_r.shape}")
-            k_r = r
-        return k, k_r
+                                     f"{plant.name!r} with a 2-D gain: must be (actuators, contacts) = "
+                                     f"{k_r.shape}", parameter="road_feedforward")
+            return k, r
+        if k.size == 0 and not np.any(r):
+            return k_x, k_r
+        if k.size and k.shape != (2 * plant.n_dof,):
+            raise ParameterError(f"gain has {k.size} entries, which is not allowed on model {plant.name!r}: must "
+                                 f"have {2 * plant.n_dof} ({', '.join(plant.state_names)}), or shape {shape}",
+                                 parameter="gain")
+        if r.ndim > 1 or (r.ndim == 1 and r.shape != (len(plant.contacts),)):
+            raise ParameterError(f"road_feedforward has shape {r.shape}, which is not allowed on model "
+                                 f"{plant.name!r} with a one-row gain: must be a number or one per contact "
+                                 f"({len(plant.contacts)})", parameter="road_feedforward")
+        a = self._row_actuator(plant)
+        if k.size:
+            k_x[a] = k
+        k_r[a] = r
+        return k_x, k_r
+
+    def parameters(self) -> dict[str, object]:
+        out = super().parameters()
+        if self._named:
+            out["gain"] = dict(self.gain)
+        elif out["gain"] and isinstance(out["gain"][0], tuple):
+            out["gain"] = [list(row) for row in out["gain"]]
+        if isinstance(out["road_feedforward"], list) and out["road_feedforward"] \
+                and isinstance(out["road_feedforward"][0], tuple):
+            out["road_feedforward"] = [list(row) for row in out["road_feedforward"]]
+        return out
+
+    def _paper_row(self, model):
+        vehicle = _vehicle(model)
+        plant = vehicle.plant
+        k_x, k_r = self.plant_gains(plant)
+        a = plant.actuator_names.index(plant.channels[0].actuator)
+        if np.any(np.delete(k_x, a, axis=0)) or np.any(np.delete(k_r, a, axis=0)):
+            raise ParameterError(f"controller 'state-feedback' is not allowed on the paper's VehicleModel with a "
+                                 f"gain on actuator(s) other than {plant.actuator_names[a]!r}: its force acts on "
+                                 "that actuator only (use plant_gains on the plant)", parameter="gain")
+        return k_x[a], float(k_r[a].sum())
+
+    def state_gain(self, model=None) -> np.ndarray:
+        return self._paper_row(model)[0]
+
+    def road_gain(self, model=None) -> float:
+        return self._paper_row(model)[1]
+
+
+def __getattr__(name: str):
+    if name == "PlantStateFeedback":
+        from .._deprecation import moved
+
+        moved("tdsuspension.controllers.PlantStateFeedback", "tdsuspension.controllers.StateFeedback")
+        return StateFeedback
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
