@@ -8,7 +8,8 @@ from tdsuspension import ParameterError, VehicleModel
 from tdsuspension._json import dumps
 from tdsuspension.comparison import (DEFAULT_CONTROLLERS, PAPER_TABLES, compare_controllers,
                                      compare_scenario, improvement_percent)
-from tdsuspension.controllers import Backstepping, DelayedFeedbackController, LQR, Passive, Skyhook
+from tdsuspension.controllers import DelayedFeedbackController, LQR, Passive, Skyhook
+from tdsuspension.paper.backstepping import Backstepping
 from tdsuspension.metrics import RIDE_QUANTITIES, ride_metrics
 from tdsuspension.road import HarmonicRoad, RandomRoad
 from tdsuspension.tuning import steady_state_rms

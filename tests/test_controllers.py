@@ -7,10 +7,11 @@ from scipy.linalg import schur, solve_continuous_lyapunov
 
 from tdsuspension import ParameterError, StabilityError, VehicleModel, VehicleParameters
 from tdsuspension._json import dumps
-from tdsuspension.controllers import (CONTROLLERS, LQR, TUNED_PARAMETERS, Backstepping,
+from tdsuspension.controllers import (CONTROLLERS, LQR, TUNED_PARAMETERS,
                                       DelayedFeedbackController, Passive, Skyhook, StateFeedback,
                                       closed_loop_transfer_function, controller_for)
 from tdsuspension.frequency import transfer_function
+from tdsuspension.paper.backstepping import Backstepping
 from tdsuspension.road import HarmonicRoad, RandomRoad
 from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM, SCENARIOS
 from tdsuspension.simulation import History
@@ -374,3 +375,43 @@ def test_delay_controller_swarm_stability_matches_the_single_checks():
     mask = ctrl.stable_swarm(g, tau)
     single = [DelayedFeedbackController(g=a, tau=b).stability().stable for a, b in zip(g, tau)]
     assert mask.tolist() == single and True in single and False in single
+
+
+def test_the_registry_is_filled_by_plug_ins_and_no_controller_module_imports_the_paper():
+    """controllers/ names no paper module (the paper registers backstepping itself, as
+    scipy's METHODS); a plug-in is built by controller_for with the scenario's gains and the
+    saturation, and a name taken is refused in one line."""
+    import ast
+    import pathlib
+
+    import tdsuspension.controllers as controllers
+    from tdsuspension.controllers import register_controller
+    from tdsuspension.controllers.registry import _PLUGINS
+
+    root = pathlib.Path(controllers.__file__).parent
+    for path in sorted(root.glob("*.py")) + [root.parent / "tuning.py"]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                module = "." * node.level + (node.module or "")
+                names = [module] + [f"{module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            for name in names:
+                parts = name.lstrip(".").split(".")
+                # the structural recognizer models.paper is generic (it reads no paper/ module)
+                assert "paper" not in parts or parts[parts.index("paper") - 1:][:1] == ["models"], (path.name, name)
+    assert _PLUGINS["backstepping"]("paper-harmonic", force_limit=500.0) == Backstepping.tuned(
+        "paper-harmonic", force_limit=500.0)
+    built = []
+    register_controller("test-passive", "a passive plug-in", lambda scenario, **active: built.append(
+        (scenario, active)) or Passive())
+    try:
+        assert controller_for("test-passive", scenario="paper-harmonic", force_limit=300.0) == Passive()
+        assert built == [("paper-harmonic", {"force_limit": 300.0})] and "test-passive" in controllers.CONTROLLERS
+        with pytest.raises(ParameterError, match="name = 'skyhook' is not allowed: a controller of that name"):
+            register_controller("skyhook", "another", lambda scenario, **active: Passive())
+    finally:
+        controllers.CONTROLLERS.pop("test-passive")
+        _PLUGINS.pop("test-passive")

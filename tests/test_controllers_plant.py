@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tdsuspension.controllers import (LQR, Backstepping, DelayedFeedbackController, Passive, Skyhook, StateFeedback,
+from tdsuspension.controllers import (LQR, DelayedFeedbackController, Passive, Skyhook, StateFeedback,
                                       lqr_design)
 from tdsuspension.errors import ParameterError
 from tdsuspension.model import VehicleModel
 from tdsuspension.models import load_model
+from tdsuspension.paper.backstepping import Backstepping
 
 OMEGA = np.geomspace(0.5, 150.0, 19)
 

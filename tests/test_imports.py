@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import tdsuspension
 from cli_helpers import HANG
@@ -70,8 +71,6 @@ PAPER = "tdsuspension.paper"
 #: these lookups close no circle).
 COMPATIBILITY = {
     "tdsuspension.stability": {"tdsuspension.paper.charts"},
-    "tdsuspension.controllers": {"tdsuspension.paper.backstepping"},
-    "tdsuspension.controllers.registry": {"tdsuspension.paper.backstepping"},
     "tdsuspension.report": {"tdsuspension.paper.report.reproduce"},
     "tdsuspension.comparison": {"tdsuspension.paper.tables"},
 }
@@ -196,7 +195,9 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
         assert name in stability.__all__ and getattr(stability, name) is getattr(charts, name), name
     assert tdsuspension.damping_gain_map is charts.damping_gain_map
     assert tdsuspension.gain_delay_chart is charts.gain_delay_chart
-    assert "Backstepping" in controllers.__all__ and controllers.Backstepping is backstepping.Backstepping
+    assert "Backstepping" not in controllers.__all__
+    with pytest.warns(DeprecationWarning, match="tdsuspension.paper.backstepping.Backstepping"):
+        assert controllers.Backstepping is backstepping.Backstepping
     assert type(controllers.controller_for("backstepping", scenario="paper-harmonic")) is backstepping.Backstepping
     assert report.reproduce is reproduce.reproduce
     assert report.ReproductionResult is reproduce.ReproductionResult

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from ..errors import ParameterError
+from ..paper import backstepping as _backstepping  # noqa: F401  (registers the controller 'backstepping')
 from ._common import add_output_options, emit
 from ._model import add_channel_option
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers import CONTROLLERS
+from ..paper import backstepping as _backstepping  # noqa: F401  (registers the controller 'backstepping')
 from ..model import ACTUATORS, SENSORS
 from ..errors import ParameterError
 from ..road import ISO8608_CLASSES

@@ -1,5 +1,5 @@
 """Suspension controllers behind one interface: passive, the paper's delayed feedback,
-backstepping (the paper's baseline), skyhook (ideal and clipped semi-active), LQR, and a
+skyhook (ideal and clipped semi-active), LQR, and a
 general state feedback, on the paper's model and on any :class:`~tdsuspension.plant.Plant`.
 
 Every controller is a frozen dataclass with keyword-only options that forms the actuator
@@ -10,8 +10,9 @@ comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same ob
 unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
 :data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``laws`` (the
 control laws), ``design`` (LQR and Riccati), ``tuned`` (the baselines tuned per road),
-``registry``. The paper's backstepping, derived for its model only, is :class:`tdsuspension.paper.backstepping.Backstepping` (also under its old
-name here and by its registry name).
+``registry`` (filled by plug-ins: :mod:`tdsuspension.paper` registers its backstepping,
+derived for its model only, :class:`tdsuspension.paper.backstepping.Backstepping`, under
+the name ``backstepping`` when it is imported; its old name here warns as deprecated).
 
 The force law, the registry and how the baselines were made fair: ``docs/controllers.md``
 (the documentation's page "Controllers and how the baselines were made fair").
@@ -22,7 +23,7 @@ from .design import LQR_OUTPUTS, LQRDesign, lqr_design
 from .laws import (LQR, RELATIVE_DISPLACEMENTS, ChannelFeedback, ClosedLoopStability, Controller, DelayedFeedbackController,
                    Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
                    plant_loop_stability)
-from .registry import CONTROLLERS, controller_for, controller_names
+from .registry import CONTROLLERS, controller_for, controller_names, register_controller
 from .tuned import TUNED_PARAMETERS
 
 __all__ = [
@@ -30,7 +31,6 @@ __all__ = [
     "Passive",
     "DelayedFeedbackController",
     "ChannelFeedback",
-    "Backstepping",
     "Skyhook",
     "LQR",
     "LQRDesign",
@@ -42,26 +42,20 @@ __all__ = [
     "TUNED_PARAMETERS",
     "controller_for",
     "controller_names",
+    "register_controller",
     "closed_loop_transfer_function",
     "RELATIVE_DISPLACEMENTS",
     "LQR_OUTPUTS",
 ]
 
 
-_deprecated = module_getattr(__name__, {
+__getattr__ = module_getattr(__name__, {
+    "Backstepping": "tdsuspension.paper.backstepping:Backstepping",
     "PlantStateFeedback": "tdsuspension.controllers.laws:StateFeedback",
     "plant_lqr_design": "tdsuspension.controllers.design:lqr_design",
     "PlantLQRDesign": "tdsuspension.controllers.design:LQRDesign",
 })
 
-
-def __getattr__(name: str):
-    # the paper's controller reads this package, so it is looked up on first use
-    if name == "Backstepping":
-        from ..paper.backstepping import Backstepping
-
-        return Backstepping
-    return _deprecated(name)
 
 
 def __dir__() -> list[str]:

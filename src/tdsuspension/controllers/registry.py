@@ -1,14 +1,17 @@
-"""The controllers by name: :data:`CONTROLLERS` and :func:`controller_for`."""
+"""The controllers by name: :data:`CONTROLLERS` and :func:`controller_for`, filled by
+plug-ins with :func:`register_controller` (as :mod:`tdsuspension.paper` registers its
+backstepping when it is imported)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from .._validation import check_choice
 from ..errors import ParameterError
 from .laws import LQR, Controller, DelayedFeedbackController, Passive, Skyhook
 
-__all__ = ["CONTROLLERS", "controller_for", "controller_names"]
+__all__ = ["CONTROLLERS", "controller_for", "controller_names", "register_controller"]
 
 # ---------------------------------------------------------------------------------------
 # registry
@@ -17,12 +20,43 @@ __all__ = ["CONTROLLERS", "controller_for", "controller_names"]
 CONTROLLERS: dict[str, str] = {
     "passive": "passive suspension (no actuator force)",
     "delay": "the paper's delayed wheel-displacement feedback f = g x_u(t - tau)",
-    "backstepping": "backstepping active suspension (the paper's baseline, derived for its model only), "
-                    "gains tuned on Eq. (15)",
     "skyhook": "ideal skyhook damper f = c_sky xdot_s, c_sky tuned on Eq. (15)",
     "skyhook-semiactive": "Karnopp's clipped (semi-active) skyhook, c_sky tuned on Eq. (15)",
     "lqr": "full-state LQR on the four Eq. (15) terms and the force (road-relative coordinates)",
 }
+
+
+#: The builders of registered plug-in controllers: ``build(scenario, **active)`` with
+#: `scenario` one of the tuned scenarios and `active` the saturation (``force_limit``).
+_PLUGINS: dict[str, Callable[..., Controller]] = {}
+
+
+def register_controller(name: str, description: str, build: Callable[..., Controller]) -> None:
+    """Add a controller to :data:`CONTROLLERS` under `name` (a plug-in, e.g. the paper's).
+
+    Parameters
+    ----------
+    name : str
+        The registry name (not one of the built-in controllers).
+    description : str
+        One line for :data:`CONTROLLERS` and the command line's help.
+    build : callable
+        ``build(scenario, force_limit=...)`` -> :class:`Controller`, the controller with its
+        gains tuned for ``"paper-harmonic"`` or ``"paper-random"``.
+
+    Raises
+    ------
+    ParameterError
+        If `name` is a built-in controller or registered by another builder.
+    """
+    if not isinstance(name, str) or not name or not callable(build):
+        raise ParameterError(f"register_controller({name!r}, ..., {build!r}) is not allowed: give a name and "
+                             "a callable builder", parameter="name", value=name)
+    if name in CONTROLLERS and _PLUGINS.get(name) is not build:
+        raise ParameterError(f"name = {name!r} is not allowed: a controller of that name is already registered",
+                             parameter="name", value=name)
+    CONTROLLERS[name] = str(description)
+    _PLUGINS[name] = build
 
 
 def controller_names() -> list[str]:
@@ -38,14 +72,15 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
     Parameters
     ----------
     name : str
-        One of :data:`CONTROLLERS`.
+        One of :data:`CONTROLLERS` (``backstepping`` once :mod:`tdsuspension.paper`, which
+        registers it, is imported).
     scenario : str, optional
         ``"paper-harmonic"`` or ``"paper-random"`` select the gains tuned for that road
         and, for ``delay``, the paper's optimum; other scenarios use the paper-random
         gains (LQR: weights from `road`, or from the paper-random road for a road
         without a spectrum, a bump or a measured profile).
     model : VehicleModel, optional
-        Vehicle (LQR weights are computed for it). Backstepping and skyhook get the gains
+        Vehicle (LQR weights are computed for it). Plug-ins (backstepping) and skyhook get the gains
         stored for Table 1's vehicle; :func:`tdsuspension.tuning.tuned_controller` tunes
         them for `model`.
     road : Road, optional
@@ -91,11 +126,8 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
             optimum = DelayedFeedbackController.paper_optimum(scenario)
             g, tau = optimum.g, optimum.tau
         return DelayedFeedbackController(g=g, tau=tau, sensor=sensor, actuator=actuator, **active)
-    if name == "backstepping":
-        # derived for the paper's model in tdsuspension.paper, which reads this package
-        from ..paper.backstepping import Backstepping
-
-        return Backstepping.tuned(tuned_for, **active)
+    if name in _PLUGINS:
+        return _PLUGINS[name](tuned_for, **active)
     if name in ("skyhook", "skyhook-semiactive"):
         return Skyhook.tuned(tuned_for, semi_active=name == "skyhook-semiactive", **active)
     # lqr

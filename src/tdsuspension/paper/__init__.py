@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import importlib
 
+from . import backstepping  # noqa: F401  (registers the paper's backstepping in tdsuspension.controllers)
+
 __all__ = ["charts", "backstepping", "report", "tables", "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2",
            "PAPER_TABLES", "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce",
            "ReproductionResult"]

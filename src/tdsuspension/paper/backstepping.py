@@ -10,8 +10,10 @@ import numpy as np
 
 from .._validation import check_real
 from ..errors import ParameterError
-from ..controllers.laws import _Active, _vehicle
+from ..controllers.laws import _Active, _vehicle, _zero_gains
+from ..controllers.registry import register_controller
 from ..controllers.tuned import TUNED_PARAMETERS
+from ..plant import as_plant
 
 __all__ = ["Backstepping"]
 
@@ -123,8 +125,7 @@ class Backstepping(_Active):
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
         """The law on the paper's preset (its channel's actuator); refused on any other
         model, for which it is not derived."""
-        from ..controllers.laws import _zero_gains
-
+        plant = as_plant(plant)
         parameters = _plant_parameters(plant)
         k_x, k_r = _zero_gains(plant)
         k_x[plant.actuator_names.index(plant.channels[0].actuator)] = self.state_gain(parameters)
@@ -193,13 +194,20 @@ class Backstepping(_Active):
 def _plant_parameters(plant):
     """The VehicleParameters of a plant that is the paper's model by its structure; any
     other plant is refused."""
-    from ..controllers.laws import _check_plant
     from ..models.paper import paper_parameters
 
-    _check_plant(plant)
+    plant = as_plant(plant)
     parameters = paper_parameters(plant)
     if parameters is None:
         raise ParameterError(f"controller 'backstepping' is not allowed on model {plant.name!r}: it is "
                              "derived for the paper's seat-quarter-car model only (its structure: passenger, "
                              "body and wheel with k1, k2, k3, c1, c2 and one channel)")
     return parameters
+
+
+def _registered(scenario: str, **active) -> Backstepping:
+    return Backstepping.tuned(scenario, **active)
+
+
+register_controller("backstepping", "backstepping active suspension (the paper's baseline, derived for its model "
+                                    "only), gains tuned on Eq. (15)", _registered)
