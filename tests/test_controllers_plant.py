@@ -148,7 +148,6 @@ def test_plant_stability_decides_a_state_feedback_beside_every_delayed_channel()
     against the argument principle on the loop written out here."""
     import dataclasses
 
-    from tdsuspension.controllers import PlantStateFeedback
     from tdsuspension.stability import ChannelSystem, argument_principle_count
 
     @dataclasses.dataclass(frozen=True, kw_only=True)

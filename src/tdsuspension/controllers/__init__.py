@@ -8,8 +8,10 @@ force as ``f(t) = limit(g * y_m(t - tau) + k @ X(t) + k_r * x_r(t))`` (the simul
 comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same objects.
 :meth:`Controller.stability` checks the closed loop *before* anything is simulated, and an
 unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
-:data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``laws`` (the
-control laws), ``design`` (LQR and Riccati), ``tuned`` (the baselines tuned per road),
+:data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``base`` (the
+interface), ``laws`` (the control laws), ``lqr`` and ``design`` (LQR and Riccati),
+``loop`` (the closed loop's stability record), ``vehicle`` (the paper's VehicleModel path),
+``tuned`` (the baselines tuned per road),
 ``registry`` (filled by plug-ins: :mod:`tdsuspension.paper` registers its backstepping,
 derived for its model only, :class:`tdsuspension.paper.backstepping.Backstepping`, under
 the name ``backstepping`` when it is imported; its old name here warns as deprecated).
@@ -20,9 +22,11 @@ The force law, the registry and how the baselines were made fair: ``docs/control
 
 from .._deprecation import module_getattr
 from .design import LQR_OUTPUTS, LQRDesign, lqr_design
-from .laws import (LQR, RELATIVE_DISPLACEMENTS, ChannelFeedback, ClosedLoopStability, Controller, DelayedFeedbackController,
-                   Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
-                   plant_loop_stability)
+from .base import RELATIVE_DISPLACEMENTS, Controller, _check_limit, closed_loop_transfer_function
+from .laws import ChannelFeedback, DelayedFeedbackController, Passive, Skyhook, StateFeedback
+from .loop import ClosedLoopStability, plant_loop_stability
+from .lqr import LQR
+from .vehicle import _vehicle
 from .registry import CONTROLLERS, controller_for, controller_names, register_controller
 from .tuned import TUNED_PARAMETERS
 

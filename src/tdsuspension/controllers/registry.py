@@ -9,7 +9,9 @@ from collections.abc import Callable
 
 from .._validation import check_choice
 from ..errors import ParameterError
-from .laws import LQR, Controller, DelayedFeedbackController, Passive, Skyhook
+from .base import Controller
+from .laws import DelayedFeedbackController, Passive, Skyhook
+from .lqr import LQR
 
 __all__ = ["CONTROLLERS", "controller_for", "controller_names", "register_controller"]
 
