@@ -214,3 +214,37 @@ def test_a_plant_where_no_skyhook_gain_keeps_the_constraints_is_told_not_run():
     assert_one_line_error(run_cli("simulate", "--model", "quarter-car", *sets, "--road", "harmonic",
                                   "--controller", "skyhook"),
                           "--controller skyhook is not allowed with --model quarter-car --set c2=1")
+
+
+def test_the_skyhook_search_computes_the_passive_reference_once(monkeypatch):
+    """J is measured against passive: the tuner computes the passive RMS once for its whole
+    search (not once per trial gain), J with that reference given is J computed afresh, and
+    the reference is the passive RMS of the plant's state space on the road's lines."""
+    import tdsuspension.tuning as tuning
+    from tdsuspension.errors import ParameterError
+
+    quarter = preset("quarter-car")
+    plant = quarter.with_values({"body": 1.05 * quarter.parameters()["body"]})
+    road = get_scenario("paper-harmonic").road
+    calls = []
+    original = tuning.passive_steady_state_rms
+    monkeypatch.setattr(tuning, "passive_steady_state_rms", lambda p, r: calls.append(p) or original(p, r))
+    c = tuned_plant_gains(Skyhook(), "paper-harmonic", plant)["c_sky"]
+    assert len(calls) == 1
+    passive = original(plant, road)
+    given = plant_steady_state_objective(Skyhook(c_sky=c), plant, road, passive_rms=passive)
+    fresh = plant_steady_state_objective(Skyhook(c_sky=c), plant, road)
+    assert given.value == fresh.value and given.passive_rms == fresh.passive_rms
+    a, c_y, m = _state_space(plant, 0.0)
+    lines = road.sinusoids()
+    names = [o.name for o in plant.outputs]
+    square = dict.fromkeys(names, 0.0)
+    for w, amplitude in zip(lines.omega, lines.amplitude):
+        x = np.linalg.solve(1j * w * np.eye(a.shape[0]) - a, (np.asarray(m.E) + 1j * w * np.asarray(m.E_dot))[:, 0])
+        y = c_y @ x + (np.asarray(m.F_y) + 1j * w * np.asarray(m.G_y))[:, 0]
+        for q, v in zip(names, y):
+            square[q] += (amplitude * abs(v)) ** 2 / 2
+    for name, value in passive.items():
+        assert value == pytest.approx(np.sqrt(square[name]), rel=1e-8)
+    with pytest.raises(ParameterError, match="passive_rms has no"):
+        plant_steady_state_objective(Skyhook(c_sky=c), plant, road, passive_rms={})

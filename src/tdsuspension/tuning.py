@@ -50,6 +50,7 @@ __all__ = [
     "tune",
     "tuned_gains",
     "plant_steady_state_objective",
+    "passive_steady_state_rms",
     "tuned_plant_gains",
     "tuned_controller",
 ]
@@ -411,25 +412,23 @@ def tuned_gains(template, scenario: str, model=None) -> dict[str, float]:
     """
     from .controllers import _vehicle
     from .controllers.tuned import _tuned
-    from .parameters import VehicleParameters
 
     _check_controller(template)
     kind = template.name
     stored = _tuned(kind, scenario)
     parameters = _vehicle(model).parameters
-    if parameters == VehicleParameters():
+    if parameters == _vehicle(None).parameters:      # Table 1
         return stored
     return dict(_retuned(type(template), kind, scenario, parameters))
 
 
 @functools.lru_cache(maxsize=32)
 def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
-    from .model import VehicleModel
-    from .parameters import VehicleParameters
+    from .controllers import _vehicle
     from .scenarios import get_scenario
 
     sc = get_scenario(scenario)
-    model = VehicleModel(parameters=parameters)
+    model = _vehicle(parameters)
     template = cls(semi_active=True) if kind == "skyhook-semiactive" else cls()
     if kind == "skyhook-semiactive":
         result = tune(template, model, sc.road, evaluator="time", duration=sc.duration, settle=sc.settle,
@@ -437,7 +436,7 @@ def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
     else:
         result = tune(template, model, sc.road)
     if not result.success:
-        table1 = VehicleParameters().to_dict()
+        table1 = _vehicle(None).parameters.to_dict()
         changed = ", ".join(f"{k} = {v:g}" for k, v in parameters.to_dict().items() if v != table1[k])
         raise ParameterError(
             f"the {kind} baseline is not allowed for this vehicle ({changed}): no gains in "
@@ -446,8 +445,8 @@ def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
     return tuple(sorted(result.parameters.items()))
 
 
-def plant_steady_state_objective(controller, plant, road, *,
-                                 stability_margin: float = 0.0) -> SteadyStateObjective:
+def plant_steady_state_objective(controller, plant, road, *, stability_margin: float = 0.0,
+                                 passive_rms: Mapping[str, float] | None = None) -> SteadyStateObjective:
     """The Eq. (15)-style objective of `plant` in steady state, exactly (frequency domain).
 
     ``J = sum_i w_i sigma_i / sigma_i,passive`` over the plant's declared objective outputs
@@ -467,16 +466,18 @@ def plant_steady_state_objective(controller, plant, road, *,
         A sum of sinusoids.
     stability_margin : float
         Required decay rate, 1/s.
+    passive_rms : mapping of output name -> float, optional
+        The passive suspension's steady-state RMS of the objective's outputs on `road`
+        (default: computed here; a tuning loop computes it once, :func:`passive_steady_state_rms`).
 
     Returns
     -------
     SteadyStateObjective
     """
-    from .controllers import Passive
-    from .controllers.laws import _check_plant
+    from .plant import as_plant
 
     _check_controller(controller)
-    _check_plant(plant)
+    plant = as_plant(plant)
     margin = check_real("stability_margin", stability_margin, nonnegative=True)
     stack = RideObjective.for_plant(plant)
     outputs = stack.outputs
@@ -488,7 +489,14 @@ def plant_steady_state_objective(controller, plant, road, *,
         rms, bound = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
         return {q: float(v) for q, v in rms.items()}, {q: float(v) for q, v in bound.items()}
 
-    passive, _ = stats(Passive())
+    if passive_rms is None:
+        passive = passive_steady_state_rms(plant, road)
+    else:
+        missing = [q for q in outputs if q not in passive_rms]
+        if missing:
+            raise ParameterError(f"passive_rms has no {missing[0]!r}, which is not allowed: give the passive RMS of "
+                                 f"every objective output ({', '.join(outputs)})", parameter="passive_rms")
+        passive = {q: float(passive_rms[q]) for q in outputs}
     stab = controller.plant_stability(plant)
     if not stab.stable:
         inf = {q: math.inf for q in outputs}
@@ -501,6 +509,21 @@ def plant_steady_state_objective(controller, plant, road, *,
     return SteadyStateObjective(value=ride.value, terms=ride.ratios, rms=rms, passive_rms=passive,
                                 peak_bound=bound, spectral_abscissa=stab.spectral_abscissa,
                                 constraints=constraints, feasible=all(constraints.values()))
+
+
+def passive_steady_state_rms(plant, road) -> dict[str, float]:
+    """The passive suspension's exact steady-state RMS of `plant`'s objective outputs on
+    `road` (a sum of sinusoids), in the outputs' units: the reference of
+    :func:`plant_steady_state_objective`."""
+    from .controllers import Passive
+    from .plant import as_plant
+
+    plant = as_plant(plant)
+    lines = _lines(road)
+    outputs = RideObjective.for_plant(plant).outputs
+    h = Passive().plant_transfer_function(plant, lines.omega, outputs=outputs, speed=getattr(road, "speed", None))
+    rms, _ = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
+    return {q: float(v) for q, v in rms.items()}
 
 
 #: An output whose passive RMS is below this fraction of the largest passive RMS of its
@@ -564,18 +587,17 @@ def tuned_plant_gains(template, scenario: str, plant) -> dict[str, float]:
         If no gain of the space satisfies the constraints on this plant.
     """
     from .controllers import Skyhook
-    from .controllers.laws import _check_plant
     from .models.paper import paper_parameters
-    from .model import VehicleModel
+    from .plant import as_plant
 
     _check_controller(template)
-    _check_plant(plant)
+    plant = as_plant(plant)
     if template.name not in ("skyhook", "skyhook-semiactive"):
         raise ParameterError(f"template = {template.name!r} is not allowed: tuned on a plant are skyhook and "
                              "skyhook-semiactive")
     parameters = paper_parameters(plant)
     if parameters is not None:
-        return tuned_gains(template, scenario, VehicleModel(parameters=parameters))
+        return tuned_gains(template, scenario, parameters)
     key = (template.name, scenario, plant)
     if key not in _PLANT_TUNED:
         _PLANT_TUNED[key] = _tune_plant_skyhook(Skyhook(semi_active=template.semi_active), scenario, plant)
@@ -631,9 +653,11 @@ def _tune_plant_skyhook(template, scenario: str, plant) -> float:
             return _plant_time_objective(ctrl, plant, sc, passive)
     else:
         points, steps = 41, 500
+        passive = passive_steady_state_rms(plant, sc.road)      # J's reference, once for the search
 
         def evaluate(ctrl):
-            return plant_steady_state_objective(ctrl, plant, sc.road, stability_margin=DEFAULT_STABILITY_MARGIN)
+            return plant_steady_state_objective(ctrl, plant, sc.road, stability_margin=DEFAULT_STABILITY_MARGIN,
+                                                passive_rms=passive)
 
     def objective(logc: float) -> float:
         obj = evaluate(dataclasses.replace(template, c_sky=float(np.exp(logc))))
@@ -683,9 +707,10 @@ def tuned_controller(name: str, *, scenario: str | None = None, model=None, plan
     Controller
     """
     from .controllers import controller_for
-
     from .models.paper import paper_parameters
+    from .plant import as_plant
 
+    plant = None if plant is None else as_plant(plant)
     controller = controller_for(name, scenario=scenario, model=model, **options)
     tuned_for = scenario if scenario in ("paper-harmonic", "paper-random") else "paper-random"
     if (plant is not None and name in ("skyhook", "skyhook-semiactive")
