@@ -328,3 +328,24 @@ def test_one_state_feedback_record_by_row_by_matrix_and_by_state_name_is_the_sam
     with pytest.raises(ParameterError, match="other than 'suspension'"):
         on_seat.state_gain()
     assert "gain = [[1, 1, 1, 1, 1, 1], [1, 1, 1, 1, 1, 1]]" in on_seat.describe()
+
+
+def test_the_lqr_takes_its_four_weights_by_the_plants_structure_not_its_name():
+    """The paper's preset renamed keeps the LQR's four weights (its objective weighs the
+    four LQR outputs); a quarter car named like the paper's preset gets its own objective's
+    weights; backstepping, derived for the seat model, is refused on the impostor in one
+    line and accepted on the renamed preset."""
+    import dataclasses
+
+    paper = load_model("seat-quarter-car")
+    renamed = dataclasses.replace(paper, name="my-car")
+    impostor = dataclasses.replace(load_model("quarter-car"), name="seat-quarter-car")
+    lqr = LQR()
+    assert lqr.plant_parameters(renamed) == lqr.parameters()
+    np.testing.assert_array_equal(lqr.plant_gains(renamed)[0], lqr.plant_gains(paper)[0])
+    assert set(lqr.plant_parameters(impostor)["output_weights"]) == {k for k, _ in impostor.objective.weights}
+    np.testing.assert_array_equal(lqr.plant_gains(impostor)[0], lqr.plant_gains(load_model("quarter-car"))[0])
+    with pytest.raises(ParameterError) as info:
+        Backstepping().plant_gains(impostor)
+    assert "not allowed on model 'seat-quarter-car'" in str(info.value) and "\n" not in str(info.value)
+    np.testing.assert_array_equal(Backstepping().plant_gains(renamed)[0], Backstepping().plant_gains(paper)[0])

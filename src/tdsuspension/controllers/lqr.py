@@ -155,9 +155,12 @@ class LQR(_Active):
         return float(self.design(model).K @ RELATIVE_DISPLACEMENTS)
 
     def plant_design(self, plant, road=None):
-        """The LQR of any plant (:func:`~tdsuspension.controllers.design.plant_lqr_design`).
+        """The LQR of any plant (:func:`~tdsuspension.controllers.design.lqr_design`).
 
-        On the paper's preset the four weights of this controller; on another plant the
+        On a plant whose objective weighs the four outputs of :data:`LQR_OUTPUTS` (the
+        paper's preset, recognised by that structure: :func:`_weighs_lqr_outputs`) and that
+        has one delayed channel, the four weights and the force weight of this controller
+        on that channel's actuator; on another plant the
         plant's objective, ``w_i = mu_i / sigma_i,passive^2`` on `road` (default
         :attr:`design_road`, else the paper-random road; at the road's speed for the
         wheelbase delays), with the force weight ``1 / (W / n_a)^2`` per actuator (W the
@@ -173,11 +176,10 @@ class LQR(_Active):
     def _plant_weights(self, plant, road=None):
         """The output weights (by name), the force weight of every actuator and the actuated
         ones of :meth:`plant_design`."""
-        from ..models.paper import paper_parameters
         from .design import objective_output_weights
 
         plant = as_plant(plant)
-        if paper_parameters(plant) is not None:
+        if _weighs_lqr_outputs(plant):
             weights = dict(zip(LQR_OUTPUTS, self.output_weights))
             force = np.zeros(len(plant.actuators))
             force[plant.actuator_names.index(plant.channels[0].actuator)] = self.force_weight
@@ -196,14 +198,13 @@ class LQR(_Active):
         return weights, force, actuated
 
     def plant_parameters(self, plant) -> dict[str, object]:
-        """On the paper's preset :meth:`parameters`; on another plant the weights that
-        :meth:`plant_design` takes from the plant's objective (by output name) and the force
-        weight of each actuator it drives, in place of the paper's four."""
-        from ..models.paper import paper_parameters
-
+        """On a plant whose objective weighs :data:`LQR_OUTPUTS` (the paper's preset)
+        :meth:`parameters`; on another plant the weights that :meth:`plant_design` takes from
+        the plant's objective (by output name) and the force weight of each actuator it
+        drives, in place of the paper's four."""
         plant = as_plant(plant)
         out = self.parameters()
-        if paper_parameters(plant) is None:
+        if not _weighs_lqr_outputs(plant):
             weights, force, actuated = self._plant_weights(plant)
             out["output_weights"] = {k: float(v) for k, v in weights.items()}
             out["force_weight"] = {plant.actuators[a].name: float(force[a]) for a in actuated}
@@ -221,6 +222,15 @@ class LQR(_Active):
             heave = np.concatenate([np.zeros(plant.n_dof), _rigid_heave(plant)])
             k_r[actuated] = (design.K @ heave)[:, None] / len(plant.contacts)
         return k_x, k_r
+
+
+def _weighs_lqr_outputs(plant) -> bool:
+    """True if the plant has one delayed channel and its objective weighs exactly the four
+    outputs of :data:`LQR_OUTPUTS` (the structure of the paper's preset), on which the
+    LQR's own four weights act."""
+    objective = plant.objective
+    return (len(plant.channels) == 1 and objective is not None
+            and sorted(name for name, _ in objective.weights) == sorted(LQR_OUTPUTS))
 
 
 def _drives(plant, output: str, actuated) -> bool:
