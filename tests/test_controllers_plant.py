@@ -349,3 +349,19 @@ def test_the_lqr_takes_its_four_weights_by_the_plants_structure_not_its_name():
         Backstepping().plant_gains(impostor)
     assert "not allowed on model 'seat-quarter-car'" in str(info.value) and "\n" not in str(info.value)
     np.testing.assert_array_equal(Backstepping().plant_gains(renamed)[0], Backstepping().plant_gains(paper)[0])
+
+
+def test_stability_transfer_function_and_to_dict_take_a_plant_too():
+    """One name per analysis: on a Plant the controller's stability, transfer function and
+    record are those of the plant methods (and on the paper's preset, the paper's)."""
+    half = load_model("half-car")
+    sky = Skyhook(c_sky=2500.0)
+    h = sky.transfer_function(half, OMEGA)
+    direct = sky.plant_transfer_function(half, OMEGA)
+    assert set(h) == set(direct) and all(np.array_equal(h[k], direct[k]) for k in h)
+    assert sky.stability(half).to_dict() == sky.plant_stability(half).to_dict()
+    assert sky.to_dict(half) == sky.plant_to_dict(half)
+    paper = load_model("seat-quarter-car")
+    tf = sky.transfer_function(paper, OMEGA, outputs=["body_acceleration"])
+    np.testing.assert_allclose(tf["body_acceleration"], sky.transfer_function(VehicleModel(), OMEGA)["body_acceleration"],
+                               rtol=1e-9)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
-from ..plant import as_plant
+from ..plant import Plant, as_plant
 from .loop import ClosedLoopStability, _eigen_stability, _upper_half, plant_loop_stability
 from .vehicle import OUTPUTS, DelayedFeedback, VehicleModel, VehicleParameters, _vehicle
 
@@ -223,8 +223,10 @@ class Controller:
         exponentially stable a bounded force keeps every state bounded.
 
         The result is cached per controller and vehicle (a check-then-simulate sequence
-        analyses the loop once).
+        analyses the loop once). On a :class:`~tdsuspension.plant.Plant`: :meth:`plant_stability`.
         """
+        if isinstance(model, Plant):
+            return self.plant_stability(model)
         return _cached_stability(self, _vehicle(model).parameters)
 
     def _stability(self, parameters: VehicleParameters) -> ClosedLoopStability:
@@ -274,7 +276,8 @@ class Controller:
     def transfer_function(self, model=None, omega=None, *, outputs: Sequence[str] = OUTPUTS):
         """Closed-loop transfer functions (road displacement to outputs) of a linear controller.
 
-        See :func:`closed_loop_transfer_function`.
+        See :func:`closed_loop_transfer_function`; on a :class:`~tdsuspension.plant.Plant`
+        :meth:`plant_transfer_function` (default outputs: the plant's).
 
         Raises
         ------
@@ -287,6 +290,8 @@ class Controller:
                 f"{self.semi_active!r} is not allowed here: only a linear controller has a transfer function")
         if omega is None:
             raise ParameterError("omega = None is not allowed: give the angular frequencies, rad/s")
+        if isinstance(model, Plant):
+            return self.plant_transfer_function(model, omega, outputs=None if outputs is OUTPUTS else list(outputs))
         fb = self.feedback
         model = _vehicle(model)
         return closed_loop_transfer_function(model, omega, state_gain=self.state_gain(model),
@@ -490,7 +495,10 @@ class Controller:
                 "semi_active": self.semi_active, "linear": self.is_linear}
 
     def to_dict(self, model=None) -> dict[str, object]:
-        """The controller as JSON, with its gains on `model` (default Table 1)."""
+        """The controller as JSON, with its gains on `model` (default Table 1; on a
+        :class:`~tdsuspension.plant.Plant`: :meth:`plant_to_dict`)."""
+        if isinstance(model, Plant):
+            return self.plant_to_dict(model)
         model = _vehicle(model)
         return {"name": self.name, "parameters": self.parameters(),
                 "state_gain": self.state_gain(model).tolist(), "road_gain": self.road_gain(model),
