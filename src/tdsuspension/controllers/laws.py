@@ -14,9 +14,8 @@ import numpy as np
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
 from ..plant import as_plant
-from .base import (RELATIVE_DISPLACEMENTS, Controller, _Active, _channel_actuators, _check_limit, _check_plant,
-                   _zero_gains, closed_loop_transfer_function)
-from .loop import ClosedLoopStability, plant_loop_stability
+from .base import _check_plant  # noqa: F401  (read here by tdsuspension.comparison)
+from .base import Controller, _Active, _channel_actuators, _zero_gains
 from .tuned import TUNED_PARAMETERS, _tuned
 from .vehicle import ACTUATORS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, _vehicle, check_delay, check_gain
 
@@ -27,11 +26,6 @@ __all__ = [
     "Skyhook",
     "StateFeedback",
 ]
-
-#: Names kept importable from here (their modules: :mod:`.base`, :mod:`.loop`, :mod:`.lqr`).
-_ELSEWHERE = (Controller, ClosedLoopStability, plant_loop_stability, closed_loop_transfer_function,
-              RELATIVE_DISPLACEMENTS, _check_limit, _check_plant)
-
 
 # ---------------------------------------------------------------------------------------
 # the controllers

@@ -10,7 +10,8 @@ import numpy as np
 
 from .._validation import check_real
 from ..errors import ParameterError
-from ..controllers.laws import _Active, _vehicle, _zero_gains
+from ..controllers.base import _Active, _zero_gains
+from ..controllers.vehicle import _vehicle
 from ..controllers.registry import register_controller
 from ..controllers.tuned import TUNED_PARAMETERS
 from ..plant import as_plant
