@@ -365,3 +365,26 @@ def test_stability_transfer_function_and_to_dict_take_a_plant_too():
     tf = sky.transfer_function(paper, OMEGA, outputs=["body_acceleration"])
     np.testing.assert_allclose(tf["body_acceleration"], sky.transfer_function(VehicleModel(), OMEGA)["body_acceleration"],
                                rtol=1e-9)
+
+
+@pytest.mark.parametrize("model, driven", [("half-car", ["rear"]), ("half-car-seat", ["front", "rear"]),
+                                           ("seat-quarter-car", ["suspension"])])
+def test_an_lqr_driving_some_actuators_is_the_lqr_of_the_plant_built_with_only_those(model, driven):
+    """lqr_design(actuators=...) holds the other actuators at zero force: the same design as
+    on the plant assembled without them (its own B and D columns), and its Riccati residual."""
+    import dataclasses
+
+    plant = load_model(model)
+    kept = tuple(a for a in plant.actuators if a.name in driven)
+    sub = dataclasses.replace(plant, actuators=kept, channels=(), objective=None,
+                              outputs=tuple(o for o in plant.outputs if o.quantity != "actuator_force"
+                                            or o.of in driven))
+    weights = {name: 1.0 / (i + 1) for i, name in enumerate(sub.output_names) if "force" not in name}
+    design = lqr_design(plant, output_weights=weights, force_weight=1e-6, actuators=driven)
+    alone = lqr_design(sub, output_weights=weights, force_weight=1e-6)
+    assert design.K.shape == (len(driven), 2 * plant.n_dof) and design.outputs == alone.outputs
+    np.testing.assert_allclose(design.K, alone.K, rtol=1e-9, atol=1e-12 * np.max(np.abs(alone.K)))
+    np.testing.assert_allclose(design.P, alone.P, rtol=1e-9, atol=1e-12 * np.max(np.abs(alone.P)))
+    assert design.relative_residual() < 1e-10
+    with pytest.raises(ParameterError, match="actuators"):
+        lqr_design(plant, output_weights=weights, force_weight=1e-6, actuators=["nowhere"])
