@@ -388,3 +388,19 @@ def test_an_lqr_driving_some_actuators_is_the_lqr_of_the_plant_built_with_only_t
     assert design.relative_residual() < 1e-10
     with pytest.raises(ParameterError, match="actuators"):
         lqr_design(plant, output_weights=weights, force_weight=1e-6, actuators=["nowhere"])
+
+
+def test_the_lqr_from_the_objective_takes_a_plant():
+    """controller_for('lqr', model=plant): on the paper's preset the weights of its
+    VehicleModel; on another plant the design road, whose weights its own objective gives."""
+    from tdsuspension.controllers import controller_for
+    from tdsuspension.scenarios import get_scenario
+
+    road = get_scenario("paper-harmonic").road
+    paper = LQR.from_objective(load_model("seat-quarter-car"), road)
+    assert paper.output_weights == LQR.from_objective(VehicleModel(), road).output_weights
+    assert paper.force_weight == pytest.approx(LQR.from_objective(VehicleModel(), road).force_weight, rel=1e-12)
+    half = load_model("half-car")
+    lqr = controller_for("lqr", scenario="paper-harmonic", model=half)
+    assert lqr.design_road == road
+    np.testing.assert_array_equal(lqr.plant_gains(half)[0], LQR(design_road=road).plant_gains(half)[0])

@@ -14,7 +14,7 @@ import numpy as np
 from .._validation import check_array, check_real
 from ..errors import ParameterError
 from ..metrics import OBJECTIVE_WEIGHTS
-from ..plant import as_plant
+from ..plant import Plant, as_plant
 from .base import RELATIVE_DISPLACEMENTS, _Active, _channel_actuators, _rigid_heave, _zero_gains
 from .design import LQR_OUTPUTS, LQRDesign, lqr_design
 from .laws import Passive
@@ -106,10 +106,18 @@ class LQR(_Active):
         Eq. (15). `force_weight` defaults to ``1 / F^2`` with the static tyre load F of
         Eq. (18): an RMS force equal to the vehicle's weight costs as much as the whole
         passive ride.
+
+        `model` may be a :class:`~tdsuspension.plant.Plant`: on one whose objective weighs
+        the four LQR outputs (the paper's preset) the same rule on its passive response and
+        weight; on another plant the weights come from its own objective on `road`
+        (:meth:`plant_design`; the four weights here are not used on it).
         """
         from ..frequency import line_statistics
 
-        model = _vehicle(model)
+        plant = model if isinstance(model, Plant) else None
+        if plant is not None and not _weighs_lqr_outputs(plant):
+            return cls(**{"design_road": road, **options})
+        model = plant if plant is not None else _vehicle(model)
         if road is None:
             from ..scenarios import get_scenario
 
@@ -126,7 +134,9 @@ class LQR(_Active):
         sigma, _ = line_statistics(passive, lines.amplitude, lines.phase, lines.omega)
         w = mu / np.array([float(sigma[q]) for q in LQR_OUTPUTS]) ** 2
         if force_weight is None:
-            force_weight = 1.0 / model.parameters.static_tire_load**2
+            load = (plant.static_equilibrium().total_weight if plant is not None
+                    else model.parameters.static_tire_load)
+            force_weight = 1.0 / load**2
         return cls(output_weights=tuple(w), force_weight=force_weight, **{"design_road": road, **options})
 
     def design(self, model=None) -> LQRDesign:

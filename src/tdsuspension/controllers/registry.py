@@ -81,8 +81,8 @@ def controller_for(name: str, *, scenario: str | None = None, model=None, road=N
         and, for ``delay``, the paper's optimum; other scenarios use the paper-random
         gains (LQR: weights from `road`, or from the paper-random road for a road
         without a spectrum, a bump or a measured profile).
-    model : VehicleModel, optional
-        Vehicle (LQR weights are computed for it). Plug-ins (backstepping) and skyhook get the gains
+    model : VehicleModel or Plant, optional
+        Vehicle (LQR weights are computed for it; :meth:`LQR.from_objective`). Plug-ins (backstepping) and skyhook get the gains
         stored for Table 1's vehicle; :func:`tdsuspension.tuning.tuned_controller` tunes
         them for `model`.
     road : Road, optional
