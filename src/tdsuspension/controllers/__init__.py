@@ -1,5 +1,5 @@
 """Suspension controllers behind one interface: passive, the paper's delayed feedback,
-backstepping (the paper's baseline), skyhook (ideal and clipped semi-active), LQR, and a
+skyhook (ideal and clipped semi-active), LQR, and a
 general state feedback, on the paper's model and on any :class:`~tdsuspension.plant.Plant`.
 
 Every controller is a frozen dataclass with keyword-only options that forms the actuator
@@ -8,20 +8,26 @@ force as ``f(t) = limit(g * y_m(t - tau) + k @ X(t) + k_r * x_r(t))`` (the simul
 comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same objects.
 :meth:`Controller.stability` checks the closed loop *before* anything is simulated, and an
 unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
-:data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``laws`` (the
-control laws), ``design`` (LQR and Riccati), ``tuned`` (the baselines tuned per road),
-``registry``. The paper's backstepping, derived for its model only, is :class:`tdsuspension.paper.backstepping.Backstepping` (also under its old
-name here and by its registry name).
+:data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``base`` (the
+interface), ``laws`` (the control laws), ``lqr`` and ``design`` (LQR and Riccati),
+``loop`` (the closed loop's stability record), ``vehicle`` (the paper's VehicleModel path),
+``tuned`` (the baselines tuned per road),
+``registry`` (filled by plug-ins: :mod:`tdsuspension.paper` registers its backstepping,
+derived for its model only, :class:`tdsuspension.paper.backstepping.Backstepping`, under
+the name ``backstepping`` when it is imported; its old name here warns as deprecated).
 
 The force law, the registry and how the baselines were made fair: ``docs/controllers.md``
 (the documentation's page "Controllers and how the baselines were made fair").
 """
 
-from .design import LQR_OUTPUTS, LQRDesign, PlantLQRDesign, plant_lqr_design
-from .laws import (LQR, RELATIVE_DISPLACEMENTS, ChannelFeedback, ClosedLoopStability, Controller, DelayedFeedbackController,
-                   PlantStateFeedback, Passive, Skyhook, StateFeedback, _check_limit, _vehicle, closed_loop_transfer_function,
-                   plant_loop_stability)
-from .registry import CONTROLLERS, controller_for, controller_names
+from .._deprecation import module_getattr
+from .design import LQR_OUTPUTS, LQRDesign, lqr_design
+from .base import RELATIVE_DISPLACEMENTS, Controller, _check_limit, closed_loop_transfer_function
+from .laws import ChannelFeedback, DelayedFeedbackController, Passive, Skyhook, StateFeedback
+from .loop import ClosedLoopStability, plant_loop_stability
+from .lqr import LQR
+from .vehicle import _vehicle
+from .registry import CONTROLLERS, controller_for, controller_names, register_controller
 from .tuned import TUNED_PARAMETERS
 
 __all__ = [
@@ -29,32 +35,31 @@ __all__ = [
     "Passive",
     "DelayedFeedbackController",
     "ChannelFeedback",
-    "Backstepping",
     "Skyhook",
     "LQR",
     "LQRDesign",
     "StateFeedback",
-    "PlantStateFeedback",
-    "plant_lqr_design",
+    "lqr_design",
     "ClosedLoopStability",
     "plant_loop_stability",
     "CONTROLLERS",
     "TUNED_PARAMETERS",
     "controller_for",
     "controller_names",
+    "register_controller",
     "closed_loop_transfer_function",
     "RELATIVE_DISPLACEMENTS",
     "LQR_OUTPUTS",
 ]
 
 
-def __getattr__(name: str):
-    # the paper's controller reads this package, so it is looked up on first use
-    if name == "Backstepping":
-        from ..paper.backstepping import Backstepping
+__getattr__ = module_getattr(__name__, {
+    "Backstepping": "tdsuspension.paper.backstepping:Backstepping",
+    "PlantStateFeedback": "tdsuspension.controllers.laws:StateFeedback",
+    "plant_lqr_design": "tdsuspension.controllers.design:lqr_design",
+    "PlantLQRDesign": "tdsuspension.controllers.design:LQRDesign",
+})
 
-        return Backstepping
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
