@@ -6,7 +6,7 @@ import pytest
 
 from tdsuspension import ParameterError, VehicleModel
 from tdsuspension._json import dumps
-from tdsuspension.comparison import (DEFAULT_CONTROLLERS, PAPER_TABLES, compare_controllers,
+from tdsuspension.comparison import (DEFAULT_CONTROLLERS, PAPER_TABLES, compare,
                                      compare_scenario, improvement_percent)
 from tdsuspension.controllers import Backstepping, DelayedFeedbackController, LQR, Passive, Skyhook
 from tdsuspension.metrics import RIDE_QUANTITIES, ride_metrics
@@ -86,8 +86,8 @@ def test_the_papers_harmonic_optimum_cancels_the_body(harmonic):
 
 
 def test_unstable_controller_is_reported_not_simulated():
-    c = compare_controllers([DelayedFeedbackController(g=5e5, tau=0.05), Skyhook(c_sky=2000.0)],
-                            road=HarmonicRoad(), duration=4.0, settle=2.0)
+    c = compare(MODEL, controllers=[DelayedFeedbackController(g=5e5, tau=0.05), Skyhook(c_sky=2000.0)],
+                road=HarmonicRoad(), duration=4.0, settle=2.0)
     assert list(c.runs) == ["passive", "delay", "skyhook"]      # the reference is added
     bad = c.runs["delay"]
     assert not bad.stable and bad.result is None and not bad.stability.stable
@@ -103,9 +103,9 @@ def test_unstable_controller_is_reported_not_simulated():
 
 def test_random_comparison_and_nonlinear_controllers():
     road = RandomRoad.paper(seed=5, n_intervals=60)
-    c = compare_controllers({"bs": Backstepping(), "semi": Skyhook(semi_active=True), "lqr": LQR(),
-                             "sat": LQR(force_limit=20.0)},
-                            road=road, duration=8.0, settle=2.0)
+    c = compare(MODEL, controllers={"bs": Backstepping(), "semi": Skyhook(semi_active=True), "lqr": LQR(),
+                                    "sat": LQR(force_limit=20.0)},
+                road=road, duration=8.0, settle=2.0)
     assert c.runs["semi"].exact_steady_state_rms is None and c.runs["sat"].exact_steady_state_rms is None
     exact = steady_state_rms(LQR(), MODEL, road)
     assert c.runs["lqr"].exact_steady_state_rms == pytest.approx(exact)
@@ -116,13 +116,13 @@ def test_random_comparison_and_nonlinear_controllers():
 
 def test_comparison_input_errors():
     with pytest.raises(ParameterError, match="settle = 5.0"):
-        compare_controllers([Passive()], road=HarmonicRoad(), duration=5.0, settle=5.0)
+        compare(MODEL, controllers=[Passive()], road=HarmonicRoad(), duration=5.0, settle=5.0)
     with pytest.raises(ParameterError, match="g and tau are not allowed"):
         compare_scenario("paper-harmonic", controllers=["lqr"], g=1.0)
     with pytest.raises(ParameterError, match="controller = 'nope'"):
         compare_scenario("paper-harmonic", controllers=["nope"])
     with pytest.raises(ParameterError, match="must be a Controller"):
-        compare_controllers(["passive"], road=HarmonicRoad(), duration=1.0, settle=0.5)
+        compare(MODEL, controllers=["passive"], road=HarmonicRoad(), duration=1.0, settle=0.5)
 
 
 def test_comparison_plot(harmonic, tmp_path):
@@ -140,16 +140,43 @@ def test_comparison_refuses_meaningless_windows_and_notes_transients():
     from tdsuspension.road import BumpRoad, ProfileRoad
 
     with pytest.raises(ParameterError, match=r"duration = 0.6 s is not allowed with the bump .* whole passage"):
-        compare_controllers([Passive()], road=BumpRoad(), duration=0.6, settle=0.0)
+        compare(MODEL, controllers=[Passive()], road=BumpRoad(), duration=0.6, settle=0.0)
     t = np.arange(0.0, 20.0005, 1e-3)
     profile = ProfileRoad(time=t, displacement_samples=0.05 * np.sin(6.6 * t))
     with pytest.raises(ParameterError, match=r"dt = 0.5 s is not allowed .* dt <= 0.151 s"):
-        compare_controllers([Passive()], road=profile, duration=20.0, settle=10.0, dt=0.5)
+        compare(MODEL, controllers=[Passive()], road=profile, duration=20.0, settle=10.0, dt=0.5)
     with pytest.raises(ParameterError, match=r"--settle = 12.0 s is not allowed with --duration = 12.0 s"):
-        compare_controllers([Passive()], road=HarmonicRoad(), duration=12.0, settle=12.0,
-                            option_names={"settle": "--settle", "duration": "--duration"})
-    early = compare_controllers([Passive()], road=HarmonicRoad(), duration=12.0, settle=1.0)
+        compare(MODEL, controllers=[Passive()], road=HarmonicRoad(), duration=12.0, settle=12.0,
+                option_names={"settle": "--settle", "duration": "--duration"})
+    early = compare(MODEL, controllers=[Passive()], road=HarmonicRoad(), duration=12.0, settle=1.0)
     assert early.unsettled == ("passive",) and "settle = 1 s" in early.notes["passive"][0]
     assert early.to_dict()["notes"] == {"passive": list(early.notes["passive"])}
-    late = compare_controllers([Passive()], road=HarmonicRoad(), duration=12.0, settle=5.0)
+    late = compare(MODEL, controllers=[Passive()], road=HarmonicRoad(), duration=12.0, settle=5.0)
     assert late.notes == {} and late.unsettled == ()
+
+
+def test_old_comparison_names_warn_and_give_the_same_comparison():
+    from tdsuspension.comparison import compare_controllers, compare_plant_controllers
+    from tdsuspension.models import load_model
+
+    one = compare(MODEL, controllers=[Skyhook(c_sky=2000.0)], road=HarmonicRoad(), duration=4.0, settle=2.0)
+    with pytest.warns(DeprecationWarning, match=r"compare_controllers is deprecated.*comparison\.compare"):
+        old = compare_controllers([Skyhook(c_sky=2000.0)], road=HarmonicRoad(), duration=4.0, settle=2.0)
+    assert old.to_dict() == one.to_dict()
+    plant = load_model("quarter-car")
+    new = compare(plant, controllers=[Skyhook(c_sky=2000.0)], road=HarmonicRoad(), duration=4.0, settle=2.0)
+    with pytest.warns(DeprecationWarning, match=r"compare_plant_controllers is deprecated.*comparison\.compare"):
+        old = compare_plant_controllers(plant, [Skyhook(c_sky=2000.0)], road=HarmonicRoad(), duration=4.0,
+                                        settle=2.0)
+    assert old.to_dict() == new.to_dict()
+
+
+def test_compare_takes_a_plant_and_refuses_anything_else():
+    from tdsuspension.models import load_model
+
+    plant = load_model("half-car-seat")
+    c = compare(plant, controllers=[Passive()], road=HarmonicRoad(), duration=4.0, settle=2.0)
+    assert c.model is plant and c.to_dict()["model"] == "half-car-seat"
+    assert c.quantities == tuple(plant.objective.to_dict())
+    with pytest.raises(ParameterError, match="plant = str is not allowed: must be a Plant"):
+        compare("half-car", controllers=[Passive()], road=HarmonicRoad(), duration=4.0, settle=2.0)

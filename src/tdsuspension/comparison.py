@@ -16,9 +16,9 @@ For linear controllers on sinusoidal roads the exact steady-state RMS from the
 frequency domain (:func:`tdsuspension.tuning.steady_state_rms`) is given too: it is what
 the steady-state window converges to.
 
-:func:`compare_plant_controllers` does the same on any :class:`~tdsuspension.plant.Plant`
-with the plant simulator (:func:`tdsuspension.simulation.simulate_plant`): the quantities
-are the outputs of the plant's objective and its actuator forces, and the controllers
+:func:`compare` takes any :class:`~tdsuspension.plant.Plant` (the paper's ``VehicleModel``
+runs on its own simulator) and returns one :class:`Comparison`; on a plant it uses the
+plant simulator (:func:`tdsuspension.simulation.simulate_plant`): the quantities are the outputs of the plant's objective and its actuator forces, and the controllers
 those that apply on any plant (:data:`PLANT_CONTROLLERS`; backstepping is derived for the
 paper's model only).
 
@@ -38,7 +38,7 @@ from ._validation import check_choice
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle
 from .errors import ParameterError
 from .metrics import RIDE_QUANTITIES, ride_metrics
-from .model import VehicleModel
+from .plant import Plant, as_plant
 
 __all__ = [
     "DEFAULT_CONTROLLERS",
@@ -47,6 +47,7 @@ __all__ = [
     "ControllerRun",
     "Comparison",
     "PLANT_CONTROLLERS",
+    "compare",
     "compare_controllers",
     "compare_plant_controllers",
     "compare_scenario",
@@ -159,8 +160,8 @@ class ControllerRun:
         """The run as JSON; the controller's gains are those on `model`, the vehicle
         simulated (a VehicleModel or a Plant; default Table 1)."""
         steady = self._window_dict("steady_state")
-        record = (self.controller.to_dict(model) if model is None or isinstance(model, VehicleModel)
-                  else self.controller.plant_to_dict(model))
+        record = (self.controller.plant_to_dict(model) if isinstance(model, Plant)
+                  else self.controller.to_dict(model))
         out = {"stable": self.stable, **steady,
                "with_transient": self._window_dict("with_transient"),
                "exact_steady_state_rms": self.exact_steady_state_rms,
@@ -174,14 +175,14 @@ class ControllerRun:
 
 @dataclass(frozen=True, eq=False)
 class Comparison:
-    """Result of :func:`compare_controllers` (see the module docstring).
+    """Result of :func:`compare` (see the module docstring).
 
     Attributes
     ----------
     runs : dict of str -> ControllerRun
         In the order given; ``passive`` is always present (the reference).
     model : VehicleModel or Plant
-        The paper's model (:func:`compare_controllers`) or a plant (:func:`compare_plant_controllers`).
+        The vehicle compared: a plant, or the paper's model (an adapter on its own simulator).
     road : Road
     scenario : str or None
     duration, settle, dt : float
@@ -263,7 +264,7 @@ class Comparison:
         table = _paper_table(self.scenario, self.model)
         if table is not None:
             out["paper_table"] = table
-        if not isinstance(self.model, VehicleModel):
+        if isinstance(self.model, Plant):
             out["model"] = self.model.name
         return out
 
@@ -311,7 +312,7 @@ class Comparison:
         :func:`tdsuspension.plotting.plot_comparison`."""
         from .plotting import plot_comparison
 
-        if not isinstance(self.model, VehicleModel):
+        if isinstance(self.model, Plant):
             raise ParameterError(f"a plot of the comparison on model {self.model.name!r} is not allowed: the "
                                  "figure shows the paper's model's time histories")
         return plot_comparison(self, path=path, **kwargs)
@@ -361,18 +362,28 @@ def _unique_names(controllers) -> dict[str, Controller]:
     return out
 
 
-def compare_controllers(controllers, *, road, model=None, duration: float, settle: float,
-                        dt: float = 1e-3, scenario: str | None = None,
-                        option_names: Mapping[str, str] | None = None) -> Comparison:
-    """Simulate several controllers on one road and tabulate them (Tables 3 and 4).
+def compare(plant, *, controllers, road, duration: float, settle: float, dt: float = 1e-3,
+            scenario: str | None = None, option_names: Mapping[str, str] | None = None) -> Comparison:
+    """Simulate several controllers on one vehicle and road and tabulate them (the paper's
+    Tables 3 and 4 on its model; any plant).
+
+    Each loop is checked first (eigenvalues; the exact analysis of the delayed loop) and
+    simulated from rest only if stable; the RMS and peak of the compared outputs and the
+    actuator forces are taken over the two windows of :data:`WINDOWS`.
 
     Parameters
     ----------
+    plant : Plant or adapter
+        The vehicle. A :class:`~tdsuspension.plant.Plant` runs on the plant simulator
+        (:func:`tdsuspension.simulation.simulate_plant`) over its objective's outputs and its
+        actuator forces; an adapter carrying a plant (the paper's ``VehicleModel``) runs on
+        its own simulator over the ride quantities of Eq. (15).
     controllers : sequence of Controller or mapping of str -> Controller
-        The passive suspension is added as the reference if missing.
+        The passive suspension is added as the reference if missing. On a plant a force
+        limit bounds each active channel's whole force and a semi-active controller's
+        channels are dissipative-only devices (:meth:`Controller.plant_force_law`).
     road : Road
-    model : VehicleModel or VehicleParameters, optional
-        Vehicle (default Table 1).
+        One profile for every track; each contact sees it with its wheelbase delay.
     duration : float
         Simulated time from rest, s.
     settle : float
@@ -380,7 +391,8 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
     dt : float
         Step, s.
     scenario : str, optional
-        Name recorded in the result (enables :data:`PAPER_TABLES` in ``to_dict``).
+        Name recorded in the result (the paper's model on a paper scenario gets
+        :data:`PAPER_TABLES` in ``to_dict``).
     option_names : mapping of str to str, optional
         How ``duration``, ``settle``, ``dt`` and ``tau`` are called in messages and notes
         (the command line passes its options, e.g. ``{"settle": "--settle"}``).
@@ -395,13 +407,45 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
     ParameterError
         For a run whose numbers would mean nothing
         (:func:`tdsuspension.scenarios.check_window`), a step that does not resolve the
-        road (:func:`tdsuspension.simulation.check_step`), or a delay not shorter than
-        `duration`.
+        road (:func:`tdsuspension.simulation.check_step`), a delay not shorter than
+        `duration`, or a controller not defined on the vehicle.
     """
+    vehicle = as_plant(plant)
+    kwargs = dict(road=road, duration=duration, settle=settle, dt=dt, scenario=scenario,
+                  option_names=option_names)
+    if vehicle is plant:
+        return _compare_plant(vehicle, controllers, **kwargs)
+    return _compare_adapter(plant, controllers, **kwargs)
+
+
+def compare_controllers(controllers, *, road, model=None, duration: float, settle: float,
+                        dt: float = 1e-3, scenario: str | None = None,
+                        option_names: Mapping[str, str] | None = None) -> Comparison:
+    """Deprecated: :func:`compare` with ``plant=model`` (default Table 1's model)."""
+    from ._deprecation import moved
+
+    moved("tdsuspension.comparison.compare_controllers", "tdsuspension.comparison.compare(plant, controllers=...)")
+    return compare(_vehicle(model), controllers=controllers, road=road, duration=duration, settle=settle, dt=dt,
+                   scenario=scenario, option_names=option_names)
+
+
+def compare_plant_controllers(plant, controllers, *, road, duration: float, settle: float, dt: float = 1e-3,
+                              scenario: str | None = None,
+                              option_names: Mapping[str, str] | None = None) -> Comparison:
+    """Deprecated: :func:`compare` (``controllers`` by keyword)."""
+    from ._deprecation import moved
+
+    moved("tdsuspension.comparison.compare_plant_controllers",
+          "tdsuspension.comparison.compare(plant, controllers=...)")
+    return compare(plant, controllers=controllers, road=road, duration=duration, settle=settle, dt=dt,
+                   scenario=scenario, option_names=option_names)
+
+
+def _compare_adapter(model, controllers, *, road, duration, settle, dt, scenario, option_names) -> Comparison:
+    """:func:`compare` on an adapter with its own simulator (the paper's model)."""
     from .scenarios import transient_note
     from .tuning import steady_state_rms
 
-    model = _vehicle(model)
     option_names, window_notes, named = _prepare_run(road, controllers, duration=duration, settle=settle, dt=dt,
                                                      option_names=option_names)
     quantities = RIDE_QUANTITIES + ("actuator_force",)
@@ -441,7 +485,7 @@ def _design_notes(ctrl, model, road) -> tuple[str, ...]:
 def _is_paper_model(model) -> bool:
     from .models.paper import paper_parameters
 
-    return isinstance(model, VehicleModel) or paper_parameters(model) is not None
+    return paper_parameters(as_plant(model, argument="model")) is not None
 
 
 def _paper_table(scenario: str | None, model) -> dict | None:
@@ -490,45 +534,10 @@ def _plant_metrics(result, quantities, *, settle: float):
                        until=float(result.time[-1]), samples=int(mask.sum()))
 
 
-def compare_plant_controllers(plant, controllers, *, road, duration: float, settle: float, dt: float = 1e-3,
-                              scenario: str | None = None,
-                              option_names: Mapping[str, str] | None = None) -> Comparison:
-    """:func:`compare_controllers` on any plant, with the plant simulator.
-
-    Each controller acts through :meth:`~tdsuspension.controllers.Controller.plant_gains`
-    and :meth:`~tdsuspension.controllers.Controller.closed_loop_plant` (skyhook and LQR on
-    the actuators the plant's delayed channels drive, the delayed feedback on its one
-    channel); the loop is checked first (eigenvalues; the exact one-delay analysis with
-    spectral roots for a delayed loop) and simulated by
-    :func:`~tdsuspension.simulation.simulate_plant` only if stable.
-
-    Parameters
-    ----------
-    plant : Plant
-    controllers : sequence of Controller or mapping of str -> Controller
-        Passive is added as the reference if missing. A force limit bounds each active
-        channel's whole force, and a semi-active controller's channels are dissipative-only
-        devices (:meth:`Controller.plant_force_law`).
-    road : Road
-        One profile for every track; each contact sees it with its wheelbase delay.
-    duration, settle, dt : float
-        As in :func:`compare_controllers`, s.
-    scenario : str, optional
-        Name recorded in the result (the paper's preset on a paper scenario gets
-        :data:`PAPER_TABLES` in ``to_dict``).
-    option_names : mapping of str to str, optional
-        How the arguments are called in messages and notes.
-
-    Returns
-    -------
-    Comparison
-        Over the plant's objective outputs and its actuator forces.
-
-    Raises
-    ------
-    ParameterError
-        As :func:`compare_controllers`; for a controller not defined on `plant`.
-    """
+def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, option_names) -> Comparison:
+    """:func:`compare` on a plant, with the plant simulator: each controller acts through
+    :meth:`~tdsuspension.controllers.Controller.closed_loop_plant` (skyhook and LQR on the
+    actuators the plant's delayed channels drive, the delayed feedback on its channels)."""
     from .controllers.laws import _check_plant
     from .scenarios import transient_note
     from .simulation import simulate_plant
@@ -582,7 +591,7 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
                      settle: float | None = None, dt: float | None = None,
                      force_limit: float = math.inf, model=None,
                      option_names: Mapping[str, str] | None = None) -> Comparison:
-    """:func:`compare_controllers` on a named scenario with each controller's defaults.
+    """:func:`compare` on a named scenario with each controller's defaults.
 
     Backstepping and skyhook get the gains tuned for the scenario and `model`
     (:func:`tdsuspension.tuning.tuned_controller`), LQR the weights from its road, the delayed feedback `g`, `tau` or the paper's optimum
@@ -602,7 +611,7 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
         Saturation of every active controller, N.
     model : VehicleModel, optional
     option_names : mapping of str to str, optional
-        How the arguments are called in messages (see :func:`compare_controllers`).
+        How the arguments are called in messages (see :func:`compare`).
     """
     from .scenarios import get_scenario
     from .tuning import tuned_controller
@@ -616,9 +625,8 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
     ctrls = {n: tuned_controller(n, scenario=sc.name, model=model, road=sc.road,
                                g=g if n == "delay" else None, tau=tau if n == "delay" else None,
                                force_limit=force_limit) for n in names}
-    return compare_controllers(ctrls, road=sc.road, model=model,
-                               duration=sc.duration if duration is None else duration,
-                               settle=sc.settle if settle is None else settle,
-                               dt=sc.dt if dt is None else dt, scenario=sc.name,
-                               option_names=option_names)
+    return compare(_vehicle(model), controllers=ctrls, road=sc.road,
+                   duration=sc.duration if duration is None else duration,
+                   settle=sc.settle if settle is None else settle,
+                   dt=sc.dt if dt is None else dt, scenario=sc.name, option_names=option_names)
 

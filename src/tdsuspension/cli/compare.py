@@ -237,7 +237,7 @@ def _paper_vehicle(plant):
 
 def _run_model(args, names):
     """``compare --model``: the plant simulator on any vehicle."""
-    from ..comparison import compare_plant_controllers
+    from ..comparison import compare
     from ..models import DEFAULT_MODEL
     from ..scenarios import get_scenario
     from ._model import plant_from_args
@@ -251,11 +251,11 @@ def _run_model(args, names):
     sc = get_scenario(ROADS[args.road])
     omitted: dict[str, str] = {}
     controllers = _plant_controllers(args, plant, names, sc.name, omitted)
-    comparison = compare_plant_controllers(plant, controllers, road=sc.road,
-                                           duration=sc.duration if args.duration is None else args.duration,
-                                           settle=sc.settle if args.settle is None else args.settle,
-                                           dt=sc.dt if args.dt is None else args.dt, scenario=sc.name,
-                                           option_names=_OPTION_NAMES)
+    comparison = compare(plant, controllers=controllers, road=sc.road,
+                         duration=sc.duration if args.duration is None else args.duration,
+                         settle=sc.settle if args.settle is None else args.settle,
+                         dt=sc.dt if args.dt is None else args.dt, scenario=sc.name,
+                         option_names=_OPTION_NAMES)
     delay = comparison.runs.get("delay")
     loop = {"source": loop_source(args, plant) if delay is not None else "passive",
             "channels": [] if delay is None else [dict(c) for c in delay.channels]}
@@ -287,7 +287,7 @@ def run(args) -> int:
 
 
 def _report(args, comparison, *, extra: dict | None = None) -> int:
-    from ..model import VehicleModel
+    from ..plant import Plant
 
     out = comparison.to_dict()
     out.update(extra or {})
@@ -303,7 +303,7 @@ def _report(args, comparison, *, extra: dict | None = None) -> int:
     lines = [f"{model}road: {comparison.scenario} ({comparison.road.to_dict()['kind']}); simulated "
              f"{comparison.duration:g} s from rest with dt = {comparison.dt:g} s"]
     # the parameters acting on the plant simulated (an LQR's weights are its objective's)
-    plant = None if comparison.model is None or isinstance(comparison.model, VehicleModel) else comparison.model
+    plant = comparison.model if isinstance(comparison.model, Plant) else None
     for name, r in comparison.runs.items():
         desc = "; ".join(f"channel {c['name']}: g = {c['g']:g} {c['gain_unit']}, tau = {c['tau']:g} s "
                          f"({c['sensor']} -> actuator {c['actuator']})" for c in r.channels) or r.controller.describe(plant)

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ...comparison import UNITS, compare_controllers
+from ...comparison import UNITS, compare
 from ...controllers import LQR, DelayedFeedbackController, Passive, Skyhook
 from ...metrics import RIDE_QUANTITIES
 from ...errors import ParameterError
@@ -165,8 +165,8 @@ def stage_comparison(ctx) -> Section:
         sc = ctx.scenario(name)
         ours = optima.get(name, {"g": sc.paper_optimum[0], "tau": sc.paper_optimum[1]})
         ctrls, tuned_for = _controllers(name, model, sc.road, sc.paper_optimum, ours)
-        comp = compare_controllers(ctrls, road=sc.road, model=model, duration=sc.duration,
-                                   settle=sc.settle, dt=sc.dt, scenario=name)
+        comp = compare(model, controllers=ctrls, road=sc.road, duration=sc.duration,
+                       settle=sc.settle, dt=sc.dt, scenario=name)
         comparisons[name] = comp
         paper = PAPER_TABLES[name]
         out = comp.to_dict()
