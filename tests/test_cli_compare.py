@@ -62,7 +62,12 @@ def test_compare_force_limit_applies_to_every_active_controller():
 
 @pytest.mark.parametrize("args, fragments", [
     (["compare"], ["--road"]),
-    (["compare", "--road", "bump"], ["--road"]),
+    (["compare", "--road", "bumpy"], ["--road"]),
+    (["compare", "--road", "harmonic", "--road-class", "C"], ["--road-class is not allowed with --road harmonic"]),
+    (["compare", "--road", "random", "--speed", "20"], ["--speed is not allowed with --road-class paper"]),
+    (["compare", "--road", "file"], ["--file is required with --road file"]),
+    (["compare", "--road", "bump", "--controllers", "passive,delay"],
+     ["--controllers entry 'delay' is not allowed without gains", "give --g and --tau"]),
     (["compare", "--road", "harmonic", "--controllers", "passive,fuzzy"], ["'fuzzy'", "must be one of"]),
     (["compare", "--road", "harmonic", "--controllers", "passive,lqr", "--g", "1000"],
      ["--g is not allowed without 'delay'"]),
@@ -332,3 +337,66 @@ def test_the_loop_record_of_the_paper_s_comparison_has_the_keys_simulate_records
     simulate = run_json("simulate", "--controller", "delay", *args)
     assert compare["loop"] == simulate["loop"]
     assert compare["loop"]["channels"][0]["gain_unit"] == "N/m"
+
+
+# ------------------------------------------------------------------ compare: every road of simulate
+def _profile(path, t, x):
+    path.write_text("time,displacement\n" + "".join(f"{a:.6f},{b:.9e}\n" for a, b in zip(t, x)))
+    return path
+
+
+@pytest.mark.parametrize("model", ["half-car", "quarter-car", "half-car-seat", "full-car"])
+def test_compare_takes_every_road_simulate_takes_on_every_model(model, tmp_path):
+    import numpy as np
+
+    t = np.arange(0.0, 3.0005, 1e-3)
+    csv = _profile(tmp_path / "p.csv", t, 0.01 * np.sin(8.0 * t))
+    runs = {"iso8608-C-20mps": ("--road", "random", "--road-class", "C", "--speed", "20"),
+            "bump": ("--road", "bump", "--height", "0.03"), "file": ("--road", "file", "--file", str(csv))}
+    for scenario, road in runs.items():
+        out = run_json("compare", "--model", model, *road, "--duration", "3", "--settle", "0.5",
+                       "--controllers", "passive,skyhook")
+        assert out["scenario"] == scenario and out["model"] == model
+        assert set(out["controllers"]) == {"passive", "skyhook"} and out["stable"] is True
+        assert all(v > 0 for v in out["controllers"]["passive"]["rms"].values()), scenario
+    assert out["road"]["kind"] == "file"
+
+
+def test_compare_iso_road_converges_to_the_exact_steady_state():
+    """ISO 8608 class C at 20 m/s on the quarter car: the simulated RMS over 25 s against the
+    frequency-domain steady state of the road's 300 lines (the finite window's cross terms
+    leave a few percent)."""
+    out = run_json("compare", "--model", "quarter-car", "--road", "random", "--road-class", "C", "--speed", "20",
+                   "--duration", "30", "--settle", "5", "--controllers", "passive,lqr")
+    assert (out["road"]["road_class"], out["road"]["speed"]) == ("C", 20.0)
+    for name in ("passive", "lqr"):
+        entry = out["controllers"][name]
+        for q, exact in entry["exact_steady_state_rms"].items():
+            assert entry["rms"][q] == pytest.approx(exact, rel=0.06), (name, q)
+
+
+def test_compare_bump_options_reach_the_run_linearly():
+    """A linear loop's RMS scales with the bump's height, and a pothole gives the bump's RMS."""
+    args = ("compare", "--model", "half-car-seat", "--road", "bump", "--duration", "5", "--settle", "0",
+            "--controllers", "passive,lqr")
+    base, double, hole = (run_json(*args, "--height", h) for h in ("0.02", "0.04", "-0.02"))
+    for name in ("passive", "lqr"):
+        for q, value in base["controllers"][name]["rms"].items():
+            assert double["controllers"][name]["rms"][q] == pytest.approx(2.0 * value, rel=1e-9), q
+            assert hole["controllers"][name]["rms"][q] == pytest.approx(value, rel=1e-9), q
+
+
+@pytest.mark.parametrize("model", [None, "quarter-car"])
+def test_compare_measured_profile_of_the_paper_sine_gives_the_harmonic_road(model, tmp_path):
+    """The paper's harmonic road sampled every 1 ms in a file against the road itself."""
+    import numpy as np
+
+    t = np.arange(0.0, 12.0005, 1e-3)
+    csv = _profile(tmp_path / "sine.csv", t, 0.05 * np.sin(6.6 * t))
+    vehicle = () if model is None else ("--model", model)
+    args = ("--duration", "12", "--settle", "10", "--controllers", "passive,skyhook", *vehicle)
+    road = run_json("compare", "--road", "harmonic", *args)
+    measured = run_json("compare", "--road", "file", "--file", str(csv), *args)
+    for name in ("passive", "skyhook"):
+        for q, value in road["controllers"][name]["rms"].items():
+            assert measured["controllers"][name]["rms"][q] == pytest.approx(value, rel=1e-4), (name, q)

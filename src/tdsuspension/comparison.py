@@ -566,7 +566,8 @@ def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, 
             if any(found):
                 notes[name] = tuple(n for n in found if n)
             result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
-                                    force_law=laws[name], keep_states=False, check_stability=False)
+                                    force_law=laws[name], keep_states=False, check_stability=False,
+                                    history=start_history(road))
             metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
                        "with_transient": _plant_metrics(result, quantities + forces, settle=0.0)}
             if not bool(result.bounded[0]):
@@ -586,6 +587,19 @@ def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, 
                       unsettled=tuple(unsettled), quantities=quantities, forces=forces, units=units)
 
 
+def start_history(road):
+    """How a plant run on `road` starts: at rest, or for a measured profile in static
+    equilibrium on its first sample (it holds its first value before its start, so every
+    contact, each at its own wheelbase delay, starts on that height); None is at rest."""
+    from .road import ProfileRoad
+    from .simulation import PlantHistory
+
+    if not isinstance(road, ProfileRoad):
+        return None
+    height = float(road.displacement(0.0))
+    return None if height == 0.0 else PlantHistory.equilibrium(road_height=height)
+
+
 def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[str] = DEFAULT_CONTROLLERS,
                      g: float | None = None, tau: float | None = None, duration: float | None = None,
                      settle: float | None = None, dt: float | None = None,
@@ -599,8 +613,9 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
 
     Parameters
     ----------
-    scenario : str
-        A name of :mod:`tdsuspension.scenarios` (e.g. ``"paper-harmonic"``, ``"paper-random"``).
+    scenario : str or Scenario
+        A name of :mod:`tdsuspension.scenarios` (e.g. ``"paper-harmonic"``, ``"paper-random"``),
+        or a :class:`~tdsuspension.scenarios.Scenario` (any road with its defaults).
     controllers : sequence of str
         Registry names.
     g, tau : float, optional
@@ -613,10 +628,10 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
     option_names : mapping of str to str, optional
         How the arguments are called in messages (see :func:`compare`).
     """
-    from .scenarios import get_scenario
+    from .scenarios import Scenario, get_scenario
     from .tuning import tuned_controller
 
-    sc = get_scenario(scenario)
+    sc = scenario if isinstance(scenario, Scenario) else get_scenario(scenario)
     names = list(dict.fromkeys(controllers))
     if not names:
         raise ParameterError("controllers = [] is not allowed: give at least one controller")

@@ -8,7 +8,9 @@ import math
 from ..errors import ParameterError
 from ._common import add_output_options, emit
 from ._model import add_channel_option
+from ._road import add_road_options, road_choice
 
+#: The paper's roads, by the name ``--road`` gives them when no other road option is given.
 ROADS = {"harmonic": "paper-harmonic", "random": "paper-random"}
 
 #: How the comparison's arguments are called in messages and notes.
@@ -21,9 +23,10 @@ def register(subparsers) -> None:
     from ..models import DEFAULT_MODEL, PRESETS
 
     p = subparsers.add_parser(
-        "compare", help="compare controllers on a vehicle on the paper's roads (Tables 3 and 4, Figure 6)",
-        description="Simulate several controllers on the paper's harmonic road "
-                    "(x_r = 0.05 sin(6.6 t) m) or random road and print, in the layout of the "
+        "compare", help="compare controllers on a vehicle on a road (the paper's Tables 3 and 4, Figure 6)",
+        description="Simulate several controllers on a road -- the paper's harmonic road "
+                    "(x_r = 0.05 sin(6.6 t) m) or random road, an ISO 8608 class at a speed, a bump or "
+                    "a measured profile, with the road options of 'simulate' -- and print, in the layout of the "
                     "paper's Tables 3 and 4, the RMS of the ride quantities per controller (for the "
                     "paper's model: passenger and body acceleration, suspension deflection and tyre "
                     "dynamic load; for another --model: the outputs of its objective and its "
@@ -36,8 +39,9 @@ def register(subparsers) -> None:
                     + f". With --model, the plant simulator runs {', '.join(PLANT_CONTROLLERS)} on any "
                       "model (skyhook and lqr on the actuators of its delayed channels) and backstepping "
                       f"on {DEFAULT_MODEL} only.")
-    p.add_argument("--road", required=True, choices=tuple(ROADS),
-                   help="harmonic (Table 3) or random (Table 4)")
+    add_road_options(p, road_help="harmonic (Table 3 with the default amplitude and omega), random (Table 4 "
+                                  "with the default options; an ISO 8608 class with --road-class and --speed), "
+                                  "bump or file (a measured profile)")
     p.add_argument("--controllers", default=None, metavar="LIST",
                    help=f"comma-separated controllers (default {','.join(DEFAULT_CONTROLLERS)}; with a "
                         f"--model other than the paper's: {','.join(default_controllers(paper=False, loop=True))}, "
@@ -52,14 +56,18 @@ def register(subparsers) -> None:
                         "--model NAME')")
     p.add_argument("--g", type=float, metavar="G",
                    help="delayed feedback gain, N/m; give --g and --tau together (default: the "
-                        "paper's optimum for the road; with --model the gain the model declares)")
+                        "paper's optimum on its harmonic and random roads; with --model the gain the model "
+                        "declares)")
     p.add_argument("--tau", type=float, metavar="T",
                    help="delayed feedback delay, s; give --g and --tau together (default: the "
-                        "paper's optimum for the road; with --model the delay the model declares)")
+                        "paper's optimum on its harmonic and random roads; with --model the delay the model "
+                        "declares)")
     add_channel_option(p)
-    p.add_argument("--duration", type=float, metavar="S", help="simulated time, s (default 20)")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated time, s (default: harmonic 20, random 20, bump: 4 s past its end, at least "
+                        "5; file: its length)")
     p.add_argument("--settle", type=float, metavar="S",
-                   help="start of the steady-state window, s (default: harmonic 10, random 2)")
+                   help="start of the steady-state window, s (default: harmonic 10, random 2, bump/file 0)")
     p.add_argument("--dt", type=float, metavar="S", help="step, s (default 0.001)")
     p.add_argument("--force-limit", type=float, metavar="N",
                    help="actuator saturation |f| <= N for every active controller (default none)")
@@ -144,14 +152,28 @@ def loop_source(args, plant) -> str:
     return "paper optimum" if paper_parameters(plant) is not None else "passive"
 
 
-def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
+def _no_default_delay(args, omitted: dict, names: list) -> list:
+    """`names` without the delayed feedback, on a road without the paper's optimum and no gains
+    given: a default list leaves it out (with the reason in `omitted`), a typed one is refused."""
+    if "delay" not in names:
+        return names
+    why = (f"the delayed feedback has default gains on the paper's harmonic and random roads only, and "
+           f"--road {args.road} with these options is not one of them: give --g and --tau")
+    if args.controllers is None:
+        omitted["delay"] = f"left out: {why}"
+        return [n for n in names if n != "delay"]
+    raise ParameterError(f"--controllers entry 'delay' is not allowed without gains here: {why}"
+                         + (" (or --channel)" if args.model is not None else ""),
+                         parameter="controllers", value=args.controllers)
+
+
+def _plant_controllers(args, plant, names, choice, omitted: dict) -> dict:
     """The controllers of a ``--model`` comparison by name, each one applicable to `plant`; a
     default baseline that cannot be tuned for the vehicle of ``--set`` goes to `omitted` with
     the reason."""
     from ..comparison import PLANT_CONTROLLERS
     from ..controllers import ChannelFeedback, controller_for
     from ..models.paper import paper_feedback, paper_parameters
-    from ..scenarios import get_scenario
     from ..tuning import tuned_controller
 
     paper = paper_parameters(plant) is not None
@@ -165,7 +187,8 @@ def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
                    else "the plant simulator runs linear loops, and its law is not linear")
             raise ParameterError(f"--controllers entry {n!r} is not allowed with --model {args.model}: {why}; "
                                  f"use {', '.join(applicable)}", parameter="controllers", value=args.controllers)
-    sc = get_scenario(scenario)
+    if source == "paper optimum" and choice.paper_optimum is None:
+        names = _no_default_delay(args, omitted, names)
     model = _paper_vehicle(plant) if paper else None
     force_limit = math.inf if args.force_limit is None else args.force_limit
     active = {} if force_limit == math.inf else {"force_limit": force_limit}
@@ -174,7 +197,7 @@ def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
         if n == "delay":
             continue
         try:
-            out[n] = tuned_controller(n, scenario=sc.name, model=model, plant=plant, road=sc.road,
+            out[n] = tuned_controller(n, scenario=choice.name, model=model, plant=plant, road=choice.road,
                                       force_limit=force_limit)
         except ParameterError as exc:
             _, sep, why = str(exc).partition("): ")
@@ -197,7 +220,7 @@ def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
     if "delay" in names:
         channel = dict(zip(("sensor", "actuator"), paper_feedback(plant))) if paper else {}
         if source == "paper optimum":
-            delay = controller_for("delay", scenario=sc.name, force_limit=force_limit, **channel)
+            delay = controller_for("delay", scenario=choice.name, force_limit=force_limit, **channel)
         else:
             loop = [c for c in plant.channels if c.gain != 0.0]
             if not loop and source == "command line":
@@ -214,7 +237,7 @@ def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
                     f"--channel NAME:g=VALUE,tau=VALUE" + (" or --g and --tau" if len(plant.channels) == 1 else ""),
                     parameter="controllers", value=args.controllers)
             if len(plant.channels) == 1:
-                delay = controller_for("delay", scenario=sc.name, g=loop[0].gain, tau=loop[0].delay,
+                delay = controller_for("delay", scenario=choice.name, g=loop[0].gain, tau=loop[0].delay,
                                        force_limit=force_limit, **channel)
             else:
                 delay = ChannelFeedback(channels=tuple((c.name, c.gain, c.delay) for c in loop), **active)
@@ -235,11 +258,10 @@ def _paper_vehicle(plant):
     return VehicleModel(parameters=parameters)
 
 
-def _run_model(args, names):
+def _run_model(args, names, choice):
     """``compare --model``: the plant simulator on any vehicle."""
     from ..comparison import compare
     from ..models import DEFAULT_MODEL
-    from ..scenarios import get_scenario
     from ._model import plant_from_args
 
     if args.plot:
@@ -248,13 +270,12 @@ def _run_model(args, names):
     if args.model is None:
         args.model = DEFAULT_MODEL
     plant = plant_from_args(args)
-    sc = get_scenario(ROADS[args.road])
     omitted: dict[str, str] = {}
-    controllers = _plant_controllers(args, plant, names, sc.name, omitted)
-    comparison = compare(plant, controllers=controllers, road=sc.road,
-                         duration=sc.duration if args.duration is None else args.duration,
-                         settle=sc.settle if args.settle is None else args.settle,
-                         dt=sc.dt if args.dt is None else args.dt, scenario=sc.name,
+    controllers = _plant_controllers(args, plant, names, choice, omitted)
+    comparison = compare(plant, controllers=controllers, road=choice.road,
+                         duration=choice.duration if args.duration is None else args.duration,
+                         settle=choice.settle if args.settle is None else args.settle,
+                         dt=1e-3 if args.dt is None else args.dt, scenario=choice.name,
                          option_names=_OPTION_NAMES)
     delay = comparison.runs.get("delay")
     loop = {"source": loop_source(args, plant) if delay is not None else "passive",
@@ -264,17 +285,25 @@ def _run_model(args, names):
 
 def run(args) -> int:
     from ..comparison import compare_scenario
+    from ..scenarios import Scenario
 
     names = _controller_list(args.controllers)
+    choice = road_choice(args)
     if args.model is not None or args.assignments:
         _check_gain_options(args, names)
-        comparison, extra = _run_model(args, names)
+        comparison, extra = _run_model(args, names, choice)
         return _report(args, comparison, extra=extra)
     if args.channels:
         args.g, args.tau = _paper_channel(args)
     _check_gain_options(args, names)
+    omitted: dict[str, str] = {}
+    if args.g is None and choice.paper_optimum is None:
+        names = _no_default_delay(args, omitted, names)
     force_limit = math.inf if args.force_limit is None else args.force_limit
-    comparison = compare_scenario(ROADS[args.road], controllers=names, g=args.g, tau=args.tau,
+    scenario = choice.name if choice.name in ROADS.values() else Scenario(
+        name=choice.name, description=f"--road {args.road}", road=choice.road, duration=choice.duration,
+        settle=choice.settle, dt=1e-3)
+    comparison = compare_scenario(scenario, controllers=names, g=args.g, tau=args.tau,
                                   duration=args.duration, settle=args.settle, dt=args.dt,
                                   force_limit=force_limit, option_names=_OPTION_NAMES)
     delay = comparison.runs.get("delay")
@@ -283,7 +312,7 @@ def run(args) -> int:
         "channels": [{"name": "suspension", "g": delay.controller.g, "tau": delay.controller.tau,
                       "sensor": delay.controller.sensor, "actuator": delay.controller.actuator,
                       "gain_unit": "N s/m" if "velocity" in delay.controller.sensor else "N/m"}]}
-    return _report(args, comparison, extra={"loop": loop})
+    return _report(args, comparison, extra={"loop": loop, **({"omitted": omitted} if omitted else {})})
 
 
 def _report(args, comparison, *, extra: dict | None = None) -> int:

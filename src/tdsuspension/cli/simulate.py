@@ -7,10 +7,8 @@ import numpy as np
 from ..controllers import CONTROLLERS
 from ..model import ACTUATORS, SENSORS
 from ..errors import ParameterError
-from ..road import ISO8608_CLASSES
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
-
-from ..scenarios import ROAD_KINDS as ROADS
+from ._road import add_road_options, road_choice
 
 
 #: How the run's arguments are called in messages and notes.
@@ -67,31 +65,7 @@ def register(subparsers) -> None:
                           "of its delayed channels, the gains of 'compare --model'; --force-limit bounds "
                           "each actuator's whole force), backstepping on the paper's preset only")
     add_channel_option(ctl)
-    road = p.add_argument_group("road")
-    road.add_argument("--road", required=True, choices=ROADS, help="road input")
-    road.add_argument("--amplitude", type=float, metavar="M",
-                      help="harmonic: amplitude, m (default 0.05)")
-    road.add_argument("--omega", type=float, metavar="W",
-                      help="harmonic: angular frequency, rad/s (default 6.6)")
-    road.add_argument("--road-class", choices=("paper",) + tuple(ISO8608_CLASSES),
-                      help="random: ISO 8608 class, or 'paper' for the paper's Table 4 road "
-                           "(default paper)")
-    road.add_argument("--speed", type=float, metavar="V",
-                      help="random (ISO class): vehicle speed, m/s (default 20); bump: speed "
-                           "over the bump (default 10); file: speed for a distance profile")
-    road.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"),
-                      help="random: temporal band, Hz (default 1 8 for paper, 0.5 30 for ISO)")
-    road.add_argument("--intervals", type=int, metavar="N",
-                      help="random: number of sines (default 200 for paper, 300 for ISO)")
-    road.add_argument("--seed", type=int, metavar="S", help="random: seed of the phases (default 2021)")
-    road.add_argument("--height", type=float, metavar="M",
-                      help="bump: height, m; negative for a pothole (default 0.05)")
-    road.add_argument("--length", type=float, metavar="M", help="bump: length, m (default 2)")
-    road.add_argument("--start", type=float, metavar="S", help="bump: arrival time, s (default 0.5)")
-    road.add_argument("--file", metavar="CSV",
-                      help="file: profile with columns time (s) or distance (m, with --speed), "
-                           "displacement (m); the vehicle starts at rest in static equilibrium on "
-                           "its first sample (t = 0 there); with --model one profile drives every track")
+    add_road_options(p)
     run_group = p.add_argument_group("simulation")
     run_group.add_argument("--duration", type=float, metavar="S",
                            help="simulated time, s (default: harmonic 20, random 20, bump: 4 s past its end, "
@@ -118,14 +92,8 @@ def register(subparsers) -> None:
 
 def _road_and_defaults(args):
     """(road, scenario name, default duration, default settle, paper optimum)."""
-    from ..scenarios import ROAD_OPTIONS, road_from_options
-
-    choice = road_from_options(args.road, names=_option_name, **{k: getattr(args, k) for k in ROAD_OPTIONS})
+    choice = road_choice(args)
     return choice.road, choice.name, choice.duration, choice.settle, choice.paper_optimum
-
-
-def _option_name(key: str) -> str:
-    return "--" + key.replace("_", "-")
 
 
 def _run_window(args):
@@ -276,15 +244,11 @@ def _check_plant_controller_options(args) -> None:
 
 
 def _plant_history(args, plant, road):
-    """At rest, or on a measured profile in static equilibrium on its first sample (the
-    profile holds its first value before its start, so every contact, each at its own
-    wheelbase delay, starts on that height)."""
-    from ..simulation import PlantHistory
+    """At rest, or on a measured profile in static equilibrium on its first sample
+    (:func:`tdsuspension.comparison.start_history`)."""
+    from ..comparison import start_history
 
-    if args.road != "file":
-        return None
-    height = float(road.displacement(0.0))
-    return None if height == 0.0 else PlantHistory.equilibrium(road_height=height)
+    return start_history(road)
 
 
 def _plant_run(args) -> int:
