@@ -400,3 +400,25 @@ def test_compare_measured_profile_of_the_paper_sine_gives_the_harmonic_road(mode
     for name in ("passive", "skyhook"):
         for q, value in road["controllers"][name]["rms"].items():
             assert measured["controllers"][name]["rms"][q] == pytest.approx(value, rel=1e-4), (name, q)
+
+
+@pytest.mark.parametrize("model, signal, seat", [("half-car-seat", "passenger_acceleration", True),
+                                                 ("half-car", "body_acceleration", False),
+                                                 (None, "passenger_acceleration", True)])
+def test_compare_reports_iso_2631_comfort_at_the_seat(model, signal, seat):
+    vehicle = () if model is None else ("--model", model)
+    args = ("compare", "--road", "harmonic", "--duration", "12", "--settle", "10", "--controllers", "passive,lqr",
+            *vehicle)
+    out = run_json(*args)
+    comfort = out["iso2631"]
+    assert (comfort["signal"], comfort["seat"]) == (signal, seat)
+    for window in ("steady_state", "with_transient"):
+        assert set(comfort[window]) == {"passive", "lqr"}
+    passive = comfort["steady_state"]["passive"]
+    assert passive["signal"] == signal and passive["a_w"] > 0 and passive["vdv"] > 0 and passive["comfort"]
+    # the same run in simulate gives the same seat a_w
+    sim = run_json("simulate", "--road", "harmonic", "--duration", "12", "--settle", "10", "--controller", "lqr",
+                   *vehicle)
+    assert sim["iso2631"]["a_w"] == pytest.approx(comfort["steady_state"]["lqr"]["a_w"], rel=1e-9)
+    text = run_cli(*args).stdout
+    assert f"ISO 2631-1 at {signal}" in text and ("no seat or driver node" in text) is (not seat)

@@ -209,3 +209,15 @@ def test_a_loop_with_two_delays_gets_the_notes_from_its_own_roots():
     worst = slow[np.argmax(np.abs(slow))]
     assert coarse["notes"][0] == coarse["note"] and f"{worst.real:.4g}{worst.imag:+.4g}i 1/s" in coarse["note"]
     assert "--settle" in coarse["notes"][1]
+
+
+@pytest.mark.parametrize("model, signal, seat", [("half-car-seat", "passenger_acceleration", True),
+                                                 ("full-car", "body_acceleration", False)])
+def test_simulate_model_reports_iso_2631_comfort_at_its_seat(model, signal, seat):
+    out = run_json("simulate", "--model", model, "--road", "bump", "--duration", "5", "--controller", "skyhook")
+    iso = out["iso2631"]
+    assert (iso["signal"], iso["seat"]) == (signal, seat)
+    assert iso["a_w"] > 0 and iso["vdv"] > 0 and iso["comfort"] and iso["crest_factor"] >= 1.0
+    assert out["passive"]["iso2631"]["signal"] == signal
+    text = run_cli("simulate", "--model", model, "--road", "bump", "--duration", "5").stdout
+    assert f"ISO 2631-1 ({signal}): a_w = " in text and ("no seat or driver node" in text) is (not seat)

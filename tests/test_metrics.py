@@ -309,3 +309,66 @@ def test_comfort_is_judged_at_the_passenger_or_else_the_most_weighted_accelerati
     assert comfort_output(load_model("seat-quarter-car")) == "passenger_acceleration"
     assert comfort_output(load_model("full-car-seat")) == "passenger_acceleration"
     assert comfort_output(load_model("quarter-car")) == "body_acceleration"
+
+
+def test_iso2631_on_a_plant_run_of_a_sine_is_the_iso_table_value():
+    """A plant run's record (no ``window``, ``stable`` None, its own time axis): a pure sine of
+    amplitude A at a Table 3 frequency has the weighted RMS ``A |W_k(f)| / sqrt 2`` with the
+    table's printed W_k (one unit in its last digit, plus the 1 ms filter's warping), and
+    VDV = A |W_k| (3 T / 8)^(1/4) over T seconds."""
+    from types import SimpleNamespace
+
+    from tdsuspension.metrics import iso2631
+
+    dt, amplitude = 1e-3, 2.0
+    t = np.arange(0.0, 30.0 + dt / 2, dt)
+    for f in (1.0, 2.0, 4.0, 8.0):
+        a = amplitude * np.sin(2 * np.pi * f * t)
+        run = SimpleNamespace(time=t, dt=dt, outputs={"passenger_acceleration": a[None, :]}, stable=None,
+                              bounded=np.array([True]))
+        c = iso2631(run, signal="passenger_acceleration", settle=10.0)
+        table = ISO_2631_TABLE_3_WK[f] / 1000     # three significant digits: one unit is 1e-3
+        assert c.a_w[0] == pytest.approx(amplitude * table / math.sqrt(2), abs=amplitude * (1e-3 + 3e-3 * table))
+        assert c.vdv[0] == pytest.approx(amplitude * table * (3 * 20.0 / 8) ** 0.25, rel=4e-3)
+        assert c.crest_factor[0] == pytest.approx(math.sqrt(2), rel=2e-3)
+    diverged = SimpleNamespace(time=t, dt=dt, outputs={"passenger_acceleration": a[None, :]}, stable=None,
+                               bounded=np.array([False]))
+    assert np.isinf(iso2631(diverged, settle=10.0).a_w[0])
+
+
+def test_iso2631_of_a_plant_simulation_is_the_frequency_domain_steady_state():
+    """The half car with a seat on the paper's harmonic road, LQR: the W_k-weighted RMS of the
+    simulated seat acceleration after the transient against |H(omega)| A |W_k| / sqrt 2 of
+    the closed loop's transfer function (no simulation)."""
+    from tdsuspension.metrics import comfort_output, iso2631, weighted_rms_lines
+    from tdsuspension.models import load_model
+    from tdsuspension.road import HarmonicRoad
+    from tdsuspension.simulation import simulate_plant
+    from tdsuspension.tuning import tuned_controller
+
+    plant = load_model("half-car-seat")
+    road = HarmonicRoad()
+    ctrl = tuned_controller("lqr", scenario="paper-harmonic", plant=plant, road=road)
+    signal_name = comfort_output(plant)
+    assert signal_name == "passenger_acceleration"
+    loop = ctrl.closed_loop_plant(plant)
+    result = simulate_plant(loop, road, duration=30.0, dt=1e-3, force_law=ctrl.plant_force_law(plant),
+                            keep_states=False, check_stability=False)
+    period = 2 * math.pi / road.omega
+    c = iso2631(result, signal=signal_name, settle=30.0 - 20 * period)
+    lines = road.sinusoids()
+    h = ctrl.plant_transfer_function(plant, lines.omega, outputs=[signal_name], speed=getattr(road, "speed", None))
+    exact = float(weighted_rms_lines(h[signal_name], lines.amplitude, lines.phase, lines.omega))
+    assert c.a_w[0] == pytest.approx(exact, rel=2e-3)
+
+
+def test_comfort_point_is_the_seat_or_a_vertical_acceleration_never_a_rotation():
+    from tdsuspension.metrics import comfort_output, seat_output
+    from tdsuspension.models import load_model
+
+    assert seat_output(load_model("half-car-seat")) == "passenger_acceleration"
+    assert seat_output(load_model("half-car")) is None
+    for name in ("half-car", "full-car"):
+        plant = load_model(name)
+        chosen = next(o for o in plant.outputs if o.name == comfort_output(plant))
+        assert chosen.quantity == "acceleration" and chosen.of == "body"     # heave, not pitch or roll

@@ -215,11 +215,55 @@ class Comparison:
     quantities: tuple = RIDE_QUANTITIES
     forces: tuple = ("actuator_force",)
     units: Mapping = field(default_factory=lambda: dict(UNITS))
+    comfort_signal: str | None = None
 
     @property
     def stable(self) -> bool:
         """True if every controller's closed loop is stable."""
         return all(r.stable for r in self.runs.values())
+
+    def comfort(self, window: str = "steady_state") -> dict:
+        """ISO 2631-1 (a_w with W_k, VDV, crest factor, Annex C bands) at the vehicle's seat or
+        driver point (:attr:`comfort_signal`, :func:`tdsuspension.metrics.comfort_output`) per
+        controller over a window; None for an unstable one. Empty if the vehicle has no
+        vertical acceleration output."""
+        from .metrics import iso2631
+
+        check_choice("window", window, WINDOWS)
+        if self.comfort_signal is None:
+            return {}
+        settle = self.settle if window == "steady_state" else 0.0
+        return {name: (iso2631(run.result, signal=self.comfort_signal, settle=settle) if run.stable else None)
+                for name, run in self.runs.items()}
+
+    def comfort_dict(self) -> dict[str, object] | None:
+        """:meth:`comfort` of both windows as JSON (``{"signal", "seat", window: {name: ...}}``);
+        None without a comfort point. Kept out of :meth:`to_dict`, whose keys the paper's
+        report records."""
+        if self.comfort_signal is None:
+            return None
+        from .metrics import seat_output
+
+        out: dict[str, object] = {"signal": self.comfort_signal,
+                                  "seat": seat_output(as_plant(self.model, argument="model")) is not None}
+        for window in WINDOWS:
+            out[window] = {name: None if c is None else c.to_dict(0) for name, c in self.comfort(window).items()}
+        return out
+
+    def comfort_table(self) -> str:
+        """a_w (W_k), VDV and the Annex C bands per controller, steady-state window."""
+        comfort = self.comfort("steady_state")
+        if not comfort:
+            return ""
+        lines = [f"ISO 2631-1 at {self.comfort_signal}, [{self.settle:g}, {self.duration:g}] s"]
+        for name, c in comfort.items():
+            if c is None:
+                lines.append(f"  {name}: unstable")
+                continue
+            d = c.to_dict(0)
+            lines.append(f"  {name}: a_w = {d['a_w']:.4g} m/s^2 (Wk), VDV = {d['vdv']:.4g} m/s^1.75, "
+                         f"crest factor {d['crest_factor']:.3g}; {', '.join(d['comfort'])}")
+        return "\n".join(lines)
 
     def improvement(self, reference: str = "passive", *, window: str = "steady_state") -> dict | None:
         """RMS improvement of every other controller against `reference`, percent.
@@ -473,7 +517,8 @@ def _compare_adapter(model, controllers, *, road, duration, settle, dt, scenario
                                    metrics=metrics, exact_steady_state_rms=exact)
     return Comparison(runs=runs, model=model, road=road, scenario=scenario, duration=float(duration),
                       settle=float(settle), dt=float(dt), notes=notes, window_notes=window_notes,
-                      unsettled=tuple(unsettled))
+                      unsettled=tuple(unsettled), comfort_signal=_comfort_signal(as_plant(model, argument="model"),
+                                                                                 quantities))
 
 
 def _design_notes(ctrl, model, road) -> tuple[str, ...]:
@@ -550,6 +595,8 @@ def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, 
     units = output_units(plant)
     speed = getattr(road, "speed", None)
     laws = {name: ctrl.plant_force_law(plant) for name, ctrl in named.items()}
+    comfort = _comfort_signal(plant, [o.name for o in plant.outputs])
+    simulated = tuple(dict.fromkeys(quantities + forces + ((comfort,) if comfort else ())))
     runs, notes, unsettled = {}, {}, []
     for name, ctrl in named.items():
         stability = ctrl.plant_stability(plant)
@@ -565,7 +612,7 @@ def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, 
             found = [stability.resolution_note(dt), transient, *_design_notes(ctrl, plant, road)]
             if any(found):
                 notes[name] = tuple(n for n in found if n)
-            result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=quantities + forces,
+            result = simulate_plant(loop, road, duration=duration, dt=dt, outputs=simulated,
                                     force_law=laws[name], keep_states=False, check_stability=False,
                                     history=start_history(road))
             metrics = {"steady_state": _plant_metrics(result, quantities + forces, settle=settle),
@@ -584,7 +631,19 @@ def _compare_plant(plant, controllers, *, road, duration, settle, dt, scenario, 
                                    forces=forces, channels=channels)
     return Comparison(runs=runs, model=plant, road=road, scenario=scenario, duration=float(duration),
                       settle=float(settle), dt=float(dt), notes=notes, window_notes=window_notes,
-                      unsettled=tuple(unsettled), quantities=quantities, forces=forces, units=units)
+                      unsettled=tuple(unsettled), quantities=quantities, forces=forces, units=units,
+                      comfort_signal=comfort)
+
+
+def _comfort_signal(plant, available) -> str | None:
+    """The output where ISO 2631-1 comfort is judged on `plant`, if it is one of `available`."""
+    from .metrics import comfort_output
+
+    try:
+        signal = comfort_output(plant)
+    except ParameterError:
+        return None
+    return signal if signal in available else None
 
 
 def start_history(road):

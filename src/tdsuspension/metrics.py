@@ -69,6 +69,7 @@ __all__ = [
     "RideConstraint",
     "COMFORT_POINTS",
     "comfort_output",
+    "seat_output",
     "weighted_rms_lines",
     "ObjectiveValue",
     "check_objective_weights",
@@ -428,6 +429,15 @@ class ComfortMetrics:
                 "vdv": pick(self.vdv), "crest_factor": pick(self.crest_factor),
                 "basic_method_valid": pick(self.basic_method_valid), "comfort": comfort}
 
+    def summary(self, particle: int = 0) -> str:
+        """One line: a_w (W_k and Eq. 23), VDV, crest factor and the Annex C bands of a particle."""
+        d = self.to_dict(particle)
+        if not math.isfinite(d["a_w"]):
+            return f"ISO 2631-1 ({self.signal}): not evaluated (the run diverged)"
+        return (f"ISO 2631-1 ({self.signal}): a_w = {d['a_w']:.4g} m/s^2 (Wk), {d['a_w_paper']:.4g} m/s^2 "
+                f"(Eq. 23); VDV = {d['vdv']:.4g} m/s^1.75; crest factor {d['crest_factor']:.3g}; "
+                f"{', '.join(d['comfort'])}")
+
 
 def iso2631(result, *, signal: str = "passenger_acceleration", settle: float = 0.0,
             until: float | None = None) -> ComfortMetrics:
@@ -435,9 +445,12 @@ def iso2631(result, *, signal: str = "passenger_acceleration", settle: float = 0
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationResult or PlantSimulationResult
+        The paper's model's run, or any plant's (a diverged or unsimulated particle gets
+        ``inf``).
     signal : str
-        Acceleration output to evaluate (default the passenger's, the seat surface).
+        Acceleration output to evaluate (default the passenger's, the seat surface; on a
+        plant :func:`comfort_output` names its seat or driver point).
     settle, until : float
         The evaluation window, s. The W_k filter runs from t = 0.
 
@@ -447,11 +460,15 @@ def iso2631(result, *, signal: str = "passenger_acceleration", settle: float = 0
     """
     _check_result(result)
     check_choice("signal", signal, [k for k in result.outputs if k.endswith("acceleration")])
-    mask = _window(result, settle, until)
-    dt = result.dt * result.save_every
+    if hasattr(result, "window"):
+        mask = _window(result, settle, until)
+        dt = result.dt * result.save_every
+        stable = result.stable
+    else:
+        mask, dt = _plant_window(result, settle, until)
+        stable = result.bounded if result.stable is None else result.stable & result.bounded
     a = result.outputs[signal]
     weighted = wk_filter(a, dt)[:, mask]
-    stable = result.stable
     a_w = rms(weighted)
     vdv = (np.sum(weighted**4, axis=-1) * dt) ** 0.25
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -461,6 +478,18 @@ def iso2631(result, *, signal: str = "passenger_acceleration", settle: float = 0
     return ComfortMetrics(signal=signal, a_w=a_w, a_w_paper=paper,
                           vdv=_mark_unstable(vdv, stable), crest_factor=_mark_unstable(crest, stable),
                           comfort=[comfort_reaction(float(v)) for v in a_w])
+
+
+def _plant_window(result, settle: float, until: float | None) -> tuple[np.ndarray, float]:
+    """(mask of ``settle <= t <= until``, sample step in s) of a plant run's samples."""
+    time = np.asarray(result.time, dtype=float)
+    dt = float(time[1] - time[0]) if time.size > 1 else float(result.dt)
+    end = float(time[-1]) if until is None else float(until)
+    mask = (time >= settle - 1e-9 * dt) & (time <= end + 1e-9 * dt)
+    if mask.sum() < 2:
+        raise ParameterError(f"settle = {settle!r} is not allowed: the window [{settle}, {end}] s holds fewer "
+                             "than 2 samples", parameter="settle", value=settle)
+    return mask, dt
 
 
 # ---------------------------------------------------------------------------------------
@@ -584,29 +613,47 @@ COMFORT_POINTS = ("passenger", "driver", "seat")
 
 def comfort_output(plant) -> str:
     """The acceleration output where a plant's ride comfort is judged: that of its
-    passenger, driver or seat node if it has one, else its most-weighted acceleration.
+    passenger, driver or seat node if it has one (:func:`seat_output`), else its
+    most-weighted vertical (translational) acceleration -- a body's pitch or roll
+    acceleration, rad/s^2, is never weighted by W_k.
 
     Raises
     ------
     ParameterError
-        If the plant has no acceleration output.
+        If the plant has no translational acceleration output.
     """
-    from .plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r:.60} is not allowed: must be a Plant", parameter="plant", value=plant)
-    accelerations = {o.of: o.name for o in plant.outputs if o.quantity == "acceleration"}
-    for point in COMFORT_POINTS:
-        if point in accelerations:
-            return accelerations[point]
+    seat = seat_output(plant)
+    if seat is not None:
+        return seat
+    accelerations = _translational_accelerations(plant)
     weighted = sorted(((w, name) for name, w in plant.objective.weights
                        if name in accelerations.values()), reverse=True)
     if weighted:
         return weighted[0][1]
     if accelerations:
         return next(iter(accelerations.values()))
-    raise ParameterError(f"model {plant.name!r} is not allowed here: it has no acceleration output for "
+    raise ParameterError(f"model {plant.name!r} is not allowed here: it has no vertical acceleration output for "
                          "the ISO 2631-1 comfort")
+
+
+def seat_output(plant) -> str | None:
+    """The acceleration output of a plant's seat or driver point (its node named in
+    :data:`COMFORT_POINTS`, as a model declares its nodes), or None if it has none."""
+    accelerations = _translational_accelerations(plant)
+    for point in COMFORT_POINTS:
+        if point in accelerations:
+            return accelerations[point]
+    return None
+
+
+def _translational_accelerations(plant) -> dict[str, str]:
+    """Node (or point) -> the name of its vertical acceleration output."""
+    from .plant import Plant
+
+    if not isinstance(plant, Plant):
+        raise ParameterError(f"plant = {plant!r:.60} is not allowed: must be a Plant", parameter="plant", value=plant)
+    rotations = {f"{b.name}_{axis}" for b in plant.bodies for axis in ("pitch", "roll")}
+    return {o.of: o.name for o in plant.outputs if o.quantity == "acceleration" and o.of not in rotations}
 
 
 def weighted_rms_lines(h, amplitude, phase, omega) -> np.ndarray:

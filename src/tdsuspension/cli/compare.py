@@ -346,6 +346,14 @@ def _report(args, comparison, *, extra: dict | None = None) -> int:
     lines.append(comparison.table("steady_state"))
     lines.append("")
     lines.append(comparison.table("with_transient"))
+    comfort = comparison.comfort_dict()
+    out["iso2631"] = comfort
+    if comfort is not None:
+        lines.append("")
+        lines.append(comparison.comfort_table())
+        if not comfort["seat"]:
+            lines.append(f"note: the model has no seat or driver node: {comparison.comfort_signal}, its most-weighted "
+                         "vertical acceleration, stands for the seat")
     if args.plot:
         comparison.plot(args.plot)
         out["plot"] = args.plot

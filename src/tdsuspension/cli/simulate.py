@@ -251,6 +251,22 @@ def _plant_history(args, plant, road):
     return start_history(road)
 
 
+def _plant_comfort(plant, result, settle: float):
+    """(ISO 2631-1 metrics at the plant's seat or driver point, or None; a note when the
+    point is not a seat: the model has none, and the body's vertical acceleration stands for
+    the floor)."""
+    from ..metrics import comfort_output, iso2631, seat_output
+
+    try:
+        signal = comfort_output(plant)
+    except ParameterError:
+        return None, f"no ISO 2631-1 comfort: model {plant.name!r} has no vertical acceleration output"
+    note = None if seat_output(plant) is not None else (
+        f"ISO 2631-1 at {signal}: model {plant.name!r} has no seat or driver node, so its most-weighted "
+        "vertical acceleration stands for the seat")
+    return iso2631(result, signal=signal, settle=settle), note
+
+
 def _plant_run(args) -> int:
     """``simulate --model``: any plant through :func:`simulate_plant`, outputs by name."""
     from ..comparison import output_units
@@ -325,8 +341,10 @@ def _plant_run(args) -> int:
     bounded = bool(result.bounded[0])
     rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in result.outputs.items()}
     peak = {n: float(np.max(np.abs(y[0, window]))) for n, y in result.outputs.items()}
+    comfort, point_note = _plant_comfort(plant, result, settle)
     out = {"stable": True, "simulated": True, "bounded": bounded, "rms": rms, "peak": peak, **head,
-           "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes}
+           "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes,
+           "iso2631": None if comfort is None else {**comfort.to_dict(0), "seat": point_note is None}}
     if resolution:
         out["note"] = resolution
     curves = [(args.controller, result)]
@@ -336,8 +354,10 @@ def _plant_run(args) -> int:
         passive = simulate_plant(open_loop, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
                                  history=_plant_history(args, open_loop, road))
         passive_rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in passive.outputs.items()}
+        passive_comfort, _ = _plant_comfort(open_loop, passive, settle)
         out["passive"] = {"rms": passive_rms,
-                          "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()}}
+                          "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()},
+                          "iso2631": None if passive_comfort is None else passive_comfort.to_dict(0)}
         curves.insert(0, ("passive", passive))
     text.append(f"simulated {duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
                 f"[{settle:g}, {duration:g}] s")
@@ -348,6 +368,10 @@ def _plant_run(args) -> int:
         text.append(f"  {'output':<28}{'RMS':>12}{'peak':>12}" + ("   passive RMS" if passive_rms else ""))
         text += [f"  {n:<28}{rms[n]:>12.5g}{peak[n]:>12.5g}" + (f"{passive_rms[n]:>14.5g}" if passive_rms else "")
                  for n in rms]
+        if comfort is not None:
+            text.append(comfort.summary())
+        if point_note:
+            text.append(f"note: {point_note}")
     if args.csv:
         names = list(result.outputs)
         data = np.column_stack([result.time] + [result.outputs[n][0] for n in names])
@@ -446,10 +470,7 @@ def run(args) -> int:
         for name in out["rms"]:
             extra = f"{out['passive']['rms'][name]:>14.5g}" if "passive" in out else ""
             lines.append(f"  {name:<24}{out['rms'][name]:>12.5g}{out['peak'][name]:>12.5g}{extra}")
-        iso = out["iso2631"]
-        lines.append(f"ISO 2631-1 ({iso['signal']}): a_w = {iso['a_w']:.4g} m/s^2 (Wk), "
-                     f"{iso['a_w_paper']:.4g} m/s^2 (Eq. 23); VDV = {iso['vdv']:.4g} m/s^1.75; "
-                     f"crest factor {iso['crest_factor']:.3g}; {', '.join(iso['comfort'])}")
+        lines.append(report.comfort.summary())
         c = out["constraints"]
         lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
                      f"(z_max {c['z_max']:g}: {'ok' if c['suspension_travel_ok'] else 'VIOLATED'}); "
