@@ -313,3 +313,16 @@ def test_frf_takes_each_channel_of_a_model_and_judges_the_loop_with_several_dela
     on = run_json("frf", "--channel", "suspension:g=18815.15,tau=0.868", "--points", "50")
     off = run_json("frf", "--points", "50")
     assert on["peaks"] != off["peaks"] and on["stable"] is True
+
+
+def test_evaluate_reports_the_comfort_band_of_its_seat_a_w():
+    """evaluate --model: the Annex C bands of the a_w its evaluator gives, at the seat."""
+    from tdsuspension.metrics import comfort_reaction
+
+    args = ("evaluate", "--road", "random", "--model", "half-car-seat", "--channel", "front:g=1000,tau=0.01")
+    out = run_json(*args)
+    iso = out["iso2631"]
+    assert iso["output"] == "passenger_acceleration"
+    assert iso["comfort"] == comfort_reaction(iso["a_w"]) and iso["passive_comfort"] == comfort_reaction(
+        iso["passive_a_w"])
+    assert f"ISO 2631-1 at passenger_acceleration: a_w = {iso['a_w']:.4g} m/s^2" in run_cli(*args).stdout

@@ -534,6 +534,25 @@ def _refuse_population_options(args, options) -> None:
                              "belongs to the robust design over a study's population")
 
 
+def _comfort_lines(out: dict) -> list[str]:
+    """ISO 2631-1 at the seat or driver point: the Annex C bands of a_w (W_k) and of the
+    passive a_w are added to ``out["iso2631"]``; one line of text (the VDV needs time
+    histories: 'simulate' gives it)."""
+    import math
+
+    from ..metrics import comfort_reaction
+
+    iso = out.get("iso2631")
+    if not iso or iso.get("a_w") is None or not math.isfinite(float(iso["a_w"])):
+        return []
+    iso["comfort"] = comfort_reaction(float(iso["a_w"]))
+    passive = iso.get("passive_a_w")
+    if passive is not None and math.isfinite(float(passive)):
+        iso["passive_comfort"] = comfort_reaction(float(passive))
+    return [f"ISO 2631-1 at {iso['output']}: a_w = {float(iso['a_w']):.4g} m/s^2 (Wk)"
+            + ("" if passive is None else f", passive {float(passive):.4g} m/s^2") + f"; {', '.join(iso['comfort'])}"]
+
+
 def run_evaluate(args) -> int:
     from ..optimize.feedback import evaluate_feedback
 
@@ -572,11 +591,12 @@ def run_evaluate(args) -> int:
         plant = model.with_channel(model.channel_names[0], gain=float(args.g), delay=float(args.tau))
         margins = stability_margins(plant, stable=out["stable"])
         out.update(margins.to_dict())
+    comfort = _comfort_lines(out)
     text = to_jsonable(out)
     lines = [f"road: {scenario.name}; evaluator: {_evaluator_text(text)} ({text['window']['kind']} window)",
              f"window: {text['window_definition']}",
              _point_line("point", text)]
-    lines += _terms_lines(text)
+    lines += _terms_lines(text) + comfort
     c = text
     if "limits" in c:
         lines += [f"  {name}: peak {c['peaks'][output]:.4g} (limit {limit:.4g})"
@@ -814,6 +834,7 @@ def _run_evaluate_channels(args) -> int:
     out["simulated"] = out["stable"] and evaluation.evaluator == "time"
     margins = stability_margins(plant, stable=out["stable"])
     out.update(margins.to_dict())
+    comfort = _comfort_lines(out)
     text = to_jsonable(out)
     j = text["objective"]
     lines = [f"road: {scenario.name}; model {plant.name}; evaluator: {_evaluator_text(text)} "
@@ -821,7 +842,7 @@ def _run_evaluate_channels(args) -> int:
              f"window: {text['window_definition']}",
              f"point: {_channels_line(text)}; J = {'undefined' if j is None else f'{j:.8g}'} "
              f"({_channel_state(text)})"]
-    lines += _terms_lines(text)
+    lines += _terms_lines(text) + comfort
     lines += [f"  {name}: peak {text['peaks'][output]:.4g} (limit {limit:.4g})"
               if text["peaks"].get(output) is not None else f"  {name}: not evaluated"
               for name, limit in text["limits"].items()
