@@ -326,3 +326,25 @@ def test_evaluate_reports_the_comfort_band_of_its_seat_a_w():
     assert iso["comfort"] == comfort_reaction(iso["a_w"]) and iso["passive_comfort"] == comfort_reaction(
         iso["passive_a_w"])
     assert f"ISO 2631-1 at passenger_acceleration: a_w = {iso['a_w']:.4g} m/s^2" in run_cli(*args).stdout
+
+
+def test_reproduce_model_runs_the_sections_that_apply_and_says_which_do_not(tmp_path):
+    out_dir = tmp_path / "qc"
+    proc = run_cli("reproduce", "--model", "quarter-car", "--quick", "--out", str(out_dir))
+    assert proc.returncode == 0, proc.stderr
+    results = json.loads((out_dir / "results.json").read_text())
+    assert results["model"] == "quarter-car"
+    assert {"modes", "frequency", "stability", "comparison"} <= set(results)
+    for road in ("paper-harmonic", "paper-random"):
+        comparison = results["comparison"][road]
+        assert comparison["model"] == "quarter-car" and "passive" in comparison["controllers"]
+        assert comparison["iso2631"]["signal"] == "body_acceleration"
+    skipped = results["not_applicable"]
+    assert {"table1", "backstepping", "paper_tables", "optimisation"} <= set(skipped)
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("  not applicable: ")]
+    assert len(lines) == len(skipped) and all(": " in line[18:] for line in lines)
+    assert "## Modes" in (out_dir / "report.md").read_text()
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "notes.txt").write_text("mine")
+    assert_one_line_error(run_cli("reproduce", "--model", "quarter-car", "--quick", "--out", str(tmp_path / "other")),
+                          "--out", "not a model report")
