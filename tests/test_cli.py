@@ -348,3 +348,67 @@ def test_reproduce_model_runs_the_sections_that_apply_and_says_which_do_not(tmp_
     (tmp_path / "other" / "notes.txt").write_text("mine")
     assert_one_line_error(run_cli("reproduce", "--model", "quarter-car", "--quick", "--out", str(tmp_path / "other")),
                           "--out", "not a model report")
+
+
+#: Cheap options for every command with ``--model half-car-seat`` (``{tmp}``: a fresh
+#: directory); a new command must be added here.
+SEAT_MODEL_RUNS = {
+    "models": (), "modes": (), "params": (), "frf": ("--points", "60"), "stability": (),
+    "stability-map": ("--plane", "g-tau"),
+    "simulate": ("--road", "bump", "--duration", "5"),
+    "compare": ("--road", "bump", "--duration", "5", "--controllers", "passive,skyhook"),
+    "optimize": ("--road", "harmonic", "--evaluator", "spectral", "--particles", "4", "--iterations", "2"),
+    "evaluate": ("--road", "harmonic", "--evaluator", "spectral"),
+    "reproduce": ("--quick", "--out", "{tmp}/report"),
+}
+
+_SEAT_STUDY = """format = 1
+name = "seat-audit"
+model = "half-car-seat"
+road = "harmonic"
+evaluator = "spectral"
+seed = 1
+samples = 2
+sampling = "random"
+
+[factors]
+k_passenger = { values = [7000.0, 9000.0] }
+
+[[controller]]
+name = "passive"
+"""
+
+
+def _commands() -> list[str]:
+    import argparse
+
+    from tdsuspension.cli import build_parser
+
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return list(action.choices)
+
+
+def test_the_audit_covers_every_command():
+    assert set(_commands()) == set(SEAT_MODEL_RUNS) | {"study"}
+
+
+@pytest.mark.parametrize("command", sorted(SEAT_MODEL_RUNS))
+def test_every_command_runs_on_the_half_car_with_a_seat_or_refuses_in_one_line(command, tmp_path):
+    """Each command with --model half-car-seat: a result (exit 0, or 1 for a verdict such as
+    an unstable loop or no feasible design) on stdout without a traceback, or one line on
+    stderr saying why the analysis does not apply (exit 2)."""
+    args = [a.replace("{tmp}", str(tmp_path)) for a in SEAT_MODEL_RUNS[command]]
+    proc = run_cli(command, "--model", "half-car-seat", *args)
+    if proc.returncode == 2:
+        assert_one_line_error(proc, "half-car-seat")
+        return
+    assert proc.returncode in (0, 1), (proc.returncode, proc.stderr)
+    assert proc.stdout.strip() and "Traceback" not in proc.stderr
+
+
+def test_a_study_runs_on_the_half_car_with_a_seat(tmp_path):
+    study = tmp_path / "seat.toml"
+    study.write_text(_SEAT_STUDY)
+    proc = run_cli("study", "run", str(study), "--out", str(tmp_path / "out"), "--workers", "0")
+    assert proc.returncode == 0, proc.stderr
+    assert "ok 4" in proc.stdout
