@@ -422,3 +422,13 @@ def test_compare_reports_iso_2631_comfort_at_the_seat(model, signal, seat):
     assert sim["iso2631"]["a_w"] == pytest.approx(comfort["steady_state"]["lqr"]["a_w"], rel=1e-9)
     text = run_cli(*args).stdout
     assert f"ISO 2631-1 at {signal}" in text and ("no seat or driver node" in text) is (not seat)
+
+
+@pytest.mark.parametrize("model", [None, "quarter-car"])
+def test_compare_random_road_seed_draws_a_new_road(model):
+    vehicle = () if model is None else ("--model", model)
+    args = ("compare", "--road", "random", "--duration", "4", "--settle", "2", "--controllers", "passive", *vehicle)
+    default, same, other = run_json(*args), run_json(*args, "--seed", "2021"), run_json(*args, "--seed", "5")
+    assert other["road"]["seed"] == 5 and default["road"]["seed"] == 2021
+    assert same["controllers"]["passive"]["rms"] == default["controllers"]["passive"]["rms"]
+    assert other["controllers"]["passive"]["rms"] != default["controllers"]["passive"]["rms"]

@@ -300,9 +300,9 @@ def run(args) -> int:
     if args.g is None and choice.paper_optimum is None:
         names = _no_default_delay(args, omitted, names)
     force_limit = math.inf if args.force_limit is None else args.force_limit
-    scenario = choice.name if choice.name in ROADS.values() else Scenario(
-        name=choice.name, description=f"--road {args.road}", road=choice.road, duration=choice.duration,
-        settle=choice.settle, dt=1e-3)
+    # the road as the options give it (a --seed draws the paper's random road anew)
+    scenario = Scenario(name=choice.name, description=f"--road {args.road}", road=choice.road,
+                        duration=choice.duration, settle=choice.settle, dt=1e-3, paper_optimum=choice.paper_optimum)
     comparison = compare_scenario(scenario, controllers=names, g=args.g, tau=args.tau,
                                   duration=args.duration, settle=args.settle, dt=args.dt,
                                   force_limit=force_limit, option_names=_OPTION_NAMES)
