@@ -432,3 +432,18 @@ def test_compare_random_road_seed_draws_a_new_road(model):
     assert other["road"]["seed"] == 5 and default["road"]["seed"] == 2021
     assert same["controllers"]["passive"]["rms"] == default["controllers"]["passive"]["rms"]
     assert other["controllers"]["passive"]["rms"] != default["controllers"]["passive"]["rms"]
+
+
+def test_a_quarter_car_renamed_seat_quarter_car_is_compared_as_what_it_is(tmp_path):
+    """Structure, not names: the quarter car exported under the paper's preset name is compared
+    (and reported) as a quarter car, with no seat and no backstepping."""
+    text = run_cli("models", "--export", "quarter-car").stdout
+    path = tmp_path / "renamed.toml"
+    path.write_text(text.replace('name = "quarter-car"', 'name = "seat-quarter-car"', 1))
+    out = run_json("compare", "--model", str(path), "--road", "harmonic", "--duration", "12", "--settle", "10")
+    assert out["model"] == "seat-quarter-car" and "backstepping" not in out["controllers"]
+    assert "paper_table" not in out
+    assert (out["iso2631"]["signal"], out["iso2631"]["seat"]) == ("body_acceleration", False)
+    proc = run_cli("reproduce", "--model", str(path), "--quick", "--out", str(tmp_path / "report"))
+    assert proc.returncode == 0, proc.stderr
+    assert "backstepping: derived for the paper's seat-quarter-car structure only" in proc.stdout

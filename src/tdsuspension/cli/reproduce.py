@@ -103,7 +103,7 @@ def _run_model(args, seed: int) -> int:
             continue
         results[key] = value
         sections.append((title, text))
-    skipped.update(_not_applicable(plant))
+    skipped.update(_not_applicable(plant, args.model))
     results["not_applicable"] = skipped
     lines = [f"# {plant.name}: the sections of the paper's report that apply", ""]
     for title, text in sections:
@@ -230,8 +230,9 @@ _SECTIONS = (("Model", "model_description", _section_model), ("Modes", "modes", 
               _section_comparison))
 
 
-def _not_applicable(plant) -> dict[str, str]:
-    """One line per section of the paper's report that does not apply to `plant`, and why."""
+def _not_applicable(plant, typed: str) -> dict[str, str]:
+    """One line per section of the paper's report that does not apply to `plant` (``--model
+    typed``), and why."""
     from ..models.paper import paper_parameters
 
     paper = paper_parameters(plant) is not None
@@ -246,9 +247,10 @@ def _not_applicable(plant) -> dict[str, str]:
     if len(plant.channels) != 1:
         out["optimisation"] = (f"the (g, tau) optimisation of Section 4 and Figure 3: they are of one delayed "
                                f"channel, and {plant.name} has {len(plant.channels)} "
-                               f"('tdsuspension optimize --model {plant.name} --tune ...' tunes several)")
+                               f"('tdsuspension optimize --model {typed} --tune ...' tunes several)")
     else:
         out["optimisation"] = ("the (g, tau) optimisation of Section 4 and Figure 3's chart: not run by this "
-                               f"report (minutes); 'tdsuspension optimize --model {plant.name}' and "
-                               f"'tdsuspension stability-map --model {plant.name}' run them")
+                               f"report (minutes); 'tdsuspension optimize --model {typed}' and "
+                               f"'tdsuspension stability --model {typed} --chart g_{plant.channel_names[0]},"
+                               f"tau_{plant.channel_names[0]}' run them")
     return out
