@@ -8,10 +8,8 @@ from ..controllers import CONTROLLERS
 from ..paper import backstepping as _backstepping  # noqa: F401  (registers the controller 'backstepping')
 from ..model import ACTUATORS, SENSORS
 from ..errors import ParameterError
-from ..road import ISO8608_CLASSES
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
-
-from ..scenarios import ROAD_KINDS as ROADS
+from ._road import add_road_options, road_choice
 
 
 #: How the run's arguments are called in messages and notes.
@@ -68,31 +66,7 @@ def register(subparsers) -> None:
                           "of its delayed channels, the gains of 'compare --model'; --force-limit bounds "
                           "each actuator's whole force), backstepping on the paper's preset only")
     add_channel_option(ctl)
-    road = p.add_argument_group("road")
-    road.add_argument("--road", required=True, choices=ROADS, help="road input")
-    road.add_argument("--amplitude", type=float, metavar="M",
-                      help="harmonic: amplitude, m (default 0.05)")
-    road.add_argument("--omega", type=float, metavar="W",
-                      help="harmonic: angular frequency, rad/s (default 6.6)")
-    road.add_argument("--road-class", choices=("paper",) + tuple(ISO8608_CLASSES),
-                      help="random: ISO 8608 class, or 'paper' for the paper's Table 4 road "
-                           "(default paper)")
-    road.add_argument("--speed", type=float, metavar="V",
-                      help="random (ISO class): vehicle speed, m/s (default 20); bump: speed "
-                           "over the bump (default 10); file: speed for a distance profile")
-    road.add_argument("--band", type=float, nargs=2, metavar=("F1", "F2"),
-                      help="random: temporal band, Hz (default 1 8 for paper, 0.5 30 for ISO)")
-    road.add_argument("--intervals", type=int, metavar="N",
-                      help="random: number of sines (default 200 for paper, 300 for ISO)")
-    road.add_argument("--seed", type=int, metavar="S", help="random: seed of the phases (default 2021)")
-    road.add_argument("--height", type=float, metavar="M",
-                      help="bump: height, m; negative for a pothole (default 0.05)")
-    road.add_argument("--length", type=float, metavar="M", help="bump: length, m (default 2)")
-    road.add_argument("--start", type=float, metavar="S", help="bump: arrival time, s (default 0.5)")
-    road.add_argument("--file", metavar="CSV",
-                      help="file: profile with columns time (s) or distance (m, with --speed), "
-                           "displacement (m); the vehicle starts at rest in static equilibrium on "
-                           "its first sample (t = 0 there); with --model one profile drives every track")
+    add_road_options(p)
     run_group = p.add_argument_group("simulation")
     run_group.add_argument("--duration", type=float, metavar="S",
                            help="simulated time, s (default: harmonic 20, random 20, bump: 4 s past its end, "
@@ -119,14 +93,8 @@ def register(subparsers) -> None:
 
 def _road_and_defaults(args):
     """(road, scenario name, default duration, default settle, paper optimum)."""
-    from ..scenarios import ROAD_OPTIONS, road_from_options
-
-    choice = road_from_options(args.road, names=_option_name, **{k: getattr(args, k) for k in ROAD_OPTIONS})
+    choice = road_choice(args)
     return choice.road, choice.name, choice.duration, choice.settle, choice.paper_optimum
-
-
-def _option_name(key: str) -> str:
-    return "--" + key.replace("_", "-")
 
 
 def _run_window(args):
@@ -277,15 +245,27 @@ def _check_plant_controller_options(args) -> None:
 
 
 def _plant_history(args, plant, road):
-    """At rest, or on a measured profile in static equilibrium on its first sample (the
-    profile holds its first value before its start, so every contact, each at its own
-    wheelbase delay, starts on that height)."""
-    from ..simulation import PlantHistory
+    """At rest, or on a measured profile in static equilibrium on its first sample
+    (:func:`tdsuspension.comparison.start_history`)."""
+    from ..comparison import start_history
 
-    if args.road != "file":
-        return None
-    height = float(road.displacement(0.0))
-    return None if height == 0.0 else PlantHistory.equilibrium(road_height=height)
+    return start_history(road)
+
+
+def _plant_comfort(plant, result, settle: float):
+    """(ISO 2631-1 metrics at the plant's seat or driver point, or None; a note when the
+    point is not a seat: the model has none, and the body's vertical acceleration stands for
+    the floor)."""
+    from ..metrics import comfort_output, iso2631, seat_output
+
+    try:
+        signal = comfort_output(plant)
+    except ParameterError:
+        return None, f"no ISO 2631-1 comfort: model {plant.name!r} has no vertical acceleration output"
+    note = None if seat_output(plant) is not None else (
+        f"ISO 2631-1 at {signal}: model {plant.name!r} has no seat or driver node, so its most-weighted "
+        "vertical acceleration stands for the seat")
+    return iso2631(result, signal=signal, settle=settle), note
 
 
 def _plant_run(args) -> int:
@@ -362,8 +342,10 @@ def _plant_run(args) -> int:
     bounded = bool(result.bounded[0])
     rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in result.outputs.items()}
     peak = {n: float(np.max(np.abs(y[0, window]))) for n, y in result.outputs.items()}
+    comfort, point_note = _plant_comfort(plant, result, settle)
     out = {"stable": True, "simulated": True, "bounded": bounded, "rms": rms, "peak": peak, **head,
-           "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes}
+           "diverged_at": None if bounded else float(result.diverged_at[0]), "notes": notes,
+           "iso2631": None if comfort is None else {**comfort.to_dict(0), "seat": point_note is None}}
     if resolution:
         out["note"] = resolution
     curves = [(args.controller, result)]
@@ -373,8 +355,10 @@ def _plant_run(args) -> int:
         passive = simulate(open_loop, road, duration=duration, dt=dt, hold=args.hold, keep_states=False,
                            history=_plant_history(args, open_loop, road))
         passive_rms = {n: float(np.sqrt(np.mean(y[0, window] ** 2))) for n, y in passive.outputs.items()}
+        passive_comfort, _ = _plant_comfort(open_loop, passive, settle)
         out["passive"] = {"rms": passive_rms,
-                          "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()}}
+                          "peak": {n: float(np.max(np.abs(y[0, window]))) for n, y in passive.outputs.items()},
+                          "iso2631": None if passive_comfort is None else passive_comfort.to_dict(0)}
         curves.insert(0, ("passive", passive))
     text.append(f"simulated {duration:g} s with dt = {dt:g} s ({args.hold} hold); metrics over "
                 f"[{settle:g}, {duration:g}] s")
@@ -385,6 +369,10 @@ def _plant_run(args) -> int:
         text.append(f"  {'output':<28}{'RMS':>12}{'peak':>12}" + ("   passive RMS" if passive_rms else ""))
         text += [f"  {n:<28}{rms[n]:>12.5g}{peak[n]:>12.5g}" + (f"{passive_rms[n]:>14.5g}" if passive_rms else "")
                  for n in rms]
+        if comfort is not None:
+            text.append(comfort.summary())
+        if point_note:
+            text.append(f"note: {point_note}")
     if args.csv:
         names = list(result.outputs)
         data = np.column_stack([result.time] + [result.outputs[n][0] for n in names])
@@ -484,10 +472,7 @@ def run(args) -> int:
         for name in out["rms"]:
             extra = f"{out['passive']['rms'][name]:>14.5g}" if "passive" in out else ""
             lines.append(f"  {name:<24}{out['rms'][name]:>12.5g}{out['peak'][name]:>12.5g}{extra}")
-        iso = out["iso2631"]
-        lines.append(f"ISO 2631-1 ({iso['signal']}): a_w = {iso['a_w']:.4g} m/s^2 (Wk), "
-                     f"{iso['a_w_paper']:.4g} m/s^2 (Eq. 23); VDV = {iso['vdv']:.4g} m/s^1.75; "
-                     f"crest factor {iso['crest_factor']:.3g}; {', '.join(iso['comfort'])}")
+        lines.append(report.comfort.summary())
         c = out["constraints"]
         lines.append(f"constraints: max |x_s - x_u| = {c['max_suspension_deflection']:.4g} m "
                      f"(z_max {c['z_max']:g}: {'ok' if c['suspension_travel_ok'] else 'VIOLATED'}); "
