@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from tdsuspension import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, VehicleModel, VehicleParameters
 
 
 def paper_eq4(p, x, x_r, f):
@@ -155,3 +156,55 @@ def test_options_are_keyword_only():
     with pytest.raises(TypeError):
         res.window(0.0, 0.005)
     assert res.window(settle=0.0, until=0.005).sum() == 6
+
+
+# ---------------------------------------------------------------- the earlier import path
+@pytest.mark.parametrize("name, home", [
+    ("VehicleModel", "tdsuspension.paper.vehicle"), ("DelayedFeedback", "tdsuspension.paper.vehicle"),
+    ("StateSpace", "tdsuspension.paper.vehicle"), ("SENSORS", "tdsuspension.models.paper"),
+    ("ACTUATORS", "tdsuspension.models.paper"), ("OUTPUTS", "tdsuspension.models.paper"),
+    ("STATE_NAMES", "tdsuspension.models.paper"), ("check_gain", "tdsuspension._validation"),
+    ("check_delay", "tdsuspension._validation")])
+def test_the_earlier_model_module_warns_names_the_new_home_and_still_works(name, home):
+    import importlib
+
+    import tdsuspension.model as old
+
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.model\.{name} is deprecated.*use {home}\.{name}"):
+        value = getattr(old, name)
+    assert value is getattr(importlib.import_module(home), name)
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.model\.{name}"):
+        exec(f"from tdsuspension.model import {name}", {})   # the import statement warns too
+    with pytest.raises(AttributeError, match="no_such_name"):
+        old.no_such_name
+
+
+def test_the_vehicle_model_from_the_earlier_path_is_the_same_model():
+    import tdsuspension.model as old
+
+    with pytest.warns(DeprecationWarning):
+        model = old.VehicleModel().with_feedback(g=18815.1535, tau=0.868044)
+    assert isinstance(model, VehicleModel)
+    assert np.array_equal(model.state_space.A_delay, VehicleModel().with_feedback(g=18815.1535, tau=0.868044)
+                          .state_space.A_delay)
+
+
+def test_the_sensor_rows_are_the_presets_sensor_expressions():
+    """The rows (d, v) of :data:`SENSORS` are what the preset's sensor expressions read, each
+    built independently: the plant's sensor row in the state order [v; d]."""
+    from tdsuspension.models.paper import PAPER_SENSORS, paper_channel, seat_quarter_car
+
+    assert set(SENSORS) == set(PAPER_SENSORS)
+    for name, (d, v) in SENSORS.items():
+        plant = seat_quarter_car(channel=paper_channel(sensor=name))
+        assert np.array_equal(plant.matrices.sensors[0], np.array(v + d)), name
+
+
+def test_the_model_takes_the_presets_record_as_the_same_vehicle_parameters():
+    from tdsuspension.models.paper import SeatQuarterCarParameters, paper_parameters, seat_quarter_car
+
+    record = paper_parameters(seat_quarter_car(VehicleParameters(c2=1234.0)))
+    assert type(record) is SeatQuarterCarParameters and record.c2 == 1234.0
+    model = VehicleModel(parameters=record)
+    assert type(model.parameters) is VehicleParameters and model.parameters == VehicleParameters(c2=1234.0)
+    assert model.plant == VehicleParameters(c2=1234.0).to_plant()

@@ -9,7 +9,7 @@ import pytest
 
 from cli_helpers import assert_one_line_error, run_cli, run_json
 from plant_helpers import quarter_car_model_file
-from tdsuspension import VehicleModel
+from tdsuspension.paper import VehicleModel
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import PRESETS, load_model, seat_quarter_car
 from tdsuspension.plant import model_to_toml, parse_model, read_model
@@ -65,7 +65,7 @@ QUARTER_CAR_FILE = quarter_car_model_file()
 def test_the_paper_written_as_a_model_file_gives_the_preset():
     from test_plant import hand_written
 
-    from tdsuspension import VehicleParameters
+    from tdsuspension.paper import VehicleParameters
 
     plant = parse_model(PAPER_MODEL_FILE)
     ref = hand_written(VehicleParameters(), "wheel_displacement", "body_wheel", 18815.15)
@@ -164,7 +164,7 @@ def test_paper_preset_json_is_plain():
 def test_modes_cli_quarter_car_closed_form_and_closed_loop():
     import math
 
-    from tdsuspension import VehicleParameters
+    from tdsuspension.paper import VehicleParameters
 
     p = VehicleParameters()
     out = run_json("modes", "--model", "quarter-car", "--set", "k2=20000")
@@ -270,7 +270,7 @@ def test_the_full_cars_track_is_marked_assumed_and_the_rest_sourced():
 
 
 def test_changed_values_are_marked_given():
-    from tdsuspension import VehicleParameters
+    from tdsuspension.paper import VehicleParameters
 
     changed = PRESETS["half-car"]().with_values(["k_front=20000"])
     assert dict(changed.provenance)["k_front"] == "given: --set k_front=20000"

@@ -3,8 +3,9 @@ import math
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
-from tdsuspension.parameters import c2_from_zeta2, parse_assignments
+from tdsuspension import ParameterError
+from tdsuspension.paper import VehicleModel, VehicleParameters
+from tdsuspension.paper.parameters import c2_from_zeta2, parse_assignments
 
 TABLE_1 = dict(m_p=70, m_s=345, m_u=40.5, k1=8000, k2=16000, k3=190000, c1=800, c2=1500)
 
@@ -160,3 +161,43 @@ def test_a_model_file_given_as_params_is_named_as_such(tmp_path):
     with pytest.raises(ParameterError, match=r"give it as --model '.*car.toml' instead") as caught:
         VehicleParameters.from_toml(path)
     assert "models and modes" not in str(caught.value)
+
+
+# ---------------------------------------------------------------- the earlier import path
+@pytest.mark.parametrize("name, home", [
+    ("VehicleParameters", "tdsuspension.paper.parameters"), ("NondimensionalGroups", "tdsuspension.paper.parameters"),
+    ("c2_from_zeta2", "tdsuspension.paper.parameters"), ("GRAVITY", "tdsuspension.plant"),
+    ("parse_assignments", "tdsuspension._validation")])
+def test_the_earlier_parameters_module_warns_names_the_new_home_and_still_works(name, home):
+    import importlib
+
+    import tdsuspension.parameters as old
+
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.parameters\.{name} is deprecated.*use {home}\.{name}"):
+        value = getattr(old, name)
+    assert value is getattr(importlib.import_module(home), name)
+    with pytest.raises(AttributeError, match="no_such_name"):
+        old.no_such_name
+
+
+def test_gravity_is_defined_once():
+    import tdsuspension.paper.parameters as paper_parameters
+    import tdsuspension.plant as plant
+
+    assert paper_parameters.GRAVITY is plant.GRAVITY == 9.81
+    assert VehicleParameters().static_tire_load == pytest.approx((70.0 + 345.0 + 40.5) * 9.81, rel=1e-15)
+
+
+def test_table_1_is_the_presets_record_with_the_papers_quantities():
+    from tdsuspension.models import seat_quarter_car
+    from tdsuspension.models.paper import SeatQuarterCarParameters
+    from tdsuspension.paper import PAPER_TABLE1
+
+    assert PAPER_TABLE1 == VehicleParameters() and isinstance(PAPER_TABLE1, SeatQuarterCarParameters)
+    assert PAPER_TABLE1.to_dict() == SeatQuarterCarParameters().to_dict() == {k: float(v) for k, v in TABLE_1.items()}
+    assert PAPER_TABLE1.to_plant() == seat_quarter_car()
+    p = VehicleParameters(m_p=80.0, c2=900.0)
+    values = p.to_plant().parameters()
+    assert (values["passenger"], values["c2"], values["k3"]) == (80.0, 900.0, 190000.0)
+    with pytest.raises(ParameterError, match="m_p"):
+        SeatQuarterCarParameters(m_p=-1.0)

@@ -358,7 +358,8 @@ def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
     assert "another vehicle than the paper's: m_s = 320 (Table 1: 345), c2 = 1200 (Table 1: 1500)" in md
     assert "another vehicle" not in (base_out / "report.md").read_text()
     # the numbers are this vehicle's: the passive |H1| peak against the exact transfer function
-    from tdsuspension import VehicleModel, VehicleParameters, frequency_response
+    from tdsuspension.frequency import frequency_response
+    from tdsuspension.paper import VehicleModel, VehicleParameters
 
     (h1,) = frequency_response(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0))).peaks("H1")
     ours = data["frequency_response"]["passive_peaks"]["H1"][0]
@@ -367,7 +368,7 @@ def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
                                               rel=1e-3)
     # the comparison and optimisation stages use it too: their passive RMS on the harmonic
     # road (x_r = 0.05 sin 6.6 t) is this vehicle's exact steady state |T(6.6 i)| 0.05 / sqrt(2)
-    from tdsuspension import transfer_function
+    from tdsuspension.frequency import transfer_function
 
     t = transfer_function(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0)), [6.6],
                           outputs=["passenger_acceleration"])["passenger_acceleration"][0]

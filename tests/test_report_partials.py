@@ -88,7 +88,7 @@ def test_an_entry_with_a_partial_name_but_no_marker_is_named_and_kept(tmp_path):
 def test_a_stage_refusing_a_derived_value_names_the_vehicle_not_the_value_as_typed(tmp_path):
     """A value a stage derives for another vehicle (a resonator gain beyond the limits) is no
     option the user typed: the refusal names the vehicle, and the command line its --set."""
-    from tdsuspension import VehicleParameters
+    from tdsuspension.paper import VehicleParameters
     from tdsuspension.errors import ParameterError
 
     def derived(ctx):

@@ -19,8 +19,9 @@ from .frequency import (
     harmonic_steady_state,
     transfer_function,
 )
-from .model import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, StateSpace, VehicleModel
-from .parameters import NondimensionalGroups, VehicleParameters
+from .models.paper import ACTUATORS, OUTPUTS, SENSORS
+from .paper.vehicle import DelayedFeedback, StateSpace, VehicleModel
+from .paper.parameters import NondimensionalGroups, VehicleParameters
 from .stability import (
     StabilityAnalysis,
     analyze_stability,

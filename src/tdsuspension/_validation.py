@@ -8,14 +8,17 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 from collections.abc import Iterable
 
 import numpy as np
 
 from .errors import ParameterError
+from .limits import MAX_DELAY, MAX_GAIN
 
 __all__ = ["check_real", "check_choice", "check_array", "check_instance", "check_callable", "check_flag",
-           "check_names", "refuse"]
+           "check_names", "refuse", "check_gain", "check_delay",
+           "parse_assignments"]
 
 
 def _describe(value: object) -> str:
@@ -172,3 +175,79 @@ def check_names(name: str, values: object, choices: Iterable[str]) -> tuple[str,
                 f"{name} entry {_describe(item)} is not allowed: must be one of {', '.join(options)}",
                 parameter=name, value=values)
     return names
+
+
+def check_gain(name: str, g):
+    """`g` (a float or an array of gains) if finite with ``|g| <= MAX_GAIN``, else a ParameterError.
+
+    :data:`~tdsuspension.limits.MAX_GAIN` = 1e8 N/m (N s/m for a velocity sensor): 500
+    times the paper's tyre stiffness.
+    """
+    if np.ndim(g) == 0 and not isinstance(g, np.ndarray):
+        g = float(check_real(name, g))
+        bad = g if abs(g) > MAX_GAIN else None
+    else:
+        g = check_array(name, g)
+        big = np.abs(g) > MAX_GAIN
+        bad = float(g[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: |{name}| must be <= {MAX_GAIN:g} "
+                             "(N/m, or N s/m for a velocity sensor; see tdsuspension.limits)",
+                             parameter=name, value=bad)
+    return g
+
+
+def check_delay(name: str, tau):
+    """`tau` (a float or an array of delays, s) if finite with ``0 <= tau <= MAX_DELAY``."""
+    if np.ndim(tau) == 0 and not isinstance(tau, np.ndarray):
+        tau = float(check_real(name, tau, nonnegative=True))
+        bad = tau if tau > MAX_DELAY else None
+    else:
+        tau = check_array(name, tau)
+        if np.any(tau < 0):
+            bad = float(tau[tau < 0].ravel()[0])
+            raise ParameterError(f"{name} = {bad!r} is not allowed: must be >= 0", parameter=name, value=bad)
+        big = tau > MAX_DELAY
+        bad = float(tau[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: must be <= {MAX_DELAY:g} s "
+                             "(see tdsuspension.limits)", parameter=name, value=bad)
+    return tau
+
+
+def parse_assignments(items: Iterable[str], *, source: str = "--set") -> dict[str, float]:
+    """Parse ``NAME=VALUE`` strings into a dictionary of floats.
+
+    Raises
+    ------
+    ParameterError
+        If `items` is a single string, an item has no ``=`` or its value is not a number.
+    """
+    return _parse_assignments(items, source=source)[0]
+
+
+def _parse_assignments(items, *, source: str) -> tuple[dict[str, float], dict[str, str]]:
+    """(values, the value texts as written) of ``NAME=VALUE`` strings."""
+    if isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
+        raise ParameterError(f"{source} {items!r} is not allowed: must be a list of NAME=VALUE "
+                             "strings (one string is not a list)", parameter="items", value=items)
+    result: dict[str, float] = {}
+    texts: dict[str, str] = {}
+    for item in items:
+        if not isinstance(item, str):
+            raise ParameterError(f"{source} {item!r} is not allowed: must be a NAME=VALUE string, "
+                                 "e.g. 'c2=500'", parameter="items", value=item)
+        name, sep, text = item.partition("=")
+        name, text = name.strip(), text.strip()
+        if not sep or not name:
+            raise ParameterError(
+                f"{source} {item!r} is not allowed: must be NAME=VALUE, e.g. c2=500"
+            )
+        try:
+            result[name] = float(text)
+        except ValueError:
+            raise ParameterError(
+                f"{source} {name} = {text!r} is not allowed: must be a real number"
+            ) from None
+        texts[name] = text if re.fullmatch(r"[\w.+-]+", text) else repr(text)
+    return result, texts

@@ -38,7 +38,7 @@ from ._validation import check_choice
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle
 from .errors import ParameterError
 from .metrics import RIDE_QUANTITIES, ride_metrics
-from .model import VehicleModel
+from .paper.vehicle import VehicleModel
 
 __all__ = [
     "DEFAULT_CONTROLLERS",

@@ -26,7 +26,8 @@ import numpy as np
 from ._validation import check_array, check_choice, check_instance, check_names, check_real
 from .errors import ParameterError
 from .limits import MAX_FREQUENCY_POINTS, OMEGA_RANGE
-from .model import OUTPUTS, VehicleModel
+from .models.paper import OUTPUTS
+from .paper.vehicle import VehicleModel
 
 __all__ = [
     "FrequencyResponse",

@@ -411,7 +411,7 @@ def tuned_gains(template, scenario: str, model=None) -> dict[str, float]:
     """
     from .controllers import _vehicle
     from .controllers.tuned import _tuned
-    from .parameters import VehicleParameters
+    from .paper.parameters import VehicleParameters
 
     _check_controller(template)
     kind = template.name
@@ -424,8 +424,8 @@ def tuned_gains(template, scenario: str, model=None) -> dict[str, float]:
 
 @functools.lru_cache(maxsize=32)
 def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
-    from .model import VehicleModel
-    from .parameters import VehicleParameters
+    from .paper.vehicle import VehicleModel
+    from .paper.parameters import VehicleParameters
     from .scenarios import get_scenario
 
     sc = get_scenario(scenario)
@@ -566,7 +566,7 @@ def tuned_plant_gains(template, scenario: str, plant) -> dict[str, float]:
     from .controllers import Skyhook
     from .controllers.laws import _check_plant
     from .models.paper import paper_parameters
-    from .model import VehicleModel
+    from .paper.vehicle import VehicleModel
 
     _check_controller(template)
     _check_plant(plant)

@@ -11,8 +11,9 @@ import sys
 
 from .._json import dumps
 from ..errors import ParameterError
-from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, SENSORS
+from ..paper.vehicle import DelayedFeedback, VehicleModel
+from ..paper.parameters import VehicleParameters
 
 __all__ = [
     "CliParser",

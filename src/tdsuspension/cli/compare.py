@@ -225,7 +225,7 @@ def _plant_controllers(args, plant, names, scenario, omitted: dict) -> dict:
 def _paper_vehicle(plant):
     """The paper's model with the parameters of `plant`, a plant of its structure (the vehicle
     its LQR weights and tuned gains are made for)."""
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
     from ..models.paper import paper_parameters
 
     parameters = paper_parameters(plant)
@@ -287,7 +287,7 @@ def run(args) -> int:
 
 
 def _report(args, comparison, *, extra: dict | None = None) -> int:
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
 
     out = comparison.to_dict()
     out.update(extra or {})

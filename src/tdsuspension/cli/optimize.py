@@ -220,7 +220,7 @@ def _plant_problem(args) -> tuple:
 def _problem(args) -> tuple:
     """(scenario, model, evaluator options): z_max, and the force limit (time evaluator only)."""
     from ..metrics import DEFAULT_Z_MAX
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
 
     if not _is_paper(args):
         return _plant_problem(args)

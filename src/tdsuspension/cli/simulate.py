@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers import CONTROLLERS
-from ..model import ACTUATORS, SENSORS
+from ..models.paper import ACTUATORS, SENSORS
 from ..errors import ParameterError
 from ..road import ISO8608_CLASSES
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
@@ -417,7 +417,7 @@ def run(args) -> int:
     from ..comparison import _design_notes
     from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
     from ..tuning import tuned_controller
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
     from ..scenarios import transient_note
 
     road, scenario, duration, settle, optimum, dt, notes = _run_window(args)

@@ -20,7 +20,7 @@ from .._validation import check_real
 from ..errors import ParameterError
 from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS, MAX_DELAY, MAX_GAIN,
                       MAX_REGION_MAP_POINTS)
-from ..model import ACTUATORS, SENSORS
+from ..models.paper import ACTUATORS, SENSORS
 from ._common import (
     add_output_options,
     add_vehicle_options,

@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..metrics import RIDE_QUANTITIES
-from ..model import VehicleModel
-from ..parameters import VehicleParameters
+from ..paper.vehicle import VehicleModel
+from ..paper.parameters import VehicleParameters
 
 __all__ = ["LQRDesign", "LQR_OUTPUTS", "plant_lqr_design", "objective_output_weights",
            "riccati_gain"]

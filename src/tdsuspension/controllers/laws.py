@@ -15,9 +15,10 @@ import numpy as np
 from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError, StabilityError
 from ..metrics import OBJECTIVE_WEIGHTS
-from ..model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
-                     check_gain)
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES
+from ..paper.vehicle import DelayedFeedback, VehicleModel
+from .._validation import check_delay, check_gain
+from ..paper.parameters import VehicleParameters
 from .design import LQR_OUTPUTS, LQRDesign, _lqr_design
 from .tuned import TUNED_PARAMETERS, _tuned
 

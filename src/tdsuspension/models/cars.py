@@ -6,8 +6,8 @@ import dataclasses
 
 from .._validation import check_real
 from ..errors import ParameterError
-from ..parameters import VehicleParameters
 from ..plant import Actuator, Channel, Damper, Mass, Output, Plant, Point, RigidBody, Spring
+from .paper import TABLE_1, SeatQuarterCarParameters, _table_1
 from .references import CHEN_GUO_2005, IKENAGA_2000, WU_REN_CHEN_2021
 
 __all__ = ["quarter_car", "half_car", "full_car", "with_seat", "HALF_CAR_SOURCE", "FULL_CAR_SOURCE",
@@ -22,33 +22,22 @@ FULL_CAR_SOURCE = (f"{IKENAGA_2000.citation()} (body 1460 kg, pitch and roll ine
                    "19960 and 17500 N/m, 1290 and 1620 N s/m, tyres 175500 N/m); the half-track of 0.761 m is "
                    "assumed (see the provenance)")
 
-#: Where Table 1's values are from (provenance text).
-TABLE_1 = "source: Wu, Ren and Chen (2021), Table 1"
-
 #: The seat's values on a preset other than the paper's (provenance text).
 SEAT_SOURCE = "source: Wu, Ren and Chen (2021), Table 1: the paper's seat, put on this vehicle"
-
-_DEFAULTS = VehicleParameters()
-
-
-def _table_1(names: dict[str, str], p: VehicleParameters) -> dict[str, str]:
-    """Provenance of Table 1's values under the preset's part names (`names`: part -> symbol);
-    a value that differs from Table 1 is marked as given."""
-    return {part: TABLE_1 + f" ({symbol})" if getattr(p, symbol) == getattr(_DEFAULTS, symbol)
-            else f"given: parameters {symbol}={getattr(p, symbol)!r}" for part, symbol in names.items()}
 
 #: Suspension working space used for the presets' travel limits, m.
 TRAVEL_LIMIT = 0.1
 
 
-def quarter_car(parameters: VehicleParameters | None = None) -> Plant:
+def quarter_car(parameters: SeatQuarterCarParameters | None = None) -> Plant:
     """The paper's body-wheel pair without the seat (``m_s, m_u, k2, c2, k3`` of Table 1 of
     K. Wu, C. Ren and Y. Chen, 'Time-Delay Vibration Reduction Control of 3-DOF Vehicle Model
     with Vehicle Seat', Applied Sciences 11(20), 2021, article 9426): the classical two-mass
     quarter car, static tyre load ``(m_s + m_u) g``."""
-    p = VehicleParameters() if parameters is None else parameters
-    if not isinstance(p, VehicleParameters):
-        raise ParameterError(f"parameters = {p!r} is not allowed: must be a VehicleParameters")
+    p = SeatQuarterCarParameters() if parameters is None else parameters
+    if not isinstance(p, SeatQuarterCarParameters):
+        raise ParameterError(f"parameters = {p!r} is not allowed: must be a VehicleParameters "
+                             "(tdsuspension.paper) or a SeatQuarterCarParameters")
     return Plant(
         name="quarter-car",
         description="Two-mass quarter car: body on the suspension, wheel on the tyre.",

@@ -29,7 +29,8 @@ import numpy as np
 from .._validation import check_array, check_callable, check_choice, check_flag, check_real
 from ..errors import ParameterError
 from ..limits import MAX_DELAY, MAX_GAIN, MAX_ITERATIONS, MAX_OPTIMIZER_STEPS, MAX_PARTICLES
-from ..model import VehicleModel, check_delay, check_gain
+from ..paper.vehicle import VehicleModel
+from .._validation import check_delay, check_gain
 from .baselines import METHODS
 from .objective import Evaluation, TimeDomainEvaluator, make_evaluator
 from .polish import Archive, PolishResult, polish as polish_search

@@ -35,7 +35,7 @@ from ..errors import ParameterError
 from ..frequency import line_statistics, line_steady_state
 from ..metrics import (DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RIDE_QUANTITIES,
                        RideObjective, check_objective_weights, peak, ride_metrics, rms, weighted_rms_lines)
-from ..model import VehicleModel
+from ..paper.vehicle import VehicleModel
 from ..road import Road
 from ..simulation import Simulator
 

@@ -34,7 +34,7 @@ import numpy as np
 
 from .._validation import check_instance, check_real
 from ..errors import ParameterError
-from ..model import VehicleModel
+from ..paper.vehicle import VehicleModel
 
 __all__ = ["DelayedResonator", "delayed_resonator"]
 

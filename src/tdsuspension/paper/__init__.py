@@ -1,6 +1,11 @@
 """What is specific to the paper, "Time-Delay Vibration Reduction Control of 3-DOF Vehicle
 Model with Vehicle Seat" (MDPI, 2021), on top of the generic layer.
 
+- :mod:`.vehicle`: its model as an adapter on the ``seat-quarter-car`` preset,
+  :class:`~tdsuspension.paper.vehicle.VehicleModel` with one
+  :class:`~tdsuspension.paper.vehicle.DelayedFeedback` (Eq. 1-5);
+- :mod:`.parameters`: its Table 1 (:class:`~tdsuspension.paper.parameters.VehicleParameters`,
+  :data:`~tdsuspension.paper.parameters.PAPER_TABLE1`) and the dimensionless groups of Eq. (6)-(8);
 - :mod:`.charts`: its Figure 3 -- the (g1, zeta2) plane by the sign list of F (Table 2),
   with exact class boundaries -- and the (g, tau) chart of its model, with its optima
   :data:`~tdsuspension.paper.charts.PAPER_OPTIMA`;
@@ -12,22 +17,27 @@ Model with Vehicle Seat" (MDPI, 2021), on top of the generic layer.
 The paper's model itself is the preset ``seat-quarter-car`` of :mod:`tdsuspension.models`,
 the default of every command. This package reads the generic layer (plant, analyses,
 controllers, design); nothing there imports it, except the command line and the
-compatibility names :mod:`tdsuspension.stability`, :mod:`tdsuspension.controllers`,
-:mod:`tdsuspension.comparison` and :mod:`tdsuspension.report` keep for code written before
-it existed.
+compatibility names the earlier import paths keep for one release.
 """
 
 from __future__ import annotations
 
 import importlib
 
-__all__ = ["charts", "backstepping", "report", "tables", "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2",
-           "PAPER_TABLES", "damping_gain_map", "gain_delay_chart", "class_boundaries", "reproduce",
-           "ReproductionResult"]
+_MODULES = ("vehicle", "parameters", "charts", "backstepping", "report", "tables")
+
+__all__ = [*_MODULES, "VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS", "OUTPUTS",
+           "STATE_NAMES", "VehicleParameters", "NondimensionalGroups", "PAPER_TABLE1", "c2_from_zeta2",
+           "Backstepping", "PAPER_OPTIMA", "PAPER_TABLE2", "PAPER_TABLES", "damping_gain_map", "gain_delay_chart",
+           "class_boundaries", "reproduce", "ReproductionResult"]
 
 #: Names of this package and the module each is defined in, imported on first use (the
 #: report pulls in the optimiser and the comparison, which the charts do not need).
 _NAMES = {
+    **{name: "vehicle" for name in ("VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS",
+                                    "OUTPUTS", "STATE_NAMES")},
+    **{name: "parameters" for name in ("VehicleParameters", "NondimensionalGroups", "PAPER_TABLE1",
+                                       "c2_from_zeta2")},
     "Backstepping": "backstepping",
     "PAPER_OPTIMA": "charts", "damping_gain_map": "charts", "gain_delay_chart": "charts",
     "class_boundaries": "charts",
@@ -38,7 +48,7 @@ _NAMES = {
 
 
 def __getattr__(name: str):
-    if name in ("charts", "backstepping", "report", "tables"):
+    if name in _MODULES:
         return importlib.import_module(f"{__name__}.{name}")
     if name in _NAMES:
         return getattr(importlib.import_module(f"{__name__}.{_NAMES[name]}"), name)

@@ -12,6 +12,7 @@ from .._validation import check_real
 from ..errors import ParameterError
 from ..controllers.laws import _Active, _vehicle
 from ..controllers.tuned import TUNED_PARAMETERS
+from .parameters import VehicleParameters
 
 __all__ = ["Backstepping"]
 
@@ -202,4 +203,4 @@ def _plant_parameters(plant):
         raise ParameterError(f"controller 'backstepping' is not allowed on model {plant.name!r}: it is "
                              "derived for the paper's seat-quarter-car model only (its structure: passenger, "
                              "body and wheel with k1, k2, k3, c1, c2 and one channel)")
-    return parameters
+    return VehicleParameters(**parameters.to_dict())

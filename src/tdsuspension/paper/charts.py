@@ -28,8 +28,9 @@ from .._validation import check_array, check_choice, check_instance, check_real
 from ..errors import ParameterError
 from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS,
                       MAX_CRITICAL_DELAYS, MAX_DELAY, MAX_GAIN, MAX_REGION_MAP_POINTS)
-from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
-from ..parameters import VehicleParameters, c2_from_zeta2
+from ..models.paper import ACTUATORS, SENSORS
+from .vehicle import DelayedFeedback, VehicleModel
+from .parameters import VehicleParameters, c2_from_zeta2
 from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from ..stability import _exact as ex
 from ..stability.characteristic import feedback_characteristic

@@ -495,7 +495,7 @@ class Plant:
         ParameterError
             For an unknown name or an invalid value.
         """
-        from ..parameters import _parse_assignments
+        from .._validation import _parse_assignments
 
         if isinstance(values, str):
             raise ParameterError(f"{source} = {values!r} is not allowed: give a list of NAME=VALUE strings "

@@ -75,7 +75,7 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
                 label=f"{p['label']} ({'stable' if p['stable'] else 'unstable'})")
     ax.set_xlim(g[0], g[-1])
     ax.set_ylim(chart.tau[0], chart.tau[-1])
-    from ..model import SENSORS
+    from ..models.paper import SENSORS
 
     base = "N/m" if any(SENSORS[chart.sensor][0]) else "N s/m"
     unit = f"k{base}" if gain_scale == 1e3 else f"{gain_scale:g} {base}"

@@ -12,7 +12,8 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real, refuse
 from ..errors import ParameterError
-from ..model import STATE_NAMES, VehicleModel
+from ..models.paper import STATE_NAMES
+from ..paper.vehicle import VehicleModel
 from ..road import Road
 
 __all__ = ["ForceLaw", "History", "PlantForceLaw", "PlantHistory", "RESOLUTION", "check_step"]

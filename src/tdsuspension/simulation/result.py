@@ -9,7 +9,7 @@ import numpy as np
 
 from .._validation import check_choice, check_real
 from ..errors import ParameterError
-from ..model import VehicleModel
+from ..paper.vehicle import VehicleModel
 from ..road import Road
 from .inputs import ForceLaw
 

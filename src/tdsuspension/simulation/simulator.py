@@ -12,7 +12,9 @@ import numpy as np
 from .._validation import check_choice, check_real
 from ..errors import ParameterError
 from ..limits import MAX_SIMULATION_BYTES, MAX_SIMULATION_STEPS
-from ..model import OUTPUTS, VehicleModel, check_delay, check_gain
+from ..models.paper import OUTPUTS
+from ..paper.vehicle import VehicleModel
+from .._validation import check_delay, check_gain
 from ..road import Road
 from .generic import LinearLoop, run_loop
 from .discretisation import _HERMITE_BASES, HOLDS, Discretisation, discretise

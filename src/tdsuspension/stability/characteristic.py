@@ -25,8 +25,9 @@ import numpy as np
 
 from .._validation import check_choice, check_instance
 from ..errors import ParameterError
-from ..model import ACTUATORS, SENSORS, VehicleModel
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, SENSORS
+from ..paper.vehicle import VehicleModel
+from ..paper.parameters import VehicleParameters
 from . import _exact as ex
 
 __all__ = [

@@ -31,8 +31,8 @@ import numpy as np
 from .._eigenvalues import EIGENVALUE_TOLERANCE, balanced_eigenvalues
 from .._validation import check_array, check_instance
 from ..errors import ParameterError
-from ..model import DelayedFeedback, VehicleModel
-from ..parameters import VehicleParameters
+from ..paper.vehicle import DelayedFeedback, VehicleModel
+from ..paper.parameters import VehicleParameters
 
 __all__ = ["LoopStability", "EigenvalueStability", "loop_stability", "eigenvalue_stability",
            "EIGENVALUE_TOLERANCE", "LOOP_METHODS"]

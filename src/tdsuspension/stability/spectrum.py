@@ -22,7 +22,7 @@ import numpy as np
 
 from .._validation import check_array, check_flag, check_instance, check_real
 from ..errors import ParameterError
-from ..model import VehicleModel
+from ..paper.vehicle import VehicleModel
 
 __all__ = [
     "BACKWARD_ERROR_TOLERANCE",

@@ -26,8 +26,10 @@ import numpy as np
 from .._validation import check_array, check_choice, check_instance, check_real
 from ..errors import ParameterError
 from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
-from ..model import ACTUATORS, SENSORS, VehicleModel, check_delay, check_gain
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, SENSORS
+from ..paper.vehicle import VehicleModel
+from .._validation import check_delay, check_gain
+from ..paper.parameters import VehicleParameters
 from . import _exact as ex
 from .characteristic import (
     CharacteristicQuasiPolynomial,

@@ -134,7 +134,7 @@ def _road(study: Study, member: Member):
 
 def _controller_settings(study: Study, member: Member, spec, plant):
     """(gains, delays) of every channel for controller `spec` of the member."""
-    from ..model import check_delay, check_gain
+    from .._validation import check_delay, check_gain
 
     gains = np.zeros(len(plant.channels))
     delays = np.array([c.delay for c in plant.channels])
@@ -241,7 +241,7 @@ def paper_structure(plant, channel: int):
     channels as channel `channel` (then the paper's own simulator kernel applies), else None."""
     from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
         seat_quarter_car
-    from ..parameters import VehicleParameters
+    from ..paper.parameters import VehicleParameters
 
     ch = plant.channels[channel]
     names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
@@ -405,7 +405,7 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     simulated = np.zeros(k, dtype=bool)
     paper = paper_structure(plant, 0) if len(plant.channels) == 1 else None
     if paper is not None:
-        from ..model import DelayedFeedback, VehicleModel
+        from ..paper.vehicle import DelayedFeedback, VehicleModel
         from ..simulation import simulate
 
         parameters, sensor, actuator = paper

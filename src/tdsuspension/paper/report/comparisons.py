@@ -19,8 +19,8 @@ from ...comparison import UNITS, compare_controllers
 from ...controllers import LQR, DelayedFeedbackController, Passive, Skyhook
 from ...metrics import RIDE_QUANTITIES
 from ...errors import ParameterError
-from ...model import VehicleModel
-from ...parameters import VehicleParameters
+from ..vehicle import VehicleModel
+from ..parameters import VehicleParameters
 from ..backstepping import Backstepping
 from ..tables import PAPER_TABLES
 from .document import Section, Table

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ...model import VehicleModel
-from ...parameters import VehicleParameters
+from ..vehicle import VehicleModel
+from ..parameters import VehicleParameters
 from .document import Figure
 
 __all__ = ["ReportContext", "RunSettings"]

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ...model import VehicleModel
+from ..vehicle import VehicleModel
 from ...optimize import delayed_resonator, make_evaluator, optimize_feedback
 from .document import Section, Table
 from .stages import _fmt

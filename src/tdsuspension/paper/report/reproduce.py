@@ -326,7 +326,7 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         directories this run created are removed, and an earlier report in `out_dir` is
         left as it was.
     """
-    from ...parameters import VehicleParameters
+    from ..parameters import VehicleParameters
 
     if parameters is None:
         parameters = VehicleParameters()
@@ -376,7 +376,7 @@ def _build(tmp: Path, out_dir, *, quick: bool, seed: int, say: Callable[[str], N
     """Run the stages and write the whole report into `tmp`; return the files written and
     the wall time per stage, s."""
     from ...metrics import DEFAULT_Z_MAX
-    from ...parameters import VehicleParameters
+    from ..parameters import VehicleParameters
 
     umask = os.umask(0)
     os.umask(umask)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from ...frequency import default_omega, frequency_response
-from ...model import VehicleModel
+from ..vehicle import VehicleModel
 from ...scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from .document import Equation, Section, Table
 from .errata import ERRATA
