@@ -1,66 +1,80 @@
 """tdsuspension: design and analysis of time-delay active vehicle suspensions.
 
-Any linear vehicle as a plant description (:mod:`tdsuspension.plant`; the presets of
-:mod:`tdsuspension.models` and model files) with delayed feedback channels
-``f_j = g_j y_j(t - tau_j)``: frequency responses, exact stability, simulation, metrics,
-controllers and the choice of the gains and delays. The paper "Time-Delay Vibration
-Reduction Control of 3-DOF Vehicle Model with Vehicle Seat" (MDPI, 2021) is reproduced
-on its seat-body-wheel model, the default preset; what is specific to it lives in
-:mod:`tdsuspension.paper`. Computation never imports matplotlib; plots live in
-:mod:`tdsuspension.plotting`.
+Any linear vehicle is a :class:`Plant` (the presets of :data:`PRESETS`, or a model file, by
+:func:`load_model`) with delayed feedback channels ``f_j = g_j y_j(t - tau_j)``; every
+analysis takes the plant first: :func:`frequency_response`, :func:`analyze_stability`,
+:func:`simulate`, :func:`stationary_rms` and :func:`compare`, with the controllers and the
+roads named here. The paper "Time-Delay Vibration Reduction Control of 3-DOF Vehicle Model
+with Vehicle Seat" (MDPI, 2021) is reproduced on its seat-body-wheel model, the default
+preset ``seat-quarter-car``; what is specific to it (its ``VehicleModel``, Table 1, Figure 3,
+backstepping, the report) lives in :mod:`tdsuspension.paper`. Computation never imports
+matplotlib; plots live in :mod:`tdsuspension.plotting`.
+
+The names are looked up on first use, so ``import tdsuspension`` loads only this list.
+
+Examples
+--------
+>>> import tdsuspension as tds
+>>> plant = tds.load_model("half-car")
+>>> plant.channel_names
+('front', 'rear')
 """
 
+from __future__ import annotations
+
+import importlib
+
+from ._deprecation import module_getattr
 from .errors import ParameterError, SimulationError, StabilityError, TdsuspensionError
-from .frequency import (
-    FrequencyResponse,
-    HarmonicSteadyState,
-    Peak,
-    frequency_response,
-    harmonic_steady_state,
-    transfer_function,
-)
-from .models.paper import ACTUATORS, OUTPUTS, SENSORS
-from .paper.vehicle import DelayedFeedback, StateSpace, VehicleModel
-from .paper.parameters import NondimensionalGroups, VehicleParameters
-from .stability import (
-    StabilityAnalysis,
-    analyze_stability,
-    characteristic_quasi_polynomial,
-    damping_gain_map,
-    gain_delay_chart,
-    rightmost_roots,
-    stable_mask,
-    unstable_root_count,
-)
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "__version__",
-    "TdsuspensionError",
-    "ParameterError",
-    "StabilityError",
-    "SimulationError",
-    "VehicleParameters",
-    "NondimensionalGroups",
-    "DelayedFeedback",
-    "VehicleModel",
-    "StateSpace",
-    "SENSORS",
-    "ACTUATORS",
-    "OUTPUTS",
-    "FrequencyResponse",
-    "Peak",
-    "HarmonicSteadyState",
-    "frequency_response",
-    "transfer_function",
-    "harmonic_steady_state",
-    "StabilityAnalysis",
-    "analyze_stability",
-    "characteristic_quasi_polynomial",
-    "stable_mask",
-    "unstable_root_count",
-    "rightmost_roots",
-    "gain_delay_chart",
-    "damping_gain_map",
-]
+#: The public names and where each is defined (``module:attribute``).
+_PUBLIC = {
+    "Plant": "tdsuspension.plant:Plant",
+    "load_model": "tdsuspension.models:load_model",
+    "PRESETS": "tdsuspension.models:PRESETS",
+    "frequency_response": "tdsuspension.frequency:frequency_response",
+    "FrequencyResponse": "tdsuspension.frequency:FrequencyResponse",
+    "analyze_stability": "tdsuspension.stability:analyze_stability",
+    "StabilityAnalysis": "tdsuspension.stability:StabilityAnalysis",
+    "simulate": "tdsuspension.simulation:simulate_plant",
+    "stationary_rms": "tdsuspension.stationary:stationary_rms",
+    "RoadSpectrum": "tdsuspension.stationary:RoadSpectrum",
+    "compare": "tdsuspension.comparison:compare_plant_controllers",
+    **{name: f"tdsuspension.controllers:{name}"
+       for name in ("Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR",
+                    "StateFeedback")},
+    **{name: f"tdsuspension.road:{name}"
+       for name in ("Road", "HarmonicRoad", "MultisineRoad", "RandomRoad", "BumpRoad", "ProfileRoad")},
+}
+
+#: Names this package had before it was plant-first, each kept for one release with a
+#: ``DeprecationWarning`` naming its home.
+_DEPRECATED = {
+    **{name: f"tdsuspension.paper.vehicle:{name}"
+       for name in ("VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS", "OUTPUTS")},
+    **{name: f"tdsuspension.paper.parameters:{name}" for name in ("VehicleParameters", "NondimensionalGroups")},
+    **{name: f"tdsuspension.paper.charts:{name}" for name in ("gain_delay_chart", "damping_gain_map")},
+    **{name: f"tdsuspension.frequency:{name}"
+       for name in ("Peak", "HarmonicSteadyState", "transfer_function", "harmonic_steady_state")},
+    **{name: f"tdsuspension.stability:{name}"
+       for name in ("characteristic_quasi_polynomial", "stable_mask", "unstable_root_count", "rightmost_roots")},
+}
+
+_deprecated = module_getattr(__name__, _DEPRECATED)
+
+__all__ = ["__version__", "TdsuspensionError", "ParameterError", "StabilityError", "SimulationError", *_PUBLIC]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        module, _, attribute = _PUBLIC[name].partition(":")
+        value = getattr(importlib.import_module(module), attribute)
+        globals()[name] = value
+        return value
+    return _deprecated(name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,124 @@
+"""The package's public names: plant-first, one name per thing, the paper's names only under
+:mod:`tdsuspension.paper` (the earlier top-level names warn for one release)."""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import subprocess
+import sys
+
+import pytest
+
+import tdsuspension
+from cli_helpers import HANG
+
+#: The public names, exactly.
+PUBLIC = [
+    "__version__",
+    "TdsuspensionError", "ParameterError", "StabilityError", "SimulationError",
+    "Plant", "load_model", "PRESETS",
+    "frequency_response", "FrequencyResponse", "analyze_stability", "StabilityAnalysis", "simulate",
+    "stationary_rms", "RoadSpectrum", "compare",
+    "Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR", "StateFeedback",
+    "Road", "HarmonicRoad", "MultisineRoad", "RandomRoad", "BumpRoad", "ProfileRoad",
+]
+
+#: The names the package had before and where each lives now (a use warns).
+DEPRECATED = {
+    "VehicleModel": "tdsuspension.paper.vehicle", "DelayedFeedback": "tdsuspension.paper.vehicle",
+    "StateSpace": "tdsuspension.paper.vehicle", "SENSORS": "tdsuspension.paper.vehicle",
+    "ACTUATORS": "tdsuspension.paper.vehicle", "OUTPUTS": "tdsuspension.paper.vehicle",
+    "VehicleParameters": "tdsuspension.paper.parameters", "NondimensionalGroups": "tdsuspension.paper.parameters",
+    "gain_delay_chart": "tdsuspension.paper.charts", "damping_gain_map": "tdsuspension.paper.charts",
+    "Peak": "tdsuspension.frequency", "HarmonicSteadyState": "tdsuspension.frequency",
+    "transfer_function": "tdsuspension.frequency", "harmonic_steady_state": "tdsuspension.frequency",
+    "characteristic_quasi_polynomial": "tdsuspension.stability", "stable_mask": "tdsuspension.stability",
+    "unstable_root_count": "tdsuspension.stability", "rightmost_roots": "tdsuspension.stability",
+}
+
+#: The analyses, each taking the plant as its first argument.
+ENTRY_POINTS = ("frequency_response", "analyze_stability", "simulate", "stationary_rms", "compare")
+
+#: Entry points whose function on this branch still takes the paper's model first (their
+#: plant versions are being made in the analysis modules); the list only shrinks.
+KNOWN_NOT_PLANT_FIRST = ["frequency_response", "analyze_stability"]
+
+
+def _first_argument(name: str) -> str:
+    return next(iter(inspect.signature(getattr(tdsuspension, name)).parameters))
+
+
+def test_the_public_names_are_exactly_these():
+    assert tdsuspension.__all__ == PUBLIC
+    assert len(set(PUBLIC)) == len(PUBLIC)
+
+
+def test_every_public_name_resolves_without_a_warning_and_none_is_the_papers():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        values = {name: getattr(tdsuspension, name) for name in PUBLIC}
+    for name, value in values.items():
+        module = getattr(value, "__module__", None) or ""
+        assert not module.startswith("tdsuspension.paper"), (name, module)
+    assert set(PUBLIC) <= set(dir(tdsuspension))
+    assert tdsuspension.load_model("half-car").name == "half-car"
+    assert isinstance(tdsuspension.load_model("half-car"), tdsuspension.Plant)
+    assert set(tdsuspension.PRESETS) >= {"seat-quarter-car", "quarter-car", "half-car", "full-car"}
+
+
+@pytest.mark.parametrize("name", [n for n in ENTRY_POINTS if n not in KNOWN_NOT_PLANT_FIRST])
+def test_the_entry_points_take_the_plant_first(name):
+    assert _first_argument(name) == "plant"
+
+
+@pytest.mark.parametrize("name", KNOWN_NOT_PLANT_FIRST)
+def test_the_known_exceptions_still_take_another_first_argument(name):
+    # when one becomes plant-first, take it off KNOWN_NOT_PLANT_FIRST
+    assert name in ENTRY_POINTS and _first_argument(name) != "plant"
+
+
+@pytest.mark.parametrize("name, home", sorted(DEPRECATED.items()))
+def test_the_earlier_names_warn_name_their_home_and_still_work(name, home):
+    assert name not in tdsuspension.__all__
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.{name} is deprecated.*use {home}\.{name}"):
+        value = getattr(tdsuspension, name)
+    assert value is getattr(importlib.import_module(home), name)
+
+
+def test_the_paper_names_are_in_the_papers_package():
+    import tdsuspension.paper as paper
+
+    for name in ("VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS", "OUTPUTS",
+                 "VehicleParameters", "NondimensionalGroups", "gain_delay_chart", "damping_gain_map"):
+        assert name in paper.__all__ and getattr(paper, name) is getattr(importlib.import_module(DEPRECATED[name]),
+                                                                         name)
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no_such_name"):
+        tdsuspension.no_such_name
+
+
+def test_importing_the_package_loads_neither_the_paper_nor_the_analyses():
+    code = ("import sys, tdsuspension\n"
+            "print(' '.join(sorted(m for m in sys.modules if m.startswith('tdsuspension'))))\n")
+    done = subprocess.run([sys.executable, "-W", "error", "-c", code], capture_output=True, text=True,
+                          timeout=HANG)
+    assert done.returncode == 0, done.stderr
+    loaded = done.stdout.split()
+    assert "tdsuspension" in loaded
+    assert not [m for m in loaded if m.startswith("tdsuspension.paper")], loaded
+    assert loaded == ["tdsuspension", "tdsuspension._deprecation", "tdsuspension.errors"]
+
+
+def test_a_public_name_loads_its_module_only():
+    code = ("import sys, tdsuspension\n"
+            "assert tdsuspension.load_model('quarter-car').name == 'quarter-car'\n"
+            "print('tdsuspension.paper' in sys.modules, 'tdsuspension.simulation' in sys.modules)\n")
+    done = subprocess.run([sys.executable, "-W", "error", "-c", code], capture_output=True, text=True,
+                          timeout=HANG)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "False"]
