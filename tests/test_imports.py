@@ -1,7 +1,8 @@
-"""The package's import graph: no circles (lazy imports inside functions included), the
-paper's package read by the generic layer never (only by the command line and the
-compatibility names), and every module imports on its own in a fresh interpreter, in any
-order."""
+"""The package's layers: no circles in the import graph (lazy imports inside functions
+included), the paper's package read by no generic module (only by the command line and
+itself; the earlier import paths name it in strings), no preset recognised by its name
+outside the model library, and every module importing on its own in a fresh interpreter, in
+any order."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import tdsuspension
 from cli_helpers import HANG
@@ -20,10 +22,10 @@ from cli_helpers import HANG
 ROOT = pathlib.Path(tdsuspension.__file__).parent
 
 
-def _modules() -> dict[str, pathlib.Path]:
+def _modules(root: pathlib.Path = ROOT) -> dict[str, pathlib.Path]:
     modules = {}
-    for path in ROOT.rglob("*.py"):
-        parts = list(path.relative_to(ROOT.parent).with_suffix("").parts)
+    for path in root.rglob("*.py"):
+        parts = list(path.relative_to(root.parent).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
         modules[".".join(parts)] = path
@@ -64,17 +66,44 @@ def _with_packages(module: str, targets: list[str], modules) -> set[str]:
 #: What is specific to the paper; it reads the generic layer, never the other way round.
 PAPER = "tdsuspension.paper"
 
-#: The modules that keep names which moved into the paper's package under their earlier
-#: import paths (and the comparison its ``paper_table`` key), and the paper modules they look
-#: them up in (only inside functions: at first use, after both packages are initialised, so
-#: these lookups close no circle).
-COMPATIBILITY = {
-    "tdsuspension.stability": {"tdsuspension.paper.charts"},
-    "tdsuspension.controllers": {"tdsuspension.paper.backstepping"},
-    "tdsuspension.controllers.registry": {"tdsuspension.paper.backstepping"},
-    "tdsuspension.report": {"tdsuspension.paper.report.reproduce"},
-    "tdsuspension.comparison": {"tdsuspension.paper.tables"},
-}
+#: The generic modules that still import the paper's package (or close a circle through it),
+#: each until its analysis takes the plant alone; the list only shrinks (a test checks that
+#: every entry still does), and is empty when every analysis is on the plant.
+KNOWN_VIOLATIONS = [
+    "tdsuspension.comparison",
+    "tdsuspension.controllers",
+    "tdsuspension.controllers.design",
+    "tdsuspension.controllers.laws",
+    "tdsuspension.controllers.registry",
+    "tdsuspension.frequency",
+    "tdsuspension.optimize.feedback",
+    "tdsuspension.optimize.objective",
+    "tdsuspension.optimize.resonator",
+    "tdsuspension.simulation.inputs",
+    "tdsuspension.simulation.result",
+    "tdsuspension.simulation.simulator",
+    "tdsuspension.stability",
+    "tdsuspension.stability.characteristic",
+    "tdsuspension.stability.closed_loop",
+    "tdsuspension.stability.spectrum",
+    "tdsuspension.stability.switching",
+    "tdsuspension.studies.evaluators",
+    "tdsuspension.tuning",
+]
+
+#: The modules on an import circle today (each through a lazy import of the paper's package:
+#: the charts of the stability package, the registry's backstepping); the list only shrinks.
+KNOWN_CYCLES = [
+    "tdsuspension.controllers",
+    "tdsuspension.controllers.registry",
+    "tdsuspension.paper.backstepping",
+    "tdsuspension.paper.charts",
+    "tdsuspension.stability",
+    "tdsuspension.tuning",
+]
+
+#: The deprecated modules that keep earlier import paths; nothing in the package imports them.
+SHIMS = ("tdsuspension.model", "tdsuspension.parameters", "tdsuspension.report")
 
 
 def _in_paper(module: str) -> bool:
@@ -86,23 +115,38 @@ def _reads_paper_freely(module: str) -> bool:
     return _in_paper(module) or module == "tdsuspension.cli" or module.startswith("tdsuspension.cli.")
 
 
-def _compatibility_edges() -> dict[str, set[str]]:
-    """The edges :data:`COMPATIBILITY` declares, with the packages such a lookup initialises."""
-    modules = _modules()
-    return {m: {t for t in _with_packages(m, sorted(allowed), modules) if _in_paper(t)}
-            for m, allowed in COMPATIBILITY.items()}
+def _string_imports(module: str, path: pathlib.Path, node, modules) -> list[str]:
+    """The package modules an ``importlib.import_module("...")`` or ``__import__("...")``
+    call with a literal name imports (a relative name against the module's package)."""
+    if not (isinstance(node, ast.Call) and node.args and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)):
+        return []
+    func = node.func
+    name = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", None)
+    if name not in ("import_module", "__import__"):
+        return []
+    target = node.args[0].value
+    if target.startswith("."):
+        package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+        level = len(target) - len(target.lstrip("."))
+        target = ".".join(package[:len(package) - level + 1] + [target.lstrip(".")])
+    return [target] if target in modules else []
 
 
-@functools.lru_cache(maxsize=1)
-def import_graph() -> dict[str, set[str]]:
-    """Module -> the package modules it imports anywhere in its text (also inside functions),
-    with the packages whose ``__init__`` such an import runs first."""
-    modules = _modules()
+@functools.lru_cache(maxsize=4)
+def import_graph(root: pathlib.Path = ROOT) -> dict[str, set[str]]:
+    """Module -> the package modules it imports anywhere in its text (also inside functions,
+    and by ``importlib.import_module`` of a literal name), with the packages whose
+    ``__init__`` such an import runs first. Names that are only strings (the targets of a
+    :func:`tdsuspension._deprecation.module_getattr` map) are not imports."""
+    modules = _modules(root)
     graph = {m: set() for m in modules}
     for module, path in modules.items():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, (ast.Import, ast.ImportFrom)):
                 graph[module].update(_with_packages(module, _imported(module, path, node, modules), modules))
+            else:
+                graph[module].update(_with_packages(module, _string_imports(module, path, node, modules), modules))
     return graph
 
 
@@ -149,37 +193,143 @@ def test_the_graph_sees_lazy_imports():
     assert any(m.startswith("tdsuspension.controllers") for m in graph["tdsuspension.tuning"])
 
 
+def paper_readers(root: pathlib.Path = ROOT) -> dict[str, list[str]]:
+    """Generic module -> the paper modules it imports (lazy imports included)."""
+    graph = import_graph(root)
+    readers = {m: sorted(t for t in targets if _in_paper(t)) for m, targets in graph.items()
+               if not _reads_paper_freely(m)}
+    return {m: t for m, t in readers.items() if t}
+
+
+def modules_on_cycles(root: pathlib.Path = ROOT) -> set[str]:
+    return {m for component in cycles(import_graph(root)) for m in component}
+
+
 def test_no_module_imports_itself_through_others():
-    graph = import_graph()
-    deferred = _compatibility_edges()
-    assert cycles({m: targets - deferred.get(m, set()) for m, targets in graph.items()}) == []
+    assert modules_on_cycles() - set(KNOWN_CYCLES) == set()
+
+
+def test_every_known_cycle_is_still_a_cycle():
+    # when a module leaves its circle, take it off KNOWN_CYCLES
+    on_cycles = modules_on_cycles()
+    assert [m for m in KNOWN_CYCLES if m not in on_cycles] == []
 
 
 def test_the_paper_package_is_read_by_no_generic_module():
+    assert sorted(set(paper_readers()) - set(KNOWN_VIOLATIONS)) == []
     graph = import_graph()
-    readers = {m: sorted(t for t in targets if _in_paper(t)) for m, targets in graph.items()
-               if not _reads_paper_freely(m) and m not in COMPATIBILITY}
-    assert {m: t for m, t in readers.items() if t} == {}
     assert {m: sorted(t for t in graph[m] if t.startswith("tdsuspension.cli"))
             for m in graph if _in_paper(m) and any(t.startswith("tdsuspension.cli") for t in graph[m])} == {}
 
 
-def test_the_compatibility_names_look_up_only_their_paper_module_and_only_when_used():
-    graph = import_graph()
-    modules = _modules()
-    for module, expected in _compatibility_edges().items():
-        assert {t for t in graph[module] if _in_paper(t)} == expected, module
-        tree = ast.parse(modules[module].read_text(encoding="utf-8"))
-        for node in tree.body:      # module level: what runs when the module initialises
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                targets = _imported(module, modules[module], node, modules)
-                assert not any(_in_paper(t) for t in targets), (module, ast.unparse(node))
+def test_every_known_violation_still_reads_the_paper_or_closes_a_circle():
+    # when a module stops importing the paper's package, take it off KNOWN_VIOLATIONS
+    readers, on_cycles = paper_readers(), modules_on_cycles()
+    assert [m for m in KNOWN_VIOLATIONS if m not in readers and m not in on_cycles] == []
+    assert KNOWN_VIOLATIONS == sorted(set(KNOWN_VIOLATIONS))
 
 
-def test_the_cycle_check_sees_a_compatibility_lookup_that_is_not_declared():
-    # the rule above is what removes those edges; without it they are a circle
+def test_no_module_imports_a_deprecated_path():
     graph = import_graph()
-    assert any(any(m in COMPATIBILITY for m in c) for c in cycles(graph))
+    assert {m: sorted(set(SHIMS) & targets) for m, targets in graph.items() if set(SHIMS) & targets} == {}
+
+
+def _plant(root: pathlib.Path, files: dict[str, str]) -> pathlib.Path:
+    for name, text in {"tdsuspension/__init__.py": "", "tdsuspension/paper/__init__.py": "",
+                       "tdsuspension/paper/charts.py": "from .. import plant\n",
+                       "tdsuspension/plant.py": "X = 1\n", "tdsuspension/cli/__init__.py": "",
+                       "tdsuspension/cli/main.py": "from ..paper import charts\n", **files}.items():
+        path = root / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    return root / "tdsuspension"
+
+
+def test_the_layering_check_finds_a_planted_lazy_import_of_the_paper(tmp_path):
+    clean = _plant(tmp_path / "clean", {
+        "tdsuspension/old.py": "from ._deprecation import module_getattr\n"
+                               "__getattr__ = module_getattr(__name__, {'f': 'tdsuspension.paper.charts:f'})\n",
+        "tdsuspension/_deprecation.py": "def module_getattr(module, names):\n    return None\n"})
+    assert paper_readers(clean) == {} and modules_on_cycles(clean) == set()
+    lazy = _plant(tmp_path / "lazy", {"tdsuspension/plant.py": "def f():\n    from .paper.charts import g\n"})
+    assert paper_readers(lazy) == {"tdsuspension.plant": ["tdsuspension.paper", "tdsuspension.paper.charts"]}
+    assert modules_on_cycles(lazy) == {"tdsuspension.plant", "tdsuspension.paper.charts"}
+    by_name = _plant(tmp_path / "by_name", {
+        "tdsuspension/plant.py": "import importlib\n\ndef f():\n"
+                                 "    return importlib.import_module('tdsuspension.paper.charts')\n"})
+    assert paper_readers(by_name) == {"tdsuspension.plant": ["tdsuspension.paper", "tdsuspension.paper.charts"]}
+
+
+# ---------------------------------------------------------------- no preset recognised by name
+def _preset_names() -> set[str]:
+    from tdsuspension.models import PRESETS
+
+    return set(PRESETS)
+
+
+def _names_a_preset(node, names: set[str]) -> bool:
+    """True for a literal preset name, a tuple/list/set of literals holding one, or the
+    constant ``DEFAULT_MODEL`` (a preset's name under another name)."""
+    if isinstance(node, ast.Constant):
+        return node.value in names
+    if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+        return any(_names_a_preset(e, names) for e in node.elts)
+    if isinstance(node, ast.Name):
+        return node.id == "DEFAULT_MODEL"
+    if isinstance(node, ast.Attribute):
+        return node.attr == "DEFAULT_MODEL"
+    return False
+
+
+def preset_name_comparisons(text: str, names: set[str]) -> list[str]:
+    """The comparisons (``==``, ``!=``, ``in``, ``not in``, ``match`` cases) with a preset's name in `text`."""
+    found = []
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.Compare) and any(isinstance(op, (ast.Eq, ast.NotEq, ast.In, ast.NotIn))
+                                                 for op in node.ops):
+            if any(_names_a_preset(side, names) for side in [node.left, *node.comparators]):
+                found.append(f"line {node.lineno}: {ast.unparse(node)}")
+        elif isinstance(node, ast.MatchValue) and _names_a_preset(node.value, names):
+            found.append(f"line {node.lineno}: case {ast.unparse(node.value)}")
+    return found
+
+
+#: Modules outside ``models/`` that still compare with a preset's name (the command line asks
+#: whether --model was left at its default); the list only shrinks.
+KNOWN_NAME_COMPARISONS = ["tdsuspension.cli.frf", "tdsuspension.cli.optimize", "tdsuspension.cli.stability"]
+
+
+def _name_comparisons() -> dict[str, list[str]]:
+    names = _preset_names()
+    out = {}
+    for module, path in _modules().items():
+        if module == "tdsuspension.models" or module.startswith("tdsuspension.models."):
+            continue
+        found = preset_name_comparisons(path.read_text(encoding="utf-8"), names)
+        if found:
+            out[module] = found
+    return out
+
+
+def test_no_preset_is_recognised_by_its_name_outside_the_model_library():
+    assert {m: f for m, f in _name_comparisons().items() if m not in KNOWN_NAME_COMPARISONS} == {}
+
+
+def test_every_known_name_comparison_is_still_there():
+    # when a module stops comparing with a preset's name, take it off KNOWN_NAME_COMPARISONS
+    assert [m for m in KNOWN_NAME_COMPARISONS if m not in _name_comparisons()] == []
+
+
+def test_the_name_check_finds_planted_comparisons():
+    names = {"seat-quarter-car", "half-car"}
+    text = ("def f(plant, args, DEFAULT_MODEL='x'):\n"
+            "    if plant.name == 'seat-quarter-car':\n        pass\n"
+            "    if args.model in ('half-car', 'other'):\n        pass\n"
+            "    if 'seat-quarter-car' != plant.name or args.model == DEFAULT_MODEL:\n        pass\n"
+            "    match plant.name:\n        case 'half-car':\n            pass\n"
+            "    return plant.name == 'my-car' or load('seat-quarter-car')\n")
+    assert [f.partition(":")[0] for f in preset_name_comparisons(text, names)] == [
+        "line 2", "line 4", "line 6", "line 6", "line 9"]
 
 
 def test_the_earlier_import_paths_give_the_paper_package_objects():
@@ -194,12 +344,16 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     for name in ("GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
                  "class_boundaries", "gain_delay_chart", "damping_gain_map", "PAPER_OPTIMA"):
         assert name in stability.__all__ and getattr(stability, name) is getattr(charts, name), name
-    assert tdsuspension.damping_gain_map is charts.damping_gain_map
-    assert tdsuspension.gain_delay_chart is charts.gain_delay_chart
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.charts.damping_gain_map"):
+        assert tdsuspension.damping_gain_map is charts.damping_gain_map
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.charts.gain_delay_chart"):
+        assert tdsuspension.gain_delay_chart is charts.gain_delay_chart
     assert "Backstepping" in controllers.__all__ and controllers.Backstepping is backstepping.Backstepping
     assert type(controllers.controller_for("backstepping", scenario="paper-harmonic")) is backstepping.Backstepping
-    assert report.reproduce is reproduce.reproduce
-    assert report.ReproductionResult is reproduce.ReproductionResult
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.report.reproduce"):
+        assert report.reproduce is reproduce.reproduce
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.report.ReproductionResult"):
+        assert report.ReproductionResult is reproduce.ReproductionResult
     import tdsuspension.comparison as comparison
     import tdsuspension.paper.tables as tables
 

@@ -1,14 +1,16 @@
-"""The reproduction report under its earlier name: it is :mod:`tdsuspension.paper.report`."""
+"""The reproduction report under its earlier name: it is :mod:`tdsuspension.paper.report`.
 
-__all__ = ["reproduce", "ReproductionResult"]
+Every name warns (``DeprecationWarning``) on use and names its new home; this module goes in
+the next release.
+"""
 
+from .._deprecation import module_getattr
 
-def __getattr__(name: str):
-    if name in __all__:
-        from ..paper.report import ReproductionResult, reproduce
+_MOVED = {name: f"tdsuspension.paper.report:{name}" for name in ("reproduce", "ReproductionResult")}
 
-        return {"reproduce": reproduce, "ReproductionResult": ReproductionResult}[name]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__all__ = list(_MOVED)
+
+__getattr__ = module_getattr(__name__, _MOVED)
 
 
 def __dir__() -> list[str]:
