@@ -609,3 +609,38 @@ def test_every_spectral_j_of_the_search_names_its_spectrum(quick_report):
     section = md[md.index("Random road: optima"):md.index("why the time-domain J and the spectral J differ")]
     assert "(spectral)" not in section and "(spectral, lines)" in section
     assert "spectral: exact stationary steady state of the road's lines" in section
+
+
+def test_the_report_takes_its_vehicle_as_a_plant_of_the_papers_structure(tmp_path):
+    import dataclasses
+
+    from tdsuspension.errors import ParameterError
+    from tdsuspension.models import load_model
+    from tdsuspension.paper import VehicleModel, VehicleParameters
+    from tdsuspension.paper.report.document import Section
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
+
+    seen = []
+
+    def record(ctx):
+        seen.append((ctx.parameters, ctx.plant, ctx.model.plant))
+        return Section("Vehicle").add("stage vehicle")
+
+    stages = [Stage("vehicle", "vehicle", record)]
+    given = VehicleParameters(m_p=80.0, c2=1200.0)
+    renamed = dataclasses.replace(given.to_plant(), name="my-seat-car", description="mine")
+    reproduce(tmp_path / "a", quick=True, stages=stages, plant=renamed)
+    reproduce(tmp_path / "b", quick=True, stages=stages, plant=VehicleModel(parameters=given))
+    reproduce(tmp_path / "c", quick=True, stages=stages, parameters=given)
+    for parameters, plant, model_plant in seen:
+        assert type(parameters) is VehicleParameters and parameters == given
+        assert plant == model_plant == given.to_plant()
+    with pytest.raises(ParameterError, match=r"plant = 'half-car' is not allowed: the reproduction is of the "
+                                             r"paper's seat-quarter-car structure"):
+        reproduce(tmp_path / "d", quick=True, stages=stages, plant=load_model("half-car"))
+    with pytest.raises(ParameterError, match="plant and parameters are not allowed together"):
+        reproduce(tmp_path / "e", quick=True, stages=stages, plant=renamed, parameters=given)
+    with pytest.raises(ParameterError, match="plant = str is not allowed: must be a Plant"):
+        reproduce(tmp_path / "f", quick=True, stages=stages, plant="seat-quarter-car")
+    assert not (tmp_path / "d").exists() and not (tmp_path / "e").exists() and not (tmp_path / "f").exists()
+    assert len(seen) == 3

@@ -11,10 +11,10 @@ full sizes and writes the report; here every step uses small, fast settings.
 # %%
 # The vehicle: Table 1
 # --------------------
-# :class:`~tdsuspension.parameters.VehicleParameters` holds Table 1 (SI units);
-# :class:`~tdsuspension.model.VehicleModel` adds the delayed feedback
+# :class:`~tdsuspension.paper.parameters.VehicleParameters` holds Table 1 (SI units);
+# :class:`~tdsuspension.paper.vehicle.VehicleModel` adds the delayed feedback
 # ``f = g x_u(t - tau)`` between body and wheel.
-from tdsuspension import VehicleModel, VehicleParameters
+from tdsuspension.paper import VehicleModel, VehicleParameters
 
 parameters = VehicleParameters()
 print(parameters)

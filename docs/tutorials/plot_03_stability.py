@@ -16,7 +16,8 @@ both delays. The methods are explained in :doc:`/root-counting` and :doc:`/stabi
 # A strong negative gain on the wheel displacement: the delay-free loop is stable, but
 # ``F(w) = |P(iw)|^2 - |Q(iw)|^2`` has positive roots, so roots cross the axis as the
 # delay grows (Theorem 1, second case). At ``tau = 0.06`` s the loop is stable again.
-from tdsuspension import VehicleModel, analyze_stability
+from tdsuspension import analyze_stability
+from tdsuspension.paper import VehicleModel
 
 model = VehicleModel().with_feedback(g=-1.1e5, tau=0.06)
 analysis = analyze_stability(model)
@@ -43,7 +44,7 @@ print("stability switches (s):", analysis.switch_delays)
 # independent spectral method, which changes sign exactly where N leaves 0.
 import numpy as np
 
-from tdsuspension import rightmost_roots
+from tdsuspension.stability import rightmost_roots
 from tdsuspension.plotting import plot_stability_analysis
 
 tau = np.linspace(0.0, 0.32, 81)
@@ -67,7 +68,7 @@ print("unstable roots:", spectrum.unstable_count,
 # Every gain at once: the stable region, the critical-delay curves and the
 # delay-independent band ``|g| < 102 306`` N/m of Table 1 (a coarse grid here; the
 # report draws a finer one).
-from tdsuspension import gain_delay_chart
+from tdsuspension.paper import gain_delay_chart
 
 chart = gain_delay_chart(g=np.linspace(-3e5, 3e5, 121), tau=np.linspace(0.0, 0.6, 121),
                          abscissa_resolution=None,

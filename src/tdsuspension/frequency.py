@@ -1012,7 +1012,7 @@ def frequency_response(model: VehicleModel, omega=None, *, outputs=OUTPUTS) -> F
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> fr = frequency_response(VehicleModel())
     >>> [round(p.magnitude, 2) for p in fr.peaks("H2")]
     [12.46, 8.17]
@@ -1197,7 +1197,7 @@ def harmonic_steady_state(model: VehicleModel, omega: float, amplitude: float, *
     --------
     The paper's harmonic case, ``x_r = 0.05 sin(6.6 t)`` m, passive suspension:
 
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> ss = harmonic_steady_state(VehicleModel(), 6.6, 0.05)
     >>> round(ss.amplitudes["tire_dynamic_load"])
     1671

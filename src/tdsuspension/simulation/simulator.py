@@ -673,7 +673,7 @@ def simulate(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> from tdsuspension.road import HarmonicRoad
     >>> res = simulate(VehicleModel(), HarmonicRoad(), duration=2.0, g=[0.0, 3000.0], tau=0.5)
     >>> res.states.shape, res.stable.tolist()

@@ -319,7 +319,7 @@ def characteristic_quasi_polynomial(model: VehicleModel) -> CharacteristicQuasiP
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> d = characteristic_quasi_polynomial(VehicleModel().with_feedback(g=1000.0))
     >>> d.degree_p, d.degree_q
     (6, 4)

@@ -570,7 +570,7 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> r = rightmost_roots(VehicleModel().with_feedback(g=18815.15, tau=0.868))
     >>> r.stable, r.converged
     (True, True)

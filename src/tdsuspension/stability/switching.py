@@ -831,7 +831,7 @@ def analyze_stability(model: VehicleModel, *, tau_max: float | None = None) -> S
     --------
     The paper's harmonic optimum is delay-independent stable:
 
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> r = analyze_stability(VehicleModel().with_feedback(g=18815.1535, tau=0.868044))
     >>> r.classification, r.real_roots_of_F
     ('delay-independent stable', 0)
@@ -1223,7 +1223,7 @@ def stable_mask(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_d
 
     Examples
     --------
-    >>> from tdsuspension import VehicleParameters
+    >>> from tdsuspension.paper import VehicleParameters
     >>> stable_mask(VehicleParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
     [True, True, False]
     """

@@ -71,8 +71,15 @@ class ReportContext:
     parameters: VehicleParameters = field(default_factory=VehicleParameters)
 
     @property
+    def plant(self):
+        """The vehicle of this run as a :class:`~tdsuspension.plant.Plant`: the
+        ``seat-quarter-car`` preset with :attr:`parameters`, passive."""
+        return self.parameters.to_plant()
+
+    @property
     def model(self) -> VehicleModel:
-        """The vehicle of this run (Table 1 unless the user gave others), passive."""
+        """The vehicle of this run (Table 1 unless the user gave others), passive: the
+        paper's adapter on :attr:`plant`."""
         return VehicleModel(parameters=self.parameters)
 
     @property

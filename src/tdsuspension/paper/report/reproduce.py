@@ -285,7 +285,7 @@ def remove_stale_partials(out: Path, say: Callable[[str], None]) -> list[str]:
 def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = False, seed: int = 2021,
               progress: Callable[[str], None] | None = None,
               stages: Sequence[Stage] | None = None, command: str | None = None,
-              parameters=None, option: str = "out_dir") -> ReproductionResult:
+              parameters=None, plant=None, option: str = "out_dir") -> ReproductionResult:
     """Run every stage and write report.html, report.md, results.json and figures/.
 
     Parameters
@@ -308,6 +308,10 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         The vehicle (default the paper's Table 1). With another vehicle every number is
         computed for it; the paper's numbers beside ours stay those of Table 1, and the
         report says so at the top.
+    plant : Plant, optional
+        The vehicle as a plant instead of `parameters`: a plant of the paper's structure
+        (:func:`~tdsuspension.models.paper.paper_parameters`: passenger, body and wheel with
+        k1, k2, k3, c1, c2 and one channel), whatever its name; its values are the vehicle.
     option : str, optional
         How `out_dir` is named in error messages (the CLI passes ``"--out"``).
 
@@ -328,6 +332,11 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
     """
     from ..parameters import VehicleParameters
 
+    if plant is not None:
+        if parameters is not None:
+            raise ParameterError("plant and parameters are not allowed together: give the vehicle once",
+                                 parameter="plant", value=plant)
+        parameters = _plant_parameters(plant)
     if parameters is None:
         parameters = VehicleParameters()
     elif not isinstance(parameters, VehicleParameters):
@@ -368,6 +377,22 @@ def reproduce(out_dir: str | Path = "tdsuspension-results", *, quick: bool = Fal
         raise
     return ReproductionResult(out_dir=out, seconds=time.perf_counter() - started,
                               stage_seconds=timings, files=tuple(files))
+
+
+def _plant_parameters(plant):
+    """The VehicleParameters of `plant`, a plant (or an adapter carrying one) of the paper's
+    structure; any other plant is refused."""
+    from ...models.paper import paper_parameters
+    from ...plant import as_plant
+    from ..parameters import VehicleParameters
+
+    plant = as_plant(plant, argument="plant")
+    values = paper_parameters(plant)
+    if values is None:
+        raise ParameterError(f"plant = {plant.name!r} is not allowed: the reproduction is of the paper's "
+                             "seat-quarter-car structure (passenger, body and wheel with k1, k2, k3, c1, c2 "
+                             "and one delayed channel)", parameter="plant", value=plant.name)
+    return VehicleParameters(**values.to_dict())
 
 
 def _build(tmp: Path, out_dir, *, quick: bool, seed: int, say: Callable[[str], None],

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 
 from ...frequency import default_omega, frequency_response
-from ..vehicle import VehicleModel
 from ...scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from .document import Equation, Section, Table
 from .errata import ERRATA
@@ -40,7 +39,7 @@ def stage_model(ctx) -> Section:
     groups = params.nondimensional()
     feedback_groups = [(label, params.nondimensional(g=PAPER[key]["g"], tau=PAPER[key]["tau"]))
                        for label, key in (("harmonic", "harmonic_optimum"), ("random", "random_optimum"))]
-    model = VehicleModel(params)
+    model = ctx.model
     ss = model.state_space
     ctx.results["model"] = {
         "parameters": params.to_dict(),
@@ -147,7 +146,7 @@ def stage_stability(ctx) -> Section:
     params = ctx.parameters
     optima = [("harmonic (paper)", PAPER["harmonic_optimum"]), ("random (paper)", PAPER["random_optimum"])]
     optima += ctx.shared.get("our_optima", [])
-    model = VehicleModel(params)
+    model = ctx.model
     section = Section("Stability of the delayed loop (Section 3)")
     cq = characteristic_quasi_polynomial(model.with_feedback(g=1.0))
     section.add(
