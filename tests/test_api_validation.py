@@ -188,10 +188,12 @@ import warnings  # noqa: E402
 
 from tdsuspension.errors import TdsuspensionError  # noqa: E402
 
-_SURFACE = ["tdsuspension", "tdsuspension.controllers", "tdsuspension.simulation", "tdsuspension.stationary",
+#: (the package last: a name it re-exports is labelled by the module that defines it)
+_SURFACE = ["tdsuspension.controllers", "tdsuspension.simulation", "tdsuspension.stationary",
             "tdsuspension.frequency", "tdsuspension.comparison", "tdsuspension.plant", "tdsuspension.models",
             "tdsuspension.stability", "tdsuspension.optimize", "tdsuspension.metrics", "tdsuspension.road",
-            "tdsuspension.tuning", "tdsuspension.scenarios", "tdsuspension.parameters", "tdsuspension.interop"]
+            "tdsuspension.tuning", "tdsuspension.scenarios", "tdsuspension.paper.parameters", "tdsuspension.interop",
+            "tdsuspension"]
 
 #: A valid value for each main argument the sweep fills in when it spoils another one.
 _GOOD = {"plant": lambda: _models.quarter_car(), "model": lambda: VehicleModel(),

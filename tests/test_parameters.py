@@ -167,7 +167,7 @@ def test_a_model_file_given_as_params_is_named_as_such(tmp_path):
 @pytest.mark.parametrize("name, home", [
     ("VehicleParameters", "tdsuspension.paper.parameters"), ("NondimensionalGroups", "tdsuspension.paper.parameters"),
     ("c2_from_zeta2", "tdsuspension.paper.parameters"), ("GRAVITY", "tdsuspension.plant"),
-    ("parse_assignments", "tdsuspension._validation")])
+    ("parse_assignments", "tdsuspension.paper.parameters")])
 def test_the_earlier_parameters_module_warns_names_the_new_home_and_still_works(name, home):
     import importlib
 

@@ -11,7 +11,7 @@ _MOVED = {
     **{name: f"tdsuspension.paper.parameters:{name}"
        for name in ("VehicleParameters", "NondimensionalGroups", "c2_from_zeta2")},
     "GRAVITY": "tdsuspension.plant:GRAVITY",
-    "parse_assignments": "tdsuspension._validation:parse_assignments",
+    "parse_assignments": "tdsuspension.paper.parameters:parse_assignments",
 }
 
 __all__ = list(_MOVED)
