@@ -67,6 +67,8 @@ def test_every_public_name_resolves_without_a_warning_and_none_is_the_papers():
     assert tdsuspension.load_model("half-car").name == "half-car"
     assert isinstance(tdsuspension.load_model("half-car"), tdsuspension.Plant)
     assert set(tdsuspension.PRESETS) >= {"seat-quarter-car", "quarter-car", "half-car", "full-car"}
+    # the controllers' plant versions (one record each)
+    assert tdsuspension.StateFeedback is importlib.import_module("tdsuspension.controllers").PlantStateFeedback
 
 
 @pytest.mark.parametrize("name", [n for n in ENTRY_POINTS if n not in KNOWN_NOT_PLANT_FIRST])

@@ -43,8 +43,8 @@ _PUBLIC = {
     "RoadSpectrum": "tdsuspension.stationary:RoadSpectrum",
     "compare": "tdsuspension.comparison:compare_plant_controllers",
     **{name: f"tdsuspension.controllers:{name}"
-       for name in ("Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR",
-                    "StateFeedback")},
+       for name in ("Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR")},
+    "StateFeedback": "tdsuspension.controllers:PlantStateFeedback",
     **{name: f"tdsuspension.road:{name}"
        for name in ("Road", "HarmonicRoad", "MultisineRoad", "RandomRoad", "BumpRoad", "ProfileRoad")},
 }

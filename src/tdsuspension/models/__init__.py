@@ -19,6 +19,7 @@ from .paper import (
     PAPER_ACTUATORS,
     PAPER_SENSORS,
     PAPER_TRAVEL_LIMIT,
+    SeatQuarterCarParameters,
     paper_channel,
     seat_quarter_car,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "preset",
     "load_model",
     "seat_quarter_car",
+    "SeatQuarterCarParameters",
     "quarter_car",
     "half_car",
     "full_car",
