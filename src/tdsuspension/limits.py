@@ -5,12 +5,12 @@ parameter (or command-line option), its value and the limit. The bounds are gene
 purpose -- physically, by orders of magnitude beyond any road vehicle -- and exist so that
 no accepted input can overflow a float, exhaust the memory or run for hours.
 
-Vehicle parameters (:class:`~tdsuspension.parameters.VehicleParameters`)
+Vehicle parameters (:class:`~tdsuspension.models.paper.SeatQuarterCarParameters`, :class:`~tdsuspension.paper.parameters.VehicleParameters`)
     masses in [1e-3, 1e7] kg; stiffnesses in [1, 1e10] N/m; dampings in [0, 1e8] N s/m.
     (With these the natural frequencies stay below ~1e7 rad/s and the characteristic
     polynomials' coefficients within a few hundred orders of magnitude of each other, which
     the exact stability analysis and the floating-point solvers handle.)
-Delayed feedback (:class:`~tdsuspension.model.DelayedFeedback`)
+Delayed feedback (:class:`~tdsuspension.plant.Channel`, :class:`~tdsuspension.paper.vehicle.DelayedFeedback`)
     ``|g| <= 1e8`` (N/m, or N s/m for a velocity sensor: 500 times the paper's tyre
     stiffness), ``0 <= tau <= 100`` s.
 Stability analysis
