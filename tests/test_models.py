@@ -321,3 +321,22 @@ def test_models_cli_shows_provenance_and_references():
     assert changed["provenance"]["body"] == "given: --set body=1500"
     listing = run_json("models")
     assert all(m["references"] and m["provenance"] for m in listing["models"])
+
+
+def test_the_presets_are_built_without_the_papers_package():
+    """The model library stands below the paper: building every preset (the paper's too) and
+    recognising the paper's structure loads nothing of :mod:`tdsuspension.paper`."""
+    import subprocess
+    import sys
+
+    from cli_helpers import HANG
+
+    code = ("import sys\n"
+            "from tdsuspension.models import PRESETS, load_model\n"
+            "from tdsuspension.models.paper import paper_parameters\n"
+            "plants = [load_model(name) for name in PRESETS]\n"
+            "print(paper_parameters(plants[0]).c2, [paper_parameters(p) for p in plants[1:]].count(None))\n"
+            "print(sorted(m for m in sys.modules if m.startswith('tdsuspension.paper')))\n")
+    done = subprocess.run([sys.executable, "-W", "error", "-c", code], capture_output=True, text=True, timeout=HANG)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [f"1500.0 {len(PRESETS) - 1}", "[]"]
