@@ -170,8 +170,9 @@ def test_the_earlier_model_module_warns_names_the_new_home_and_still_works(name,
 
     import tdsuspension.model as old
 
-    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.model\.{name} is deprecated.*use {home}\.{name}"):
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.model\.{name} is deprecated.*use {home}\.{name}") as caught:
         value = getattr(old, name)
+    assert [w.filename for w in caught] == [__file__]
     assert value is getattr(importlib.import_module(home), name)
     with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.model\.{name}"):
         exec(f"from tdsuspension.model import {name}", {})   # the import statement warns too

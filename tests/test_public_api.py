@@ -85,9 +85,10 @@ def test_the_known_exceptions_still_take_another_first_argument(name):
 @pytest.mark.parametrize("name, home", sorted(DEPRECATED.items()))
 def test_the_earlier_names_warn_name_their_home_and_still_work(name, home):
     assert name not in tdsuspension.__all__
-    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.{name} is deprecated.*use {home}\.{name}"):
+    with pytest.warns(DeprecationWarning, match=rf"tdsuspension\.{name} is deprecated.*use {home}\.{name}") as caught:
         value = getattr(tdsuspension, name)
     assert value is getattr(importlib.import_module(home), name)
+    assert [w.filename for w in caught] == [__file__]      # the line that used it, so __main__ sees it
 
 
 def test_the_paper_names_are_in_the_papers_package():
@@ -102,6 +103,15 @@ def test_the_paper_names_are_in_the_papers_package():
 def test_an_unknown_name_is_an_attribute_error():
     with pytest.raises(AttributeError, match="no_such_name"):
         tdsuspension.no_such_name
+
+
+def test_a_script_using_an_earlier_name_is_shown_the_warning():
+    # Python shows a DeprecationWarning by default only when it is attributed to __main__
+    code = "import tdsuspension\nassert tdsuspension.VehicleModel().plant.name == 'seat-quarter-car'\n"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=HANG)
+    assert done.returncode == 0, done.stderr
+    assert "<string>:2: DeprecationWarning: tdsuspension.VehicleModel is deprecated" in done.stderr
+    assert "use tdsuspension.paper.vehicle.VehicleModel" in done.stderr
 
 
 def test_importing_the_package_loads_neither_the_paper_nor_the_analyses():

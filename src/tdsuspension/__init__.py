@@ -62,18 +62,20 @@ _DEPRECATED = {
        for name in ("characteristic_quasi_polynomial", "stable_mask", "unstable_root_count", "rightmost_roots")},
 }
 
-_deprecated = module_getattr(__name__, _DEPRECATED)
-
 __all__ = ["__version__", "TdsuspensionError", "ParameterError", "StabilityError", "SimulationError", *_PUBLIC]
 
 
-def __getattr__(name: str):
-    if name in _PUBLIC:
-        module, _, attribute = _PUBLIC[name].partition(":")
-        value = getattr(importlib.import_module(module), attribute)
-        globals()[name] = value
-        return value
-    return _deprecated(name)
+def _public(name: str):
+    """A public name, imported from its module on first use."""
+    if name not in _PUBLIC:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, _, attribute = _PUBLIC[name].partition(":")
+    value = getattr(importlib.import_module(module), attribute)
+    globals()[name] = value
+    return value
+
+
+__getattr__ = module_getattr(__name__, _DEPRECATED, fallback=_public)
 
 
 def __dir__() -> list[str]:

@@ -12,11 +12,13 @@ def moved(old: str, new: str, *, stacklevel: int = 3) -> None:
                   DeprecationWarning, stacklevel=stacklevel)
 
 
-def module_getattr(module: str, names: dict[str, str]):
+def module_getattr(module: str, names: dict[str, str], *, fallback=None):
     """A module ``__getattr__`` serving deprecated names.
 
     ``names`` maps an old name to ``"package.module:attribute"``; a use warns with
-    :func:`moved` and returns the attribute from its new home.
+    :func:`moved` (attributed to the line that used it) and returns the attribute from its
+    new home. ``fallback(name)``, if given, serves every other name (e.g. public names
+    imported on first use) or raises AttributeError.
     """
 
     def __getattr__(name: str):
@@ -24,6 +26,8 @@ def module_getattr(module: str, names: dict[str, str]):
             target, _, attribute = names[name].partition(":")
             moved(f"{module}.{name}", f"{target}.{attribute or name}")
             return getattr(importlib.import_module(target), attribute or name)
+        if fallback is not None:
+            return fallback(name)
         raise AttributeError(f"module {module!r} has no attribute {name!r}")
 
     return __getattr__
