@@ -358,7 +358,8 @@ def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
     assert "another vehicle than the paper's: m_s = 320 (Table 1: 345), c2 = 1200 (Table 1: 1500)" in md
     assert "another vehicle" not in (base_out / "report.md").read_text()
     # the numbers are this vehicle's: the passive |H1| peak against the exact transfer function
-    from tdsuspension import VehicleModel, VehicleParameters, frequency_response
+    from tdsuspension.frequency import frequency_response
+    from tdsuspension.paper import VehicleModel, VehicleParameters
 
     (h1,) = frequency_response(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0))).peaks("H1")
     ours = data["frequency_response"]["passive_peaks"]["H1"][0]
@@ -367,7 +368,7 @@ def test_another_vehicle_is_reported_for_itself(quick_report, tmp_path):
                                               rel=1e-3)
     # the comparison and optimisation stages use it too: their passive RMS on the harmonic
     # road (x_r = 0.05 sin 6.6 t) is this vehicle's exact steady state |T(6.6 i)| 0.05 / sqrt(2)
-    from tdsuspension import transfer_function
+    from tdsuspension.frequency import transfer_function
 
     t = transfer_function(VehicleModel(VehicleParameters(m_s=320.0, c2=1200.0)), [6.6],
                           outputs=["passenger_acceleration"])["passenger_acceleration"][0]
@@ -608,3 +609,38 @@ def test_every_spectral_j_of_the_search_names_its_spectrum(quick_report):
     section = md[md.index("Random road: optima"):md.index("why the time-domain J and the spectral J differ")]
     assert "(spectral)" not in section and "(spectral, lines)" in section
     assert "spectral: exact stationary steady state of the road's lines" in section
+
+
+def test_the_report_takes_its_vehicle_as_a_plant_of_the_papers_structure(tmp_path):
+    import dataclasses
+
+    from tdsuspension.errors import ParameterError
+    from tdsuspension.models import load_model
+    from tdsuspension.paper import VehicleModel, VehicleParameters
+    from tdsuspension.paper.report.document import Section
+    from tdsuspension.paper.report.reproduce import Stage, reproduce
+
+    seen = []
+
+    def record(ctx):
+        seen.append((ctx.parameters, ctx.plant, ctx.model.plant))
+        return Section("Vehicle").add("stage vehicle")
+
+    stages = [Stage("vehicle", "vehicle", record)]
+    given = VehicleParameters(m_p=80.0, c2=1200.0)
+    renamed = dataclasses.replace(given.to_plant(), name="my-seat-car", description="mine")
+    reproduce(tmp_path / "a", quick=True, stages=stages, plant=renamed)
+    reproduce(tmp_path / "b", quick=True, stages=stages, plant=VehicleModel(parameters=given))
+    reproduce(tmp_path / "c", quick=True, stages=stages, parameters=given)
+    for parameters, plant, model_plant in seen:
+        assert type(parameters) is VehicleParameters and parameters == given
+        assert plant == model_plant == given.to_plant()
+    with pytest.raises(ParameterError, match=r"plant = 'half-car' is not allowed: the reproduction is of the "
+                                             r"paper's seat-quarter-car structure"):
+        reproduce(tmp_path / "d", quick=True, stages=stages, plant=load_model("half-car"))
+    with pytest.raises(ParameterError, match="plant and parameters are not allowed together"):
+        reproduce(tmp_path / "e", quick=True, stages=stages, plant=renamed, parameters=given)
+    with pytest.raises(ParameterError, match="plant = str is not allowed: must be a Plant"):
+        reproduce(tmp_path / "f", quick=True, stages=stages, plant="seat-quarter-car")
+    assert not (tmp_path / "d").exists() and not (tmp_path / "e").exists() and not (tmp_path / "f").exists()
+    assert len(seen) == 3

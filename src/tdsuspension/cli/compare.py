@@ -249,7 +249,7 @@ def _plant_controllers(args, plant, names, choice, omitted: dict) -> dict:
 def _paper_vehicle(plant):
     """The paper's model with the parameters of `plant`, a plant of its structure (the vehicle
     its LQR weights and tuned gains are made for)."""
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
     from ..models.paper import paper_parameters
 
     parameters = paper_parameters(plant)

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..controllers import CONTROLLERS
 from ..paper import backstepping as _backstepping  # noqa: F401  (registers the controller 'backstepping')
-from ..model import ACTUATORS, SENSORS
+from ..models.paper import ACTUATORS, SENSORS
 from ..errors import ParameterError
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
 from ._road import add_road_options, road_choice
@@ -407,7 +407,7 @@ def run(args) -> int:
     from ..comparison import _design_notes
     from ..metrics import DEFAULT_Z_MAX, ride_metrics, ride_report
     from ..tuning import tuned_controller
-    from ..model import VehicleModel
+    from ..paper.vehicle import VehicleModel
     from ..scenarios import transient_note
 
     road, scenario, duration, settle, optimum, dt, notes = _run_window(args)

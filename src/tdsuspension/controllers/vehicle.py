@@ -1,14 +1,15 @@
 """The paper's ``VehicleModel`` path of the controllers: the one place they read
-:mod:`tdsuspension.model` and :mod:`tdsuspension.parameters` (``Controller.stability(model)``,
+:mod:`tdsuspension.paper.vehicle` and :mod:`tdsuspension.paper.parameters` (``Controller.stability(model)``,
 ``simulate(model, ...)`` and the 6-entry gains on the paper's 3-DOF model). Everything on a
 :class:`~tdsuspension.plant.Plant` goes through :func:`tdsuspension.plant.as_plant` instead."""
 
 from __future__ import annotations
 
 from ..errors import ParameterError
-from ..model import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, check_delay,
-                     check_gain)
-from ..parameters import VehicleParameters
+from .._validation import check_delay, check_gain
+from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES
+from ..paper.parameters import VehicleParameters
+from ..paper.vehicle import DelayedFeedback, VehicleModel
 
 __all__ = ["ACTUATORS", "OUTPUTS", "SENSORS", "STATE_NAMES", "DelayedFeedback", "VehicleModel", "VehicleParameters",
            "check_delay", "check_gain"]

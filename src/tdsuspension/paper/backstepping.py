@@ -15,6 +15,7 @@ from ..controllers.vehicle import _vehicle
 from ..controllers.registry import register_controller
 from ..controllers.tuned import TUNED_PARAMETERS
 from ..plant import as_plant
+from .parameters import VehicleParameters
 
 __all__ = ["Backstepping"]
 
@@ -203,7 +204,7 @@ def _plant_parameters(plant):
         raise ParameterError(f"controller 'backstepping' is not allowed on model {plant.name!r}: it is "
                              "derived for the paper's seat-quarter-car model only (its structure: passenger, "
                              "body and wheel with k1, k2, k3, c1, c2 and one channel)")
-    return parameters
+    return VehicleParameters(**parameters.to_dict())
 
 
 def _registered(scenario: str, **active) -> Backstepping:

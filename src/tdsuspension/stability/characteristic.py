@@ -25,8 +25,9 @@ import numpy as np
 
 from .._validation import check_choice, check_instance
 from ..errors import ParameterError
-from ..model import ACTUATORS, SENSORS, VehicleModel
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, SENSORS
+from ..paper.vehicle import VehicleModel
+from ..paper.parameters import VehicleParameters
 from . import _exact as ex
 
 __all__ = [
@@ -318,7 +319,7 @@ def characteristic_quasi_polynomial(model: VehicleModel) -> CharacteristicQuasiP
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> d = characteristic_quasi_polynomial(VehicleModel().with_feedback(g=1000.0))
     >>> d.degree_p, d.degree_q
     (6, 4)

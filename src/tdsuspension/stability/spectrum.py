@@ -22,7 +22,7 @@ import numpy as np
 
 from .._validation import check_array, check_flag, check_instance, check_real
 from ..errors import ParameterError
-from ..model import VehicleModel
+from ..paper.vehicle import VehicleModel
 
 __all__ = [
     "BACKWARD_ERROR_TOLERANCE",
@@ -570,7 +570,7 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
 
     Examples
     --------
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> r = rightmost_roots(VehicleModel().with_feedback(g=18815.15, tau=0.868))
     >>> r.stable, r.converged
     (True, True)

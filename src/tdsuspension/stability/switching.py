@@ -26,8 +26,10 @@ import numpy as np
 from .._validation import check_array, check_choice, check_instance, check_real
 from ..errors import ParameterError
 from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
-from ..model import ACTUATORS, SENSORS, VehicleModel, check_delay, check_gain
-from ..parameters import VehicleParameters
+from ..models.paper import ACTUATORS, SENSORS
+from ..paper.vehicle import VehicleModel
+from .._validation import check_delay, check_gain
+from ..paper.parameters import VehicleParameters
 from . import _exact as ex
 from .characteristic import (
     CharacteristicQuasiPolynomial,
@@ -829,7 +831,7 @@ def analyze_stability(model: VehicleModel, *, tau_max: float | None = None) -> S
     --------
     The paper's harmonic optimum is delay-independent stable:
 
-    >>> from tdsuspension import VehicleModel
+    >>> from tdsuspension.paper import VehicleModel
     >>> r = analyze_stability(VehicleModel().with_feedback(g=18815.1535, tau=0.868044))
     >>> r.classification, r.real_roots_of_F
     ('delay-independent stable', 0)
@@ -1221,7 +1223,7 @@ def stable_mask(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_d
 
     Examples
     --------
-    >>> from tdsuspension import VehicleParameters
+    >>> from tdsuspension.paper import VehicleParameters
     >>> stable_mask(VehicleParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
     [True, True, False]
     """

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ...model import VehicleModel
-from ...parameters import VehicleParameters
+from ..vehicle import VehicleModel
+from ..parameters import VehicleParameters
 from .document import Figure
 
 __all__ = ["ReportContext", "RunSettings"]
@@ -71,8 +71,15 @@ class ReportContext:
     parameters: VehicleParameters = field(default_factory=VehicleParameters)
 
     @property
+    def plant(self):
+        """The vehicle of this run as a :class:`~tdsuspension.plant.Plant`: the
+        ``seat-quarter-car`` preset with :attr:`parameters`, passive."""
+        return self.parameters.to_plant()
+
+    @property
     def model(self) -> VehicleModel:
-        """The vehicle of this run (Table 1 unless the user gave others), passive."""
+        """The vehicle of this run (Table 1 unless the user gave others), passive: the
+        paper's adapter on :attr:`plant`."""
         return VehicleModel(parameters=self.parameters)
 
     @property
