@@ -39,10 +39,10 @@ BOX = [[-1.0, 1.0], [-1.0, 1.0]]
 # (call, fragment the message must contain)
 BAD_CALLS = [
     # models and parameters where something else was given
-    (lambda: frequency_response(None), "model = None"),
-    (lambda: frequency_response("car"), "model = 'car'"),
-    (lambda: transfer_function(None, [1.0, 2.0]), "model = None"),
-    (lambda: harmonic_steady_state(P, 6.6, 0.05), "model = VehicleParameters("),
+    (lambda: frequency_response(None), "plant = NoneType"),
+    (lambda: frequency_response("car"), "plant = str"),
+    (lambda: transfer_function(None, [1.0, 2.0]), "plant = NoneType"),
+    (lambda: harmonic_steady_state(P, 6.6, 0.05), "plant = VehicleParameters"),
     (lambda: characteristic_quasi_polynomial(None), "model = None"),
     (lambda: rightmost_roots(None), "system = None"),
     (lambda: stable_mask(None, [1e3], [0.1]), "parameters = None"),
@@ -73,7 +73,7 @@ BAD_CALLS = [
     (lambda: P.with_overrides("c2=5"), "values = 'c2=5'"),
     (lambda: P.with_overrides(None), "values = None"),
     (lambda: frequency_response(M, outputs="body_acceleration"), "outputs = 'body_acceleration'"),
-    (lambda: frequency_response(M, outputs=None), "outputs = None"),
+    (lambda: frequency_response(M, outputs=5), "outputs = 5"),
     (lambda: gain_delay_chart(P, g=[1e3, 2e3], tau=[0.1, 0.2], abscissa_resolution=None,
                               points="A"), "points = 'A'"),
     (lambda: damping_gain_map(P, points=[("A", 1.0)]), "points entry ('A', 1.0)"),
@@ -145,10 +145,10 @@ _HALF = _models.preset("half-car")
 _ISO_C = _stationary.RoadSpectrum.iso8608("C", 20.0)
 
 PLANT_CASES = [
-    ("outputs", lambda v: _frequency.plant_transfer_function(_PAPER, [1.0], outputs=v)),
+    ("outputs", lambda v: _frequency.transfer_function(_PAPER, [1.0], outputs=v)),
     ("outputs", lambda v: _stationary.stationary_rms(_PAPER, _ISO_C, outputs=v)),
     ("outputs", lambda v: _interop.frequency_response_data(_PAPER, [1.0], outputs=v)),
-    ("track", lambda v: _frequency.plant_transfer_function(_PAPER, [1.0], track=v)),
+    ("track", lambda v: _frequency.transfer_function(_PAPER, [1.0], track=v)),
     ("speed", lambda v: _stationary.stationary_rms(_PAPER, _ISO_C, speed=v)),
     ("channel", lambda v: _PAPER.with_channel(v, gain=1.0)),
     ("masses", lambda v: _plant.Plant(name="x", masses=v)),
@@ -236,7 +236,7 @@ _CALLS = [(label, obj, target, required, spoiled, bad) for label, obj, required 
 def test_the_sweep_covers_the_main_entry_points():
     labels = {label for label, *_ in _CALLS}
     for name in ("tdsuspension.simulation.simulate_plant", "tdsuspension.plant.parse_model",
-                 "tdsuspension.comparison.compare_plant_controllers", "tdsuspension.frequency.plant_transfer_function",
+                 "tdsuspension.comparison.compare_plant_controllers", "tdsuspension.transfer_function",
                  "tdsuspension.metrics.ride_metrics", "tdsuspension.tuning.tune"):
         assert name in labels
 
@@ -292,7 +292,7 @@ def test_a_paper_state_feedback_on_another_plant_is_refused_by_name():
 
 def test_empty_batches_are_refused_by_name():
     with pytest.raises(ParameterError, match="omega = \\[\\]"):
-        _frequency.plant_transfer_function(_PAPER, [])
+        _frequency.transfer_function(_PAPER, [])
     with pytest.raises(ParameterError, match="gains of shape \\(0, 2\\)"):
         _stationary.stationary_rms_batch(_HALF, _ISO_C, gains=np.zeros((0, 2)), delays=np.zeros((0, 2)),
                                          speed=20.0)

@@ -10,7 +10,7 @@ import pytest
 from plant_helpers import axle_quarter_car, with_unit_dynamic_index
 
 from tdsuspension.errors import ParameterError
-from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.frequency import transfer_function
 from tdsuspension.models import full_car, half_car
 from tdsuspension.plant import Damper
 
@@ -40,7 +40,7 @@ def test_second_order_response_equals_the_state_space_solution(make):
     tyre = Damper(name="ct", between=(plant.contacts[0].node, "road"), damping=150.0)
     plant = dataclasses.replace(plant, dampers=plant.dampers + (tyre,), outputs=None, objective=None)
     omega = np.array([0.5, 3.0, 9.0, 40.0, 200.0])
-    ours = plant_transfer_function(plant, omega, speed=15.0)
+    ours = transfer_function(plant, omega, speed=15.0)
     theirs = _state_space_response(plant, omega, 15.0)
     for i, name in enumerate(plant.output_names):
         np.testing.assert_allclose(ours[name], theirs[i], rtol=1e-9, atol=1e-12 * np.abs(theirs[i]).max())
@@ -50,8 +50,8 @@ def test_half_car_with_unit_dynamic_index_responds_as_its_front_quarter_car():
     hc = with_unit_dynamic_index(half_car())
     qc = axle_quarter_car(hc, "front")
     omega = np.geomspace(0.3, 300, 50)
-    ours = plant_transfer_function(hc, omega, outputs=["front_corner_acceleration"], speed=12.0)
-    theirs = plant_transfer_function(qc, omega, outputs=["body_acceleration"])
+    ours = transfer_function(hc, omega, outputs=["front_corner_acceleration"], speed=12.0)
+    theirs = transfer_function(qc, omega, outputs=["body_acceleration"])
     np.testing.assert_allclose(ours["front_corner_acceleration"], theirs["body_acceleration"], rtol=1e-9)
 
 
@@ -60,22 +60,22 @@ def test_a_batch_of_gains_equals_one_call_per_gain():
     omega = np.array([1.0, 7.0, 70.0])
     gains = np.array([[1000.0, -2000.0], [5000.0, 0.0]])
     delays = np.array([[0.05, 0.1], [0.2, 0.0]])
-    batch = plant_transfer_function(hc, omega, gains=gains, delays=delays, outputs=["body_acceleration"])
+    batch = transfer_function(hc, omega, gains=gains, delays=delays, outputs=["body_acceleration"])
     for k in range(2):
         one = hc.with_channel("front", gain=gains[k, 0], delay=delays[k, 0]).with_channel(
             "rear", gain=gains[k, 1], delay=delays[k, 1])
         np.testing.assert_allclose(batch["body_acceleration"][k],
-                                   plant_transfer_function(one, omega, outputs=["body_acceleration"])[
+                                   transfer_function(one, omega, outputs=["body_acceleration"])[
                                        "body_acceleration"], rtol=1e-13)
 
 
 def test_bad_arguments():
-    with pytest.raises(ParameterError, match="plant = None"):
-        plant_transfer_function(None, [1.0])
+    with pytest.raises(ParameterError, match="plant = NoneType"):
+        transfer_function(None, [1.0])
     with pytest.raises(ParameterError, match="last axis"):
-        plant_transfer_function(half_car(), [1.0], gains=[1.0])
+        transfer_function(half_car(), [1.0], gains=[1.0])
     with pytest.raises(ParameterError, match="track = 'left'"):
-        plant_transfer_function(half_car(), [1.0], track="left")
+        transfer_function(half_car(), [1.0], track="left")
 
 
 def _with_delays(plant):
@@ -92,7 +92,7 @@ def test_instantaneous_state_feedback_equals_the_closed_state_space_solution():
     k_x = rng.normal(scale=[[300.0] * 4 + [3000.0] * 4], size=(2, 8))
     k_r = rng.normal(scale=500.0, size=(2, 2))
     omega = np.geomspace(0.5, 150.0, 23)
-    h = plant_transfer_function(plant, omega, state_gain=k_x, road_gain=k_r, speed=15.0)
+    h = transfer_function(plant, omega, state_gain=k_x, road_gain=k_r, speed=15.0)
     delays = plant.contact_delays(15.0)
     for i, w in enumerate(omega):
         s = 1j * w
@@ -110,9 +110,9 @@ def test_instantaneous_state_feedback_equals_the_closed_state_space_solution():
 
 def test_state_feedback_of_the_wrong_shape_is_refused():
     with pytest.raises(ParameterError, match=r"state_gain has shape \(3,\).*\(2, 8\)"):
-        plant_transfer_function(half_car(), [1.0], state_gain=[1.0, 2.0, 3.0])
+        transfer_function(half_car(), [1.0], state_gain=[1.0, 2.0, 3.0])
     with pytest.raises(ParameterError, match=r"road_gain has shape \(3,\).*\(2, 2\)"):
-        plant_transfer_function(half_car(), [1.0], road_gain=[1.0, 2.0, 3.0])
+        transfer_function(half_car(), [1.0], road_gain=[1.0, 2.0, 3.0])
 
 
 @pytest.mark.parametrize("channel", ["front", "rear"])
@@ -133,7 +133,7 @@ def test_channel_responses_give_the_direct_solve_for_any_gain_and_delay(channel)
     gains[:, j] = g
     delays = np.zeros((3, 2))
     delays[:, j] = tau
-    direct = plant_transfer_function(plant, omega, gains=gains, delays=delays, speed=12.0)
+    direct = transfer_function(plant, omega, gains=gains, delays=delays, speed=12.0)
     for name in plant.output_names:
         np.testing.assert_allclose(closed[name], direct[name], rtol=1e-9,
                                    atol=1e-12 * np.max(np.abs(direct[name])))
@@ -163,7 +163,7 @@ def test_line_steady_state_equals_a_time_integration_of_the_passive_quarter_car(
     i = plant.output_names.index("suspension_deflection")
     system = StateSpace(m.A, m.E, m.C_y[i:i + 1], m.F_y[i:i + 1])
     _, y, _ = lsim(system, road, t)
-    h = plant_transfer_function(plant, omega, outputs=["suspension_deflection"])
+    h = transfer_function(plant, omega, outputs=["suspension_deflection"])
     late = t > 15.0
     exact = line_steady_state(h, amplitude, phase, omega, t[late])["suspension_deflection"]
     # the first-order hold's error is about (omega dt)^2 / 12 of the signal

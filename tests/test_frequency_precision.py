@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mp_reference import reference_transfer_function
-from tdsuspension.frequency import channel_responses, plant_transfer_function, point_accelerations
+from tdsuspension.frequency import channel_responses, transfer_function, point_accelerations
 from tdsuspension.models import load_model
 from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 
@@ -45,7 +45,7 @@ def references():
 @pytest.mark.parametrize("label", list(CASES))
 def test_every_output_agrees_with_the_40_digit_reference(references, label):
     model, g, t = CASES[label]
-    got = plant_transfer_function(load_model(model), OMEGA, gains=np.array(g), delays=np.array(t))
+    got = transfer_function(load_model(model), OMEGA, gains=np.array(g), delays=np.array(t))
     _assert_close(got, references[label], label)
 
 
@@ -63,7 +63,7 @@ def test_a_batch_of_gains_reads_each_member_as_alone(references):
     labels = ["paper-passive", "paper-harmonic-optimum", "paper-random-optimum"]
     gains = np.array([CASES[k][1] for k in labels])
     delays = np.array([CASES[k][2] for k in labels])
-    got = plant_transfer_function(plant, OMEGA, gains=gains, delays=delays)
+    got = transfer_function(plant, OMEGA, gains=gains, delays=delays)
     for i, label in enumerate(labels):
         _assert_close({k: v[i] for k, v in got.items()}, references[label], label)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import run_json
-from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.frequency import transfer_function
 from tdsuspension.models import load_model
 from tdsuspension.plant.modes import modes
 
@@ -18,8 +18,8 @@ def test_the_road_is_just_below_the_half_cars_body_mode():
     first = min(m.omega_rad_s for m in modes(plant).undamped)
     assert first == pytest.approx(6.81, abs=0.01)           # 6.6 rad/s is 3 % below it
     omega = np.linspace(3.0, 12.0, 901)
-    h = np.abs(plant_transfer_function(plant, omega, outputs=["front_suspension_deflection"],
-                                       gains=np.zeros(2), delays=np.zeros(2))["front_suspension_deflection"])
+    h = np.abs(transfer_function(plant, omega, outputs=["front_suspension_deflection"],
+                                 gains=np.zeros(2), delays=np.zeros(2))["front_suspension_deflection"])
     assert 6.8 < omega[np.argmax(h)] < 7.2 and h.max() > 2.6     # m of travel per m of road
 
 

@@ -195,7 +195,7 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
     # both axles' actuators active with distinct delays: the verdict is the several-delay
     # analysis (spectral roots checked by the argument principle), the RMS the same
     # quadrature as for one channel, checked against the midpoint line sum of 6000 lines
-    from tdsuspension.frequency import plant_transfer_function
+    from tdsuspension.frequency import transfer_function
     from tdsuspension.stability import analyze_plant_stability
 
     plant = half_car().with_channel("front", gain=4000.0, delay=0.1).with_channel("rear", gain=-3000.0, delay=0.07)
@@ -204,7 +204,7 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
     names = ["front_corner_acceleration", "rear_corner_acceleration"]
     ours = stationary_rms(plant, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
     lines = road.sinusoids()
-    h = plant_transfer_function(plant, lines.omega, outputs=names, speed=15.0)
+    h = transfer_function(plant, lines.omega, outputs=names, speed=15.0)
     rms, _ = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
     for name in names:
         assert ours.rms[name] == pytest.approx(float(rms[name]), rel=2e-5), name
@@ -220,7 +220,7 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
 def test_an_output_zero_by_symmetry_does_not_keep_the_panels_from_settling():
     """The full car on the paper's road (one profile for both tracks): the passive body roll
     is roundoff, and the other outputs settle and agree with a fine midpoint line sum."""
-    from tdsuspension.frequency import plant_transfer_function
+    from tdsuspension.frequency import transfer_function
     from tdsuspension.models import full_car
 
     plant = full_car()
@@ -232,7 +232,7 @@ def test_an_output_zero_by_symmetry_does_not_keep_the_panels_from_settling():
     assert rms["body_roll_acceleration"] < 1e-12 * rms["body_acceleration"]
     lines = road.sinusoids()
     names = [n for n in rms if n != "body_roll_acceleration"]
-    h = plant_transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(k), delays=np.zeros(k))
+    h = transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(k), delays=np.zeros(k))
     reference, _ = line_statistics(h, lines.amplitude, lines.phase, lines.omega)
     for name in names:
         assert rms[name] == pytest.approx(float(np.squeeze(reference[name])), rel=2e-5), name

@@ -12,7 +12,7 @@ import pytest
 from test_stationary import i4
 
 from tdsuspension.errors import ParameterError
-from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.frequency import transfer_function
 from tdsuspension.models import paper_channel, quarter_car, seat_quarter_car
 from tdsuspension.parameters import VehicleParameters
 from tdsuspension.road import RandomRoad, iso8608_level
@@ -82,7 +82,7 @@ def test_panels_against_lyapunov_with_a_delay_free_channel_and_a_fine_line_sum_w
     batch = spectral_moments_batch(seat_quarter_car(), RoadSpectrum.of_road(road), gains=gains, delays=delays,
                                    outputs=names)
     lines = road.sinusoids()
-    h = plant_transfer_function(seat_quarter_car(), lines.omega, outputs=names, gains=gains, delays=delays)
+    h = transfer_function(seat_quarter_car(), lines.omega, outputs=names, gains=gains, delays=delays)
     lambda_0, lambda_2 = line_spectral_moments(h, lines.amplitude, lines.omega)
     for name in names:
         np.testing.assert_allclose(batch.lambda_0[name], lambda_0[name], rtol=4e-5, err_msg=name)

@@ -82,19 +82,19 @@ for mode in analysis.damped:
 # %%
 # Frequency response
 # ------------------
-# :func:`~tdsuspension.frequency.plant_transfer_function` gives every output per unit
+# :func:`~tdsuspension.frequency.transfer_function` gives every output per unit
 # road displacement; gains and delays may be batched (here three gains at once, one
 # channel, hence the trailing axis of length 1).
 import matplotlib.pyplot as plt
 import numpy as np
 
-from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.frequency import transfer_function
 
 omega = np.linspace(0.5, 100.0, 1500)                       # rad/s
 gains = np.array([[0.0], [-3000.0], [3000.0]])               # N/m
 delays = np.full_like(gains, 0.02)                           # s
-h = plant_transfer_function(car, omega, outputs=["body_acceleration"], gains=gains,
-                            delays=delays)["body_acceleration"]
+h = transfer_function(car, omega, outputs=["body_acceleration"], gains=gains,
+                      delays=delays)["body_acceleration"]
 fig, ax = plt.subplots(figsize=(6.4, 3.6))
 for gain, curve in zip(gains[:, 0], h):
     # per unit road velocity, the paper's Figure 2 normalisation

@@ -75,11 +75,11 @@ print(f"passive: front peak at {front_peak:.3f} s, rear peak at {rear_peak:.3f} 
 # Checked against the transfer function
 # -------------------------------------
 # On a harmonic road the steady state is the transfer function at the road's frequency,
-# wheelbase delay included (:func:`~tdsuspension.frequency.plant_transfer_function`, a
+# wheelbase delay included (:func:`~tdsuspension.frequency.transfer_function`, a
 # frequency-domain computation independent of the time stepping). The simulated
 # amplitude after the start-up transient, beside ``|H(i omega)|`` times the road's
 # amplitude:
-from tdsuspension.frequency import plant_transfer_function
+from tdsuspension.frequency import transfer_function
 from tdsuspension.road import HarmonicRoad
 
 road = HarmonicRoad(amplitude=0.01, omega=8.0)                    # m, rad/s
@@ -88,8 +88,8 @@ steady = simulate_plant(car, road, duration=20.0, dt=2e-3, gains=gains, delays=d
                         speed=speed, outputs=["rear_tire_dynamic_load"], keep_states=False)
 late = steady.time >= 15.0
 simulated = np.abs(steady.outputs["rear_tire_dynamic_load"][:, late]).max(axis=1)
-h = plant_transfer_function(car, road.omega, outputs=["rear_tire_dynamic_load"], gains=gains,
-                            delays=delays, speed=speed)["rear_tire_dynamic_load"]
+h = transfer_function(car, road.omega, outputs=["rear_tire_dynamic_load"], gains=gains,
+                      delays=delays, speed=speed)["rear_tire_dynamic_load"]
 for label, sim, exact in zip(labels, simulated, road.amplitude * np.abs(h).ravel()):
     print(f"{label:30s} simulated {sim:8.3f} N   |H| x amplitude {exact:8.3f} N   "
           f"relative difference {abs(sim / exact - 1):.1e}")

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ParameterError
+from .frequency import DEFAULT_SPEED, transfer_function
+from .plant import as_plant
 
 __all__ = ["ControlExport", "DelayedChannelData", "to_statespace", "frequency_response_data", "from_statespace"]
 
@@ -76,6 +78,7 @@ def to_statespace(plant, *, speed: float | None = None) -> ControlExport:
     Parameters
     ----------
     plant : Plant
+        Or an adapter carrying one (the paper's ``VehicleModel``).
     speed : float, optional
         m/s, for the contact delays beside the system (default
         :data:`tdsuspension.frequency.DEFAULT_SPEED`).
@@ -84,11 +87,7 @@ def to_statespace(plant, *, speed: float | None = None) -> ControlExport:
     -------
     ControlExport
     """
-    from .frequency import DEFAULT_SPEED
-    from .plant import Plant
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
+    plant = as_plant(plant)
     control = _control()
     m = plant.matrices
     contacts = [c.node for c in plant.contacts]
@@ -115,12 +114,12 @@ def to_statespace(plant, *, speed: float | None = None) -> ControlExport:
 def frequency_response_data(plant, omega, *, outputs=None, speed: float | None = None):
     """The closed-loop response from the road (every track the same profile, wheelbase
     delays included) to the outputs, delays exact, as ``control.FrequencyResponseData``
-    (outputs x 1 input x frequencies; per unit road displacement)."""
-    from .frequency import plant_transfer_function
-
+    (outputs x 1 input x frequencies; per unit road displacement): the response of
+    :func:`tdsuspension.frequency.transfer_function` for any plant (or adapter carrying one)."""
+    plant = as_plant(plant)
     control = _control()
     # validated as given (a string or a bool is refused) before it is converted
-    h = plant_transfer_function(plant, omega, outputs=outputs, speed=speed)
+    h = transfer_function(plant, omega, outputs=outputs, speed=speed)
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     names = list(h)
     data = np.stack([h[k] for k in names])[:, None, :]

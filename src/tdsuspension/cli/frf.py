@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import ParameterError
-from ..frequency import PAPER_RESPONSES, default_omega, plant_frequency_response
+from ..frequency import PAPER_RESPONSES, default_omega, frequency_response
 from ._common import add_feedback_options, add_output_options, add_vehicle_options, emit, model_from_args
 from ._model import add_channel_option
 
@@ -38,6 +38,16 @@ def register(subparsers) -> None:
                       help="number of log-spaced frequencies (default 4000)")
     add_output_options(p)
     p.set_defaults(run=run)
+
+
+def _response(plant, omega, *, track=None, aliases=None):
+    """The accelerations of every mass and body point (and the given aliases of them)."""
+    return frequency_response(plant, omega, outputs=(), track=track, aliases=aliases or {})
+
+
+def _summary(fr) -> dict:
+    """``to_dict`` with the peaks of every node, then of every alias."""
+    return fr.to_dict(peaks=[*fr.accelerations, *fr.aliases])
 
 
 def _peak_text(peaks) -> str:
@@ -86,17 +96,17 @@ def _paper(args, omega):
     descriptions = {"passenger": f"|H1|, {PAPER_RESPONSES['H1'][1]}",
                     "body": f"|H2|, {PAPER_RESPONSES['H2'][1]}"}
     active = model.feedback.is_active
-    fr = plant_frequency_response(model.plant, omega, aliases=PAPER_ALIASES)
-    result = {"model": model.to_dict(), **{k: v for k, v in fr.to_dict().items() if k not in ("model", "track")}}
+    fr = _response(model.plant, omega, aliases=PAPER_ALIASES)
+    result = {"model": model.to_dict(), **{k: v for k, v in _summary(fr).items() if k not in ("model", "track")}}
     curves = [("passive" if not active else
                f"g = {model.feedback.g:g} {model.feedback.gain_unit}, tau = {model.feedback.tau:g} s", fr)]
     lines = _peak_lines("controlled:" if active else "passive:", fr, descriptions)
     if active:
         from ..stability import stable_mask
 
-        passive = plant_frequency_response(model.passive().plant, omega, aliases=PAPER_ALIASES)
+        passive = _response(model.passive().plant, omega, aliases=PAPER_ALIASES)
         curves.insert(0, ("passive", passive))
-        result["passive_peaks"] = passive.to_dict()["peaks"]
+        result["passive_peaks"] = _summary(passive)["peaks"]
         lines += _peak_lines("passive:", passive, descriptions)
         fb = model.feedback
         result["stable"] = bool(stable_mask(model.parameters, fb.g, fb.tau, sensor=fb.sensor,
@@ -114,8 +124,8 @@ def _vehicle(args, omega):
     _refuse_paper_options(args)
     plant = plant_from_args(args)
     active = [c for c in plant.channels if c.gain != 0]
-    fr = plant_frequency_response(plant, omega)
-    result = {"model": plant.to_dict(), **{k: v for k, v in fr.to_dict().items() if k != "model"}}
+    fr = _response(plant, omega)
+    result = {"model": plant.to_dict(), **{k: v for k, v in _summary(fr).items() if k != "model"}}
     label = ("passive" if not active else
              ", ".join(f"{c.name}: g = {c.gain:g}, tau = {c.delay:g} s" for c in active))
     curves = [(label, fr)]
@@ -124,17 +134,17 @@ def _vehicle(args, omega):
     if len(tracks) > 1:
         result["peaks_by_track"] = {}
         for track in tracks:
-            alone = plant_frequency_response(plant, omega, track=track)
-            result["peaks_by_track"][track] = alone.to_dict()["peaks"]
+            alone = _response(plant, omega, track=track)
+            result["peaks_by_track"][track] = _summary(alone)["peaks"]
             lines += _peak_lines(f"{track} track alone:", alone, {})
     if active:
         from ..stability import screen_loops
 
         passive_plant = dataclasses.replace(plant, channels=tuple(
             dataclasses.replace(c, gain=0.0) for c in plant.channels))
-        passive = plant_frequency_response(passive_plant, omega)
+        passive = _response(passive_plant, omega)
         curves.insert(0, ("passive", passive))
-        result["passive_peaks"] = passive.to_dict()["peaks"]
+        result["passive_peaks"] = _summary(passive)["peaks"]
         lines += _peak_lines("passive:", passive, {})
         verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]]
                                ).verdict(0)

@@ -180,22 +180,22 @@ def objective_output_weights(plant, road, *, speed: float | None = None) -> dict
     """LQR weights from the plant's objective on a road: ``w_i = mu_i / sigma_i,passive^2``
     (the quadratic analogue of Eq. 15; ``sigma`` the passive steady-state RMS on `road`,
     a sum of sinusoids; 0 for an output the road leaves at rest)."""
-    from ..frequency import line_statistics, plant_transfer_function
+    from ..frequency import line_statistics, transfer_function
 
     if not getattr(road, "has_spectrum", False):
         raise ParameterError(f"road = {road!r} is not allowed here: the exact steady state needs a sum of "
                              "sinusoids (harmonic, multisine or random road)")
     lines = road.sinusoids()
     names = [k for k, _ in plant.objective.weights]
-    passive = plant_transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
-                                      delays=np.zeros(len(plant.channels)), speed=speed)
+    passive = transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
+                                delays=np.zeros(len(plant.channels)), speed=speed)
     sigma, _ = line_statistics(passive, lines.amplitude, lines.phase, lines.omega)
     # an output the road leaves at rest by symmetry (the roll of a car on identical tracks)
     # gets no weight: judged against its response to each track alone
     scale = {k: 0.0 for k in names}
     for track in sorted({c.track for c in plant.contacts}):
-        alone = plant_transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
-                                        delays=np.zeros(len(plant.channels)), speed=speed, track=track)
+        alone = transfer_function(plant, lines.omega, outputs=names, gains=np.zeros(len(plant.channels)),
+                                  delays=np.zeros(len(plant.channels)), speed=speed, track=track)
         part, _ = line_statistics(alone, lines.amplitude, lines.phase, lines.omega)
         for k in names:
             scale[k] += float(part[k]) ** 2

@@ -94,7 +94,7 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     """Transfer functions from road displacement to the outputs of a linear closed loop.
 
     ``f = k . X + k_r x_r + g e^{-s tau} c . X`` on the paper's actuator: the paper
-    preset's plant through :func:`tdsuspension.frequency.plant_transfer_function` (the one
+    preset's plant through :func:`tdsuspension.frequency.transfer_function` (the one
     closed-loop transfer function; accelerations as ``s^2`` times the displacements, no
     cancellation at low frequency).
 
@@ -120,7 +120,7 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     dict of str -> complex ndarray, shape (n,)
         Output per unit road displacement.
     """
-    from ..frequency import plant_transfer_function
+    from ..frequency import transfer_function
 
     model = _vehicle(model)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
@@ -138,8 +138,8 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     if state_gain is not None:
         k_x[actuator] = np.asarray(state_gain, dtype=float)
     k_r[actuator] = road_gain
-    return plant_transfer_function(plant, omega, outputs=list(outputs), gains=[float(g)], delays=[float(tau)],
-                                   state_gain=k_x, road_gain=k_r)
+    return transfer_function(plant, omega, outputs=list(outputs), gains=[float(g)], delays=[float(tau)],
+                             state_gain=k_x, road_gain=k_r)
 
 
 @dataclass(frozen=True, eq=False)
@@ -505,16 +505,16 @@ class Controller:
     def plant_transfer_function(self, plant, omega, *, outputs=None, speed: float | None = None,
                                 track: str | None = None) -> dict[str, np.ndarray]:
         """Closed-loop transfer functions of a linear controller on any plant
-        (:func:`tdsuspension.frequency.plant_transfer_function`)."""
-        from ..frequency import plant_transfer_function
+        (:func:`tdsuspension.frequency.transfer_function`)."""
+        from ..frequency import transfer_function
 
         if not self.is_linear:
             raise ParameterError(
                 f"controller {self.name!r} with force_limit = {self.force_limit!r}, semi_active = "
                 f"{self.semi_active!r} is not allowed here: only a linear controller has a transfer function")
         k_x, k_r = self.plant_gains(plant)
-        return plant_transfer_function(self.closed_loop_plant(plant), omega, outputs=outputs, speed=speed,
-                                       track=track, state_gain=k_x, road_gain=k_r)
+        return transfer_function(self.closed_loop_plant(plant), omega, outputs=outputs, speed=speed,
+                                 track=track, state_gain=k_x, road_gain=k_r)
 
     def plant_stability(self, plant) -> ClosedLoopStability:
         """The closed loop on any plant (:func:`plant_loop_stability` on

@@ -5,7 +5,7 @@ their bounds; the channels' other gains and delays stay at the plant's values. A
 :class:`ChannelEvaluator` screens every particle by the several-delay stability verdict
 (:func:`screen_stability`) and measures the stable ones with a strategy:
 :class:`SpectralMeasurement` (exact steady state of a sum-of-sinusoids road, every channel
-in :func:`~tdsuspension.frequency.plant_transfer_function`) or :class:`TimeMeasurement`
+in :func:`~tdsuspension.frequency.transfer_function`) or :class:`TimeMeasurement`
 (batched :func:`~tdsuspension.simulation.simulate_plant`). :func:`optimize_channels` runs
 the optimiser of :data:`~tdsuspension.optimize.baselines.METHODS` on the design space.
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from .._validation import check_array, check_callable, check_choice, check_flag, check_real
 from ..errors import ParameterError
-from ..frequency import line_statistics, plant_transfer_function
+from ..frequency import line_statistics, transfer_function
 from ..limits import MAX_DELAY, MAX_GAIN
 from ..metrics import RideObjective, weighted_rms_lines
 from ..road import Road
@@ -274,7 +274,7 @@ PEAK_RULES = {"line-bound": LineBound, "exceedance": ExceedanceBound}
 @dataclass(frozen=True, eq=False, kw_only=True)
 class SpectralMeasurement:
     """The exact steady state of a sum-of-sinusoids road, every channel's gain and delay
-    in the closed loop (:func:`~tdsuspension.frequency.plant_transfer_function`); peaks by
+    in the closed loop (:func:`~tdsuspension.frequency.transfer_function`); peaks by
     the `peak` rule: the bound ``sum_i a_i |H(w_i)|`` (:class:`LineBound`, exact for one
     line), or on a random road the level exceeded with a stated probability in a window
     (:class:`ExceedanceBound`).
@@ -343,8 +343,8 @@ class SpectralMeasurement:
         if not isinstance(self.peak, ExceedanceBound):
             return None
         lines = self.lines
-        h = plant_transfer_function(plant, lines.omega, outputs=list(limits), gains=gains, delays=delays,
-                                    speed=self.speed)
+        h = transfer_function(plant, lines.omega, outputs=list(limits), gains=gains, delays=delays,
+                              speed=self.speed)
         return self.peak.probabilities(h, lines, limits)
 
     def measure(self, plant, gains, delays, *, outputs, comfort):
@@ -356,8 +356,8 @@ class SpectralMeasurement:
         a_w = np.empty(p)
         for start in range(0, p, self.chunk):
             part = slice(start, start + self.chunk)
-            h = plant_transfer_function(plant, lines.omega, outputs=outputs, gains=gains[part],
-                                        delays=delays[part], speed=self.speed)
+            h = transfer_function(plant, lines.omega, outputs=outputs, gains=gains[part],
+                                  delays=delays[part], speed=self.speed)
             if self.spectrum == "continuous" and has_band_spectrum(self.road):
                 r = self._band_rms(plant, gains[part], delays[part], outputs)
             else:

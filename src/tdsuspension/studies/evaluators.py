@@ -349,18 +349,18 @@ def margin_batch(plant, gains: np.ndarray, delays: np.ndarray, *, margins, chara
 def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
     """(rms, peak) of each output for a batch of stable loops; NaN for a loop whose band
     quadrature did not settle (a sharp resonance near the stability boundary)."""
-    from ..frequency import plant_transfer_function
+    from ..frequency import transfer_function
     from ..stationary import RoadSpectrum, stationary_rms_batch
 
     if study.road == "harmonic":
-        h = plant_transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
+        h = transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
         amplitude = {k: road.amplitude * np.abs(v[..., 0]) for k, v in h.items()}
         return {k: v / math.sqrt(2.0) for k, v in amplitude.items()}, amplitude
     if study.spectrum == "lines":
         from ..frequency import line_statistics
 
         lines = road.sinusoids()
-        h = plant_transfer_function(plant, lines.omega, outputs=outputs, gains=gains, delays=delays, speed=speed)
+        h = transfer_function(plant, lines.omega, outputs=outputs, gains=gains, delays=delays, speed=speed)
         return line_statistics(h, lines.amplitude, lines.phase, lines.omega)
     batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
                                  speed=speed, rtol=BAND_RTOL, stable=stable)
@@ -662,7 +662,7 @@ def _harmonic_batch(group: list[_Prepared], outputs) -> list[tuple]:
     the transfer function of the members' distinct loops at their distinct frequencies in
     one call (or one call per frequency when that grid would be much larger than the
     pairs the members need)."""
-    from ..frequency import plant_transfer_function
+    from ..frequency import transfer_function
 
     plant, speed = group[0].plant, group[0].speed
     loops: dict = {}
@@ -676,15 +676,15 @@ def _harmonic_batch(group: list[_Prepared], outputs) -> list[tuple]:
     omegas = sorted({float(p.road.omega) for p in group})
     pairs = sum(len(p.gains) for p in group)
     if len(keys) * len(omegas) <= _HARMONIC_SPREAD * pairs:
-        h = plant_transfer_function(plant, omegas, outputs=outputs, gains=gains, delays=delays, speed=speed)
+        h = transfer_function(plant, omegas, outputs=outputs, gains=gains, delays=delays, speed=speed)
         at = {w: (h, i) for i, w in enumerate(omegas)}
     else:
         at = {}
         for w in omegas:
             rows = sorted({index[(g.tobytes(), t.tobytes())] for p in group if float(p.road.omega) == w
                            for g, t in zip(p.gains, p.delays)})
-            h = plant_transfer_function(plant, [w], outputs=outputs, gains=gains[rows], delays=delays[rows],
-                                        speed=speed)
+            h = transfer_function(plant, [w], outputs=outputs, gains=gains[rows], delays=delays[rows],
+                                  speed=speed)
             at[w] = ({k: np.zeros((len(keys), 1), dtype=complex) for k in outputs}, 0)
             for k in outputs:
                 at[w][0][k][rows] = h[k]

@@ -270,14 +270,14 @@ class PopulationObjective:
     def _exceedance(self, member: _Prepared, gains: np.ndarray, delays: np.ndarray) -> dict[str, np.ndarray]:
         """P(|x| > limit within the window) of each peak constraint for stable loops (NaN
         where the band quadrature did not settle)."""
-        from ..frequency import plant_transfer_function
+        from ..frequency import transfer_function
         from ..stationary import RoadSpectrum, spectral_moments_batch
         from .evaluators import BAND_RTOL
 
         outputs = list(dict.fromkeys(o for _, o, _ in member.limits))
         if self.study.road == "harmonic":
-            h = plant_transfer_function(member.plant, [member.road.omega], outputs=outputs, gains=gains,
-                                        delays=delays, speed=member.speed)
+            h = transfer_function(member.plant, [member.road.omega], outputs=outputs, gains=gains,
+                                  delays=delays, speed=member.speed)
             # one sine: |x| reaches its amplitude in every period, and only it
             return {name: (member.road.amplitude * np.abs(h[o][..., 0]) > limit).astype(float)
                     for name, o, limit in member.limits}

@@ -112,7 +112,7 @@ def stage_frequency(ctx) -> Section:
                          f"{100 * (p.magnitude / paper['magnitude'] - 1):+.2f} %" if paper else "–"])
     ctx.results["frequency_response"] = {"passive_peaks": peaks_out,
                                          "paper_peaks": PAPER["frf_peaks"],
-                                         "harmonic_optimum_peaks": active.to_dict()["peaks"]}
+                                         "harmonic_optimum_peaks": active.to_dict(peaks=("H1", "H2"))["peaks"]}
     return Section("Frequency response (Figure 2)").add(
         block,
         Table("Passive peaks: ours beside the paper's text",
