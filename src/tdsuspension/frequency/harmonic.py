@@ -57,8 +57,8 @@ def harmonic_steady_state(plant, omega: float, amplitude: float, *, outputs=None
     --------
     The paper's harmonic case, ``x_r = 0.05 sin(6.6 t)`` m, passive suspension:
 
-    >>> from tdsuspension import VehicleModel
-    >>> ss = harmonic_steady_state(VehicleModel(), 6.6, 0.05)
+    >>> from tdsuspension.models import load_model
+    >>> ss = harmonic_steady_state(load_model("seat-quarter-car"), 6.6, 0.05)
     >>> round(ss.amplitudes["tire_dynamic_load"])
     1671
     """

@@ -42,7 +42,7 @@ from .rms import (
     stationary_rms,
     stationary_rms_batch,
 )
-from .spectrum import RoadSpectrum, as_spectrum
+from .road_spectrum import RoadSpectrum, as_spectrum
 
 __all__ = ["RoadSpectrum", "StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch",
            "METHODS", "SpectralMoments", "spectral_moments", "spectral_moments_batch", "line_spectral_moments",

@@ -8,7 +8,7 @@ import numpy as np
 from .._validation import check_array, check_names
 from ..errors import ParameterError, StabilityError
 from ..plant import as_plant
-from .spectrum import as_spectrum
+from .road_spectrum import as_spectrum
 
 
 def _check_stable(plant) -> None:
@@ -33,10 +33,10 @@ def _batch_stable(plant, gains: np.ndarray, delays: np.ndarray) -> np.ndarray:
     return np.asarray(screen_loops(plant, gains, delays).stable, dtype=bool)
 
 
-def _check_spectrum_arguments(plant, spectrum):
+def _check_spectrum_arguments(plant, road):
     """The plant behind `plant` (:func:`~tdsuspension.plant.as_plant`) and the spectrum of
-    `spectrum` (a :class:`RoadSpectrum` or a :class:`~tdsuspension.road.RandomRoad`)."""
-    return as_plant(plant), as_spectrum(spectrum, argument="spectrum")
+    `road` (a :class:`RoadSpectrum` or a :class:`~tdsuspension.road.RandomRoad`)."""
+    return as_plant(plant), as_spectrum(road, argument="road")
 
 
 def _batch_arguments(plant, spectrum, *, gains, delays, outputs, speed, stable):

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import _check_stable
-from .spectrum import RoadSpectrum
+from .road_spectrum import RoadSpectrum
 
 
 def _lyapunov_applies(plant, spectrum: RoadSpectrum) -> str | None:

@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from .checks import _batch_arguments, _check_spectrum_arguments
 from .lyapunov import _lyapunov_applies, _relative_loop
 from .rms import _panel_integrals
-from .spectrum import RoadSpectrum
+from .road_spectrum import RoadSpectrum
 
 __all__ = ["SpectralMoments", "spectral_moments", "spectral_moments_batch", "line_spectral_moments",
            "upcrossing_rate", "exceedance_probability", "exceedance_level", "expected_peak", "EULER_GAMMA"]
@@ -218,7 +218,7 @@ class SpectralMoments:
                 "lambda_2": {k: listed(v) for k, v in self.lambda_2.items()}}
 
 
-def spectral_moments_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
+def spectral_moments_batch(plant, road, *, gains=None, delays=None, outputs=None,
                            speed: float | None = None, rtol: float = 1e-9, stable=None) -> SpectralMoments:
     """lambda_0 and lambda_2 of a plant's outputs for a batch of channel gains and delays.
 
@@ -230,7 +230,7 @@ def spectral_moments_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=
 
     Parameters
     ----------
-    plant, spectrum, gains, delays, outputs, speed, rtol, stable
+    plant, road, gains, delays, outputs, speed, rtol, stable
         As for :func:`stationary_rms_batch`.
 
     Returns
@@ -244,7 +244,7 @@ def spectral_moments_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=
     ParameterError
         For bad arguments.
     """
-    plant, spectrum = _check_spectrum_arguments(plant, spectrum)
+    plant, spectrum = _check_spectrum_arguments(plant, road)
     rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
     names, gains, delays = _batch_arguments(plant, spectrum, gains=gains, delays=delays, outputs=outputs,
                                             speed=speed, stable=stable)
@@ -255,13 +255,13 @@ def spectral_moments_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=
                            spectrum=spectrum)
 
 
-def spectral_moments(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,
+def spectral_moments(plant, road, *, outputs=None, speed: float | None = None,
                      method: str = "auto", rtol: float = 1e-9) -> SpectralMoments:
     """lambda_0 and lambda_2 of a plant's outputs for its own loop (batch of one).
 
     Parameters
     ----------
-    plant, spectrum, outputs, speed
+    plant, road, outputs, speed
         As for :func:`stationary_rms`.
     method : {"auto", "lyapunov", "panels"}
         ``"lyapunov"``: the covariance ``P`` of the loop in road-relative coordinates
@@ -276,7 +276,7 @@ def spectral_moments(plant, spectrum: RoadSpectrum, *, outputs=None, speed: floa
     -------
     SpectralMoments
     """
-    plant, spectrum = _check_spectrum_arguments(plant, spectrum)
+    plant, spectrum = _check_spectrum_arguments(plant, road)
     check_choice("method", method, ("auto", "lyapunov", "panels"))
     names = list(plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names))
     if speed is not None:

@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from ..frequency import transfer_function
 from .checks import _batch_arguments, _check_spectrum_arguments, _check_stable
 from .lyapunov import _lyapunov, _lyapunov_applies
-from .spectrum import RoadSpectrum
+from .road_spectrum import RoadSpectrum
 
 __all__ = ["StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch", "METHODS",
            "PANEL_REFINEMENTS", "ROUNDOFF_FLOOR", "PANEL_NODES"]
@@ -251,7 +251,7 @@ def _panel_integrals(plant, spectrum: RoadSpectrum, names, gains, delays, *, spe
                       per_loop=per_loop)
 
 
-def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=None, outputs=None,
+def stationary_rms_batch(plant, road, *, gains=None, delays=None, outputs=None,
                          speed: float | None = None, rtol: float = 1e-9, stable=None) -> StationaryBatch:
     """Stationary RMS of a plant's outputs for a batch of channel gains and delays, by one
     fixed Gauss-Legendre rule shared by the whole batch.
@@ -264,7 +264,9 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
     Parameters
     ----------
     plant : Plant
-    spectrum : RoadSpectrum
+        Or an adapter carrying one (the paper's ``VehicleModel``).
+    road : RoadSpectrum or RandomRoad
+        The road's continuous spectrum, or the random road that samples it.
     gains, delays : array_like, shape (k, n_channels) or (n_channels,), optional
         Channel gains and delays (s) of each loop (default the plant's own).
     outputs : sequence of str, optional
@@ -288,7 +290,7 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
     ParameterError
         For bad arguments.
     """
-    plant, spectrum = _check_spectrum_arguments(plant, spectrum)
+    plant, spectrum = _check_spectrum_arguments(plant, road)
     rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
     names, gains, delays = _batch_arguments(plant, spectrum, gains=gains, delays=delays, outputs=outputs,
                                             speed=speed, stable=stable)
@@ -298,15 +300,17 @@ def stationary_rms_batch(plant, spectrum: RoadSpectrum, *, gains=None, delays=No
                            spectrum=spectrum, settled=integrals.settled(rtol))
 
 
-def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float | None = None,
+def stationary_rms(plant, road, *, outputs=None, speed: float | None = None,
                    method: str = "auto", rtol: float = 1e-10) -> StationaryResponse:
     """Stationary RMS of a plant's outputs on a road spectrum (every track the same profile).
 
     Parameters
     ----------
     plant : Plant
+        Or an adapter carrying one (the paper's ``VehicleModel``).
         With its channels' gains and delays (the loop must be stable).
-    spectrum : RoadSpectrum
+    road : RoadSpectrum or RandomRoad
+        The road's continuous spectrum, or the random road that samples it.
     outputs : sequence of str, optional
         Output names (default all).
     speed : float, optional
@@ -330,7 +334,7 @@ def stationary_rms(plant, spectrum: RoadSpectrum, *, outputs=None, speed: float 
     StabilityError
         If the delay-free loop is unstable (the Lyapunov method).
     """
-    plant, spectrum = _check_spectrum_arguments(plant, spectrum)
+    plant, spectrum = _check_spectrum_arguments(plant, road)
     check_choice("method", method, METHODS)
     rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
     names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)
