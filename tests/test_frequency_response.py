@@ -174,9 +174,11 @@ def test_plot_delegates_to_the_plotting_module():
     fig, axes = fr.plot(["body", "front_corner"])
     assert len(axes) == 2
     assert axes[0].lines[0].get_ydata() == pytest.approx(fr.magnitude("body"))
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+    _, default = fr.plot()
+    assert len(default) == len(fr.accelerations)          # the headline: every node of the half car
+    _, paper = frequency_response(VehicleModel(), np.geomspace(1.0, 100.0, 60)).plot()
+    assert len(paper) == 2 and paper[1].lines[0].get_ydata() == pytest.approx(
+        frequency_response(VehicleModel(), np.geomspace(1.0, 100.0, 60)).magnitude("H2"))
 
 
 def test_the_old_names_warn_and_still_work():

@@ -12,8 +12,9 @@ __all__ = ["plot_frequency_response"]
 
 @styled
 def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
-                            names: Sequence[str] = ("H1", "H2"), mark_peaks=True):
-    """The paper's Figure 2: ``|H1|`` and ``|H2|`` against angular frequency.
+                            names: Sequence[str] | None = None, mark_peaks=True):
+    """Magnitudes of frequency responses against angular frequency (for the paper's model
+    its Figure 2: ``|H1|`` and ``|H2|``).
 
     Parameters
     ----------
@@ -21,8 +22,9 @@ def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
         One curve per label (e.g. passive and delayed feedback).
     path : str or Path, optional
         Where to save the figure (PNG, PDF, SVG...).
-    names : sequence of str
-        Magnitudes to plot, one panel each (``"H1"``, ``"H2"`` or output names).
+    names : sequence of str, optional
+        Magnitudes to plot, one panel each (an alias such as ``"H1"``, an output or a node;
+        default the first curve's ``headline``: the paper's ``H1`` and ``H2`` for its model).
     mark_peaks : bool or sequence of int
         Mark and label the local maxima (of every curve, or of the curves with these
         indices only: labels of close peaks of several curves would collide).
@@ -35,6 +37,8 @@ def plot_frequency_response(curves: Sequence[tuple[str, object]], *, path=None,
         "H1": r"$|H_1| = \omega\,|X_p/X_r|$ (passenger acceleration / road velocity)",
         "H2": r"$|H_2| = \omega\,|X_s/X_r|$ (body acceleration / road velocity)",
     }
+    if names is None:
+        names = curves[0][1].headline
     fig = new_figure(6.4, 2.4 * len(names) + 0.4)
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     for ax, name in zip(axes, names):
