@@ -294,7 +294,6 @@ def test_empty_batches_are_refused_by_name():
     with pytest.raises(ParameterError, match="omega = \\[\\]"):
         _frequency.transfer_function(_PAPER, [])
     with pytest.raises(ParameterError, match="gains of shape \\(0, 2\\)"):
-        _stationary.stationary_rms_batch(_HALF, _ISO_C, gains=np.zeros((0, 2)), delays=np.zeros((0, 2)),
-                                         speed=20.0)
+        _stationary.stationary_rms(_HALF, _ISO_C, gains=np.zeros((0, 2)), delays=np.zeros((0, 2)), speed=20.0)
     with pytest.raises(ParameterError, match="text = None"):
         _plant.parse_model(None)

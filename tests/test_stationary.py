@@ -17,7 +17,7 @@ from tdsuspension.models import half_car, paper_channel, quarter_car, seat_quart
 from tdsuspension.parameters import VehicleParameters
 from tdsuspension.plant import Output
 from tdsuspension.road import RandomRoad
-from tdsuspension.stationary import RoadSpectrum, stationary_rms, stationary_rms_batch
+from tdsuspension.stationary import RoadSpectrum, stationary_rms
 
 
 def i4(b, a) -> float:
@@ -131,7 +131,8 @@ def test_panels_on_the_whole_axis_against_lyapunov():
     spectrum = RoadSpectrum(level=7.3e-6)
     plant = seat_quarter_car(channel=paper_channel(gain=-800.0, delay=0.0, sensor="suspension_velocity"))
     lyap = stationary_rms(plant, spectrum, method="lyapunov")
-    panels = stationary_rms_batch(plant, spectrum)
+    panels = stationary_rms(plant, spectrum, gains=[[c.gain for c in plant.channels]],
+                            delays=[[c.delay for c in plant.channels]])
     assert panels.converged and panels.change < 1e-9
     for name in plant.output_names:
         if math.isinf(lyap.rms[name]):
@@ -148,7 +149,7 @@ def test_one_batch_of_delayed_loops_against_the_adaptive_quadrature_loop_by_loop
     spectrum = RoadSpectrum.of_road(RandomRoad.paper())
     gains = np.array([[0.0], [-33108.8], [18815.1535]])
     delays = np.array([[0.0], [0.992], [0.868044]])
-    batch = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, outputs=names)
+    batch = stationary_rms(plant, spectrum, gains=gains, delays=delays, outputs=names)
     assert batch.rms["passenger_acceleration"].shape == (3,) and batch.converged
     for k in range(3):
         loop = plant.with_channel("suspension", gain=float(gains[k, 0]), delay=float(delays[k, 0]))
@@ -171,20 +172,20 @@ def test_a_batch_with_an_unstable_loop_is_refused_naming_it():
     plant = seat_quarter_car()
     spectrum = RoadSpectrum.of_road(RandomRoad.paper())
     with pytest.raises(StabilityError, match="loop 1 .*unstable"):
-        stationary_rms_batch(plant, spectrum, gains=[[18815.15], [-1.5e5]], delays=[[0.868], [0.046]])
+        stationary_rms(plant, spectrum, gains=[[18815.15], [-1.5e5]], delays=[[0.868], [0.046]])
     with pytest.raises(ParameterError, match=r"gains of shape \(2, 2\)"):
-        stationary_rms_batch(plant, spectrum, gains=np.zeros((2, 2)), delays=np.zeros((2, 2)))
+        stationary_rms(plant, spectrum, gains=np.zeros((2, 2)), delays=np.zeros((2, 2)))
     with pytest.raises(ParameterError, match="stable of shape"):
-        stationary_rms_batch(plant, spectrum, gains=[[0.0]], delays=[[0.0]], stable=[True, True])
+        stationary_rms(plant, spectrum, gains=[[0.0]], delays=[[0.0]], stable=[True, True])
 
 
 def test_the_panel_batch_says_which_loops_settled():
     plant = seat_quarter_car()
     spectrum = RoadSpectrum.of_road(RandomRoad.paper())
     gains, delays = [[0.0], [18815.1535]], [[0.0], [0.868044]]
-    loose = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays)
+    loose = stationary_rms(plant, spectrum, gains=gains, delays=delays)
     assert loose.converged and loose.settled.tolist() == [True, True]
-    strict = stationary_rms_batch(plant, spectrum, gains=gains, delays=delays, rtol=1e-17)
+    strict = stationary_rms(plant, spectrum, gains=gains, delays=delays, rtol=1e-17)
     assert not strict.converged and not strict.settled.all() and strict.change >= 1e-17
     with pytest.raises(ParameterError, match="method = 'panels' is not allowed here: it did not settle"):
         stationary_rms(plant.with_channel("suspension", gain=18815.1535, delay=0.868044), spectrum,
@@ -213,8 +214,8 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
     with pytest.raises(StabilityError):
         stationary_rms(unstable, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
     with pytest.raises(StabilityError, match="loop 1 "):
-        stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=[[4000.0, -3000.0], [4000.0, -2e5]],
-                             delays=[[0.1, 0.07], [0.1, 0.3]], outputs=names, speed=15.0)
+        stationary_rms(plant, RoadSpectrum.of_road(road), gains=[[4000.0, -3000.0], [4000.0, -2e5]],
+                       delays=[[0.1, 0.07], [0.1, 0.3]], outputs=names, speed=15.0)
 
 
 def test_an_output_zero_by_symmetry_does_not_keep_the_panels_from_settling():
@@ -226,7 +227,7 @@ def test_an_output_zero_by_symmetry_does_not_keep_the_panels_from_settling():
     plant = full_car()
     road = RandomRoad.paper(n_intervals=6000)
     k = len(plant.channels)
-    batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=np.zeros(k), delays=np.zeros(k))
+    batch = stationary_rms(plant, RoadSpectrum.of_road(road), gains=np.zeros(k), delays=np.zeros(k))
     assert batch.converged and batch.settled.tolist() == [True]
     rms = {name: float(value[0]) for name, value in batch.rms.items()}
     assert rms["body_roll_acceleration"] < 1e-12 * rms["body_acceleration"]

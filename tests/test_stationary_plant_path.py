@@ -49,3 +49,23 @@ def test_a_road_that_is_neither_is_refused_by_name():
     with pytest.raises(ParameterError, match="plant = NoneType"):
         stationary_rms(None, RoadSpectrum(level=1e-6))
     assert as_spectrum(RoadSpectrum(level=1e-6)) == RoadSpectrum(level=1e-6)
+
+
+def test_one_entry_point_for_a_loop_and_a_batch():
+    """stationary_rms with gains and delays is the batch; the old batch name warns, gives the
+    same numbers and says where to go; a batch refuses a method other than the panels."""
+    import tdsuspension.stationary as stationary
+
+    plant = load_model("half-car")
+    spectrum = RandomRoad.paper()
+    gains, delays = np.array([[0.0, 0.0], [3000.0, -2000.0]]), np.array([[0.0, 0.0], [0.02, 0.05]])
+    batch = stationary_rms(plant, spectrum, gains=gains, delays=delays, outputs=["body_acceleration"], speed=15.0)
+    with pytest.warns(DeprecationWarning, match=r"stationary_rms_batch .*stationary_rms\(plant, road, gains"):
+        old = stationary.stationary_rms_batch(plant, spectrum, gains=gains, delays=delays,
+                                              outputs=["body_acceleration"], speed=15.0)
+    np.testing.assert_array_equal(old.rms["body_acceleration"], batch.rms["body_acceleration"])
+    # the first loop of the batch is the passive plant: the one-loop quadrature agrees
+    alone = stationary_rms(plant, spectrum, outputs=["body_acceleration"], speed=15.0, method="quadrature")
+    assert batch.rms["body_acceleration"][0] == pytest.approx(alone.rms["body_acceleration"], rel=1e-8)
+    with pytest.raises(ParameterError, match="method = 'lyapunov' is not allowed with gains and delays"):
+        stationary_rms(plant, spectrum, gains=gains, delays=delays, method="lyapunov")

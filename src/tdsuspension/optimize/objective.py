@@ -99,14 +99,14 @@ def has_band_spectrum(road) -> bool:
 def band_rms(plant, road, gains, delays, *, outputs, speed: float | None = None) -> dict[str, np.ndarray]:
     """Stationary RMS of `outputs` on the continuous PSD of a random `road` for a batch of
     stable loops (gains and delays of shape (p, n_channels)): the band quadrature of
-    :func:`tdsuspension.stationary.stationary_rms_batch` to :data:`BAND_RTOL`; ``inf`` for a
+    :func:`tdsuspension.stationary.stationary_rms` (a batch) to :data:`BAND_RTOL`; ``inf`` for a
     loop whose quadrature did not settle (a sharp resonance near the stability boundary)."""
-    from ..stationary import RoadSpectrum, stationary_rms_batch
+    from ..stationary import RoadSpectrum, stationary_rms
 
     gains = np.asarray(gains, dtype=float)
-    batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=np.asarray(delays, float),
-                                 outputs=list(outputs), speed=speed, rtol=BAND_RTOL,
-                                 stable=np.ones(len(gains), dtype=bool))
+    batch = stationary_rms(plant, RoadSpectrum.of_road(road), gains=gains, delays=np.asarray(delays, float),
+                           outputs=list(outputs), speed=speed, rtol=BAND_RTOL,
+                           stable=np.ones(len(gains), dtype=bool))
     return {k: np.where(batch.settled, v, np.inf) for k, v in batch.rms.items()}
 
 
@@ -115,7 +115,7 @@ def band_rms(plant, road, gains, delays, *, outputs, speed: float | None = None)
 # ---------------------------------------------------------------------------------------
 class BandQuadrature:
     """:func:`band_rms` for a swarm on one delayed channel, fast: the nodes of each panel
-    refinement of :func:`tdsuspension.stationary.stationary_rms_batch` (the same panels, nodes,
+    refinement of :func:`tdsuspension.stationary.stationary_rms` on a batch (the same panels, nodes,
     weights and stopping rule) with the channel's gain- and delay-free parts
     (:func:`tdsuspension.frequency.channel_responses`) computed once per refinement, so a
     swarm costs a few operations per particle and node.

@@ -11,7 +11,7 @@ transfer function ``H`` (per unit road displacement) has the variance
 - ``"quadrature"`` (any loop, with delays and wheelbase delays): adaptive Gauss-Kronrod
   quadrature of ``|H|^2 G`` with breakpoints at the natural frequencies;
 - ``"panels"`` (any loop, and batches of gains and delays through
-  :func:`stationary_rms_batch`): fixed Gauss-Legendre panels split at the natural
+  :func:`stationary_rms` with ``gains`` and ``delays``): fixed Gauss-Legendre panels split at the natural
   frequencies (the tail above the last one mapped onto a finite interval), refined until
   the result settles.
 
@@ -44,6 +44,6 @@ from .rms import (
 )
 from .road_spectrum import RoadSpectrum, as_spectrum
 
-__all__ = ["RoadSpectrum", "StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch",
+__all__ = ["RoadSpectrum", "StationaryResponse", "StationaryBatch", "stationary_rms",
            "METHODS", "SpectralMoments", "spectral_moments", "spectral_moments_batch", "line_spectral_moments",
            "upcrossing_rate", "exceedance_probability", "exceedance_level", "expected_peak", "as_spectrum"]

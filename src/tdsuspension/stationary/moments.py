@@ -222,7 +222,7 @@ def spectral_moments_batch(plant, road, *, gains=None, delays=None, outputs=None
                            speed: float | None = None, rtol: float = 1e-9, stable=None) -> SpectralMoments:
     """lambda_0 and lambda_2 of a plant's outputs for a batch of channel gains and delays.
 
-    The panel rule of :func:`stationary_rms_batch` applied to ``|H|^2 G`` and to ``omega^2
+    The panel rule of :func:`stationary_rms` on a batch applied to ``|H|^2 G`` and to ``omega^2
     |H|^2 G``, refined until the square roots of both settle to `rtol`. On a band reaching
     infinity, a rate whose PSD ``omega^2 |H|^2 G`` decays no faster than ``1 / f`` (a tyre
     load under white road velocity: the spring passes the road's velocity straight through)
@@ -231,7 +231,7 @@ def spectral_moments_batch(plant, road, *, gains=None, delays=None, outputs=None
     Parameters
     ----------
     plant, road, gains, delays, outputs, speed, rtol, stable
-        As for :func:`stationary_rms_batch`.
+        As for :func:`stationary_rms` on a batch.
 
     Returns
     -------

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import moved
 from .._validation import check_choice, check_names, check_real
 from ..errors import ParameterError
 from ..frequency import transfer_function
@@ -15,7 +16,7 @@ from .checks import _batch_arguments, _check_spectrum_arguments, _check_stable
 from .lyapunov import _lyapunov, _lyapunov_applies
 from .road_spectrum import RoadSpectrum
 
-__all__ = ["StationaryResponse", "StationaryBatch", "stationary_rms", "stationary_rms_batch", "METHODS",
+__all__ = ["StationaryResponse", "StationaryBatch", "stationary_rms", "METHODS",
            "PANEL_REFINEMENTS", "ROUNDOFF_FLOOR", "PANEL_NODES"]
 
 #: The methods of :func:`stationary_rms`.
@@ -185,7 +186,7 @@ RATE_TAIL_EXPONENT = 1.25
 
 def _panel_integrals(plant, spectrum: RoadSpectrum, names, gains, delays, *, speed, rtol: float,
                      rate: bool) -> _Integrals:
-    """The panel rule of :func:`stationary_rms_batch`: the variance of each output, and with
+    """The panel rule of :func:`stationary_rms` on a batch: the variance of each output, and with
     `rate` the variance of its rate (``lambda_2``); refined until every square root settles."""
     k = len(gains)
     unbounded: dict[str, np.ndarray] = {}
@@ -253,6 +254,14 @@ def _panel_integrals(plant, spectrum: RoadSpectrum, names, gains, delays, *, spe
 
 def stationary_rms_batch(plant, road, *, gains=None, delays=None, outputs=None,
                          speed: float | None = None, rtol: float = 1e-9, stable=None) -> StationaryBatch:
+    """Deprecated: :func:`stationary_rms` with `gains` and `delays` (the same panel rule)."""
+    moved("tdsuspension.stationary.stationary_rms_batch",
+          "tdsuspension.stationary.stationary_rms(plant, road, gains=..., delays=...)")
+    return _panel_batch(plant, road, gains=gains, delays=delays, outputs=outputs, speed=speed, rtol=rtol,
+                        stable=stable)
+
+
+def _panel_batch(plant, road, *, gains, delays, outputs, speed, rtol, stable) -> StationaryBatch:
     """Stationary RMS of a plant's outputs for a batch of channel gains and delays, by one
     fixed Gauss-Legendre rule shared by the whole batch.
 
@@ -300,15 +309,16 @@ def stationary_rms_batch(plant, road, *, gains=None, delays=None, outputs=None,
                            spectrum=spectrum, settled=integrals.settled(rtol))
 
 
-def stationary_rms(plant, road, *, outputs=None, speed: float | None = None,
-                   method: str = "auto", rtol: float = 1e-10) -> StationaryResponse:
-    """Stationary RMS of a plant's outputs on a road spectrum (every track the same profile).
+def stationary_rms(plant, road, *, outputs=None, speed: float | None = None, method: str = "auto",
+                   rtol: float | None = None, gains=None, delays=None, stable=None):
+    """Stationary RMS of a plant's outputs on a road spectrum (every track the same profile),
+    for the plant's own loop or for a batch of channel gains and delays.
 
     Parameters
     ----------
     plant : Plant
-        Or an adapter carrying one (the paper's ``VehicleModel``).
-        With its channels' gains and delays (the loop must be stable).
+        Or an adapter carrying one (the paper's ``VehicleModel``), with its channels' gains
+        and delays (the loop must be stable).
     road : RoadSpectrum or RandomRoad
         The road's continuous spectrum, or the random road that samples it.
     outputs : sequence of str, optional
@@ -318,14 +328,25 @@ def stationary_rms(plant, road, *, outputs=None, speed: float | None = None,
         :data:`tdsuspension.frequency.DEFAULT_SPEED`).
     method : {"auto", "lyapunov", "quadrature", "panels"}
         ``"auto"`` takes the Lyapunov equation where it applies, else the adaptive
-        quadrature; ``"panels"`` is :func:`stationary_rms_batch` on this one loop.
-    rtol : float
+        quadrature; ``"panels"`` is the batch's panel rule on this one loop. A batch takes
+        the panels.
+    rtol : float, optional
         Relative tolerance of the quadrature (of the panels: the relative change between
-        refinements).
+        refinements); default 1e-10 for one loop, 1e-9 for a batch.
+    gains, delays : array_like, shape (k, n_channels) or (n_channels,), optional
+        A batch of loops: every loop's channel gains and delays (s). ``sigma^2 = int
+        |H(2 pi f)|^2 G(f) df`` on panels split at the plant's natural frequencies (the tail
+        above the last one mapped onto a finite interval), each panel cut into 4, 8, ...
+        pieces of 8 nodes until the largest relative change of an RMS is below `rtol`; one
+        transfer-function evaluation per refinement serves every loop.
+    stable : array_like of bool, shape (k,), optional
+        Stability verdicts the caller already holds for the batch's loops (default: each
+        loop is checked here).
 
     Returns
     -------
-    StationaryResponse
+    StationaryResponse or StationaryBatch
+        :class:`StationaryBatch` (RMS per loop, the refinement's convergence) for a batch.
 
     Raises
     ------
@@ -334,9 +355,15 @@ def stationary_rms(plant, road, *, outputs=None, speed: float | None = None,
     StabilityError
         If the delay-free loop is unstable (the Lyapunov method).
     """
-    plant, spectrum = _check_spectrum_arguments(plant, road)
     check_choice("method", method, METHODS)
-    rtol = float(check_real("rtol", rtol, positive=True, high=1e-2))
+    if gains is not None or delays is not None or stable is not None:
+        if method not in ("auto", "panels"):
+            raise ParameterError(f"method = {method!r} is not allowed with gains and delays: a batch takes "
+                                 "the panels ('auto' or 'panels')", parameter="method", value=method)
+        return _panel_batch(plant, road, gains=gains, delays=delays, outputs=outputs, speed=speed,
+                            rtol=1e-9 if rtol is None else rtol, stable=stable)
+    plant, spectrum = _check_spectrum_arguments(plant, road)
+    rtol = float(check_real("rtol", 1e-10 if rtol is None else rtol, positive=True, high=1e-2))
     names = plant.output_names if outputs is None else check_names("outputs", outputs, plant.output_names)
     if speed is not None:
         # checked even where one contact position makes it irrelevant, so a bad value never passes silently
@@ -349,7 +376,8 @@ def stationary_rms(plant, road, *, outputs=None, speed: float | None = None,
     if method == "lyapunov":
         rms = _lyapunov(plant, spectrum, names)
     elif method == "panels":
-        batch = stationary_rms_batch(plant, spectrum, outputs=names, speed=speed, rtol=rtol)
+        batch = _panel_batch(plant, spectrum, gains=None, delays=None, outputs=names, speed=speed, rtol=rtol,
+                             stable=None)
         if not batch.converged:
             raise ParameterError(f"method = 'panels' is not allowed here: it did not settle to rtol = {rtol!r} "
                                  f"(last relative change {batch.change:.3g}); use 'quadrature'")

@@ -12,7 +12,7 @@ batch.
 
 - ``spectral``: exact steady state. A harmonic road from the transfer function at its
   line; a random road (the paper's or ISO 8608) from its continuous spectrum by
-  :func:`tdsuspension.stationary.stationary_rms_batch` (one panel quadrature for the
+  :func:`tdsuspension.stationary.stationary_rms` on a batch (one panel quadrature for the
   member's loops), or with ``spectrum = "lines"`` from the realisation's sinusoids
   (:func:`tdsuspension.frequency.line_statistics`, as ``evaluate --spectrum lines``).
 - ``time``: the plant simulator on any model (:func:`simulate_batch`, the one adapter to
@@ -350,7 +350,7 @@ def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
     """(rms, peak) of each output for a batch of stable loops; NaN for a loop whose band
     quadrature did not settle (a sharp resonance near the stability boundary)."""
     from ..frequency import transfer_function
-    from ..stationary import RoadSpectrum, stationary_rms_batch
+    from ..stationary import RoadSpectrum, stationary_rms
 
     if study.road == "harmonic":
         h = transfer_function(plant, [road.omega], outputs=outputs, gains=gains, delays=delays, speed=speed)
@@ -362,8 +362,8 @@ def _spectral(study, plant, road, speed, gains, delays, outputs, stable):
         lines = road.sinusoids()
         h = transfer_function(plant, lines.omega, outputs=outputs, gains=gains, delays=delays, speed=speed)
         return line_statistics(h, lines.amplitude, lines.phase, lines.omega)
-    batch = stationary_rms_batch(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
-                                 speed=speed, rtol=BAND_RTOL, stable=stable)
+    batch = stationary_rms(plant, RoadSpectrum.of_road(road), gains=gains, delays=delays, outputs=outputs,
+                           speed=speed, rtol=BAND_RTOL, stable=stable)
     rms = {k: np.where(batch.settled, v, math.nan) for k, v in batch.rms.items()}
     # a Gaussian stationary response has no bounded peak
     return rms, {k: np.full(len(gains), math.nan) for k in outputs}
