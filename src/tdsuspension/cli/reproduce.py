@@ -166,13 +166,13 @@ def _section_modes(plant, *, quick, seed):
 
 
 def _section_frequency(plant, *, quick, seed):
-    from ..frequency import default_omega, plant_frequency_response
+    from ..frequency import default_omega, frequency_response
 
     passive = plant.with_channels(gains=[0.0] * len(plant.channels)) if plant.channels else plant
-    fr = plant_frequency_response(passive, default_omega(0.5, 200.0, 400 if quick else 2000))
+    fr = frequency_response(passive, default_omega(0.5, 200.0, 400 if quick else 2000))
     text = [f"- {name}: " + (", ".join(f"{p.magnitude:.4g} at {p.frequency_hz:.4g} Hz" for p in fr.peaks(name))
                              or "no peak") for name in fr.accelerations]
-    return {"passive_peaks": fr.to_dict()["peaks"]}, ["Passive acceleration per unit road velocity, peaks:", *text]
+    return {"passive_peaks": fr.to_dict(peaks=tuple(fr.accelerations))["peaks"]}, ["Passive acceleration per unit road velocity, peaks:", *text]
 
 
 def _section_stability(plant, *, quick, seed):

@@ -18,7 +18,7 @@ def steady_state_response(plant, road, t, *, outputs: Sequence[str] | None = Non
 
     ``y(t) = sum_i a_i |H(w_i)| sin(w_i t + phi_i + arg H(w_i))`` with ``H`` the plant's
     closed-loop transfer function at the road's lines
-    (:func:`tdsuspension.frequency.plant_transfer_function`, delay factors
+    (:func:`tdsuspension.frequency.transfer_function`, delay factors
     ``e^{-i w tau}``), summed by :func:`tdsuspension.frequency.line_steady_state`, the one
     implementation of this sum. Meaningful only for a stable closed loop.
 
@@ -38,7 +38,7 @@ def steady_state_response(plant, road, t, *, outputs: Sequence[str] | None = Non
     -------
     dict of str -> ndarray, shape (n,)
     """
-    from ..frequency import line_steady_state, plant_transfer_function
+    from ..frequency import line_steady_state, transfer_function
 
     plant = as_plant(plant)
     if not getattr(road, "has_spectrum", False):
@@ -46,5 +46,5 @@ def steady_state_response(plant, road, t, *, outputs: Sequence[str] | None = Non
                              "(harmonic, multisine, random)", parameter="road")
     lines = road.sinusoids()
     names = plant.output_names if outputs is None else ((outputs,) if isinstance(outputs, str) else tuple(outputs))
-    h = plant_transfer_function(plant, lines.omega, outputs=names, speed=speed)
+    h = transfer_function(plant, lines.omega, outputs=names, speed=speed)
     return line_steady_state(h, lines.amplitude, lines.phase, lines.omega, t)
