@@ -324,16 +324,9 @@ class VehicleModel:
         -------
         ndarray, shape (..., 3, 3), complex
         """
-        s = np.asarray(s, dtype=complex)
-        if delay_factor is None:
-            delay_factor = np.exp(-s * self.feedback.tau)
-        delay_factor = np.asarray(delay_factor, dtype=complex)
-        d, v = self.sensor_rows
-        ss = s[..., None, None]
-        z = self.mass_matrix * ss**2 + self.damping_matrix * ss + self.stiffness_matrix
-        sensor = d + ss * v  # (..., 1, 3) broadcast against the column b
-        z = z - self.feedback.g * delay_factor[..., None, None] * self.actuator_vector[:, None] * sensor
-        return z
+        from .stability.channels import characteristic_matrix
+
+        return characteristic_matrix(self.plant, s, delay_factors=delay_factor)
 
     def second_order_acceleration(self, q, qdot, x_r, f) -> np.ndarray:
         """``qddot`` from Eq. (4) for given positions, velocities, road input and force."""

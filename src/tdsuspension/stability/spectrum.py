@@ -22,7 +22,8 @@ import numpy as np
 
 from .._validation import check_array, check_flag, check_instance, check_real
 from ..errors import ParameterError
-from ..model import VehicleModel
+from ..plant import as_plant
+from .channels import ChannelSystem, channel_system
 
 __all__ = [
     "BACKWARD_ERROR_TOLERANCE",
@@ -104,11 +105,11 @@ class DelaySystem:
         object.__setattr__(self, "tau", check_real("tau", self.tau, nonnegative=True))
 
     @classmethod
-    def from_model(cls, model: VehicleModel, *, tau: float | None = None) -> "VehicleDelaySystem":
-        """The closed loop of a :class:`~tdsuspension.model.VehicleModel` (Eq. 5)."""
-        ss = model.state_space
-        return VehicleDelaySystem(A=ss.A, B=model.feedback.g * ss.B[:, None], C=ss.sensor[:, None],
-                                  tau=model.feedback.tau if tau is None else tau, model=model)
+    def from_model(cls, model, *, tau: float | None = None) -> "ChannelDelaySystem":
+        """The closed loop of a plant with one active channel, or of an adapter carrying one
+        (the paper's ``VehicleModel``, Eq. 5)."""
+        system = one_channel_delay_system(model)
+        return system if tau is None else system.with_delay(tau)
 
     @property
     def delayed_matrix(self) -> np.ndarray:
@@ -139,35 +140,61 @@ class DelaySystem:
 
 
 @dataclass(frozen=True)
-class VehicleDelaySystem(DelaySystem):
-    """:class:`DelaySystem` of a vehicle model; Newton works on the 3 x 3 ``Z(s)``."""
+class ChannelDelaySystem(DelaySystem):
+    """:class:`DelaySystem` of one delayed channel of a plant; Newton works on the plant's
+    ``n x n`` characteristic matrix ``Z(s)`` (:meth:`.delays.ChannelSystem.characteristic_matrix`,
+    the one float ``Z(s)``), not on the ``2n x 2n`` state-space ``Delta(s)``."""
 
-    model: VehicleModel = field(default=None, repr=False)
+    channels: ChannelSystem = field(default=None, repr=False)
+
+    def _second_order(self) -> ChannelSystem:
+        return self.channels.with_values(delays=[self.tau])
 
     def characteristic_matrix(self, s) -> tuple[np.ndarray, np.ndarray]:
         """``Z(s) = M s^2 + C s + K - g e^{-s tau} b (d + s v)^T`` and ``Z'(s)`` (vectorised)."""
-        m = self.model
-        s = np.asarray(s, dtype=complex)[..., None, None]
-        e = np.exp(-s * self.tau)
-        d, v = m.sensor_rows
-        b = m.actuator_vector
-        bd, bv = np.outer(b, d), np.outer(b, v)
-        g = m.feedback.g
-        z = m.mass_matrix * s**2 + m.damping_matrix * s + m.stiffness_matrix - g * e * (bd + s * bv)
-        dz = 2.0 * s * m.mass_matrix + m.damping_matrix - g * e * (bv - self.tau * (bd + s * bv))
-        return z, dz
+        return self._second_order().characteristic_matrix(s)
 
     def residual_scale(self, s) -> np.ndarray:
         """``||M|| |s|^2 + ||C|| |s| + ||K|| + |g| ||b (d + s v)^T|| |e^{-s tau}|``."""
-        m = self.model
-        s = np.asarray(s, dtype=complex)
-        d, v = m.sensor_rows
-        b = m.actuator_vector
-        norm = lambda x: np.linalg.norm(x, 2)  # noqa: E731
-        return (norm(m.mass_matrix) * np.abs(s) ** 2 + norm(m.damping_matrix) * np.abs(s)
-                + norm(m.stiffness_matrix)
-                + abs(m.feedback.g) * norm(b) * np.hypot(norm(d), np.abs(s) * norm(v))
-                * np.abs(np.exp(-s * self.tau)))
+        return self._second_order().residual_scale(s)
+
+
+def one_channel_delay_system(plant) -> ChannelDelaySystem:
+    """The :class:`ChannelDelaySystem` of a plant whose loop has at most one active channel
+    (the active one, else the first), at that channel's gain and delay.
+
+    Parameters
+    ----------
+    plant : Plant or an adapter carrying one (a ``VehicleModel``)
+
+    Raises
+    ------
+    ParameterError
+        For a plant without a delayed channel or with several active channels.
+    """
+    plant, channel, column, sensor = _one_channel(plant)
+    j = plant.channel_names.index(channel.name)
+    full = channel_system(plant)
+    one = ChannelSystem(M=full.M, C=full.C, K=full.K, b=full.b[j:j + 1], d=full.d[j:j + 1], v=full.v[j:j + 1],
+                        gains=full.gains[j:j + 1], delays=full.delays[j:j + 1], names=(channel.name,))
+    return ChannelDelaySystem(A=plant.matrices.A, B=channel.gain * column[:, None], C=sensor[:, None],
+                              tau=channel.delay, channels=one)
+
+
+def _one_channel(plant):
+    """(plant, its active channel, the channel's state-space actuator column, its sensor row)."""
+    plant = as_plant(plant)
+    if not plant.channels:
+        raise ParameterError(f"model {plant.name!r} is not allowed: it has no delayed feedback channel")
+    active = [c for c in plant.channels if c.gain != 0]
+    if len(active) > 1:
+        raise ParameterError(f"model {plant.name!r} with {len(active)} active delayed channels is not allowed "
+                             "here: the one-delay system takes one (set the other gains to 0)")
+    channel = active[0] if active else plant.channels[0]
+    m = plant.matrices
+    column = np.asarray(m.B_x[:, plant.actuator_names.index(channel.actuator)])
+    sensor = np.asarray(m.sensors[plant.channel_names.index(channel.name)])
+    return plant, channel, column, sensor
 
 
 def generator_matrix(system: DelaySystem, n: int, *, reduced: bool = True) -> np.ndarray:
@@ -526,7 +553,7 @@ def _unstable(roots: np.ndarray) -> int:
     return int(sum(1 if r.imag == 0 else 2 for r in roots if r.real > 0))
 
 
-def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = None,
+def rightmost_roots(system, *, tau: float | None = None,
                     count: int = 6, n_initial: int | None = None, n_max: int = 800,
                     tol: float = 1e-9, reduced: bool = True, bands=(),
                     max_axis_seeds: int = 50_000) -> SpectrumResult:
@@ -534,8 +561,9 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
 
     Parameters
     ----------
-    system : DelaySystem or VehicleModel
-        The delay system (a model is converted with :meth:`DelaySystem.from_model`).
+    system : DelaySystem, Plant or an adapter carrying one (a ``VehicleModel``)
+        The delay system (a plant with one active channel is converted with
+        :func:`one_channel_delay_system`).
     tau : float, optional
         Delay, s (default: the system's own).
     count : int
@@ -575,9 +603,8 @@ def rightmost_roots(system: DelaySystem | VehicleModel, *, tau: float | None = N
     >>> r.stable, r.converged
     (True, True)
     """
-    if isinstance(system, VehicleModel):
-        system = DelaySystem.from_model(system)
-    check_instance("system", system, DelaySystem, "DelaySystem or a VehicleModel")
+    if not isinstance(system, DelaySystem):
+        system = one_channel_delay_system(as_plant(system, argument="system"))
     if tau is not None:
         system = system.with_delay(check_real("tau", tau, nonnegative=True))
     count = check_real("count", count, integer=True, low=1)
@@ -656,15 +683,16 @@ def _collocation(system, generator, *, count, n_start, n_max, tol, static):
     return roots, res, _unstable(roots), n, converged, lam
 
 
-def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
-    """Spectral abscissa on a (g, tau) grid, batched (for charts).
+def spectral_abscissa_grid(plant, g, tau) -> np.ndarray:
+    """Spectral abscissa of a one-channel loop on a (g, tau) grid, batched (for charts).
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle, sensor and actuator (its own g and tau are ignored).
+    plant : Plant or an adapter carrying one (a ``VehicleModel``)
+        Vehicle and its one active delayed channel (that channel's own gain and delay are
+        ignored).
     g : array_like, shape (ng,)
-        Gains.
+        Gains of the channel (N/m, N s/m for a velocity sensor).
     tau : array_like, shape (nt,)
         Delays, s (>= 0).
 
@@ -676,22 +704,23 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
     Notes
     -----
     One discretisation per gain and delay (the first N of :func:`rightmost_roots`, rounded
-    up to a multiple of 8 so that gains share stacked eigenvalue calls; no convergence loop) and four Newton steps on ``det Z(s)`` for the three
-    rightmost eigenvalues: a display quantity; use :func:`rightmost_roots` for a checked
-    value.
+    up to a multiple of 8 so that gains share stacked eigenvalue calls; no convergence loop)
+    and four Newton steps on ``det Z(s)`` for the three rightmost eigenvalues: a display
+    quantity; use :func:`rightmost_roots` for a checked value.
     """
     g = np.atleast_1d(check_array("g", g)).ravel()
     tau = np.atleast_1d(check_array("tau", tau)).ravel()
     if np.any(tau < 0):
         raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: delays must be >= 0")
+    system = one_channel_delay_system(plant)
+    _, _, column, sensor = _one_channel(plant)
     out = np.empty((g.size, tau.size))
-    ss = model.state_space
-    base_b = ss.B[:, None]
-    c = ss.sensor[:, None]
+    base_b = column[:, None]
+    c = sensor[:, None]
     for j, t in enumerate(tau):
         mats = []
         for gi in g:
-            sys = DelaySystem(A=ss.A, B=gi * base_b, C=c, tau=float(t))
+            sys = DelaySystem(A=system.A, B=gi * base_b, C=c, tau=float(t))
             if t == 0.0:
                 mats.append(sys.A + sys.delayed_matrix)
             else:
@@ -715,26 +744,19 @@ def spectral_abscissa_grid(model: VehicleModel, g, tau) -> np.ndarray:
         # Newton-refine the three rightmost eigenvalues of each matrix on det Z
         order = np.argsort(-lam.real, axis=1)[:, :3]
         cand = np.take_along_axis(lam, order, axis=1)
-        refined = _newton_batch(model, g, float(t), cand)
+        refined = _newton_batch(system.channels, g, float(t), cand)
         out[:, j] = np.max(refined.real, axis=1)
     return out
 
 
-def _newton_batch(model: VehicleModel, g: np.ndarray, tau: float, s: np.ndarray,
+def _newton_batch(channel: ChannelSystem, g: np.ndarray, tau: float, s: np.ndarray,
                   iterations: int = 4) -> np.ndarray:
-    """A few Newton steps on det Z(s) for arrays of gains (rows) and roots."""
-    mm, cc, kk = model.mass_matrix, model.damping_matrix, model.stiffness_matrix
-    d, v = model.sensor_rows
-    b = model.actuator_vector
-    gg = g[:, None, None, None]
+    """A few Newton steps on det Z(s) of a one-channel loop for arrays of gains (rows) and roots."""
+    at_delay = channel.with_values(delays=[tau])
+    gains = g[:, None, None]
     s = s.copy()
     for _ in range(iterations):
-        ss = s[..., None, None]
-        e = np.exp(-ss * tau)
-        bd = np.outer(b, d)
-        bv = np.outer(b, v)
-        z = mm * ss**2 + cc * ss + kk - gg * e * (bd + ss * bv)
-        dz = 2.0 * mm * ss + cc - gg * e * (bv - tau * (bd + ss * bv))
+        z, dz = at_delay.characteristic_matrix(s, gains=gains)
         try:
             step = 1.0 / np.trace(np.linalg.solve(z, dz), axis1=-2, axis2=-1)
         except np.linalg.LinAlgError:
