@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import tdsuspension
 from cli_helpers import HANG
@@ -191,9 +192,14 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
 
     # the package's attribute `reproduce` is the function, so the module comes by name
     reproduce = importlib.import_module("tdsuspension.paper.report.reproduce")
-    for name in ("GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
+    for name in ("DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
                  "class_boundaries", "gain_delay_chart", "damping_gain_map", "PAPER_OPTIMA"):
-        assert name in stability.__all__ and getattr(stability, name) is getattr(charts, name), name
+        # deprecated aliases: still the paper's objects, with a warning naming the new path
+        assert name not in stability.__all__, name
+        with pytest.warns(DeprecationWarning, match=f"use tdsuspension.paper.charts.{name}"):
+            assert getattr(stability, name) is getattr(charts, name), name
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.stability.charts.GainDelayChart"):
+        assert stability.GainDelayChart is charts.GainDelayChart
     assert tdsuspension.damping_gain_map is charts.damping_gain_map
     assert tdsuspension.gain_delay_chart is charts.gain_delay_chart
     assert "Backstepping" in controllers.__all__ and controllers.Backstepping is backstepping.Backstepping

@@ -21,7 +21,7 @@ from tdsuspension.stability.delays import (
     channel_system,
 )
 from tdsuspension.stability.equal_delays import analyze_equal_delays
-from tdsuspension.stability.plant_stability import analyze_plant_stability
+from tdsuspension.stability import analyze_stability
 from tdsuspension.stability.switching import analyze_quasi_polynomial
 
 
@@ -201,7 +201,7 @@ def test_full_car_with_four_delays_agrees_between_the_methods():
     fc = load_model("full-car")
     for name, g, t in zip(fc.channel_names, (3e4, -2e4, 1e5, -1.5e5), (0.01, 0.02, 0.03, 0.05)):
         fc = fc.with_channel(name, gain=g, delay=t)
-    result = analyze_plant_stability(fc)
+    result = analyze_stability(fc)
     assert result.method == "several delays" and result.agree
     assert result.spectrum.unstable_count == result.argument.count
 
@@ -211,7 +211,7 @@ def test_plant_stability_reports_disagreement():
 
     plant = load_model("half-car").with_channel("front", gain=-1e5, delay=0.05) \
         .with_channel("rear", gain=-8e4, delay=0.03)
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     assert result.agree and result.note == "" and result.unstable_roots == 2 and not result.stable
     wrong = replace(result, argument=replace(result.argument, count=0))
     assert not wrong.agree and "disagree" in wrong.note and wrong.unstable_roots is None

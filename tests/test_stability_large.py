@@ -11,7 +11,7 @@ from tdsuspension.models import load_model
 from tdsuspension.stability import screen_loops
 from tdsuspension.stability.characteristic import MAX_EXACT_DEGREE, plant_characteristic
 from tdsuspension.stability.equal_delays import equal_delay_polynomials
-from tdsuspension.stability.plant_stability import analyze_plant_stability, stability_method
+from tdsuspension.stability.analysis import analyze_stability, stability_method
 
 def mass(i: int) -> float:
     return 10.0 + i % 3
@@ -85,7 +85,7 @@ def test_fifty_masses_without_delay_agree_with_the_eigenvalues(chain50):
     a = np.block([[-np.linalg.solve(m, c_loop), -np.linalg.solve(m, k)], [np.eye(50), np.zeros((50, 50))]])
     lam = np.linalg.eigvals(a)
     rightmost = lam[np.argmax(lam.real)]
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     assert result.method == "spectral" and result.exact is None
     assert result.stable is bool(np.max(lam.real) < 0)
     assert result.spectrum.rightmost.real == pytest.approx(rightmost.real, rel=1e-8)
@@ -97,7 +97,7 @@ def test_fifty_masses_without_delay_agree_with_the_eigenvalues(chain50):
 @pytest.mark.parametrize(("gain", "stable"), [(-200.0, True), (4000.0, False)])
 def test_fifty_masses_with_a_delay_are_decided_in_floating_point(chain50, gain, stable):
     plant = chain50.with_channel("act", gain=gain, delay=0.01)
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     assert result.method == "spectral" and result.agree
     assert result.stable is stable
     assert result.argument.count == (0 if stable else result.unstable_roots)
@@ -135,7 +135,7 @@ def test_fifty_masses_frequency_response_agrees_with_a_solve(chain50):
 
 def test_thirty_masses_stability_finishes_on_the_spectral_path(tmp_path):
     plant = chain_file(tmp_path, 30)
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     assert result.method == "spectral" and result.stable and result.agree
     assert result.to_dict()["method"] == "spectral" and result.to_dict()["stable_at_tau"] is True
 
@@ -157,6 +157,6 @@ def test_a_plant_beyond_the_floating_limit_is_refused_before_any_work(tmp_path):
 
     plant = chain_file(tmp_path, MAX_STABILITY_DOF + 1)
     with pytest.raises(ParameterError, match="MAX_STABILITY_DOF"):
-        analyze_plant_stability(plant)
+        analyze_stability(plant)
     with pytest.raises(ParameterError, match="MAX_STABILITY_DOF"):
         screen_loops(plant, [[-200.0]], [[0.01]])

@@ -14,7 +14,7 @@ from scipy.special import lambertw
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
 from tdsuspension.plant import modes
-from tdsuspension.stability import analyze_plant_stability, analyze_quasi_polynomial, screen_loops
+from tdsuspension.stability import analyze_stability, analyze_quasi_polynomial, screen_loops
 from tdsuspension.stability.characteristic import plant_characteristic
 from tdsuspension.stability.screen import ScreenCache
 from tdsuspension.stability.switching import _GainEngine, characteristic_engine, engine_counts
@@ -121,7 +121,7 @@ def test_several_channels_equal_and_distinct_delays_against_the_plant_analysis()
     gains = np.array([r[0] for r in rows])
     delays = np.array([r[1] for r in rows])
     screen = screen_loops(plant, gains, delays)
-    expected = [analyze_plant_stability(plant.with_channels(gains=g, delays=t)) for g, t in rows]
+    expected = [analyze_stability(plant.with_channels(gains=g, delays=t)) for g, t in rows]
     assert screen.stable.tolist() == [e.stable for e in expected]
     assert screen.method == tuple(e.method for e in expected)
     assert screen.stable.any() and not screen.stable.all()
@@ -214,7 +214,7 @@ def test_a_study_screens_loops_of_several_channels_on_its_member_vehicles():
         cache: dict = {}
         batch = swarm_stable(plant, 0, gains, delays, cache=cache)
         one_by_one = [loop_stable(plant, g, t, cache=cache) for g, t in zip(gains, delays)]
-        expected = [analyze_plant_stability(plant.with_channels(gains=g, delays=t)).stable
+        expected = [analyze_stability(plant.with_channels(gains=g, delays=t)).stable
                     for g, t in zip(gains, delays)]
         assert batch.tolist() == one_by_one == expected
         seen.extend(expected)

@@ -14,7 +14,7 @@ from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
 from tdsuspension.stability import (
     ChannelSystem,
-    analyze_plant_stability,
+    analyze_stability,
     argument_principle_count,
     channel_roots,
     eigenvalue_stability,
@@ -82,7 +82,7 @@ def test_a_feedback_equal_to_a_damper_and_a_spring_gives_that_vehicles_verdicts_
     stiffer = plant.with_values({name: values[name] + d for a, (c, k) in changes.items()
                                  for name, d in zip(names[a], (c, k))})
     j = 0
-    exact = analyze_plant_stability(stiffer.with_channel(plant.channel_names[j], gain=gain, delay=0.05))
+    exact = analyze_stability(stiffer.with_channel(plant.channel_names[j], gain=gain, delay=0.05))
     critical = sorted(t for c in exact.exact.crossings for t in c.critical_delays(1.0))
     assert critical
     near = [t * f for t in critical[:6] for f in (1 - 1e-7, 1 + 1e-7)]
@@ -107,7 +107,7 @@ def test_a_feedback_equal_to_a_damper_and_a_spring_gives_that_vehicles_verdicts_
     assert folded.stable.tolist() != screen_loops(plant, gains, delays, cache=ScreenCache()).stable.tolist()
     # the exact analysis of the folded loop: the changed vehicle's polynomials and delays
     loop = fold_state_feedback(plant.with_channel(plant.channel_names[j], gain=gain, delay=0.05), k_x)
-    same = analyze_plant_stability(loop)
+    same = analyze_stability(loop)
     assert same.exact.stable_delay_intervals == exact.exact.stable_delay_intervals
     assert sorted(t for c in same.exact.crossings for t in c.critical_delays(1.0)) == critical
 

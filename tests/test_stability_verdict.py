@@ -16,7 +16,7 @@ from tdsuspension.controllers import PlantStateFeedback, Skyhook, plant_loop_sta
 from tdsuspension.errors import StabilityError
 from tdsuspension.models import load_model
 from tdsuspension.plant import Actuator, Channel, Damper, Mass, Output, Plant, Spring, modes
-from tdsuspension.stability import analyze_plant_stability, screen_loops
+from tdsuspension.stability import analyze_stability, screen_loops
 from tdsuspension.stationary import RoadSpectrum, stationary_rms
 
 C2 = 1500.0      # N s/m, the quarter car's suspension damper
@@ -48,7 +48,7 @@ def _verdicts(plant: Plant) -> dict[str, bool]:
 @pytest.mark.parametrize("net, stable", [(300.0, True), (-300.0, False)])
 def test_a_clearly_stable_and_a_clearly_unstable_loop_agree_with_the_exact_analysis(net, stable):
     plant = _quarter_car_with_net_damping(net)
-    assert bool(analyze_plant_stability(plant).stable) is stable
+    assert bool(analyze_stability(plant).stable) is stable
     assert _verdicts(plant) == dict.fromkeys(("modes", "screen", "stationary", "controller"), stable)
 
 
@@ -60,7 +60,7 @@ def test_a_loop_damped_by_a_nanonewton_second_per_metre_is_not_stable_anywhere()
     for plant in (_quarter_car_with_net_damping(1e-9), load_model("quarter-car").with_values({"c2": 1e-9})):
         a = np.array(plant.matrices.A) + sum(plant.delayed_matrices())
         assert -1e-9 < np.max(np.linalg.eigvals(a).real) < 1e-9
-        assert bool(analyze_plant_stability(plant).stable)
+        assert bool(analyze_stability(plant).stable)
         assert _verdicts(plant) == dict.fromkeys(("modes", "screen", "stationary", "controller"), False)
     # the passive vehicle's modal analysis too
     assert not modes(load_model("quarter-car").with_values({"c2": 1e-9})).stable
@@ -128,7 +128,7 @@ def test_a_delayed_loop_with_a_state_feedback_gets_its_roots_from_the_plant_anal
     law = SkyhookBesideChannels(gain=k_x, channel_gains=tuple(gains), channel_delays=tuple(delays))
     verdict = law.plant_stability(half)
     loop = half.with_channels(gains=gains, delays=delays)
-    reference = analyze_plant_stability(fold_state_feedback(loop, k_x))
+    reference = analyze_stability(fold_state_feedback(loop, k_x))
     assert verdict.stable == bool(reference.stable) and verdict.delayed
     upper = reference.spectrum.roots[reference.spectrum.roots.imag >= -1e-9]
     np.testing.assert_allclose(np.sort_complex(verdict.rightmost_roots), np.sort_complex(upper), rtol=1e-12)

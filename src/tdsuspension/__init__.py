@@ -21,12 +21,11 @@ from .frequency import (
 )
 from .model import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, StateSpace, VehicleModel
 from .parameters import NondimensionalGroups, VehicleParameters
+from .paper.charts import damping_gain_map, gain_delay_chart
 from .stability import (
     StabilityAnalysis,
     analyze_stability,
     characteristic_quasi_polynomial,
-    damping_gain_map,
-    gain_delay_chart,
     rightmost_roots,
     stable_mask,
     unstable_root_count,

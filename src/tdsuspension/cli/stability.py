@@ -148,48 +148,12 @@ def run_stability(args) -> int:
                                  "by the analysis, not the chart's axes (use --chart-x/--chart-y)")
         return _run_channel_chart(args)
     if args.model is not None or args.channels:
-        return _run_plant_stability(args)
+        return _run_plant_stability(args, _plant_from_stability_args(args))
     args.g = 0.0 if args.g is None else args.g
     args.tau = 0.0 if args.tau is None else args.tau
     model = model_from_args(args)
-    result = analyze_stability(model, tau_max=args.tau_max)
-    out, text = result.to_dict(), result.summary()
-    stable = bool(result.is_stable(model.feedback.tau))
-    out, text = _with_margins(args, out, text, lambda: _paper_margins(model, stable))
-    if args.plot:
-        from ..plotting import plot_stability_analysis
-        from ..stability import rightmost_roots
-
-        top = min(max(result.tau_max, result.switch_horizon, model.feedback.tau, 0.1) * 1.2, MAX_DELAY)
-        taus = np.linspace(0.0, top, 121)
-        abscissa = [rightmost_roots(model, tau=t, count=2, bands=result.gain_above_one).abscissa
-                    for t in taus]
-        plot_stability_analysis(result, path=args.plot, tau=taus, abscissa=abscissa)
-        out["plot"] = args.plot
-        text += f"\nfigure written to {args.plot}"
-    emit(args, out, text)
-    return 0
-
-
-def _with_margins(args, out: dict, text: str, margins) -> tuple[dict, str]:
-    """`out` and `text` with the margins (``margins()``) where ``--margins`` asks for them,
-    else ``delay_margin`` and ``gain_margin`` null and a line saying how to get them."""
-    if not args.margins:
-        return ({**out, "delay_margin": None, "gain_margin": None, "margins_computed": False},
-                text + "\n  margins: not computed (add --margins)")
-    found = margins()
-    return {**out, **found.to_dict(), "margins_computed": True}, text + "\n" + found.summary()
-
-
-def _paper_margins(model, stable: bool):
-    """The margins of the paper's loop, on its plant (the seat-quarter-car preset)."""
-    from ..models import paper_channel, seat_quarter_car
-    from ..stability.margins import stability_margins
-
-    fb = model.feedback
-    plant = seat_quarter_car(model.parameters, channel=paper_channel(gain=fb.g, delay=fb.tau, sensor=fb.sensor,
-                                                                     actuator=fb.actuator))
-    return stability_margins(plant, stable=stable)
+    # the paper's model: "model" keeps the vehicle's parameters and feedback, as before
+    return _run_plant_stability(args, model.plant, model_record=model.to_dict())
 
 
 def _plant_from_stability_args(args):
@@ -265,14 +229,13 @@ def _run_channel_chart(args) -> int:
     return 0
 
 
-def _run_plant_stability(args) -> int:
-    from ..stability.plant_stability import analyze_plant_stability
+def _run_plant_stability(args, plant, *, model_record=None) -> int:
+    from ..stability import analyze_stability
 
-    from ..stability.margins import stability_margins
-
-    plant = _plant_from_stability_args(args)
-    result = analyze_plant_stability(plant, tau_max=args.tau_max)
+    result = analyze_stability(plant, tau_max=args.tau_max, margins=args.margins)
     out, text = result.to_dict(), result.summary()
+    if model_record is not None:
+        out["model"] = model_record
     if result.method != "one delay":
         from ..stability.torus import torus_test
 
@@ -281,7 +244,6 @@ def _run_plant_stability(args) -> int:
         word = {True: "yes, no delays put a root on the imaginary axis",
                 False: "no, some delays put a root on the imaginary axis", None: f"undecided ({torus.reason})"}
         text += f"\n  delay independence (exact torus test): {word[torus.independent]}"
-    out, text = _with_margins(args, out, text, lambda: stability_margins(plant, stable=result.stable))
     if args.plot:
         if result.method == "spectral":
             raise ParameterError(f"--plot = {args.plot!r} is not allowed without --chart for model {plant.name!r}: "
@@ -292,8 +254,7 @@ def _run_plant_stability(args) -> int:
                                  "active delayed channels (the delay axis of the figure is one channel's)")
         from ..plotting import plot_stability_analysis
         from ..stability import rightmost_roots
-
-        from ..stability.plant_stability import one_channel_delay_system
+        from ..stability.spectrum import one_channel_delay_system
 
         exact = result.exact
         system = one_channel_delay_system(plant)

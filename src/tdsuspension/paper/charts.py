@@ -5,12 +5,12 @@
   with the delay-independent region (stable at tau = 0 and F without real roots) marked;
   and, by an independent exact method, the boundaries of its classes on fine rows
   (:class:`ClassBoundaries`).
-- :func:`gain_delay_chart`: the (g, tau) plane -- number of unstable roots, the stable
-  region, the critical-delay curves ``tau_{k,j}(g)`` and the spectral abscissa.
+- :func:`gain_delay_chart`: the (g, tau) plane of the paper's model with one of its
+  feedback channels -- the generic chart of :mod:`tdsuspension.stability.charts` (any
+  one-channel or equal-delay loop) on the seat-quarter-car plant.
 
-Both are computed with the exact analysis of :mod:`.switching` (every count exact); the
-chart's spectral abscissa comes from the independent spectral method of
-:mod:`.spectrum`, on a coarser grid.
+The map is computed with the exact analysis of :mod:`tdsuspension.stability.switching`
+(every count exact).
 """
 
 from __future__ import annotations
@@ -24,16 +24,16 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._validation import check_array, check_choice, check_instance, check_real
+from .._validation import check_choice, check_instance, check_real
 from ..errors import ParameterError
-from ..limits import (DAMPING_RANGE, MAX_ABSCISSA_AXIS, MAX_CHART_AXIS, MAX_CHART_POINTS,
-                      MAX_CRITICAL_DELAYS, MAX_DELAY, MAX_GAIN, MAX_REGION_MAP_POINTS)
+from ..limits import DAMPING_RANGE, MAX_CHART_AXIS, MAX_GAIN, MAX_REGION_MAP_POINTS
 from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
 from ..parameters import VehicleParameters, c2_from_zeta2
 from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from ..stability import _exact as ex
 from ..stability.characteristic import feedback_characteristic
-from ..stability.switching import _counts, _engine, sign_list, sign_list_root_counts
+from ..stability.charts import GainDelayChart, _check_grid, _check_points
+from ..stability.switching import sign_list, sign_list_root_counts
 
 __all__ = ["GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
            "gain_delay_chart", "damping_gain_map", "class_boundaries", "PAPER_OPTIMA"]
@@ -47,177 +47,15 @@ PAPER_OPTIMA = {
 }
 
 
-def _check_grid(name: str, values, *, nonnegative: bool = False, positive: bool = False,
-                high: float | None = None, max_size: int = MAX_CHART_AXIS,
-                min_size: int = 2) -> np.ndarray:
-    arr = np.atleast_1d(check_array(name, values, ndim=None)).astype(float)
-    if arr.ndim != 1 or arr.size < min_size:
-        raise ParameterError(f"{name} is not allowed: must be a 1-D grid of at least {min_size} "
-                             f"value{'s' if min_size > 1 else ''}")
-    if arr.size > max_size:
-        raise ParameterError(f"{name} has {arr.size} values, which is not allowed: at most {max_size} "
-                             "(see tdsuspension.limits)")
-    if np.any(np.diff(arr) <= 0):
-        raise ParameterError(f"{name} is not allowed: must be strictly increasing")
-    first, last = float(arr[0]), float(arr[-1])
-    if nonnegative and first < 0:
-        raise ParameterError(f"{name}[0] = {first!r} is not allowed: must be >= 0")
-    if positive and first <= 0:
-        raise ParameterError(f"{name}[0] = {first!r} is not allowed: must be > 0")
-    if high is not None and max(abs(first), abs(last)) > high:
-        bad = first if abs(first) > high else last
-        raise ParameterError(f"{name} reaches {bad!r}, which is not allowed: |{name}| must be <= {high:g} "
-                             "(see tdsuspension.limits)")
-    return arr
-
-
-def _check_points(points, axes: str) -> list:
-    """`points` as a list of (label, x, y) triples, or a ParameterError naming it."""
-    if isinstance(points, (str, bytes)) or not isinstance(points, (list, tuple)):
-        raise ParameterError(f"points = {points!r} is not allowed: must be a list of "
-                             f"(label, {axes}) triples", parameter="points", value=points)
-    for item in points:
-        if isinstance(item, (str, bytes)) or not isinstance(item, (list, tuple)) or len(item) != 3:
-            raise ParameterError(f"points entry {item!r} is not allowed: must be a (label, {axes}) "
-                                 "triple", parameter="points", value=points)
-    return list(points)
-
-
-def _runs(grid: np.ndarray, flags: np.ndarray) -> list[list[float]]:
-    """Contiguous runs of True in `flags` as [first, last] grid values."""
-    out, start = [], None
-    for i, f in enumerate(flags):
-        if f and start is None:
-            start = i
-        if not f and start is not None:
-            out.append([float(grid[start]), float(grid[i - 1])])
-            start = None
-    if start is not None:
-        out.append([float(grid[start]), float(grid[-1])])
-    return out
-
-
-# ---------------------------------------------------------------------- (g, tau)
-@dataclass(frozen=True)
-class GainDelayChart:
-    """Stability in the (g, tau) plane.
-
-    Attributes
-    ----------
-    g : ndarray, shape (ng,)
-        Gains, N/m (N s/m for velocity sensors).
-    tau : ndarray, shape (nt,)
-        Delays, s.
-    unstable_roots : ndarray of int, shape (ng, nt)
-        Exact number of characteristic roots with Re s > 0.
-    stable : ndarray of bool, shape (ng, nt)
-    stable_at_zero_delay, delay_independent : ndarray of bool, shape (ng,)
-    delay_margin : ndarray, shape (ng,)
-        First critical delay for gains stable at tau = 0 (inf: delay-independent; nan:
-        unstable at tau = 0), s.
-    curves : list of dict
-        Critical-delay curves: ``{"g", "tau", "direction"}`` arrays, one per branch
-        ``(k, j)`` over a range of gains with the same number of crossings.
-    abscissa_g, abscissa_tau, abscissa : ndarray or None
-        Spectral abscissa (1/s) on a coarser grid, from the spectral method.
-    points : list of dict
-        Marked points ``{"label", "g", "tau", "stable", "unstable_roots"}``.
-    parameters : VehicleParameters
-    sensor, actuator : str
-    seconds : float
-        Wall time of the exact part, s.
-    """
-
-    g: np.ndarray
-    tau: np.ndarray
-    unstable_roots: np.ndarray = field(repr=False)
-    stable: np.ndarray = field(repr=False)
-    stable_at_zero_delay: np.ndarray = field(repr=False)
-    delay_independent: np.ndarray = field(repr=False)
-    delay_margin: np.ndarray = field(repr=False)
-    curves: list = field(repr=False)
-    abscissa_g: np.ndarray | None = field(repr=False)
-    abscissa_tau: np.ndarray | None = field(repr=False)
-    abscissa: np.ndarray | None = field(repr=False)
-    points: list
-    parameters: VehicleParameters = field(repr=False)
-    sensor: str = "wheel_displacement"
-    actuator: str = "body_wheel"
-    seconds: float = 0.0
-
-    @property
-    def stable_fraction(self) -> float:
-        return float(np.mean(self.stable))
-
-    def to_dict(self, *, grids: bool = False) -> dict[str, object]:
-        out = {
-            "plane": "g-tau",
-            "sensor": self.sensor,
-            "actuator": self.actuator,
-            "g_range": [float(self.g[0]), float(self.g[-1])],
-            "tau_range_s": [float(self.tau[0]), float(self.tau[-1])],
-            "resolution": [int(self.g.size), int(self.tau.size)],
-            "stable_fraction": self.stable_fraction,
-            "stable_at_zero_delay_g_ranges": _runs(self.g, self.stable_at_zero_delay),
-            "delay_independent_g_ranges": _runs(self.g, self.delay_independent),
-            "points": self.points,
-            "seconds": self.seconds,
-        }
-        if grids:
-            out["g"] = self.g.tolist()
-            out["tau_s"] = self.tau.tolist()
-            out["unstable_roots"] = self.unstable_roots.tolist()
-            out["delay_margin_s"] = self.delay_margin.tolist()
-            if self.abscissa is not None:
-                out["abscissa_g"] = self.abscissa_g.tolist()
-                out["abscissa_tau_s"] = self.abscissa_tau.tolist()
-                out["spectral_abscissa"] = self.abscissa.tolist()
-        return out
-
-    def plot(self, **kwargs):
-        """Draw with :func:`tdsuspension.plotting.plot_gain_delay_chart`."""
-        from ..plotting import plot_gain_delay_chart
-
-        return plot_gain_delay_chart(self, **kwargs)
-
-
-def _curves(g: np.ndarray, eng, tau_max: float) -> list[dict]:
-    base, axis0, omega, theta, direction, first = eng.crossing_arrays(g)
-    with np.errstate(invalid="ignore"):
-        per_branch = np.nan_to_num(np.floor((tau_max * omega - theta) / (2 * np.pi)) + 1, nan=0.0)
-    count = float(np.sum(np.max(np.maximum(per_branch, 0.0), axis=0))) if omega.size else 0.0
-    if count * g.size > MAX_CRITICAL_DELAYS:
-        raise ParameterError(
-            f"tau up to {tau_max!r} s is not allowed for gains up to {float(np.max(np.abs(g))):g}: "
-            f"the chart would trace {count:.3g} critical-delay curves on {g.size} gains, more than "
-            f"{MAX_CRITICAL_DELAYS:.3g} points (lower the largest delay or the resolution)")
-    m = np.sum(np.isfinite(omega), axis=1)
-    branches: dict[tuple, dict] = {}
-    segment = np.cumsum(np.r_[0, np.diff(m) != 0])  # contiguous runs of equal m
-    for k in range(omega.shape[1]):
-        ok = np.isfinite(omega[:, k])
-        if not ok.any():
-            continue
-        j_max = int(np.nanmax(np.floor((tau_max * omega[ok, k] - theta[ok, k]) / (2 * np.pi))))
-        for j in range(0, max(j_max, -1) + 1):
-            t = (theta[:, k] + 2 * np.pi * j) / omega[:, k]
-            keep = ok & (j >= first[:, k]) & (t <= tau_max * 1.05)
-            for seg in np.unique(segment[keep]):
-                sel = keep & (segment == seg)
-                if sel.sum() < 1:
-                    continue
-                branches[(int(seg), k, j)] = {
-                    "g": g[sel], "tau": t[sel], "direction": int(np.median(direction[sel, k])),
-                }
-    return list(branches.values())
-
-
 def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=None, tau=None,
                      sensor: str = "wheel_displacement", actuator: str = "body_wheel",
                      abscissa_resolution: tuple[int, int] | None = (48, 48),
                      abscissa_tau_max: float | None = None,
                      points=()) -> GainDelayChart:
-    """The (g, tau) stability chart.
+    """The (g, tau) stability chart of the paper's model with one of its feedback channels.
+
+    The generic chart of :func:`tdsuspension.stability.charts.gain_delay_chart` on the
+    seat-quarter-car plant, labelled by the paper's sensor and actuator names.
 
     Parameters
     ----------
@@ -248,64 +86,15 @@ def gain_delay_chart(parameters: VehicleParameters = VehicleParameters(), *, g=N
     >>> chart.unstable_roots.shape
     (41, 26)
     """
+    from ..stability.charts import gain_delay_chart as generic_chart
+
     check_instance("parameters", parameters, VehicleParameters)
-    points = _check_points(points, "g, tau")
-    if abscissa_resolution is not None and (
-            isinstance(abscissa_resolution, (str, bytes))
-            or not isinstance(abscissa_resolution, (list, tuple, np.ndarray))
-            or len(abscissa_resolution) != 2):
-        raise ParameterError(f"abscissa_resolution = {abscissa_resolution!r} is not allowed: must be "
-                             "None or a pair (n_g, n_tau)", parameter="abscissa_resolution",
-                             value=abscissa_resolution)
-    g = _check_grid("g", np.linspace(-4e5, 4e5, 400) if g is None else g, high=MAX_GAIN)
-    tau = _check_grid("tau", np.linspace(0.0, 1.0, 400) if tau is None else tau, nonnegative=True,
-                      high=MAX_DELAY)
-    if g.size * tau.size > MAX_CHART_POINTS:
-        raise ParameterError(f"a chart of {g.size} x {tau.size} points is not allowed: at most "
-                             f"{MAX_CHART_POINTS:g} in all (see tdsuspension.limits)")
     check_choice("sensor", sensor, SENSORS)
     check_choice("actuator", actuator, ACTUATORS)
-    start = time.perf_counter()
-    eng = _engine(parameters, sensor, actuator)
-    counts, marginal = _counts(parameters, g[:, None], tau[None, :], sensor, actuator)
-    stable = (counts == 0) & ~marginal
-    base, axis0, omega, theta, direction, first = eng.crossing_arrays(g)
-    stable0 = (base == 0) & (axis0 == 0) & ~marginal[:, 0]
-    has_crossing = np.isfinite(omega).any(axis=1)
-    delay_indep = stable0 & ~has_crossing
-    with np.errstate(invalid="ignore"):
-        first_delay = np.where(np.isfinite(omega), (theta + 2 * np.pi * first) / omega, np.inf)
-    margin = np.where(stable0, first_delay.min(axis=1), np.nan)
-    curves = _curves(g, eng, float(tau[-1]))
-    seconds = time.perf_counter() - start
-
-    ag = at = ab = None
-    if abscissa_resolution is not None:
-        from ..stability.spectrum import spectral_abscissa_grid
-
-        ng, nt = (check_real("abscissa_resolution", n, integer=True, low=2, high=MAX_ABSCISSA_AXIS)
-                  for n in abscissa_resolution)
-        ag = np.linspace(g[0], g[-1], ng)
-        top = tau[-1] if abscissa_tau_max is None else min(
-            tau[-1], check_real("abscissa_tau_max", abscissa_tau_max, low=float(tau[0])))
-        at = np.linspace(tau[0], top, nt)
-        model = VehicleModel(parameters=parameters,
-                             feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
-        ab = spectral_abscissa_grid(model, ag, at)
-
-    marked = []
-    for item in points:
-        label, pg, pt = item
-        pg = check_real("point g", pg)
-        pt = check_real("point tau", pt, nonnegative=True)
-        n, marg = _counts(parameters, [pg], [pt], sensor, actuator)
-        marked.append({"label": str(label), "g": pg, "tau_s": pt,
-                       "stable": bool(n[0] == 0 and not marg[0]), "unstable_roots": int(n[0])})
-    return GainDelayChart(g=g, tau=tau, unstable_roots=counts, stable=stable,
-                          stable_at_zero_delay=stable0, delay_independent=delay_indep,
-                          delay_margin=margin, curves=curves, abscissa_g=ag, abscissa_tau=at,
-                          abscissa=ab, points=marked, parameters=parameters, sensor=sensor,
-                          actuator=actuator, seconds=seconds)
+    model = VehicleModel(parameters=parameters, feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
+    chart = generic_chart(model, g=g, tau=tau, abscissa_resolution=abscissa_resolution,
+                          abscissa_tau_max=abscissa_tau_max, points=points)
+    return dataclasses.replace(chart, sensor=sensor, actuator=actuator, model=None, channels=())
 
 
 # ---------------------------------------------------------------------- (g1, zeta2)

@@ -22,7 +22,8 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
     Parameters
     ----------
     chart : GainDelayChart
-        From :func:`tdsuspension.stability.gain_delay_chart`.
+        From :func:`tdsuspension.stability.charts.gain_delay_chart` (any one-channel or
+        equal-delay loop) or the paper's :func:`tdsuspension.paper.charts.gain_delay_chart`.
     path : str or Path, optional
         Where to save the figure.
     curves : bool
@@ -41,6 +42,8 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
 
     fig = new_figure(6.4, 5.2)
     ax = fig.subplots()
+    if not chart.gain_unit:          # a factor on several channels' gains
+        gain_scale = 1.0
     g = chart.g / gain_scale
     counts = np.clip(chart.unstable_roots, 0, None)
     top = int(max(2, counts.max()))
@@ -75,13 +78,14 @@ def plot_gain_delay_chart(chart, *, path=None, curves: bool = True, abscissa: bo
                 label=f"{p['label']} ({'stable' if p['stable'] else 'unstable'})")
     ax.set_xlim(g[0], g[-1])
     ax.set_ylim(chart.tau[0], chart.tau[-1])
-    from ..model import SENSORS
-
-    base = "N/m" if any(SENSORS[chart.sensor][0]) else "N s/m"
-    unit = f"k{base}" if gain_scale == 1e3 else f"{gain_scale:g} {base}"
-    ax.set_xlabel(f"feedback gain g ({unit})")
+    if chart.gain_unit:
+        unit = f"k{chart.gain_unit}" if gain_scale == 1e3 else f"{gain_scale:g} {chart.gain_unit}"
+        ax.set_xlabel(f"feedback gain g ({unit})")
+    else:
+        ax.set_xlabel("factor on the channels' gains (1: the model's loop)")
     ax.set_ylabel(r"delay $\tau$ (s)")
-    ax.set_title(f"delayed {chart.sensor.replace('_', ' ')} feedback: stability chart", fontsize=9)
+    who = f"{chart.model}: " if chart.model else ""
+    ax.set_title(f"{who}delayed {chart.sensor.replace('_', ' ')} feedback: stability chart", fontsize=9)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7)
     if path is not None:

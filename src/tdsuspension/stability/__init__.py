@@ -11,7 +11,10 @@
 - :mod:`.delays`: several delayed channels -- collocation with Newton, and the
   argument-principle count;
 - :mod:`.equal_delays`: the exact crossing analysis when the channels share one delay;
-- :mod:`.plant_stability`: the verdict on any plant's loop (:func:`analyze_plant_stability`);
+- :mod:`.analysis`: the one entry point, :func:`analyze_stability` (any plant, or the paper's
+  ``VehicleModel``): verdict, method, rightmost roots, crossings and stable delay intervals
+  where an exact method applies, margins on request, in one :class:`StabilityAnalysis`;
+- :mod:`.channels`: the one float characteristic matrix ``Z(s)`` of a plant's loop;
 - :mod:`.screen`: one stability screen for batches of loops of any plants
   (:func:`screen_loops`: eigenvalues, the vectorised exact one-delay test, the exact
   common-delay analysis, the spectral and argument-principle check), with an
@@ -20,8 +23,8 @@
 - :mod:`.torus`: delay independence of one or two channels, decided exactly;
 - :mod:`.channel_chart`: charts over any two channel parameters.
 
-The paper's parameter-plane maps (its Figure 3 and the (g, tau) chart of its model) live in
-:mod:`tdsuspension.paper.charts`; their names here are kept for code written before.
+The paper's (g1, zeta2) map (its Figure 3) lives in :mod:`tdsuspension.paper.charts`; its
+old names here are deprecated aliases.
 """
 
 from .characteristic import (
@@ -43,16 +46,17 @@ from .delays import (
 )
 from .equal_delays import EqualDelayAnalysis, analyze_equal_delays
 from .margins import Margin, StabilityMargins, delay_margin, gain_margin, stability_margins
-from .plant_stability import PlantStability, analyze_plant_stability
+from .analysis import VERDICTS, StabilityAnalysis, analyze_stability
+from .channels import characteristic_matrix
+from .plant_stability import analyze_plant_stability
 from .screen import SCREEN_METHODS, LoopScreen, LoopVerdict, ScreenCache, screen_loops
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots
 from .torus import TorusTest, torus_test
 from .switching import (
     CLASSIFICATIONS,
     Crossing,
-    StabilityAnalysis,
+    DelaySwitchAnalysis,
     analyze_quasi_polynomial,
-    analyze_stability,
     discriminant_sequence,
     f_polynomial,
     revised_sign_list,
@@ -77,6 +81,9 @@ __all__ = [
     "sturm_real_root_count",
     "Crossing",
     "StabilityAnalysis",
+    "DelaySwitchAnalysis",
+    "VERDICTS",
+    "characteristic_matrix",
     "CLASSIFICATIONS",
     "analyze_quasi_polynomial",
     "analyze_stability",
@@ -86,15 +93,6 @@ __all__ = [
     "SpectrumResult",
     "generator_matrix",
     "rightmost_roots",
-    "GainDelayChart",
-    "DampingGainMap",
-    "ClassBoundaries",
-    "MAP_CLASSES",
-    "map_class",
-    "class_boundaries",
-    "gain_delay_chart",
-    "damping_gain_map",
-    "PAPER_OPTIMA",
     "LoopStability",
     "loop_stability",
     "eigenvalue_stability",
@@ -106,8 +104,6 @@ __all__ = [
     "argument_principle_count",
     "EqualDelayAnalysis",
     "analyze_equal_delays",
-    "PlantStability",
-    "analyze_plant_stability",
     "Margin",
     "StabilityMargins",
     "delay_margin",
@@ -124,18 +120,18 @@ __all__ = [
     "screen_loops",
 ]
 
-#: Names defined in :mod:`tdsuspension.paper.charts`, looked up there on first use (the
-#: paper's charts read this package, so it cannot import them while it initialises).
-_PAPER_CHARTS = ("GainDelayChart", "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class",
-                 "class_boundaries", "gain_delay_chart", "damping_gain_map", "PAPER_OPTIMA")
+from .._deprecation import module_getattr  # noqa: E402
 
-
-def __getattr__(name: str):
-    if name in _PAPER_CHARTS:
-        from ..paper import charts
-
-        return getattr(charts, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+#: Old names kept for one release: each use warns and names the new home (nothing here
+#: imports the paper's package; the paper's charts import this one).
+__getattr__ = module_getattr(__name__, {
+    **{name: f"tdsuspension.paper.charts:{name}" for name in (
+        "DampingGainMap", "ClassBoundaries", "MAP_CLASSES", "map_class", "class_boundaries", "damping_gain_map",
+        "PAPER_OPTIMA")},
+    "GainDelayChart": "tdsuspension.stability.charts:GainDelayChart",
+    "gain_delay_chart": "tdsuspension.paper.charts:gain_delay_chart",
+    "PlantStability": "tdsuspension.stability.analysis:StabilityAnalysis",
+})
 
 
 def __dir__() -> list[str]:

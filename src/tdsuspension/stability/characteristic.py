@@ -479,7 +479,7 @@ def check_exact_size(plant) -> None:
             f"model {plant.name!r} with {plant.n_dof} degrees of freedom is not allowed for the exact "
             f"characteristic: its degree 2n = {2 * plant.n_dof} is above {MAX_EXACT_DEGREE} "
             "(tdsuspension.stability.characteristic.MAX_EXACT_DEGREE); such loops are decided by the spectral "
-            "method and the argument principle (analyze_plant_stability, screen_loops)")
+            "method and the argument principle (analyze_stability, screen_loops)")
 
 
 @dataclass(frozen=True)

@@ -18,13 +18,13 @@ Two independent methods (docs/stability.md explains them):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
 from . import spectrum as sp_
-from .channels import MAX_STABILITY_DOF, ChannelSystem, _root_bound, channel_system
+from .channels import MAX_STABILITY_DOF, ChannelSystem, _root_bound, channel_system  # noqa: F401 (re-exported)
 
 __all__ = ["StateDelaySystem", "ChannelSystem", "channel_system", "channel_generator", "channel_roots",
            "ArgumentCount", "argument_principle_count"]

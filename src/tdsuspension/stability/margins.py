@@ -595,7 +595,7 @@ def delay_margin(plant, *, channel: str | None = None) -> Margin:
     contains 1 and keeps the loop stable (lower >= 0; upper None where stable for every
     larger delay)."""
     from .equal_delays import analyze_equal_delays
-    from .plant_stability import active_channels
+    from .analysis import active_channels
 
     system = _as_system(plant)
     if channel is not None:
@@ -629,12 +629,12 @@ def stability_margins(plant, *, stable: bool | None = None) -> StabilityMargins:
     ----------
     plant : Plant
     stable : bool, optional
-        The verdict on the loop if already known (default: :func:`analyze_plant_stability`).
+        The verdict on the loop if already known (default: :func:`~tdsuspension.stability.analyze_stability`).
     """
-    from .plant_stability import analyze_plant_stability
+    from .analysis import analyze_stability
 
     if stable is None:
-        stable = analyze_plant_stability(plant).stable
+        stable = analyze_stability(plant).stable
     if not stable:
         return StabilityMargins(None, None, {}, {})
     system = channel_system(plant)

@@ -1,254 +1,27 @@
-"""Stability of any plant's delayed loop, whatever the number of delayed channels.
+"""Old home of the verdict on any plant's loop: :mod:`tdsuspension.stability.analysis`.
 
-One active channel: the exact stability-switch analysis of ``P + Q e^{-s tau}``
-(:mod:`.switching`). Several channels sharing one delay: the exact crossing analysis of
-:mod:`.equal_delays`. Distinct delays: the spectral method of :mod:`.delays`. In every
-case the rightmost roots come from collocation and Newton, and the number of roots with
-``Re s > 0`` is checked by the argument principle; disagreements are reported.
+``analyze_plant_stability`` and ``PlantStability`` are deprecated aliases of
+:func:`tdsuspension.stability.analyze_stability` and
+:class:`tdsuspension.stability.StabilityAnalysis` (one entry point, one record).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from .._deprecation import module_getattr, moved
+from .analysis import METHODS, active_channels, stability_method
 
-import numpy as np
-
-from ..errors import ParameterError
-from .delays import ArgumentCount, argument_principle_count, channel_roots, channel_system
-
-__all__ = ["PlantStability", "analyze_plant_stability", "active_channels", "one_channel_delay_system", "METHODS",
-           "stability_method"]
-
-#: The exact or numerical path that decides the verdict, by the loop's delays.
-METHODS = {
-    "one delay": "exact stability-switch analysis of P(s) + Q(s) e^{-s tau} (one active channel)",
-    "equal delays": "exact crossing analysis with one common delay (resultant in z = e^{-s tau})",
-    "several delays": "spectral collocation with Newton refinement, checked by the argument principle",
-    "spectral": "spectral collocation with Newton refinement, checked by the argument principle (a plant "
-                "above the exact characteristic's degree limit, MAX_EXACT_DEGREE)",
-}
+__all__ = ["METHODS", "active_channels", "stability_method"]
 
 
-def active_channels(plant) -> tuple:
-    """The channels with a nonzero gain."""
-    return tuple(c for c in plant.channels if c.gain != 0)
+def analyze_plant_stability(plant, *, tau_max: float | None = None):
+    """Deprecated: :func:`tdsuspension.stability.analyze_stability` (the same record)."""
+    from .analysis import analyze_stability
+
+    moved("tdsuspension.stability.analyze_plant_stability", "tdsuspension.stability.analyze_stability")
+    return analyze_stability(plant, tau_max=tau_max)
 
 
-def stability_method(plant) -> str:
-    """The analysis that decides a plant's loop at its channels' delays, a key of :data:`METHODS`:
-    ``"one delay"`` (at most one active channel), ``"equal delays"`` (every active channel
-    with one delay), ``"several delays"``, or ``"spectral"`` for a plant whose exact
-    characteristic is not formed (``2 n > MAX_EXACT_DEGREE``), whatever its channels."""
-    from .characteristic import exact_characteristic_allowed
-
-    active = active_channels(plant)
-    if not exact_characteristic_allowed(plant):
-        return "spectral"
-    if len(active) <= 1:
-        return "one delay"
-    if len({c.delay for c in active}) == 1:
-        return "equal delays"
-    return "several delays"
-
-
-@dataclass(frozen=True)
-class PlantStability:
-    """The verdict on a plant's delayed loop at its channels' gains and delays.
-
-    Attributes
-    ----------
-    plant : Plant
-    method : str
-        One of :data:`METHODS`.
-    exact : StabilityAnalysis, EqualDelayAnalysis or None
-        The exact analysis (one delay, or one common delay).
-    spectrum : SpectrumResult
-        Rightmost roots (collocation and Newton) at the channels' delays.
-    argument : ArgumentCount
-        Roots with ``Re s > 0`` by the argument principle.
-    """
-
-    plant: object = field(repr=False)
-    method: str
-    exact: object = field(repr=False)
-    spectrum: object = field(repr=False)
-    argument: ArgumentCount
-
-    @property
-    def deciding_channel(self):
-        """The active channel (one delay), or the first channel if none is active."""
-        return _deciding_channel(self.plant)
-
-    @property
-    def delay(self) -> float | None:
-        """The common delay of the active channels, s (None if they differ)."""
-        delays = {c.delay for c in active_channels(self.plant)} or {self.plant.channels[0].delay}
-        return delays.pop() if len(delays) == 1 else None
-
-    @property
-    def unstable_roots(self) -> int | None:
-        """Roots with Re s > 0 by the deciding method (None: undecided)."""
-        if self.exact is not None and not getattr(self.exact, "degenerate", False):
-            return int(self.exact.unstable_root_count(self.delay))
-        if self.argument.count is not None and self.argument.count == self.spectrum.unstable_count:
-            return self.argument.count
-        return None
-
-    @property
-    def stable(self) -> bool:
-        """Asymptotically stable: no root with Re s >= 0 (by the deciding method)."""
-        if self.exact is not None and not getattr(self.exact, "degenerate", False):
-            return bool(self.exact.is_stable(self.delay))
-        return (self.argument.count == 0 and self.spectrum.unstable_count == 0 and self.spectrum.abscissa < 0
-                and not self.argument.on_axis)
-
-    @property
-    def agree(self) -> bool:
-        """Spectral count, argument-principle count and (where there is one) exact count agree."""
-        counts = {self.spectrum.unstable_count, self.argument.count}
-        if self.exact is not None:
-            counts.add(int(self.exact.unstable_root_count(self.delay)))
-        return len(counts) == 1
-
-    @property
-    def note(self) -> str:
-        if self.agree:
-            return ""
-        parts = [f"spectral method {self.spectrum.unstable_count}",
-                 f"argument principle {'undecided (a root on the axis)' if self.argument.count is None else self.argument.count}"]
-        if self.exact is not None:
-            parts.insert(0, f"exact analysis {int(self.exact.unstable_root_count(self.delay))}")
-        decided = ("the exact analysis decides the verdict" if self.exact is not None
-                   else "the verdict is 'not stable' unless both find no unstable root")
-        return "the methods disagree on the number of roots with Re s > 0 (" + ", ".join(parts) + f"); {decided}"
-
-    def to_dict(self) -> dict[str, object]:
-        spec = self.spectrum
-        out: dict[str, object] = {}
-        if self.method == "one delay":
-            out.update(self.exact.to_dict())
-        elif self.exact is not None:
-            out["exact"] = self.exact.to_dict()
-            out["stable_delay_intervals_s"] = out["exact"]["stable_delay_intervals_s"]
-            out["classification"] = self.exact.classification
-        out.update({
-            "method": self.method,
-            "method_description": METHODS[self.method],
-            "channels": [{"name": c.name, "gain": c.gain, "delay_s": c.delay, "gain_unit": c.gain_unit,
-                          "actuator": c.actuator, "sensor": str(c.sensor)} for c in self.plant.channels],
-            "stable_at_tau": self.stable,
-            "unstable_roots_at_tau": self.unstable_roots,
-            "rightmost_root": complex(spec.rightmost),
-            "rightmost_root_residual": float(spec.residuals[0]),
-            "roots": [complex(r) for r in spec.roots],
-            "residuals": [float(r) for r in spec.residuals],
-            "spectral_unstable_roots_at_tau": spec.unstable_count,
-            "spectral_discretisation": spec.discretisation,
-            "spectral_converged": spec.converged,
-            "argument_principle": self.argument.to_dict(),
-            "methods_agree": self.agree,
-            "methods_note": self.note,
-        })
-        if self.delay is not None:
-            out["tau_s"] = self.delay
-        if self.method == "one delay":
-            out["spectral_agrees"] = self.exact.spectral_agrees
-            out["spectral_note"] = self.exact.spectral_note
-        out["model"] = self.plant.name
-        return out
-
-    def summary(self) -> str:
-        lines = [f"{self.plant.name}: {len(active_channels(self.plant))} active delayed channel(s); "
-                 f"method: {METHODS[self.method]}"]
-        for c in self.plant.channels:
-            lines.append(f"  channel {c.name}: g = {c.gain:g} {c.gain_unit}, tau = {c.delay:g} s")
-        if self.method == "one delay":
-            lines.append(self.exact.summary())
-        elif self.exact is not None:
-            e = self.exact
-            lines.append(f"  exact (one common delay): {e.classification}; stable at zero delay: "
-                         f"{'yes' if e.stable_at_zero_delay else 'no'}")
-            for c in e.crossings:
-                word = {1: "destabilising", -1: "stabilising", 0: "undecided"}[c.direction]
-                delays = c.critical_delays(min(e.switch_horizon, 100.0))[:4]
-                lines.append(f"  crossing omega = {c.omega:.8g} rad/s ({word}): tau = "
-                             + (", ".join(f"{t:.6g}" for t in delays) or "none") + " s")
-            intervals = ", ".join(f"[{lo:.6g}, {'inf' if hi is None else f'{hi:.6g}'})"
-                                  for lo, hi in e.stable_delay_intervals) or "none"
-            lines.append(f"  stable common-delay intervals: {intervals}")
-        r = self.spectrum.rightmost
-        n = self.unstable_roots
-        verdict = "stable" if self.stable else (f"unstable ({n} root(s) with Re s > 0)" if n else
-                                                "not asymptotically stable")
-        lines.append(f"  verdict: {verdict}; rightmost root {r.real:.8g} {'+' if r.imag >= 0 else '-'} "
-                     f"{abs(r.imag):.8g}i (residual {self.spectrum.residuals[0]:.1e}, N = "
-                     f"{self.spectrum.discretisation}); argument principle: "
-                     f"{'undecided' if self.argument.count is None else self.argument.count} root(s) with Re s > 0")
-        if self.note:
-            lines.append(f"  warning: {self.note}")
-        return "\n".join(lines)
-
-
-def _deciding_channel(plant):
-    active = active_channels(plant)
-    return active[0] if active else plant.channels[0]
-
-
-def one_channel_delay_system(plant):
-    """The state-space :class:`~.spectrum.DelaySystem` of a plant with one active channel."""
-    from .spectrum import DelaySystem
-
-    channel = _deciding_channel(plant)
-    m = plant.matrices
-    column = m.B_x[:, plant.actuator_names.index(channel.actuator)]
-    sensor = m.sensors[plant.channel_names.index(channel.name)]
-    return DelaySystem(A=m.A, B=channel.gain * column[:, None], C=np.asarray(sensor)[:, None], tau=channel.delay)
-
-
-def analyze_plant_stability(plant, *, tau_max: float | None = None) -> PlantStability:
-    """The loop's stability at its channels' gains and delays, with its cross-checks.
-
-    Parameters
-    ----------
-    plant : Plant
-    tau_max : float, optional
-        One delayed channel: list critical delays up to this delay, s.
-
-    Returns
-    -------
-    PlantStability
-    """
-    from dataclasses import replace
-
-    from ..plant import Plant
-    from .characteristic import plant_quasi_polynomial
-    from .switching import analyze_quasi_polynomial
-
-    if not isinstance(plant, Plant):
-        raise ParameterError(f"plant = {plant!r} is not allowed: must be a Plant")
-    if not plant.channels:
-        raise ParameterError(f"model {plant.name!r} is not allowed: it has no delayed feedback channel")
-    method = stability_method(plant)
-    argument = argument_principle_count(plant)
-    if method == "one delay":
-        from .spectrum import rightmost_roots
-
-        channel = _deciding_channel(plant)
-        exact = analyze_quasi_polynomial(plant_quasi_polynomial(plant, channel=channel.name), tau_max=tau_max)
-        spectrum = rightmost_roots(one_channel_delay_system(plant), bands=exact.gain_above_one)
-        exact = replace(exact, tau=channel.delay, spectrum=spectrum)
-        return PlantStability(plant=plant, method=method, exact=exact, spectrum=spectrum, argument=argument)
-    if tau_max is not None:
-        if method == "spectral":
-            raise ParameterError(f"tau_max = {tau_max!r} is not allowed for model {plant.name!r} with "
-                                 f"{plant.n_dof} degrees of freedom: it bounds the critical delays of the exact "
-                                 "one-delay analysis, which is not formed above MAX_EXACT_DEGREE")
-        raise ParameterError(f"tau_max = {tau_max!r} is not allowed with {len(active_channels(plant))} active "
-                             "channels: it bounds the critical delays of one delayed channel")
-    exact = None
-    if method == "equal delays":
-        from .equal_delays import analyze_equal_delays
-
-        exact = analyze_equal_delays(plant)
-    spectrum = channel_roots(channel_system(plant))
-    return PlantStability(plant=plant, method=method, exact=exact, spectrum=spectrum, argument=argument)
+__getattr__ = module_getattr(__name__, {
+    "PlantStability": "tdsuspension.stability.analysis:StabilityAnalysis",
+    "one_channel_delay_system": "tdsuspension.stability.spectrum:one_channel_delay_system",
+})

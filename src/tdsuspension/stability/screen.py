@@ -398,9 +398,9 @@ def _several(entry: _PlantEntry, g: np.ndarray, tau: np.ndarray, active: np.ndar
     plant = entry.plant.with_channels(gains=g, delays=tau)
     common = set(tau[active].tolist())
     if not exact_characteristic_allowed(plant):
-        from .plant_stability import analyze_plant_stability
+        from .analysis import analyze_stability
 
-        result = analyze_plant_stability(plant)
+        result = analyze_stability(plant)
         verdict = LoopVerdict(stable=bool(result.stable), method="spectral", agree=bool(result.agree), note=result.note)
         return _remember(entry.rows, key, verdict, limit)
     if len(common) == 1:
@@ -412,9 +412,9 @@ def _several(entry: _PlantEntry, g: np.ndarray, tau: np.ndarray, active: np.ndar
         if not analysis.degenerate:
             verdict = LoopVerdict(stable=bool(analysis.is_stable(common.pop())), method="equal delays")
             return _remember(entry.rows, key, verdict, limit)
-    from .plant_stability import analyze_plant_stability
+    from .analysis import analyze_stability
 
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     method = "equal delays" if len(common) == 1 else "several delays"
     verdict = LoopVerdict(stable=bool(result.stable), method=method, agree=bool(result.agree), note=result.note)
     return _remember(entry.rows, key, verdict, limit)

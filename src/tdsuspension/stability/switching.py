@@ -26,14 +26,10 @@ import numpy as np
 from .._validation import check_array, check_choice, check_instance, check_real
 from ..errors import ParameterError
 from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
-from ..model import ACTUATORS, SENSORS, VehicleModel, check_delay, check_gain
+from ..model import ACTUATORS, SENSORS, check_delay, check_gain
 from ..parameters import VehicleParameters
 from . import _exact as ex
-from .characteristic import (
-    CharacteristicQuasiPolynomial,
-    characteristic_quasi_polynomial,
-    feedback_characteristic,
-)
+from .characteristic import CharacteristicQuasiPolynomial, feedback_characteristic
 
 __all__ = [
     "f_polynomial",
@@ -43,15 +39,14 @@ __all__ = [
     "sign_list_root_counts",
     "sturm_real_root_count",
     "Crossing",
-    "StabilityAnalysis",
+    "DelaySwitchAnalysis",
     "analyze_quasi_polynomial",
-    "analyze_stability",
     "unstable_root_count",
     "stable_mask",
     "CLASSIFICATIONS",
 ]
 
-#: The outcomes of the paper's Theorem 1 (see :attr:`StabilityAnalysis.classification`).
+#: The outcomes of the paper's Theorem 1 (see :attr:`DelaySwitchAnalysis.classification`).
 CLASSIFICATIONS = {
     "delay-independent stable": "stable at tau = 0 and F has no positive root: stable for every delay",
     "finitely many switches": "stable on a finite union of delay intervals, unstable beyond",
@@ -411,8 +406,9 @@ class _DelayAxisCounts:
 
 
 @dataclass(frozen=True)
-class StabilityAnalysis(_DelayAxisCounts):
-    """Delay-dependent stability of ``P(s) + Q(s) e^{-s tau}`` (the paper's Section 3).
+class DelaySwitchAnalysis(_DelayAxisCounts):
+    """Delay-dependent stability of ``P(s) + Q(s) e^{-s tau}`` (the paper's Section 3): the
+    exact part of :class:`~tdsuspension.stability.StabilityAnalysis` for one delayed channel.
 
     Attributes
     ----------
@@ -472,7 +468,6 @@ class StabilityAnalysis(_DelayAxisCounts):
     tau_max: float
     tau: float | None = None
     spectrum: object = field(default=None, repr=False)
-    model: VehicleModel | None = field(default=None, repr=False)
     _base_count: int = field(default=0, repr=False)
 
     @property
@@ -603,8 +598,6 @@ class StabilityAnalysis(_DelayAxisCounts):
             })
         else:
             out["parity_consistent"] = self.parity_consistent(0.0)
-        if self.model is not None:
-            out["model"] = self.model.to_dict()
         return out
 
     def summary(self) -> str:
@@ -702,7 +695,7 @@ def _intervals_from_events(base: int, crossings, horizon: float, permanently_mar
 
 
 def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
-                             tau_max: float | None = None) -> StabilityAnalysis:
+                             tau_max: float | None = None) -> DelaySwitchAnalysis:
     """Exact stability-switch analysis of a quasi-polynomial (no spectral check).
 
     Parameters
@@ -714,7 +707,7 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
 
     Returns
     -------
-    StabilityAnalysis
+    DelaySwitchAnalysis
 
     Examples
     --------
@@ -788,7 +781,7 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
     if tau_max is None:
         # delays beyond the limit are not accepted anywhere, so none are listed
         tau_max = min(horizon, MAX_DELAY)
-    return StabilityAnalysis(
+    return DelaySwitchAnalysis(
         quasi_polynomial=qp, f_polynomial=f, sign_list=signs,
         revised_sign_list=revised_sign_list(signs), real_roots_of_F=counts["distinct_real"],
         real_roots_of_F_sturm=sturm_count,
@@ -800,49 +793,6 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
         fixed_axis_roots=red.fixed_axis, classification=classification, tau_max=tau_max,
         _base_count=base,
     )
-
-
-def analyze_stability(model: VehicleModel, *, tau_max: float | None = None) -> StabilityAnalysis:
-    """Delay-dependent stability of a vehicle's delayed loop, checked by its spectrum.
-
-    The exact analysis of :func:`analyze_quasi_polynomial` on the model's
-    ``P(s) + Q(s) e^{-s tau}``, plus the rightmost characteristic roots at the model's own
-    delay from the independent spectral method (:func:`.spectrum.rightmost_roots`).
-
-    Parameters
-    ----------
-    model : VehicleModel
-        Vehicle and feedback (gain, delay, sensor, actuator).
-    tau_max : float, optional
-        List critical delays up to this delay, s.
-
-    Returns
-    -------
-    StabilityAnalysis
-
-    Raises
-    ------
-    ParameterError
-        If `model` is not a VehicleModel or `tau_max` is not positive.
-
-    Examples
-    --------
-    The paper's harmonic optimum is delay-independent stable:
-
-    >>> from tdsuspension import VehicleModel
-    >>> r = analyze_stability(VehicleModel().with_feedback(g=18815.1535, tau=0.868044))
-    >>> r.classification, r.real_roots_of_F
-    ('delay-independent stable', 0)
-    """
-    from dataclasses import replace
-
-    from .spectrum import rightmost_roots
-
-    if not isinstance(model, VehicleModel):
-        raise ParameterError("model is not allowed: must be a VehicleModel")
-    result = analyze_quasi_polynomial(characteristic_quasi_polynomial(model), tau_max=tau_max)
-    spectrum = rightmost_roots(model, bands=result.gain_above_one)
-    return replace(result, tau=model.feedback.tau, spectrum=spectrum, model=model)
 
 
 # ---------------------------------------------------------------------- swarm version

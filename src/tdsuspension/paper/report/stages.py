@@ -165,7 +165,7 @@ def stage_stability(ctx) -> Section:
     results = {"optima": []}
     for label, opt in optima:
         a = analyze_stability(model.with_feedback(g=opt["g"], tau=opt["tau"]))
-        d = a.to_dict()
+        d = {**a.exact.to_dict(), "model": model.with_feedback(g=opt["g"], tau=opt["tau"]).to_dict()}
         results["optima"].append({"label": label, "g": opt["g"], "tau": opt["tau"],
                                   "g1": params.g1_from_gain(opt["g"]), **d})
         rr = a.rightmost_root
