@@ -8,7 +8,8 @@ import pytest
 from tdsuspension.models import load_model
 from tdsuspension.stability.characteristic import plant_quasi_polynomial
 from tdsuspension.stability.delays import channel_roots, channel_system
-from tdsuspension.stability.margins import delay_independent, delay_margin, gain_margin, stability_margins
+from tdsuspension.stability import stability_margins
+from tdsuspension.stability.margins import delay_independent, delay_margin, gain_margin
 from tdsuspension.stability.switching import analyze_quasi_polynomial
 
 

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from .errors import ParameterError
+from .limits import MAX_DELAY, MAX_GAIN
 
 __all__ = ["check_real", "check_choice", "check_array", "check_instance", "check_callable", "check_flag",
            "check_names", "refuse"]
@@ -172,3 +173,41 @@ def check_names(name: str, values: object, choices: Iterable[str]) -> tuple[str,
                 f"{name} entry {_describe(item)} is not allowed: must be one of {', '.join(options)}",
                 parameter=name, value=values)
     return names
+
+
+def check_gain(name: str, g):
+    """`g` (a float or an array of gains) if finite with ``|g| <= MAX_GAIN``, else a ParameterError.
+
+    :data:`~tdsuspension.limits.MAX_GAIN` = 1e8 N/m (N s/m for a velocity sensor): 500
+    times the paper's tyre stiffness.
+    """
+    if np.ndim(g) == 0 and not isinstance(g, np.ndarray):
+        g = float(check_real(name, g))
+        bad = g if abs(g) > MAX_GAIN else None
+    else:
+        g = check_array(name, g)
+        big = np.abs(g) > MAX_GAIN
+        bad = float(g[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: |{name}| must be <= {MAX_GAIN:g} "
+                             "(N/m, or N s/m for a velocity sensor; see tdsuspension.limits)",
+                             parameter=name, value=bad)
+    return g
+
+
+def check_delay(name: str, tau):
+    """`tau` (a float or an array of delays, s) if finite with ``0 <= tau <= MAX_DELAY``."""
+    if np.ndim(tau) == 0 and not isinstance(tau, np.ndarray):
+        tau = float(check_real(name, tau, nonnegative=True))
+        bad = tau if tau > MAX_DELAY else None
+    else:
+        tau = check_array(name, tau)
+        if np.any(tau < 0):
+            bad = float(tau[tau < 0].ravel()[0])
+            raise ParameterError(f"{name} = {bad!r} is not allowed: must be >= 0", parameter=name, value=bad)
+        big = tau > MAX_DELAY
+        bad = float(tau[big].ravel()[0]) if big.any() else None
+    if bad is not None:
+        raise ParameterError(f"{name} = {bad!r} is not allowed: must be <= {MAX_DELAY:g} s "
+                             "(see tdsuspension.limits)", parameter=name, value=bad)
+    return tau

@@ -39,9 +39,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ._validation import check_array, check_choice, check_real
+from ._characteristic import characteristic_matrix as plant_characteristic_matrix
+from ._validation import check_array, check_choice, check_delay, check_gain, check_real  # noqa: F401 (check_* re-exported)
 from .errors import ParameterError
-from .limits import MAX_DELAY, MAX_GAIN
 from .parameters import VehicleParameters
 
 __all__ = [
@@ -89,44 +89,6 @@ OUTPUTS = (
     "seat_deflection",         # x_p - x_s, m
     "actuator_force",          # f, N
 )
-
-
-def check_gain(name: str, g):
-    """`g` (a float or an array of gains) if finite with ``|g| <= MAX_GAIN``, else a ParameterError.
-
-    :data:`~tdsuspension.limits.MAX_GAIN` = 1e8 N/m (N s/m for a velocity sensor): 500
-    times the paper's tyre stiffness.
-    """
-    if np.ndim(g) == 0 and not isinstance(g, np.ndarray):
-        g = float(check_real(name, g))
-        bad = g if abs(g) > MAX_GAIN else None
-    else:
-        g = check_array(name, g)
-        big = np.abs(g) > MAX_GAIN
-        bad = float(g[big].ravel()[0]) if big.any() else None
-    if bad is not None:
-        raise ParameterError(f"{name} = {bad!r} is not allowed: |{name}| must be <= {MAX_GAIN:g} "
-                             "(N/m, or N s/m for a velocity sensor; see tdsuspension.limits)",
-                             parameter=name, value=bad)
-    return g
-
-
-def check_delay(name: str, tau):
-    """`tau` (a float or an array of delays, s) if finite with ``0 <= tau <= MAX_DELAY``."""
-    if np.ndim(tau) == 0 and not isinstance(tau, np.ndarray):
-        tau = float(check_real(name, tau, nonnegative=True))
-        bad = tau if tau > MAX_DELAY else None
-    else:
-        tau = check_array(name, tau)
-        if np.any(tau < 0):
-            bad = float(tau[tau < 0].ravel()[0])
-            raise ParameterError(f"{name} = {bad!r} is not allowed: must be >= 0", parameter=name, value=bad)
-        big = tau > MAX_DELAY
-        bad = float(tau[big].ravel()[0]) if big.any() else None
-    if bad is not None:
-        raise ParameterError(f"{name} = {bad!r} is not allowed: must be <= {MAX_DELAY:g} s "
-                             "(see tdsuspension.limits)", parameter=name, value=bad)
-    return tau
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -324,9 +286,7 @@ class VehicleModel:
         -------
         ndarray, shape (..., 3, 3), complex
         """
-        from .stability.channels import characteristic_matrix
-
-        return characteristic_matrix(self.plant, s, delay_factors=delay_factor)
+        return plant_characteristic_matrix(self.plant, s, delay_factors=delay_factor)
 
     def second_order_acceleration(self, q, qdot, x_r, f) -> np.ndarray:
         """``qddot`` from Eq. (4) for given positions, velocities, road input and force."""

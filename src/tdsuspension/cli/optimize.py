@@ -567,7 +567,7 @@ def run_evaluate(args) -> int:
 
     margins = None
     if not _is_paper(args):
-        from ..stability.margins import stability_margins
+        from ..stability import stability_margins
 
         plant = model.with_channel(model.channel_names[0], gain=float(args.g), delay=float(args.tau))
         margins = stability_margins(plant, stable=out["stable"])
@@ -801,7 +801,7 @@ def _run_evaluate_channels(args) -> int:
 
     from .._json import to_jsonable
     from ..optimize.channels import DesignSpace, make_channel_evaluator
-    from ..stability.margins import stability_margins
+    from ..stability import stability_margins
 
     scenario, plant = _channel_problem(args)
     ev = make_channel_evaluator(scenario, plant=plant, tune=DesignSpace.fixed(plant), evaluator=args.evaluator,

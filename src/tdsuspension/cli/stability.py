@@ -73,7 +73,9 @@ def register(subparsers) -> None:
     ch = p.add_argument_group("stability chart over two channel parameters (with --model or --channel)")
     ch.add_argument("--chart", metavar="X,Y",
                     help="draw the spectral abscissa over two of g_NAME, tau_NAME (NAME a channel of the "
-                         "model, e.g. tau_front,tau_rear or g_front,g_rear), stability boundary traced")
+                         "model, e.g. tau_front,tau_rear or g_front,g_rear), stability boundary traced; or "
+                         "'g,tau': the exact (g, tau) chart with critical-delay curves of a one-channel or "
+                         "equal-delay loop (--chart-x the gains, --chart-y the delays)")
     ch.add_argument("--chart-x", metavar="LO:HI", help="range of X (default: 0 to twice the model's delay, or "
                                                       "+-2 times its gain)")
     ch.add_argument("--chart-y", metavar="LO:HI", help="range of Y (default as for X)")
@@ -90,18 +92,24 @@ def register(subparsers) -> None:
     p.set_defaults(run=run_stability)
 
     m = subparsers.add_parser(
-        "stability-map", help="stability charts of the paper's model: (g1, zeta2) regions (Figure 3) or (g, tau)",
+        "stability-map", help="stability charts: (g, tau) of any one-channel or equal-delay loop, (g1, zeta2) "
+                              "regions of the paper's model (Figure 3)",
         description="Parameter-plane stability charts. g1-zeta2: the paper's Figure 3, regions "
                     "by the sign list of F and its number of real roots (Table 2), "
                     "delay-independent region marked. g-tau: unstable-root count, "
-                    "critical-delay curves and spectral abscissa. The paper's two optima "
-                    "are marked unless --no-paper-points.")
+                    "critical-delay curves with their crossing directions and spectral abscissa, for "
+                    "the paper's model or any --model with one delayed channel (or several sharing one "
+                    "delay). The paper's two optima are marked on its model unless --no-paper-points.")
     m.add_argument("--plane", required=True, choices=("g1-zeta2", "g-tau"),
                    help="which parameter plane")
-    add_vehicle_options(m)
-    m.add_argument("--model", default=None, metavar="NAME",
-                   help="only the paper's model (seat-quarter-car): the map's axes are its parameters; for "
-                        "another vehicle use 'stability --model NAME --chart X,Y'")
+    add_vehicle_options(m, model=True)
+    m.add_argument("--model", default=None, metavar="NAME|FILE.toml",
+                   help="with --plane g-tau: any vehicle with one delayed channel (or several with one common "
+                        "delay; g is then a factor on their gains); --plane g1-zeta2 is the paper's model only")
+    add_channel_option(m)
+    m.add_argument("--chart-channel", default=None, metavar="NAME",
+                   help="with --model: the channel whose gain is the g axis (the others at gain 0; default the "
+                        "active channel, or the first)")
     fb = m.add_argument_group("feedback channel")
     fb.add_argument("--sensor", default="wheel_displacement", choices=sorted(SENSORS))
     fb.add_argument("--actuator", default="body_wheel", choices=sorted(ACTUATORS))
@@ -198,6 +206,8 @@ def _run_channel_chart(args) -> int:
     from ..stability.channel_chart import channel_chart, chart_parameters
 
     plant = _plant_from_stability_args(args)
+    if args.chart.replace(" ", "") in ("g,tau", "g-tau"):
+        return _run_gain_delay_chart(args, plant)
     names = [part.strip() for part in args.chart.split(",")]
     allowed = chart_parameters(plant)
     if len(names) != 2 or any(n not in allowed for n in names) or names[0] == names[1]:
@@ -227,6 +237,53 @@ def _run_channel_chart(args) -> int:
         text += f"\nfigure written to {args.plot}"
     emit(args, out, text)
     return 0
+
+
+def _run_gain_delay_chart(args, plant) -> int:
+    """``stability --chart g,tau``: the (g, tau) chart of the model's one-channel or equal-delay loop."""
+    from ..stability.charts import chart_loop, gain_delay_chart
+
+    channels, kind = chart_loop(plant)
+    equal = kind == "equal delays"
+    one = channels[0]
+    nx, ny = args.chart_resolution or ((11, 41) if equal else (81, 61))
+    for value in (nx, ny):
+        if not 2 <= value <= MAX_CHART_AXIS:
+            raise ParameterError(f"--chart-resolution {value} is not allowed: must be within [2, {MAX_CHART_AXIS}]")
+    if args.chart_grids and not args.json:
+        raise ParameterError("--chart-grids is not allowed without --json: the grids are part of the JSON output")
+    g_default = (-2.0, 2.0) if equal else (-2.0 * (abs(one.gain) or 1e5), 2.0 * (abs(one.gain) or 1e5))
+    g0, g1 = _range_option(args.chart_x, "--chart-x", g_default, delay=False)
+    t0, t1 = _range_option(args.chart_y, "--chart-y", (0.0, min(max(2.0 * one.delay, 1.0), MAX_DELAY)), delay=True)
+    chart = gain_delay_chart(plant, g=np.linspace(g0, g1, nx), tau=np.linspace(t0, t1, ny),
+                             abscissa_resolution=None if equal else (min(nx, 16), min(ny, 12)),
+                             points=[("the model's loop", 1.0 if equal else one.gain, one.delay)])
+    out = chart.to_dict(grids=args.chart_grids)
+    text = _gain_delay_lines(chart, nx, ny, out)
+    if args.plot:
+        chart.plot(path=args.plot)
+        out["plot"] = args.plot
+        text += f"\nfigure written to {args.plot}"
+    emit(args, out, text)
+    return 0
+
+
+def _range_option(text: str | None, option: str, default: tuple, *, delay: bool) -> tuple[float, float]:
+    if text is None:
+        return default
+    lo_text, sep, hi_text = text.partition(":")
+    try:
+        lo, hi = float(lo_text), float(hi_text)
+    except ValueError:
+        lo = hi = math.nan
+    if not sep or not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
+        raise ParameterError(f"{option} = {text!r} is not allowed: must be LO:HI with finite numbers, HI > LO")
+    if delay and (lo < 0 or hi > MAX_DELAY):
+        raise ParameterError(f"{option} = {text!r} is not allowed: delays must be within [0, {MAX_DELAY:g}] s")
+    if not delay and max(abs(lo), abs(hi)) > MAX_GAIN:
+        raise ParameterError(f"{option} = {text!r} is not allowed: gains must be within +-{MAX_GAIN:g} "
+                             "(see tdsuspension.limits)")
+    return lo, hi
 
 
 def _run_plant_stability(args, plant, *, model_record=None) -> int:
@@ -335,15 +392,22 @@ def _resolution(args, default: tuple[int, int], max_points: int) -> tuple[int, i
 def run_map(args) -> int:
     from ..paper.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 
-    _refuse_other_model(args)
+    plant = _map_plant(args)
     if args.grid and not args.json:
         raise ParameterError("--grid is not allowed without --json: the grids are part of the JSON output")
     ranges = _plane_ranges(args)
-    params = vehicle_from_args(args)
+    params = vehicle_from_args(args) if plant is None else None
     marks = _parse_marks(args.mark)
     if args.plane == "g-tau":
-        ng, nt = _resolution(args, (400, 400), MAX_CHART_POINTS)
-        points = [] if args.no_paper_points else [(k, g, t) for k, (g, t) in PAPER_OPTIMA.items()]
+        equal = plant is not None and _equal_delay_loop(plant, args.chart_channel)
+        if equal:
+            # g is a factor on the channels' gains: its own default range and resolution
+            for name, default in (("g-min", -2.0), ("g-max", 2.0)):
+                if getattr(args, name.replace("-", "_")) is None:
+                    ranges[name] = default
+        ng, nt = _resolution(args, (21, 200) if equal else (400, 400), MAX_CHART_POINTS)
+        points = [] if args.no_paper_points or plant is not None else [
+            (k, g, t) for k, (g, t) in PAPER_OPTIMA.items()]
         points += marks
         res = tuple(args.abscissa_resolution or (48, 48))
         if res != (0, 0):
@@ -351,19 +415,17 @@ def run_map(args) -> int:
                 if not 2 <= value <= MAX_ABSCISSA_AXIS:
                     raise ParameterError(f"--abscissa-resolution {value} is not allowed: must be within "
                                          f"[2, {MAX_ABSCISSA_AXIS}] (or 0 0 to skip)")
-        chart = gain_delay_chart(params, g=np.linspace(ranges["g-min"], ranges["g-max"], ng),
-                                 tau=np.linspace(ranges["tau-min"], ranges["tau-max"], nt),
-                                 sensor=args.sensor, actuator=args.actuator,
-                                 abscissa_resolution=None if res == (0, 0) else res,
-                                 points=points)
+        grids = dict(g=np.linspace(ranges["g-min"], ranges["g-max"], ng),
+                     tau=np.linspace(ranges["tau-min"], ranges["tau-max"], nt),
+                     abscissa_resolution=None if res == (0, 0) else res, points=points)
+        if plant is None:
+            chart = gain_delay_chart(params, sensor=args.sensor, actuator=args.actuator, **grids)
+        else:
+            from ..stability.charts import gain_delay_chart as plant_chart
+
+            chart = plant_chart(plant, channel=args.chart_channel, **grids)
         out = chart.to_dict(grids=args.grid)
-        lines = [f"(g, tau) chart, {ng} x {nt} points, exact part in {chart.seconds:.3f} s",
-                 f"  stable fraction of the chart: {chart.stable_fraction:.3f}",
-                 "  stable at zero delay for g in: " + _ranges(out["stable_at_zero_delay_g_ranges"]),
-                 "  delay-independent stable for g in: " + _ranges(out["delay_independent_g_ranges"])]
-        for p in chart.points:
-            lines.append(f"  {p['label']}: g = {p['g']:g}, tau = {p['tau_s']:g} s -> "
-                         f"{'stable' if p['stable'] else 'unstable'} ({p['unstable_roots']} unstable roots)")
+        lines = [_gain_delay_lines(chart, ng, nt, out)]
         plotter = chart
     else:
         nx, ny = _resolution(args, (61, 41), MAX_REGION_MAP_POINTS)
@@ -401,14 +463,51 @@ def run_map(args) -> int:
     return 0
 
 
-def _refuse_other_model(args) -> None:
-    """stability-map draws the paper's planes: any other model is refused."""
+def _map_plant(args):
+    """The plant of ``stability-map --model`` (None: the paper's model from --params)."""
     from ..models import DEFAULT_MODEL
 
-    if args.model is not None and args.model != DEFAULT_MODEL:
-        raise ParameterError(f"--model = {args.model!r} is not allowed with stability-map: its planes are the "
-                             f"paper's model's ({DEFAULT_MODEL}); for another vehicle use 'tdsuspension stability "
-                             f"--model {args.model} --chart X,Y'", parameter="model", value=args.model)
+    uses_model = args.model is not None or args.channels or args.chart_channel is not None
+    if not uses_model:
+        return None
+    if args.plane == "g1-zeta2":
+        if args.model not in (None, DEFAULT_MODEL) or args.channels or args.chart_channel:
+            raise ParameterError(f"--model = {args.model!r} is not allowed with --plane g1-zeta2: its axes are the "
+                                 f"paper's model's parameters ({DEFAULT_MODEL}); use --plane g-tau, or 'tdsuspension "
+                                 f"stability --model {args.model} --chart X,Y'", parameter="model", value=args.model)
+        return None
+    if args.params:
+        raise ParameterError("--params is not allowed with --model, --set or --channel: a model file gives the whole "
+                             "vehicle (see 'tdsuspension models --export NAME')")
+    for option, default in (("sensor", "wheel_displacement"), ("actuator", "body_wheel")):
+        if getattr(args, option) != default:
+            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with --model: the model names "
+                                 "each channel's sensor and actuator (choose the channel with --chart-channel)")
+    if args.model is None:
+        args.model = DEFAULT_MODEL
+    return plant_from_args(args)
+
+
+def _equal_delay_loop(plant, channel) -> bool:
+    from ..stability.charts import chart_loop
+
+    return chart_loop(plant, channel)[1] == "equal delays"
+
+
+def _gain_delay_lines(chart, ng: int, nt: int, out: dict) -> str:
+    who = f"{chart.model}, channel{'s' if len(chart.channels) > 1 else ''} {', '.join(chart.channels)}: " \
+        if chart.model else ""
+    unit = chart.gain_unit or "times the model's gains"
+    lines = [f"{who}(g, tau) chart, {ng} x {nt} points, exact part in {chart.seconds:.3f} s"]
+    if chart.model:
+        lines.append(f"  g in {unit}; {len(chart.curves)} critical-delay curve(s)")
+    lines += [f"  stable fraction of the chart: {chart.stable_fraction:.3f}",
+             "  stable at zero delay for g in: " + _ranges(out["stable_at_zero_delay_g_ranges"]),
+             "  delay-independent stable for g in: " + _ranges(out["delay_independent_g_ranges"])]
+    for p in chart.points:
+        lines.append(f"  {p['label']}: g = {p['g']:g}, tau = {p['tau_s']:g} s -> "
+                     f"{'stable' if p['stable'] else 'unstable'} ({p['unstable_roots']} unstable roots)")
+    return "\n".join(lines)
 
 
 def _ranges(ranges) -> str:

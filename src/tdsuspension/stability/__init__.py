@@ -45,9 +45,9 @@ from .delays import (
     channel_system,
 )
 from .equal_delays import EqualDelayAnalysis, analyze_equal_delays
-from .margins import Margin, StabilityMargins, delay_margin, gain_margin, stability_margins
-from .analysis import VERDICTS, StabilityAnalysis, analyze_stability
-from .channels import characteristic_matrix
+from .margins import Margin, StabilityMargins, delay_margin, gain_margin
+from .analysis import VERDICTS, StabilityAnalysis, analyze_stability, stability_margins
+from .._characteristic import characteristic_matrix
 from .plant_stability import analyze_plant_stability
 from .screen import SCREEN_METHODS, LoopScreen, LoopVerdict, ScreenCache, screen_loops
 from .spectrum import DelaySystem, SpectrumResult, generator_matrix, rightmost_roots

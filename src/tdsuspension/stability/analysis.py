@@ -18,8 +18,9 @@ import numpy as np
 from ..errors import ParameterError
 from ..plant import as_plant
 from .delays import ArgumentCount, argument_principle_count, channel_roots, channel_system
+from .margins import Margin, StabilityMargins
 
-__all__ = ["StabilityAnalysis", "analyze_stability", "active_channels", "METHODS", "VERDICTS", "stability_method"]
+__all__ = ["StabilityAnalysis", "analyze_stability", "stability_margins", "active_channels", "METHODS", "VERDICTS", "stability_method"]
 
 #: The verdicts of :attr:`StabilityAnalysis.verdict`.
 VERDICTS = {
@@ -280,7 +281,7 @@ def analyze_stability(plant, *, tau_max: float | None = None, state_gain=None,
         ``K_x`` of an instantaneous state feedback ``f = K_x X`` added to the loop
         (:func:`.state_feedback.fold_state_feedback`; default none).
     margins : bool
-        Also compute the two-sided delay and gain margins (:func:`.margins.stability_margins`).
+        Also compute the two-sided delay and gain margins (:func:`stability_margins`).
 
     Returns
     -------
@@ -347,7 +348,32 @@ def analyze_stability(plant, *, tau_max: float | None = None, state_gain=None,
         spectrum = channel_roots(channel_system(plant))
         result = StabilityAnalysis(plant=plant, method=method, exact=exact, spectrum=spectrum, argument=argument)
     if margins:
-        from .margins import stability_margins
-
         result = replace(result, margins=stability_margins(plant, stable=result.stable))
     return result
+
+
+def stability_margins(plant, *, stable: bool | None = None) -> StabilityMargins:
+    """Common and per-channel delay and gain margins of a stable loop (None if unstable).
+
+    Parameters
+    ----------
+    plant : Plant
+    stable : bool, optional
+        The verdict on the loop if already known (default: :func:`~tdsuspension.stability.analyze_stability`).
+    """
+    if stable is None:
+        stable = analyze_stability(plant).stable
+    if not stable:
+        return StabilityMargins(None, None, {}, {})
+    from .margins import delay_margin, gain_margin
+
+    system = channel_system(plant)
+    active = [n for n, g in zip(system.names, system.gains) if g != 0]
+    if not active:
+        return StabilityMargins(Margin("delay", "all", 0.0, None, True, "no active channel"),
+                                Margin("gain", "all", None, None, True, "no active channel"), {}, {})
+    several = len(active) > 1
+    return StabilityMargins(
+        delay=delay_margin(plant), gain=gain_margin(plant),
+        delay_per_channel={n: delay_margin(plant, channel=n) for n in active} if several else {},
+        gain_per_channel={n: gain_margin(plant, channel=n) for n in active} if several else {})

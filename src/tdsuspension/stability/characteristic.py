@@ -25,8 +25,9 @@ import numpy as np
 
 from .._validation import check_choice, check_instance
 from ..errors import ParameterError
-from ..model import ACTUATORS, SENSORS, VehicleModel
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS, paper_channel, seat_quarter_car
 from ..parameters import VehicleParameters
+from ..plant import as_plant
 from . import _exact as ex
 
 __all__ = [
@@ -255,9 +256,8 @@ class FeedbackCharacteristic:
 
     def normalized_gain(self, g):
         """The paper's ``g1``: ``g / k1`` (displacement) or ``g / (k1 T)`` (velocity sensor)."""
-        d, _ = SENSORS[self.sensor]
         k1 = self.parameters.k1
-        if any(d):
+        if "velocity" not in PAPER_SENSORS[self.sensor]:
             return g / k1
         return g / (k1 * float(self.time_scale()))
 
@@ -271,9 +271,9 @@ def feedback_characteristic(parameters: VehicleParameters = VehicleParameters(),
     ----------
     parameters : VehicleParameters
     sensor : str
-        One of :data:`tdsuspension.model.SENSORS`.
+        One of :data:`tdsuspension.models.paper.PAPER_SENSORS`.
     actuator : str
-        One of :data:`tdsuspension.model.ACTUATORS`.
+        One of :data:`tdsuspension.models.paper.PAPER_ACTUATORS`.
 
     Returns
     -------
@@ -288,29 +288,27 @@ def feedback_characteristic(parameters: VehicleParameters = VehicleParameters(),
     (0, 0)
     """
     check_instance("parameters", parameters, VehicleParameters)
-    check_choice("sensor", sensor, SENSORS)
-    check_choice("actuator", actuator, ACTUATORS)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
     return _feedback_characteristic(parameters, sensor, actuator)
 
 
 @lru_cache(maxsize=256)
 def _feedback_characteristic(parameters: VehicleParameters, sensor: str,
                              actuator: str) -> FeedbackCharacteristic:
-    from ..models.paper import paper_channel, seat_quarter_car
-
     exact = plant_characteristic(seat_quarter_car(parameters, channel=paper_channel(sensor=sensor,
                                                                                   actuator=actuator)))
     return FeedbackCharacteristic(parameters=parameters, sensor=sensor, actuator=actuator,
                                   p=exact.p, q_per_gain=exact.q_per_gain)
 
 
-def characteristic_quasi_polynomial(model: VehicleModel) -> CharacteristicQuasiPolynomial:
-    """``D(s, tau) = P(s) + Q(s) e^{-s tau}`` of a model (P monic, exact; Eq. 9).
+def characteristic_quasi_polynomial(model) -> CharacteristicQuasiPolynomial:
+    """``D(s, tau) = P(s) + Q(s) e^{-s tau}`` of a loop with one active channel (P monic, exact; Eq. 9).
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle and feedback channel; the feedback's gain enters Q, its delay is not used.
+    model : Plant or an adapter carrying one (the paper's ``VehicleModel``)
+        Vehicle and feedback channel; the channel's gain enters Q, its delay is not used.
 
     Returns
     -------
@@ -323,10 +321,7 @@ def characteristic_quasi_polynomial(model: VehicleModel) -> CharacteristicQuasiP
     >>> d.degree_p, d.degree_q
     (6, 4)
     """
-    check_instance("model", model, VehicleModel)
-    fc = feedback_characteristic(model.parameters, sensor=model.feedback.sensor,
-                                 actuator=model.feedback.actuator)
-    return fc.at_gain(model.feedback.g)
+    return plant_quasi_polynomial(as_plant(model, argument="model"))
 
 
 def symbolic_characteristic(*, sensor: str = "wheel_displacement", actuator: str = "body_wheel"):
@@ -353,8 +348,8 @@ def symbolic_characteristic(*, sensor: str = "wheel_displacement", actuator: str
     """
     import sympy as sp
 
-    check_choice("sensor", sensor, SENSORS)
-    check_choice("actuator", actuator, ACTUATORS)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
     names = ("zeta1", "zeta2", "gamma1", "gamma2", "kappa1", "kappa2", "g1")
     z1, z2, ga1, ga2, ka1, ka2, g1 = sym = sp.symbols(names, positive=True)
     g1 = sp.Symbol("g1", real=True)
@@ -364,8 +359,11 @@ def symbolic_characteristic(*, sensor: str = "wheel_displacement", actuator: str
     m = sp.diag(1, 1 / ga1, 1 / ga2)
     c = sp.Matrix([[z1, -z1, 0], [-z1, z1 + zs, -zs], [0, -zs, zs]])
     k = sp.Matrix([[1, -1, 0], [-1, 1 + ka1, -ka1], [0, -ka1, ka1 + ka2]])
-    d_row, v_row = SENSORS[sensor]
-    b = sp.Matrix([sp.nsimplify(x) for x in ACTUATORS[actuator]])
+    plant = seat_quarter_car(channel=paper_channel(sensor=sensor, actuator=actuator))
+    row = plant.matrices.sensors[0]                  # [velocities; displacements] of [x_p, x_s, x_u]
+    d_row, v_row = tuple(float(x) for x in row[3:]), tuple(float(x) for x in row[:3])
+    b = sp.Matrix([sp.nsimplify(float(x)) for x in plant.matrices.B[:, plant.actuator_names.index(
+        plant.channels[0].actuator)]])
     sensor_row = sp.Matrix([[sp.nsimplify(d_row[i]) + s * sp.nsimplify(v_row[i]) for i in range(3)]])
     z = m * s**2 + c * s + k - g1 * e * b * sensor_row
     det = sp.expand(z.det(method="berkowitz") * ga1 * ga2)

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._eigenvalues import EIGENVALUE_TOLERANCE, balanced_eigenvalues
-from .._validation import check_array, check_instance
+from .._validation import check_array, check_choice, check_instance
 from ..errors import ParameterError
-from ..model import DelayedFeedback, VehicleModel
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS, paper_channel, seat_quarter_car
 from ..parameters import VehicleParameters
 
 __all__ = ["LoopStability", "EigenvalueStability", "loop_stability", "eigenvalue_stability",
@@ -130,8 +130,8 @@ def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "whee
     g, tau : float or array_like, shape (p,)
         Gains and delays (s, >= 0), broadcast against each other.
     sensor, actuator : str
-        The delayed channel (:data:`~tdsuspension.model.SENSORS`,
-        :data:`~tdsuspension.model.ACTUATORS`).
+        The delayed channel of the paper's model (the names of
+        :data:`tdsuspension.models.paper.PAPER_SENSORS` and ``PAPER_ACTUATORS``).
     state_gain : array_like, shape (6,), optional
         ``k`` in the order of :data:`~tdsuspension.model.STATE_NAMES` (default none).
 
@@ -154,6 +154,8 @@ def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "whee
     from .switching import _counts
 
     check_instance("parameters", parameters, VehicleParameters)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
     g = np.atleast_1d(check_array("g", g)).astype(float).ravel()
     tau = np.atleast_1d(check_array("tau", tau)).astype(float).ravel()
     try:
@@ -175,10 +177,11 @@ def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "whee
     stable = np.zeros(p, dtype=bool)
     roots = np.full(p, -1, dtype=np.int64)
     if checked.any():
-        ss = VehicleModel(parameters=parameters,
-                          feedback=DelayedFeedback(sensor=sensor, actuator=actuator)).state_space
-        base = ss.A + np.outer(ss.B, k)
-        channel = np.outer(ss.B, ss.sensor)
+        plant = seat_quarter_car(parameters, channel=paper_channel(sensor=sensor, actuator=actuator))
+        m = plant.matrices
+        b = np.array(m.B_x[:, plant.actuator_names.index(plant.channels[0].actuator)])
+        base = np.array(m.A) + np.outer(b, k)
+        channel = np.outer(b, np.array(m.sensors[0]))
         unique, inverse = np.unique(g[checked], return_inverse=True)
         tests = [eigenvalue_stability(base + gain * channel) for gain in unique]
         stable[checked] = np.array([t.stable for t in tests])[inverse]

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from . import spectrum as sp_
-from .channels import MAX_STABILITY_DOF, ChannelSystem, _root_bound, channel_system  # noqa: F401 (re-exported)
+from .._characteristic import MAX_STABILITY_DOF, ChannelSystem, _root_bound, channel_system  # noqa: F401 (re-exported)
 
 __all__ = ["StateDelaySystem", "ChannelSystem", "channel_system", "channel_generator", "channel_roots",
            "ArgumentCount", "argument_principle_count"]

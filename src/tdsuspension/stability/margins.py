@@ -27,11 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import module_getattr
 from ..errors import ParameterError
 from ..limits import MAX_DELAY, MAX_GAIN
 from .delays import ChannelSystem, argument_principle_count, channel_system
 
-__all__ = ["Margin", "StabilityMargins", "delay_margin", "gain_margin", "stability_margins", "delay_independent"]
+__all__ = ["Margin", "StabilityMargins", "delay_margin", "gain_margin", "delay_independent"]
 
 
 @dataclass(frozen=True)
@@ -595,7 +596,6 @@ def delay_margin(plant, *, channel: str | None = None) -> Margin:
     contains 1 and keeps the loop stable (lower >= 0; upper None where stable for every
     larger delay)."""
     from .equal_delays import analyze_equal_delays
-    from .analysis import active_channels
 
     system = _as_system(plant)
     if channel is not None:
@@ -609,7 +609,7 @@ def delay_margin(plant, *, channel: str | None = None) -> Margin:
 
     if len(delays) == 1 and not isinstance(plant, ChannelSystem) and exact_characteristic_allowed(plant):
         tau0 = delays.pop()
-        exact = analyze_equal_delays(plant, channels=[c.name for c in active_channels(plant)])
+        exact = analyze_equal_delays(plant, channels=[c.name for c in plant.channels if c.gain != 0])
         for lo, hi in exact.stable_delay_intervals:
             inside = (lo <= tau0 if lo == 0 and exact.stable_at_zero_delay else lo < tau0) and \
                 (hi is None or tau0 < hi)
@@ -622,33 +622,6 @@ def delay_margin(plant, *, channel: str | None = None) -> Margin:
     return _delay_bounds_common_scan(system, plant=None if isinstance(plant, ChannelSystem) else plant)
 
 
-def stability_margins(plant, *, stable: bool | None = None) -> StabilityMargins:
-    """Common and per-channel delay and gain margins of a stable loop (None if unstable).
-
-    Parameters
-    ----------
-    plant : Plant
-    stable : bool, optional
-        The verdict on the loop if already known (default: :func:`~tdsuspension.stability.analyze_stability`).
-    """
-    from .analysis import analyze_stability
-
-    if stable is None:
-        stable = analyze_stability(plant).stable
-    if not stable:
-        return StabilityMargins(None, None, {}, {})
-    system = channel_system(plant)
-    active = [n for n, g in zip(system.names, system.gains) if g != 0]
-    if not active:
-        return StabilityMargins(Margin("delay", "all", 0.0, None, True, "no active channel"),
-                                Margin("gain", "all", None, None, True, "no active channel"), {}, {})
-    several = len(active) > 1
-    return StabilityMargins(
-        delay=delay_margin(plant), gain=gain_margin(plant),
-        delay_per_channel={n: delay_margin(plant, channel=n) for n in active} if several else {},
-        gain_per_channel={n: gain_margin(plant, channel=n) for n in active} if several else {})
-
-
 def _as_system(plant) -> ChannelSystem:
     return plant if isinstance(plant, ChannelSystem) else channel_system(plant)
 
@@ -657,3 +630,6 @@ def _index(system: ChannelSystem, channel: str) -> int:
     if channel not in system.names:
         raise ParameterError(f"channel = {channel!r} is not allowed: must be one of {', '.join(system.names)}")
     return system.names.index(channel)
+
+
+__getattr__ = module_getattr(__name__, {"stability_margins": "tdsuspension.stability.analysis:stability_margins"})

@@ -23,7 +23,7 @@ import numpy as np
 from .._validation import check_array, check_flag, check_instance, check_real
 from ..errors import ParameterError
 from ..plant import as_plant
-from .channels import ChannelSystem, channel_system
+from .._characteristic import ChannelSystem, channel_system
 
 __all__ = [
     "BACKWARD_ERROR_TOLERANCE",

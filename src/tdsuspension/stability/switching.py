@@ -23,10 +23,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._validation import check_array, check_choice, check_instance, check_real
+from .._validation import check_array, check_choice, check_delay, check_gain, check_instance, check_real
 from ..errors import ParameterError
 from ..limits import MAX_CRITICAL_DELAYS, MAX_DELAY
-from ..model import ACTUATORS, SENSORS, check_delay, check_gain
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS
 from ..parameters import VehicleParameters
 from . import _exact as ex
 from .characteristic import CharacteristicQuasiPolynomial, feedback_characteristic
@@ -1057,8 +1057,8 @@ def characteristic_engine(p: tuple, q_per_gain: tuple) -> _GainEngine:
 def _engine(parameters: VehicleParameters, sensor: str, actuator: str) -> _GainEngine:
     if not isinstance(parameters, VehicleParameters):
         raise ParameterError("parameters is not allowed: must be a VehicleParameters")
-    check_choice("sensor", sensor, SENSORS)
-    check_choice("actuator", actuator, ACTUATORS)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
     fc = feedback_characteristic(parameters, sensor=sensor, actuator=actuator)
     return characteristic_engine(fc.p, fc.q_per_gain)
 

@@ -5,7 +5,7 @@
 ``Z(s) = M s^2 + C s + K - sum_j g_j e^{-s tau_j} b_j (d_j + s v_j)^T``
 
 (:meth:`ChannelSystem.characteristic_matrix`); the exact P and Q of one channel are
-:func:`.characteristic.plant_characteristic`. Every float evaluation of ``Z(s)`` (the
+:func:`tdsuspension.stability.characteristic.plant_characteristic`. Every float evaluation of ``Z(s)`` (the
 spectral method's Newton steps, the argument principle, the margins, the charts, the
 paper's ``VehicleModel.characteristic_matrix``) goes through this one.
 """
@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..plant import as_plant
+from .errors import ParameterError
+from .plant import as_plant
 
 __all__ = ["ChannelSystem", "channel_system", "characteristic_matrix", "MAX_STABILITY_DOF"]
 
