@@ -7,13 +7,11 @@ import pytest
 
 from tdsuspension import ParameterError, VehicleModel, VehicleParameters
 from tdsuspension._json import dumps
+from tdsuspension.paper.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 from tdsuspension.stability import (
-    PAPER_OPTIMA,
     analyze_quasi_polynomial,
-    damping_gain_map,
     f_polynomial,
     feedback_characteristic,
-    gain_delay_chart,
     rightmost_roots,
     sign_list,
 )

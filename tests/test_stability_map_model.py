@@ -1,4 +1,5 @@
-"""stability-map draws the paper's planes: another --model is refused in one line."""
+"""stability-map: the (g1, zeta2) plane is the paper's model's (another --model is refused in one
+line); the (g, tau) plane takes any model (tests/test_stability_gain_delay_chart.py)."""
 
 import subprocess
 import sys
@@ -10,7 +11,7 @@ CLI = str(Path(sys.executable).with_name("tdsuspension"))
 
 
 def test_other_models_are_refused_in_one_line():
-    for plane in ("g1-zeta2", "g-tau"):
+    for plane in ("g1-zeta2",):
         r = subprocess.run([CLI, "stability-map", "--plane", plane, "--model", "half-car"], capture_output=True,
                            text=True, timeout=HANG)
         assert r.returncode == 2 and r.stdout == ""
