@@ -17,7 +17,7 @@ from tdsuspension.plant import modes
 from tdsuspension.stability import analyze_stability, analyze_quasi_polynomial, screen_loops
 from tdsuspension.stability.characteristic import plant_characteristic
 from tdsuspension.stability.screen import ScreenCache
-from tdsuspension.stability.switching import _GainEngine, characteristic_engine, engine_counts
+from tdsuspension.stability.gain_engine import _GainEngine, characteristic_engine, engine_counts
 
 
 def _reference_points(plant, channel: str, gains, rng):

@@ -263,7 +263,7 @@ def test_sign_list_is_invariant_under_the_normalisation():
 def test_vectorised_crossings_equal_the_exact_ones(rng):
     params = VehicleParameters()
     gains = np.concatenate([rng.uniform(-4e5, 4e5, 12), [-1.1e5, 1.2e5]])
-    from tdsuspension.stability.switching import _engine
+    from tdsuspension.stability.gain_engine import _engine
 
     eng = _engine(params, "wheel_displacement", "body_wheel")
     base, axis0, omega, theta, direction, first = eng.crossing_arrays(gains)
@@ -346,7 +346,7 @@ def test_discriminant_sequence_small_closed_forms():
 
 
 def test_breakpoint_tables_give_the_exact_counts_also_next_to_the_breakpoints(rng):
-    from tdsuspension.stability.switching import _GainEngine
+    from tdsuspension.stability.gain_engine import _GainEngine
 
     fc = feedback_characteristic(VehicleParameters(c2=1400.0))
     eng = _GainEngine(fc.p, fc.q_per_gain)

@@ -2,8 +2,9 @@
 
 - :mod:`.characteristic`: the exact quasi-polynomial ``P(s) + Q(s) e^{-s tau}``;
 - :mod:`.switching`: the analytic path -- F(omega), sign lists and Sturm counts,
-  crossing frequencies, critical delays, stable delay intervals, Theorem 1; and the
-  vectorised feasibility test :func:`stable_mask`;
+  crossing frequencies, critical delays, stable delay intervals, Theorem 1;
+- :mod:`.gain_engine`: the same theory for whole swarms of (g, tau) (the screen's and the
+  charts' engine; the paper's feasibility test :func:`stable_mask`);
 - :mod:`.spectrum`: the numerical path -- rightmost roots by spectral collocation of
   the infinitesimal generator, refined by Newton;
 - :mod:`.closed_loop`: which test decides a linear loop (exact for the delayed channel,
@@ -21,7 +22,8 @@
   instantaneous state feedback folded into the loop by :mod:`.state_feedback`;
 - :mod:`.margins`: two-sided delay and gain margins;
 - :mod:`.torus`: delay independence of one or two channels, decided exactly;
-- :mod:`.channel_chart`: charts over any two channel parameters.
+- :mod:`.channel_chart`: charts over any two channel parameters;
+- :mod:`.charts`: the (g, tau) chart of any one-channel or equal-delay loop.
 
 The paper's (g1, zeta2) map (its Figure 3) lives in :mod:`tdsuspension.paper.charts`; its
 old names here are deprecated aliases.
@@ -62,10 +64,9 @@ from .switching import (
     revised_sign_list,
     sign_list,
     sign_list_root_counts,
-    stable_mask,
     sturm_real_root_count,
-    unstable_root_count,
 )
+from .gain_engine import stable_mask, unstable_root_count
 
 __all__ = [
     "CharacteristicQuasiPolynomial",

@@ -335,7 +335,7 @@ def gain_delay_chart(plant, *, channel: str | None = None, g=None, tau=None, abs
 def _one_channel_grid(plant, channels, g, tau, marked):
     """Exact counts on the grid and the crossing arrays of one channel (vectorised)."""
     from .characteristic import plant_characteristic
-    from .switching import characteristic_engine, engine_counts
+    from .gain_engine import characteristic_engine, engine_counts
 
     channel = channels[0]
     loop = plant.with_channels(gains=[c.gain if c.name == channel.name else 0.0 for c in plant.channels])

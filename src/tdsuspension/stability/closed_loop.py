@@ -151,7 +151,7 @@ def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "whee
     >>> s.stable.tolist(), s.unstable_roots.tolist()
     ([True, True, False], [0, 0, 2])
     """
-    from .switching import _counts
+    from .gain_engine import _counts
 
     check_instance("parameters", parameters, VehicleParameters)
     check_choice("sensor", sensor, PAPER_SENSORS)

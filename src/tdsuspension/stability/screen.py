@@ -119,7 +119,7 @@ class _PlantEntry:
         """The exact one-delay engine of channel `j` (None if the channel's Q is zero)."""
         if j not in self.engines:
             from .characteristic import plant_characteristic
-            from .switching import characteristic_engine
+            from .gain_engine import characteristic_engine
 
             passive = self.plant.with_channels(gains=np.zeros(len(self.plant.channels)))
             exact = plant_characteristic(passive, channel=self.plant.channels[j].name)
@@ -354,7 +354,7 @@ def screen_loops(plants, gains, delays, *, state_gain=None, cache: ScreenCache |
         method[sel] = "delay-free"
 
     # one active delayed channel: the vectorised exact test, per (plant, feedback, channel)
-    from .switching import engine_counts
+    from .gain_engine import engine_counts
 
     channel = np.argmax(delayed, axis=1) if g.shape[1] else np.zeros(p, dtype=int)
     for key, rows in rows_of.items():
