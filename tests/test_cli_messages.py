@@ -88,8 +88,10 @@ BAD_LINES = [
      "--chart = 'tau_front,tau_front' is not allowed: must be two different names", None),
     (["stability", "--model", "half-car", "--chart", "tau_front,g_front", "--chart-x", "0:1e9"],
      "--chart-x = '0:1e9' is not allowed: delays must be within [0, 100] s", None),
-    (["stability-map", "--plane", "g-tau", "--model", "half-car"],
-     "--model = 'half-car' is not allowed with stability-map", None),
+    (["stability-map", "--plane", "g1-zeta2", "--model", "half-car"],
+     "--model = 'half-car' is not allowed with --plane g1-zeta2", None),
+    (["stability-map", "--plane", "g-tau", "--model", "half-car", "--chart-channel", "middle"],
+     "--chart-channel = 'middle' is not allowed for model 'half-car'", None),
 ]
 
 

@@ -70,7 +70,6 @@ PAPER = "tdsuspension.paper"
 #: them up in (only inside functions: at first use, after both packages are initialised, so
 #: these lookups close no circle).
 COMPATIBILITY = {
-    "tdsuspension.stability": {"tdsuspension.paper.charts"},
     "tdsuspension.controllers": {"tdsuspension.paper.backstepping"},
     "tdsuspension.controllers.registry": {"tdsuspension.paper.backstepping"},
     "tdsuspension.report": {"tdsuspension.paper.report.reproduce"},

@@ -21,7 +21,6 @@ from .frequency import (
 )
 from .model import ACTUATORS, OUTPUTS, SENSORS, DelayedFeedback, StateSpace, VehicleModel
 from .parameters import NondimensionalGroups, VehicleParameters
-from .paper.charts import damping_gain_map, gain_delay_chart
 from .stability import (
     StabilityAnalysis,
     analyze_stability,
@@ -62,3 +61,10 @@ __all__ = [
     "gain_delay_chart",
     "damping_gain_map",
 ]
+
+from ._deprecation import module_getattr as _module_getattr  # noqa: E402
+
+#: The paper's charts live in tdsuspension.paper.charts; these names warn and point there
+#: (nothing generic imports the paper's package).
+__getattr__ = _module_getattr(__name__, {"damping_gain_map": "tdsuspension.paper.charts:damping_gain_map",
+                                         "gain_delay_chart": "tdsuspension.paper.charts:gain_delay_chart"})

@@ -485,7 +485,12 @@ def _map_plant(args):
                                  "each channel's sensor and actuator (choose the channel with --chart-channel)")
     if args.model is None:
         args.model = DEFAULT_MODEL
-    return plant_from_args(args)
+    plant = plant_from_args(args)
+    if args.chart_channel is not None and args.chart_channel not in plant.channel_names:
+        raise ParameterError(f"--chart-channel = {args.chart_channel!r} is not allowed for model {plant.name!r}: "
+                             f"must be one of {', '.join(plant.channel_names)}", parameter="chart-channel",
+                             value=args.chart_channel)
+    return plant
 
 
 def _equal_delay_loop(plant, channel) -> bool:

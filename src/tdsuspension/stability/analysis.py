@@ -91,6 +91,14 @@ class StabilityAnalysis:
     argument: ArgumentCount
     margins: object = field(default=None, repr=False)
 
+    def __post_init__(self) -> None:
+        # the one-delay analysis reports the record's spectral check (also after a replace)
+        exact = self.exact
+        if self.method == "one delay" and exact is not None and exact.spectrum is not self.spectrum:
+            from dataclasses import replace
+
+            object.__setattr__(self, "exact", replace(exact, spectrum=self.spectrum))
+
     def __getattr__(self, name: str):
         # the exact analysis's own results (Theorem 1's classification, the sign list of F,
         # is_stable(tau), ...) are the record's too
