@@ -107,12 +107,12 @@ print(f"gain margin: k in [{gains.lower:.4f}, {gains.upper:.4f}], "
 # refined by Newton on ``det Z(s)``), checked by the argument principle, which counts the
 # roots with ``Re s > 0`` from the winding of ``det Z`` round a half-disc
 # (:doc:`/stability`).
-from tdsuspension.stability import analyze_plant_stability, argument_principle_count, channel_roots
+from tdsuspension.stability import analyze_stability, argument_principle_count, channel_roots
 
 car = load_model("half-car")
 for name, gain, delay in zip(car.channel_names, (-21657.8, -82967.4), (0.03, 0.05)):
     car = car.with_channel(name, gain=gain, delay=delay)
-verdict = analyze_plant_stability(car)
+verdict = analyze_stability(car)
 print(verdict.summary())
 roots = channel_roots(car, count=4)
 for root in roots.roots:

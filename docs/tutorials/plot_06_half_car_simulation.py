@@ -32,7 +32,7 @@ print("contact delays at 10 m/s (s):", car.contact_delays(speed))
 # per particle: the passive car, the same feedback at both axles with equal and with
 # unequal delays, and a fourth design whose rear delay is too short for its gain. Every
 # particle's loop is decided before it is run (here, with two delays, by
-# :func:`~tdsuspension.stability.analyze_plant_stability`): an unstable one is reported
+# :func:`~tdsuspension.stability.analyze_stability`): an unstable one is reported
 # and never simulated, its samples left at zero.
 from tdsuspension.road import BumpRoad
 from tdsuspension.simulation import simulate_plant

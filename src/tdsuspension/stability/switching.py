@@ -788,3 +788,11 @@ def analyze_quasi_polynomial(quasi_polynomial: CharacteristicQuasiPolynomial, *,
         fixed_axis_roots=red.fixed_axis, classification=classification, tau_max=tau_max,
         _base_count=base,
     )
+
+
+from .._deprecation import module_getattr  # noqa: E402
+
+__getattr__ = module_getattr(__name__, {
+    "StabilityAnalysis": "tdsuspension.stability.switching:DelaySwitchAnalysis",
+    "analyze_stability": "tdsuspension.stability.analysis:analyze_stability",
+})
