@@ -263,7 +263,7 @@ def test_sign_list_is_invariant_under_the_normalisation():
 def test_vectorised_crossings_equal_the_exact_ones(rng):
     params = VehicleParameters()
     gains = np.concatenate([rng.uniform(-4e5, 4e5, 12), [-1.1e5, 1.2e5]])
-    from tdsuspension.paper.stability import _engine
+    from tdsuspension.stability.gain_engine import _engine
 
     eng = _engine(params, "wheel_displacement", "body_wheel")
     base, axis0, omega, theta, direction, first = eng.crossing_arrays(gains)

@@ -26,6 +26,8 @@ from .stability import (
     analyze_stability,
     characteristic_quasi_polynomial,
     rightmost_roots,
+    stable_mask,
+    unstable_root_count,
 )
 
 __version__ = "0.1.0"
@@ -62,9 +64,7 @@ __all__ = [
 
 from ._deprecation import module_getattr as _module_getattr  # noqa: E402
 
-#: The paper's charts and swarm tests live in tdsuspension.paper; these names warn and point there
+#: The paper's charts live in tdsuspension.paper.charts; these names warn and point there
 #: (nothing generic imports the paper's package).
 __getattr__ = _module_getattr(__name__, {"damping_gain_map": "tdsuspension.paper.charts:damping_gain_map",
-                                         "gain_delay_chart": "tdsuspension.paper.charts:gain_delay_chart",
-                                         "stable_mask": "tdsuspension.paper.stability:stable_mask",
-                                         "unstable_root_count": "tdsuspension.paper.stability:unstable_root_count"})
+                                         "gain_delay_chart": "tdsuspension.paper.charts:gain_delay_chart"})

@@ -92,7 +92,7 @@ def _paper(args, omega):
                f"g = {model.feedback.g:g} {model.feedback.gain_unit}, tau = {model.feedback.tau:g} s", fr)]
     lines = _peak_lines("controlled:" if active else "passive:", fr, descriptions)
     if active:
-        from ..paper.stability import stable_mask
+        from ..stability import stable_mask
 
         passive = plant_frequency_response(model.passive().plant, omega, aliases=PAPER_ALIASES)
         curves.insert(0, ("passive", passive))

@@ -31,7 +31,7 @@ from ..model import ACTUATORS, SENSORS, DelayedFeedback, VehicleModel
 from ..parameters import VehicleParameters, c2_from_zeta2
 from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 from ..stability import _exact as ex
-from .stability import feedback_characteristic
+from ..stability.characteristic import feedback_characteristic
 from ..stability.charts import GainDelayChart, _check_grid, _check_points
 from ..stability.switching import sign_list, sign_list_root_counts
 

@@ -4,11 +4,11 @@
 - :mod:`.switching`: the analytic path -- F(omega), sign lists and Sturm counts,
   crossing frequencies, critical delays, stable delay intervals, Theorem 1;
 - :mod:`.gain_engine`: the same theory for whole swarms of (g, tau) (the screen's and the
-  charts' engine);
+  charts' engine; the paper's feasibility test :func:`stable_mask`);
 - :mod:`.spectrum`: the numerical path -- rightmost roots by spectral collocation of
   the infinitesimal generator, refined by Newton;
-- :mod:`.closed_loop`: the eigenvalue test of an undelayed loop and the record of a swarm's
-  verdicts;
+- :mod:`.closed_loop`: which test decides a linear loop (exact for the delayed channel,
+  eigenvalues for undelayed state feedback), per particle (:func:`loop_stability`);
 - :mod:`.delays`: several delayed channels -- collocation with Newton, and the
   argument-principle count;
 - :mod:`.equal_delays`: the exact crossing analysis when the channels share one delay;
@@ -25,14 +25,18 @@
 - :mod:`.channel_chart`: charts over any two channel parameters;
 - :mod:`.charts`: the (g, tau) chart of any one-channel or equal-delay loop.
 
-The paper's (g1, zeta2) map (its Figure 3) lives in :mod:`tdsuspension.paper.charts`, its
-stability functions on Table 1's parameters (``stable_mask``, ``loop_stability``,
-``feedback_characteristic``, ...) in :mod:`tdsuspension.paper.stability`; their old names
-here are deprecated aliases.
+The paper's (g1, zeta2) map (its Figure 3) lives in :mod:`tdsuspension.paper.charts`; its
+old names here are deprecated aliases.
 """
 
-from .characteristic import CharacteristicQuasiPolynomial, characteristic_quasi_polynomial
-from .closed_loop import LoopStability, eigenvalue_stability
+from .characteristic import (
+    CharacteristicQuasiPolynomial,
+    FeedbackCharacteristic,
+    characteristic_quasi_polynomial,
+    feedback_characteristic,
+    symbolic_characteristic,
+)
+from .closed_loop import LoopStability, eigenvalue_stability, loop_stability
 from .channel_chart import ChannelChart, channel_chart
 from .delays import (
     ArgumentCount,
@@ -62,10 +66,14 @@ from .switching import (
     sign_list_root_counts,
     sturm_real_root_count,
 )
+from .gain_engine import stable_mask, unstable_root_count
 
 __all__ = [
     "CharacteristicQuasiPolynomial",
+    "FeedbackCharacteristic",
     "characteristic_quasi_polynomial",
+    "feedback_characteristic",
+    "symbolic_characteristic",
     "f_polynomial",
     "discriminant_sequence",
     "sign_list",
@@ -80,11 +88,14 @@ __all__ = [
     "CLASSIFICATIONS",
     "analyze_quasi_polynomial",
     "analyze_stability",
+    "unstable_root_count",
+    "stable_mask",
     "DelaySystem",
     "SpectrumResult",
     "generator_matrix",
     "rightmost_roots",
     "LoopStability",
+    "loop_stability",
     "eigenvalue_stability",
     "ChannelSystem",
     "StateDelaySystem",
@@ -121,9 +132,6 @@ __getattr__ = module_getattr(__name__, {
     "GainDelayChart": "tdsuspension.stability.charts:GainDelayChart",
     "gain_delay_chart": "tdsuspension.paper.charts:gain_delay_chart",
     "PlantStability": "tdsuspension.stability.analysis:StabilityAnalysis",
-    **{name: f"tdsuspension.paper.stability:{name}" for name in (
-        "FeedbackCharacteristic", "feedback_characteristic", "symbolic_characteristic", "stable_mask",
-        "unstable_root_count", "loop_stability")},
 })
 
 

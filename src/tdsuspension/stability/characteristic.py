@@ -4,10 +4,10 @@
 by the matrix-determinant lemma ``P(s) = det Z0(s) / det M`` (monic, the paper's Eq. 10)
 and ``Q(s) = -g (d + s v)^T adj(Z0(s)) b / det M`` with ``Z0 = M s^2 + C s + K``; the
 paper's printed coefficients (Eq. 9-10) are garbled. Everything is computed in exact
-rational arithmetic (a float is read as the shortest decimal that rounds to it), for any
-plant (:func:`plant_characteristic`; the paper's model is its ``seat-quarter-car`` preset,
-and :func:`tdsuspension.paper.stability.symbolic_characteristic` derives the same
-polynomials from its dimensionless Eq. (6)-(8)). Neutral quasi-polynomials (``deg Q >= deg P``) are refused with a
+rational arithmetic (a float is read as the shortest decimal that rounds to it), for the
+paper's model and for any plant (:func:`plant_characteristic`);
+:func:`symbolic_characteristic` derives the same polynomials from the dimensionless
+Eq. (6)-(8). Neutral quasi-polynomials (``deg Q >= deg P``) are refused with a
 :class:`~tdsuspension.errors.ParameterError`.
 
 The derivation, the normalised variables and the paper's Appendix: ``docs/root-counting.md``
@@ -19,17 +19,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 
-from .._validation import check_choice
+from .._validation import check_choice, check_instance
 from ..errors import ParameterError
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS, paper_channel, seat_quarter_car
+from ..parameters import VehicleParameters
 from ..plant import as_plant
 from . import _exact as ex
 
 __all__ = [
     "CharacteristicQuasiPolynomial",
+    "FeedbackCharacteristic",
+    "feedback_characteristic",
     "characteristic_quasi_polynomial",
+    "symbolic_characteristic",
     "PlantCharacteristic",
     "plant_characteristic",
     "plant_quasi_polynomial",
@@ -215,6 +221,87 @@ class CharacteristicQuasiPolynomial:
 
 
 # ---------------------------------------------------------------------- the model
+@dataclass(frozen=True)
+class FeedbackCharacteristic:
+    """P and ``Q / g`` of a vehicle with a given feedback channel (any gain).
+
+    ``D(s, tau) = P(s) + g Q1(s) e^{-s tau}`` with P monic; see the module docstring.
+
+    Attributes
+    ----------
+    parameters : VehicleParameters
+    sensor, actuator : str
+    p : tuple of Fraction
+        P, ascending powers of s.
+    q_per_gain : tuple of Fraction
+        ``Q1 = Q / g``, ascending powers of s (units of 1/g: m/N or s m/N).
+    """
+
+    parameters: VehicleParameters
+    sensor: str
+    actuator: str
+    p: tuple
+    q_per_gain: tuple
+
+    def at_gain(self, g) -> CharacteristicQuasiPolynomial:
+        """The quasi-polynomial for gain `g` (N/m, or N s/m for velocity sensors)."""
+        return CharacteristicQuasiPolynomial(p=self.p, q=ex.scale(self.q_per_gain, ex.exact(g)))
+
+    def time_scale(self):
+        """``T = sqrt(m_p / k1)`` as an exact sympy number, s."""
+        import sympy as sp
+
+        ratio = Fraction(ex.exact(self.parameters.m_p)) / Fraction(ex.exact(self.parameters.k1))
+        return sp.sqrt(sp.Rational(ratio.numerator, ratio.denominator))
+
+    def normalized_gain(self, g):
+        """The paper's ``g1``: ``g / k1`` (displacement) or ``g / (k1 T)`` (velocity sensor)."""
+        k1 = self.parameters.k1
+        if "velocity" not in PAPER_SENSORS[self.sensor]:
+            return g / k1
+        return g / (k1 * float(self.time_scale()))
+
+
+def feedback_characteristic(parameters: VehicleParameters = VehicleParameters(), *,
+                            sensor: str = "wheel_displacement",
+                            actuator: str = "body_wheel") -> FeedbackCharacteristic:
+    """Exact P and Q/g for a vehicle and feedback channel (cached).
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    sensor : str
+        One of :data:`tdsuspension.models.paper.PAPER_SENSORS`.
+    actuator : str
+        One of :data:`tdsuspension.models.paper.PAPER_ACTUATORS`.
+
+    Returns
+    -------
+    FeedbackCharacteristic
+
+    Examples
+    --------
+    >>> fc = feedback_characteristic()
+    >>> len(fc.p) - 1, len(fc.q_per_gain) - 1          # deg P, deg Q
+    (6, 4)
+    >>> fc.q_per_gain[:2]                              # double root of Q at s = 0
+    (0, 0)
+    """
+    check_instance("parameters", parameters, VehicleParameters)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
+    return _feedback_characteristic(parameters, sensor, actuator)
+
+
+@lru_cache(maxsize=256)
+def _feedback_characteristic(parameters: VehicleParameters, sensor: str,
+                             actuator: str) -> FeedbackCharacteristic:
+    exact = plant_characteristic(seat_quarter_car(parameters, channel=paper_channel(sensor=sensor,
+                                                                                  actuator=actuator)))
+    return FeedbackCharacteristic(parameters=parameters, sensor=sensor, actuator=actuator,
+                                  p=exact.p, q_per_gain=exact.q_per_gain)
+
+
 def characteristic_quasi_polynomial(model) -> CharacteristicQuasiPolynomial:
     """``D(s, tau) = P(s) + Q(s) e^{-s tau}`` of a loop with one active channel (P monic, exact; Eq. 9).
 
@@ -235,6 +322,54 @@ def characteristic_quasi_polynomial(model) -> CharacteristicQuasiPolynomial:
     (6, 4)
     """
     return plant_quasi_polynomial(as_plant(model, argument="model"))
+
+
+def symbolic_characteristic(*, sensor: str = "wheel_displacement", actuator: str = "body_wheel"):
+    """P* and Q* in the paper's dimensionless groups, derived from Eq. (6)-(8).
+
+    The dimensionless equations (time ``t* = t / T``, ``T = sqrt(m_p/k1)``) are, in matrix
+    form, ``M* x'' + C* x' + K* x = -g1 b (d + v' d/dt*) x(t* - tau*)`` with
+    ``M* = diag(1, 1/gamma1, 1/gamma2)``,
+    ``K* = [[1, -1, 0], [-1, 1 + kappa1, -kappa1], [0, -kappa1, kappa1 + kappa2]]`` and
+    ``C*`` built like K* from ``zeta1`` (seat) and ``zeta2 sqrt(kappa1)`` (suspension;
+    the printed Eq. (7)-(8) drop the ``sqrt(kappa1)``). Multiplying the rows by
+    ``1, gamma1, gamma2`` gives the paper's Eq. (6)-(8).
+
+    Parameters
+    ----------
+    sensor, actuator : str
+        The feedback channel. For velocity sensors ``g1 = g / (k1 T)``.
+
+    Returns
+    -------
+    (sympy.Poly, sympy.Poly, dict)
+        ``P*``, ``Q*`` in the symbol ``s_star`` with coefficients in the symbols, and the
+        symbols by name (``zeta1, zeta2, gamma1, gamma2, kappa1, kappa2, g1``).
+    """
+    import sympy as sp
+
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
+    names = ("zeta1", "zeta2", "gamma1", "gamma2", "kappa1", "kappa2", "g1")
+    z1, z2, ga1, ga2, ka1, ka2, g1 = sym = sp.symbols(names, positive=True)
+    g1 = sp.Symbol("g1", real=True)
+    symbols = dict(zip(names, sym[:-1] + (g1,)))
+    s, e = sp.symbols("s_star E")
+    zs = z2 * sp.sqrt(ka1)
+    m = sp.diag(1, 1 / ga1, 1 / ga2)
+    c = sp.Matrix([[z1, -z1, 0], [-z1, z1 + zs, -zs], [0, -zs, zs]])
+    k = sp.Matrix([[1, -1, 0], [-1, 1 + ka1, -ka1], [0, -ka1, ka1 + ka2]])
+    plant = seat_quarter_car(channel=paper_channel(sensor=sensor, actuator=actuator))
+    row = plant.matrices.sensors[0]                  # [velocities; displacements] of [x_p, x_s, x_u]
+    d_row, v_row = tuple(float(x) for x in row[3:]), tuple(float(x) for x in row[:3])
+    b = sp.Matrix([sp.nsimplify(float(x)) for x in plant.matrices.B[:, plant.actuator_names.index(
+        plant.channels[0].actuator)]])
+    sensor_row = sp.Matrix([[sp.nsimplify(d_row[i]) + s * sp.nsimplify(v_row[i]) for i in range(3)]])
+    z = m * s**2 + c * s + k - g1 * e * b * sensor_row
+    det = sp.expand(z.det(method="berkowitz") * ga1 * ga2)
+    p = sp.Poly(det.subs(e, 0), s)
+    q = sp.Poly(sp.expand(det.coeff(e, 1)), s)
+    return p, q, symbols
 
 
 # ---------------------------------------------------------------------- any plant
@@ -451,11 +586,3 @@ def plant_quasi_polynomial(plant, *, channel: str | None = None) -> Characterist
     """``P(s) + Q(s) e^{-s tau}`` of a plant's delayed channel at its gain (exact)."""
     chosen = _active_channel(plant, channel)
     return plant_characteristic(plant, channel=chosen.name).at_gain(chosen.gain)
-
-from .._deprecation import module_getattr  # noqa: E402
-
-__getattr__ = module_getattr(__name__, {
-    "FeedbackCharacteristic": "tdsuspension.paper.stability:FeedbackCharacteristic",
-    "feedback_characteristic": "tdsuspension.paper.stability:feedback_characteristic",
-    "symbolic_characteristic": "tdsuspension.paper.stability:symbolic_characteristic",
-})

@@ -1,10 +1,25 @@
-"""The eigenvalue test of an undelayed linear loop, and the record of a swarm's verdicts.
+"""Which stability test decides a linear closed loop, for a whole swarm at once.
 
-:func:`eigenvalue_stability`: asymptotic stability of ``X' = a X`` from the balanced
-eigenvalues of ``a`` (LQR, skyhook, backstepping without delay). :class:`LoopStability`:
-per particle of a swarm, whether a test applied, its verdict and its method; the paper's
-swarm test that fills it, ``loop_stability``, lives in :mod:`tdsuspension.paper.stability`
-(any plant: :func:`tdsuspension.stability.screen_loops`).
+The actuator force of a *linear* loop (no limiter) is
+
+``f(t) = g * y_m(t - tau) + k . X(t) (+ k_r x_r(t))``
+
+(the simulator's :class:`~tdsuspension.simulation.ForceLaw` without saturation; the road
+feed-forward ``k_r`` does not change stability). Its characteristic roots decide
+asymptotic stability, and two exact tests cover the loops this package builds:
+
+* ``k = 0`` (the paper's delayed feedback alone, any ``g``, any ``tau >= 0``, including
+  the passive ``g = 0``): the crossing-delay analysis of :mod:`.switching`
+  (:func:`~tdsuspension.stability.stable_mask`: root counts in exact rational
+  arithmetic; Section 3 of the paper);
+* ``k != 0`` without delay (``g = 0`` or ``tau = 0``: LQR, skyhook, backstepping): the
+  eigenvalues of ``A + B k^T + g B c^T`` (:func:`eigenvalue_stability`).
+
+A delayed channel *together with* an instantaneous state feedback (``k != 0``, ``g != 0``,
+``tau > 0``) has a characteristic equation of another form; it is reported as not
+checked, never guessed. :func:`loop_stability` applies the right test per particle; the
+simulator (:class:`~tdsuspension.simulation.Simulator`) and the controllers
+(:meth:`tdsuspension.controllers.Controller.stability`) both use it.
 """
 
 from __future__ import annotations
@@ -14,10 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._eigenvalues import EIGENVALUE_TOLERANCE, balanced_eigenvalues
-from .._validation import check_array
+from .._validation import check_array, check_choice, check_instance
 from ..errors import ParameterError
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS, paper_channel, seat_quarter_car
+from ..parameters import VehicleParameters
 
-__all__ = ["LoopStability", "EigenvalueStability", "eigenvalue_stability",
+__all__ = ["LoopStability", "EigenvalueStability", "loop_stability", "eigenvalue_stability",
            "EIGENVALUE_TOLERANCE", "LOOP_METHODS"]
 
 #: The tests, by name (the ``method`` of :class:`LoopStability`).
@@ -102,8 +119,72 @@ class LoopStability:
                 "stable": self.stable.tolist(), "unstable_roots": self.unstable_roots.tolist(),
                 "method": list(self.method)}
 
-from .._deprecation import module_getattr  # noqa: E402
 
-__getattr__ = module_getattr(__name__, {
-    "loop_stability": "tdsuspension.paper.stability:loop_stability",
-})
+def loop_stability(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_displacement",
+                   actuator: str = "body_wheel", state_gain=None) -> LoopStability:
+    """Asymptotic stability of ``f = g y_m(t - tau) + k @ X`` for a swarm of ``(g, tau)``.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    g, tau : float or array_like, shape (p,)
+        Gains and delays (s, >= 0), broadcast against each other.
+    sensor, actuator : str
+        The delayed channel of the paper's model (the names of
+        :data:`tdsuspension.models.paper.PAPER_SENSORS` and ``PAPER_ACTUATORS``).
+    state_gain : array_like, shape (6,), optional
+        ``k`` in the order of :data:`~tdsuspension.model.STATE_NAMES` (default none).
+
+    Returns
+    -------
+    LoopStability
+
+    Raises
+    ------
+    ParameterError
+        For non-finite values, negative delays or shapes that do not broadcast.
+
+    Examples
+    --------
+    >>> p = VehicleParameters()
+    >>> s = loop_stability(p, [18815.15, 1.5e5, 1.5e5], [0.868, 0.04, 0.046])
+    >>> s.stable.tolist(), s.unstable_roots.tolist()
+    ([True, True, False], [0, 0, 2])
+    """
+    from .gain_engine import _counts
+
+    check_instance("parameters", parameters, VehicleParameters)
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
+    g = np.atleast_1d(check_array("g", g)).astype(float).ravel()
+    tau = np.atleast_1d(check_array("tau", tau)).astype(float).ravel()
+    try:
+        g, tau = (np.array(v) for v in np.broadcast_arrays(g, tau))
+    except ValueError:
+        raise ParameterError(f"g has {g.size} and tau {tau.size} values, which is not allowed: "
+                             "they must have the same length (or one of them length 1)") from None
+    if np.any(tau < 0):
+        raise ParameterError(f"tau = {float(tau[tau < 0][0])!r} is not allowed: must be >= 0")
+    k = np.zeros(6) if state_gain is None else np.asarray(check_array("state_gain", state_gain, ndim=1), float)
+    if k.shape != (6,):
+        raise ParameterError(f"state_gain has {k.size} entries, which is not allowed: must have 6")
+    p = g.size
+    if not np.any(k):
+        n, marginal = _counts(parameters, g, tau, sensor, actuator)
+        return LoopStability(g=g, tau=tau, checked=np.ones(p, dtype=bool), stable=(n == 0) & ~marginal,
+                             unstable_roots=n.astype(np.int64), method=("exact",) * p)
+    checked = (g == 0) | (tau == 0)
+    stable = np.zeros(p, dtype=bool)
+    roots = np.full(p, -1, dtype=np.int64)
+    if checked.any():
+        plant = seat_quarter_car(parameters, channel=paper_channel(sensor=sensor, actuator=actuator))
+        m = plant.matrices
+        b = np.array(m.B_x[:, plant.actuator_names.index(plant.channels[0].actuator)])
+        base = np.array(m.A) + np.outer(b, k)
+        channel = np.outer(b, np.array(m.sensors[0]))
+        unique, inverse = np.unique(g[checked], return_inverse=True)
+        tests = [eigenvalue_stability(base + gain * channel) for gain in unique]
+        stable[checked] = np.array([t.stable for t in tests])[inverse]
+        roots[checked] = np.array([t.unstable_roots for t in tests])[inverse]
+    method = tuple("eigenvalues" if c else "none" for c in checked)
+    return LoopStability(g=g, tau=tau, checked=checked, stable=stable, unstable_roots=roots, method=method)

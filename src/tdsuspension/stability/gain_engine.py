@@ -5,7 +5,7 @@ counts in exact rational arithmetic per gain (cached, and above 200 gains looked
 exact breakpoint tables), floating point only to locate the crossing frequencies already
 counted, then the critical-delay theory of :mod:`.switching` applied to every delay
 (:func:`engine_counts`). The engine of the stability screen, of the (g, tau) charts and of
-the optimiser's feasibility test (:func:`tdsuspension.paper.stability.stable_mask`).
+the optimiser's feasibility test (:func:`stable_mask` for the paper's model).
 """
 
 from __future__ import annotations
@@ -16,10 +16,15 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._validation import check_array, check_choice, check_delay, check_gain, check_instance
+from ..errors import ParameterError
+from ..models.paper import PAPER_ACTUATORS, PAPER_SENSORS
+from ..parameters import VehicleParameters
 from . import _exact as ex
+from .characteristic import feedback_characteristic
 from .switching import _directions, _positive_roots_exact
 
-__all__ = ["characteristic_engine", "engine_counts"]
+__all__ = ["characteristic_engine", "engine_counts", "unstable_root_count", "stable_mask"]
 
 
 class _Breakpoints:
@@ -280,6 +285,29 @@ def characteristic_engine(p: tuple, q_per_gain: tuple) -> _GainEngine:
     return eng
 
 
+def _engine(parameters: VehicleParameters, sensor: str, actuator: str) -> _GainEngine:
+    if not isinstance(parameters, VehicleParameters):
+        raise ParameterError("parameters is not allowed: must be a VehicleParameters")
+    check_choice("sensor", sensor, PAPER_SENSORS)
+    check_choice("actuator", actuator, PAPER_ACTUATORS)
+    fc = feedback_characteristic(parameters, sensor=sensor, actuator=actuator)
+    return characteristic_engine(fc.p, fc.q_per_gain)
+
+
+def _counts(parameters, g, tau, sensor, actuator):
+    """(RHP counts, marginal flags) for broadcast arrays g, tau."""
+    check_instance("parameters", parameters, VehicleParameters)
+    g = np.asarray(check_gain("g", np.asarray(check_array("g", g))))
+    tau = np.asarray(check_delay("tau", np.asarray(check_array("tau", tau))))
+    try:
+        g, tau = np.broadcast_arrays(g, tau)
+    except ValueError:
+        raise ParameterError(f"g has shape {g.shape} and tau {tau.shape}, which is not allowed: they "
+                             "must have the same shape (or broadcast, e.g. one of them a scalar)",
+                             parameter="g", value=g) from None
+    return engine_counts(_engine(parameters, sensor, actuator), g, tau)
+
+
 def engine_counts(eng: _GainEngine, g: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(roots with Re s > 0, not asymptotically stable although none is) for finite gains
     `g` and delays `tau` >= 0 (s) of one shape, by the crossing-delay theory."""
@@ -313,9 +341,70 @@ def engine_counts(eng: _GainEngine, g: np.ndarray, tau: np.ndarray) -> tuple[np.
         marginal |= unique[idx] == 0
     return n.reshape(g.shape), marginal.reshape(g.shape)
 
-from .._deprecation import module_getattr  # noqa: E402
 
-__getattr__ = module_getattr(__name__, {
-    "stable_mask": "tdsuspension.paper.stability:stable_mask",
-    "unstable_root_count": "tdsuspension.paper.stability:unstable_root_count",
-})
+def unstable_root_count(parameters: VehicleParameters, g, tau, *,
+                        sensor: str = "wheel_displacement",
+                        actuator: str = "body_wheel") -> np.ndarray:
+    """Number of characteristic roots with Re s > 0 for arrays of gains and delays.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    g : array_like
+        Gains (N/m, or N s/m for velocity sensors).
+    tau : array_like
+        Delays, s (>= 0); broadcast against `g`.
+    sensor, actuator : str
+        The feedback channel.
+
+    Returns
+    -------
+    ndarray of int, the broadcast shape of `g` and `tau`
+        Exact counts by the crossing-delay theory (module docstring, item 4), with
+        multiplicity; at exactly a critical delay the roots on the axis are not counted.
+
+    Raises
+    ------
+    ParameterError
+        For non-finite values or negative delays.
+    """
+    return _counts(parameters, g, tau, sensor, actuator)[0]
+
+
+def stable_mask(parameters: VehicleParameters, g, tau, *, sensor: str = "wheel_displacement",
+                actuator: str = "body_wheel") -> np.ndarray:
+    """Asymptotic stability of the delayed loop for a whole swarm of (g, tau).
+
+    The feasibility test of the optimiser: exact in the sense of the crossing-delay
+    theory (root counts in exact rational arithmetic, floating point only to locate the
+    crossing frequencies already counted), vectorised over the swarm, with per-gain
+    results cached.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+    g : array_like
+        Gains (N/m, or N s/m for velocity sensors).
+    tau : array_like
+        Delays, s (>= 0); broadcast against `g`.
+    sensor, actuator : str
+        The feedback channel.
+
+    Returns
+    -------
+    ndarray of bool
+        True where every characteristic root has Re s < 0.
+
+    Raises
+    ------
+    ParameterError
+        For non-finite values, negative delays or an unknown channel.
+
+    Examples
+    --------
+    >>> from tdsuspension import VehicleParameters
+    >>> stable_mask(VehicleParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
+    [True, True, False]
+    """
+    n, marginal = _counts(parameters, g, tau, sensor, actuator)
+    return (n == 0) & ~marginal

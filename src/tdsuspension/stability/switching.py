@@ -795,6 +795,4 @@ from .._deprecation import module_getattr  # noqa: E402
 __getattr__ = module_getattr(__name__, {
     "StabilityAnalysis": "tdsuspension.stability.switching:DelaySwitchAnalysis",
     "analyze_stability": "tdsuspension.stability.analysis:analyze_stability",
-    "stable_mask": "tdsuspension.paper.stability:stable_mask",
-    "unstable_root_count": "tdsuspension.paper.stability:unstable_root_count",
 })
