@@ -38,13 +38,13 @@ _PUBLIC = {
     "FrequencyResponse": "tdsuspension.frequency:FrequencyResponse",
     "analyze_stability": "tdsuspension.stability:analyze_stability",
     "StabilityAnalysis": "tdsuspension.stability:StabilityAnalysis",
-    "simulate": "tdsuspension.simulation:simulate_plant",
+    "simulate": "tdsuspension.simulation:simulate",
     "stationary_rms": "tdsuspension.stationary:stationary_rms",
     "RoadSpectrum": "tdsuspension.stationary:RoadSpectrum",
-    "compare": "tdsuspension.comparison:compare_plant_controllers",
+    "compare": "tdsuspension.comparison:compare",
     **{name: f"tdsuspension.controllers:{name}"
        for name in ("Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR")},
-    "StateFeedback": "tdsuspension.controllers:PlantStateFeedback",
+    "StateFeedback": "tdsuspension.controllers:StateFeedback",
     **{name: f"tdsuspension.road:{name}"
        for name in ("Road", "HarmonicRoad", "MultisineRoad", "RandomRoad", "BumpRoad", "ProfileRoad")},
 }

@@ -119,7 +119,7 @@ class _PlantEntry:
         """The exact one-delay engine of channel `j` (None if the channel's Q is zero)."""
         if j not in self.engines:
             from .characteristic import plant_characteristic
-            from .switching import characteristic_engine
+            from .gain_engine import characteristic_engine
 
             passive = self.plant.with_channels(gains=np.zeros(len(self.plant.channels)))
             exact = plant_characteristic(passive, channel=self.plant.channels[j].name)
@@ -354,7 +354,7 @@ def screen_loops(plants, gains, delays, *, state_gain=None, cache: ScreenCache |
         method[sel] = "delay-free"
 
     # one active delayed channel: the vectorised exact test, per (plant, feedback, channel)
-    from .switching import engine_counts
+    from .gain_engine import engine_counts
 
     channel = np.argmax(delayed, axis=1) if g.shape[1] else np.zeros(p, dtype=int)
     for key, rows in rows_of.items():
@@ -398,9 +398,9 @@ def _several(entry: _PlantEntry, g: np.ndarray, tau: np.ndarray, active: np.ndar
     plant = entry.plant.with_channels(gains=g, delays=tau)
     common = set(tau[active].tolist())
     if not exact_characteristic_allowed(plant):
-        from .plant_stability import analyze_plant_stability
+        from .analysis import analyze_stability
 
-        result = analyze_plant_stability(plant)
+        result = analyze_stability(plant)
         verdict = LoopVerdict(stable=bool(result.stable), method="spectral", agree=bool(result.agree), note=result.note)
         return _remember(entry.rows, key, verdict, limit)
     if len(common) == 1:
@@ -412,9 +412,9 @@ def _several(entry: _PlantEntry, g: np.ndarray, tau: np.ndarray, active: np.ndar
         if not analysis.degenerate:
             verdict = LoopVerdict(stable=bool(analysis.is_stable(common.pop())), method="equal delays")
             return _remember(entry.rows, key, verdict, limit)
-    from .plant_stability import analyze_plant_stability
+    from .analysis import analyze_stability
 
-    result = analyze_plant_stability(plant)
+    result = analyze_stability(plant)
     method = "equal delays" if len(common) == 1 else "several delays"
     verdict = LoopVerdict(stable=bool(result.stable), method=method, agree=bool(result.agree), note=result.note)
     return _remember(entry.rows, key, verdict, limit)
