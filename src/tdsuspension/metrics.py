@@ -658,6 +658,11 @@ class ObjectiveValue:
                 "constraints": {k: plain(v) for k, v in self.constraints.items()}}
 
 
+#: An output whose passive RMS is at most this fraction of the largest passive RMS of its
+#: quantity is not excited by the road (:meth:`RideObjective.excited`).
+UNEXCITED = 1e-9
+
+
 @dataclass(frozen=True)
 class RideObjective:
     """An Eq. (15)-like fitness by output name, ``J = sum_i w_i sigma_i / sigma_i,passive``,
@@ -669,10 +674,15 @@ class RideObjective:
     weights : tuple of (output name, weight)
         In the order the terms are summed.
     constraints : tuple of RideConstraint
+    quantities : tuple of (output name, quantity)
+        What each output measures (``"acceleration"``, ``"deflection"``, ...; from the
+        plant's outputs): an output whose passive RMS is roundoff beside the largest passive
+        RMS of its quantity is not excited by the road and leaves J (:meth:`excited`).
     """
 
     weights: tuple
     constraints: tuple = ()
+    quantities: tuple = ()
 
     def __post_init__(self) -> None:
         items = self.weights
@@ -692,6 +702,7 @@ class RideObjective:
             check_choice("constraint kind", c.kind, ("below_passive", "peak"))
         object.__setattr__(self, "weights", weights)
         object.__setattr__(self, "constraints", tuple(self.constraints))
+        object.__setattr__(self, "quantities", tuple((str(k), str(q)) for k, q in self.quantities))
 
     @classmethod
     def paper(cls, *, weights=OBJECTIVE_WEIGHTS, z_max: float = DEFAULT_Z_MAX,
@@ -729,7 +740,29 @@ class RideObjective:
         loads = plant.static_equilibrium().contact_loads
         constraints += [RideConstraint(f"{o.name}_no_lift_off", o.name, "peak", float(loads[o.of]))
                         for o in plant.outputs if o.quantity == "dynamic_load"]
-        return cls(weights=plant.objective.weights, constraints=tuple(constraints))
+        return cls(weights=plant.objective.weights, constraints=tuple(constraints),
+                   quantities=tuple((o.name, o.quantity) for o in plant.outputs))
+
+    def excited(self, passive_rms: dict) -> "RideObjective":
+        """This objective without the terms and below-passive constraints of the outputs the
+        road does not excite: a passive RMS at most :data:`UNEXCITED` times the largest
+        passive RMS (in `passive_rms`) of the same quantity, whose ratio to passive is rounding
+        noise (a roll acceleration on one profile for both tracks). Itself when every output
+        is excited, when no quantity is known, or when no weighted output would be left."""
+        quantity = dict(self.quantities)
+        if not quantity:
+            return self
+        scale: dict = {}
+        for name, v in passive_rms.items():
+            if name in quantity:
+                scale[quantity[name]] = max(scale.get(quantity[name], 0.0), abs(float(v)))
+        quiet = {name for name, v in passive_rms.items()
+                 if name in quantity and abs(float(v)) <= UNEXCITED * scale[quantity[name]]}
+        weights = tuple((q, w) for q, w in self.weights if q not in quiet)
+        if not quiet.intersection(self.outputs) or not any(w > 0 for _, w in weights):
+            return self
+        constraints = tuple(c for c in self.constraints if not (c.kind == "below_passive" and c.output in quiet))
+        return RideObjective(weights=weights, constraints=constraints, quantities=self.quantities)
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -743,19 +776,23 @@ class RideObjective:
         return tuple(dict.fromkeys(c.output for c in self.constraints if c.kind == "peak"))
 
     def value(self, rms: dict, passive_rms: dict):
-        """(J, ratios): J is ``inf`` wherever a sigma is not finite; float for scalars."""
+        """(J, ratios) over the outputs the road excites (:meth:`excited`): J is ``inf``
+        wherever a sigma is not finite; float for scalars."""
+        scored = self.excited(passive_rms)
         with np.errstate(invalid="ignore", divide="ignore"):
-            ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q, _ in self.weights}
-            value = sum(w * ratios[q] for q, w in self.weights)
+            ratios = {q: np.asarray(rms[q], dtype=float) / passive_rms[q] for q, _ in scored.weights}
+            value = sum(w * ratios[q] for q, w in scored.weights)
         value = np.where(np.isfinite(value), value, np.inf)
         if value.ndim == 0:
             return float(value), {q: float(r) for q, r in ratios.items()}
         return value, ratios
 
     def check(self, rms: dict, passive_rms: dict, peaks: dict) -> dict:
-        """Each constraint by name: bool or bool array, False where not finite."""
+        """Each constraint by name (of the outputs the road excites, :meth:`excited`): bool
+        or bool array, False where not finite."""
+        scored = self.excited(passive_rms)
         out = {}
-        for c in self.constraints:
+        for c in scored.constraints:
             if c.kind == "below_passive":
                 v = np.asarray(rms[c.output], dtype=float) < passive_rms[c.output]
             else:
@@ -777,7 +814,7 @@ def paper_objective(rms: dict, passive_rms: dict, *, weights=OBJECTIVE_WEIGHTS):
     """The paper's fitness, Eq. (15): ``J = sum_i mu_i sigma_i / sigma_i,passive``.
 
     The one definition used by the optimiser's evaluators
-    (:mod:`tdsuspension.optimize.objective`) and the controller tuning
+    (:mod:`tdsuspension.optimize.evaluation`) and the controller tuning
     (:mod:`tdsuspension.tuning`).
 
     Parameters

@@ -12,8 +12,9 @@ import sys
 from .._validation import check_real
 from ..errors import ParameterError
 from ..optimize.baselines import METHODS
-from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
-from ..optimize.objective import DEFAULT_SPECTRUM, EVALUATORS, SPECTRA
+from ..optimize.measurement import DEFAULT_SPECTRUM, SPECTRA
+from ..optimize.measurement import MEASUREMENTS as EVALUATORS
+from ..optimize.space import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
 from ..road import ISO8608_CLASSES
 from ._common import add_output_options, add_vehicle_options, emit, vehicle_from_args
 
@@ -426,7 +427,7 @@ def run_population(args) -> int:
                                  "--g-bounds and --tau-bounds give the box of the one channel's (g, tau)")
         if tune is None and len(study.plant().channels) > 1:
             # a model with several channels: every channel's g and tau, as optimize --model does
-            from ..optimize.channels import tunable_variables
+            from ..optimize.space import tunable_variables
 
             tune = list(tunable_variables(study.plant()))
         box = None
@@ -474,14 +475,14 @@ def run_optimize(args) -> int:
         return run_population(args)
     if _channel_design(args):
         return _run_optimize_channels(args)
-    from ..optimize.feedback import optimize_feedback
+    from ..optimize.engine import run_feedback
 
     _refuse_population_options(args, ("--robust", "--max-violation", "--violation-probability"))
     scenario, model, options = _problem(args)
     show = not args.json and sys.stderr.isatty()
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
-        result = optimize_feedback(
+        result = run_feedback(
             scenario, evaluator=args.evaluator, method=args.method, particles=args.particles,
             iterations=args.iterations, seed=args.seed, g_bounds=args.g_bounds,
             tau_bounds=args.tau_bounds, model=model, callback=progress,
@@ -535,8 +536,7 @@ def _refuse_population_options(args, options) -> None:
 
 
 def run_evaluate(args) -> int:
-    from ..optimize.feedback import evaluate_feedback
-
+    from ..optimize.engine import evaluate_point
     from ..plant import Plant
 
     if _channel_design(args):
@@ -550,7 +550,7 @@ def run_evaluate(args) -> int:
     if args.g is None or args.tau is None:
         raise ParameterError("--g and --tau are required for a model with one delayed channel (the gain, N/m, "
                              "and the delay, s, of the point) when the model declares no gain")
-    evaluation = evaluate_feedback(scenario, args.g, args.tau, evaluator=args.evaluator,
+    evaluation = evaluate_point(scenario, args.g, args.tau, evaluator=args.evaluator,
                                    model=model, **options)
     out = evaluation.to_dict(0)
     channel = {"name": "suspension", "g": float(args.g), "tau": float(args.tau)}
@@ -578,7 +578,7 @@ def run_evaluate(args) -> int:
              _point_line("point", text)]
     lines += _terms_lines(text)
     c = text
-    if "limits" in c:
+    if not _is_paper(args):
         lines += [f"  {name}: peak {c['peaks'][output]:.4g} (limit {limit:.4g})"
                   if c["peaks"].get(output) is not None else f"  {name}: not evaluated"
                   for name, limit in c["limits"].items()
@@ -634,7 +634,7 @@ def _channel_design(args) -> bool:
 def _design_space(plant, tune, args):
     """The design space of ``--tune`` and ``--bounds`` on `plant`; a refusal shows the
     option's text as typed (``--tune = 'g_front,g_middle'``, ``--bounds 'g_x=1:2'``)."""
-    from ..optimize.channels import DesignSpace
+    from ..optimize.space import DesignSpace
 
     bounds, texts = _parse_bounds(args.bounds)
     try:
@@ -704,7 +704,8 @@ def _channel_state(ev: dict) -> str:
 
 def _run_optimize_channels(args) -> int:
     from .._json import to_jsonable
-    from ..optimize.channels import optimize_channels, tunable_variables
+    from ..optimize.engine import optimize
+    from ..optimize.space import tunable_variables
 
     scenario, plant = _channel_problem(args)
     _refuse_population_options(args, ("--robust", "--max-violation"))
@@ -717,7 +718,7 @@ def _run_optimize_channels(args) -> int:
     progress = _Progress(args.iterations if args.iterations and args.iterations > 0 else 1, enabled=show)
     try:
         space = _design_space(plant, tune, args)
-        result = optimize_channels(scenario, plant=plant, tune=space, evaluator=args.evaluator, method=args.method,
+        result = optimize(plant, road=scenario, tune=space, evaluator=args.evaluator, method=args.method,
                                    particles=args.particles, iterations=args.iterations, seed=args.seed,
                                    callback=progress, polish=args.polish, **({} if peak is None else {"peak": peak}),
                                    **_spectrum_options(args), **_speed_options(args, plant))
@@ -750,7 +751,7 @@ def _peak_rule(args, scenario):
     """The travel and lift-off rule of ``--violation-probability P``: on a random road the
     level exceeded with probability P in the scenario's window (Rice), None otherwise (the
     line bound; on the harmonic road the exact peak, exceeded with probability 0 or 1)."""
-    from ..optimize.channels import ExceedanceBound
+    from ..optimize.measurement import ExceedanceBound
     from ..studies.robust import check_violation_probability
 
     probability = check_violation_probability(args.violation_probability, option="--violation-probability")
@@ -778,7 +779,7 @@ def _violation_lines(args, out: dict, result, scenario, peak) -> list[str]:
     import numpy as np
 
     from ..metrics import RideObjective
-    from ..optimize.channels import SpectralMeasurement
+    from ..optimize.measurement import SpectralMeasurement
 
     plant = result.space.plant
     constraints = [c for c in RideObjective.for_plant(plant).constraints if c.kind == "peak"]
@@ -800,11 +801,12 @@ def _run_evaluate_channels(args) -> int:
     import numpy as np
 
     from .._json import to_jsonable
-    from ..optimize.channels import DesignSpace, make_channel_evaluator
+    from ..optimize.evaluation import build_evaluator
+    from ..optimize.space import DesignSpace
     from ..stability.margins import stability_margins
 
     scenario, plant = _channel_problem(args)
-    ev = make_channel_evaluator(scenario, plant=plant, tune=DesignSpace.fixed(plant), evaluator=args.evaluator,
+    ev = build_evaluator(plant, scenario, tune=DesignSpace.fixed(plant), evaluator=args.evaluator,
                                 **_spectrum_options(args), **_speed_options(args, plant))
     evaluation = ev.evaluate(np.empty((1, 0)))
     out = evaluation.to_dict(0)

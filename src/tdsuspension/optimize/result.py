@@ -69,8 +69,8 @@ class OptimizationResult:
 
     def design_record(self, names, *, polish=None, seconds: float) -> dict[str, object]:
         """The search's part of a design's ``to_dict``
-        (:class:`~tdsuspension.optimize.feedback.FeedbackOptimization`,
-        :class:`~tdsuspension.optimize.channels.ChannelOptimization`): the history with one list per tuned variable of
+        (:class:`~tdsuspension.optimize.engine.Optimization`):
+        the history with one list per tuned variable of
         `names`, the evaluations with those of `polish` (a PolishResult or None), the
         call's `seconds` and the search's seed, size, outcome and options."""
         history = {"best": self.history_best.tolist(), "mean": self.history_mean.tolist(),

@@ -373,7 +373,7 @@ class ChannelPopulationObjective:
     several delayed channels (positions ``(p, d)`` over the tuned variables ``g_NAME``,
     ``tau_NAME``; the other channels keep the model's values).
 
-    Each member is one :class:`tdsuspension.optimize.channels.ChannelEvaluator` on its own
+    Each member is one :class:`tdsuspension.optimize.evaluation.Evaluator` on its own
     vehicle and road (the study's evaluator is ``spectral``: the exact steady state of the
     road's lines): its stability screen (one delay, equal delays or several) and the model's
     constraints (weighted accelerations below the member's passive ones, travel limits, no
@@ -396,7 +396,7 @@ class ChannelPopulationObjective:
     violation_probability : float, optional
         On a random road, the travel and lift-off constraints hold where ``P(|x| > limit
         within T) <= violation_probability`` (the stationary Gaussian response of the road's
-        random-phase lines: :class:`~tdsuspension.optimize.channels.ExceedanceBound` over the
+        random-phase lines: :class:`~tdsuspension.optimize.measurement.ExceedanceBound` over the
         study's window T, :func:`exposure_window`) instead of the line bound ``sum_i a_i
         |H_i|``; the harmonic road keeps its exact line peak.
     option, bounds_option : str
@@ -406,8 +406,9 @@ class ChannelPopulationObjective:
     def __init__(self, study: Study, *, tune, bounds=None, g_bounds=None, tau_bounds=None, criterion="worst",
                  violation_probability: float | None = None, option: str = "tune",
                  bounds_option: str = "bounds") -> None:
-        from ..optimize.channels import ChannelEvaluator, DesignSpace, ExceedanceBound, SpectralMeasurement
-        from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
+        from ..optimize.evaluation import Evaluator
+        from ..optimize.measurement import ExceedanceBound, SpectralMeasurement
+        from ..optimize.space import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS, DesignSpace
         from .evaluators import _base, _controller_settings, _road, _with_loop, member_plant
 
         if not isinstance(study, Study):
@@ -476,7 +477,7 @@ class ChannelPopulationObjective:
                 # a road the rule refuses (too few lines to be Gaussian) is refused, not left out
                 measurement = SpectralMeasurement(road=road, speed=speed, spectrum=study.spectrum,
                                                   peak=ExceedanceBound(self.violation_probability, self.window))
-            self.evaluators.append(ChannelEvaluator(space=DesignSpace(plant=plant, variables=self.space.variables),
+            self.evaluators.append(Evaluator(space=DesignSpace(plant=plant, variables=self.space.variables),
                                                     measurement=measurement))
             self.member_indices.append(member.index)
             self._member_values[member.index] = member
@@ -833,7 +834,8 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         For a study the robust design cannot take, or bad options.
     """
     from ..optimize.baselines import METHODS
-    from ..optimize.feedback import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS, _bounds
+    from ..optimize.space import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS
+    from ..optimize.space import check_box as _bounds
     from ..optimize.polish import Archive, polish as polish_search
     from ..scenarios import PAPER_HARMONIC_OPTIMUM, PAPER_RANDOM_OPTIMUM
 

@@ -172,7 +172,7 @@ class Study:
     description: str = ""
     margins: tuple[str, ...] = ()
     #: ``spectrum = ...`` of the spectral evaluator on a random road (``"continuous"`` or
-    #: ``"lines"``, :data:`tdsuspension.optimize.objective.SPECTRA`); None for the time evaluator.
+    #: ``"lines"``, :data:`tdsuspension.optimize.measurement.SPECTRA`); None for the time evaluator.
     spectrum: str | None = None
     text: str = field(default="", repr=False, compare=False)
     base_dir: str = field(default=".", repr=False, compare=False)
@@ -391,8 +391,8 @@ def parse_study(text: str, *, label: str = "study", base_dir: str = ".") -> Stud
 
 def _spectrum(label: str, evaluator: str, data: dict) -> str | None:
     """``spectrum = "continuous" | "lines"`` of the spectral evaluator (default
-    :data:`tdsuspension.optimize.objective.DEFAULT_SPECTRUM`); None for the time evaluator."""
-    from ..optimize.objective import DEFAULT_SPECTRUM, SPECTRA
+    :data:`tdsuspension.optimize.measurement.DEFAULT_SPECTRUM`); None for the time evaluator."""
+    from ..optimize.measurement import DEFAULT_SPECTRUM, SPECTRA
 
     if evaluator != "spectral":
         if "spectrum" in data:
