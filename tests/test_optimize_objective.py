@@ -184,14 +184,16 @@ def test_resonator_for_a_velocity_sensor_and_invalid_channels():
 # constraints and feasibility
 # ---------------------------------------------------------------------------------------
 def test_unstable_and_nonpositive_delays_are_never_simulated(monkeypatch):
+    import tdsuspension.simulation
+
     seen = []
-    original = Simulator.run
+    original = tdsuspension.simulation.simulate_plant
 
-    def spy(self, g=None, tau=None):
-        seen.append((np.array(g, dtype=float), np.array(tau, dtype=float)))
-        return original(self, g, tau)
+    def spy(plant, road, *, gains=None, delays=None, **options):
+        seen.append((np.array(gains, dtype=float)[:, 0], np.array(delays, dtype=float)[:, 0]))
+        return original(plant, road, gains=gains, delays=delays, **options)
 
-    monkeypatch.setattr(Simulator, "run", spy)
+    monkeypatch.setattr(tdsuspension.simulation, "simulate_plant", spy)
     ev = TimeDomainEvaluator(road=HarmonicRoad(), duration=4.0, settle=2.0)
     g = np.array([3e5, 10000.0, 10000.0, -3e5, 20000.0])
     tau = np.array([0.5, 0.0, -0.1, 0.5, 0.3])
@@ -295,14 +297,14 @@ def test_docstring_examples():
     import doctest
 
     import tdsuspension.optimize.baselines
-    import tdsuspension.optimize.feedback
-    import tdsuspension.optimize.objective
+    import tdsuspension.optimize.engine
+    import tdsuspension.optimize.evaluation
     import tdsuspension.optimize.pso
     import tdsuspension.optimize.resonator
 
-    for module in (tdsuspension.optimize.objective, tdsuspension.optimize.resonator,
+    for module in (tdsuspension.optimize.evaluation, tdsuspension.optimize.resonator,
                    tdsuspension.optimize.pso, tdsuspension.optimize.baselines,
-                   tdsuspension.optimize.feedback):
+                   tdsuspension.optimize.engine):
         result = doctest.testmod(module)
         assert result.attempted > 0 and result.failed == 0, module.__name__
 
@@ -354,15 +356,14 @@ def test_the_plant_evaluator_on_the_paper_preset_gives_the_paper_evaluator():
     # independent pieces: the paper's fast exact stability engine and constraints from
     # VehicleParameters against the plant's one-delay analysis and static equilibrium
     from tdsuspension.models import load_model
-    from tdsuspension.optimize import PlantSpectralEvaluator
+    from tdsuspension.optimize import Evaluator
 
     sc = get_scenario("paper-harmonic")
     g = np.array([18815.1534673518, 3000.0, -2.0e4, 3.0e5])
     tau = np.array([0.868044394480619, 0.1, 0.3, 0.01])
     paper = make_evaluator(sc, evaluator="spectral").evaluate(g, tau)
     plant = make_evaluator(sc, evaluator="spectral", model=load_model("seat-quarter-car")).evaluate(g, tau)
-    assert isinstance(make_evaluator(sc, evaluator="spectral", model=load_model("quarter-car")),
-                      PlantSpectralEvaluator)
+    assert isinstance(make_evaluator(sc, evaluator="spectral", model=load_model("quarter-car")), Evaluator)
     np.testing.assert_array_equal(plant.constraints["stable"], paper.constraints["stable"])
     np.testing.assert_array_equal(plant.feasible, paper.feasible)
     finite = np.isfinite(paper.objective)

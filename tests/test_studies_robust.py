@@ -184,6 +184,7 @@ def test_optimize_population_on_the_command_line(tmp_path, capsys, monkeypatch):
     assert code == 0, err
     data = json.loads(out)
     assert data["criterion"]["name"] == "quantile:0.9" and data["members"] == 2
+    assert data["evaluator"] == "spectral" and data["spectrum"] == "continuous"
     assert data["robust"]["q90"] is not None and data["robust"]["cost"] == pytest.approx(
         float(np.quantile(data["robust"]["objectives"], 0.9)))
     assert data["paper"]["g"] == PAPER_HARMONIC_OPTIMUM[0]

@@ -10,7 +10,7 @@ from cli_helpers import assert_one_line_error, run_cli
 
 from tdsuspension.errors import ParameterError
 from tdsuspension.studies import parse_study
-from tdsuspension.studies.robust import ChannelPopulationObjective, optimize_population
+from tdsuspension.studies.robust import PopulationObjective, optimize_population
 
 BODIES = (600.0, 800.0)
 STUDY = f'''format = 1
@@ -36,14 +36,13 @@ def evaluated(body: float, design: dict) -> dict:
     import numpy as np
 
     from tdsuspension.models import load_model
-    from tdsuspension.optimize.channels import DesignSpace, make_channel_evaluator
+    from tdsuspension.optimize import DesignSpace, make_evaluator
     from tdsuspension.scenarios import get_scenario
 
     plant = load_model("half-car").with_values({"body": body})
     for name in ("front", "rear"):
         plant = plant.with_channel(name, gain=design[f"g_{name}"], delay=design[f"tau_{name}"])
-    ev = make_channel_evaluator(get_scenario("paper-random"), plant=plant, tune=DesignSpace.fixed(plant),
-                                evaluator="spectral")
+    ev = make_evaluator(plant, get_scenario("paper-random"), tune=DesignSpace.fixed(plant), evaluator="spectral")
     return ev.evaluate(np.empty((1, 0))).to_dict(0)
 
 
@@ -74,8 +73,8 @@ def test_a_member_outside_a_constraint_makes_the_design_infeasible_unless_allowe
     ``max_violation`` allows that share; the criterion then runs over the others."""
     from tdsuspension.studies.robust import RobustCriterion
 
-    objective = ChannelPopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS)
-    allowed = ChannelPopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS,
+    objective = PopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS)
+    allowed = PopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS,
                                          criterion=RobustCriterion("worst", max_violation=0.5))
     # a large front gain with a long delay: unstable or outside a constraint on some member
     designs = [[-20000.0, 0.5, -20000.0, 0.45], [-2605.6, 0.19, -6684.7, 0.32], [15000.0, 0.02, -3000.0, 0.05]]
@@ -132,7 +131,7 @@ def test_a_several_channel_controller_is_the_starting_design_and_gives_the_untun
     """The study's controller sets both channels: it is the starting design; a channel it sets
     but the search does not tune keeps its values (its delay drifting per member as in the
     table); each member's J at the start is what evaluate says of that vehicle and loop."""
-    objective = ChannelPopulationObjective(parse_study(SEVERAL), tune=tune, bounds={k: BOUNDS[k] for k in tune})
+    objective = PopulationObjective(parse_study(SEVERAL), tune=tune, bounds={k: BOUNDS[k] for k in tune})
     assert objective.start.tolist() == [DESIGN[k] for k in tune]
     summary = objective.summary(objective.start)
     values = objective.factor_values()
@@ -157,7 +156,7 @@ def test_the_robust_design_from_a_several_channel_controller_and_its_nominal_ref
                                  bounds={"g_front": BOUNDS["g_front"], "tau_front": BOUNDS["tau_front"]}, **BUDGET)
     out = result.to_dict()
     assert out["tuned"] == ["g_front", "tau_front"] and out["reference"] == "nominal"
-    population = ChannelPopulationObjective(parse_study(SEVERAL), tune=["g_front", "tau_front"])
+    population = PopulationObjective(parse_study(SEVERAL), tune=["g_front", "tau_front"])
     for label in ("robust", "paper"):
         design = out["design"] if label == "robust" else out["paper"]["design"]
         for j, member in zip(out[label]["objectives"], population.factor_values()):
@@ -170,3 +169,15 @@ def test_the_robust_design_from_a_several_channel_controller_and_its_nominal_ref
                    "--iterations", "2", "--no-polish", "--bounds=g_front=-20000:20000", "--bounds=tau_front=0.01:0.5")
     assert proc.returncode == 0, proc.stderr
     assert "robust optimum: g_front = " in proc.stdout
+
+
+def test_the_several_channel_population_objective_is_the_one_population_objective():
+    import pytest
+
+    import tdsuspension.studies.robust as robust
+
+    with pytest.warns(DeprecationWarning, match=r"tdsuspension\.studies\.robust\.PopulationObjective"):
+        old = robust.ChannelPopulationObjective
+    assert old is PopulationObjective
+    one = PopulationObjective(parse_study(STUDY), tune=TUNE, bounds=BOUNDS)
+    assert one.names == tuple(TUNE)

@@ -19,7 +19,7 @@ from tdsuspension.plant.modelfile import model_to_toml
 from tdsuspension.road import RandomRoad
 from tdsuspension.stationary import exceedance_probability, line_spectral_moments
 from tdsuspension.studies import parse_study
-from tdsuspension.studies.robust import ChannelPopulationObjective, PopulationObjective, optimize_population
+from tdsuspension.studies.robust import PopulationObjective, optimize_population
 
 TUNE = ["g_front", "tau_front", "g_rear", "tau_rear"]
 #: Two stable delayed channels of the half car.
@@ -53,8 +53,8 @@ def test_a_design_the_line_bound_rejects_is_accepted_at_1e_3_and_its_simulated_p
     from tdsuspension.simulation import simulate_plant
 
     study = parse_study(study_text(model_file(tmp_path, "half-car", TRAVEL)))
-    bound = ChannelPopulationObjective(study, tune=TUNE)
-    rice = ChannelPopulationObjective(study, tune=TUNE, violation_probability=1e-3)
+    bound = PopulationObjective(study, tune=TUNE)
+    rice = PopulationObjective(study, tune=TUNE, violation_probability=1e-3)
     assert rice.window == WINDOW[1] - WINDOW[0]
     old, new = bound.evaluators[0].evaluate(DESIGN[None]), rice.evaluators[0].evaluate(DESIGN[None])
     assert not old.feasible[0] and set(old.violated[0]) == {"front_suspension_deflection_travel",

@@ -108,9 +108,9 @@ class Optimization:
 
     def to_dict(self) -> dict[str, object]:
         ev = self.evaluation.to_dict(0)
-        out = {"scenario": self.scenario, "model": ev["model"], "evaluator": ev["evaluator"],
+        out = {"scenario": self.scenario, "model": self.evaluation.model, "evaluator": ev["evaluator"],
                "spectrum": ev["spectrum"], "method": self.search.method, **self.space.to_dict(),
-               "x": {n: float(v) for n, v in zip(self.space.names, self.x)}, "channels": ev["channels"]}
+               "x": {n: float(v) for n, v in zip(self.space.names, self.x)}, "channels": ev.get("channels")}
         if "g" in ev:
             out.update(g=ev["g"], tau=ev["tau"])
         out.update({"objective": ev["objective"], "terms": ev["terms"], "feasible": ev["feasible"],
@@ -121,6 +121,11 @@ class Optimization:
             reference = {**dict(zip(self.space.names, (float(v) for v in self.reference_x))),
                          **{k: v for k, v in self.reference.to_dict(0).items() if k not in self.space.names}}
         out[self.reference_label] = reference
+        if self.evaluation.paper_record:
+            for key in ("model", "tuned", "x", "channels"):
+                del out[key]
+            out = {"scenario": out.pop("scenario"), "evaluator": out.pop("evaluator"), "spectrum": out.pop("spectrum"),
+                   "method": out.pop("method"), "g": out.pop("g"), "tau": out.pop("tau"), **out}
         return out
 
 

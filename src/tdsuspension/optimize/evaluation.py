@@ -188,6 +188,13 @@ class Evaluation:
             evaluator=self.evaluator, window=dict(self.window), spectrum=self.spectrum,
             design_channels=self.design_channels)
 
+    @property
+    def paper_record(self) -> bool:
+        """Whether the objective is the paper's Eq. (15)-(19) (its travel and tyre-load
+        constraints): :meth:`to_dict` then has the paper's keys (``g``, ``tau``, the peaks as
+        ``max_suspension_deflection``, ``max_tire_dynamic_load``) and no per-channel ones."""
+        return set(_PAPER_PEAKS) <= {c.name for c in self.objective_definition.constraints}
+
     def to_dict(self, particle: int | None = None) -> dict[str, object]:
         """JSON-ready values; one particle gives scalars (default: the only one), else lists."""
         if particle is None and self.n_particles == 1:
@@ -224,10 +231,12 @@ class Evaluation:
             "iso2631": ({"output": self.comfort["output"], "a_w": pick(self.comfort["a_w"]),
                          "passive_a_w": self.comfort["passive_a_w"]} if self.comfort else None),
             "stability": screen})
-        for name, (key, limit_key) in _PAPER_PEAKS.items():
-            peaks, limit = self._peak_of(name)
-            if peaks is not None:
+        if self.paper_record:
+            for name, (key, limit_key) in _PAPER_PEAKS.items():
+                peaks, limit = self._peak_of(name)
                 out[key], out[limit_key] = pick(peaks), limit
+            for key in ("model", "channel", "channels", "tuned", "peaks", "limits", "iso2631", "stability"):
+                del out[key]
         return out
 
 
@@ -247,6 +256,17 @@ class Evaluator:
     measurement : SpectralMeasurement or TimeMeasurement
     objective : RideObjective, optional
         Default the plant's declared objective (:meth:`RideObjective.for_plant`).
+
+    Examples
+    --------
+    The paper's harmonic optimum in the time domain, beside an unstable loop:
+
+    >>> from tdsuspension.models import load_model
+    >>> from tdsuspension.scenarios import get_scenario
+    >>> ev = make_evaluator(load_model("seat-quarter-car"), get_scenario("paper-harmonic"), evaluator="time")
+    >>> e = ev.evaluate([18815.1535, 3e5], [0.868044, 0.5])
+    >>> e.feasible.tolist(), round(float(e.objective[0]), 4), e.constraints["stable"].tolist()
+    ([True, False], 0.1259, [True, False])
     """
 
     space: DesignSpace
@@ -459,10 +479,13 @@ def make_evaluator(plant, scenario=None, *, evaluator: str | None = None, **opti
     --------
     >>> from tdsuspension.models import load_model
     >>> from tdsuspension.scenarios import get_scenario
+
+    The delayed resonator at the paper's harmonic optimum cancels the body motion:
+
     >>> ev = make_evaluator(load_model("seat-quarter-car"), get_scenario("paper-harmonic"))
-    >>> e = ev.evaluate([[18815.1534673518, 0.868044394480619], [3e5, 0.5]])
-    >>> e.feasible.tolist(), round(float(e.objective[0]), 6), e.constraints["stable"].tolist()
-    ([True, False], 0.125956, [True, False])
+    >>> e = ev.evaluate([[18815.1534673518, 0.868044394480619]])
+    >>> bool(e.rms["body_acceleration"][0] < 1e-9), round(float(e.objective[0]), 6)
+    (True, 0.125955)
     """
     if scenario is None and all(hasattr(plant, a) for a in ("road", "duration", "settle", "dt")):
         moved("make_evaluator(scenario, model=...)", "tdsuspension.optimize.make_evaluator(plant, scenario, ...)")

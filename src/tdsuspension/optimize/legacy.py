@@ -77,7 +77,8 @@ class _FeedbackEvaluator:
             options = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
         elif sampled and "window" not in options:
             options["window"] = (scenario.settle, scenario.duration, scenario.dt)
-        return cls(road=scenario.road, model=model, plant=plant, **options)
+        source = {"model": model} if plant is None else {"plant": plant}
+        return cls(road=scenario.road, **source, **options)
 
     @property
     def spectrum(self):

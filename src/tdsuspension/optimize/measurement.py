@@ -296,8 +296,9 @@ class SpectralMeasurement:
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
         if not self.road.has_spectrum:
-            raise ParameterError(f"road = {self.road!r} is not allowed for the spectral evaluator: only sums "
-                                 "of sinusoids (harmonic, multisine, random)")
+            raise ParameterError(f"road = {getattr(self.road, 'kind', self.road)!r} is not allowed for the spectral "
+                                 "evaluator: only sums of sinusoids (harmonic, multisine, random); use the time-domain "
+                                 "evaluator")
         if not isinstance(self.peak, tuple(PEAK_RULES.values())):
             raise ParameterError(f"peak = {self.peak!r} is not allowed: must be a LineBound or an ExceedanceBound")
         self.peak.check(self.road)
@@ -317,6 +318,7 @@ class SpectralMeasurement:
             until = check_real("window until", float(w[1]), low=settle + dt)
             object.__setattr__(self, "window_samples", (settle, until, dt))
         object.__setattr__(self, "_quadratures", {})
+        object.__setattr__(self, "_parts", {})
 
     def _band_rms(self, plant, gains, delays, outputs) -> dict:
         """The continuous spectrum's RMS: where at most one channel has a gain in the batch,
@@ -355,6 +357,26 @@ class SpectralMeasurement:
                                     speed=self.speed)
         return self.peak.probabilities(h, lines, limits)
 
+    def responses(self, plant, gains, delays, *, outputs) -> dict:
+        """Closed-loop transfer functions at the road's lines, shape (p, n_lines) per output,
+        for gains and delays of shape (p, n_channels): where at most one channel has a gain
+        in the batch, that channel's gain- and delay-free parts
+        (:func:`~tdsuspension.frequency.channel_responses`, kept per plant, channel and
+        outputs) closed by each ``(g, tau)``; else every channel in
+        :func:`~tdsuspension.frequency.plant_transfer_function`."""
+        from ..frequency import channel_responses
+
+        active = np.flatnonzero(np.any(gains != 0, axis=0))
+        if active.size > 1:
+            return plant_transfer_function(plant, self.lines.omega, outputs=outputs, gains=gains, delays=delays,
+                                           speed=self.speed)
+        j = int(active[0]) if active.size else 0
+        key = (id(plant), j, tuple(outputs))
+        if key not in self._parts:
+            self._parts[key] = (plant, channel_responses(plant, self.lines.omega, channel=plant.channel_names[j],
+                                                         outputs=list(outputs), speed=self.speed))
+        return self._parts[key][1].closed_loop(gains[:, j], delays[:, j])
+
     def measure(self, plant, gains, delays, *, outputs, comfort):
         """(rms, peaks, a_w) for gains and delays of shape (p, n_channels)."""
         lines = self.lines
@@ -364,8 +386,7 @@ class SpectralMeasurement:
         a_w = np.empty(p)
         for start in range(0, p, self.chunk):
             part = slice(start, start + self.chunk)
-            h = plant_transfer_function(plant, lines.omega, outputs=outputs, gains=gains[part],
-                                        delays=delays[part], speed=self.speed)
+            h = self.responses(plant, gains[part], delays[part], outputs=outputs)
             if self.window_samples is not None:
                 r, b = sampled_statistics(h, lines, self.window_samples)
             else:

@@ -197,7 +197,7 @@ def _optimise_case(study: Study, member: Member, spec, plant, road, speed, scree
         if stable.any():
             rms, _ = _spectral(study, plant, road, speed, gains[stable], delays[stable], list(weights),
                                np.ones(int(stable.sum()), dtype=bool))
-            out[stable] = case_objective(rms, reference, weights)
+            out[stable] = case_objective(rms, reference, weights, plant=plant)
         return out
 
     seed = int(np.random.SeedSequence([study.seed, member.index, number]).generate_state(1)[0])
@@ -483,10 +483,16 @@ def evaluate_case(study: Study, member: Member, controller: int) -> dict:
     return prepared.rows[0]
 
 
-def case_objective(rms: dict, reference: dict, weights: dict):
+def case_objective(rms: dict, reference: dict, weights: dict, *, plant=None):
     """The Eq. (15)-like J of a case: ``sum_i mu_i sigma_i / sigma_i,passive`` over the
-    model's objective outputs, against the same member's passive RMS."""
-    return sum(w * np.asarray(rms[k]) / reference[k] for k, w in weights.items())
+    model's objective outputs, against the same member's passive RMS
+    (:meth:`RideObjective.value <tdsuspension.metrics.RideObjective.value>`, ``inf`` where
+    a sigma is not finite); with `plant`, the outputs its road does not excite (a passive RMS
+    that is roundoff beside that of another output of its quantity) leave J."""
+    from ..metrics import RideObjective
+
+    quantities = () if plant is None else tuple((o.name, o.quantity) for o in plant.outputs)
+    return RideObjective(weights=tuple(weights.items()), quantities=quantities).value(rms, reference)[0]
 
 
 class _PlantData:
@@ -716,7 +722,7 @@ def _fill(study: Study, base, p: _Prepared, outputs, rms, peak, done, error) -> 
         for k in outputs:
             row[k] = float(rms[k][i])
             row[f"peak_{k}"] = float(peak[k][i])
-        row["objective"] = (float(case_objective({k: rms[k][i] for k in weights}, reference, weights))
+        row["objective"] = (float(case_objective({k: rms[k][i] for k in weights}, reference, weights, plant=p.plant))
                             if done[0] else math.nan)
 
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import module_getattr
 from .._validation import check_array, check_callable, check_choice, check_flag, check_real
 from ..errors import ParameterError
 from ..limits import MAX_EVALUATIONS, MAX_ITERATIONS, MAX_PARTICLES
@@ -26,7 +27,7 @@ from .cases import members as study_members
 from .evaluators import case_objective
 from .spec import Study
 
-__all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "ChannelPopulationObjective", "PopulationSummary", "RobustOptimization",
+__all__ = ["CRITERIA", "RobustCriterion", "PopulationObjective", "PopulationSummary", "RobustOptimization",
            "optimize_population", "case_objective", "exposure_window", "check_violation_probability",
            "check_population_budget"]
 
@@ -152,7 +153,10 @@ def exposure_window(study: Study) -> float:
 
 
 class PopulationObjective:
-    """The objective of every member of a study's population for a swarm of ``(g, tau)``.
+    """The objective of every member of a study's population for a swarm of designs: of the
+    ``(g, tau)`` of the study's delayed controller, or with `tune` of several channels'
+    variables (then each member is one :class:`tdsuspension.optimize.Evaluator`, see
+    :class:`_ChannelPopulation`).
 
     Each member's vehicle, road and speed come from its factor values; a controller factor
     (``LABEL.g``, ``LABEL.tau``) of the optimised controller acts on the swarm's values as
@@ -175,8 +179,13 @@ class PopulationObjective:
         member outside them is infeasible (J = ``inf``). Default: stability alone.
     """
 
+    def __new__(cls, study: Study, *, tune=None, **options):
+        if tune is not None and cls is PopulationObjective:
+            return _ChannelPopulation(study, tune=tune, **options)
+        return super().__new__(cls)
+
     def __init__(self, study: Study, *, controller: str | None = None, criterion="worst",
-                 violation_probability: float | None = None) -> None:
+                 violation_probability: float | None = None, tune=None) -> None:
         from .evaluators import _base, _passive, _road, member_plant
 
         if not isinstance(study, Study):
@@ -305,7 +314,7 @@ class PopulationObjective:
             if not stable.any():
                 continue
             rms = self._measure(member.plant, member.road, member.speed, gains[stable], delays[stable])
-            values = case_objective(rms, member.reference, self.weights)
+            values = case_objective(rms, member.reference, self.weights, plant=member.plant)
             if self.violation_probability is not None and member.limits:
                 found = self._exceedance(member, gains[stable], delays[stable])
                 within = np.ones(int(stable.sum()), dtype=bool)
@@ -368,8 +377,8 @@ class PopulationObjective:
                                     window=self.window)
 
 
-class ChannelPopulationObjective:
-    """The objective of every member of a study's population for a swarm of designs of
+class _ChannelPopulation:
+    """:class:`PopulationObjective` with ``tune``: the objective of every member of a study's population for a swarm of designs of
     several delayed channels (positions ``(p, d)`` over the tuned variables ``g_NAME``,
     ``tau_NAME``; the other channels keep the model's values).
 
@@ -739,7 +748,7 @@ class RobustOptimization:
         s = self.search
         design = ({} if self.robust.design is None else
                   {"design": self.robust.design, "tuned": list(self.tuned), "reference": self.reference})
-        return {"note": self.note, "study": self.study, "spectrum": self.spectrum,
+        return {"note": self.note, "study": self.study, "evaluator": "spectral", "spectrum": self.spectrum,
                 "criterion": self.criterion.to_dict(),
                 "g": None if math.isnan(self.g) else self.g, "tau": None if math.isnan(self.tau) else self.tau,
                 **design,
@@ -815,14 +824,14 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
         Label of the study's delayed controller to optimise (default its first).
     tune : sequence of str, optional
         Several channels: the variables tuned (``g_front``, ``tau_front``, ...; see
-        :class:`ChannelPopulationObjective`), each within `bounds` (a dict by name; default
+        :class:`PopulationObjective` with ``tune``), each within `bounds` (a dict by name; default
         `g_bounds` / `tau_bounds`). The design is then compared with the nominal optimum
         (the same search on the study's base vehicle) instead of the paper's.
     violation_probability : float, optional
         The travel and lift-off limits hold on a member where their probability of
         violation in the study's window is at most this (0 < P < 1): Rice's exceedance
         probability of the stationary Gaussian response on a random road, the exact peak on
-        the harmonic one (:class:`PopulationObjective`, :class:`ChannelPopulationObjective`).
+        the harmonic one (:class:`PopulationObjective`, :class:`PopulationObjective` with ``tune``).
 
     Returns
     -------
@@ -879,11 +888,11 @@ def optimize_population(study: Study, *, robust="worst", method: str = "adaptive
 
 def _optimize_channels(study: Study, *, robust, method, particles, iterations, seed, g_bounds, tau_bounds, polish,
                        tune, bounds, callback, started, violation_probability) -> RobustOptimization:
-    """:func:`optimize_population` over several channels (:class:`ChannelPopulationObjective`)."""
+    """:func:`optimize_population` over several channels (:class:`PopulationObjective` with ``tune``)."""
     from ..optimize.baselines import METHODS
     from ..optimize.polish import Archive, polish as polish_search
 
-    objective = ChannelPopulationObjective(study, tune=tune, bounds=bounds, g_bounds=g_bounds,
+    objective = PopulationObjective(study, tune=tune, bounds=bounds, g_bounds=g_bounds,
                                            tau_bounds=tau_bounds, criterion=robust,
                                            violation_probability=violation_probability)
     archive = Archive(objective)
@@ -896,7 +905,7 @@ def _optimize_channels(study: Study, *, robust, method, particles, iterations, s
     # the nominal optimum: the same search on the study's base vehicle and road alone
     import dataclasses
 
-    nominal = ChannelPopulationObjective(dataclasses.replace(study, factors=(), samples=1, sampling="random"),
+    nominal = PopulationObjective(dataclasses.replace(study, factors=(), samples=1, sampling="random"),
                                          tune=tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds,
                                          criterion=robust, violation_probability=violation_probability)
     found = METHODS[method](Archive(nominal), box, particles=particles, iterations=iterations, seed=seed)
@@ -932,3 +941,6 @@ def _table(objective, robust: "PopulationSummary", reference: "PopulationSummary
             row["P_reference"] = probabilities(reference, column)
         rows.append(row)
     return tuple(rows)
+
+
+__getattr__ = module_getattr(__name__, {"ChannelPopulationObjective": "tdsuspension.studies.robust:PopulationObjective"})
