@@ -26,7 +26,10 @@ def test_an_output_the_road_does_not_excite_leaves_the_objective():
     active = stationary_rms(plant, spectrum, outputs=list(weights), method="quadrature").rms
     passive = stationary_rms(load_model("full-car"), spectrum, outputs=list(weights), method="quadrature").rms
     assert passive["body_roll_acceleration"] < 1e-12 * passive["body_acceleration"]
-    expected = sum(w * active[k] / passive[k] for k, w in weights.items() if k != "body_roll_acceleration")
+    # the weights left keep their sum: J = 1 stays the passive suspension
+    kept = {k: w for k, w in weights.items() if k != "body_roll_acceleration"}
+    scale = sum(weights.values()) / sum(kept.values())
+    expected = sum(scale * w * active[k] / passive[k] for k, w in kept.items())
     j = float(evaluation.objective[0])
     assert np.isfinite(j) and j == pytest.approx(expected, rel=1e-6)
     assert "body_roll_acceleration" not in evaluation.terms

@@ -57,15 +57,17 @@ for g, tau in ((18815.1535, 0.868044), (-33108.8, 0.992)):
 # Eq. (19). The exact spectral evaluator (the steady state of the harmonic road from the
 # transfer function) and a small swarm keep this fast; ``tdsuspension reproduce`` runs
 # the paper's 40 particles and 100 iterations with the time-domain evaluator.
-from tdsuspension.optimize import optimize_feedback
+from tdsuspension.models import load_model
+from tdsuspension.optimize import optimize
 from tdsuspension.scenarios import get_scenario
 
 harmonic = get_scenario("paper-harmonic")
-result = optimize_feedback(harmonic, evaluator="spectral", particles=20, iterations=30, seed=1)
+result = optimize(load_model("seat-quarter-car"), road=harmonic, particles=20, iterations=30, seed=1,
+                  reference=harmonic.paper_optimum)
 print(f"ours:    g = {result.g:10.2f} N/m, tau = {result.tau:.4f} s, J = {result.objective:.6f}")
 paper_g, paper_tau = harmonic.paper_optimum
 print(f"paper's: g = {paper_g:10.2f} N/m, tau = {paper_tau:.4f} s, "
-      f"J = {float(result.paper.objective[0]):.6f}")
+      f"J = {float(result.reference.objective[0]):.6f}")
 
 # %%
 # Both are delayed resonators, ``g e^{-i w tau} = k2 + i c2 w`` at the road's

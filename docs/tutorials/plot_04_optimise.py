@@ -17,17 +17,19 @@ exact spectral evaluator, and the optimum is then checked by time simulation.
 # continuous spectrum (the PSD integrated; ``spectrum="lines"`` takes the realisation's
 # sum of sinusoids instead, see docs/objective.md); a particle whose loop is unstable is
 # rejected before anything is computed.
-from tdsuspension.optimize import optimize_feedback
+from tdsuspension.models import load_model
+from tdsuspension.optimize import optimize
 from tdsuspension.plotting import plot_convergence
 from tdsuspension.scenarios import get_scenario
 
 scenario = get_scenario("paper-random")
 print(scenario.description)
-result = optimize_feedback(scenario, evaluator="spectral", particles=20, iterations=40, seed=3)
+plant = load_model("seat-quarter-car")
+result = optimize(plant, road=scenario, particles=20, iterations=40, seed=3, reference=scenario.paper_optimum)
 print(f"best: g = {result.g:.1f} N/m, tau = {result.tau:.4f} s, J = {result.objective:.4f}, "
       f"feasible: {result.feasible}")
-print(f"the paper's point {scenario.paper_optimum}: J = {float(result.paper.objective[0]):.4f}, "
-      f"feasible: {bool(result.paper.feasible[0])}")
+print(f"the paper's point {scenario.paper_optimum}: J = {float(result.reference.objective[0]):.4f}, "
+      f"feasible: {bool(result.reference.feasible[0])}")
 fig, axes = plot_convergence(result)
 
 # %%
@@ -38,10 +40,10 @@ fig, axes = plot_convergence(result)
 # start-up transient still alive in the window, the finite window over the road's
 # sinusoids (the spectral value is the long-time RMS of the spectrum they sample) and the
 # step error of the simulator.
-from tdsuspension.optimize import evaluate_feedback
+from tdsuspension.optimize import make_evaluator
 
-spectral = evaluate_feedback(scenario, result.g, result.tau, evaluator="spectral")
-time_domain = evaluate_feedback(scenario, result.g, result.tau, evaluator="time")
+spectral = make_evaluator(plant, scenario, evaluator="spectral").evaluate(result.g, result.tau)
+time_domain = make_evaluator(plant, scenario, evaluator="time").evaluate(result.g, result.tau)
 print(f"J spectral {float(spectral.objective[0]):.4f}, time domain {float(time_domain.objective[0]):.4f}")
 
 # %%

@@ -747,8 +747,9 @@ class RideObjective:
         """This objective without the terms and below-passive constraints of the outputs the
         road does not excite: a passive RMS at most :data:`UNEXCITED` times the largest
         passive RMS (in `passive_rms`) of the same quantity, whose ratio to passive is rounding
-        noise (a roll acceleration on one profile for both tracks). Itself when every output
-        is excited, when no quantity is known, or when no weighted output would be left."""
+        noise (a roll acceleration on one profile for both tracks). The weights left are scaled
+        to keep their sum (J = 1 stays the passive suspension). Itself when every output is
+        excited, when no quantity is known, or when no weighted output would be left."""
         quantity = dict(self.quantities)
         if not quantity:
             return self
@@ -761,6 +762,9 @@ class RideObjective:
         weights = tuple((q, w) for q, w in self.weights if q not in quiet)
         if not quiet.intersection(self.outputs) or not any(w > 0 for _, w in weights):
             return self
+        # the weights left keep their sum, so that J = 1 remains the passive suspension's
+        total, kept = sum(w for _, w in self.weights), sum(w for _, w in weights)
+        weights = tuple((q, w * total / kept) for q, w in weights)
         constraints = tuple(c for c in self.constraints if not (c.kind == "below_passive" and c.output in quiet))
         return RideObjective(weights=weights, constraints=constraints, quantities=self.quantities)
 

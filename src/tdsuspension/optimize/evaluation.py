@@ -22,7 +22,7 @@ from .._validation import check_array, check_choice, check_real, refuse
 from ..errors import ParameterError
 from .._deprecation import moved
 from ..metrics import DEFAULT_Z_MAX, OBJECTIVE_CONSTRAINTS, OBJECTIVE_WEIGHTS, RideObjective
-from .measurement import MEASUREMENTS, SpectralMeasurement, TimeMeasurement, describe_window
+from .measurement import DEFAULT_SPECTRUM, MEASUREMENTS, SpectralMeasurement, TimeMeasurement, describe_window
 from .space import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS, DesignSpace
 
 __all__ = ["WEIGHTS", "CONSTRAINTS", "Evaluation", "Evaluator", "make_evaluator", "check_scenario",
@@ -458,8 +458,12 @@ def build_evaluator(plant, scenario, *, tune=None, bounds=None, evaluator: str =
             settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}
             measurement = TimeMeasurement(road=scenario.road, speed=speed, **settings)
         else:
-            if "window" in options:
+            if options.get("window") is not None:
                 options["window_samples"] = options.pop("window")
+                options.setdefault("spectrum", "lines")
+            options.pop("window", None)
+            if options.get("spectrum", "") is None:
+                options["spectrum"] = "lines" if "window_samples" in options else DEFAULT_SPECTRUM
             measurement = SpectralMeasurement(road=scenario.road, speed=speed, **options)
     except TypeError as exc:
         raise ParameterError(f"an option of the {evaluator} evaluator is not allowed: {exc}") from None

@@ -15,13 +15,12 @@ from functools import cached_property
 import numpy as np
 
 from .._deprecation import moved
-from .._validation import check_array, check_real
+from .._validation import check_array
 from ..errors import ParameterError
 from ..metrics import DEFAULT_Z_MAX, RIDE_QUANTITIES
 from .engine import Optimization, evaluate_point, optimize, run_feedback
-from .evaluation import (WEIGHTS, _pairs, Evaluation, Evaluator, build_evaluator, check_scenario, feedback_evaluator,
-                         feedback_setup)
-from .measurement import SpectralMeasurement, TimeMeasurement
+from .evaluation import WEIGHTS, Evaluation, Evaluator, _pairs, build_evaluator, check_scenario, feedback_setup
+from .measurement import DEFAULT_SPECTRUM, SpectralMeasurement, TimeMeasurement
 from .space import DEFAULT_G_BOUNDS, DEFAULT_TAU_BOUNDS, DesignSpace
 
 __all__ = ["optimize_feedback", "evaluate_feedback", "TimeDomainEvaluator", "SpectralEvaluator",
@@ -121,6 +120,8 @@ class SpectralEvaluator(_FeedbackEvaluator):
 
     def __init__(self, *, road, model=None, z_max: float = DEFAULT_Z_MAX, weights=WEIGHTS, window=None,
                  spectrum=None) -> None:
+        if spectrum is None:
+            spectrum = DEFAULT_SPECTRUM if window is None else "lines"
         super().__init__(road=road, model=model, z_max=z_max, weights=weights,
                          measurement={"window_samples": window, "spectrum": spectrum})
 
@@ -145,7 +146,7 @@ class PlantSpectralEvaluator(_FeedbackEvaluator):
 
     def __init__(self, *, road, plant, channel=None, speed=None, spectrum=None) -> None:
         super().__init__(road=road, plant=plant, channel=channel,
-                         measurement={"speed": speed, "spectrum": spectrum})
+                         measurement={"speed": speed, "spectrum": DEFAULT_SPECTRUM if spectrum is None else spectrum})
 
 
 class PlantTimeDomainEvaluator(_FeedbackEvaluator):

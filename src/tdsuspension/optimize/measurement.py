@@ -274,8 +274,8 @@ class SpectralMeasurement:
     spectrum : {"continuous", "lines"}
         On a random road, the RMS from its continuous spectrum (the PSD integrated) or from
         the realisation's lines (:data:`~SPECTRA`, default
-        ``DEFAULT_SPECTRUM``, and ``"lines"`` with a `window`); the peak rules and ``a_w``
-        read the lines either way.
+        ``DEFAULT_SPECTRUM``; a `window` takes ``"lines"``); the peak rules and ``a_w`` read
+        the lines either way.
     window : (settle, until, dt), optional
         The steady state to the road's lines at the times ``k dt`` in ``[settle, until]`` (a
         time window's samples: RMS and peaks of those samples) instead of the stationary RMS
@@ -285,7 +285,7 @@ class SpectralMeasurement:
     road: Road
     speed: float | None = None
     peak: object = field(default_factory=LineBound)
-    spectrum: str | None = None
+    spectrum: str = DEFAULT_SPECTRUM
     window_samples: tuple[float, float, float] | None = None
 
     name = "spectral"
@@ -302,8 +302,6 @@ class SpectralMeasurement:
         if not isinstance(self.peak, tuple(PEAK_RULES.values())):
             raise ParameterError(f"peak = {self.peak!r} is not allowed: must be a LineBound or an ExceedanceBound")
         self.peak.check(self.road)
-        if self.spectrum is None:
-            object.__setattr__(self, "spectrum", DEFAULT_SPECTRUM if self.window_samples is None else "lines")
         check_spectrum(self.spectrum)
         if self.window_samples is not None:
             if self.spectrum == "continuous":

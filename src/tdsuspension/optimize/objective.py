@@ -13,7 +13,7 @@ __getattr__ = module_getattr(__name__, {
     "SpectralEvaluator": "tdsuspension.optimize.legacy:SpectralEvaluator",
     "PlantSpectralEvaluator": "tdsuspension.optimize.legacy:PlantSpectralEvaluator",
     "PlantTimeDomainEvaluator": "tdsuspension.optimize.legacy:PlantTimeDomainEvaluator",
-    "make_evaluator": "tdsuspension.optimize.legacy:feedback_evaluator",
+    "make_evaluator": "tdsuspension.optimize.evaluation:make_evaluator",
     "line_responses": "tdsuspension.optimize.legacy:line_responses",
     "window_statistics": "tdsuspension.optimize.measurement:window_statistics",
     "describe_window": "tdsuspension.optimize.measurement:describe_window",

@@ -29,7 +29,7 @@ def plot_convergence(results, *, path=None, gain_scale: float = 1e3, mean: bool 
 
     Parameters
     ----------
-    results : FeedbackOptimization, OptimizationResult, or a sequence of them or of
+    results : Optimization (of a one-channel (g, tau) design), OptimizationResult, or a sequence of them or of
         ``(label, result)`` pairs
         One line per run (e.g. the harmonic and the random road, or the adaptive PSO
         beside its baselines). An :class:`~tdsuspension.optimize.OptimizationResult`
