@@ -13,7 +13,7 @@ import pytest
 from cli_helpers import HANG
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
-from tdsuspension.optimize.channels import DesignSpace, make_channel_evaluator, optimize_channels
+from tdsuspension.optimize import DesignSpace, make_evaluator, optimize
 from tdsuspension.scenarios import get_scenario
 from tdsuspension.stability.delays import argument_principle_count
 
@@ -36,8 +36,8 @@ def _at(plant, channels):
 
 def test_optimum_is_stable_by_the_argument_principle_and_beats_a_grid(problem):
     scenario, plant = problem
-    result = optimize_channels(scenario, plant=plant, tune=TUNE, bounds=BOUNDS, particles=8, iterations=6,
-                               seed=3, polish=True)
+    result = optimize(plant, road=scenario, tune=TUNE, bounds=BOUNDS, particles=8, iterations=6,
+                      seed=3, polish=True)
     assert result.feasible
     out = result.to_dict()
     assert set(out["channels"]) == {"front", "rear"}
@@ -51,7 +51,7 @@ def test_optimum_is_stable_by_the_argument_principle_and_beats_a_grid(problem):
     assert out["search_evaluations"] == 8 * 6 and result.polish.evaluations > 0
     at = _at(plant, out["channels"])
     assert argument_principle_count(at).count == 0
-    ev = make_channel_evaluator(scenario, plant=plant, tune=TUNE, bounds=BOUNDS)
+    ev = make_evaluator(plant, scenario, tune=TUNE, bounds=BOUNDS)
     axes = [np.linspace(lo, hi, 4) for lo, hi in ev.space.bounds]
     grid = np.array(np.meshgrid(*axes, indexing="ij")).reshape(3, -1).T
     best_grid = float(np.min(ev(grid)))
@@ -72,7 +72,7 @@ def test_untuned_channel_keeps_its_values_and_bad_names_are_refused(problem):
 
 def test_distinct_and_equal_delays_use_their_own_verdicts(problem):
     scenario, plant = problem
-    ev = make_channel_evaluator(scenario, plant=plant, tune=TUNE, bounds=BOUNDS)
+    ev = make_evaluator(plant, scenario, tune=TUNE, bounds=BOUNDS)
     e = ev.evaluate(np.array([[3000.0, 0.02, 2000.0], [3000.0, 0.03, 2000.0], [0.0, 0.02, 2000.0]]))
     assert [s.method for s in e.stability] == ["several delays", "equal delays", "one delay"]
     # an unstable design (large gains beyond the gain margin) is screened out, not measured

@@ -125,3 +125,15 @@ def test_the_evaluator_is_the_one_swarm_interface():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         np.testing.assert_array_equal(ev.evaluate(x[:, 0], x[:, 1]).cost, ev(x))
+
+
+def test_a_road_with_its_window_is_a_scenario():
+    from tdsuspension import ParameterError
+
+    plant = load_model("seat-quarter-car")
+    budget = {"particles": 6, "iterations": 3, "seed": 1, "polish": False}
+    by_road = optimize(plant, road=HARMONIC.road, **budget)
+    by_scenario = optimize(plant, road=HARMONIC, **budget)
+    assert by_road.objective == by_scenario.objective and by_road.scenario == "custom"
+    with pytest.raises(ParameterError, match="duration and settle are required"):
+        optimize(plant, road=HARMONIC.road, evaluator="time", **budget)

@@ -129,6 +129,25 @@ class Optimization:
         return out
 
 
+def _scenario_of(road, options: dict, evaluator: str):
+    """The scenario of `road` (a Scenario, a scenario's name, or a Road with the window of
+    `options`: ``duration``, ``settle`` and ``dt`` are taken out of them)."""
+    from ..road import Road
+    from ..scenarios import Scenario, get_scenario
+
+    if isinstance(road, str):
+        return get_scenario(road)
+    if not isinstance(road, Road):
+        return check_scenario(road)
+    duration, settle = options.pop("duration", None), options.pop("settle", None)
+    dt = options.pop("dt", 1e-3)
+    if evaluator == "time" and (duration is None or settle is None):
+        raise ParameterError("duration and settle are required with road = a Road and the time evaluator: the "
+                             "window settle <= t <= duration, s", parameter="duration", value=duration)
+    return Scenario(name="custom", description="a road given as a Road", road=road,
+                    duration=10.0 if duration is None else duration, settle=0.0 if settle is None else settle, dt=dt)
+
+
 def check_work(evaluator: Evaluator, particles, iterations) -> None:
     """Refuse a time-domain search whose simulation work exceeds
     :data:`~tdsuspension.limits.MAX_OPTIMIZER_STEPS` (particles x iterations x steps)."""
@@ -156,9 +175,10 @@ def optimize(plant, *, road, tune=None, bounds=None, evaluator: str = "spectral"
     ----------
     plant : Plant or an adapter carrying one
         Its channels' gains and delays are the fixed values of the untuned variables.
-    road : Scenario or str
+    road : Scenario, str or Road
         Road, duration, settle time and step (:func:`tdsuspension.scenarios.get_scenario`;
-        a name is looked up).
+        a name is looked up); a :class:`~tdsuspension.road.Road` takes the time window from
+        the options ``duration`` and ``settle`` (s, required by the time evaluator) and ``dt``.
     tune : sequence of str or DesignSpace, optional
         ``g_NAME`` / ``tau_NAME`` (:func:`~tdsuspension.optimize.space.tunable_variables`);
         default the ``(g, tau)`` of the plant's only channel (:meth:`DesignSpace.feedback`).
@@ -201,10 +221,7 @@ def optimize(plant, *, road, tune=None, bounds=None, evaluator: str = "spectral"
 
     started = time.perf_counter()
     plant = as_plant(plant)
-    if isinstance(road, str):
-        from ..scenarios import get_scenario
-
-        road = get_scenario(road)
+    road = _scenario_of(road, options, evaluator)
     check_choice("method", method, METHODS)
     check_callable("callback", callback, optional=True)
     polish = check_flag("polish", polish)

@@ -27,7 +27,10 @@ KINDS = {"g": "gain", "tau": "delay"}
 
 
 def tunable_variables(plant) -> tuple[str, ...]:
-    """``g_NAME`` and ``tau_NAME`` for every channel of `plant`."""
+    """``g_NAME`` and ``tau_NAME`` for every channel of `plant` (a Plant or an adapter carrying one)."""
+    from ..plant import as_plant
+
+    plant = as_plant(plant)
     return tuple(f"{kind}_{c.name}" for c in plant.channels for kind in KINDS)
 
 
