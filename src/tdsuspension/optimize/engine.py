@@ -52,7 +52,8 @@ class Optimization:
         A reference point (the paper's optimum), evaluated on the same objective.
     reference : Evaluation or None
     reference_label : str
-        The key of the reference in :meth:`to_dict` (``"paper"`` for the paper's optimum).
+        The key of the reference in :meth:`to_dict` (``"paper"`` for the paper's optimum; a
+        named key is there, None, even without a reference).
     """
 
     scenario: str
@@ -120,7 +121,8 @@ class Optimization:
         if self.reference is not None:
             reference = {**dict(zip(self.space.names, (float(v) for v in self.reference_x))),
                          **{k: v for k, v in self.reference.to_dict(0).items() if k not in self.space.names}}
-        out[self.reference_label] = reference
+        if reference is not None or self.reference_label != "reference":
+            out[self.reference_label] = reference
         if self.evaluation.paper_record:
             for key in ("model", "tuned", "x", "channels"):
                 del out[key]
