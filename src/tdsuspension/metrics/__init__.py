@@ -40,7 +40,7 @@ from .iso2631 import (WK_PARAMETERS, COMFORT_BANDS, CREST_FACTOR_LIMIT, WK_MAX_S
                       weighted_rms_lines)
 from .report import RideReport, ride_report
 from .objective import (OBJECTIVE_WEIGHTS, OBJECTIVE_CONSTRAINTS, check_objective_weights, RideConstraint,
-                        ObjectiveValue, RideObjective, paper_objective, objective_constraints)
+                        ObjectiveValue, RideObjective, UNEXCITED, paper_objective, objective_constraints)
 
 __all__ = [
     "RIDE_QUANTITIES",
@@ -71,6 +71,7 @@ __all__ = [
     "paper_objective",
     "objective_constraints",
     "RideObjective",
+    "UNEXCITED",
     "RideConstraint",
     "COMFORT_POINTS",
     "comfort_output",
