@@ -83,7 +83,8 @@ def test_accepted_extremes_run_without_warnings():
                 assert all(np.all(np.isfinite(v)) for v in fr.responses.values())
                 assert stable_mask(p, g, [0.0, 1.0, 100.0]).shape == (3,)
             res = simulate(VehicleModel(parameters=p), HarmonicRoad(amplitude=1e3, omega=600.0),
-                           duration=0.2, g=[0.0, MAX_GAIN], tau=[0.0, 100.0], check_stability=False)
+                           duration=0.2, gains=[[0.0], [MAX_GAIN]], delays=[[0.0], [100.0]],
+                           check_stability=False)
             assert all(np.all(np.isfinite(v)) for v in res.outputs.values())
         road = RandomRoad(level=1.0, f_min=0.01, f_max=100.0, n_intervals=10_000, seed=1)
         assert np.all(np.isfinite(simulate(VehicleModel(), road, duration=0.5).outputs["tire_dynamic_load"]))

@@ -183,9 +183,8 @@ def test_the_help_says_what_each_command_does_with_a_model_and_its_spectrum():
     assert "optimised" in optimize and "--tune" in optimize
     assert "with --population: the study file's spectrum" in _option_help("optimize", "--spectrum")
     assert "--population" not in _option_help("evaluate", "--spectrum")
-    for command in ("evaluate", "optimize", "simulate", "frf"):
+    for command in ("evaluate", "optimize", "simulate", "frf", "params"):
         assert "with --model the model's parameter names" in _option_help(command, "--set"), command
-    assert "--model" not in _option_help("params", "--set")
 
 
 def test_the_terms_table_shows_a_missing_value_as_a_dash():

@@ -187,13 +187,13 @@ def test_unstable_and_nonpositive_delays_are_never_simulated(monkeypatch):
     import tdsuspension.simulation
 
     seen = []
-    original = tdsuspension.simulation.simulate_plant
+    original = tdsuspension.simulation.simulate
 
     def spy(plant, road, *, gains=None, delays=None, **options):
         seen.append((np.array(gains, dtype=float)[:, 0], np.array(delays, dtype=float)[:, 0]))
         return original(plant, road, gains=gains, delays=delays, **options)
 
-    monkeypatch.setattr(tdsuspension.simulation, "simulate_plant", spy)
+    monkeypatch.setattr(tdsuspension.simulation, "simulate", spy)
     ev = TimeDomainEvaluator(road=HarmonicRoad(), duration=4.0, settle=2.0)
     g = np.array([3e5, 10000.0, 10000.0, -3e5, 20000.0])
     tau = np.array([0.5, 0.0, -0.1, 0.5, 0.3])

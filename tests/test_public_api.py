@@ -42,9 +42,6 @@ ENTRY_POINTS = ("frequency_response", "analyze_stability", "simulate", "stationa
 
 #: Entry points whose function on this branch still takes the paper's model first (their
 #: plant versions are being made in the analysis modules); the list only shrinks.
-KNOWN_NOT_PLANT_FIRST = ["frequency_response", "analyze_stability"]
-
-
 def _first_argument(name: str) -> str:
     return next(iter(inspect.signature(getattr(tdsuspension, name)).parameters))
 
@@ -71,15 +68,9 @@ def test_every_public_name_resolves_without_a_warning_and_none_is_the_papers():
     assert tdsuspension.StateFeedback is importlib.import_module("tdsuspension.controllers").PlantStateFeedback
 
 
-@pytest.mark.parametrize("name", [n for n in ENTRY_POINTS if n not in KNOWN_NOT_PLANT_FIRST])
+@pytest.mark.parametrize("name", ENTRY_POINTS)
 def test_the_entry_points_take_the_plant_first(name):
     assert _first_argument(name) == "plant"
-
-
-@pytest.mark.parametrize("name", KNOWN_NOT_PLANT_FIRST)
-def test_the_known_exceptions_still_take_another_first_argument(name):
-    # when one becomes plant-first, take it off KNOWN_NOT_PLANT_FIRST
-    assert name in ENTRY_POINTS and _first_argument(name) != "plant"
 
 
 @pytest.mark.parametrize("name, home", sorted(DEPRECATED.items()))

@@ -659,7 +659,7 @@ def start_history(road):
     return None if height == 0.0 else PlantHistory.equilibrium(road_height=height)
 
 
-def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[str] = DEFAULT_CONTROLLERS,
+def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[str] | None = None,
                      g: float | None = None, tau: float | None = None, duration: float | None = None,
                      settle: float | None = None, dt: float | None = None,
                      force_limit: float = math.inf, model=None,
@@ -675,8 +675,9 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
     scenario : str or Scenario
         A name of :mod:`tdsuspension.scenarios` (e.g. ``"paper-harmonic"``, ``"paper-random"``),
         or a :class:`~tdsuspension.scenarios.Scenario` (any road with its defaults).
-    controllers : sequence of str
-        Registry names.
+    controllers : sequence of str, optional
+        Registry names (default: those of :data:`DEFAULT_CONTROLLERS` that are registered;
+        ``backstepping`` once :mod:`tdsuspension.paper.backstepping` is imported).
     g, tau : float, optional
         The delayed feedback's gain (N/m) and delay (s).
     duration, settle, dt : float, optional
@@ -691,6 +692,10 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
     from .tuning import tuned_controller
 
     sc = scenario if isinstance(scenario, Scenario) else get_scenario(scenario)
+    if controllers is None:
+        from .controllers.registry import CONTROLLERS
+
+        controllers = [name for name in DEFAULT_CONTROLLERS if name in CONTROLLERS]
     names = list(dict.fromkeys(controllers))
     if not names:
         raise ParameterError("controllers = [] is not allowed: give at least one controller")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..errors import ParameterError
 from .._validation import check_delay, check_gain
-from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES
+from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters
 from ..paper.parameters import VehicleParameters
 from ..paper.vehicle import DelayedFeedback, VehicleModel
 
@@ -19,7 +19,7 @@ def _vehicle(model) -> VehicleModel:
     """The paper's VehicleModel from None (Table 1), its parameters or itself."""
     if model is None:
         return VehicleModel()
-    if isinstance(model, VehicleParameters):
+    if isinstance(model, SeatQuarterCarParameters):     # VehicleParameters is one
         return VehicleModel(parameters=model)
     if isinstance(model, VehicleModel):
         return model

@@ -351,7 +351,7 @@ def weighted_rms_lines(h, amplitude, phase, omega) -> np.ndarray:
     one frequency added as phasors first), with ``H`` an acceleration per unit road
     displacement ((m/s^2)/m) at the lines, shape (..., n_lines); m/s^2.
     """
-    from ..frequency import line_statistics
+    from ..lines import line_statistics
 
     omega = np.asarray(omega, dtype=float)
     weight = wk_response(omega / (2.0 * math.pi))

@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import importlib
 
-from . import backstepping  # noqa: F401  (registers the paper's backstepping in tdsuspension.controllers)
-
 _MODULES = ("vehicle", "parameters", "charts", "backstepping", "report", "tables")
 
 __all__ = [*_MODULES, "VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS", "OUTPUTS",

@@ -12,9 +12,10 @@ from .kernel_lanes import (GENERIC_BLOCK, LANES, SMALL_LANES, _coupled_forces, _
                            _lanes_hermite, _lanes_outside, _lanes_spread)
 
 class LoopArrays(NamedTuple):
-    """The loop's matrices (n states, K channels, O outputs): ``phi`` (n, n); ``g0, g1, d0,
-    d1`` (n, K): the channels' force columns of Gamma0, Gamma1, Gamma0_dot, Gamma1_dot;
-    ``sens, sens_a, sens_aa`` (K, n): ``c_j``, ``A^T c_j``, ``(A^T)^2 c_j``; ``cb, cab`` (K, K):
+    """The loop's matrices (n states, K channels, O outputs).
+
+    ``phi`` (n, n); ``g0, g1, d0, d1`` (n, K): the channels' force columns of Gamma0,
+    Gamma1, Gamma0_dot, Gamma1_dot; ``sens, sens_a, sens_aa`` (K, n): ``c_j``, ``A^T c_j``, ``(A^T)^2 c_j``; ``cb, cab`` (K, K):
     ``c_j . b_l``, ``(A^T c_j) . b_l``; ``out_c`` (O, n), ``out_d`` (O, K)."""
 
     phi: np.ndarray
@@ -32,7 +33,9 @@ class LoopArrays(NamedTuple):
 
 
 class RoadParts(NamedTuple):
-    """The road's part of the run (N steps): ``road_term`` (N, n) of every step; ``y_road,
+    """The road's part of the run (N steps).
+
+    ``road_term`` (N, n) of every step; ``y_road,
     yd_road, ydd_road`` (N + 1, K) of ``y_j`` and its rates at the nodes; ``out_road``
     (N + 1, O) of the outputs."""
 
@@ -44,7 +47,9 @@ class RoadParts(NamedTuple):
 
 
 class Particles(NamedTuple):
-    """The particles (P): ``gains``, ``lags`` (K, P); ``w, v`` (K, 6, P): interpolation
+    """The particles (P).
+
+    ``gains``, ``lags`` (K, P); ``w, v`` (K, 6, P): interpolation
     weights; ``jumps`` (K, 3, n, P)."""
 
     gains: np.ndarray
@@ -55,7 +60,9 @@ class Particles(NamedTuple):
 
 
 class RunSetting(NamedTuple):
-    """The rest of a run: force limits ``f_lo, f_hi`` (K,), N; ``y_hist`` (K, 3, offset + 1);
+    """The rest of a run.
+
+    Force limits ``f_lo, f_hi`` (K,), N; ``y_hist`` (K, 3, offset + 1);
     ``x_init`` (n,); the safety net's ``limit``; the hold; ``save_every``; the ring length."""
 
     f_lo: np.ndarray

@@ -403,7 +403,7 @@ def stable_mask(parameters: SeatQuarterCarParameters, g, tau, *, sensor: str = "
     Examples
     --------
     >>> from tdsuspension.models.paper import SeatQuarterCarParameters
-    >>> stable_mask(VehicleParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
+    >>> stable_mask(SeatQuarterCarParameters(), [18815.15, -3e5, -3e5], [0.868, 0.001, 0.5]).tolist()
     [True, True, False]
     """
     n, marginal = _counts(parameters, g, tau, sensor, actuator)
