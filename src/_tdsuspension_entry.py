@@ -13,8 +13,25 @@ def main() -> int:
     """Run ``tdsuspension.cli.main`` on the command line; its exit code (130 when
     interrupted, also while importing)."""
     try:
-        from tdsuspension.cli import main as run
+        import signal
 
+        interrupted = []
+
+        def on_interrupt(signum, frame):
+            interrupted.append(signum)
+            raise KeyboardInterrupt
+
+        # an extension module's import can turn the KeyboardInterrupt into another error
+        # (numpy: "PyCapsule_Import could not import module"): the record says it was Ctrl-C
+        previous = signal.signal(signal.SIGINT, on_interrupt)
+        try:
+            from tdsuspension.cli import main as run
+        except Exception:
+            if interrupted:
+                raise KeyboardInterrupt from None
+            raise
+        finally:
+            signal.signal(signal.SIGINT, previous)
         return run()
     except KeyboardInterrupt:
         import sys

@@ -39,9 +39,9 @@ BOX = [[-1.0, 1.0], [-1.0, 1.0]]
 # (call, fragment the message must contain)
 BAD_CALLS = [
     # models and parameters where something else was given
-    (lambda: frequency_response(None), "plant = NoneType"),
-    (lambda: frequency_response("car"), "plant = str"),
-    (lambda: transfer_function(None, [1.0, 2.0]), "plant = NoneType"),
+    (lambda: frequency_response(None), "plant = None is not allowed"),
+    (lambda: frequency_response("car"), "plant = 'car' is not allowed"),
+    (lambda: transfer_function(None, [1.0, 2.0]), "plant = None is not allowed"),
     (lambda: harmonic_steady_state(P, 6.6, 0.05), "plant = VehicleParameters"),
     (lambda: characteristic_quasi_polynomial(None), "model = None"),
     (lambda: rightmost_roots(None), "system = None"),

@@ -70,7 +70,7 @@ def test_a_batch_of_gains_equals_one_call_per_gain():
 
 
 def test_bad_arguments():
-    with pytest.raises(ParameterError, match="plant = NoneType"):
+    with pytest.raises(ParameterError, match="plant = None is not allowed"):
         transfer_function(None, [1.0])
     with pytest.raises(ParameterError, match="last axis"):
         transfer_function(half_car(), [1.0], gains=[1.0])

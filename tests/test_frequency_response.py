@@ -162,7 +162,7 @@ def test_bad_names_and_grids_are_refused():
         frequency_response(plant, np.geomspace(1, 10, 5), aliases={"H3": "nowhere"})
     with pytest.raises(ParameterError, match="omega has 2 values"):
         frequency_response(plant, [1.0, 2.0])
-    with pytest.raises(ParameterError, match="plant = NoneType"):
+    with pytest.raises(ParameterError, match="plant = None is not allowed"):
         frequency_response(None)
 
 

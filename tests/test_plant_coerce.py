@@ -36,3 +36,15 @@ def test_module_getattr_warns_with_the_new_path():
     assert all(w.category is DeprecationWarning for w in caught)
     with pytest.raises(AttributeError):
         get("Nothing")
+
+
+def test_as_plant_shows_a_plain_value_and_hints_at_a_preset_name():
+    with pytest.raises(ParameterError, match=r"^plant = None is not allowed: must be a Plant \(tdsuspension.Plant"):
+        as_plant(None)
+    with pytest.raises(ParameterError, match=r"^plant = 'half-car' is not allowed: must be a Plant; for the "
+                                             r"preset, tdsuspension.load_model\('half-car'\)$"):
+        as_plant("half-car")
+    with pytest.raises(ParameterError, match=r"^plant = 3.0 is not allowed"):
+        as_plant(3.0)
+    with pytest.raises(ParameterError, match=r"^plant = dict is not allowed"):
+        as_plant({"m": 1.0})

@@ -46,7 +46,7 @@ def test_a_half_car_with_delayed_channels_against_the_line_sum_of_its_road():
 def test_a_road_that_is_neither_is_refused_by_name():
     with pytest.raises(ParameterError, match="road = 'C' is not allowed: must be a RoadSpectrum or a RandomRoad"):
         stationary_rms(load_model("half-car"), "C")
-    with pytest.raises(ParameterError, match="plant = NoneType"):
+    with pytest.raises(ParameterError, match="plant = None is not allowed"):
         stationary_rms(None, RoadSpectrum(level=1e-6))
     assert as_spectrum(RoadSpectrum(level=1e-6)) == RoadSpectrum(level=1e-6)
 

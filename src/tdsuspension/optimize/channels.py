@@ -1,5 +1,7 @@
-"""Old home of the several-channel design: every name now lives in :mod:`.space`,
-:mod:`.measurement`, :mod:`.evaluation`, :mod:`.engine` or :mod:`.legacy`, and warns when taken from here."""
+"""Old home of the several-channel design: every name now lives in
+:mod:`tdsuspension.optimize.space`, :mod:`tdsuspension.optimize.measurement`,
+:mod:`tdsuspension.optimize.evaluation`, :mod:`tdsuspension.optimize.engine` or
+:mod:`tdsuspension.optimize.legacy`, and warns when taken from here."""
 
 from .._deprecation import module_getattr
 

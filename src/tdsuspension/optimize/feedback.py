@@ -1,5 +1,6 @@
-"""Old home of the paper's ``(g, tau)`` optimiser: every name now lives in :mod:`.engine`,
-:mod:`.space` or :mod:`.legacy`, and warns when taken from here."""
+"""Old home of the paper's ``(g, tau)`` optimiser: every name now lives in
+:mod:`tdsuspension.optimize.engine`, :mod:`tdsuspension.optimize.space` or
+:mod:`tdsuspension.optimize.legacy`, and warns when taken from here."""
 
 from .._deprecation import module_getattr
 

@@ -28,6 +28,8 @@ def as_plant(obj, *, argument: str = "plant") -> Plant:
     inner = getattr(type(obj), "plant", None) is not None and getattr(obj, "plant", None)
     if isinstance(inner, Plant):
         return inner
-    raise ParameterError(f"{argument} = {type(obj).__name__} is not allowed: must be a Plant "
-                         "(tdsuspension.Plant, tdsuspension.load_model(NAME) or a model file)",
-                         parameter=argument)
+    shown = repr(obj) if obj is None or isinstance(obj, (str, int, float)) else type(obj).__name__
+    hint = (f"; for the preset, tdsuspension.load_model({obj!r})" if isinstance(obj, str)
+            else " (tdsuspension.Plant, tdsuspension.load_model(NAME) or a model file)")
+    raise ParameterError(f"{argument} = {shown:.80} is not allowed: must be a Plant{hint}",
+                         parameter=argument, value=obj)
