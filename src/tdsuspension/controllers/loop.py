@@ -3,13 +3,13 @@ the verdict on a plant's linear loop, :func:`plant_loop_stability`."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import StabilityError
 from ..plant import as_plant
+from ..stability.analysis import METHODS
 
 __all__ = ["ClosedLoopStability", "plant_loop_stability"]
 
@@ -120,13 +120,13 @@ def _eigen_stability(name: str, a: np.ndarray, method: str, note: str = "") -> C
 def plant_loop_stability(plant, *, state_gain=None, controller: str = "loop") -> ClosedLoopStability:
     """The verdict on a plant's linear loop at its channels' gains and delays, with its roots.
 
-    The verdict is the stability screen's (:func:`tdsuspension.stability.screen_loops`,
-    `state_gain` folded into the loop): eigenvalues of ``A + B_x K_x + sum_j g_j B_x e_j
-    c_j^T`` without delay, else the exact one-delay or common-delay analysis, or the
-    spectral method checked by the argument principle. The rightmost roots are the
-    eigenvalues, or for a delayed loop the spectral roots of
-    :func:`tdsuspension.stability.analyze_plant_stability` (with the Theorem 1 class where
-    one delay decides).
+    A delayed loop: one call of :func:`tdsuspension.stability.analyze_stability`
+    (`state_gain` folded into the loop), the method chosen by the loop's delays (one delay,
+    equal delays, several delays, spectral), its verdict, rightmost roots, spectral
+    abscissa, Theorem 1's class where an exact analysis decides, and its note where the
+    methods disagree. A loop without an active delayed channel: the eigenvalues of ``A +
+    B_x K_x + sum_j g_j B_x e_j c_j^T`` (the float verdict the screen, the modes and the
+    stationary response share).
 
     Parameters
     ----------
@@ -141,29 +141,18 @@ def plant_loop_stability(plant, *, state_gain=None, controller: str = "loop") ->
     -------
     ClosedLoopStability
     """
-    from ..stability.plant_stability import analyze_plant_stability
-    from ..stability.screen import SCREEN_METHODS, screen_loops
+    from ..stability import analyze_stability
     from ..stability.state_feedback import fold_state_feedback
 
     plant = as_plant(plant)
     k_x = None if state_gain is None or not np.any(state_gain) else np.asarray(state_gain, dtype=float)
-    verdict = screen_loops(plant, [[c.gain for c in plant.channels]], [[c.delay for c in plant.channels]],
-                           state_gain=k_x).verdict(0)
-    folded = plant if k_x is None else fold_state_feedback(plant, k_x)
-    if verdict.method in ("delay-free", "invalid"):
+    if not any(c.gain != 0.0 and c.delay > 0.0 for c in plant.channels):
+        folded = plant if k_x is None else fold_state_feedback(plant, k_x)
         a = np.array(folded.matrices.A) + sum(np.array(a_j) for a_j in folded.delayed_matrices())
-        method = ("eigenvalues of A + B_x K_x" if verdict.method == "delay-free"
-                  else f"{verdict.method}: {SCREEN_METHODS[verdict.method]}")
-        shown = _eigen_stability(controller, a, method, verdict.note)
-        return dataclasses.replace(shown, stable=verdict.stable)
-    analysis = analyze_plant_stability(folded)
-    notes = [verdict.note, analysis.note]
-    if bool(analysis.stable) != verdict.stable:
-        notes.append(f"the {analysis.method} analysis alone says {'stable' if analysis.stable else 'not stable'}; "
-                     "the screen's verdict is kept")
+        return _eigen_stability(controller, a, "eigenvalues of A + B_x K_x")
+    analysis = analyze_stability(plant, state_gain=k_x)
     return ClosedLoopStability(
-        controller=controller, stable=verdict.stable,
-        method=f"{verdict.method}: {SCREEN_METHODS[verdict.method]} (tdsuspension.stability) with spectral roots",
-        spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=_upper_half(analysis.spectrum.roots),
-        classification=getattr(analysis.exact, "classification", None), delayed=True,
-        note="; ".join(dict.fromkeys(n for n in notes if n)))
+        controller=controller, stable=bool(analysis.stable),
+        method=f"{analysis.method}: {METHODS[analysis.method]} (tdsuspension.stability) with spectral roots",
+        spectral_abscissa=float(analysis.spectral_abscissa), rightmost_roots=_upper_half(analysis.rightmost_roots),
+        classification=analysis.classification, delayed=True, note=analysis.note)
