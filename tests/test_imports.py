@@ -72,7 +72,6 @@ PAPER = "tdsuspension.paper"
 KNOWN_VIOLATIONS = [
     "tdsuspension.comparison",
     "tdsuspension.controllers.vehicle",
-    "tdsuspension.optimize.resonator",
     "tdsuspension.simulation.inputs",
     "tdsuspension.simulation.simulator",
     "tdsuspension.studies.evaluators",

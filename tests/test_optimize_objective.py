@@ -416,3 +416,21 @@ def test_plant_time_and_spectral_evaluators_agree_on_the_harmonic_road():
         np.testing.assert_allclose(timed.rms[name], spectral.rms[name], rtol=2e-3)
         np.testing.assert_allclose(timed.peaks[name], spectral.peaks[name], rtol=5e-3)
     np.testing.assert_allclose(timed.comfort["a_w"], spectral.comfort["a_w"], rtol=5e-3)
+
+
+def test_the_resonator_is_derived_on_any_plant_of_the_seat_quarter_car_structure():
+    """A renamed copy of the preset is recognised by its structure (the same solutions as on
+    the paper's VehicleModel); another vehicle is refused in one line naming it."""
+    import dataclasses
+
+    from tdsuspension.models import load_model
+
+    renamed = dataclasses.replace(load_model("seat-quarter-car"), name="my-car")
+    on_plant = delayed_resonator(renamed, 6.6, tau_max=2.0)
+    on_model = delayed_resonator(VehicleModel(), 6.6, tau_max=2.0)
+    np.testing.assert_array_equal(on_plant.g, on_model.g)
+    np.testing.assert_array_equal(on_plant.tau, on_model.tau)
+    assert on_plant.wheel_amplitude_per_road == on_model.wheel_amplitude_per_road
+    with pytest.raises(ParameterError, match="model 'half-car' is not allowed here") as info:
+        delayed_resonator(load_model("half-car"), 6.6, tau_max=1.0)
+    assert "\n" not in str(info.value)

@@ -23,6 +23,10 @@ one of them gives the same response: body and passenger at rest, suspension defl
 ``|x_u| = a k3 / |k3 - m_u w^2|`` and tyre load ``k3 |x_u - x_r|``. Whether the loop is
 stable there is a separate question (:func:`tdsuspension.stability.stable_mask`); for
 Table 1 and ``w = 6.6`` rad/s, ``R = 18815.15 N/m`` lies in the delay-independent region.
+
+The condition is derived for the seat-quarter-car structure (passenger, body, wheel; the
+actuator between body and wheel): a plant of that structure is recognised by
+:func:`tdsuspension.models.paper.paper_parameters`, whatever its name.
 """
 
 from __future__ import annotations
@@ -32,9 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_instance, check_real
+from .._validation import check_real, refuse
 from ..errors import ParameterError
-from ..paper.vehicle import VehicleModel
+from ..models.paper import paper_feedback, paper_parameters
+from ..plant import as_plant
 
 __all__ = ["DelayedResonator", "delayed_resonator"]
 
@@ -73,14 +78,15 @@ class DelayedResonator:
                 "wheel_amplitude_per_road": self.wheel_amplitude_per_road}
 
 
-def delayed_resonator(model: VehicleModel, omega: float, *, tau_max: float,
+def delayed_resonator(model, omega: float, *, tau_max: float,
                       tau_min: float = 0.0) -> DelayedResonator:
     """Every ``(g, tau)`` with ``tau_min <= tau <= tau_max`` that cancels the body motion.
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle and feedback channel; the actuator must act between body and wheel.
+    model : Plant or an adapter carrying one (the paper's ``VehicleModel``)
+        A vehicle of the seat-quarter-car structure with its delayed channel; the actuator
+        must act between body and wheel.
     omega : float
         Frequency of the harmonic road, rad/s.
     tau_max, tau_min : float
@@ -93,32 +99,44 @@ def delayed_resonator(model: VehicleModel, omega: float, *, tau_max: float,
     Raises
     ------
     ParameterError
-        For an actuator other than ``body_wheel``, a sensor that does not see the wheel,
-        or an invalid range.
+        For a plant of another structure, an actuator other than ``body_wheel``, a sensor
+        that does not see the wheel, or an invalid range.
 
     Examples
     --------
     The paper's harmonic optimum is the first positive-gain solution:
 
-    >>> r = delayed_resonator(VehicleModel(), 6.6, tau_max=1.0)
+    >>> from tdsuspension.models import load_model
+    >>> r = delayed_resonator(load_model("seat-quarter-car"), 6.6, tau_max=1.0)
     >>> [(round(float(g), 4), round(float(t), 6)) for g, t in zip(r.g, r.tau)]
     [(-18815.1535, 0.392046), (18815.1535, 0.868044)]
     """
-    check_instance("model", model, VehicleModel)
+    try:
+        plant = as_plant(model, argument="model")
+    except ParameterError:
+        raise refuse("model", model, "must be a Plant of the seat-quarter-car structure or an adapter "
+                     "carrying one (the paper's VehicleModel)") from None
+    p = paper_parameters(plant)
+    if p is None:
+        raise ParameterError(
+            f"model {plant.name!r} is not allowed here: the delayed-resonator condition is derived for the "
+            "seat-quarter-car structure (passenger, body, wheel; one channel of the paper's sensors and actuators)",
+            parameter="model")
     omega = check_real("omega", omega, positive=True)
     tau_min = check_real("tau_min", tau_min, nonnegative=True)
     tau_max = check_real("tau_max", tau_max, low=tau_min)
-    if model.feedback.actuator != "body_wheel":
+    sensor_name, actuator = paper_feedback(plant)
+    if actuator != "body_wheel":
         raise ParameterError(
-            f"actuator = {model.feedback.actuator!r} is not allowed here: the delayed-resonator "
+            f"actuator = {actuator!r} is not allowed here: the delayed-resonator "
             "condition is derived for the body_wheel actuator"
         )
-    p = model.parameters
-    d, v = model.sensor_rows
-    sensor = complex(d[2], omega * v[2])
+    row = np.asarray(plant.matrices.sensors[0], dtype=float)     # [v; d] on [qdot; q]
+    wheel = plant.dof_names.index("wheel")
+    sensor = complex(row[plant.n_dof + wheel], omega * row[wheel])
     if sensor == 0:
         raise ParameterError(
-            f"sensor = {model.feedback.sensor!r} is not allowed here: it does not measure the "
+            f"sensor = {sensor_name!r} is not allowed here: it does not measure the "
             "wheel, so the body cannot be cancelled by this feedback"
         )
     target = complex(p.k2, p.c2 * omega) / sensor
