@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._validation import check_choice
-from .controllers import ClosedLoopStability, Controller, Passive, _vehicle
+from .controllers import ClosedLoopStability, Controller, Passive
 from .errors import ParameterError
 from .metrics import RIDE_QUANTITIES, ride_metrics
 from .plant import Plant, as_plant
@@ -469,6 +469,8 @@ def compare_controllers(controllers, *, road, model=None, duration: float, settl
     from ._deprecation import moved
 
     moved("tdsuspension.comparison.compare_controllers", "tdsuspension.comparison.compare(plant, controllers=...)")
+    from .paper.controllers import _vehicle
+
     return compare(_vehicle(model), controllers=controllers, road=road, duration=duration, settle=settle, dt=dt,
                    scenario=scenario, option_names=option_names)
 
@@ -704,6 +706,8 @@ def compare_scenario(scenario: str = "paper-harmonic", *, controllers: Sequence[
     ctrls = {n: tuned_controller(n, scenario=sc.name, model=model, road=sc.road,
                                g=g if n == "delay" else None, tau=tau if n == "delay" else None,
                                force_limit=force_limit) for n in names}
+    from .paper.controllers import _vehicle
+
     return compare(_vehicle(model), controllers=ctrls, road=sc.road,
                    duration=sc.duration if duration is None else duration,
                    settle=sc.settle if settle is None else settle,

@@ -178,10 +178,11 @@ def steady_state_objective(controller, model, road, *, weights: Sequence[float] 
     -------
     SteadyStateObjective
     """
-    from .controllers import Passive, _vehicle
+    from .controllers import Passive
+    from .controllers.vehicle import _parameters, _static_tire_load
 
     _check_controller(controller)
-    model = _vehicle(model)
+    model = _parameters(model)
     margin = check_real("stability_margin", stability_margin, nonnegative=True)
     z_max = check_real("z_max", z_max, positive=True)
     mu = check_objective_weights(weights)
@@ -196,7 +197,7 @@ def steady_state_objective(controller, model, road, *, weights: Sequence[float] 
     rms_values, bounds = _line_statistics(controller, model, road, RIDE_QUANTITIES)
     rms = {q: float(v) for q, v in rms_values.items()}
     bound = {q: float(v) for q, v in bounds.items()}
-    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=model.parameters.static_tire_load)
+    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=_static_tire_load(model))
     ride = stack.evaluate(rms, passive, bound)
     value, terms = ride.value, ride.ratios
     constraints = {**ride.constraints, "stability_margin": bool(stable_enough)}
@@ -244,11 +245,12 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
     (saturation, semi-active). Peaks are the simulated ones. `passive` may carry a
     precomputed passive :class:`~tdsuspension.metrics.RideMetrics` of the same window.
     """
-    from .controllers import Passive, _vehicle
+    from .controllers import Passive
+    from .controllers.vehicle import _parameters, _static_tire_load
     from .metrics import ride_metrics
 
     _check_controller(controller)
-    model = _vehicle(model)
+    model = _parameters(model)
     mu = check_objective_weights(weights)
     stab = controller.stability(model)
     if passive is None:
@@ -268,7 +270,7 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
         return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
                                     spectral_abscissa=stab.spectral_abscissa,
                                     constraints={"stability_margin": False}, feasible=False)
-    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=model.parameters.static_tire_load)
+    stack = RideObjective.paper(weights=mu, z_max=z_max, static_load=_static_tire_load(model))
     ride = stack.evaluate(rms, p_rms, peak)
     value, terms = ride.value, ride.ratios
     constraints = {**ride.constraints, "stability_margin": bool(stab.spectral_abscissa <= -stability_margin)}
@@ -316,10 +318,11 @@ def tune(controller, model, road, *, space: Mapping[str, tuple[float, float]] | 
     """
     from scipy.optimize import minimize
 
-    from .controllers import Passive, _vehicle
+    from .controllers import Passive
+    from .controllers.vehicle import _parameters, _static_tire_load
 
     _check_controller(controller)
-    model = _vehicle(model)
+    model = _parameters(model)
     check_choice("evaluator", evaluator, ("spectral", "time"))
     if evaluator == "time":
         if duration is None or settle is None:
@@ -410,25 +413,25 @@ def tuned_gains(template, scenario: str, model=None) -> dict[str, float]:
     ParameterError
         If no gains of the space satisfy the constraints for this vehicle.
     """
-    from .controllers import _vehicle
+    from .controllers.vehicle import _parameters, _static_tire_load
     from .controllers.tuned import _tuned
 
     _check_controller(template)
     kind = template.name
     stored = _tuned(kind, scenario)
-    parameters = _vehicle(model).parameters
-    if parameters == _vehicle(None).parameters:      # Table 1
+    parameters = _parameters(model)
+    if parameters == _parameters(None):      # Table 1
         return stored
     return dict(_retuned(type(template), kind, scenario, parameters))
 
 
 @functools.lru_cache(maxsize=32)
 def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
-    from .controllers import _vehicle
+    from .controllers.vehicle import _parameters, _static_tire_load
     from .scenarios import get_scenario
 
     sc = get_scenario(scenario)
-    model = _vehicle(parameters)
+    model = parameters
     template = cls(semi_active=True) if kind == "skyhook-semiactive" else cls()
     if kind == "skyhook-semiactive":
         result = tune(template, model, sc.road, evaluator="time", duration=sc.duration, settle=sc.settle,
@@ -436,7 +439,7 @@ def _retuned(cls, kind: str, scenario: str, parameters) -> tuple:
     else:
         result = tune(template, model, sc.road)
     if not result.success:
-        table1 = _vehicle(None).parameters.to_dict()
+        table1 = _parameters(None).to_dict()
         changed = ", ".join(f"{k} = {v:g}" for k, v in parameters.to_dict().items() if v != table1[k])
         raise ParameterError(
             f"the {kind} baseline is not allowed for this vehicle ({changed}): no gains in "

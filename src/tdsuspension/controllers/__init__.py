@@ -10,7 +10,8 @@ comparison (:mod:`tdsuspension.comparison`) and an optimiser all use the same ob
 unstable design raises :class:`~tdsuspension.errors.StabilityError`. The registry is
 :data:`CONTROLLERS`, the factory :func:`controller_for`. Modules by role: ``base`` (the
 interface), ``laws`` (the control laws), ``lqr`` and ``design`` (LQR and Riccati),
-``loop`` (the closed loop's stability record), ``vehicle`` (the paper's VehicleModel path),
+``loop`` (the closed loop's stability record), ``vehicle`` (the seat-quarter-car preset as
+the controllers see it; the paper's VehicleModel is taken through its plant),
 ``tuned`` (the baselines tuned per road),
 ``registry`` (filled by plug-ins: :mod:`tdsuspension.paper` registers its backstepping,
 derived for its model only, :class:`tdsuspension.paper.backstepping.Backstepping`, under
@@ -26,7 +27,6 @@ from .base import RELATIVE_DISPLACEMENTS, Controller, _check_limit, closed_loop_
 from .laws import ChannelFeedback, DelayedFeedbackController, Passive, Skyhook, StateFeedback
 from .loop import ClosedLoopStability, plant_loop_stability
 from .lqr import LQR
-from .vehicle import _vehicle
 from .registry import CONTROLLERS, controller_for, controller_names, register_controller
 from .tuned import TUNED_PARAMETERS
 
@@ -58,6 +58,7 @@ __getattr__ = module_getattr(__name__, {
     "PlantStateFeedback": "tdsuspension.controllers.laws:StateFeedback",
     "plant_lqr_design": "tdsuspension.controllers.design:lqr_design",
     "PlantLQRDesign": "tdsuspension.controllers.design:LQRDesign",
+    "_vehicle": "tdsuspension.paper.controllers:_vehicle",
 })
 
 

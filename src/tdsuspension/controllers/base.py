@@ -17,7 +17,8 @@ from .._validation import check_array, check_choice, check_real
 from ..errors import ParameterError
 from ..plant import Plant, as_plant
 from .loop import ClosedLoopStability, _eigen_stability, _upper_half, plant_loop_stability
-from .vehicle import OUTPUTS, DelayedFeedback, VehicleModel, VehicleParameters, _vehicle
+from ..models.paper import SeatQuarterCarParameters, paper_channel, seat_quarter_car
+from .vehicle import OUTPUTS, ChannelSetting, _actuator_column, _forward, _is_adapter, _paper_loop, _parameters, _plant
 
 __all__ = ["Controller", "closed_loop_transfer_function", "RELATIVE_DISPLACEMENTS"]
 
@@ -60,7 +61,7 @@ def _check_limit(value) -> float:
 # ---------------------------------------------------------------------------------------
 # closed-loop frequency response and stability
 # ---------------------------------------------------------------------------------------
-def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None,
+def closed_loop_transfer_function(model, omega, *, state_gain=None,
                                   road_gain: float = 0.0, g: float = 0.0, tau: float = 0.0,
                                   sensor: str = "wheel_displacement",
                                   outputs: Sequence[str] = OUTPUTS) -> dict[str, np.ndarray]:
@@ -73,8 +74,9 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle (its own feedback is ignored; the loop is given here).
+    model : VehicleModel, VehicleParameters, Plant or None
+        A vehicle of the seat-quarter-car structure (default Table 1; its own feedback is
+        ignored, the loop is given here).
     omega : float or array_like, shape (n,)
         Angular frequencies, rad/s (>= 0).
     state_gain : array_like, shape (6,), optional
@@ -95,7 +97,7 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
     """
     from ..frequency import transfer_function
 
-    model = _vehicle(model)
+    parameters = _parameters(model)
     omega = np.atleast_1d(check_array("omega", omega)).astype(float)
     if omega.size == 0:
         raise ParameterError("omega = [] is not allowed: give at least one frequency, rad/s", parameter="omega",
@@ -104,7 +106,7 @@ def closed_loop_transfer_function(model: VehicleModel, omega, *, state_gain=None
         raise ParameterError(f"omega = {float(omega[omega < 0][0])!r} is not allowed: must be >= 0 rad/s")
     for name in outputs:
         check_choice("output", name, OUTPUTS)
-    plant = VehicleModel(parameters=model.parameters, feedback=DelayedFeedback(sensor=sensor)).plant
+    plant = seat_quarter_car(parameters, channel=paper_channel(sensor=sensor))
     actuator = plant.actuator_names.index(plant.channels[0].actuator)
     k_x = np.zeros((len(plant.actuators), 2 * plant.n_dof))
     k_r = np.zeros((len(plant.actuators), len(plant.contacts)))
@@ -134,9 +136,9 @@ class Controller:
         return self._name
 
     @property
-    def feedback(self) -> DelayedFeedback:
+    def feedback(self) -> ChannelSetting:
         """The delayed channel (default none)."""
-        return DelayedFeedback()
+        return ChannelSetting()
 
     @property
     def force_limit(self) -> float:
@@ -166,9 +168,16 @@ class Controller:
         fb = self.feedback
         return fb.g != 0.0 and fb.tau > 0.0
 
-    def closed_loop_model(self, model=None) -> VehicleModel:
-        """The vehicle with this controller's delayed channel (``g``, ``tau``, sensor)."""
-        return VehicleModel(parameters=_vehicle(model).parameters, feedback=self.feedback)
+    def _paper_setting(self) -> ChannelSetting:
+        """The delayed channel on the paper's model (refused by a law that has none there)."""
+        return self.feedback
+
+    def closed_loop_model(self, model=None):
+        """Deprecated: :func:`tdsuspension.paper.controllers.closed_loop_model` (the paper's
+        VehicleModel with this controller's delayed channel); on any plant
+        :meth:`closed_loop_plant`."""
+        return _forward("tdsuspension.controllers.Controller.closed_loop_model",
+                        "tdsuspension.paper.controllers:closed_loop_model", self, model)
 
     def force_law(self, model=None):
         """The simulator's :class:`~tdsuspension.simulation.ForceLaw` for this controller."""
@@ -184,8 +193,8 @@ class Controller:
         ----------
         state : array_like, shape (..., 6)
             ``X`` in the order of :data:`STATE_NAMES` (m/s, m).
-        model : VehicleModel or VehicleParameters, optional
-            The vehicle (default Table 1).
+        model : VehicleModel, VehicleParameters or Plant, optional
+            The vehicle of the seat-quarter-car structure (default Table 1).
         road_displacement : float or array_like
             ``x_r`` at that time, m.
         delayed_measurement : float or array_like
@@ -199,13 +208,13 @@ class Controller:
         x = np.asarray(check_array("state", state), dtype=float)
         if x.shape[-1:] != (6,):
             raise ParameterError(f"state has shape {x.shape}, which is not allowed: the last axis must have 6 entries")
-        model = _vehicle(model)
+        model = _plant(model)
         f = (x @ self.state_gain(model) + self.road_gain(model) * np.asarray(road_displacement, dtype=float)
              + self.feedback.g * np.asarray(delayed_measurement, dtype=float))
         if self.force_limit != math.inf:
             f = np.clip(f, -self.force_limit, self.force_limit)
         if self.semi_active:
-            b = self.closed_loop_model(model).actuator_vector
+            b = _actuator_column(_paper_loop(model, self._paper_setting()))
             power = f * (x[..., :3] @ b)
             f = np.where(power > 0.0, 0.0, f)
         return np.asarray(f, dtype=float)
@@ -227,20 +236,21 @@ class Controller:
         """
         if isinstance(model, Plant):
             return self.plant_stability(model)
-        return _cached_stability(self, _vehicle(model).parameters)
+        return _cached_stability(self, _parameters(model))
 
-    def _stability(self, parameters: VehicleParameters) -> ClosedLoopStability:
-        model = VehicleModel(parameters=parameters)
-        clm = self.closed_loop_model(model)
-        ss = clm.state_space
-        k = self.state_gain(model)
+    def _stability(self, parameters: SeatQuarterCarParameters) -> ClosedLoopStability:
+        clm = _paper_loop(parameters, self._paper_setting())
+        m = clm.matrices
+        actuator = clm.actuator_names.index(clm.channels[0].actuator)
+        a_open, b, sensor = np.array(m.A), np.array(m.B_x[:, actuator]), np.array(m.sensors[0])
+        k = self.state_gain(parameters)
         fb = self.feedback
         note = ""
         if self.force_limit != math.inf and not self.semi_active:
             note = ("saturation: the unsaturated linear loop is checked (local stability); "
                     "the bounded force keeps the states bounded since the passive suspension is stable")
         if self.semi_active:
-            passive = _eigen_stability(self.name, ss.A, "passivity")
+            passive = _eigen_stability(self.name, a_open, "passivity")
             return dataclasses.replace(
                 passive, method="passivity (dissipative device; the passive eigenvalues are shown)",
                 note="the clipped force never adds energy: V = kinetic + spring energy is non-increasing without road input")
@@ -260,7 +270,7 @@ class Controller:
                 spectral_abscissa=float(analysis.spectrum.abscissa), rightmost_roots=roots,
                 classification=analysis.classification, delayed=True,
                 note="; ".join(n for n in (note, analysis.spectral_note) if n))
-        a = ss.A + np.outer(ss.B, k) + fb.g * np.outer(ss.B, ss.sensor)
+        a = a_open + np.outer(b, k) + fb.g * np.outer(b, sensor)
         if not np.any(k):
             # f = g y_m(t) (passive: g = 0): the exact root count decides, the eigenvalues
             # are shown (the same test as the simulator's, robust for stiff vehicles)
@@ -293,7 +303,7 @@ class Controller:
         if isinstance(model, Plant):
             return self.plant_transfer_function(model, omega, outputs=None if outputs is OUTPUTS else list(outputs))
         fb = self.feedback
-        model = _vehicle(model)
+        model = _plant(model)
         return closed_loop_transfer_function(model, omega, state_gain=self.state_gain(model),
                                              road_gain=self.road_gain(model), g=fb.g, tau=fb.tau,
                                              sensor=fb.sensor, outputs=outputs)
@@ -411,12 +421,21 @@ class Controller:
         """
         from ..simulation import Simulator
 
-        model = _vehicle(model)
+        if not _is_adapter(model):
+            if isinstance(model, Plant):
+                raise ParameterError(f"model {model.name!r} is not allowed here: the Simulator runs the paper's "
+                                     "VehicleModel; on a Plant use simulate(plant, road, ...)", parameter="model")
+            return _forward("tdsuspension.controllers.Controller.simulator(model=None or VehicleParameters)",
+                            "tdsuspension.paper.controllers:simulator", self, model, road, duration=duration,
+                            dt=dt, history=history, save_every=save_every, outputs=outputs,
+                            check_stability=check_stability, divergence_limit=divergence_limit, hold=hold,
+                            keep_states=keep_states)
         if road is None:
             raise ParameterError("road = None is not allowed: give a Road")
         if check_stability:
             self.stability(model).raise_if_unstable(self.describe())
-        return Simulator(model=self.closed_loop_model(model), road=road, duration=duration, dt=dt,
+        loop = model.with_feedback(**self._paper_setting().to_dict())
+        return Simulator(model=loop, road=road, duration=duration, dt=dt,
                          history=history,
                          force_law=self.force_law(model), save_every=save_every,
                          divergence_limit=divergence_limit, outputs=tuple(outputs), hold=hold,
@@ -426,6 +445,12 @@ class Controller:
                  save_every: int = 1, outputs: Sequence[str] = OUTPUTS, check_stability: bool = True,
                  hold: str = "linear"):
         """Simulate this controller on a road (after the stability check).
+
+        On the paper's VehicleModel its :meth:`simulator`; on a
+        :class:`~tdsuspension.plant.Plant` :func:`tdsuspension.simulation.simulate` of
+        :meth:`closed_loop_plant` with :meth:`plant_force_law` (`divergence` and the
+        history by the plant's names). `model` None (Table 1) or VehicleParameters:
+        deprecated, :func:`tdsuspension.paper.controllers.simulate`.
 
         Returns
         -------
@@ -437,6 +462,21 @@ class Controller:
         StabilityError
             For an unstable closed loop (nothing is simulated).
         """
+        if isinstance(model, Plant):
+            from ..simulation import simulate
+
+            if road is None:
+                raise ParameterError("road = None is not allowed: give a Road")
+            if check_stability:
+                self.plant_stability(model).raise_if_unstable(self.describe(model))
+            return simulate(self.closed_loop_plant(model), road, duration=duration, dt=dt, history=history,
+                            save_every=save_every, outputs=None if outputs is OUTPUTS else list(outputs),
+                            hold=hold, force_law=self.plant_force_law(model), check_stability=check_stability)
+        if not _is_adapter(model):
+            return _forward("tdsuspension.controllers.Controller.simulate(model=None or VehicleParameters)",
+                            "tdsuspension.paper.controllers:simulate", self, model, road, duration=duration,
+                            dt=dt, history=history, save_every=save_every, outputs=outputs,
+                            check_stability=check_stability, hold=hold)
         return self.simulator(model, road, duration=duration, dt=dt, history=history,
                               save_every=save_every, outputs=outputs, hold=hold,
                               check_stability=check_stability).run()
@@ -499,7 +539,7 @@ class Controller:
         :class:`~tdsuspension.plant.Plant`: :meth:`plant_to_dict`)."""
         if isinstance(model, Plant):
             return self.plant_to_dict(model)
-        model = _vehicle(model)
+        model = _plant(model)
         return {"name": self.name, "parameters": self.parameters(),
                 "state_gain": self.state_gain(model).tolist(), "road_gain": self.road_gain(model),
                 "delayed_feedback": self.feedback.to_dict(),
@@ -513,7 +553,7 @@ def _list_text(values: list) -> str:
 
 
 @functools.lru_cache(maxsize=256)
-def _cached_stability(controller: Controller, parameters: VehicleParameters) -> ClosedLoopStability:
+def _cached_stability(controller: Controller, parameters: SeatQuarterCarParameters) -> ClosedLoopStability:
     result = controller._stability(parameters)
     result.rightmost_roots.setflags(write=False)       # shared by the cache
     return result

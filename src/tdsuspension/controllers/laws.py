@@ -17,7 +17,7 @@ from ..plant import as_plant
 from .base import _check_plant  # noqa: F401  (read here by tdsuspension.comparison)
 from .base import Controller, _Active, _channel_actuators, _zero_gains
 from .tuned import TUNED_PARAMETERS, _tuned
-from .vehicle import ACTUATORS, SENSORS, STATE_NAMES, DelayedFeedback, VehicleModel, _vehicle, check_delay, check_gain
+from .vehicle import ACTUATORS, SENSORS, STATE_NAMES, ChannelSetting, _parameters, _plant, check_delay, check_gain
 
 __all__ = [
     "Passive",
@@ -88,8 +88,8 @@ class DelayedFeedbackController(_Active):
         check_choice("actuator", self.actuator, ACTUATORS)
 
     @property
-    def feedback(self) -> DelayedFeedback:
-        return DelayedFeedback(g=self.g, tau=self.tau, sensor=self.sensor, actuator=self.actuator)
+    def feedback(self) -> ChannelSetting:
+        return ChannelSetting(g=self.g, tau=self.tau, sensor=self.sensor, actuator=self.actuator)
 
     def plant_gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
         plant = as_plant(plant)
@@ -128,7 +128,7 @@ class DelayedFeedbackController(_Active):
         """
         from ..stability import stable_mask
 
-        return stable_mask(_vehicle(model).parameters, g, tau, sensor=self.sensor, actuator=self.actuator)
+        return stable_mask(_parameters(model), g, tau, sensor=self.sensor, actuator=self.actuator)
 
     @classmethod
     def paper_optimum(cls, scenario: str, **options) -> "DelayedFeedbackController":
@@ -200,7 +200,10 @@ class ChannelFeedback(_Active):
         text = "; ".join(f"{n}: g = {g:.6g}, tau = {tau:.6g} s" for n, g, tau in self.channels)
         return text + (f"; force_limit = {self.force_limit:.6g}" if self.force_limit != math.inf else "")
 
-    def closed_loop_model(self, model=None) -> VehicleModel:
+    def closed_loop_model(self, model=None):
+        self._paper_setting()
+
+    def _paper_setting(self) -> ChannelSetting:
         raise ParameterError("controller 'delay' with channels is not allowed on the paper's VehicleModel: it acts "
                              "on a plant's channels (use DelayedFeedbackController on the paper's model)")
 
@@ -433,8 +436,7 @@ class StateFeedback(_Active):
         return out
 
     def _paper_row(self, model):
-        vehicle = _vehicle(model)
-        plant = vehicle.plant
+        plant = _plant(model)
         k_x, k_r = self.plant_gains(plant)
         a = plant.actuator_names.index(plant.channels[0].actuator)
         if np.any(np.delete(k_x, a, axis=0)) or np.any(np.delete(k_r, a, axis=0)):

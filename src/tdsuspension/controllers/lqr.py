@@ -18,7 +18,8 @@ from ..plant import Plant, as_plant
 from .base import RELATIVE_DISPLACEMENTS, _Active, _channel_actuators, _rigid_heave, _zero_gains
 from .design import LQR_OUTPUTS, LQRDesign, lqr_design
 from .laws import Passive
-from .vehicle import VehicleModel, _vehicle
+from ..models.paper import seat_quarter_car
+from .vehicle import _parameters, _static_tire_load
 
 __all__ = ["LQR"]
 
@@ -117,7 +118,7 @@ class LQR(_Active):
         plant = model if isinstance(model, Plant) else None
         if plant is not None and not _weighs_lqr_outputs(plant):
             return cls(**{"design_road": road, **options})
-        model = plant if plant is not None else _vehicle(model)
+        model = plant if plant is not None else _parameters(model)
         if road is None:
             from ..scenarios import get_scenario
 
@@ -135,7 +136,7 @@ class LQR(_Active):
         w = mu / np.array([float(sigma[q]) for q in LQR_OUTPUTS]) ** 2
         if force_weight is None:
             load = (plant.static_equilibrium().total_weight if plant is not None
-                    else model.parameters.static_tire_load)
+                    else _static_tire_load(model))
             force_weight = 1.0 / load**2
         return cls(output_weights=tuple(w), force_weight=force_weight, **{"design_road": road, **options})
 
@@ -149,7 +150,7 @@ class LQR(_Active):
         ParameterError
             If ``R = D_z^T W D_z + r`` is not positive.
         """
-        return _paper_lqr(_vehicle(model).parameters, self.output_weights, self.force_weight)
+        return _paper_lqr(_parameters(model), self.output_weights, self.force_weight)
 
     def state_gain(self, model=None) -> np.ndarray:
         return -self.design(model).K
@@ -251,7 +252,7 @@ def _drives(plant, output: str, actuated) -> bool:
 
 @functools.lru_cache(maxsize=128)
 def _paper_lqr(parameters, output_weights: tuple, force_weight: float) -> LQRDesign:
-    plant = VehicleModel(parameters=parameters).plant
+    plant = seat_quarter_car(parameters)
     actuator = plant.channels[0].actuator
     design = lqr_design(plant, output_weights=dict(zip(LQR_OUTPUTS, output_weights)), force_weight=force_weight,
                         actuators=[actuator])

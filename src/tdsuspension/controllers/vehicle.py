@@ -1,26 +1,120 @@
-"""The paper's ``VehicleModel`` path of the controllers: the one place they read
-:mod:`tdsuspension.paper.vehicle` and :mod:`tdsuspension.paper.parameters` (``Controller.stability(model)``,
-``simulate(model, ...)`` and the 6-entry gains on the paper's 3-DOF model). Everything on a
-:class:`~tdsuspension.plant.Plant` goes through :func:`tdsuspension.plant.as_plant` instead."""
+"""The paper's model as the controllers see it: the seat-quarter-car preset built
+generically (:func:`tdsuspension.models.paper.seat_quarter_car`), recognised by its
+structure (:func:`tdsuspension.models.paper.paper_parameters`), and the one delayed
+channel of a controller, :class:`ChannelSetting`. The paper's ``VehicleModel`` is taken
+through :func:`tdsuspension.plant.as_plant`; nothing here reads :mod:`tdsuspension.paper`."""
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._deprecation import moved
+from .._validation import check_choice, check_delay, check_gain
 from ..errors import ParameterError
-from .._validation import check_delay, check_gain
-from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters
-from ..paper.parameters import VehicleParameters
-from ..paper.vehicle import DelayedFeedback, VehicleModel
+from ..models.paper import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters, paper_channel,
+                            paper_parameters, seat_quarter_car)
+from ..plant import GRAVITY, Plant, as_plant
 
-__all__ = ["ACTUATORS", "OUTPUTS", "SENSORS", "STATE_NAMES", "DelayedFeedback", "VehicleModel", "VehicleParameters",
-           "check_delay", "check_gain"]
+__all__ = ["ACTUATORS", "OUTPUTS", "SENSORS", "STATE_NAMES", "ChannelSetting", "check_delay", "check_gain"]
 
 
-def _vehicle(model) -> VehicleModel:
-    """The paper's VehicleModel from None (Table 1), its parameters or itself."""
+@dataclass(frozen=True, kw_only=True)
+class ChannelSetting:
+    """A controller's delayed channel on the paper's model, ``f = g y_m(t - tau)``.
+
+    Parameters
+    ----------
+    g : float
+        Gain, N/m (N s/m for a velocity sensor); 0: no delayed channel.
+    tau : float
+        Delay, s (>= 0).
+    sensor, actuator : str
+        Names of :data:`SENSORS` and :data:`ACTUATORS`.
+    """
+
+    g: float = 0.0
+    tau: float = 0.0
+    sensor: str = "wheel_displacement"
+    actuator: str = "body_wheel"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "g", check_gain("g", self.g))
+        object.__setattr__(self, "tau", check_delay("tau", self.tau))
+        check_choice("sensor", self.sensor, SENSORS)
+        check_choice("actuator", self.actuator, ACTUATORS)
+
+    @property
+    def is_active(self) -> bool:
+        """True if the channel applies any force (g != 0)."""
+        return self.g != 0.0
+
+    def channel(self):
+        """The preset's :class:`~tdsuspension.plant.Channel` with this gain and delay."""
+        return paper_channel(gain=self.g, delay=self.tau, sensor=self.sensor, actuator=self.actuator)
+
+    def to_dict(self) -> dict[str, object]:
+        return dataclasses.asdict(self)
+
+
+def _is_adapter(model) -> bool:
+    """An object carrying the paper's plant (the paper's ``VehicleModel``), not a Plant."""
+    return not isinstance(model, Plant) and isinstance(getattr(model, "plant", None), Plant)
+
+
+def _parameters(model) -> SeatQuarterCarParameters:
+    """The seat-quarter-car values of `model`: None (Table 1), a
+    :class:`~tdsuspension.models.paper.SeatQuarterCarParameters` (the paper's
+    VehicleParameters is one), or a plant of that structure or an adapter carrying one."""
     if model is None:
-        return VehicleModel()
-    if isinstance(model, SeatQuarterCarParameters):     # VehicleParameters is one
-        return VehicleModel(parameters=model)
-    if isinstance(model, VehicleModel):
-        return model
-    raise ParameterError(f"model = {model!r} is not allowed: must be a VehicleModel or VehicleParameters")
+        return SeatQuarterCarParameters()
+    if isinstance(model, SeatQuarterCarParameters):
+        return SeatQuarterCarParameters(**{f.name: getattr(model, f.name)
+                                           for f in dataclasses.fields(SeatQuarterCarParameters)})
+    try:
+        plant = as_plant(model, argument="model")
+    except ParameterError:
+        raise ParameterError(f"model = {model!r:.80} is not allowed: must be a VehicleModel, VehicleParameters or "
+                             "a Plant of the seat-quarter-car structure", parameter="model") from None
+    p = paper_parameters(plant)
+    if p is None:
+        raise ParameterError(f"model {plant.name!r} is not allowed here: it is not of the paper's seat-quarter-car "
+                             "structure", parameter="model")
+    return p
+
+
+def _static_tire_load(parameters: SeatQuarterCarParameters) -> float:
+    """Static tyre load ``(m_p + m_s + m_u) g`` of the paper's Eq. (18), N."""
+    return (parameters.m_p + parameters.m_s + parameters.m_u) * GRAVITY
+
+
+def _plant(model) -> Plant:
+    """The plant of `model`: the seat-quarter-car preset for None or its values, else the
+    plant itself or the one an adapter carries."""
+    if model is None or isinstance(model, SeatQuarterCarParameters):
+        return seat_quarter_car(None if model is None else _parameters(model))
+    try:
+        return as_plant(model, argument="model")
+    except ParameterError:
+        raise ParameterError(f"model = {model!r:.80} is not allowed: must be a VehicleModel, VehicleParameters or "
+                             "a Plant", parameter="model") from None
+
+
+def _paper_loop(model, setting: ChannelSetting) -> Plant:
+    """The seat-quarter-car plant of `model` with the controller's delayed channel."""
+    return seat_quarter_car(_parameters(model), channel=setting.channel())
+
+
+def _actuator_column(loop: Plant) -> np.ndarray:
+    """The generalised force per unit force of the loop's one delayed channel (the vector b)."""
+    return np.array(loop.matrices.B[:, loop.actuator_names.index(loop.channels[0].actuator)])
+
+
+def _forward(old: str, target: str, *args, **kwargs):
+    """Call the function ``"package.module:name"`` that replaces the deprecated ``old``."""
+    module, _, name = target.partition(":")
+    moved(old, f"{module}.{name}", stacklevel=4)
+    return getattr(importlib.import_module(module), name)(*args, **kwargs)

@@ -11,7 +11,7 @@ import numpy as np
 from .._validation import check_real
 from ..errors import ParameterError
 from ..controllers.base import _Active, _zero_gains
-from ..controllers.vehicle import _vehicle
+from ..controllers.vehicle import _parameters
 from ..controllers.registry import register_controller
 from ..controllers.tuned import TUNED_PARAMETERS
 from ..plant import as_plant
@@ -119,7 +119,7 @@ class Backstepping(_Active):
         return cls(**{**tuned_gains(cls(), scenario, model), **options})
 
     def state_gain(self, model=None) -> np.ndarray:
-        p = _vehicle(model).parameters
+        p = _parameters(model)
         ka, kb, kp, cw = self.k_a, self.k_b, self.k_p, self.wheel_damping
         return np.array([p.c1, -(p.c1 + p.c2) + cw + p.m_s * ka + kb, p.c2 - cw,
                          p.k1, -(p.k1 + p.k2) + kp + kb * ka, p.k2])
@@ -140,7 +140,7 @@ class Backstepping(_Active):
         stiffness ``s = k_p + k_b k_a`` (N/m), and ``c_w`` (N s/m), the only coupling left
         between body and wheel (the seat and suspension forces on the body are cancelled).
         """
-        m_s = _vehicle(model).parameters.m_s
+        m_s = _parameters(model).m_s
         return {"inertial_damping": m_s * self.k_a + self.k_b + self.wheel_damping,
                 "inertial_stiffness": self.k_p + self.k_b * self.k_a, "wheel_damping": self.wheel_damping}
 
@@ -183,7 +183,7 @@ class Backstepping(_Active):
     def lyapunov(self, states, model=None) -> np.ndarray:
         """``V = k_p z1^2 / 2 + m_s z2^2 / 2``, J."""
         z1, z2 = self.errors(states)
-        return 0.5 * self.k_p * z1**2 + 0.5 * _vehicle(model).parameters.m_s * z2**2
+        return 0.5 * self.k_p * z1**2 + 0.5 * _parameters(model).m_s * z2**2
 
     def lyapunov_rate(self, states) -> np.ndarray:
         """``Vdot = -k_p k_a z1^2 - k_b z2^2 + c_w z2 (xdot_u - xdot_s)`` (W) before saturation."""
