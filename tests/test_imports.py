@@ -71,7 +71,6 @@ PAPER = "tdsuspension.paper"
 #: every entry still does), and is empty when every analysis is on the plant.
 KNOWN_VIOLATIONS = [
     "tdsuspension.comparison",
-    "tdsuspension.controllers.vehicle",
     "tdsuspension.simulation.inputs",
     "tdsuspension.simulation.simulator",
     "tdsuspension.studies.evaluators",
