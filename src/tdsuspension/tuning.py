@@ -247,6 +247,7 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
     """
     from .controllers import Passive
     from .controllers.vehicle import _parameters, _static_tire_load
+    from .models.paper import seat_quarter_car as _preset
     from .metrics import ride_metrics
 
     _check_controller(controller)
@@ -254,14 +255,14 @@ def time_domain_objective(controller, model, road, *, duration: float, settle: f
     mu = check_objective_weights(weights)
     stab = controller.stability(model)
     if passive is None:
-        passive = ride_metrics(Passive().simulate(model, road, duration=duration, dt=dt), settle=settle)
+        passive = ride_metrics(Passive().simulate(_preset(model), road, duration=duration, dt=dt), settle=settle)
     p_rms = {q: float(passive.rms[q][0]) for q in RIDE_QUANTITIES}
     inf = {q: math.inf for q in RIDE_QUANTITIES}
     if not stab.stable:
         return SteadyStateObjective(value=math.inf, terms=inf, rms=inf, passive_rms=p_rms, peak_bound=inf,
                                     spectral_abscissa=stab.spectral_abscissa,
                                     constraints={"stability_margin": False}, feasible=False)
-    result = controller.simulate(model, road, duration=duration, dt=dt, check_stability=False,
+    result = controller.simulate(_preset(model), road, duration=duration, dt=dt, check_stability=False,
                                  outputs=RIDE_QUANTITIES)
     m = ride_metrics(result, settle=settle)
     rms = {q: float(m.rms[q][0]) for q in RIDE_QUANTITIES}
@@ -320,6 +321,7 @@ def tune(controller, model, road, *, space: Mapping[str, tuple[float, float]] | 
 
     from .controllers import Passive
     from .controllers.vehicle import _parameters, _static_tire_load
+    from .models.paper import seat_quarter_car as _preset
 
     _check_controller(controller)
     model = _parameters(model)
@@ -329,7 +331,7 @@ def tune(controller, model, road, *, space: Mapping[str, tuple[float, float]] | 
             raise ParameterError("duration and settle = None are not allowed with evaluator 'time': give both")
         from .metrics import ride_metrics
 
-        passive = ride_metrics(Passive().simulate(model, road, duration=duration, dt=dt), settle=settle)
+        passive = ride_metrics(Passive().simulate(_preset(model), road, duration=duration, dt=dt), settle=settle)
 
         def evaluate(ctrl):
             return time_domain_objective(ctrl, model, road, duration=duration, settle=settle, dt=dt,
