@@ -48,3 +48,11 @@ def test_as_plant_shows_a_plain_value_and_hints_at_a_preset_name():
         as_plant(3.0)
     with pytest.raises(ParameterError, match=r"^plant = dict is not allowed"):
         as_plant({"m": 1.0})
+
+
+def test_call_moved_warns_and_calls_the_replacement():
+    from tdsuspension._deprecation import call_moved
+
+    with pytest.warns(DeprecationWarning, match=r"^old\.f is deprecated .*: use tdsuspension.plant.as_plant$"):
+        plant = call_moved("old.f", "tdsuspension.plant:as_plant", load_model("quarter-car"), argument="x")
+    assert plant.name == "quarter-car"

@@ -12,6 +12,14 @@ def moved(old: str, new: str, *, stacklevel: int = 3) -> None:
                   DeprecationWarning, stacklevel=stacklevel)
 
 
+def call_moved(old: str, target: str, *args, **kwargs):
+    """Warn that ``old`` is deprecated and call its replacement ``"package.module:name"``
+    (a string target, as in :func:`module_getattr`: the caller does not import it)."""
+    module, _, name = target.partition(":")
+    moved(old, f"{module}.{name}", stacklevel=4)
+    return getattr(importlib.import_module(module), name)(*args, **kwargs)
+
+
 def module_getattr(module: str, names: dict[str, str], *, fallback=None):
     """A module ``__getattr__`` serving deprecated names.
 

@@ -18,7 +18,8 @@ from ..errors import ParameterError
 from ..plant import Plant, as_plant
 from .loop import ClosedLoopStability, _eigen_stability, _upper_half, plant_loop_stability
 from ..models.paper import SeatQuarterCarParameters, paper_channel, seat_quarter_car
-from .vehicle import OUTPUTS, ChannelSetting, _actuator_column, _forward, _is_adapter, _paper_loop, _parameters, _plant
+from .._deprecation import call_moved
+from .vehicle import OUTPUTS, ChannelSetting, _actuator_column, _is_adapter, _paper_loop, _parameters, _plant
 
 __all__ = ["Controller", "closed_loop_transfer_function", "RELATIVE_DISPLACEMENTS"]
 
@@ -176,8 +177,8 @@ class Controller:
         """Deprecated: :func:`tdsuspension.paper.controllers.closed_loop_model` (the paper's
         VehicleModel with this controller's delayed channel); on any plant
         :meth:`closed_loop_plant`."""
-        return _forward("tdsuspension.controllers.Controller.closed_loop_model",
-                        "tdsuspension.paper.controllers:closed_loop_model", self, model)
+        return call_moved("tdsuspension.controllers.Controller.closed_loop_model",
+                          "tdsuspension.paper.controllers:closed_loop_model", self, model)
 
     def force_law(self, model=None):
         """The simulator's :class:`~tdsuspension.simulation.ForceLaw` for this controller."""
@@ -425,11 +426,11 @@ class Controller:
             if isinstance(model, Plant):
                 raise ParameterError(f"model {model.name!r} is not allowed here: the Simulator runs the paper's "
                                      "VehicleModel; on a Plant use simulate(plant, road, ...)", parameter="model")
-            return _forward("tdsuspension.controllers.Controller.simulator(model=None or VehicleParameters)",
-                            "tdsuspension.paper.controllers:simulator", self, model, road, duration=duration,
-                            dt=dt, history=history, save_every=save_every, outputs=outputs,
-                            check_stability=check_stability, divergence_limit=divergence_limit, hold=hold,
-                            keep_states=keep_states)
+            return call_moved("tdsuspension.controllers.Controller.simulator(model=None or VehicleParameters)",
+                              "tdsuspension.paper.controllers:simulator", self, model, road, duration=duration,
+                              dt=dt, history=history, save_every=save_every, outputs=outputs,
+                              check_stability=check_stability, divergence_limit=divergence_limit, hold=hold,
+                              keep_states=keep_states)
         if road is None:
             raise ParameterError("road = None is not allowed: give a Road")
         if check_stability:
@@ -473,10 +474,10 @@ class Controller:
                             save_every=save_every, outputs=None if outputs is OUTPUTS else list(outputs),
                             hold=hold, force_law=self.plant_force_law(model), check_stability=check_stability)
         if not _is_adapter(model):
-            return _forward("tdsuspension.controllers.Controller.simulate(model=None or VehicleParameters)",
-                            "tdsuspension.paper.controllers:simulate", self, model, road, duration=duration,
-                            dt=dt, history=history, save_every=save_every, outputs=outputs,
-                            check_stability=check_stability, hold=hold)
+            return call_moved("tdsuspension.controllers.Controller.simulate(model=None or VehicleParameters)",
+                              "tdsuspension.paper.controllers:simulate", self, model, road, duration=duration,
+                              dt=dt, history=history, save_every=save_every, outputs=outputs,
+                              check_stability=check_stability, hold=hold)
         return self.simulator(model, road, duration=duration, dt=dt, history=history,
                               save_every=save_every, outputs=outputs, hold=hold,
                               check_stability=check_stability).run()

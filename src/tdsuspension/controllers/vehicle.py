@@ -7,12 +7,10 @@ through :func:`tdsuspension.plant.as_plant`; nothing here reads :mod:`tdsuspensi
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from dataclasses import dataclass
 
 import numpy as np
 
-from .._deprecation import moved
 from .._validation import check_choice, check_delay, check_gain
 from ..errors import ParameterError
 from ..models.paper import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters, paper_channel,
@@ -111,10 +109,3 @@ def _paper_loop(model, setting: ChannelSetting) -> Plant:
 def _actuator_column(loop: Plant) -> np.ndarray:
     """The generalised force per unit force of the loop's one delayed channel (the vector b)."""
     return np.array(loop.matrices.B[:, loop.actuator_names.index(loop.channels[0].actuator)])
-
-
-def _forward(old: str, target: str, *args, **kwargs):
-    """Call the function ``"package.module:name"`` that replaces the deprecated ``old``."""
-    module, _, name = target.partition(":")
-    moved(old, f"{module}.{name}", stacklevel=4)
-    return getattr(importlib.import_module(module), name)(*args, **kwargs)
