@@ -73,9 +73,6 @@ KNOWN_VIOLATIONS = [
     "tdsuspension.comparison",
     "tdsuspension.controllers.vehicle",
     "tdsuspension.optimize.resonator",
-    "tdsuspension.simulation.inputs",
-    "tdsuspension.simulation.simulator",
-    "tdsuspension.studies.evaluators",
 ]
 
 #: The deprecated modules that keep earlier import paths; nothing in the package imports them.

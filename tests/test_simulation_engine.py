@@ -19,7 +19,7 @@ SPEED = 15.0
 def test_the_engine_is_chosen_by_the_loops_structure_never_by_a_name():
     assert [e.name for e in ENGINES] == ["one-channel", "generic"]
     assert engine_for(LoopStructure(6, 1, 1, True)).name == "one-channel"
-    assert engine_for(LoopStructure(6, 1, 1, False)).name == "generic"      # no one-channel matrices
+    assert engine_for(LoopStructure(6, 1, 1, False)).name == "generic"      # options by the plant's names
     assert engine_for(LoopStructure(8, 2, 2, True)).name == "generic"       # two channels
     assert engine_for(LoopStructure(6, 1, 1, True, batch_of_plants=True)).name == "generic"
     plant = half_car()
@@ -35,13 +35,33 @@ def test_a_vehicle_model_and_its_plant_give_the_same_run_by_two_engines():
     are independent kernels; they agree to rounding."""
     model = VehicleModel().with_feedback(g=3000.0, tau=0.05)
     fast = simulate(model, ROAD, duration=1.0, dt=2e-3)
-    generic = simulate(model.plant, ROAD, duration=1.0, dt=2e-3)
+    generic = simulate(model.plant, ROAD, duration=1.0, dt=2e-3, engine="generic")
     assert fast.actuator_force is not None and generic.actuator_force is None
     assert fast.channels == generic.channels == ("suspension",)
     for name in generic.outputs:
         scale = np.max(np.abs(generic.outputs[name]))
         np.testing.assert_allclose(fast.outputs[name], generic.outputs[name], rtol=0, atol=1e-10 * scale)
     np.testing.assert_array_equal(fast.gains, generic.gains)
+
+
+def test_the_one_channel_engine_is_chosen_for_a_plain_plant_of_its_structure():
+    """The structure chooses, not the adapter: the plain plant of one channel on six states
+    and one contact runs the one-channel engine from its own matrices (the adapter's numbers,
+    bit for bit); options by the plant's names the engine does not take go to the generic one."""
+    from tdsuspension.simulation import PlantForceLaw
+
+    model = VehicleModel().with_feedback(g=3000.0, tau=0.05)
+    adapter = simulate(model, ROAD, duration=1.0, dt=2e-3, gains=[0.0, 3000.0])
+    plain = simulate(model.plant, ROAD, duration=1.0, dt=2e-3, gains=[[0.0], [3000.0]])
+    assert plain.actuator_force is not None
+    np.testing.assert_array_equal(plain.states, adapter.states)
+    for name in adapter.outputs:
+        np.testing.assert_array_equal(plain.outputs[name], adapter.outputs[name])
+    limited = simulate(model.plant, ROAD, duration=0.2, dt=2e-3,
+                       force_law=PlantForceLaw(force_limits={"suspension": 500.0}))
+    assert limited.actuator_force is None                                      # the generic engine
+    with pytest.raises(ParameterError, match="engine = 'one-channel' is not allowed"):
+        simulate(half_car(), ROAD, duration=0.1, engine="one-channel")
 
 
 def test_one_flag_family_on_every_engine():

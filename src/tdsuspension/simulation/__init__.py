@@ -6,7 +6,8 @@ structure. :mod:`.inputs` (force law, history, step check), :mod:`.guards` (grid
 divergence checks of every engine), :mod:`.discretisation` (hold matrices, interpolation
 weights), :mod:`.kernels` (the registry of compiled loops: :mod:`.kernel_unrolled`,
 :mod:`.kernel_lanes`, :mod:`.kernel_generic`), :mod:`.result` (the one result),
-:mod:`.simulator` (the prepared one-channel engine), :mod:`.plant` (the generic engine),
+:mod:`.simulator` (the prepared one-channel engine, for any plant of one channel on six
+states and one contact, :mod:`.one_channel`), :mod:`.plant` (the generic engine),
 :mod:`.steady` (the exact steady state on a road of sinusoids). The method is described in ``docs/simulation.md``.
 """
 

@@ -12,7 +12,9 @@ from .._deprecation import moved
 from .._validation import check_choice, refuse
 from ..errors import ParameterError
 from ..plant import Plant, as_plant
-from .inputs import ForceLaw, History, PlantForceLaw, PlantHistory
+from ..road import ProfileRoad, Road
+from .inputs import _REST, ForceLaw, History, PlantForceLaw, PlantHistory
+from .one_channel import serves_one_channel
 from .plant import simulate_generic
 from .result import SimulationResult
 from .simulator import KERNELS, simulate_one_channel
@@ -28,9 +30,10 @@ class LoopStructure:
     ----------
     n_states, n_channels, n_contacts : int
     one_channel_form : bool
-        The plant comes with its one channel's state space (``state_space``, ``feedback``:
-        the paper's adapter) and the options are the one-channel ones (a :class:`ForceLaw`
-        or :class:`History` of the state vector, no per-channel names).
+        The options are the one-channel engine's: one road, a force law and a history of
+        the state vector (:class:`ForceLaw`, :class:`History`) or none beyond rest (or, for
+        a measured profile, the static equilibrium on its height at t = 0), no per-channel
+        names.
     batch_of_plants : bool
         A sequence of plants, one per particle.
     """
@@ -59,8 +62,9 @@ def _serves_one_channel(s: LoopStructure) -> bool:
 #: The engines, most specialised first: the first whose ``serves`` accepts the structure runs.
 ENGINES: list[Engine] = [
     Engine("one-channel", _serves_one_channel, lambda **kw: _run_one_channel(**kw),
-           "one channel on six states and one contact: the prepared Simulator with the hand-unrolled "
-           "kernel as its fast path (and the SIMD lane kernel where the force is explicit)"),
+           "one channel on six states and one contact (any plant of that shape): the prepared Simulator "
+           "with the hand-unrolled kernel as its fast path (and the SIMD lane kernel where the force is "
+           "explicit)"),
     Engine("generic", lambda s: True, lambda **kw: _run_generic(**kw),
            "any plant, any number of channels and contacts: the SIMD lane kernel"),
 ]
@@ -93,6 +97,11 @@ def _one_channel_values(name: str, value):
 
 def _run_one_channel(*, plant, road, gains, delays, options, names) -> SimulationResult:
     del options["speed"], options["force_limits"]     # one contact: no wheelbase delay; limits: named
+    history = options["history"]
+    if isinstance(history, PlantHistory):             # rest, or the equilibrium on a profile's start
+        options["history"] = None if history.kind == "equilibrium" else _REST
+    elif history is None and isinstance(plant, Plant):
+        options["history"] = _REST                    # a plant starts at rest unless told otherwise
     outputs = options.pop("outputs")
     if outputs is not None:
         options["outputs"] = (outputs,) if isinstance(outputs, str) else tuple(outputs)
@@ -108,7 +117,18 @@ def _run_generic(*, plant, road, gains, delays, options, names) -> SimulationRes
     return simulate_generic(plant, road, gains=gains, delays=delays, **options)
 
 
-def _structure(plant, force_law, history, force_limits) -> tuple[object, LoopStructure]:
+def _one_channel_history(history, road) -> bool:
+    """True if the one-channel engine runs `history` given by the plant's names: rest, or the
+    static equilibrium on a measured profile's height at t = 0 (every particle its own)."""
+    if not isinstance(history, PlantHistory) or history.initial:
+        return False
+    if history.kind == "rest":
+        return True
+    return (history.kind == "equilibrium" and isinstance(road, ProfileRoad)
+            and history.road_height == float(road.displacement(0.0)))
+
+
+def _structure(plant, road, force_law, history, force_limits) -> tuple[object, LoopStructure]:
     if not isinstance(plant, (str, bytes, Plant)) and isinstance(plant, Sequence) and plant \
             and all(isinstance(p, Plant) for p in plant):
         first = plant[0]
@@ -120,13 +140,15 @@ def _structure(plant, force_law, history, force_limits) -> tuple[object, LoopStr
     if named and scalar:
         raise refuse("history", history, "must be a PlantHistory with a PlantForceLaw (by the plant's names), "
                      "or a History with a ForceLaw (of the state vector)")
-    adapter = plant is not inner and hasattr(plant, "state_space") and hasattr(plant, "feedback")
-    if scalar and not adapter:
+    if scalar and not serves_one_channel(inner):
         raise refuse("force_law" if isinstance(force_law, ForceLaw) else "history",
                      force_law if isinstance(force_law, ForceLaw) else history,
-                     "must be a PlantForceLaw / PlantHistory (by the plant's names) for a Plant")
-    structure = LoopStructure(len(inner.state_names), len(inner.channels), len(inner.contacts),
-                              adapter and not named)
+                     "must be a PlantForceLaw / PlantHistory (by the plant's names) for a plant that is not "
+                     "one channel on six states and one contact")
+    one_form = isinstance(road, Road) and (force_law is None or isinstance(force_law, ForceLaw)) \
+        and not force_limits and (history is None or isinstance(history, History)
+                                  or _one_channel_history(history, road))
+    structure = LoopStructure(len(inner.state_names), len(inner.channels), len(inner.contacts), one_form)
     return (plant if structure.one_channel_form else inner), structure
 
 
@@ -136,7 +158,8 @@ def simulate(plant, road, *, duration: float, dt: float = 1e-3, gains=None, dela
              force_limits: Mapping[str, float] | None = None,
              history: History | PlantHistory | None = None, save_every: int = 1,
              keep_states: bool = True, divergence_limit: float | None = None,
-             check_stability: bool = True, kernel: str = "auto", g=None, tau=None) -> SimulationResult:
+             check_stability: bool = True, kernel: str = "auto", engine: str = "auto", g=None,
+             tau=None) -> SimulationResult:
     """Simulate a plant's delayed loop for a batch of channel settings.
 
     Parameters
@@ -181,6 +204,9 @@ def simulate(plant, road, *, duration: float, dt: float = 1e-3, gains=None, dela
     kernel : {"auto", "generic", "paper"}
         The compiled loop of the one-channel engine (:data:`KERNELS`); a loop of any other
         structure runs the generic one.
+    engine : {"auto", "one-channel", "generic"}
+        The engine of :data:`ENGINES` (default the first that serves the loop's structure,
+        :func:`engine_for`); a named one must serve it.
     g, tau : deprecated
         Old spellings of `gains` and `delays`.
 
@@ -212,12 +238,19 @@ def simulate(plant, road, *, duration: float, dt: float = 1e-3, gains=None, dela
     gains = g if g is not None else gains
     delays = tau if tau is not None else delays
     check_choice("kernel", kernel, KERNELS)
-    target, structure = _structure(plant, force_law, history, force_limits)
+    check_choice("engine", engine, ("auto",) + tuple(e.name for e in ENGINES))
+    target, structure = _structure(plant, road, force_law, history, force_limits)
     options = dict(duration=duration, dt=dt, speed=speed, hold=hold, outputs=outputs, force_law=force_law,
                    force_limits=force_limits, history=history, save_every=save_every, keep_states=keep_states,
                    divergence_limit=divergence_limit, check_stability=check_stability, kernel=kernel)
-    engine = engine_for(structure)
-    return engine.run(plant=target, road=road, gains=gains, delays=delays, options=options, names=names)
+    chosen = engine_for(structure)
+    if engine != "auto" and engine != chosen.name:
+        chosen = next(e for e in ENGINES if e.name == engine)
+        if not chosen.serves(structure):
+            raise refuse("engine", engine, f"the {engine} engine does not serve this loop ({structure})")
+    if chosen.name != "one-channel":
+        target = as_plant(plant) if not structure.batch_of_plants else target
+    return chosen.run(plant=target, road=road, gains=gains, delays=delays, options=options, names=names)
 
 
 def simulate_plant(plant, road, **options) -> SimulationResult:

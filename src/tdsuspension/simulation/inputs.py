@@ -13,8 +13,9 @@ import numpy as np
 from .._validation import check_array, check_choice, check_real, refuse
 from ..errors import ParameterError
 from ..models.paper import STATE_NAMES
-from ..paper.vehicle import VehicleModel
+from ..plant import as_plant
 from ..road import Road
+from .one_channel import OneChannelSpace
 
 __all__ = ["ForceLaw", "History", "PlantForceLaw", "PlantHistory", "RESOLUTION", "check_step"]
 
@@ -152,7 +153,7 @@ class History:
                    derivative=lambda t: np.zeros((np.size(t), _N)))
 
     @classmethod
-    def equilibrium(cls, model: VehicleModel, road_displacement: float, *,
+    def equilibrium(cls, model, road_displacement: float, *,
                     force_law: "ForceLaw | None" = None) -> "History":
         """At rest, in static equilibrium on a road at height `road_displacement` (m).
 
@@ -164,21 +165,23 @@ class History:
         saturated force is held at its limit. Default history of a measured profile (see
         :class:`Simulator`).
 
+        `model` is a plant of one channel on six states and one contact, or an adapter
+        carrying one (a ``VehicleModel``); the gain is its channel's.
+
         Raises
         ------
         ParameterError
             If the static problem is singular (no equilibrium).
         """
-        if not isinstance(model, VehicleModel):
-            raise ParameterError("model is not allowed: must be a VehicleModel")
+        space = OneChannelSpace.from_plant(as_plant(model, argument="model"))
         x_r = float(check_real("road_displacement", road_displacement))
         law = _NO_LAW if force_law is None else force_law
-        d, _ = model.sensor_rows
-        b = model.actuator_vector
+        d = space.displacement_row
+        b = space.velocity
         k_d = law.state_gain[3:]
-        g = model.feedback.g
-        stiffness = model.stiffness_matrix - np.outer(b, g * d + k_d)
-        rhs = (model.road_vector + b * law.road_gain) * x_r
+        g = space.gain
+        stiffness = space.stiffness - np.outer(b, g * d + k_d)
+        rhs = (space.road_vector + b * law.road_gain) * x_r
         try:
             q = np.linalg.solve(stiffness, rhs)
         except np.linalg.LinAlgError:
@@ -187,7 +190,7 @@ class History:
         force = float((g * d + k_d) @ q + law.road_gain * x_r)
         if abs(force) > law.force_limit:
             force = math.copysign(law.force_limit, force)
-            q = np.linalg.solve(model.stiffness_matrix, b * force + model.road_vector * x_r)
+            q = np.linalg.solve(space.stiffness, b * force + space.road_vector * x_r)
         return cls.constant(np.concatenate([np.zeros(3), q]))
 
     @property

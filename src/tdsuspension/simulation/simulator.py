@@ -1,5 +1,6 @@
 """The one-channel engine: the prepared, batched :class:`Simulator` of a loop of one channel on
-six states and one contact (the paper's adapter), with the hand-unrolled kernel as its fast path."""
+six states (three degrees of freedom) and one contact, built from the plant's matrices, with
+the hand-unrolled kernel as its fast path."""
 
 from __future__ import annotations
 
@@ -12,25 +13,27 @@ import numpy as np
 
 from .._validation import check_choice, check_real
 from ..errors import ParameterError
-from ..models.paper import OUTPUTS
-from ..paper.vehicle import VehicleModel
 from .._validation import check_delay, check_gain
+from ..models.paper import paper_feedback, paper_parameters
+from ..plant import as_plant
 from ..road import Road
 from .generic import LinearLoop, run_loop
 from .guards import DIVERGENCE_FACTOR, check_grid, check_run_memory, divergence_bound
 from .discretisation import _HERMITE_BASES, HOLDS, Discretisation, discretise
 from .inputs import _NO_LAW, _REST, ForceLaw, History, _numeric_derivative, check_step
 from .kernel_unrolled import LoopScalars, RunFlags
+from .one_channel import _DOF, _N, OneChannelSpace, serves_one_channel
 from .kernels import (_N_ROWS, _ROW_C, _ROW_CA, _ROW_CAA, _ROW_D0, _ROW_D1, _ROW_FOLD, _ROW_G0, _ROW_G1, _ROW_K,
                       _ROW_KA, _ROW_V, PARALLEL_PARTICLES, _kernel)
 from .result import SimulationResult
 
-__all__ = ["Simulator", "simulate_one_channel", "DIVERGENCE_FACTOR", "KERNELS"]
+__all__ = ["Simulator", "simulate_one_channel", "serves_one_channel", "OneChannelSpace", "DIVERGENCE_FACTOR",
+           "KERNELS"]
 
-_N = 6  # state dimension of the paper's model
 
 #: The compiled loops a :class:`Simulator` can run (see ``docs/simulation.md``).
 KERNELS = ("auto", "generic", "paper")
+
 
 @dataclass(frozen=True, eq=False)
 class _KernelData:
@@ -51,6 +54,7 @@ class _KernelData:
     @classmethod
     def build(cls, sim: "Simulator") -> "_KernelData":
         ss, a_kernel, folded = sim._system
+        space = sim._space
         d = sim.discretisation
         law = sim.force_law
         k = np.zeros(_N) if folded else np.array(law.state_gain)
@@ -63,7 +67,7 @@ class _KernelData:
         rows[_ROW_CA] = ca                        # ydot = c (A X + B f + E r)
         rows[_ROW_K] = k
         rows[_ROW_KA] = a_kernel.T @ k
-        rows[_ROW_V] = np.concatenate([sim.model.actuator_vector, np.zeros(3)])
+        rows[_ROW_V] = np.concatenate([space.velocity, np.zeros(_DOF)])
         rows[_ROW_FOLD] = law.state_gain if folded else 0.0
         rows[_ROW_CAA] = a_kernel.T @ ca          # yddot = c A (A X + B f + E r) + c B fdot + c E rdot
         limit = law.force_limit
@@ -108,9 +112,10 @@ class Simulator:
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle, sensor and actuator (its feedback's ``g``/``tau`` are the defaults of
-        :meth:`run`).
+    model : Plant or adapter carrying one (a ``VehicleModel``)
+        Vehicle, sensor and actuator: one channel on six states and one contact
+        (:func:`serves_one_channel`); its channel's gain and delay are the defaults of
+        :meth:`run`.
     road : Road
         Road input.
     duration : float
@@ -134,9 +139,8 @@ class Simulator:
         The safety net's bound on every state component, m or m/s; default
         :data:`DIVERGENCE_FACTOR` times the largest of ``|x_r|``, ``|xdot_r|`` and the
         history's states (see the module docstring).
-    outputs : sequence of str
-        Outputs to compute from the states (default all of
-        :data:`~tdsuspension.model.OUTPUTS`).
+    outputs : sequence of str, optional
+        Outputs to compute from the states (default all of the plant's).
     hold : {"linear", "cubic"}
         Input hold on each step (see the module docstring): ``"linear"`` (default) is the
         paper's linear function equivalent excitation, global error ``O(dt^2)``;
@@ -162,7 +166,7 @@ class Simulator:
         same numbers to 1e-12.
     """
 
-    model: VehicleModel
+    model: object
     road: Road
     duration: float
     dt: float = 1e-3
@@ -170,15 +174,16 @@ class Simulator:
     force_law: ForceLaw = field(default_factory=ForceLaw)
     save_every: int = 1
     divergence_limit: float | None = None
-    outputs: tuple[str, ...] = OUTPUTS
+    outputs: tuple[str, ...] | None = None
     hold: str = "linear"
     keep_states: bool = True
     check_stability: bool = True
     kernel: str = "auto"
 
     def __post_init__(self) -> None:
-        if not isinstance(self.model, VehicleModel):
-            raise ParameterError("model is not allowed: must be a VehicleModel")
+        plant = as_plant(self.model, argument="model")
+        object.__setattr__(self, "_plant", plant)
+        object.__setattr__(self, "_space", OneChannelSpace.from_plant(plant))
         if not isinstance(self.road, Road):
             raise ParameterError(f"road = {self.road!r} is not allowed: must be a Road")
         if not isinstance(self.force_law, ForceLaw):
@@ -198,8 +203,7 @@ class Simulator:
                 object.__setattr__(self, "history", _REST)
             else:
                 # a limiter is not linear: the equilibrium of the model's own (g, tau)
-                object.__setattr__(self, "history", History.equilibrium(self.model, start,
-                                                                        force_law=self.force_law))
+                object.__setattr__(self, "history", History.equilibrium(plant, start, force_law=self.force_law))
         if not isinstance(self.history, History):
             raise ParameterError("history is not allowed: must be a History")
         check_choice("hold", self.hold, HOLDS)
@@ -211,9 +215,10 @@ class Simulator:
         if self.divergence_limit is not None:
             object.__setattr__(self, "divergence_limit",
                                float(check_real("divergence_limit", self.divergence_limit, positive=True)))
-        outputs = (self.outputs,) if isinstance(self.outputs, str) else tuple(self.outputs)
+        outputs = (self._space.output_names if self.outputs is None else
+                   (self.outputs,) if isinstance(self.outputs, str) else tuple(self.outputs))
         for name in outputs:
-            check_choice("output", name, OUTPUTS)
+            check_choice("output", name, self._space.output_names)
         object.__setattr__(self, "outputs", outputs)
         object.__setattr__(self, "keep_states", bool(self.keep_states))
         object.__setattr__(self, "check_stability", bool(self.check_stability))
@@ -229,7 +234,7 @@ class Simulator:
 
     @cached_property
     def _system(self):
-        ss = self.model.state_space
+        ss = self._space
         k = self.force_law.state_gain
         folded = self.force_law.is_linear
         a = ss.A + np.outer(ss.B, k) if folded else ss.A
@@ -281,21 +286,21 @@ class Simulator:
         (p, n_outputs) at rest, from :meth:`History.equilibrium`'s static equations
         ``(K - b (g d + k_d)^T) q = (k3 e_u + b k_r) x_r`` solved for every gain at once.
         """
-        model, law, z0 = self.model, self.force_law, self._start_offset
-        d, _ = model.sensor_rows
-        b = model.actuator_vector
-        k_d = law.state_gain[3:]
+        space, law, z0 = self._space, self.force_law, self._start_offset
+        d = space.displacement_row
+        b = space.velocity
+        k_d = law.state_gain[_DOF:]
         rows = g[:, None] * d[None, :] + k_d[None, :]                       # (p, 3)
-        stiffness = model.stiffness_matrix[None] - b[None, :, None] * rows[:, None, :]
-        rhs = np.broadcast_to((model.road_vector + b * law.road_gain) * z0, (g.size, 3))
+        stiffness = space.stiffness[None] - b[None, :, None] * rows[:, None, :]
+        rhs = np.broadcast_to((space.road_vector + b * law.road_gain) * z0, (g.size, _DOF))
         try:
             q = np.linalg.solve(stiffness, rhs[..., None])[..., 0]
         except np.linalg.LinAlgError:
             raise ParameterError("a particle's static equilibrium on the profile's first sample is "
                                  "not allowed: its static stiffness is singular") from None
-        x = np.concatenate([np.zeros((g.size, 3)), q], axis=1)
+        x = np.concatenate([np.zeros((g.size, _DOF)), q], axis=1)
         f = np.einsum("pi,pi->p", rows, q) + law.road_gain * z0
-        ss = model.state_space
+        ss = space
         idx = [ss.output_index(name) for name in self.outputs]
         y = x @ ss.C[idx].T + f[:, None] * ss.D[idx][None, :] + ss.F[idx][None, :] * z0
         return x, f, y
@@ -339,7 +344,7 @@ class Simulator:
         if not folded:
             out_c = np.vstack([ss.C[idx].reshape(len(idx), _N), np.zeros((1, _N))])
             out_e = np.concatenate([ss.F[idx], [0.0]])[:, None]
-            velocity = np.concatenate([self.model.actuator_vector, np.zeros(3)])
+            velocity = np.concatenate([self._space.velocity, np.zeros(_DOF)])
             return LinearLoop(A=a, B=ss.B[:, None], E=ss.E[:, None], sensors=ss.sensor[None, :], out_c=out_c,
                               out_d=out_d, out_e=out_e, dt=self.dt, hold=self.hold,
                               feedback=law.state_gain[None, :], road_feedback=[[law.road_gain]],
@@ -365,8 +370,7 @@ class Simulator:
         """What the kernel needs besides the road and the particles (cached like the
         discretisation: a function of the model, the force law, the step and the hold)."""
         law = self.force_law
-        fb = self.model.feedback
-        key = (self.model.parameters, fb.sensor, fb.actuator, law.state_gain.tobytes(),
+        key = (self._space.key, law.state_gain.tobytes(),
                law.force_limit, law.dissipative_only, law.road_gain, self.dt, self.hold, self.outputs)
         data = _KERNEL_DATA.get(key)
         if data is None:
@@ -398,17 +402,33 @@ class Simulator:
         Returns
         -------
         LoopStability or None
-            :func:`tdsuspension.stability.loop_stability` for a linear force law (no
-            limiter); None where the analysis does not apply (a limiter) or
-            ``check_stability`` is False.
+            For a linear force law (no limiter): on the paper's model (recognised by
+            structure, :func:`~tdsuspension.models.paper.paper_parameters`)
+            :func:`tdsuspension.stability.loop_stability`, on any other plant
+            :func:`tdsuspension.stability.screen_loops`; None where the analysis does not
+            apply (a limiter) or ``check_stability`` is False.
         """
         if not self.check_stability or not self.force_law.is_linear:
             return None
-        from ..stability import loop_stability
+        from ..stability.closed_loop import LoopStability, loop_stability
 
-        fb = self.model.feedback
-        return loop_stability(self.model.parameters, g, tau, sensor=fb.sensor, actuator=fb.actuator,
-                              state_gain=self.force_law.state_gain)
+        plant = self._plant
+        parameters = paper_parameters(plant)
+        if parameters is not None:
+            sensor, actuator = paper_feedback(plant)
+            return loop_stability(parameters, g, tau, sensor=sensor, actuator=actuator,
+                                  state_gain=self.force_law.state_gain)
+        from ..stability.screen import screen_loops
+
+        g = np.atleast_1d(np.asarray(g, dtype=float)).ravel()
+        tau = np.atleast_1d(np.asarray(tau, dtype=float)).ravel()
+        g, tau = (np.array(v) for v in np.broadcast_arrays(g, tau))
+        k = np.zeros((len(plant.actuator_names), _N))
+        k[plant.actuator_names.index(plant.channels[0].actuator)] = self.force_law.state_gain
+        screen = screen_loops(plant, g[:, None], tau[:, None], state_gain=k if np.any(k) else None)
+        p = g.size
+        return LoopStability(g=g, tau=tau, checked=np.ones(p, dtype=bool), stable=np.array(screen.stable),
+                             unstable_roots=np.full(p, -1, dtype=np.int64), method=tuple(screen.method))
 
     def run(self, g=None, tau=None, *, names: tuple[str, str] = ("g", "tau")) -> SimulationResult:
         """Simulate every particle ``(g[i], tau[i])`` whose closed loop is not found unstable.
@@ -434,10 +454,10 @@ class Simulator:
         ParameterError
             For non-finite gains, negative delays or shapes that do not broadcast.
         """
-        fb = self.model.feedback
+        space = self._space
         g_name, tau_name = names
-        g = np.atleast_1d(check_gain(g_name, np.atleast_1d(fb.g if g is None else g))).astype(float)
-        tau = np.atleast_1d(check_delay(tau_name, np.atleast_1d(fb.tau if tau is None else tau))).astype(float)
+        g = np.atleast_1d(check_gain(g_name, np.atleast_1d(space.gain if g is None else g))).astype(float)
+        tau = np.atleast_1d(check_delay(tau_name, np.atleast_1d(space.delay if tau is None else tau))).astype(float)
         if g.ndim != 1 or tau.ndim != 1:
             raise ParameterError(f"{g_name} and {tau_name} are not allowed as multi-dimensional arrays: must be 1-D")
         if g.size != tau.size:
@@ -458,7 +478,7 @@ class Simulator:
         g_run = g if everyone else np.ascontiguousarray(g[chosen])
         tau_run = tau if everyone else np.ascontiguousarray(tau[chosen])
         dt = self.dt
-        ss = self.model.state_space
+        ss = space
         data = self._kernel_data
         self._check_memory(n_particles, float(tau_run.max()) if chosen.size else 0.0)
         lags, weights, rates, jumps = _prepare_from(data, tau_run, g_run, dt, self.hold)
@@ -543,10 +563,9 @@ class Simulator:
         # outputs were formed in the loop, Y = C X + D f + F x_r (samples after a divergence
         # stay exactly zero)
         outputs = {name: out[:, k, :] for k, name in enumerate(self.outputs)}
-        plant = self.model.plant
         return SimulationResult(
-            time=time, gains=g[:, None], delays=tau[:, None], channels=plant.channel_names,
-            states=states if self.keep_states else None, state_names=plant.state_names,
+            time=time, gains=g[:, None], delays=tau[:, None], channels=space.channel_names,
+            states=states if self.keep_states else None, state_names=space.state_names,
             actuator_force=forces, road=road, outputs=outputs,
             diverged_at=np.where(is_div, diverged * dt, np.inf), valid_samples=valid.astype(np.int64),
             dt=dt, save_every=self.save_every, model=self.model, road_input=self.road,
@@ -558,22 +577,19 @@ class Simulator:
         )
 
 
-
-
-
-
-def simulate_one_channel(model: VehicleModel, road: Road, *, duration: float, dt: float = 1e-3, g=None,
+def simulate_one_channel(model, road: Road, *, duration: float, dt: float = 1e-3, g=None,
                          tau=None, history: History | None = None, force_law: ForceLaw | None = None,
                          save_every: int = 1, divergence_limit: float | None = None,
-                         outputs: Sequence[str] = OUTPUTS, hold: str = "linear",
+                         outputs: Sequence[str] | None = None, hold: str = "linear",
                          keep_states: bool = True, check_stability: bool = True,
                          kernel: str = "auto", names: tuple[str, str] = ("g", "tau")) -> SimulationResult:
     """The one-channel engine of :func:`~tdsuspension.simulation.simulate`: one or many ``(g, tau)`` pairs.
 
     Parameters
     ----------
-    model : VehicleModel
-        Vehicle, sensor and actuator; its feedback's ``g``/``tau`` are the defaults.
+    model : Plant or adapter carrying one (a ``VehicleModel``)
+        Vehicle, sensor and actuator (:func:`serves_one_channel`); its channel's gain and
+        delay are the defaults.
     road : Road
         Road input ``x_r(t)``.
     duration : float
@@ -592,8 +608,8 @@ def simulate_one_channel(model: VehicleModel, road: Road, *, duration: float, dt
     divergence_limit : float, optional
         The safety net's bound on each state component, m or m/s (default: relative to
         the input, see the module docstring).
-    outputs : sequence of str
-        Outputs to compute.
+    outputs : sequence of str, optional
+        Outputs to compute (default all of the plant's).
     hold : {"linear", "cubic"}
         Input hold: the paper's linear one (default, error ``O(dt^2)``) or the cubic
         Hermite one (error ``O(dt^4)``); see the module docstring.
@@ -612,7 +628,8 @@ def simulate_one_channel(model: VehicleModel, road: Road, *, duration: float, dt
     sim = Simulator(model=model, road=road, duration=duration, dt=dt,
                     history=history,
                     force_law=_NO_LAW if force_law is None else force_law,
-                    save_every=save_every, divergence_limit=divergence_limit, outputs=tuple(outputs),
+                    save_every=save_every, divergence_limit=divergence_limit,
+                    outputs=None if outputs is None else tuple(outputs),
                     hold=hold, keep_states=keep_states, check_stability=check_stability,
                     kernel=kernel)
     return sim.run(g, tau, names=names)

@@ -237,30 +237,17 @@ def loop_stable(plant, gains, delays, *, cache=None) -> bool:
 
 
 def paper_structure(plant, channel: int):
-    """(VehicleParameters, sensor, actuator) when `plant` is the paper's model with one of its
-    channels as channel `channel` (then the paper's own simulator kernel applies), else None."""
-    from ..models.paper import PAPER_ACTUATORS, PAPER_PARAMETER_NAMES, PAPER_SENSORS, paper_channel, \
-        seat_quarter_car
-    from ..paper.parameters import VehicleParameters
+    """(SeatQuarterCarParameters, sensor, actuator) when `plant` is the paper's model with its
+    one channel as channel `channel` (recognised by structure,
+    :func:`~tdsuspension.models.paper.paper_parameters`), else None."""
+    from ..models.paper import paper_feedback, paper_parameters
 
-    ch = plant.channels[channel]
-    names = [(s, a) for s in PAPER_SENSORS for a, actuator in PAPER_ACTUATORS.items()
-             if paper_channel(sensor=s, actuator=a).sensor == ch.sensor and actuator == ch.actuator]
-    if not names:
+    if len(plant.channels) != 1 or channel != 0:
         return None
-    try:
-        p = plant.parameters()
-        values = {k: p[v] for k, v in PAPER_PARAMETER_NAMES.items()}
-        values.update({k: p[k] for k in ("k1", "k2", "k3", "c1", "c2")})
-        parameters = VehicleParameters(**values)
-        same = seat_quarter_car(parameters, channel=paper_channel(sensor=names[0][0], actuator=names[0][1]))
-    except (KeyError, TdsuspensionError):
+    parameters = paper_parameters(plant)
+    if parameters is None:
         return None
-    if len(plant.channels) != 1 or any(
-            not np.array_equal(getattr(same.matrices, k), getattr(plant.matrices, k))
-            for k in ("M", "C", "K", "B_x", "E", "sensors")):
-        return None
-    return parameters, names[0][0], names[0][1]
+    return (parameters, *paper_feedback(plant))
 
 
 def swarm_stable(plant, channel: int, gains: np.ndarray, delays: np.ndarray, *, cache: dict | None = None
@@ -375,10 +362,10 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     """RMS and peak of each output after `settle` for a batch of loops of one plant (the one
     place a study calls the simulator).
 
-    The paper's model (:func:`paper_structure`) runs on its own kernel
-    (:func:`tdsuspension.simulation.simulate`: faster on that model, and with the implicit
-    step for a delay shorter than `dt`); every other model on
-    :func:`tdsuspension.simulation.simulate`.
+    :func:`tdsuspension.simulation.simulate` chooses the engine by the loop's structure (one
+    channel on six states and one contact, as the paper's model: the one-channel engine, with
+    the implicit step for a delay shorter than `dt`). On a measured profile every loop starts
+    at rest in its static equilibrium on the profile's height at t = 0.
 
     Parameters
     ----------
@@ -403,23 +390,14 @@ def simulate_batch(plant, road, gains, delays, *, duration: float, dt: float, se
     rms = {n: np.full(k, math.nan) for n in names}
     peak = {n: np.full(k, math.nan) for n in names}
     simulated = np.zeros(k, dtype=bool)
-    paper = paper_structure(plant, 0) if len(plant.channels) == 1 else None
-    if paper is not None:
-        from ..paper.vehicle import DelayedFeedback, VehicleModel
-        from ..simulation import simulate
+    from ..road import ProfileRoad
+    from ..simulation import PlantHistory, simulate
 
-        parameters, sensor, actuator = paper
-        model = VehicleModel(parameters=parameters, feedback=DelayedFeedback(sensor=sensor, actuator=actuator))
-        # the study screened every loop before (unstable cases are never simulated)
-        result = simulate(model, road, duration=duration, dt=dt, gains=gains[:, 0], delays=delays[:, 0],
-                          outputs=names, keep_states=False, check_stability=False)
-        done = np.asarray(result.simulated & ~result.diverged)
-    else:
-        from ..simulation import simulate
-
-        result = simulate(plant, road, duration=duration, dt=dt, gains=gains, delays=delays, speed=speed,
-                          outputs=names, keep_states=False, check_stability=False)
-        done = result.bounded
+    history = PlantHistory.equilibrium(float(road.displacement(0.0))) if isinstance(road, ProfileRoad) else None
+    # the study screened every loop before (unstable cases are never simulated)
+    result = simulate(plant, road, duration=duration, dt=dt, gains=gains, delays=delays, speed=speed,
+                      outputs=names, keep_states=False, check_stability=False, history=history)
+    done = np.asarray(result.bounded)
     window = result.time >= settle
     for n in names:
         rms[n][:] = np.sqrt(np.mean(result.outputs[n][:, window] ** 2, axis=-1))
