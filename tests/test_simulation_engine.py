@@ -156,3 +156,23 @@ def test_the_plant_figure_is_the_one_time_history_figure():
     assert paper_axes[0].get_title(loc="left") == "(a) passenger vertical acceleration"
     for fig in (old, new, paper):
         plt.close(fig)
+
+
+def test_a_plant_of_the_one_channel_structure_that_is_not_the_papers_runs_the_fast_engine():
+    """Another six-state, one-channel, one-contact plant (a sensor the paper never uses) runs
+    the one-channel engine from its matrices, screened by the generic stability screen, and
+    agrees with the independent generic engine to rounding; an unstable loop is refused by both."""
+    from tdsuspension.plant import Channel
+
+    seat = seat_quarter_car()
+    plant = dataclasses.replace(seat, channels=(Channel(name="suspension", actuator="suspension",
+                                                        sensor="passenger.velocity - 0.5 * body.displacement"),))
+    gains, delays = [[0.0], [800.0], [3e6]], [[0.0], [0.03], [0.2]]
+    fast = simulate(plant, ROAD, duration=1.0, dt=2e-3, gains=gains, delays=delays)
+    generic = simulate(plant, ROAD, duration=1.0, dt=2e-3, gains=gains, delays=delays, engine="generic")
+    assert fast.actuator_force is not None and generic.actuator_force is None
+    np.testing.assert_array_equal(fast.simulated, generic.simulated)
+    assert fast.simulated.tolist() == [True, True, False]
+    for name in generic.outputs:
+        scale = np.max(np.abs(generic.outputs[name]))
+        np.testing.assert_allclose(fast.outputs[name], generic.outputs[name], rtol=0, atol=1e-10 * scale)
