@@ -3,6 +3,7 @@ loop's structure (:data:`ENGINES`)."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -105,8 +106,11 @@ def _run_one_channel(*, plant, road, gains, delays, options, names) -> Simulatio
     outputs = options.pop("outputs")
     if outputs is not None:
         options["outputs"] = (outputs,) if isinstance(outputs, str) else tuple(outputs)
-    return simulate_one_channel(plant, road, g=_one_channel_values(names[0], gains),
-                                tau=_one_channel_values(names[1], delays), names=names, **options)
+    result = simulate_one_channel(plant, road, g=_one_channel_values(names[0], gains),
+                                  tau=_one_channel_values(names[1], delays), names=names, **options)
+    if isinstance(plant, Plant) and options["force_law"] is None:    # a plant's law is by its names
+        result = dataclasses.replace(result, force_law=PlantForceLaw())
+    return result
 
 
 def _run_generic(*, plant, road, gains, delays, options, names) -> SimulationResult:

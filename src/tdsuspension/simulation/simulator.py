@@ -15,7 +15,7 @@ from .._validation import check_choice, check_real
 from ..errors import ParameterError
 from .._validation import check_delay, check_gain
 from ..models.paper import paper_feedback, paper_parameters
-from ..plant import as_plant
+from ..plant import Plant, as_plant
 from ..road import Road
 from .generic import LinearLoop, run_loop
 from .guards import DIVERGENCE_FACTOR, check_grid, check_run_memory, divergence_bound
@@ -402,18 +402,19 @@ class Simulator:
         Returns
         -------
         LoopStability or None
-            For a linear force law (no limiter): on the paper's model (recognised by
-            structure, :func:`~tdsuspension.models.paper.paper_parameters`)
-            :func:`tdsuspension.stability.loop_stability`, on any other plant
-            :func:`tdsuspension.stability.screen_loops`; None where the analysis does not
-            apply (a limiter) or ``check_stability`` is False.
+            For a linear force law (no limiter): for an adapter carrying the paper's model
+            (recognised by structure, :func:`~tdsuspension.models.paper.paper_parameters`)
+            the paper's swarm check :func:`tdsuspension.stability.loop_stability`, for a
+            plant the plant screen :func:`tdsuspension.stability.screen_loops` (the generic
+            engine's verdicts and methods); None where the analysis does not apply (a
+            limiter) or ``check_stability`` is False.
         """
         if not self.check_stability or not self.force_law.is_linear:
             return None
         from ..stability.closed_loop import LoopStability, loop_stability
 
         plant = self._plant
-        parameters = paper_parameters(plant)
+        parameters = None if isinstance(self.model, Plant) else paper_parameters(plant)
         if parameters is not None:
             sensor, actuator = paper_feedback(plant)
             return loop_stability(parameters, g, tau, sensor=sensor, actuator=actuator,
@@ -574,6 +575,7 @@ class Simulator:
             asymptotically_stable=np.zeros(n_particles, dtype=bool) if check is None else check.stable,
             unstable_roots=np.full(n_particles, -1, dtype=np.int64) if check is None else check.unstable_roots,
             divergence_limit=float(limit), contact_delays=np.zeros(1),
+            stability_method=tuple(check.method) if check is not None and isinstance(self.model, Plant) else (),
         )
 
 
