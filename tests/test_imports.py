@@ -71,9 +71,6 @@ PAPER = "tdsuspension.paper"
 #: every entry still does), and is empty when every analysis is on the plant.
 KNOWN_VIOLATIONS = [
     "tdsuspension.comparison",
-    "tdsuspension.simulation.inputs",
-    "tdsuspension.simulation.simulator",
-    "tdsuspension.studies.evaluators",
 ]
 
 #: The deprecated modules that keep earlier import paths; nothing in the package imports them.
