@@ -9,7 +9,7 @@ import math
 from ..errors import ParameterError
 
 __all__ = ["add_model_options", "plant_from_args", "add_channel_option", "parse_channel",
-           "apply_channels"]
+           "apply_channels", "is_default_model"]
 
 #: What ``--channel`` accepts, for its help and its refusals.
 CHANNEL_FORM = "NAME:g=VALUE,tau=VALUE"
@@ -102,6 +102,20 @@ def apply_channels(plant, specs) -> object:
                 raise
             raise restated from None
     return plant
+
+
+def is_default_model(spec) -> bool:
+    """`spec`, a ``--model`` value, is left out (None) or loads the default model unchanged (the
+    paper's preset), compared as plants: a model file equal to it is it, a renamed or changed
+    copy is not. A spec that does not load is not (its own command refuses it)."""
+    from ..models import DEFAULT_MODEL, load_model
+
+    if spec is None:
+        return True
+    try:
+        return load_model(spec) == load_model(DEFAULT_MODEL)
+    except ParameterError:
+        return False
 
 
 def plant_from_args(args: argparse.Namespace):

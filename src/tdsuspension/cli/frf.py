@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..errors import ParameterError
 from ..frequency import PAPER_RESPONSES, default_omega, frequency_response
 from ._common import add_feedback_options, add_output_options, add_vehicle_options, emit, model_from_args
-from ._model import add_channel_option
+from ._model import add_channel_option, is_default_model
 
 #: The paper's ``|H1|`` and ``|H2|`` are the passenger's and the body's acceleration per road velocity.
 PAPER_ALIASES = {"H1": "passenger", "H2": "body"}
@@ -70,9 +70,7 @@ def _stability_line(tau: float, stable: bool) -> str:
 
 
 def _is_paper(args) -> bool:
-    from ..models import DEFAULT_MODEL
-
-    return args.model == DEFAULT_MODEL and not args.channels
+    return is_default_model(args.model) and not args.channels
 
 
 def _refuse_paper_options(args) -> None:

@@ -190,9 +190,9 @@ def _spectrum_options(args) -> dict:
 
 
 def _is_paper(args) -> bool:
-    from ..models import DEFAULT_MODEL
+    from ._model import is_default_model
 
-    return args.model == DEFAULT_MODEL
+    return is_default_model(args.model)
 
 
 def _plant_defaults(args) -> None:

@@ -73,9 +73,9 @@ def _parse_bounds(items) -> tuple[dict, dict]:
 
 
 def _population_conflicts(args) -> None:
-    from ..models import DEFAULT_MODEL
+    from ._model import is_default_model
 
-    given = [name for name, value in (("--model", None if args.model == DEFAULT_MODEL else args.model),
+    given = [name for name, value in (("--model", None if is_default_model(args.model) else args.model),
                                       ("--road", args.road), ("--road-seed", args.road_seed),
                                       ("--evaluator", args.evaluator), ("--z-max", args.z_max),
                                       ("--road-class", args.road_class), ("--speed", args.speed),

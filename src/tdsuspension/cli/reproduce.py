@@ -47,10 +47,11 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..paper.report import reproduce
+    from ._model import is_default_model
 
     seed = check_real("--seed", args.seed, integer=True, nonnegative=True)
     parameters = None
-    if args.model != PAPER_MODEL:
+    if not is_default_model(args.model):
         from ..models import load_model
         from ..models.paper import paper_parameters
 

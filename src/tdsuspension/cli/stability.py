@@ -28,7 +28,7 @@ from ._common import (
     model_from_args,
     vehicle_from_args,
 )
-from ._model import add_channel_option, plant_from_args
+from ._model import add_channel_option, is_default_model, plant_from_args
 
 
 #: Largest number of points per axis of a --chart (one eigenvalue problem per point).
@@ -471,7 +471,7 @@ def _map_plant(args):
     if not uses_model:
         return None
     if args.plane == "g1-zeta2":
-        if args.model not in (None, DEFAULT_MODEL) or args.channels or args.chart_channel:
+        if not is_default_model(args.model) or args.channels or args.chart_channel:
             raise ParameterError(f"--model = {args.model!r} is not allowed with --plane g1-zeta2: its axes are the "
                                  f"paper's model's parameters ({DEFAULT_MODEL}); use --plane g-tau, or 'tdsuspension "
                                  f"stability --model {args.model} --chart X,Y'", parameter="model", value=args.model)
