@@ -19,7 +19,7 @@ PUBLIC = [
     "TdsuspensionError", "ParameterError", "StabilityError", "SimulationError",
     "Plant", "load_model", "PRESETS",
     "frequency_response", "FrequencyResponse", "analyze_stability", "StabilityAnalysis", "simulate",
-    "stationary_rms", "RoadSpectrum", "compare",
+    "stationary_rms", "RoadSpectrum", "optimize", "compare",
     "Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR", "StateFeedback",
     "Road", "HarmonicRoad", "MultisineRoad", "RandomRoad", "BumpRoad", "ProfileRoad",
 ]
@@ -38,7 +38,7 @@ DEPRECATED = {
 }
 
 #: The analyses, each taking the plant as its first argument.
-ENTRY_POINTS = ("frequency_response", "analyze_stability", "simulate", "stationary_rms", "compare")
+ENTRY_POINTS = ("frequency_response", "analyze_stability", "simulate", "stationary_rms", "optimize", "compare")
 
 #: Entry points whose function on this branch still takes the paper's model first (their
 #: plant versions are being made in the analysis modules); the list only shrinks.
@@ -65,7 +65,7 @@ def test_every_public_name_resolves_without_a_warning_and_none_is_the_papers():
     assert isinstance(tdsuspension.load_model("half-car"), tdsuspension.Plant)
     assert set(tdsuspension.PRESETS) >= {"seat-quarter-car", "quarter-car", "half-car", "full-car"}
     # the controllers' plant versions (one record each)
-    assert tdsuspension.StateFeedback is importlib.import_module("tdsuspension.controllers").PlantStateFeedback
+    assert tdsuspension.StateFeedback is importlib.import_module("tdsuspension.controllers.laws").StateFeedback
 
 
 @pytest.mark.parametrize("name", ENTRY_POINTS)
@@ -125,3 +125,40 @@ def test_a_public_name_loads_its_module_only():
                           timeout=HANG)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["False", "False"]
+
+
+def test_optimize_is_the_package_and_callable_as_its_entry_point():
+    import tdsuspension.optimize as opt
+    from tdsuspension.optimize import pso
+    from tdsuspension.optimize.engine import optimize as entry
+
+    assert tdsuspension.optimize is opt is importlib.import_module("tdsuspension.optimize")
+    assert opt.optimize is entry and pso.particle_swarm is opt.particle_swarm
+    from tdsuspension import optimize
+
+    assert optimize is opt and callable(optimize)
+
+
+def test_calling_the_optimize_package_is_the_entry_point_and_finds_a_delayed_resonator():
+    """The paper's harmonic case on the exact steady state: the swarm ends on one of the
+    delayed resonators (their closed form, :func:`delayed_resonator`) that cancel the body's
+    motion at the road's frequency, the same point bit for bit as the function itself."""
+    import numpy as np
+
+    from tdsuspension.optimize import delayed_resonator
+    from tdsuspension.paper.vehicle import VehicleModel
+    from tdsuspension.scenarios import get_scenario
+
+    harmonic = get_scenario("paper-harmonic")
+    plant = tdsuspension.load_model("seat-quarter-car")
+    called = tdsuspension.optimize(plant, road=harmonic, evaluator="spectral", seed=3)
+    direct = tdsuspension.optimize.optimize(plant, road=harmonic, evaluator="spectral", seed=3)
+    assert type(called) is type(direct)
+    assert (called.g, called.tau, called.objective) == (direct.g, direct.tau, direct.objective)
+    timed = ("seconds",)     # wall-clock time of each run
+    assert ({k: v for k, v in called.to_dict().items() if k not in timed}
+            == {k: v for k, v in direct.to_dict().items() if k not in timed})
+    resonators = delayed_resonator(VehicleModel(), 6.6, tau_max=2.0)
+    k = int(np.argmin(np.abs(resonators.tau - called.tau) + np.abs(resonators.g - called.g) / resonators.gain))
+    assert called.g == pytest.approx(resonators.g[k], rel=1e-9)
+    assert called.tau == pytest.approx(resonators.tau[k], abs=1e-9)

@@ -3,8 +3,9 @@
 Any linear vehicle is a :class:`Plant` (the presets of :data:`PRESETS`, or a model file, by
 :func:`load_model`) with delayed feedback channels ``f_j = g_j y_j(t - tau_j)``; every
 analysis takes the plant first: :func:`frequency_response`, :func:`analyze_stability`,
-:func:`simulate`, :func:`stationary_rms` and :func:`compare`, with the controllers and the
-roads named here. The paper "Time-Delay Vibration Reduction Control of 3-DOF Vehicle Model
+:func:`simulate`, :func:`stationary_rms`, :func:`optimize` and :func:`compare`, with the
+controllers and the roads named here (``optimize`` is the package :mod:`tdsuspension.optimize`,
+callable as its entry point). The paper "Time-Delay Vibration Reduction Control of 3-DOF Vehicle Model
 with Vehicle Seat" (MDPI, 2021) is reproduced on its seat-body-wheel model, the default
 preset ``seat-quarter-car``; what is specific to it (its ``VehicleModel``, Table 1, Figure 3,
 backstepping, the report) lives in :mod:`tdsuspension.paper`. Computation never imports
@@ -41,6 +42,8 @@ _PUBLIC = {
     "simulate": "tdsuspension.simulation:simulate",
     "stationary_rms": "tdsuspension.stationary:stationary_rms",
     "RoadSpectrum": "tdsuspension.stationary:RoadSpectrum",
+    # the package, callable as its entry point tdsuspension.optimize.optimize
+    "optimize": "tdsuspension.optimize",
     "compare": "tdsuspension.comparison:compare",
     **{name: f"tdsuspension.controllers:{name}"
        for name in ("Controller", "Passive", "DelayedFeedbackController", "ChannelFeedback", "Skyhook", "LQR")},
@@ -70,7 +73,9 @@ def _public(name: str):
     if name not in _PUBLIC:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
     module, _, attribute = _PUBLIC[name].partition(":")
-    value = getattr(importlib.import_module(module), attribute)
+    value = importlib.import_module(module)
+    if attribute:
+        value = getattr(value, attribute)
     globals()[name] = value
     return value
 

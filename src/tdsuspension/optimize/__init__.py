@@ -11,7 +11,23 @@
 - :mod:`.baselines`: standard PSO and SciPy's differential evolution on equal budgets;
 - :mod:`.resonator`: the delayed-resonator solutions of the harmonic case;
 - :mod:`.legacy`: the previous release's ``(g, tau)`` entry points, as deprecated wrappers.
+
+The package is itself callable as its entry point: ``tdsuspension.optimize(plant, road=...)``
+is ``tdsuspension.optimize.optimize(plant, road=...)`` (the public name ``optimize`` of
+:mod:`tdsuspension` is this package, so ``import tdsuspension.optimize as opt`` and
+``from tdsuspension.optimize import pso`` keep their meaning).
+
+Examples
+--------
+>>> import tdsuspension
+>>> import tdsuspension.optimize as opt
+>>> tdsuspension.optimize is opt and callable(opt)
+True
 """
+
+import inspect as _inspect
+import sys as _sys
+import types as _types
 
 from .._deprecation import module_getattr
 from .baselines import METHODS, adaptive_pso, differential_evolution, standard_pso
@@ -63,6 +79,19 @@ __all__ = [
     "DEFAULT_G_BOUNDS",
     "DEFAULT_TAU_BOUNDS",
 ]
+
+
+class _OptimizePackage(_types.ModuleType):
+    """The package :mod:`tdsuspension.optimize`, callable as :func:`~tdsuspension.optimize.optimize`."""
+
+    def __call__(self, plant, **options) -> Optimization:
+        """Run :func:`tdsuspension.optimize.optimize` (``plant`` first, the options by keyword)."""
+        return optimize(plant, **options)
+
+
+_sys.modules[__name__].__class__ = _OptimizePackage
+#: What ``inspect.signature(tdsuspension.optimize)`` reports: the entry point's.
+__signature__ = _inspect.signature(optimize)
 
 _LEGACY = "tdsuspension.optimize.legacy"
 __getattr__ = module_getattr(__name__, {
