@@ -6,10 +6,12 @@ import pytest
 
 from tdsuspension import ParameterError, VehicleModel
 from tdsuspension._json import dumps
-from tdsuspension.comparison import (DEFAULT_CONTROLLERS, PAPER_TABLES, compare,
+from tdsuspension.comparison import (DEFAULT_CONTROLLERS, compare,
                                      compare_scenario, improvement_percent)
 from tdsuspension.controllers import DelayedFeedbackController, LQR, Passive, Skyhook
 from tdsuspension.paper.backstepping import Backstepping
+from tdsuspension.paper.report.comparisons import with_paper_table
+from tdsuspension.paper.tables import PAPER_TABLES
 from tdsuspension.metrics import RIDE_QUANTITIES, ride_metrics
 from tdsuspension.road import HarmonicRoad, RandomRoad
 from tdsuspension.tuning import steady_state_rms
@@ -41,7 +43,10 @@ def test_harmonic_comparison_layout_and_windows(harmonic):
     assert set(d["improvement_vs_passive_percent"]) == set(DEFAULT_CONTROLLERS) - {"passive"}
     assert set(d["improvement_vs_backstepping_percent"]) == set(DEFAULT_CONTROLLERS) - {"backstepping"}
     assert d["window"] == {"steady_state": [10.0, 20.0], "with_transient": [0.0, 20.0]}
-    assert d["paper_table"] == PAPER_TABLES["paper-harmonic"]
+    # the paper's layer puts its printed table beside a comparison of its model on its road
+    assert "paper_table" not in d and c.paper_table is None
+    assert with_paper_table(c).to_dict()["paper_table"] == PAPER_TABLES["paper-harmonic"]
+    assert {k: v for k, v in with_paper_table(c).to_dict().items() if k != "paper_table"} == d
     # the two windows are the metrics of the same run over [settle, T] and [0, T]
     run = c.runs["delay"]
     for window, settle in (("steady_state", 10.0), ("with_transient", 0.0)):

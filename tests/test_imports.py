@@ -70,7 +70,6 @@ PAPER = "tdsuspension.paper"
 #: each until its analysis takes the plant alone; the list only shrinks (a test checks that
 #: every entry still does), and is empty when every analysis is on the plant.
 KNOWN_VIOLATIONS = [
-    "tdsuspension.comparison",
     "tdsuspension.controllers.vehicle",
     "tdsuspension.optimize.resonator",
     "tdsuspension.simulation.inputs",
@@ -264,12 +263,6 @@ def preset_name_comparisons(text: str, names: set[str]) -> list[str]:
     return found
 
 
-#: Modules outside ``models/`` that still compare with a preset's name (the command line asks
-#: whether --model was left at its default); the list only shrinks.
-KNOWN_NAME_COMPARISONS = ["tdsuspension.cli.frf", "tdsuspension.cli.optimize", "tdsuspension.cli.optimize_population",
-                          "tdsuspension.cli.stability"]
-
-
 def _name_comparisons() -> dict[str, list[str]]:
     names = _preset_names()
     out = {}
@@ -283,12 +276,7 @@ def _name_comparisons() -> dict[str, list[str]]:
 
 
 def test_no_preset_is_recognised_by_its_name_outside_the_model_library():
-    assert {m: f for m, f in _name_comparisons().items() if m not in KNOWN_NAME_COMPARISONS} == {}
-
-
-def test_every_known_name_comparison_is_still_there():
-    # when a module stops comparing with a preset's name, take it off KNOWN_NAME_COMPARISONS
-    assert [m for m in KNOWN_NAME_COMPARISONS if m not in _name_comparisons()] == []
+    assert _name_comparisons() == {}
 
 
 def test_the_name_check_finds_planted_comparisons():
@@ -335,7 +323,9 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     import tdsuspension.comparison as comparison
     import tdsuspension.paper.tables as tables
 
-    assert "PAPER_TABLES" in comparison.__all__ and comparison.PAPER_TABLES is tables.PAPER_TABLES
+    assert "PAPER_TABLES" in comparison.__all__
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.tables.PAPER_TABLES"):
+        assert comparison.PAPER_TABLES is tables.PAPER_TABLES
     import tdsuspension.paper as paper
 
     assert paper.Backstepping is backstepping.Backstepping and paper.PAPER_OPTIMA is charts.PAPER_OPTIMA

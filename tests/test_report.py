@@ -319,7 +319,7 @@ def test_swapped_labels_of_the_papers_peaks_make_peak_over_rms_uniform():
     """The erratum on the Section 5.1 labels: as stored (labels exchanged) the peak / RMS ratio
     is the same within 4 % for the four quantities of passive and of backstepping; as printed
     the two accelerations differ by more than 40 %."""
-    from tdsuspension.comparison import PAPER_TABLES
+    from tdsuspension.paper.tables import PAPER_TABLES
     from tdsuspension.paper.report.comparisons import PAPER_PEAKS
 
     for ctrl in ("passive", "backstepping"):

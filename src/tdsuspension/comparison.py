@@ -22,8 +22,10 @@ plant simulator (:func:`tdsuspension.simulation.simulate`): the quantities are t
 those that apply on any plant (:data:`PLANT_CONTROLLERS`; backstepping is derived for the
 paper's model only).
 
-:data:`PAPER_TABLES` is the paper's printed Tables 3 and 4 of
-:mod:`tdsuspension.paper.tables`, shown beside a comparison of the paper's model on its roads.
+A :class:`Comparison` may carry a published table shown beside it (:attr:`Comparison.paper_table`):
+the paper's layer attaches its printed Tables 3 and 4 to a comparison of the paper's model on
+its roads (:func:`tdsuspension.paper.report.comparisons.with_paper_table`). The old name
+``PAPER_TABLES`` here is deprecated: use :data:`tdsuspension.paper.tables.PAPER_TABLES`.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._deprecation import module_getattr
 from ._validation import check_choice
 from .controllers import ClosedLoopStability, Controller, Passive, _vehicle
 from .errors import ParameterError
@@ -200,6 +203,11 @@ class Comparison:
         The compared outputs and the actuator-force outputs (see :class:`ControllerRun`).
     units : mapping of str -> str
         The unit of every compared output.
+    comfort_signal : str or None
+        The output ISO 2631-1 comfort is taken at (None: the vehicle has none).
+    paper_table : mapping or None
+        A published table shown beside the comparison (``paper_table`` in :meth:`to_dict`);
+        None unless a caller attaches one (the paper's layer: its Tables 3 and 4).
     """
 
     runs: dict
@@ -216,6 +224,7 @@ class Comparison:
     forces: tuple = ("actuator_force",)
     units: Mapping = field(default_factory=lambda: dict(UNITS))
     comfort_signal: str | None = None
+    paper_table: Mapping | None = None
 
     @property
     def stable(self) -> bool:
@@ -305,9 +314,8 @@ class Comparison:
                                                                         window="with_transient"),
             },
         }
-        table = _paper_table(self.scenario, self.model)
-        if table is not None:
-            out["paper_table"] = table
+        if self.paper_table is not None:
+            out["paper_table"] = self.paper_table
         if isinstance(self.model, Plant):
             out["model"] = self.model.name
         return out
@@ -435,8 +443,8 @@ def compare(plant, *, controllers, road, duration: float, settle: float, dt: flo
     dt : float
         Step, s.
     scenario : str, optional
-        Name recorded in the result (the paper's model on a paper scenario gets
-        :data:`PAPER_TABLES` in ``to_dict``).
+        Name recorded in the result (the paper's layer attaches its printed table to a
+        comparison of its model on one of its roads).
     option_names : mapping of str to str, optional
         How ``duration``, ``settle``, ``dt`` and ``tau`` are called in messages and notes
         (the command line passes its options, e.g. ``{"settle": "--settle"}``).
@@ -527,28 +535,7 @@ def _design_notes(ctrl, model, road) -> tuple[str, ...]:
     return tuple(notes(model, road=road)) if notes is not None else ()
 
 
-def _is_paper_model(model) -> bool:
-    from .models.paper import paper_parameters
-
-    return paper_parameters(as_plant(model, argument="model")) is not None
-
-
-def _paper_table(scenario: str | None, model) -> dict | None:
-    """The paper's printed table for a comparison of its model on one of its roads, else None."""
-    # looked up at first use: the paper's package reads this module
-    from .paper.tables import PAPER_TABLES
-
-    if scenario in PAPER_TABLES and _is_paper_model(model):
-        return PAPER_TABLES[scenario]
-    return None
-
-
-def __getattr__(name: str):
-    if name == "PAPER_TABLES":
-        from .paper.tables import PAPER_TABLES
-
-        return PAPER_TABLES
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = module_getattr(__name__, {"PAPER_TABLES": "tdsuspension.paper.tables:PAPER_TABLES"})
 
 
 def __dir__() -> list[str]:

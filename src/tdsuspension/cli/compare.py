@@ -317,9 +317,10 @@ def run(args) -> int:
 
 
 def _report(args, comparison, *, extra: dict | None = None) -> int:
+    from ..paper.report.comparisons import with_paper_table
     from ..plant import Plant
 
-    out = comparison.to_dict()
+    out = with_paper_table(comparison).to_dict()
     out.update(extra or {})
     # the keys simulate reports for one loop, per controller and for the whole comparison
     for name, r in comparison.runs.items():

@@ -11,6 +11,7 @@ difference. The comparisons are put in ``ctx.shared["comparisons"]`` for the com
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -26,7 +27,7 @@ from ..tables import PAPER_TABLES
 from .document import Section, Table
 from .optimization import ROADS
 
-__all__ = ["stage_comparison", "PAPER_PEAKS", "LABELS"]
+__all__ = ["stage_comparison", "with_paper_table", "PAPER_PEAKS", "LABELS"]
 
 #: Display names of the controllers of the comparison (keys of results.json).
 LABELS = {
@@ -151,6 +152,18 @@ def _crossing(t, ratio) -> float | None:
     return float(t[i] + (t[i + 1] - t[i]) * (-r[i]) / (r[i + 1] - r[i]))
 
 
+def with_paper_table(comparison):
+    """`comparison` with the paper's printed Table 3 or 4 beside it (``paper_table`` of its
+    ``to_dict()``) when it compares a vehicle of the paper's structure on one of the paper's
+    roads (:data:`tdsuspension.paper.tables.PAPER_TABLES`); otherwise `comparison` itself."""
+    from ...models.paper import paper_parameters
+    from ...plant import as_plant
+
+    if comparison.scenario in PAPER_TABLES and paper_parameters(as_plant(comparison.model)) is not None:
+        return dataclasses.replace(comparison, paper_table=PAPER_TABLES[comparison.scenario])
+    return comparison
+
+
 def stage_comparison(ctx) -> Section:
     """Section 5: Tables 3 and 4 ours beside the paper's, Figure 6, skyhook and LQR."""
     from ...plotting import plot_controller_histories, plot_improvement_bars, plot_window_rms
@@ -165,8 +178,8 @@ def stage_comparison(ctx) -> Section:
         sc = ctx.scenario(name)
         ours = optima.get(name, {"g": sc.paper_optimum[0], "tau": sc.paper_optimum[1]})
         ctrls, tuned_for = _controllers(name, model, sc.road, sc.paper_optimum, ours)
-        comp = compare(model, controllers=ctrls, road=sc.road, duration=sc.duration,
-                       settle=sc.settle, dt=sc.dt, scenario=name)
+        comp = with_paper_table(compare(model, controllers=ctrls, road=sc.road, duration=sc.duration,
+                                        settle=sc.settle, dt=sc.dt, scenario=name))
         comparisons[name] = comp
         paper = PAPER_TABLES[name]
         out = comp.to_dict()
