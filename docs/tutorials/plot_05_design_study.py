@@ -79,7 +79,7 @@ print(summary.round(3).to_string())
 # ----------------------------------
 # The spectral evaluator gives the exact stationary RMS on the road's continuous
 # spectrum. Independently, the first delayed row's vehicle simulated for 200 s on one
-# realisation of that road (:func:`~tdsuspension.simulation.simulate_plant`, the road a
+# realisation of that road (:func:`~tdsuspension.simulation.simulate`, the road a
 # sum of 200 sinusoids with random phases; the cubic hold, whose 5 ms steps are as
 # accurate as 1 ms ones of the linear hold), its RMS taken after the start-up: the two
 # agree to within the scatter of a finite window, a few tenths of a percent.
@@ -87,14 +87,14 @@ import numpy as np
 
 from tdsuspension.models import load_model
 from tdsuspension.road import RandomRoad
-from tdsuspension.simulation import simulate_plant
+from tdsuspension.simulation import simulate
 
 row = delay.iloc[0]
 vehicle = load_model("seat-quarter-car").with_values({"m_p": row["m_p"], "c2": row["c2"]})
 vehicle = vehicle.with_channel("suspension", gain=row["g"], delay=row["tau"])
 names = ["passenger_acceleration", "tire_dynamic_load"]
-run = simulate_plant(vehicle, RandomRoad(level=7.3e-6, seed=7), duration=200.0, dt=5e-3,
-                     hold="cubic", outputs=names, keep_states=False)
+run = simulate(vehicle, RandomRoad(level=7.3e-6, seed=7), duration=200.0, dt=5e-3,
+               hold="cubic", outputs=names, keep_states=False)
 window = run.time >= 10.0
 for name in names:
     simulated = float(np.sqrt(np.mean(run.outputs[name][0, window] ** 2)))

@@ -28,14 +28,14 @@ print("contact delays at 10 m/s (s):", car.contact_delays(speed))
 # %%
 # Over a bump, a batch of designs
 # -------------------------------
-# :func:`~tdsuspension.simulation.simulate_plant` takes one row of channel gains and delays
+# :func:`~tdsuspension.simulation.simulate` takes one row of channel gains and delays
 # per particle: the passive car, the same feedback at both axles with equal and with
 # unequal delays, and a fourth design whose rear delay is too short for its gain. Every
 # particle's loop is decided before it is run (here, with two delays, by
 # :func:`~tdsuspension.stability.analyze_stability`): an unstable one is reported
 # and never simulated, its samples left at zero.
 from tdsuspension.road import BumpRoad
-from tdsuspension.simulation import simulate_plant
+from tdsuspension.simulation import simulate
 
 gains = np.array([[0.0, 0.0], [-2e4, -2e4], [-2e4, -2e4], [-2e4, -82967.4]])   # N/m, (front, rear)
 delays = np.array([[0.02, 0.02], [0.02, 0.02], [0.02, 0.04], [0.03, 0.03]])     # s
@@ -44,8 +44,8 @@ labels = ["passive", "g = -2e4 N/m, tau = 20/20 ms", "g = -2e4 N/m, tau = 20/40 
 bump = BumpRoad(height=0.05, length=2.0, speed=speed, start=0.2)
 outputs = ["front_tire_dynamic_load", "rear_tire_dynamic_load", "body_acceleration",
            "body_pitch_acceleration"]
-run = simulate_plant(car, bump, duration=3.0, dt=1e-3, gains=gains, delays=delays,
-                     outputs=outputs, keep_states=False)
+run = simulate(car, bump, duration=3.0, dt=1e-3, gains=gains, delays=delays,
+               outputs=outputs, keep_states=False)
 for label, stable, simulated, method in zip(labels, run.stable, run.simulated, run.stability_method):
     print(f"{label:32s} stable {stable!s:5s} simulated {simulated!s:5s} ({method})")
 
@@ -84,8 +84,8 @@ from tdsuspension.road import HarmonicRoad
 
 road = HarmonicRoad(amplitude=0.01, omega=8.0)                    # m, rad/s
 gains, delays, labels = gains[:3], delays[:3], labels[:3]                # the stable designs
-steady = simulate_plant(car, road, duration=20.0, dt=2e-3, gains=gains, delays=delays,
-                        speed=speed, outputs=["rear_tire_dynamic_load"], keep_states=False)
+steady = simulate(car, road, duration=20.0, dt=2e-3, gains=gains, delays=delays,
+                  speed=speed, outputs=["rear_tire_dynamic_load"], keep_states=False)
 late = steady.time >= 15.0
 simulated = np.abs(steady.outputs["rear_tire_dynamic_load"][:, late]).max(axis=1)
 h = transfer_function(car, road.omega, outputs=["rear_tire_dynamic_load"], gains=gains,
