@@ -7,22 +7,12 @@ import pytest
 
 import tdsuspension.optimize as opt
 import tdsuspension.stability as stab
-from tdsuspension import (
-    DelayedFeedback,
-    ParameterError,
-    VehicleModel,
-    VehicleParameters,
-    analyze_stability,
-    characteristic_quasi_polynomial,
-    damping_gain_map,
-    frequency_response,
-    gain_delay_chart,
-    harmonic_steady_state,
-    rightmost_roots,
-    stable_mask,
-    transfer_function,
-    unstable_root_count,
-)
+from tdsuspension import ParameterError, analyze_stability, frequency_response, load_model
+from tdsuspension.paper.vehicle import DelayedFeedback, VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
+from tdsuspension.stability import characteristic_quasi_polynomial, rightmost_roots, stable_mask, unstable_root_count
+from tdsuspension.paper.charts import damping_gain_map, gain_delay_chart
+from tdsuspension.frequency import harmonic_steady_state, transfer_function
 from tdsuspension.scenarios import get_scenario
 
 P = VehicleParameters()
@@ -99,8 +89,8 @@ BAD_CALLS = [
      "callback = 'print'"),
     (lambda: opt.standard_pso(_sphere, BOX, particles=4, iterations=2, rng=7), "rng = 7"),
     (lambda: opt.differential_evolution("sphere", BOX, particles=5, iterations=2), "objective = 'sphere'"),
-    (lambda: opt.optimize_feedback(get_scenario("paper-harmonic"), evaluator="spectral",
-                                   particles=4, iterations=2, polish="no"), "polish = 'no'"),
+    (lambda: opt.optimize(load_model("seat-quarter-car"), road=get_scenario("paper-harmonic"), evaluator="spectral",
+                          particles=4, iterations=2, polish="no"), "polish = 'no'"),
     (lambda: VehicleModel().with_feedback(gain=1e3), "with_feedback(gain=...)"),
 ]
 
@@ -258,26 +248,26 @@ def test_public_api_refuses_none_strings_and_empty_arrays_by_name(label, obj, ta
 
 
 # -- the cases of issue 21 by name
-def test_simulate_plant_refuses_what_it_cannot_run():
+def test_simulate_refuses_what_it_cannot_run():
     road = get_scenario("paper-harmonic").road
     with pytest.raises(ParameterError, match="plant = None"):
-        from tdsuspension.simulation import simulate_plant
+        from tdsuspension.simulation import simulate
 
-        simulate_plant(None, road, duration=1.0)
+        simulate(None, road, duration=1.0)
     with pytest.raises(ParameterError, match="gains = 'a'"):
-        simulate_plant(_PAPER, road, duration=1.0, gains="a", delays=[0.0])
+        simulate(_PAPER, road, duration=1.0, gains="a", delays=[0.0])
     with pytest.raises(ParameterError, match="0 particles"):
-        simulate_plant(_PAPER, road, duration=1.0, gains=np.zeros((0, 1)), delays=np.zeros((0, 1)))
+        simulate(_PAPER, road, duration=1.0, gains=np.zeros((0, 1)), delays=np.zeros((0, 1)))
 
 
-def test_simulate_plant_has_the_simulators_memory_guard():
+def test_simulate_has_the_simulators_memory_guard():
     """500 particles x 100 s at 1 ms are refused with the estimate before anything is
     allocated, as the paper's Simulator refuses them (one guard for both paths)."""
-    from tdsuspension.simulation import Simulator, simulate_plant
+    from tdsuspension.simulation import Simulator, simulate
 
     road = get_scenario("paper-harmonic").road
     with pytest.raises(ParameterError, match=r"500 particle\(s\) x 100001 samples .* GiB") as plant_run:
-        simulate_plant(_PAPER, road, duration=100.0, dt=1e-3, gains=np.zeros((500, 1)), delays=np.zeros((500, 1)))
+        simulate(_PAPER, road, duration=100.0, dt=1e-3, gains=np.zeros((500, 1)), delays=np.zeros((500, 1)))
     with pytest.raises(ParameterError, match=r"500 particle\(s\) x 100001 samples .* GiB"):
         Simulator(model=VehicleModel(), road=road, duration=100.0, dt=1e-3).run(np.zeros(500), np.zeros(500))
     needed = float(str(plant_run.value).split("need ")[1].split(" GiB")[0])

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.frequency import harmonic_steady_state
 from tdsuspension.metrics import (DEFAULT_Z_MAX, check_constraints, comfort_reaction,
                                   iso2631, paper_weighting, peak, ride_metrics, ride_report, rms,
                                   weighted_rms_paper, weighted_rms_spectral, wk_filter,
@@ -343,7 +345,7 @@ def test_iso2631_of_a_plant_simulation_is_the_frequency_domain_steady_state():
     from tdsuspension.metrics import comfort_output, iso2631, weighted_rms_lines
     from tdsuspension.models import load_model
     from tdsuspension.road import HarmonicRoad
-    from tdsuspension.simulation import simulate_plant
+    from tdsuspension.simulation import simulate
     from tdsuspension.tuning import tuned_controller
 
     plant = load_model("half-car-seat")
@@ -352,8 +354,8 @@ def test_iso2631_of_a_plant_simulation_is_the_frequency_domain_steady_state():
     signal_name = comfort_output(plant)
     assert signal_name == "passenger_acceleration"
     loop = ctrl.closed_loop_plant(plant)
-    result = simulate_plant(loop, road, duration=30.0, dt=1e-3, force_law=ctrl.plant_force_law(plant),
-                            keep_states=False, check_stability=False)
+    result = simulate(loop, road, duration=30.0, dt=1e-3, force_law=ctrl.plant_force_law(plant),
+                      keep_states=False, check_stability=False)
     period = 2 * math.pi / road.omega
     c = iso2631(result, signal=signal_name, settle=30.0 - 20 * period)
     lines = road.sinusoids()

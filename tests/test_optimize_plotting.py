@@ -2,8 +2,17 @@
 
 import numpy as np
 
-from tdsuspension.optimize import optimize_feedback, particle_swarm
+from tdsuspension.optimize import optimize, particle_swarm
+from tdsuspension.optimize.evaluation import paper_objective
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.scenarios import get_scenario
+
+
+def optimize_feedback(scenario, **options):
+    """:func:`optimize` on the ``(g, tau)`` of the paper's model, its objective, its optimum beside."""
+    model = VehicleModel()
+    return optimize(model, road=scenario, objective=paper_objective(model), reference=scenario.paper_optimum,
+                    reference_label="paper", **options)
 
 
 def test_convergence_figure_from_runs_and_raw_results(tmp_path):

@@ -121,14 +121,14 @@ OUTPUT = "suspension_deflection"
 @pytest.fixture(scope="module")
 def runs():
     """One period of the steady state per seed (a sum of lines repeats after 1 / df)."""
-    from tdsuspension.simulation import simulate_plant
+    from tdsuspension.simulation import simulate
 
     plant = quarter_car()
     out = []
     for seed in range(RUNS):
         road = RandomRoad(n_intervals=LINES, seed=seed, **BAND)
         period = LINES / (road.f_max - road.f_min)
-        result = simulate_plant(plant, road, duration=SETTLE + period, dt=DT, outputs=[OUTPUT], keep_states=False)
+        result = simulate(plant, road, duration=SETTLE + period, dt=DT, outputs=[OUTPUT], keep_states=False)
         out.append(result.outputs[OUTPUT][0][result.time >= SETTLE])
     moments = spectral_moments_batch(plant, RoadSpectrum(**BAND), outputs=[OUTPUT])
     return out, float(moments.lambda_0[OUTPUT][0]), float(moments.lambda_2[OUTPUT][0])
