@@ -17,11 +17,35 @@ import math
 import numpy as np
 
 from ..vehicle import VehicleModel
-from ...optimize import delayed_resonator, make_evaluator, optimize_feedback
+from ...optimize import delayed_resonator, make_evaluator, optimize
+from ...optimize.evaluation import Evaluator, paper_objective
+from ...optimize.measurement import SpectralMeasurement, TimeMeasurement
+from ...optimize.space import DesignSpace
+from ...plant import as_plant
 from .document import Section, Table
 from .stages import _fmt
 
 __all__ = ["stage_optimization", "ROADS", "transient_end", "window_decomposition", "TRANSIENT_FREE_CONSTANTS"]
+
+def _optimize(scenario, model: VehicleModel, **options):
+    """:func:`~tdsuspension.optimize.optimize` of the ``(g, tau)`` of the paper's model on its
+    objective (Eq. 15-19), the paper's reported optimum evaluated beside (``paper``)."""
+    optimum = getattr(scenario, "paper_optimum", None)
+    return optimize(model, road=scenario, objective=paper_objective(model),
+                    reference=None if optimum is None else np.asarray(optimum, dtype=float),
+                    reference_label="paper", **options)
+
+
+def _evaluator(scenario, model: VehicleModel, **options):
+    """The evaluator of the ``(g, tau)`` of the paper's model on a scenario, its objective."""
+    return make_evaluator(model, scenario, objective=paper_objective(model), **options)
+
+
+def _measured(model: VehicleModel, measurement):
+    """The evaluator of the ``(g, tau)`` of the paper's model with its objective and `measurement`."""
+    return Evaluator(space=DesignSpace.feedback(as_plant(model)), measurement=measurement,
+                     objective=paper_objective(model))
+
 
 #: The two roads of the paper, (scenario, short label).
 ROADS = (("paper-harmonic", "harmonic"), ("paper-random", "random"))
@@ -112,8 +136,6 @@ def window_decomposition(scenario, model: VehicleModel, points: list[tuple[str, 
     not average out); the stationary response to the road's continuous spectrum (the
     difference: the lines, a midpoint rule of the PSD integral).
     """
-    from ...optimize import SpectralEvaluator, TimeDomainEvaluator
-
     g = np.array([p[1] for p in points], dtype=float)
     tau = np.array([p[2] for p in points], dtype=float)
     length = scenario.duration - scenario.settle
@@ -125,11 +147,13 @@ def window_decomposition(scenario, model: VehicleModel, points: list[tuple[str, 
     road = scenario.road
 
     def spectral(**options):
-        return SpectralEvaluator(road=road, model=model, **options).evaluate(g, tau).objective
+        measurement = SpectralMeasurement(road=road, spectrum=options["spectrum"],
+                                          window_samples=options.get("window"))
+        return _measured(model, measurement).evaluate(g, tau).objective
 
     def timed(start):
-        return TimeDomainEvaluator(road=road, model=model, duration=start + length, settle=start,
-                                   dt=dt).evaluate(g, tau).objective
+        measurement = TimeMeasurement(road=road, duration=start + length, settle=start, dt=dt)
+        return _measured(model, measurement).evaluate(g, tau).objective
 
     rows = [
         ("time domain, the paper's window (from rest, transient included)",
@@ -219,9 +243,8 @@ def _evaluate_points(scenario, model: VehicleModel, points: list[tuple[str, floa
     """Every point on both objectives (one batch each)."""
     g = np.array([p[1] for p in points])
     tau = np.array([p[2] for p in points])
-    on_time = make_evaluator(scenario, evaluator="time", model=model).evaluate(g, tau)
-    on_spectral = make_evaluator(scenario, evaluator="spectral", model=model, spectrum=CROSS_CHECK_SPECTRUM
-                                 ).evaluate(g, tau)
+    on_time = _evaluator(scenario, model, evaluator="time").evaluate(g, tau)
+    on_spectral = _evaluator(scenario, model, evaluator="spectral", spectrum=CROSS_CHECK_SPECTRUM).evaluate(g, tau)
     return [{"label": label, "g": float(gi), "tau": float(ti), "time": _point(on_time, i),
              "spectral": _point(on_spectral, i)}
             for i, (label, gi, ti) in enumerate(points)], on_time.passive_rms, on_spectral.passive_rms
@@ -230,11 +253,10 @@ def _evaluate_points(scenario, model: VehicleModel, points: list[tuple[str, floa
 def _survey(scenario, ctx) -> list[dict]:
     """The spectral search from several seeds, each optimum also on the time objective."""
     s = ctx.settings
-    runs = [optimize_feedback(scenario, evaluator="spectral", particles=s.particles,
-                              iterations=s.iterations, seed=ctx.seed + k, polish=False, model=ctx.model,
-                              spectrum=CROSS_CHECK_SPECTRUM)
+    runs = [_optimize(scenario, ctx.model, evaluator="spectral", particles=s.particles,
+                      iterations=s.iterations, seed=ctx.seed + k, polish=False, spectrum=CROSS_CHECK_SPECTRUM)
             for k in range(s.spectral_seeds)]
-    on_time = make_evaluator(scenario, evaluator="time", model=ctx.model).evaluate(
+    on_time = _evaluator(scenario, ctx.model, evaluator="time").evaluate(
         [r.g for r in runs], [r.tau for r in runs])
     return [{"seed": ctx.seed + k, "g": r.g, "tau": r.tau, "objective_spectral": r.objective,
              "objective_time": float(on_time.objective[k]), "feasible_time": bool(on_time.feasible[k])}
@@ -269,11 +291,10 @@ def stage_optimization(ctx) -> Section:
     first = None
     for name, label in ROADS:
         sc = ctx.scenario(name)
-        time_run = optimize_feedback(sc, evaluator="time", particles=s.particles,
-                                     iterations=s.iterations, seed=ctx.seed, model=model)
-        spectral_run = optimize_feedback(sc, evaluator="spectral", particles=s.particles,
-                                         iterations=s.iterations, seed=ctx.seed, model=model,
-                                         spectrum=CROSS_CHECK_SPECTRUM)
+        time_run = _optimize(sc, model, evaluator="time", particles=s.particles,
+                             iterations=s.iterations, seed=ctx.seed)
+        spectral_run = _optimize(sc, model, evaluator="spectral", particles=s.particles,
+                                 iterations=s.iterations, seed=ctx.seed, spectrum=CROSS_CHECK_SPECTRUM)
         first = first or time_run
         paper_g, paper_tau = sc.paper_optimum
         points, passive_time, passive_spectral = _evaluate_points(sc, model, [
