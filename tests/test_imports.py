@@ -323,7 +323,7 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     import tdsuspension.comparison as comparison
     import tdsuspension.paper.tables as tables
 
-    assert "PAPER_TABLES" in comparison.__all__
+    assert "PAPER_TABLES" not in comparison.__all__       # a deprecated name, served on use
     with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.tables.PAPER_TABLES"):
         assert comparison.PAPER_TABLES is tables.PAPER_TABLES
     import tdsuspension.paper as paper

@@ -46,7 +46,6 @@ from .plant import Plant, as_plant
 __all__ = [
     "DEFAULT_CONTROLLERS",
     "WINDOWS",
-    "PAPER_TABLES",
     "ControllerRun",
     "Comparison",
     "PLANT_CONTROLLERS",
