@@ -102,7 +102,8 @@ def test_coarse_cubic_steps_get_their_iso2631_evaluation():
     refusing it. Steady state: a_w = |W_k(f)| |H1 omega| x 0.05 / sqrt(2), by hand."""
     import math
 
-    from tdsuspension import VehicleModel, harmonic_steady_state
+    from tdsuspension.paper.vehicle import VehicleModel
+    from tdsuspension.frequency import harmonic_steady_state
     from tdsuspension.metrics import wk_response
 
     out = run_json("simulate", "--road", "harmonic", "--hold", "cubic", "--dt", "0.01")
@@ -194,7 +195,8 @@ def test_a_changed_paper_road_is_not_called_the_papers():
 def test_simulate_another_feedback_channel_matches_its_transfer_function(sensor, g, tau):
     """--sensor: the steady-state RMS of the delayed loop equals |T(i w)| A / sqrt(2) of the
     same channel's exact transfer function (x_r = 0.05 sin 6.6 t)."""
-    from tdsuspension import DelayedFeedback, VehicleModel, transfer_function
+    from tdsuspension.paper.vehicle import DelayedFeedback, VehicleModel
+    from tdsuspension.frequency import transfer_function
 
     out = run_json("simulate", "--road", "harmonic", "--controller", "delay", "--sensor", sensor,
                    "--g", repr(g), "--tau", repr(tau), "--duration", "30", "--settle", "20")
@@ -221,7 +223,7 @@ def _sine_profile(path, *, duration=20.0, bom=False):
 
 
 def _exact_passenger_rms(omega=6.6, amplitude=0.05):
-    from tdsuspension import VehicleModel
+    from tdsuspension.paper.vehicle import VehicleModel
     from tdsuspension.frequency import transfer_function
 
     h = transfer_function(VehicleModel(), omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
@@ -275,7 +277,7 @@ def test_a_profile_shorter_than_the_run_is_refused(tmp_path):
 def test_a_window_inside_the_start_up_transient_is_noted():
     """The passive loop's slowest root (eigenvalues of its state matrix) decays at
     1.48 1/s: five time constants are 3.37 s; a window from 1 s holds the transient."""
-    from tdsuspension import VehicleModel
+    from tdsuspension.paper.vehicle import VehicleModel
 
     decay = -np.max(np.linalg.eigvals(VehicleModel().state_space.A).real)
     steady = 5 / decay

@@ -191,13 +191,13 @@ def test_a_loop_with_two_delays_gets_the_notes_from_its_own_roots():
     """Half car, distinct delays: the transient note's decay rate and the step's root are the
     loop's rightmost roots by the plant analysis (not the paper's)."""
     from tdsuspension.models import load_model
-    from tdsuspension.stability import analyze_plant_stability
+    from tdsuspension.stability import analyze_stability
 
     options = ("simulate", "--model", "half-car", "--road", "harmonic", "--duration", "3", "--settle", "0.5",
                "--controller", "delay", "--channel", "front:g=-20000,tau=0.02", "--channel", "rear:g=-20000,tau=0.04")
     loop = load_model("half-car").with_channel("front", gain=-2e4, delay=0.02).with_channel("rear", gain=-2e4,
                                                                                              delay=0.04)
-    roots = analyze_plant_stability(loop).spectrum.roots
+    roots = analyze_stability(loop).spectrum.roots
     fine = run_json(*options, "--dt", "0.01")
     assert fine["closed_loop_stability"]["spectral_abscissa"] == pytest.approx(roots[0].real, rel=1e-9)
     assert len(fine["notes"]) == 1 and f"decays at {-roots[0].real:.3g} 1/s" in fine["notes"][0]

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension._json import dumps
 from tdsuspension.comparison import (DEFAULT_CONTROLLERS, compare,
                                      compare_scenario, improvement_percent)

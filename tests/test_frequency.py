@@ -2,8 +2,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from tdsuspension import (DelayedFeedback, ParameterError, VehicleModel, VehicleParameters,
-                          frequency_response, harmonic_steady_state, transfer_function)
+from tdsuspension import ParameterError, frequency_response
+from tdsuspension.paper.vehicle import DelayedFeedback, VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
+from tdsuspension.frequency import harmonic_steady_state, transfer_function
 from tdsuspension.frequency import default_omega
 
 PAPER_OPTIMUM = dict(g=18815.1534673518, tau=0.868044394480619)

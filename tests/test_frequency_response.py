@@ -9,7 +9,9 @@ import warnings
 import numpy as np
 import pytest
 
-from tdsuspension import VehicleModel, frequency_response, harmonic_steady_state, transfer_function
+from tdsuspension import frequency_response
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.frequency import harmonic_steady_state, transfer_function
 from tdsuspension.errors import ParameterError
 from tdsuspension.frequency import FrequencyResponse, find_peaks, point_accelerations
 from tdsuspension.models import load_model

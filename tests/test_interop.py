@@ -114,7 +114,7 @@ def test_a_half_car_with_two_delayed_channels_through_pade_approximants():
 
 
 def test_the_papers_model_is_exported_through_its_plant():
-    from tdsuspension import VehicleModel
+    from tdsuspension.paper.vehicle import VehicleModel
 
     model = VehicleModel().with_feedback(g=18815.1535, tau=0.868044)
     export = to_statespace(model)

@@ -8,7 +8,7 @@ import pytest
 from tdsuspension._io import (check_distinct, check_output_dir, check_output_path, read_text,
                               same_file)
 from tdsuspension.errors import ParameterError
-from tdsuspension.parameters import VehicleParameters
+from tdsuspension.paper.parameters import VehicleParameters
 
 LONG = "a" * 300      # longer than any file system's name limit (255 bytes on Linux and macOS)
 

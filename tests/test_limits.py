@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from cli_helpers import assert_one_line_error, run_cli
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters, frequency_response
+from tdsuspension import ParameterError, frequency_response
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.limits import DAMPING_RANGE, MASS_RANGE, MAX_GAIN, STIFFNESS_RANGE
 from tdsuspension.road import HarmonicRoad, RandomRoad
 from tdsuspension.simulation import simulate

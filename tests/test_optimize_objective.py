@@ -6,10 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state, transfer_function
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.frequency import harmonic_steady_state, transfer_function
 from tdsuspension._json import dumps
 from tdsuspension.metrics import RIDE_QUANTITIES, check_constraints, ride_metrics
-from tdsuspension.model import DelayedFeedback
+from tdsuspension.paper.vehicle import DelayedFeedback
 from tdsuspension.optimize import (CONSTRAINTS, WEIGHTS, SpectralEvaluator, TimeDomainEvaluator,
                                    delayed_resonator, make_evaluator)
 from tdsuspension.road import BumpRoad, HarmonicRoad, MultisineRoad, RandomRoad, Sinusoids

@@ -11,9 +11,11 @@ import pytest
 import sympy
 from plant_helpers import axle_quarter_car, with_unit_dynamic_index
 
-from tdsuspension import VehicleModel, VehicleParameters
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.errors import ParameterError
-from tdsuspension.model import ACTUATORS, SENSORS, DelayedFeedback
+from tdsuspension.models.paper import ACTUATORS, SENSORS
+from tdsuspension.paper.vehicle import DelayedFeedback
 from tdsuspension.models import PAPER_SENSORS, full_car, half_car, paper_channel, quarter_car, seat_quarter_car
 from tdsuspension.plant import (
     Actuator,

@@ -4,7 +4,7 @@ import pytest
 
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
-from tdsuspension.model import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.plant import as_plant
 from tdsuspension._deprecation import module_getattr
 

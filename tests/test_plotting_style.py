@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import tdsuspension.plotting as plotting
-from tdsuspension import VehicleModel, frequency_response
+from tdsuspension import frequency_response
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.plotting._base import PAPER_STYLE
 from tdsuspension.stability import analyze_stability
 

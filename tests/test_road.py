@@ -200,7 +200,7 @@ def test_paper_random_road_against_table_4_with_the_honest_tolerance():
     """
     from scipy.integrate import quad
 
-    from tdsuspension import VehicleModel
+    from tdsuspension.paper.vehicle import VehicleModel
     from tdsuspension.paper.tables import PAPER_TABLES
     from tdsuspension.frequency import transfer_function
     from tdsuspension.optimize.objective import SpectralEvaluator

@@ -18,7 +18,7 @@ import pytest
 
 from tdsuspension.cli import main
 from tdsuspension.errors import ParameterError
-from tdsuspension.model import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.models import load_model
 from tdsuspension.optimize import SpectralEvaluator, TimeDomainEvaluator, make_evaluator
 from tdsuspension.optimize.channels import SpectralMeasurement, make_channel_evaluator, DesignSpace

@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension._json import dumps
-from tdsuspension.model import ACTUATORS, SENSORS
+from tdsuspension.models.paper import ACTUATORS, SENSORS
 from tdsuspension.stability import (
     CharacteristicQuasiPolynomial,
     characteristic_quasi_polynomial,

@@ -5,7 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension._json import dumps
 from tdsuspension.paper.charts import PAPER_OPTIMA, damping_gain_map, gain_delay_chart
 from tdsuspension.stability import (

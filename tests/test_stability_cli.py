@@ -4,7 +4,7 @@ import pytest
 
 from cli_helpers import assert_one_line_error, run_cli, run_json
 
-from tdsuspension import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.stability import analyze_stability
 
 
@@ -104,7 +104,7 @@ def test_a_crossing_without_critical_delays_below_tau_max_says_so():
 
 def _far_horizon_analysis():
     # a very soft tyre under a very heavy wheel: the last possible switch is ~3.7e4 s away
-    from tdsuspension import VehicleParameters
+    from tdsuspension.paper.parameters import VehicleParameters
 
     params = VehicleParameters(k3=1.0, m_u=1e7)
     return analyze_stability(VehicleModel(parameters=params).with_feedback(g=-1e8, tau=5.0))

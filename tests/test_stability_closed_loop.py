@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.stability import eigenvalue_stability, loop_stability, rightmost_roots
 
 PARAMS = VehicleParameters()
@@ -66,7 +68,8 @@ def test_eigenvalue_test_does_not_reject_a_stable_stiff_vehicle():
     undelayed state feedback is judged like the exact test judges the passive loop."""
     import numpy as np
 
-    from tdsuspension import VehicleModel, VehicleParameters
+    from tdsuspension.paper.vehicle import VehicleModel
+    from tdsuspension.paper.parameters import VehicleParameters
     from tdsuspension.stability.closed_loop import eigenvalue_stability, loop_stability
 
     p = VehicleParameters(m_p=1e-3, k1=1e10, c1=1e3, c2=20)

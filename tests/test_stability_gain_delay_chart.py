@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import HANG
-from tdsuspension import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.errors import ParameterError
 from tdsuspension.models import load_model
 from tdsuspension.stability import (

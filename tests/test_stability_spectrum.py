@@ -7,7 +7,9 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 from scipy.special import lambertw
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.stability import (
     CharacteristicQuasiPolynomial,
     DelaySystem,
@@ -204,7 +206,7 @@ def test_negligible_delay_starts_newton_from_the_undelayed_roots():
     delayed equation from eig(A + A_tau) instead. Continuous with the collocation path."""
     import numpy as np
 
-    from tdsuspension import VehicleModel
+    from tdsuspension.paper.vehicle import VehicleModel
     from tdsuspension.stability import rightmost_roots
 
     model = VehicleModel().with_feedback(g=13588.0, tau=1.55e-10)

@@ -10,7 +10,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from tdsuspension import ParameterError, VehicleModel, VehicleParameters
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension._json import dumps
 from tdsuspension.limits import DAMPING_RANGE, MASS_RANGE, MAX_DELAY, MAX_GAIN, STIFFNESS_RANGE
 from tdsuspension.stability import (

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.special import lambertw
 
-from tdsuspension.controllers import PlantStateFeedback, Skyhook, plant_loop_stability
+from tdsuspension.controllers import Skyhook, StateFeedback, plant_loop_stability
 from tdsuspension.errors import StabilityError
 from tdsuspension.models import load_model
 from tdsuspension.plant import Actuator, Channel, Damper, Mass, Output, Plant, Spring, modes
@@ -111,12 +111,12 @@ def _characteristic_residual(plant: Plant, state_gain: np.ndarray, s: complex) -
                                            ([-1.5e5, 4e4], [0.1, 0.02])])
 def test_a_delayed_loop_with_a_state_feedback_gets_its_roots_from_the_plant_analysis(gains, delays):
     """The half car with a skyhook per actuator beside both delayed channels: the roots the
-    controller reports are those of :func:`analyze_plant_stability` on the folded loop, and
+    controller reports are those of :func:`analyze_stability` on the folded loop, and
     each one solves the characteristic equation written out here."""
     from tdsuspension.stability.state_feedback import fold_state_feedback
 
     @dataclasses.dataclass(frozen=True, kw_only=True)
-    class SkyhookBesideChannels(PlantStateFeedback):
+    class SkyhookBesideChannels(StateFeedback):
         channel_gains: tuple = ()
         channel_delays: tuple = ()
 

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from plant_helpers import axle_quarter_car, with_unit_dynamic_index
 
-from tdsuspension import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.errors import ParameterError, StabilityError
 from tdsuspension.frequency import line_statistics, transfer_function
 from tdsuspension.models import half_car, paper_channel, quarter_car, seat_quarter_car
-from tdsuspension.parameters import VehicleParameters
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.plant import Output
 from tdsuspension.road import RandomRoad
 from tdsuspension.stationary import RoadSpectrum, stationary_rms
@@ -197,10 +197,10 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
     # analysis (spectral roots checked by the argument principle), the RMS the same
     # quadrature as for one channel, checked against the midpoint line sum of 6000 lines
     from tdsuspension.frequency import transfer_function
-    from tdsuspension.stability import analyze_plant_stability
+    from tdsuspension.stability import analyze_stability
 
     plant = half_car().with_channel("front", gain=4000.0, delay=0.1).with_channel("rear", gain=-3000.0, delay=0.07)
-    assert analyze_plant_stability(plant).stable
+    assert analyze_stability(plant).stable
     road = RandomRoad.paper(n_intervals=6000)
     names = ["front_corner_acceleration", "rear_corner_acceleration"]
     ours = stationary_rms(plant, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
@@ -210,7 +210,7 @@ def test_two_delayed_channels_quadrature_against_a_fine_line_sum_and_the_several
     for name in names:
         assert ours.rms[name] == pytest.approx(float(rms[name]), rel=2e-5), name
     unstable = plant.with_channel("rear", gain=-2e5, delay=0.3)
-    assert not analyze_plant_stability(unstable).stable
+    assert not analyze_stability(unstable).stable
     with pytest.raises(StabilityError):
         stationary_rms(unstable, RoadSpectrum.of_road(road), outputs=names, speed=15.0)
     with pytest.raises(StabilityError, match="loop 1 "):

@@ -14,7 +14,7 @@ from test_stationary import i4
 from tdsuspension.errors import ParameterError
 from tdsuspension.frequency import transfer_function
 from tdsuspension.models import paper_channel, quarter_car, seat_quarter_car
-from tdsuspension.parameters import VehicleParameters
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.road import RandomRoad, iso8608_level
 from tdsuspension.stationary import (RoadSpectrum, exceedance_level, exceedance_probability, expected_peak,
                                      line_spectral_moments, spectral_moments, spectral_moments_batch,

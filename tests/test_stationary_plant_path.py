@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tdsuspension import VehicleModel
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension.errors import ParameterError
 from tdsuspension.frequency import line_statistics, transfer_function
 from tdsuspension.models import load_model
