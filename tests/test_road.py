@@ -193,7 +193,7 @@ def test_uniform_sampling_equals_direct_evaluation():
 def test_paper_random_road_against_table_4_with_the_honest_tolerance():
     """The exact (spectral) passive RMS of the 'paper' road against the paper's Table 4.
 
-    Two routes: the 200-line steady state (SpectralEvaluator) and, independently, the
+    Two routes: the 200-line steady state (the spectral evaluator) and, independently, the
     integral of the continuous PSD times |H|^2 (scipy quad on the transfer function).
     They agree to 0.05 %; against Table 4 the deviations are -0.7, -5.0, +3.1, +2.2 %:
     all within 5.01 %, the body acceleration (0.2671 vs 0.2812 m/s^2) just outside 5 %.
@@ -203,10 +203,12 @@ def test_paper_random_road_against_table_4_with_the_honest_tolerance():
     from tdsuspension.paper.vehicle import VehicleModel
     from tdsuspension.paper.tables import PAPER_TABLES
     from tdsuspension.frequency import transfer_function
-    from tdsuspension.optimize.objective import SpectralEvaluator
+    from tdsuspension.models import load_model
+    from tdsuspension.optimize import make_evaluator
 
-    road = get_scenario("paper-random").road
-    lines = SpectralEvaluator(road=road, spectrum="lines").passive_rms
+    scenario = get_scenario("paper-random")
+    road = scenario.road
+    lines = make_evaluator(load_model("seat-quarter-car"), scenario, spectrum="lines").passive_rms
     table = PAPER_TABLES["paper-random"]["passive"]
     deviation = {}
     for name, printed in table.items():
