@@ -1,4 +1,4 @@
-"""optimize_feedback end to end: the paper's harmonic and random cases."""
+"""The optimiser on the paper's ``(g, tau)`` end to end: its harmonic and random cases."""
 
 import json
 import math
@@ -6,11 +6,28 @@ import math
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension._json import dumps
-from tdsuspension.optimize import (METHODS, delayed_resonator, evaluate_feedback, make_evaluator,
-                                   optimize_feedback)
+from tdsuspension.optimize import METHODS, delayed_resonator, make_evaluator, optimize
+from tdsuspension.optimize.evaluation import paper_objective
 from tdsuspension.scenarios import PAPER_HARMONIC_OPTIMUM, get_scenario
+
+#: The paper's model (Table 1) and its objective of Eq. (15)-(19).
+MODEL = VehicleModel()
+OBJECTIVE = paper_objective(MODEL)
+
+
+def optimize_feedback(scenario, *, evaluator="time", **options):
+    """:func:`optimize` on the ``(g, tau)`` of the paper's model, its objective, its reported
+    optimum evaluated beside (``paper``)."""
+    return optimize(MODEL, road=scenario, evaluator=evaluator, objective=OBJECTIVE,
+                    reference=scenario.paper_optimum, reference_label="paper", **options)
+
+
+def evaluate_feedback(scenario, g, tau, *, evaluator="time"):
+    """J and its terms at one ``(g, tau)`` of the paper's model on its objective."""
+    return make_evaluator(MODEL, scenario, evaluator=evaluator, objective=OBJECTIVE).evaluate([g], [tau])
 
 HARMONIC = get_scenario("paper-harmonic")
 RANDOM = get_scenario("paper-random")
@@ -76,7 +93,7 @@ def test_random_spectral_optimum_is_the_best_point_of_a_grid_and_a_local_minimum
 
     bounds = (0.05, 2.0)
     res = optimize_feedback(RANDOM, evaluator="spectral", seed=0, tau_bounds=bounds)
-    ev = make_evaluator(RANDOM, evaluator="spectral")
+    ev = make_evaluator(MODEL, RANDOM, evaluator="spectral", objective=OBJECTIVE)
     g, tau = np.meshgrid(np.linspace(-2e5, 2e5, 201), np.linspace(*bounds, 79), indexing="ij")
     grid = ev(np.column_stack([g.ravel(), tau.ravel()]))
     assert np.isfinite(grid).any() and res.objective <= grid.min()
