@@ -64,3 +64,25 @@ def test_a_delayed_loop_on_a_preset_is_checked_for_stability():
 ])
 def test_paper_only_options_and_bad_names_are_refused_in_one_line(argv, fragments):
     assert_one_line_error(run_cli("frf", *argv), *fragments)
+
+
+def test_the_papers_path_is_the_default_preset_whatever_spells_it_and_a_file_is_generic(tmp_path):
+    """``--model`` left out or naming the default preset: the paper's path (|H1|, |H2| and its
+    parameters); a model file of the paper's vehicle, unchanged or renamed, the generic one."""
+    from tdsuspension.cli._model import is_default_model
+
+    options = ("frf", "--omega-max", "100", "--points", "200")
+    default = run_json(*options)
+    assert run_json(*options, "--model", "seat-quarter-car") == default
+    assert {"H1", "H2"} <= set(default["peaks"]) and default["model"]["parameters"]["k3"] == 190000.0
+    exported = tmp_path / "seat.toml"
+    exported.write_text(run_cli("models", "--export", "seat-quarter-car").stdout)
+    from_file = run_json(*options, "--model", str(exported))
+    assert "H1" not in from_file["peaks"] and from_file["model"] != default["model"]
+    # the same curves on both paths
+    for name in ("passenger", "body", "wheel"):
+        for key in ("magnitude", "omega_rad_s"):
+            assert [p[key] for p in from_file["peaks"][name]] == pytest.approx(
+                [p[key] for p in default["peaks"][name]], rel=1e-9), (name, key)
+    assert [is_default_model(spec) for spec in (None, "seat-quarter-car", "quarter-car", str(exported), "nonsense")
+            ] == [True, True, False, False, False]

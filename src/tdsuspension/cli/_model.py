@@ -105,17 +105,17 @@ def apply_channels(plant, specs) -> object:
 
 
 def is_default_model(spec) -> bool:
-    """`spec`, a ``--model`` value, is left out (None) or loads the default model unchanged (the
-    paper's preset), compared as plants: a model file equal to it is it, a renamed or changed
-    copy is not. A spec that does not load is not (its own command refuses it)."""
-    from ..models import DEFAULT_MODEL, load_model
+    """`spec`, a ``--model`` value, is left out (None) or a preset that is the default model (the
+    paper's), compared as plants. A model file is never it (a file, even of the paper's
+    structure, takes the command's generic path), nor a spec that does not load (its command
+    refuses it)."""
+    from ..models import DEFAULT_MODEL, PRESETS, load_model
 
     if spec is None:
         return True
-    try:
-        return load_model(spec) == load_model(DEFAULT_MODEL)
-    except ParameterError:
+    if not isinstance(spec, str) or spec not in PRESETS:
         return False
+    return load_model(spec) == load_model(DEFAULT_MODEL)
 
 
 def plant_from_args(args: argparse.Namespace):
