@@ -81,8 +81,8 @@ BAD_CALLS = [
     (lambda: rightmost_roots(M, n_initial=float("nan")), "n_initial = nan"),
     (lambda: rightmost_roots(M, reduced="yes"), "reduced = 'yes'"),
     (lambda: stab.generator_matrix(stab.DelaySystem.from_model(M), None), "n = None"),
-    (lambda: opt.TimeDomainEvaluator(road=get_scenario("paper-harmonic").road, duration=1.0,
-                                     settle=0.5, divergence_limit="big"), "divergence_limit = 'big'"),
+    (lambda: opt.make_evaluator(load_model("seat-quarter-car"), get_scenario("paper-harmonic"), evaluator="time",
+                                divergence_limit="big"), "divergence_limit = 'big'"),
     # callables and generators
     (lambda: opt.particle_swarm(None, BOX, particles=4, iterations=2), "objective = None"),
     (lambda: opt.adaptive_pso(_sphere, BOX, particles=4, iterations=2, callback="print"),
