@@ -20,8 +20,8 @@ MODEL = VehicleModel()
 @pytest.fixture(scope="module")
 def harmonic_batch():
     """Passive, a stable delayed loop and an unstable one on the paper's harmonic road."""
-    return simulate(MODEL, HarmonicRoad(), duration=30.0, dt=1e-3, g=[0.0, 3000.0, 5e5],
-                    tau=[0.0, 0.5, 0.05])
+    return simulate(MODEL, HarmonicRoad(), duration=30.0, dt=1e-3, gains=[[0.0], [3000.0], [5e5]],
+                    delays=[[0.0], [0.5], [0.05]])
 
 
 def test_rms_and_peak_closed_forms():
@@ -289,13 +289,13 @@ def test_paper_objective_and_constraints_by_hand():
 def test_weighted_rms_of_road_lines_equals_the_time_domain_wk_filter():
     # the phasor sum with |W_k| against the bilinear W_k filter applied to the sampled
     # steady state (independent: time domain, digital filter, sample RMS)
-    from tdsuspension.frequency import line_steady_state, plant_transfer_function
+    from tdsuspension.frequency import line_steady_state, transfer_function
     from tdsuspension.metrics import weighted_rms_lines, wk_filter
     from tdsuspension.models import load_model
 
     plant = load_model("half-car-seat")
     amplitude, phase, omega = np.array([0.01, 0.003, 0.002]), np.array([0.2, 1.0, -0.5]), np.array([6.6, 25.0, 60.0])
-    h = plant_transfer_function(plant, omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
+    h = transfer_function(plant, omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
     exact = weighted_rms_lines(h, amplitude, phase, omega)
     dt = 5e-4
     t = np.arange(0.0, 80.0, dt)
