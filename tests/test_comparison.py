@@ -4,12 +4,15 @@ import math
 import numpy as np
 import pytest
 
-from tdsuspension import ParameterError, VehicleModel
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension._json import dumps
-from tdsuspension.comparison import (DEFAULT_CONTROLLERS, PAPER_TABLES, compare,
+from tdsuspension.comparison import (DEFAULT_CONTROLLERS, compare,
                                      compare_scenario, improvement_percent)
 from tdsuspension.controllers import DelayedFeedbackController, LQR, Passive, Skyhook
 from tdsuspension.paper.backstepping import Backstepping
+from tdsuspension.paper.report.comparisons import with_paper_table
+from tdsuspension.paper.tables import PAPER_TABLES
 from tdsuspension.metrics import RIDE_QUANTITIES, ride_metrics
 from tdsuspension.road import HarmonicRoad, RandomRoad
 from tdsuspension.tuning import steady_state_rms
@@ -41,7 +44,10 @@ def test_harmonic_comparison_layout_and_windows(harmonic):
     assert set(d["improvement_vs_passive_percent"]) == set(DEFAULT_CONTROLLERS) - {"passive"}
     assert set(d["improvement_vs_backstepping_percent"]) == set(DEFAULT_CONTROLLERS) - {"backstepping"}
     assert d["window"] == {"steady_state": [10.0, 20.0], "with_transient": [0.0, 20.0]}
-    assert d["paper_table"] == PAPER_TABLES["paper-harmonic"]
+    # the paper's layer puts its printed table beside a comparison of its model on its road
+    assert "paper_table" not in d and c.paper_table is None
+    assert with_paper_table(c).to_dict()["paper_table"] == PAPER_TABLES["paper-harmonic"]
+    assert {k: v for k, v in with_paper_table(c).to_dict().items() if k != "paper_table"} == d
     # the two windows are the metrics of the same run over [settle, T] and [0, T]
     run = c.runs["delay"]
     for window, settle in (("steady_state", 10.0), ("with_transient", 0.0)):
@@ -179,5 +185,6 @@ def test_compare_takes_a_plant_and_refuses_anything_else():
     c = compare(plant, controllers=[Passive()], road=HarmonicRoad(), duration=4.0, settle=2.0)
     assert c.model is plant and c.to_dict()["model"] == "half-car-seat"
     assert c.quantities == tuple(plant.objective.to_dict())
-    with pytest.raises(ParameterError, match="plant = str is not allowed: must be a Plant"):
+    with pytest.raises(ParameterError, match="plant = 'half-car' is not allowed: must be a Plant; for the preset, "
+                                             "tdsuspension.load_model"):
         compare("half-car", controllers=[Passive()], road=HarmonicRoad(), duration=4.0, settle=2.0)

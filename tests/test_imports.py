@@ -66,13 +66,6 @@ def _with_packages(module: str, targets: list[str], modules) -> set[str]:
 #: What is specific to the paper; it reads the generic layer, never the other way round.
 PAPER = "tdsuspension.paper"
 
-#: The generic modules that still import the paper's package (or close a circle through it),
-#: each until its analysis takes the plant alone; the list only shrinks (a test checks that
-#: every entry still does), and is empty when every analysis is on the plant.
-KNOWN_VIOLATIONS = [
-    "tdsuspension.comparison",
-]
-
 #: The deprecated modules that keep earlier import paths; nothing in the package imports them.
 SHIMS = ("tdsuspension.model", "tdsuspension.parameters", "tdsuspension.report")
 
@@ -181,17 +174,10 @@ def test_no_module_imports_itself_through_others():
 
 
 def test_the_paper_package_is_read_by_no_generic_module():
-    assert sorted(set(paper_readers()) - set(KNOWN_VIOLATIONS)) == []
+    assert sorted(paper_readers()) == []
     graph = import_graph()
     assert {m: sorted(t for t in graph[m] if t.startswith("tdsuspension.cli"))
             for m in graph if _in_paper(m) and any(t.startswith("tdsuspension.cli") for t in graph[m])} == {}
-
-
-def test_every_known_violation_still_reads_the_paper_or_closes_a_circle():
-    # when a module stops importing the paper's package, take it off KNOWN_VIOLATIONS
-    readers, on_cycles = paper_readers(), modules_on_cycles()
-    assert [m for m in KNOWN_VIOLATIONS if m not in readers and m not in on_cycles] == []
-    assert KNOWN_VIOLATIONS == sorted(set(KNOWN_VIOLATIONS))
 
 
 def test_no_module_imports_a_deprecated_path():
@@ -259,12 +245,6 @@ def preset_name_comparisons(text: str, names: set[str]) -> list[str]:
     return found
 
 
-#: Modules outside ``models/`` that still compare with a preset's name (the command line asks
-#: whether --model was left at its default); the list only shrinks.
-KNOWN_NAME_COMPARISONS = ["tdsuspension.cli.frf", "tdsuspension.cli.optimize", "tdsuspension.cli.optimize_population",
-                          "tdsuspension.cli.stability"]
-
-
 def _name_comparisons() -> dict[str, list[str]]:
     names = _preset_names()
     out = {}
@@ -278,12 +258,7 @@ def _name_comparisons() -> dict[str, list[str]]:
 
 
 def test_no_preset_is_recognised_by_its_name_outside_the_model_library():
-    assert {m: f for m, f in _name_comparisons().items() if m not in KNOWN_NAME_COMPARISONS} == {}
-
-
-def test_every_known_name_comparison_is_still_there():
-    # when a module stops comparing with a preset's name, take it off KNOWN_NAME_COMPARISONS
-    assert [m for m in KNOWN_NAME_COMPARISONS if m not in _name_comparisons()] == []
+    assert _name_comparisons() == {}
 
 
 def test_the_name_check_finds_planted_comparisons():
@@ -330,7 +305,9 @@ def test_the_earlier_import_paths_give_the_paper_package_objects():
     import tdsuspension.comparison as comparison
     import tdsuspension.paper.tables as tables
 
-    assert "PAPER_TABLES" in comparison.__all__ and comparison.PAPER_TABLES is tables.PAPER_TABLES
+    assert "PAPER_TABLES" not in comparison.__all__       # a deprecated name, served on use
+    with pytest.warns(DeprecationWarning, match="use tdsuspension.paper.tables.PAPER_TABLES"):
+        assert comparison.PAPER_TABLES is tables.PAPER_TABLES
     import tdsuspension.paper as paper
 
     assert paper.Backstepping is backstepping.Backstepping and paper.PAPER_OPTIMA is charts.PAPER_OPTIMA

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from tdsuspension import ParameterError, VehicleModel, harmonic_steady_state
+from tdsuspension import ParameterError
+from tdsuspension.paper.vehicle import VehicleModel
+from tdsuspension.frequency import harmonic_steady_state
 from tdsuspension.metrics import (DEFAULT_Z_MAX, check_constraints, comfort_reaction,
                                   iso2631, paper_weighting, peak, ride_metrics, ride_report, rms,
                                   weighted_rms_paper, weighted_rms_spectral, wk_filter,
@@ -18,8 +20,8 @@ MODEL = VehicleModel()
 @pytest.fixture(scope="module")
 def harmonic_batch():
     """Passive, a stable delayed loop and an unstable one on the paper's harmonic road."""
-    return simulate(MODEL, HarmonicRoad(), duration=30.0, dt=1e-3, g=[0.0, 3000.0, 5e5],
-                    tau=[0.0, 0.5, 0.05])
+    return simulate(MODEL, HarmonicRoad(), duration=30.0, dt=1e-3, gains=[[0.0], [3000.0], [5e5]],
+                    delays=[[0.0], [0.5], [0.05]])
 
 
 def test_rms_and_peak_closed_forms():
@@ -287,13 +289,13 @@ def test_paper_objective_and_constraints_by_hand():
 def test_weighted_rms_of_road_lines_equals_the_time_domain_wk_filter():
     # the phasor sum with |W_k| against the bilinear W_k filter applied to the sampled
     # steady state (independent: time domain, digital filter, sample RMS)
-    from tdsuspension.frequency import line_steady_state, plant_transfer_function
+    from tdsuspension.frequency import line_steady_state, transfer_function
     from tdsuspension.metrics import weighted_rms_lines, wk_filter
     from tdsuspension.models import load_model
 
     plant = load_model("half-car-seat")
     amplitude, phase, omega = np.array([0.01, 0.003, 0.002]), np.array([0.2, 1.0, -0.5]), np.array([6.6, 25.0, 60.0])
-    h = plant_transfer_function(plant, omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
+    h = transfer_function(plant, omega, outputs=["passenger_acceleration"])["passenger_acceleration"]
     exact = weighted_rms_lines(h, amplitude, phase, omega)
     dt = 5e-4
     t = np.arange(0.0, 80.0, dt)
@@ -343,7 +345,7 @@ def test_iso2631_of_a_plant_simulation_is_the_frequency_domain_steady_state():
     from tdsuspension.metrics import comfort_output, iso2631, weighted_rms_lines
     from tdsuspension.models import load_model
     from tdsuspension.road import HarmonicRoad
-    from tdsuspension.simulation import simulate_plant
+    from tdsuspension.simulation import simulate
     from tdsuspension.tuning import tuned_controller
 
     plant = load_model("half-car-seat")
@@ -352,8 +354,8 @@ def test_iso2631_of_a_plant_simulation_is_the_frequency_domain_steady_state():
     signal_name = comfort_output(plant)
     assert signal_name == "passenger_acceleration"
     loop = ctrl.closed_loop_plant(plant)
-    result = simulate_plant(loop, road, duration=30.0, dt=1e-3, force_law=ctrl.plant_force_law(plant),
-                            keep_states=False, check_stability=False)
+    result = simulate(loop, road, duration=30.0, dt=1e-3, force_law=ctrl.plant_force_law(plant),
+                      keep_states=False, check_stability=False)
     period = 2 * math.pi / road.omega
     c = iso2631(result, signal=signal_name, settle=30.0 - 20 * period)
     lines = road.sinusoids()

@@ -14,7 +14,7 @@ from test_stationary import i4
 from tdsuspension.errors import ParameterError
 from tdsuspension.frequency import transfer_function
 from tdsuspension.models import paper_channel, quarter_car, seat_quarter_car
-from tdsuspension.parameters import VehicleParameters
+from tdsuspension.paper.parameters import VehicleParameters
 from tdsuspension.road import RandomRoad, iso8608_level
 from tdsuspension.stationary import (RoadSpectrum, exceedance_level, exceedance_probability, expected_peak,
                                      line_spectral_moments, spectral_moments, spectral_moments_batch,
@@ -121,14 +121,14 @@ OUTPUT = "suspension_deflection"
 @pytest.fixture(scope="module")
 def runs():
     """One period of the steady state per seed (a sum of lines repeats after 1 / df)."""
-    from tdsuspension.simulation import simulate_plant
+    from tdsuspension.simulation import simulate
 
     plant = quarter_car()
     out = []
     for seed in range(RUNS):
         road = RandomRoad(n_intervals=LINES, seed=seed, **BAND)
         period = LINES / (road.f_max - road.f_min)
-        result = simulate_plant(plant, road, duration=SETTLE + period, dt=DT, outputs=[OUTPUT], keep_states=False)
+        result = simulate(plant, road, duration=SETTLE + period, dt=DT, outputs=[OUTPUT], keep_states=False)
         out.append(result.outputs[OUTPUT][0][result.time >= SETTLE])
     moments = spectral_moments_batch(plant, RoadSpectrum(**BAND), outputs=[OUTPUT])
     return out, float(moments.lambda_0[OUTPUT][0]), float(moments.lambda_2[OUTPUT][0])

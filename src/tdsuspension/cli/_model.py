@@ -9,7 +9,7 @@ import math
 from ..errors import ParameterError
 
 __all__ = ["add_model_options", "plant_from_args", "add_channel_option", "parse_channel",
-           "apply_channels"]
+           "apply_channels", "is_default_model"]
 
 #: What ``--channel`` accepts, for its help and its refusals.
 CHANNEL_FORM = "NAME:g=VALUE,tau=VALUE"
@@ -102,6 +102,20 @@ def apply_channels(plant, specs) -> object:
                 raise
             raise restated from None
     return plant
+
+
+def is_default_model(spec) -> bool:
+    """`spec`, a ``--model`` value, is left out (None) or a preset that is the default model (the
+    paper's), compared as plants. A model file is never it (a file, even of the paper's
+    structure, takes the command's generic path), nor a spec that does not load (its command
+    refuses it)."""
+    from ..models import DEFAULT_MODEL, PRESETS, load_model
+
+    if spec is None:
+        return True
+    if not isinstance(spec, str) or spec not in PRESETS:
+        return False
+    return load_model(spec) == load_model(DEFAULT_MODEL)
 
 
 def plant_from_args(args: argparse.Namespace):
