@@ -7,8 +7,8 @@ import pytest
 from tdsuspension import ParameterError
 from tdsuspension.paper.vehicle import VehicleModel
 from tdsuspension._json import dumps
-from tdsuspension.comparison import (DEFAULT_CONTROLLERS, compare,
-                                     compare_scenario, improvement_percent)
+from tdsuspension.comparison import DEFAULT_CONTROLLERS, compare, improvement_percent
+from tdsuspension.paper.comparison import compare_scenario
 from tdsuspension.controllers import DelayedFeedbackController, LQR, Passive, Skyhook
 from tdsuspension.paper.backstepping import Backstepping
 from tdsuspension.paper.report.comparisons import with_paper_table
@@ -162,8 +162,19 @@ def test_comparison_refuses_meaningless_windows_and_notes_transients():
     assert late.notes == {} and late.unsettled == ()
 
 
+def test_the_scenario_comparisons_moved_to_the_paper_layer_and_warn_at_their_old_path():
+    import tdsuspension.comparison as comparison
+    import tdsuspension.paper.comparison as paper_comparison
+
+    for name in ("compare_scenario", "compare_controllers"):
+        with pytest.warns(DeprecationWarning, match=f"use tdsuspension.paper.comparison.{name}"):
+            assert getattr(comparison, name) is getattr(paper_comparison, name)
+        assert name not in comparison.__all__
+
+
 def test_old_comparison_names_warn_and_give_the_same_comparison():
-    from tdsuspension.comparison import compare_controllers, compare_plant_controllers
+    from tdsuspension.comparison import compare_plant_controllers
+    from tdsuspension.paper.comparison import compare_controllers
     from tdsuspension.models import load_model
 
     one = compare(MODEL, controllers=[Skyhook(c_sky=2000.0)], road=HarmonicRoad(), duration=4.0, settle=2.0)

@@ -6,7 +6,7 @@ import pytest
 
 from cli_helpers import run_json
 from tdsuspension import VehicleModel, VehicleParameters
-from tdsuspension.comparison import compare_controllers
+from tdsuspension.paper.comparison import compare_controllers
 from tdsuspension.controllers import LQR, TUNED_PARAMETERS, Skyhook
 from tdsuspension.scenarios import get_scenario
 from tdsuspension.tuning import steady_state_objective, tuned_controller

@@ -78,7 +78,7 @@ print(f"paper's: g = {paper_g:10.2f} N/m, tau = {paper_tau:.4f} s, "
 # ----------------------------
 # The comparison simulates every controller on the scenario's road (after checking that
 # its loop is stable) and gives the RMS values of Table 3.
-from tdsuspension.comparison import compare_scenario
+from tdsuspension.paper.comparison import compare_scenario
 
 comparison = compare_scenario("paper-harmonic", controllers=("passive", "delay"))
 print(comparison.table())

@@ -285,7 +285,7 @@ def _run_model(args, names, choice):
 
 
 def run(args) -> int:
-    from ..comparison import compare_scenario
+    from ..paper.comparison import compare_scenario
     from ..scenarios import Scenario
 
     names = _controller_list(args.controllers)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import importlib
 
-_MODULES = ("vehicle", "parameters", "charts", "backstepping", "report", "tables")
+_MODULES = ("vehicle", "parameters", "charts", "backstepping", "controllers", "comparison", "report", "tables")
 
 __all__ = [*_MODULES, "VehicleModel", "DelayedFeedback", "StateSpace", "SENSORS", "ACTUATORS", "OUTPUTS",
            "STATE_NAMES", "VehicleParameters", "NondimensionalGroups", "PAPER_TABLE1", "c2_from_zeta2",
