@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_choice, check_delay, check_gain
+from .._validation import check_choice, check_delay, check_gain, check_real
 from ..errors import ParameterError
 from ..models.paper import (ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters, paper_channel,
                             paper_parameters, seat_quarter_car)
@@ -40,6 +40,12 @@ class ChannelSetting:
     actuator: str = "body_wheel"
 
     def __post_init__(self) -> None:
+        # one loop has one gain and one delay: arrays belong to the swarm functions
+        for name in ("g", "tau"):
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray) and value.ndim == 0:
+                value = value.item()
+            object.__setattr__(self, name, check_real(name, value))
         object.__setattr__(self, "g", check_gain("g", self.g))
         object.__setattr__(self, "tau", check_delay("tau", self.tau))
         check_choice("sensor", self.sensor, SENSORS)

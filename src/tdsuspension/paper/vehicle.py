@@ -40,8 +40,9 @@ from functools import cached_property
 import numpy as np
 
 from .._characteristic import characteristic_matrix as plant_characteristic_matrix
-from .._validation import check_choice, check_delay, check_gain, check_real
+from .._validation import check_choice
 from ..errors import ParameterError
+from ..controllers.vehicle import ChannelSetting
 from ..models.paper import ACTUATORS, OUTPUTS, SENSORS, STATE_NAMES, SeatQuarterCarParameters, paper_channel
 from .parameters import VehicleParameters
 
@@ -57,7 +58,7 @@ __all__ = [
 
 
 @dataclass(frozen=True, kw_only=True)
-class DelayedFeedback:
+class DelayedFeedback(ChannelSetting):
     """Delayed linear feedback ``f(t) = g * y_m(t - tau)`` (the paper: ``y_m = x_u``).
 
     Parameters
@@ -78,36 +79,11 @@ class DelayedFeedback:
     True
     """
 
-    g: float = 0.0
-    tau: float = 0.0
-    sensor: str = "wheel_displacement"
-    actuator: str = "body_wheel"
-
-    def __post_init__(self) -> None:
-        # one loop has one gain and one delay: arrays belong to the swarm functions
-        for name in ("g", "tau"):
-            value = getattr(self, name)
-            if isinstance(value, np.ndarray) and value.ndim == 0:
-                value = value.item()
-            object.__setattr__(self, name, check_real(name, value))
-        object.__setattr__(self, "g", check_gain("g", self.g))
-        object.__setattr__(self, "tau", check_delay("tau", self.tau))
-        check_choice("sensor", self.sensor, SENSORS)
-        check_choice("actuator", self.actuator, ACTUATORS)
-
-    @property
-    def is_active(self) -> bool:
-        """True if the feedback applies any force (g != 0)."""
-        return self.g != 0.0
-
     @property
     def gain_unit(self) -> str:
         """Unit of g for this sensor."""
         d, _ = SENSORS[self.sensor]
         return "N/m" if any(d) else "N s/m"
-
-    def to_dict(self) -> dict[str, object]:
-        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
