@@ -374,3 +374,17 @@ def test_comfort_point_is_the_seat_or_a_vertical_acceleration_never_a_rotation()
         plant = load_model(name)
         chosen = next(o for o in plant.outputs if o.name == comfort_output(plant))
         assert chosen.quantity == "acceleration" and chosen.of == "body"     # heave, not pitch or roll
+
+
+def test_rms_of_a_batch_is_each_series_alone_bit_for_bit():
+    from tdsuspension.metrics import rms
+
+    rng = np.random.default_rng(1)
+    x = rng.standard_normal((3, 20001))[:, 5000:]
+    batch = rms(x)
+    assert [float(v) for v in batch] == [float(rms(row)) for row in x]
+    assert [float(v) for v in batch] == [float(rms(x[i:i + 1])[0]) for i in range(3)]
+    assert np.allclose(batch, np.sqrt(np.mean(x * x, axis=-1)), rtol=1e-14, atol=0.0)
+    stacked = rms(np.stack([x, 2.0 * x]), axis=-1)
+    assert stacked.shape == (2, 3) and np.array_equal(stacked[0], batch)
+    assert np.array_equal(rms(x.T, axis=0), batch)

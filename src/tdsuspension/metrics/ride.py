@@ -31,9 +31,15 @@ DEFAULT_Z_MAX = 0.1
 # RMS and peaks
 # ---------------------------------------------------------------------------------------
 def rms(x, axis: int = -1) -> np.ndarray:
-    """Root mean square over `axis`: ``sqrt(sum x_k^2 / n)`` (the paper's sigma)."""
-    x = _samples("x", x)
-    return np.sqrt(np.mean(x * x, axis=axis))
+    """Root mean square over `axis`: ``sqrt(sum x_k^2 / n)`` (the paper's sigma).
+
+    Each series is summed on its own, so a run's value does not depend on the batch it was
+    simulated in (numpy sums a 2-D array's rows in another order than a single row)."""
+    x = np.moveaxis(_samples("x", x), axis, -1)
+    if x.ndim == 1:
+        return np.sqrt(np.mean(x * x))
+    rows = x.reshape(-1, x.shape[-1])
+    return np.sqrt(np.array([np.mean(row * row) for row in rows])).reshape(x.shape[:-1])
 
 
 def peak(x, axis: int = -1) -> np.ndarray:
