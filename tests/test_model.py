@@ -164,7 +164,7 @@ def test_options_are_keyword_only():
     ("StateSpace", "tdsuspension.paper.vehicle"), ("SENSORS", "tdsuspension.models.paper"),
     ("ACTUATORS", "tdsuspension.models.paper"), ("OUTPUTS", "tdsuspension.models.paper"),
     ("STATE_NAMES", "tdsuspension.models.paper"), ("check_gain", "tdsuspension._validation"),
-    ("check_delay", "tdsuspension._validation")])
+    ("check_delay", "tdsuspension._validation"), ("VehicleParameters", "tdsuspension.paper.parameters")])
 def test_the_earlier_model_module_warns_names_the_new_home_and_still_works(name, home):
     import importlib
 

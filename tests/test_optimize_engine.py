@@ -137,3 +137,22 @@ def test_a_road_with_its_window_is_a_scenario():
     assert by_road.objective == by_scenario.objective and by_road.scenario == "custom"
     with pytest.raises(ParameterError, match="duration and settle are required"):
         optimize(plant, road=HARMONIC.road, evaluator="time", **budget)
+
+
+def test_bounds_apply_to_the_default_one_channel_design_and_bad_ones_are_refused():
+    from tdsuspension import ParameterError, load_model
+    from tdsuspension.optimize import optimize
+    from tdsuspension.road import HarmonicRoad
+
+    plant = load_model("quarter-car")
+    res = optimize(plant, road=HarmonicRoad(), bounds={"g": (0.0, 100.0), "tau": (0.1, 0.2)}, particles=6,
+                   iterations=3, polish=False, seed=1)
+    assert res.to_dict()["bounds"] == {"g": [0.0, 100.0], "tau": [0.1, 0.2]}
+    assert 0.0 <= res.x[0] <= 100.0 and 0.1 <= res.x[1] <= 0.2
+    with pytest.raises(ParameterError, match=r"^bounds = \{'nope': \.\.\.\} is not allowed: .* 'g' and 'tau'"):
+        optimize(plant, road=HarmonicRoad(), bounds={"nope": (0.0, 1.0)}, particles=6, iterations=3)
+    with pytest.raises(ParameterError, match="tau_bounds"):
+        optimize(plant, road=HarmonicRoad(), bounds={"tau": (-1.0, 1.0)}, particles=6, iterations=3)
+    for bad in (None, "nope"):
+        with pytest.raises(ParameterError, match=r"^road = .* is not allowed: must be a Road, a Scenario"):
+            optimize(plant, road=bad, particles=6, iterations=3)

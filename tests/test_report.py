@@ -640,7 +640,7 @@ def test_the_report_takes_its_vehicle_as_a_plant_of_the_papers_structure(tmp_pat
         reproduce(tmp_path / "d", quick=True, stages=stages, plant=load_model("half-car"))
     with pytest.raises(ParameterError, match="plant and parameters are not allowed together"):
         reproduce(tmp_path / "e", quick=True, stages=stages, plant=renamed, parameters=given)
-    with pytest.raises(ParameterError, match="plant = str is not allowed: must be a Plant"):
+    with pytest.raises(ParameterError, match="plant = 'seat-quarter-car' is not allowed: must be a Plant"):
         reproduce(tmp_path / "f", quick=True, stages=stages, plant="seat-quarter-car")
     assert not (tmp_path / "d").exists() and not (tmp_path / "e").exists() and not (tmp_path / "f").exists()
     assert len(seen) == 3

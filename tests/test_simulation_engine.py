@@ -111,7 +111,7 @@ def test_options_of_the_other_form_are_refused_in_one_line():
         simulate(VehicleModel(), ROAD, duration=0.1, force_law=ForceLaw(), history=PlantHistory.rest())
     with pytest.raises(ParameterError, match="kernel = 'paper' is not allowed"):
         simulate(half_car(), ROAD, duration=0.1, kernel="paper")
-    with pytest.raises(ParameterError, match="plant = str is not allowed"):
+    with pytest.raises(ParameterError, match="plant = 'half-car' is not allowed: must be a Plant"):
         simulate("half-car", ROAD, duration=0.1)
 
 

@@ -10,6 +10,7 @@ _MOVED = {
     **{name: f"tdsuspension.paper.vehicle:{name}" for name in ("VehicleModel", "DelayedFeedback", "StateSpace")},
     **{name: f"tdsuspension.models.paper:{name}" for name in ("SENSORS", "ACTUATORS", "OUTPUTS", "STATE_NAMES")},
     **{name: f"tdsuspension._validation:{name}" for name in ("check_gain", "check_delay")},
+    "VehicleParameters": "tdsuspension.paper.parameters:VehicleParameters",
 }
 
 __all__ = list(_MOVED)

@@ -138,9 +138,18 @@ def _scenario_of(road, options: dict, evaluator: str):
     from ..scenarios import Scenario, get_scenario
 
     if isinstance(road, str):
-        return get_scenario(road)
+        try:
+            return get_scenario(road)
+        except ParameterError as exc:
+            allowed = str(exc).partition("is not allowed: ")[2]
+            raise ParameterError(f"road = {road!r:.60} is not allowed: must be a Road, a Scenario or a scenario's "
+                                 f"name ({allowed.removeprefix('must be ')})", parameter="road", value=road) from None
     if not isinstance(road, Road):
-        return check_scenario(road)
+        try:
+            return check_scenario(road)
+        except ParameterError as exc:
+            raise ParameterError(f"road = {road!r:.60} is not allowed: must be a Road, a Scenario or a scenario's "
+                                 "name", parameter="road", value=road) from None
     duration, settle = options.pop("duration", None), options.pop("settle", None)
     dt = options.pop("dt", 1e-3)
     if evaluator == "time" and (duration is None or settle is None):
@@ -185,7 +194,8 @@ def optimize(plant, *, road, tune=None, bounds=None, evaluator: str = "spectral"
         ``g_NAME`` / ``tau_NAME`` (:func:`~tdsuspension.optimize.space.tunable_variables`);
         default the ``(g, tau)`` of the plant's only channel (:meth:`DesignSpace.feedback`).
     bounds : dict of str -> (float, float), optional
-        Per tuned variable; default `g_bounds` (N/m) or `tau_bounds` (s).
+        Per tuned variable (``"g"`` and ``"tau"`` without `tune`); default `g_bounds` (N/m)
+        or `tau_bounds` (s).
     evaluator : {"spectral", "time"}
         The exact steady state (sums of sinusoids) or batched simulations.
     method : {"adaptive-pso", "pso", "linear-pso", "de"}

@@ -13,6 +13,8 @@ the objective :meth:`RideObjective.paper <tdsuspension.metrics.RideObjective.pap
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -429,6 +431,7 @@ def build_evaluator(plant, scenario, *, tune=None, bounds=None, evaluator: str =
         of the plant's only channel (:meth:`DesignSpace.feedback`). A DesignSpace is taken
         as it is (`bounds` and the default boxes unused).
     bounds : dict of str -> (float, float), optional
+        Per tuned variable (``"g"`` and ``"tau"`` for the default one-channel design).
     evaluator : {"spectral", "time"}
     g_bounds, tau_bounds : (float, float)
         Default ranges of tuned gains (N/m) and delays (s).
@@ -450,6 +453,16 @@ def build_evaluator(plant, scenario, *, tune=None, bounds=None, evaluator: str =
             raise ParameterError("tune is not allowed: its DesignSpace belongs to another plant")
         space = tune
     elif tune is None:
+        if bounds is not None:
+            if not isinstance(bounds, Mapping):
+                raise ParameterError(f"bounds = {bounds!r:.60} is not allowed: must be a dict of variable "
+                                     "name -> (low, high)", parameter="bounds", value=bounds)
+            unknown = sorted(set(bounds) - {"g", "tau"})
+            if unknown:
+                raise ParameterError(f"bounds = {{{unknown[0]!r}: ...}} is not allowed: the variables tuned "
+                                     "(the plant's one channel) are 'g' and 'tau'", parameter="bounds",
+                                     value=bounds)
+            g_bounds, tau_bounds = bounds.get("g", g_bounds), bounds.get("tau", tau_bounds)
         space = DesignSpace.feedback(plant, g_bounds=g_bounds, tau_bounds=tau_bounds)
     else:
         space = DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds)

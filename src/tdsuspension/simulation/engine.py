@@ -241,6 +241,12 @@ def simulate(plant, road, *, duration: float, dt: float = 1e-3, gains=None, dela
     names = ("g" if g is not None else "gains", "tau" if tau is not None else "delays")
     gains = g if g is not None else gains
     delays = tau if tau is not None else delays
+    for name, value in zip(names, (gains, delays)):
+        if isinstance(value, (str, bytes)):
+            raise refuse(name, value, "must be an array of real numbers")
+        if value is not None and np.ndim(value) >= 1 and np.size(value) == 0:
+            raise ParameterError(f"{names[0]} and {names[1]} with 0 particles are not allowed: give at least one row",
+                                 parameter=name)
     check_choice("kernel", kernel, KERNELS)
     check_choice("engine", engine, ("auto",) + tuple(e.name for e in ENGINES))
     target, structure = _structure(plant, road, force_law, history, force_limits)
