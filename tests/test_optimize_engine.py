@@ -156,3 +156,19 @@ def test_bounds_apply_to_the_default_one_channel_design_and_bad_ones_are_refused
     for bad in (None, "nope"):
         with pytest.raises(ParameterError, match=r"^road = .* is not allowed: must be a Road, a Scenario"):
             optimize(plant, road=bad, particles=6, iterations=3)
+
+
+def test_the_spectral_evaluator_takes_the_roads_speed_as_the_stationary_rms_does():
+    from tdsuspension import load_model
+    from tdsuspension.optimize import make_evaluator
+    from tdsuspension.road import RandomRoad
+    from tdsuspension.scenarios import Scenario
+    from tdsuspension.stationary import stationary_rms
+
+    plant = load_model("half-car")
+    slow = RandomRoad.iso8608("C", speed=5.0)
+    sc = Scenario(name="slow", description="class C at 5 m/s", road=slow, duration=10.0, settle=0.0, dt=1e-3)
+    ev = make_evaluator(plant, sc, tune=["g_front"], spectrum="continuous")
+    passive = ev.passive_rms["body_acceleration"]
+    assert passive == pytest.approx(stationary_rms(plant, slow, speed=5.0).rms["body_acceleration"], rel=1e-6)
+    assert passive != pytest.approx(stationary_rms(plant, slow, speed=20.0).rms["body_acceleration"], rel=1e-2)

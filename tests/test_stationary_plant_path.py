@@ -69,3 +69,17 @@ def test_one_entry_point_for_a_loop_and_a_batch():
     assert batch.rms["body_acceleration"][0] == pytest.approx(alone.rms["body_acceleration"], rel=1e-8)
     with pytest.raises(ParameterError, match="method = 'lyapunov' is not allowed with gains and delays"):
         stationary_rms(plant, spectrum, gains=gains, delays=delays, method="lyapunov")
+
+
+def test_a_road_with_a_speed_sets_the_wheelbase_delay_as_in_the_simulator():
+    from tdsuspension.models import load_model
+    from tdsuspension.road import RandomRoad
+    from tdsuspension.stationary import stationary_rms
+
+    plant = load_model("half-car")
+    slow = RandomRoad.iso8608("C", speed=5.0)
+    own = stationary_rms(plant, slow).rms
+    given = stationary_rms(plant, slow, speed=5.0).rms
+    default = stationary_rms(plant, slow, speed=20.0).rms
+    assert own == given
+    assert abs(own["body_acceleration"] / default["body_acceleration"] - 1.0) > 0.05

@@ -438,7 +438,8 @@ def build_evaluator(plant, scenario, *, tune=None, bounds=None, evaluator: str =
     objective : RideObjective, optional
         Default the plant's declared one.
     speed : float, optional
-        m/s.
+        m/s, for the wheelbase delays (default the road's own speed, else
+        :data:`tdsuspension.frequency.DEFAULT_SPEED`).
     **options
         ``dt``, ``hold``, ``force_limit``, ``divergence_limit`` of the time evaluator;
         ``peak``, ``spectrum``, ``window`` of the spectral one.
@@ -466,6 +467,9 @@ def build_evaluator(plant, scenario, *, tune=None, bounds=None, evaluator: str =
         space = DesignSpace.feedback(plant, g_bounds=g_bounds, tau_bounds=tau_bounds)
     else:
         space = DesignSpace.from_names(plant, tune, bounds=bounds, g_bounds=g_bounds, tau_bounds=tau_bounds)
+    if speed is None:
+        # a road that drives at a speed sets the wheelbase delays, as in the simulator
+        speed = getattr(scenario.road, "speed", None)
     try:
         if evaluator == "time":
             settings = {"duration": scenario.duration, "settle": scenario.settle, "dt": scenario.dt, **options}

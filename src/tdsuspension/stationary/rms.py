@@ -324,8 +324,8 @@ def stationary_rms(plant, road, *, outputs=None, speed: float | None = None, met
     outputs : sequence of str, optional
         Output names (default all).
     speed : float, optional
-        m/s, for the wheelbase delays of multi-axle models (default
-        :data:`tdsuspension.frequency.DEFAULT_SPEED`).
+        m/s, for the wheelbase delays of multi-axle models (default the road's own speed,
+        as the simulator takes it, else :data:`tdsuspension.frequency.DEFAULT_SPEED`).
     method : {"auto", "lyapunov", "quadrature", "panels"}
         ``"auto"`` takes the Lyapunov equation where it applies, else the adaptive
         quadrature; ``"panels"`` is the batch's panel rule on this one loop. A batch takes
@@ -356,6 +356,9 @@ def stationary_rms(plant, road, *, outputs=None, speed: float | None = None, met
         If the delay-free loop is unstable (the Lyapunov method).
     """
     check_choice("method", method, METHODS)
+    if speed is None:
+        # a road that drives at a speed sets the wheelbase delays, as in the simulator
+        speed = getattr(road, "speed", None)
     if gains is not None or delays is not None or stable is not None:
         if method not in ("auto", "panels"):
             raise ParameterError(f"method = {method!r} is not allowed with gains and delays: a batch takes "
