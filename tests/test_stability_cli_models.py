@@ -106,3 +106,18 @@ def test_margins_are_computed_only_on_request():
 def test_margins_with_a_chart_are_refused():
     r = run_cli("stability", "--model", "half-car", "--chart", "tau_front,tau_rear", "--margins")
     assert_one_line_error(r, "--margins", "--chart")
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["stability", "--model", "half-car", "--params", "x.toml"], "--params is not allowed with --model or --channel: "
+     "a model file gives the whole vehicle (see 'tdsuspension models --export NAME')"),
+    (["stability", "--model", "half-car", "--sensor", "body_velocity"], "--sensor body_velocity is not allowed with "
+     "--model or --channel: the model names each channel's sensor and actuator"),
+    (["stability-map", "--plane", "g-tau", "--model", "half-car", "--params", "x.toml"], "--params is not allowed "
+     "with --model, --set or --channel: a model file gives the whole vehicle"),
+    (["stability-map", "--plane", "g-tau", "--model", "half-car", "--actuator", "seat_body"], "--actuator seat_body is "
+     "not allowed with --model: the model names each channel's sensor and actuator (choose the channel with "
+     "--chart-channel)"),
+])
+def test_the_papers_own_options_beside_a_model_are_refused_in_one_line(args, fragment):
+    assert_one_line_error(run_cli(*args), fragment)

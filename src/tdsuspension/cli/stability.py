@@ -139,8 +139,6 @@ def register(subparsers) -> None:
 
 
 def run_stability(args) -> int:
-    from ..stability import analyze_stability
-
     if args.chart is None:
         for option in ("chart_x", "chart_y", "chart_resolution"):
             if getattr(args, option) is not None:
@@ -165,15 +163,22 @@ def run_stability(args) -> int:
 
 
 def _plant_from_stability_args(args):
+    return _model_plant(args, params_with="--model or --channel", sensor_with="--model or --channel")
+
+
+def _model_plant(args, *, params_with: str, sensor_with: str, hint: str = ""):
+    """The plant of ``--model`` (default the default model), refusing the paper's own
+    options (``--params``, ``--sensor``, ``--actuator``) beside it; the messages say which
+    options `params_with` / `sensor_with` they clash with, and `hint` what to do instead."""
     from ..models import DEFAULT_MODEL
 
     if args.params:
-        raise ParameterError("--params is not allowed with --model or --channel: a model file gives the whole "
+        raise ParameterError(f"--params is not allowed with {params_with}: a model file gives the whole "
                              "vehicle (see 'tdsuspension models --export NAME')")
     for option, default in (("sensor", "wheel_displacement"), ("actuator", "body_wheel")):
         if getattr(args, option) != default:
-            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with --model or --channel: "
-                                 "the model names each channel's sensor and actuator")
+            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with {sensor_with}: "
+                                 f"the model names each channel's sensor and actuator{hint}")
     if args.model is None:
         args.model = DEFAULT_MODEL
     return plant_from_args(args)
@@ -476,16 +481,8 @@ def _map_plant(args):
                                  f"paper's model's parameters ({DEFAULT_MODEL}); use --plane g-tau, or 'tdsuspension "
                                  f"stability --model {args.model} --chart X,Y'", parameter="model", value=args.model)
         return None
-    if args.params:
-        raise ParameterError("--params is not allowed with --model, --set or --channel: a model file gives the whole "
-                             "vehicle (see 'tdsuspension models --export NAME')")
-    for option, default in (("sensor", "wheel_displacement"), ("actuator", "body_wheel")):
-        if getattr(args, option) != default:
-            raise ParameterError(f"--{option} {getattr(args, option)} is not allowed with --model: the model names "
-                                 "each channel's sensor and actuator (choose the channel with --chart-channel)")
-    if args.model is None:
-        args.model = DEFAULT_MODEL
-    plant = plant_from_args(args)
+    plant = _model_plant(args, params_with="--model, --set or --channel", sensor_with="--model",
+                         hint=" (choose the channel with --chart-channel)")
     if args.chart_channel is not None and args.chart_channel not in plant.channel_names:
         raise ParameterError(f"--chart-channel = {args.chart_channel!r} is not allowed for model {plant.name!r}: "
                              f"must be one of {', '.join(plant.channel_names)}", parameter="chart-channel",
